@@ -1,0 +1,212 @@
+"""Numerical inverse kinematics for any :class:`~labkit.kinematics.chain.Chain`.
+
+Levenberg-Marquardt in Sugihara's form (damping ``lambda = E + lambda_bar``,
+``E = e^T W e / 2``), vectorised over a batch of targets: every target is
+iterated at once, converged targets drop out, targets that stall restart from
+a random configuration inside ``qlim``. Joint limits are enforced by
+projection after each step (revolute joints first wrapped by 2*pi towards the
+middle of their range). Success is decided afterwards, independently, by
+calling ``chain.fkine`` at the answer and comparing with the target, and by
+checking ``qlim``: it is never taken from the solver's own bookkeeping.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from labkit.errors import InputError
+from labkit.kinematics._checks import as_points, as_transforms
+from labkit.kinematics.rotations import rotvec_from_matrix
+
+__all__ = ["IKResult", "ikine_lm", "pose_error"]
+
+
+@dataclass
+class IKResult:
+    """Result of a numerical IK solve (one target, or a batch along axis 0).
+
+    Attributes
+    ----------
+    q : ndarray, (n,) or (N, n)
+        Joint values found (the last iterate where a target failed).
+    success : bool or ndarray of bool, (N,)
+        FK at ``q`` matches the target within ``ptol``/``rtol`` on the masked
+        components and ``q`` lies inside ``qlim`` (verified after solving).
+    iterations : int or ndarray (N,)
+        LM steps taken for the target, all its starting configurations together.
+    searches : int or ndarray (N,)
+        Starting configurations tried (1 = the first start converged).
+    residual : float or ndarray (N,)
+        Norm of the masked pose error at ``q`` (m and rad mixed, as weighted).
+    reason : str or ndarray of str (N,)
+        Why the target ended: ``"converged"``, or what failed.
+    """
+
+    q: np.ndarray
+    success: object
+    iterations: object
+    searches: object
+    residual: object
+    reason: object
+
+    def __bool__(self):
+        return bool(np.all(self.success))
+
+
+def pose_error(T_target, T):
+    """Pose error (N, 6): target position minus actual, and the rotation vector of R_t R^T (world frame)."""
+    e = np.empty(T.shape[:-2] + (6,))
+    e[..., :3] = T_target[..., :3, 3] - T[..., :3, 3]
+    e[..., 3:] = rotvec_from_matrix(T_target[..., :3, :3] @ np.swapaxes(T[..., :3, :3], -1, -2))
+    return e
+
+
+def _targets(T):
+    """Target(s) as (N, 4, 4) plus (single, position_only)."""
+    a = np.asarray(T, dtype=float) if not isinstance(T, np.ndarray) else T
+    if a.shape[-1:] == (3,) and a.ndim in (1, 2):
+        p, single = as_points(a, 3, "target position")
+        Tt = np.broadcast_to(np.eye(4), (p.shape[0], 4, 4)).copy()
+        Tt[:, :3, 3] = p
+        return Tt, single, True
+    Tt, single = as_transforms(a, "target pose")
+    return Tt, single, False
+
+
+def _project(chain, q, lo, hi, mid):
+    """Wrap revolute joints by 2*pi towards the middle of their range, then clip to qlim."""
+    rev = chain.revolute & np.isfinite(mid)
+    if rev.any():
+        q[:, rev] -= 2 * np.pi * np.round((q[:, rev] - mid[rev]) / (2 * np.pi))
+    np.clip(q, lo, hi, out=q)
+    return q
+
+
+def _random_start(chain, rng, count, joint_limits):
+    if joint_limits:
+        return chain.random_q(count, seed=rng)
+    return rng.uniform(-np.pi, np.pi, (count, chain.n))
+
+
+def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
+             ptol=1e-6, rtol=1e-6, lambda_bar=1e-5, seed=None, joint_limits=True, restart_width=8):
+    """Joint values that put the chain's tool at the target pose(s).
+
+    Parameters
+    ----------
+    chain : Chain
+    T : array_like, (4, 4) / (N, 4, 4) poses, or (3,) / (N, 3) positions (m)
+        A position target solves for position only (unless ``mask`` says otherwise).
+    q0 : array_like (n,) or (N, n), optional
+        First guess; later searches start from random configurations. Default:
+        random inside ``qlim`` (drawn from ``seed``).
+    mask : array_like (6,), optional
+        Weights of (x, y, z, rx, ry, rz) errors; zero ignores a component.
+        Default all ones for poses, ``[1, 1, 1, 0, 0, 0]`` for positions.
+    ilimit, slimit : int
+        Iterations per search, and searches (random restarts) per target.
+    tol : float
+        Convergence threshold on the weighted error energy E = e^T W e / 2.
+    ptol, rtol : float
+        Verification tolerances: position error (m) and rotation-vector
+        components (rad) that ``success`` accepts.
+    lambda_bar : float
+        Constant part of Sugihara's damping.
+    seed : int or None
+        Seed of the random restarts (same seed, same answers).
+    joint_limits : bool
+        Enforce ``qlim`` while solving and when verifying.
+    restart_width : int
+        Random starts tried side by side when a target's current ones stall.
+
+    Returns
+    -------
+    IKResult
+        Scalars for a single target, arrays of length N for a batch.
+    """
+    Tt, single, position_only = _targets(T)
+    N, n = Tt.shape[0], chain.n
+    if mask is None:
+        mask = [1, 1, 1, 0, 0, 0] if position_only else [1] * 6
+    w = np.asarray(mask, dtype=float)
+    if w.shape != (6,) or not np.isfinite(w).all() or (w < 0).any() or not w.any():
+        raise InputError(f"mask must be 6 non-negative finite weights, not all zero; got {mask!r}")
+    for name, v in (("ilimit", ilimit), ("slimit", slimit)):
+        if int(v) != v or v < 1:
+            raise InputError(f"{name} must be a positive integer; got {v!r}")
+    rng = np.random.default_rng(seed)
+    lim = chain.qlim if joint_limits else np.full((2, n), [[-np.inf], [np.inf]])
+    lo, hi = lim
+    mid = (lo + hi) / 2
+
+    if q0 is None:
+        q_start = _random_start(chain, rng, N, joint_limits)
+    else:
+        q0a, _ = as_points(q0, n, "q0")
+        if q0a.shape[0] not in (1, N):
+            raise InputError(f"q0 must have shape ({n},) or ({N}, {n}) for {N} targets; got {q0a.shape}")
+        q_start = np.broadcast_to(q0a, (N, n)).copy()
+
+    # Candidates: (target index, configuration, iterations in this search). Every
+    # target starts with one; a target whose candidates all stalled gets
+    # ``restart_width`` new random ones at once, so restarts cost rounds in
+    # parallel rather than one after another.
+    ct = np.arange(N)
+    cq = _project(chain, q_start, lo, hi, mid)
+    cit = np.zeros(N, dtype=int)
+    q = cq.copy()                      # answer per target (best seen where it failed)
+    best_E = np.full(N, np.inf)
+    solved = np.zeros(N, dtype=bool)
+    iters = np.zeros(N, dtype=int)
+    searches = np.ones(N, dtype=int)
+    eye = np.eye(n)
+    while ct.size:
+        J, Te = chain._jacob0_frames(chain._frames(cq))
+        e = pose_error(Tt[ct], Te)
+        E = 0.5 * np.einsum("ki,i,ki->k", e, w, e)
+        better = E < best_E[ct]
+        if better.any():  # remember each target's best iterate (what a failure reports)
+            order = np.argsort(-E[better])  # so the smallest E is written last
+            rows, tq = ct[better][order], cq[better][order]
+            q[rows], best_E[rows] = tq, E[better][order]
+        conv = E < tol
+        if conv.any():
+            solved[ct[conv]] = True
+        live = ~solved[ct] & (cit < ilimit)
+        # targets left with no live candidate restart (up to slimit searches)
+        orphan = np.setdiff1d(ct[~live & ~solved[ct]], ct[live])
+        orphan = orphan[searches[orphan] < slimit]
+        ct, cq, cit, J, e, E = ct[live], cq[live], cit[live], J[live], e[live], E[live]
+        if ct.size:
+            JtW = np.swapaxes(J, 1, 2) * w
+            A = JtW @ J + (E + lambda_bar)[:, None, None] * eye
+            g = np.einsum("kij,kj->ki", JtW, e)
+            dq = np.linalg.solve(A, g[..., None])[..., 0]
+            cq = _project(chain, cq + dq, lo, hi, mid)
+            cit += 1
+            np.add.at(iters, ct, 1)
+        if orphan.size:
+            k = np.minimum(restart_width, slimit - searches[orphan])
+            new_t = np.repeat(orphan, k)
+            searches[orphan] += k
+            ct = np.concatenate([ct, new_t])
+            cq = np.concatenate([cq, _random_start(chain, rng, new_t.size, joint_limits)])
+            cit = np.concatenate([cit, np.zeros(new_t.size, dtype=int)])
+
+    # independent verification through the public FK
+    Tq = chain.fkine(q)
+    Tq = Tq[None] if Tq.ndim == 2 else Tq
+    err = pose_error(Tt, Tq)
+    comp_tol = np.array([ptol] * 3 + [rtol] * 3)
+    pose_ok = ((np.abs(err) <= comp_tol) | (w == 0)).all(axis=1)
+    in_lim = ((q >= lim[0] - 1e-12) & (q <= lim[1] + 1e-12)).all(axis=1)
+    success = pose_ok & in_lim
+    residual = np.sqrt(np.einsum("ki,i,ki->k", err, w, err))
+    reason = np.where(success, "converged",
+                      np.where(~in_lim, "outside joint limits",
+                               f"no solution within tolerance after the allowed searches "
+                               f"(slimit={slimit}, ilimit={ilimit})"))
+    if single:
+        return IKResult(q[0], bool(success[0]), int(iters[0]), int(searches[0]),
+                        float(residual[0]), str(reason[0]))
+    return IKResult(q, success, iters, searches, residual, reason)

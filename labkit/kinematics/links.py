@@ -1,0 +1,121 @@
+"""Links of a serial chain in standard or modified Denavit-Hartenberg form.
+
+Standard DH (Robotics Toolbox ``RevoluteDH``):   ``A = Rz(theta) Tz(d) Tx(a) Rx(alpha)``
+Modified DH (Craig, seed 001 eq 3.5, ``RevoluteMDH``): ``A = Rx(alpha) Tx(a) Rz(theta) Tz(d)``
+where, for a revolute joint, ``theta = q + offset`` and, for a prismatic one,
+``d = q + offset``. Lengths in metres, angles in radians.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from labkit.errors import InputError
+
+__all__ = ["Link", "RevoluteDH", "PrismaticDH", "RevoluteMDH", "PrismaticMDH"]
+
+
+@dataclass(frozen=True)
+class Link:
+    """One joint and the link after it.
+
+    Attributes
+    ----------
+    a, alpha, d, theta : float
+        DH parameters (m, rad). The one the joint drives (theta for revolute,
+        d for prismatic) is a constant ignored in favour of ``q + offset``.
+    offset : float
+        Added to the joint variable (rad or m).
+    qlim : (float, float) or None
+        Joint range (rad or m); ``None`` for unlimited.
+    revolute : bool
+        True for a revolute joint, False for prismatic.
+    mdh : bool
+        True for modified (Craig) DH, False for standard DH.
+    """
+
+    a: float = 0.0
+    alpha: float = 0.0
+    d: float = 0.0
+    theta: float = 0.0
+    offset: float = 0.0
+    qlim: tuple | None = None
+    revolute: bool = True
+    mdh: bool = False
+    name: str = ""
+
+    def __post_init__(self):
+        for field in ("a", "alpha", "d", "theta", "offset"):
+            v = getattr(self, field)
+            if not np.isfinite(v):
+                raise InputError(f"Link {field} must be finite; got {v}")
+        if self.qlim is not None:
+            lo, hi = (float(v) for v in self.qlim)
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+                raise InputError(f"Link qlim must be finite (low, high) with low < high; got {self.qlim}")
+            object.__setattr__(self, "qlim", (lo, hi))
+
+    def A(self, q):
+        """Link transform(s) for joint value(s) ``q``: scalar -> (4, 4), shape (N,) -> (N, 4, 4)."""
+        q = np.asarray(q, dtype=float)
+        out = link_transforms(self, q.reshape(-1))
+        return out[0] if q.ndim == 0 else out
+
+
+def link_transforms(link, q):
+    """Vectorised link transforms for a 1-D array of joint values ``q`` -> ``(N, 4, 4)``."""
+    if link.revolute:
+        th = q + link.offset
+        d = np.full_like(q, link.d)
+    else:
+        th = np.full_like(q, link.theta)
+        d = q + link.offset
+    ct, st = np.cos(th), np.sin(th)
+    ca, sa = np.cos(link.alpha), np.sin(link.alpha)
+    T = np.zeros((q.shape[0], 4, 4))
+    T[:, 3, 3] = 1.0
+    if link.mdh:
+        T[:, 0, 0] = ct
+        T[:, 0, 1] = -st
+        T[:, 0, 3] = link.a
+        T[:, 1, 0] = st * ca
+        T[:, 1, 1] = ct * ca
+        T[:, 1, 2] = -sa
+        T[:, 1, 3] = -sa * d
+        T[:, 2, 0] = st * sa
+        T[:, 2, 1] = ct * sa
+        T[:, 2, 2] = ca
+        T[:, 2, 3] = ca * d
+    else:
+        T[:, 0, 0] = ct
+        T[:, 0, 1] = -st * ca
+        T[:, 0, 2] = st * sa
+        T[:, 0, 3] = link.a * ct
+        T[:, 1, 0] = st
+        T[:, 1, 1] = ct * ca
+        T[:, 1, 2] = -ct * sa
+        T[:, 1, 3] = link.a * st
+        T[:, 2, 1] = sa
+        T[:, 2, 2] = ca
+        T[:, 2, 3] = d
+    return T
+
+
+def RevoluteDH(d=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
+    """Revolute joint, standard DH (Robotics Toolbox name and argument order)."""
+    return Link(a=a, alpha=alpha, d=d, offset=offset, qlim=qlim, revolute=True, mdh=False, name=name)
+
+
+def PrismaticDH(theta=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
+    """Prismatic joint, standard DH."""
+    return Link(a=a, alpha=alpha, theta=theta, offset=offset, qlim=qlim, revolute=False, mdh=False, name=name)
+
+
+def RevoluteMDH(d=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
+    """Revolute joint, modified (Craig) DH: ``a`` and ``alpha`` are a_{j-1}, alpha_{j-1}."""
+    return Link(a=a, alpha=alpha, d=d, offset=offset, qlim=qlim, revolute=True, mdh=True, name=name)
+
+
+def PrismaticMDH(theta=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
+    """Prismatic joint, modified (Craig) DH."""
+    return Link(a=a, alpha=alpha, theta=theta, offset=offset, qlim=qlim, revolute=False, mdh=True, name=name)

@@ -1,0 +1,172 @@
+"""Rotation helpers on top of :class:`scipy.spatial.transform.Rotation`.
+
+Conventions are explicit at every boundary:
+
+- Euler angles: ``seq`` as in scipy — lower case ``"xyz"`` means rotations
+  about the *fixed* (extrinsic) axes, upper case ``"XYZ"`` about the moving
+  (intrinsic) axes. Angles in radians unless ``degrees=True``.
+- Quaternions: ``order="wxyz"`` (scalar first, as in seed 001 §3.3.7 and the
+  Franka/ROS-free literature) or ``order="xyzw"`` (scalar last, scipy and ROS).
+  The default is ``"wxyz"``; returned quaternions have a non-negative scalar part.
+"""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from labkit.errors import InputError
+
+__all__ = [
+    "euler_to_quat", "quat_to_euler", "quat_to_matrix", "matrix_to_quat",
+    "euler_to_matrix", "matrix_to_euler", "rotvec_from_matrix",
+    "rotx", "roty", "rotz", "transl", "make_pose",
+]
+
+_ORDERS = ("wxyz", "xyzw")
+
+
+def _check_order(order):
+    if order not in _ORDERS:
+        raise InputError(f"quaternion order must be 'wxyz' or 'xyzw'; got {order!r}")
+
+
+def _canonical(qxyzw):
+    return np.where(qxyzw[..., 3:4] < 0, -qxyzw, qxyzw)
+
+
+def _to_order(qxyzw, order):
+    q = _canonical(qxyzw)
+    return q if order == "xyzw" else np.concatenate([q[..., 3:], q[..., :3]], axis=-1)
+
+
+def _from_order(q, order):
+    q = np.asarray(q, dtype=float)
+    if q.shape[-1] != 4:
+        raise InputError(f"quaternion must have 4 components (shape (4,) or (N, 4)); got shape {q.shape}")
+    if not np.isfinite(q).all():
+        raise InputError("quaternion holds NaN or inf")
+    norm = np.linalg.norm(q, axis=-1)
+    if (norm < 1e-12).any():
+        raise InputError("quaternion has zero norm; a rotation needs a non-zero quaternion")
+    return q if order == "xyzw" else np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
+
+
+def _angles(angles, degrees):
+    a = np.asarray(angles, dtype=float)
+    if a.shape[-1] != 3 or not np.isfinite(a).all():
+        raise InputError(f"Euler angles must be 3 finite values (shape (3,) or (N, 3)); got shape {a.shape}")
+    return a
+
+
+def euler_to_quat(angles, seq="xyz", degrees=False, order="wxyz"):
+    """Euler angles (3,) or (N, 3) -> unit quaternion(s) (4,) or (N, 4) in ``order``.
+
+    Example (seed 001 §3.3.7): ``euler_to_quat([170, 80, 30], "xyz", degrees=True)``
+    gives (w, x, y, z) ≈ (0.230, 0.723, 0.252, -0.601); the thesis prints +0.601,
+    a sign slip (recompute z = c1 c2 s3 - s1 s2 c3 with the half angles).
+    """
+    _check_order(order)
+    q = Rotation.from_euler(seq, _angles(angles, degrees), degrees=degrees).as_quat()
+    return _to_order(q, order)
+
+
+def quat_to_euler(q, seq="xyz", degrees=False, order="wxyz"):
+    """Quaternion(s) in ``order`` -> Euler angles (3,) or (N, 3)."""
+    _check_order(order)
+    return Rotation.from_quat(_from_order(q, order)).as_euler(seq, degrees=degrees)
+
+
+def quat_to_matrix(q, order="wxyz"):
+    """Quaternion(s) in ``order`` -> rotation matrix (3, 3) or (N, 3, 3)."""
+    _check_order(order)
+    return Rotation.from_quat(_from_order(q, order)).as_matrix()
+
+
+def matrix_to_quat(R, order="wxyz"):
+    """Rotation matrix (3, 3) or (N, 3, 3) -> unit quaternion(s) in ``order``."""
+    _check_order(order)
+    R = np.asarray(R, dtype=float)
+    if R.shape[-2:] != (3, 3) or not np.isfinite(R).all():
+        raise InputError(f"rotation matrix must be finite with shape (3, 3) or (N, 3, 3); got {R.shape}")
+    return _to_order(Rotation.from_matrix(R).as_quat(), order)
+
+
+def euler_to_matrix(angles, seq="xyz", degrees=False):
+    """Euler angles -> rotation matrix (3, 3) or (N, 3, 3)."""
+    return Rotation.from_euler(seq, _angles(angles, degrees), degrees=degrees).as_matrix()
+
+
+def matrix_to_euler(R, seq="xyz", degrees=False):
+    """Rotation matrix -> Euler angles (3,) or (N, 3)."""
+    return Rotation.from_matrix(np.asarray(R, dtype=float)).as_euler(seq, degrees=degrees)
+
+
+def rotvec_from_matrix(R):
+    """Rotation vector (axis * angle, rad) of rotation matrices ``(..., 3, 3)`` -> ``(..., 3)``.
+
+    Plain numpy (no orthonormalisation), fast enough to sit inside an IK loop;
+    exact near 0 and near pi, where the skew-symmetric part vanishes.
+    """
+    R = np.asarray(R, dtype=float)
+    w = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
+    c = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)
+    s = np.linalg.norm(w, axis=-1) / 2
+    th = np.arctan2(s, c)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = np.where(s > 1e-7, th / np.where(s > 0, 2 * s, 1.0), 0.5)
+    out = w * k[..., None]
+    near_pi = (s <= 1e-7) & (c < 0)
+    if np.any(near_pi):
+        Rp = R[near_pi]
+        B = (Rp + np.eye(3)) / 2  # = a a^T at angle pi
+        j = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
+        col = np.take_along_axis(B, j[:, None, None].repeat(3, axis=1), axis=2)[..., 0]
+        axis = col / np.sqrt(np.maximum(col[np.arange(len(j)), j], 1e-300))[:, None]
+        wp = w[near_pi]
+        axis = np.where((np.einsum("ki,ki->k", axis, wp) < 0)[:, None], -axis, axis)
+        out[near_pi] = axis * th[near_pi][:, None]
+    return out
+
+
+def _elementary(axis, theta):
+    th = np.asarray(theta, dtype=float)
+    c, s = np.cos(th), np.sin(th)
+    R = np.zeros(th.shape + (3, 3))
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]
+    k = 3 - i - j
+    R[..., k, k] = 1
+    R[..., i, i] = c
+    R[..., j, j] = c
+    R[..., i, j] = -s
+    R[..., j, i] = s
+    return R
+
+
+def rotx(theta):
+    """Rotation matrix about x by ``theta`` rad: (3, 3), or (N, 3, 3) for an array."""
+    return _elementary("x", theta)
+
+
+def roty(theta):
+    """Rotation matrix about y by ``theta`` rad."""
+    return _elementary("y", theta)
+
+
+def rotz(theta):
+    """Rotation matrix about z by ``theta`` rad."""
+    return _elementary("z", theta)
+
+
+def make_pose(R=None, t=None):
+    """4x4 homogeneous transform from a rotation (3, 3) and a translation (3,), metres."""
+    T = np.eye(4)
+    if R is not None:
+        T[:3, :3] = np.asarray(R, dtype=float)
+    if t is not None:
+        T[:3, 3] = np.asarray(t, dtype=float)
+    return T
+
+
+def transl(x, y=None, z=None):
+    """Pure translation transform: ``transl(x, y, z)`` or ``transl([x, y, z])``."""
+    t = np.asarray(x, dtype=float) if y is None else np.array([x, y, z], dtype=float)
+    return make_pose(t=t)

@@ -1,0 +1,144 @@
+"""The desktop 3-DOF stepper arm of seed 000 (Table 3, eqs 8-15).
+
+Kinematic model (standard DH, metres/radians), joint variables as in the
+paper's IK (eqs 13-15): ``theta2 = 0`` holds the upper arm vertical and
+positive ``theta2``, ``theta3``, ``theta4`` all pitch the arm forward/down, so
+``theta4 = pi/2 - theta2 - theta3`` keeps the gripper link horizontal.
+
+====  ========  ======  =======  ========  ==================
+link  d (m)     a (m)   alpha    offset    range (Table 3)
+====  ========  ======  =======  ========  ==================
+1     0.103     0       -pi/2    0         -135 .. 135 deg
+2     0         0.140   0        -pi/2     -15 .. 80 deg
+3     0         0.160   0        0         -20 .. 95 deg
+4     0         0.070   0        0         -90 .. 90 deg
+====  ========  ======  =======  ========  ==================
+
+Table 3's extracted twist column reads (0, 90, 0, 0) deg, i.e. Craig-style
+alpha_{i-1}, and its link-length columns were lost; in standard DH the twist
+sits on link 1, and its sign (-90 deg) is the one that makes positive theta2
+pitch forward as eqs 13-15 require (with +90 deg every pitch joint would turn
+the other way and the ranges of Table 3 would not fit the paper's IK).
+The text names the second link length "b2 = 160 mm"; it is a2.
+"""
+
+import numpy as np
+
+from labkit.kinematics import Chain, RevoluteDH
+from labkit.kinematics._checks import as_points
+from labkit.robots._analytic import Failures, limit_error, reach_error
+
+__all__ = ["DesktopArm", "desktop_arm", "DESKTOP_ARM"]
+
+#: seed 000 Table 3 dimensions (m) and joint ranges (deg)
+DESKTOP_ARM = {
+    "d1": 0.103, "a1": 0.140, "a2": 0.160, "a3": 0.070,
+    "qlim_deg": ((-135, 135), (-15, 80), (-20, 95), (-90, 90)),
+}
+
+
+class DesktopArm(Chain):
+    """Seed 000's desktop arm: a :class:`Chain` plus its geometric IK."""
+
+    def __init__(self, d1=DESKTOP_ARM["d1"], a1=DESKTOP_ARM["a1"], a2=DESKTOP_ARM["a2"],
+                 a3=DESKTOP_ARM["a3"], qlim_deg=DESKTOP_ARM["qlim_deg"]):
+        lim = [tuple(np.radians(r)) for r in qlim_deg]
+        links = [
+            RevoluteDH(d=d1, alpha=-np.pi / 2, qlim=lim[0], name="base"),
+            RevoluteDH(a=a1, offset=-np.pi / 2, qlim=lim[1], name="shoulder"),
+            RevoluteDH(a=a2, qlim=lim[2], name="elbow"),
+            RevoluteDH(a=a3, qlim=lim[3], name="gripper_pitch"),
+        ]
+        qr = np.radians([0.0, 45.0, 75.0, -30.0])
+        super().__init__(links, name="desktop arm", qz=np.zeros(4), qr=qr)
+        self.d1, self.a1, self.a2, self.a3 = d1, a1, a2, a3
+
+    def ikine_geometric(self, p, elbow="up", errors="raise"):
+        """Joint angles that put the gripper centre at ``p`` (seed 000, eqs 8-15).
+
+        Parameters
+        ----------
+        p : array_like, shape (3,) or (N, 3)
+            Target position of the gripper centre in the base frame, metres.
+        elbow : {"up", "down"}
+            "up" is the paper's solution (eq 13 subtracts theta_BOA).
+        errors : {"raise", "mask"}
+            "raise": any failing target raises (for a batch the message names the
+            first failing index and the count; the exception's ``mask`` marks every
+            failing target). "mask": return ``(q, ok)`` with one flag per target,
+            failed rows of ``q`` set to NaN.
+
+        Returns
+        -------
+        q : ndarray, shape (4,) or (N, 4)
+            Joint angles in radians; ``q[..., 3]`` keeps the gripper link horizontal.
+
+        Raises
+        ------
+        UnreachableError
+            If the wrist point is farther than ``a1 + a2`` or nearer than ``|a1 - a2|``
+            (the message gives the distance and the reach).
+        JointLimitError
+            If a joint would leave its Table 3 range (names the joint, value and range).
+
+        Notes
+        -----
+        The wrist point A is the target pulled back horizontally by the gripper
+        link: ``x1 = hypot(x, y) - a3``, ``z1 = z - d1``. Eq 9 and eq 10 are
+        evaluated with atan2 so every quadrant is right. Eq 11 of the paper
+        writes arctan; the law of cosines gives arccos, used here.
+        """
+        if elbow not in ("up", "down"):
+            raise ValueError(f"elbow must be 'up' or 'down'; got {elbow!r}")
+        P, single = as_points(p, 3, "p")
+        x, y, z = P.T
+        L2, L3 = self.a1, self.a2
+        th1 = np.arctan2(y, x)                                   # eq 9
+        x1 = np.hypot(x, y) - self.a3
+        z1 = z - self.d1
+        D2 = x1 ** 2 + z1 ** 2
+        D = np.sqrt(D2)
+        fails = Failures(len(P))
+        lo, hi = abs(L2 - L3), L2 + L3
+        bad = (D > hi + 1e-12) | (D < lo - 1e-12)
+        fails.add(bad, lambda i: reach_error(self.name, P[i], D[i], lo, hi, "wrist distance from shoulder"))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            th_aoc = np.arctan2(z1, x1)                          # eq 10
+            th_boa = np.arccos(np.clip((L2 ** 2 + D2 - L3 ** 2) / (2 * L2 * D), -1, 1))   # eq 11 (arccos)
+            th_oba = np.arccos(np.clip((L2 ** 2 + L3 ** 2 - D2) / (2 * L2 * L3), -1, 1))  # eq 12
+        if elbow == "up":
+            th2 = np.pi / 2 - th_aoc - th_boa                    # eq 13
+            th3 = np.pi - th_oba                                 # eq 14
+        else:
+            th2 = np.pi / 2 - th_aoc + th_boa
+            th3 = -(np.pi - th_oba)
+        th4 = np.pi / 2 - th2 - th3                              # eq 15
+        q = np.stack([th1, th2, th3, th4], axis=1)
+        qlim = self.qlim
+        for j in range(4):
+            bad = (q[:, j] < qlim[0, j] - 1e-12) | (q[:, j] > qlim[1, j] + 1e-12)
+            fails.add(bad, lambda i, j=j: limit_error(self.name, j, q[i, j], qlim[0, j], qlim[1, j]))
+        return fails.finish(q, single, errors)
+
+    def sample_workspace(self, n, seed=None, return_q=False):
+        """``n`` random gripper positions (n, 3) the arm reaches with the gripper link horizontal.
+
+        Joint angles are drawn uniformly inside Table 3's ranges for joints 1-3;
+        joint 4 follows from eq 15 and draws outside its range are rejected.
+        """
+        rng = np.random.default_rng(seed)
+        lo, hi = self.qlim
+        out = np.empty((0, 4))
+        while len(out) < n:
+            m = max(2 * (n - len(out)), 64)
+            q = lo + (hi - lo) * rng.random((m, 4))
+            q[:, 3] = np.pi / 2 - q[:, 1] - q[:, 2]
+            out = np.concatenate([out, q[(q[:, 3] >= lo[3]) & (q[:, 3] <= hi[3])]])
+        q = out[:n]
+        p = self.fkine(q)[:, :3, 3]
+        return (p, q) if return_q else p
+
+
+def desktop_arm():
+    """Seed 000's desktop arm with Table 3's dimensions and ranges."""
+    return DesktopArm()

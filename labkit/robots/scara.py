@@ -1,0 +1,265 @@
+"""The small parallel (five-bar) SCARA of seed 002.
+
+Geometry (seed 002 Fig 2): motors O_L = (-e, 0) and O_R = (e, 0); proximal
+arms of length l1 at angles phi_L, phi_R from the x axis put the elbows at
+A_L = O_L + l1 (cos phi_L, sin phi_L) and A_R = O_R + l1 (cos phi_R, sin phi_R);
+distal arms of length l2 meet at the tool centre point (TCP). All lengths in
+metres, angles in radians, positions ``(..., 2)`` as (x, y).
+"""
+
+import numpy as np
+
+from labkit.errors import InputError
+from labkit.robots._analytic import Failures, limit_error, reach_error
+
+__all__ = ["ParallelScara"]
+
+
+def _xy(p, name):
+    try:
+        a = np.asarray(p, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be numeric with shape (..., 2); got {p!r}") from exc
+    if a.ndim == 0 or a.shape[-1] != 2:
+        raise InputError(f"{name} must have shape (2,) or (..., 2); got shape {a.shape}")
+    if a.size == 0:
+        raise InputError(f"{name} is empty (shape {a.shape}); give at least one point")
+    if not np.isfinite(a).all():
+        raise InputError(f"{name} holds NaN or inf; all values must be finite")
+    return a
+
+
+def _angle_between(u, v):
+    """Unsigned angle between 2-D vectors (..., 2), in [0, pi]."""
+    cross = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    return np.abs(np.arctan2(cross, np.einsum("...i,...i->...", u, v)))
+
+
+class ParallelScara:
+    """Seed 002's parallel SCARA: closed-form IK (eq 1), FK by circle intersection, workspace.
+
+    Parameters
+    ----------
+    l1, l2 : float
+        Proximal and distal arm lengths (m); the paper's 75 mm and 95 mm.
+    e : float
+        Half the distance between the motor axes (m); 22.5 mm.
+    qlim : ((lo_L, hi_L), (lo_R, hi_R))
+        Motor ranges (rad) that keep the proximal arms off the body (seed 002 §2).
+    min_distal_angle, min_elbow_angle : float
+        Collision margins (rad): the angle between the two distal arms at the
+        TCP, and between proximal and distal arm at each elbow (0.51 and 0.37 rad).
+    """
+
+    def __init__(self, l1=0.075, l2=0.095, e=0.0225, qlim=((0.62, 3.87), (-0.73, 2.51)),
+                 min_distal_angle=0.51, min_elbow_angle=0.37):
+        for name, v in (("l1", l1), ("l2", l2), ("e", e)):
+            if not (np.isfinite(v) and v > 0):
+                raise InputError(f"{name} must be a positive length in metres; got {v!r}")
+        self.l1, self.l2, self.e = float(l1), float(l2), float(e)
+        self.qlim = np.array(qlim, dtype=float).T  # (2, 2): row 0 low, row 1 high; columns L, R
+        self.min_distal_angle = float(min_distal_angle)
+        self.min_elbow_angle = float(min_elbow_angle)
+        self.name = "parallel SCARA"
+        self.n = 2
+
+    def __repr__(self):
+        return f"ParallelScara(l1={self.l1}, l2={self.l2}, e={self.e})"
+
+    @property
+    def home(self):
+        """The paper's initial TCP position (x = 0, y = 29.3 mm), metres."""
+        return np.array([0.0, 0.0293])
+
+    # -- inverse kinematics ------------------------------------------------
+    def _ik_raw(self, P, branch):
+        x, y = P[..., 0], P[..., 1]
+        l1, l2, e = self.l1, self.l2, self.e
+        rR = np.hypot(x - e, y)
+        rL = np.hypot(x + e, y)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cR = (rR ** 2 + l1 ** 2 - l2 ** 2) / (2 * l1 * rR)
+            cL = (rL ** 2 + l1 ** 2 - l2 ** 2) / (2 * l1 * rL)
+        sign = 1.0 if branch == "out" else -1.0
+        phi_R = np.arctan2(y, x - e) - sign * np.arccos(np.clip(cR, -1, 1))
+        phi_L = np.arctan2(y, x + e) + sign * np.arccos(np.clip(cL, -1, 1))
+        return np.stack([phi_L, phi_R], axis=-1), rL, rR
+
+    def ikine(self, p, branch="out", errors="raise", check_workspace=True):
+        """Motor angles (phi_L, phi_R) that put the TCP at ``p`` (seed 002 eq 1).
+
+        Parameters
+        ----------
+        p : array_like, shape (2,) or (..., 2)
+            TCP position(s) (x, y), metres.
+        branch : {"out", "in"}
+            Assembly branch: "out" (the paper's eq 1, elbows outside the TCP) or "in".
+        errors : {"raise", "mask"}
+            As in :meth:`DesktopArm.ikine_geometric`: raise on the first failing
+            target (``exc.mask`` marks all) or return ``(phi, ok)``, failed rows NaN.
+        check_workspace : bool
+            Also refuse targets that break a motor range or a collision margin
+            (see :meth:`in_workspace`); reachability is always checked.
+
+        Returns
+        -------
+        phi : ndarray, shape (2,) or (..., 2)
+
+        Notes
+        -----
+        Eq 1 prints "cos" in front of the fraction; it is arccos (law of cosines
+        in the triangle O, A, TCP). The result is wrapped to lie inside the motor
+        ranges by multiples of 2 pi where that is possible.
+        """
+        if branch not in ("out", "in"):
+            raise InputError(f"branch must be 'out' or 'in'; got {branch!r}")
+        P = _xy(p, "p")
+        shape = P.shape[:-1]
+        Pf = P.reshape(-1, 2)
+        phi, rL, rR = self._ik_raw(Pf, branch)
+        lo_r, hi_r = abs(self.l1 - self.l2), self.l1 + self.l2
+        fails = Failures(len(Pf))
+        for r, side in ((rL, "left"), (rR, "right")):
+            bad = (r > hi_r + 1e-12) | (r < lo_r - 1e-12)
+            fails.add(bad, lambda i, r=r, side=side: reach_error(
+                self.name, Pf[i], r[i], lo_r, hi_r, f"distance from the {side} motor axis"))
+        # wrap each angle by 2 pi into its motor range when one of the copies fits
+        mid = self.qlim.mean(axis=0)
+        phi = phi - 2 * np.pi * np.round((phi - mid) / (2 * np.pi))
+        if check_workspace:
+            for j in range(2):
+                bad = (phi[:, j] < self.qlim[0, j] - 1e-12) | (phi[:, j] > self.qlim[1, j] + 1e-12)
+                fails.add(bad, lambda i, j=j: limit_error(
+                    self.name, j, phi[i, j], self.qlim[0, j], self.qlim[1, j], unit="rad"))
+            ang = self.arm_angles(phi)
+            for key, limit, what in (("distal", self.min_distal_angle, "the distal arms would collide"),
+                                     ("elbow_L", self.min_elbow_angle, "left arms would collide at the elbow"),
+                                     ("elbow_R", self.min_elbow_angle, "right arms would collide at the elbow")):
+                bad = ang[key] < limit - 1e-12
+                fails.add(bad, lambda i, key=key, limit=limit, what=what: _margin_error(
+                    self.name, Pf[i], what, ang[key][i], limit))
+            side = self._tcp_side(phi, Pf)
+            fails.add(side <= 0, lambda i: _margin_error(
+                self.name, Pf[i], "the TCP would be on the base side of the elbows (other working mode)", 0, 0))
+        single = P.ndim == 1
+        out = fails.finish(phi, single, errors)
+        if single or len(shape) == 1:
+            return out
+        if errors == "mask":
+            return out[0].reshape(shape + (2,)), out[1].reshape(shape)
+        return out.reshape(shape + (2,))
+
+    # -- forward kinematics -----------------------------------------------
+    def elbows(self, phi):
+        """Elbow positions A_L, A_R, each ``(..., 2)``, for motor angles ``phi`` (..., 2)."""
+        phi = _xy(phi, "phi")
+        c, s = np.cos(phi), np.sin(phi)
+        AL = np.stack([-self.e + self.l1 * c[..., 0], self.l1 * s[..., 0]], axis=-1)
+        AR = np.stack([self.e + self.l1 * c[..., 1], self.l1 * s[..., 1]], axis=-1)
+        return AL, AR
+
+    def fkine(self, phi):
+        """TCP position ``(..., 2)`` for motor angles ``(..., 2)`` (phi_L, phi_R), closed form.
+
+        The TCP is where the circles of radius l2 around the two elbows meet, on
+        the side away from the motors (to the left of A_L -> A_R, the working
+        mode of the paper's robot). Seed 002's eqs 2-3 have sign slips; this is
+        derived from the geometry directly.
+
+        Raises
+        ------
+        UnreachableError
+            If the elbows are farther apart than 2 l2 (the arms cannot close).
+        """
+        AL, AR = self.elbows(phi)
+        d_vec = AR - AL
+        d = np.linalg.norm(d_vec, axis=-1)
+        h2 = self.l2 ** 2 - (d / 2) ** 2
+        if (h2 < -1e-15).any() or (d < 1e-12).any():
+            from labkit.errors import UnreachableError
+            bad = np.nonzero(((h2 < -1e-15) | (d < 1e-12)).reshape(-1))[0]
+            raise UnreachableError(
+                f"{self.name}: motor angles {np.asarray(phi).reshape(-1, 2)[bad[0]].tolist()} rad put the elbows "
+                f"{d.reshape(-1)[bad[0]]:.4f} m apart; the distal arms close only up to 2*l2 = {2 * self.l2:.4f} m "
+                f"(and not at 0)", mask=(h2 < -1e-15) | (d < 1e-12))
+        h = np.sqrt(np.maximum(h2, 0.0))
+        n = np.stack([-d_vec[..., 1], d_vec[..., 0]], axis=-1) / d[..., None]
+        return (AL + AR) / 2 + h[..., None] * n
+
+    def _tcp_side(self, phi, P):
+        AL, AR = self.elbows(phi)
+        u, v = AR - AL, P - AL
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    def arm_angles(self, phi, p=None):
+        """Angles that the collision margins limit, for motor angles ``phi`` (..., 2).
+
+        Returns a dict of arrays (rad): ``distal`` (between the distal arms at the
+        TCP), ``elbow_L`` and ``elbow_R`` (between proximal and distal arm at
+        each elbow). Seed 002 lists these limits with their operators lost in
+        extraction; in the paper's branch they read ``pi - gamma_L - gamma_R >= 0.51``,
+        ``gamma_R + phi_R >= 0.37`` and ``gamma_L + pi - phi_L >= 0.37``, where
+        gamma_L, gamma_R are the distal arms' angles as in eq 3.
+        """
+        AL, AR = self.elbows(phi)
+        if p is None:
+            with np.errstate(invalid="ignore"):
+                d = np.linalg.norm(AR - AL, axis=-1)
+                h = np.sqrt(np.maximum(self.l2 ** 2 - (d / 2) ** 2, 0))
+                n = np.stack([-(AR - AL)[..., 1], (AR - AL)[..., 0]], axis=-1) / np.maximum(d, 1e-300)[..., None]
+                p = (AL + AR) / 2 + h[..., None] * n
+        OL = np.array([-self.e, 0.0])
+        OR = np.array([self.e, 0.0])
+        return {
+            "distal": _angle_between(AL - p, AR - p),
+            "elbow_L": _angle_between(OL - AL, p - AL),
+            "elbow_R": _angle_between(OR - AR, p - AR),
+        }
+
+    # -- workspace ------------------------------------------------------------
+    def in_workspace(self, p, branch="out"):
+        """Boolean ``(...)``: reachable, inside both motor ranges, clear of every collision margin."""
+        _, ok = self.ikine(p, branch=branch, errors="mask")
+        return ok
+
+    def workspace_map(self, xlim=(-0.2, 0.2), ylim=(-0.05, 0.2), resolution=0.002, branch="out"):
+        """Grid for plotting the workspace: ``(X, Y, inside)``, each of shape (ny, nx), metres."""
+        if not resolution > 0:
+            raise InputError(f"resolution must be a positive step in metres; got {resolution!r}")
+        xs = np.arange(xlim[0], xlim[1] + resolution / 2, resolution)
+        ys = np.arange(ylim[0], ylim[1] + resolution / 2, resolution)
+        X, Y = np.meshgrid(xs, ys)
+        inside = self.in_workspace(np.stack([X, Y], axis=-1), branch=branch)
+        return X, Y, inside
+
+    def sample_workspace(self, n, seed=None, branch="out"):
+        """``n`` random TCP positions (n, 2) inside the workspace (rejection sampling)."""
+        rng = np.random.default_rng(seed)
+        reach = self.l1 + self.l2
+        out = np.empty((0, 2))
+        while len(out) < n:
+            m = max(4 * (n - len(out)), 256)
+            P = np.column_stack([rng.uniform(-reach, reach, m), rng.uniform(-0.02, reach, m)])
+            out = np.concatenate([out, P[self.in_workspace(P, branch=branch)]])
+        return out[:n]
+
+    def jacobian(self, phi):
+        """d(TCP)/d(phi), shape (..., 2, 2), by implicit differentiation of the loop closure."""
+        AL, AR = self.elbows(phi)
+        P = self.fkine(phi)
+        phi = np.asarray(phi, dtype=float)
+        # constraints |P - A_k|^2 = l2^2  ->  (P - A_k) . dP = (P - A_k) . dA_k/dphi_k dphi_k
+        uL, uR = P - AL, P - AR
+        dAL = self.l1 * np.stack([-np.sin(phi[..., 0]), np.cos(phi[..., 0])], axis=-1)
+        dAR = self.l1 * np.stack([-np.sin(phi[..., 1]), np.cos(phi[..., 1])], axis=-1)
+        A = np.stack([uL, uR], axis=-2)
+        B = np.zeros(A.shape)
+        B[..., 0, 0] = np.einsum("...i,...i->...", uL, dAL)
+        B[..., 1, 1] = np.einsum("...i,...i->...", uR, dAR)
+        return np.linalg.solve(A, B)
+
+
+def _margin_error(robot, p, what, value, limit):
+    from labkit.errors import UnreachableError
+    extra = f" ({value:.3f} rad < {limit:.2f} rad)" if limit else ""
+    return UnreachableError(f"{robot}: target {np.round(p, 6).tolist()} m: {what}{extra}")
