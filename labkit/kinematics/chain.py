@@ -246,12 +246,17 @@ class Chain:
         z = axes[:, :, :3, 2]
         o = axes[:, :, :3, 3]
         pe = Te[:, None, :3, 3]
-        rev = self.revolute
-        J = np.zeros((F.shape[0], 6, self.n))
-        Jv = np.where(rev[None, :, None], np.cross(z, pe - o), z)
-        Jw = np.where(rev[None, :, None], z, 0.0)
-        J[:, :3] = np.swapaxes(Jv, 1, 2)
-        J[:, 3:] = np.swapaxes(Jw, 1, 2)
+        r = pe - o
+        J = np.empty((F.shape[0], 6, self.n))
+        # z x r written out: np.cross costs more than the rest of the Jacobian for small batches
+        J[:, 0] = z[..., 1] * r[..., 2] - z[..., 2] * r[..., 1]
+        J[:, 1] = z[..., 2] * r[..., 0] - z[..., 0] * r[..., 2]
+        J[:, 2] = z[..., 0] * r[..., 1] - z[..., 1] * r[..., 0]
+        J[:, 3:] = np.swapaxes(z, 1, 2)
+        if not self._rev.all():
+            pr = ~self._rev
+            J[:, :3, pr] = J[:, 3:, pr]
+            J[:, 3:, pr] = 0.0
         return J, Te
 
     def jacob0(self, q):

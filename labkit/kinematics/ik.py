@@ -1,7 +1,7 @@
 """Numerical inverse kinematics for any :class:`~labkit.kinematics.chain.Chain`.
 
-Levenberg-Marquardt in Sugihara's form (damping ``lambda = E + lambda_bar``,
-``E = e^T W e / 2``), vectorised over a batch of targets: every target is
+Levenberg-Marquardt with error-dependent damping in the manner of Sugihara
+(``lambda = s E + lambda_bar``, ``E = e^T W e / 2``), vectorised over a batch of targets: every target is
 iterated at once, converged targets drop out, targets that stall restart from
 a random configuration inside ``qlim``. Joint limits are enforced by
 projection after each step (revolute joints first wrapped by 2*pi towards the
@@ -82,6 +82,17 @@ def _project(chain, q, lo, hi, mid):
     return q
 
 
+def _nearest(Ta, Tb, chunk=256):
+    """Index into Tb of the pose nearest each pose of Ta (position in m + 0.1 m per rad of rotation)."""
+    out = np.empty(len(Ta), dtype=int)
+    for i in range(0, len(Ta), chunk):
+        A = Ta[i:i + chunk]
+        dp = np.linalg.norm(A[:, None, :3, 3] - Tb[None, :, :3, 3], axis=-1)
+        cos = (np.einsum("aij,bij->ab", A[:, :3, :3], Tb[:, :3, :3]) - 1) / 2
+        out[i:i + chunk] = np.argmin(dp + 0.1 * np.arccos(np.clip(cos, -1, 1)), axis=1)
+    return out
+
+
 def _random_start(chain, rng, count, joint_limits):
     if joint_limits:
         return chain.random_q(count, seed=rng)
@@ -89,7 +100,7 @@ def _random_start(chain, rng, count, joint_limits):
 
 
 def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
-             ptol=1e-6, rtol=1e-6, lambda_bar=1e-5, seed=None, joint_limits=True, restart_width=8):
+             ptol=1e-6, rtol=1e-6, lambda_bar=1e-5, lambda_scale=0.1, seed=None, joint_limits=True, restart_width=8):
     """Joint values that put the chain's tool at the target pose(s).
 
     Parameters
@@ -110,8 +121,9 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     ptol, rtol : float
         Verification tolerances: position error (m) and rotation-vector
         components (rad) that ``success`` accepts.
-    lambda_bar : float
-        Constant part of Sugihara's damping.
+    lambda_bar, lambda_scale : float
+        Damping ``lambda = lambda_scale * E + lambda_bar`` (Sugihara 2011 uses
+        scale 1; 0.1 converges in fewer steps from random starts on the Panda).
     seed : int or None
         Seed of the random restarts (same seed, same answers).
     joint_limits : bool
@@ -151,14 +163,21 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     # target starts with one; a target whose candidates all stalled gets
     # ``restart_width`` new random ones at once, so restarts cost rounds in
     # parallel rather than one after another.
-    ct = np.arange(N)
-    cq = _project(chain, q_start, lo, hi, mid)
-    cit = np.zeros(N, dtype=int)
-    q = cq.copy()                      # answer per target (best seen where it failed)
+    # Small batches are bound by rounds, not arithmetic: they start wide at once.
+    width0 = restart_width if N * restart_width <= 64 else 1
+    ct = np.repeat(np.arange(N), width0)
+    cq = np.repeat(q_start, width0, axis=0)
+    if width0 > 1:
+        extra = np.ones(len(ct), dtype=bool)
+        extra[::width0] = False
+        cq[extra] = _random_start(chain, rng, int(extra.sum()), joint_limits)
+    cq = _project(chain, cq, lo, hi, mid)
+    cit = np.zeros(len(ct), dtype=int)
+    q = _project(chain, q_start.copy(), lo, hi, mid)  # answer per target (best seen where it failed)
     best_E = np.full(N, np.inf)
     solved = np.zeros(N, dtype=bool)
     iters = np.zeros(N, dtype=int)
-    searches = np.ones(N, dtype=int)
+    searches = np.full(N, width0)
     eye = np.eye(n)
     while ct.size:
         J, Te = chain._jacob0_frames(chain._frames(cq))
@@ -174,12 +193,13 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
             solved[ct[conv]] = True
         live = ~solved[ct] & (cit < ilimit)
         # targets left with no live candidate restart (up to slimit searches)
-        orphan = np.setdiff1d(ct[~live & ~solved[ct]], ct[live])
-        orphan = orphan[searches[orphan] < slimit]
+        present = np.bincount(ct, minlength=N) > 0
+        orphan = np.nonzero(present & ~solved & (np.bincount(ct[live], minlength=N) == 0)
+                            & (searches < slimit))[0]
         ct, cq, cit, J, e, E = ct[live], cq[live], cit[live], J[live], e[live], E[live]
         if ct.size:
             JtW = np.swapaxes(J, 1, 2) * w
-            A = JtW @ J + (E + lambda_bar)[:, None, None] * eye
+            A = JtW @ J + (lambda_scale * E + lambda_bar)[:, None, None] * eye
             g = np.einsum("kij,kj->ki", JtW, e)
             dq = np.linalg.solve(A, g[..., None])[..., 0]
             cq = _project(chain, cq + dq, lo, hi, mid)
@@ -188,9 +208,16 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
         if orphan.size:
             k = np.minimum(restart_width, slimit - searches[orphan])
             new_t = np.repeat(orphan, k)
+            new_q = _random_start(chain, rng, new_t.size, joint_limits)
+            done = np.nonzero(solved)[0]
+            if done.size:
+                # warm start: the first new candidate of each target starts from the
+                # answer of the nearest solved target (targets in a batch are often related)
+                first = np.concatenate([[0], np.cumsum(k)[:-1]])
+                new_q[first] = q[done[_nearest(Tt[orphan], Tt[done])]]
             searches[orphan] += k
             ct = np.concatenate([ct, new_t])
-            cq = np.concatenate([cq, _random_start(chain, rng, new_t.size, joint_limits)])
+            cq = np.concatenate([cq, new_q])
             cit = np.concatenate([cit, np.zeros(new_t.size, dtype=int)])
 
     # independent verification through the public FK

@@ -107,19 +107,23 @@ def rotvec_from_matrix(R):
     exact near 0 and near pi, where the skew-symmetric part vanishes.
     """
     R = np.asarray(R, dtype=float)
-    w = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
-    c = np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0)
-    s = np.linalg.norm(w, axis=-1) / 2
+    w = np.empty(R.shape[:-1])
+    w[..., 0] = R[..., 2, 1] - R[..., 1, 2]
+    w[..., 1] = R[..., 0, 2] - R[..., 2, 0]
+    w[..., 2] = R[..., 1, 0] - R[..., 0, 1]
+    c = np.clip((R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2] - 1) * 0.5, -1.0, 1.0)
+    s = 0.5 * np.sqrt(np.einsum("...i,...i->...", w, w))
     th = np.arctan2(s, c)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        k = np.where(s > 1e-7, th / np.where(s > 0, 2 * s, 1.0), 0.5)
+    small = s <= 1e-7
+    k = th / (2 * np.where(small, 1.0, s))
+    k[small] = 0.5  # first order: rotvec = w / 2
     out = w * k[..., None]
-    near_pi = (s <= 1e-7) & (c < 0)
-    if np.any(near_pi):
+    near_pi = small & (c < 0)
+    if near_pi.any():
         Rp = R[near_pi]
         B = (Rp + np.eye(3)) / 2  # = a a^T at angle pi
         j = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
-        col = np.take_along_axis(B, j[:, None, None].repeat(3, axis=1), axis=2)[..., 0]
+        col = B[np.arange(len(j)), :, j]
         axis = col / np.sqrt(np.maximum(col[np.arange(len(j)), j], 1e-300))[:, None]
         wp = w[near_pi]
         axis = np.where((np.einsum("ki,ki->k", axis, wp) < 0)[:, None], -axis, axis)
