@@ -115,8 +115,7 @@ def rotvec_from_matrix(R):
     s = 0.5 * np.sqrt(np.einsum("...i,...i->...", w, w))
     th = np.arctan2(s, c)
     small = s <= 1e-7
-    k = th / (2 * np.where(small, 1.0, s))
-    k[small] = 0.5  # first order: rotvec = w / 2
+    k = np.where(small, 0.5, th / (2 * np.where(small, 1.0, s)))  # small angle: rotvec = w / 2
     out = w * k[..., None]
     near_pi = small & (c < 0)
     if near_pi.any():
