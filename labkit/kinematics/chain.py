@@ -259,6 +259,34 @@ class Chain:
             J[:, 3:, pr] = 0.0
         return J, Te
 
+    def _jacob0_and_pose(self, qa):
+        """Geometric Jacobian (N, 6, n) and tool pose (N, 4, 4); skips 4x4 frames for big batches."""
+        N = qa.shape[0]
+        if N < 24:
+            return self._jacob0_frames(self._frames(qa))
+        cols = self._columns(qa, keep_all=True)
+        X, Y, Z, P = cols[-1]
+        Rt, pt = self.tool[:3, :3], self.tool[:3, 3]
+        # tool pose: columns R @ Rt and origin P + R @ pt
+        Xe = X * Rt[0, 0] + Y * Rt[1, 0] + Z * Rt[2, 0]
+        Ye = X * Rt[0, 1] + Y * Rt[1, 1] + Z * Rt[2, 1]
+        Ze = X * Rt[0, 2] + Y * Rt[1, 2] + Z * Rt[2, 2]
+        Pe = P + X * pt[0] + Y * pt[1] + Z * pt[2]
+        Te = self._stack_columns((Xe, Ye, Ze, Pe), np.empty((N, 4, 4)))
+        frames = cols[1:] if self._mdh else cols[:-1]
+        z = np.stack([f[2] for f in frames], axis=-1)       # (3, N, n)
+        r = Pe[:, :, None] - np.stack([f[3] for f in frames], axis=-1)
+        J = np.empty((N, 6, self.n))
+        J[:, 0] = (z[1] * r[2] - z[2] * r[1])
+        J[:, 1] = (z[2] * r[0] - z[0] * r[2])
+        J[:, 2] = (z[0] * r[1] - z[1] * r[0])
+        J[:, 3:] = np.moveaxis(z, 0, 1)
+        if not self._rev.all():
+            pr = ~self._rev
+            J[:, :3, pr] = J[:, 3:, pr]
+            J[:, 3:, pr] = 0.0
+        return J, Te
+
     def jacob0(self, q):
         """Geometric Jacobian in the world (base) frame.
 
@@ -269,7 +297,7 @@ class Chain:
             in rad/s, of the tool point, per unit joint rate.
         """
         qa, single = self._q(q)
-        J, _ = self._jacob0_frames(self._frames(qa))
+        J, _ = self._jacob0_and_pose(qa)
         return J[0] if single else J
 
     def jacobe(self, q):

@@ -180,7 +180,7 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     searches = np.full(N, width0)
     eye = np.eye(n)
     while ct.size:
-        J, Te = chain._jacob0_frames(chain._frames(cq))
+        J, Te = chain._jacob0_and_pose(cq)
         e = pose_error(Tt[ct], Te)
         E = 0.5 * np.einsum("ki,i,ki->k", e, w, e)
         better = E < best_E[ct]
