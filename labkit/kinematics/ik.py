@@ -1,13 +1,26 @@
 """Numerical inverse kinematics for any :class:`~labkit.kinematics.chain.Chain`.
 
 Levenberg-Marquardt with error-dependent damping in the manner of Sugihara
-(``lambda = s E + lambda_bar``, ``E = e^T W e / 2``), vectorised over a batch of targets: every target is
-iterated at once, converged targets drop out, targets that stall restart from
-a random configuration inside ``qlim``. Joint limits are enforced by
-projection after each step (revolute joints first wrapped by 2*pi towards the
-middle of their range). Success is decided afterwards, independently, by
-calling ``chain.fkine`` at the answer and comparing with the target, and by
-checking ``qlim``: it is never taken from the solver's own bookkeeping.
+(``lambda = s E + lambda_bar``, ``E = e^T W e / 2``), vectorised over a batch
+of targets. The solver iterates *candidates* (a target and a configuration)
+all at once:
+
+- a small batch starts ``restart_width`` candidates per target (rounds, not
+  arithmetic, bound its cost), a large one starts one per target;
+- a candidate that has converged solves its target and retires its siblings;
+- a candidate still far off (E > 1e-2) after a quarter of ``ilimit`` is
+  dropped, one that reaches ``ilimit`` is dropped unless it is already close
+  (E < 1e-8: slow linear convergence near a singular pose), then up to
+  ``4 * ilimit``;
+- a target left without candidates restarts with twice as many as the time
+  before (random inside ``qlim``; the first one warm-started from the answer
+  of the nearest solved target), up to ``slimit`` starts in all.
+
+Joint limits are enforced by projection after each step (revolute joints
+first wrapped by 2*pi towards the middle of their range). Success is decided
+afterwards, independently, by calling ``chain.fkine`` at the answer and
+comparing with the target, and by checking ``qlim``: it is never taken from
+the solver's own bookkeeping.
 """
 
 from dataclasses import dataclass
@@ -100,7 +113,7 @@ def _random_start(chain, rng, count, joint_limits):
 
 
 def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
-             ptol=1e-6, rtol=1e-6, lambda_bar=1e-5, lambda_scale=0.1, seed=None, joint_limits=True, restart_width=8):
+             ptol=1e-6, rtol=1e-6, lambda_bar=1e-5, lambda_scale=0.1, seed=None, joint_limits=True, restart_width=4):
     """Joint values that put the chain's tool at the target pose(s).
 
     Parameters
@@ -117,7 +130,9 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     ilimit, slimit : int
         Iterations per search, and searches (random restarts) per target.
     tol : float
-        Convergence threshold on the weighted error energy E = e^T W e / 2.
+        A search also stops once the weighted error energy E = e^T W e / 2 is below
+        ``tol``; it normally stops earlier, when every masked error component is
+        within half of ``ptol``/``rtol``.
     ptol, rtol : float
         Verification tolerances: position error (m) and rotation-vector
         components (rad) that ``success`` accepts.
@@ -147,6 +162,7 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
         if int(v) != v or v < 1:
             raise InputError(f"{name} must be a positive integer; got {v!r}")
     rng = np.random.default_rng(seed)
+    comp_tol = np.array([ptol] * 3 + [rtol] * 3)
     lim = chain.qlim if joint_limits else np.full((2, n), [[-np.inf], [np.inf]])
     lo, hi = lim
     mid = (lo + hi) / 2
@@ -178,6 +194,7 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     solved = np.zeros(N, dtype=bool)
     iters = np.zeros(N, dtype=int)
     searches = np.full(N, width0)
+    restarts = np.zeros(N, dtype=int)
     eye = np.eye(n)
     while ct.size:
         J, Te = chain._jacob0_and_pose(cq)
@@ -188,10 +205,14 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
             order = np.argsort(-E[better])  # so the smallest E is written last
             rows, tq = ct[better][order], cq[better][order]
             q[rows], best_E[rows] = tq, E[better][order]
-        conv = E < tol
+        conv = (E < tol) | ((np.abs(e) <= 0.5 * comp_tol) | (w == 0)).all(axis=1)
         if conv.any():
             solved[ct[conv]] = True
-        live = ~solved[ct] & (cit < ilimit)
+        # a candidate stops at ilimit unless it is already close (slow, linear convergence
+        # near a singular pose), which may go on to 4 * ilimit; one still far off after
+        # a quarter of ilimit is dropped early (it rarely converges)
+        live = (~solved[ct] & ((cit < ilimit) | ((E < 1e-8) & (cit < 4 * ilimit)))
+                & ~((cit == max(ilimit // 4, 1)) & (E > 1e-2)))
         # targets left with no live candidate restart (up to slimit searches)
         present = np.bincount(ct, minlength=N) > 0
         orphan = np.nonzero(present & ~solved & (np.bincount(ct[live], minlength=N) == 0)
@@ -206,7 +227,10 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
             cit += 1
             np.add.at(iters, ct, 1)
         if orphan.size:
-            k = np.minimum(restart_width, slimit - searches[orphan])
+            # each further restart of the same target doubles its width: hard targets get
+            # many parallel starts within a few rounds instead of a long sequential tail
+            k = np.minimum(restart_width * 2 ** np.minimum(restarts[orphan], 8), slimit - searches[orphan])
+            restarts[orphan] += 1
             new_t = np.repeat(orphan, k)
             new_q = _random_start(chain, rng, new_t.size, joint_limits)
             done = np.nonzero(solved)[0]
@@ -224,7 +248,6 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     Tq = chain.fkine(q)
     Tq = Tq[None] if Tq.ndim == 2 else Tq
     err = pose_error(Tt, Tq)
-    comp_tol = np.array([ptol] * 3 + [rtol] * 3)
     pose_ok = ((np.abs(err) <= comp_tol) | (w == 0)).all(axis=1)
     in_lim = ((q >= lim[0] - 1e-12) & (q <= lim[1] + 1e-12)).all(axis=1)
     success = pose_ok & in_lim
