@@ -15,6 +15,8 @@ import labkit
 _SUBCOMMANDS = [
     ("labkit.demo", "add_parser"),
     ("labkit.grading.cli", "add_parser"),
+    ("labkit.hardware.cli", "add_parser"),
+    ("labkit.viz.cli", "add_parser"),
 ]
 
 
