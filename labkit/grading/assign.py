@@ -1,0 +1,218 @@
+"""Solution notebook -> student notebook (``labkit assign``), as nbgrader does it.
+
+:func:`make_exercise` applies, cell by cell and in the same order, what
+nbgrader 0.9's ``generate_assignment`` applies (its ``LockCells``,
+``ClearSolutions``, ``ClearOutput``, ``ComputeChecksums``,
+``ClearHiddenTests``, ``ClearMarkScheme``, ``ComputeChecksums``
+preprocessors), so the output can be read by nbgrader and matches its
+release version cell for cell:
+
+- a solution region becomes ``# YOUR CODE HERE`` / ``raise NotImplementedError()``
+  at the indentation of its ``BEGIN SOLUTION`` line; an answer cell without
+  a region is replaced whole (markdown: ``YOUR ANSWER HERE``);
+- hidden test regions and mark-scheme regions are removed;
+- test cells are locked (``editable``/``deletable`` false), answer cells are
+  made undeletable;
+- outputs and execution counts are cleared (and the ``collapsed``/``scrolled``
+  metadata that go with them);
+- ``metadata.nbgrader`` is kept, plus the ``checksum`` and ``cell_type`` that
+  nbgrader's autograder uses to tell an untouched answer from an edited one.
+"""
+
+import copy
+import filecmp
+import hashlib
+import os
+import re
+import shutil
+
+from labkit.errors import NotebookError
+from labkit.grading import notebook as nbk
+
+__all__ = ["CODE_STUB", "TEXT_STUB", "checksum", "exercise_cell", "make_exercise", "assign",
+           "planned_files", "check_assign"]
+
+CODE_STUB = "# YOUR CODE HERE\nraise NotImplementedError()"
+TEXT_STUB = "YOUR ANSWER HERE"
+
+
+def checksum(cell):
+    """nbgrader's ``utils.compute_checksum`` of a cell (md5 hex digest)."""
+    m = hashlib.md5()
+    m.update(cell.source.encode("utf-8"))
+    m.update(cell.cell_type.encode("utf-8"))
+    m.update(str(nbk.is_grade(cell)).encode("utf-8"))
+    m.update(str(nbk.is_solution(cell)).encode("utf-8"))
+    m.update(str(nbk.is_locked(cell)).encode("utf-8"))
+    m.update(nbk.grade_id(cell).encode("utf-8"))
+    if nbk.is_grade(cell):
+        m.update(str(float(nbk.nbgrader_meta(cell)["points"])).encode("utf-8"))
+    return m.hexdigest()
+
+
+def _replace_regions(source, begin, end, stub_lines=None):
+    """Drop (or replace with ``stub_lines``, indented like the begin line) each region."""
+    out, inside, found = [], False, False
+    for line in source.split("\n"):
+        if begin in line:
+            if inside:
+                raise NotebookError(f"nested '{begin}' regions")
+            inside = found = True
+            if stub_lines is not None:
+                indent = re.match(r"\s*", line).group(0)
+                out += [indent + s for s in stub_lines]
+        elif end in line:
+            inside = False
+        elif not inside:
+            out.append(line)
+    if inside:
+        raise NotebookError(f"'{begin}' without '{end}'")
+    return "\n".join(out), found
+
+
+def exercise_cell(cell):
+    """The student version of one solution cell (a new cell; ``cell`` is untouched)."""
+    cell = copy.deepcopy(cell)
+    meta = cell.setdefault("metadata", {})
+    sol, grd = nbk.is_solution(cell), nbk.is_grade(cell)
+    # LockCells (defaults: lock solution, grade and read-only cells)
+    if sol:
+        meta["deletable"] = False
+    elif grd or nbk.is_locked(cell):
+        meta["deletable"] = False
+        meta["editable"] = False
+    # ClearSolutions
+    stub = CODE_STUB if cell.cell_type == "code" else TEXT_STUB
+    cell.source, replaced = _replace_regions(cell.source, nbk.BEGIN_SOLUTION, nbk.END_SOLUTION, stub.split("\n"))
+    if sol and not replaced:
+        cell.source = stub
+    # ClearOutput
+    if cell.cell_type == "code":
+        cell.outputs = []
+        cell.execution_count = None
+        meta.pop("collapsed", None)
+        meta.pop("scrolled", None)
+    # ClearHiddenTests, ClearMarkScheme
+    cell.source, _ = _replace_regions(cell.source, nbk.BEGIN_HIDDEN, nbk.END_HIDDEN)
+    cell.source, _ = _replace_regions(cell.source, nbk.BEGIN_MARK_SCHEME, nbk.END_MARK_SCHEME)
+    # ComputeChecksums
+    if grd or sol or nbk.is_locked(cell):
+        meta["nbgrader"]["checksum"] = checksum(cell)
+        meta["nbgrader"]["cell_type"] = cell.cell_type
+    return cell
+
+
+def make_exercise(nb, path="notebook"):
+    """The student notebook for solution notebook ``nb`` (a new notebook).
+
+    Raises
+    ------
+    NotebookError
+        If ``nb`` breaks the lab format (see :func:`labkit.grading.notebook.validate_notebook`);
+        the message lists every problem.
+    """
+    problems = nbk.validate_notebook(nb, path)
+    if problems:
+        raise NotebookError(f"{path} is not a valid lab notebook:\n  " + "\n  ".join(map(str, problems)))
+    out = copy.deepcopy(nb)
+    out.cells = [exercise_cell(c) for c in nb.cells]
+    out.metadata.pop("celltoolbar", None)
+    return out
+
+
+def _skip(name):
+    return name.startswith(".") or name in ("__pycache__",)
+
+
+def planned_files(solutions_dir):
+    """``{relative path: bytes}`` that ``labkit assign`` writes for ``solutions_dir``.
+
+    Notebooks become exercises; every other file (data) is copied as is;
+    hidden files and folders (``.gitkeep``, ``.ipynb_checkpoints``) are skipped.
+    """
+    if not os.path.isdir(solutions_dir):
+        raise NotebookError(f"{solutions_dir}: not a folder (labkit assign SOLUTIONS_DIR EXERCISES_DIR)")
+    plan = {}
+    for root, dirs, files in os.walk(solutions_dir):
+        dirs[:] = sorted(d for d in dirs if not _skip(d))
+        for name in sorted(files):
+            if _skip(name):
+                continue
+            src = os.path.join(root, name)
+            rel = os.path.relpath(src, solutions_dir).replace(os.sep, "/")
+            if name.endswith(".ipynb"):
+                plan[rel] = nbk.notebook_bytes(make_exercise(nbk.read_notebook(src), src))
+            else:
+                plan[rel] = src  # copied, compared by content
+    return plan
+
+
+def _existing(exercises_dir):
+    found = set()
+    for root, dirs, files in os.walk(exercises_dir):
+        dirs[:] = [d for d in dirs if not _skip(d)]
+        found |= {os.path.relpath(os.path.join(root, f), exercises_dir).replace(os.sep, "/")
+                  for f in files if not _skip(f)}
+    return found
+
+
+def check_assign(solutions_dir, exercises_dir):
+    """Differences between ``exercises_dir`` and what assign would write.
+
+    Returns
+    -------
+    drift : list of str
+        One line per file: ``missing``, ``differs`` or ``stale`` (in
+        ``exercises_dir`` with no source in ``solutions_dir``). Empty if in sync.
+    """
+    plan = planned_files(solutions_dir)
+    drift = []
+    for rel, content in plan.items():
+        dst = os.path.join(exercises_dir, rel)
+        if not os.path.isfile(dst):
+            drift.append(f"missing: {dst}")
+        elif isinstance(content, bytes):
+            with open(dst, "rb") as f:
+                if f.read() != content:
+                    drift.append(f"differs: {dst}")
+        elif not filecmp.cmp(content, dst, shallow=False):
+            drift.append(f"differs: {dst}")
+    if os.path.isdir(exercises_dir):
+        for rel in sorted(_existing(exercises_dir) - set(plan)):
+            drift.append(f"stale: {os.path.join(exercises_dir, rel)} (no source in {solutions_dir})")
+    return drift
+
+
+def assign(solutions_dir, exercises_dir, prune=False):
+    """Write the student version of every lab in ``solutions_dir`` into ``exercises_dir``.
+
+    Unchanged files are not rewritten. With ``prune=True`` files in
+    ``exercises_dir`` that have no source are deleted (hidden files are kept).
+
+    Returns
+    -------
+    written : list of str
+        The files written (or deleted, with ``prune``).
+    """
+    plan = planned_files(solutions_dir)
+    written = []
+    for rel, content in plan.items():
+        dst = os.path.join(exercises_dir, rel)
+        os.makedirs(os.path.dirname(dst) or ".", exist_ok=True)
+        if isinstance(content, bytes):
+            if os.path.isfile(dst):
+                with open(dst, "rb") as f:
+                    if f.read() == content:
+                        continue
+            from labkit.grading.results import atomic_write
+            atomic_write(dst, content)
+        else:
+            if os.path.isfile(dst) and filecmp.cmp(content, dst, shallow=False):
+                continue
+            shutil.copyfile(content, dst)
+        written.append(dst)
+    if prune and os.path.isdir(exercises_dir):
+        for rel in sorted(_existing(exercises_dir) - set(plan)):
+            os.remove(os.path.join(exercises_dir, rel))
+            written.append(os.path.join(exercises_dir, rel) + " (deleted)")
+    return written

@@ -1,0 +1,310 @@
+"""The lab notebook format: nbgrader v3 cell metadata, markers, validation.
+
+A lab is ``solutions/labNN_topic.ipynb``. Its graded cells carry nbgrader's
+schema-3 metadata (``metadata.nbgrader``)::
+
+    {"schema_version": 3, "grade": bool, "solution": bool, "locked": bool,
+     "task": false, "grade_id": "q1-tests", "points": 2}
+
+- *answer cells* (``solution=True``) hold ``### BEGIN SOLUTION`` /
+  ``### END SOLUTION`` regions (or are replaced whole);
+- *test cells* (``grade=True, solution=False``) hold asserts, optionally with
+  ``### BEGIN HIDDEN TESTS`` / ``### END HIDDEN TESTS`` regions;
+- *manually graded answers* have ``grade=True, solution=True``.
+
+Markers are recognised the way nbgrader does it (``ClearSolutions``,
+``ClearHiddenTests``, ``ClearMarkScheme``): a line that *contains* the
+delimiter text (``BEGIN SOLUTION`` ...) starts or ends a region.
+"""
+
+import json
+import os
+import re
+
+import nbformat
+
+from labkit.errors import NotebookError
+
+__all__ = [
+    "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN",
+    "Problem", "read_notebook", "write_notebook", "notebook_bytes",
+    "nbgrader_meta", "is_grade", "is_solution", "is_locked", "is_task", "is_test",
+    "grade_id", "points", "find_notebooks", "validate_notebook", "validate_paths",
+]
+
+BEGIN_SOLUTION, END_SOLUTION = "BEGIN SOLUTION", "END SOLUTION"
+BEGIN_HIDDEN, END_HIDDEN = "BEGIN HIDDEN TESTS", "END HIDDEN TESTS"
+BEGIN_MARK_SCHEME, END_MARK_SCHEME = "BEGIN MARK SCHEME", "END MARK SCHEME"
+_CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
+
+
+class Problem:
+    """One thing wrong with a notebook: where (path, cell index, grade_id) and what."""
+
+    def __init__(self, path, cell, grade_id, message):
+        self.path, self.cell, self.grade_id, self.message = str(path), cell, grade_id, message
+
+    def __str__(self):
+        where = self.path
+        if self.cell is not None:
+            where += f": cell {self.cell}"
+        if self.grade_id:
+            where += f" ({self.grade_id})"
+        return f"{where}: {self.message}"
+
+    __repr__ = __str__
+
+
+# --------------------------------------------------------------------------- I/O
+
+def read_notebook(path):
+    """Read an ``.ipynb`` file as an nbformat-4 notebook.
+
+    Raises
+    ------
+    NotebookError
+        If the file is missing, is not JSON, or is not a Jupyter notebook
+        (the message says which, and where the JSON broke).
+
+    Notes
+    -----
+    Notebooks older than nbformat 4.5 have no cell ids; nbformat would invent
+    random ones, so here they get stable ids (``cell-0``, ``cell-1`` ...)
+    instead, which keeps ``labkit assign`` byte-for-byte reproducible.
+    """
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as f:
+            raw = f.read()
+    except OSError as exc:
+        raise NotebookError(f"{path}: cannot read: {exc.strerror}") from None
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise NotebookError(f"{path}: not a notebook (not UTF-8 text)") from None
+    except json.JSONDecodeError as exc:
+        raise NotebookError(f"{path}: malformed JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    if not isinstance(data, dict) or "cells" not in data or "nbformat" not in data:
+        raise NotebookError(f"{path}: not a Jupyter notebook (a JSON object with 'cells' and 'nbformat' is needed)")
+    if data.get("nbformat") != 4:
+        raise NotebookError(f"{path}: nbformat {data.get('nbformat')} notebooks are not supported (4 is needed)")
+    had_ids = data.get("nbformat_minor", 0) >= 5
+    try:
+        nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
+    except Exception as exc:
+        raise NotebookError(f"{path}: not a valid notebook: {exc}") from None
+    if not had_ids:
+        for i, cell in enumerate(nb.cells):
+            cell["id"] = f"cell-{i}"
+    for i, cell in enumerate(nb.cells):
+        if "source" not in cell or "cell_type" not in cell:
+            raise NotebookError(f"{path}: cell {i} has no source or cell_type")
+    return nb
+
+
+def notebook_bytes(nb):
+    """The file content nbformat writes for ``nb`` (sorted keys, indent 1, final newline)."""
+    text = nbformat.writes(nb)
+    if not text.endswith("\n"):
+        text += "\n"
+    return text.encode("utf-8")
+
+
+def write_notebook(nb, path):
+    """Write ``nb`` to ``path`` (atomically, byte-for-byte reproducible)."""
+    from labkit.grading.results import atomic_write
+    atomic_write(path, notebook_bytes(nb))
+
+
+def find_notebooks(paths, what="notebook"):
+    """Expand files and folders into a sorted list of ``.ipynb`` paths.
+
+    Folders are searched recursively; ``.ipynb_checkpoints`` is skipped.
+
+    Raises
+    ------
+    NotebookError
+        If a path does not exist, or a folder holds no notebook.
+    """
+    found = []
+    for p in paths:
+        p = os.fspath(p)
+        if os.path.isdir(p):
+            inside = []
+            for root, dirs, files in os.walk(p):
+                dirs[:] = sorted(d for d in dirs if d not in (".ipynb_checkpoints", "__pycache__")
+                                 and not d.startswith("."))
+                inside += [os.path.join(root, f) for f in files if f.endswith(".ipynb")]
+            if not inside:
+                raise NotebookError(f"{p}: no .ipynb files in this folder (a {what} or a folder of them is needed)")
+            found += inside
+        elif os.path.isfile(p):
+            found.append(p)
+        else:
+            raise NotebookError(f"{p}: no such file or folder")
+    return sorted(dict.fromkeys(found))
+
+
+# ------------------------------------------------------------------ cell metadata
+
+def nbgrader_meta(cell):
+    """The cell's ``metadata.nbgrader`` dict (empty if none)."""
+    meta = cell.get("metadata", {}).get("nbgrader", {})
+    return meta if isinstance(meta, dict) else {}
+
+
+def is_grade(cell):
+    return bool(nbgrader_meta(cell).get("grade", False))
+
+
+def is_solution(cell):
+    return bool(nbgrader_meta(cell).get("solution", False))
+
+
+def is_task(cell):
+    return bool(nbgrader_meta(cell).get("task", False))
+
+
+def is_locked(cell):
+    """nbgrader's ``utils.is_locked``: test cells are always locked, answer cells never."""
+    meta = nbgrader_meta(cell)
+    if not meta or is_solution(cell):
+        return False
+    return True if is_grade(cell) else bool(meta.get("locked", False))
+
+
+def is_test(cell):
+    """An autograded test cell: ``grade=True, solution=False`` (a code cell)."""
+    return is_grade(cell) and not is_solution(cell)
+
+
+def grade_id(cell):
+    return nbgrader_meta(cell).get("grade_id")
+
+
+def points(cell):
+    """The cell's points as a float (0 if it has none)."""
+    try:
+        return float(nbgrader_meta(cell).get("points", 0) or 0)
+    except (TypeError, ValueError):
+        return 0.0
+
+
+# ------------------------------------------------------------------------ markers
+
+def marker_problems(source, begin, end):
+    """Messages for unbalanced or nested ``begin``/``end`` marker lines in ``source``."""
+    problems = []
+    open_line = None
+    for n, line in enumerate(source.split("\n"), 1):
+        if begin in line:
+            if open_line is not None:
+                problems.append(f"'{begin}' on line {n} is nested inside the region opened on line {open_line}")
+            open_line = n
+        elif end in line:
+            if open_line is None:
+                problems.append(f"'{end}' on line {n} has no matching '{begin}'")
+            open_line = None
+    if open_line is not None:
+        problems.append(f"'{begin}' on line {open_line} is never closed by '{end}'")
+    return problems
+
+
+def has_marker(source, begin):
+    return any(begin in line for line in source.split("\n"))
+
+
+# --------------------------------------------------------------------- validation
+
+def validate_notebook(nb, path="notebook", exercise=False):
+    """Check a lab notebook against the format; returns a list of :class:`Problem`.
+
+    Checks: a ``kernelspec``; nbgrader metadata of schema 3 with a
+    ``grade_id`` (a valid cell id, unique in the notebook) on every
+    nbgrader cell; ``points`` (a number >= 0) on every graded cell; balanced,
+    non-nested markers, each in the right kind of cell (solution regions in
+    answer cells, hidden tests in test cells, as nbgrader's
+    ``enforce_metadata`` demands); no committed outputs or execution counts.
+    With ``exercise=True`` (a generated student notebook) solution and hidden
+    test markers are problems wherever they are.
+    """
+    problems = []
+
+    def add(i, gid, msg):
+        problems.append(Problem(path, i, gid, msg))
+
+    if not nb.get("metadata", {}).get("kernelspec", {}).get("name"):
+        add(None, None, "no kernelspec in the notebook metadata (open it in Jupyter and pick a kernel, "
+                        "or add {\"kernelspec\": {\"name\": \"python3\", \"display_name\": \"Python 3\", "
+                        "\"language\": \"python\"}})")
+    seen = {}
+    n_graded = 0
+    for i, cell in enumerate(nb.cells):
+        raw = cell.get("metadata", {}).get("nbgrader")
+        meta = nbgrader_meta(cell)
+        gid = meta.get("grade_id")
+        src = cell.get("source", "")
+        if raw is not None and not isinstance(raw, dict):
+            add(i, None, "metadata.nbgrader is not an object")
+        if cell.get("outputs"):
+            add(i, gid, "has committed outputs (clear them: Kernel > Restart & Clear Output)")
+        if cell.get("execution_count") is not None:
+            add(i, gid, "has an execution count (clear outputs before committing)")
+        if meta:
+            if meta.get("schema_version") != 3:
+                add(i, gid, f"nbgrader schema_version is {meta.get('schema_version')!r}; 3 is needed")
+            if not gid:
+                add(i, None, "nbgrader cell without a grade_id")
+            elif not isinstance(gid, str) or not _CELL_ID.match(gid):
+                add(i, gid, "grade_id must be 1-64 letters, digits, '-' or '_'")
+            elif gid in seen:
+                add(i, gid, f"duplicate grade_id (also cell {seen[gid]})")
+            else:
+                seen[gid] = i
+            for key in ("grade", "solution", "locked"):
+                if key in meta and not isinstance(meta[key], bool):
+                    add(i, gid, f"nbgrader '{key}' must be true or false, not {meta[key]!r}")
+            if is_grade(cell) or is_task(cell):
+                n_graded += 1
+                pts = meta.get("points")
+                if pts is None:
+                    add(i, gid, "graded cell without 'points'")
+                elif isinstance(pts, bool) or not isinstance(pts, (int, float)) or pts < 0:
+                    add(i, gid, f"'points' must be a number >= 0, not {pts!r}")
+            if is_test(cell) and cell.cell_type != "code" and not is_task(cell):
+                add(i, gid, "a test cell (grade, not solution) must be a code cell")
+        for begin, end in ((BEGIN_SOLUTION, END_SOLUTION), (BEGIN_HIDDEN, END_HIDDEN),
+                           (BEGIN_MARK_SCHEME, END_MARK_SCHEME)):
+            for msg in marker_problems(src, begin, end):
+                add(i, gid, msg)
+        if has_marker(src, BEGIN_SOLUTION):
+            if exercise:
+                add(i, gid, "solution region in a student notebook (run labkit assign)")
+            elif not is_solution(cell):
+                add(i, gid, "solution region in a cell that is not an answer cell (nbgrader 'solution': true)")
+        if has_marker(src, BEGIN_HIDDEN):
+            if exercise:
+                add(i, gid, "hidden tests in a student notebook (run labkit assign)")
+            elif not is_grade(cell) or is_solution(cell):
+                add(i, gid, "hidden tests in a cell that is not a test cell (grade true, solution false)")
+        if has_marker(src, BEGIN_MARK_SCHEME) and not is_task(cell):
+            add(i, gid, "mark scheme region in a cell that is not a task cell")
+    if not n_graded and not exercise:
+        add(None, None, "no graded cells (nbgrader 'grade': true with 'points')")
+    return problems
+
+
+def validate_paths(paths, exercise=False):
+    """Validate every notebook under ``paths``; returns a list of :class:`Problem`.
+
+    A file that cannot be read as a notebook is one problem (cell ``None``).
+    """
+    problems = []
+    for path in find_notebooks(paths):
+        try:
+            nb = read_notebook(path)
+        except NotebookError as exc:
+            problems.append(Problem(path, None, None, str(exc).split(": ", 1)[-1]))
+            continue
+        problems += validate_notebook(nb, path, exercise=exercise)
+    return problems

@@ -1,0 +1,167 @@
+"""Grade tables: atomic JSON/CSV writing, rerun cache, shards and merging.
+
+The JSON file is the source of truth (it holds per-question reasons and the
+content hash used to skip unchanged submissions on a rerun); the CSV is a
+view of it, one row per student sorted by student id, so the CSV of merged
+shards is byte-for-byte the CSV of one unsharded run.
+"""
+
+import csv
+import io
+import json
+import os
+import tempfile
+
+from labkit.errors import GradingError
+
+__all__ = ["FORMAT_VERSION", "atomic_write", "output_paths", "new_table", "load_table", "save_table",
+           "table_csv", "shard", "parse_shard", "merge_tables"]
+
+FORMAT_VERSION = 1
+
+
+def atomic_write(path, data):
+    """Write ``data`` (bytes or str) to ``path`` so that it is never seen half written.
+
+    The data goes to a temporary file in the same folder, is flushed to disk,
+    then replaces ``path`` with :func:`os.replace` (atomic on POSIX and
+    Windows). If anything fails, ``path`` keeps its old content and the
+    temporary file is removed.
+    """
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def output_paths(out):
+    """``(csv_path, json_path)`` for ``--out``: the other file sits next to it, same stem."""
+    root, ext = os.path.splitext(os.fspath(out))
+    if ext.lower() == ".json":
+        return root + ".csv", out
+    if ext.lower() not in (".csv", ""):
+        raise GradingError(f"--out {out}: use a .csv or .json name (both files are written, side by side)")
+    return root + ".csv", root + ".json"
+
+
+def new_table(lab):
+    """An empty table for ``lab`` (a :class:`labkit.grading.grade.Lab`)."""
+    return {
+        "format": "labkit-grades",
+        "version": FORMAT_VERSION,
+        "lab": lab.name,
+        "solution": lab.path,
+        "solution_sha256": lab.sha256,
+        "questions": [q.as_dict() for q in lab.questions],
+        "submissions": {},
+    }
+
+
+def load_table(path, lab=None):
+    """Read a grade table; ``None`` if missing, or if it was made from another solution."""
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path, encoding="utf-8") as f:
+            table = json.load(f)
+    except (OSError, ValueError) as exc:
+        raise GradingError(f"{path}: not a labkit grade table ({exc})") from None
+    if not isinstance(table, dict) or table.get("format") != "labkit-grades":
+        raise GradingError(f"{path}: not a labkit grade table (no \"format\": \"labkit-grades\")")
+    if lab is not None and table.get("solution_sha256") != lab.sha256:
+        return None
+    return table
+
+
+def save_table(table, csv_path, json_path):
+    """Write the JSON and CSV of ``table``, each atomically (JSON first)."""
+    atomic_write(json_path, json.dumps(table, indent=1, sort_keys=True) + "\n")
+    atomic_write(csv_path, table_csv(table))
+
+
+def _num(x):
+    return f"{float(x):g}"
+
+
+def table_csv(table):
+    """The CSV text: ``student,status,score,max_score,manual_max,needs_manual,<grade_id>...``.
+
+    One column per graded cell, in notebook order. Manually graded questions
+    show 0 until graded by a person; ``needs_manual`` lists them.
+    """
+    gids = [q["grade_id"] for q in table["questions"]]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["student", "status", "score", "max_score", "manual_max", "needs_manual"] + gids)
+    for sid in sorted(table["submissions"]):
+        rec = table["submissions"][sid]
+        qs = rec.get("questions", {})
+        w.writerow([sid, rec["status"], _num(rec["score"]), _num(rec["max_score"]), _num(rec["manual_max"]),
+                    ";".join(rec.get("needs_manual", []))]
+                   + [_num(qs[g]["score"]) if g in qs else "" for g in gids])
+    return buf.getvalue()
+
+
+def parse_shard(text):
+    """``"K/N"`` -> ``(K, N)`` with 1 <= K <= N."""
+    try:
+        k, n = (int(x) for x in str(text).split("/"))
+    except ValueError:
+        raise GradingError(f"--shard {text!r}: use K/N, e.g. 1/4 (the first of four slices)") from None
+    if not 1 <= k <= n:
+        raise GradingError(f"--shard {text!r}: K must be between 1 and N")
+    return k, n
+
+
+def shard(paths, k, n):
+    """The ``k``-th (1-based) of ``n`` slices: sort paths, keep those with ``i % n == k - 1``.
+
+    Round-robin over the sorted list, so slices differ in size by at most one
+    and every path lands in exactly one slice whatever ``n`` is.
+    """
+    return [p for i, p in enumerate(sorted(paths)) if i % n == k - 1]
+
+
+def merge_tables(paths):
+    """Join grade tables (shards) of the same lab into one table.
+
+    Raises
+    ------
+    GradingError
+        If a file is not a grade table, the tables were made from different
+        solutions, or one student has different results in two tables.
+    """
+    if not paths:
+        raise GradingError("nothing to merge (give the .json files the shards wrote)")
+    merged = None
+    origin = {}
+    for path in paths:
+        table = load_table(path)
+        if table is None:
+            raise GradingError(f"{path}: no such file")
+        if merged is None:
+            merged = dict(table, submissions={})
+        elif table["solution_sha256"] != merged["solution_sha256"]:
+            raise GradingError(f"{path} was graded against another solution than {paths[0]} "
+                               f"({table['solution']} vs {merged['solution']}); merge only shards of one run")
+        for sid, rec in table["submissions"].items():
+            old = merged["submissions"].get(sid)
+            if old is not None and old.get("sha256") != rec.get("sha256"):
+                raise GradingError(f"student {sid!r} appears in {origin[sid]} and {path} with different submissions")
+            merged["submissions"][sid] = rec
+            origin[sid] = path
+    return merged
