@@ -1,0 +1,75 @@
+"""Students' self-check (``labkit check NOTEBOOK``): run the visible tests.
+
+The notebook runs as it is (no solution needed) in a fresh kernel, in a
+temporary copy of its folder's data files, under the same limits as
+grading. Each test cell (nbgrader ``grade=True, solution=False``) scores its
+points if it runs without an error; answers graded by a person are listed
+with their points. Hidden tests are not in the student's notebook, so the
+final grade can be lower.
+"""
+
+import asyncio
+import os
+
+from labkit.errors import NotebookError
+from labkit.grading import notebook as nbk
+from labkit.grading.execute import Kernel, Limits, run_cells
+from labkit.grading.grade import _partial
+
+__all__ = ["check_notebook", "format_check"]
+
+
+async def _run(nb, limits, data_dir):
+    kernel = await Kernel(limits, data_dir).start()
+    try:
+        return await run_cells(kernel, nb, limits)
+    finally:
+        await kernel.close()
+
+
+def check_notebook(path, limits=None):
+    """Run ``path`` and score its visible tests.
+
+    Returns
+    -------
+    rows : list of dict
+        One per graded cell, in order: ``grade_id``, ``score``, ``max``,
+        ``status`` (``passed``/``partial``/``failed``/``manual``), ``message``.
+    """
+    limits = limits or Limits()
+    nb = nbk.read_notebook(path)
+    graded = [(i, c) for i, c in enumerate(nb.cells) if nbk.is_grade(c) or nbk.is_task(c)]
+    if not graded:
+        raise NotebookError(f"{path}: no graded cells (is this a labkit/nbgrader lab notebook?)")
+    results = asyncio.run(_run(nb, limits, os.path.dirname(os.path.abspath(path))))
+    rows = []
+    for i, cell in graded:
+        row = {"grade_id": nbk.grade_id(cell) or f"cell {i}", "score": 0.0, "max": nbk.points(cell),
+               "status": "failed", "message": ""}
+        if nbk.is_solution(cell) or nbk.is_task(cell) or cell.cell_type != "code":
+            row.update(status="manual", message="graded by a person")
+        else:
+            r = results.get(i)
+            if r is not None and r.ok:
+                row["score"] = _partial(r.outputs, row["max"])
+                row["status"] = "passed" if row["score"] == row["max"] else "partial"
+            else:
+                row["message"] = r.message if r is not None else "not run"
+        rows.append(row)
+    return rows
+
+
+def format_check(rows, path):
+    """A plain-text table of :func:`check_notebook`'s rows."""
+    width = max([len("question")] + [len(r["grade_id"]) for r in rows])
+    lines = [f"{path}: visible tests", f"{'question':<{width}}  {'points':>11}  status"]
+    for r in rows:
+        pts = f"{r['score']:g} of {r['max']:g}"
+        msg = f"  {r['message']}" if r["message"] and r["status"] != "manual" else ""
+        lines.append(f"{r['grade_id']:<{width}}  {pts:>11}  {r['status']}{msg}")
+    auto = [r for r in rows if r["status"] != "manual"]
+    manual = sum(r["max"] for r in rows if r["status"] == "manual")
+    lines.append(f"{'total':<{width}}  {sum(r['score'] for r in auto):g} of {sum(r['max'] for r in auto):g}"
+                 + (f"  (+ up to {manual:g} graded by a person)" if manual else ""))
+    lines.append("hidden tests run at grading time may award fewer points.")
+    return "\n".join(lines)

@@ -1,0 +1,174 @@
+"""``labkit validate | assign | labs | grade | check``: the grading commands.
+
+Registered by :mod:`labkit.cli` through :func:`add_parser`. Heavy imports
+(nbformat, nbclient) happen inside the commands, so ``labkit --help`` stays
+fast and works without the ``grading`` extra.
+"""
+
+import sys
+
+from labkit.errors import GradingError
+
+__all__ = ["add_parser"]
+
+
+def _need_extra():
+    try:
+        import nbclient  # noqa: F401
+        import nbformat  # noqa: F401
+    except ImportError as exc:
+        raise GradingError(f"this command needs the grading extra ({exc.name} is missing): "
+                           "pip install 'labkit-robotics[grading]'") from None
+
+
+def _limits(args):
+    from labkit.grading.execute import Limits
+    return Limits(cell_timeout=args.timeout, notebook_timeout=args.notebook_timeout,
+                  memory_mb=args.memory_mb, output_bytes=args.max_output)
+
+
+def cmd_validate(args):
+    _need_extra()
+    from labkit.grading.notebook import validate_paths
+    problems = validate_paths(args.paths, exercise=args.exercise)
+    for p in problems:
+        print(p, file=sys.stderr)
+    if problems:
+        print(f"{len(problems)} problem(s)", file=sys.stderr)
+        return 1
+    print("ok")
+    return 0
+
+
+def cmd_assign(args):
+    _need_extra()
+    from labkit.grading.assign import assign, check_assign
+    if args.check:
+        drift = check_assign(args.solutions, args.exercises)
+        for line in drift:
+            print(line, file=sys.stderr)
+        if drift:
+            print(f"{args.exercises} is out of date with {args.solutions}: run "
+                  f"'labkit assign {args.solutions} {args.exercises}'"
+                  + (" --prune" if any(d.startswith("stale") for d in drift) else ""), file=sys.stderr)
+            return 1
+        print(f"{args.exercises} is up to date")
+        return 0
+    written = assign(args.solutions, args.exercises, prune=args.prune)
+    for path in written:
+        print(f"wrote {path}")
+    if not written:
+        print(f"{args.exercises} is up to date")
+    return 0
+
+
+def cmd_labs(args):
+    from labkit.grading.labs import copy_labs
+    copied, kept = copy_labs(args.dest, overwrite=args.force)
+    for path in kept:
+        print(f"kept {path} (exists; --force overwrites)")
+    print(f"copied {len(copied)} file(s) into {args.dest}")
+    return 0
+
+
+def _merge(args):
+    from labkit.grading import results as res
+    if not args.out:
+        raise GradingError("labkit grade merge A.json B.json ... --out grades.csv: --out is needed")
+    table = res.merge_tables(args.submissions)
+    csv_path, json_path = res.output_paths(args.out)
+    res.save_table(table, csv_path, json_path)
+    print(f"merged {len(args.submissions)} table(s), {len(table['submissions'])} student(s) -> {csv_path}, {json_path}")
+    return 0
+
+
+def cmd_grade(args):
+    _need_extra()
+    if args.solution == "merge":
+        return _merge(args)
+    from labkit.grading.grade import grade
+    from labkit.grading.results import parse_shard
+    shard = parse_shard(args.shard) if args.shard else None
+    if args.jobs < 1:
+        raise GradingError(f"--jobs {args.jobs}: use 1 or more")
+    table = grade(args.solution, args.submissions, out=args.out, jobs=args.jobs, shard=shard,
+                  force=args.force, limits=_limits(args), feedback=args.feedback, progress=not args.quiet)
+    bad = 0
+    for sid in sorted(table["submissions"]):
+        rec = table["submissions"][sid]
+        if rec["status"] != "graded":
+            bad += 1
+            print(f"labkit grade: warning: {rec['notes'][0]} (scored 0)", file=sys.stderr)
+        elif not args.quiet:
+            manual = f", {len(rec['needs_manual'])} to grade by hand" if rec["needs_manual"] else ""
+            print(f"{sid}: {rec['score']:g} / {rec['max_score']:g}{manual}")
+    run = table["run"]
+    print(f"graded {run['graded']}, skipped {run['skipped']} unchanged"
+          + (f" -> {args.out}" if args.out else ""), file=sys.stderr)
+    return 1 if bad else 0
+
+
+def cmd_check(args):
+    _need_extra()
+    from labkit.grading.check import check_notebook, format_check
+    rows = check_notebook(args.notebook, _limits(args))
+    print(format_check(rows, args.notebook))
+    return 0 if all(r["status"] in ("passed", "manual") for r in rows) else 1
+
+
+def _limit_options(p):
+    g = p.add_argument_group("limits")
+    g.add_argument("--timeout", type=float, default=30.0, help="seconds per cell (default 30)")
+    g.add_argument("--notebook-timeout", type=float, default=600.0, help="seconds per notebook (default 600)")
+    g.add_argument("--memory-mb", type=int, default=2048,
+                   help="address-space limit of the kernel in MiB, 0 for none (default 2048)")
+    g.add_argument("--max-output", type=int, default=1_000_000,
+                   help="characters of output one cell may print (default 1000000)")
+
+
+def add_parser(sub):
+    """Register the grading subcommands on argparse's ``subparsers``."""
+    p = sub.add_parser("validate", help="check lab notebooks against the nbgrader format",
+                       description="Check lab notebooks: unique grade_ids, points on graded cells, balanced "
+                                   "markers, no outputs, a kernelspec. Exit 1 on any problem.")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="notebooks or folders")
+    p.add_argument("--exercise", action="store_true", help="student notebooks: no solution or hidden-test markers")
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("assign", help="write the student notebooks from the solutions",
+                       description="Write EXERCISES_DIR from SOLUTIONS_DIR as nbgrader's generate_assignment does: "
+                                   "solutions replaced by stubs, hidden tests removed, outputs cleared. "
+                                   "Other files are copied.")
+    p.add_argument("solutions", metavar="SOLUTIONS_DIR")
+    p.add_argument("exercises", metavar="EXERCISES_DIR")
+    p.add_argument("--check", action="store_true", help="write nothing; exit 1 naming the files that differ")
+    p.add_argument("--prune", action="store_true", help="delete files in EXERCISES_DIR that have no source")
+    p.set_defaults(func=cmd_assign)
+
+    p = sub.add_parser("labs", help="copy the tutorials and exercises into a folder",
+                       description="Copy labkit's tutorial notebooks and lab exercises into DIR.")
+    p.add_argument("dest", metavar="DIR")
+    p.add_argument("--force", action="store_true", help="overwrite files that exist")
+    p.set_defaults(func=cmd_labs)
+
+    p = sub.add_parser("grade", help="autograde submissions (or: grade merge A.json B.json --out grades.csv)",
+                       description="Grade submissions against a solution notebook: tests (hidden ones too) are "
+                                   "restored from the solution, every submission runs in a fresh kernel. "
+                                   "'labkit grade merge A.json B.json ... --out grades.csv' joins shards.")
+    p.add_argument("solution", metavar="SOLUTION.ipynb")
+    p.add_argument("submissions", nargs="+", metavar="SUBMISSION", help="notebooks or folders of them")
+    p.add_argument("--out", help="grades.csv (grades.json is written next to it)")
+    p.add_argument("--jobs", type=int, default=1, help="kernels running at once (default 1)")
+    p.add_argument("--shard", metavar="K/N", help="grade only the K-th of N slices (round-robin over sorted paths)")
+    p.add_argument("--force", action="store_true", help="regrade submissions already graded unchanged")
+    p.add_argument("--feedback", metavar="DIR", help="write one HTML feedback file per student")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no per-student lines")
+    _limit_options(p)
+    p.set_defaults(func=cmd_grade)
+
+    p = sub.add_parser("check", help="run a notebook's visible tests (for students)",
+                       description="Run your notebook in a fresh kernel and show the points its visible tests "
+                                   "give. Hidden tests, run at grading time, may give fewer.")
+    p.add_argument("notebook", metavar="NOTEBOOK")
+    _limit_options(p)
+    p.set_defaults(func=cmd_check)

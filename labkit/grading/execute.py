@@ -1,0 +1,402 @@
+"""Running notebooks in fresh, limited kernels (nbclient), with a warm pool.
+
+Every notebook runs in its own brand-new IPython kernel, started from the
+*running* interpreter (``sys.executable``), so the kernel sees exactly the
+packages of the environment that runs ``labkit``; the notebook's own
+``kernelspec`` is ignored. The kernel process is started with
+
+- a hard ``RLIMIT_AS`` (address-space) limit set before ipykernel is imported,
+  so student code cannot raise it again (only root can raise a hard limit);
+- ``--HistoryManager.hist_file=:memory:`` (no shared sqlite history, as
+  nbgrader's ``Execute`` preprocessor does);
+- one BLAS/OpenMP thread (``OMP_NUM_THREADS=1`` ...), so parallel kernels do
+  not fight for the cores, ``MPLBACKEND=Agg`` and ``BROWSER=true`` so plots,
+  ipywidgets and meshcat viewers neither open windows nor hang;
+- its own temporary working directory holding the lab's data files.
+
+Cells run one by one (:func:`run_cells`). A cell that runs past its timeout is
+interrupted (SIGINT, like nbgrader's ``interrupt_on_timeout``); a cell that
+prints more than the output cap is interrupted too. If the kernel does not
+become idle within a grace period after an interrupt, or dies (``os._exit``,
+``exit()``, a segfault, the OOM killer), it is killed and every remaining cell
+is reported as not run: a dead kernel never yields a pass (nbgrader #427).
+
+Kernels are never reused: :class:`KernelPool` only keeps *fresh* kernels
+started ahead of time, so a kernel's start-up overlaps the previous
+notebook's run.
+"""
+
+import asyncio
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+from jupyter_client.kernelspec import KernelSpec, KernelSpecManager
+from jupyter_client.manager import AsyncKernelManager
+from nbclient import NotebookClient
+from nbclient.exceptions import CellTimeoutError, DeadKernelError
+
+from labkit.errors import GradingError
+
+__all__ = ["Limits", "CellResult", "Kernel", "KernelPool", "run_cells", "copy_data_files"]
+
+# Sets the limits, then runs what ``python -m ipykernel_launcher`` runs.
+_LAUNCHER = (
+    "import resource, sys\n"
+    "mb = int(sys.argv.pop(1))\n"
+    "if mb > 0:\n"
+    "    lim = mb * 1024 * 1024\n"
+    "    resource.setrlimit(resource.RLIMIT_AS, (lim, lim))\n"
+    "from ipykernel import kernelapp\n"
+    "kernelapp.launch_new_instance()\n"
+)
+
+_SKIP_NAMES = {".ipynb_checkpoints", "__pycache__", ".git"}
+
+
+@dataclass
+class Limits:
+    """What a graded notebook may use.
+
+    Attributes
+    ----------
+    cell_timeout : float
+        Seconds one cell may run before it is interrupted.
+    notebook_timeout : float
+        Seconds the whole notebook may run; cells after it are not run.
+    memory_mb : int
+        Hard address-space limit of the kernel process in MiB (0: no limit).
+    output_bytes : int
+        Output one cell may produce before it is interrupted and fails.
+    interrupt_grace : float
+        Seconds a kernel has to become idle after an interrupt before it is
+        declared unresponsive and killed.
+    startup_timeout : float
+        Seconds a kernel may take to start.
+    """
+
+    cell_timeout: float = 30.0
+    notebook_timeout: float = 600.0
+    memory_mb: int = 2048
+    output_bytes: int = 1_000_000
+    interrupt_grace: float = 5.0
+    startup_timeout: float = 60.0
+
+    def key(self):
+        """The settings that change a grade, for the rerun cache."""
+        return [self.cell_timeout, self.notebook_timeout, self.memory_mb, self.output_bytes]
+
+
+@dataclass
+class CellResult:
+    """How one cell ran.
+
+    ``status`` is one of ``"ok"``, ``"error"`` (an exception; ``ename`` and
+    ``evalue`` say which), ``"timeout"``, ``"output-limit"``, ``"dead"``
+    (the kernel died or stopped answering during this cell) and
+    ``"not-run"`` (after the kernel died, or past the notebook time limit).
+    ``outputs`` are the cell's nbformat outputs (capped).
+    """
+
+    index: int
+    status: str
+    ename: str = ""
+    evalue: str = ""
+    message: str = ""
+    outputs: list = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def ok(self):
+        return self.status == "ok"
+
+
+class _SpecManager(KernelSpecManager):
+    """Hands out one kernelspec: the running interpreter, with limits."""
+
+    def __init__(self, memory_mb, **kw):
+        super().__init__(**kw)
+        self._spec = KernelSpec(
+            argv=[sys.executable, "-c", _LAUNCHER, str(int(memory_mb)), "-f", "{connection_file}",
+                  "--HistoryManager.hist_file=:memory:"],
+            display_name="labkit grading (python3)",
+            language="python",
+            interrupt_mode="signal",
+        )
+
+    def get_kernel_spec(self, kernel_name):
+        return self._spec
+
+
+def kernel_env():
+    """Environment of grading kernels (a copy of ours, calmer)."""
+    env = dict(os.environ)
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
+        env[var] = "1"
+    env["MPLBACKEND"] = "Agg"
+    env["BROWSER"] = "true"
+    env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"
+    env.pop("JPY_PARENT_PID", None)
+    return env
+
+
+def copy_data_files(src_dir, dst_dir):
+    """Copy everything in ``src_dir`` except notebooks, checkpoints and caches."""
+    if src_dir is None:
+        return
+    for entry in sorted(os.scandir(src_dir), key=lambda e: e.name):
+        if entry.name in _SKIP_NAMES or entry.name.endswith(".ipynb"):
+            continue
+        target = os.path.join(dst_dir, entry.name)
+        if entry.is_dir(follow_symlinks=False):
+            shutil.copytree(entry.path, target, ignore=shutil.ignore_patterns(*_SKIP_NAMES, "*.ipynb"))
+        elif entry.is_file():
+            shutil.copy2(entry.path, target)
+
+
+class Kernel:
+    """A fresh kernel in its own temporary directory; use once, then :meth:`close`."""
+
+    def __init__(self, limits, data_dir=None):
+        self.limits = limits
+        self.data_dir = data_dir
+        self.workdir = None
+        self.km = None
+        self.kc = None
+        self.start_seconds = 0.0
+        self.log = None
+
+    async def start(self):
+        t0 = time.perf_counter()
+        self.workdir = tempfile.mkdtemp(prefix="labkit-grade-")
+        copy_data_files(self.data_dir, self.workdir)
+        self.km = AsyncKernelManager(kernel_name="labkit-grading",
+                                     kernel_spec_manager=_SpecManager(self.limits.memory_mb))
+        # the kernel's own chatter (and C-level prints) goes to a log, not our terminal
+        self.log = tempfile.TemporaryFile()
+        await self.km.start_kernel(cwd=self.workdir, env=kernel_env(), stdout=subprocess.DEVNULL,
+                                   stderr=self.log)
+        self.kc = self.km.client()
+        self.kc.start_channels()
+        try:
+            await self.kc.wait_for_ready(timeout=self.limits.startup_timeout)
+        except BaseException as exc:
+            tail = self.log_tail()
+            await self.close()
+            if isinstance(exc, Exception):
+                raise GradingError(f"a grading kernel did not start ({exc}); its log ends:\n{tail}") from exc
+            raise
+        self.kc.allow_stdin = False
+        self.start_seconds = time.perf_counter() - t0
+        return self
+
+    def log_tail(self, n=2000):
+        """The last ``n`` characters the kernel process wrote to stderr."""
+        try:
+            self.log.seek(0)
+            return self.log.read().decode("utf-8", "replace")[-n:]
+        except Exception:
+            return ""
+
+    async def responsive(self, timeout):
+        """True if the kernel answers a ``kernel_info`` request within ``timeout``.
+
+        Shell requests are handled in order, so the reply also means that
+        whatever ran before has finished.
+        """
+        if not await self.km.is_alive():
+            return False
+        msg_id = self.kc.kernel_info()
+        deadline = time.monotonic() + timeout
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return False
+            try:
+                msg = await self.kc.get_shell_msg(timeout=left)
+            except Exception:  # queue.Empty
+                return False
+            if msg.get("parent_header", {}).get("msg_id") == msg_id:
+                return True
+
+    async def close(self):
+        """Kill the kernel (its whole process group) and remove its directory."""
+        if self.kc is not None:
+            try:
+                self.kc.stop_channels()
+            except Exception:
+                pass
+        if self.km is not None:
+            try:
+                if self.km.has_kernel:
+                    await self.km.shutdown_kernel(now=True)
+            except Exception:
+                pass
+        if getattr(self, "log", None) is not None:
+            self.log.close()
+            self.log = None
+        if self.workdir:
+            shutil.rmtree(self.workdir, ignore_errors=True)
+        self.km = self.kc = None
+
+
+class KernelPool:
+    """Keeps up to ``size`` fresh kernels started ahead of need.
+
+    ``needed`` (if given) is how many kernels will be asked for in all, so the
+    pool does not start kernels nobody will use.
+    """
+
+    def __init__(self, size, limits, data_dir=None, needed=None):
+        self.size = max(1, int(size))
+        self.limits = limits
+        self.data_dir = data_dir
+        self._left = needed
+        self._ready = []  # tasks starting (or having started) a kernel
+
+    def _top_up(self):
+        while len(self._ready) < self.size and (self._left is None or self._left > len(self._ready)):
+            kernel = Kernel(self.limits, self.data_dir)
+            self._ready.append(asyncio.ensure_future(kernel.start()))
+
+    async def get(self):
+        """A started kernel (the caller closes it)."""
+        self._top_up()
+        task = self._ready.pop(0)
+        if self._left is not None:
+            self._left -= 1
+        self._top_up()
+        return await task
+
+    async def close(self):
+        tasks, self._ready = self._ready, []
+        for task in tasks:
+            try:
+                kernel = await task
+            except BaseException:
+                continue
+            await kernel.close()
+
+
+class _Client(NotebookClient):
+    """nbclient with an output cap: a flooding cell is interrupted."""
+
+    def __init__(self, nb, kernel, output_bytes, **kw):
+        super().__init__(nb, km=kernel.km, **kw)
+        self.kc = kernel.kc
+        self.output_cap = output_bytes
+        self.output_size = 0
+        self.flooded = False
+        self.last_reply = None
+        self.on_cell_executed = self._keep_reply
+
+    def _keep_reply(self, cell, cell_index, execute_reply):
+        self.last_reply = execute_reply
+
+    def output(self, outs, msg, display_id, cell_index):
+        if self.flooded:
+            return None
+        content = msg.get("content", {})
+        size = len(content.get("text", "")) + sum(len(str(v)) for v in content.get("data", {}).values())
+        size += sum(len(line) for line in content.get("traceback", []))
+        self.output_size += size
+        if self.output_size > self.output_cap:
+            self.flooded = True
+            asyncio.ensure_future(self.km.interrupt_kernel())
+            return None
+        return super().output(outs, msg, display_id, cell_index)
+
+
+def _error_text(reply_content):
+    ename = reply_content.get("ename", "") or "Error"
+    evalue = reply_content.get("evalue", "")
+    return ename, evalue
+
+
+async def run_cells(kernel, nb, limits, indices=None):
+    """Run the code cells of ``nb`` (in place) in ``kernel``, one by one.
+
+    Parameters
+    ----------
+    kernel : Kernel
+        A started, unused kernel. It is not closed here.
+    nb : nbformat.NotebookNode
+        The notebook; outputs are written into its cells.
+    limits : Limits
+    indices : iterable of int, optional
+        Only these cells (default: every cell). Markdown cells are skipped.
+
+    Returns
+    -------
+    results : dict
+        ``{cell index: CellResult}`` for every code cell asked for.
+    """
+    client = _Client(nb, kernel, limits.output_bytes, allow_errors=True, interrupt_on_timeout=False,
+                     raise_on_iopub_timeout=False, iopub_timeout=2, record_timing=False,
+                     store_widget_state=False, startup_timeout=int(limits.startup_timeout))
+    indices = range(len(nb.cells)) if indices is None else indices
+    deadline = time.monotonic() + limits.notebook_timeout
+    results = {}
+    dead_reason = ""
+    for index in indices:
+        cell = nb.cells[index]
+        if cell.cell_type != "code":
+            continue
+        if dead_reason:
+            results[index] = CellResult(index, "not-run", message=dead_reason)
+            continue
+        left = deadline - time.monotonic()
+        if left <= 0:
+            dead_reason = f"not run: the notebook time limit ({limits.notebook_timeout:g} s) was reached"
+            results[index] = CellResult(index, "not-run", message=dead_reason)
+            continue
+        timeout = min(limits.cell_timeout, left)
+        client.timeout = max(1, int(round(timeout)))
+        client.flooded, client.output_size, client.last_reply = False, 0, None
+        t0 = time.perf_counter()
+        result = CellResult(index, "ok")
+        try:
+            await client.async_execute_cell(cell, index)
+        except CellTimeoutError:
+            await kernel.km.interrupt_kernel()
+            result.status = "timeout"
+            result.message = f"the cell ran longer than {timeout:g} s and was interrupted"
+            if not await kernel.responsive(limits.interrupt_grace):
+                dead_reason = "not run: the kernel stopped answering after an interrupt"
+                result.message += "; the kernel stopped answering and was killed"
+        except DeadKernelError:
+            result.status = "dead"
+            result.message = "the kernel died while running this cell (os._exit, exit(), a crash or out of memory)"
+            dead_reason = "not run: the kernel died in an earlier cell"
+        else:
+            if client.flooded:
+                result.status = "output-limit"
+                result.message = f"the cell printed more than {limits.output_bytes} characters and was interrupted"
+                if not await kernel.responsive(limits.interrupt_grace):
+                    dead_reason = "not run: the kernel stopped answering after an interrupt"
+            else:
+                content = (client.last_reply or {}).get("content", {})
+                if content.get("status") == "error":
+                    result.status = "error"
+                    result.ename, result.evalue = _error_text(content)
+                    result.message = f"{result.ename}: {result.evalue}" if result.evalue else result.ename
+                elif content.get("status") not in ("ok", None):
+                    result.status = "error"
+                    result.message = f"the kernel answered {content.get('status')!r}"
+        result.seconds = time.perf_counter() - t0
+        result.outputs = list(cell.get("outputs", []))
+        if result.status != "ok" and not result.ename:
+            result.ename = {"timeout": "Timeout", "output-limit": "OutputLimit", "dead": "DeadKernel"}.get(
+                result.status, "Error")
+            result.evalue = result.message
+        results[index] = result
+    return results
+
+
+def run_sync(coro):
+    """Run a coroutine from synchronous code (a fresh event loop)."""
+    return asyncio.run(coro)

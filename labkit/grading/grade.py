@@ -1,0 +1,398 @@
+"""Autograding (``labkit grade``): restore the tests, run, score.
+
+A submission is never run as the student left it. The notebook that runs is
+built from the *solution* (:func:`build_graded`):
+
+- the solution's cells, in the solution's order, with the solution's
+  metadata;
+- every answer cell (``solution=True``) takes its source from the student's
+  cell with the same ``grade_id``; a missing one keeps the exercise stub (so
+  its tests fail) and the reason is recorded; if the student duplicated it,
+  the last copy that differs from the stub is used;
+- every other cell, test cells with their hidden tests included, comes from
+  the solution, whatever the student did to it (edited, deleted, moved,
+  duplicated, metadata changed); cells the student added are dropped, so no
+  code outside the answer cells runs.
+
+nbgrader's ``OverwriteCells`` instead keeps the student's notebook and
+overwrites the source of its locked cells; a deleted test cell is then not
+graded at all unless ``add_missing_cells`` is on. Rebuilding from the solution
+is simpler and leaves nothing to the student but the answers.
+
+Scoring follows nbgrader's ``utils.determine_grade``:
+
+- a test cell scores its points if it runs without an error; if its last
+  output is an ``execute_result`` that reads as a number in ``[0, points]``
+  that number is the (partial) score;
+- answer cells with points (``grade`` and ``solution``) and task cells are
+  graded by a person: 0 here, and listed as "needs manual grading" unless the
+  answer is still the untouched stub (then 0 with no manual grading, as
+  nbgrader does when the checksum is unchanged).
+
+One difference: nbgrader also gives 0 to a test cell that wrote to stderr
+(a warning, say); labkit only looks at errors.
+"""
+
+import asyncio
+import copy
+import hashlib
+import json
+import os
+import time
+from dataclasses import dataclass
+
+from labkit.errors import GradingError, NotebookError
+from labkit.grading import notebook as nbk
+from labkit.grading import results as res
+from labkit.grading.assign import exercise_cell
+from labkit.grading.execute import KernelPool, Limits, run_cells
+
+__all__ = ["Question", "Lab", "load_lab", "student_id", "build_graded", "score_notebook",
+           "grade", "grade_async"]
+
+
+@dataclass
+class Question:
+    """A graded cell of the lab: ``kind`` is ``"auto"`` (a test) or ``"manual"``."""
+
+    grade_id: str
+    kind: str
+    points: float
+    cell: int
+    answer: str = None  # grade_id of the answer cell this test follows
+
+    def as_dict(self):
+        return {"grade_id": self.grade_id, "kind": self.kind, "points": self.points, "answer": self.answer}
+
+
+class Lab:
+    """A solution notebook, ready to grade against."""
+
+    def __init__(self, path):
+        self.path = os.fspath(path)
+        self.name = os.path.splitext(os.path.basename(self.path))[0]
+        self.data_dir = os.path.dirname(os.path.abspath(self.path))
+        with open(self.path, "rb") as f:
+            self.sha256 = hashlib.sha256(f.read()).hexdigest()
+        self.nb = nbk.read_notebook(self.path)
+        problems = nbk.validate_notebook(self.nb, self.path)
+        if problems:
+            raise NotebookError(f"{self.path} is not a valid lab notebook:\n  " + "\n  ".join(map(str, problems)))
+        self.stubs = {}   # answer grade_id -> exercise source
+        self.exercise_sources = {}  # grade_id -> exercise source, every nbgrader cell
+        self.questions = []
+        answer = None
+        for i, cell in enumerate(self.nb.cells):
+            gid = nbk.grade_id(cell)
+            if not gid:
+                continue
+            self.exercise_sources[gid] = exercise_cell(cell).source
+            if nbk.is_solution(cell):
+                self.stubs[gid] = self.exercise_sources[gid]
+                answer = gid
+            if nbk.is_grade(cell) or nbk.is_task(cell):
+                manual = nbk.is_solution(cell) or nbk.is_task(cell) or cell.cell_type != "code"
+                self.questions.append(Question(gid, "manual" if manual else "auto", nbk.points(cell), i,
+                                               None if nbk.is_solution(cell) else answer))
+        self.max_score = sum(q.points for q in self.questions)
+        self.manual_max = sum(q.points for q in self.questions if q.kind == "manual")
+
+
+def load_lab(path):
+    """The :class:`Lab` of a solution notebook (raises NotebookError if it breaks the format)."""
+    return Lab(path)
+
+
+def student_id(path, lab_name):
+    """File stem, or the parent folder's name when the file is named like the lab.
+
+    ``submissions/alice.ipynb`` -> ``alice``;
+    ``submissions/alice/lab01_fk.ipynb`` (solution ``lab01_fk.ipynb``) -> ``alice``.
+    """
+    stem = os.path.splitext(os.path.basename(path))[0]
+    if stem == lab_name:
+        return os.path.basename(os.path.dirname(os.path.abspath(path)))
+    return stem
+
+
+def build_graded(lab, student_nb):
+    """The notebook to run for a submission, and notes on what was restored.
+
+    Returns
+    -------
+    nb : NotebookNode or None
+        ``None`` if the submission has no grade_id in common with the lab.
+    notes : list of str
+    missing : set of str
+        Answer cells absent from the submission.
+    """
+    by_id = {}
+    for cell in student_nb.cells:
+        gid = nbk.grade_id(cell)
+        if isinstance(gid, str):
+            by_id.setdefault(gid, []).append(cell)
+    if not set(by_id) & set(lab.exercise_sources):
+        return None, [], set()
+    nb = copy.deepcopy(lab.nb)
+    notes, missing = [], set()
+    for cell in nb.cells:
+        gid = nbk.grade_id(cell)
+        if cell.cell_type == "code":
+            cell.outputs, cell.execution_count = [], None
+        if not gid:
+            continue
+        theirs = by_id.get(gid, [])
+        if nbk.is_solution(cell):
+            if not theirs:
+                cell.source = lab.stubs[gid]
+                missing.add(gid)
+                notes.append(f"answer cell {gid!r} is missing from the submission; the empty stub was graded")
+                continue
+            answered = [c for c in theirs if c.source != lab.stubs[gid]]
+            cell.source = (answered or theirs)[-1].source
+            if len(theirs) > 1:
+                notes.append(f"answer cell {gid!r} appears {len(theirs)} times; the last answered copy was graded")
+        elif nbk.is_test(cell) or nbk.is_locked(cell):
+            if not theirs:
+                notes.append(f"cell {gid!r} was deleted from the submission; it was restored")
+            elif any(c.source != lab.exercise_sources[gid] for c in theirs):
+                notes.append(f"cell {gid!r} was changed in the submission; the original was used")
+            elif len(theirs) > 1:
+                notes.append(f"cell {gid!r} appears {len(theirs)} times; it was run once")
+    return nb, notes, missing
+
+
+def _partial(outputs, max_points):
+    """nbgrader's ``get_partial_grade``: a numeric ``execute_result`` in [0, max] is the score."""
+    for out in outputs:
+        if out.get("output_type") == "execute_result":
+            text = out.get("data", {}).get("text/plain", "")
+            if isinstance(text, list):
+                if len(text) != 1:
+                    return max_points
+                text = text[0]
+            try:
+                value = float(text)
+            except (TypeError, ValueError):
+                return max_points
+            return min(value, max_points) if value >= 0 else max_points
+    return max_points
+
+
+def score_notebook(lab, nb, cell_results, missing=()):
+    """Per-question scores: ``{grade_id: {"score", "max", "status", "message"}}``.
+
+    ``status`` is ``passed``, ``partial``, ``failed``, ``needs manual grading``
+    or ``unanswered``.
+    """
+    scores = {}
+    for q in lab.questions:
+        cell = nb.cells[q.cell]
+        entry = {"score": 0.0, "max": q.points, "status": "failed", "message": ""}
+        if q.kind == "manual":
+            if q.grade_id in missing or (q.grade_id in lab.stubs and cell.source == lab.stubs[q.grade_id]):
+                entry.update(status="unanswered", message="the answer is still the stub")
+            else:
+                entry.update(status="needs manual grading", message=f"graded by a person (up to {q.points:g} points)")
+        else:
+            r = cell_results.get(q.cell)
+            if r is not None and r.ok:
+                got = _partial(r.outputs, q.points)
+                entry.update(score=got, status="passed" if got == q.points else "partial")
+            else:
+                msg = r.message if r is not None else "not run"
+                if r is not None and r.status == "error" and not r.evalue:
+                    msg = {"AssertionError": "AssertionError (a check failed; it has no message)",
+                           "NotImplementedError": "NotImplementedError (is the answer still the stub?)"}.get(
+                        r.ename, r.ename)
+                if q.answer in missing:
+                    msg += f" (answer cell {q.answer!r} is missing from the submission)"
+                entry["message"] = msg
+        scores[q.grade_id] = entry
+    return scores
+
+
+def _record(lab, sid, path, sha, status, questions, notes, **extra):
+    questions = questions or {q.grade_id: {"score": 0.0, "max": q.points, "status": "failed",
+                                           "message": notes[0] if notes else ""} for q in lab.questions}
+    rec = {
+        "student": sid, "path": os.fspath(path), "sha256": sha, "status": status,
+        "score": sum(e["score"] for e in questions.values()),
+        "max_score": lab.max_score, "manual_max": lab.manual_max,
+        "needs_manual": [g for g, e in questions.items() if e["status"] == "needs manual grading"],
+        "questions": questions, "notes": notes,
+    }
+    rec.update(extra)
+    return rec
+
+
+def _submission_hash(lab, data, limits):
+    h = hashlib.sha256()
+    h.update(lab.sha256.encode())
+    h.update(json.dumps(limits.key()).encode())
+    h.update(data)
+    return h.hexdigest()
+
+
+async def _grade_one(lab, item, pool, limits):
+    """Grade one prepared submission in a pool kernel; returns its record."""
+    sid, path, sha, nb, notes, missing = item
+    t0 = time.perf_counter()
+    kernel = await pool.get()
+    t_kernel = time.perf_counter()
+    try:
+        cell_results = await run_cells(kernel, nb, limits)
+    finally:
+        closing = asyncio.ensure_future(kernel.close())
+    t_run = time.perf_counter()
+    answers = {}
+    for i, cell in enumerate(nb.cells):
+        r = cell_results.get(i)
+        if nbk.is_solution(cell) and r is not None and not r.ok:
+            answers[nbk.grade_id(cell)] = r.message
+            notes = notes + [f"answer cell {nbk.grade_id(cell)!r}: {r.message}"]
+    scores = score_notebook(lab, nb, cell_results, missing)
+    rec = _record(lab, sid, path, sha, "graded", scores, notes, answers=answers,
+                  timing={"wait_kernel": t_kernel - t0, "kernel_start": kernel.start_seconds,
+                          "cells": sum(r.seconds for r in cell_results.values()), "run": t_run - t_kernel,
+                          "total": time.perf_counter() - t0})
+    return rec, closing
+
+
+def _prepare(lab, path, limits):
+    """Read and check one submission; returns ``(sha, item or None, record or None)``."""
+    with open(path, "rb") as f:
+        data = f.read()
+    sha = _submission_hash(lab, data, limits)
+    sid = student_id(path, lab.name)
+    try:
+        student = nbk.read_notebook(path)
+    except NotebookError as exc:
+        return sha, None, _record(lab, sid, path, sha, "invalid", None, [str(exc)])
+    nb, notes, missing = build_graded(lab, student)
+    if nb is None:
+        msg = (f"{path}: not a submission of {lab.name} (no grade_id in common with the solution; "
+               f"expected ids such as {', '.join(list(lab.exercise_sources)[:4])})")
+        return sha, None, _record(lab, sid, path, sha, "wrong lab", None, [msg])
+    return sha, (sid, path, sha, nb, notes, missing), None
+
+
+async def grade_async(lab, paths, table, limits, jobs=1, force=False, on_record=None, progress=None):
+    """Grade ``paths`` against ``lab`` into ``table`` (see :func:`grade`)."""
+    ids = {}
+    for p in paths:
+        ids.setdefault(student_id(p, lab.name), []).append(p)
+    clash = {k: v for k, v in ids.items() if len(v) > 1}
+    if clash:
+        k, v = next(iter(clash.items()))
+        raise GradingError(f"student id {k!r} would be used by {len(v)} submissions ({', '.join(v)}); "
+                           "name files <student>.ipynb or put each in a folder named after the student")
+    todo, skipped = [], 0
+    for p in paths:
+        sid = student_id(p, lab.name)
+        with open(p, "rb") as f:
+            sha = _submission_hash(lab, f.read(), limits)
+        old = table["submissions"].get(sid)
+        if not force and old is not None and old.get("sha256") == sha:
+            skipped += 1
+            continue
+        todo.append(p)
+    if progress is not None:
+        progress.reset(total=len(todo))
+    done = lambda rec: (table["submissions"].__setitem__(rec["student"], rec),
+                        on_record and on_record(rec), progress is not None and progress.update(1))
+    runnable = []
+    for p in todo:
+        sha, item, rec = _prepare(lab, p, limits)
+        if rec is not None:
+            done(rec)
+        else:
+            runnable.append(item)
+    pool = KernelPool(jobs, limits, data_dir=lab.data_dir, needed=len(runnable))
+    closing = []
+
+    async def worker():
+        while runnable:
+            item = runnable.pop(0)
+            rec, close_task = await _grade_one(lab, item, pool, limits)
+            closing.append(close_task)
+            done(rec)
+
+    try:
+        await asyncio.gather(*(worker() for _ in range(max(1, min(jobs, len(runnable))))))
+    finally:
+        await pool.close()
+        for task in closing:
+            try:
+                await task
+            except BaseException:
+                pass
+    return {"graded": len(todo), "skipped": skipped}
+
+
+def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limits=None,
+          feedback=None, progress=False):
+    """Grade submissions of one lab; the API behind ``labkit grade``.
+
+    Parameters
+    ----------
+    solution : path
+        The solution notebook (``solutions/labNN_topic.ipynb``).
+    submissions : list of paths
+        Notebooks, or folders searched recursively for ``.ipynb`` files.
+    out : path, optional
+        ``grades.csv`` (or ``.json``); both files are written, side by side,
+        atomically after every submission. A rerun skips submissions whose
+        content (and the solution and limits) are unchanged, unless ``force``.
+    jobs : int
+        Kernels running at once.
+    shard : (k, n), optional
+        Grade only the k-th of n round-robin slices of the sorted paths.
+    limits : Limits, optional
+    feedback : path, optional
+        Folder for one HTML feedback file per student.
+    progress : bool
+        Show a tqdm bar (it switches itself off when stderr is not a terminal).
+
+    Returns
+    -------
+    table : dict
+        The grade table (see :mod:`labkit.grading.results`), with
+        ``table["run"] = {"graded": n, "skipped": m}``.
+    """
+    limits = limits or Limits()
+    lab = load_lab(solution)
+    paths = nbk.find_notebooks(submissions, what="submission")
+    paths = [p for p in paths if os.path.abspath(p) != os.path.abspath(lab.path)]
+    if not paths:
+        raise GradingError("no submissions to grade (only the solution itself was given)")
+    if shard is not None:
+        paths = res.shard(paths, *shard)
+    csv_path = json_path = None
+    table = None
+    if out is not None:
+        csv_path, json_path = res.output_paths(out)
+        table = None if force else res.load_table(json_path, lab)
+    table = table or res.new_table(lab)
+
+    def on_record(rec):
+        if json_path:
+            res.save_table(table, csv_path, json_path)
+        if feedback:
+            from labkit.grading.feedback import write_feedback
+            write_feedback(rec, feedback, lab.name)
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(paths), unit="nb", desc=f"grading {lab.name}", disable=None)
+    try:
+        info = asyncio.run(grade_async(lab, paths, table, limits, jobs=jobs, force=force,
+                                       on_record=on_record, progress=bar))
+    finally:
+        if bar is not None:
+            bar.close()
+    if json_path:
+        res.save_table(table, csv_path, json_path)
+    table["run"] = info
+    return table
