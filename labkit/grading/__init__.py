@@ -1,7 +1,9 @@
 """Lab notebooks: validation, student versions, autograding, feedback.
 
 The public names are loaded on first use, so ``import labkit.grading`` (and
-``labkit --help``) does not import nbformat or nbclient.
+``labkit --help``) does not import nbformat or nbclient. The functions
+``assign.assign`` and ``grade.grade`` share their module's name, so they are
+not re-exported here: ``from labkit.grading.grade import grade``.
 """
 
 import importlib
@@ -9,9 +11,9 @@ import importlib
 _NAMES = {
     "validate_notebook": "notebook", "validate_paths": "notebook", "read_notebook": "notebook",
     "write_notebook": "notebook", "Problem": "notebook",
-    "make_exercise": "assign", "assign": "assign", "check_assign": "assign",
+    "make_exercise": "assign", "check_assign": "assign", "planned_files": "assign",
     "Limits": "execute", "KernelPool": "execute", "run_cells": "execute",
-    "load_lab": "grade", "build_graded": "grade", "grade": "grade",
+    "load_lab": "grade", "build_graded": "grade", "score_notebook": "grade",
     "merge_tables": "results", "atomic_write": "results",
     "write_feedback": "feedback", "check_notebook": "check", "copy_labs": "labs",
 }

@@ -111,7 +111,7 @@ def make_exercise(nb, path="notebook"):
         If ``nb`` breaks the lab format (see :func:`labkit.grading.notebook.validate_notebook`);
         the message lists every problem.
     """
-    problems = nbk.validate_notebook(nb, path)
+    problems = nbk.validate_notebook(nb, path, outputs=False)
     if problems:
         raise NotebookError(f"{path} is not a valid lab notebook:\n  " + "\n  ".join(map(str, problems)))
     out = copy.deepcopy(nb)

@@ -75,7 +75,7 @@ class Lab:
         with open(self.path, "rb") as f:
             self.sha256 = hashlib.sha256(f.read()).hexdigest()
         self.nb = nbk.read_notebook(self.path)
-        problems = nbk.validate_notebook(self.nb, self.path)
+        problems = nbk.validate_notebook(self.nb, self.path, outputs=False)
         if problems:
             raise NotebookError(f"{self.path} is not a valid lab notebook:\n  " + "\n  ".join(map(str, problems)))
         self.stubs = {}   # answer grade_id -> exercise source

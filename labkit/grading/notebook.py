@@ -216,7 +216,7 @@ def has_marker(source, begin):
 
 # --------------------------------------------------------------------- validation
 
-def validate_notebook(nb, path="notebook", exercise=False):
+def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
     """Check a lab notebook against the format; returns a list of :class:`Problem`.
 
     Checks: a ``kernelspec``; nbgrader metadata of schema 3 with a
@@ -226,7 +226,8 @@ def validate_notebook(nb, path="notebook", exercise=False):
     answer cells, hidden tests in test cells, as nbgrader's
     ``enforce_metadata`` demands); no committed outputs or execution counts.
     With ``exercise=True`` (a generated student notebook) solution and hidden
-    test markers are problems wherever they are.
+    test markers are problems wherever they are. With ``outputs=False``
+    outputs are tolerated (assign and grade clear them anyway).
     """
     problems = []
 
@@ -246,9 +247,9 @@ def validate_notebook(nb, path="notebook", exercise=False):
         src = cell.get("source", "")
         if raw is not None and not isinstance(raw, dict):
             add(i, None, "metadata.nbgrader is not an object")
-        if cell.get("outputs"):
+        if outputs and cell.get("outputs"):
             add(i, gid, "has committed outputs (clear them: Kernel > Restart & Clear Output)")
-        if cell.get("execution_count") is not None:
+        if outputs and cell.get("execution_count") is not None:
             add(i, gid, "has an execution count (clear outputs before committing)")
         if meta:
             if meta.get("schema_version") != 3:
