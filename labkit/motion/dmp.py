@@ -1,0 +1,295 @@
+"""Discrete dynamic movement primitives (seed 001 ch. 5, eqs 5.1-5.7).
+
+Transformation system (eqs 5.1-5.2), with tau the movement duration::
+
+    tau * v' = alpha * (beta * (g - y) - v) + f(x)
+    tau * y' = v
+
+canonical system (eq 5.4) ``tau * x' = -alpha_x * x`` so ``x(t) = exp(-alpha_x t / tau)``,
+and the forcing term (eqs 5.5-5.6)::
+
+    f(x) = sum_i(Psi_i(x) w_i) / sum_i(Psi_i(x)) * x * (g - y0),   Psi_i(x) = exp(-h_i (x - c_i)^2)
+
+Seed 001 prints the denominator of eqs 5.3 and 5.6 as ``sum Psi_i w_i``, which
+cancels the numerator to 1; the normalisation is by ``sum Psi_i``, used here.
+
+Because ``x(t)`` is known in closed form, ``f`` is a known input and the
+transformation system is a linear ODE: a rollout is its exact solution (the
+homogeneous part in closed form plus the forced part through a first-order-hold
+discrete filter), not a step-by-step Euler loop.
+"""
+
+import numpy as np
+from scipy import signal
+from scipy.interpolate import CubicHermiteSpline
+from scipy.linalg import expm
+
+from labkit.errors import InputError
+
+__all__ = ["DMP", "DMPSequence"]
+
+
+def _check_demo(t, y, n_dims, n_basis):
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if y.ndim == 1 and n_dims == 1:
+        y = y[:, None]
+    if t.ndim != 1 or y.ndim != 2 or y.shape != (t.shape[0], n_dims):
+        raise InputError(f"fit needs t of shape (T,) and y of shape (T, {n_dims}); got {t.shape} and {y.shape}")
+    if not (np.isfinite(t).all() and np.isfinite(y).all()):
+        raise InputError("the demonstration holds NaN or inf; every sample must be finite")
+    if t.shape[0] < max(n_basis, 3):
+        raise InputError(f"the demonstration has {t.shape[0]} samples; it needs at least as many as the "
+                         f"{n_basis} basis functions (and at least 3)")
+    if np.any(np.diff(t) <= 0):
+        raise InputError("t must be strictly increasing (sample times in seconds)")
+    return t, y
+
+
+class DMP:
+    """A discrete DMP in ``n_dims`` dimensions, learned from one demonstration.
+
+    Parameters
+    ----------
+    n_dims : int
+        Number of dimensions (e.g. 3 for a Cartesian position).
+    n_basis : int
+        Gaussian basis functions per dimension (50 by default).
+    alpha, beta, alpha_x : float
+        Gains of eqs 5.1 and 5.4; seed 001's values 60, 15, 1 by default
+        (alpha = 4 beta: critically damped).
+    overlap : float
+        Each basis function's value at its neighbour's centre, in (0, 1): sets
+        the widths ``h_i = ln(1/overlap) / (c_{i+1} - c_i)^2`` of eq 5.5.
+    """
+
+    def __init__(self, n_dims, n_basis=50, alpha=60.0, beta=15.0, alpha_x=1.0, overlap=0.1):
+        if int(n_dims) != n_dims or n_dims < 1:
+            raise InputError(f"n_dims must be a positive integer; got {n_dims!r}")
+        if int(n_basis) != n_basis or n_basis < 2:
+            raise InputError(f"n_basis must be an integer >= 2; got {n_basis!r}")
+        for name, v in (("alpha", alpha), ("beta", beta), ("alpha_x", alpha_x)):
+            if not (np.isfinite(v) and v > 0):
+                raise InputError(f"{name} must be a positive gain; got {v!r}")
+        if not 0 < overlap < 1:
+            raise InputError(f"overlap must lie strictly between 0 and 1; got {overlap!r}")
+        self.n_dims, self.n_basis = int(n_dims), int(n_basis)
+        self.alpha, self.beta, self.alpha_x = float(alpha), float(beta), float(alpha_x)
+        # centres equally spaced in time along the phase; widths from the neighbour spacing
+        self.centers = np.exp(-self.alpha_x * np.linspace(0, 1, self.n_basis))
+        gaps = np.abs(np.diff(self.centers))
+        self.widths = np.log(1.0 / overlap) / np.append(gaps, gaps[-1]) ** 2
+        self.weights = None
+
+    # -- pieces ------------------------------------------------------------
+    def phase(self, t, tau):
+        """Canonical system (eq 5.4) in closed form: ``x(t) = exp(-alpha_x t / tau)``."""
+        return np.exp(-self.alpha_x * np.asarray(t, dtype=float) / tau)
+
+    def basis(self, x):
+        """Basis activations ``Psi_i(x)`` (eq 5.5), shape (len(x), n_basis)."""
+        x = np.asarray(x, dtype=float)[..., None]
+        return np.exp(-self.widths * (x - self.centers) ** 2)
+
+    def forcing(self, x, y0, goal):
+        """Forcing term (eq 5.6, normalised by sum Psi_i), shape (len(x), n_dims)."""
+        psi = self.basis(x)
+        shape = (psi @ self.weights) / psi.sum(axis=1, keepdims=True)
+        return shape * np.asarray(x)[:, None] * self._scale(y0, goal)
+
+    def _scale(self, y0, goal):
+        # (g - y0) of eq 5.6; a dimension whose demo does not move is not goal-scaled,
+        # otherwise its forcing term would be lost (Ijspeert et al.'s known degenerate case)
+        d = np.asarray(goal, dtype=float) - np.asarray(y0, dtype=float)
+        return np.where(np.abs(d) < 1e-9, 1.0, d)
+
+    # -- learning ------------------------------------------------------------
+    def fit(self, t, y, yd=None, ydd=None):
+        """Learn the weights from one demonstration by locally weighted regression.
+
+        Parameters
+        ----------
+        t : array_like, shape (T,)
+            Sample times in seconds, strictly increasing (uneven spacing is fine).
+        y : array_like, shape (T, n_dims)
+            Demonstrated positions.
+        yd, ydd : array_like, shape (T, n_dims), optional
+            Velocities and accelerations; estimated from the samples when omitted.
+
+        Returns
+        -------
+        self
+        """
+        t, y = _check_demo(t, y, self.n_dims, self.n_basis)
+        if t[-1] - t[0] <= 0:
+            raise InputError("the demonstration has zero duration")
+        s = t - t[0]
+        yd = np.gradient(y, s, axis=0, edge_order=2) if yd is None else np.asarray(yd, dtype=float)
+        ydd = np.gradient(yd, s, axis=0, edge_order=2) if ydd is None else np.asarray(ydd, dtype=float)
+        if yd.shape != y.shape or ydd.shape != y.shape or not (np.isfinite(yd).all() and np.isfinite(ydd).all()):
+            raise InputError(f"yd and ydd must be finite with the shape of y {y.shape}")
+        tau = s[-1]
+        self.tau_demo, self.t_demo = tau, s
+        self.y0_demo, self.goal_demo = y[0].copy(), y[-1].copy()
+        self.yd0_demo = yd[0].copy()
+        a, b, g = self.alpha, self.beta, y[-1]
+        f_target = tau ** 2 * ydd - a * (b * (g - y) - tau * yd)        # eqs 5.1-5.2 solved for f
+        x = self.phase(s, tau)
+        xi = x[:, None] * self._scale(y[0], g)                           # (T, D)
+        psi = self.basis(x)                                              # (T, N)
+        # each sample weighs by the time it covers, so uneven sampling does not bias the fit
+        dt = np.gradient(s)
+        num = psi.T @ (dt[:, None] * xi * f_target)                      # (N, D)
+        den = psi.T @ (dt[:, None] * xi ** 2)
+        self.weights = num / np.maximum(den, 1e-300)
+        return self
+
+    def _need_fit(self):
+        if self.weights is None:
+            raise InputError("this DMP has not been fitted: call fit(t, y) with a demonstration first")
+
+    # -- generation -------------------------------------------------------------
+    def rollout(self, y0=None, goal=None, duration=None, dt=None, yd0=None):
+        """Generate a trajectory.
+
+        Parameters
+        ----------
+        y0, goal : array_like (n_dims,), optional
+            Start and goal; the demonstration's by default.
+        duration : float, optional
+            Movement time tau in seconds (temporal scaling); the demonstration's by default.
+        dt : float, optional
+            Output sampling step (s). By default the demonstration's own sample
+            times (scaled to ``duration``) are used.
+        yd0 : array_like (n_dims,), optional
+            Initial velocity; the demonstration's (time-scaled) by default.
+
+        Returns
+        -------
+        t : ndarray, shape (T,)
+        y : ndarray, shape (T, n_dims)
+        """
+        self._need_fit()
+        y0 = self.y0_demo if y0 is None else self._vec(y0, "y0")
+        goal = self.goal_demo if goal is None else self._vec(goal, "goal")
+        tau = self.tau_demo if duration is None else float(duration)
+        if not (np.isfinite(tau) and tau > 0):
+            raise InputError(f"duration must be a positive number of seconds; got {duration!r}")
+        yd0 = self.yd0_demo * self.tau_demo / tau if yd0 is None else self._vec(yd0, "yd0")
+        if dt is None:
+            t = self.t_demo * (tau / self.tau_demo)
+        else:
+            if not (np.isfinite(dt) and 0 < dt <= tau):
+                raise InputError(f"dt must be a positive step no longer than the duration; got {dt!r}")
+            t = np.arange(0.0, tau + dt / 2, dt)
+        return t, self._solve(t, y0, goal, yd0, tau)
+
+    def rollout_difference(self, x, duration=None, dt=None):
+        """Difference-based DMP (seed 001 eq 5.7): start at the current state ``x``,
+        goal ``x + (demo end - demo start)``, so the demonstrated displacement is kept."""
+        self._need_fit()
+        x = self._vec(x, "x")
+        return self.rollout(y0=x, goal=x + (self.goal_demo - self.y0_demo), duration=duration, dt=dt,
+                            yd0=np.zeros(self.n_dims))
+
+    def _vec(self, v, name):
+        a = np.asarray(v, dtype=float).reshape(-1)
+        if a.shape != (self.n_dims,) or not np.isfinite(a).all():
+            raise InputError(f"{name} must be {self.n_dims} finite numbers; got {v!r}")
+        return a
+
+    def _solve(self, t, y0, goal, yd0, tau):
+        """Exact solution of tau^2 y'' + alpha tau y' + alpha beta (y - g) = f(x(t)) on times ``t``."""
+        a, b = self.alpha, self.beta
+        # homogeneous part from (y0 - g, yd0): roots of tau^2 s^2 + a tau s + a b
+        e0, v0 = y0 - goal, yd0
+        # roots (-a tau +- sqrt(a tau^2 (a - 4 b))) / (2 tau^2): decide "double root" on the
+        # discriminant itself (np.roots splits a double root by ~1e-8, ruinous here)
+        r = (-a + np.array([-1, 1]) * np.sqrt(complex(a * (a - 4 * b)))) / (2 * tau)
+        if abs(a - 4 * b) <= 1e-12 * a:
+            s = -a / (2 * tau)
+            yh = (e0 + (v0 - s * e0) * t[:, None]) * np.exp(s * t)[:, None]
+        else:
+            c2 = (v0 - r[0] * e0) / (r[1] - r[0])
+            c1 = e0 - c2
+            yh = (c1 * np.exp(np.outer(t, [r[0]]))[:, :1] + c2 * np.exp(np.outer(t, [r[1]]))[:, :1]).real
+        # forced part from rest, exact for the input interpolated linearly between the
+        # points of a uniform grid fine enough for the basis functions: the first-order
+        # hold written causally (x_{k+1} = Phi x_k + G0 u_k + G1 (u_{k+1} - u_k)), so the
+        # filters start exactly at rest; then sampled at t
+        n = max(int(np.ceil(t[-1] / (tau / 2000))), 2)
+        grid = np.linspace(0.0, t[-1], n + 1)
+        h = grid[1] - grid[0]
+        f = self.forcing(self.phase(grid, tau), y0, goal)
+        df = np.diff(f, axis=0, append=f[-1:])
+        pos, vel = (signal.lfilter(b0, den, f, axis=0) + signal.lfilter(b1, den, df, axis=0)
+                    for (b0, b1), den in _foh_filters(tau, a, b, h))
+        # cubic Hermite between grid points (positions and velocities both exact there)
+        yfo = pos if np.array_equal(grid, t) else CubicHermiteSpline(grid, pos, vel, axis=0)(t)
+        return goal + yh + yfo
+
+
+def _foh_filters(tau, alpha, beta, h):
+    """Discrete filters of tau^2 y'' + alpha tau y' + alpha beta y = u for a piecewise-linear u,
+    from rest: for the position and for the velocity, ``((b0, b1), a)`` such that
+    ``out = lfilter(b0, a, u) + lfilter(b1, a, diff(u))``."""
+    A = np.array([[0.0, 1.0], [-alpha * beta / tau ** 2, -alpha / tau]])
+    B = np.array([0.0, 1.0 / tau ** 2])
+    M = np.zeros((4, 4))
+    M[:2, :2] = A
+    M[:2, 2] = B
+    M[2, 3] = 1.0 / h
+    E = expm(M * h)
+    Phi, G0, G1 = E[:2, :2], E[:2, 2], E[:2, 3]
+    filters = []
+    for C in (np.array([[1.0, 0.0]]), np.array([[0.0, 1.0]])):
+        nums = []
+        for G in (G0, G1):
+            num, den = signal.ss2tf(Phi, G[:, None], C, np.zeros((1, 1)))
+            nums.append(np.ravel(num))
+        filters.append((tuple(nums), np.ravel(den)))
+    return filters
+
+
+class DMPSequence:
+    """DMP segments run one after another, each starting where the previous ended.
+
+    Parameters
+    ----------
+    segments : sequence of DMP
+        Fitted DMPs of the same dimension.
+    """
+
+    def __init__(self, segments):
+        segments = list(segments)
+        if not segments or len({s.n_dims for s in segments}) != 1:
+            raise InputError("DMPSequence needs at least one DMP, all with the same n_dims")
+        for s in segments:
+            s._need_fit()
+        self.segments = segments
+
+    def rollout(self, y0=None, goals=None, durations=None, dt=None, difference=False):
+        """Chain the segments; ``goals``/``durations`` give one entry (or None) per segment.
+
+        With ``difference=True`` each segment is a difference-based DMP (eq 5.7)
+        from where the previous segment ended. Returns ``(t, y)`` with the
+        segments' samples concatenated (time continues across segments).
+        """
+        k = len(self.segments)
+        goals = [None] * k if goals is None else list(goals)
+        durations = [None] * k if durations is None else list(durations)
+        if len(goals) != k or len(durations) != k:
+            raise InputError(f"give one goal and one duration (or None) for each of the {k} segments")
+        ts, ys, t0 = [], [], 0.0
+        cur = self.segments[0].y0_demo if y0 is None else np.asarray(y0, dtype=float)
+        for seg, g, d in zip(self.segments, goals, durations):
+            if difference and g is None:
+                t, y = seg.rollout_difference(cur, duration=d, dt=dt)
+            else:
+                t, y = seg.rollout(y0=cur, goal=g, duration=d, dt=dt, yd0=np.zeros(seg.n_dims))
+            keep = slice(1, None) if ts else slice(None)
+            ts.append(t[keep] + t0)
+            ys.append(y[keep])
+            t0 += t[-1]
+            cur = y[-1]
+        return np.concatenate(ts), np.concatenate(ys)
