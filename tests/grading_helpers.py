@@ -104,7 +104,7 @@ def crafted(exercise, other_exercise, points):
     subs["syntax_error"] = (answered(exercise, with_answers(rot2d="def rot2d(theta)\n    return 1")),
                             full_but("rot2d-tests"), "graded")
     subs["huge_output"] = (answered(exercise, with_answers(
-        centroid="def centroid(points):\n    while True:\n        print('x' * 10000)")),
+        centroid="def centroid(points):\n    while True:\n        print('x' * 10000, flush=True)")),
         full_but("centroid-tests"), "graded")
     subs["memory_hog"] = (answered(exercise, with_answers(
         wrap="def wrap(a):\n    hog = [bytearray(64 * 2**20) for _ in range(64)]\n    return a")),
