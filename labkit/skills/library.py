@@ -1,0 +1,80 @@
+"""Action primitives and action groups of seed 000 (Tables 4 and 5).
+
+Primitives are numbered 1-10 as in Table 4 (the paper's circled numbers);
+an action group is a sequence of primitive numbers (Table 5's twelve tasks).
+"""
+
+from dataclasses import dataclass
+
+from labkit.errors import InputError
+
+__all__ = ["Primitive", "PRIMITIVES", "TASKS", "primitive", "check_sequence"]
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """One action primitive: its number (Table 4), name, description and spoken keywords."""
+
+    number: int
+    name: str
+    description: str
+    keywords: tuple
+
+
+#: seed 000 Table 4; keywords are the phrases a demonstrator says (used by the speech matcher)
+PRIMITIVES = {p.number: p for p in (
+    Primitive(1, "take test tube", "Remove the test tubes from the test tube rack.",
+              ("take the test tube", "take test tube", "pick up the test tube", "grab the test tube")),
+    Primitive(2, "shake test tube", "Hold the test tube and shake it from side to side.",
+              ("shake the test tube", "shake", "shake it")),
+    Primitive(3, "stir", "Circle stirring movements with the arm kept in one position.",
+              ("stir", "stirring", "mix")),
+    Primitive(4, "liquid titration", "Arm balanced, wrist vertical: the titration action.",
+              ("titrate", "titration", "liquid titration", "add the liquid")),
+    Primitive(5, "rinse instrument", "Hold the test tube for rinsing.",
+              ("rinse", "rinse the instrument", "wash")),
+    Primitive(6, "take glass rod", "Retrieve the glass rod from its holder.",
+              ("take the glass rod", "glass rod", "get the rod")),
+    Primitive(7, "grip solid", "Hold the jig and pinch the object.",
+              ("grip the solid", "grip", "pinch", "clamp the solid")),
+    Primitive(8, "place solid", "Put the clamped solid into the test tube.",
+              ("place the solid", "put the solid in", "drop the solid")),
+    Primitive(9, "place test tube", "Put the test tube back into the rack.",
+              ("place the test tube", "put the test tube back", "return the test tube")),
+    Primitive(10, "take high test tube", "Hold the test tube and raise the arm to head height.",
+              ("raise the test tube", "lift the test tube", "hold it high", "take high test tube")),
+)}
+
+#: seed 000 Table 5: the twelve action groups as primitive sequences
+TASKS = {
+    "task1": (1, 4, 2, 9),
+    "task2": (1, 7, 8, 4, 9),
+    "task3": (1, 4, 3, 9, 10),
+    "task4": (1, 4, 3, 5, 10, 9),
+    "task5": (1, 4, 6, 3, 10, 2, 5, 9),
+    "task6": (1, 10, 7, 8, 4, 6, 3, 9),
+    "task7": (1, 4, 2, 3, 5, 7, 8, 9),
+    "task8": (1, 7, 8, 9, 1, 4, 2, 9),
+    "task9": (1, 5, 10, 4, 2),
+    "task10": (1, 2, 4, 3, 5, 7, 8, 9),
+    "task11": (1, 7, 8, 4, 3, 10, 2, 5, 9),
+    "task12": (1, 5, 9),
+}
+
+
+def primitive(number):
+    """The :class:`Primitive` with Table 4 number ``number`` (1-10)."""
+    try:
+        return PRIMITIVES[int(number)]
+    except (KeyError, ValueError, TypeError):
+        raise InputError(f"no action primitive {number!r}; Table 4 numbers them 1 to {len(PRIMITIVES)}") from None
+
+
+def check_sequence(seq, name="sequence"):
+    """``seq`` as a tuple of valid primitive numbers (raises InputError naming the bad entry)."""
+    out = []
+    for i, p in enumerate(seq):
+        if isinstance(p, bool) or int(p) != p or int(p) not in PRIMITIVES:
+            raise InputError(f"{name}[{i}] = {p!r} is not a primitive number (1 to {len(PRIMITIVES)})")
+        out.append(int(p))
+    return tuple(out)
