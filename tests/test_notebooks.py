@@ -111,7 +111,7 @@ def test_lab_follows_nbgrader_format(path):
             assert cell.cell_type == "code" and m["locked"], f"{where}: test cells are locked code"
             assert counts["### BEGIN HIDDEN TESTS"] == counts["### END HIDDEN TESTS"] == 1, f"{where}: hidden markers"
             visible = src[:src.index("### BEGIN HIDDEN TESTS")]
-            assert "assert" in visible, f"{where}: a test cell shows at least one visible check"
+            assert "assert" in visible or "expect_raises(" in visible, f"{where}: a test cell shows a visible check"
             kinds.append("test")
         elif m["grade"] and m["solution"]:            # manually graded answer
             assert cell.cell_type == "markdown" and not m["locked"], f"{where}: written answers are markdown"

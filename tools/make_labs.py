@@ -864,10 +864,677 @@ def lab_01():
     return b
 
 
+# ---------------------------------------------------------------------------------------------
+# 02 inverse kinematics: tutorial
+# ---------------------------------------------------------------------------------------------
+def tutorial_02():
+    b = Builder("t02", graded=False)
+    b.md(r'''
+    # 02 — Inverse kinematics: geometric for the desktop arm, numerical for the Panda
+
+    **What you will learn**
+
+    - the desktop arm's geometric IK of seed 000 §5 (eqs 8–15), step by step, and why eq 11 must be
+      an arccos where the paper prints arctan;
+    - the two elbow solutions, unreachable targets and joint limits — and how labkit reports them
+      (`UnreachableError`, `JointLimitError` naming the joint, or a per-target mask);
+    - numerical IK for the 7-joint Panda: the pose error, the Jacobian and the damped-least-squares
+      (Levenberg–Marquardt) step that `Chain.ikine` iterates;
+    - why an IK result's `success` must be *verified* (FK and joint limits after solving), never taken
+      from the solver's own bookkeeping.
+
+    **The robots:** the desktop arm of seed 000 (`000_5b62f0e223a446df.txt`, Table 3, eqs 8–15) and the
+    Panda of seed 001 (`001_7cf8bce9db3b297d.txt`, modified DH). The graded lab is
+    `solutions/lab02_inverse_kinematics.ipynb`.
+    ''')
+    b.code(r'''
+    %matplotlib inline
+    import numpy as np
+    import matplotlib.pyplot as plt
+
+    from labkit.errors import JointLimitError, UnreachableError
+    from labkit.kinematics import make_pose, pose_error, rotx, transl
+    from labkit.robots import desktop_arm, panda
+
+    np.set_printoptions(precision=4, suppress=True)
+    arm = desktop_arm()
+    robot = panda()
+    ''')
+    b.md(r'''
+    ## 1. The desktop arm, one target, step by step (seed 000 eqs 8–15)
+
+    The paper's IK treats the arm as a planar two-link arm (upper arm $L_2 = a_1 = 0.140$ m, forearm
+    $L_3 = a_2 = 0.160$ m — the text's "b2") that turns about the vertical base axis, with the gripper
+    link ($a_3 = 0.070$ m) held horizontal by the last joint. Take a target $p = (x, y, z)$ for the
+    gripper centre:
+
+    **Top view (eqs 8–9).** The base angle is the direction of the target: $\theta_1 = \arctan(y/x)$ in the
+    paper; written with `atan2(y, x)` so that targets with $x < 0$ land in the right quadrant.
+    ''')
+    b.code(r'''
+    p = np.array([0.25, 0.12, 0.20])
+    x, y, z = p
+    theta1 = np.arctan2(y, x)
+    print(f"theta1 = {np.degrees(theta1):.2f} deg;  arctan(y/x) = {np.degrees(np.arctan(y / x)):.2f} deg (same here, x > 0)")
+    print(f"for the mirrored target (-x, -y): atan2 gives {np.degrees(np.arctan2(-y, -x)):.1f} deg, arctan(y/x) still {np.degrees(np.arctan(y / x)):.1f} deg")
+    ''')
+    b.md(r'''
+    **Side view (Fig 13b).** In the vertical plane through the arm, the gripper link is horizontal, so
+    the *wrist point* A — where the forearm ends — sits $a_3$ behind the target, and the shoulder O sits
+    $d_1$ above the base:
+
+    $$x_1 = \sqrt{x^2 + y^2} - a_3, \qquad z_1 = z - d_1 .$$
+
+    The triangle O (shoulder) – B (elbow) – A (wrist) has sides $L_2$, $L_3$ and $D = \sqrt{x_1^2 + z_1^2}$.
+
+    - eq 10: $\theta_{AOC} = \operatorname{atan2}(z_1, x_1)$, the elevation of the wrist seen from the shoulder;
+    - eq 11: $\theta_{BOA} = \arccos\dfrac{L_2^2 + D^2 - L_3^2}{2 L_2 D}$, the triangle's angle at the shoulder (law of cosines);
+    - eq 12: $\theta_{OBA} = \arccos\dfrac{L_2^2 + L_3^2 - D^2}{2 L_2 L_3}$, the angle at the elbow;
+    - eqs 13–15: $\theta_2 = \pi/2 - \theta_{AOC} - \theta_{BOA}$ (measured from the vertical), $\theta_3 = \pi - \theta_{OBA}$,
+      $\theta_4 = \pi/2 - \theta_2 - \theta_3$ (keeps the gripper link horizontal).
+    ''')
+    b.code(r'''
+    L2, L3 = arm.a1, arm.a2
+    x1 = np.hypot(x, y) - arm.a3
+    z1 = z - arm.d1
+    D = np.hypot(x1, z1)
+    th_aoc = np.arctan2(z1, x1)                                        # eq 10
+    th_boa = np.arccos((L2**2 + D**2 - L3**2) / (2 * L2 * D))          # eq 11 (arccos)
+    th_oba = np.arccos((L2**2 + L3**2 - D**2) / (2 * L2 * L3))         # eq 12
+    theta2 = np.pi / 2 - th_aoc - th_boa                               # eq 13
+    theta3 = np.pi - th_oba                                            # eq 14
+    theta4 = np.pi / 2 - theta2 - theta3                               # eq 15
+    q = np.array([theta1, theta2, theta3, theta4])
+    print("by hand:          ", q)
+    print("arm.ikine_geometric:", arm.ikine_geometric(p))
+    print("FK of the answer: ", arm.fkine(q)[:3, 3], " target:", p)
+    ''')
+    b.code(r'''
+    def side_view(ax, q, style, label):
+        """The arm in its vertical plane: horizontal axis = distance from the base axis."""
+        F = arm.fkine_all(q)
+        r = np.hypot(F[:, 0, 3], F[:, 1, 3])
+        ax.plot(r, F[:, 2, 3], style, lw=2, ms=5, label=label)
+
+    # the other folding of the triangle: +theta_BOA and a negative elbow angle
+    t2d, t3d = np.pi / 2 - th_aoc + th_boa, -(np.pi - th_oba)
+    q_down = np.array([theta1, t2d, t3d, np.pi / 2 - t2d - t3d])
+    print("elbow down:", np.round(np.degrees(q_down), 1), "deg -- inside Table 3's ranges?", arm.within_limits(q_down))
+
+    fig, ax = plt.subplots(figsize=(5, 4))
+    side_view(ax, q, "o-", "elbow up (the paper's)")
+    side_view(ax, q_down, "s--", "elbow down")
+    ax.plot([np.hypot(x, y)], [z], "r*", ms=12, label="target")
+    ax.plot([x1], [z1 + arm.d1], "kx", ms=8, label="wrist point A")
+    ax.set_aspect("equal"); ax.set(xlabel="distance from base axis (m)", ylabel="z (m)")
+    ax.legend(fontsize=8); plt.show()
+    ''')
+    b.md(r'''
+    ## 2. The slip in eq 11: arctan instead of arccos
+
+    Seed 000 eq 11 prints $\theta_{BOA} = \arctan\frac{L_2^2 + x_1^2 + z_1^2 - L_3^2}{2 L_2 \sqrt{x_1^2+z_1^2}}$,
+    although the sentence before says "the cosine formula": the fraction *is* the cosine of the angle
+    (law of cosines), so the angle is its arccos. The two are not even close:
+    ''')
+    b.code(r'''
+    ratio = (L2**2 + D**2 - L3**2) / (2 * L2 * D)
+    th_boa_paper = np.arctan(ratio)
+    q_paper = q.copy()
+    q_paper[1] = np.pi / 2 - th_aoc - th_boa_paper
+    q_paper[3] = np.pi / 2 - q_paper[1] - q_paper[2]
+    print(f"cos(theta_BOA) = {ratio:.4f}:  arccos -> {np.degrees(th_boa):.2f} deg,  arctan -> {np.degrees(th_boa_paper):.2f} deg")
+    miss = np.linalg.norm(arm.fkine(q_paper)[:3, 3] - p)
+    print(f"with the printed arctan the gripper misses the target by {100 * miss:.1f} cm")
+    ''')
+    b.md(r'''
+    ## 3. Two elbows, unreachable targets, joint limits
+
+    Every reachable wrist point has two triangles — elbow up ($\theta_3 > 0$, the paper's eq 13) and
+    elbow down (mirror the triangle: $+\theta_{BOA}$, $\theta_3 < 0$). Table 3's ranges decide which ones the
+    arm can actually take. labkit reports failures by raising — with a message that names the reason —
+    or, for batches, with a mask:
+    ''')
+    b.code(r'''
+    for target in ([0.50, 0.0, 0.10], [-0.20, 0.0, 0.20]):
+        try:
+            arm.ikine_geometric(target)
+        except (UnreachableError, JointLimitError) as exc:
+            print(f"{type(exc).__name__}: {exc}")
+    exc = None
+    try:
+        arm.ikine_geometric([-0.20, 0.0, 0.20])
+    except JointLimitError as e:
+        exc = e
+    print("the exception carries the joint (0-based), the value and the range:", exc.joint, round(exc.value, 4), exc.qlim)
+    ''')
+    b.code(r'''
+    P = arm.sample_workspace(2000, seed=0)
+    Q_up, ok_up = arm.ikine_geometric(P, elbow="up", errors="mask")
+    Q_dn, ok_dn = arm.ikine_geometric(P, elbow="down", errors="mask")
+    print(f"of 2000 reachable points: elbow up within limits {ok_up.mean():.0%}, elbow down {ok_dn.mean():.0%}, "
+          f"either {(ok_up | ok_dn).mean():.0%}")
+    err = np.linalg.norm(arm.fkine(Q_up[ok_up])[:, :3, 3] - P[ok_up], axis=1)
+    print("largest FK round-trip error:", err.max(), "m")
+    ''')
+    b.md(r'''
+    ## 4. The Panda: numerical IK
+
+    Seven joints for a six-dimensional pose: no closed form to copy from a paper, and infinitely many
+    solutions for most targets. Numerical IK starts from a guess $q$ and repeats:
+
+    1. the pose error $e = (p_t - p,\ \text{rotvec}(R_t R^\top)) \in \mathbb{R}^6$ (`pose_error`, metres and radians);
+    2. the geometric Jacobian $J(q)$ (6×7, `jacob0`): $\dot x = J \dot q$;
+    3. a step that reduces $e$. The pseudo-inverse $J^+ e$ explodes near singular poses; the **damped
+       least-squares** step (Nakamura & Hanafusa 1986; Wampler 1986) trades a little accuracy for a bounded step:
+
+    $$\Delta q = J^\top (J J^\top + \lambda^2 I)^{-1} e = (J^\top J + \lambda^2 I)^{-1} J^\top e .$$
+    ''')
+    b.code(r'''
+    T_goal = robot.fkine(robot.qr) @ transl(0.05, -0.03, 0.02) @ make_pose(rotx(0.2))
+    qk = robot.qr.copy()
+    lam = 0.05
+    history = []
+    for k in range(15):
+        e = pose_error(T_goal, robot.fkine(qk))
+        history.append(np.linalg.norm(e))
+        J = robot.jacob0(qk)
+        qk = qk + J.T @ np.linalg.solve(J @ J.T + lam**2 * np.eye(6), e)
+    print("pose error by iteration:", np.array(history[:6]), "...", history[-1])
+    plt.figure(figsize=(5, 3)); plt.semilogy(history, "o-")
+    plt.xlabel("DLS step"); plt.ylabel("|e|"); plt.title("damped least squares on the Panda"); plt.show()
+    ''')
+    b.md(r'''
+    `Chain.ikine` does this for you, vectorised over targets, with an error-dependent damping
+    (Levenberg–Marquardt in Sugihara's form), joint limits enforced by projection after each step, and
+    random restarts when a start stalls. It returns an `IKResult`:
+    ''')
+    b.code(r'''
+    res = robot.ikine(T_goal, q0=robot.qr, seed=0)
+    print(res)
+    print("FK at the answer matches:", np.allclose(robot.fkine(res.q), T_goal, atol=1e-6),
+          "| inside qlim:", robot.within_limits(res.q))
+    targets = robot.fkine(robot.random_q(50, seed=1))
+    batch = robot.ikine(targets, seed=2)
+    print(f"50 random reachable poses: {batch.success.sum()} solved, mean {batch.searches.mean():.1f} starts each")
+    ''')
+    b.md(r'''
+    ## 5. Why `success` is verified, never assumed
+
+    A solver knows what *it* did, not what the robot will do. Two common ways its own "converged" lies:
+
+    - it converged *before* the joint limits were applied, and clipping afterwards moved the answer;
+    - it judged convergence by a number that is not the pose error (a step size, an energy with some
+      components masked, a stale value from before the last step).
+
+    Here is a naive solver with the first bug: plain DLS without limits, declares success from its own
+    residual, then clips to `qlim` "to be safe". The target is the pose of the ready configuration with
+    the elbow (joint 4) straightened to 0 rad — outside joint 4's range, although other
+    configurations reach the same pose inside the ranges:
+    ''')
+    b.code(r'''
+    def naive_ik(robot, T, q0, lam=0.05, steps=100, tol=1e-10):
+        q = np.array(q0, dtype=float)
+        converged = False
+        for _ in range(steps):
+            e = pose_error(T, robot.fkine(q))
+            if e @ e < tol:
+                converged = True
+                break
+            J = robot.jacob0(q)
+            q = q + J.T @ np.linalg.solve(J @ J.T + lam**2 * np.eye(6), e)
+        print("  naive solver's unclipped answer:", q)
+        q = np.clip(q, robot.qlim[0], robot.qlim[1])       # "to be safe" -- after deciding success
+        return q, converged
+
+    q_out = robot.qr.copy(); q_out[3] = 0.0                # joint 4 range is [-3.07, -0.07]
+    T_out = robot.fkine(q_out)
+    q_naive, ok_naive = naive_ik(robot, T_out, robot.qr)
+    print("naive solver says converged:", ok_naive)
+    print(f"...but after clipping its answer misses by {np.linalg.norm(pose_error(T_out, robot.fkine(q_naive))):.2f} (m and rad)")
+    res = robot.ikine(T_out, q0=robot.qr, seed=0)
+    print("labkit:", res.success, "-", res.reason, f"(residual {res.residual:.3g}); inside qlim:", robot.within_limits(res.q))
+    ''')
+    b.md(r'''
+    labkit's `ikine` decides `success` *after* solving, by calling the public `fkine` at the returned
+    `q`, comparing with the target within `ptol`/`rtol`, and checking `qlim`. Do the same with any
+    solver you write or borrow: **verify = FK matches and the joints are inside their ranges.** The
+    graded lab has you write that check.
+
+    ## Summary
+
+    - Desktop arm: $\theta_1 = \operatorname{atan2}(y, x)$; wrist point $x_1 = \sqrt{x^2+y^2} - a_3$, $z_1 = z - d_1$;
+      law of cosines for the triangle (eq 11 is an **arccos**); eqs 13–15 for the joints.
+    - Failures are explicit: `UnreachableError` (distance and reach in the message), `JointLimitError`
+      (joint, value, range), or `errors="mask"` for batches.
+    - The Panda needs numerical IK: DLS steps $\Delta q = J^\top (JJ^\top + \lambda^2 I)^{-1} e$, restarts, and a
+      verification that does not trust the solver.
+    ''')
+    return b
+
+
+# ---------------------------------------------------------------------------------------------
+# lab 02 inverse kinematics: graded
+# ---------------------------------------------------------------------------------------------
+def lab_02():
+    b = Builder("lab02", graded=True)
+    b.md(r'''
+    # Lab 02 — Inverse kinematics
+
+    **Learning objectives.** After this lab you can
+
+    1. compute the desktop arm's wrist point and base angle (seed 000 eqs 8–10);
+    2. write the arm's geometric IK (seed 000 eqs 8–15) and show why eq 11 must be an arccos;
+    3. check a configuration against joint limits with an error that names the joint;
+    4. take one damped-least-squares step for the Panda;
+    5. verify an IK answer — FK and limits — instead of trusting a solver's `success`.
+
+    **Robots.** The desktop arm of seed 000 (`000_5b62f0e223a446df.txt`, Table 3, §5 eqs 8–15) and the
+    Panda of seed 001 (`001_7cf8bce9db3b297d.txt`). Read `notebooks/02_inverse_kinematics.ipynb` first.
+
+    **Grading.** 17 points. Later questions use labkit's reference functions as input, so an early
+    mistake does not cost you the rest; hidden checks run at grading time on other inputs and edge cases.
+
+    | question | points |
+    |---|---|
+    | 1 wrist point and base angle | 2 |
+    | 2 geometric IK: values, edge cases | 2 + 1 |
+    | 3 the arctan slip of eq 11 | 2 |
+    | 4 joint-limit check | 2 |
+    | 5 damped least squares: the step, its behaviour | 2 + 1 |
+    | 6 verifying an IK answer: pose, limits | 2 + 1 |
+    | 7 reflection | 2 |
+    ''')
+    b.code(join(r'''
+    import numpy as np
+    import matplotlib.pyplot as plt
+
+    from labkit.errors import JointLimitError, UnreachableError
+    from labkit.kinematics import make_pose, pose_error, rotx, rotz, transl
+    from labkit.robots import desktop_arm, panda
+
+    np.set_printoptions(precision=4, suppress=True)
+    arm = desktop_arm()        # seed 000: arm.d1, arm.a1, arm.a2, arm.a3 in metres
+    robot = panda()            # seed 001
+    D1, A1, A2, A3 = arm.d1, arm.a1, arm.a2, arm.a3
+    ''', RAISES_HELPER))
+    b.md(r'''
+    ## 1. Wrist point and base angle (2 points)
+
+    Seed 000 eq 9 gives the base angle as $\theta_1 = \arctan(y/x)$; use `np.arctan2(y, x)`, which is right
+    in all four quadrants. The gripper link is horizontal, so the wrist point A sits $a_3$ closer to the
+    base axis than the target, and the shoulder sits $d_1$ above the base:
+    $x_1 = \sqrt{x^2+y^2} - a_3$, $z_1 = z - d_1$.
+
+    Write `wrist_point(p, d1, a3)` returning `(theta1, x1, z1)`. `p` has shape (3,) — or (N, 3), in which
+    case each of the three results has shape (N,): index with `p[..., 0]` rather than unpacking.
+    ''')
+    b.answer("wrist_point", r'''
+    def wrist_point(p, d1, a3):
+        """Base angle theta1 (eq 9, with atan2) and wrist point (x1, z1) for gripper target(s) p."""
+        ### BEGIN SOLUTION
+        p = np.asarray(p, dtype=float)
+        x, y, z = p[..., 0], p[..., 1], p[..., 2]
+        return np.arctan2(y, x), np.hypot(x, y) - a3, z - d1
+        ### END SOLUTION
+    ''')
+    b.test("test_wrist_point", 2, r'''
+    t1, x1, z1 = wrist_point([0.3, 0.0, 0.2], D1, A3)
+    assert np.allclose([t1, x1, z1], [0.0, 0.23, 0.097]), (t1, x1, z1)
+    t1, x1, z1 = wrist_point([0.1, 0.1, 0.103], D1, A3)
+    assert np.isclose(t1, np.pi / 4) and np.isclose(x1, np.sqrt(0.02) - 0.07) and np.isclose(z1, 0.0)
+    ''', r'''
+    # behind the robot (x < 0): arctan(y/x) would be off by pi here
+    t1, x1, z1 = wrist_point([-0.2, 0.1, 0.3], D1, A3)
+    assert np.isclose(t1, np.arctan2(0.1, -0.2)), "use atan2: the target is behind the base (x < 0)"
+    assert np.isclose(x1, np.hypot(-0.2, 0.1) - A3) and np.isclose(z1, 0.3 - D1)
+    t1, _, _ = wrist_point([-0.2, -0.1, 0.3], D1, A3)
+    assert np.isclose(t1, np.arctan2(-0.1, -0.2))
+    P = np.random.default_rng(201).uniform(-0.3, 0.3, (40, 3))
+    T1, X1, Z1 = wrist_point(P, D1, A3)
+    assert np.shape(T1) == np.shape(X1) == np.shape(Z1) == (40,), "a batch (N, 3) gives three arrays (N,)"
+    assert np.allclose(T1, np.arctan2(P[:, 1], P[:, 0]))
+    assert np.allclose(X1, np.hypot(P[:, 0], P[:, 1]) - A3) and np.allclose(Z1, P[:, 2] - D1)
+    ''')
+    b.md(r'''
+    ## 2. The geometric IK (2 + 1 points)
+
+    Seed 000 eqs 10–15 with $L_2 = a_1$, $L_3 = a_2$ and $D^2 = x_1^2 + z_1^2$:
+
+    $$\theta_{AOC} = \operatorname{atan2}(z_1, x_1)\ (10),\qquad
+    \theta_{BOA} = \arccos\frac{L_2^2 + D^2 - L_3^2}{2 L_2 D}\ (11),\qquad
+    \theta_{OBA} = \arccos\frac{L_2^2 + L_3^2 - D^2}{2 L_2 L_3}\ (12),$$
+    $$\theta_2 = \pi/2 - \theta_{AOC} - \theta_{BOA}\ (13),\qquad \theta_3 = \pi - \theta_{OBA}\ (14),\qquad
+    \theta_4 = \pi/2 - \theta_2 - \theta_3\ (15).$$
+
+    Write `geometric_ik(p, d1, a1, a2, a3)` for **one** target `p` (shape (3,)), returning
+    `q = [theta1, theta2, theta3, theta4]` (the paper's elbow-up solution). It does not check joint
+    limits (question 4 does), but it must raise `labkit.errors.UnreachableError` when the wrist point is
+    farther than $a_1 + a_2$ or nearer than $|a_1 - a_2|$ from the shoulder. At exactly full reach round-off
+    can push the cosine a hair past 1: accept distances within `1e-9` m of the limits and clip the
+    cosines to [−1, 1].
+    ''')
+    b.answer("geometric_ik", r'''
+    def geometric_ik(p, d1, a1, a2, a3):
+        """Elbow-up joint angles (4,) putting the desktop arm's gripper centre at p (seed 000 eqs 8-15)."""
+        ### BEGIN SOLUTION
+        p = np.asarray(p, dtype=float)
+        theta1 = np.arctan2(p[1], p[0])                                     # eq 9
+        x1, z1 = np.hypot(p[0], p[1]) - a3, p[2] - d1
+        D2 = x1 ** 2 + z1 ** 2
+        D = np.sqrt(D2)
+        if D > a1 + a2 + 1e-9 or D < abs(a1 - a2) - 1e-9:
+            raise UnreachableError(f"wrist point {D:.4f} m from the shoulder; reach is "
+                                   f"{abs(a1 - a2):.3f} to {a1 + a2:.3f} m")
+        th_aoc = np.arctan2(z1, x1)                                         # eq 10
+        th_boa = np.arccos(np.clip((a1 ** 2 + D2 - a2 ** 2) / (2 * a1 * D), -1, 1))   # eq 11, arccos
+        th_oba = np.arccos(np.clip((a1 ** 2 + a2 ** 2 - D2) / (2 * a1 * a2), -1, 1))  # eq 12
+        th2 = np.pi / 2 - th_aoc - th_boa                                   # eq 13
+        th3 = np.pi - th_oba                                                # eq 14
+        return np.array([theta1, th2, th3, np.pi / 2 - th2 - th3])          # eq 15
+        ### END SOLUTION
+    ''')
+    b.test("test_geometric_ik", 2, r'''
+    p_r = arm.fkine(arm.qr)[:3, 3]
+    q = geometric_ik(p_r, D1, A1, A2, A3)
+    assert np.shape(q) == (4,), f"expected 4 joint angles, got shape {np.shape(q)}"
+    assert np.allclose(q, arm.qr), f"the ready pose's target should give arm.qr = {arm.qr}, got {q}"
+    p = np.array([0.25, 0.12, 0.20])
+    assert np.allclose(geometric_ik(p, D1, A1, A2, A3), arm.ikine_geometric(p, errors="mask")[0])
+    ''', r'''
+    P = arm.sample_workspace(200, seed=202)
+    Q_ref, ok = arm.ikine_geometric(P, elbow="up", errors="mask")
+    assert ok.sum() > 50
+    for p, q_ref in zip(P[ok][:40], Q_ref[ok][:40]):
+        q = geometric_ik(p, D1, A1, A2, A3)
+        assert np.allclose(q, q_ref, atol=1e-9), (p, q, q_ref)
+        T = arm.fkine(q)
+        assert np.allclose(T[:3, 3], p, atol=1e-9) and abs(T[2, 0]) < 1e-9, "FK round trip, gripper horizontal"
+    ''')
+    b.test("test_geometric_ik_edges", 1, r'''
+    expect_raises(UnreachableError, geometric_ik, [0.5, 0.0, 0.1], D1, A1, A2, A3)
+    ''', r'''
+    # too close to the shoulder: wrist point 1 cm away, minimum is |a1 - a2| = 2 cm
+    expect_raises(UnreachableError, geometric_ik, [A3 + 0.01, 0.0, D1], D1, A1, A2, A3)
+    expect_raises(UnreachableError, geometric_ik, [0.0, 0.0, 1.0], D1, A1, A2, A3)
+    # exactly at full reach (forearm in line with the upper arm): finite, no error
+    q_str = np.array([0.3, 0.5, 0.0, np.pi / 2 - 0.5])
+    p_str = arm.fkine(q_str)[:3, 3]
+    q = geometric_ik(p_str, D1, A1, A2, A3)
+    assert np.isfinite(q).all(), "at full reach clip the cosine to [-1, 1]"
+    assert np.allclose(arm.fkine(q)[:3, 3], p_str, atol=1e-6)
+    ''')
+    b.md(r'''
+    ## 3. The slip in eq 11 (2 points)
+
+    Seed 000 eq 11 prints $\theta_{BOA} = \arctan\frac{L_2^2 + x_1^2 + z_1^2 - L_3^2}{2L_2\sqrt{x_1^2+z_1^2}}$. Show with a
+    number why it must be arccos. For the target `p0` below (the wrist point is given), compute
+
+    - `theta_boa_arctan`: eq 11 as printed, and `theta_boa_arccos`: the law of cosines (rad);
+    - `tip_error_arctan_m`: how far (m) the gripper ends from `p0` when the joints are built from the
+      printed arctan — use the helper `q_from_angles` (eqs 13–15) and `arm.fkine`.
+    ''')
+    b.code(r'''
+    p0 = arm.fkine(np.radians([20.0, 10.0, 60.0, 20.0]))[:3, 3]
+    theta1_0 = np.arctan2(p0[1], p0[0])
+    x1_0, z1_0 = np.hypot(p0[0], p0[1]) - A3, p0[2] - D1
+    th_aoc_0 = np.arctan2(z1_0, x1_0)
+    th_oba_0 = np.arccos((A1**2 + A2**2 - x1_0**2 - z1_0**2) / (2 * A1 * A2))
+
+
+    def q_from_angles(theta1, th_aoc, th_boa, th_oba):
+        """Joint angles from the triangle angles, seed 000 eqs 13-15."""
+        th2 = np.pi / 2 - th_aoc - th_boa
+        th3 = np.pi - th_oba
+        return np.array([theta1, th2, th3, np.pi / 2 - th2 - th3])
+
+
+    print("target p0 =", p0, " wrist point (x1, z1) =", (round(x1_0, 4), round(z1_0, 4)))
+    ''')
+    b.answer("arctan_slip", r'''
+    ### BEGIN SOLUTION
+    _ratio = (A1**2 + x1_0**2 + z1_0**2 - A2**2) / (2 * A1 * np.hypot(x1_0, z1_0))
+    theta_boa_arctan = float(np.arctan(_ratio))
+    theta_boa_arccos = float(np.arccos(_ratio))
+    _q_bad = q_from_angles(theta1_0, th_aoc_0, theta_boa_arctan, th_oba_0)
+    tip_error_arctan_m = float(np.linalg.norm(arm.fkine(_q_bad)[:3, 3] - p0))
+    ### END SOLUTION
+    print(f"arctan: {np.degrees(theta_boa_arctan):.2f} deg, arccos: {np.degrees(theta_boa_arccos):.2f} deg, "
+          f"the printed formula misses by {100 * tip_error_arctan_m:.1f} cm")
+    ''')
+    b.test("test_arctan_slip", 2, r'''
+    assert 0 <= theta_boa_arccos <= np.pi and 0 <= theta_boa_arctan < np.pi / 2
+    assert tip_error_arctan_m > 0.001, "the printed formula should miss the target"
+    q_ok = q_from_angles(theta1_0, th_aoc_0, theta_boa_arccos, th_oba_0)
+    assert np.allclose(arm.fkine(q_ok)[:3, 3], p0), "with the arccos the gripper should reach p0"
+    ''', r'''
+    _D = np.hypot(x1_0, z1_0)
+    _c = (A1**2 + _D**2 - A2**2) / (2 * A1 * _D)
+    assert np.isclose(theta_boa_arctan, np.arctan(_c)) and np.isclose(theta_boa_arccos, np.arccos(_c))
+    _qb = q_from_angles(theta1_0, th_aoc_0, np.arctan(_c), th_oba_0)
+    assert np.isclose(tip_error_arctan_m, np.linalg.norm(arm.fkine(_qb)[:3, 3] - p0), atol=1e-9)
+    ''')
+    b.md(r'''
+    ## 4. Joint limits, naming the joint (2 points)
+
+    The IK above happily returns angles the arm cannot take (Table 3: θ1 −135…135°, θ2 −15…80°,
+    θ3 −20…95°, θ4 −90…90°). Write `check_limits(q, qlim, names)`:
+
+    - `q` shape (n,), `qlim` shape (2, n) (row 0 low, row 1 high, as `arm.qlim`), `names` n strings;
+    - return `None` when every joint lies inside its range (the bounds themselves are allowed);
+    - otherwise raise `labkit.errors.JointLimitError` for the **first** offending joint `j`, with a
+      message that contains `names[j]`, and the keyword arguments `joint=j`, `value=q[j]`,
+      `qlim=(low, high)` (see `help(JointLimitError)`).
+    ''')
+    b.code(r'''
+    ARM_NAMES = [l.name for l in arm.links]
+    print(ARM_NAMES)
+    print(np.degrees(arm.qlim))
+    ''')
+    b.answer("check_limits", r'''
+    def check_limits(q, qlim, names):
+        """None if q lies inside qlim (bounds included); else JointLimitError for the first joint outside."""
+        ### BEGIN SOLUTION
+        q = np.asarray(q, dtype=float)
+        qlim = np.asarray(qlim, dtype=float)
+        for j, (v, lo, hi) in enumerate(zip(q, qlim[0], qlim[1])):
+            if v < lo or v > hi:
+                raise JointLimitError(
+                    f"joint {j + 1} ({names[j]}) is {v:.4f} rad ({np.degrees(v):.1f} deg), outside "
+                    f"[{lo:.4f}, {hi:.4f}] rad", joint=j, value=float(v), qlim=(float(lo), float(hi)))
+        return None
+        ### END SOLUTION
+    ''')
+    b.test("test_check_limits", 2, r'''
+    assert check_limits(arm.qr, arm.qlim, ARM_NAMES) is None
+    q_bad = np.array([np.pi, 0.5, 0.5, 0.0])
+    exc = expect_raises(JointLimitError, check_limits, q_bad, arm.qlim, ARM_NAMES)
+    assert exc.joint == 0 and "base" in str(exc), f"name the joint: got joint={exc.joint!r}, message {exc}"
+    ''', r'''
+    lo, hi = arm.qlim
+    assert check_limits(lo, arm.qlim, ARM_NAMES) is None and check_limits(hi, arm.qlim, ARM_NAMES) is None, \
+        "the bounds themselves are inside the range"
+    for j in range(4):
+        for v in (lo[j] - 1e-3, hi[j] + 1e-3):
+            q = (lo + hi) / 2
+            q[j] = v
+            exc = expect_raises(JointLimitError, check_limits, q, arm.qlim, ARM_NAMES)
+            assert exc.joint == j and ARM_NAMES[j] in str(exc), (j, str(exc))
+            assert np.isclose(exc.value, v) and np.allclose(exc.qlim, (lo[j], hi[j]))
+    q = (lo + hi) / 2
+    q[1], q[3] = hi[1] + 0.1, hi[3] + 0.1
+    assert expect_raises(JointLimitError, check_limits, q, arm.qlim, ARM_NAMES).joint == 1, "report the first joint"
+    names7 = [l.name for l in robot.links]
+    q7 = robot.qr.copy()
+    q7[5] = -0.5
+    exc = expect_raises(JointLimitError, check_limits, q7, robot.qlim, names7)
+    assert exc.joint == 5 and "panda_joint6" in str(exc)
+    ''')
+    b.md(r'''
+    With your IK and your limit check together, a target behind the arm is refused with a clear
+    reason (this cell only prints):
+    ''')
+    b.code(r'''
+    for target in ([0.25, 0.10, 0.15], [-0.20, 0.05, 0.20], [0.60, 0.0, 0.10]):
+        try:
+            q = geometric_ik(target, D1, A1, A2, A3)
+            check_limits(q, arm.qlim, ARM_NAMES)
+            print(target, "->", np.round(np.degrees(q), 1), "deg: OK")
+        except Exception as exc:
+            print(target, "->", type(exc).__name__, exc)
+    ''')
+    b.md(r'''
+    ## 5. One damped-least-squares step (2 + 1 points)
+
+    The Panda has no closed-form IK here: we iterate. Given the Jacobian $J$ (6×n, `robot.jacob0(q)`)
+    and the pose error $e$ (6,, `pose_error(T_target, robot.fkine(q))`), the damped-least-squares step is
+
+    $$\Delta q = J^\top\,(J J^\top + \lambda^2 I)^{-1}\, e ,$$
+
+    which equals $(J^\top J + \lambda^2 I)^{-1} J^\top e$. Write `dls_step(J, e, lam)` for any shape (m, n) of
+    $J$ and (m,) of $e$, returning (n,). Use `np.linalg.solve`, not an explicit inverse. (Note the
+    square: $\lambda$ has the units of $J$'s entries.)
+    ''')
+    b.answer("dls_step", r'''
+    def dls_step(J, e, lam):
+        """Damped-least-squares joint step J^T (J J^T + lam^2 I)^-1 e."""
+        ### BEGIN SOLUTION
+        J = np.asarray(J, dtype=float)
+        e = np.asarray(e, dtype=float)
+        return J.T @ np.linalg.solve(J @ J.T + lam ** 2 * np.eye(J.shape[0]), e)
+        ### END SOLUTION
+    ''')
+    b.test("test_dls_step", 2, r'''
+    J = np.array([[1.0, 0.0, 2.0], [0.0, 1.0, 1.0]])
+    e = np.array([0.1, -0.2])
+    dq = dls_step(J, e, 0.5)
+    assert np.shape(dq) == (3,), f"one value per joint: expected shape (3,), got {np.shape(dq)}"
+    assert np.allclose(dq, J.T @ np.linalg.solve(J @ J.T + 0.25 * np.eye(2), e)), "check the formula (lam squared)"
+    assert np.shape(dls_step(robot.jacob0(robot.qr), np.ones(6), 0.1)) == (7,)
+    ''', r'''
+    rng = np.random.default_rng(203)
+    for m, n in ((6, 7), (3, 4), (6, 6), (2, 7)):
+        J, e, lam = rng.normal(size=(m, n)), rng.normal(size=m), rng.uniform(0.01, 1)
+        ref = np.linalg.solve(J.T @ J + lam**2 * np.eye(n), J.T @ e)
+        Jc, ec = J.copy(), e.copy()
+        assert np.allclose(dls_step(J, e, lam), ref, atol=1e-10), (m, n)
+        assert np.array_equal(J, Jc) and np.array_equal(e, ec), "dls_step must not modify its inputs"
+        assert np.allclose(dls_step(J, e, 0.0), np.linalg.pinv(J) @ e, atol=1e-8), "lam = 0: the pseudo-inverse step"
+    ''')
+    b.test("test_dls_behaviour", 1, r'''
+    T_goal = robot.fkine(robot.qr) @ transl(0.02, 0.01, -0.01)
+    e0 = pose_error(T_goal, robot.fkine(robot.qr))
+    q1 = robot.qr + dls_step(robot.jacob0(robot.qr), e0, 0.01)
+    e1 = pose_error(T_goal, robot.fkine(q1))
+    assert np.linalg.norm(e1) < 0.1 * np.linalg.norm(e0), "one step should cut the error of a nearby target"
+    ''', r'''
+    # at a singular pose (q = 0: joint axes 1, 3, 5, 7 line up) J J^T cannot be inverted; damping still gives a finite step
+    Js = robot.jacob0(robot.qz)
+    assert np.linalg.matrix_rank(Js) < 6
+    dq = dls_step(Js, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.1]), 0.05)
+    assert np.isfinite(dq).all() and np.linalg.norm(dq) < 10
+    # heavy damping: a small step along J^T e / lam^2 (gradient descent)
+    J, e = robot.jacob0(robot.qr), np.random.default_rng(204).normal(size=6) * 0.01
+    assert np.allclose(dls_step(J, e, 100.0), J.T @ e / 100.0**2, rtol=1e-3)
+    ''')
+    b.md(r'''
+    Your step, iterated from the ready pose (this cell only plots):
+    ''')
+    b.code(r'''
+    T_goal = robot.fkine(robot.qr) @ transl(0.05, -0.03, 0.02) @ make_pose(rotx(0.2))
+    qk, errs = robot.qr.copy(), []
+    try:
+        for _ in range(12):
+            e = pose_error(T_goal, robot.fkine(qk))
+            errs.append(np.linalg.norm(e))
+            qk = qk + dls_step(robot.jacob0(qk), e, 0.05)
+        plt.figure(figsize=(5, 3)); plt.semilogy(errs, "o-"); plt.xlabel("step"); plt.ylabel("|e|"); plt.show()
+    except NotImplementedError:
+        print("dls_step is not written yet")
+    ''')
+    b.md(r'''
+    ## 6. Verify an IK answer (2 + 1 points)
+
+    A solver's "converged" is a claim about its own iterations. Before a robot moves, check the
+    answer itself. Write `verify(robot, q, T, tol=1e-6)` that returns `True` exactly when
+
+    - the position of `robot.fkine(q)` is within `tol` metres of `T`'s position, **and**
+    - the rotation between them is smaller than `tol` radians (the angle of $R_T^\top R$; `pose_error`'s last
+      three components are that rotation as a rotation vector), **and**
+    - every joint of `q` lies inside `robot.qlim` (bounds included).
+
+    It must work for any labkit `Chain` (the Panda and the desktop arm).
+    ''')
+    b.answer("verify", r'''
+    def verify(robot, q, T, tol=1e-6):
+        """True iff FK at q matches pose T within tol (m and rad) and q lies inside robot.qlim."""
+        ### BEGIN SOLUTION
+        q = np.asarray(q, dtype=float)
+        e = pose_error(np.asarray(T, dtype=float), robot.fkine(q))
+        lo, hi = robot.qlim
+        return bool(np.linalg.norm(e[:3]) <= tol and np.linalg.norm(e[3:]) <= tol
+                    and np.all(q >= lo) and np.all(q <= hi))
+        ### END SOLUTION
+    ''')
+    b.test("test_verify", 2, r'''
+    T_goal = robot.fkine(robot.qr) @ transl(0.03, 0.02, -0.02)
+    res = robot.ikine(T_goal, q0=robot.qr, seed=0)
+    assert res.success
+    assert verify(robot, res.q, T_goal), "labkit's verified solution should pass"
+    assert not verify(robot, res.q + 1e-3, T_goal), "a q that misses the pose should fail"
+    ''', r'''
+    for q in robot.random_q(20, seed=205):
+        T = robot.fkine(q)
+        assert verify(robot, q, T)
+        assert not verify(robot, q, T @ transl(0, 0, 2e-6)), "2 micrometres off is more than tol = 1e-6"
+        assert verify(robot, q, T @ transl(0, 0, 2e-6), tol=1e-5)
+    assert verify(arm, arm.qr, arm.fkine(arm.qr)), "works for any Chain"
+    assert not verify(arm, arm.qr, arm.fkine(arm.qr) @ transl(0.01, 0, 0))
+    ''')
+    b.test("test_verify_limits_and_orientation", 1, r'''
+    q_out = robot.qr.copy()
+    q_out[3] = 0.1                       # joint 4 range is [-3.0718, -0.0698]
+    assert not verify(robot, q_out, robot.fkine(q_out)), "FK matches, but joint 4 is outside its range"
+    ''', r'''
+    # same FK, but joint 1 turned a full circle: outside [-2.9, 2.9]
+    q = robot.qr.copy()
+    q[0] += 2 * np.pi
+    assert np.allclose(robot.fkine(q), robot.fkine(robot.qr))
+    assert not verify(robot, q, robot.fkine(robot.qr)), "q wrapped by 2 pi is outside qlim"
+    # right position, wrong orientation: joint 7 spins the flange about its own axis
+    q7 = robot.qr.copy()
+    q7[6] += 0.5
+    assert np.allclose(robot.fkine(q7)[:3, 3], robot.fkine(robot.qr)[:3, 3])
+    assert not verify(robot, q7, robot.fkine(robot.qr)), "the orientation must match too"
+    lo, hi = robot.qlim
+    q_edge = np.where(np.arange(7) == 3, hi, robot.qr)
+    assert verify(robot, q_edge, robot.fkine(q_edge)), "the bounds themselves are allowed"
+    ''')
+    b.md(r'''
+    ## 7. Reflection (2 points, graded by hand)
+
+    In three to five sentences: the desktop arm has at most two IK solutions for a target, the Panda
+    infinitely many. Why? And give two different ways a numerical solver can report "converged" for
+    an answer that `verify` rejects.
+    ''')
+    b.written("reflection", 2, r'''
+    The desktop arm's position target fixes three numbers and the arm has three free joints (the fourth is
+    tied by eq 15): the base angle is fixed by the direction of the target and the shoulder–elbow triangle
+    has exactly two foldings, elbow up and elbow down (one at the boundary of reach, none beyond it). The
+    Panda has seven joints for a six-number pose, so the solutions form a one-dimensional family (the
+    "elbow" can swing around the shoulder–wrist line) and which one a solver returns depends on its
+    start. A numerical solver can claim convergence wrongly when (1) it enforces joint limits only after
+    deciding it converged (clipping moves the answer, or the answer it converged to is outside the
+    limits), (2) it judges convergence by the step size or a stale/masked residual instead of the full
+    pose error at the returned q, or (3) it wraps angles by 2π into a range that is then outside qlim.
+    ''')
+    return b
+
 #: notebook path (relative to the repository root) -> builder
 LABS = {
     "notebooks/01_frames_and_dh.ipynb": tutorial_01,
     "solutions/lab01_frames_dh.ipynb": lab_01,
+    "notebooks/02_inverse_kinematics.ipynb": tutorial_02,
+    "solutions/lab02_inverse_kinematics.ipynb": lab_02,
 }
 
 
