@@ -1,6 +1,5 @@
 """labkit.grading without kernels: format, validation, assign, grade tables, wheel."""
 
-import copy
 import json
 import os
 import re
