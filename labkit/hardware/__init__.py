@@ -1,0 +1,28 @@
+"""GPIO pin backends, stepper drivers, synchronised moves, grippers, safety, robot runtime.
+
+On a Raspberry Pi the pins go through gpiozero's lgpio factory; everywhere
+else (or with ``LABKIT_GPIO=mock``) through a mock that records a timeline of
+every pin change. ``load_robot("hardware/desktop_arm.toml")`` builds a robot.
+"""
+
+from labkit.hardware.actions import read_actions, write_actions
+from labkit.hardware.clock import FakeClock, MonotonicClock
+from labkit.hardware.config import load_config, validate_config
+from labkit.hardware.drivers import A4988, MICROSTEP_TABLE, ULN2003, microstep_pins, microsteps_from_pins
+from labkit.hardware.gripper import Electromagnet, ServoClaw
+from labkit.hardware.motion import EStopError, MovePlan, bresenham_ticks, execute, plan_move, sync_schedule, tick_times
+from labkit.hardware.pins import (PinBank, TimelineFactory, choose_backend, is_raspberry_pi, lgpio_status,
+                                  make_factory, validate_pins)
+from labkit.hardware.robot import Robot, load_robot
+from labkit.hardware.safety import Safety, install_sigterm, release_all
+from labkit.hardware.stepper import Stepper, parse_ratio, steps_per_rad
+from labkit.hardware.timeline import FULL_STEP, HALF_STEP, Timeline, timing_stats
+
+__all__ = [
+    "read_actions", "write_actions", "FakeClock", "MonotonicClock", "load_config", "validate_config",
+    "A4988", "MICROSTEP_TABLE", "ULN2003", "microstep_pins", "microsteps_from_pins", "Electromagnet",
+    "ServoClaw", "EStopError", "MovePlan", "bresenham_ticks", "execute", "plan_move", "sync_schedule",
+    "tick_times", "PinBank", "TimelineFactory", "choose_backend", "is_raspberry_pi", "lgpio_status",
+    "make_factory", "validate_pins", "Robot", "load_robot", "Safety", "install_sigterm", "release_all",
+    "Stepper", "parse_ratio", "steps_per_rad", "FULL_STEP", "HALF_STEP", "Timeline", "timing_stats",
+]

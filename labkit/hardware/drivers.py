@@ -1,0 +1,234 @@
+"""Stepper drivers: A4988 (STEP/DIR/EN/MS1-MS3) and ULN2003 (four coils, 28BYJ-48).
+
+A driver turns "one step in direction d" into pin changes. It knows nothing
+about angles or limits (that is :class:`~labkit.hardware.stepper.Stepper`);
+the move executor calls ``set_direction`` once per move, then ``step_start`` /
+``step_end`` per step, and ``release`` when anything goes wrong.
+
+Timing margins (A4988 datasheet, Allegro): STEP high and low at least 1 us,
+DIR set-up 200 ns before the STEP rising edge, 1 ms wake-up after ENABLE.
+labkit holds STEP high for ``pulse_width_s`` (default 2 us) and waits
+``dir_setup_s`` (default 1 us) after a DIR change; both are deadlines on the
+robot's clock, so the fake clock records them exactly.
+"""
+
+from labkit.errors import ConfigError, HardwareError
+from labkit.hardware.timeline import FULL_STEP, HALF_STEP
+
+__all__ = ["MICROSTEP_TABLE", "microstep_pins", "microsteps_from_pins", "A4988", "ULN2003"]
+
+#: seed 000 Table 1 (A4988 MS1, MS2, MS3 levels -> microstep resolution):
+#: steps per full step -> (MS1, MS2, MS3)
+MICROSTEP_TABLE = {
+    1: (0, 0, 0),    # full step
+    2: (1, 0, 0),    # half step
+    4: (0, 1, 0),    # quarter step
+    8: (1, 1, 0),    # eighth step
+    16: (1, 1, 1),   # sixteenth step
+}
+_FROM_PINS = {v: k for k, v in MICROSTEP_TABLE.items()}
+
+
+def microstep_pins(microsteps):
+    """MS1, MS2, MS3 levels (0/1) for a microstep resolution (seed 000 Table 1).
+
+    Parameters
+    ----------
+    microsteps : int
+        Microsteps per full step: 1, 2, 4, 8 or 16.
+
+    Raises
+    ------
+    ConfigError
+        For any other resolution (the A4988 has no 1/3 or 1/32 mode).
+    """
+    try:
+        return MICROSTEP_TABLE[int(microsteps)]
+    except (KeyError, TypeError, ValueError):
+        raise ConfigError(f"microsteps = {microsteps!r} is not an A4988 mode; allowed: 1, 2, 4, 8, 16 "
+                          "(seed 000 Table 1)") from None
+
+
+def microsteps_from_pins(ms1, ms2, ms3):
+    """Microstep resolution for pin levels (inverse of :func:`microstep_pins`).
+
+    Raises
+    ------
+    ConfigError
+        For combinations Table 1 does not list (L L H, H L H, L H H).
+    """
+    key = (int(bool(ms1)), int(bool(ms2)), int(bool(ms3)))
+    if key not in _FROM_PINS:
+        raise ConfigError(f"MS1-MS3 = {key} is not a valid A4988 combination; valid: "
+                          + ", ".join(f"{v}->1/{k}" for k, v in MICROSTEP_TABLE.items()))
+    return _FROM_PINS[key]
+
+
+class A4988:
+    """One A4988 carrier: STEP and DIR pins, optional (shareable) ENABLE and MS1-MS3.
+
+    Parameters
+    ----------
+    step, dir : gpiozero.DigitalOutputDevice
+        STEP (one microstep per rising edge) and DIR (high = positive direction).
+    enable : DigitalOutputDevice, optional
+        The active-low ENABLE pin; may be shared by several drivers.
+    ms : sequence of 3 DigitalOutputDevice, optional
+        MS1, MS2, MS3; None when they are hard-wired (seed 000 ties all three
+        high: 1/16, Table 1), in which case ``microsteps`` states the wiring.
+    microsteps : int
+        1, 2, 4, 8 or 16 (seed 000 Table 1).
+    clock : clock
+        See :mod:`labkit.hardware.clock`.
+    """
+
+    kind = "a4988"
+
+    def __init__(self, step, dir, enable=None, ms=None, microsteps=16, clock=None,
+                 pulse_width_s=2e-6, dir_setup_s=1e-6, wake_s=1e-3):
+        if pulse_width_s < 1e-6:
+            raise ConfigError(f"pulse_width_s = {pulse_width_s} s is below the A4988's 1 us minimum STEP pulse")
+        if dir_setup_s < 2e-7:
+            raise ConfigError(f"dir_setup_s = {dir_setup_s} s is below the A4988's 200 ns DIR set-up time")
+        if ms is not None and len(ms) != 3:
+            raise ConfigError(f"an A4988 has three MS pins (MS1, MS2, MS3); got {len(ms)}")
+        self.step_dev, self.dir_dev, self.enable_dev, self.ms = step, dir, enable, ms
+        self.clock = clock
+        self.pulse_width_s, self.dir_setup_s, self.wake_s = pulse_width_s, dir_setup_s, wake_s
+        self.direction = None
+        self.enabled = enable is None
+        self.set_microsteps(microsteps)
+
+    @property
+    def pins(self):
+        """``{role: BCM}`` of the pins this driver drives."""
+        out = {"step": self.step_dev.pin.info.name, "dir": self.dir_dev.pin.info.name}
+        if self.enable_dev is not None:
+            out["enable"] = self.enable_dev.pin.info.name
+        return out
+
+    def set_microsteps(self, microsteps):
+        """Set MS1-MS3 for ``microsteps`` (or check it against hard-wired pins)."""
+        levels = microstep_pins(microsteps)
+        if self.ms is not None:
+            for dev, lv in zip(self.ms, levels):
+                dev.value = lv
+        self.microsteps = int(microsteps)
+
+    def read_microsteps(self):
+        """Microsteps the MS pins currently select (raises on an invalid combination)."""
+        if self.ms is None:
+            return self.microsteps
+        return microsteps_from_pins(*(dev.value for dev in self.ms))
+
+    def enable(self):
+        """Energise the coils (ENABLE low) and wait the wake-up time."""
+        if self.enable_dev is not None and not self.enabled:
+            self.enable_dev.off()
+            self.clock.sleep_until(self.clock.now() + self.wake_s)
+        self.enabled = True
+
+    def set_direction(self, d):
+        """DIR high for ``d > 0``, low for ``d < 0``; waits the set-up time after a change."""
+        want = d > 0
+        if self.direction is not want:
+            self.dir_dev.value = want
+            self.direction = want
+            self.clock.sleep_until(self.clock.now() + self.dir_setup_s)
+
+    def step_start(self):
+        """STEP rising edge: the driver takes one microstep."""
+        self.step_dev.on()
+
+    def step_end(self):
+        """STEP falling edge (call no earlier than ``pulse_width_s`` after ``step_start``)."""
+        self.step_dev.off()
+
+    def release(self):
+        """STEP low and, where an ENABLE pin is wired, disable the driver (coils unpowered)."""
+        self.step_dev.off()
+        if self.enable_dev is not None:
+            self.enable_dev.on()
+            self.enabled = False
+
+    @property
+    def energised(self):
+        """True while the coils may carry current (ENABLE low or not wired)."""
+        return self.enable_dev is None or not self.enable_dev.value
+
+
+class ULN2003:
+    """A ULN2003 board driving a 28BYJ-48's four coils (IN1..IN4).
+
+    Parameters
+    ----------
+    coils : sequence of 4 DigitalOutputDevice
+        IN1, IN2, IN3, IN4.
+    mode : {"half", "full"}
+        "half": the 8-phase half-step sequence of seed 002 (stepCount = 8);
+        "full": two-phase-on full steps (4 phases, more torque, half the resolution).
+
+    Notes
+    -----
+    Switching phases turns the new coil on before the old one off, so a
+    full-step transition passes through three coils on (never a different
+    valid phase) and a half-step transition is a single pin change.
+    """
+
+    kind = "uln2003"
+
+    def __init__(self, coils, mode="half", clock=None):
+        if len(coils) != 4:
+            raise ConfigError(f"a ULN2003/28BYJ-48 needs four coil pins IN1..IN4; got {len(coils)}")
+        if mode not in ("half", "full"):
+            raise ConfigError(f"mode = {mode!r}; allowed: 'half' (8 phases, seed 002) or 'full' (4 phases)")
+        self.coils, self.mode, self.clock = list(coils), mode, clock
+        self.sequence = HALF_STEP if mode == "half" else FULL_STEP
+        self.microsteps = 2 if mode == "half" else 1
+        self.phase = 0
+        self.direction = 1
+        self.pulse_width_s = 0.0
+        self.enabled = False
+
+    @property
+    def pins(self):
+        return {f"in{i + 1}": c.pin.info.name for i, c in enumerate(self.coils)}
+
+    def _apply(self, pattern):
+        for c, lv in zip(self.coils, pattern):  # on first ...
+            if lv:
+                c.on()
+        for c, lv in zip(self.coils, pattern):  # ... then off
+            if not lv:
+                c.off()
+
+    def enable(self):
+        """Energise the current phase (holding torque); the next step waits one step interval."""
+        if not self.enabled:
+            self._apply(self.sequence[self.phase])
+            if self.clock is not None:
+                self.last_step_t = self.clock.now()
+        self.enabled = True
+
+    def set_direction(self, d):
+        self.direction = 1 if d > 0 else -1
+
+    def step_start(self):
+        """Advance one phase in the current direction."""
+        if not self.enabled:
+            raise HardwareError("ULN2003 stepped while released; call enable() first")
+        self.phase = (self.phase + self.direction) % len(self.sequence)
+        self._apply(self.sequence[self.phase])
+
+    def step_end(self):
+        pass
+
+    def release(self):
+        """All four coils off (the 28BYJ-48 gets warm if left energised)."""
+        for c in self.coils:
+            c.off()
+        self.enabled = False
+
+    @property
+    def energised(self):
+        return any(c.value for c in self.coils)

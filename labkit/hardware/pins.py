@@ -1,0 +1,215 @@
+"""Pin backends: gpiozero's lgpio factory on a Pi, a recording mock everywhere else.
+
+Which backend (:func:`choose_backend`):
+
+1. ``LABKIT_GPIO=mock`` or ``LABKIT_GPIO=lgpio`` forces one;
+2. else ``GPIOZERO_PIN_FACTORY`` is honoured (``mock`` -> labkit's recording
+   mock; ``lgpio`` or another gpiozero factory name -> that factory;
+   ``rpigpio`` is refused: RPi.GPIO does not work on a Pi 5);
+3. else lgpio on a Raspberry Pi (``/proc/device-tree/model``), the mock off it.
+
+The mock is gpiozero's :class:`~gpiozero.pins.mock.MockFactory` with a pin
+class that writes every change to a :class:`~labkit.hardware.timeline.Timeline`
+stamped by the robot's clock (see :mod:`labkit.hardware.clock`).
+"""
+
+import importlib.util
+import os
+
+from gpiozero import Button, DigitalOutputDevice
+from gpiozero.pins.mock import MockFactory, MockPWMPin
+
+from labkit.errors import ConfigError, HardwareError
+from labkit.hardware.clock import MonotonicClock
+from labkit.hardware.timeline import Timeline
+
+__all__ = ["TimelinePin", "TimelineFactory", "choose_backend", "make_factory", "is_raspberry_pi",
+           "lgpio_status", "validate_pins", "PinBank", "USABLE_BCM"]
+
+#: BCM numbers a robot may use: GPIO 2-27 on the 40-pin header (0 and 1 are the HAT ID EEPROM bus)
+USABLE_BCM = range(2, 28)
+
+
+class TimelinePin(MockPWMPin):
+    """A gpiozero mock pin (PWM-capable) that records each change on ``factory.timeline``."""
+
+    def __init__(self, factory, info):
+        self.bcm = int(info.name[4:]) if info.name.startswith("GPIO") else info.number
+        super().__init__(factory, info)
+
+    def _change_state(self, value):
+        if self._state != value:
+            t = self.factory.clock.now()
+            self._state = value
+            self._last_change = t
+            self.factory.timeline.record(t, self.bcm, value)
+            return True
+        return False
+
+    def clear_states(self):
+        self._last_change = self.factory.clock.now()
+        self.states = []
+
+
+class TimelineFactory(MockFactory):
+    """gpiozero's MockFactory whose pins record into ``self.timeline``, stamped by ``self.clock``.
+
+    Parameters
+    ----------
+    clock : object with ``now()``, optional
+        The clock that stamps events (default: the real monotonic clock).
+    """
+
+    def __init__(self, clock=None):
+        self.clock = clock if clock is not None else MonotonicClock()
+        self.timeline = Timeline()
+        super().__init__(pin_class=TimelinePin)
+
+
+def is_raspberry_pi():
+    """True when ``/proc/device-tree/model`` names a Raspberry Pi."""
+    try:
+        with open("/proc/device-tree/model", "rb") as fh:
+            return fh.read().startswith(b"Raspberry Pi")
+    except OSError:
+        return False
+
+
+def lgpio_status():
+    """``(state, detail)`` of the lgpio Python module: state is "ok", "missing", "empty" or "broken".
+
+    "empty": PyPI's ``lgpio`` 0.0.0.2 wheel is a placeholder with no functions;
+    install Raspberry Pi OS's ``python3-lgpio`` instead (see hardware/*/README.md).
+    """
+    if importlib.util.find_spec("lgpio") is None:
+        return "missing", "lgpio is not importable (apt install python3-lgpio; venv with --system-site-packages)"
+    try:
+        import lgpio
+    except Exception as exc:  # noqa: BLE001 - report whatever a broken build raises
+        return "broken", f"import lgpio failed: {type(exc).__name__}: {exc}"
+    if not hasattr(lgpio, "gpiochip_open"):
+        return "empty", (f"lgpio at {getattr(lgpio, '__file__', '?')} has no gpiochip_open: the empty PyPI "
+                         "placeholder (0.0.0.2); pip uninstall lgpio, then apt install python3-lgpio")
+    version = getattr(lgpio, "LGPIO_PY_VERSION", None) or getattr(lgpio, "__version__", "?")
+    return "ok", f"lgpio {version} at {getattr(lgpio, '__file__', '?')}"
+
+
+def choose_backend(environ=None):
+    """``(backend, reason)``: backend is "mock", "lgpio" or another gpiozero factory name."""
+    env = os.environ if environ is None else environ
+    forced = env.get("LABKIT_GPIO", "").strip().lower()
+    if forced:
+        if forced not in ("mock", "lgpio", "auto"):
+            raise HardwareError(f"LABKIT_GPIO={forced!r} is not a backend; allowed: mock, lgpio, auto")
+        if forced != "auto":
+            return forced, f"LABKIT_GPIO={forced}"
+    gz = env.get("GPIOZERO_PIN_FACTORY", "").strip().lower()
+    if gz:
+        if gz in ("rpigpio", "rpi.gpio", "rpi"):
+            raise HardwareError("GPIOZERO_PIN_FACTORY=rpigpio is refused: RPi.GPIO does not work on a Pi 5; "
+                                "use lgpio (apt install python3-lgpio) or mock")
+        return gz, f"GPIOZERO_PIN_FACTORY={gz}"
+    if is_raspberry_pi():
+        return "lgpio", "running on a Raspberry Pi"
+    return "mock", "not a Raspberry Pi"
+
+
+def make_factory(backend=None, clock=None):
+    """A gpiozero pin factory for ``backend`` (None: :func:`choose_backend`).
+
+    The mock is a fresh :class:`TimelineFactory` (its timeline stamped by
+    ``clock``); real factories ignore ``clock``.
+
+    Raises
+    ------
+    HardwareError
+        If the real backend cannot load (lgpio missing or the empty placeholder).
+    """
+    if backend is None:
+        backend, _ = choose_backend()
+    if backend == "mock":
+        return TimelineFactory(clock)
+    if backend == "lgpio":
+        state, detail = lgpio_status()
+        if state != "ok":
+            raise HardwareError(f"cannot use the lgpio pin backend: {detail}; set LABKIT_GPIO=mock to simulate")
+        from gpiozero.pins.lgpio import LGPIOFactory
+        return LGPIOFactory()
+    from gpiozero import Device
+    os.environ["GPIOZERO_PIN_FACTORY"] = backend
+    try:
+        return Device._default_pin_factory()
+    except Exception as exc:  # noqa: BLE001
+        raise HardwareError(f"gpiozero pin factory {backend!r} failed to load: {exc}") from exc
+
+
+def validate_pins(uses, where="config"):
+    """Refuse invalid or doubly used BCM pins before anything is driven.
+
+    Parameters
+    ----------
+    uses : iterable of (pin, role)
+        Every pin the robot will claim, with a human-readable role
+        ("joints.base.step_pin"). A pin shared on purpose appears once.
+
+    Raises
+    ------
+    ConfigError
+        Naming the pin and role(s): not an integer, outside GPIO 2-27, or used twice.
+    """
+    seen = {}
+    for pin, role in uses:
+        if isinstance(pin, bool) or not isinstance(pin, int):
+            raise ConfigError(f"{where}: {role} = {pin!r} is not a BCM pin number; use an integer in 2..27")
+        if pin not in USABLE_BCM:
+            raise ConfigError(f"{where}: {role} = {pin} is not a usable BCM pin; allowed: 2..27 "
+                              "(GPIO 0/1 are reserved for the HAT ID EEPROM)")
+        if pin in seen:
+            raise ConfigError(f"{where}: BCM pin {pin} is used twice: by {seen[pin]} and by {role}")
+        seen[pin] = role
+    return seen
+
+
+class PinBank:
+    """Creates and remembers the gpiozero devices of one robot (one device per BCM pin).
+
+    ``output(pin)`` returns a :class:`gpiozero.DigitalOutputDevice` (cached, so
+    shared pins such as a common A4988 ENABLE give the same device);
+    ``button(pin)`` an active-low input with pull-up (an e-stop button to GND).
+    """
+
+    def __init__(self, factory):
+        self.factory = factory
+        self.devices = {}
+
+    @property
+    def timeline(self):
+        """The mock's timeline, or None on real pins."""
+        return getattr(self.factory, "timeline", None)
+
+    def output(self, pin, initial=False):
+        if pin not in self.devices:
+            self.devices[pin] = DigitalOutputDevice(pin, initial_value=initial, pin_factory=self.factory)
+        return self.devices[pin]
+
+    def button(self, pin):
+        if pin not in self.devices:
+            self.devices[pin] = Button(pin, pull_up=True, pin_factory=self.factory)
+        return self.devices[pin]
+
+    def servo(self, pin, **kw):
+        from gpiozero import AngularServo
+        if pin not in self.devices:
+            self.devices[pin] = AngularServo(pin, pin_factory=self.factory, **kw)
+        return self.devices[pin]
+
+    def close(self):
+        """Close every device (gpiozero returns the pins to inputs)."""
+        for dev in self.devices.values():
+            try:
+                dev.close()
+            except Exception:  # noqa: BLE001 - closing must not mask the original error
+                pass
+        self.devices.clear()
+
+

@@ -1,0 +1,407 @@
+"""The robot runtime: kinematic model + steppers + gripper + safety, from a TOML config.
+
+``load_robot("hardware/desktop_arm.toml")`` gives a :class:`Robot` on the pin
+backend of :func:`~labkit.hardware.pins.choose_backend` (the recording mock off
+a Pi). Positions are metres, joint angles radians. Every move is planned and
+checked whole (IK, soft limits) before the first pulse, and any exception
+during a move releases coils, drivers and gripper before it propagates.
+"""
+
+import math
+
+import numpy as np
+
+from labkit.errors import ConfigError, InputError, JointLimitError
+from labkit.hardware.actions import read_actions
+from labkit.hardware.clock import FakeClock, MonotonicClock
+from labkit.hardware.config import load_config
+from labkit.hardware.drivers import A4988, ULN2003
+from labkit.hardware.gripper import Electromagnet, ServoClaw
+from labkit.hardware.motion import execute, plan_move
+from labkit.hardware.pins import PinBank, TimelineFactory, choose_backend, make_factory
+from labkit.hardware.safety import Safety
+from labkit.hardware.stepper import Stepper
+
+__all__ = ["Robot", "load_robot"]
+
+
+def _model(name):
+    from labkit import robots
+    return robots.desktop_arm() if name == "desktop_arm" else robots.ParallelScara()
+
+
+def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
+    """Build a :class:`Robot` from a TOML config (see :mod:`labkit.hardware.config`).
+
+    Parameters
+    ----------
+    path : str or Path
+        ``hardware/desktop_arm.toml`` or ``hardware/parallel_scara.toml`` (or your own).
+    backend : {"mock", "lgpio", ...}, optional
+        Pin backend; None chooses (``LABKIT_GPIO``, ``GPIOZERO_PIN_FACTORY``, Pi detection).
+    clock : clock, optional
+        Default: a :class:`FakeClock` on the mock (moves finish instantly, the
+        timeline shows commanded timing), the real monotonic clock on real pins.
+    dry_run : bool
+        Print each move's planned steps per axis instead of driving pins.
+    """
+    return Robot(load_config(path), backend=backend, clock=clock, dry_run=dry_run, factory=factory)
+
+
+class Robot:
+    """A configured robot. Build it with :func:`load_robot`.
+
+    Attributes
+    ----------
+    model : DesktopArm or ParallelScara
+    joints : list of Stepper
+    gripper : Electromagnet, ServoClaw or None
+    clock, timeline, bank, safety
+    """
+
+    def __init__(self, config, backend=None, clock=None, dry_run=False, factory=None):
+        self.config, self.dry_run = config, bool(dry_run)
+        self.model = _model(config["model"])
+        if factory is None:
+            backend = backend or choose_backend()[0]
+        else:
+            backend = "mock" if isinstance(factory, TimelineFactory) else "given"
+        if clock is None:
+            clock = getattr(factory, "clock", None) or (FakeClock() if backend == "mock" else MonotonicClock())
+        self.clock, self.backend = clock, backend
+        self.factory = factory if factory is not None else make_factory(backend, clock)
+        self.bank = PinBank(self.factory)
+        self.safety = Safety()
+        try:
+            self._build()
+        except BaseException:
+            self.bank.close()
+            raise
+        self._last_plan = None
+
+    # -- construction ------------------------------------------------------
+    def _build(self):
+        cfg, bank = self.config, self.bank
+        qlim = np.asarray(self.model.qlim)
+        home = self._home_q()
+        self.joints = []
+        for i, j in enumerate(cfg["joints"]):
+            if j["driver"] == "a4988":  # the bank hands out one device per pin, so shared EN/MS pins are shared
+                en = bank.output(j["enable_pin"], initial=True) if j.get("enable_pin") is not None else None
+                ms = [bank.output(p) for p in j["ms_pins"]] if j.get("ms_pins") else None
+                drv = A4988(bank.output(j["step_pin"]), bank.output(j["dir_pin"]), enable=en, ms=ms,
+                            microsteps=j["microsteps"], clock=self.clock, pulse_width_s=j["pulse_width_s"],
+                            dir_setup_s=j["dir_setup_s"])
+                drv.hold = True   # holding torque between moves
+            else:
+                drv = ULN2003([bank.output(p) for p in j["pins"]], mode=j["mode"], clock=self.clock)
+                drv.hold = False  # 64:1 gear holds; coils off between moves (they get hot)
+            limits = j["limits"] or (float(qlim[0, i]), float(qlim[1, i]))
+            st = Stepper(drv, steps_per_rev=j["steps_per_rev"], gear_ratio=j["gear_ratio"],
+                         steps_per_deg=j["steps_per_deg"], limits=limits, position=home[i],
+                         invert=j["invert"], name=j["name"])
+            st.axis = j["axis"]
+            self.safety.add(drv)
+            self.joints.append(st)
+        g = cfg["gripper"]
+        self.gripper = None
+        if g is not None:
+            if g["type"] == "magnet":
+                self.gripper = Electromagnet(bank.output(g["pin"]))
+            else:
+                servo = bank.servo(g["pin"], min_angle=0, max_angle=180, initial_angle=None,
+                                   min_pulse_width=g["min_pulse_s"], max_pulse_width=g["max_pulse_s"])
+                self.gripper = ServoClaw(servo, g["open_deg"], g["closed_deg"])
+            self.safety.add(self.gripper)
+        self.estop_device = bank.button(cfg["estop_pin"]) if cfg["estop_pin"] is not None else None
+
+    def _home_q(self):
+        cfg = self.config
+        if cfg["home_q"] is not None:
+            return list(cfg["home_q"])
+        if cfg["home_p"] is not None:
+            return list(self.ik(*cfg["home_p"]))
+        return [0.0] * len(cfg["joints"])
+
+    # -- state ---------------------------------------------------------------
+    def __repr__(self):
+        return f"<Robot {self.name!r} ({self.backend}), q = {np.round(np.degrees(self.q), 3).tolist()} deg>"
+
+    @property
+    def name(self):
+        return self.config["name"]
+
+    @property
+    def timeline(self):
+        """The mock's pin timeline (None on real pins)."""
+        return self.bank.timeline
+
+    @property
+    def q(self):
+        """Current motor joint angles (rad), shape (n_joints,)."""
+        return np.array([s.angle for s in self.joints])
+
+    @property
+    def home_q(self):
+        """Home joint angles (rad), shape (n_joints,)."""
+        return np.array(self._home_q())
+
+    def full_q(self, q=None):
+        """Joint vector of the kinematic model (the arm's passive joint 4 from seed 000 eq 15)."""
+        q = self.q if q is None else np.asarray(q, float)
+        if self.config["model"] == "desktop_arm":
+            return np.array([q[0], q[1], q[2], np.pi / 2 - q[1] - q[2]])
+        return q
+
+    @property
+    def position(self):
+        """Tool position from forward kinematics of the tracked joint angles, metres: (3,) or (2,)."""
+        if self.config["model"] == "desktop_arm":
+            return self.model.fkine(self.full_q())[:3, 3]
+        return self.model.fkine(self.q)
+
+    def estop_pressed(self):
+        """True while the e-stop button (active low) is pressed; False without one."""
+        return self.estop_device is not None and not self.estop_device.pin.state
+
+    # -- kinematics ----------------------------------------------------------
+    def ik(self, x, y, z=None):
+        """Motor joint angles (rad) for a tool position in metres (raises UnreachableError/JointLimitError)."""
+        if self.config["model"] == "desktop_arm":
+            if z is None:
+                raise InputError(f"{self.name}: move_to needs x, y and z (metres) for the 3-D arm")
+            return self.model.ikine_geometric([x, y, z])[:3]
+        if z is not None:
+            raise InputError(f"{self.name} is planar: give x and y (metres) only, got z = {z}")
+        return self.model.ikine([x, y])
+
+    # -- planning and moving ---------------------------------------------------
+    def plan_joints(self, q, label="", rate_hz=None):
+        """Checked :class:`~labkit.hardware.motion.MovePlan` to joint angles ``q`` (rad); drives nothing."""
+        q = np.asarray(q, float).reshape(-1)
+        if q.shape != (len(self.joints),) or not np.isfinite(q).all():
+            raise InputError(f"{self.name}: need {len(self.joints)} finite joint angles (rad); got {q.tolist()}")
+        self._check_model(q)
+        deltas = []
+        for i, (s, qi) in enumerate(zip(self.joints, q)):
+            try:
+                deltas.append(s.steps_to(qi))
+            except JointLimitError as exc:
+                exc.joint = i
+                raise
+        return self._plan(deltas, label, rate_hz)
+
+    def _check_model(self, q):
+        """Refuse joint targets the mechanism cannot take (beyond each motor's own soft limits)."""
+        if self.config["model"] == "desktop_arm":
+            q4 = np.pi / 2 - q[1] - q[2]      # passive gripper link, seed 000 eq 15
+            lo, hi = self.model.qlim[:, 3]
+            if not lo - 1e-9 <= q4 <= hi + 1e-9:
+                raise JointLimitError(f"{self.name}: shoulder + elbow = {math.degrees(q[1] + q[2]):.3f} deg puts the "
+                                      f"passive gripper link at {math.degrees(q4):.3f} deg, outside "
+                                      f"[{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg (Table 3); no step was sent",
+                                      joint=3, value=q4, qlim=(lo, hi))
+            return
+        from labkit.errors import UnreachableError
+        p = self.model.fkine(q)               # raises when the distal arms cannot close
+        phi, ok = self.model.ikine(p, errors="mask")
+        if not ok or not np.allclose(phi, q, atol=1e-6):
+            raise UnreachableError(f"{self.name}: motor angles {np.round(np.degrees(q), 3).tolist()} deg put the TCP at "
+                                   f"{np.round(p * 1000, 2).tolist()} mm, outside the workspace (collision margins or "
+                                   "the other assembly mode); no step was sent")
+
+    def _plan(self, deltas, label, rate_hz=None):
+        rate = self.config["step_rate_hz"] if rate_hz is None else float(rate_hz)
+        if not 0 < rate <= self.config["max_rate_hz"]:
+            raise ConfigError(f"{self.name}: step rate {rate} Hz outside (0, {self.config['max_rate_hz']}] Hz")
+        return plan_move(self.joints, deltas, rate, self.config["accel"], self.config["start_rate_hz"], label)
+
+    def plan_to(self, x, y, z=None):
+        """Checked plan to a tool position (metres): IK, then limits; drives nothing."""
+        return self.plan_joints(self.ik(x, y, z), label=f"to {np.round([v for v in (x, y, z) if v is not None], 4).tolist()} m")
+
+    def run(self, plan, dry_run=None):
+        """Execute a plan (or print it when dry-running). Returns the plan.
+
+        Any exception (e-stop, KeyboardInterrupt, a pin error) releases every
+        driver, coil and the gripper before it propagates.
+        """
+        self._last_plan = plan
+        if self.dry_run if dry_run is None else dry_run:
+            print(plan)
+            return plan
+        try:
+            execute(plan, self.clock, estop=self.estop_pressed if self.estop_device is not None else None)
+        except BaseException:
+            self.release()
+            raise
+        for s in self.joints:
+            if not s.driver.hold:
+                s.driver.release()
+        return plan
+
+    def move_joints(self, q, dry_run=None, rate_hz=None):
+        """Synchronised move of all motors to joint angles ``q`` (rad)."""
+        return self.run(self.plan_joints(q, rate_hz=rate_hz), dry_run)
+
+    def move_to(self, x, y, z=None, dry_run=None):
+        """Move the tool to (x, y[, z]) metres through IK; unreachable or out of limits -> error, no motion."""
+        return self.run(self.plan_to(x, y, z), dry_run)
+
+    def jog(self, joint, delta, dry_run=None):
+        """Move one joint (index or name/axis) by ``delta`` radians."""
+        i = self.joint_index(joint)
+        q = self.q
+        q[i] += delta
+        return self.move_joints(q, dry_run)
+
+    def home(self, dry_run=None):
+        """Move to the configured home pose (no homing switches: the robot must start at home)."""
+        return self.run(self.plan_joints(self.home_q, label="home"), dry_run)
+
+    def wait(self, seconds):
+        """Pause ``seconds`` on the robot's clock."""
+        self.clock.sleep_until(self.clock.now() + float(seconds))
+
+    def _gripper(self):
+        if self.gripper is None:
+            raise ConfigError(f"{self.name}: this config has no [gripper]")
+        return self.gripper
+
+    def _descend(self, x, y, z, dry_run):
+        g = self.config["gripper"]
+        if x is None:
+            return False
+        if self.config["model"] == "desktop_arm" and g["approach"]:
+            z = self.position[2] if z is None else z
+            self.move_to(x, y, z + g["approach"], dry_run)
+            self.move_to(x, y, z, dry_run)
+            return True
+        self.move_to(x, y, z, dry_run)
+        return False
+
+    def pick(self, x=None, y=None, z=None, dry_run=None):
+        """(Move to (x, y[, z]) and) grip: claw closes / magnet on (seed 002 magOn), then lift."""
+        grip = self._gripper()
+        dry = self.dry_run if dry_run is None else dry_run
+        if x is not None and grip.kind == "servo" and not dry:
+            grip.ungrip()
+        lifted = self._descend(x, y, z, dry_run)
+        if dry:
+            print(f"{self.name}: gripper grip ({grip.kind})")
+            return
+        grip.grip()
+        self.wait(self.config["gripper"]["settle_s"])
+        if lifted:
+            self.move_to(x, y, (z if z is not None else self.position[2]) + self.config["gripper"]["approach"])
+
+    def place(self, x=None, y=None, z=None, dry_run=None):
+        """(Move to (x, y[, z]) and) let go: claw opens / magnet off (seed 002 magOff), then lift."""
+        grip = self._gripper()
+        dry = self.dry_run if dry_run is None else dry_run
+        lifted = self._descend(x, y, z, dry_run)
+        if dry:
+            print(f"{self.name}: gripper ungrip ({grip.kind})")
+            return
+        grip.ungrip()
+        self.wait(self.config["gripper"]["settle_s"])
+        if lifted:
+            self.move_to(x, y, (z if z is not None else self.position[2]) + self.config["gripper"]["approach"])
+
+    # -- action groups -------------------------------------------------------
+    def joint_index(self, key):
+        """Index of a joint given as int, ``name`` or ``axis``."""
+        if isinstance(key, (int, np.integer)) and 0 <= key < len(self.joints):
+            return int(key)
+        for i, s in enumerate(self.joints):
+            if key in (s.name, s.axis):
+                return i
+        raise ConfigError(f"{self.name}: no joint {key!r}; joints: "
+                          + ", ".join(f"{s.name} (axis {s.axis})" for s in self.joints))
+
+    def plan_actions(self, path=None, group=None):
+        """Read an action file and check one group whole; returns ``(name, items)`` with moves as step lists."""
+        path = path or self.config["action_file"]
+        if path is None:
+            raise ConfigError(f"{self.name}: no action file given and none in the config (robot.action_file)")
+        groups = read_actions(path)
+        if group is None:
+            if len(groups) != 1:
+                raise ConfigError(f"{path}: holds groups {list(groups)}; name the one to run")
+            group = next(iter(groups))
+        if group not in groups:
+            raise ConfigError(f"{path}: no group {group!r}; groups: {list(groups)}")
+        pos = [s.position_steps for s in self.joints]
+        items = []
+        for k, item in enumerate(groups[group]):
+            if item[0] != "move":
+                if item[0] == "gripper":
+                    self._gripper()
+                items.append(item)
+                continue
+            moves = [(self.joint_index(axis), steps) for axis, steps in item[1]]
+            parts = [moves] if item[2] else [[m] for m in moves]
+            for part in parts:
+                deltas = [0] * len(self.joints)
+                for i, steps in part:
+                    deltas[i] += steps
+                for i, s in enumerate(self.joints):
+                    ang = s.steps_to_angle(pos[i] + deltas[i])
+                    try:
+                        s.check(ang)
+                    except JointLimitError as exc:
+                        raise JointLimitError(f"{path}: group {group!r} item {k + 1}: {exc}", joint=i, value=ang,
+                                              qlim=s.limits) from None
+                    pos[i] += deltas[i]
+                items.append(("steps", deltas))
+        return group, items
+
+    def run_actions(self, path=None, group=None, dry_run=None):
+        """Run one action group of an XML action file (seed 000 §2.2), checked whole first.
+
+        Returns the group's name.
+        """
+        name, items = self.plan_actions(path, group)
+        dry = self.dry_run if dry_run is None else dry_run
+        for item in items:
+            if item[0] == "steps":
+                if dry:  # plan from the simulated position without moving
+                    plan = self._plan(item[1], f"{name}")
+                    print(plan)
+                    for s, d in zip(self.joints, item[1]):
+                        s.position_steps += d
+                else:
+                    self.run(self._plan(item[1], name))
+            elif item[0] == "gripper":
+                if dry:
+                    print(f"{self.name}: gripper {item[1]}")
+                else:
+                    getattr(self.gripper, item[1])()
+            elif item[0] == "wait" and not dry:
+                self.wait(item[1])
+        if dry:  # undo the simulated positions
+            for s, d in zip(self.joints, [sum(it[1][i] for it in items if it[0] == "steps")
+                                          for i in range(len(self.joints))]):
+                s.position_steps -= d
+        return name
+
+    # -- safety ------------------------------------------------------------------
+    def release(self):
+        """De-energise: A4988s disabled, ULN2003 coils off, magnet off, servo limp."""
+        self.safety.release()
+
+    def close(self):
+        """Release everything and free the pins."""
+        self.release()
+        self.bank.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        self.close()
+        return False
+
+    def degrees(self):
+        """Current joint angles in degrees (for printing)."""
+        return [round(math.degrees(v), 3) for v in self.q]
