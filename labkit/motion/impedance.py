@@ -1,0 +1,195 @@
+"""1-D impedance control against a stiff environment (seed 001 §6.1, Fig 6.1).
+
+The robot's end-effector is a mass ``m`` (kg) held by the impedance controller
+with a virtual spring ``k`` (N/m) and damper ``b`` (N·s/m) to a target
+``x_d`` (m). A rigid-ish environment (a wall of stiffness ``k_e``, N/m) sits at
+``x_e``; the wall only pushes, so it acts while ``x >= x_e``::
+
+    m x'' + b x' + k (x - x_d) = -f,     f = k_e (x - x_e) if x >= x_e else 0
+
+Fig 6.1 (a) is free motion (f = 0), (b) the moment of contact (x = x_e, f = 0),
+(c) contact. At rest in contact the two springs are in series, so the steady
+force is ``f = k (x_d - x_e) k_e / (k + k_e)`` (-> ``k (x_d - x_e)`` for a rigid wall).
+
+Integrator: the dynamics are linear in each mode (free / contact), so each
+1 ms step is the *exact* solution of the mode the step starts in (matrix
+exponential of the affine system, computed once per mode). The only
+approximation is that a mode switch is noticed at the next step boundary.
+
+python-control (``control``) is imported inside :func:`transfer_functions` and
+:func:`step_response` only, so ``import labkit.motion`` does not need it.
+"""
+
+from collections import namedtuple
+
+import numpy as np
+from scipy.linalg import expm
+
+from labkit.errors import InputError
+from labkit.motion._checks import positive, step_size
+
+__all__ = ["ContactResult", "steady_contact_force", "steady_contact_position", "critical_damping",
+           "damping_ratio", "simulate_contact", "transfer_functions", "step_response"]
+
+#: samples of a 1-D simulation: times (s), position (m), velocity (m/s), contact force (N), all shape (T,)
+ContactResult = namedtuple("ContactResult", "t x v f")
+
+
+def _params(m=None, b=None, k=None, k_e=None):
+    out = []
+    if m is not None:
+        out.append(positive(m, "mass m", "kg"))
+    if b is not None:
+        out.append(positive(b, "damping b", "N·s/m", allow_zero=True))
+    if k is not None:
+        out.append(positive(k, "stiffness k", "N/m"))
+    if k_e is not None:
+        out.append(positive(k_e, "environment stiffness k_e", "N/m", allow_zero=True))
+    return out
+
+
+def steady_contact_force(k, k_e, x_d, x_e):
+    """Steady contact force (N) of the impedance spring ``k`` against the wall ``k_e`` (seed 001 §6.1).
+
+    ``f = k (x_d - x_e) k_e / (k + k_e)`` when the target lies behind the wall
+    (``x_d > x_e``), else 0: the two springs act in series. Accepts arrays (broadcast).
+    """
+    k = np.asarray(k, dtype=float)
+    k_e = np.asarray(k_e, dtype=float)
+    if np.any(~np.isfinite(k) | (k <= 0)) or np.any(~np.isfinite(k_e) | (k_e < 0)):
+        raise InputError("stiffness k must be > 0 and k_e >= 0 (N/m), all finite")
+    d = np.asarray(x_d, dtype=float) - np.asarray(x_e, dtype=float)
+    if not np.isfinite(d).all():
+        raise InputError("x_d and x_e must be finite positions (m)")
+    f = k * np.maximum(d, 0.0) * k_e / (k + k_e)
+    return f[()] if f.ndim == 0 else f
+
+
+def steady_contact_position(k, k_e, x_d, x_e):
+    """Where the end-effector rests (m): ``(k x_d + k_e x_e) / (k + k_e)`` in contact, else ``x_d``."""
+    f = steady_contact_force(k, k_e, x_d, x_e)
+    return np.asarray(x_d, dtype=float) - f / np.asarray(k, dtype=float)
+
+
+def critical_damping(m, k, k_e=0.0):
+    """Damping (N·s/m) that makes the mass-spring critically damped: ``b = 2 sqrt(m (k + k_e))``.
+
+    With ``k_e = 0`` this is free motion; in contact the wall's spring adds to
+    ``k``. One ``b`` cannot be critical in both: tuned for free motion the
+    contact is underdamped (damping ratio ``sqrt(k / (k + k_e))``), tuned for
+    contact the free motion is overdamped (slow).
+    """
+    m, k, k_e = _params(m=m, k=k, k_e=k_e)
+    return 2.0 * np.sqrt(m * (k + k_e))
+
+
+def damping_ratio(m, b, k, k_e=0.0):
+    """Damping ratio ``zeta = b / (2 sqrt(m (k + k_e)))`` (1 = critical, < 1 oscillates)."""
+    m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
+    return b / (2.0 * np.sqrt(m * (k + k_e)))
+
+
+def _step_matrix(m, b, k, k_eff, u, dt):
+    """Exact one-step map of z' = A z + c for z = (x, v): returns the 3x3 augmented matrix."""
+    A = np.zeros((3, 3))
+    A[0, 1] = 1.0
+    A[1, 0] = -k_eff / m
+    A[1, 1] = -b / m
+    A[1, 2] = u / m
+    return expm(A * dt)
+
+
+def simulate_contact(m, b, k, x_d, x_e=np.inf, k_e=0.0, duration=2.0, dt=1e-3, x0=0.0, v0=0.0):
+    """Simulate the 1-D impedance-controlled mass moving towards ``x_d`` behind a wall.
+
+    Parameters
+    ----------
+    m : float
+        End-effector (apparent) mass, kg.
+    b, k : float
+        Impedance damping (N·s/m, >= 0) and stiffness (N/m, > 0).
+    x_d : float
+        Target position, m.
+    x_e : float
+        Wall position, m (``inf``: no wall).
+    k_e : float
+        Wall stiffness, N/m (>= 0).
+    duration, dt : float
+        Simulated time and fixed step, s (1 kHz by default).
+    x0, v0 : float
+        Initial position (m) and velocity (m/s).
+
+    Returns
+    -------
+    ContactResult
+        ``t, x, v, f``, each shape (T,) with ``T = round(duration / dt) + 1``;
+        ``f`` is the contact force the wall takes (N, >= 0).
+
+    Notes
+    -----
+    Each step is the exact solution of the linear mode (free or contact) the
+    step starts in (seed 001 Fig 6.1 (a)/(c)); the mode is re-chosen at every step.
+    """
+    m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
+    duration = positive(duration, "duration", "s")
+    dt = step_size(dt, duration)
+    x_d, x0, v0 = (float(v) for v in (x_d, x0, v0))
+    if not np.isfinite([x_d, x0, v0]).all() or np.isnan(x_e):
+        raise InputError("x_d, x0, v0 must be finite and x_e a position or inf (m, m/s)")
+    n = int(round(duration / dt))
+    wall = np.isfinite(x_e) and k_e > 0
+    P_free = _step_matrix(m, b, k, k, k * x_d, dt)
+    P_cont = _step_matrix(m, b, k, k + k_e, k * x_d + k_e * x_e, dt) if wall else P_free
+    a = [P_free[0].tolist(), P_free[1].tolist()]
+    c = [P_cont[0].tolist(), P_cont[1].tolist()]
+    x = np.empty(n + 1)
+    v = np.empty(n + 1)
+    xi, vi = x0, v0
+    x[0], v[0] = xi, vi
+    xe = float(x_e)
+    for i in range(1, n + 1):  # scalar arithmetic: a 2-state step costs well under a microsecond
+        (p00, p01, p02), (p10, p11, p12) = c if (wall and xi >= xe) else a
+        xi, vi = p00 * xi + p01 * vi + p02, p10 * xi + p11 * vi + p12
+        x[i], v[i] = xi, vi
+    f = k_e * np.maximum(x - xe, 0.0) if wall else np.zeros_like(x)
+    return ContactResult(np.arange(n + 1) * dt, x, v, f)
+
+
+def transfer_functions(m, b, k, k_e=0.0):
+    """Laplace-domain models of Fig 6.1 as python-control transfer functions.
+
+    Returns
+    -------
+    dict
+        ``"free"``: X/X_d = k / (m s^2 + b s + k) (no contact);
+        ``"contact"``: X/X_d = k / (m s^2 + b s + k + k_e) (x measured from the wall, in contact);
+        ``"force"``: F/X_d = k k_e / (m s^2 + b s + k + k_e) (contact force per metre of target
+        behind the wall). DC gain of ``"force"`` is the steady force of :func:`steady_contact_force`
+        per metre.
+    """
+    import control  # optional dependency (extra "motion"), imported only here
+
+    m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
+    return {
+        "free": control.tf([k], [m, b, k]),
+        "contact": control.tf([k], [m, b, k + k_e]),
+        "force": control.tf([k * k_e], [m, b, k + k_e]),
+    }
+
+
+def step_response(m, b, k, k_e=0.0, amplitude=1.0, duration=2.0, dt=1e-3, which="free"):
+    """Step response of one of :func:`transfer_functions`' models with python-control.
+
+    Returns ``(t, y)``: times (s) and the response to a target step of
+    ``amplitude`` m (position in m, or force in N for ``which="force"``).
+    """
+    import control
+
+    if which not in ("free", "contact", "force"):
+        raise InputError(f"which must be 'free', 'contact' or 'force'; got {which!r}")
+    duration = positive(duration, "duration", "s")
+    dt = step_size(dt, duration)
+    sys = transfer_functions(m, b, k, k_e)[which]
+    t = np.arange(int(round(duration / dt)) + 1) * dt
+    resp = control.step_response(sys, T=t)
+    return np.asarray(resp.time), float(amplitude) * np.asarray(resp.outputs).reshape(-1)
