@@ -354,3 +354,14 @@ def test_action_file_round_trip(tmp_path):
                     ("move", [("z", 10)], False)]}
     write_actions(tmp_path / "a.xml", groups, robot="desktop_arm")
     assert read_actions(tmp_path / "a.xml") == groups
+
+
+def test_imports_stay_light():
+    import subprocess
+    import sys
+    code = ("import sys, labkit; assert 'labkit.hardware' not in sys.modules and 'gpiozero' not in sys.modules; "
+            "import labkit.hardware; "
+            "print(' '.join(m for m in ('torch', 'matplotlib', 'meshcat', 'nbformat', 'RPi') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == ""
