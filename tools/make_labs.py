@@ -1529,12 +1529,707 @@ def lab_02():
     ''')
     return b
 
+# ---------------------------------------------------------------------------------------------
+# 03 parallel SCARA: tutorial
+# ---------------------------------------------------------------------------------------------
+DRAW_SCARA = r'''
+def draw_scara(ax, s, phi, color="C0", label=None):
+    """The five-bar seen from above: motors O_L, O_R, elbows A_L, A_R, and the TCP."""
+    AL, AR = s.elbows(phi)
+    P = s.fkine(phi)
+    xs = [-s.e, AL[0], P[0], AR[0], s.e]
+    ys = [0.0, AL[1], P[1], AR[1], 0.0]
+    ax.plot(xs, ys, "-", color=color, lw=3, alpha=0.8, label=label)
+    ax.plot([AL[0], AR[0]], [AL[1], AR[1]], "o", color=color, ms=6)
+    ax.plot([-s.e, s.e], [0, 0], "ks", ms=8)
+    ax.plot(*P, "*", color=color, ms=12)
+    ax.set_aspect("equal")
+'''
+
+
+def tutorial_03():
+    b = Builder("t03", graded=False)
+    b.md(r'''
+    # 03 — The parallel SCARA: a five-bar linkage
+
+    **What you will learn**
+
+    - the closed-form inverse kinematics of a five-bar (seed 002 eq 1) and why its "cos" is an arccos;
+    - forward kinematics as the intersection of two circles, and how it relates to the paper's eqs 2–3;
+    - the workspace: reach, motor ranges and the collision margins between the arms (seed 002 §2, Fig 3),
+      re-derived because the operators were lost in the extracted text;
+    - singular poses: where the Jacobian loses rank (an arm stretched or folded) or blows up (the two
+      distal arms in line), and what the condition number shows as you approach them.
+
+    **The robot** (seed 002, `002_4a2ea1cc99514bbb.txt`, Fig 2): two motors at $O_L = (-e, 0)$ and
+    $O_R = (e, 0)$, $e = 22.5$ mm, turn proximal arms of length $l_1 = 75$ mm to angles $\varphi_L, \varphi_R$; distal
+    arms of length $l_2 = 95$ mm join the elbows $A_L, A_R$ to the tool centre point (TCP), where an
+    electromagnet picks parts. The graded lab is `solutions/lab03_parallel_scara.ipynb`.
+    ''')
+    b.code(join(r'''
+    %matplotlib inline
+    import numpy as np
+    import matplotlib.pyplot as plt
+
+    from labkit.errors import UnreachableError
+    from labkit.robots import ParallelScara
+
+    np.set_printoptions(precision=4, suppress=True)
+    s = ParallelScara()
+    print(s, " home TCP:", s.home, " motor ranges (rad):", s.qlim.T.tolist())
+    ''', DRAW_SCARA))
+    b.md(r'''
+    ## 1. Inverse kinematics (seed 002 eq 1)
+
+    Each side is a two-link arm on its own: the TCP lies at distance $r_R = |P - O_R|$ from the right
+    motor, and the triangle $O_R A_R P$ has sides $l_1, l_2, r_R$. So the right motor angle is the direction
+    of the TCP minus the triangle's angle at $O_R$ (law of cosines), and the left one plus its angle:
+
+    $$\varphi_R = \operatorname{atan2}(y, x - e) - \arccos\frac{(x-e)^2 + y^2 + l_1^2 - l_2^2}{2 l_1 \sqrt{(x-e)^2 + y^2}},\qquad
+    \varphi_L = \operatorname{atan2}(y, x + e) + \arccos\frac{(x+e)^2 + y^2 + l_1^2 - l_2^2}{2 l_1 \sqrt{(x+e)^2 + y^2}} .$$
+
+    The extracted eq 1 prints "cos" in front of the fractions; the fraction is a cosine, so the angle
+    is its arccos. The signs choose the elbows *outside* the TCP (branch `"out"`, the paper's robot).
+    ''')
+    b.code(r'''
+    x, y = s.home
+    l1, l2, e = s.l1, s.l2, s.e
+    rR, rL = np.hypot(x - e, y), np.hypot(x + e, y)
+    cR = (rR**2 + l1**2 - l2**2) / (2 * l1 * rR)
+    cL = (rL**2 + l1**2 - l2**2) / (2 * l1 * rL)
+    phi = np.array([np.arctan2(y, x + e) + np.arccos(cL), np.arctan2(y, x - e) - np.arccos(cR)])
+    print("by hand:", phi, " labkit:", s.ikine(s.home))
+    phi_cos = np.array([np.arctan2(y, x + e) + np.cos(cL), np.arctan2(y, x - e) - np.cos(cR)])
+    AL, AR = s.elbows(phi_cos)
+    print("with the printed 'cos' the distal arms would have to be", np.linalg.norm(AL - s.home).round(4),
+          "and", np.linalg.norm(AR - s.home).round(4), "m long, not l2 =", l2)
+    ''')
+    b.code(r'''
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, branch in zip(axs, ("out", "in")):
+        for p, c in ((s.home, "C0"), ((0.05, 0.11), "C1"), ((-0.07, 0.09), "C2")):
+            try:
+                ph = s.ikine(p, branch=branch, check_workspace=False)
+                AL, AR = s.elbows(ph)
+                ax.plot([-e, AL[0], p[0], AR[0], e], [0, AL[1], p[1], AR[1], 0], "-o", color=c, lw=2)
+            except UnreachableError as exc:
+                print(branch, exc)
+        ax.plot([-e, e], [0, 0], "ks", ms=8); ax.set_aspect("equal")
+        ax.set_title(f'branch "{branch}"' + (" (the paper's)" if branch == "out" else ""))
+    plt.show()
+    ''')
+    b.md(r'''
+    ## 2. Forward kinematics: two circles
+
+    Given the motor angles, the elbows are known: $A_L = O_L + l_1(\cos\varphi_L, \sin\varphi_L)$,
+    $A_R = O_R + l_1(\cos\varphi_R, \sin\varphi_R)$. The TCP lies on both circles of radius $l_2$ around
+    them. With $d = |A_R - A_L|$ (the arms close only if $d \le 2 l_2$), the midpoint $M$ and the unit
+    normal $n$ to $A_L \to A_R$ (turned +90°),
+
+    $$P = M \pm h\,n,\qquad h = \sqrt{l_2^2 - (d/2)^2}.$$
+
+    The `+` sign keeps the TCP on the far side of the elbows from the motors — the working mode of the
+    paper's robot. Seed 002 writes the same closure as eqs 2–3 with distal-arm angles $\gamma_L, \gamma_R$:
+    $x = -e + l_1\cos\varphi_L + l_2\cos\gamma_L = e + l_1\cos\varphi_R - l_2\cos\gamma_R$ and
+    $y = l_1\sin\varphi_L + l_2\sin\gamma_L = l_1\sin\varphi_R + l_2\sin\gamma_R$. Reading them carefully: $\gamma_L$ is
+    the left distal arm's angle from the $+x$ axis, but $\gamma_R$ is measured from the $-x$ axis (the
+    right arm points back towards the middle), and the "$\varphi_P$" and "$\gamma_T, \gamma_P$" of the text
+    are $\varphi_R$ and $\gamma_L, \gamma_R$ — extraction slips. Checked numerically:
+    ''')
+    b.code(r'''
+    phi = s.ikine((0.03, 0.10))
+    P = s.fkine(phi)
+    AL, AR = s.elbows(phi)
+    gL = np.arctan2(P[1] - AL[1], P[0] - AL[0])          # from +x
+    gR = np.arctan2(P[1] - AR[1], -(P[0] - AR[0]))       # from -x
+    print("x:", P[0], -e + l1 * np.cos(phi[0]) + l2 * np.cos(gL), e + l1 * np.cos(phi[1]) - l2 * np.cos(gR))
+    print("y:", P[1], l1 * np.sin(phi[0]) + l2 * np.sin(gL), l1 * np.sin(phi[1]) + l2 * np.sin(gR))
+    Q = s.sample_workspace(5000, seed=0)
+    print("FK(IK(p)) = p over 5000 workspace points:", np.abs(s.fkine(s.ikine(Q)) - Q).max(), "m")
+    ''')
+    b.md(r'''
+    ## 3. The workspace and its collision margins
+
+    Seed 002 lists three kinds of limits (the operators between the symbols were lost in extraction;
+    here they are re-derived from the five-bar, as in `ParallelScara.arm_angles`):
+
+    - the motors' ranges keep the proximal arms off the body: $\varphi_L \in [0.62, 3.87]$, $\varphi_R \in [-0.73, 2.51]$ rad;
+    - the two distal arms must not close onto each other: the angle between them at the TCP,
+      $\pi - \gamma_L - \gamma_R \ge 0.51$ rad;
+    - each distal arm must not fold onto its proximal arm: the angles at the elbows,
+      $\gamma_R + \varphi_R \ge 0.37$ and $\gamma_L + \pi - \varphi_L \ge 0.37$ rad.
+
+    Adding the constraints one at a time shows what each one removes:
+    ''')
+    b.code(join(r'''
+    X, Y, inside = s.workspace_map(xlim=(-0.19, 0.19), ylim=(-0.06, 0.18), resolution=0.002)
+    Pg = np.stack([X, Y], axis=-1).reshape(-1, 2)
+    phi_g, reach = s.ikine(Pg, errors="mask", check_workspace=False)
+    ph = np.where(reach[:, None], phi_g, 0.0)
+    in_range = reach & ((ph >= s.qlim[0]) & (ph <= s.qlim[1])).all(axis=1)
+    level = reach.astype(int) + in_range + inside.reshape(-1)
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.contourf(X, Y, level.reshape(X.shape), levels=[0.5, 1.5, 2.5, 3.5], colors=["#ddd", "#9cf", "#36c"])
+    ax.plot([], [], "s", color="#ddd", label="reachable (both sides)")
+    ax.plot([], [], "s", color="#9cf", label="+ motor ranges")
+    ax.plot([], [], "s", color="#36c", label="+ collision margins = workspace")
+    draw_scara(ax, s, s.ikine(s.home), "k", "home")
+    ax.set(xlabel="x (m)", ylabel="y (m)", title="parallel SCARA workspace (cf. seed 002 Fig 3)")
+    ax.legend(loc="lower right", fontsize=8); plt.show()
+    print(f"workspace area: {inside.sum() * 0.002**2 * 1e4:.0f} cm^2")
+    '''))
+    b.md(r'''
+    The paper's home pose, TCP at (0, 29.3 mm), sits right on the elbow margin: both elbow angles are
+    0.37008 rad against a limit of 0.37 — the home position was clearly chosen as the lowest point the
+    arms allow on the centre line. Anything rounding the home position down by a few tenths of a
+    millimetre leaves the workspace:
+    ''')
+    b.code(r'''
+    print({k: round(float(v), 5) for k, v in s.arm_angles(s.ikine(s.home)).items()})
+    for y in (0.0293, 0.0292, 0.0290):
+        print(f"(0, {1000 * y:.1f} mm) in workspace: {s.in_workspace((0.0, y))}")
+    ''')
+    b.md(r'''
+    ## 4. Singular poses
+
+    Differentiating the two loop constraints $|P - A_k|^2 = l_2^2$ gives $A\,\dot P = B\,\dot\varphi$ with
+
+    $$A = \begin{bmatrix} (P - A_L)^\top \\ (P - A_R)^\top \end{bmatrix},\qquad
+    B = \operatorname{diag}\big((P - A_L)\cdot \tfrac{\partial A_L}{\partial\varphi_L},\ (P - A_R)\cdot \tfrac{\partial A_R}{\partial\varphi_R}\big),$$
+
+    so the Jacobian is $J = A^{-1}B$ (`s.jacobian`). It fails in two ways (Gosselin & Angeles 1990):
+
+    - **$\det B = 0$** — a proximal and a distal arm are in line (stretched or folded): the TCP is on the
+      boundary of what that side can reach, and it cannot move outwards however the motors turn.
+      $J$ loses rank, $\det J \to 0$.
+    - **$\det A = 0$** — the two distal arms are in line: the motors no longer hold the TCP, which can move
+      perpendicular to the arms with the motors locked. $\det J \to \infty$ — and the FK's two circle
+      intersections merge, so the robot could snap into the other working mode.
+
+    In both, the condition number $\kappa(J) = \sigma_\max/\sigma_\min$ blows up: a small motor step gives a
+    huge TCP step in one direction (or a huge motor step is needed for a small TCP step).
+    First, check `s.jacobian` against finite differences of the FK:
+    ''')
+    b.code(r'''
+    phi0 = s.ikine((0.02, 0.09))
+    h = 1e-6
+    J_fd = np.column_stack([(s.fkine(phi0 + h * d) - s.fkine(phi0 - h * d)) / (2 * h) for d in np.eye(2)])
+    print(s.jacobian(phi0)); print(J_fd)
+    ''')
+    b.code(r'''
+    l1, l2, e = s.l1, s.l2, s.e
+    delta = np.logspace(-1.4, -7, 40)                         # distance to the singular point (m)
+    y_reach = np.sqrt((l1 + l2)**2 - (0.05 + e)**2)           # left side fully stretched at x = 0.05
+    y_align = np.sqrt(l1**2 - (l2 - e)**2)                    # distal arms in line at x = 0
+    paths = {"x = 0.05, up to the reach boundary (det B -> 0)": np.column_stack([np.full_like(delta, 0.05), y_reach - delta]),
+             "x = 0, down to the distal arms aligned (det A -> 0)": np.column_stack([np.zeros_like(delta), y_align + delta])}
+    fig, axs = plt.subplots(1, 2, figsize=(11, 3.8))
+    for (label, P), c in zip(paths.items(), ("C0", "C3")):
+        J = s.jacobian(s.ikine(P, check_workspace=False))
+        axs[0].loglog(delta, np.linalg.cond(J), "-", color=c, label=label)
+        axs[1].loglog(delta, np.abs(np.linalg.det(J)), "-", color=c, label=label)
+    axs[0].set(xlabel="distance to the singular point (m)", ylabel="condition number of J")
+    axs[1].set(xlabel="distance to the singular point (m)", ylabel="|det J| (m^2/rad^2)")
+    for ax in axs:
+        ax.invert_xaxis(); ax.legend(fontsize=7)
+    plt.tight_layout(); plt.show()
+    ''')
+    b.md(r'''
+    Over the whole workspace, the condition number is small in the middle and grows towards the outer
+    boundary (reach) and towards the bottom, where the home pose sits close to the distal arms lining up
+    (the distal angle at home is 2.96 rad, against π for alignment):
+    ''')
+    b.code(join(r'''
+    X, Y, inside = s.workspace_map(xlim=(-0.19, 0.19), ylim=(-0.06, 0.18), resolution=0.002)
+    kappa = np.full(X.shape, np.nan)
+    kappa[inside] = np.linalg.cond(s.jacobian(s.ikine(np.stack([X[inside], Y[inside]], axis=-1))))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    m = ax.pcolormesh(X, Y, np.log10(kappa), shading="auto", cmap="viridis")
+    fig.colorbar(m, label="log10 condition number")
+    draw_scara(ax, s, s.ikine(s.home), "w", "home")
+    ax.set(xlabel="x (m)", ylabel="y (m)", title="how well conditioned the SCARA is"); plt.show()
+    ''', ))
+    b.md(r'''
+    ## Summary
+
+    - IK (seed 002 eq 1): each side is a two-link arm, $\varphi = \operatorname{atan2} \mp \arccos(\ldots)$ — not "cos".
+    - FK: intersect two circles of radius $l_2$ around the elbows, choosing the working mode; eqs 2–3 hold
+      with $\gamma_R$ measured from the $-x$ axis.
+    - The workspace is reach ∩ motor ranges ∩ collision margins; home sits on the 0.37 rad elbow margin.
+    - $J = A^{-1}B$: $\det B \to 0$ at the reach boundary (an arm in line), $\det A \to 0$ when the distal arms
+      align. Keep clear of both: the condition number tells you how close you are.
+    ''')
+    return b
+
+
+# ---------------------------------------------------------------------------------------------
+# lab 03 parallel SCARA: graded
+# ---------------------------------------------------------------------------------------------
+def lab_03():
+    b = Builder("lab03", graded=True)
+    b.md(r'''
+    # Lab 03 — Parallel kinematics: the five-bar SCARA
+
+    **Learning objectives.** After this lab you can
+
+    1. solve the five-bar's inverse kinematics in closed form (seed 002 eq 1) and show why its "cos" is an arccos;
+    2. compute its forward kinematics as the intersection of two circles, choosing the working mode;
+    3. read the paper's eqs 2–3 and its collision margins correctly, and build the workspace from them;
+    4. find the singular poses from the loop-closure matrices and watch the condition number near them.
+
+    **Robot.** The parallel SCARA of seed 002 (`002_4a2ea1cc99514bbb.txt`, Fig 2): motors at $(\pm e, 0)$,
+    $e$ = 22.5 mm; proximal arms $l_1$ = 75 mm at angles $\varphi_L, \varphi_R$; distal arms $l_2$ = 95 mm meeting
+    at the TCP. Read `notebooks/03_parallel_scara.ipynb` first.
+
+    **Grading.** 18 points; later questions take labkit's reference functions as input, and hidden
+    checks run at grading time on other inputs and edge cases.
+
+    | question | points |
+    |---|---|
+    | 1 inverse kinematics (eq 1): values, edge cases | 2 + 1 |
+    | 2 the "cos" slip of eq 1 | 1 |
+    | 3 forward kinematics by circle intersection: values, edge cases | 2 + 1 |
+    | 4 distal-arm angles of eqs 2–3 | 2 |
+    | 5 collision margins | 2 |
+    | 6 the workspace | 2 |
+    | 7 loop-closure matrices and the Jacobian | 2 |
+    | 8 conditioning near singular poses | 1 |
+    | 9 reflection | 2 |
+    ''')
+    b.code(join(r'''
+    import numpy as np
+    import matplotlib.pyplot as plt
+
+    from labkit.errors import UnreachableError
+    from labkit.robots import ParallelScara
+
+    np.set_printoptions(precision=4, suppress=True)
+    s = ParallelScara()                 # seed 002: s.l1, s.l2, s.e in metres, s.qlim (2, 2) rad
+    L1, L2, E = s.l1, s.l2, s.e
+    HOME = s.home                       # TCP (0, 29.3 mm)
+
+
+    def wrap_close(a, b):
+        """True where angles a and b agree up to a multiple of 2 pi."""
+        return np.allclose(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b)))), 0, atol=1e-9)
+    ''', RAISES_HELPER))
+    b.md(r'''
+    ## 1. Inverse kinematics, seed 002 eq 1 (2 + 1 points)
+
+    Each side of the five-bar is a two-link arm: the triangle $O_R A_R P$ has sides $l_1$, $l_2$ and
+    $r_R = |P - O_R|$, so (law of cosines, elbows outside the TCP as on the paper's robot)
+
+    $$\varphi_R = \operatorname{atan2}(y, x - e) - \arccos\frac{(x-e)^2 + y^2 + l_1^2 - l_2^2}{2 l_1 \sqrt{(x-e)^2 + y^2}},\qquad
+    \varphi_L = \operatorname{atan2}(y, x + e) + \arccos\frac{(x+e)^2 + y^2 + l_1^2 - l_2^2}{2 l_1 \sqrt{(x+e)^2 + y^2}} .$$
+
+    Write `scara_ik(p, l1=L1, l2=L2, e=E)` returning `[phi_L, phi_R]`: `p` of shape (2,) gives (2,), shape
+    (N, 2) gives (N, 2). Raise `UnreachableError` if the TCP is farther than $l_1 + l_2$ or nearer than
+    $|l_1 - l_2|$ from either motor axis (allow `1e-12` m of round-off). Your angles may differ from
+    labkit's by multiples of $2\pi$ (labkit wraps them into the motor ranges); the tests allow that.
+    ''')
+    b.answer("scara_ik", r'''
+    def scara_ik(p, l1=L1, l2=L2, e=E):
+        """Motor angles [phi_L, phi_R] putting the TCP at p (seed 002 eq 1, arccos, elbows outside)."""
+        ### BEGIN SOLUTION
+        p = np.asarray(p, dtype=float)
+        x, y = p[..., 0], p[..., 1]
+        rR, rL = np.hypot(x - e, y), np.hypot(x + e, y)
+        for r in (rL, rR):
+            if np.any(r > l1 + l2 + 1e-12) or np.any(r < abs(l1 - l2) - 1e-12):
+                raise UnreachableError(f"TCP {p.tolist()} is out of reach: {np.round(r, 4)} m from a motor axis, "
+                                       f"reach {abs(l1 - l2):.3f} to {l1 + l2:.3f} m")
+        cR = np.clip((rR ** 2 + l1 ** 2 - l2 ** 2) / (2 * l1 * rR), -1, 1)
+        cL = np.clip((rL ** 2 + l1 ** 2 - l2 ** 2) / (2 * l1 * rL), -1, 1)
+        return np.stack([np.arctan2(y, x + e) + np.arccos(cL), np.arctan2(y, x - e) - np.arccos(cR)], axis=-1)
+        ### END SOLUTION
+    ''')
+    b.test("test_scara_ik", 2, r'''
+    phi = scara_ik(HOME)
+    assert np.shape(phi) == (2,), f"expected [phi_L, phi_R], got shape {np.shape(phi)}"
+    assert wrap_close(phi, s.ikine(HOME)), f"home: got {phi}, labkit {s.ikine(HOME)}"
+    assert wrap_close(scara_ik([0.03, 0.10]), s.ikine([0.03, 0.10]))
+    ''', r'''
+    P = s.sample_workspace(300, seed=301)
+    for p in P[:60]:
+        phi = scara_ik(p)
+        assert wrap_close(phi, s.ikine(p)), (p, phi)
+        assert np.allclose(s.fkine(phi), p, atol=1e-9), "FK of your angles should return the TCP"
+    # outside the workspace but reachable: eq 1 still applies
+    assert wrap_close(scara_ik([0.12, 0.02]), s.ikine([0.12, 0.02], check_workspace=False))
+    ''')
+    b.test("test_scara_ik_edges", 1, r'''
+    expect_raises(UnreachableError, scara_ik, [0.0, 0.25])
+    ''', r'''
+    expect_raises(UnreachableError, scara_ik, [E + 0.01, 0.0])       # 1 cm from the right motor: |l1 - l2| = 2 cm
+    expect_raises(UnreachableError, scara_ik, [-0.19, 0.0])          # beyond the left arm's reach
+    P = s.sample_workspace(50, seed=302)
+    Phi = scara_ik(P)
+    assert np.shape(Phi) == (50, 2), "a batch (N, 2) gives (N, 2) angles"
+    assert wrap_close(Phi, s.ikine(P))
+    expect_raises(UnreachableError, scara_ik, np.vstack([P[:3], [[0.0, 0.3]]]))
+    ''')
+    b.md(r'''
+    ## 2. The "cos" of eq 1 (1 point)
+
+    The extracted eq 1 reads "atan2(…) − cos(fraction)". Show numerically that this cannot be right:
+    compute `phi_cos`, the angles at `HOME` with `np.cos` in place of `np.arccos` (everything else as in
+    eq 1), then `distal_lengths_m`: the distances from the two elbows `s.elbows(phi_cos)` to `HOME` —
+    the lengths the distal arms would need for that "solution" to close the loop (they are $l_2$ = 0.095 m
+    for a real solution).
+    ''')
+    b.answer("cos_slip", r'''
+    ### BEGIN SOLUTION
+    _x, _y = HOME
+    _rR, _rL = np.hypot(_x - E, _y), np.hypot(_x + E, _y)
+    _cR = (_rR**2 + L1**2 - L2**2) / (2 * L1 * _rR)
+    _cL = (_rL**2 + L1**2 - L2**2) / (2 * L1 * _rL)
+    phi_cos = np.array([np.arctan2(_y, _x + E) + np.cos(_cL), np.arctan2(_y, _x - E) - np.cos(_cR)])
+    distal_lengths_m = np.array([np.linalg.norm(A - HOME) for A in s.elbows(phi_cos)])
+    ### END SOLUTION
+    print("with 'cos' the distal arms would have to be", distal_lengths_m, "m long; they are", L2)
+    ''')
+    b.test("test_cos_slip", 1, r'''
+    assert np.shape(phi_cos) == (2,) and np.shape(distal_lengths_m) == (2,)
+    assert np.abs(np.asarray(distal_lengths_m) - L2).max() > 0.01, "the 'cos' version should not close the loop"
+    ''', r'''
+    _ref = np.array([np.arctan2(HOME[1], HOME[0] + E), np.arctan2(HOME[1], HOME[0] - E)])
+    _cc = [(r**2 + L1**2 - L2**2) / (2 * L1 * r) for r in (np.hypot(HOME[0] + E, HOME[1]), np.hypot(HOME[0] - E, HOME[1]))]
+    _ref = _ref + np.array([np.cos(_cc[0]), -np.cos(_cc[1])])
+    assert wrap_close(phi_cos, _ref)
+    assert np.allclose(distal_lengths_m, [np.linalg.norm(A - HOME) for A in s.elbows(_ref)], atol=1e-9)
+    ''')
+    b.md(r'''
+    ## 3. Forward kinematics by circle intersection (2 + 1 points)
+
+    The elbows are $A_L = (-e, 0) + l_1(\cos\varphi_L, \sin\varphi_L)$ and $A_R = (e, 0) + l_1(\cos\varphi_R, \sin\varphi_R)$.
+    The TCP lies on both circles of radius $l_2$ around them: with $u = A_R - A_L$, $d = |u|$, the midpoint
+    $M = (A_L + A_R)/2$, $h = \sqrt{l_2^2 - (d/2)^2}$ and $n = (-u_y, u_x)/d$ (u turned by +90°),
+
+    $$P = M + h\,n$$
+
+    — the intersection to the left of $A_L \to A_R$, on the far side from the motors (the paper's working
+    mode; $M - h\,n$ is the other). Write `scara_fk(phi, l1=L1, l2=L2, e=E)`: `phi` (2,) gives the TCP (2,),
+    (N, 2) gives (N, 2). Raise `UnreachableError` if the elbows are more than $2 l_2$ apart (the distal arms
+    cannot meet).
+    ''')
+    b.answer("scara_fk", r'''
+    def scara_fk(phi, l1=L1, l2=L2, e=E):
+        """TCP (x, y) for motor angles [phi_L, phi_R]: intersection of the distal-arm circles, working mode."""
+        ### BEGIN SOLUTION
+        phi = np.asarray(phi, dtype=float)
+        AL = np.stack([-e + l1 * np.cos(phi[..., 0]), l1 * np.sin(phi[..., 0])], axis=-1)
+        AR = np.stack([e + l1 * np.cos(phi[..., 1]), l1 * np.sin(phi[..., 1])], axis=-1)
+        u = AR - AL
+        d = np.linalg.norm(u, axis=-1)
+        if np.any(d > 2 * l2 + 1e-12):
+            raise UnreachableError(f"the elbows are {np.round(d, 4)} m apart; the distal arms meet only up to {2 * l2} m")
+        h = np.sqrt(np.maximum(l2 ** 2 - (d / 2) ** 2, 0.0))
+        n = np.stack([-u[..., 1], u[..., 0]], axis=-1) / d[..., None]
+        return (AL + AR) / 2 + h[..., None] * n
+        ### END SOLUTION
+    ''')
+    b.test("test_scara_fk", 2, r'''
+    P = scara_fk(s.ikine(HOME))
+    assert np.shape(P) == (2,)
+    assert np.allclose(P, HOME), f"FK of the home angles should be {HOME}, got {P}"
+    phi = s.ikine([0.03, 0.10])
+    assert np.allclose(scara_fk(phi), [0.03, 0.10])
+    ''', r'''
+    Phi = s.ikine(s.sample_workspace(200, seed=303))
+    for phi in Phi[:60]:
+        assert np.allclose(scara_fk(phi), s.fkine(phi), atol=1e-12), phi
+    # any motor angles where the arms close, not only IK outputs
+    rng = np.random.default_rng(304)
+    R = rng.uniform(s.qlim[0], s.qlim[1], (400, 2))
+    AL, AR = s.elbows(R)
+    ok = np.linalg.norm(AR - AL, axis=1) < 2 * L2 - 1e-6
+    for phi in R[ok][:40]:
+        assert np.allclose(scara_fk(phi), s.fkine(phi), atol=1e-12), "choose the intersection left of A_L -> A_R"
+    ''')
+    b.test("test_scara_fk_edges", 1, r'''
+    expect_raises(UnreachableError, scara_fk, [np.pi, 0.0])     # both arms pointing outwards: elbows 0.195 m apart
+    ''', r'''
+    Phi = s.ikine(s.sample_workspace(100, seed=305))
+    Pb = scara_fk(Phi)
+    assert np.shape(Pb) == (100, 2), "a batch (N, 2) gives (N, 2) positions"
+    assert np.allclose(Pb, s.fkine(Phi), atol=1e-12)
+    # exactly closing (elbows 2 l2 apart, h = 0): the TCP is the midpoint
+    phi_c = s.ikine([0.0, np.sqrt(L1**2 - (L2 - E)**2)], check_workspace=False)
+    assert np.allclose(scara_fk(phi_c), s.fkine(phi_c), atol=1e-6)
+    ''')
+    b.md(r'''
+    ## 4. The distal-arm angles of eqs 2–3 (2 points)
+
+    Seed 002 writes the loop closure as (eq 3, with the extraction's "$\varphi_P$" read as $\varphi_R$)
+
+    $$x = -e + l_1\cos\varphi_L + l_2\cos\gamma_L = e + l_1\cos\varphi_R - l_2\cos\gamma_R,\qquad
+    y = l_1\sin\varphi_L + l_2\sin\gamma_L = l_1\sin\varphi_R + l_2\sin\gamma_R .$$
+
+    Work out from these equations how each $\gamma$ is measured (from which axis, in which sense), then write
+    `distal_angles(phi)` returning `(gamma_L, gamma_R)` in $(-\pi, \pi]$ for motor angles `phi` (2,) — or
+    (N, 2), giving two arrays (N,). Use labkit's `s.elbows(phi)` and `s.fkine(phi)` for the elbows and the TCP.
+    ''')
+    b.answer("distal_angles", r'''
+    def distal_angles(phi):
+        """(gamma_L, gamma_R) of seed 002 eqs 2-3: gamma_L from +x, gamma_R from -x (the right arm points back)."""
+        ### BEGIN SOLUTION
+        AL, AR = s.elbows(phi)
+        P = s.fkine(phi)
+        gL = np.arctan2(P[..., 1] - AL[..., 1], P[..., 0] - AL[..., 0])
+        gR = np.arctan2(P[..., 1] - AR[..., 1], -(P[..., 0] - AR[..., 0]))
+        return gL, gR
+        ### END SOLUTION
+    ''')
+    b.test("test_distal_angles", 2, r'''
+    phi = s.ikine(HOME)
+    gL, gR = distal_angles(phi)
+    x, y = HOME
+    assert np.isclose(-E + L1 * np.cos(phi[0]) + L2 * np.cos(gL), x) and np.isclose(L1 * np.sin(phi[0]) + L2 * np.sin(gL), y), \
+        "the left half of eq 3 does not hold"
+    assert np.isclose(E + L1 * np.cos(phi[1]) - L2 * np.cos(gR), x) and np.isclose(L1 * np.sin(phi[1]) + L2 * np.sin(gR), y), \
+        "the right half of eq 3 does not hold: from which axis is gamma_R measured?"
+    ''', r'''
+    P = s.sample_workspace(200, seed=306)
+    Phi = s.ikine(P)
+    for phi, p in zip(Phi[:40], P[:40]):
+        gL, gR = distal_angles(phi)
+        assert np.allclose([-E + L1 * np.cos(phi[0]) + L2 * np.cos(gL), L1 * np.sin(phi[0]) + L2 * np.sin(gL)], p)
+        assert np.allclose([E + L1 * np.cos(phi[1]) - L2 * np.cos(gR), L1 * np.sin(phi[1]) + L2 * np.sin(gR)], p)
+        assert -np.pi < gL <= np.pi and -np.pi < gR <= np.pi
+    GL, GR = distal_angles(Phi)
+    assert np.shape(GL) == np.shape(GR) == (200,), "a batch gives two arrays (N,)"
+    assert np.allclose(E + L1 * np.cos(Phi[:, 1]) - L2 * np.cos(GR), P[:, 0])
+    ''')
+    b.md(r'''
+    ## 5. The collision margins (2 points)
+
+    Seed 002 lists the limits "avoiding collision of the second pair of arms (π φL φR ≥ 0.51 rad)" and
+    "avoiding collision of arm l1 with l2 (ϒR + φR ≥ 0.37 rad and ϒL + π φL ≥ 0.37 rad)" — the operators were
+    lost in extraction, and the first one's symbols too. Drawn out with the conventions of question 4:
+
+    - angle between the two distal arms at the TCP: $\pi - \gamma_L - \gamma_R$ (must be ≥ 0.51 rad);
+    - angle between proximal and distal arm at the right elbow: $\gamma_R + \varphi_R$ (≥ 0.37 rad);
+    - at the left elbow: $\gamma_L + \pi - \varphi_L$ (≥ 0.37 rad).
+
+    Write `margins(phi, gamma_L, gamma_R)` returning a dict with keys `"distal"`, `"elbow_L"`, `"elbow_R"`
+    (the three angles, rad; `phi` (2,) or (N, 2) with matching gammas). The tests feed labkit's gammas.
+    ''')
+    b.answer("margins", r'''
+    def margins(phi, gamma_L, gamma_R):
+        """The three angles the collision margins limit (seed 002 §2, re-derived), rad."""
+        ### BEGIN SOLUTION
+        phi = np.asarray(phi, dtype=float)
+        return {"distal": np.pi - gamma_L - gamma_R,
+                "elbow_L": gamma_L + np.pi - phi[..., 0],
+                "elbow_R": gamma_R + phi[..., 1]}
+        ### END SOLUTION
+    ''')
+    b.code(r'''
+    def ref_gammas(phi):
+        """labkit-based (gamma_L, gamma_R), the input the margin tests use."""
+        AL, AR = s.elbows(phi)
+        P = s.fkine(phi)
+        return (np.arctan2(P[..., 1] - AL[..., 1], P[..., 0] - AL[..., 0]),
+                np.arctan2(P[..., 1] - AR[..., 1], -(P[..., 0] - AR[..., 0])))
+    ''')
+    b.test("test_margins", 2, r'''
+    phi = s.ikine(HOME)
+    m = margins(phi, *ref_gammas(phi))
+    print({k: round(float(v), 5) for k, v in m.items()})
+    assert set(m) == {"distal", "elbow_L", "elbow_R"}
+    assert np.isclose(m["elbow_L"], 0.37008, atol=1e-5) and np.isclose(m["elbow_R"], 0.37008, atol=1e-5), \
+        "at home both elbow angles sit on the 0.37 rad margin"
+    assert np.isclose(m["distal"], 2.95900, atol=1e-5)
+    ''', r'''
+    Phi = s.ikine(s.sample_workspace(500, seed=307))
+    m = margins(Phi, *ref_gammas(Phi))
+    ref = s.arm_angles(Phi)
+    for k in ("distal", "elbow_L", "elbow_R"):
+        assert np.allclose(m[k], ref[k], atol=1e-9), k
+    ''')
+    b.md(r'''
+    The home pose clears the elbow margin by less than a ten-thousandth of a radian:
+    ''')
+    b.code(r'''
+    print(f"home: elbow angle - 0.37 rad = {s.arm_angles(s.ikine(HOME))['elbow_L'] - 0.37:.2e} rad")
+    ''')
+    b.md(r'''
+    ## 6. The workspace (2 points)
+
+    A TCP position `p` is in the workspace when **all** of these hold:
+
+    1. both motors reach it (IK succeeds);
+    2. both angles lie inside the motor ranges `s.qlim` (shape (2, 2): row 0 low, row 1 high; columns L, R);
+    3. the three margins hold: distal ≥ `s.min_distal_angle` (0.51), both elbows ≥ `s.min_elbow_angle` (0.37);
+    4. the robot is in its working mode: the TCP lies to the left of $A_L \to A_R$, i.e. the cross product
+       $(A_R - A_L) \times (p - A_L) > 0$.
+
+    Write `in_workspace(p)` for `p` of shape (N, 2), returning a boolean array (N,). So that this answer does not
+    depend on the earlier ones, use labkit: `phi, ok = s.ikine(p, errors="mask", check_workspace=False)`
+    gives the angles already wrapped into the motor ranges where possible (NaN where unreachable), and
+    `s.arm_angles(phi)` the three margin angles. Replace NaN angles (e.g. by 0) before using them.
+    ''')
+    b.answer("in_workspace", r'''
+    def in_workspace(p):
+        """Boolean (N,): reachable, inside the motor ranges, clear of the collision margins, in the working mode."""
+        ### BEGIN SOLUTION
+        p = np.asarray(p, dtype=float)
+        phi, ok = s.ikine(p, errors="mask", check_workspace=False)
+        phi = np.where(ok[..., None], phi, 0.0)
+        ok = ok & np.all((phi >= s.qlim[0]) & (phi <= s.qlim[1]), axis=-1)
+        ang = s.arm_angles(phi)
+        ok &= (ang["distal"] >= s.min_distal_angle) & (ang["elbow_L"] >= s.min_elbow_angle) \
+            & (ang["elbow_R"] >= s.min_elbow_angle)
+        AL, AR = s.elbows(phi)
+        u, v = AR - AL, p - AL
+        return ok & (u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0] > 0)
+        ### END SOLUTION
+    ''')
+    b.test("test_in_workspace", 2, r'''
+    pts = np.array([HOME, [0.0, 0.10], [0.0, 0.17], [0.16, 0.0], [0.0, 0.025], [0.10, -0.03]])
+    got = np.asarray(in_workspace(pts))
+    assert got.shape == (6,) and got.dtype == bool, f"expected 6 booleans, got {got!r}"
+    assert got[0] and got[1], "home and (0, 0.10) are in the workspace"
+    assert np.array_equal(got, s.in_workspace(pts)), f"got {got}, labkit {s.in_workspace(pts)}"
+    ''', r'''
+    rng = np.random.default_rng(308)
+    P = np.column_stack([rng.uniform(-0.18, 0.18, 5000), rng.uniform(-0.06, 0.18, 5000)])
+    mine, ref = np.asarray(in_workspace(P)), s.in_workspace(P)
+    assert (mine != ref).sum() <= 5, f"{(mine != ref).sum()} of 5000 random points disagree with labkit"
+    # points that pass reach, ranges and margins but put the TCP on the motors' side of the elbows
+    phi, ok = s.ikine(P, errors="mask", check_workspace=False)
+    phi = np.where(ok[:, None], phi, 0.0)
+    ang = s.arm_angles(phi)
+    pre = ok & np.all((phi >= s.qlim[0]) & (phi <= s.qlim[1]), axis=1) & (ang["distal"] >= 0.51) \
+        & (ang["elbow_L"] >= 0.37) & (ang["elbow_R"] >= 0.37)
+    AL, AR = s.elbows(phi)
+    wrong_mode = pre & ((AR - AL)[:, 0] * (P - AL)[:, 1] - (AR - AL)[:, 1] * (P - AL)[:, 0] <= 0)
+    assert wrong_mode.sum() >= 3
+    assert not np.asarray(in_workspace(P[wrong_mode])).any(), "check the working mode (condition 4)"
+    ''')
+    b.md(r'''
+    Your workspace map (it should look like the tutorial's and seed 002 Fig 3):
+    ''')
+    b.code(r'''
+    xs, ys = np.arange(-0.19, 0.19, 0.003), np.arange(-0.06, 0.18, 0.003)
+    X, Y = np.meshgrid(xs, ys)
+    try:
+        W = np.asarray(in_workspace(np.column_stack([X.ravel(), Y.ravel()]))).reshape(X.shape)
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.contourf(X, Y, W.astype(float), levels=[0.5, 1.5], colors=["#36c"])
+        ax.plot([-E, E], [0, 0], "ks"); ax.plot(*HOME, "k*", ms=10)
+        ax.set_aspect("equal"); ax.set(xlabel="x (m)", ylabel="y (m)", title=f"workspace, {W.sum() * 9e-6 * 1e4:.0f} cm^2")
+        plt.show()
+    except NotImplementedError:
+        print("in_workspace is not written yet")
+    ''')
+    b.md(r'''
+    ## 7. Loop-closure matrices and the Jacobian (2 points)
+
+    Differentiate the two closure constraints $|P - A_L|^2 = l_2^2$ and $|P - A_R|^2 = l_2^2$ in time:
+    $(P - A_k)\cdot\dot P = (P - A_k)\cdot\dot A_k$ with $\dot A_k = l_1(-\sin\varphi_k, \cos\varphi_k)\,\dot\varphi_k$. Stacked,
+    $A\,\dot P = B\,\dot\varphi$ with
+
+    $$A = \begin{bmatrix} (P - A_L)^\top \\ (P - A_R)^\top \end{bmatrix},\qquad
+    B = \begin{bmatrix} (P - A_L)\cdot l_1(-\sin\varphi_L, \cos\varphi_L) & 0 \\ 0 & (P - A_R)\cdot l_1(-\sin\varphi_R, \cos\varphi_R)\end{bmatrix},$$
+
+    so $J = A^{-1}B$ wherever $A$ is invertible. Write `loop_matrices(phi)` returning `(A, B)`, both (2, 2),
+    for one `phi` (2,). Use `s.elbows(phi)` and `s.fkine(phi)`.
+    ''')
+    b.answer("loop_matrices", r'''
+    def loop_matrices(phi):
+        """(A, B) of the differentiated loop closure A dP = B dphi, each (2, 2)."""
+        ### BEGIN SOLUTION
+        phi = np.asarray(phi, dtype=float)
+        AL, AR = s.elbows(phi)
+        P = s.fkine(phi)
+        uL, uR = P - AL, P - AR
+        dAL = L1 * np.array([-np.sin(phi[0]), np.cos(phi[0])])
+        dAR = L1 * np.array([-np.sin(phi[1]), np.cos(phi[1])])
+        return np.array([uL, uR]), np.diag([uL @ dAL, uR @ dAR])
+        ### END SOLUTION
+    ''')
+    b.test("test_loop_matrices", 2, r'''
+    phi = s.ikine([0.02, 0.09])
+    A, B = loop_matrices(phi)
+    assert np.shape(A) == (2, 2) and np.shape(B) == (2, 2)
+    assert np.allclose(np.linalg.solve(A, B), s.jacobian(phi)), "A^-1 B should be the Jacobian"
+    ''', r'''
+    for phi in s.ikine(s.sample_workspace(100, seed=309))[:40]:
+        A, B = loop_matrices(phi)
+        assert np.allclose(np.linalg.solve(A, B), s.jacobian(phi), atol=1e-10)
+        assert np.allclose(B, np.diag(np.diag(B))), "B is diagonal: each motor moves only its own elbow"
+    # distal arms in line (x = 0, y = sqrt(l1^2 - (l2 - e)^2)): A is singular
+    A, _ = loop_matrices(s.ikine([0.0, np.sqrt(L1**2 - (L2 - E)**2) + 1e-9], check_workspace=False))
+    assert abs(np.linalg.det(A)) < 1e-6
+    # left arm stretched (TCP at l1 + l2 from the left motor): B is singular
+    _, B = loop_matrices(s.ikine([0.05, np.sqrt((L1 + L2)**2 - (0.05 + E)**2) - 1e-12], check_workspace=False))
+    assert abs(np.linalg.det(B)) < 1e-6
+    ''')
+    b.md(r'''
+    ## 8. Conditioning near singular poses (1 point)
+
+    `PATH_REACH` walks the TCP (at x = 0.05 m) up to the point where the left arm is fully stretched;
+    `PATH_ALIGN` walks it (at x = 0) down to the point where the two distal arms line up. `DELTA` is the
+    distance left to the singular point. Using labkit (`s.ikine(..., check_workspace=False)` and
+    `s.jacobian`), set `cond_reach` and `cond_align` to the condition numbers of the Jacobian along each path
+    (arrays of the paths' length; `np.linalg.cond` takes a batch of matrices).
+    ''')
+    b.code(r'''
+    DELTA = np.logspace(-1.4, -7, 30)
+    PATH_REACH = np.column_stack([np.full_like(DELTA, 0.05), np.sqrt((L1 + L2)**2 - (0.05 + E)**2) - DELTA])
+    PATH_ALIGN = np.column_stack([np.zeros_like(DELTA), np.sqrt(L1**2 - (L2 - E)**2) + DELTA])
+    ''')
+    b.answer("conditioning", r'''
+    ### BEGIN SOLUTION
+    cond_reach = np.linalg.cond(s.jacobian(s.ikine(PATH_REACH, check_workspace=False)))
+    cond_align = np.linalg.cond(s.jacobian(s.ikine(PATH_ALIGN, check_workspace=False)))
+    ### END SOLUTION
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    ax.loglog(DELTA, cond_reach, label="to the reach boundary (det B -> 0)")
+    ax.loglog(DELTA, cond_align, label="to the distal arms aligned (det A -> 0)")
+    ax.invert_xaxis(); ax.set(xlabel="distance to the singular point (m)", ylabel="cond(J)"); ax.legend(fontsize=8)
+    plt.show()
+    ''')
+    b.test("test_conditioning", 1, r'''
+    assert np.shape(cond_reach) == np.shape(cond_align) == (30,)
+    assert cond_reach[-1] > 10 * cond_reach[0] and cond_align[-1] > 10 * cond_align[0], "both should blow up"
+    ''', r'''
+    _ref_r = np.linalg.cond(s.jacobian(s.ikine(PATH_REACH, check_workspace=False)))
+    _ref_a = np.linalg.cond(s.jacobian(s.ikine(PATH_ALIGN, check_workspace=False)))
+    assert np.allclose(cond_reach, _ref_r, rtol=1e-6) and np.allclose(cond_align, _ref_a, rtol=1e-6)
+    ''')
+    b.md(r'''
+    ## 9. Reflection (2 points, graded by hand)
+
+    In three to five sentences: what does the robot *do* physically at each of the two kinds of singular
+    pose of question 8 (think of the motors held still, and of the motors turning)? Why do you think the
+    paper keeps the distal arms at least 0.51 rad apart, and what does it mean for a pick-and-place task
+    that the home pose sits where it does?
+    ''')
+    b.written("reflection", 2, r'''
+    At the reach boundary (det B = 0) one side's proximal and distal arms are in line: the TCP cannot
+    move outward along that arm whatever the motors do, so the Jacobian loses rank — the robot loses a
+    direction of motion and needs ever larger motor rates to move near it. When the distal arms are in line
+    (det A = 0) the motors no longer constrain the TCP perpendicular to the arms: with the motors held still
+    the TCP can wobble (stiffness drops to zero, position error from backlash is amplified enormously) and
+    it can flip into the other working mode, after which the FK no longer describes the robot. The 0.51 rad
+    margin keeps the distal arms away from lining up (and from hitting each other), with some margin for the
+    cheap 28BYJ-48 gearing's backlash. Home sits on the elbow margin and close to the aligned pose (distal
+    angle 2.96 rad vs π), so it is a poorly conditioned pose: fine as a parking position, but picks should be
+    done higher up in the middle of the workspace, where the condition number is near 1.
+    ''')
+    return b
+
 #: notebook path (relative to the repository root) -> builder
 LABS = {
     "notebooks/01_frames_and_dh.ipynb": tutorial_01,
     "solutions/lab01_frames_dh.ipynb": lab_01,
     "notebooks/02_inverse_kinematics.ipynb": tutorial_02,
     "solutions/lab02_inverse_kinematics.ipynb": lab_02,
+    "notebooks/03_parallel_scara.ipynb": tutorial_03,
+    "solutions/lab03_parallel_scara.ipynb": lab_03,
 }
 
 
