@@ -166,7 +166,7 @@ def plan_move(steppers, deltas, rate_hz, accel=None, start_rate_hz=None, label="
     return MovePlan(steppers, deltas, sched, tick_times(len(sched), rate_hz, accel, start_rate_hz), label, rate_hz)
 
 
-def execute(plan, clock, estop=None, max_late=None):
+def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
     """Drive a :class:`MovePlan`: DIR first, then one tick per deadline.
 
     Parameters
@@ -181,10 +181,15 @@ def execute(plan, clock, estop=None, max_late=None):
         interval), the remaining deadlines shift by the lateness instead of
         bursting steps to catch up.
 
+    record_lateness : bool
+        Also return ``lateness``: for each tick, seconds between its
+        (re-anchored) deadline and its STEP rising edge (for benchmarks).
+
     Returns
     -------
     dict
-        ``late_ticks`` (how many re-anchors happened), ``t0`` (s).
+        ``late_ticks`` (how many re-anchors happened), ``t0`` (s) and, if
+        asked, ``lateness`` (ndarray, shape (N,)).
 
     Notes
     -----
@@ -210,6 +215,7 @@ def execute(plan, clock, estop=None, max_late=None):
     prev = max(getattr(drivers[i], "last_step_t", -math.inf) for i in active)
     t0 = max(clock.now(), prev + plan.first_interval)
     now, sleep_until = clock.now, clock.sleep_until
+    lateness = [] if record_lateness else None
     for k in range(len(rows)):
         dl = t0 + times[k]
         sleep_until(dl)
@@ -222,6 +228,8 @@ def execute(plan, clock, estop=None, max_late=None):
             late_ticks += 1
         axes = rows[k]
         t_rise = now()
+        if lateness is not None:
+            lateness.append(t_rise - dl)
         for i in axes:
             drivers[i].step_start()
         if pw:
@@ -230,4 +238,7 @@ def execute(plan, clock, estop=None, max_late=None):
             drivers[i].step_end()
             drivers[i].last_step_t = t_rise
             steppers[i].position_steps += sign[i]
-    return {"late_ticks": late_ticks, "t0": t0}
+    out = {"late_ticks": late_ticks, "t0": t0}
+    if lateness is not None:
+        out["lateness"] = np.asarray(lateness)
+    return out
