@@ -2063,7 +2063,9 @@ def lab_03():
     2. both angles lie inside the motor ranges `s.qlim` (shape (2, 2): row 0 low, row 1 high; columns L, R);
     3. the three margins hold: distal ≥ `s.min_distal_angle` (0.51), both elbows ≥ `s.min_elbow_angle` (0.37);
     4. the robot is in its working mode: the TCP lies to the left of $A_L \to A_R$, i.e. the cross product
-       $(A_R - A_L) \times (p - A_L) > 0$.
+       $(A_R - A_L) \times (p - A_L) > 0$;
+    5. the TCP is in front of the motor axes, $y > $ `s.min_y` (0 m): behind them is the robot's body.
+       (Without this, conditions 1–4 admit a small island below the axis line, around (0, −0.035) m.)
 
     Write `in_workspace(p)` for `p` of shape (N, 2), returning a boolean array (N,). So that this answer does not
     depend on the earlier ones, use labkit: `phi, ok = s.ikine(p, errors="mask", check_workspace=False)`
@@ -2083,7 +2085,7 @@ def lab_03():
             & (ang["elbow_R"] >= s.min_elbow_angle)
         AL, AR = s.elbows(phi)
         u, v = AR - AL, p - AL
-        return ok & (u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0] > 0)
+        return ok & (u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0] > 0) & (p[..., 1] > s.min_y)
         ### END SOLUTION
     ''')
     b.test("test_in_workspace", 2, r'''

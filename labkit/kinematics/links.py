@@ -1,7 +1,11 @@
 """Links of a serial chain in standard or modified Denavit-Hartenberg form.
 
 Standard DH (Robotics Toolbox ``RevoluteDH``):   ``A = Rz(theta) Tz(d) Tx(a) Rx(alpha)``
-Modified DH (Craig, seed 001 eq 3.5, ``RevoluteMDH``): ``A = Rx(alpha) Tx(a) Rz(theta) Tz(d)``
+Modified DH (Craig, ``RevoluteMDH``):            ``A = Rx(alpha) Tx(a) Rz(theta) Tz(d)``
+
+Seed 001 (§3.3, eq 3.5) introduces the Panda's *modified* DH table but prints
+the *standard*-DH matrix with i-1 labels; used with Franka's table that matrix
+puts the flange 0.76 m away from where it is (lab 01 asks students to find this).
 where, for a revolute joint, ``theta = q + offset`` and, for a prismatic one,
 ``d = q + offset``. Lengths in metres, angles in radians.
 """

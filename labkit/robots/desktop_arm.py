@@ -24,6 +24,7 @@ The text names the second link length "b2 = 160 mm"; it is a2.
 
 import numpy as np
 
+from labkit.errors import InputError
 from labkit.kinematics import Chain, RevoluteDH
 from labkit.kinematics._checks import as_points
 from labkit.robots._analytic import Failures, limit_error, reach_error
@@ -89,7 +90,7 @@ class DesktopArm(Chain):
         writes arctan; the law of cosines gives arccos, used here.
         """
         if elbow not in ("up", "down"):
-            raise ValueError(f"elbow must be 'up' or 'down'; got {elbow!r}")
+            raise InputError(f"elbow must be 'up' or 'down'; got {elbow!r}")
         P, single = as_points(p, 3, "p")
         x, y, z = P.T
         L2, L3 = self.a1, self.a2

@@ -49,10 +49,14 @@ class ParallelScara:
     min_distal_angle, min_elbow_angle : float
         Collision margins (rad): the angle between the two distal arms at the
         TCP, and between proximal and distal arm at each elbow (0.51 and 0.37 rad).
+    min_y : float
+        The TCP must stay in front of the motor axes (y > min_y, m): behind
+        them is the robot's body. (The motor ranges alone admit a small island
+        below the axis line, around (0, -0.035) m, that Fig 3 does not show.)
     """
 
     def __init__(self, l1=0.075, l2=0.095, e=0.0225, qlim=((0.62, 3.87), (-0.73, 2.51)),
-                 min_distal_angle=0.51, min_elbow_angle=0.37):
+                 min_distal_angle=0.51, min_elbow_angle=0.37, min_y=0.0):
         for name, v in (("l1", l1), ("l2", l2), ("e", e)):
             if not (np.isfinite(v) and v > 0):
                 raise InputError(f"{name} must be a positive length in metres; got {v!r}")
@@ -60,6 +64,7 @@ class ParallelScara:
         self.qlim = np.array(qlim, dtype=float).T  # (2, 2): row 0 low, row 1 high; columns L, R
         self.min_distal_angle = float(min_distal_angle)
         self.min_elbow_angle = float(min_elbow_angle)
+        self.min_y = float(min_y)
         self.name = "parallel SCARA"
         self.n = 2
 
@@ -138,6 +143,8 @@ class ParallelScara:
                 bad = ang[key] < limit - 1e-12
                 fails.add(bad, lambda i, key=key, limit=limit, what=what: _margin_error(
                     self.name, Pf[i], what, ang[key][i], limit))
+            fails.add(Pf[:, 1] <= self.min_y, lambda i: _margin_error(
+                self.name, Pf[i], f"the TCP would be behind the motor axes (y <= {self.min_y} m: the body)", 0, 0))
             side = self._tcp_side(phi, Pf)
             fails.add(side <= 0, lambda i: _margin_error(
                 self.name, Pf[i], "the TCP would be on the base side of the elbows (other working mode)", 0, 0))
@@ -163,8 +170,10 @@ class ParallelScara:
 
         The TCP is where the circles of radius l2 around the two elbows meet, on
         the side away from the motors (to the left of A_L -> A_R, the working
-        mode of the paper's robot). Seed 002's eqs 2-3 have sign slips; this is
-        derived from the geometry directly.
+        mode of the paper's robot). Seed 002's eqs 2-3 are consistent with this
+        when gamma_R is measured from the -x axis; their slips are in the names
+        (phi_P means phi_R, "gamma_T, gamma_P" mean gamma_L, gamma_R). Solving
+        them for the angles is not needed: the intersection is closed-form.
 
         Raises
         ------
@@ -218,7 +227,8 @@ class ParallelScara:
 
     # -- workspace ------------------------------------------------------------
     def in_workspace(self, p, branch="out"):
-        """Boolean ``(...)``: reachable, inside both motor ranges, clear of every collision margin."""
+        """Boolean ``(...)``: reachable, inside both motor ranges, clear of every collision margin,
+        in front of the motor axes and in the paper's working mode."""
         _, ok = self.ikine(p, branch=branch, errors="mask")
         return ok
 
