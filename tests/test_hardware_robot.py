@@ -221,3 +221,35 @@ def test_jog_refuses_limits_and_unknown_robot():
     assert out.returncode == 0 and "refused" in out.stdout
     bad = _labkit("jog", "nosuchbot")
     assert bad.returncode == 2 and "labkit jog: error: no robot config 'nosuchbot'" in bad.stderr
+
+
+def test_servo_claw_pwm_on_timeline(arm):
+    pin = arm.config["gripper"]["pin"]
+    arm.gripper.grip()                      # closed_deg = 10 on a 0.5-2.5 ms servo, 20 ms frames
+    duty = arm.timeline.level_at(pin)
+    assert duty == pytest.approx((0.5e-3 + 10 / 180 * 2e-3) / 20e-3, rel=1e-3)
+    arm.gripper.ungrip()
+    assert arm.timeline.level_at(pin) == pytest.approx((0.5e-3 + 60 / 180 * 2e-3) / 20e-3, rel=1e-3)
+    arm.release()
+    assert arm.timeline.level_at(pin) == 0 and arm.gripper.state == "released"
+
+
+def test_exit_hook_releases_magnet_and_coils():
+    code = f"""
+import atexit
+state = {{}}
+def report():   # registered before labkit's hook, so it runs after it (atexit is LIFO)
+    tl = state["robot"].timeline
+    print("magnet", tl.level_at(6), "coils", sum(tl.level_at(p) for p in (17, 18, 27, 22, 23, 24, 25, 16)))
+atexit.register(report)
+from labkit.hardware import load_robot
+robot = load_robot({str(SCARA)!r}, backend="mock")
+state["robot"] = robot
+robot.gripper.grip()
+for s in robot.joints:
+    s.driver.enable()
+print("before exit", robot.timeline.level_at(6))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert "before exit 1.0" in out.stdout and "magnet 0.0 coils 0.0" in out.stdout
