@@ -1,0 +1,41 @@
+"""Vision for both papers' robots: cameras, a synthetic worktable, calibration, detection, localisation, servoing.
+
+Core dependencies only (numpy, scipy, OpenCV); plotting lives in the notebooks.
+"""
+
+from labkit.vision.board import board_points, find_board
+from labkit.vision.calibration import (CameraCalibration, ScaleCalibration, calibrate_camera, load_calibration,
+                                       save_calibration)
+from labkit.vision.camera import CameraModel, scara_camera
+from labkit.vision.colour import (band_masks, channel_histograms, colour_mask, detect_marker, marker_thresholds,
+                                  to_space)
+from labkit.vision.detection import (Blob, area_opening, detect_parts, detection_stages, fill_holes, find_blobs,
+                                     gradient_magnitude, sobel_edges, threshold_edges, work_mask)
+from labkit.vision.grasp import ACTIONS, GraspRect, adjustment_actions, apply_actions, grasp_rectangle
+from labkit.vision.localisation import (box_centre, camera_to_robot, fit_camera_distance, fov_focal, fov_length,
+                                        one_camera_locate, one_camera_offset, pinhole_focal, pinhole_locate,
+                                        pixel_to_cartesian, project_box, two_camera_locate)
+from labkit.vision.parts import Part, render_part
+from labkit.vision.pickplace import PickPlaceRobot, pick_and_place, plan_pick_and_place
+from labkit.vision.scene import Box, Checkerboard, Marker, Scene, calibration_scene, calibration_views, worktable
+from labkit.vision.servo import ServoResult, marker_observer, servo_to, tcp_correction
+from labkit.vision.sim_robot import SimScara
+from labkit.vision.sources import CameraSource, ImageFolder, OpenCVCamera, SyntheticCamera, VideoFile, open_camera
+
+__all__ = [
+    "board_points", "find_board",
+    "CameraCalibration", "ScaleCalibration", "calibrate_camera", "load_calibration", "save_calibration",
+    "CameraModel", "scara_camera",
+    "band_masks", "channel_histograms", "colour_mask", "detect_marker", "marker_thresholds", "to_space",
+    "Blob", "area_opening", "detect_parts", "detection_stages", "fill_holes", "find_blobs", "gradient_magnitude",
+    "sobel_edges", "threshold_edges", "work_mask",
+    "ACTIONS", "GraspRect", "adjustment_actions", "apply_actions", "grasp_rectangle",
+    "box_centre", "camera_to_robot", "fit_camera_distance", "fov_focal", "fov_length", "one_camera_locate",
+    "one_camera_offset", "pinhole_focal", "pinhole_locate", "pixel_to_cartesian", "project_box", "two_camera_locate",
+    "Part", "render_part",
+    "PickPlaceRobot", "pick_and_place", "plan_pick_and_place",
+    "Box", "Checkerboard", "Marker", "Scene", "calibration_scene", "calibration_views", "worktable",
+    "ServoResult", "marker_observer", "servo_to", "tcp_correction",
+    "SimScara",
+    "CameraSource", "ImageFolder", "OpenCVCamera", "SyntheticCamera", "VideoFile", "open_camera",
+]

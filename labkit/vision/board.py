@@ -1,0 +1,90 @@
+"""Checkerboard corners: detection (``findChessboardCorners`` + ``cornerSubPix``) in a canonical order.
+
+A board of ``squares`` = (nx, ny) squares has (nx - 1) x (ny - 1) inner corners.
+Corners come back as a grid (rows, cols, 2) in pixels, row-major from the corner
+nearest the image's top-left, rows running along +u (right) and columns along
++v (down), whatever order OpenCV found them in. Board coordinates of that grid:
+:func:`board_points` (centred on the board, x right, y up, metres).
+"""
+
+import numpy as np
+
+from labkit.errors import CalibrationError, InputError
+from labkit.vision._checks import as_gray
+
+__all__ = ["find_board", "board_points", "canonical_grid"]
+
+
+def _check_squares(squares):
+    try:
+        nx, ny = (int(v) for v in squares)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"squares must be (nx, ny) squares along each side; got {squares!r}") from exc
+    if nx < 3 or ny < 3:
+        raise InputError(f"a board needs at least 3 x 3 squares; got {squares!r} (count squares, not corners)")
+    return nx, ny
+
+
+def canonical_grid(corners, pattern):
+    """Reorder OpenCV's corners (N, 1, 2) with ``pattern`` (cols, rows) into a grid (rows', cols', 2).
+
+    The grid's first row is the top one in the image and runs left to right; for a
+    board seen turned by about 90 degrees the grid is transposed.
+    """
+    cols, rows = pattern
+    G = np.asarray(corners, dtype=float).reshape(rows, cols, 2)
+    along_row = G[:, -1] - G[:, 0]
+    if np.abs(along_row[:, 1]).mean() > np.abs(along_row[:, 0]).mean():
+        G = G.transpose(1, 0, 2)
+    if (G[:, -1, 0] - G[:, 0, 0]).mean() < 0:
+        G = G[:, ::-1]
+    if (G[-1, :, 1] - G[0, :, 1]).mean() < 0:
+        G = G[::-1]
+    return np.ascontiguousarray(G)
+
+
+def board_points(shape, square_size):
+    """Board coordinates (rows, cols, 3) of a corner grid of ``shape`` (rows, cols): centred, x right, y up, z = 0."""
+    rows, cols = shape
+    j, i = np.meshgrid(np.arange(cols), np.arange(rows))
+    return np.stack([(j - (cols - 1) / 2) * square_size, -(i - (rows - 1) / 2) * square_size,
+                     np.zeros(i.shape)], axis=-1)
+
+
+def _where(points, shape):
+    if len(points) == 0:
+        return "none"
+    lo, hi = points.min(0), points.max(0)
+    return f"within x {lo[0]:.0f}-{hi[0]:.0f} px, y {lo[1]:.0f}-{hi[1]:.0f} px of the {shape[1]}x{shape[0]} image"
+
+
+def find_board(image, squares=(10, 10), refine=True):
+    """Inner corners of a checkerboard with ``squares`` (nx, ny) squares, canonical grid (rows, cols, 2) px.
+
+    Raises
+    ------
+    CalibrationError
+        When the board is not found; the message says how many corner-like
+        points were found and where, and what the detector expects.
+    """
+    import cv2
+
+    nx, ny = _check_squares(squares)
+    gray = as_gray(image)
+    pattern = (nx - 1, ny - 1)
+    flags = cv2.CALIB_CB_ADAPTIVE_THRESH | cv2.CALIB_CB_NORMALIZE_IMAGE
+    ok, corners = cv2.findChessboardCorners(gray, pattern, flags=flags)
+    if not ok:
+        partial = np.zeros((0, 2)) if corners is None else np.asarray(corners).reshape(-1, 2)
+        cand = cv2.goodFeaturesToTrack(gray, maxCorners=4 * pattern[0] * pattern[1], qualityLevel=0.05, minDistance=5)
+        cand = np.zeros((0, 2)) if cand is None else cand.reshape(-1, 2)
+        pts = partial if len(partial) else cand
+        raise CalibrationError(
+            f"checkerboard of {nx}x{ny} squares not found: OpenCV needs all {pattern[0]}x{pattern[1]} = "
+            f"{pattern[0] * pattern[1]} inner corners; found {len(partial)} board corners and {len(cand)} corner-like "
+            f"points ({_where(pts, gray.shape)}). Check that the whole board and a white margin are in view, "
+            f"in focus and evenly lit, and that `squares` counts squares, not corners.")
+    if refine:
+        crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_MAX_ITER, 50, 1e-4)
+        corners = cv2.cornerSubPix(gray, corners, (5, 5), (-1, -1), crit)
+    return canonical_grid(corners, pattern)

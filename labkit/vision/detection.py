@@ -1,0 +1,226 @@
+"""Seed 002's part detector (getObjCoords, §3.1.3, Fig 6 and Appendix Fig A.5), one function per stage.
+
+greyscale -> table mask M -> Sobel H and V -> gradient magnitude E = sqrt(H.H + V.V)
+-> B = (E > 25) & M -> area opening -> hole filling -> blobs (centroid, area, bbox,
+contour, orientation). Images are OpenCV arrays: BGR ``uint8`` (H, W, 3) in,
+pixel coordinates (x right, y down) out.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from labkit.errors import InputError
+from labkit.vision._checks import as_bgr, as_gray, as_mask
+
+__all__ = ["Blob", "work_mask", "sobel_edges", "gradient_magnitude", "threshold_edges", "area_opening",
+           "fill_holes", "find_blobs", "detection_stages", "detect_parts", "PAPER_THRESHOLD"]
+
+PAPER_THRESHOLD = 25.0   # seed 002 Fig A.5 line 18
+
+
+@dataclass
+class Blob:
+    """One connected region of a binary image.
+
+    centroid : (x, y) px, float; area : px; bbox : (x, y, w, h) px;
+    contour : (N, 2) int px (outer boundary, OpenCV order);
+    orientation : angle of the principal axis from the image x axis, rad, in (-pi/2, pi/2],
+    measured towards +y (down), as ``0.5 atan2(2 mu11, mu20 - mu02)``;
+    axes : (major, minor) lengths of the equal-moment ellipse, px.
+    """
+
+    centroid: tuple
+    area: int
+    bbox: tuple
+    contour: np.ndarray
+    orientation: float
+    axes: tuple = (0.0, 0.0)
+    label: int = 0
+
+    def __repr__(self):
+        return (f"Blob(centroid=({self.centroid[0]:.2f}, {self.centroid[1]:.2f}), area={self.area}, "
+                f"bbox={tuple(int(b) for b in self.bbox)}, orientation={self.orientation:.3f})")
+
+
+def work_mask(shape, roi=None, border=2):
+    """Binary table mask M (seed 002 Fig 6c): True inside ``roi`` = (x0, y0, x1, y1) px (inclusive-exclusive).
+
+    ``roi=None`` takes the whole image less ``border`` pixels at each edge.
+    Returns a bool array of shape ``shape[:2]``.
+    """
+    h, w = int(shape[0]), int(shape[1])
+    M = np.zeros((h, w), dtype=bool)
+    if roi is None:
+        roi = (border, border, w - border, h - border)
+    x0, y0, x1, y1 = (int(round(v)) for v in roi)
+    x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
+    if x0 >= x1 or y0 >= y1:
+        raise InputError(f"roi {roi} leaves no pixels inside a {w}x{h} image")
+    M[y0:y1, x0:x1] = True
+    return M
+
+
+def sobel_edges(gray):
+    """Sobel responses (H, V), float32 (H, W): horizontal edges (d/dy) and vertical edges (d/dx).
+
+    The 3x3 kernels [[1, 2, 1], [0, 0, 0], [-1, -2, -1]] and its transpose, unnormalised,
+    as MATLAB's ``fspecial('sobel')`` used in seed 002 Fig A.5 (lines 14-16).
+    """
+    import cv2
+
+    g = as_gray(gray, "gray", allow_black=True)
+    H = cv2.Sobel(g, cv2.CV_32F, 0, 1, ksize=3, borderType=cv2.BORDER_REPLICATE)
+    V = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_REPLICATE)
+    return H, V
+
+
+def gradient_magnitude(H, V):
+    """E = sqrt(H .* H + V .* V) (seed 002 Fig A.5 line 17), float32, grey levels."""
+    import cv2
+
+    return cv2.magnitude(np.asarray(H, np.float32), np.asarray(V, np.float32))
+
+
+def threshold_edges(E, threshold=PAPER_THRESHOLD, mask=None):
+    """B = (E > threshold) & M, bool (seed 002 Fig A.5 line 18; threshold 25)."""
+    B = np.asarray(E) > threshold
+    if mask is not None:
+        B &= as_mask(mask, B.shape)
+    return B
+
+
+def _components(B8):
+    """connectedComponentsWithStats with 16-bit labels where they suffice (much faster), else 32-bit."""
+    import cv2
+
+    try:
+        return cv2.connectedComponentsWithStats(B8, connectivity=8, ltype=cv2.CV_16U)
+    except cv2.error:  # more than 65535 regions
+        return cv2.connectedComponentsWithStats(B8, connectivity=8, ltype=cv2.CV_32S)
+
+
+def area_opening(B, min_area):
+    """Remove 8-connected regions with fewer than ``min_area`` pixels (MATLAB ``bwareaopen``, Fig 6g)."""
+    import cv2
+
+    B8 = np.ascontiguousarray(np.asarray(B, dtype=np.uint8))
+    n, labels, stats, _ = _components(B8)
+    keep = stats[:, cv2.CC_STAT_AREA] >= min_area
+    keep[0] = False
+    return np.take(keep, labels)
+
+
+def fill_holes(B):
+    """Fill every hole: background not connected to the image border (``imfill(B, 'holes')``, Fig 6h).
+
+    Implemented by drawing each outer contour filled, which is what hole filling
+    does to an 8-connected region.
+    """
+    import cv2
+
+    B8 = np.ascontiguousarray(np.asarray(B, dtype=np.uint8))
+    contours, _ = cv2.findContours(B8, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    out = np.zeros_like(B8)
+    cv2.drawContours(out, contours, -1, 1, thickness=cv2.FILLED)
+    return out.astype(bool)
+
+
+def _blobs(F8, contours, min_area):
+    import cv2
+
+    n, labels, stats, cents = _components(F8)
+    out = []
+    for c in contours:
+        x0, y0 = c[0, 0]
+        k = int(labels[y0, x0])
+        area = int(stats[k, cv2.CC_STAT_AREA])
+        if k == 0 or area < min_area:
+            continue
+        m = cv2.moments(c)
+        if m["m00"] > 0:
+            mu20, mu02, mu11 = m["mu20"] / m["m00"], m["mu02"] / m["m00"], m["mu11"] / m["m00"]
+        else:
+            mu20 = mu02 = mu11 = 0.0
+        th = 0.5 * np.arctan2(2 * mu11, mu20 - mu02)
+        if th <= -np.pi / 2 + 1e-12:
+            th += np.pi
+        common = np.sqrt(((mu20 - mu02) / 2) ** 2 + mu11 ** 2)
+        l1, l2 = (mu20 + mu02) / 2 + common, max((mu20 + mu02) / 2 - common, 0.0)
+        out.append(Blob((float(cents[k, 0]), float(cents[k, 1])), area, tuple(int(v) for v in stats[k, :4]),
+                        c.reshape(-1, 2), float(th), (float(4 * np.sqrt(l1)), float(4 * np.sqrt(l2))), k))
+    out.sort(key=lambda b: -b.area)
+    return out
+
+
+def find_blobs(B, min_area=0):
+    """Blobs of a binary image (the paper's hBlob, Fig A.5 lines 21-22), largest first.
+
+    Centroid and area count pixels (8-connected regions); orientation and axes
+    come from the outer contour's second moments. Returns a list of :class:`Blob`.
+    """
+    import cv2
+
+    B8 = np.ascontiguousarray(np.asarray(B, dtype=np.uint8))
+    contours, _ = cv2.findContours(B8, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    return _blobs(B8, contours, min_area)
+
+
+def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60):
+    """Every stage of seed 002's pipeline (Fig 6 b-i) as a dict of images.
+
+    Keys: ``gray`` (uint8), ``mask`` M (bool), ``H``, ``V``, ``E`` (float32),
+    ``B`` (thresholded and masked), ``opened`` (area opening), ``filled`` (holes filled).
+    """
+    import cv2
+
+    img = as_bgr(image)
+    gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    M = work_mask(gray.shape) if mask is None else as_mask(mask, gray.shape)
+    H, V = sobel_edges(gray)
+    E = gradient_magnitude(H, V)
+    B = threshold_edges(E, threshold, M)
+    opened = area_opening(B, min_area)
+    filled = fill_holes(opened)
+    return {"gray": gray, "mask": M, "H": H, "V": V, "E": E, "B": B, "opened": opened, "filled": filled}
+
+
+def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_blob_area=None):
+    """Parts on the table: seed 002's Sobel pipeline (getObjCoords, Fig A.5), blobs largest first.
+
+    Parameters
+    ----------
+    image : ndarray, uint8, shape (H, W, 3)
+        OpenCV BGR image.
+    mask : bool array (H, W), optional
+        Table mask M; default the whole image less a 2 px border (see :func:`work_mask`).
+    threshold : float
+        Gradient-magnitude threshold in grey levels (the paper's 25).
+    min_area : int
+        Area opening: edge regions with fewer pixels are dropped (px).
+    min_blob_area : int, optional
+        Drop filled blobs smaller than this (px); default ``2 * min_area``.
+
+    Returns
+    -------
+    blobs : list of :class:`Blob`, each with ``.centroid`` (x, y) px and ``.area`` px.
+
+    Raises
+    ------
+    InputError
+        Wrong dtype/shape/channels, an empty image, or an all-black frame.
+    """
+    import cv2
+
+    img = as_bgr(image)
+    gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
+    M = work_mask(gray.shape) if mask is None else as_mask(mask, gray.shape)
+    H = cv2.Sobel(gray, cv2.CV_32F, 0, 1, ksize=3, borderType=cv2.BORDER_REPLICATE)
+    V = cv2.Sobel(gray, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_REPLICATE)
+    E = cv2.magnitude(H, V)
+    B = (E > threshold) & M
+    opened = area_opening(B, min_area).view(np.uint8)
+    contours, _ = cv2.findContours(opened, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    filled = np.zeros_like(opened)
+    cv2.drawContours(filled, contours, -1, 1, thickness=cv2.FILLED)
+    return _blobs(filled, contours, 2 * min_area if min_blob_area is None else min_blob_area)

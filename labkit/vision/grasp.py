@@ -1,0 +1,128 @@
+"""Grasp rectangles (x, y, theta, h, w) and the six adjustment actions (seed 000 §5.3, Fig 15).
+
+Seed 000 describes the gripper's target by the rectangle's centre (x, y), the
+angle theta between the image's horizontal axis and the rectangle, its height h
+and width w, and brings the gripper there with six basic actions: left/right,
+up/down, clockwise/counter-clockwise. Here everything is in image pixels
+(x right, y down) and radians; theta is the direction of the side of length w,
+measured from +x towards +y (so a positive theta turns *clockwise* on screen),
+and w >= h.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from labkit.errors import InputError
+
+__all__ = ["GraspRect", "grasp_rectangle", "adjustment_actions", "apply_actions", "ACTIONS"]
+
+ACTIONS = ("left", "right", "up", "down", "cw", "ccw")
+
+
+@dataclass
+class GraspRect:
+    """Grasp rectangle: centre (x, y) px, angle theta rad in (-pi/2, pi/2], height h and width w px."""
+
+    x: float
+    y: float
+    theta: float = 0.0
+    h: float = 0.0
+    w: float = 0.0
+
+    def corners(self):
+        """(4, 2) corner pixels, counter-clockwise in the image's maths sense."""
+        c, s = np.cos(self.theta), np.sin(self.theta)
+        u, v = np.array([c, s]) * self.w / 2, np.array([-s, c]) * self.h / 2
+        p = np.array([self.x, self.y])
+        return np.array([p - u - v, p + u - v, p + u + v, p - u + v])
+
+    def as_tuple(self):
+        return (self.x, self.y, self.theta, self.h, self.w)
+
+
+def _wrap_half(a):
+    """Angle to (-pi/2, pi/2] (a rectangle looks the same after a half turn)."""
+    a = (a + np.pi / 2) % np.pi - np.pi / 2
+    return a + np.pi if a <= -np.pi / 2 + 1e-12 else a
+
+
+def grasp_rectangle(blob):
+    """Grasp rectangle of a detected blob: its centroid and the minimum-area rectangle around its contour."""
+    import cv2
+
+    contour = np.asarray(getattr(blob, "contour", blob))
+    if contour.ndim != 2 or contour.shape[-1] != 2 or len(contour) < 3:
+        raise InputError("grasp_rectangle needs a blob with a contour of at least 3 points")
+    (cx, cy), (a, b), ang = cv2.minAreaRect(contour.astype(np.float32).reshape(-1, 1, 2))
+    th = np.deg2rad(ang)
+    if b > a:                      # make w the long side and theta its direction
+        a, b, th = b, a, th + np.pi / 2
+    x, y = getattr(blob, "centroid", (cx, cy))
+    # minAreaRect measures the side around the hull; add one pixel for the pixels' own extent
+    return GraspRect(float(x), float(y), float(_wrap_half(th)), float(b + 1), float(a + 1))
+
+
+def adjustment_actions(gripper, target, tol_px=1.0, tol_rad=np.deg2rad(2.0), step_px=None, step_rad=None):
+    """The actions that put the gripper's rectangle on the target's (seed 000 §5.3).
+
+    Parameters
+    ----------
+    gripper, target : GraspRect or (x, y, theta[, h, w])
+    tol_px, tol_rad : float
+        No action for an offset within tolerance.
+    step_px, step_rad : float, optional
+        Size of one basic action; when given, each action is repeated as many unit
+        steps as needed (rounded to the nearest step) and amounts are step counts.
+
+    Returns
+    -------
+    list of (action, amount)
+        ``action`` in :data:`ACTIONS`: "left"/"right" move along -x/+x, "up"/"down" along
+        -y/+y (image rows), "cw"/"ccw" turn by +theta/-theta (clockwise on screen is +theta
+        because y points down). Amounts are px / rad (or steps), positive. The rotation is the
+        shorter of the two that align a rectangle (|dtheta| <= pi/2).
+    """
+    g = gripper.as_tuple() if isinstance(gripper, GraspRect) else tuple(gripper)
+    t = target.as_tuple() if isinstance(target, GraspRect) else tuple(target)
+    if len(g) < 3 or len(t) < 3:
+        raise InputError("gripper and target need (x, y, theta)")
+    dx, dy = t[0] - g[0], t[1] - g[1]
+    dth = _wrap_half(t[2] - g[2])
+    if abs(dth - np.pi / 2) < 1e-12:
+        dth = np.pi / 2
+    out = []
+    for amount, pos, neg, tol, step in ((dx, "right", "left", tol_px, step_px), (dy, "down", "up", tol_px, step_px),
+                                        (dth, "cw", "ccw", tol_rad, step_rad)):
+        if abs(amount) <= tol:
+            continue
+        if step:
+            n = int(round(abs(amount) / step))
+            if n:
+                out.append((pos if amount > 0 else neg, n))
+        else:
+            out.append((pos if amount > 0 else neg, float(abs(amount))))
+    return out
+
+
+def apply_actions(gripper, actions, step_px=None, step_rad=None):
+    """Gripper pose (x, y, theta) after ``actions`` (as returned by :func:`adjustment_actions`)."""
+    g = gripper.as_tuple() if isinstance(gripper, GraspRect) else tuple(gripper)
+    x, y, th = float(g[0]), float(g[1]), float(g[2])
+    for action, amount in actions:
+        a = amount * (step_rad if action in ("cw", "ccw") else step_px) if (step_px or step_rad) else amount
+        if action == "right":
+            x += a
+        elif action == "left":
+            x -= a
+        elif action == "down":
+            y += a
+        elif action == "up":
+            y -= a
+        elif action == "cw":
+            th += a
+        elif action == "ccw":
+            th -= a
+        else:
+            raise InputError(f"unknown action {action!r}; allowed: {ACTIONS}")
+    return (x, y, float(_wrap_half(th)))

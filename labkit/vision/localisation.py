@@ -1,0 +1,221 @@
+"""Seed 001's camera localisation: pixel centre (eq 3.8), pixel -> Cartesian (eq 3.9), camera -> robot (eq 3.10),
+the one-camera field-of-view model (eqs 4.1-4.5) and the two-camera model (eqs 4.6-4.18), with a pinhole
+model to compare against.
+
+Boxes are (x_min, x_max, y_min, y_max) pixels, the column order of seed 001 Table 4.1.
+
+Two slips of the text are corrected here (see seeds/README.md):
+
+- eqs 4.2-4.3 print ``(N1 - (n_min + n_max)) / 2``; Table 4.1's signs (a box at the right
+  edge gives +0.348 m) follow ``((n_min + n_max) - N1) / 2``, the offset of the box centre
+  from the image centre along the image axes. ``convention="printed"`` gives the text's sign.
+- the camera distance d behind Table 4.1 is not stated; :func:`fit_camera_distance` finds
+  about 0.72 m from the table's own boxes and results.
+
+The "field-of-view" model (eq 4.1, l = n d tan(theta / N)) is a pinhole camera whose focal
+length is ``1 / tan(theta / N)`` px; a true pinhole with diagonal view angle theta has
+``(N / 2) / tan(theta / 2)`` px (:func:`fov_focal`, :func:`pinhole_focal`).
+"""
+
+import numpy as np
+
+from labkit.errors import InputError
+from labkit.vision._checks import as_points
+
+__all__ = ["box_centre", "pixel_to_cartesian", "camera_to_robot", "fov_length", "fov_focal", "pinhole_focal",
+           "one_camera_offset", "one_camera_locate", "fit_camera_distance", "two_camera_locate", "pinhole_locate",
+           "project_box", "TABLE_4_1_BOXES", "TABLE_4_1_CALCULATED", "TABLE_4_2_MEASURED", "TABLE_4_3",
+           "THETA", "N_DIAGONAL", "FRAME"]
+
+# seed 001 §4.5: N1 = 640, N2 = 480, N = 800, theta = 78 degrees
+THETA = np.deg2rad(78.0)
+N_DIAGONAL = 800
+FRAME = (640, 480)
+
+# seed 001 Table 4.1: (X_min, X_max, Y_min, Y_max) px and calculated (X, Y) m
+TABLE_4_1_BOXES = np.array([[568, 640, 414, 480], [567, 640, 207, 273], [568, 640, 0, 67], [288, 351, 0, 68],
+                            [0, 76, 0, 65], [0, 74, 207, 273], [0, 75, 416, 480], [287, 350, 412, 480],
+                            [288, 350, 207, 274]], dtype=float)
+TABLE_4_1_CALCULATED = np.array([[0.348, 0.254], [0.347, 0.0], [0.348, -0.253], [0.0, -0.252], [-0.349, -0.254],
+                                 [-0.347, 0.0], [-0.347, 0.255], [0.001, 0.252], [0.001, 0.0]])
+# seed 001 Table 4.2: measured (X, Y) m
+TABLE_4_2_MEASURED = np.array([[0.355, 0.242], [0.355, 0.0], [0.355, -0.242], [0.0, -0.242], [-0.355, -0.242],
+                               [-0.355, 0.0], [-0.355, 0.242], [0.0, 0.242], [0.0, 0.0]])
+# seed 001 Table 4.3: measured and calculated [x, y, z] cm w.r.t. the top camera (converted to metres)
+TABLE_4_3 = {
+    "measured": np.array([[-9.5, 23.2, 93.3], [7.5, 32.1, 93.5], [0.0, 24.1, 93.5], [0.8, 29.8, 74.4],
+                          [-9.0, 1.9, 74.4], [8.5, 1.2, 74.6]]) / 100,
+    "calculated": np.array([[-9.3, 21.2, 91.9], [8.0, 34.0, 92.4], [0.0, 24.7, 92.1], [0.3, 28.9, 74.2],
+                            [-8.7, 1.1, 74.1], [8.0, 1.0, 74.2]]) / 100,
+}
+
+
+def _boxes(box):
+    b = as_points(box, "box", 4)
+    if (b[..., 1] < b[..., 0]).any() or (b[..., 3] < b[..., 2]).any():
+        raise InputError("each box must be (x_min, x_max, y_min, y_max) with min <= max")
+    return b
+
+
+def box_centre(box):
+    """Eq 3.8 (seed 001): centre (..., 2) px of boxes (..., 4) = (left, right, top, bottom)."""
+    b = _boxes(box)
+    return 0.5 * np.stack([b[..., 0] + b[..., 1], b[..., 2] + b[..., 3]], axis=-1)
+
+
+def pixel_to_cartesian(p, pmax_pixel=FRAME, pmax_cartesian=(1.07, 0.8025)):
+    """Eq 3.9 (seed 001): pixel (..., 2) -> camera-frame Cartesian (..., 2) m, for a view of known size.
+
+    ``(p - pmax_pixel / 2) * pmax_cartesian / pmax_pixel``; the paper's table under the camera is
+    1.07 x 0.8025 m at 640 x 480 px.
+    """
+    p = as_points(p, "p")
+    P = np.asarray(pmax_pixel, float)
+    return (p - P / 2) * np.asarray(pmax_cartesian, float) / P
+
+
+def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
+    """Eq 3.10 (seed 001): P_m = P_c . T_A + T_B, element-wise; (..., 2) inputs get z = 0. Returns (..., 3) m.
+
+    T_A = (-1, -1, 0) mirrors the camera's XY plane onto the robot's; T_B = (0.55, -0.14, 0.5) m places it.
+    """
+    pc = np.asarray(pc, dtype=float)
+    if pc.ndim and pc.shape[-1] == 2:
+        pc = np.concatenate([pc, np.zeros(pc.shape[:-1] + (1,))], axis=-1)
+    pc = as_points(pc, "pc", 3)
+    return pc * np.asarray(TA, float) + np.asarray(TB, float)
+
+
+def fov_length(n, d, theta=THETA, N=N_DIAGONAL):
+    """Eq 4.1 (seed 001): real length l = n d tan(theta / N) of ``n`` pixels at distance ``d`` m."""
+    return np.asarray(n, float) * d * np.tan(theta / N)
+
+
+def fov_focal(theta=THETA, N=N_DIAGONAL):
+    """The focal length (px) that eq 4.1 implies: 1 / tan(theta / N) (theta in rad, N diagonal px)."""
+    return 1.0 / np.tan(theta / N)
+
+
+def pinhole_focal(theta=THETA, N=N_DIAGONAL):
+    """Focal length (px) of a pinhole camera with diagonal view angle ``theta`` over ``N`` px: (N/2) / tan(theta/2)."""
+    return (N / 2) / np.tan(theta / 2)
+
+
+def _offsets(lo, hi, n_frame, convention):
+    if convention == "table":
+        return ((lo + hi) - n_frame) / 2
+    if convention == "printed":
+        return (n_frame - (lo + hi)) / 2
+    raise InputError(f"convention must be 'table' or 'printed'; got {convention!r}")
+
+
+def one_camera_offset(box, d, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention="table"):
+    """Eqs 4.2-4.3 (seed 001): (C_x, C_y) (..., 2) m from the camera's centre line to the box centre.
+
+    ``C = d ((n_min + n_max) - N_k) / 2 tan(theta / N)`` with the sign of Table 4.1
+    (``convention="printed"`` flips it, as the text's eqs 4.2-4.3 print it).
+    """
+    b = _boxes(box)
+    t = np.tan(theta / N)
+    cx = d * _offsets(b[..., 0], b[..., 1], frame[0], convention) * t
+    cy = d * _offsets(b[..., 2], b[..., 3], frame[1], convention) * t
+    return np.stack([cx, cy], axis=-1)
+
+
+def one_camera_locate(box, d, camera_position=(0.0, 0.0, 0.0), cz=None, theta=THETA, N=N_DIAGONAL, frame=FRAME,
+                      convention="table"):
+    """Eqs 4.4-4.5 (seed 001): P_O^M = [C_x, C_y, C_z] + P_M^C, (..., 3) m.
+
+    ``cz`` is the known height offset C_z of the object from the camera (default ``d``);
+    ``camera_position`` P_M^C is the camera in the manipulator's frame, axes parallel to the camera's.
+    """
+    C = one_camera_offset(box, d, theta, N, frame, convention)
+    cz = d if cz is None else cz
+    P = np.concatenate([C, np.full(C.shape[:-1] + (1,), float(cz))], axis=-1)
+    return P + np.asarray(camera_position, float)
+
+
+def fit_camera_distance(boxes, calculated, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention="table"):
+    """Least-squares camera distance d (m) that turns ``boxes`` (n, 4) into ``calculated`` (n, 2) by eqs 4.2-4.3."""
+    unit = one_camera_offset(boxes, 1.0, theta, N, frame, convention).reshape(-1)
+    c = np.asarray(calculated, float).reshape(-1)
+    if unit.shape != c.shape:
+        raise InputError(f"boxes give {unit.size // 2} points, calculated has {c.size // 2}")
+    den = float(unit @ unit)
+    if den == 0:
+        raise InputError("every box is centred in the image; the distance cannot be fitted")
+    return float(unit @ c / den)
+
+
+def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_top=FRAME, frame_side=(480, 640),
+                      camera_position=None, convention="table"):
+    """Eqs 4.6-4.18 (seed 001): object position from a top and a side camera, coupled distances solved exactly.
+
+    Parameters
+    ----------
+    box_top : (..., 4)
+        (X_min, X_max, Y_min, Y_max) px in the top camera (axes along X and Y; frame (N1, N2)).
+    box_side : (..., 4)
+        (X_min, X_max, Z_min, Z_max) px in the side camera; its X pixels span ``frame_side[0]``
+        (the paper's N2 in eq 4.8) and its Z pixels ``frame_side[1]`` (N1 in eq 4.9).
+    H, D : float
+        Offsets between the cameras (m): the side camera's centre line lies H along the top
+        camera's axis (Z) from it, and D before it along Y (eqs 4.10-4.11).
+    camera_position : (3,), optional
+        P_C^M, the top camera in the manipulator's frame (eq 4.18); without it P_O^C is returned.
+
+    Returns
+    -------
+    P : (..., 3) m
+        [d_x, d_y, d_z] (eqs 4.14-4.17), plus P_C^M when given (eq 4.18).
+    info : dict
+        ``d1``, ``d2`` (the distances to the top and side camera) and ``x_side`` (C_X^S, eq 4.8,
+        the second estimate of X).
+
+    Notes
+    -----
+    Eqs 4.12-4.13 are linear in d1 and d2: with a = o_Z^S tan(theta/N) and b = o_Y^T tan(theta/N)
+    (o the pixel offsets), d1 = H + a d2 and d2 = D + b d1 give d1 = (H + a D) / (1 - a b),
+    d2 = D + b d1 (no iteration). Raises :class:`InputError` when 1 - a b is near 0.
+    """
+    bt, bs = _boxes(box_top), _boxes(box_side)
+    t = np.tan(theta / N)
+    ox_t = _offsets(bt[..., 0], bt[..., 1], frame_top[0], convention)
+    oy_t = _offsets(bt[..., 2], bt[..., 3], frame_top[1], convention)
+    ox_s = _offsets(bs[..., 0], bs[..., 1], frame_side[0], convention)
+    oz_s = _offsets(bs[..., 2], bs[..., 3], frame_side[1], convention)
+    a, b = oz_s * t, oy_t * t
+    den = 1 - a * b
+    if (np.abs(den) < 1e-9).any():
+        raise InputError("the two-camera equations are singular here (1 - a b = 0): the views are degenerate")
+    d1 = (H + a * D) / den                    # eq 4.12 with 4.13 substituted
+    d2 = D + b * d1                           # eq 4.13
+    P = np.stack([ox_t * d1 * t, oy_t * d1 * t, d1], axis=-1)   # eqs 4.14-4.17
+    if camera_position is not None:
+        P = P + np.asarray(camera_position, float)             # eq 4.18
+    return P, {"d1": d1, "d2": d2, "x_side": ox_s * d2 * t}
+
+
+def pinhole_locate(box, K, depth):
+    """Pinhole back-projection of the box centre at ``depth`` m along the optical axis: (..., 3) camera frame.
+
+    X = (u - c_x) Z / f_x, Y = (v - c_y) Z / f_y, Z = depth; ``K`` the 3x3 camera matrix (no distortion:
+    undistort the box first if the lens distorts).
+    """
+    c = box_centre(box)
+    K = np.asarray(K, float)
+    Z = np.broadcast_to(np.asarray(depth, float), c.shape[:-1])
+    X = (c[..., 0] - K[0, 2]) * Z / K[0, 0]
+    Y = (c[..., 1] - K[1, 2]) * Z / K[1, 1]
+    return np.stack([X, Y, Z], axis=-1)
+
+
+def project_box(camera, centre, half_size):
+    """Bounding box (..., 4) px (x_min, x_max, y_min, y_max) of a cube of ``half_size`` m at ``centre`` (..., 3) m.
+
+    A synthetic detector: the box a perfect YOLO would draw around the object in ``camera``'s image.
+    """
+    c = as_points(centre, "centre", 3)
+    s = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float) * half_size
+    uv = camera.project(c[..., None, :] + s)
+    return np.stack([uv[..., 0].min(-1), uv[..., 0].max(-1), uv[..., 1].min(-1), uv[..., 1].max(-1)], axis=-1)
