@@ -200,6 +200,8 @@ def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
     active = [i for i, d in enumerate(deltas) if d]
     if not active or not len(times):
         return {"late_ticks": 0, "t0": clock.now()}
+    if estop is not None and estop():
+        raise EStopError("e-stop is pressed: move refused before energising anything")
     drivers = [s.driver for s in steppers]
     sign = [1 if d > 0 else -1 for d in deltas]
     for i in active:
