@@ -200,10 +200,12 @@ def test_doctor_reports_backend_configs_and_lgpio():
     assert "lgpio" in out.stdout and "extra viz" in out.stdout
 
 
-def test_doctor_flags_invalid_config(tmp_path):
+def test_doctor_flags_invalid_config(tmp_path, capsys):
+    from labkit.cli import main
     (tmp_path / "broken.toml").write_text('[robot]\nmodel = "delta"\n')
-    out = _labkit("doctor", "--no-camera", "--config-dir", str(tmp_path))
-    assert out.returncode == 1 and "broken.toml: INVALID" in out.stdout and "allowed: desktop_arm" in out.stdout
+    rc = main(["doctor", "--no-camera", "--config-dir", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 1 and "broken.toml: INVALID" in out and "allowed: desktop_arm" in out
 
 
 def test_jog_from_stdin():
@@ -216,11 +218,16 @@ def test_jog_from_stdin():
     assert "BCM17=249," in out.stdout      # q, q, a: three jogs of round(1.8 * 46.06) = 83 microsteps
 
 
-def test_jog_refuses_limits_and_unknown_robot():
-    out = _labkit("jog", "parallel_scara", "--step-deg", "10", stdin="q")
-    assert out.returncode == 0 and "refused" in out.stdout
-    bad = _labkit("jog", "nosuchbot")
-    assert bad.returncode == 2 and "labkit jog: error: no robot config 'nosuchbot'" in bad.stderr
+def test_jog_refuses_limits_and_unknown_robot(capsys, monkeypatch):
+    import io
+    from labkit.cli import main
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setattr(sys, "stdin", io.StringIO("qa p"))
+    assert main(["jog", "parallel_scara", "--step-deg", "10"]) == 0
+    out = capsys.readouterr().out
+    assert "refused" in out and "left -10 deg" in out
+    assert main(["jog", "nosuchbot"]) == 2
+    assert "labkit jog: error: no robot config 'nosuchbot'" in capsys.readouterr().err
 
 
 def test_servo_claw_pwm_on_timeline(arm):

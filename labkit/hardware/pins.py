@@ -16,7 +16,7 @@ stamped by the robot's clock (see :mod:`labkit.hardware.clock`).
 import importlib.util
 import os
 
-from gpiozero import Button, DigitalOutputDevice
+from gpiozero import DigitalInputDevice, DigitalOutputDevice
 from gpiozero.pins.mock import MockFactory, MockPWMPin
 
 from labkit.errors import ConfigError, HardwareError
@@ -175,7 +175,8 @@ class PinBank:
 
     ``output(pin)`` returns a :class:`gpiozero.DigitalOutputDevice` (cached, so
     shared pins such as a common A4988 ENABLE give the same device);
-    ``button(pin)`` an active-low input with pull-up (an e-stop button to GND).
+    ``button(pin)`` an input with pull-up (a button to GND reads low when pressed; no
+    gpiozero Button, whose hold thread costs a second at close).
     """
 
     def __init__(self, factory):
@@ -194,7 +195,7 @@ class PinBank:
 
     def button(self, pin):
         if pin not in self.devices:
-            self.devices[pin] = Button(pin, pull_up=True, pin_factory=self.factory)
+            self.devices[pin] = DigitalInputDevice(pin, pull_up=True, pin_factory=self.factory)
         return self.devices[pin]
 
     def servo(self, pin, **kw):
