@@ -64,6 +64,9 @@ def work_mask(shape, roi=None, border=2):
 def sobel_edges(gray):
     """Sobel responses (H, V), float32 (H, W): horizontal edges (d/dy) and vertical edges (d/dx).
 
+    Signs follow OpenCV (positive towards +y / +x); MATLAB's kernel correlated as in the paper gives
+    -H and -V, which changes nothing downstream (only the magnitude is used).
+
     The 3x3 kernels [[1, 2, 1], [0, 0, 0], [-1, -2, -1]] and its transpose, unnormalised,
     as MATLAB's ``fspecial('sobel')`` used in seed 002 Fig A.5 (lines 14-16).
     """

@@ -133,8 +133,8 @@ def _add_defect(bgr, part, x, y, res, rng):
         for _ in range(k):
             ang, rr = rng.uniform(0, 2 * np.pi), rng.uniform(0.45, 0.8) * R
             cx, cy = (rr * np.cos(ang), rr * np.sin(ang)) if part.kind == "disc" else \
-                (rng.uniform(-0.35, 0.35) * part.size, rng.uniform(-0.6, 0.6) * R)
-            rad = rng.uniform(0.10, 0.22) * R
+                (rng.uniform(-0.15, 0.15) * part.size, rng.uniform(-0.45, 0.45) * R)
+            rad = rng.uniform(0.15, 0.25) * R
             w = np.clip(1.2 - np.hypot(x - cx, y - cy) / rad, 0, 1)[..., None]
             bgr = bgr * (1 - 0.8 * w) + np.array([48.0, 58.0, 82.0]) * 0.8 * w
     elif part.defect == "scratch":
