@@ -14,6 +14,7 @@ __all__ = [
     "ConvergenceError",
     "CalibrationError",
     "HardwareError",
+    "EStopError",
     "ConfigError",
     "NotebookError",
     "GradingError",
@@ -65,6 +66,10 @@ class CalibrationError(LabkitError, ValueError):
 
 class HardwareError(LabkitError, RuntimeError):
     """The GPIO layer or a device refused or failed an operation."""
+
+
+class EStopError(HardwareError):
+    """The e-stop button was pressed: the move stopped and the drivers were released."""
 
 
 class ConfigError(LabkitError, ValueError):

@@ -16,13 +16,9 @@ import math
 
 import numpy as np
 
-from labkit.errors import ConfigError, HardwareError
+from labkit.errors import ConfigError, EStopError, HardwareError
 
 __all__ = ["bresenham_ticks", "sync_schedule", "tick_times", "MovePlan", "plan_move", "execute", "EStopError"]
-
-
-class EStopError(HardwareError):
-    """The e-stop button was pressed: the move stopped and the drivers were released."""
 
 
 def bresenham_ticks(d, n):
