@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from labkit.errors import ConfigError, EStopError, HardwareError
+from labkit.errors import ConfigError, EStopError
 
 __all__ = ["bresenham_ticks", "sync_schedule", "tick_times", "MovePlan", "plan_move", "execute", "EStopError"]
 
