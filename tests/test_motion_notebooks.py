@@ -1,0 +1,70 @@
+"""Motion labs (10, 11): a plausible wrong answer must lose points, and the notebooks are what
+tools/make_motion_labs.py writes. (Execution and nbgrader format are checked for every notebook by
+tests/test_notebooks.py.)"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("nbformat")
+pytest.importorskip("nbclient")
+from test_notebooks import _errors, _execute, _read, _replace_solution  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# lab file -> (answer grade_id, wrong body, test grade_id that must fail)
+MUTATIONS = [
+    ("lab10_dmp.ipynb", "forcing", """
+        # wrong: eq 5.6 as printed, sum(Psi w) in the denominator too
+        return (psi @ w) / (psi @ w) * np.asarray(x, dtype=float) * (g - y0)
+    """, "test_forcing"),
+    ("lab10_dmp.ipynb", "lwr", """
+        # wrong: forgets the tau scaling of the demonstration's derivatives
+        s = np.asarray(t, dtype=float) - t[0]
+        y = np.asarray(y, dtype=float)
+        g, y0 = y[-1], y[0]
+        yd = np.gradient(y, s, edge_order=2)
+        ydd = np.gradient(yd, s, edge_order=2)
+        f_target = ydd - alpha * (beta * (g - y) - yd)
+        x = np.exp(-alpha_x * s / s[-1])
+        c, h = centres_widths(n, alpha_x)
+        psi = basis(x, c, h)
+        xi = x * (g - y0)
+        return (psi.T @ (xi * f_target)) / (psi.T @ (xi ** 2))
+    """, "test_lwr"),
+    ("lab11_impedance.ipynb", "cleaning_K", """
+        # wrong: eq 6.5 as printed
+        t = np.asarray(t, dtype=float)
+        return np.where(t < 10, 150.0, np.where(t < 48, 150.0 + 0.375 * t, 300.0))
+    """, "test_cleaning_K"),
+    ("lab11_impedance.ipynb", "steady_force", """
+        # wrong: ignores the environment's compliance
+        return k * max(x_d - x_e, 0.0)
+    """, "test_steady_force"),
+]
+
+
+@pytest.mark.parametrize("lab, answer_id, body, test_id", MUTATIONS, ids=[m[3] for m in MUTATIONS])
+def test_a_wrong_answer_loses_points(lab, answer_id, body, test_id):
+    path = ROOT / "solutions" / lab
+    nb = _read(path)
+    gid = [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
+    a, t = gid.index(answer_id), gid.index(test_id)
+    nb.cells[a].source = _replace_solution(nb.cells[a].source, body)
+    nb.cells = nb.cells[: t + 1]
+    _execute(nb, path, allow_errors=True)
+    before = [i for i in range(a + 1) if _errors(nb.cells[i])]
+    assert not before, f"cells {before} failed before the test cell: the mutation itself is broken"
+    errs = _errors(nb.cells[t])
+    assert errs, f"{test_id} passed although {answer_id} was replaced by a wrong implementation"
+    assert errs[0]["ename"] == "AssertionError", f"{test_id} failed with {errs[0]['ename']}"
+
+
+def test_motion_notebooks_match_their_generator():
+    gen = ROOT / "tools" / "make_motion_labs.py"
+    if not gen.exists():
+        pytest.skip("tools/make_motion_labs.py not present")
+    out = subprocess.run([sys.executable, str(gen), "--check"], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stdout + out.stderr
