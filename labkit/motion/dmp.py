@@ -19,6 +19,8 @@ homogeneous part in closed form plus the forced part through a first-order-hold
 discrete filter), not a step-by-step Euler loop.
 """
 
+from functools import lru_cache
+
 import numpy as np
 from scipy import signal
 from scipy.interpolate import CubicHermiteSpline
@@ -223,12 +225,13 @@ class DMP:
         f = self.forcing(self.phase(grid, tau), y0, goal)
         df = np.diff(f, axis=0, append=f[-1:])
         pos, vel = (signal.lfilter(b0, den, f, axis=0) + signal.lfilter(b1, den, df, axis=0)
-                    for (b0, b1), den in _foh_filters(tau, a, b, h))
+                    for (b0, b1), den in _foh_filters(float(tau), a, b, float(h)))
         # cubic Hermite between grid points (positions and velocities both exact there)
         yfo = pos if np.array_equal(grid, t) else CubicHermiteSpline(grid, pos, vel, axis=0)(t)
         return goal + yh + yfo
 
 
+@lru_cache(maxsize=64)
 def _foh_filters(tau, alpha, beta, h):
     """Discrete filters of tau^2 y'' + alpha tau y' + alpha beta y = u for a piecewise-linear u,
     from rest: for the position and for the velocity, ``((b0, b1), a)`` such that
