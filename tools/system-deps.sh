@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# System packages the full test suite uses, installed with apt when missing:
+#   chromium   the visualiser's browser test renders exported HTML headless
+#   espeak-ng  synthesises the speech the keyword-spotting tests listen to
+# Runs apt only as root (CI) or with passwordless sudo; otherwise it says what is missing
+# and the tests that need it skip with that reason (outside CI).
+set -u
+need=()
+command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || need+=(chromium)
+command -v espeak-ng >/dev/null 2>&1 || need+=(espeak-ng)
+[ ${#need[@]} -eq 0 ] && exit 0
+if [ "$(id -u)" = 0 ]; then SUDO=""; elif sudo -n true 2>/dev/null; then SUDO="sudo -n"; else
+  echo "note: missing system packages: ${need[*]} (sudo apt-get install ${need[*]}); tests needing them will skip" >&2
+  exit 0
+fi
+if ! command -v apt-get >/dev/null 2>&1; then
+  echo "note: no apt-get; install ${need[*]} with your package manager" >&2; exit 0
+fi
+echo "==> installing system packages: ${need[*]}"
+$SUDO apt-get update -qq >/dev/null 2>&1
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null 2>&1 \
+  || echo "note: apt-get could not install ${need[*]}" >&2
+exit 0
