@@ -118,7 +118,7 @@ def part_sprite(part, res, light=(0.4, -0.5), gain=1.0):
     lx, ly = light
     hx, hy = lx * part.radius * 0.5, ly * part.radius * 0.5
     spec = part.gloss * np.exp(-((X - hx) ** 2 + (Y - hy) ** 2) / (2 * (0.45 * part.radius) ** 2))
-    shade = (0.72 + 0.28 * bevel) * (0.85 + 0.15 * (X * lx + Y * ly) / part.radius)
+    shade = (0.72 + 0.28 * bevel) * (0.92 + 0.08 * (X * lx + Y * ly) / part.radius)
     grey = shade * (1 + 0.045 * spangle + 0.012 * fine)
     bgr = ZINC_BGR[None, None, :] * grey[..., None] * gain + 70 * spec[..., None] * gain
     if part.defect is not None:
