@@ -1,0 +1,23 @@
+"""3-D robot views (meshcat, live or offline HTML), URDF export, a teach pendant, matplotlib plots.
+
+Importing this package is light: meshcat, matplotlib and ipywidgets are
+imported only inside the functions and classes that use them (extra ``viz``).
+"""
+
+from labkit.viz.backend import Backend, RecordingBackend
+from labkit.viz.demo import demo_html
+from labkit.viz.html import network_references, scene_html
+from labkit.viz.pendant import TeachPendant
+from labkit.viz.plots import (
+    plot_cartesian_trajectory, plot_frame_2d, plot_joint_trajectory, plot_workspace,
+)
+from labkit.viz.urdf import chain_to_urdf, scara_joint_values, scara_to_urdf, write_urdfs
+from labkit.viz.viewer import Viewer, viewer_mode
+from labkit.viz.visuals import ChainVisual, ScaraVisual, visual_for
+
+__all__ = [
+    "Viewer", "viewer_mode", "Backend", "RecordingBackend", "scene_html", "network_references",
+    "ChainVisual", "ScaraVisual", "visual_for", "TeachPendant", "demo_html",
+    "chain_to_urdf", "scara_to_urdf", "scara_joint_values", "write_urdfs",
+    "plot_workspace", "plot_joint_trajectory", "plot_cartesian_trajectory", "plot_frame_2d",
+]

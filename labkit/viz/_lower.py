@@ -1,0 +1,146 @@
+"""Lower labkit's neutral scene data to meshcat commands (three.js JSON), packed with msgpack.
+
+Used by both the live meshcat backend (sent over ZeroMQ to meshcat's server)
+and the static HTML export (inlined in the page). meshcat-python is imported
+here, inside the functions, so ``import labkit.viz`` stays light.
+"""
+
+import numpy as np
+
+__all__ = ["lower_command", "pack", "js_quaternion"]
+
+# three.js cylinders run along y; labkit's run along z: rotate y onto z (Rx(+90 deg))
+_Y_TO_Z = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float)
+
+
+def _hex(rgb):
+    r, g, b = (int(round(255 * c)) for c in rgb)
+    return (r << 16) | (g << 8) | b
+
+
+def _material(mg, mat, texture=None):
+    kind = mat.get("kind", "phong")
+    color = _hex(mat["color"])
+    opacity = mat.get("opacity", 1.0)
+    if kind == "points":
+        return mg.PointsMaterial(size=mat.get("size", 0.004), color=color)
+    if kind == "line":
+        return mg.LineBasicMaterial(color=color, opacity=opacity, linewidth=mat.get("linewidth", 2.0),
+                                    vertexColors=mat.get("vertex_colors", False))
+    cls = mg.MeshBasicMaterial if kind == "basic" else mg.MeshPhongMaterial
+    return cls(color=color, opacity=opacity, map=texture)
+
+
+def _f32cols(a):
+    return np.ascontiguousarray(np.asarray(a, dtype=np.float32).T)
+
+
+def _object(geometry, mat):
+    """A meshcat ``Object`` (or lowered dict) for neutral geometry + material."""
+    import meshcat.geometry as mg
+
+    kind = geometry["kind"]
+    if kind == "box":
+        return mg.Mesh(mg.Box(list(geometry["size"])), _material(mg, mat)).lower()
+    if kind == "sphere":
+        return mg.Mesh(mg.Sphere(geometry["radius"]), _material(mg, mat)).lower()
+    if kind == "cylinder":
+        cyl = mg.Cylinder(geometry["length"], radiusTop=geometry["radius_top"],
+                          radiusBottom=geometry["radius_bottom"])
+        data = mg.Mesh(cyl, _material(mg, mat)).lower()
+        data["object"]["matrix"] = list(_Y_TO_Z.T.flatten())  # three.js reads column-major
+        return data
+    if kind == "image_plane":
+        tex = mg.ImageTexture(mg.PngImage(geometry["png"]))
+        m = dict(mat, kind="basic", color=(1.0, 1.0, 1.0))
+        return mg.Mesh(mg.Box([geometry["width"], geometry["height"], 1e-4]), _material(mg, m, tex)).lower()
+    if kind == "points":
+        xyz = geometry["xyz"]
+        colors = geometry["colors"]
+        if colors is None:
+            colors = np.tile(mat["color"], (len(xyz), 1))
+        pm = dict(mat, kind="points", size=geometry["size"])
+        return mg.Points(mg.PointsGeometry(_f32cols(xyz), _f32cols(colors)), _material(mg, pm)).lower()
+    if kind in ("line", "segments"):
+        colors = geometry.get("colors")
+        g = mg.PointsGeometry(_f32cols(geometry["xyz"]), None if colors is None else _f32cols(colors))
+        lm = dict(mat, kind="line", vertex_colors=colors is not None)
+        cls = mg.Line if kind == "line" else mg.LineSegments
+        return cls(g, _material(mg, lm)).lower()
+    raise ValueError(f"unknown geometry kind {kind!r}")
+
+
+def js_quaternion(T):
+    """Rotation part of ``T`` (..., 4, 4) as three.js quaternions (x, y, z, w), shape (..., 4)."""
+    from scipy.spatial.transform import Rotation
+
+    R = np.asarray(T)[..., :3, :3]
+    return Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape(R.shape[:-2] + (4,))
+
+
+def _continuous(q):
+    """Flip signs so consecutive quaternions (F, 4) lie in the same hemisphere (smooth slerp)."""
+    q = q.copy()
+    for k in range(1, len(q)):
+        if np.dot(q[k], q[k - 1]) < 0:
+            q[k] = -q[k]
+    return q
+
+
+def _animation(tracks, play, loop):
+    anims = []
+    for path, (times, T) in tracks.items():
+        pos = np.asarray(T)[:, :3, 3]
+        quat = _continuous(js_quaternion(T))
+        t = [float(v) for v in times]
+        anims.append({
+            "path": path,
+            "clip": {
+                "fps": 1.0, "name": "default",
+                "tracks": [
+                    {"name": ".position", "type": "vector3",
+                     "keys": [{"time": ti, "value": [float(v) for v in p]} for ti, p in zip(t, pos)]},
+                    {"name": ".quaternion", "type": "quaternion",
+                     "keys": [{"time": ti, "value": [float(v) for v in q]} for ti, q in zip(t, quat)]},
+                ],
+            },
+        })
+    return {"type": "set_animation", "animations": anims, "path": "",
+            "options": {"play": bool(play), "repetitions": float("inf") if loop else 1}}
+
+
+def _plain(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def lower_command(cmd):
+    """One recorded command tuple -> meshcat command dict (see :mod:`labkit.viz.backend`)."""
+    name, *args = cmd
+    if name == "set_object":
+        path, geometry, mat = args
+        return {"type": "set_object", "path": path, "object": _object(geometry, mat)}
+    if name == "set_transform":
+        path, T = args
+        return {"type": "set_transform", "path": path,
+                "matrix": [float(v) for v in np.asarray(T, dtype=float).T.flatten()]}
+    if name == "set_property":
+        path, key, value = args
+        return {"type": "set_property", "path": path, "property": key, "value": _plain(value)}
+    if name == "delete":
+        return {"type": "delete", "path": args[0]}
+    if name == "set_animation":
+        return _animation(*args)
+    raise ValueError(f"unknown command {name!r}")
+
+
+def pack(cmd_dict):
+    """msgpack bytes of a lowered command (what meshcat's viewer decodes)."""
+    import umsgpack
+
+    return umsgpack.packb(cmd_dict)

@@ -1,0 +1,181 @@
+"""The small interface every drawing goes through, and the recording backend.
+
+A backend receives five kinds of calls, all with meshcat-style paths
+(``"/labkit/desktop_arm/frame1"``; a node's transform is relative to its
+parent path, as in meshcat):
+
+- ``set_object(path, geometry, material)`` -- geometry and material from
+  :mod:`labkit.viz.shapes`;
+- ``set_transform(path, T)`` -- ``T`` a 4x4 homogeneous matrix (metres);
+- ``set_property(path, key, value)`` -- e.g. ``visible``, or a camera position;
+- ``delete(path)`` -- removes the node and everything below it;
+- ``set_animation(tracks, play, loop)`` -- ``tracks`` maps a path to
+  ``(times, T)``: times (F,) in seconds and transforms (F, 4, 4).
+
+:class:`RecordingBackend` keeps the scene as data (no server, no meshcat), so
+tests can ask which objects exist and where they are, per animation frame; the
+static HTML export is built from a recording.
+"""
+
+import numpy as np
+
+from labkit.errors import InputError
+
+__all__ = ["Backend", "RecordingBackend", "norm_path"]
+
+
+def norm_path(path):
+    """``path`` as ``"/a/b"``: leading slash, no empty parts, no trailing slash."""
+    if not isinstance(path, str):
+        raise InputError(f"a scene path must be a string like '/labkit/robot'; got {path!r}")
+    parts = [p for p in path.split("/") if p]
+    return "/" + "/".join(parts)
+
+
+def _under(path, prefix):
+    return prefix == "/" or path == prefix or path.startswith(prefix + "/")
+
+
+def _as_T(T, name="transform"):
+    T = np.asarray(T, dtype=float)
+    if T.shape != (4, 4) or not np.isfinite(T).all():
+        raise InputError(f"{name} must be a finite 4x4 homogeneous matrix; got shape {T.shape}")
+    return T.copy()
+
+
+class Backend:
+    """Base class: the calls a viewer backend implements (all no-ops here)."""
+
+    def set_object(self, path, geometry, material):
+        """Put ``geometry`` drawn with ``material`` at node ``path``."""
+
+    def set_transform(self, path, T):
+        """Set node ``path``'s 4x4 transform relative to its parent."""
+
+    def set_property(self, path, key, value):
+        """Set a property (``visible``, ``position``...) of node ``path``."""
+
+    def delete(self, path):
+        """Remove node ``path`` and its children."""
+
+    def set_animation(self, tracks, play=True, loop=False):
+        """Replace the animation: ``tracks`` {path: (times (F,), T (F, 4, 4))}."""
+
+    def close(self):
+        """Release resources (servers, sockets)."""
+
+
+class RecordingBackend(Backend):
+    """Keeps the scene as inspectable data; every call is also appended to ``commands``.
+
+    Attributes
+    ----------
+    objects : dict path -> (geometry, material)
+    transforms : dict path -> (4, 4) ndarray, relative to the parent path
+    properties : dict path -> dict key -> value
+    tracks : dict path -> (times (F,), T (F, 4, 4)); the current animation
+    commands : list of tuples, every call in order (name, path, ...)
+    """
+
+    def __init__(self):
+        self.objects = {}
+        self.transforms = {}
+        self.properties = {}
+        self.tracks = {}
+        self.play = True
+        self.loop = False
+        self.commands = []
+
+    # -- the backend calls --------------------------------------------------
+    def set_object(self, path, geometry, material):
+        path = norm_path(path)
+        self.objects[path] = (geometry, material)
+        self.commands.append(("set_object", path, geometry, material))
+
+    def set_transform(self, path, T):
+        path = norm_path(path)
+        self.transforms[path] = _as_T(T)
+        self.commands.append(("set_transform", path, self.transforms[path]))
+
+    def set_property(self, path, key, value):
+        path = norm_path(path)
+        self.properties.setdefault(path, {})[key] = value
+        self.commands.append(("set_property", path, key, value))
+
+    def delete(self, path):
+        path = norm_path(path)
+        for store in (self.objects, self.transforms, self.properties, self.tracks):
+            for p in [p for p in store if _under(p, path)]:
+                del store[p]
+        self.commands.append(("delete", path))
+
+    def set_animation(self, tracks, play=True, loop=False):
+        clean = {}
+        for path, (times, T) in tracks.items():
+            times = np.asarray(times, dtype=float).reshape(-1)
+            T = np.asarray(T, dtype=float)
+            if T.shape != (len(times), 4, 4):
+                raise InputError(f"animation track {path}: transforms must be (F, 4, 4) for F = {len(times)} "
+                                 f"times; got {T.shape}")
+            if len(times) > 1 and np.any(np.diff(times) <= 0):
+                raise InputError(f"animation track {path}: times must increase strictly")
+            clean[norm_path(path)] = (times, T)
+        self.tracks = clean
+        self.play, self.loop = bool(play), bool(loop)
+        self.commands.append(("set_animation", clean, self.play, self.loop))
+
+    # -- inspection -----------------------------------------------------------
+    def paths(self, prefix="/"):
+        """Sorted paths of the nodes holding an object, under ``prefix``."""
+        prefix = norm_path(prefix)
+        return sorted(p for p in self.objects if _under(p, prefix))
+
+    def geometry(self, path):
+        """The geometry dict at ``path`` (KeyError if none)."""
+        return self.objects[norm_path(path)][0]
+
+    def transform(self, path):
+        """Transform of ``path`` relative to its parent (identity if never set), (4, 4)."""
+        return self.transforms.get(norm_path(path), np.eye(4)).copy()
+
+    @property
+    def n_frames(self):
+        """Number of frames of the longest animation track (0 without an animation)."""
+        return max((len(t) for t, _ in self.tracks.values()), default=0)
+
+    def _local(self, path, frame):
+        if frame is not None and path in self.tracks:
+            times, T = self.tracks[path]
+            return T[min(frame, len(times) - 1)]
+        return self.transforms.get(path, np.eye(4))
+
+    def world_transform(self, path, frame=None):
+        """World pose of node ``path``, (4, 4): the product of its ancestors' transforms.
+
+        With ``frame`` (an animation frame index), animated nodes take their
+        transform at that frame (the last one for shorter tracks).
+        """
+        path = norm_path(path)
+        parts = [p for p in path.split("/") if p]
+        T = np.eye(4)
+        for k in range(1, len(parts) + 1):
+            T = T @ self._local("/" + "/".join(parts[:k]), frame)
+        return T
+
+    def frames(self, path):
+        """World poses of ``path`` over the whole animation, (F, 4, 4)."""
+        return np.stack([self.world_transform(path, k) for k in range(max(self.n_frames, 1))])
+
+    def state_commands(self):
+        """The scene as a minimal command list (objects, properties, transforms, animation) for replay."""
+        out = []
+        for path, (g, m) in self.objects.items():
+            out.append(("set_object", path, g, m))
+        for path, props in self.properties.items():
+            for key, value in props.items():
+                out.append(("set_property", path, key, value))
+        for path, T in self.transforms.items():
+            out.append(("set_transform", path, T))
+        if self.tracks:
+            out.append(("set_animation", self.tracks, self.play, self.loop))
+        return out

@@ -1,0 +1,88 @@
+"""Screenshots of exported pages with a real headless Chromium (for tests and docs).
+
+Uses the flags that work on a closed network: no sandbox (containers run as
+root), no GPU (software WebGL through SwiftShader), no background networking,
+component updates, sync or first-run pages, a fresh profile per run, and a
+virtual-time budget so the page has rendered before the shot is taken.
+"""
+
+import os
+import shutil
+import subprocess
+import tempfile
+
+from labkit.errors import LabkitError
+
+__all__ = ["find_chromium", "screenshot", "CHROMIUM_FLAGS"]
+
+CHROMIUM_FLAGS = (
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+    "--disable-component-update", "--no-first-run", "--disable-sync", "--disable-quic",
+    "--disable-default-apps", "--disable-extensions", "--mute-audio", "--hide-scrollbars",
+    "--use-gl=angle", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+)
+
+
+def find_chromium():
+    """Path of a Chromium/Chrome executable, or None (``LABKIT_CHROMIUM`` overrides the search)."""
+    env = os.environ.get("LABKIT_CHROMIUM")
+    if env:
+        return env if os.path.exists(env) else None
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable", "chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def screenshot(html_path, png_path, size=(800, 600), budget_ms=5000, timeout=60, net_log=None):
+    """Load ``html_path`` from disk in headless Chromium and write a PNG screenshot to ``png_path``.
+
+    Parameters
+    ----------
+    size : (int, int)
+        Window width and height, pixels.
+    budget_ms : int
+        Virtual time the page gets before the shot (scripts, WebGL rendering).
+    net_log : str, optional
+        Also write Chromium's network log (JSON) there, to check nothing was fetched.
+
+    Returns
+    -------
+    str
+        ``png_path``.
+    """
+    exe = find_chromium()
+    if exe is None:
+        raise LabkitError("no Chromium found (Debian: apt-get install chromium; or set LABKIT_CHROMIUM)")
+    with tempfile.TemporaryDirectory(prefix="labkit-chromium-") as profile:
+        args = [exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
+                f"--window-size={size[0]},{size[1]}", f"--virtual-time-budget={int(budget_ms)}",
+                f"--screenshot={os.path.abspath(png_path)}"]
+        if net_log:
+            args.append(f"--log-net-log={os.path.abspath(net_log)}")
+        args.append("file://" + os.path.abspath(html_path))
+        proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            _, err = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired as exc:
+            _kill_group(proc)
+            raise LabkitError(f"chromium did not finish within {timeout} s") from exc
+        _kill_group(proc)  # renderer/GPU helpers of this run, if any outlived the browser
+    if proc.returncode != 0 or not os.path.exists(png_path):
+        raise LabkitError(f"chromium failed (exit {proc.returncode}): {err[-2000:]}")
+    return png_path
+
+
+def _kill_group(proc):
+    import signal
+
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    try:
+        proc.communicate(timeout=5)
+    except (subprocess.TimeoutExpired, ValueError):
+        pass

@@ -1,0 +1,158 @@
+"""Self-contained static HTML from a recorded scene: meshcat's viewer JS and the scene inlined.
+
+The page needs no server and no network: meshcat's bundled viewer
+(``meshcat/viewer/dist/main.min.js``, shipped inside the meshcat wheel) is
+inlined in a ``<script>`` element, and each scene command is inlined as
+base64 msgpack and decoded synchronously (no ``fetch`` of ``data:`` URLs as in
+meshcat's own ``static_html``, so commands apply in order). Textures are
+``data:`` URLs. Animations get a small play / pause / reset bar with a time
+slider.
+"""
+
+import base64
+import html as _html
+import importlib.util
+import json
+import os
+import re
+
+from labkit.errors import LabkitError
+
+__all__ = ["scene_html", "viewer_js_path", "network_references"]
+
+
+def viewer_js_path():
+    """Path of meshcat's bundled viewer JavaScript (found without importing meshcat)."""
+    spec = importlib.util.find_spec("meshcat")
+    if spec is None or not spec.submodule_search_locations:
+        raise LabkitError("the static viewer needs meshcat's bundled JavaScript: pip install 'labkit-robotics[viz]'")
+    path = os.path.join(list(spec.submodule_search_locations)[0], "viewer", "dist", "main.min.js")
+    if not os.path.exists(path):
+        raise LabkitError(f"meshcat is installed but its viewer bundle is missing: {path}")
+    return path
+
+
+_STYLE = """
+body { margin: 0; font-family: sans-serif; }
+#meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }
+#labkit-bar { position: absolute; left: 8px; bottom: 8px; background: rgba(255,255,255,0.85);
+  border-radius: 6px; padding: 4px 8px; font-size: 13px; display: flex; gap: 6px; align-items: center; }
+#labkit-bar button { font-size: 13px; }
+#labkit-title { position: absolute; left: 8px; top: 6px; color: white; font-size: 14px;
+  text-shadow: 0 0 3px black; }
+"""
+
+_BAR = """
+<div id="labkit-bar">
+  <button id="labkit-play" title="play">&#9654; play</button>
+  <button id="labkit-pause" title="pause">&#10074;&#10074; pause</button>
+  <button id="labkit-reset" title="back to the start">&#8634; reset</button>
+  <input id="labkit-time" type="range" min="0" max="{duration}" step="0.01" value="0" style="width: 220px">
+  <span id="labkit-clock">0.00 s / {duration:.2f} s</span>
+</div>
+"""
+
+_BAR_JS = """
+(function () {
+  var an = viewer.animator, slider = document.getElementById("labkit-time"),
+      clock = document.getElementById("labkit-clock"), total = %(duration)f;
+  document.getElementById("labkit-play").onclick = function () {
+    if (an.actions.every(function (a) { return a.time >= a._clip.duration; })) an.reset();
+    an.actions.forEach(function (a) { a.paused = false; });
+    an.play();
+  };
+  document.getElementById("labkit-pause").onclick = function () { an.pause(); };
+  document.getElementById("labkit-reset").onclick = function () { an.pause(); an.reset(); };
+  slider.oninput = function () { an.pause(); an.seek(parseFloat(slider.value)); };
+  function tick() {
+    var t = an.actions.reduce(function (m, a) { return Math.max(m, a.time); }, 0);
+    if (document.activeElement !== slider) slider.value = t;
+    clock.textContent = t.toFixed(2) + " s / " + total.toFixed(2) + " s";
+    requestAnimationFrame(tick);
+  }
+  tick();
+})();
+"""
+
+
+def _commands_b64(commands):
+    from labkit.viz._lower import lower_command, pack
+
+    return [base64.b64encode(pack(lower_command(c))).decode("ascii") for c in commands]
+
+
+def scene_html(recording, title="labkit viewer", controls=True):
+    """One HTML page (str) showing ``recording``'s scene and animation, fully offline.
+
+    Parameters
+    ----------
+    recording : RecordingBackend
+        The scene; its current state (not its history) is exported.
+    title : str
+        Shown as the page title and in the top-left corner.
+    controls : bool
+        Add the play bar when the scene has an animation.
+    """
+    with open(viewer_js_path(), encoding="utf-8") as f:
+        viewer_js = f.read()
+    cmds = _commands_b64(recording.state_commands())
+    duration = max((float(t[-1]) for t, _ in recording.tracks.values()), default=0.0)
+    has_bar = controls and bool(recording.tracks)
+    bar = _BAR.format(duration=duration) if has_bar else ""
+    bar_js = _BAR_JS % {"duration": duration} if has_bar else ""
+    safe_title = _html.escape(title)
+    return f"""<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{safe_title}</title><style>{_STYLE}</style></head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="labkit-title">{safe_title}</div>
+{bar}
+<script>
+{viewer_js}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+var labkit_commands = {json.dumps(cmds)};
+function labkit_bytes(s) {{
+  var b = atob(s), u = new Uint8Array(b.length);
+  for (var i = 0; i < b.length; i++) u[i] = b.charCodeAt(i);
+  return u;
+}}
+labkit_commands.forEach(function (c) {{ viewer.handle_command_bytearray(labkit_bytes(c)); }});
+{bar_js}
+window.labkit_ready = true;
+</script>
+</body>
+</html>
+"""
+
+
+# what would make a browser fetch something: an attribute or CSS url pointing off the page
+_FETCH_PATTERNS = [
+    re.compile(r"""<(script|img|iframe|link|source|video|audio|embed)\b[^>]*\b(src|href)\s*=\s*["']?(?!data:|#)""",
+               re.I),
+    re.compile(r"""url\(\s*["']?\s*(https?:)?//""", re.I),
+    re.compile(r"""@import\b""", re.I),
+    re.compile(r"""\bimport\s*\(\s*["'](https?:)?//""", re.I),
+]
+# XML namespace identifiers are names, never fetched (three.js creates elements in the XHTML namespace)
+_NAMESPACES = ("http://www.w3.org/1999/xhtml", "http://www.w3.org/2000/svg", "http://www.w3.org/1999/xlink")
+
+
+def network_references(page):
+    """Everything in an HTML page that could make a browser reach the network; [] when offline-safe.
+
+    Checks (a) elements that load a resource (``<script src>``, ``<link href>``,
+    ``<img src>``... other than ``data:`` URLs), CSS ``url(//...)`` and
+    ``@import``, dynamic ``import("http...")``; (b) every ``http://`` or
+    ``https://`` literal anywhere, including inside the inlined viewer bundle,
+    except XML namespace names (which browsers never fetch).
+    """
+    found = []
+    for pat in _FETCH_PATTERNS:
+        found += [m.group(0) for m in pat.finditer(page)]
+    for m in re.finditer(r"https?://[^\s\"'<>()]*", page):
+        if not m.group(0).startswith(_NAMESPACES):
+            found.append(m.group(0))
+    return found

@@ -1,0 +1,395 @@
+"""``labkit.viz.Viewer``: robots, markers, paths and animations in a meshcat 3-D view.
+
+Every drawing call goes through the small backend interface of
+:mod:`labkit.viz.backend`. A viewer always records the scene
+(``viewer.scene``, a :class:`RecordingBackend`, from which ``save_html`` and
+the static notebook view are built) and, in live mode, also sends each call to
+a meshcat server it started itself (``close()`` stops that server).
+
+Live or static
+--------------
+``Viewer(live=None)`` decides: the argument wins, then the environment
+variable ``LABKIT_VIEWER`` (``live`` or ``static``); otherwise the view is
+static under CI (``CI`` set), JupyterHub (``JUPYTERHUB_*`` set) and Colab,
+where a browser cannot reach a server on the kernel's machine, and outside a
+notebook; live inside a local Jupyter kernel. Static views are self-contained
+HTML (viewer JavaScript inlined, no network), shown inline as an iframe.
+Nothing here ever waits for a browser.
+"""
+
+import os
+import sys
+
+import numpy as np
+
+from labkit.errors import InputError
+from labkit.viz import shapes
+from labkit.viz.backend import RecordingBackend, norm_path
+from labkit.viz.visuals import visual_for
+
+__all__ = ["Viewer", "viewer_mode"]
+
+ROOT = "/labkit"
+CAMERA = "/Cameras/default"
+CAMERA_OBJECT = "/Cameras/default/rotated/<object>"
+
+
+def _in_notebook():
+    ip = sys.modules.get("IPython")
+    if ip is None:
+        return False
+    shell = ip.get_ipython() if hasattr(ip, "get_ipython") else None
+    return shell is not None and type(shell).__name__ == "ZMQInteractiveShell"
+
+
+def viewer_mode(live=None):
+    """'live' or 'static', by the rules in this module's docstring."""
+    if live is not None:
+        return "live" if live else "static"
+    env = os.environ.get("LABKIT_VIEWER", "").strip().lower()
+    if env in ("live", "static"):
+        return env
+    if env:
+        raise InputError(f"LABKIT_VIEWER must be 'live' or 'static'; got {env!r}")
+    if os.environ.get("CI", "").lower() not in ("", "0", "false"):
+        return "static"
+    if any(k.startswith("JUPYTERHUB_") for k in os.environ):
+        return "static"
+    if "google.colab" in sys.modules or "COLAB_RELEASE_TAG" in os.environ:
+        return "static"
+    return "live" if _in_notebook() else "static"
+
+
+def _pose(p_or_T, name):
+    a = np.asarray(p_or_T, dtype=float)
+    if a.shape == (4, 4):
+        return a
+    if a.shape in ((3,), (2,)):
+        T = np.eye(4)
+        T[: len(a), 3] = a
+        return T
+    raise InputError(f"{name} must be a position (3,) in metres or a 4x4 pose; got shape {a.shape}")
+
+
+def _png_bytes(image):
+    if isinstance(image, (bytes, bytearray)):
+        return bytes(image)
+    import cv2
+
+    img = np.asarray(image)
+    if img.dtype != np.uint8:
+        img = np.clip(np.asarray(img, dtype=float) * (255 if img.max() <= 1 else 1), 0, 255).astype(np.uint8)
+    if img.ndim == 3 and img.shape[2] == 3:
+        img = img[:, :, ::-1]  # RGB in, OpenCV writes BGR
+    ok, buf = cv2.imencode(".png", img)
+    if not ok:
+        raise InputError(f"could not encode an image of shape {img.shape} as PNG")
+    return buf.tobytes()
+
+
+class Viewer:
+    """A 3-D scene of robots, markers, point sets, paths and animations.
+
+    Parameters
+    ----------
+    live : bool or None
+        True: start a meshcat server and stream to it; False: static HTML only;
+        None: decide from the environment (see :func:`viewer_mode`).
+    title : str
+        Title of exported pages.
+    height : int
+        Height of the inline notebook view, pixels.
+    """
+
+    def __init__(self, live=None, title="labkit viewer", height=420):
+        self.mode = viewer_mode(live)
+        self.title = title
+        self.height = int(height)
+        self.scene = RecordingBackend()
+        self._live = None
+        if self.mode == "live":
+            from labkit.viz.meshcat_backend import MeshcatBackend
+
+            self._live = MeshcatBackend()
+        self._visuals = {}
+        self._tracks = {}
+        self._loop = False
+        self._camera_set = False
+
+    # -- plumbing -------------------------------------------------------------
+    @property
+    def backends(self):
+        """The backends every call goes to: the recording, plus the live server when there is one."""
+        return [self.scene] + ([self._live] if self._live is not None else [])
+
+    @property
+    def url(self):
+        """The live server's web URL, or None for a static viewer."""
+        return self._live.web_url if self._live is not None else None
+
+    @property
+    def server_pid(self):
+        """The live server's process id, or None."""
+        return self._live.pid if self._live is not None else None
+
+    def set_object(self, path, geometry, material=None, T=None):
+        """Low level: draw ``geometry`` (from :mod:`labkit.viz.shapes`) at ``path``."""
+        material = material or shapes.material()
+        for b in self.backends:
+            b.set_object(path, geometry, material)
+        if T is not None:
+            self.set_transform(path, T)
+        return self
+
+    def set_transform(self, path, T):
+        """Low level: node ``path``'s 4x4 transform relative to its parent path (metres)."""
+        for b in self.backends:
+            b.set_transform(path, T)
+        return self
+
+    def set_property(self, path, key, value):
+        """Low level: a node property, e.g. ``('/Grid', 'visible', False)``."""
+        for b in self.backends:
+            b.set_property(path, key, value)
+        return self
+
+    def delete(self, path=ROOT):
+        """Remove a node and everything below it (default: everything labkit drew)."""
+        path = norm_path(path)
+        for b in self.backends:
+            b.delete(path)
+        self._visuals = {k: v for k, v in self._visuals.items() if not (k + "/").startswith(path + "/")}
+        self._tracks = {k: v for k, v in self._tracks.items() if not (k + "/").startswith(path + "/")}
+        return self
+
+    # -- camera ---------------------------------------------------------------
+    def look_at(self, position, target=(0.0, 0.0, 0.0)):
+        """Put the view camera at ``position`` looking at ``target`` (world, metres); orbiting turns about target."""
+        p, c = np.asarray(position, dtype=float), np.asarray(target, dtype=float)
+        if p.shape != (3,) or c.shape != (3,) or np.allclose(p, c):
+            raise InputError("look_at needs two different 3-D points (camera position, target), metres")
+        self.set_transform(CAMERA, _pose(c, "target"))
+        rel = p - c
+        # the camera sits in meshcat's y-up "rotated" frame: world (x, y, z) -> local (x, z, -y)
+        self.set_property(CAMERA_OBJECT, "position", [float(rel[0]), float(rel[2]), float(-rel[1])])
+        self._camera_set = True
+        return self
+
+    def _auto_camera(self, visual, base):
+        """Frame a newly drawn robot, unless the user placed the camera with :meth:`look_at`."""
+        if self._camera_set:
+            return
+        R = visual.reach
+        c = base[:3, 3] + np.array([0.0, 0.0, 0.3 * R])
+        self.look_at(c + R * np.array([1.3, 0.9, 0.55]), c)
+        self._camera_set = False
+
+    # -- robots ---------------------------------------------------------------
+    def _robot(self, robot, name, base, frames):
+        vis = visual_for(robot, frames=frames) if frames else visual_for(robot)
+        name = name or vis.name
+        root = f"{ROOT}/{name}"
+        if root not in self._visuals:
+            for path, geom, mat, T in vis.objects():
+                self.set_object(f"{root}/{path}", geom, mat, T)
+            self._visuals[root] = vis
+            new = True
+        else:
+            new = False
+        vis = self._visuals[root]
+        base = np.eye(4) if base is None else _pose(base, "base")
+        self.set_transform(root, base)
+        if new:
+            self._auto_camera(vis, base)
+        return root, vis
+
+    def show(self, robot, q=None, name=None, base=None, frames=False):
+        """Draw ``robot`` at joint values ``q``.
+
+        Parameters
+        ----------
+        robot : Chain or ParallelScara
+            ``desktop_arm()``, ``panda()``, ``ParallelScara()`` or any labkit Chain.
+        q : array_like, shape (n,)
+            Joint values (rad); default the chain's ``qr`` (SCARA: IK of its home position).
+        name : str, optional
+            Node name under ``/labkit`` (default from the robot's name); two names, two robots.
+        base : array_like (3,) or (4, 4), optional
+            Where the robot's base stands in the world (metres).
+        frames : bool
+            Also draw every link frame as a triad (only when the robot is first drawn).
+
+        Returns
+        -------
+        Viewer
+            ``self``, so a notebook cell ending in ``viewer.show(...)`` displays the view.
+        """
+        root, vis = self._robot(robot, name, base, frames)
+        if q is None:
+            q = robot.qr if hasattr(robot, "qr") else robot.ikine(robot.home)
+        qa, single = vis.q_batch(q)
+        if not single:
+            raise InputError(f"show takes one configuration, shape ({vis.n},); use animate for a trajectory")
+        for path, T in vis.poses(qa).items():
+            self.set_transform(f"{root}/{path}", T[0])
+        return self
+
+    def animate(self, robot, q_traj, dt=0.05, name=None, base=None, loop=False, trace=False, play=True):
+        """Animate ``robot`` through the configurations ``q_traj`` (N, n), one every ``dt`` seconds.
+
+        Several ``animate`` calls (different robots) share one timeline. The
+        robot is left at the first configuration in the still view; the page
+        saved by :meth:`save_html` plays the animation with play/pause/reset
+        and a time slider. ``trace=True`` also draws the tool path.
+        """
+        root, vis = self._robot(robot, name, base, False)
+        qa, _ = vis.q_batch(q_traj)
+        dt = float(dt)
+        if not (np.isfinite(dt) and dt > 0):
+            raise InputError(f"dt must be a positive time step in seconds; got {dt!r}")
+        times = dt * np.arange(len(qa))
+        poses = vis.poses(qa)
+        for path, T in poses.items():
+            self.set_transform(f"{root}/{path}", T[0])
+            if len(qa) > 1:
+                self._tracks[f"{root}/{path}"] = (times, T)
+        if trace:
+            self.polyline(vis.tool_positions(qa), name=f"{name or vis.name}_trace", frame=root)
+        self._loop = self._loop or loop
+        for b in self.backends:
+            b.set_animation(self._tracks, play=play, loop=self._loop)
+        return self
+
+    # -- markers, points, paths, vision, forces -----------------------------
+    def target(self, pose, name="target", radius=0.008, color="target", frame=ROOT):
+        """A target marker (sphere; plus a triad when ``pose`` is 4x4) at a position (3,) or pose, metres."""
+        T = _pose(pose, "target pose")
+        path = f"{norm_path(frame)}/markers/{name}"
+        self.set_object(f"{path}/ball", shapes.sphere(radius), shapes.material(color, opacity=0.8))
+        if np.asarray(pose).shape == (4, 4):
+            self.set_object(f"{path}/triad", shapes.triad(4 * radius), shapes.material(kind="line"))
+        return self.set_transform(path, T)
+
+    def points(self, xyz, name="points", color="target", colors=None, size=0.004, frame=ROOT):
+        """A point set (e.g. a sampled workspace): ``xyz`` (N, 3) or (N, 2) (z = 0), metres."""
+        P = np.asarray(xyz, dtype=float)
+        if P.ndim == 2 and P.shape[1] == 2:
+            P = np.column_stack([P, np.zeros(len(P))])
+        geom = shapes.points(P, colors=colors, size=size)
+        return self.set_object(f"{norm_path(frame)}/points/{name}", geom, shapes.material(color, kind="points"))
+
+    def polyline(self, xyz, name="path", color="path", frame=ROOT):
+        """A polyline (e.g. a trajectory) through ``xyz`` (N, 3) or (N, 2) (z = 0), metres."""
+        P = np.asarray(xyz, dtype=float)
+        if P.ndim == 2 and P.shape[1] == 2:
+            P = np.column_stack([P, np.zeros(len(P))])
+        return self.set_object(f"{norm_path(frame)}/paths/{name}", shapes.line(P), shapes.material(color, kind="line"))
+
+    def table(self, size=(0.4, 0.3), image=None, center=(0.0, 0.1), z=0.0, name="table"):
+        """A table plane ``size`` (x, y) metres at height ``z``; optional ``image`` (H, W, 3 RGB or PNG bytes) on it.
+
+        The image's top row lies towards +y, its first column towards -x.
+        """
+        w, h = (float(v) for v in size)
+        path = f"{ROOT}/scene/{name}"
+        if image is None:
+            self.set_object(path, shapes.box((w, h, 0.002)), shapes.material("table"))
+            T = _pose((center[0], center[1], z - 0.001), "center")
+        else:
+            self.set_object(path, shapes.image_plane(w, h, _png_bytes(image)), shapes.material("table"))
+            T = _pose((center[0], center[1], z), "center")
+        return self.set_transform(path, T)
+
+    def camera_frustum(self, T_world_cam, fov_deg=(60.0, 45.0), depth=0.1, name="camera", K=None,
+                       image_size=None):
+        """A pinhole camera drawn as a frustum: pose (4, 4) world-from-camera (z forward, OpenCV convention).
+
+        Either ``fov_deg`` (horizontal, vertical) or the intrinsics ``K`` (3, 3)
+        with ``image_size`` (width, height) in pixels set the opening; ``depth``
+        is the drawn length along the optical axis, metres.
+        """
+        if K is not None:
+            if image_size is None:
+                raise InputError("camera_frustum with K also needs image_size=(width, height) in pixels")
+            K = np.asarray(K, dtype=float)
+            wpx, hpx = image_size
+            x0, x1 = -K[0, 2] / K[0, 0], (wpx - K[0, 2]) / K[0, 0]
+            y0, y1 = -K[1, 2] / K[1, 1], (hpx - K[1, 2]) / K[1, 1]
+        else:
+            tx, ty = (np.tan(np.radians(float(a)) / 2) for a in fov_deg)
+            x0, x1, y0, y1 = -tx, tx, -ty, ty
+        c = np.array([[x0, y0, 1], [x1, y0, 1], [x1, y1, 1], [x0, y1, 1]]) * depth
+        o = np.zeros(3)
+        segs = [o, c[0], o, c[1], o, c[2], o, c[3], c[0], c[1], c[1], c[2], c[2], c[3], c[3], c[0]]
+        path = f"{ROOT}/scene/{name}"
+        self.set_object(f"{path}/frustum", shapes.segments(np.array(segs)), shapes.material("camera", kind="line"))
+        self.set_object(f"{path}/body", shapes.box((0.3 * depth, 0.2 * depth, 0.15 * depth)),
+                        shapes.material("camera"), _pose((0, 0, -0.075 * depth), "body"))
+        return self.set_transform(path, _pose(T_world_cam, "T_world_cam"))
+
+    def force(self, origin, f, name="force", scale=0.01, color="force"):
+        """An arrow for force ``f`` (3,) newtons applied at ``origin`` (3,) metres; ``scale`` metres per newton."""
+        o, f = np.asarray(origin, dtype=float), np.asarray(f, dtype=float)
+        if o.shape != (3,) or f.shape != (3,):
+            raise InputError("force needs origin (3,) in metres and f (3,) in newtons")
+        path = f"{ROOT}/forces/{name}"
+        L = float(np.linalg.norm(f)) * scale
+        if L < 1e-6:
+            return self.set_property(path, "visible", False)
+        from labkit.viz.visuals import _rot_z_to, segment
+
+        head = min(0.3 * L, 0.02)
+        shaft = segment((0, 0, 0), (0, 0, L - head), min(0.004, 0.1 * L))
+        mat = shapes.material(color)
+        if shaft:
+            self.set_object(f"{path}/shaft", shaft[0], mat, shaft[1])
+        self.set_object(f"{path}/head", shapes.cone(head, 2.2 * min(0.004, 0.1 * L)), mat,
+                        _pose((0, 0, L - head / 2), "head"))
+        T = np.eye(4)
+        T[:3, :3] = _rot_z_to(f / np.linalg.norm(f))
+        T[:3, 3] = o
+        self.set_property(path, "visible", True)
+        return self.set_transform(path, T)
+
+    # -- output -----------------------------------------------------------------
+    def html(self, title=None):
+        """The scene (and animation) as one self-contained HTML page, str."""
+        from labkit.viz.html import scene_html
+
+        return scene_html(self.scene, title=title or self.title)
+
+    def save_html(self, path, title=None):
+        """Write :meth:`html` to ``path``; returns the path. Opens offline in any browser."""
+        page = self.html(title)
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(page)
+        return path
+
+    def _repr_html_(self):
+        import html as _html
+
+        style = f"width: 100%; height: {self.height}px; border: none"
+        if self._live is not None and self._live.running:
+            return f'<iframe src="{self.url}" style="{style}"></iframe>'
+        return f'<iframe srcdoc="{_html.escape(self.html(), quote=True)}" style="{style}"></iframe>'
+
+    def close(self):
+        """Stop the live server, if any (the recorded scene stays available)."""
+        if self._live is not None:
+            self._live.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001 - never raise from a finaliser
+            pass
+
+    def __repr__(self):
+        where = f"live at {self.url}" if self._live is not None else "static"
+        return f"<labkit Viewer ({where}), {len(self.scene.objects)} objects>"
