@@ -35,9 +35,18 @@ def _f32cols(a):
     return np.ascontiguousarray(np.asarray(a, dtype=np.float32).T)
 
 
+def _meshcat_geometry():
+    import warnings
+
+    with warnings.catch_warnings():  # meshcat's package import pulls in its server module (pyzmq deprecations)
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat.geometry as mg
+    return mg
+
+
 def _object(geometry, mat):
-    """A meshcat ``Object`` (or lowered dict) for neutral geometry + material."""
-    import meshcat.geometry as mg
+    """A lowered meshcat object (three.js JSON dict) for neutral geometry + material."""
+    mg = _meshcat_geometry()
 
     kind = geometry["kind"]
     if kind == "box":

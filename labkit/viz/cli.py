@@ -1,0 +1,48 @@
+"""``labkit view ROBOT --html out.html``: write a robot's 3-D view (or an animation) as offline HTML."""
+
+import numpy as np
+
+ROBOTS = ("desktop-arm", "panda", "scara", "all")
+
+
+def add_parser(sub):
+    p = sub.add_parser("view", help="write a 3-D view of a course robot as one offline HTML file")
+    p.add_argument("robot", choices=ROBOTS, help="which robot ('all': the three-robot animation)")
+    p.add_argument("--html", required=True, metavar="PATH", help="where to write the page")
+    p.add_argument("--q", type=float, nargs="+", metavar="DEG",
+                   help="joint angles in degrees (default: the robot's ready pose)")
+    p.add_argument("--animate", action="store_true", help="animate a demo trajectory instead of a still pose")
+    p.add_argument("--frames", action="store_true", help="draw every link frame")
+    p.set_defaults(func=run)
+
+
+def _robot(name):
+    from labkit.robots import ParallelScara, desktop_arm, panda
+
+    return {"desktop-arm": desktop_arm, "panda": panda, "scara": ParallelScara}[name]()
+
+
+def run(args):
+    from labkit.errors import InputError
+    from labkit.viz.demo import demo_html, demo_trajectory
+    from labkit.viz.viewer import Viewer
+
+    if args.robot == "all":
+        demo_html(args.html)
+        print(f"wrote {args.html} (desktop arm, Panda and SCARA animation; opens offline)")
+        return 0
+    robot = _robot(args.robot)
+    v = Viewer(live=False, title=f"labkit: {robot.name}")
+    if args.animate:
+        v.animate(robot, demo_trajectory(robot), dt=0.05, loop=True, trace=True)
+    else:
+        q = None
+        if args.q is not None:
+            q = np.radians(args.q)
+            n = 2 if args.robot == "scara" else robot.n
+            if len(q) != n:
+                raise InputError(f"{robot.name} has {n} joints; --q got {len(q)} values")
+        v.show(robot, q, frames=args.frames)
+    v.save_html(args.html)
+    print(f"wrote {args.html} ({robot.name}; opens offline in a browser)")
+    return 0

@@ -1,0 +1,59 @@
+"""One offline HTML animation of the three course robots (``labkit demo --html``, ``labkit view all``)."""
+
+import numpy as np
+
+__all__ = ["demo_html", "demo_trajectory", "checkerboard"]
+
+
+def checkerboard(rows=6, cols=8, px=32):
+    """A synthetic checkerboard image (H, W, 3) uint8, ``px`` pixels per square (for the table texture)."""
+    r, c = np.indices((rows * px, cols * px)) // px
+    img = np.where(((r + c) % 2 == 0)[..., None], 235, 30).astype(np.uint8)
+    return np.repeat(img, 3, axis=2)
+
+
+def demo_trajectory(robot, duration=6.0, dt=0.05):
+    """A smooth looping trajectory (N, n) for each course robot, checked against its IK/limits.
+
+    Desktop arm: the gripper draws a horizontal circle (geometric IK, seed 000);
+    SCARA: the TCP draws a circle (IK eq 1, seed 002); other chains: a joint-space
+    sway around ``qr`` kept inside ``qlim``.
+    """
+    from labkit.robots import DesktopArm, ParallelScara
+
+    s = 2 * np.pi * np.arange(int(round(duration / dt)) + 1) * dt / duration
+    if isinstance(robot, DesktopArm):
+        p = np.column_stack([0.30 + 0.04 * np.cos(s), 0.07 * np.sin(s), 0.20 + 0.02 * np.sin(2 * s)])
+        return robot.ikine_geometric(p)
+    if isinstance(robot, ParallelScara):
+        p = np.column_stack([0.035 * np.cos(s), 0.115 + 0.025 * np.sin(s)])
+        return robot.ikine(p)
+    q0 = np.asarray(robot.qr, dtype=float)
+    amp = np.zeros(robot.n)
+    amp[: min(3, robot.n)] = 0.35
+    q = q0 + amp * np.sin(s)[:, None]
+    lo, hi = robot.qlim
+    return np.clip(q, lo, hi)
+
+
+def demo_html(path, duration=6.0, dt=0.05):
+    """Write one self-contained HTML page animating the desktop arm, the Panda and the SCARA; returns ``path``.
+
+    The SCARA stands on a checkerboard table under a camera frustum (the
+    vision labs' setup); every tool leaves a trace of its path. Opens offline.
+    """
+    from labkit.robots import ParallelScara, desktop_arm, panda
+    from labkit.viz.viewer import Viewer
+
+    v = Viewer(live=False, title="labkit: desktop arm (seed 000), Panda (seed 001), parallel SCARA (seed 002)")
+    placements = [(desktop_arm(), (0.35, -0.05, 0.0)), (panda(), (-0.45, -0.45, 0.0)), (ParallelScara(), (0.45, 0.4, 0.0))]
+    for robot, base in placements:
+        v.animate(robot, demo_trajectory(robot, duration, dt), dt=dt, base=base, loop=True, trace=True)
+    v.table(size=(0.3, 0.225), image=checkerboard(), center=(0.45, 0.4 + 0.1), z=0.0005)
+    T_cam = np.eye(4)
+    T_cam[:3, :3] = np.diag([1.0, -1.0, -1.0])  # looking straight down, OpenCV camera axes
+    T_cam[:3, 3] = (0.45, 0.5, 0.35)
+    v.camera_frustum(T_cam, fov_deg=(45.0, 34.0), depth=0.3)
+    v.set_property("/Axes", "visible", False)
+    v.look_at((1.6, -0.35, 0.75), (0.05, 0.0, 0.2))
+    return v.save_html(path)

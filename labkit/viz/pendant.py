@@ -1,0 +1,283 @@
+"""A teach pendant in the notebook (seed 000's teaching GUI, as ipywidgets).
+
+Seed 000 §2 describes its GUI: one scale per motor to set steps and
+direction, actions added one by one into an action group that is stored
+(there as XML) and replayed, and a "Start Live Teaching" button. Here: one
+slider per joint (limits from the model, degrees on screen, radians inside),
+Cartesian x/y/z jog buttons that go through the robot's IK and refuse
+unreachable targets with a message, "add waypoint", "play", "save action
+group" (JSON until the skills/hardware issues bring the XML action format) and
+"start teaching" (clears the waypoints and starts a new group; a callback can
+start a camera or a real robot). Every change drives the viewer and any
+``drivers`` (callables receiving the joint vector, e.g. a mock or real robot).
+
+All logic lives in plain methods (:meth:`set_joint`, :meth:`jog`,
+:meth:`add_waypoint`, :meth:`play`, :meth:`save_action_group`); the widgets
+only call them, so tests drive the pendant without a browser.
+"""
+
+import json
+
+import numpy as np
+
+from labkit.errors import InputError, LabkitError
+
+__all__ = ["TeachPendant"]
+
+
+def _is_scara(robot):
+    from labkit.robots import ParallelScara
+
+    return isinstance(robot, ParallelScara)
+
+
+class TeachPendant:
+    """Sliders, jog buttons and an action group for one robot, driving a viewer.
+
+    Parameters
+    ----------
+    robot : Chain or ParallelScara
+    viewer : Viewer, optional
+        Updated on every move (a static viewer is created when omitted).
+    q0 : array_like (n,), optional
+        Starting joint values, rad (default: the robot's ``qr``; SCARA: IK of home).
+    step : float
+        Cartesian jog step, metres.
+    drivers : sequence of callables, optional
+        Each is called with the joint vector (rad) after every accepted move.
+    on_teach : callable, optional
+        Called by "start teaching" (e.g. to open the camera of seed 000's live teaching).
+    """
+
+    def __init__(self, robot, viewer=None, q0=None, step=0.01, drivers=(), on_teach=None):
+        from labkit.viz.viewer import Viewer
+
+        self.robot = robot
+        self.viewer = viewer if viewer is not None else Viewer(live=False)
+        self.scara = _is_scara(robot)
+        self.n = 2 if self.scara else robot.n
+        lim = np.asarray(robot.qlim, dtype=float)
+        self.qlim = np.where(np.isfinite(lim), lim, np.array([[-np.pi], [np.pi]]))
+        if q0 is None:
+            q0 = robot.ikine(robot.home) if self.scara else robot.qr
+        self.q = np.clip(np.asarray(q0, dtype=float), self.qlim[0], self.qlim[1])
+        self.step = float(step)
+        self.drivers = list(drivers)
+        self.on_teach = on_teach
+        self.waypoints = []
+        self.message = ""
+        self._widget = None
+        self._sliders = []
+        self._syncing = False
+        self._refresh()
+
+    # -- the pendant's logic (what the buttons call) ------------------------
+    def tool_position(self, q=None):
+        """Tool (gripper / TCP) position (3,) in metres for ``q`` (default: the current joints)."""
+        q = self.q if q is None else np.asarray(q, dtype=float)
+        if self.scara:
+            from labkit.viz.visuals import ScaraVisual
+
+            return ScaraVisual(self.robot).tool_positions(q)[0]
+        return self.robot.fkine(q)[:3, 3]
+
+    def set_joint(self, j, value):
+        """Move joint ``j`` (0-based) to ``value`` rad; refuses values outside ``qlim`` (returns False)."""
+        lo, hi = self.qlim[:, j]
+        if not lo - 1e-9 <= value <= hi + 1e-9:
+            return self._refuse(f"joint {j + 1}: {np.degrees(value):.1f} deg is outside "
+                                f"[{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
+        q = self.q.copy()
+        q[j] = value
+        if self.scara:
+            try:
+                self.robot.fkine(q)
+            except ValueError as exc:
+                return self._refuse(str(exc))
+        return self._accept(q, f"joint {j + 1} -> {np.degrees(value):.1f} deg")
+
+    def jog(self, axis, step=None):
+        """Move the tool by ``step`` metres along ``axis`` ('x', 'y' or 'z') through IK.
+
+        Returns True if the move was made; False (and a message in
+        :attr:`message`) when the target is unreachable or needs a joint outside
+        its range. The desktop arm keeps its gripper link horizontal (seed 000
+        eqs 8-15); the SCARA moves in its plane only (z refused); other chains
+        keep the tool orientation (numerical IK from the current joints).
+        """
+        if axis not in ("x", "y", "z"):
+            raise InputError(f"axis must be 'x', 'y' or 'z'; got {axis!r}")
+        d = self.step if step is None else float(step)
+        k = "xyz".index(axis)
+        p = self.tool_position().copy()
+        p[k] += d
+        where = f"target ({', '.join(f'{v * 1000:.1f}' for v in p)}) mm"
+        try:
+            q = self._ik(p)
+        except (ValueError, LabkitError) as exc:
+            return self._refuse(f"{where} refused: {exc}")
+        if q is None:
+            return self._refuse(f"{where} refused: IK found no solution there")
+        return self._accept(q, f"jog {axis} {d * 1000:+.1f} mm -> {where}")
+
+    def _ik(self, p):
+        if self.scara:
+            if abs(p[2] - self.tool_position()[2]) > 1e-12:
+                raise InputError("the SCARA moves in its plane only; jog x or y")
+            return self.robot.ikine(p[:2])
+        if hasattr(self.robot, "ikine_geometric"):
+            return self.robot.ikine_geometric(p)
+        T = self.robot.fkine(self.q).copy()
+        T[:3, 3] = p
+        res = self.robot.ikine(T, q0=self.q)
+        ok = bool(np.all(res.success))
+        return np.asarray(res.q).reshape(-1) if ok else None
+
+    def add_waypoint(self, duration=1.0):
+        """Append the current joints as an action lasting ``duration`` seconds; returns the count."""
+        if not duration > 0:
+            raise InputError(f"duration must be positive seconds; got {duration!r}")
+        self.waypoints.append({"q": self.q.tolist(), "duration": float(duration)})
+        self._say(f"waypoint {len(self.waypoints)} added")
+        return len(self.waypoints)
+
+    def trajectory(self, dt=0.05):
+        """Joint trajectory through the waypoints (linear in joint space): (t (N,), q (N, n))."""
+        if not self.waypoints:
+            raise LabkitError("no waypoints yet: press 'add waypoint' first")
+        qs = [np.asarray(w["q"]) for w in self.waypoints]
+        t_out, q_out, t0 = [0.0], [qs[0]], 0.0
+        for a, b, w in zip(qs[:-1], qs[1:], self.waypoints[1:]):
+            n = max(int(np.ceil(w["duration"] / dt)), 1)
+            s = np.arange(1, n + 1) / n
+            q_out += list(a + s[:, None] * (b - a))
+            t_out += list(t0 + s * w["duration"])
+            t0 += w["duration"]
+        return np.asarray(t_out), np.asarray(q_out)
+
+    def play(self, dt=0.05):
+        """Animate the waypoints in the viewer and send them, in order, to the drivers."""
+        _, q = self.trajectory(dt)
+        self.viewer.animate(self.robot, q, dt=dt, name="pendant")
+        for w in self.waypoints:
+            for drive in self.drivers:
+                drive(np.asarray(w["q"]))
+        self._say(f"playing {len(self.waypoints)} waypoints ({len(q)} frames)")
+        return q
+
+    def action_group(self, name="group"):
+        """The waypoints as an action group (dict, JSON-ready; angles in rad, durations in s)."""
+        return {"format": "labkit-action-group", "version": 1, "name": name,
+                "robot": self.robot.name, "units": {"q": "rad", "duration": "s"},
+                "actions": [dict(w) for w in self.waypoints]}
+
+    def save_action_group(self, path, name="group"):
+        """Write :meth:`action_group` as JSON to ``path``; returns the path."""
+        if not self.waypoints:
+            return self._refuse("nothing to save: add waypoints first") or None
+        with open(path, "w", encoding="utf-8") as f:
+            json.dump(self.action_group(name), f, indent=2)
+        self._say(f"saved {len(self.waypoints)} actions to {path}")
+        return path
+
+    def start_teaching(self):
+        """Clear the waypoints to start a new action group (and call ``on_teach`` if given)."""
+        self.waypoints = []
+        if self.on_teach is not None:
+            self.on_teach(self)
+        self._say("teaching: move the robot and add waypoints")
+
+    # -- internals ------------------------------------------------------------
+    def _accept(self, q, msg):
+        self.q = np.asarray(q, dtype=float)
+        self._refresh()
+        for drive in self.drivers:
+            drive(self.q.copy())
+        self._say(msg)
+        return True
+
+    def _refuse(self, msg):
+        self._say(msg)
+        self._sync_sliders()
+        return False
+
+    def _say(self, msg):
+        self.message = msg
+        if self._widget is not None:
+            self._status.value = msg
+
+    def _refresh(self):
+        self.viewer.show(self.robot, self.q, name="pendant")
+        self._sync_sliders()
+        if self._widget is not None and self.viewer._live is None:
+            self._view.value = self.viewer._repr_html_()
+
+    def _sync_sliders(self):
+        self._syncing = True
+        try:
+            for s, v in zip(self._sliders, self.q):
+                s.value = float(np.degrees(v))
+        finally:
+            self._syncing = False
+
+    # -- widgets --------------------------------------------------------------
+    @property
+    def widget(self):
+        """The ipywidgets box (built on first use): sliders, jog buttons, actions, status, view."""
+        if self._widget is None:
+            self._build()
+        return self._widget
+
+    def _ipython_display_(self):
+        from IPython.display import display
+
+        display(self.widget)
+
+    def _build(self):
+        import ipywidgets as W
+
+        self._sliders = []
+        for j in range(self.n):
+            lo, hi = np.degrees(self.qlim[:, j])
+            s = W.FloatSlider(value=float(np.degrees(self.q[j])), min=float(lo), max=float(hi), step=0.5,
+                              description=f"joint {j + 1} (deg)", continuous_update=False,
+                              style={"description_width": "initial"})
+            s.observe(self._on_slider(j), names="value")
+            self._sliders.append(s)
+        self.buttons = {}
+        jog = []
+        for axis in "xyz":
+            for sign in (-1, 1):
+                b = W.Button(description=f"{'+' if sign > 0 else '-'}{axis}", layout=W.Layout(width="48px"))
+                b.on_click(lambda _b, a=axis, s=sign: self.jog(a, s * self.step))
+                self.buttons[f"{'+' if sign > 0 else '-'}{axis}"] = b
+                jog.append(b)
+        self._step_box = W.BoundedFloatText(value=self.step * 1000, min=0.1, max=100, step=0.5,
+                                            description="step (mm)", layout=W.Layout(width="160px"))
+        self._step_box.observe(lambda ch: setattr(self, "step", ch["new"] / 1000), names="value")
+        self._name_box = W.Text(value="group", description="group", layout=W.Layout(width="200px"))
+        actions = {
+            "add waypoint": lambda _b: self.add_waypoint(),
+            "play": lambda _b: self.play(),
+            "save action group": lambda _b: self.save_action_group(f"{self._name_box.value}.json",
+                                                                    self._name_box.value),
+            "start teaching": lambda _b: self.start_teaching(),
+        }
+        for label, fn in actions.items():
+            b = W.Button(description=label)
+            b.on_click(fn)
+            self.buttons[label] = b
+        self._status = W.Label(value=self.message)
+        self._view = W.HTML(value=self.viewer._repr_html_())
+        self._widget = W.VBox([
+            W.VBox(self._sliders),
+            W.HBox(jog + [self._step_box]),
+            W.HBox([self.buttons[k] for k in actions] + [self._name_box]),
+            self._status, self._view,
+        ])
+
+    def _on_slider(self, j):
+        def handler(change):
+            if not self._syncing:
+                self.set_joint(j, float(np.radians(change["new"])))
+        return handler
