@@ -306,10 +306,12 @@ def test_pick_and_place_with_scale_calibration_and_hardware_robot_if_present(cal
     cfg = Path(__file__).resolve().parents[1] / "hardware" / "parallel_scara.toml"
     if not cfg.exists():
         pytest.skip("hardware/parallel_scara.toml not present")
-    robot = load_robot(str(cfg))
+    robot = load_robot(str(cfg), backend="mock")
     try:
-        V.pick_and_place(robot, V.SyntheticCamera(scene, cam), sc.pixel_to_table, [(0.07, 0.095)],
-                         mask=scene.work_mask(cam))
+        done = V.pick_and_place(robot, V.SyntheticCamera(scene, cam), sc.pixel_to_table, [(0.07, 0.095)],
+                                mask=scene.work_mask(cam))
+        assert len(done) == 4
+        assert np.allclose(np.asarray(robot.position)[:2], robot.model.home, atol=2e-3)   # back home
     finally:
         getattr(robot, "close", lambda: None)()
 
