@@ -60,11 +60,3 @@ def test_a_wrong_answer_loses_points(lab, answer_id, body, test_id):
     errs = _errors(nb.cells[t])
     assert errs, f"{test_id} passed although {answer_id} was replaced by a wrong implementation"
     assert errs[0]["ename"] == "AssertionError", f"{test_id} failed with {errs[0]['ename']}"
-
-
-def test_motion_notebooks_match_their_generator():
-    gen = ROOT / "tools" / "make_motion_labs.py"
-    if not gen.exists():
-        pytest.skip("tools/make_motion_labs.py not present")
-    out = subprocess.run([sys.executable, str(gen), "--check"], capture_output=True, text=True, cwd=ROOT)
-    assert out.returncode == 0, out.stdout + out.stderr

@@ -199,9 +199,10 @@ def test_a_wrong_answer_loses_points(lab):
 
 
 # -- generated, not hand-edited ---------------------------------------------------------------
-def test_kinematics_notebooks_match_their_generator():
-    gen = ROOT / "tools" / "make_labs.py"
-    if not gen.exists():
-        pytest.skip("tools/make_labs.py not present")
+GENERATORS = sorted((ROOT / "tools").glob("make_*labs.py"))
+
+
+@pytest.mark.parametrize("gen", GENERATORS, ids=[g.stem for g in GENERATORS])
+def test_notebooks_match_their_generator(gen):
     out = subprocess.run([sys.executable, str(gen), "--check"], capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout + out.stderr
