@@ -2,8 +2,6 @@
 tools/make_motion_labs.py writes. (Execution and nbgrader format are checked for every notebook by
 tests/test_notebooks.py.)"""
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
