@@ -92,3 +92,16 @@ def test_cli_view_writes_html(tmp_path, capsys):
     assert out.exists() and "parallel SCARA" in capsys.readouterr().out
     assert cli.main(["view", "desktop-arm", "--html", str(tmp_path / "a.html"), "--animate"]) == 0
     assert cli.main(["view", "panda", "--html", str(tmp_path / "p.html"), "--q", "1", "2"]) == 2
+
+
+def test_camera_is_recorded_in_world_and_shifted_on_screen():
+    v = Viewer(live=False).show(desktop_arm())
+    v.look_at((0.5, 0.4, 0.3), (0.1, 0.0, 0.15))
+    pos, target = v.scene.camera
+    np.testing.assert_allclose(target, (0.1, 0.0, 0.15))
+    np.testing.assert_allclose(v.scene.world_transform("/labkit/desktop_arm/frame0"), np.eye(4))  # world untouched
+    cmds = _commands(v.html())
+    shift = [c for c in cmds if c["type"] == "set_transform" and c["path"] == "/labkit"]
+    np.testing.assert_allclose(np.reshape(shift[-1]["matrix"], (4, 4)).T[:3, 3], (-0.1, 0.0, -0.15))
+    cam = [c for c in cmds if c["type"] == "set_property" and c["path"] == "/Cameras/default/rotated/<object>"]
+    np.testing.assert_allclose(cam[-1]["value"], (0.4, 0.15, -0.4))  # y-up camera frame: (x, z, -y)

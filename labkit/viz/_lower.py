@@ -7,7 +7,11 @@ here, inside the functions, so ``import labkit.viz`` stays light.
 
 import numpy as np
 
-__all__ = ["lower_command", "pack", "js_quaternion"]
+__all__ = ["lower_command", "lower_commands", "pack", "js_quaternion"]
+
+CAMERA_OBJECT = "/Cameras/default/rotated/<object>"
+#: top-level nodes shifted by -target so meshcat's orbit controls (which look at the origin) look at target
+SHIFTED = ("/labkit", "/Grid", "/Axes")
 
 # three.js cylinders run along y; labkit's run along z: rotate y onto z (Rx(+90 deg))
 _Y_TO_Z = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float)
@@ -146,6 +150,23 @@ def lower_command(cmd):
     if name == "set_animation":
         return _animation(*args)
     raise ValueError(f"unknown command {name!r}")
+
+
+def _camera(position, target):
+    rel = np.asarray(position, dtype=float) - np.asarray(target, dtype=float)
+    shift = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0] + [float(-v) for v in target] + [1]  # column-major Tr(-target)
+    out = [{"type": "set_transform", "path": p, "matrix": shift} for p in SHIFTED]
+    # the camera sits in meshcat's y-up "rotated" frame: world (x, y, z) -> local (x, z, -y)
+    out.append({"type": "set_property", "path": CAMERA_OBJECT, "property": "position",
+                "value": [float(rel[0]), float(rel[2]), float(-rel[1])]})
+    return out
+
+
+def lower_commands(cmd):
+    """One recorded command tuple -> list of meshcat command dicts (``set_camera`` becomes several)."""
+    if cmd[0] == "set_camera":
+        return _camera(cmd[1], cmd[2])
+    return [lower_command(cmd)]
 
 
 def pack(cmd_dict):

@@ -10,7 +10,12 @@ parent path, as in meshcat):
 - ``set_property(path, key, value)`` -- e.g. ``visible``, or a camera position;
 - ``delete(path)`` -- removes the node and everything below it;
 - ``set_animation(tracks, play, loop)`` -- ``tracks`` maps a path to
-  ``(times, T)``: times (F,) in seconds and transforms (F, 4, 4).
+  ``(times, T)``: times (F,) in seconds and transforms (F, 4, 4);
+- ``set_camera(position, target)`` -- the view camera at ``position`` looking
+  at ``target`` (world, metres). meshcat's orbit controls always look at the
+  world origin, so the meshcat lowering shifts what is drawn (``/labkit``,
+  ``/Grid``, ``/Axes``) by ``-target`` on screen; the recorded scene keeps
+  world coordinates.
 
 :class:`RecordingBackend` keeps the scene as data (no server, no meshcat), so
 tests can ask which objects exist and where they are, per animation frame; the
@@ -61,6 +66,9 @@ class Backend:
     def set_animation(self, tracks, play=True, loop=False):
         """Replace the animation: ``tracks`` {path: (times (F,), T (F, 4, 4))}."""
 
+    def set_camera(self, position, target):
+        """Put the view camera at ``position`` looking at ``target`` (3,) each, metres."""
+
     def close(self):
         """Release resources (servers, sockets)."""
 
@@ -74,6 +82,7 @@ class RecordingBackend(Backend):
     transforms : dict path -> (4, 4) ndarray, relative to the parent path
     properties : dict path -> dict key -> value
     tracks : dict path -> (times (F,), T (F, 4, 4)); the current animation
+    camera : (position (3,), target (3,)) or None
     commands : list of tuples, every call in order (name, path, ...)
     """
 
@@ -84,6 +93,7 @@ class RecordingBackend(Backend):
         self.tracks = {}
         self.play = True
         self.loop = False
+        self.camera = None
         self.commands = []
 
     # -- the backend calls --------------------------------------------------
@@ -123,6 +133,10 @@ class RecordingBackend(Backend):
         self.tracks = clean
         self.play, self.loop = bool(play), bool(loop)
         self.commands.append(("set_animation", clean, self.play, self.loop))
+
+    def set_camera(self, position, target):
+        self.camera = (np.asarray(position, dtype=float).copy(), np.asarray(target, dtype=float).copy())
+        self.commands.append(("set_camera",) + self.camera)
 
     # -- inspection -----------------------------------------------------------
     def paths(self, prefix="/"):
@@ -176,6 +190,8 @@ class RecordingBackend(Backend):
                 out.append(("set_property", path, key, value))
         for path, T in self.transforms.items():
             out.append(("set_transform", path, T))
+        if self.camera is not None:
+            out.append(("set_camera",) + self.camera)
         if self.tracks:
             out.append(("set_animation", self.tracks, self.play, self.loop))
         return out

@@ -13,7 +13,7 @@ import tempfile
 
 from labkit.errors import LabkitError
 
-__all__ = ["find_chromium", "screenshot", "CHROMIUM_FLAGS"]
+__all__ = ["find_chromium", "screenshot", "dump_dom", "CHROMIUM_FLAGS"]
 
 CHROMIUM_FLAGS = (
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -35,7 +35,33 @@ def find_chromium():
     return None
 
 
-def screenshot(html_path, png_path, size=(800, 600), budget_ms=5000, timeout=60, net_log=None):
+def dump_dom(html_path, budget_ms=3000, timeout=60):
+    """Load ``html_path`` in headless Chromium and return the DOM (str) after ``budget_ms`` of virtual time."""
+    exe = find_chromium()
+    if exe is None:
+        raise LabkitError("no Chromium found (Debian: apt-get install chromium; or set LABKIT_CHROMIUM)")
+    with tempfile.TemporaryDirectory(prefix="labkit-chromium-") as profile:
+        args = [exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", f"--virtual-time-budget={int(budget_ms)}",
+                "--dump-dom", "file://" + os.path.abspath(html_path)]
+        out, err, rc = _run(args, timeout)
+    if rc != 0:
+        raise LabkitError(f"chromium failed (exit {rc}): {err[-2000:]}")
+    return out
+
+
+def _run(args, timeout):
+    proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired as exc:
+        _kill_group(proc)
+        raise LabkitError(f"chromium did not finish within {timeout} s") from exc
+    _kill_group(proc)  # renderer/GPU helpers of this run, if any outlived the browser
+    return out, err, proc.returncode
+
+
+def screenshot(html_path, png_path, size=(800, 600), budget_ms=5000, timeout=60):
     """Load ``html_path`` from disk in headless Chromium and write a PNG screenshot to ``png_path``.
 
     Parameters
@@ -44,8 +70,6 @@ def screenshot(html_path, png_path, size=(800, 600), budget_ms=5000, timeout=60,
         Window width and height, pixels.
     budget_ms : int
         Virtual time the page gets before the shot (scripts, WebGL rendering).
-    net_log : str, optional
-        Also write Chromium's network log (JSON) there, to check nothing was fetched.
 
     Returns
     -------
@@ -59,19 +83,10 @@ def screenshot(html_path, png_path, size=(800, 600), budget_ms=5000, timeout=60,
         args = [exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
                 f"--window-size={size[0]},{size[1]}", f"--virtual-time-budget={int(budget_ms)}",
                 f"--screenshot={os.path.abspath(png_path)}"]
-        if net_log:
-            args.append(f"--log-net-log={os.path.abspath(net_log)}")
         args.append("file://" + os.path.abspath(html_path))
-        proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, text=True, start_new_session=True)
-        try:
-            _, err = proc.communicate(timeout=timeout)
-        except subprocess.TimeoutExpired as exc:
-            _kill_group(proc)
-            raise LabkitError(f"chromium did not finish within {timeout} s") from exc
-        _kill_group(proc)  # renderer/GPU helpers of this run, if any outlived the browser
-    if proc.returncode != 0 or not os.path.exists(png_path):
-        raise LabkitError(f"chromium failed (exit {proc.returncode}): {err[-2000:]}")
+        _, err, rc = _run(args, timeout)
+    if rc != 0 or not os.path.exists(png_path):
+        raise LabkitError(f"chromium failed (exit {rc}): {err[-2000:]}")
     return png_path
 
 

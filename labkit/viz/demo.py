@@ -55,5 +55,5 @@ def demo_html(path, duration=6.0, dt=0.05):
     T_cam[:3, 3] = (0.45, 0.5, 0.35)
     v.camera_frustum(T_cam, fov_deg=(45.0, 34.0), depth=0.3)
     v.set_property("/Axes", "visible", False)
-    v.look_at((1.6, -0.35, 0.75), (0.05, 0.0, 0.2))
+    v.look_at((1.3, -0.3, 0.62), (0.05, 0.0, 0.2))
     return v.save_html(path)

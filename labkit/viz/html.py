@@ -76,9 +76,9 @@ _BAR_JS = """
 
 
 def _commands_b64(commands):
-    from labkit.viz._lower import lower_command, pack
+    from labkit.viz._lower import lower_commands, pack
 
-    return [base64.b64encode(pack(lower_command(c))).decode("ascii") for c in commands]
+    return [base64.b64encode(pack(d)).decode("ascii") for c in commands for d in lower_commands(c)]
 
 
 def scene_html(recording, title="labkit viewer", controls=True):

@@ -142,14 +142,14 @@ class MeshcatBackend(Backend):
     def _send(self, cmd):
         import zmq
 
-        from labkit.viz._lower import lower_command, pack
+        from labkit.viz._lower import lower_commands, pack
 
         if not self.running:
             raise LabkitError("the meshcat server is not running (viewer closed?)")
-        lowered = lower_command(cmd)
         try:
-            self._sock.send_multipart([lowered["type"].encode(), lowered["path"].encode(), pack(lowered)])
-            self._sock.recv()
+            for lowered in lower_commands(cmd):
+                self._sock.send_multipart([lowered["type"].encode(), lowered["path"].encode(), pack(lowered)])
+                self._sock.recv()
         except zmq.Again as exc:
             self._connect()  # a REQ socket is stuck after a timeout; start over
             raise LabkitError("meshcat server did not answer within "
@@ -169,6 +169,9 @@ class MeshcatBackend(Backend):
 
     def set_animation(self, tracks, play=True, loop=False):
         self._send(("set_animation", tracks, play, loop))
+
+    def set_camera(self, position, target):
+        self._send(("set_camera", position, target))
 
     def close(self):
         """Close the socket and end the server process (idempotent)."""

@@ -30,8 +30,6 @@ from labkit.viz.visuals import visual_for
 __all__ = ["Viewer", "viewer_mode"]
 
 ROOT = "/labkit"
-CAMERA = "/Cameras/default"
-CAMERA_OBJECT = "/Cameras/default/rotated/<object>"
 
 
 def _in_notebook():
@@ -168,10 +166,8 @@ class Viewer:
         p, c = np.asarray(position, dtype=float), np.asarray(target, dtype=float)
         if p.shape != (3,) or c.shape != (3,) or np.allclose(p, c):
             raise InputError("look_at needs two different 3-D points (camera position, target), metres")
-        self.set_transform(CAMERA, _pose(c, "target"))
-        rel = p - c
-        # the camera sits in meshcat's y-up "rotated" frame: world (x, y, z) -> local (x, z, -y)
-        self.set_property(CAMERA_OBJECT, "position", [float(rel[0]), float(rel[2]), float(-rel[1])])
+        for b in self.backends:
+            b.set_camera(p, c)
         self._camera_set = True
         return self
 
@@ -181,7 +177,7 @@ class Viewer:
             return
         R = visual.reach
         c = base[:3, 3] + np.array([0.0, 0.0, 0.3 * R])
-        self.look_at(c + R * np.array([1.3, 0.9, 0.55]), c)
+        self.look_at(c + R * np.array([0.75, 0.6, 0.35]), c)
         self._camera_set = False
 
     # -- robots ---------------------------------------------------------------
