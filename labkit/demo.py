@@ -6,6 +6,8 @@ import numpy as np
 def add_parser(sub):
     p = sub.add_parser("demo", help="print FK/IK results for the desktop arm, the Panda and the parallel SCARA")
     p.add_argument("--seed", type=int, default=0, help="seed of the random targets (default 0)")
+    p.add_argument("--html", metavar="PATH", help="also write an offline 3-D animation of the three robots "
+                                                 "(needs the viz extra)")
     p.set_defaults(func=run)
 
 
@@ -49,4 +51,8 @@ def run(args):
         print(f"  TCP {_fmt(p, 1000)} mm -> (phi_L, phi_R) {_fmt(np.degrees(f))} deg, "
               f"FK error {np.linalg.norm(b - p):.1e} m")
     print("\nAll results above were checked by forward kinematics.")
+    if args.html:
+        from labkit.viz import demo_html
+
+        print(f"\n3-D animation of the three robots written to {demo_html(args.html)} (opens offline)")
     return 0

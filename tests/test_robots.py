@@ -165,6 +165,11 @@ def test_scara_errors():
     np.testing.assert_array_equal(ok, [True, False])
 
 
+def test_scara_sampler_refuses_an_empty_workspace():
+    with pytest.raises(UnreachableError, match="no workspace"):
+        ParallelScara().sample_workspace(10, seed=0, branch="in")
+
+
 def test_scara_jacobian_matches_finite_differences():
     sc = ParallelScara()
     phi = sc.ikine(sc.sample_workspace(20, seed=4))

@@ -9,7 +9,7 @@ metres, angles in radians, positions ``(..., 2)`` as (x, y).
 
 import numpy as np
 
-from labkit.errors import InputError
+from labkit.errors import InputError, UnreachableError
 from labkit.robots._analytic import Failures, limit_error, reach_error
 
 __all__ = ["ParallelScara"]
@@ -247,10 +247,17 @@ class ParallelScara:
         rng = np.random.default_rng(seed)
         reach = self.l1 + self.l2
         out = np.empty((0, 2))
+        tries = 0
         while len(out) < n:
             m = max(4 * (n - len(out)), 256)
             P = np.column_stack([rng.uniform(-reach, reach, m), rng.uniform(-0.02, reach, m)])
-            out = np.concatenate([out, P[self.in_workspace(P, branch=branch)]])
+            hit = P[self.in_workspace(P, branch=branch)]
+            tries = tries + 1 if len(hit) == 0 else 0
+            if tries >= 20:
+                raise UnreachableError(
+                    f"{self.name}: no workspace found for branch {branch!r} with these ranges and margins "
+                    f"(20 x {m} random points, none inside)")
+            out = np.concatenate([out, hit])
         return out[:n]
 
     def jacobian(self, phi):
