@@ -104,8 +104,12 @@ def test_lab_follows_nbgrader_format(path):
             total += m["points"]
         if m["solution"] and not m["grade"]:          # autograded answer cell
             assert cell.cell_type == "code" and not m["locked"], where
-            assert counts["### BEGIN SOLUTION"] == counts["### END SOLUTION"] == 1, f"{where}: solution markers"
-            assert src.index("### BEGIN SOLUTION") < src.index("### END SOLUTION"), where
+            # nbgrader allows several solution regions in one cell; each must open before it closes
+            assert counts["### BEGIN SOLUTION"] == counts["### END SOLUTION"] >= 1, f"{where}: solution markers"
+            opens = [i for i, line in enumerate(src.splitlines()) if line.strip() == "### BEGIN SOLUTION"]
+            closes = [i for i, line in enumerate(src.splitlines()) if line.strip() == "### END SOLUTION"]
+            assert all(o < c for o, c in zip(opens, closes)) and all(c < o for c, o in zip(closes, opens[1:])), \
+                f"{where}: solution regions must not nest or interleave"
             kinds.append("answer")
         elif m["grade"] and not m["solution"]:        # autograded test cell
             assert cell.cell_type == "code" and m["locked"], f"{where}: test cells are locked code"
@@ -120,8 +124,10 @@ def test_lab_follows_nbgrader_format(path):
         else:                                         # read-only instructions / setup / demos
             assert m["locked"], f"{where}: cells that are neither answers nor tests should be locked"
             kinds.append("read-only")
-        if not (m["solution"] and not m["grade"]):
+        if not m["solution"]:  # answer cells, code or markdown, may hold solution regions (nbgrader's rule)
             assert counts["### BEGIN SOLUTION"] == counts["### END SOLUTION"] == 0, f"{where}: stray solution marker"
+        else:
+            assert counts["### BEGIN SOLUTION"] == counts["### END SOLUTION"], f"{where}: unbalanced markers"
         if not (m["grade"] and not m["solution"]):
             assert counts["### BEGIN HIDDEN TESTS"] == counts["### END HIDDEN TESTS"] == 0, f"{where}: stray hidden marker"
     assert 10 <= total <= 20, f"a lab is worth 10-20 points; this one {total}"

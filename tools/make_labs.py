@@ -406,6 +406,26 @@ def tutorial_01():
     print("Euler -> quaternion -> Euler:", np.allclose(quat_to_euler(Qs, "xyz"), E))
     ''')
     b.md(r'''
+    ## The two arms in 3-D
+
+    `labkit.viz.Viewer` draws a chain from its own DH table: a cylinder per link, the joint axes, and
+    (with `frames=True`) a triad at every frame that `fkine_all` returns — the same frames you drew above.
+    In a local Jupyter it streams from a meshcat server it starts; here (CI, JupyterHub, Colab) it
+    embeds a self-contained page: drag to orbit, scroll to zoom.
+    ''')
+    b.code(r'''
+    from labkit.viz import Viewer
+
+    view = Viewer(height=360)
+    view.show(arm, np.radians([30, 45, 75, -30]), frames=True)
+    view
+    ''')
+    b.code(r'''
+    view = Viewer(height=360)
+    view.show(robot, robot.qr, frames=True)
+    view
+    ''')
+    b.md(r'''
     ## Summary
 
     - A pose is a 4×4 transform; chains compose by products (seed 001 eq 3.1) and invert as $[R^\top, -R^\top p]$.
@@ -842,6 +862,24 @@ def lab_01():
     assert np.isclose(slip_angle_deg, _ref, atol=0.2), (slip_angle_deg, _ref)
     ''')
     b.md(r'''
+    ### See your forward kinematics in 3-D
+
+    The viewer draws the arm from labkit's model; the red marker is where *your* `fk` puts the gripper.
+    If the two disagree you will see it at once.
+    ''')
+    b.code(r'''
+    from labkit.viz import Viewer
+
+    q_show = np.radians([30, 45, 75, -30])
+    view = Viewer(height=320)
+    view.show(arm, q_show, frames=True)
+    try:
+        view.target(fk(DESKTOP_DH, q_show, dh_transform)[:3, 3], name="your_fk")
+    except Exception as exc:  # an unanswered question must not stop the notebook
+        print("fk not ready yet:", type(exc).__name__)
+    view
+    ''')
+    b.md(r'''
     ## 9. Reflection (2 points, graded by hand)
 
     In three to five sentences: the Panda's table is published in modified DH. What changes —
@@ -1093,6 +1131,22 @@ def tutorial_02():
     print(f"...but after clipping its answer misses by {np.linalg.norm(pose_error(T_out, robot.fkine(q_naive))):.2f} (m and rad)")
     res = robot.ikine(T_out, q0=robot.qr, seed=0)
     print("labkit:", res.success, "-", res.reason, f"(residual {res.residual:.3g}); inside qlim:", robot.within_limits(res.q))
+    ''')
+    b.md(r'''
+    ## Watch the geometric IK in 3-D
+
+    The gripper centre follows a horizontal circle; every frame is `ikine_geometric` of a point on it, and the
+    gripper link stays level (eq 15) while joints 2 and 3 trade off.
+    ''')
+    b.code(r'''
+    from labkit.viz import Viewer
+
+    s_ = np.linspace(0, 2 * np.pi, 61)
+    circle = np.column_stack([0.30 + 0.04 * np.cos(s_), 0.07 * np.sin(s_), np.full_like(s_, 0.20)])
+    view = Viewer(height=360)
+    view.animate(arm, arm.ikine_geometric(circle), dt=0.1, trace=True)
+    view.polyline(circle, name="circle")
+    view
     ''')
     b.md(r'''
     labkit's `ikine` decides `success` *after* solving, by calling the public `fkine` at the returned
@@ -1510,6 +1564,24 @@ def lab_02():
     assert verify(robot, q_edge, robot.fkine(q_edge)), "the bounds themselves are allowed"
     ''')
     b.md(r'''
+    ### See your IK in 3-D
+
+    Your `geometric_ik`, point by point, drives the arm along a straight line in front of it (drawn in yellow).
+    ''')
+    b.code(r'''
+    from labkit.viz import Viewer
+
+    line = np.column_stack([np.linspace(0.26, 0.33, 30), np.linspace(-0.08, 0.08, 30), np.full(30, 0.15)])
+    view = Viewer(height=320)
+    try:
+        view.animate(arm, np.array([geometric_ik(p, D1, A1, A2, A3) for p in line]), dt=0.1, trace=True)
+    except Exception as exc:
+        print("geometric_ik not ready yet:", type(exc).__name__)
+        view.show(arm, arm.qr)
+    view.polyline(line, name="line")
+    view
+    ''')
+    b.md(r'''
     ## 7. Reflection (2 points, graded by hand)
 
     In three to five sentences: the desktop arm has at most two IK solutions for a target, the Panda
@@ -1750,6 +1822,20 @@ def tutorial_03():
     draw_scara(ax, s, s.ikine(s.home), "w", "home")
     ax.set(xlabel="x (m)", ylabel="y (m)", title="how well conditioned the SCARA is"); plt.show()
     ''', ))
+    b.md(r'''
+    ## The five-bar in 3-D
+
+    The viewer draws the closed chain from the same `elbows` and `fkine` you used: both distal arms end at
+    the TCP in every frame. Here the TCP sweeps a line across the workspace, from the home pose upwards.
+    ''')
+    b.code(r'''
+    from labkit.viz import Viewer
+
+    path = np.column_stack([np.zeros(41), np.linspace(s.home[1] + 0.001, 0.16, 41)])
+    view = Viewer(height=360)
+    view.animate(s, s.ikine(path), dt=0.1, trace=True)
+    view
+    ''')
     b.md(r'''
     ## Summary
 
@@ -2201,6 +2287,24 @@ def lab_03():
     _ref_r = np.linalg.cond(s.jacobian(s.ikine(PATH_REACH, check_workspace=False)))
     _ref_a = np.linalg.cond(s.jacobian(s.ikine(PATH_ALIGN, check_workspace=False)))
     assert np.allclose(cond_reach, _ref_r, rtol=1e-6) and np.allclose(cond_align, _ref_a, rtol=1e-6)
+    ''')
+    b.md(r'''
+    ### See your IK drive the five-bar
+
+    The TCP follows a small circle; the angles come from your `scara_ik`, the drawing from labkit's model.
+    ''')
+    b.code(r'''
+    from labkit.viz import Viewer
+
+    t_ = np.linspace(0, 2 * np.pi, 40)
+    circle = np.column_stack([0.03 * np.cos(t_), 0.11 + 0.03 * np.sin(t_)])
+    view = Viewer(height=320)
+    try:
+        view.animate(s, scara_ik(circle), dt=0.1, trace=True)
+    except Exception as exc:
+        print("scara_ik not ready yet:", type(exc).__name__)
+        view.show(s, s.ikine(s.home))
+    view
     ''')
     b.md(r'''
     ## 9. Reflection (2 points, graded by hand)

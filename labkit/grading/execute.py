@@ -139,6 +139,7 @@ def kernel_env():
         env[var] = "1"
     env["MPLBACKEND"] = "Agg"
     env["BROWSER"] = "true"
+    env["LABKIT_VIEWER"] = "static"  # a 3-D view renders inline; no meshcat server per submission
     env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"
     env.pop("JPY_PARENT_PID", None)
     return env
