@@ -80,3 +80,28 @@ def test_waypoints_play_and_save_action_group(tmp_path):
     assert len(data["actions"]) == 3 and len(data["actions"][0]["q"]) == 4
     tp.start_teaching()
     assert tp.waypoints == [] and tp.save_action_group(str(tmp_path / "x.json")) is None
+
+
+def test_pendant_drives_the_mock_robot_and_saves_its_xml_action_file(tmp_path):
+    from labkit.hardware import load_robot
+    from labkit.hardware.actions import read_actions
+    from labkit.robots import desktop_arm
+    from labkit.viz import TeachPendant, hardware_driver
+
+    hw = load_robot("hardware/desktop_arm.toml", backend="mock")
+    arm = desktop_arm()
+    p = TeachPendant(arm, q0=hw.full_q(), drivers=[hardware_driver(hw)])
+    p.add_waypoint()
+    assert p.jog("x", +0.01)                      # a Cartesian jog through IK moves the motors
+    np.testing.assert_allclose(hw.q, p.q[:3], atol=3 * max(s.resolution for s in hw.joints))
+    p.add_waypoint()
+    assert p.jog("z", -0.02)
+    p.add_waypoint()
+    path = p.save_action_group(str(tmp_path / "taught.xml"), name="taught", hardware=hw)
+    groups = read_actions(path)
+    assert list(groups) == ["taught"] and len(groups["taught"]) == 2
+    # replaying the file from the first waypoint ends where the pendant ended
+    hw2 = load_robot("hardware/desktop_arm.toml", backend="mock")
+    hw2.move_joints(np.asarray(p.waypoints[0]["q"])[:3])
+    hw2.run_actions(path, group="taught")
+    np.testing.assert_allclose(hw2.q, p.q[:3], atol=3 * max(s.resolution for s in hw2.joints))

@@ -25,6 +25,33 @@ from labkit.errors import InputError, LabkitError
 __all__ = ["TeachPendant"]
 
 
+def hardware_driver(hardware):
+    """A pendant driver that moves a :func:`labkit.hardware.load_robot` robot (mock or real pins).
+
+    The pendant works with the kinematic model's joint vector; the desktop arm's
+    fourth joint is passive (seed 000 eq 15), so only its three motors are sent.
+    A move the hardware refuses (limits) raises and the pendant shows the message.
+    """
+    n_motors = len(hardware.joints)
+
+    def drive(q):
+        hardware.move_joints(np.asarray(q, dtype=float)[:n_motors])
+    return drive
+
+
+def _xml_moves(waypoints, hardware):
+    """Waypoints (absolute model joint angles) -> XML action items of relative motor steps."""
+    items, prev = [], None
+    for w in waypoints:
+        q = np.asarray(w["q"], dtype=float)[:len(hardware.joints)]
+        if prev is not None:
+            steps = [(st.axis, st.angle_to_steps(b) - st.angle_to_steps(a))
+                     for st, a, b in zip(hardware.joints, prev, q)]
+            items.append(("move", [(ax, d) for ax, d in steps if d], True))
+        prev = q
+    return [it for it in items if it[1]]
+
+
 def _is_scara(robot):
     from labkit.robots import ParallelScara
 
@@ -171,12 +198,26 @@ class TeachPendant:
                 "robot": self.robot.name, "units": {"q": "rad", "duration": "s"},
                 "actions": [dict(w) for w in self.waypoints]}
 
-    def save_action_group(self, path, name="group"):
-        """Write :meth:`action_group` as JSON to ``path``; returns the path."""
+    def save_action_group(self, path, name="group", hardware=None):
+        """Save the waypoints as an action group; returns the path.
+
+        ``*.xml`` writes the hardware runner's XML action file (seed 000 §2.2:
+        per-motor direction and steps, one synchronised move per waypoint, from
+        the first waypoint onwards), which needs ``hardware`` (a robot from
+        :func:`labkit.hardware.load_robot`) for each motor's steps per radian;
+        any other name writes :meth:`action_group` as JSON.
+        """
         if not self.waypoints:
             return self._refuse("nothing to save: add waypoints first") or None
-        with open(path, "w", encoding="utf-8") as f:
-            json.dump(self.action_group(name), f, indent=2)
+        if str(path).lower().endswith(".xml"):
+            if hardware is None:
+                raise InputError("saving an XML action file needs hardware=load_robot(...) for the motors' steps")
+            from labkit.hardware.actions import write_actions
+
+            write_actions(path, {name: _xml_moves(self.waypoints, hardware)}, robot=hardware.config["model"])
+        else:
+            with open(path, "w", encoding="utf-8") as f:
+                json.dump(self.action_group(name), f, indent=2)
         self._say(f"saved {len(self.waypoints)} actions to {path}")
         return path
 
