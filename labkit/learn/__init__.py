@@ -1,0 +1,29 @@
+"""Learning for seed 002's defect sorting: data, the CNN classifier, the autoencoder, outlier rules, ONNX deploy.
+
+``import labkit.learn`` does not import torch: the networks import it when they are built or
+trained (extra ``ml``). The deployment side (:class:`OnnxClassifier`, :class:`OnnxAutoencoder`)
+runs exported models with OpenCV's dnn and never imports torch.
+"""
+
+from labkit.learn.autoencoder import ConvAutoencoder, build_autoencoder
+from labkit.learn.cnn import DefectCNN, build_cnn
+from labkit.learn.data import (CLASSES, DEFECT_KINDS, PAPER_COUNTS, PartsDataset, ZeroCentre, autoencoder_split,
+                               make_parts_dataset, render_sample, rotate_augment, split_dataset, to_gray)
+from labkit.learn.deploy import OnnxAutoencoder, OnnxClassifier, export_onnx, inference_footprint, load_onnx
+from labkit.learn.folder import capture_crops, load_image_folder, save_crops
+from labkit.learn.metrics import classification_report, confusion_matrix, plot_confusion_matrix, precision_recall_f1
+from labkit.learn.outliers import LatentDistanceDetector, ReconstructionDetector, TSNERadiusRule, radius_rule
+from labkit.learn.plots import plot_latent_images, plot_reconstructions, plot_training
+from labkit.learn.sorting import SortingSummary, run_sorting_demo, train_demo_classifier
+
+__all__ = [
+    "ConvAutoencoder", "build_autoencoder", "DefectCNN", "build_cnn",
+    "CLASSES", "DEFECT_KINDS", "PAPER_COUNTS", "PartsDataset", "ZeroCentre", "autoencoder_split",
+    "make_parts_dataset", "render_sample", "rotate_augment", "split_dataset", "to_gray",
+    "OnnxAutoencoder", "OnnxClassifier", "export_onnx", "inference_footprint", "load_onnx",
+    "capture_crops", "load_image_folder", "save_crops",
+    "classification_report", "confusion_matrix", "plot_confusion_matrix", "precision_recall_f1",
+    "LatentDistanceDetector", "ReconstructionDetector", "TSNERadiusRule", "radius_rule",
+    "plot_latent_images", "plot_reconstructions", "plot_training",
+    "SortingSummary", "run_sorting_demo", "train_demo_classifier",
+]

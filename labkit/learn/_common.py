@@ -1,0 +1,133 @@
+"""Shared helpers of labkit.learn: the fast switch, torch determinism, progress bars, input checks.
+
+Nothing here imports torch at module level.
+"""
+
+import contextlib
+import os
+import sys
+
+import numpy as np
+
+from labkit.errors import InputError
+
+__all__ = ["fast_mode", "torch_seeded", "progress", "as_images", "as_labels", "require_torch"]
+
+
+def fast_mode():
+    """True when ``LABKIT_FAST`` is set to something other than '', '0' or 'false'.
+
+    Notebooks and tests use it to shorten *training* (fewer parts, fewer epochs); checks stay the same.
+    """
+    return os.environ.get("LABKIT_FAST", "").strip().lower() not in ("", "0", "false", "no")
+
+
+def require_torch(what="training"):
+    """Import torch or raise a clear error naming the ``ml`` extra."""
+    try:
+        import torch
+    except ImportError as exc:  # pragma: no cover - CI has torch
+        raise ImportError(f"{what} needs PyTorch: pip install 'labkit-robotics[ml]' "
+                          "(inference alone runs without it: labkit.learn.OnnxModel)") from exc
+    return torch
+
+
+@contextlib.contextmanager
+def torch_seeded(seed, threads=2):
+    """Run a block with torch seeded, deterministic algorithms on and ``threads`` intra-op threads.
+
+    Restores the previous thread count and determinism flag afterwards, so a lab that
+    trains does not change the rest of the kernel.
+    """
+    torch = require_torch()
+    old_threads = torch.get_num_threads()
+    old_det = torch.are_deterministic_algorithms_enabled()
+    torch.set_num_threads(int(threads))
+    torch.use_deterministic_algorithms(True)
+    torch.manual_seed(int(seed))
+    try:
+        yield torch
+    finally:
+        torch.set_num_threads(old_threads)
+        torch.use_deterministic_algorithms(old_det)
+
+
+def progress(iterable=None, total=None, desc=None, enabled=None, **kw):
+    """A tqdm bar, shown only on a TTY or in a notebook (``enabled=None``); a plain iterator without tqdm."""
+    if enabled is None:
+        enabled = _interactive()
+    try:
+        if enabled and "ipykernel" in sys.modules:
+            from tqdm.auto import tqdm
+        else:
+            from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        return _NoBar(iterable, total)
+    return tqdm(iterable, total=total, desc=desc, disable=not enabled, leave=False, **kw)
+
+
+def _interactive():
+    if "ipykernel" in sys.modules and os.environ.get("LABKIT_FAST") is None and not os.environ.get("CI"):
+        return True
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+class _NoBar:
+    def __init__(self, iterable, total):
+        self.iterable = iterable if iterable is not None else range(total or 0)
+
+    def __iter__(self):
+        return iter(self.iterable)
+
+    def update(self, n=1):
+        pass
+
+    def set_postfix(self, *a, **k):
+        pass
+
+    def close(self):
+        pass
+
+
+def as_images(X, name="X", size=None, channels=None):
+    """Check an image batch: uint8/float array (N, H, W, C) or (N, H, W) with N >= 1.
+
+    ``size`` (H, W) and ``channels`` (1 or 3), when given, must match.
+    Returns the array (no copy).
+    """
+    if not isinstance(X, np.ndarray):
+        try:
+            X = np.asarray(X)
+        except Exception as exc:  # noqa: BLE001
+            raise InputError(f"{name} must be an array of images (N, H, W, 3); got {type(X).__name__}") from exc
+    if X.dtype == object or X.dtype.kind not in "uif":
+        raise InputError(f"{name} must hold numbers (uint8 0-255 or float); got dtype {X.dtype}")
+    if X.ndim == 3 and channels in (None, 1):
+        X = X[..., None]
+    if X.ndim != 4:
+        raise InputError(f"{name} must be a batch of images, shape (N, H, W, C); got shape {X.shape}. "
+                         "For one image use image[None]")
+    if X.shape[0] == 0:
+        raise InputError(f"{name} holds no images (shape {X.shape})")
+    if channels is not None and X.shape[3] != channels:
+        raise InputError(f"{name} must have {channels} channel(s) (BGR: 3, grey: 1); got {X.shape[3]} "
+                         f"(shape {X.shape})")
+    if size is not None and tuple(X.shape[1:3]) != tuple(size):
+        raise InputError(f"{name} must be {size[1]}x{size[0]} px images; got {X.shape[2]}x{X.shape[1]} "
+                         f"(shape {X.shape}). Resize or crop first (labkit.learn.capture_crops makes 90x90 crops)")
+    if X.dtype.kind == "f" and not np.isfinite(X).all():
+        raise InputError(f"{name} holds NaN or inf")
+    return X
+
+
+def as_labels(y, n, name="y"):
+    """Integer class labels (n,) in {0, 1}."""
+    a = np.asarray(y)
+    if a.shape != (n,):
+        raise InputError(f"{name} must have shape ({n},), one label per image; got shape {a.shape}")
+    if a.dtype.kind not in "uib" or not np.isin(a, (0, 1)).all():
+        raise InputError(f"{name} must hold 0 (good) and 1 (defective); got values {np.unique(a)[:5]}")
+    return a.astype(np.int64)

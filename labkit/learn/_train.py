@@ -1,0 +1,99 @@
+"""The training loop shared by the CNN and the autoencoder: Adam, mini-batches, early stopping.
+
+torch is imported inside the functions only.
+"""
+
+import copy
+import time
+
+import numpy as np
+
+from labkit.learn._common import progress
+
+__all__ = ["train_loop", "predict_batches"]
+
+
+def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=20, patience=3, seed=0,
+               progress_bar=None, desc="training", min_delta=1e-4):
+    """Train ``net`` with Adam on (X, Y) (numpy float32 arrays); early stopping on ``val`` = (Xv, Yv).
+
+    Each epoch shuffles with a generator seeded from ``seed``; after ``patience`` epochs
+    without a validation-loss improvement of ``min_delta`` training stops and the best weights
+    are restored. Without ``val`` it runs ``max_epochs`` epochs.
+
+    Returns
+    -------
+    history : list of dict (epoch, train_loss, val_loss, seconds)
+    best_epoch : int (1-based)
+    """
+    import torch
+
+    Xt, Yt = torch.from_numpy(np.ascontiguousarray(X)), torch.from_numpy(np.ascontiguousarray(Y))
+    if val is not None:
+        Xv, Yv = torch.from_numpy(np.ascontiguousarray(val[0])), torch.from_numpy(np.ascontiguousarray(val[1]))
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    gen = torch.Generator().manual_seed(int(seed))
+    n = len(Xt)
+    history, best, best_state, best_epoch, bad = [], np.inf, None, 0, 0
+    bar = progress(total=max_epochs, desc=desc, enabled=progress_bar)
+    t0 = time.perf_counter()
+    try:
+        for epoch in range(1, max_epochs + 1):
+            net.train()
+            perm = torch.randperm(n, generator=gen)
+            total = 0.0
+            for i in range(0, n, batch_size):
+                idx = perm[i:i + batch_size]
+                opt.zero_grad()
+                loss = loss_fn(net(Xt[idx]), Yt[idx])
+                loss.backward()
+                opt.step()
+                total += float(loss.detach()) * len(idx)
+            rec = {"epoch": epoch, "train_loss": total / n, "val_loss": None,
+                   "seconds": time.perf_counter() - t0}
+            if val is not None:
+                rec["val_loss"] = evaluate_loss(net, loss_fn, Xv, Yv, batch_size)
+                if rec["val_loss"] < best - min_delta:
+                    best, best_epoch, bad = rec["val_loss"], epoch, 0
+                    best_state = copy.deepcopy(net.state_dict())
+                else:
+                    bad += 1
+            history.append(rec)
+            bar.update(1)
+            bar.set_postfix(loss=f"{rec['train_loss']:.4f}",
+                            val=f"{rec['val_loss']:.4f}" if rec["val_loss"] is not None else "-")
+            if val is not None and bad >= patience:
+                break
+    finally:
+        bar.close()
+    if best_state is not None:
+        net.load_state_dict(best_state)
+    else:
+        best_epoch = len(history)
+    net.eval()
+    return history, best_epoch
+
+
+def evaluate_loss(net, loss_fn, Xv, Yv, batch_size=256):
+    import torch
+
+    net.eval()
+    total = 0.0
+    with torch.no_grad():
+        for i in range(0, len(Xv), batch_size):
+            total += float(loss_fn(net(Xv[i:i + batch_size]), Yv[i:i + batch_size])) * len(Xv[i:i + batch_size])
+    return total / len(Xv)
+
+
+def predict_batches(fn, X, batch_size=256):
+    """Apply a torch callable to a float32 numpy batch in chunks (no grad); numpy out (tuple-aware)."""
+    import torch
+
+    outs = []
+    with torch.no_grad():
+        for i in range(0, len(X), batch_size):
+            o = fn(torch.from_numpy(np.ascontiguousarray(X[i:i + batch_size])))
+            outs.append(tuple(t.numpy() for t in o) if isinstance(o, tuple) else o.numpy())
+    if isinstance(outs[0], tuple):
+        return tuple(np.concatenate(k) for k in zip(*outs))
+    return np.concatenate(outs)

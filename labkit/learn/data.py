@@ -1,0 +1,345 @@
+"""The defect-part data set of seed 002 §4 (``002_4a2ea1cc99514bbb.txt``, "Data preparation"), generated.
+
+Seed 002 photographed 307 good and 307 defective galvanised brake parts (90x90 px colour
+crops), rotated each by 90, 180 and 270 degrees (2456 images), split 60/20/20 into
+1476/490/490 images with 50 % defective in each, and zero-centred the images on the training
+set. Here the parts are rendered (seeded, no downloads) by the vision package's zinc-plating
+renderer (:func:`labkit.vision.parts.part_sprite`), with defects of graded *severity* so the
+task is not trivially easy: besides the renderer's dark spots, scratches and stains, a dull
+(matte) patch where the plating lost its gloss and powdery white rust, both faint at low
+severity; good parts vary in gloss, exposure and highlight direction, as real ones do.
+
+Splits keep the four rotations of one part together (``groups``): a rotated copy of a test
+part in the training set would let a network recognise the part instead of the defect. Seed
+002's sizes 1476/490/490 with exactly 50 % defective cannot hold then (490 / 2 = 245 images per
+class is not a multiple of 4), so the grouped split gives 1480/488/488 (185/61/61 parts per
+class); ``split_dataset(..., grouped=False)`` reproduces the paper's image-level split
+(738/245/245 per class) and its leak.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from labkit.errors import InputError
+from labkit.learn._common import as_images, progress
+
+__all__ = ["CLASSES", "DEFECT_KINDS", "PartsDataset", "render_sample", "make_parts_dataset", "rotate_augment",
+           "split_dataset", "ZeroCentre", "to_gray", "autoencoder_split", "PAPER_COUNTS"]
+
+CLASSES = ("good", "defective")
+#: defects labkit draws itself (subtle) and the vision renderer's own (strong at severity 1)
+DEFECT_KINDS = ("matte", "white_rust", "spot", "scratch", "stain")
+_VISION_DEFECTS = ("spot", "scratch", "stain")
+#: seed 002 §4: parts per class, images after augmentation, split sizes, AE split sizes
+PAPER_COUNTS = {"parts_per_class": 307, "images": 2456, "split": (1476, 490, 490), "ae_split": (738, 245, 490)}
+
+
+@dataclass
+class PartsDataset:
+    """Images with labels and provenance.
+
+    images : uint8 (N, H, W, 3) BGR
+    labels : int64 (N,), 0 = good, 1 = defective (:data:`CLASSES`)
+    groups : int64 (N,), the physical part an image shows (its rotations share it)
+    rotations : int64 (N,), quarter turns applied (0-3)
+    defects : (N,) str, the defect kind ('' for good parts)
+    severity : float (N,), 0 for good parts
+    """
+
+    images: np.ndarray
+    labels: np.ndarray
+    groups: np.ndarray
+    rotations: np.ndarray
+    defects: np.ndarray
+    severity: np.ndarray
+
+    def __len__(self):
+        return len(self.labels)
+
+    def __repr__(self):
+        n1 = int(self.labels.sum())
+        return (f"PartsDataset({len(self)} images {self.images.shape[1]}x{self.images.shape[2]}, "
+                f"{len(self) - n1} good / {n1} defective, {len(np.unique(self.groups))} parts)")
+
+    def subset(self, idx):
+        """The images at ``idx`` (indices or a boolean mask), as a new data set."""
+        idx = np.asarray(idx)
+        return PartsDataset(self.images[idx], self.labels[idx], self.groups[idx], self.rotations[idx],
+                            self.defects[idx], self.severity[idx])
+
+    @property
+    def X(self):
+        return self.images
+
+    @property
+    def y(self):
+        return self.labels
+
+
+# -- rendering -------------------------------------------------------------------------------
+def _patch_mask(rng, alpha, res, radius_m, blotchy=False, sharpness=2.5):
+    """A soft patch (0-1) centred on a random texel well inside the part's material."""
+    import cv2
+
+    inside = (alpha > 0.99).astype(np.uint8)
+    dist = cv2.distanceTransform(inside, cv2.DIST_L2, 3)
+    cand = np.argwhere(dist > max(2.0, 0.4e-3 / res))
+    if len(cand) == 0:
+        cand = np.argwhere(inside > 0)
+    r0, c0 = cand[rng.integers(len(cand))]
+    n = alpha.shape[0]
+    ii, jj = np.mgrid[0:n, 0:n]
+    rad = radius_m / res
+    ang = rng.uniform(0, np.pi)
+    ax, ay = rng.uniform(0.7, 1.3), rng.uniform(0.5, 1.0)
+    u = (np.cos(ang) * (jj - c0) + np.sin(ang) * (ii - r0)) / (rad * ax)
+    v = (-np.sin(ang) * (jj - c0) + np.cos(ang) * (ii - r0)) / (rad * ay)
+    d = np.hypot(u, v)
+    if blotchy:
+        g = rng.standard_normal((8, 8)).astype(np.float32)
+        noise = cv2.resize(g, (n, n), interpolation=cv2.INTER_CUBIC)
+        d = d * (1 + 0.35 * noise)
+    return np.clip((1.15 - d) * sharpness, 0, 1).astype(np.float32)
+
+
+def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
+    """The fully developed (severity 1) image of labkit's own defect kinds, in the sprite frame."""
+    import dataclasses
+
+    from labkit.vision.parts import part_sprite
+
+    R = part.size / 2 if part.kind == "disc" else part.size / 4
+    if kind == "matte":
+        # the plating lost its gloss: no highlight, flatter spangle, slightly darker and greyer
+        dull, _, _ = part_sprite(dataclasses.replace(part, gloss=0.0, defect=None), res, light, gain)
+        grey = dull.mean(axis=2, keepdims=True)
+        target = 0.62 * (0.5 * dull + 0.5 * grey)
+        w = _patch_mask(rng, alpha, res, rng.uniform(0.7, 1.1) * R)[..., None]
+    elif kind == "white_rust":
+        # powdery zinc hydroxide: whitish, matte, blotchy
+        w = _patch_mask(rng, alpha, res, rng.uniform(0.45, 0.7) * R, blotchy=True, sharpness=2.0)[..., None]
+        speck = rng.uniform(0.7, 1.0, clean.shape[:2]).astype(np.float32)[..., None]
+        target = np.array([178.0, 206.0, 224.0], np.float32) * gain * speck
+    else:  # pragma: no cover - guarded by the caller
+        raise InputError(f"unknown defect {kind!r}")
+    return clean * (1 - w) + target * w
+
+
+def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.241e-3, seed=None,
+                  gloss=(0.25, 0.9), supersample=2):
+    """One 90x90 BGR crop of a zinc-plated part, good or with a defect of a given severity.
+
+    Parameters
+    ----------
+    kind : {"disc", "bracket"}
+    defect : None or one of :data:`DEFECT_KINDS`
+    severity : float in [0, 1]
+        0 draws the part clean, 1 the fully developed defect; in between the defect is blended in
+        (``clean + severity * (defective - clean)``) on the same part, pose and lighting.
+    size_px, scale : crop side (px) and metres per pixel (seed 002's camera: 0.241 mm/px)
+    seed : int
+        Seeds pose, size, lighting, gloss, plating texture and the defect's shape.
+    gloss : (lo, hi)
+        Range of the highlight strength of the plating (varied gloss).
+
+    Returns
+    -------
+    ndarray, uint8, shape (size_px, size_px, 3)
+
+    Notes
+    -----
+    Composited like :func:`labkit.vision.parts.render_part` (same table, noise and sprite
+    placement), with the defect drawn between the sprite and the compositing.
+    """
+    import cv2
+
+    from labkit.vision.parts import KINDS, TABLE_BGR, Part, part_sprite
+
+    if kind not in KINDS:
+        raise InputError(f"kind must be one of {KINDS}; got {kind!r}")
+    if defect is not None and defect not in DEFECT_KINDS:
+        raise InputError(f"defect must be None or one of {DEFECT_KINDS}; got {defect!r}")
+    if not (np.isfinite(severity) and 0 <= severity <= 1):
+        raise InputError(f"severity must be in [0, 1]; got {severity!r}")
+    size_px = int(size_px)
+    if size_px < 16:
+        raise InputError(f"size_px must be at least 16; got {size_px}")
+    rng = np.random.default_rng(seed)
+    base = 0.014 if kind == "disc" else 0.017
+    psize = base * (1 + rng.uniform(-0.08, 0.08))
+    ang = rng.uniform(0, 2 * np.pi)
+    light = (0.4 + rng.uniform(-0.4, 0.4), -0.5 + rng.uniform(-0.4, 0.4))
+    gain = 1 + rng.uniform(-0.15, 0.15)
+    gl = rng.uniform(*gloss)
+    offset = rng.uniform(-3, 3, 2) * scale
+    part_seed = int(rng.integers(2 ** 31))
+    drng = np.random.default_rng(int(rng.integers(2 ** 31)))
+    res = scale / supersample
+    part = Part(kind, (0.0, 0.0), ang, psize, None, part_seed, gl)
+    bgr, alpha, half = part_sprite(part, res, light, gain)
+    if defect is not None and severity > 0:
+        if defect in _VISION_DEFECTS:
+            import dataclasses
+            bad, _, _ = part_sprite(dataclasses.replace(part, defect=defect), res, light, gain)
+        else:
+            bad = _own_defect(defect, bgr, part, alpha, res, light, gain, drng)
+        bgr = bgr + np.float32(severity) * (bad - bgr)
+    N = size_px * supersample
+    canvas = np.empty((N, N, 3), np.float32)
+    canvas[:] = TABLE_BGR * gain
+    canvas += rng.standard_normal((N, N, 1)).astype(np.float32) * 1.5
+    n = bgr.shape[0]
+    c0 = N / 2 - n / 2 + offset[0] / res
+    r0 = N / 2 - n / 2 - offset[1] / res
+    M = np.float32([[1, 0, c0], [0, 1, r0]])
+    sb = cv2.warpAffine(np.clip(bgr, 0, 255), M, (N, N), flags=cv2.INTER_LINEAR, borderValue=0)
+    sa = cv2.warpAffine(alpha, M, (N, N), flags=cv2.INTER_LINEAR, borderValue=0)[..., None]
+    canvas = canvas * (1 - sa) + sb * sa
+    out = cv2.resize(canvas, (size_px, size_px), interpolation=cv2.INTER_AREA)
+    return np.clip(out + 0.5, 0, 255).astype(np.uint8)
+
+
+def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
+    """Seed 002's augmentation: every image also rotated by 90, 180 and 270 degrees (exact, ``np.rot90``).
+
+    Rotated copies keep their part's ``group``; images are ordered part by part.
+    """
+    k = tuple(int(q) % 4 for q in quarter_turns)
+    if not k:
+        raise InputError("quarter_turns must name at least one rotation (0 keeps the original)")
+    imgs = np.stack([np.rot90(ds.images, q, axes=(1, 2)) for q in k], axis=1)   # (N, K, H, W, 3)
+    n, K = len(ds), len(k)
+    rep = lambda a: np.repeat(a, K)  # noqa: E731
+    rot = (ds.rotations[:, None] + np.array(k)[None, :]) % 4
+    return PartsDataset(np.ascontiguousarray(imgs.reshape((n * K,) + ds.images.shape[1:])), rep(ds.labels),
+                        rep(ds.groups), rot.reshape(-1).astype(np.int64), rep(ds.defects), rep(ds.severity))
+
+
+def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size_px=90, defects=DEFECT_KINDS,
+                       severity=(0.6, 1.0), kinds=("disc", "bracket"), gloss=(0.25, 0.9), seed=0, progress_bar=None):
+    """Seed 002's data set, rendered: ``n_good`` + ``n_defective`` parts, each in every rotation.
+
+    Defaults give the paper's 307 + 307 parts x 4 rotations = 2456 images of 90x90 px.
+
+    Parameters
+    ----------
+    defects : sequence of :data:`DEFECT_KINDS`
+        Defect kinds drawn (uniformly) for the defective parts.
+    severity : (lo, hi) or float
+        Defect severity range (uniform); lower values make the task harder.
+    seed : int
+        Same seed, same images.
+
+    Returns
+    -------
+    PartsDataset
+        Ordered part by part (good parts first); ``groups`` numbers the parts 0..n-1.
+    """
+    n_good, n_defective = int(n_good), int(n_defective)
+    if n_good < 0 or n_defective < 0 or n_good + n_defective == 0:
+        raise InputError(f"need at least one part; got n_good={n_good}, n_defective={n_defective}")
+    defects = tuple(defects)
+    bad = [d for d in defects if d not in DEFECT_KINDS]
+    if bad or (n_defective and not defects):
+        raise InputError(f"defects must be a non-empty subset of {DEFECT_KINDS}; got {defects!r}")
+    lo, hi = (float(severity), float(severity)) if np.isscalar(severity) else map(float, severity)
+    if not (0 < lo <= hi <= 1):
+        raise InputError(f"severity must be a value or range inside (0, 1]; got {severity!r}")
+    rng = np.random.default_rng(seed)
+    n = n_good + n_defective
+    labels = np.r_[np.zeros(n_good, np.int64), np.ones(n_defective, np.int64)]
+    kind = rng.integers(len(kinds), size=n)
+    dkind = rng.integers(max(len(defects), 1), size=n)
+    sev = rng.uniform(lo, hi, size=n)
+    seeds = rng.integers(2 ** 31, size=n)
+    images = np.empty((n, size_px, size_px, 3), np.uint8)
+    names = np.empty(n, dtype=object)
+    for i in progress(range(n), desc="rendering parts", enabled=progress_bar):
+        d = defects[dkind[i]] if labels[i] else None
+        images[i] = render_sample(kinds[kind[i]], d, sev[i] if d else 0.0, size_px, seed=int(seeds[i]), gloss=gloss)
+        names[i] = d or ""
+    ds = PartsDataset(images, labels, np.arange(n, dtype=np.int64), np.zeros(n, np.int64), names.astype(str),
+                      np.where(labels == 1, sev, 0.0))
+    return rotate_augment(ds, rotations) if rotations is not None else ds
+
+
+def split_dataset(ds, fractions=(0.6, 0.2, 0.2), grouped=True, seed=0):
+    """Stratified train/validation/test split (seed 002: 60/20/20, 50 % defective in each).
+
+    Per class, validation and test get ``floor(f * n)`` units and training the rest; the unit is a
+    part (all its rotations; ``grouped=True``, no leakage) or a single image (``grouped=False``,
+    the paper's 1476/490/490, which puts rotations of one part on both sides).
+
+    Returns
+    -------
+    (train, val, test) : PartsDataset
+    """
+    f = np.asarray(fractions, float)
+    if f.shape != (3,) or (f < 0).any() or not np.isclose(f.sum(), 1.0):
+        raise InputError(f"fractions must be three non-negative numbers summing to 1; got {fractions!r}")
+    rng = np.random.default_rng(seed)
+    out = [[], [], []]
+    for c in (0, 1):
+        units = np.unique(ds.groups[ds.labels == c]) if grouped else np.flatnonzero(ds.labels == c)
+        if len(units) == 0:
+            continue
+        units = rng.permutation(units)
+        nv, nt = int(np.floor(f[1] * len(units) + 1e-9)), int(np.floor(f[2] * len(units) + 1e-9))
+        parts = (units[nv + nt:], units[:nv], units[nv:nv + nt])
+        for k, u in enumerate(parts):
+            idx = np.flatnonzero(np.isin(ds.groups, u) & (ds.labels == c)) if grouped else u
+            out[k].append(idx)
+    return tuple(ds.subset(np.sort(np.concatenate(o)) if o else np.array([], int)) for o in out)
+
+
+class ZeroCentre:
+    """Seed 002's pre-processing (Fig 15): subtract the training set's mean image (per pixel and channel).
+
+    ``transform`` returns float32 (N, 3, H, W) in channel-first order, ``(x - mean) * scale``
+    (``scale=1``: the paper's plain zero-centring; :class:`~labkit.learn.DefectCNN` bakes the
+    same mean image into its first layer, with a scale of 1/40).
+    """
+
+    def __init__(self, scale=1.0):
+        self.scale = float(scale)
+        self.mean_ = None
+
+    def fit(self, X, y=None):
+        X = as_images(X, "X", channels=3)
+        self.mean_ = X.astype(np.float64).mean(axis=0).astype(np.float32)
+        return self
+
+    def transform(self, X):
+        if self.mean_ is None:
+            raise InputError("ZeroCentre is not fitted; call fit(training_images) first")
+        X = as_images(X, "X", size=self.mean_.shape[:2], channels=3)
+        Z = (X.astype(np.float32) - self.mean_) * np.float32(self.scale)
+        return np.ascontiguousarray(Z.transpose(0, 3, 1, 2))
+
+    def fit_transform(self, X, y=None):
+        return self.fit(X).transform(X)
+
+
+def to_gray(X, size=28):
+    """Seed 002's autoencoder input: resized to ``size`` x ``size``, greyscale, normalised to [0, 1].
+
+    Returns float32 (N, 1, size, size).
+    """
+    import cv2
+
+    X = as_images(X, "X", channels=3)
+    out = np.empty((len(X), 1, size, size), np.float32)
+    for i, img in enumerate(X):
+        g = cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_BGR2GRAY)
+        out[i, 0] = cv2.resize(g, (size, size), interpolation=cv2.INTER_AREA).astype(np.float32) / 255.0
+    return out
+
+
+def autoencoder_split(train, val, test):
+    """Seed 002's unsupervised protocol: train and validate on good parts only, test on everything.
+
+    From the CNN split: 738 / 245 good images (here 740 / 244, grouped) and the 490 (488) test
+    images, half defective.
+    """
+    return train.subset(train.labels == 0), val.subset(val.labels == 0), test

@@ -1,0 +1,238 @@
+"""labkit.learn without torch: data, splits, metrics vs scikit-learn, folders, crops, outlier rules, bad input."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from labkit.errors import InputError
+from labkit import learn as L
+
+
+# -- import discipline -----------------------------------------------------------------------
+def test_import_labkit_learn_does_not_import_torch():
+    code = "import sys, labkit.learn; print('torch' in sys.modules, 'matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]
+
+
+# -- data -------------------------------------------------------------------------------------
+def test_render_sample_is_seeded_and_severity_zero_is_the_clean_part():
+    a = L.render_sample("disc", "matte", 0.8, seed=3)
+    assert a.shape == (90, 90, 3) and a.dtype == np.uint8
+    assert np.array_equal(a, L.render_sample("disc", "matte", 0.8, seed=3))
+    clean = L.render_sample("disc", None, 0.0, seed=3)
+    assert np.array_equal(L.render_sample("disc", "matte", 0.0, seed=3), clean)
+    for kind in L.DEFECT_KINDS:   # every defect changes the part, more at higher severity
+        d1 = np.abs(L.render_sample("bracket", kind, 0.3, seed=5).astype(int) - L.render_sample("bracket", None, 0, seed=5))
+        d2 = np.abs(L.render_sample("bracket", kind, 1.0, seed=5).astype(int) - L.render_sample("bracket", None, 0, seed=5))
+        assert 0 < d1.sum() < d2.sum(), kind
+
+
+@pytest.mark.parametrize("kw", [dict(kind="gear"), dict(defect="rust"), dict(severity=1.5), dict(size_px=4)])
+def test_render_sample_bad_arguments(kw):
+    with pytest.raises(InputError):
+        L.render_sample(**kw)
+
+
+def test_dataset_rotations_share_a_group_and_are_exact_quarter_turns():
+    ds = L.make_parts_dataset(3, 2, seed=1)
+    assert len(ds) == 20 and ds.images.shape == (20, 90, 90, 3)
+    assert (np.bincount(ds.labels) == [12, 8]).all()
+    for g in np.unique(ds.groups):
+        idx = np.flatnonzero(ds.groups == g)
+        assert sorted(ds.rotations[idx]) == [0, 1, 2, 3] and len(set(ds.labels[idx])) == 1
+        base = ds.images[idx[ds.rotations[idx] == 0][0]]
+        for i in idx:
+            assert np.array_equal(ds.images[i], np.rot90(base, ds.rotations[i]))
+    again = L.make_parts_dataset(3, 2, seed=1)
+    assert np.array_equal(again.images, ds.images)
+    assert not np.array_equal(L.make_parts_dataset(3, 2, seed=2).images, ds.images)
+
+
+def _fake(n_per_class=307, k=4):
+    """A data set with seed 002's structure but 1x1 images (splits only look at labels and groups)."""
+    n = 2 * n_per_class
+    labels = np.repeat(np.r_[np.zeros(n_per_class, int), np.ones(n_per_class, int)], k)
+    groups = np.repeat(np.arange(n), k)
+    return L.PartsDataset(np.zeros((n * k, 1, 1, 3), np.uint8), labels, groups, np.tile(np.arange(k), n),
+                          np.where(labels == 1, "spot", ""), labels.astype(float))
+
+
+def test_paper_split_sizes_and_class_balance():
+    ds = _fake()
+    assert len(ds) == L.PAPER_COUNTS["images"] == 2456
+    tr, va, te = L.split_dataset(ds, grouped=False, seed=0)       # the paper's image-level split
+    assert (len(tr), len(va), len(te)) == L.PAPER_COUNTS["split"] == (1476, 490, 490)
+    for s in (tr, va, te):
+        assert s.labels.mean() == 0.5
+    assert set(tr.groups) & set(te.groups), "an image-level split leaks rotations of one part"
+    tr, va, te = L.split_dataset(ds, seed=0)                      # labkit's default: grouped
+    assert (len(tr), len(va), len(te)) == (1480, 488, 488)
+    for s in (tr, va, te):
+        assert s.labels.mean() == 0.5
+    assert not (set(tr.groups) & set(va.groups) or set(tr.groups) & set(te.groups) or set(va.groups) & set(te.groups))
+    assert len(tr) + len(va) + len(te) == len(ds)
+    g, v, t = L.autoencoder_split(tr, va, te)
+    assert (len(g), len(v), len(t)) == (740, 244, 488) and g.labels.sum() == v.labels.sum() == 0
+
+
+def test_split_is_seeded_and_checks_fractions():
+    ds = _fake(20)
+    a = L.split_dataset(ds, seed=4)[2].groups
+    assert np.array_equal(a, L.split_dataset(ds, seed=4)[2].groups)
+    assert not np.array_equal(a, L.split_dataset(ds, seed=5)[2].groups)
+    with pytest.raises(InputError):
+        L.split_dataset(ds, (0.5, 0.2, 0.2))
+
+
+def test_zero_centring_uses_the_training_mean():
+    rng = np.random.default_rng(0)
+    X = rng.integers(0, 256, (10, 6, 6, 3), dtype=np.uint8)
+    zc = L.ZeroCentre().fit(X)
+    Z = zc.transform(X)
+    assert Z.shape == (10, 3, 6, 6) and np.allclose(Z.mean(axis=0), 0, atol=1e-4)
+    assert np.allclose(zc.transform(X[:1])[0], (X[0].astype(float) - X.mean(0)).transpose(2, 0, 1), atol=1e-4)
+    with pytest.raises(InputError):
+        zc.transform(X[:, :5])                        # wrong size
+    with pytest.raises(InputError):
+        L.ZeroCentre().transform(X)                   # not fitted
+
+
+def test_to_gray_is_28x28_in_unit_range():
+    G = L.to_gray(L.make_parts_dataset(1, 1, rotations=None, seed=0).images)
+    assert G.shape == (2, 1, 28, 28) and G.dtype == np.float32 and 0 <= G.min() and G.max() <= 1
+
+
+# -- metrics = scikit-learn ---------------------------------------------------------------------
+def test_metrics_equal_sklearn():
+    skm = pytest.importorskip("sklearn.metrics")
+    rng = np.random.default_rng(7)
+    cases = [rng.integers(0, 2, (2, n)) for n in (1, 2, 5, 50, 490)]
+    cases += [np.array([[0, 0, 0], [0, 0, 0]]), np.array([[1, 1, 0], [0, 0, 0]]), np.array([[0, 0], [1, 1]])]
+    for t, p in cases:
+        for pos in (0, 1):
+            ours = L.precision_recall_f1(t, p, pos_label=pos)
+            ref = (skm.precision_score(t, p, pos_label=pos, zero_division=0),
+                   skm.recall_score(t, p, pos_label=pos, zero_division=0),
+                   skm.f1_score(t, p, pos_label=pos, zero_division=0))
+            assert np.allclose(ours, ref), (t, p, pos)
+        assert np.array_equal(L.confusion_matrix(t, p), skm.confusion_matrix(t, p, labels=[0, 1]))
+    rep = L.classification_report(*cases[3])
+    assert rep["accuracy"] == skm.accuracy_score(*cases[3])
+
+
+def test_metrics_bad_input():
+    with pytest.raises(InputError):
+        L.precision_recall_f1([0, 1], [0])
+    with pytest.raises(InputError):
+        L.confusion_matrix([], [])
+
+
+def test_confusion_matrix_plot():
+    pytest.importorskip("matplotlib")
+    import matplotlib
+    matplotlib.use("Agg")
+    ax = L.plot_confusion_matrix(np.array([[240, 5], [8, 237]]))
+    assert len(ax.texts) == 4
+    with pytest.raises(InputError):
+        L.plot_confusion_matrix(np.zeros((3, 2)))
+
+
+# -- image folders ------------------------------------------------------------------------------
+def _write(folder, images):
+    import cv2
+    folder.mkdir(parents=True, exist_ok=True)
+    for i, im in enumerate(images):
+        assert cv2.imwrite(str(folder / f"{i:03d}.png"), im)
+
+
+def test_image_folder_round_trip(tmp_path):
+    ds = L.make_parts_dataset(2, 2, rotations=None, seed=0)
+    L.save_crops(ds.images[ds.labels == 0], tmp_path / "good")
+    L.save_crops(ds.images[ds.labels == 1], tmp_path / "defective")
+    back = L.load_image_folder(tmp_path)
+    assert np.array_equal(back.images, ds.images) and np.array_equal(back.labels, ds.labels)
+    aug = L.rotate_augment(back)
+    assert len(aug) == 16 and len(np.unique(aug.groups)) == 4
+
+
+def test_image_folder_errors(tmp_path):
+    ok = np.full((90, 90, 3), 128, np.uint8)
+    with pytest.raises(InputError, match="does not exist"):
+        L.load_image_folder(tmp_path / "nowhere")
+    _write(tmp_path / "good", [ok])
+    with pytest.raises(InputError, match="class folder .*defective.* is missing"):
+        L.load_image_folder(tmp_path)
+    (tmp_path / "defective").mkdir()
+    with pytest.raises(InputError, match="holds no images"):
+        L.load_image_folder(tmp_path)
+    _write(tmp_path / "defective", [np.zeros((64, 90, 3), np.uint8)])
+    with pytest.raises(InputError, match="90x64 px; expected 90x90"):
+        L.load_image_folder(tmp_path)
+    assert len(L.load_image_folder(tmp_path, resize=True)) == 2
+    _write(tmp_path / "defective", [np.zeros((90, 90), np.uint8)])
+    with pytest.raises(InputError, match="1 channel"):
+        L.load_image_folder(tmp_path)
+    _write(tmp_path / "defective", [np.zeros((90, 90, 4), np.uint8)])
+    with pytest.raises(InputError, match="4 channel"):
+        L.load_image_folder(tmp_path)
+    (tmp_path / "defective" / "000.png").write_bytes(b"not a png")
+    with pytest.raises(InputError, match="could not be read"):
+        L.load_image_folder(tmp_path)
+
+
+def test_capture_crops_cuts_every_detected_part():
+    from labkit.vision import scara_camera, worktable
+    scene = worktable(5, 0.4, seed=3)
+    cam = scara_camera()
+    img, truth = scene.render(cam, seed=0)
+    crops, blobs = L.capture_crops(img, mask=scene.work_mask(cam))
+    assert crops.shape == (5, 90, 90, 3) and len(blobs) == 5
+    for c, b in zip(crops, blobs):   # the part sits in the middle of its crop: bright centre ring, table corners
+        assert c[:8, :8].mean() < 90 and c[30:60, 30:60].max() > 150
+    edge = L.capture_crops(img, blobs=[type(blobs[0])((2.0, 3.0), 10, (0, 0, 4, 4), np.zeros((1, 2), int), 0.0)])[0]
+    assert edge.shape == (1, 90, 90, 3)
+    with pytest.raises(InputError):
+        L.capture_crops(np.zeros((10, 10), np.uint8))
+
+
+# -- outlier rules -----------------------------------------------------------------------------
+def test_radius_rule_is_seed_002s():
+    E = np.array([[0.0, 0, 0], [2, 0, 0], [0, 1, 0], [10, 0, 0], [0.5, 0, 0]])
+    good = np.array([True, True, True, False, False])
+    labels, c, r, d = L.radius_rule(E, good)
+    assert np.allclose(c, [2 / 3, 1 / 3, 0])
+    assert r == pytest.approx(np.mean(np.linalg.norm(E[:3] - c, axis=1)))
+    assert labels.tolist() == (d > r).astype(int).tolist() and labels[3] == 1
+    # with "good" as the positive class some good point is always beyond the mean distance
+    assert labels[good].any()
+
+
+def test_tsne_rule_is_transductive():
+    pytest.importorskip("sklearn")
+    rng = np.random.default_rng(0)
+    Z = np.vstack([rng.normal(0, 1, (40, 8)), rng.normal(6, 1, (10, 8))])
+    good = np.r_[np.ones(40, bool), np.zeros(10, bool)]
+    rule = L.TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
+    assert rule.embedding_.shape == (50, 3) and rule.predict(Z).shape == (50,)
+    assert rule.labels_[~good].mean() > 0.8
+    with pytest.raises(InputError, match="transductive"):
+        rule.predict(Z[:5])
+    with pytest.raises(InputError):
+        L.TSNERadiusRule().fit(Z)                    # neither good= nor known_good=
+    lab2 = L.TSNERadiusRule(perplexity=10, seed=0).fit(Z[35:], known_good=Z[:35]).labels_
+    assert lab2.shape == (15,) and lab2[5:].mean() > 0.8
+
+
+def test_latent_distance_detector_threshold_from_validation_only():
+    rng = np.random.default_rng(1)
+    Ztr, Zval = rng.normal(0, 1, (200, 5)), rng.normal(0, 1, (100, 5))
+    det = L.LatentDistanceDetector(quantile=0.9).fit(Ztr, Z_val=Zval)
+    assert det.threshold_ == pytest.approx(np.quantile(det.anomaly_score(Zval), 0.9))
+    assert det.predict(Zval).mean() == pytest.approx(0.1, abs=0.011)
+    assert det.predict(rng.normal(5, 1, (20, 5))).all()
+    assert np.allclose(det.score_samples(Zval), -det.anomaly_score(Zval))
+    with pytest.raises(InputError):
+        det.predict(np.zeros((3, 4)))

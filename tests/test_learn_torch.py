@@ -1,0 +1,130 @@
+"""labkit.learn with torch: determinism, no leakage, ONNX through OpenCV == torch, memory, the sorting job.
+
+Small data and few epochs so the file runs in well under a minute on two cores.
+"""
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("onnx")
+
+from labkit import learn as L  # noqa: E402
+from labkit.errors import InputError  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def data():
+    ds = L.make_parts_dataset(80, 80, defects=("spot", "scratch", "stain"), severity=(0.9, 1.0), seed=11)
+    return L.split_dataset(ds, seed=0)
+
+
+def _cnn(seed=0, epochs=8):
+    return L.DefectCNN(filters=(4, 8), max_epochs=epochs, patience=3, seed=seed, progress=False)
+
+
+@pytest.fixture(scope="module")
+def cnn(data):
+    tr, va, _ = data
+    return _cnn().fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
+
+
+@pytest.fixture(scope="module")
+def ae(data):
+    tr, va, _ = data
+    g, v, _ = L.autoencoder_split(*data)
+    return L.ConvAutoencoder(channels=(4, 8), max_epochs=3, seed=0, progress=False).fit(g.images, validation_data=v.images)
+
+
+def test_cnn_learns_and_is_deterministic(data, cnn):
+    tr, va, te = data
+    acc = cnn.score(te.images, te.labels)
+    assert acc > 0.75, acc
+    again = _cnn().fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
+    assert np.array_equal(again.predict_proba(te.images), cnn.predict_proba(te.images))
+    assert [h["train_loss"] for h in again.history_] == [h["train_loss"] for h in cnn.history_]
+    other = _cnn(seed=1).fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
+    assert not np.array_equal(other.predict_proba(te.images), cnn.predict_proba(te.images))
+    P = cnn.predict_proba(te.images)
+    assert P.shape == (len(te), 2) and np.allclose(P.sum(1), 1, atol=1e-5)
+    assert np.array_equal(cnn.predict(te.images), P.argmax(1)) and np.allclose(cnn.score_samples(te.images), P[:, 1])
+
+
+def test_shuffled_labels_drop_to_chance(data, cnn):
+    tr, va, te = data
+    rng = np.random.default_rng(0)
+    y = rng.permutation(tr.labels)
+    fake = _cnn(epochs=4).fit(tr.images, y, validation_data=(va.images, rng.permutation(va.labels)))
+    acc = fake.score(te.images, te.labels)
+    assert abs(acc - 0.5) < 0.15, acc                      # no leakage: held-out parts, chance accuracy
+    assert cnn.score(te.images, te.labels) > acc + 0.2
+
+
+def test_cnn_bad_input(cnn, data):
+    te = data[2]
+    with pytest.raises(InputError, match="90x90"):
+        cnn.predict(te.images[:, :64, :64])
+    with pytest.raises(InputError, match="3 channel"):
+        cnn.predict(te.images[..., :1])
+    with pytest.raises(InputError):
+        cnn.predict(np.zeros((0, 90, 90, 3), np.uint8))
+    with pytest.raises(InputError):
+        _cnn().fit(te.images, np.full(len(te), 2))
+    with pytest.raises(InputError, match="not fitted"):
+        _cnn().predict(te.images)
+
+
+def test_onnx_through_opencv_equals_torch(cnn, data, tmp_path):
+    te = data[2]
+    path = cnn.to_onnx(tmp_path / "cnn.onnx")
+    clf = L.OnnxClassifier(path)
+    p_cv, p_torch = clf.predict_proba(te.images), cnn.predict_proba(te.images)
+    assert np.abs(p_cv - p_torch).max() < 1e-4
+    assert np.array_equal(clf.predict(te.images), cnn.predict(te.images))
+    assert np.abs(clf.predict_proba(te.images[:1]) - p_torch[:1]).max() < 1e-4     # batch of one (the Pi's case)
+    with pytest.raises(InputError):
+        clf.predict(te.images[:, :80, :80])
+    foot = L.inference_footprint(path, n_images=8)
+    assert foot["torch_imported"] is False
+    assert foot["peak_rss_mb"] < 150, foot
+
+
+def test_autoencoder_shapes_and_onnx(ae, data, tmp_path):
+    te = data[2]
+    Z = ae.transform(te.images)
+    assert Z.shape == (len(te), 4 * 7 * 7) and (Z >= 0).all()
+    assert ae.latent_images(te.images[:3]).shape == (3, 4, 7, 7)
+    R = ae.reconstruct(te.images[:3])
+    assert R.shape == (3, 28, 28) and 0 <= R.min() and R.max() <= 1
+    err = ae.reconstruction_error(te.images)
+    assert err.shape == (len(te),) and np.allclose(ae.score_samples(te.images), -err)
+    assert ae.history_[-1]["train_loss"] < ae.history_[0]["train_loss"]
+    onx = L.OnnxAutoencoder(ae.to_onnx(tmp_path / "ae.onnx"))
+    assert np.abs(onx.transform(te.images) - Z).max() < 1e-4
+    assert np.abs(onx.reconstruction_error(te.images) - err).max() < 1e-4
+    again = L.ConvAutoencoder(channels=(4, 8), max_epochs=3, seed=0, progress=False)
+    g, v, _ = L.autoencoder_split(*data)
+    assert np.array_equal(again.fit(g.images, validation_data=v.images).transform(te.images), Z)
+
+
+def test_inductive_detectors(ae, data):
+    g, v, te = L.autoencoder_split(*data)
+    det = L.ReconstructionDetector(ae, quantile=0.95).fit(v.images)
+    assert det.threshold_ == pytest.approx(np.quantile(ae.reconstruction_error(v.images), 0.95))
+    pred = det.predict(te.images)
+    assert pred.shape == (len(te),) and set(np.unique(pred)) <= {0, 1}
+    lat = L.LatentDistanceDetector().fit(ae.transform(g.images), Z_val=ae.transform(v.images))
+    assert lat.predict(ae.transform(te.images[:1])).shape == (1,)       # one new part at a time
+
+
+def test_sorting_demo_end_to_end(tmp_path):
+    html = tmp_path / "replay.html"
+    s = L.run_sorting_demo(seed=0, n_parts=6, html=html)
+    assert s.found == s.parts_on_table == 6
+    assert s.classified == s.placed == 6 and not s.errors
+    assert s.table_empty_after
+    assert s.in_right_box == s.correct >= 5
+    text = s.table()
+    assert "found 6" in text and "errors 0" in text
+    pytest.importorskip("labkit.viz")
+    assert html.exists() and html.stat().st_size > 1000
