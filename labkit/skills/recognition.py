@@ -208,7 +208,8 @@ class StreamSVM:
     def decision_function(self, X):
         """One-vs-rest decision values (n_clips, n_classes)."""
         self._check_fitted()
-        return self.model_.decision_function(_features(X, self.stream))
+        d = self.model_.decision_function(_features(X, self.stream))
+        return np.stack([-d, d], axis=1) if d.ndim == 1 else d  # two classes: one value, as two columns
 
     def predict_proba(self, X):
         """Normalised scores: softmax of the decision values (the paper's Fig 5 softmax), (n, n_classes)."""
@@ -217,7 +218,8 @@ class StreamSVM:
         return e / e.sum(axis=1, keepdims=True)
 
     def predict(self, X):
-        return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+        p = self.predict_proba(X)
+        return self.classes_[np.argmax(p, axis=1)]
 
     def score(self, X, y):
         return float(np.mean(self.predict(X) == np.asarray(y)))

@@ -1,0 +1,159 @@
+"""Skill acquisition (seed 000 §4): keyword accuracy, motion recognition, fusion (Table 8), latency.
+
+    .venv/bin/python benchmarks/skills.py [--quick] [--seed 0] [--trials 3000]
+
+Measures, on this machine:
+
+1. keyword accuracy of the pocketsphinx spotter (grammar mode; kws and lm
+   modes for comparison) on espeak-ng speech: every primitive's phrases, six
+   voices, three speaking rates, clean and with white noise at 20 dB SNR. A
+   keyword counts when the right primitive is found overlapping its sentence;
+   false alarms are counted separately;
+2. motion recognition accuracy on held-out synthetic clips: appearance
+   stream, motion stream and fused (training and test clips from different
+   seeds);
+3. the simulated Table 8 experiment (video 76-89 %, audio 80-93 % correct);
+4. the same with the real recognisers on synthetic demonstrations of the
+   twelve tasks (video + espeak speech);
+5. per-primitive recognition latency (paper, Raspberry Pi 4: about 0.59 s
+   video, 0.82 s speech).
+"""
+
+import argparse
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), os.pardir))
+
+from labkit.skills import PRIMITIVES, TASKS, KeywordSpotter, TwoStreamRecognizer, espeak_available  # noqa: E402
+from labkit.skills.experiment import run_real, simulate_table8  # noqa: E402
+from labkit.skills.keywords import SPOKEN_PHRASES  # noqa: E402
+from labkit.skills.tts import RATES, VOICES, say_sequence  # noqa: E402
+from labkit.skills.video import make_dataset  # noqa: E402
+
+
+def score_hits(truth, hits, slack=0.2):
+    """(correct, false alarms): truth keywords found (same primitive, overlapping in time)."""
+    used, ok = set(), 0
+    for k in truth:
+        m = [i for i, h in enumerate(hits) if i not in used and h.primitive == k.primitive
+             and h.start < k.end + slack and h.end > k.start - slack]
+        if m:
+            used.add(m[0])
+            ok += 1
+    return ok, len(hits) - len(used)
+
+
+def keyword_benchmark(mode, voices, rates, snrs, seed):
+    sp = KeywordSpotter(mode=mode)
+    ok = n = fa = 0
+    per_voice = {}
+    t_total, n_calls = 0.0, 0
+    prims = list(PRIMITIVES)
+    for vi, v in enumerate(voices):
+        vo = vn = 0
+        for r in rates:
+            for si, snr in enumerate(snrs):
+                for phrase in range(max(len(p) for p in SPOKEN_PHRASES.values())):
+                    x, sr, truth = say_sequence(prims, v, r, snr_db=snr, seed=seed + 1000 * vi + 10 * r + si,
+                                                phrase=phrase)
+                    t = time.perf_counter()
+                    hits = sp.recognise(x, sr)
+                    t_total += time.perf_counter() - t
+                    n_calls += len(truth)
+                    k, f = score_hits(truth, hits)
+                    ok, n, fa, vo, vn = ok + k, n + len(truth), fa + f, vo + k, vn + len(truth)
+        per_voice[v] = vo / vn
+    return ok / n, fa, n, per_voice, t_total / max(n_calls, 1)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer clips, voices and trials (a smoke run)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--trials", type=int, default=3000)
+    args = ap.parse_args()
+    q = args.quick
+    rows = []
+    print(f"machine: {platform.machine()} {platform.processor() or ''} ({os.cpu_count()} cores), "
+          f"Python {platform.python_version()}")
+
+    # 1. keywords
+    if espeak_available():
+        voices = VOICES[:2] if q else VOICES
+        rates = RATES[1:2] if q else RATES
+        snrs = (None,) if q else (None, 20)
+        acc, fa, n, per_voice, lat_s = keyword_benchmark("grammar", voices, rates, snrs, args.seed)
+        rows.append(("keyword accuracy, espeak-ng (grammar)", f"{100 * acc:.1f} % of {n}, {fa} false alarms",
+                     ">= 95 %", "pass" if acc >= 0.95 else "FAIL"))
+        print("  per voice:", ", ".join(f"{v} {100 * a:.0f} %" for v, a in per_voice.items()))
+        if not q:
+            for mode in ("kws", "lm"):
+                a2, fa2, n2, _, _ = keyword_benchmark(mode, voices[:2], rates[1:2], (None,), args.seed)
+                rows.append((f"  for comparison: {mode} mode", f"{100 * a2:.1f} % of {n2}, {fa2} false alarms",
+                             "", ""))
+    else:
+        lat_s = None
+        rows.append(("keyword accuracy, espeak-ng", "skipped: espeak-ng not installed", ">= 95 %", "-"))
+
+    # 2. motion recognition on held-out clips
+    ntr, nte = (12, 6) if q else (40, 20)
+    t = time.perf_counter()
+    Xtr, ytr = make_dataset(ntr, seed=args.seed + 1)
+    Xte, yte = make_dataset(nte, seed=args.seed + 2)
+    rec = TwoStreamRecognizer(seed=args.seed)
+    Ftr = rec.transform(Xtr)
+    rec.fit(None, ytr, features=Ftr)
+    t0 = time.perf_counter()
+    Fte = rec.transform(Xte)
+    pred = rec.predict(None, "fused", features=Fte)
+    lat_v = (time.perf_counter() - t0) / len(Xte)
+    accs = {s: rec.score(None, yte, s, features=Fte) for s in ("appearance", "motion", "fused")}
+    print(f"  video: {ntr * 10} training / {nte * 10} held-out clips, 64x64 at 10 fps, "
+          f"{time.perf_counter() - t:.1f} s including generation")
+    for s in ("appearance", "motion"):
+        rows.append((f"motion recognition, {s} stream", f"{100 * accs[s]:.1f} %", "", ""))
+    rows.append(("motion recognition, fused streams", f"{100 * accs['fused']:.1f} %", ">= 92 %",
+                 "(quick: too few clips)" if q else "pass" if accs["fused"] >= 0.92 else "FAIL"))
+    assert len(pred) == len(yte)
+
+    # 3. simulated Table 8
+    trials = 300 if q else args.trials
+    r = simulate_table8(trials, seed=args.seed)
+    for c in ("video", "audio", "fusion"):
+        rows.append((f"simulated Table 8 ({trials} trials), {c}",
+                     f"group {100 * r.group[c]:.1f} %, primitives {100 * r.primitive[c]:.1f} %",
+                     "fusion > both" if c == "fusion" else "", ""))
+    ok8 = r.group["fusion"] > max(r.group["video"], r.group["audio"])
+    rows[-1] = rows[-1][:3] + ("pass" if ok8 else "FAIL",)
+    print(f"  fusion rules used: {r.rules}")
+
+    # 4. real recognisers on the twelve tasks
+    if espeak_available():
+        tasks = list(TASKS) * (1 if q else 3)
+        rr, _ = run_real(tasks, rec, KeywordSpotter(), seed=args.seed)
+        for c in ("video", "audio", "fusion"):
+            rows.append((f"real recognisers ({len(tasks)} demos), {c}",
+                         f"group {100 * rr.group[c]:.1f} %, primitives {100 * rr.primitive[c]:.1f} %", "", ""))
+
+    # 5. latency
+    rows.append(("latency per primitive, video (features + SVMs)", f"{1000 * lat_v:.1f} ms",
+                 "paper: ~590 ms on a Pi 4", ""))
+    if lat_s is not None:
+        rows.append(("latency per primitive, speech (VAD + decode)", f"{1000 * lat_s:.1f} ms",
+                     "paper: ~820 ms on a Pi 4", ""))
+
+    w = max(len(a) for a, *_ in rows)
+    w2 = max(len(b) for _, b, *_ in rows)
+    print(f"\n{'measure':{w}s}  {'result':{w2}s}  {'target':22s}  ok")
+    for a, b, c, d in rows:
+        print(f"{a:{w}s}  {b:{w2}s}  {c:22s}  {d}")
+    return 0 if all(d != "FAIL" for *_, d in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
