@@ -102,3 +102,16 @@ def test_custom_phrases():
     assert keyword_sequence("please agitate", phrases={2: ("agitate",)}) == [2]
     with pytest.raises(InputError, match="primitive"):
         keyword_sequence("x", phrases={11: ("x",)})
+
+
+def test_shipped_arm_config_matches_the_repository_one():
+    import pathlib
+    from importlib import resources
+    hw = pytest.importorskip("labkit.hardware")
+    repo = pathlib.Path(__file__).resolve().parents[1] / "hardware" / "desktop_arm.toml"
+    copy = resources.files("labkit.skills").joinpath("data", "desktop_arm.toml")
+    a, b = hw.load_config(repo), hw.load_config(str(copy))
+    assert {k for k in a if a[k] != b[k]} == {"path", "action_file"}, "labkit/skills/data/desktop_arm.toml drifted"
+    assert b["action_file"].endswith("desktop_arm_skills.xml")
+    with hw.load_robot(str(copy), backend="mock") as robot:
+        assert robot.run_actions(group="task12") == "task12"  # its action file is the skills library

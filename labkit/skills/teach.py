@@ -29,8 +29,28 @@ from labkit.skills.fusion import fuse
 from labkit.skills.library import TASKS, check_sequence
 from labkit.skills.matching import match_groups
 
-__all__ = ["Demonstration", "demonstrate", "train_recognizer", "TeachResult", "teach", "replay", "joint_path",
+__all__ = ["desktop_arm_config", "mock_desktop_arm", "Demonstration", "demonstrate", "train_recognizer", "TeachResult", "teach", "replay", "joint_path",
            "show_replay"]
+
+
+def desktop_arm_config():
+    """Path of the desktop arm's TOML config: ``hardware/desktop_arm.toml`` of the repository when it
+    is found (above the working directory or next to the labkit package), else the copy shipped in
+    ``labkit/skills/data`` (same values; its action file is the skills library)."""
+    from importlib import resources
+    from pathlib import Path
+    here = Path(__file__).resolve()
+    for p in [Path.cwd(), *Path.cwd().parents, *here.parents]:
+        f = p / "hardware" / "desktop_arm.toml"
+        if f.is_file():
+            return str(f)
+    return str(resources.files("labkit.skills").joinpath("data", "desktop_arm.toml"))
+
+
+def mock_desktop_arm():
+    """The desktop arm on mock pins (``labkit.hardware.load_robot(..., backend="mock")``)."""
+    from labkit.hardware import load_robot
+    return load_robot(desktop_arm_config(), backend="mock")
 
 
 @dataclass

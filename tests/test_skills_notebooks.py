@@ -1,0 +1,71 @@
+"""Lab 12 (teaching by showing and telling): a plausible wrong answer must lose points.
+(Execution, committed-without-outputs and the nbgrader format of every notebook are checked by
+tests/test_notebooks.py; exercises/ in sync by tests/test_courseware.py.)"""
+
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("nbformat")
+pytest.importorskip("nbclient")
+pytest.importorskip("sklearn")
+from test_notebooks import _errors, _execute, _read, _replace_solution  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+LAB = ROOT / "solutions" / "lab12_skills.ipynb"
+
+# (answer grade_id, wrong body, test grade_id that must fail)
+MUTATIONS = [
+    ("extract", """
+        # wrong: phrases taken in dictionary order, not longest first
+        taken = []
+        for n, ps in phrases.items():
+            for ph in ps:
+                for m in re.finditer(r"\\b" + r"\\s+".join(map(re.escape, ph.split())) + r"\\b", text, re.I):
+                    if all(m.end() <= s or m.start() >= e for s, e, _ in taken):
+                        taken.append((m.start(), m.end(), n))
+        return [n for s, e, n in sorted(taken)]
+    """, "test_extract"),
+    ("coverage", """
+        # wrong: normalised by the group's length only (a short group inside a long recognition scores 100 %)
+        return lcs(r, g) / len(g) if len(r) and len(g) else 0.0
+    """, "test_coverage"),
+    ("fuse_eq5", """
+        # wrong: only looks for AG0 among the video candidates, never for VG0 among the audio ones
+        VG0, AG0 = video[0], audio[0]
+        if VG0.group == AG0.group:
+            return VG0.group
+        s = [AG0.coverage * v.coverage for v in video[1:] if v.group == AG0.group]
+        return AG0.group if s else None
+    """, "test_fuse_eq5"),
+    ("teach_and_replay", """
+        # wrong: trusts the video channel alone
+        group = skills.match_groups(video_seq)[0].group
+        skills.replay(group, robot)
+        return group
+    """, "test_teach_and_replay"),
+]
+
+
+@pytest.mark.parametrize("answer_id, body, test_id", MUTATIONS, ids=[m[2] for m in MUTATIONS])
+def test_a_wrong_answer_loses_points(answer_id, body, test_id):
+    nb = _read(LAB)
+    gid = [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
+    a, t = gid.index(answer_id), gid.index(test_id)
+    nb.cells[a].source = _replace_solution(nb.cells[a].source, body)
+    nb.cells = nb.cells[: t + 1]
+    _execute(nb, LAB, allow_errors=True)
+    before = [i for i in range(a + 1) if _errors(nb.cells[i])]
+    assert not before, f"cells {before} failed before the test cell: the mutation itself is broken"
+    errs = _errors(nb.cells[t])
+    assert errs, f"{test_id} passed although {answer_id} was replaced by a wrong implementation"
+    assert errs[0]["ename"] in ("AssertionError", "InputError"), f"{test_id} failed with {errs[0]['ename']}"
+
+
+def test_points_and_questions():
+    nb = _read(LAB)
+    meta = [c.metadata["nbgrader"] for c in nb.cells if "nbgrader" in c.metadata]
+    assert sum(m.get("points", 0) for m in meta if m["grade"]) == 15
+    text = "\n".join(c.source for c in nb.cells)
+    for q in ("71.4", "similarity of 100 %", "without defining", "Table 2"):
+        assert q in text, q
