@@ -27,10 +27,12 @@ Pipeline (:meth:`KeywordSpotter.recognise`)
    ``"kws"``
        pocketsphinx keyphrase spotting over the phrases, each with a detection
        threshold (``kws_threshold``); ignores everything else that is said, at
-       the price of misses and false alarms that depend on that threshold.
+       the price of misses and false alarms that depend on that threshold (on
+       espeak-ng speech it finds only ~10 % of the keywords).
    ``"lm"``
        free dictation with the bundled English language model, then the
-       regular expressions: the paper's pipeline; poor on synthetic speech.
+       regular expressions: the paper's pipeline; on synthetic speech the
+       bundled dictation model gets almost no keyword right (~3 %).
 
 4. **Keywords**: the hypothesis text goes through
    :func:`~labkit.skills.keywords.extract_keywords`; each hit gets the start
@@ -207,7 +209,7 @@ class KeywordSpotter:
         For words missing from the bundled dictionary.
     """
 
-    def __init__(self, mode="grammar", phrases=None, fillers=FILLERS, kws_threshold=1e-20, pronunciations=None,
+    def __init__(self, mode="grammar", phrases=None, fillers=FILLERS, kws_threshold=1e-40, pronunciations=None,
                  min_pause=0.35):
         if mode not in ("grammar", "kws", "lm"):
             raise InputError(f"mode must be 'grammar', 'kws' or 'lm'; got {mode!r}")
