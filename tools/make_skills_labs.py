@@ -1,6 +1,6 @@
 """Write the lab 12 notebooks (notebooks/12_skill_acquisition.ipynb, solutions/lab12_skills.ipynb).
 
-    python make_skills_labs.py [ROOT]
+    python tools/make_skills_labs.py [--check]   (--check: exit 1 if the committed notebooks differ)
 
 Uses the cell builder of tools/make_labs.py (same nbgrader v3 metadata and id scheme).
 """
@@ -9,7 +9,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
-ROOT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path("/work/main")
+ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("make_labs", ROOT / "tools" / "make_labs.py")
 _ml = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(_ml)
@@ -623,12 +623,22 @@ def lab_12():
     return b
 
 
-def main():
+def main(argv):
     out = {"notebooks/12_skill_acquisition.ipynb": tutorial_12(), "solutions/lab12_skills.ipynb": lab_12()}
+    bad = []
     for p, b in out.items():
-        (ROOT / p).write_text(_dumps(b.notebook()), encoding="utf-8")
-        print("wrote", ROOT / p)
+        text = _dumps(b.notebook())
+        if "--check" in argv:
+            if not (ROOT / p).exists() or (ROOT / p).read_text(encoding="utf-8") != text:
+                bad.append(p)
+        else:
+            (ROOT / p).write_text(text, encoding="utf-8")
+            print("wrote", ROOT / p)
+    if bad:
+        print("differ from the generator:", bad)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main(sys.argv[1:]))

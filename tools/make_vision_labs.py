@@ -1,6 +1,6 @@
 """Write the vision tutorials and labs: notebooks/05-07_*, solutions/lab05-07_*.
 
-    python make_vision_labs.py [--check]      (run from anywhere; writes into /work/main or $LABKIT_ROOT)
+    python tools/make_vision_labs.py [--check]   (writes into this repository)
 
 Uses tools/make_labs.py's Builder so the nbgrader metadata matches the kinematics labs.
 """
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import nbformat
 
-ROOT = Path(os.environ.get("LABKIT_ROOT", "/work/main"))
+ROOT = Path(__file__).resolve().parents[1]
 spec = importlib.util.spec_from_file_location("make_labs", ROOT / "tools" / "make_labs.py")
 ml = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(ml)
