@@ -2,7 +2,7 @@
 resampling, silence.
 
 Skips (with the reason) only when espeak-ng or pocketsphinx is missing and this is not CI; under
-CI (env CI=true) a missing one fails: tools/ensure-espeak.sh and the ``speech`` extra install them.
+CI (env CI=true) a missing one fails: tools/system-deps.sh and the ``speech`` extra install them.
 """
 
 import os
@@ -21,7 +21,7 @@ def _need(*what):
     missing = [name for name, ok in (("espeak-ng", espeak_available), ("pocketsphinx", pocketsphinx_available))
                if name in what and not ok()]
     if missing:
-        msg = (f"{' and '.join(missing)} not installed (tools/ensure-espeak.sh; "
+        msg = (f"{' and '.join(missing)} not installed (tools/system-deps.sh; "
                "pip install 'labkit-robotics[speech]')")
         if CI:
             pytest.fail("CI=true but " + msg)

@@ -51,7 +51,7 @@ def test_teach_and_replay_on_the_mock_arm(recognizer):
     hw = pytest.importorskip("labkit.hardware")
     speech = espeak_available() and pocketsphinx_available()
     if not speech and CI:
-        pytest.fail("CI=true but espeak-ng or pocketsphinx is missing (tools/ensure-espeak.sh, extra 'speech')")
+        pytest.fail("CI=true but espeak-ng or pocketsphinx is missing (tools/system-deps.sh, extra 'speech')")
     demo = demonstrate("task3", seed=2, speech=speech)
     result = teach(demo, recognizer, KeywordSpotter() if speech else None)
     assert result.group == "task3", result.summary()

@@ -1,7 +1,7 @@
 """A real headless Chromium loads exported pages from disk: the robot shows, poses differ, nothing is fetched.
 
 Skips (with the reason) only when no Chromium is installed and this is not CI;
-under CI (env CI=true) a missing Chromium fails: ``tools/ensure-chromium.sh``
+under CI (env CI=true) a missing Chromium fails: ``tools/system-deps.sh``
 installs it.
 """
 
@@ -29,8 +29,8 @@ def chromium():
     exe = find_chromium()
     if exe is None:
         if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
-            pytest.fail("CI=true but no Chromium on PATH: run tools/ensure-chromium.sh (apt-get install chromium)")
-        pytest.skip("no Chromium installed (apt-get install chromium, or tools/ensure-chromium.sh); "
+            pytest.fail("CI=true but no Chromium on PATH: run tools/system-deps.sh (apt-get install chromium)")
+        pytest.skip("no Chromium installed (apt-get install chromium, or tools/system-deps.sh); "
                     "the browser test needs a real headless browser")
     return exe
 

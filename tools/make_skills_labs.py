@@ -87,7 +87,7 @@ def tutorial_12():
         print("said:", [k.sentence for k in truth])
     else:
         spotter = None
-        print("espeak-ng is not installed (tools/ensure-espeak.sh): skipping the speech demo")
+        print("espeak-ng is not installed (tools/system-deps.sh): skipping the speech demo")
     ''')
     b.md(r'''
     ## 3. Seeing: two-stream motion recognition (§4.1)

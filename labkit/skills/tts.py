@@ -1,6 +1,6 @@
 """Synthetic demonstration speech with espeak-ng, for tests and labs without recordings.
 
-espeak-ng (Debian package ``espeak-ng``; ``tools/ensure-espeak.sh`` installs it)
+espeak-ng (Debian package ``espeak-ng``; ``tools/system-deps.sh`` installs it)
 speaks a sentence into a 22.05 kHz WAV; :func:`say_sequence` strings sentences
 for a primitive sequence together with pauses and returns the ground-truth
 time of every keyword, so keyword accuracy and timestamps can be scored.
@@ -45,7 +45,7 @@ def synthesise(text, voice="en-us+klatt", rate=150, pitch=None):
     """
     exe = shutil.which("espeak-ng")
     if exe is None:
-        raise InputError("espeak-ng is not installed: apt-get install espeak-ng (or run tools/ensure-espeak.sh)")
+        raise InputError("espeak-ng is not installed: apt-get install espeak-ng (or run tools/system-deps.sh)")
     if not isinstance(text, str):
         raise InputError(f"text must be a str; got {type(text).__name__}")
     from scipy.io import wavfile
