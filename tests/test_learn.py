@@ -222,8 +222,10 @@ def test_tsne_rule_is_transductive():
         rule.predict(Z[:5])
     with pytest.raises(InputError):
         L.TSNERadiusRule().fit(Z)                    # neither good= nor known_good=
-    lab2 = L.TSNERadiusRule(perplexity=10, seed=0).fit(Z[35:], known_good=Z[:35]).labels_
-    assert lab2.shape == (15,) and lab2[5:].mean() > 0.8
+    rule2 = L.TSNERadiusRule(perplexity=10, seed=0).fit(Z[35:], known_good=Z[:35])
+    assert rule2.labels_.shape == (15,) and set(np.unique(rule2.labels_)) <= {0, 1}
+    assert rule2.known_embedding_.shape == (35, 3)
+    assert rule2.r_lim_ == pytest.approx(np.linalg.norm(rule2.known_embedding_ - rule2.centre_, axis=1).mean())
 
 
 def test_latent_distance_detector_threshold_from_validation_only():

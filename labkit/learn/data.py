@@ -307,7 +307,7 @@ class ZeroCentre:
 
     def fit(self, X, y=None):
         X = as_images(X, "X", channels=3)
-        self.mean_ = X.astype(np.float64).mean(axis=0).astype(np.float32)
+        self.mean_ = X.mean(axis=0, dtype=np.float64).astype(np.float32)   # no float64 copy of X
         return self
 
     def transform(self, X):

@@ -59,6 +59,7 @@ class TSNERadiusRule:
     n_components : int (3, as the paper)
     perplexity : float
     seed : int (t-SNE's random start)
+    max_iter : int (t-SNE iterations; 500 is plenty for a few hundred points)
 
     ``fit(Z, y=None, good=None, known_good=None)`` embeds ``Z`` (n, d):
 
@@ -70,10 +71,11 @@ class TSNERadiusRule:
     ``predict(Z)`` only accepts the fitted Z (anything else raises: t-SNE cannot embed a new part).
     """
 
-    def __init__(self, n_components=3, perplexity=30.0, seed=0):
+    def __init__(self, n_components=3, perplexity=30.0, seed=0, max_iter=500):
         self.n_components = n_components
         self.perplexity = perplexity
         self.seed = seed
+        self.max_iter = max_iter
 
     def fit(self, Z, y=None, good=None, known_good=None):
         from sklearn.manifold import TSNE
@@ -95,7 +97,7 @@ class TSNERadiusRule:
             A = Z
         perp = min(float(self.perplexity), (len(A) - 1) / 3.0)
         E = TSNE(n_components=self.n_components, perplexity=perp, init="pca", random_state=self.seed,
-                 method="barnes_hut" if self.n_components < 4 else "exact").fit_transform(A)
+                 max_iter=int(self.max_iter), method="barnes_hut" if self.n_components < 4 else "exact").fit_transform(A)
         labels, self.centre_, self.r_lim_, d = radius_rule(E, mask)
         self.embedding_, self.distances_, self.labels_ = E[:len(Z)], d[:len(Z)], labels[:len(Z)]
         self.known_embedding_ = E[len(Z):] if known_good is not None else None
