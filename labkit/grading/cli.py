@@ -120,8 +120,8 @@ def _limit_options(p):
     g = p.add_argument_group("limits")
     g.add_argument("--timeout", type=float, default=30.0, help="seconds per cell (default 30)")
     g.add_argument("--notebook-timeout", type=float, default=600.0, help="seconds per notebook (default 600)")
-    g.add_argument("--memory-mb", type=int, default=2048,
-                   help="address-space limit of the kernel in MiB, 0 for none (default 2048)")
+    g.add_argument("--memory-mb", type=int, default=6144,
+                   help="address-space limit of the kernel in MiB, 0 for none (default 6144: torch labs need ~4 GiB)")
     g.add_argument("--max-output", type=int, default=1_000_000,
                    help="characters of output one cell may print (default 1000000)")
 

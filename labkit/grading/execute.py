@@ -70,6 +70,9 @@ class Limits:
         Seconds the whole notebook may run; cells after it are not run.
     memory_mb : int
         Hard address-space limit of the kernel process in MiB (0: no limit).
+        The default, 6144, leaves room for torch (which maps about 1.5 GB of
+        address space on import) in the learning labs; a runaway allocation
+        still fails with MemoryError long before a 2-core grading box swaps.
     output_bytes : int
         Output one cell may produce before it is interrupted and fails.
     interrupt_grace : float
@@ -81,7 +84,7 @@ class Limits:
 
     cell_timeout: float = 30.0
     notebook_timeout: float = 600.0
-    memory_mb: int = 2048
+    memory_mb: int = 6144
     output_bytes: int = 1_000_000
     interrupt_grace: float = 5.0
     startup_timeout: float = 60.0
