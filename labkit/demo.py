@@ -1,13 +1,25 @@
-"""``labkit demo``: forward and inverse kinematics of the three robots, printed as a short report."""
+"""``labkit demo``: the course's end-to-end job, simulated on a laptop or a Pi.
+
+1. Kinematics of the three robots: FK/IK results, each checked by forward kinematics.
+2. Seed 002's sorting cell: synthetic camera -> detection -> crops -> defect classifier
+   (ONNX through OpenCV, no torch) -> the parallel SCARA on mock GPIO sorts good and
+   defective parts into two trays.
+3. Offline HTML: the three robots animated, and a replay of the sorting run.
+"""
+
+import os
 
 import numpy as np
 
 
 def add_parser(sub):
-    p = sub.add_parser("demo", help="print FK/IK results for the desktop arm, the Panda and the parallel SCARA")
-    p.add_argument("--seed", type=int, default=0, help="seed of the random targets (default 0)")
-    p.add_argument("--html", metavar="PATH", help="also write an offline 3-D animation of the three robots "
-                                                 "(needs the viz extra)")
+    p = sub.add_parser("demo", help="kinematics of the three robots, then the simulated pick-and-sort cell")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random targets and the worktable (default 0)")
+    p.add_argument("--out", metavar="DIR", default="labkit-demo",
+                   help="folder for the offline HTML views (default ./labkit-demo)")
+    p.add_argument("--no-html", action="store_true", help="print only, write no HTML")
+    p.add_argument("--parts", type=int, default=8, help="parts on the worktable (default 8)")
+    p.add_argument("--kinematics-only", action="store_true", help="skip the sorting cell")
     p.set_defaults(func=run)
 
 
@@ -15,12 +27,10 @@ def _fmt(v, scale=1.0, nd=1):
     return "(" + ", ".join(f"{x * scale:.{nd}f}" for x in np.atleast_1d(v)) + ")"
 
 
-def run(args):
+def kinematics_report(seed):
     from labkit.robots import ParallelScara, desktop_arm, panda
 
-    seed = args.seed
-    print("labkit demo: kinematics of the three course robots\n")
-
+    print("== 1. Kinematics of the three course robots\n")
     arm = desktop_arm()
     print("Desktop 3-DOF arm (seed 000, Table 3; geometric IK eqs 8-15 with the arccos fix)")
     P = arm.sample_workspace(5, seed=seed)
@@ -51,8 +61,27 @@ def run(args):
         print(f"  TCP {_fmt(p, 1000)} mm -> (phi_L, phi_R) {_fmt(np.degrees(f))} deg, "
               f"FK error {np.linalg.norm(b - p):.1e} m")
     print("\nAll results above were checked by forward kinematics.")
-    if args.html:
+    return bool(np.all(res.success))
+
+
+def run(args):
+    ok = kinematics_report(args.seed)
+    html_dir = None if args.no_html else args.out
+    if html_dir:
+        os.makedirs(html_dir, exist_ok=True)
+    if not args.kinematics_only:
+        from labkit.learn.sorting import run_sorting_demo
+
+        print("\n== 2. Seed 002's sorting cell: camera -> detection -> classifier -> SCARA (mock GPIO)\n")
+        summary = run_sorting_demo(seed=args.seed, n_parts=args.parts,
+                                   html=os.path.join(html_dir, "sorting.html") if html_dir else None)
+        print(summary.table())
+        ok = ok and not summary.errors and summary.placed == summary.found > 0
+    if html_dir:
         from labkit.viz import demo_html
 
-        print(f"\n3-D animation of the three robots written to {demo_html(args.html)} (opens offline)")
-    return 0
+        path = demo_html(os.path.join(html_dir, "robots.html"))
+        print(f"\n== 3. Offline 3-D views in {html_dir}/: robots.html (the three robots animated)"
+              + ("" if args.kinematics_only else ", sorting.html (the sorting run replayed)"))
+        print(f"   open {os.path.abspath(path)} in a browser; no network needed")
+    return 0 if ok else 1

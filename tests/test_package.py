@@ -24,13 +24,33 @@ def test_cli_version_and_help():
     assert h.returncode == 0 and "demo" in h.stdout
 
 
-def test_demo_runs_and_reports_verified_results():
-    out = subprocess.run([sys.executable, "-m", "labkit", "demo"], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
+def test_demo_runs_end_to_end_and_reports_verified_results(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "labkit", "demo", "--out", str(tmp_path / "views")],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
     text = out.stdout
     for robot in ("Desktop 3-DOF arm", "Panda", "Parallel SCARA"):
         assert robot in text
     assert "FAILED" not in text and "refused" in text
+    # the sorting cell: every part found is classified, placed, and the table is empty afterwards
+    import re
+    m = re.search(r"parts on the table (\d+), found (\d+), classified (\d+) \((\d+) correct\), "
+                  r"placed (\d+) \((\d+) in the right tray\), errors (\d+); table empty afterwards: (\w+)", text)
+    assert m, text[-1500:]
+    on_table, found, classified, correct, placed, right, errors, empty = m.groups()
+    assert int(found) == int(on_table) == int(classified) == int(placed) > 0
+    assert int(errors) == 0 and empty == "yes"
+    assert int(correct) >= int(found) - 1          # the classifier may miss one borderline part
+    for name in ("robots.html", "sorting.html"):
+        page = (tmp_path / "views" / name).read_text()
+        assert "<script" in page and len(page) > 100_000
+
+
+def test_demo_kinematics_only_writes_nothing_with_no_html(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "labkit", "demo", "--kinematics-only", "--no-html"],
+                         capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "Parallel SCARA" in out.stdout and not any(tmp_path.iterdir())
 
 
 @pytest.mark.parametrize("cls, base", [
