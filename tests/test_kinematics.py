@@ -74,6 +74,8 @@ def test_jacobian_matches_finite_differences(robot, Q):
             Jn[:, j] = pose_error(robot.fkine(q + dq), robot.fkine(q - dq)) / (2 * h)
         np.testing.assert_allclose(Jq, Jn, atol=1e-7)
         np.testing.assert_allclose(robot.jacob0(q), Jq, atol=1e-14)
+    # a large batch takes the column-form path: same Jacobians as one at a time
+    np.testing.assert_allclose(robot.jacob0(Q), np.stack([robot.jacob0(q) for q in Q]), atol=1e-13)
 
 
 def test_panda_fk_against_roboticstoolbox_or_published_pose():

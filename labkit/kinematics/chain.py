@@ -244,20 +244,9 @@ class Chain:
         else:
             axes = F[:, :-1]  # DH: joint j moves about z of frame j-1
         z = axes[:, :, :3, 2]
-        o = axes[:, :, :3, 3]
-        pe = Te[:, None, :3, 3]
-        r = pe - o
-        J = np.empty((F.shape[0], 6, self.n))
-        # z x r written out: np.cross costs more than the rest of the Jacobian for small batches
-        J[:, 0] = z[..., 1] * r[..., 2] - z[..., 2] * r[..., 1]
-        J[:, 1] = z[..., 2] * r[..., 0] - z[..., 0] * r[..., 2]
-        J[:, 2] = z[..., 0] * r[..., 1] - z[..., 1] * r[..., 0]
-        J[:, 3:] = np.swapaxes(z, 1, 2)
-        if not self._rev.all():
-            pr = ~self._rev
-            J[:, :3, pr] = J[:, 3:, pr]
-            J[:, 3:, pr] = 0.0
-        return J, Te
+        r = Te[:, None, :3, 3] - axes[:, :, :3, 3]
+        # component-first views (3, N, n) of the joint axes and of the lever arms to the tool point
+        return self._geometric_jacobian(np.moveaxis(z, -1, 0), np.moveaxis(r, -1, 0)), Te
 
     def _jacob0_and_pose(self, qa):
         """Geometric Jacobian (N, 6, n) and tool pose (N, 4, 4); skips 4x4 frames for big batches."""
@@ -276,16 +265,21 @@ class Chain:
         frames = cols[1:] if self._mdh else cols[:-1]
         z = np.stack([f[2] for f in frames], axis=-1)       # (3, N, n)
         r = Pe[:, :, None] - np.stack([f[3] for f in frames], axis=-1)
-        J = np.empty((N, 6, self.n))
-        J[:, 0] = (z[1] * r[2] - z[2] * r[1])
-        J[:, 1] = (z[2] * r[0] - z[0] * r[2])
-        J[:, 2] = (z[0] * r[1] - z[1] * r[0])
+        return self._geometric_jacobian(z, r), Te
+
+    def _geometric_jacobian(self, z, r):
+        """J (N, 6, n) from joint axes ``z`` and lever arms ``r`` = tool point - axis origin, both (3, N, n)."""
+        J = np.empty((z.shape[1], 6, self.n))
+        # z x r written out: np.cross costs more than the rest of the Jacobian for small batches
+        J[:, 0] = z[1] * r[2] - z[2] * r[1]
+        J[:, 1] = z[2] * r[0] - z[0] * r[2]
+        J[:, 2] = z[0] * r[1] - z[1] * r[0]
         J[:, 3:] = np.moveaxis(z, 0, 1)
-        if not self._rev.all():
+        if not self._rev.all():  # a prismatic joint moves the tool along its axis and turns nothing
             pr = ~self._rev
             J[:, :3, pr] = J[:, 3:, pr]
             J[:, 3:, pr] = 0.0
-        return J, Te
+        return J
 
     def jacob0(self, q):
         """Geometric Jacobian in the world (base) frame.
