@@ -238,3 +238,34 @@ def test_latent_distance_detector_threshold_from_validation_only():
     assert np.allclose(det.score_samples(Zval), -det.anomaly_score(Zval))
     with pytest.raises(InputError):
         det.predict(np.zeros((3, 4)))
+
+
+def test_every_calibrated_defect_survives_28x28_greyscale():
+    import cv2
+
+    def g28(img):
+        return cv2.resize(cv2.cvtColor(img, cv2.COLOR_BGR2GRAY), (28, 28), interpolation=cv2.INTER_AREA).astype(float)
+
+    for kind in L.DEFECT_KINDS:
+        for s in range(6):
+            k = ("disc", "bracket")[s % 2]
+            diff = np.abs(g28(L.render_sample(k, kind, 0.6, seed=s)) - g28(L.render_sample(k, None, 0, seed=s)))
+            assert diff.max() > 12 and (diff > 6).sum() >= 3, (kind, s, diff.max(), (diff > 6).sum())
+    with pytest.raises(InputError):
+        L.render_sample(style="photo")
+
+
+def test_sorting_demo_uses_the_shipped_model_without_torch():
+    from labkit.learn.sorting import SHIPPED_MODEL
+
+    assert SHIPPED_MODEL.is_file() and 10_000 < SHIPPED_MODEL.stat().st_size < 1_000_000
+    code = ("import sys\n"
+            "class NoTorch:\n"                                     # torch unimportable in this process
+            "    def find_spec(self, name, path=None, target=None):\n"
+            "        if name.split('.')[0] == 'torch': raise ModuleNotFoundError('no torch here')\n"
+            "sys.meta_path.insert(0, NoTorch())\n"
+            "from labkit.learn import run_sorting_demo\n"
+            "s = run_sorting_demo(seed=0, n_parts=6)\n"
+            "print(s.classified, s.correct, 'torch' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out[0] == "6" and int(out[1]) >= 5 and out[2] == "False"

@@ -4,10 +4,15 @@ Seed 002 photographed 307 good and 307 defective galvanised brake parts (90x90 p
 crops), rotated each by 90, 180 and 270 degrees (2456 images), split 60/20/20 into
 1476/490/490 images with 50 % defective in each, and zero-centred the images on the training
 set. Here the parts are rendered (seeded, no downloads) by the vision package's zinc-plating
-renderer (:func:`labkit.vision.parts.part_sprite`), with defects of graded *severity* so the
-task is not trivially easy: besides the renderer's dark spots, scratches and stains, a dull
-(matte) patch where the plating lost its gloss and powdery white rust, both faint at low
-severity; good parts vary in gloss, exposure and highlight direction, as real ones do.
+renderer (:func:`labkit.vision.parts.part_sprite`), with five defect kinds of graded
+*severity* -- a dull (matte) patch where the plating lost its gloss, chalk-white blotchy white
+rust with a dark rim, dark corrosion spots, scratches down to the steel, a brownish stain --
+drawn by labkit itself with minimum sizes and contrasts (:data:`SPOT_RADIUS`,
+:data:`SCRATCH_WIDTH`, :data:`RUST_BLOB_RADIUS`) so that each kind is visible in the 90x90
+colour crop *and* still changes the 28x28 greyscale autoencoder input; good parts vary in
+gloss, exposure and highlight direction, as real ones do, so the task is not trivial.
+(``style="worktable"`` draws spots, scratches and stains with the vision renderer instead, as
+on the sorting demo's table: its 1-px scratches vanish at 28x28.)
 
 Splits keep the four rotations of one part together (``groups``): a rotated copy of a test
 part in the training set would let a network recognise the part instead of the defect. Seed
@@ -25,12 +30,14 @@ from labkit.errors import InputError
 from labkit.learn._common import as_images, progress
 
 __all__ = ["CLASSES", "DEFECT_KINDS", "PartsDataset", "render_sample", "make_parts_dataset", "rotate_augment",
-           "split_dataset", "ZeroCentre", "to_gray", "autoencoder_split", "PAPER_COUNTS"]
+           "split_dataset", "ZeroCentre", "STYLES", "to_gray", "autoencoder_split", "PAPER_COUNTS"]
 
 CLASSES = ("good", "defective")
 #: defects labkit draws itself (subtle) and the vision renderer's own (strong at severity 1)
 DEFECT_KINDS = ("matte", "white_rust", "spot", "scratch", "stain")
 _VISION_DEFECTS = ("spot", "scratch", "stain")
+#: how spots, scratches and stains are drawn (:func:`render_sample`)
+STYLES = ("calibrated", "worktable")
 #: seed 002 §4: parts per class, images after augmentation, split sizes, AE split sizes
 PAPER_COUNTS = {"parts_per_class": 307, "images": 2456, "split": (1476, 490, 490), "ae_split": (738, 245, 490)}
 
@@ -103,31 +110,118 @@ def _patch_mask(rng, alpha, res, radius_m, blotchy=False, sharpness=2.5):
     return np.clip((1.15 - d) * sharpness, 0, 1).astype(np.float32)
 
 
+def _interior(alpha, res, margin_m):
+    """Texels (row, col) at least ``margin_m`` inside the part's material (fallback: any material texel)."""
+    import cv2
+
+    inside = (alpha > 0.99).astype(np.uint8)
+    dist = cv2.distanceTransform(inside, cv2.DIST_L2, 3)
+    cand = np.argwhere(dist > max(2.0, margin_m / res))
+    return cand if len(cand) else np.argwhere(inside > 0)
+
+
+def _blob(shape, r0, c0, rad, rng, aspect=(0.7, 1.0), sharp=3.0):
+    """A soft elliptical blob (0-1), radius ``rad`` texels, centred on texel (r0, c0)."""
+    ii, jj = np.mgrid[0:shape[0], 0:shape[1]]
+    ang = rng.uniform(0, np.pi)
+    ax = rng.uniform(*aspect)
+    u = (np.cos(ang) * (jj - c0) + np.sin(ang) * (ii - r0)) / rad
+    v = (-np.sin(ang) * (jj - c0) + np.cos(ang) * (ii - r0)) / (rad * ax)
+    return np.clip((1.0 - np.hypot(u, v)) * sharp + 0.5, 0, 1).astype(np.float32)
+
+
+#: minimum sizes (m) of the calibrated defects, chosen so each one still covers at least about a
+#: pixel of the autoencoder's 28x28 input (0.775 mm per pixel for a 90 px crop at 0.241 mm/px)
+SPOT_RADIUS = (0.9e-3, 1.4e-3)
+SCRATCH_WIDTH = (0.45e-3, 0.75e-3)
+RUST_BLOB_RADIUS = (0.6e-3, 1.1e-3)
+
+
 def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
-    """The fully developed (severity 1) image of labkit's own defect kinds, in the sprite frame."""
-    import dataclasses
+    """The fully developed (severity 1) image of a calibrated defect, in the sprite frame.
+
+    Sizes and contrasts are set so that every kind, at severity 1, changes the 28x28 greyscale
+    image of seed 002's autoencoder by tens of grey levels over at least a few pixels (checked by
+    ``tests/test_learn.py``); lower severities blend it in linearly.
+    """
+    import cv2
 
     from labkit.vision.parts import part_sprite
 
+    import dataclasses
+
+    n = clean.shape[0]
     R = part.size / 2 if part.kind == "disc" else part.size / 4
+    grey = clean.mean(axis=2, keepdims=True)
     if kind == "matte":
-        # the plating lost its gloss: no highlight, flatter spangle, slightly darker and greyer
+        # the plating lost its gloss: no highlight, no spangle sparkle, darker and greyer
         dull, _, _ = part_sprite(dataclasses.replace(part, gloss=0.0, defect=None), res, light, gain)
-        grey = dull.mean(axis=2, keepdims=True)
-        target = 0.62 * (0.5 * dull + 0.5 * grey)
-        w = _patch_mask(rng, alpha, res, rng.uniform(0.7, 1.1) * R)[..., None]
+        flat = cv2.GaussianBlur(dull, (0, 0), max(1.0, 0.5e-3 / res))
+        target = 0.45 * (0.4 * flat + 0.6 * flat.mean(axis=2, keepdims=True))
+        w = _patch_mask(rng, alpha, res, rng.uniform(0.55, 0.9) * R, sharpness=4.0)[..., None]
     elif kind == "white_rust":
-        # powdery zinc hydroxide: whitish, matte, blotchy
-        w = _patch_mask(rng, alpha, res, rng.uniform(0.45, 0.7) * R, blotchy=True, sharpness=2.0)[..., None]
-        speck = rng.uniform(0.7, 1.0, clean.shape[:2]).astype(np.float32)[..., None]
-        target = np.array([178.0, 206.0, 224.0], np.float32) * gain * speck
+        # powdery zinc hydroxide: a cluster of chalk-white blotches with a dark grey corroded rim
+        cand = _interior(alpha, res, 0.35 * R)
+        r0, c0 = cand[rng.integers(len(cand))]
+        w = np.zeros((n, n), np.float32)
+        for _ in range(rng.integers(3, 7)):
+            a, rr = rng.uniform(0, 2 * np.pi), rng.uniform(0, 0.4 * R / res)
+            rad = rng.uniform(*RUST_BLOB_RADIUS) / res
+            w = np.maximum(w, _blob((n, n), r0 + rr * np.sin(a), c0 + rr * np.cos(a), rad, rng, (0.6, 1.0)))
+        rim_px = max(1, int(round(0.45e-3 / res)))
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * rim_px + 1, 2 * rim_px + 1))
+        rim = np.clip(cv2.dilate(w, k) - w, 0, 1)
+        rim = cv2.GaussianBlur(rim, (0, 0), 0.5 * rim_px)
+        speck = cv2.GaussianBlur(rng.uniform(0.8, 1.0, (n, n)).astype(np.float32), (0, 0), 1.0)[..., None]
+        white = np.array([236.0, 242.0, 244.0], np.float32) * min(gain, 1.05) * speck
+        out = clean * (1 - 0.85 * rim[..., None]) + 0.4 * grey * 0.85 * rim[..., None]
+        w = w[..., None]
+        return out * (1 - w) + white * w
+    elif kind == "spot":
+        # dark corrosion pits: 1-3 round spots, at least ~1.5 mm across
+        w = np.zeros((n, n), np.float32)
+        cand = _interior(alpha, res, SPOT_RADIUS[1] * 0.8)
+        for _ in range(rng.integers(1, 4)):
+            r0, c0 = cand[rng.integers(len(cand))]
+            w = np.maximum(w, _blob((n, n), r0, c0, rng.uniform(*SPOT_RADIUS) / res, rng, (0.75, 1.0), sharp=2.5))
+        w = w[..., None]
+        target = np.array([46.0, 54.0, 70.0], np.float32) * gain
+        return clean * (1 - 0.9 * w) + target * 0.9 * w
+    elif kind == "scratch":
+        # a gouge through the zinc down to the steel: a dark line, 0.45-0.75 mm wide, with a bright burr
+        w = np.zeros((n, n), np.float32)
+        burr = np.zeros((n, n), np.float32)
+        cand = _interior(alpha, res, 0.25 * R)
+        for _ in range(rng.integers(1, 3)):
+            r0, c0 = cand[rng.integers(len(cand))]
+            a = rng.uniform(0, np.pi)
+            half = rng.uniform(0.25, 0.45) * part.size / res
+            p0 = (int(round(c0 - half * np.cos(a))), int(round(r0 - half * np.sin(a))))
+            p1 = (int(round(c0 + half * np.cos(a))), int(round(r0 + half * np.sin(a))))
+            width = max(2, int(round(rng.uniform(*SCRATCH_WIDTH) / res)))
+            line = np.zeros((n, n), np.float32)
+            cv2.line(line, p0, p1, 1.0, width, cv2.LINE_AA)
+            edge = np.zeros((n, n), np.float32)
+            cv2.line(edge, p0, p1, 1.0, width + 2 * max(1, width // 3), cv2.LINE_AA)
+            w = np.maximum(w, line)
+            burr = np.maximum(burr, edge)
+        w = cv2.GaussianBlur(w, (0, 0), 0.6)[..., None]
+        burr = np.clip(burr - w[..., 0], 0, 1)[..., None]
+        out = clean * (1 - 0.35 * burr) + 250.0 * 0.35 * burr
+        target = np.array([78.0, 80.0, 84.0], np.float32) * gain
+        return out * (1 - 0.85 * w) + target * 0.85 * w
+    elif kind == "stain":
+        # a brownish, irregular discolouration
+        w = _patch_mask(rng, alpha, res, rng.uniform(0.35, 0.6) * R, blotchy=True, sharpness=3.0)[..., None]
+        target = np.array([58.0, 92.0, 118.0], np.float32) * gain
+        return clean * (1 - 0.7 * w) + target * 0.7 * w
     else:  # pragma: no cover - guarded by the caller
         raise InputError(f"unknown defect {kind!r}")
     return clean * (1 - w) + target * w
 
 
 def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.241e-3, seed=None,
-                  gloss=(0.25, 0.9), supersample=2):
+                  gloss=(0.25, 0.9), supersample=2, style="calibrated"):
     """One 90x90 BGR crop of a zinc-plated part, good or with a defect of a given severity.
 
     Parameters
@@ -142,6 +236,11 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
         Seeds pose, size, lighting, gloss, plating texture and the defect's shape.
     gloss : (lo, hi)
         Range of the highlight strength of the plating (varied gloss).
+    style : {"calibrated", "worktable"}
+        "calibrated" (default): labkit's own defects, sized and contrasted so each kind survives
+        the autoencoder's 28x28 greyscale input; "worktable": spots, scratches and stains drawn
+        by the vision renderer (:mod:`labkit.vision.parts`, thin scratches, small spots), as on
+        the sorting demo's worktable (matte and white rust are labkit's in both styles).
 
     Returns
     -------
@@ -160,6 +259,8 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
         raise InputError(f"kind must be one of {KINDS}; got {kind!r}")
     if defect is not None and defect not in DEFECT_KINDS:
         raise InputError(f"defect must be None or one of {DEFECT_KINDS}; got {defect!r}")
+    if style not in STYLES:
+        raise InputError(f"style must be one of {STYLES}; got {style!r}")
     if not (np.isfinite(severity) and 0 <= severity <= 1):
         raise InputError(f"severity must be in [0, 1]; got {severity!r}")
     size_px = int(size_px)
@@ -179,7 +280,7 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     part = Part(kind, (0.0, 0.0), ang, psize, None, part_seed, gl)
     bgr, alpha, half = part_sprite(part, res, light, gain)
     if defect is not None and severity > 0:
-        if defect in _VISION_DEFECTS:
+        if style == "worktable" and defect in _VISION_DEFECTS:
             import dataclasses
             bad, _, _ = part_sprite(dataclasses.replace(part, defect=defect), res, light, gain)
         else:
@@ -217,7 +318,8 @@ def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
 
 
 def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size_px=90, defects=DEFECT_KINDS,
-                       severity=(0.6, 1.0), kinds=("disc", "bracket"), gloss=(0.25, 0.9), seed=0, progress_bar=None):
+                       severity=(0.6, 1.0), kinds=("disc", "bracket"), gloss=(0.25, 0.9), seed=0, progress_bar=None,
+                       style="calibrated"):
     """Seed 002's data set, rendered: ``n_good`` + ``n_defective`` parts, each in every rotation.
 
     Defaults give the paper's 307 + 307 parts x 4 rotations = 2456 images of 90x90 px.
@@ -230,6 +332,8 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
         Defect severity range (uniform); lower values make the task harder.
     seed : int
         Same seed, same images.
+    style : {"calibrated", "worktable"}
+        How spots, scratches and stains are drawn (:func:`render_sample`).
 
     Returns
     -------
@@ -244,6 +348,8 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
     if bad or (n_defective and not defects):
         raise InputError(f"defects must be a non-empty subset of {DEFECT_KINDS}; got {defects!r}")
     lo, hi = (float(severity), float(severity)) if np.isscalar(severity) else map(float, severity)
+    if style not in STYLES:
+        raise InputError(f"style must be one of {STYLES}; got {style!r}")
     if not (0 < lo <= hi <= 1):
         raise InputError(f"severity must be a value or range inside (0, 1]; got {severity!r}")
     rng = np.random.default_rng(seed)
@@ -257,7 +363,8 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
     names = np.empty(n, dtype=object)
     for i in progress(range(n), desc="rendering parts", enabled=progress_bar):
         d = defects[dkind[i]] if labels[i] else None
-        images[i] = render_sample(kinds[kind[i]], d, sev[i] if d else 0.0, size_px, seed=int(seeds[i]), gloss=gloss)
+        images[i] = render_sample(kinds[kind[i]], d, sev[i] if d else 0.0, size_px, seed=int(seeds[i]), gloss=gloss,
+                                  style=style)
         names[i] = d or ""
     ds = PartsDataset(images, labels, np.arange(n, dtype=np.int64), np.zeros(n, np.int64), names.astype(str),
                       np.where(labels == 1, sev, 0.0))
