@@ -185,11 +185,26 @@ class ConvAutoencoder:
         _, R, _ = self._forward(X)
         return np.clip(R[:, 0] * self.std_ + self.mean_, 0, 1)
 
-    def reconstruction_error(self, X):
-        """Per-image mean squared error (N,), standardised units (the training loss per image)."""
+    def error_map(self, X):
+        """Per-pixel squared reconstruction error (N, size, size), standardised units."""
         G, R, _ = self._forward(X)
         S = (G - self.mean_) / self.std_
-        return ((R - S) ** 2).reshape(len(G), -1).mean(axis=1)
+        return (R - S)[:, 0] ** 2
+
+    def reconstruction_error(self, X, reduce="mean"):
+        """Per-image reconstruction error (N,), standardised units.
+
+        ``reduce="mean"``: the mean squared error (the training loss per image); ``"local"``: the
+        largest mean squared error over any 3x3 pixel window -- a small defect (a spot, a
+        scratch) changes a few of the 784 pixels, which the mean dilutes and the window does not.
+        """
+        E = self.error_map(X)
+        if reduce == "mean":
+            return E.reshape(len(E), -1).mean(axis=1)
+        if reduce == "local":
+            import cv2
+            return np.array([cv2.blur(e, (3, 3), borderType=cv2.BORDER_REPLICATE).max() for e in E])
+        raise InputError(f"reduce must be 'mean' or 'local'; got {reduce!r}")
 
     def score_samples(self, X):
         """Normality score (N,): minus the reconstruction error (scikit-learn's convention: lower = more abnormal)."""

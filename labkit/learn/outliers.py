@@ -35,18 +35,28 @@ def _as_matrix(Z, name="Z"):
     return a
 
 
-def radius_rule(E, good):
+def radius_rule(E, good, reference="good"):
     """Seed 002's one-cluster rule on an embedding ``E`` (n, d) given the known-good points ``good`` (mask or indices).
 
     Returns ``(labels, centre, r_lim, distances)``: centre = mean of the good points (k-means, k = 1),
     r_lim = their mean distance to it, label 1 where the distance exceeds r_lim.
+
+    ``reference="all"`` is a labelled *variant*, not the paper's wording: centre and r_lim from
+    every point of ``E`` (k-means with k = 1 on the whole embedding; t-SNE centres its output,
+    which fits the paper's centre "near zero"). The defective points spread around the good
+    cluster raise the mean distance, so most good points fall inside -- the only reading found
+    under which a recall of 0.96 for the good class is plausible. The literal rule (default)
+    rejects every good point beyond the good points' *mean* distance: about half of them.
     """
     E = _as_matrix(E, "E")
     g = E[np.asarray(good)]
     if len(g) == 0:
         raise InputError("the radius rule needs at least one known-good point")
-    centre = g.mean(axis=0)
-    r_lim = float(np.linalg.norm(g - centre, axis=1).mean())
+    if reference not in ("good", "all"):
+        raise InputError(f"reference must be 'good' (the paper) or 'all' (variant); got {reference!r}")
+    ref = g if reference == "good" else E
+    centre = ref.mean(axis=0)
+    r_lim = float(np.linalg.norm(ref - centre, axis=1).mean())
     d = np.linalg.norm(E - centre, axis=1)
     return (d > r_lim).astype(np.int64), centre, r_lim, d
 
@@ -60,6 +70,8 @@ class TSNERadiusRule:
     perplexity : float
     seed : int (t-SNE's random start)
     max_iter : int (t-SNE iterations; 500 is plenty for a few hundred points)
+    reference : "good" (the paper: centre and r_lim of the known-good points) or "all" (a variant:
+        of every embedded point; see :func:`radius_rule`)
 
     ``fit(Z, y=None, good=None, known_good=None)`` embeds ``Z`` (n, d):
 
@@ -71,7 +83,8 @@ class TSNERadiusRule:
     ``predict(Z)`` only accepts the fitted Z (anything else raises: t-SNE cannot embed a new part).
     """
 
-    def __init__(self, n_components=3, perplexity=30.0, seed=0, max_iter=500):
+    def __init__(self, n_components=3, perplexity=30.0, seed=0, max_iter=500, reference="good"):
+        self.reference = reference
         self.n_components = n_components
         self.perplexity = perplexity
         self.seed = seed
@@ -98,7 +111,7 @@ class TSNERadiusRule:
         perp = min(float(self.perplexity), (len(A) - 1) / 3.0)
         E = TSNE(n_components=self.n_components, perplexity=perp, init="pca", random_state=self.seed,
                  max_iter=int(self.max_iter), method="barnes_hut" if self.n_components < 4 else "exact").fit_transform(A)
-        labels, self.centre_, self.r_lim_, d = radius_rule(E, mask)
+        labels, self.centre_, self.r_lim_, d = radius_rule(E, mask, self.reference)
         self.embedding_, self.distances_, self.labels_ = E[:len(Z)], d[:len(Z)], labels[:len(Z)]
         self.known_embedding_ = E[len(Z):] if known_good is not None else None
         self._fitted_on = Z
@@ -181,16 +194,19 @@ class ReconstructionDetector(_Threshold):
     """Reconstruction error of a fitted :class:`~labkit.learn.ConvAutoencoder`, thresholded on validation parts.
 
     ``fit(X_val, y=None)`` only sets the threshold (the autoencoder is trained already, on the
-    training parts); ``predict(X)`` takes images.
+    training parts); ``predict(X)`` takes images. ``reduce``: "mean" (the image's mean squared
+    error) or "local" (the worst 3x3 pixel window; see
+    :meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`).
     """
 
-    def __init__(self, autoencoder, quantile=0.975):
+    def __init__(self, autoencoder, quantile=0.975, reduce="mean"):
         super().__init__(quantile)
         self.autoencoder = autoencoder
+        self.reduce = reduce
 
     def fit(self, X_val, y=None):
         self._set_threshold(self.anomaly_score(X_val))
         return self
 
     def anomaly_score(self, X):
-        return self.autoencoder.reconstruction_error(X)
+        return self.autoencoder.reconstruction_error(X, reduce=self.reduce)
