@@ -9,10 +9,12 @@ seed 002's pick-and-place loop (Fig A.1): good parts into the green tray, defect
 the blue. A kinematic twin (:class:`labkit.vision.SimScara`) moves the parts in the scene so
 a second frame can check the table is empty and every part lies in its tray.
 
-The classifier is trained on the fly (seeded, a few seconds on two cores): a small Fig 16
-CNN on rendered crops of the renderer's own defect kinds, exported to ONNX and run through
-OpenCV's dnn -- the path the Pi takes. With ``model=`` an exported ``.onnx`` classifier (or
-any object with ``predict``) is used instead, and torch is not needed.
+The classifier is, by default, the small Fig 16 CNN shipped in the package
+(``labkit/learn/data/defect_cnn.onnx``, made by ``tools/train_shipped_model.py``; see
+:data:`SHIPPED_MODEL`), run through OpenCV's dnn -- the path the Pi takes -- so the demo needs
+no torch and never imports it. ``train=True`` trains the same network on the fly instead
+(seeded, needs torch; :func:`train_demo_classifier`), exports it to ONNX and runs that. With
+``model=`` an exported ``.onnx`` classifier (or any object with ``predict``) is used.
 """
 
 import tempfile
@@ -24,7 +26,10 @@ import numpy as np
 
 from labkit.errors import LabkitError
 
-__all__ = ["SortingSummary", "run_sorting_demo", "train_demo_classifier"]
+__all__ = ["SortingSummary", "run_sorting_demo", "train_demo_classifier", "SHIPPED_MODEL"]
+
+#: the packaged demo classifier (tools/train_shipped_model.py writes it and its .json sidecar)
+SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "defect_cnn.onnx"
 
 GOOD, DEFECTIVE = 0, 1
 
@@ -69,20 +74,25 @@ class SortingSummary:
         return self.table()
 
 
-def train_demo_classifier(seed=0, n_parts=100, epochs=6, progress=None):
+#: the demo classifier's data: the worktable's own defects (the vision renderer's), strong
+DEMO_DATA = dict(defects=("spot", "scratch", "stain"), severity=(0.8, 1.0), gloss=(0.3, 0.8), style="worktable")
+
+
+def train_demo_classifier(seed=0, n_parts=100, epochs=6, progress=None, return_data=False):
     """A small Fig 16 CNN for the worktable's defects (spot, scratch, stain), seeded; a few seconds on 2 cores.
 
-    Trains on ``n_parts`` good + ``n_parts`` defective rendered crops, each in 4 rotations,
-    with a grouped validation split for early stopping. Returns the fitted :class:`DefectCNN`.
+    Trains on ``n_parts`` good + ``n_parts`` defective rendered crops (:data:`DEMO_DATA`, data
+    seed ``seed + 1000``), each in 4 rotations, with a grouped 80/20 validation split for early
+    stopping. Returns the fitted :class:`DefectCNN` (and ``(train, val)`` with ``return_data``).
     """
     from labkit.learn.cnn import DefectCNN
     from labkit.learn.data import make_parts_dataset, split_dataset
 
-    ds = make_parts_dataset(n_parts, n_parts, defects=("spot", "scratch", "stain"), severity=(0.8, 1.0),
-                            gloss=(0.3, 0.8), seed=seed + 1000, progress_bar=False)
+    ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
     tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
-    return DefectCNN(filters=(4, 8), max_epochs=epochs, patience=2, seed=seed, progress=progress).fit(
+    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, patience=2, seed=seed, progress=progress).fit(
         tr.images, tr.labels, validation_data=(va.images, va.labels))
+    return (cnn, (tr, va)) if return_data else cnn
 
 
 class _Both:
@@ -122,7 +132,8 @@ def _config_path():
     raise LabkitError("hardware/parallel_scara.toml not found (run from the labkit repository)")
 
 
-def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None):
+def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,
+                     train=False):
     """Sort the parts of a synthetic worktable into a good and a defective tray; return a :class:`SortingSummary`.
 
     Parameters
@@ -133,7 +144,10 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         Write a self-contained HTML replay (labkit.viz) of the robot's moves over the camera frame.
     n_parts, defect_rate : the worktable (:func:`labkit.vision.worktable`)
     model : path to an exported ``.onnx`` classifier, or an object with ``predict(crops)``;
-        default: :func:`train_demo_classifier` (needs torch), exported to ONNX and run by OpenCV.
+        default: the shipped :data:`SHIPPED_MODEL`, run by OpenCV's dnn (no torch).
+    train : bool
+        With ``model=None``: train :func:`train_demo_classifier` (seeded with ``seed``, needs
+        torch) and run its ONNX export instead of the shipped model.
     robot_config : path of the robot TOML (default ``hardware/parallel_scara.toml``)
     """
     from labkit.hardware import load_robot
@@ -155,7 +169,12 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
 
     t0 = time.perf_counter()
     tmp = None
-    if model is None:
+    if model is None and not train:
+        if not SHIPPED_MODEL.is_file():
+            raise LabkitError(f"the shipped classifier {SHIPPED_MODEL} is missing; run tools/train_shipped_model.py "
+                              "or pass train=True (needs torch)")
+        clf = OnnxClassifier(SHIPPED_MODEL)
+    elif model is None:
         cnn = train_demo_classifier(seed, progress=progress)
         tmp = tempfile.TemporaryDirectory()
         clf = OnnxClassifier(cnn.to_onnx(Path(tmp.name) / "demo_cnn.onnx"))

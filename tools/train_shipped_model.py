@@ -1,0 +1,109 @@
+"""Train and export the demo classifier shipped in the package: ``labkit/learn/data/defect_cnn.onnx``.
+
+    .venv/bin/python tools/train_shipped_model.py            # writes the model and its .json sidecar
+    .venv/bin/python tools/train_shipped_model.py --check    # retrain in memory, compare with the file
+
+The model is :func:`labkit.learn.sorting.train_demo_classifier` with its defaults scaled up a
+little: a Fig 16 CNN with 4 and 8 filters (the mean image of its training set baked in), on
+2 torch threads, deterministic.
+
+Data set (``labkit.learn.sorting.DEMO_DATA``): ``make_parts_dataset(N_PARTS, N_PARTS,
+defects=("spot", "scratch", "stain"), severity=(0.8, 1.0), gloss=(0.3, 0.8),
+style="worktable", seed=SEED + 1000)`` -- the vision renderer's own defects, as the sorting
+demo's worktable draws them -- x 4 rotations, grouped 80/20 train/validation split
+(``split_dataset(ds, (0.8, 0.2, 0.0), seed=SEED)``); early stopping on the validation split.
+
+Parameters: SEED = 0, N_PARTS = 300, EPOCHS = 25 (patience 2).
+
+What it printed (torch 2.13 CPU, 2 threads; the run that made the shipped file)::
+
+    train 1920 / validation 480 images, 9 epochs (best 7), 13 s on 2 threads
+    validation (defective positive): precision 0.941, recall 0.925, F1 0.933, accuracy 0.933
+    sorting demo, worktable seeds [0, 1, 2, 3, 4]: 39/40 parts classified correctly
+    labkit/learn/data/defect_cnn.onnx: 129 kB
+
+The run is deterministic on the same torch build, so ``--check`` reproduces the file's outputs.
+"""
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+SEED, N_PARTS, EPOCHS = 0, 300, 25
+
+RESULT = """
+train 1920 / validation 480 images, 9 epochs (best 7), 13 s on 2 threads
+validation (defective positive): precision 0.941, recall 0.925, F1 0.933, accuracy 0.933
+sorting demo, worktable seeds [0, 1, 2, 3, 4]: 39/40 parts classified correctly
+labkit/learn/data/defect_cnn.onnx: 129 kB
+"""
+
+
+def train():
+    import torch
+
+    from labkit import learn as L
+    from labkit.learn.sorting import train_demo_classifier
+
+    torch.set_num_threads(2)
+    t0 = time.perf_counter()
+    cnn, (tr, va) = train_demo_classifier(SEED, n_parts=N_PARTS, epochs=EPOCHS, progress=False, return_data=True)
+    secs = time.perf_counter() - t0
+    p = cnn.predict(va.images)
+    P, R, F = L.precision_recall_f1(va.labels, p, pos_label=1)
+    acc = float(np.mean(p == va.labels))
+    lines = [f"train {len(tr)} / validation {len(va)} images, {len(cnn.history_)} epochs (best {cnn.best_epoch_}), "
+             f"{secs:.0f} s on 2 threads",
+             f"validation (defective positive): precision {P:.3f}, recall {R:.3f}, F1 {F:.3f}, accuracy {acc:.3f}"]
+    return cnn, lines
+
+
+def demo_check(path, seeds=range(5)):
+    from labkit.learn.sorting import run_sorting_demo
+
+    ok = tot = 0
+    for s in seeds:
+        r = run_sorting_demo(seed=s, model=path)
+        ok, tot = ok + r.correct, tot + r.classified
+    return f"sorting demo, worktable seeds {list(seeds)}: {ok}/{tot} parts classified correctly"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--check", action="store_true", help="retrain and compare with the shipped file")
+    ap.add_argument("--out", default=str(ROOT / "labkit" / "learn" / "data" / "defect_cnn.onnx"))
+    a = ap.parse_args(argv)
+    cnn, lines = train()
+    out = Path(a.out)
+    if a.check:
+        import tempfile
+
+        from labkit.learn import OnnxClassifier
+        from labkit.learn.data import make_parts_dataset
+        with tempfile.TemporaryDirectory() as d:
+            fresh = OnnxClassifier(cnn.to_onnx(Path(d) / "m.onnx"))
+            X = make_parts_dataset(8, 8, seed=99, progress_bar=False).images
+            diff = float(np.abs(fresh.predict_proba(X) - OnnxClassifier(out).predict_proba(X)).max())
+        print("\n".join(lines))
+        print(f"max |p_retrained - p_shipped| = {diff:.1e}")
+        return 0 if diff < 1e-4 else 1
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cnn.to_onnx(out)
+    meta = json.loads(Path(str(out) + ".json").read_text())
+    meta["made_by"] = f"tools/train_shipped_model.py (SEED={SEED}, N_PARTS={N_PARTS}, EPOCHS={EPOCHS})"
+    Path(str(out) + ".json").write_text(json.dumps(meta, indent=1))
+    lines.append(demo_check(out))
+    lines.append(f"{out.relative_to(ROOT)}: {out.stat().st_size / 1024:.0f} kB")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
