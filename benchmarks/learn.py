@@ -8,9 +8,10 @@ Protocol (seed 002 §4): 307 good + 307 defective parts x 4 rotations = 2456 ima
 rotations), CNN of Fig 16 with early stopping on the validation split, autoencoder of Fig 18
 on the good training / validation parts (740/244), tested on the 488 test images. For the
 autoencoder: the t-SNE radius rule as the paper applies it (t-SNE of the test latents,
-centre and r_lim from the known good test points), the same rule with the centre from
-labelled *training* parts (no test labels), and two inductive detectors with the threshold
-at the 97.5 % quantile of the validation scores. P/R/F1 with "good" as the positive class
+centre and r_lim from the known good test points), a labelled variant with centre and r_lim
+from all test points, the same rule with the centre from labelled *training* parts (no test
+labels), and three inductive detectors (latent distance, mean and local reconstruction error)
+with the threshold at the 97.5 % quantile of the validation scores. P/R/F1 with "good" as the positive class
 (the only reading under which the paper's P = 1.00 is possible for the radius rule) and with
 "defective" positive. Torch runs on 2 threads.
 """
@@ -63,12 +64,16 @@ def run(seeds, fast=False):
         Zte, Ztr, Zva = ae.transform(te.images), ae.transform(g.images), ae.transform(v.images)
         rule = L.TSNERadiusRule(seed=seed).fit(Zte, good=te.labels == 0)
         add("AE t-SNE rule", te.labels, rule.labels_)
+        add("AE t-SNE rule, variant: r_lim of all pts", te.labels,
+            L.radius_rule(rule.embedding_, te.labels == 0, reference="all")[0])
         rule2 = L.TSNERadiusRule(seed=seed).fit(Zte, known_good=Ztr)
         add("AE t-SNE rule, train centre", te.labels, rule2.labels_)
         add("AE latent distance (inductive)", te.labels,
             L.LatentDistanceDetector().fit(Ztr, Z_val=Zva).predict(Zte))
         add("AE reconstruction error (inductive)", te.labels,
             L.ReconstructionDetector(ae).fit(v.images).predict(te.images))
+        add("AE local recon. error 3x3 (inductive)", te.labels,
+            L.ReconstructionDetector(ae, reduce="local").fit(v.images).predict(te.images))
         if seed == seeds[0]:
             infer = _inference(cnn, te.images)
     return rows, times, infer
@@ -106,7 +111,7 @@ def _fmt(vals):
 
 def report(rows, times, infer, seeds):
     print(f"\nseed 002 §4 on rendered parts, {len(seeds)} training seed(s) {list(seeds)}: mean ± std over seeds\n")
-    head = f"{'method':<38} {'positive':<10} {'precision':>15} {'recall':>15} {'F1':>15}   paper P/R/F1"
+    head = f"{'method':<42} {'positive':<10} {'precision':>15} {'recall':>15} {'F1':>15}   paper P/R/F1"
     print(head)
     print("-" * len(head))
     for name, res in rows.items():
@@ -114,9 +119,15 @@ def report(rows, times, infer, seeds):
             P, R, F = zip(*[r[k] for r in res])
             paper = PAPER.get(name)
             ptxt = "/".join(f"{x:.2f}" for x in paper) if paper else ""
-            print(f"{name if k == 0 else '':<38} {pos:<10} {_fmt(P):>15} {_fmt(R):>15} {_fmt(F):>15}   {ptxt if k == 0 else ''}")
+            print(f"{name if k == 0 else '':<42} {pos:<10} {_fmt(P):>15} {_fmt(R):>15} {_fmt(F):>15}   {ptxt if k == 0 else ''}")
     print("\ntraining time on 2 threads (s):  CNN " + _fmt(times["CNN"]) + " (target < 60),  autoencoder "
           + _fmt(times["AE"]) + " (target < 60)")
+    print("\nAE t-SNE rule: seed 002's rule as stated (r_lim = mean distance of the good test points to their centre);"
+          "\n  by construction it rejects every good point beyond the mean distance (~half of them), so good-class recall"
+          "\n  stays near 0.5 whatever the autoencoder learns; the paper's 0.96 cannot come from this rule read literally."
+          "\nvariant (labelled, not the paper's wording): centre and r_lim from all test points (k-means, k = 1, on the"
+          "\n  whole embedding); the defective points raise r_lim, so most good points fall inside."
+          "\ninductive detectors: threshold = 97.5 % quantile of the good validation parts' scores; usable on one new part.")
     if infer:
         print(f"inference, one 90x90 crop:  torch {infer['torch_ms']:.2f} ms,  ONNX via OpenCV dnn "
               f"{infer['opencv_ms']:.2f} ms;  max |p_cv - p_torch| {infer['max_diff']:.1e} (target < 1e-4)")

@@ -67,7 +67,7 @@ def tutorial_08():
     The parts are rendered, not photographed: zinc-plated washers and brackets on the grey table,
     with varied size, pose, exposure, highlight direction and gloss. A defective part carries one
     of five defects — a dull (matte) patch where the plating lost its gloss, powdery white rust,
-    dark corrosion spots, scratches, a yellowish stain — at a *severity* between 0.6 and 1
+    dark corrosion spots, scratches down to the steel, a brownish stain — at a *severity* between 0.6 and 1
     (0 would be the clean part). Row by row: severity 0.6, 0.8, 1.0.
     ''')
     b.code(r'''
