@@ -182,7 +182,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         clf = OnnxClassifier(model)
     else:
         clf = model
-    out.seconds["training"] = time.perf_counter() - t0
+    out.seconds["training" if (model is None and train) else "model"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     if len(crops):
         proba = clf.predict_proba(crops)[:, 1] if hasattr(clf, "predict_proba") else clf.predict(crops).astype(float)
