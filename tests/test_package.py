@@ -17,6 +17,16 @@ def test_import_labkit_stays_light():
     assert out.stdout.strip() == "", f"import labkit pulled in: {out.stdout}"
 
 
+def test_every_subpackage_imports_light():
+    # the robot runtime on a Pi Zero 2W imports these; heavy libraries load only inside the functions that use them
+    code = ("import sys, labkit.kinematics, labkit.robots, labkit.hardware, labkit.vision, labkit.learn, "
+            "labkit.motion, labkit.skills, labkit.viz, labkit.grading; "
+            "print(' '.join(m for m in ('torch', 'matplotlib', 'meshcat', 'control', 'sklearn', 'pocketsphinx', "
+            "'ipywidgets', 'nbclient', 'onnx') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "", f"importing labkit's packages pulled in: {out.stdout}"
+
+
 def test_cli_version_and_help():
     v = subprocess.run([sys.executable, "-m", "labkit", "--version"], capture_output=True, text=True)
     assert v.returncode == 0 and labkit.__version__ in v.stdout
