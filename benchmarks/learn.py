@@ -54,7 +54,7 @@ def run(seeds, fast=False):
         rows.setdefault(name, []).append((_prf(y, p, 0), _prf(y, p, 1)))
 
     for seed in seeds:
-        cnn = L.DefectCNN(seed=seed, progress=False, max_epochs=8 if fast else 25)
+        cnn = L.DefectCNN(seed=seed, progress=False, **({"max_epochs": 8} if fast else {}))
         cnn.fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
         times["CNN"].append(cnn.fit_seconds_)
         add("CNN", te.labels, cnn.predict(te.images))

@@ -63,6 +63,9 @@ class DefectCNN:
         Filters of the two convolution blocks.
     lr, batch_size : Adam learning rate and mini-batch size.
     max_epochs, patience : early stopping on the validation split (``fit(..., validation_data=)``).
+        Defaults (lr 1e-3, 40 epochs, patience 8) were chosen on the validation split of the
+        default data set (F1 0.964 / 0.969 for seeds 0 / 1, against 0.940 with lr 3e-3, 25, 5);
+        the test split was not looked at.
     seed : int
         Seeds initial weights and batch order; same seed, same data -> same predictions.
     threads : int
@@ -77,7 +80,7 @@ class DefectCNN:
     best_epoch_, fit_seconds_, classes_ (array([0, 1])), input_shape_ (H, W, 3)
     """
 
-    def __init__(self, filters=(8, 16), lr=3e-3, batch_size=32, max_epochs=25, patience=5, seed=0, threads=2,
+    def __init__(self, filters=(8, 16), lr=1e-3, batch_size=32, max_epochs=40, patience=8, seed=0, threads=2,
                  progress=None):
         self.filters = filters
         self.lr = lr
