@@ -131,3 +131,13 @@ def as_labels(y, n, name="y"):
     if a.dtype.kind not in "uib" or not np.isin(a, (0, 1)).all():
         raise InputError(f"{name} must hold 0 (good) and 1 (defective); got values {np.unique(a)[:5]}")
     return a.astype(np.int64)
+
+
+def set_params(estimator, params):
+    """scikit-learn's ``set_params`` for labkit's estimators: only names ``get_params`` knows."""
+    allowed = estimator.get_params()
+    for k, v in params.items():
+        if k not in allowed:
+            raise InputError(f"{type(estimator).__name__} has no parameter {k!r}; allowed: {', '.join(allowed)}")
+        setattr(estimator, k, v)
+    return estimator

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from labkit.errors import InputError
-from labkit.learn._common import as_images, require_torch, torch_seeded
+from labkit.learn._common import as_images, require_torch, set_params, torch_seeded
 from labkit.learn.data import to_gray
 
 __all__ = ["ConvAutoencoder", "build_autoencoder"]
@@ -110,11 +110,7 @@ class ConvAutoencoder:
                                               "max_epochs", "patience", "seed", "threads", "progress")}
 
     def set_params(self, **params):
-        for k, v in params.items():
-            if k not in self.get_params():
-                raise InputError(f"ConvAutoencoder has no parameter {k!r}")
-            setattr(self, k, v)
-        return self
+        return set_params(self, params)
 
     # -- data -----------------------------------------------------------------------
     def prepare(self, X):

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from labkit.errors import InputError
-from labkit.learn._common import as_images, as_labels, require_torch, torch_seeded
+from labkit.learn._common import as_images, as_labels, require_torch, set_params, torch_seeded
 from labkit.learn.data import ZeroCentre
 
 __all__ = ["DefectCNN", "build_cnn"]
@@ -100,11 +100,7 @@ class DefectCNN:
                                               "threads", "progress")}
 
     def set_params(self, **params):
-        for k, v in params.items():
-            if k not in self.get_params():
-                raise InputError(f"DefectCNN has no parameter {k!r}")
-            setattr(self, k, v)
-        return self
+        return set_params(self, params)
 
     def fit(self, X, y, validation_data=None):
         """Train on BGR images ``X`` (N, H, W, 3) uint8 with labels ``y`` (0 good, 1 defective).
