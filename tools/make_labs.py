@@ -2349,13 +2349,18 @@ def _dumps(nb):
     return text if text.endswith("\n") else text + "\n"
 
 
-def main(argv):
-    out = {path: _dumps(nb) for path, nb in build_all().items()}
+def write_or_check(labs, argv, script):
+    """The generators' command line: write ``{relative path: function}`` (returning a Builder or a
+    notebook) into the
+    repository (or into the folder ``argv[0]``), or with ``--check`` exit 1 naming every
+    committed notebook that differs from what the builder writes."""
+    built = {path: fn() for path, fn in labs.items()}  # a Builder, or a finished notebook
+    out = {path: _dumps(b.notebook() if hasattr(b, "notebook") else b) for path, b in built.items()}
     if argv and argv[0] == "--check":
         stale = [p for p, text in out.items()
                  if not (ROOT / p).exists() or (ROOT / p).read_text(encoding="utf-8") != text]
         for p in stale:
-            print(f"out of date: {p} (run python tools/make_labs.py)")
+            print(f"out of date: {p} (run python tools/{script})")
         return 1 if stale else 0
     base = Path(argv[0]) if argv else ROOT
     for p, text in out.items():
@@ -2364,6 +2369,10 @@ def main(argv):
         dest.write_text(text, encoding="utf-8")
         print(f"wrote {dest}")
     return 0
+
+
+def main(argv):
+    return write_or_check(LABS, argv, "make_labs.py")
 
 
 if __name__ == "__main__":

@@ -903,17 +903,7 @@ LABS = {
 
 
 def main(argv):
-    out = {path: _dumps(fn().notebook()) for path, fn in LABS.items()}
-    if argv and argv[0] == "--check":
-        stale = [p for p, text in out.items()
-                 if not (ROOT / p).exists() or (ROOT / p).read_text(encoding="utf-8") != text]
-        for p in stale:
-            print(f"out of date: {p} (run python tools/make_learn_labs.py)")
-        return 1 if stale else 0
-    for p, text in out.items():
-        (ROOT / p).write_text(text, encoding="utf-8")
-        print(f"wrote {p}")
-    return 0
+    return _ml.write_or_check(LABS, argv, "make_learn_labs.py")
 
 
 if __name__ == "__main__":

@@ -624,20 +624,8 @@ def lab_12():
 
 
 def main(argv):
-    out = {"notebooks/12_skill_acquisition.ipynb": tutorial_12(), "solutions/lab12_skills.ipynb": lab_12()}
-    bad = []
-    for p, b in out.items():
-        text = _dumps(b.notebook())
-        if "--check" in argv:
-            if not (ROOT / p).exists() or (ROOT / p).read_text(encoding="utf-8") != text:
-                bad.append(p)
-        else:
-            (ROOT / p).write_text(text, encoding="utf-8")
-            print("wrote", ROOT / p)
-    if bad:
-        print("differ from the generator:", bad)
-        return 1
-    return 0
+    labs = {"notebooks/12_skill_acquisition.ipynb": tutorial_12, "solutions/lab12_skills.ipynb": lab_12}
+    return _ml.write_or_check(labs, argv, "make_skills_labs.py")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,6 @@ import os
 import sys
 from pathlib import Path
 
-import nbformat
 
 ROOT = Path(__file__).resolve().parents[1]
 spec = importlib.util.spec_from_file_location("make_labs", ROOT / "tools" / "make_labs.py")
@@ -949,21 +948,7 @@ NOTEBOOKS = {
 
 
 def main(argv):
-    check = "--check" in argv
-    bad = []
-    for rel, fn in NOTEBOOKS.items():
-        nb = fn()
-        path = ROOT / rel
-        text = nbformat.writes(nb) + "\n"
-        if check:
-            if not path.exists() or path.read_text() != text:
-                bad.append(rel)
-        else:
-            path.write_text(text)
-    if bad:
-        print("differ:", bad)
-        return 1
-    return 0
+    return ml.write_or_check(NOTEBOOKS, argv, "make_vision_labs.py")
 
 
 if __name__ == "__main__":
