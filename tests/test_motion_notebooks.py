@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("nbformat")
 pytest.importorskip("nbclient")
-from test_notebooks import _errors, _execute, _read, _replace_solution  # noqa: E402
+from test_notebooks import assert_wrong_answer_fails  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -46,15 +46,4 @@ MUTATIONS = [
 
 @pytest.mark.parametrize("lab, answer_id, body, test_id", MUTATIONS, ids=[m[3] for m in MUTATIONS])
 def test_a_wrong_answer_loses_points(lab, answer_id, body, test_id):
-    path = ROOT / "solutions" / lab
-    nb = _read(path)
-    gid = [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
-    a, t = gid.index(answer_id), gid.index(test_id)
-    nb.cells[a].source = _replace_solution(nb.cells[a].source, body)
-    nb.cells = nb.cells[: t + 1]
-    _execute(nb, path, allow_errors=True)
-    before = [i for i in range(a + 1) if _errors(nb.cells[i])]
-    assert not before, f"cells {before} failed before the test cell: the mutation itself is broken"
-    errs = _errors(nb.cells[t])
-    assert errs, f"{test_id} passed although {answer_id} was replaced by a wrong implementation"
-    assert errs[0]["ename"] == "AssertionError", f"{test_id} failed with {errs[0]['ename']}"
+    assert_wrong_answer_fails(ROOT / "solutions" / lab, answer_id, body, test_id)

@@ -184,12 +184,9 @@ def _replace_solution(src, body):
     return "\n".join(lines[:b] + new + lines[e + 1:])
 
 
-@pytest.mark.parametrize("lab", sorted(MUTATIONS))
-def test_a_wrong_answer_loses_points(lab):
-    path = ROOT / "solutions" / lab
-    if not path.exists():
-        pytest.skip(f"{lab} not written yet")
-    answer_id, body, test_id = MUTATIONS[lab]
+def assert_wrong_answer_fails(path, answer_id, body, test_id, failures=("AssertionError",)):
+    """Replace answer cell ``answer_id``'s solution by ``body``, run the lab up to test cell ``test_id``:
+    nothing before may fail, and the test must fail with one of ``failures`` (a failed check)."""
     nb = _read(path)
     gid = [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
     a, t = gid.index(answer_id), gid.index(test_id)
@@ -201,7 +198,15 @@ def test_a_wrong_answer_loses_points(lab):
     assert not before, f"cells {before} failed before the test cell: the mutation itself is broken"
     errs = _errors(nb.cells[t])
     assert errs, f"{test_id} passed although {answer_id} was replaced by a wrong implementation"
-    assert errs[0]["ename"] == "AssertionError", f"{test_id} failed with {errs[0]['ename']}, not a failed check"
+    assert errs[0]["ename"] in failures, f"{test_id} failed with {errs[0]['ename']}, not a failed check"
+
+
+@pytest.mark.parametrize("lab", sorted(MUTATIONS))
+def test_a_wrong_answer_loses_points(lab):
+    path = ROOT / "solutions" / lab
+    if not path.exists():
+        pytest.skip(f"{lab} not written yet")
+    assert_wrong_answer_fails(path, *MUTATIONS[lab])
 
 
 # -- generated, not hand-edited ---------------------------------------------------------------

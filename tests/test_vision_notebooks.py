@@ -7,7 +7,6 @@
 - lab07: eqs 4.2-4.3 with the printed sign, (N1 - (n_min + n_max)) / 2.
 """
 
-import textwrap
 from pathlib import Path
 
 import pytest
@@ -15,7 +14,7 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
-from nbclient import NotebookClient  # noqa: E402
+from test_notebooks import assert_wrong_answer_fails  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -37,15 +36,6 @@ MUTATIONS = {
 }
 
 
-def _replace_solution(src, body):
-    lines = src.split("\n")
-    b = next(i for i, line in enumerate(lines) if "### BEGIN SOLUTION" in line)
-    e = next(i for i, line in enumerate(lines) if "### END SOLUTION" in line)
-    indent = lines[b][: len(lines[b]) - len(lines[b].lstrip())]
-    new = textwrap.indent(textwrap.dedent(body).strip("\n"), indent).split("\n")
-    return "\n".join(lines[:b] + new + lines[e + 1:])
-
-
 @pytest.fixture(autouse=True)
 def _headless(monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -53,19 +43,7 @@ def _headless(monkeypatch):
 
 @pytest.mark.parametrize("lab", sorted(MUTATIONS))
 def test_the_paper_slip_loses_points(lab):
-    path = ROOT / "solutions" / lab
-    answer_id, body, test_id = MUTATIONS[lab]
-    nb = nbformat.read(path, as_version=4)
-    gid = [c.metadata.get("nbgrader", {}).get("grade_id") for c in nb.cells]
-    a, t = gid.index(answer_id), gid.index(test_id)
-    nb.cells[a].source = _replace_solution(nb.cells[a].source, body)
-    nb.cells = nb.cells[: t + 1]
-    NotebookClient(nb, timeout=120, kernel_name="python3", allow_errors=True,
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
-    errs = lambda c: [o for o in c.get("outputs", []) if o.get("output_type") == "error"]  # noqa: E731
-    assert not [i for i in range(a + 1) if errs(nb.cells[i])], "the mutation broke a cell before the test"
-    e = errs(nb.cells[t])
-    assert e and e[0]["ename"] == "AssertionError", f"{test_id} did not fail on the slip"
+    assert_wrong_answer_fails(ROOT / "solutions" / lab, *MUTATIONS[lab])
 
 
 def test_labs_carry_10_to_20_points_and_cite_the_papers():
