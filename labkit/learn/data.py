@@ -248,12 +248,10 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
 
     Notes
     -----
-    Composited like :func:`labkit.vision.parts.render_part` (same table, noise and sprite
-    placement), with the defect drawn between the sprite and the compositing.
+    Composited by :func:`labkit.vision.parts.composite_crop`, as :func:`~labkit.vision.parts.render_part`
+    does, with the defect drawn between the sprite and the compositing.
     """
-    import cv2
-
-    from labkit.vision.parts import KINDS, TABLE_BGR, Part, part_sprite
+    from labkit.vision.parts import KINDS, Part, composite_crop, part_sprite
 
     if kind not in KINDS:
         raise InputError(f"kind must be one of {KINDS}; got {kind!r}")
@@ -286,19 +284,7 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
         else:
             bad = _own_defect(defect, bgr, part, alpha, res, light, gain, drng)
         bgr = bgr + np.float32(severity) * (bad - bgr)
-    N = size_px * supersample
-    canvas = np.empty((N, N, 3), np.float32)
-    canvas[:] = TABLE_BGR * gain
-    canvas += rng.standard_normal((N, N, 1)).astype(np.float32) * 1.5
-    n = bgr.shape[0]
-    c0 = N / 2 - n / 2 + offset[0] / res
-    r0 = N / 2 - n / 2 - offset[1] / res
-    M = np.float32([[1, 0, c0], [0, 1, r0]])
-    sb = cv2.warpAffine(np.clip(bgr, 0, 255), M, (N, N), flags=cv2.INTER_LINEAR, borderValue=0)
-    sa = cv2.warpAffine(alpha, M, (N, N), flags=cv2.INTER_LINEAR, borderValue=0)[..., None]
-    canvas = canvas * (1 - sa) + sb * sa
-    out = cv2.resize(canvas, (size_px, size_px), interpolation=cv2.INTER_AREA)
-    return np.clip(out + 0.5, 0, 255).astype(np.uint8)
+    return composite_crop(np.clip(bgr, 0, 255), alpha, size_px, supersample, res, offset, gain, rng)
 
 
 def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):

@@ -200,12 +200,23 @@ def render_part(kind="disc", defect=None, size_px=90, scale=0.241e-3, part_size=
     part = Part(kind, (0.0, 0.0), ang, psize, defect, int(rng.integers(2 ** 31)), gloss)
     res = scale / supersample
     bgr, alpha, half = part_sprite(part, res, light, gain)
+    return composite_crop(bgr, alpha, size_px, supersample, res, offset, gain, rng)
+
+
+def composite_crop(bgr, alpha, size_px, supersample, res, offset, gain, rng):
+    """A part sprite (``bgr``, ``alpha`` from :func:`part_sprite`) on a noisy table, as a
+    ``size_px`` x ``size_px`` BGR uint8 crop rendered ``supersample`` times finer and area-averaged.
+
+    ``res`` is the sprite's metres per (supersampled) pixel; the sprite's centre lands at the
+    crop centre plus ``offset`` (x, y metres); ``gain`` scales the table's brightness.
+    """
+    import cv2
+
     N = size_px * supersample
     canvas = np.empty((N, N, 3), np.float32)
     canvas[:] = TABLE_BGR * gain
     canvas += rng.standard_normal((N, N, 1)).astype(np.float32) * 1.5
     n = bgr.shape[0]
-    # place the sprite so that its centre lands at the crop centre + offset
     c0 = N / 2 - n / 2 + offset[0] / res
     r0 = N / 2 - n / 2 - offset[1] / res
     M = np.float32([[1, 0, c0], [0, 1, r0]])
