@@ -185,7 +185,6 @@ class ParallelScara:
         d = np.linalg.norm(d_vec, axis=-1)
         h2 = self.l2 ** 2 - (d / 2) ** 2
         if (h2 < -1e-15).any() or (d < 1e-12).any():
-            from labkit.errors import UnreachableError
             bad = np.nonzero(((h2 < -1e-15) | (d < 1e-12)).reshape(-1))[0]
             raise UnreachableError(
                 f"{self.name}: motor angles {np.asarray(phi).reshape(-1, 2)[bad[0]].tolist()} rad put the elbows "
@@ -277,6 +276,5 @@ class ParallelScara:
 
 
 def _margin_error(robot, p, what, value, limit):
-    from labkit.errors import UnreachableError
     extra = f" ({value:.3f} rad < {limit:.2f} rad)" if limit else ""
     return UnreachableError(f"{robot}: target {np.round(p, 6).tolist()} m: {what}{extra}")
