@@ -61,48 +61,11 @@ class Link:
 
     def A(self, q):
         """Link transform(s) for joint value(s) ``q``: scalar -> (4, 4), shape (N,) -> (N, 4, 4)."""
+        from labkit.kinematics.chain import Chain  # the chain holds the one vectorised DH/MDH formula
+
         q = np.asarray(q, dtype=float)
-        out = link_transforms(self, q.reshape(-1))
+        out = Chain([self]).link_transforms(q.reshape(-1, 1))[:, 0]
         return out[0] if q.ndim == 0 else out
-
-
-def link_transforms(link, q):
-    """Vectorised link transforms for a 1-D array of joint values ``q`` -> ``(N, 4, 4)``."""
-    if link.revolute:
-        th = q + link.offset
-        d = np.full_like(q, link.d)
-    else:
-        th = np.full_like(q, link.theta)
-        d = q + link.offset
-    ct, st = np.cos(th), np.sin(th)
-    ca, sa = np.cos(link.alpha), np.sin(link.alpha)
-    T = np.zeros((q.shape[0], 4, 4))
-    T[:, 3, 3] = 1.0
-    if link.mdh:
-        T[:, 0, 0] = ct
-        T[:, 0, 1] = -st
-        T[:, 0, 3] = link.a
-        T[:, 1, 0] = st * ca
-        T[:, 1, 1] = ct * ca
-        T[:, 1, 2] = -sa
-        T[:, 1, 3] = -sa * d
-        T[:, 2, 0] = st * sa
-        T[:, 2, 1] = ct * sa
-        T[:, 2, 2] = ca
-        T[:, 2, 3] = ca * d
-    else:
-        T[:, 0, 0] = ct
-        T[:, 0, 1] = -st * ca
-        T[:, 0, 2] = st * sa
-        T[:, 0, 3] = link.a * ct
-        T[:, 1, 0] = st
-        T[:, 1, 1] = ct * ca
-        T[:, 1, 2] = -ct * sa
-        T[:, 1, 3] = link.a * st
-        T[:, 2, 1] = sa
-        T[:, 2, 2] = ca
-        T[:, 2, 3] = d
-    return T
 
 
 def RevoluteDH(d=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
