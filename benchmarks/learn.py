@@ -58,7 +58,7 @@ def run(seeds, fast=False):
         cnn.fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
         times["CNN"].append(cnn.fit_seconds_)
         add("CNN", te.labels, cnn.predict(te.images))
-        ae = L.ConvAutoencoder(seed=seed, progress=False, max_epochs=8 if fast else 40)
+        ae = L.ConvAutoencoder(seed=seed, progress=False, **({"max_epochs": 8} if fast else {}))
         ae.fit(g.images, validation_data=v.images)
         times["AE"].append(ae.fit_seconds_)
         Zte, Ztr, Zva = ae.transform(te.images), ae.transform(g.images), ae.transform(v.images)

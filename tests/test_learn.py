@@ -222,6 +222,8 @@ def test_tsne_rule_is_transductive():
         rule.predict(Z[:5])
     with pytest.raises(InputError):
         L.TSNERadiusRule().fit(Z)                    # neither good= nor known_good=
+    with pytest.raises(InputError, match="identical"):  # a collapsed encoder, not a silent NaN embedding
+        L.TSNERadiusRule().fit(np.zeros((20, 4)), good=np.ones(20, bool))
     rule2 = L.TSNERadiusRule(perplexity=10, seed=0).fit(Z[35:], known_good=Z[:35])
     assert rule2.labels_.shape == (15,) and set(np.unique(rule2.labels_)) <= {0, 1}
     assert rule2.known_embedding_.shape == (35, 3)

@@ -619,15 +619,20 @@ def tutorial_09():
 
     Both fit on the training parts and pick their threshold on the validation parts only (the
     97.5 % quantile of their scores: about 2.5 % of good parts will be rejected), then score any new
-    part alone: the distance of its latent vector to the training mean (per dimension scaled), or its
-    reconstruction error.
+    part alone: the distance of its latent vector to the training mean (per dimension scaled), its
+    mean reconstruction error, or the largest reconstruction error of a 3×3 neighbourhood (a
+    defect is local: averaged over the whole image it drowns in the small errors everywhere else).
     ''')
     b.code(r'''
     lat = L.LatentDistanceDetector().fit(ae.transform(good_train.images), Z_val=ae.transform(good_val.images))
     rec = L.ReconstructionDetector(ae).fit(good_val.images)
-    for name, pred in (("latent distance", lat.predict(Z)), ("reconstruction error", rec.predict(test.images))):
+    loc = L.ReconstructionDetector(ae, reduce="local").fit(good_val.images)
+    for name, pred in (("latent distance", lat.predict(Z)), ("reconstruction error", rec.predict(test.images)),
+                       ("local recon. error", loc.predict(test.images))):
         p, r, f = L.precision_recall_f1(test.labels, pred, pos_label=1)
         print(f"{name:21s}: defective P {p:.3f} R {r:.3f} F1 {f:.3f}")
+    missed = (test.labels == 1) & (loc.predict(test.images) == 0)
+    print("defects the local error misses, by kind:", dict(zip(*np.unique(test.defects[missed], return_counts=True))))
     fig, ax = plt.subplots(figsize=(5, 3))
     s = rec.anomaly_score(test.images)
     ax.hist([s[test.labels == 0], s[test.labels == 1]], bins=30, label=["good", "defective"], stacked=False)

@@ -13,13 +13,13 @@ style="worktable", seed=SEED + 1000)`` -- the vision renderer's own defects, as 
 demo's worktable draws them -- x 4 rotations, grouped 80/20 train/validation split
 (``split_dataset(ds, (0.8, 0.2, 0.0), seed=SEED)``); early stopping on the validation split.
 
-Parameters: SEED = 0, N_PARTS = 300, EPOCHS = 25 (patience 2).
+Parameters: SEED = 0, N_PARTS = 300, EPOCHS = 25 (patience 5).
 
 What it printed (torch 2.13 CPU, 2 threads; the run that made the shipped file)::
 
-    train 1920 / validation 480 images, 9 epochs (best 7), 13 s on 2 threads
-    validation (defective positive): precision 0.941, recall 0.925, F1 0.933, accuracy 0.933
-    sorting demo, worktable seeds [0, 1, 2, 3, 4]: 39/40 parts classified correctly
+    train 1920 / validation 480 images, 25 epochs (best 25), 24 s on 2 threads
+    validation (defective positive): precision 1.000, recall 0.983, F1 0.992, accuracy 0.992
+    sorting demo, worktable seeds [0, 1, 2, 3, 4]: 40/40 parts classified correctly
     labkit/learn/data/defect_cnn.onnx: 129 kB
 
 The run is deterministic on the same torch build, so ``--check`` reproduces the file's outputs.

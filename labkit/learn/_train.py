@@ -14,12 +14,13 @@ __all__ = ["train_loop", "predict_batches"]
 
 
 def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=20, patience=3, seed=0,
-               progress_bar=None, desc="training", min_delta=1e-4):
+               progress_bar=None, desc="training", min_delta=1e-4, augment=None):
     """Train ``net`` with Adam on (X, Y) (numpy float32 arrays); early stopping on ``val`` = (Xv, Yv).
 
     Each epoch shuffles with a generator seeded from ``seed``; after ``patience`` epochs
     without a validation-loss improvement of ``min_delta`` training stops and the best weights
-    are restored. Without ``val`` it runs ``max_epochs`` epochs.
+    are restored. Without ``val`` it runs ``max_epochs`` epochs. ``augment(x, generator)``, if
+    given, transforms each training mini-batch (not the validation data).
 
     Returns
     -------
@@ -29,6 +30,11 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
     import torch
 
     Xt, Yt = torch.from_numpy(np.ascontiguousarray(X)), torch.from_numpy(np.ascontiguousarray(Y))
+    images = Xt.ndim == 4
+    if images:
+        # channels-last convolutions run ~35-40 % faster on CPU (oneDNN); converted back at the end
+        net.to(memory_format=torch.channels_last)
+        Xt = Xt.contiguous(memory_format=torch.channels_last)
     if val is not None:
         Xv, Yv = torch.from_numpy(np.ascontiguousarray(val[0])), torch.from_numpy(np.ascontiguousarray(val[1]))
     opt = torch.optim.Adam(net.parameters(), lr=lr)
@@ -45,7 +51,8 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
             for i in range(0, n, batch_size):
                 idx = perm[i:i + batch_size]
                 opt.zero_grad()
-                loss = loss_fn(net(Xt[idx]), Yt[idx])
+                xb = Xt[idx] if augment is None else augment(Xt[idx], gen)
+                loss = loss_fn(net(xb), Yt[idx])
                 loss.backward()
                 opt.step()
                 total += float(loss.detach()) * len(idx)
@@ -70,6 +77,8 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
         net.load_state_dict(best_state)
     else:
         best_epoch = len(history)
+    if images:
+        net.to(memory_format=torch.contiguous_format)
     net.eval()
     return history, best_epoch
 

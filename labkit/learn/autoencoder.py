@@ -82,14 +82,19 @@ class ConvAutoencoder:
     ----------
     channels : (c1, c2); latent_channels : L (latent vector length L * 7 * 7)
     lr, batch_size, max_epochs, patience, seed, threads, progress : as :class:`~labkit.learn.DefectCNN`
+        The defaults (16/32 channels, lr 2e-3, up to 100 epochs, patience 15) were chosen on a
+        calibration rendering (``make_parts_dataset(seed=1)``), not the benchmark's data: a
+        better-trained autoencoder reconstructs good parts more closely, which is what makes
+        the reconstruction error of a defect stand out (local-error F1 0.73 with 8/16 channels
+        and 40 epochs, 0.90 with these).
 
     Attributes (after fit)
     ----------------------
     net_, history_, best_epoch_, fit_seconds_, mean_, std_ (of the training pixels)
     """
 
-    def __init__(self, channels=(8, 16), latent_channels=4, size=28, lr=3e-3, batch_size=32, max_epochs=40,
-                 patience=4, seed=0, threads=2, progress=None):
+    def __init__(self, channels=(16, 32), latent_channels=4, size=28, lr=2e-3, batch_size=32, max_epochs=100,
+                 patience=15, seed=0, threads=2, progress=None):
         self.channels = channels
         self.latent_channels = latent_channels
         self.size = size

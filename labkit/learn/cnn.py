@@ -18,7 +18,7 @@ from labkit.errors import InputError
 from labkit.learn._common import as_images, as_labels, require_torch, set_params, torch_seeded
 from labkit.learn.data import ZeroCentre
 
-__all__ = ["DefectCNN", "build_cnn"]
+__all__ = ["DefectCNN", "build_cnn", "augment_batch"]
 
 
 def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=1 / 40, batchnorm=False):
@@ -50,6 +50,29 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=1 / 40, batchnorm=
                          nn.Linear(flat, n_classes))
 
 
+def augment_batch(x, gen, shift=4):
+    """Random symmetries of a (N, C, H, W) training batch: mirrors and a small translation.
+
+    Each image is mirrored left-right and/or top-bottom with probability 1/2 each (a mirrored
+    part is still a plausible part with the same label; with seed 002's four rotations this
+    gives all eight symmetries of the square), then the whole batch is shifted by up to
+    ``shift`` pixels in each direction (``torch.roll``: the crops have a margin of background,
+    so only background wraps round). The dense layer of Fig 16 sees each position separately;
+    without the shifts it learns a defect only where the training parts happened to show one.
+    """
+    import torch
+
+    n = x.shape[0]
+    fw = torch.rand(n, generator=gen) < 0.5
+    fh = torch.rand(n, generator=gen) < 0.5
+    x = torch.where(fw[:, None, None, None], x.flip(3), x)
+    x = torch.where(fh[:, None, None, None], x.flip(2), x)
+    if shift:
+        dy, dx = (int(v) for v in torch.randint(-shift, shift + 1, (2,), generator=gen))
+        x = torch.roll(x, (dy, dx), dims=(2, 3))
+    return x
+
+
 def _nchw(X):
     return np.ascontiguousarray(X.astype(np.float32).transpose(0, 3, 1, 2))
 
@@ -63,9 +86,12 @@ class DefectCNN:
         Filters of the two convolution blocks.
     lr, batch_size : Adam learning rate and mini-batch size.
     max_epochs, patience : early stopping on the validation split (``fit(..., validation_data=)``).
-        Defaults (lr 1e-3, 40 epochs, patience 8) were chosen on the validation split of the
-        default data set (F1 0.964 / 0.969 for seeds 0 / 1, against 0.940 with lr 3e-3, 25, 5);
-        the test split was not looked at.
+    augment : bool
+        Random mirrors and shifts of each training batch (:func:`augment_batch`).
+        The defaults (lr 2e-3, batch 32, 40 epochs, patience 8, augment) were chosen on validation
+        splits only -- of the default data set and of a second rendering (``seed=1``) kept for
+        calibration: on the latter, validation F1 (good positive) 0.957 / 0.964 for training seeds
+        0 / 1 without augmentation, 0.980 / 0.982 with it.
     seed : int
         Seeds initial weights and batch order; same seed, same data -> same predictions.
     threads : int
@@ -80,9 +106,10 @@ class DefectCNN:
     best_epoch_, fit_seconds_, classes_ (array([0, 1])), input_shape_ (H, W, 3)
     """
 
-    def __init__(self, filters=(8, 16), lr=1e-3, batch_size=32, max_epochs=40, patience=8, seed=0, threads=2,
-                 progress=None):
+    def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=40, patience=8, seed=0, threads=2,
+                 progress=None, augment=True):
         self.filters = filters
+        self.augment = augment
         self.lr = lr
         self.batch_size = batch_size
         self.max_epochs = max_epochs
@@ -97,7 +124,7 @@ class DefectCNN:
 
     def get_params(self, deep=True):
         return {k: getattr(self, k) for k in ("filters", "lr", "batch_size", "max_epochs", "patience", "seed",
-                                              "threads", "progress")}
+                                              "threads", "progress", "augment")}
 
     def set_params(self, **params):
         return set_params(self, params)
@@ -124,7 +151,7 @@ class DefectCNN:
             loss = torch.nn.CrossEntropyLoss()
             self.history_, self.best_epoch_ = train_loop(
                 self.net_, loss, _nchw(X), y, val, self.lr, self.batch_size, self.max_epochs, self.patience,
-                self.seed, self.progress, "CNN")
+                self.seed, self.progress, "CNN", augment=augment_batch if self.augment else None)
         self.fit_seconds_ = time.perf_counter() - t0
         self.classes_ = np.array([0, 1])
         self.input_shape_ = tuple(X.shape[1:])

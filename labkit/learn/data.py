@@ -85,13 +85,17 @@ class PartsDataset:
 
 
 # -- rendering -------------------------------------------------------------------------------
-def _patch_mask(rng, alpha, res, radius_m, blotchy=False, sharpness=2.5):
-    """A soft patch (0-1) centred on a random texel well inside the part's material."""
+def _patch_mask(rng, alpha, res, radius_m, blotchy=False, sharpness=2.5, central=0.0):
+    """A soft patch (0-1) centred on a random texel well inside the part's material.
+
+    ``central`` > 0 keeps the centre in the middle of the material band: at least ``central``
+    times the largest distance to an edge (outer rim or hole) away from every edge.
+    """
     import cv2
 
     inside = (alpha > 0.99).astype(np.uint8)
     dist = cv2.distanceTransform(inside, cv2.DIST_L2, 3)
-    cand = np.argwhere(dist > max(2.0, 0.4e-3 / res))
+    cand = np.argwhere(dist > max(2.0, 0.4e-3 / res, central * float(dist.max())))
     if len(cand) == 0:
         cand = np.argwhere(inside > 0)
     r0, c0 = cand[rng.integers(len(cand))]
@@ -158,7 +162,9 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
         dull, _, _ = part_sprite(dataclasses.replace(part, gloss=0.0, defect=None), res, light, gain)
         flat = cv2.GaussianBlur(dull, (0, 0), max(1.0, 0.5e-3 / res))
         target = 0.45 * (0.4 * flat + 0.6 * flat.mean(axis=2, keepdims=True))
-        w = _patch_mask(rng, alpha, res, rng.uniform(0.55, 0.9) * R, sharpness=4.0)[..., None]
+        # centred in the material band: a dull patch straddling the rim or a hole is
+        # indistinguishable from the rim's own shading at 90 px (it was, on the validation split)
+        w = _patch_mask(rng, alpha, res, rng.uniform(0.55, 0.9) * R, sharpness=4.0, central=0.6)[..., None]
     elif kind == "white_rust":
         # powdery zinc hydroxide: a cluster of chalk-white blotches with a dark grey corroded rim
         cand = _interior(alpha, res, 0.35 * R)

@@ -108,6 +108,9 @@ class TSNERadiusRule:
             if mask.dtype != bool or mask.shape != (len(Z),):
                 raise InputError(f"good must be a boolean mask of shape ({len(Z)},); got {mask.dtype} {mask.shape}")
             A = Z
+        if np.ptp(A, axis=0).max() == 0:
+            raise InputError("all latent vectors are identical (a collapsed encoder, e.g. dead ReLUs in the "
+                             "latent layer); t-SNE cannot embed them -- retrain or use more latent channels")
         perp = min(float(self.perplexity), (len(A) - 1) / 3.0)
         E = TSNE(n_components=self.n_components, perplexity=perp, init="pca", random_state=self.seed,
                  max_iter=int(self.max_iter), method="barnes_hut" if self.n_components < 4 else "exact").fit_transform(A)
