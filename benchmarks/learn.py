@@ -123,8 +123,10 @@ def report(rows, times, infer, seeds):
     print("\ntraining time on 2 threads (s):  CNN " + _fmt(times["CNN"]) + " (target < 60),  autoencoder "
           + _fmt(times["AE"]) + " (target < 60)")
     print("\nAE t-SNE rule: seed 002's rule as stated (r_lim = mean distance of the good test points to their centre);"
-          "\n  by construction it rejects every good point beyond the mean distance (~half of them), so good-class recall"
-          "\n  stays near 0.5 whatever the autoencoder learns; the paper's 0.96 cannot come from this rule read literally."
+          "\n  by construction it rejects every good point beyond the mean distance. t-SNE fills a cluster about evenly;"
+          "\n  for points spread evenly in a ball of radius R the mean distance is 3R/4 and a fraction (3/4)^3 = 0.42"
+          "\n  lies inside it, so good-class recall stays near 0.42 whatever the autoencoder learns; the paper's 0.96"
+          "\n  cannot come from this rule read literally."
           "\nvariant (labelled, not the paper's wording): centre and r_lim from all test points (k-means, k = 1, on the"
           "\n  whole embedding); the defective points raise r_lim, so most good points fall inside."
           "\ninductive detectors: threshold = 97.5 % quantile of the good validation parts' scores; usable on one new part.")

@@ -549,7 +549,7 @@ def tutorial_09():
     reconstructed.
     ''')
     b.code(r'''
-    ae = L.ConvAutoencoder(max_epochs=8 if FAST else 40, seed=0, progress=False)
+    ae = L.ConvAutoencoder(max_epochs=8 if FAST else 100, seed=0, progress=False)
     ae.fit(good_train.images, validation_data=good_val.images)
     print(ae, f"{ae.fit_seconds_:.1f} s, final validation MSE {ae.history_[ae.best_epoch_ - 1]['val_loss']:.3f}")
     L.plot_training(ae.history_, title="autoencoder: MSE (Fig 19)")
@@ -596,7 +596,10 @@ def tutorial_09():
     positive, those are false positives and precision is below 1 — the paper's P = 1.00 is only
     possible with **"good" as the positive class**: then P = 1.00 says no defective part fell
     inside r_lim, R = 0.96 that 4 % of the good parts fell outside it. For that, the good
-    distances must be skewed (a few far out pull the mean up).
+    distances must be skewed (a few far out pull the mean up). t-SNE tends to fill a cluster
+    evenly, though, and for points spread evenly in a ball of radius R the mean distance is 3R/4,
+    with only (3/4)³ ≈ 42 % of the points inside it. Compare that with the fraction printed above:
+    what does it tell you about the paper's 0.96?
 
     ## 5. Why the rule cannot sort a new part
 
@@ -641,7 +644,11 @@ def tutorial_09():
     ''')
     b.md(r'''
     The unsupervised detectors see far less than the CNN of lab 08: 28×28 grey pixels, no example
-    of a defect. Small, dark, local defects survive; a faint dull patch mostly does not. The
+    of a defect. Defects that change the *brightness* locally — spots, scratches, white rust, the
+    dull patch — stand out in the local error; most of the misses are the brownish stain, a change
+    of *colour*. Look at its greyscale image in section 1: which step of the pipeline loses it, and
+    what would you change? The latent distance hardly works at all: why might a vector that must
+    rebuild the whole image (part, pose, light) be a poor measure of the state of its plating? The
     benchmark (`benchmarks/learn.py`) prints all of these beside the paper's numbers.
     ''')
     return b
