@@ -128,3 +128,30 @@ def test_sorting_demo_end_to_end(tmp_path):
     assert "found 6" in text and "errors 0" in text
     pytest.importorskip("labkit.viz")
     assert html.exists() and html.stat().st_size > 1000
+
+
+def test_augment_batch_gives_mirrored_shifted_copies_of_each_image():
+    from labkit.learn.cnn import augment_batch
+
+    x = torch.from_numpy(np.random.default_rng(3).uniform(0, 255, (16, 3, 12, 12)).astype(np.float32))
+    out = augment_batch(x.clone(), torch.Generator().manual_seed(7), shift=2)
+    again = augment_batch(x.clone(), torch.Generator().manual_seed(7), shift=2)
+    assert out.shape == x.shape and torch.equal(out, again)               # seeded
+    variants = {}
+    for i in range(len(x)):
+        a = x[i].numpy()
+        found = set()
+        for fw in (0, 1):
+            for fh in (0, 1):
+                m = a[:, :, ::-1] if fw else a
+                m = m[:, ::-1] if fh else m
+                for dy in range(-2, 3):
+                    for dx in range(-2, 3):
+                        if np.array_equal(np.roll(m, (dy, dx), axis=(1, 2)), out[i].numpy()):
+                            found.add((dy, dx))
+        assert found, f"image {i} is not a mirrored, shifted copy of its input"
+        variants[i] = found
+    shifts = set.intersection(*variants.values())
+    assert shifts, "the whole batch shares one shift"
+    flipped = [i for i in range(len(x)) if not torch.equal(torch.roll(out[i], tuple(-s for s in min(shifts)), (1, 2)), x[i])]
+    assert 0 < len(flipped) < len(x)                                       # some mirrored, some not
