@@ -128,7 +128,8 @@ def report(rows, times, infer, seeds):
           "\n  lies inside it, so good-class recall stays near 0.42 whatever the autoencoder learns; the paper's 0.96"
           "\n  cannot come from this rule read literally."
           "\nvariant (labelled, not the paper's wording): centre and r_lim from all test points (k-means, k = 1, on the"
-          "\n  whole embedding); the defective points raise r_lim, so most good points fall inside."
+          "\n  whole embedding); defective points *around* the good cluster would raise r_lim so that most good points"
+          "\n  fall inside, but here they lie among the good ones in the t-SNE picture, and it does no better."
           "\ninductive detectors: threshold = 97.5 % quantile of the good validation parts' scores; usable on one new part.")
     if infer:
         print(f"inference, one 90x90 crop:  torch {infer['torch_ms']:.2f} ms,  ONNX via OpenCV dnn "

@@ -43,10 +43,11 @@ def radius_rule(E, good, reference="good"):
 
     ``reference="all"`` is a labelled *variant*, not the paper's wording: centre and r_lim from
     every point of ``E`` (k-means with k = 1 on the whole embedding; t-SNE centres its output,
-    which fits the paper's centre "near zero"). The defective points spread around the good
-    cluster raise the mean distance, so most good points fall inside -- the only reading found
-    under which a recall of 0.96 for the good class is plausible. The literal rule (default)
-    rejects every good point beyond the good points' *mean* distance: about half of them.
+    which fits the paper's centre "near zero"). If the defective points surround the good
+    cluster they raise the mean distance, so most good points fall inside -- the only reading
+    found under which a recall of 0.96 for the good class is plausible; if they lie among the
+    good points it does not help. The literal rule (default) rejects every good point beyond the
+    good points' *mean* distance: for points spread evenly in a ball, 1 - (3/4)^3 = 58 % of them.
     """
     E = _as_matrix(E, "E")
     g = E[np.asarray(good)]
