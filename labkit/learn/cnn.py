@@ -91,7 +91,7 @@ class DefectCNN:
         The defaults (lr 2e-3, batch 32, 40 epochs, patience 8, augment) were chosen on validation
         splits only -- of the default data set and of a second rendering (``seed=1``) kept for
         calibration: on the latter, validation F1 (good positive) 0.957 / 0.964 for training seeds
-        0 / 1 without augmentation, 0.980 / 0.982 with it.
+        0 / 1 with mirrors only, 0.980 / 0.982 with mirrors and shifts.
     seed : int
         Seeds initial weights and batch order; same seed, same data -> same predictions.
     threads : int
