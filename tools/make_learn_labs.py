@@ -131,6 +131,11 @@ def tutorial_08():
     validation_data=...)`, `predict`, `predict_proba`. The mean image is stored inside the network,
     so it takes raw crops. Training stops when the validation loss has not improved for a few
     epochs and keeps the best weights (early stopping); the seed fixes the result.
+
+    Every training batch is also mirrored at random and shifted by up to 4 pixels
+    (`augment=True`, the default; the paper used only the four rotations). Fig 16 ends in a dense
+    layer with one weight per position of the last feature map: why would such a network need
+    shifted copies of its training parts? Train once with `augment=False` and compare the test F1.
     ''')
     b.code(r'''
     cnn = L.DefectCNN(max_epochs=EPOCHS, seed=0, progress=False)
