@@ -133,6 +133,18 @@ def as_labels(y, n, name="y"):
     return a.astype(np.int64)
 
 
+def get_params(estimator):
+    """scikit-learn's ``get_params`` for labkit's estimators: the ``__init__`` arguments, read back.
+
+    The names come from the signature (as scikit-learn's ``BaseEstimator`` does), so a new
+    constructor argument is a parameter without a second list to keep in step.
+    """
+    import inspect
+
+    names = [p for p in inspect.signature(type(estimator).__init__).parameters if p != "self"]
+    return {k: getattr(estimator, k) for k in names}
+
+
 def set_params(estimator, params):
     """scikit-learn's ``set_params`` for labkit's estimators: only names ``get_params`` knows."""
     allowed = estimator.get_params()

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from labkit.errors import InputError
-from labkit.learn._common import as_images, require_torch, set_params, torch_seeded
+from labkit.learn._common import as_images, get_params, require_torch, set_params, torch_seeded
 from labkit.learn.data import to_gray
 
 __all__ = ["ConvAutoencoder", "build_autoencoder"]
@@ -111,8 +111,7 @@ class ConvAutoencoder:
         return f"ConvAutoencoder(channels={tuple(self.channels)}, latent={self.latent_channels}x7x7; {state})"
 
     def get_params(self, deep=True):
-        return {k: getattr(self, k) for k in ("channels", "latent_channels", "size", "lr", "batch_size",
-                                              "max_epochs", "patience", "seed", "threads", "progress")}
+        return get_params(self)
 
     def set_params(self, **params):
         return set_params(self, params)

@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from labkit.errors import InputError
-from labkit.learn._common import as_images, as_labels, require_torch, set_params, torch_seeded
+from labkit.learn._common import as_images, as_labels, get_params, require_torch, set_params, torch_seeded
 from labkit.learn.data import ZeroCentre
 
 __all__ = ["DefectCNN", "build_cnn", "augment_batch"]
@@ -123,8 +123,7 @@ class DefectCNN:
         return f"DefectCNN(filters={tuple(self.filters)}, seed={self.seed}; {state})"
 
     def get_params(self, deep=True):
-        return {k: getattr(self, k) for k in ("filters", "lr", "batch_size", "max_epochs", "patience", "seed",
-                                              "threads", "progress", "augment")}
+        return get_params(self)
 
     def set_params(self, **params):
         return set_params(self, params)
