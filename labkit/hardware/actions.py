@@ -33,7 +33,7 @@ import defusedxml.ElementTree as DET
 
 from labkit.errors import ConfigError
 
-__all__ = ["read_actions", "write_actions", "MAX_STEPS", "MAX_FILE_BYTES"]
+__all__ = ["read_actions", "read_actions_tree", "write_actions", "MAX_STEPS", "MAX_FILE_BYTES"]
 
 #: seed 000 §5: "the maximum is 10,240"
 MAX_STEPS = 10240
@@ -54,6 +54,14 @@ def read_actions(path):
         For a DTD/entity/external reference (XML bomb, XXE), malformed XML, an
         unknown element or attribute value, or steps outside 0..10240; the
         message names the file and the group.
+    """
+    return read_actions_tree(path)[0]
+
+
+def read_actions_tree(path):
+    """:func:`read_actions` plus the parsed root element, for readers of extra attributes.
+
+    Returns ``(groups, root)``; the file is checked and parsed once.
     """
     path = os.fspath(path)
     try:
@@ -83,7 +91,7 @@ def read_actions(path):
         groups[name] = [_item(el, f"{path}: group {name!r}") for el in g]
     if not groups:
         raise ConfigError(f"{path}: no <group> found")
-    return groups
+    return groups, root
 
 
 def _item(el, where):

@@ -44,11 +44,8 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from importlib import resources
 
-import defusedxml
-import defusedxml.ElementTree as DET
-
 from labkit.errors import ConfigError, InputError
-from labkit.hardware.actions import MAX_STEPS, read_actions
+from labkit.hardware.actions import MAX_STEPS, read_actions_tree
 from labkit.skills.keywords import all_phrases
 from labkit.skills.library import PRIMITIVES, TASKS, check_sequence
 
@@ -192,11 +189,7 @@ def load_library(path):
         its primitives' items.
     """
     path = os.fspath(path)
-    groups = read_actions(path)  # size limit, defusedxml, item validation
-    try:
-        root = DET.parse(path, forbid_dtd=True, forbid_entities=True, forbid_external=True).getroot()
-    except defusedxml.DefusedXmlException as exc:  # pragma: no cover - read_actions refused it already
-        raise ConfigError(f"{path}: refused: {type(exc).__name__} ({exc})") from None
+    groups, root = read_actions_tree(path)  # size limit, defusedxml, item validation; parsed once
     prims, tasks, titles = {}, {}, {}
     for g in root:
         if not isinstance(g.tag, str) or g.tag != "group":
