@@ -88,16 +88,11 @@ class PartsDataset:
 def _patch_mask(rng, alpha, res, radius_m, blotchy=False, sharpness=2.5, central=0.0):
     """A soft patch (0-1) centred on a random texel well inside the part's material.
 
-    ``central`` > 0 keeps the centre in the middle of the material band: at least ``central``
-    times the largest distance to an edge (outer rim or hole) away from every edge.
+    ``central`` > 0 keeps the centre in the middle of the material band (:func:`_interior`).
     """
     import cv2
 
-    inside = (alpha > 0.99).astype(np.uint8)
-    dist = cv2.distanceTransform(inside, cv2.DIST_L2, 3)
-    cand = np.argwhere(dist > max(2.0, 0.4e-3 / res, central * float(dist.max())))
-    if len(cand) == 0:
-        cand = np.argwhere(inside > 0)
+    cand = _interior(alpha, res, 0.4e-3, central)
     r0, c0 = cand[rng.integers(len(cand))]
     n = alpha.shape[0]
     ii, jj = np.mgrid[0:n, 0:n]
@@ -114,13 +109,17 @@ def _patch_mask(rng, alpha, res, radius_m, blotchy=False, sharpness=2.5, central
     return np.clip((1.15 - d) * sharpness, 0, 1).astype(np.float32)
 
 
-def _interior(alpha, res, margin_m):
-    """Texels (row, col) at least ``margin_m`` inside the part's material (fallback: any material texel)."""
+def _interior(alpha, res, margin_m, central=0.0):
+    """Texels (row, col) at least ``margin_m`` inside the part's material (fallback: any material texel).
+
+    ``central`` > 0 keeps them in the middle of the material band: at least ``central`` times
+    the largest distance to an edge (outer rim or hole) away from every edge.
+    """
     import cv2
 
     inside = (alpha > 0.99).astype(np.uint8)
     dist = cv2.distanceTransform(inside, cv2.DIST_L2, 3)
-    cand = np.argwhere(dist > max(2.0, margin_m / res))
+    cand = np.argwhere(dist > max(2.0, margin_m / res, central * float(dist.max())))
     return cand if len(cand) else np.argwhere(inside > 0)
 
 
