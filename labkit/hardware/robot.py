@@ -282,28 +282,23 @@ class Robot:
 
     def pick(self, x=None, y=None, z=None, dry_run=None):
         """(Move to (x, y[, z]) and) grip: claw closes / magnet on (seed 002 magOn), then lift."""
-        grip = self._gripper()
-        dry = self.dry_run if dry_run is None else dry_run
-        if x is not None and grip.kind == "servo" and not dry:
-            grip.ungrip()
-        lifted = self._descend(x, y, z, dry_run)
-        if dry:
-            print(f"{self.name}: gripper grip ({grip.kind})")
-            return
-        grip.grip()
-        self.wait(self.config["gripper"]["settle_s"])
-        if lifted:
-            self.move_to(x, y, (z if z is not None else self.position[2]) + self.config["gripper"]["approach"])
+        self._grip_at("grip", x, y, z, dry_run)
 
     def place(self, x=None, y=None, z=None, dry_run=None):
         """(Move to (x, y[, z]) and) let go: claw opens / magnet off (seed 002 magOff), then lift."""
+        self._grip_at("ungrip", x, y, z, dry_run)
+
+    def _grip_at(self, action, x, y, z, dry_run):
+        """pick/place: descend if a target is given, ``grip.grip()``/``grip.ungrip()``, settle, lift back."""
         grip = self._gripper()
         dry = self.dry_run if dry_run is None else dry_run
+        if action == "grip" and x is not None and grip.kind == "servo" and not dry:
+            grip.ungrip()                       # open the claw before going down onto the part
         lifted = self._descend(x, y, z, dry_run)
         if dry:
-            print(f"{self.name}: gripper ungrip ({grip.kind})")
+            print(f"{self.name}: gripper {action} ({grip.kind})")
             return
-        grip.ungrip()
+        getattr(grip, action)()
         self.wait(self.config["gripper"]["settle_s"])
         if lifted:
             self.move_to(x, y, (z if z is not None else self.position[2]) + self.config["gripper"]["approach"])
