@@ -223,3 +223,51 @@ def test_pool_kernels_are_fresh(setup):
         return pids
     pids = asyncio.run(go())
     assert len({p for p, _ in pids}) == 3 and len({d for _, d in pids}) == 3
+
+
+def _taken_port():
+    import socket
+
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    s.listen(1)
+    return s
+
+
+@pytest.mark.parametrize("losses", [1, 3])
+def test_kernel_start_that_loses_the_port_race_is_retried(monkeypatch, losses):
+    """jupyter_client picks ports, frees them and the kernel binds them later: one can be taken in between."""
+    import asyncio
+
+    from labkit.errors import GradingError
+    from labkit.grading import execute as ex
+
+    busy = _taken_port()
+    made = []
+
+    class RacyManager(ex.AsyncKernelManager):
+        def __init__(self, *a, **kw):
+            super().__init__(*a, **kw)
+            made.append(self)
+            if len(made) <= losses:
+                self.cache_ports = False                    # keep the port set here, not a fresh one
+                self.shell_port = busy.getsockname()[1]    # as if another process took it meanwhile
+
+    monkeypatch.setattr(ex, "AsyncKernelManager", RacyManager)
+
+    async def go():
+        k = await ex.Kernel(Limits(cell_timeout=10)).start()
+        try:
+            return await k.responsive(10)
+        finally:
+            await k.close()
+    try:
+        if losses < ex.PORT_RACE_ATTEMPTS:
+            assert asyncio.run(go()) is True
+            assert len(made) == losses + 1
+        else:
+            with pytest.raises(GradingError, match="ports were taken 3 times"):
+                asyncio.run(go())
+            assert len(made) == ex.PORT_RACE_ATTEMPTS
+    finally:
+        busy.close()

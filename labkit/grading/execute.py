@@ -162,6 +162,15 @@ def copy_data_files(src_dir, dst_dir):
             shutil.copy2(entry.path, target)
 
 
+#: how often a kernel start that lost the port race is tried (see :meth:`Kernel.start`)
+PORT_RACE_ATTEMPTS = 3
+_PORT_IN_USE = "Address already in use"
+
+
+class _PortRace(Exception):
+    """The kernel could not bind a port Jupyter had picked for it (the message: its log)."""
+
+
 class Kernel:
     """A fresh kernel in its own temporary directory; use once, then :meth:`close`."""
 
@@ -175,6 +184,22 @@ class Kernel:
         self.log = None
 
     async def start(self):
+        """Start the kernel and wait until it answers; returns self.
+
+        Jupyter picks the kernel's ports, frees them and hands them to the new process, which
+        binds them a moment later; another process can take one in between (jupyter_client
+        #154, papermill #511), and the kernel then dies with "Address already in use". That
+        start is retried with fresh ports, up to :data:`PORT_RACE_ATTEMPTS` times.
+        """
+        for attempt in range(1, PORT_RACE_ATTEMPTS + 1):
+            try:
+                return await self._start_once()
+            except _PortRace as race:
+                if attempt == PORT_RACE_ATTEMPTS:
+                    raise GradingError(f"a grading kernel did not start: its ports were taken "
+                                       f"{PORT_RACE_ATTEMPTS} times in a row; its log ends:\n{race}") from None
+
+    async def _start_once(self):
         t0 = time.perf_counter()
         self.workdir = tempfile.mkdtemp(prefix="labkit-grade-")
         copy_data_files(self.data_dir, self.workdir)
@@ -186,14 +211,24 @@ class Kernel:
                                    stderr=self.log)
         self.kc = self.km.client()
         self.kc.start_channels()
-        try:
-            await self.kc.wait_for_ready(timeout=self.limits.startup_timeout)
-        except BaseException as exc:
-            tail = self.log_tail()
-            await self.close()
-            if isinstance(exc, Exception):
-                raise GradingError(f"a grading kernel did not start ({exc}); its log ends:\n{tail}") from exc
-            raise
+        deadline = time.monotonic() + self.limits.startup_timeout
+        while True:
+            try:
+                # short waits, so that a kernel that lost the port race is noticed at once
+                await self.kc.wait_for_ready(timeout=max(0.1, min(2.0, deadline - time.monotonic())))
+                break
+            except BaseException as exc:
+                tail = self.log_tail()
+                race = _PORT_IN_USE in tail
+                if (isinstance(exc, Exception) and not race and time.monotonic() < deadline
+                        and await self.km.is_alive()):
+                    continue
+                await self.close()
+                if race:
+                    raise _PortRace(tail) from None
+                if isinstance(exc, Exception):
+                    raise GradingError(f"a grading kernel did not start ({exc}); its log ends:\n{tail}") from exc
+                raise
         self.kc.allow_stdin = False
         self.start_seconds = time.perf_counter() - t0
         return self
