@@ -271,3 +271,14 @@ def test_sorting_demo_uses_the_shipped_model_without_torch():
             "print(s.classified, s.correct, 'torch' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out[0] == "6" and int(out[1]) >= 5 and out[2] == "False"
+
+
+@pytest.mark.parametrize("env, asked, got", [(None, 2, 2), ("1", 2, 1), ("4", 2, 2), ("", 3, 3), ("x", 2, 2)])
+def test_torch_threads_respect_omp_num_threads(monkeypatch, env, asked, got):
+    from labkit.learn._common import torch_threads
+
+    if env is None:
+        monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    else:
+        monkeypatch.setenv("OMP_NUM_THREADS", env)
+    assert torch_threads(asked) == got

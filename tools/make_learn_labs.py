@@ -372,7 +372,9 @@ def lab_08():
     ''')
     b.code(r'''
     tr, va, te = L.split_dataset(ds, seed=0)
-    cnn = L.DefectCNN(max_epochs=6 if FAST else 15, seed=0, progress=False)
+    # no batch augmentation here: this cell only needs predictions to score, and must stay well
+    # inside the grader's 30 s cell limit when several submissions are graded at once
+    cnn = L.DefectCNN(max_epochs=6 if FAST else 15, augment=False, seed=0, progress=False)
     cnn.fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
     y_pred = cnn.predict(te.images)
     y_true = te.labels

@@ -32,17 +32,30 @@ def require_torch(what="training"):
     return torch
 
 
+def torch_threads(threads):
+    """``threads``, capped by ``OMP_NUM_THREADS`` when that is set to a number.
+
+    Grading kernels run with ``OMP_NUM_THREADS=1`` so that parallel kernels do not fight for
+    the cores; asking torch for more threads there made a 5 s training cell take 100 s with
+    two kernels on two cores.
+    """
+    n = int(threads)
+    cap = os.environ.get("OMP_NUM_THREADS", "").strip()
+    return min(n, int(cap)) if cap.isdigit() and int(cap) > 0 else n
+
+
 @contextlib.contextmanager
 def torch_seeded(seed, threads=2):
     """Run a block with torch seeded, deterministic algorithms on and ``threads`` intra-op threads.
 
-    Restores the previous thread count and determinism flag afterwards, so a lab that
-    trains does not change the rest of the kernel.
+    ``threads`` is capped by ``OMP_NUM_THREADS`` (:func:`torch_threads`). Restores the previous
+    thread count and determinism flag afterwards, so a lab that trains does not change the
+    rest of the kernel.
     """
     torch = require_torch()
     old_threads = torch.get_num_threads()
     old_det = torch.are_deterministic_algorithms_enabled()
-    torch.set_num_threads(int(threads))
+    torch.set_num_threads(torch_threads(threads))
     torch.use_deterministic_algorithms(True)
     torch.manual_seed(int(seed))
     try:
