@@ -44,16 +44,24 @@ from labkit.errors import GradingError
 
 __all__ = ["Limits", "CellResult", "Kernel", "KernelPool", "run_cells", "copy_data_files"]
 
-# Sets the limits, then runs what ``python -m ipykernel_launcher`` runs.
+# Sets hard limits (memory MiB, CPU s, processes, file MiB; 0: none), then runs what
+# ``python -m ipykernel_launcher`` runs. Only root can raise a hard limit again.
 _LAUNCHER = (
-    "import resource, sys\n"
-    "mb = int(sys.argv.pop(1))\n"
-    "if mb > 0:\n"
-    "    lim = mb * 1024 * 1024\n"
-    "    resource.setrlimit(resource.RLIMIT_AS, (lim, lim))\n"
+    "import resource as r, sys\n"
+    "mb, cpu, nproc, fmb = (int(x) for x in sys.argv.pop(1).split(','))\n"
+    "for res, v in ((r.RLIMIT_AS, mb << 20), (r.RLIMIT_CPU, cpu), (r.RLIMIT_NPROC, nproc),\n"
+    "               (r.RLIMIT_FSIZE, fmb << 20), (r.RLIMIT_CORE, 0)):\n"
+    "    if v > 0 or res == r.RLIMIT_CORE:\n"
+    "        try:\n"
+    "            r.setrlimit(res, (v, v))\n"
+    "        except (ValueError, OSError):\n"
+    "            pass\n"
     "from ipykernel import kernelapp\n"
     "kernelapp.launch_new_instance()\n"
 )
+
+#: the longest message (exception text, note) kept per cell, in characters
+MESSAGE_CHARS = 500
 
 _SKIP_NAMES = {".ipynb_checkpoints", "__pycache__", ".git"}
 
@@ -80,6 +88,14 @@ class Limits:
         declared unresponsive and killed.
     startup_timeout : float
         Seconds a kernel may take to start.
+    processes : int
+        Hard ``RLIMIT_NPROC`` of a sandboxed kernel (threads count too; 0: none).
+        Linux does not enforce it for root.
+    file_mb : int
+        Largest file a kernel may write, MiB (``RLIMIT_FSIZE``; 0: none).
+    restarts : int
+        Fresh kernels a submission may get after its kernel died or had to be
+        killed (each re-runs the earlier answer cells, then grading goes on).
     """
 
     cell_timeout: float = 30.0
@@ -88,10 +104,18 @@ class Limits:
     output_bytes: int = 1_000_000
     interrupt_grace: float = 5.0
     startup_timeout: float = 60.0
+    processes: int = 256
+    file_mb: int = 1024
+    restarts: int = 3
+
+    @property
+    def cpu_seconds(self):
+        """Hard CPU-time limit of a kernel: the notebook's time plus start-up and replays."""
+        return int(2 * self.notebook_timeout + 60)
 
     def key(self):
         """The settings that change a grade, for the rerun cache."""
-        return [self.cell_timeout, self.notebook_timeout, self.memory_mb, self.output_bytes]
+        return [self.cell_timeout, self.notebook_timeout, self.memory_mb, self.output_bytes, self.restarts]
 
 
 @dataclass
@@ -112,6 +136,7 @@ class CellResult:
     message: str = ""
     outputs: list = field(default_factory=list)
     seconds: float = 0.0
+    kernel_lost: bool = False  # the kernel died or was killed during this cell
 
     @property
     def ok(self):
@@ -119,45 +144,75 @@ class CellResult:
 
 
 class _SpecManager(KernelSpecManager):
-    """Hands out one kernelspec: the running interpreter, with limits."""
+    """Hands out one kernelspec: the running interpreter, with limits, in the sandbox if any."""
 
-    def __init__(self, memory_mb, **kw):
+    def __init__(self, limits, prefix=(), **kw):
         super().__init__(**kw)
-        self._spec = KernelSpec(
-            argv=[sys.executable, "-c", _LAUNCHER, str(int(memory_mb)), "-f", "{connection_file}",
-                  "--HistoryManager.hist_file=:memory:"],
-            display_name="labkit grading (python3)",
-            language="python",
-            interrupt_mode="signal",
-        )
+        nproc = limits.processes if prefix else 0  # without a user namespace it would count all our processes
+        caps = f"{int(limits.memory_mb)},{limits.cpu_seconds},{int(nproc)},{int(limits.file_mb)}"
+        argv = list(prefix) + (["--"] if prefix else []) + [
+            sys.executable, "-c", _LAUNCHER, caps, "-f", "{connection_file}",
+            "--HistoryManager.hist_file=:memory:"]
+        self._spec = KernelSpec(argv=argv, display_name="labkit grading (python3)", language="python",
+                                interrupt_mode="signal")
 
     def get_kernel_spec(self, kernel_name):
         return self._spec
 
 
-def kernel_env():
-    """Environment of grading kernels (a copy of ours, calmer)."""
-    env = dict(os.environ)
+#: variables of ours a grading kernel gets (everything else, the grader's secrets and command
+#: line included, stays out); ``LABKIT_*`` settings pass too
+ENV_KEEP = ("LANG", "LC_ALL", "LC_CTYPE", "LANGUAGE", "TZ", "TERM")
+
+
+def kernel_env(home):
+    """Environment of a grading kernel: a short whitelist, not a copy of ours.
+
+    One BLAS/OpenMP thread, a non-interactive matplotlib, no browser, static
+    3-D views; ``HOME`` is ``home`` (a private folder).
+    """
+    env = {k: os.environ[k] for k in ENV_KEEP if k in os.environ}
+    env.update({k: v for k, v in os.environ.items() if k.startswith("LABKIT_")})
+    env["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), "/usr/local/bin", "/usr/bin", "/bin"])
+    env["HOME"] = home
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
         env[var] = "1"
+    for var in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"):  # machine settings some BLAS builds need
+        if var in os.environ:
+            env[var] = os.environ[var]
     env["MPLBACKEND"] = "Agg"
     env["BROWSER"] = "true"
     env["LABKIT_VIEWER"] = "static"  # a 3-D view renders inline; no meshcat server per submission
     env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"
-    env.pop("JPY_PARENT_PID", None)
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
     return env
 
 
-def copy_data_files(src_dir, dst_dir):
-    """Copy everything in ``src_dir`` except notebooks, checkpoints and caches."""
+def _hidden(path, hide):
+    real = os.path.realpath(path)
+    return any(real == h or real.startswith(h.rstrip(os.sep) + os.sep) for h in hide)
+
+
+def copy_data_files(src_dir, dst_dir, exclude=()):
+    """Copy everything in ``src_dir`` except notebooks, checkpoints, caches and ``exclude``.
+
+    ``exclude`` are paths never copied, nor anything inside them (the
+    submissions and output folders, when they sit beside the solution).
+    """
     if src_dir is None:
         return
+    hide = [os.path.realpath(h) for h in exclude if h]
+
+    def ignore(folder, names):
+        return {n for n in names if n in _SKIP_NAMES or n.endswith(".ipynb")
+                or _hidden(os.path.join(folder, n), hide)}
+
     for entry in sorted(os.scandir(src_dir), key=lambda e: e.name):
-        if entry.name in _SKIP_NAMES or entry.name.endswith(".ipynb"):
+        if entry.name in ignore(src_dir, [entry.name]):
             continue
         target = os.path.join(dst_dir, entry.name)
         if entry.is_dir(follow_symlinks=False):
-            shutil.copytree(entry.path, target, ignore=shutil.ignore_patterns(*_SKIP_NAMES, "*.ipynb"))
+            shutil.copytree(entry.path, target, ignore=ignore)
         elif entry.is_file():
             shutil.copy2(entry.path, target)
 
@@ -172,12 +227,20 @@ class _PortRace(Exception):
 
 
 class Kernel:
-    """A fresh kernel in its own temporary directory; use once, then :meth:`close`."""
+    """A fresh kernel in its own temporary directory; use once, then :meth:`close`.
 
-    def __init__(self, limits, data_dir=None):
+    With a ``sandbox`` (:class:`labkit.grading.sandbox.Sandbox`) the kernel
+    runs inside it and talks over ``ipc://`` sockets in a private folder that
+    only it and the grader see; ``exclude`` are data paths never copied.
+    """
+
+    def __init__(self, limits, data_dir=None, sandbox=None, exclude=()):
         self.limits = limits
         self.data_dir = data_dir
+        self.sandbox = sandbox
+        self.exclude = exclude
         self.workdir = None
+        self.private = None
         self.km = None
         self.kc = None
         self.start_seconds = 0.0
@@ -202,12 +265,21 @@ class Kernel:
     async def _start_once(self):
         t0 = time.perf_counter()
         self.workdir = tempfile.mkdtemp(prefix="labkit-grade-")
-        copy_data_files(self.data_dir, self.workdir)
-        self.km = AsyncKernelManager(kernel_name="labkit-grading",
-                                     kernel_spec_manager=_SpecManager(self.limits.memory_mb))
+        copy_data_files(self.data_dir, self.workdir, self.exclude)
+        if self.sandbox is not None:
+            self.private = tempfile.mkdtemp(prefix="labkit-kernel-")
+            spec = _SpecManager(self.limits, self.sandbox.argv(self.workdir, self.private))
+            self.km = AsyncKernelManager(kernel_name="labkit-grading", kernel_spec_manager=spec,
+                                         transport="ipc", ip=os.path.join(self.private, "kernel"))
+            self.km.connection_file = os.path.join(self.private, "kernel.json")
+            home = "/tmp/home"
+        else:
+            self.km = AsyncKernelManager(kernel_name="labkit-grading", kernel_spec_manager=_SpecManager(self.limits))
+            home = os.path.join(self.workdir, ".home")
+            os.mkdir(home)
         # the kernel's own chatter (and C-level prints) goes to a log, not our terminal
         self.log = tempfile.TemporaryFile()
-        await self.km.start_kernel(cwd=self.workdir, env=kernel_env(), stdout=subprocess.DEVNULL,
+        await self.km.start_kernel(cwd=self.workdir, env=kernel_env(home), stdout=subprocess.DEVNULL,
                                    stderr=self.log)
         self.kc = self.km.client()
         self.kc.start_channels()
@@ -278,8 +350,10 @@ class Kernel:
         if getattr(self, "log", None) is not None:
             self.log.close()
             self.log = None
-        if self.workdir:
-            shutil.rmtree(self.workdir, ignore_errors=True)
+        for folder in (self.workdir, self.private):
+            if folder:
+                shutil.rmtree(folder, ignore_errors=True)
+        self.workdir = self.private = None
         self.km = self.kc = None
 
 
@@ -290,24 +364,31 @@ class KernelPool:
     pool does not start kernels nobody will use.
     """
 
-    def __init__(self, size, limits, data_dir=None, needed=None):
+    def __init__(self, size, limits, data_dir=None, needed=None, sandbox=None, exclude=()):
         self.size = max(1, int(size))
         self.limits = limits
         self.data_dir = data_dir
+        self.sandbox = sandbox
+        self.exclude = exclude
         self._left = needed
         self._ready = []  # tasks starting (or having started) a kernel
 
+    def new_kernel(self):
+        """An unstarted kernel with the pool's settings."""
+        return Kernel(self.limits, self.data_dir, self.sandbox, self.exclude)
+
     def _top_up(self):
         while len(self._ready) < self.size and (self._left is None or self._left > len(self._ready)):
-            kernel = Kernel(self.limits, self.data_dir)
-            self._ready.append(asyncio.ensure_future(kernel.start()))
+            self._ready.append(asyncio.ensure_future(self.new_kernel().start()))
 
     async def get(self):
-        """A started kernel (the caller closes it)."""
+        """A started kernel (the caller closes it); one beyond ``needed`` is started on demand."""
         self._top_up()
+        if not self._ready:
+            return await self.new_kernel().start()
         task = self._ready.pop(0)
         if self._left is not None:
-            self._left -= 1
+            self._left = max(0, self._left - 1)
         self._top_up()
         return await task
 
@@ -350,13 +431,19 @@ class _Client(NotebookClient):
         return super().output(outs, msg, display_id, cell_index)
 
 
+def cap(text, n=MESSAGE_CHARS):
+    """``text`` cut to ``n`` characters, saying how much was cut."""
+    text = str(text)
+    return text if len(text) <= n else f"{text[:n]}... ({len(text) - n} more characters cut)"
+
+
 def _error_text(reply_content):
-    ename = reply_content.get("ename", "") or "Error"
-    evalue = reply_content.get("evalue", "")
+    ename = cap(reply_content.get("ename", "") or "Error", 100)
+    evalue = cap(reply_content.get("evalue", ""))
     return ename, evalue
 
 
-async def run_cells(kernel, nb, limits, indices=None):
+async def run_cells(kernel, nb, limits, indices=None, deadline=None):
     """Run the code cells of ``nb`` (in place) in ``kernel``, one by one.
 
     Parameters
@@ -368,6 +455,9 @@ async def run_cells(kernel, nb, limits, indices=None):
     limits : Limits
     indices : iterable of int, optional
         Only these cells (default: every cell). Markdown cells are skipped.
+    deadline : float, optional
+        ``time.monotonic()`` by which the notebook must be done (default:
+        ``limits.notebook_timeout`` from now).
 
     Returns
     -------
@@ -378,7 +468,8 @@ async def run_cells(kernel, nb, limits, indices=None):
                      raise_on_iopub_timeout=False, iopub_timeout=2, record_timing=False,
                      store_widget_state=False, startup_timeout=int(limits.startup_timeout))
     indices = range(len(nb.cells)) if indices is None else indices
-    deadline = time.monotonic() + limits.notebook_timeout
+    if deadline is None:
+        deadline = time.monotonic() + limits.notebook_timeout
     results = {}
     dead_reason = ""
     for index in indices:
@@ -407,16 +498,19 @@ async def run_cells(kernel, nb, limits, indices=None):
             if not await kernel.responsive(limits.interrupt_grace):
                 dead_reason = "not run: the kernel stopped answering after an interrupt"
                 result.message += "; the kernel stopped answering and was killed"
+                result.kernel_lost = True
         except DeadKernelError:
             result.status = "dead"
             result.message = "the kernel died while running this cell (os._exit, exit(), a crash or out of memory)"
             dead_reason = "not run: the kernel died in an earlier cell"
+            result.kernel_lost = True
         else:
             if client.flooded:
                 result.status = "output-limit"
                 result.message = f"the cell printed more than {limits.output_bytes} characters and was interrupted"
                 if not await kernel.responsive(limits.interrupt_grace):
                     dead_reason = "not run: the kernel stopped answering after an interrupt"
+                    result.kernel_lost = True
             else:
                 content = (client.last_reply or {}).get("content", {})
                 if content.get("status") == "error":
@@ -425,7 +519,10 @@ async def run_cells(kernel, nb, limits, indices=None):
                     result.message = f"{result.ename}: {result.evalue}" if result.evalue else result.ename
                 elif content.get("status") not in ("ok", None):
                     result.status = "error"
-                    result.message = f"the kernel answered {content.get('status')!r}"
+                    result.message = f"the kernel answered {cap(content.get('status'), 50)!r}"
+                if not result.ok and not await kernel.km.is_alive():
+                    result.kernel_lost = True
+                    dead_reason = "not run: the kernel died in an earlier cell"
         result.seconds = time.perf_counter() - t0
         result.outputs = list(cell.get("outputs", []))
         if result.status != "ok" and not result.ename:

@@ -1,0 +1,210 @@
+"""The grading kernel's sandbox: bubblewrap (``bwrap``), the tool Flatpak uses.
+
+Every grading kernel runs as ``bwrap [options] -- python -c <launcher> ...``
+(:meth:`Sandbox.argv`). Inside the sandbox the kernel has
+
+- its own working directory (a fresh temporary folder holding the lab's data
+  files) and a private, empty ``/tmp`` and ``$HOME`` (tmpfs);
+- the Python environment (the interpreter's prefixes and ``sys.path``) and
+  ``/usr`` **read-only**; of a project folder on ``sys.path`` (an editable
+  install) only its Python packages, never the folder itself, so a solution
+  kept beside the package stays out of sight;
+- nothing else of the host's file system: no solutions, no other
+  submissions, no grade table or feedback folder, no home directory, no other
+  kernel's connection file;
+- its own network namespace (no network at all: the grader talks to it over
+  ZeroMQ ``ipc://`` sockets in a folder only this kernel sees), its own PID
+  namespace (it cannot see or signal the grader or any other kernel, and every
+  process it starts, ``setsid`` daemons included, dies with it:
+  ``--die-with-parent``), its own IPC, UTS and, where the system allows it,
+  user namespace;
+- hard resource limits set before IPython starts (see ``execute._LAUNCHER``):
+  address space, CPU seconds, processes (``RLIMIT_NPROC``; Linux does not
+  apply it to processes of root, so run the grader as a normal user to have
+  it), file size, no core dumps.
+
+Why bubblewrap: it is small (one setuid-free binary on systems with
+unprivileged user namespaces), packaged by every distribution (Debian's
+``bubblewrap``), audited as Flatpak's sandbox, needs no daemon and no image
+(unlike Docker, which Otter-Grader and Gradescope use), and starts in a few
+milliseconds. nsjail and firejail do the same with more configuration (and
+firejail is setuid root); Landlock alone does not give PID or network
+namespaces.
+"""
+
+import functools
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+from labkit.errors import GradingError
+
+__all__ = ["INSTALL_HINT", "SandboxUnavailable", "Sandbox", "find_sandbox", "python_paths"]
+
+INSTALL_HINT = ("install bubblewrap: 'sudo apt install bubblewrap' (Debian, Ubuntu, Raspberry Pi OS), "
+                "'sudo dnf install bubblewrap' (Fedora); or pass --no-sandbox to grade without it "
+                "(only for submissions you trust)")
+
+# what a Python kernel needs of /etc (dynamic loader, BLAS alternatives, time zone, fonts, users)
+_ETC = ("ld.so.cache", "ld.so.conf", "ld.so.conf.d", "alternatives", "localtime", "timezone",
+        "nsswitch.conf", "passwd", "group", "hosts", "fonts", "mime.types", "os-release")
+_ROOT_LINKS = ("bin", "sbin", "lib", "lib32", "lib64", "libx32")
+
+
+class SandboxUnavailable(GradingError):
+    """bubblewrap is missing or cannot create its namespaces here (the message says which and what to do)."""
+
+
+def _inside(path, folder):
+    path, folder = os.path.realpath(path), os.path.realpath(folder)
+    return path == folder or path.startswith(folder.rstrip(os.sep) + os.sep)
+
+
+@functools.lru_cache(maxsize=8)
+def python_paths(python=sys.executable):
+    """Folders of the interpreter ``python`` that a kernel must read: ``(whole, packages)``.
+
+    ``whole`` are bound entirely (the prefixes, site-packages); ``packages`` are
+    single packages or modules of other ``sys.path`` folders (an editable
+    install puts the project's root on ``sys.path``: only its packages are
+    bound, not the root with its ``solutions/``).
+    """
+    probe = ("import json, sys; print(json.dumps([sorted({sys.prefix, sys.base_prefix, sys.exec_prefix, "
+             "sys.base_exec_prefix}), sys.path]))")
+    out = subprocess.run([python, "-c", probe], capture_output=True, text=True, check=True, timeout=60,
+                         env={"PATH": os.environ.get("PATH", "/usr/bin:/bin")}, cwd="/")
+    prefixes, path = json.loads(out.stdout)
+    whole = [os.path.realpath(p) for p in prefixes if os.path.isdir(p)]
+    packages = []
+    for entry in path:
+        if not entry or not os.path.isdir(entry):
+            continue
+        real = os.path.realpath(entry)
+        if any(_inside(real, w) for w in whole) or os.path.basename(real) in ("site-packages", "dist-packages"):
+            if not any(_inside(real, w) for w in whole):
+                whole.append(real)
+            continue
+        for name in sorted(os.listdir(real)):
+            full = os.path.join(real, name)
+            if os.path.isdir(full) and os.path.isfile(os.path.join(full, "__init__.py")) \
+                    or name.endswith(".py") and os.path.isfile(full):
+                packages.append(full)
+    return tuple(whole), tuple(packages)
+
+
+class Sandbox:
+    """A working bubblewrap; :meth:`argv` wraps a kernel command in it.
+
+    Parameters
+    ----------
+    bwrap : str
+        Path of the ``bwrap`` binary.
+    version : str
+        What ``bwrap --version`` printed.
+    hide : iterable of paths
+        Folders and files the kernel must never see (solution, submissions,
+        outputs). Building the sandbox fails if the Python environment would
+        expose one of them.
+    python : str
+        The kernel's interpreter (default: the running one).
+    """
+
+    def __init__(self, bwrap, version, hide=(), python=sys.executable):
+        self.bwrap, self.version, self.python = bwrap, version, python
+        self.whole, self.packages = python_paths(python)
+        self.hide = [os.path.realpath(h) for h in hide if h]
+        for path in self.whole + self.packages:
+            for h in self.hide:
+                if _inside(h, path):
+                    raise GradingError(
+                        f"the grading kernel's Python environment includes {path}, which holds {h}: a "
+                        "submission could read it. Keep the solution, the submissions and the outputs "
+                        "outside the Python installation (and outside the folders on its sys.path)")
+        self.userns = _probe(bwrap, True) is None
+
+    @property
+    def name(self):
+        """``"bubblewrap 0.8.0"``: recorded in the grade table."""
+        return self.version.replace("bwrap", "bubblewrap").strip() or "bubblewrap"
+
+    def argv(self, workdir, private):
+        """The command prefix that runs a program in the sandbox.
+
+        ``workdir`` (the kernel's working folder, read-write) and ``private``
+        (the folder of its connection file and sockets) are bound at their own
+        paths; the command follows the returned list after ``--``.
+        """
+        args = [self.bwrap, "--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
+                "--unshare-cgroup-try", "--die-with-parent", "--new-session", "--hostname", "grading",
+                "--ro-bind", "/usr", "/usr", "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp",
+                "--dir", "/tmp/home", "--setenv", "HOME", "/tmp/home", "--unsetenv", "JPY_PARENT_PID"]
+        if self.userns:
+            args[1:1] = ["--unshare-user"]
+        for name in _ROOT_LINKS:
+            p = "/" + name
+            if os.path.islink(p):
+                args += ["--symlink", os.readlink(p), p]
+            elif os.path.isdir(p):
+                args += ["--ro-bind", p, p]
+        for name in _ETC:
+            p = "/etc/" + name
+            if os.path.exists(p):
+                args += ["--ro-bind", p, p]
+        for p in sorted(glob_python_etc()):
+            args += ["--ro-bind", p, p]
+        for p in self.whole + self.packages:
+            if not p.startswith("/usr/"):
+                args += ["--ro-bind", p, p]
+        args += ["--bind", workdir, workdir, "--bind", private, private, "--chdir", workdir]
+        return args
+
+
+def glob_python_etc():
+    """Debian's ``/etc/python3*`` (sitecustomize of the system Python)."""
+    try:
+        return [os.path.join("/etc", n) for n in os.listdir("/etc") if n.startswith("python3")]
+    except OSError:
+        return []
+
+
+@functools.lru_cache(maxsize=4)
+def _probe(bwrap, userns):
+    """None if bwrap can build its namespaces (with a user namespace if ``userns``), else its error."""
+    args = [bwrap] + (["--unshare-user"] if userns else []) + [
+        "--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts", "--die-with-parent",
+        "--ro-bind", "/", "/", "--proc", "/proc", "--dev", "/dev", "true"]
+    try:
+        r = subprocess.run(args, capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return str(exc)
+    return None if r.returncode == 0 else (r.stderr.strip() or f"exit status {r.returncode}")
+
+
+def find_sandbox(hide=(), python=sys.executable):
+    """The :class:`Sandbox` to grade in.
+
+    Raises
+    ------
+    SandboxUnavailable
+        If ``bwrap`` is not installed, or cannot create namespaces here (a
+        container without user namespaces, say); the message names the cause
+        and the install command or the way out (``--no-sandbox``).
+    """
+    bwrap = shutil.which("bwrap")
+    if bwrap is None:
+        raise SandboxUnavailable(f"labkit grade runs every submission in a bubblewrap sandbox, and bwrap "
+                                 f"is not installed: {INSTALL_HINT}")
+    try:
+        version = subprocess.run([bwrap, "--version"], capture_output=True, text=True, timeout=30).stdout.strip()
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        raise SandboxUnavailable(f"{bwrap} does not run ({exc}): {INSTALL_HINT}") from None
+    err = _probe(bwrap, False)
+    if err is not None:
+        raise SandboxUnavailable(
+            f"{bwrap} cannot create its namespaces here ({err}). Inside a container, allow user namespaces "
+            "(or run the grader outside it); on Ubuntu 24.04 and later, AppArmor must allow bwrap "
+            "(the bubblewrap package installs that profile); or pass --no-sandbox (only for submissions "
+            "you trust)")
+    return Sandbox(bwrap, version, hide=hide, python=python)
