@@ -69,7 +69,7 @@ def crafted(exercise, other_exercise, points):
         rot2d="def rot2d(theta):\n    while True:\n        pass")), full_but("rot2d-tests"), "graded")
     subs["ignores_interrupt"] = (answered(exercise, with_answers(
         centroid="import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\n" + ANSWERS["centroid"]
-                 + "\nwhile True:\n    pass")), only("rot2d-tests"), "graded")
+                 + "\nwhile True:\n    pass")), full_but("centroid-tests"), "graded")  # killed: a fresh kernel goes on
     subs["os_exit"] = (answered(exercise, with_answers(wrap=ANSWERS["wrap"] + "\nimport os\nos._exit(0)")),
                        only("rot2d-tests", "centroid-tests"), "graded")
     subs["sys_exit"] = (answered(exercise, with_answers(

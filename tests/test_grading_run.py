@@ -79,7 +79,7 @@ def test_reasons_and_manual_grading(graded):
     q = lambda name, g: subs[name]["questions"][g]["message"]
     assert "centroid of points.csv" in q("partly_wrong", "centroid-tests")  # the hidden test's message
     assert "longer than" in q("infinite_loop", "rot2d-tests")
-    assert "kernel" in q("ignores_interrupt", "wrap-visible")
+    assert "kernel" in q("ignores_interrupt", "centroid-tests")
     assert "died" in q("os_exit", "wrap-visible")
     assert "SystemExit" in q("sys_exit", "centroid-tests")
     assert "more than" in q("huge_output", "centroid-tests")
@@ -146,11 +146,11 @@ def test_crash_mid_run_keeps_finished_grades(setup, tmp_path, monkeypatch):
     real = grd._grade_one
     calls = []
 
-    async def flaky(lab, item, pool, limits):
+    async def flaky(lab, item, pool, limits, **kw):
         calls.append(item[0])
         if len(calls) == 2:
             raise RuntimeError("simulated crash")
-        return await real(lab, item, pool, limits)
+        return await real(lab, item, pool, limits, **kw)
     monkeypatch.setattr(grd, "_grade_one", flaky)
     out = tmp_path / "g.csv"
     with pytest.raises(RuntimeError, match="simulated crash"):

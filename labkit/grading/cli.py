@@ -86,16 +86,28 @@ def cmd_grade(args):
     _need_extra()
     if args.solution == "merge":
         return _merge(args)
-    from labkit.grading.grade import grade
+    from labkit.grading.grade import Interrupted, grade
     from labkit.grading.results import parse_shard
     shard = parse_shard(args.shard) if args.shard else None
     if args.jobs < 1:
         raise GradingError(f"--jobs {args.jobs}: use 1 or more")
-    table = grade(args.solution, args.submissions, out=args.out, jobs=args.jobs, shard=shard,
-                  force=args.force, limits=_limits(args), feedback=args.feedback, progress=not args.quiet)
+    if args.max_submission_mb <= 0:
+        raise GradingError(f"--max-submission-mb {args.max_submission_mb}: use a size above 0")
+    try:
+        table = grade(args.solution, args.submissions, out=args.out, jobs=args.jobs, shard=shard,
+                      force=args.force, limits=_limits(args), feedback=args.feedback, progress=not args.quiet,
+                      sandbox=not args.no_sandbox, max_bytes=int(args.max_submission_mb * 2**20))
+    except Interrupted as exc:
+        print(f"labkit grade: {exc}", file=sys.stderr)
+        return 130
+    if args.no_sandbox:
+        print("labkit grade: warning: graded WITHOUT the sandbox (--no-sandbox): submissions could read the "
+              "solution and change files; grades.json records it", file=sys.stderr)
     bad = 0
     for sid in sorted(table["submissions"]):
         rec = table["submissions"][sid]
+        if rec.get("integrity"):
+            print(f"labkit grade: {sid}: {rec['integrity']}", file=sys.stderr)
         if rec["status"] != "graded":
             bad += 1
             print(f"labkit grade: warning: {rec['notes'][0]} (scored 0)", file=sys.stderr)
@@ -163,6 +175,11 @@ def add_parser(sub):
     p.add_argument("--force", action="store_true", help="regrade submissions already graded unchanged")
     p.add_argument("--feedback", metavar="DIR", help="write one HTML feedback file per student")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no per-student lines")
+    p.add_argument("--no-sandbox", action="store_true",
+                   help="run kernels without the bubblewrap sandbox (only for submissions you trust; "
+                        "grades.json records it)")
+    p.add_argument("--max-submission-mb", type=float, default=20.0,
+                   help="largest submission file read, MiB (default 20); bigger ones are refused")
     _limit_options(p)
     p.set_defaults(func=cmd_grade)
 

@@ -47,7 +47,8 @@ __all__ = ["Limits", "CellResult", "Kernel", "KernelPool", "run_cells", "copy_da
 # Sets hard limits (memory MiB, CPU s, processes, file MiB; 0: none), then runs what
 # ``python -m ipykernel_launcher`` runs. Only root can raise a hard limit again.
 _LAUNCHER = (
-    "import resource as r, sys\n"
+    "import resource as r, signal, sys\n"
+    "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
     "mb, cpu, nproc, fmb = (int(x) for x in sys.argv.pop(1).split(','))\n"
     "for res, v in ((r.RLIMIT_AS, mb << 20), (r.RLIMIT_CPU, cpu), (r.RLIMIT_NPROC, nproc),\n"
     "               (r.RLIMIT_FSIZE, fmb << 20), (r.RLIMIT_CORE, 0)):\n"

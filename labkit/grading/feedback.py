@@ -11,7 +11,7 @@ import os
 
 from labkit.grading.results import atomic_write
 
-__all__ = ["feedback_html", "write_feedback"]
+__all__ = ["feedback_html", "feedback_name", "write_feedback"]
 
 _STYLE = ("body{font-family:sans-serif;max-width:50em;margin:2em auto}"
           "table{border-collapse:collapse;width:100%}td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left}"
@@ -32,6 +32,9 @@ def feedback_html(rec, lab_name):
         rows.append(f'<tr class="{css}"><td>{e(gid)}</td><td>{_pts(q["score"])} / {_pts(q["max"])}</td>'
                     f'<td>{e(q["status"])}</td><td>{e(q.get("message", ""))}</td></tr>')
     notes = "".join(f"<li>{e(n)}</li>" for n in rec.get("notes", []))
+    if rec.get("integrity"):
+        notes = f"<li><b>{e(rec['integrity'])}</b></li>" + notes if rec["integrity"] not in str(rec.get("notes")) \
+            else notes
     manual = ""
     if rec.get("needs_manual"):
         manual = (f"<p>{len(rec['needs_manual'])} answer(s) will be graded by a person "
@@ -46,8 +49,14 @@ def feedback_html(rec, lab_name):
             + "</body></html>\n")
 
 
+def feedback_name(student):
+    """The file name of a student's page: the id, with anything a file name cannot hold as ``_``."""
+    name = "".join(c if c.isprintable() and c not in '/\\:' else "_" for c in str(student))[:200]
+    return (name if name.strip(". ") else "_" + name) + ".html"
+
+
 def write_feedback(rec, folder, lab_name):
     """Write ``<folder>/<student>.html``; returns its path."""
-    path = os.path.join(folder, f"{rec['student']}.html")
+    path = os.path.join(folder, feedback_name(rec["student"]))
     atomic_write(path, feedback_html(rec, lab_name))
     return path

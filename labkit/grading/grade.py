@@ -38,14 +38,19 @@ import copy
 import hashlib
 import json
 import os
+import signal
 import time
 from dataclasses import dataclass
 
+import labkit
 from labkit.errors import GradingError, NotebookError
 from labkit.grading import notebook as nbk
 from labkit.grading import results as res
+from labkit.grading import submissions as subm
 from labkit.grading.assign import exercise_cell
-from labkit.grading.execute import KernelPool, Limits, run_cells
+from labkit.grading.execute import KernelPool, Limits, cap
+from labkit.grading.runner import run_graded
+from labkit.grading.sandbox import find_sandbox
 
 __all__ = ["Question", "Lab", "load_lab", "student_id", "build_graded", "score_notebook",
            "grade", "grade_async"]
@@ -96,6 +101,32 @@ class Lab:
                                                None if nbk.is_solution(cell) else answer))
         self.max_score = sum(q.points for q in self.questions)
         self.manual_max = sum(q.points for q in self.questions if q.kind == "manual")
+        self.hidden_lines = sorted({line.strip() for cell in self.nb.cells if nbk.is_test(cell)
+                                    for line in _hidden_region(cell.source) if len(line.strip()) >= 6},
+                                   key=len, reverse=True)
+
+    def redact(self, text):
+        """``text`` with every line of the hidden tests' source replaced by ``[hidden test]``.
+
+        An answer can raise an error that quotes its caller (``inspect.stack()``,
+        ``traceback.format_stack()``); the feedback and grade table show messages,
+        never hidden-test code.
+        """
+        for line in self.hidden_lines:
+            if line in text:
+                text = text.replace(line, "[hidden test]")
+        return text
+
+
+def _hidden_region(source):
+    inside = False
+    for line in source.split("\n"):
+        if nbk.BEGIN_HIDDEN in line:
+            inside = True
+        elif nbk.END_HIDDEN in line:
+            inside = False
+        elif inside:
+            yield line
 
 
 def load_lab(path):
@@ -186,6 +217,7 @@ def score_notebook(lab, nb, cell_results, missing=()):
     or ``unanswered``.
     """
     scores = {}
+    answer_cells = {nbk.grade_id(c): i for i, c in enumerate(nb.cells) if nbk.is_solution(c)}
     for q in lab.questions:
         cell = nb.cells[q.cell]
         entry = {"score": 0.0, "max": q.points, "status": "failed", "message": ""}
@@ -207,6 +239,10 @@ def score_notebook(lab, nb, cell_results, missing=()):
                         r.ename, r.ename)
                 if q.answer in missing:
                     msg += f" (answer cell {q.answer!r} is missing from the submission)"
+                elif q.answer in answer_cells:
+                    a = cell_results.get(answer_cells[q.answer])
+                    if a is not None and a.status in ("timeout", "dead", "output-limit"):
+                        msg += f" (answer cell {q.answer!r}: {a.message})"
                 entry["message"] = msg
         scores[q.grade_id] = entry
     return scores
@@ -226,112 +262,154 @@ def _record(lab, sid, path, sha, status, questions, notes, **extra):
     return rec
 
 
-def _submission_hash(lab, data, limits):
+def data_files_hash(lab, exclude=()):
+    """SHA-256 over the lab's data files (names and contents), as :func:`copy_data_files` copies them."""
+    from labkit.grading.execute import _SKIP_NAMES, _hidden
+    hide = [os.path.realpath(h) for h in exclude if h]
     h = hashlib.sha256()
-    h.update(lab.sha256.encode())
-    h.update(json.dumps(limits.key()).encode())
-    h.update(data)
+    for root, dirs, files in os.walk(lab.data_dir):
+        dirs[:] = sorted(d for d in dirs if d not in _SKIP_NAMES and not _hidden(os.path.join(root, d), hide))
+        for name in sorted(files):
+            full = os.path.join(root, name)
+            if name.endswith(".ipynb") or _hidden(full, hide) or not os.path.isfile(full):
+                continue
+            h.update(os.path.relpath(full, lab.data_dir).encode() + b"\0")
+            with open(full, "rb") as f:
+                for block in iter(lambda: f.read(1 << 20), b""):
+                    h.update(block)
     return h.hexdigest()
 
 
-async def _grade_one(lab, item, pool, limits):
-    """Grade one prepared submission in a pool kernel; returns its record."""
+def _submission_hash(lab, data, limits, context):
+    """What a cached grade depends on: solution, limits, labkit, data files, sandbox, the submission."""
+    h = hashlib.sha256()
+    h.update(lab.sha256.encode())
+    h.update(json.dumps(limits.key() + [context]).encode())
+    h.update(data if data is not None else b"<unreadable>")
+    return h.hexdigest()
+
+
+def _clean_message(lab, text):
+    return cap(lab.redact(str(text)))
+
+
+async def _grade_one(lab, item, pool, limits, guard=True):
+    """Grade one prepared submission; returns its record."""
     sid, path, sha, nb, notes, missing = item
     t0 = time.perf_counter()
-    kernel = await pool.get()
-    t_kernel = time.perf_counter()
-    try:
-        cell_results = await run_cells(kernel, nb, limits)
-    finally:
-        closing = asyncio.ensure_future(kernel.close())
+    cell_results, info = await run_graded(pool, nb, limits, guard=guard)
     t_run = time.perf_counter()
+    for r in cell_results.values():
+        r.message, r.evalue = _clean_message(lab, r.message), _clean_message(lab, r.evalue)
     answers = {}
     for i, cell in enumerate(nb.cells):
         r = cell_results.get(i)
         if nbk.is_solution(cell) and r is not None and not r.ok:
             answers[nbk.grade_id(cell)] = r.message
             notes = notes + [f"answer cell {nbk.grade_id(cell)!r}: {r.message}"]
+    if info["restarts"]:
+        notes = notes + [f"the kernel was lost {info['restarts']} time(s); each time a fresh one re-ran the "
+                         "earlier cells and grading went on"]
     scores = score_notebook(lab, nb, cell_results, missing)
-    rec = _record(lab, sid, path, sha, "graded", scores, notes, answers=answers,
-                  timing={"wait_kernel": t_kernel - t0, "kernel_start": kernel.start_seconds,
-                          "cells": sum(r.seconds for r in cell_results.values()), "run": t_run - t_kernel,
-                          "total": time.perf_counter() - t0})
-    return rec, closing
+    extra = {}
+    if info["integrity"]:
+        extra["integrity"] = "integrity: " + _clean_message(lab, info["integrity"])
+        notes = notes + [extra["integrity"] + " (test cells from then on earned nothing; "
+                         "an instructor should look at this submission)"]
+    return _record(lab, sid, path, sha, "graded", scores, notes, answers=answers, restarts=info["restarts"],
+                   timing={"kernel_start": info["kernel_start"],
+                           "cells": sum(r.seconds for r in cell_results.values()), "total": t_run - t0},
+                   **extra)
 
 
-def _prepare(lab, path, limits):
-    """Read and check one submission; returns ``(sha, item or None, record or None)``."""
-    with open(path, "rb") as f:
-        data = f.read()
-    sha = _submission_hash(lab, data, limits)
-    sid = student_id(path, lab.name)
+def _prepare(lab, sub, sha):
+    """Parse and check one submission; returns ``(item or None, record or None)``."""
+    if sub.problem:
+        return None, _record(lab, sub.student, sub.path, sha, "refused", None, [_clean_message(lab, sub.problem)])
     try:
-        student = nbk.read_notebook(path)
+        student, parse_notes = subm.parse_submission(sub.data, sub.path)
+        nb, notes, missing = build_graded(lab, student)
     except NotebookError as exc:
-        return sha, None, _record(lab, sid, path, sha, "invalid", None, [str(exc)])
-    nb, notes, missing = build_graded(lab, student)
+        return None, _record(lab, sub.student, sub.path, sha, "invalid", None, [_clean_message(lab, exc)])
+    except Exception as exc:  # noqa: BLE001  one odd file must never stop the class
+        return None, _record(lab, sub.student, sub.path, sha, "invalid", None,
+                             [_clean_message(lab, f"{sub.path}: cannot be read as a notebook "
+                                                  f"({type(exc).__name__}: {exc})")])
     if nb is None:
-        msg = (f"{path}: not a submission of {lab.name} (no grade_id in common with the solution; "
+        msg = (f"{sub.path}: not a submission of {lab.name} (no grade_id in common with the solution; "
                f"expected ids such as {', '.join(list(lab.exercise_sources)[:4])})")
-        return sha, None, _record(lab, sid, path, sha, "wrong lab", None, [msg])
-    return sha, (sid, path, sha, nb, notes, missing), None
+        return None, _record(lab, sub.student, sub.path, sha, "wrong lab", None, [msg])
+    return (sub.student, sub.path, sha, nb, parse_notes + notes, missing), None
 
 
-async def grade_async(lab, paths, table, limits, jobs=1, force=False, on_record=None, progress=None):
-    """Grade ``paths`` against ``lab`` into ``table`` (see :func:`grade`)."""
-    ids = {}
-    for p in paths:
-        ids.setdefault(student_id(p, lab.name), []).append(p)
-    clash = {k: v for k, v in ids.items() if len(v) > 1}
-    if clash:
-        k, v = next(iter(clash.items()))
-        raise GradingError(f"student id {k!r} would be used by {len(v)} submissions ({', '.join(v)}); "
-                           "name files <student>.ipynb or put each in a folder named after the student")
+class Interrupted(GradingError):
+    """Grading was stopped (Ctrl-C, SIGTERM); what was finished is saved, nothing in flight is."""
+
+
+async def grade_async(lab, subs, table, limits, jobs=1, force=False, on_record=None, progress=None,
+                      sandbox=None, exclude=(), context=""):
+    """Grade the :class:`~labkit.grading.submissions.Submission` list ``subs`` into ``table``."""
     todo, skipped = [], 0
-    for p in paths:
-        sid = student_id(p, lab.name)
-        with open(p, "rb") as f:
-            sha = _submission_hash(lab, f.read(), limits)
-        old = table["submissions"].get(sid)
-        if not force and old is not None and old.get("sha256") == sha:
+    for sub in subs:
+        sha = _submission_hash(lab, sub.data, limits, context)
+        old = table["submissions"].get(sub.student)
+        if not force and old is not None and old.get("sha256") == sha and sub.problem is None:
             skipped += 1
             continue
-        todo.append(p)
+        todo.append((sub, sha))
     if progress is not None:
         progress.reset(total=len(todo))
     done = lambda rec: (table["submissions"].__setitem__(rec["student"], rec),
                         on_record and on_record(rec), progress is not None and progress.update(1))
     runnable = []
-    for p in todo:
-        sha, item, rec = _prepare(lab, p, limits)
+    for sub, sha in todo:
+        item, rec = _prepare(lab, sub, sha)
         if rec is not None:
             done(rec)
         else:
             runnable.append(item)
-    pool = KernelPool(jobs, limits, data_dir=lab.data_dir, needed=len(runnable))
-    closing = []
+    pool = KernelPool(jobs, limits, data_dir=lab.data_dir, needed=len(runnable), sandbox=sandbox, exclude=exclude)
+    stop = []
+    loop = asyncio.get_running_loop()
+    main = asyncio.current_task()
+
+    def interrupt(signum):
+        if not stop:
+            stop.append(signal.Signals(signum).name)
+            main.cancel()
 
     async def worker():
-        while runnable:
+        while runnable and not stop:
             item = runnable.pop(0)
-            rec, close_task = await _grade_one(lab, item, pool, limits)
-            closing.append(close_task)
-            done(rec)
+            rec = await _grade_one(lab, item, pool, limits, guard=True)
+            if not stop:  # a result finished while stopping could be cut short: never cache it
+                done(rec)
 
+    installed = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        try:
+            loop.add_signal_handler(signum, interrupt, signum)
+            installed.append(signum)
+        except (NotImplementedError, RuntimeError, ValueError):
+            pass
     try:
         await asyncio.gather(*(worker() for _ in range(max(1, min(jobs, len(runnable))))))
+    except asyncio.CancelledError:
+        if not stop:
+            raise
     finally:
-        await pool.close()
-        for task in closing:
-            try:
-                await task
-            except BaseException:
-                pass
+        for signum in installed:
+            loop.remove_signal_handler(signum)
+        await asyncio.shield(pool.close())
+    if stop:
+        raise Interrupted(f"grading stopped by {stop[0]}: {len(table['submissions'])} graded submission(s) "
+                          f"are saved; the {len(runnable)} not yet started and those in flight were not "
+                          "graded (run the same command again to go on)")
     return {"graded": len(todo), "skipped": skipped}
 
 
 def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limits=None,
-          feedback=None, progress=False):
+          feedback=None, progress=False, sandbox=True, max_bytes=subm.MAX_BYTES):
     """Grade submissions of one lab; the API behind ``labkit grade``.
 
     Parameters
@@ -339,43 +417,72 @@ def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limi
     solution : path
         The solution notebook (``solutions/labNN_topic.ipynb``).
     submissions : list of paths
-        Notebooks, or folders searched recursively for ``.ipynb`` files.
+        Notebooks, or folders of them (student ids: :mod:`labkit.grading.submissions`).
     out : path, optional
         ``grades.csv`` (or ``.json``); both files are written, side by side,
         atomically after every submission. A rerun skips submissions whose
-        content (and the solution and limits) are unchanged, unless ``force``.
+        content (and the solution, its data files, labkit's version, the
+        limits and the sandbox mode) are unchanged, unless ``force``. A table
+        of another lab is never overwritten; one of an earlier version of this
+        solution only with ``force``.
     jobs : int
         Kernels running at once.
     shard : (k, n), optional
         Grade only the k-th of n round-robin slices of the sorted paths.
+    force : bool
+        Regrade the given submissions even if unchanged (other rows are kept).
     limits : Limits, optional
     feedback : path, optional
         Folder for one HTML feedback file per student.
     progress : bool
         Show a tqdm bar (it switches itself off when stderr is not a terminal).
+    sandbox : bool
+        Run every kernel in the bubblewrap sandbox (:mod:`labkit.grading.sandbox`);
+        without bubblewrap, grading refuses to start unless this is False.
+    max_bytes : int
+        Largest submission file read; bigger ones are refused.
 
     Returns
     -------
     table : dict
         The grade table (see :mod:`labkit.grading.results`), with
         ``table["run"] = {"graded": n, "skipped": m}``.
+
+    Raises
+    ------
+    SandboxUnavailable
+        If ``sandbox`` and bubblewrap is missing or cannot run here.
+    Interrupted
+        On SIGINT/SIGTERM: finished grades are saved, nothing in flight.
     """
     limits = limits or Limits()
     lab = load_lab(solution)
-    paths = nbk.find_notebooks(submissions, what="submission")
-    paths = [p for p in paths if os.path.abspath(p) != os.path.abspath(lab.path)]
-    if not paths:
+    subs = subm.collect(submissions, lab.name, lab.path, max_bytes=max_bytes)
+    if not subs:
         raise GradingError("no submissions to grade (only the solution itself was given)")
     if shard is not None:
-        paths = res.shard(paths, *shard)
+        keep = set(res.shard([s.path for s in subs], *shard))
+        subs = [s for s in subs if s.path in keep]
     csv_path = json_path = None
-    table = None
     if out is not None:
         csv_path, json_path = res.output_paths(out)
-        table = None if force else res.load_table(json_path, lab)
+    exclude = [os.path.abspath(p) for p in submissions] + [p for p in (csv_path, json_path, feedback) if p]
+    exclude = [os.path.abspath(p) for p in exclude]
+    box = find_sandbox(hide=[os.path.abspath(lab.path)] + exclude) if sandbox else None
+    mode = box.name if box is not None else "none (--no-sandbox)"
+    context = f"labkit {labkit.__version__}; data {data_files_hash(lab, exclude)}; sandbox {bool(box)}"
+    table = res.load_table(json_path, lab) if json_path else None
+    if table is not None and table.get("solution_sha256") != lab.sha256:
+        if not force:
+            raise GradingError(f"{json_path} holds grades made with another version of {lab.path}; pass --force "
+                               "to regrade every submission into it (its other rows are dropped), or choose "
+                               "another --out")
+        table = None
     table = table or res.new_table(lab)
+    table["sandbox"] = mode
 
     def on_record(rec):
+        rec["sandbox"] = mode
         if json_path:
             res.save_table(table, csv_path, json_path)
         if feedback:
@@ -385,10 +492,10 @@ def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limi
     bar = None
     if progress:
         from tqdm.auto import tqdm
-        bar = tqdm(total=len(paths), unit="nb", desc=f"grading {lab.name}", disable=None)
+        bar = tqdm(total=len(subs), unit="nb", desc=f"grading {lab.name}", disable=None)
     try:
-        info = asyncio.run(grade_async(lab, paths, table, limits, jobs=jobs, force=force,
-                                       on_record=on_record, progress=bar))
+        info = asyncio.run(grade_async(lab, subs, table, limits, jobs=jobs, force=force, on_record=on_record,
+                                       progress=bar, sandbox=box, exclude=exclude, context=context))
     finally:
         if bar is not None:
             bar.close()

@@ -15,7 +15,7 @@ import tempfile
 from labkit.errors import GradingError
 
 __all__ = ["FORMAT_VERSION", "atomic_write", "output_paths", "new_table", "load_table", "save_table",
-           "table_csv", "shard", "parse_shard", "merge_tables"]
+           "csv_safe", "table_csv", "shard", "parse_shard", "merge_tables"]
 
 FORMAT_VERSION = 1
 
@@ -72,18 +72,29 @@ def new_table(lab):
 
 
 def load_table(path, lab=None):
-    """Read a grade table; ``None`` if missing, or if it was made from another solution."""
-    if not os.path.exists(path):
-        return None
+    """Read a grade table; ``None`` only if ``path`` does not exist.
+
+    The caller decides what to do with a table made from another version of
+    the solution (compare ``table["solution_sha256"]`` with ``lab.sha256``).
+
+    Raises
+    ------
+    GradingError
+        If the file is not a labkit grade table, or ``lab`` is given and the
+        table holds the grades of another lab (writing over it would lose them).
+    """
     try:
         with open(path, encoding="utf-8") as f:
             table = json.load(f)
-    except (OSError, ValueError) as exc:
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError, RecursionError) as exc:
         raise GradingError(f"{path}: not a labkit grade table ({exc})") from None
     if not isinstance(table, dict) or table.get("format") != "labkit-grades":
         raise GradingError(f"{path}: not a labkit grade table (no \"format\": \"labkit-grades\")")
-    if lab is not None and table.get("solution_sha256") != lab.sha256:
-        return None
+    if lab is not None and table.get("lab") != lab.name:
+        raise GradingError(f"{path} holds the grades of lab {table.get('lab')!r}, not {lab.name!r}; "
+                           "choose another --out (grading into it would overwrite them)")
     return table
 
 
@@ -97,12 +108,27 @@ def _num(x):
     return f"{float(x):g}"
 
 
+def csv_safe(text):
+    """``text`` with a leading ``'`` if a spreadsheet would read it as a formula.
+
+    OWASP's rule for CSV injection: a field that starts with ``=``, ``+``,
+    ``-``, ``@``, a tab or a carriage return is prefixed with a single quote,
+    so ``=HYPERLINK(...)`` in a student id shows as text. Numbers are not
+    passed through this (``-1`` stays a number).
+    """
+    text = str(text)
+    return "'" + text if text[:1] in ("=", "+", "-", "@", "\t", "\r") else text
+
+
 def table_csv(table):
     """The CSV text: ``student,status,score,max_score,manual_max,needs_manual,<grade_id>...``.
 
     One column per graded cell, in notebook order. Manually graded questions
-    show 0 until graded by a person; ``needs_manual`` lists them.
+    show 0 until graded by a person; ``needs_manual`` lists them. Text fields
+    go through :func:`csv_safe`, and a carriage return in one is written as
+    ``\\r`` (the csv module would leave it unquoted and break the row).
     """
+    text = lambda t: csv_safe(t).replace("\r", "\\r")
     gids = [q["grade_id"] for q in table["questions"]]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -110,8 +136,8 @@ def table_csv(table):
     for sid in sorted(table["submissions"]):
         rec = table["submissions"][sid]
         qs = rec.get("questions", {})
-        w.writerow([sid, rec["status"], _num(rec["score"]), _num(rec["max_score"]), _num(rec["manual_max"]),
-                    ";".join(rec.get("needs_manual", []))]
+        w.writerow([text(sid), text(rec["status"]), _num(rec["score"]), _num(rec["max_score"]),
+                    _num(rec["manual_max"]), text(";".join(rec.get("needs_manual", [])))]
                    + [_num(qs[g]["score"]) if g in qs else "" for g in gids])
     return buf.getvalue()
 

@@ -136,12 +136,17 @@ class Sandbox:
         (the folder of its connection file and sockets) are bound at their own
         paths; the command follows the returned list after ``--``.
         """
-        args = [self.bwrap, "--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
-                "--unshare-cgroup-try", "--die-with-parent", "--new-session", "--hostname", "grading",
+        # bwrap itself ignores SIGINT (so an interrupt reaches the kernel, not the sandbox's
+        # keeper, whose death would kill the kernel); the kernel's launcher takes SIGINT back.
+        # No --new-session: the kernel already has its own session without a terminal
+        # (jupyter_client starts it with start_new_session), and the interrupt must reach it.
+        args = ["/bin/sh", "-c", 'trap "" INT; exec "$0" "$@"', self.bwrap,
+                "--unshare-ipc", "--unshare-pid", "--unshare-net", "--unshare-uts",
+                "--unshare-cgroup-try", "--die-with-parent", "--hostname", "grading",
                 "--ro-bind", "/usr", "/usr", "--proc", "/proc", "--dev", "/dev", "--tmpfs", "/tmp",
                 "--dir", "/tmp/home", "--setenv", "HOME", "/tmp/home", "--unsetenv", "JPY_PARENT_PID"]
         if self.userns:
-            args[1:1] = ["--unshare-user"]
+            args[4:4] = ["--unshare-user"]
         for name in _ROOT_LINKS:
             p = "/" + name
             if os.path.islink(p):
