@@ -2,12 +2,14 @@
 # System packages the full test suite uses, installed with apt when missing:
 #   chromium   the visualiser's browser test renders exported HTML headless
 #   espeak-ng  synthesises the speech the keyword-spotting tests listen to
+#   bubblewrap the sandbox every grading kernel runs in (labkit grade refuses to run without it)
 # Runs apt only as root (CI) or with passwordless sudo; otherwise it says what is missing
 # and the tests that need it skip with that reason (outside CI).
 set -u
 need=()
 command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || need+=(chromium)
 command -v espeak-ng >/dev/null 2>&1 || need+=(espeak-ng)
+command -v bwrap >/dev/null 2>&1 || need+=(bubblewrap)
 [ ${#need[@]} -eq 0 ] && exit 0
 if [ "$(id -u)" = 0 ]; then SUDO=""; elif sudo -n true 2>/dev/null; then SUDO="sudo -n"; else
   echo "note: missing system packages: ${need[*]} (sudo apt-get install ${need[*]}); tests needing them will skip" >&2

@@ -13,7 +13,7 @@ import os
 
 from labkit.errors import NotebookError
 from labkit.grading import notebook as nbk
-from labkit.grading.execute import Kernel, Limits, run_cells
+from labkit.grading.execute import Kernel, Limits, cap, run_cells
 from labkit.grading.grade import _partial
 
 __all__ = ["check_notebook", "format_check"]
@@ -54,7 +54,7 @@ def check_notebook(path, limits=None):
                 row["score"] = _partial(r.outputs, row["max"])
                 row["status"] = "passed" if row["score"] == row["max"] else "partial"
             else:
-                row["message"] = r.message if r is not None else "not run"
+                row["message"] = cap(r.message) if r is not None else "not run"
         rows.append(row)
     return rows
 

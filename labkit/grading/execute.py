@@ -116,7 +116,8 @@ class Limits:
 
     def key(self):
         """The settings that change a grade, for the rerun cache."""
-        return [self.cell_timeout, self.notebook_timeout, self.memory_mb, self.output_bytes, self.restarts]
+        return [float(self.cell_timeout), float(self.notebook_timeout), int(self.memory_mb), int(self.output_bytes),
+                int(self.restarts)]
 
 
 @dataclass
@@ -439,8 +440,9 @@ def cap(text, n=MESSAGE_CHARS):
 
 
 def _error_text(reply_content):
+    # generous here: the grader redacts hidden-test lines first, then cuts to MESSAGE_CHARS
     ename = cap(reply_content.get("ename", "") or "Error", 100)
-    evalue = cap(reply_content.get("evalue", ""))
+    evalue = cap(reply_content.get("evalue", ""), 40 * MESSAGE_CHARS)
     return ename, evalue
 
 

@@ -293,11 +293,11 @@ def _clean_message(lab, text):
     return cap(lab.redact(str(text)))
 
 
-async def _grade_one(lab, item, pool, limits, guard=True):
+async def _grade_one(lab, item, pool, limits, guard=True, should_stop=None):
     """Grade one prepared submission; returns its record."""
     sid, path, sha, nb, notes, missing = item
     t0 = time.perf_counter()
-    cell_results, info = await run_graded(pool, nb, limits, guard=guard)
+    cell_results, info = await run_graded(pool, nb, limits, guard=guard, should_stop=should_stop)
     t_run = time.perf_counter()
     for r in cell_results.values():
         r.message, r.evalue = _clean_message(lab, r.message), _clean_message(lab, r.evalue)
@@ -381,7 +381,7 @@ async def grade_async(lab, subs, table, limits, jobs=1, force=False, on_record=N
     async def worker():
         while runnable and not stop:
             item = runnable.pop(0)
-            rec = await _grade_one(lab, item, pool, limits, guard=True)
+            rec = await _grade_one(lab, item, pool, limits, guard=True, should_stop=lambda: bool(stop))
             if not stop:  # a result finished while stopping could be cut short: never cache it
                 done(rec)
 

@@ -8,7 +8,8 @@ back and reports what it found changed:
 
 - IPython's ``ast_transformers`` and input transformers (a transformer can
   wrap every later cell in ``try/except``), the shell's own execution methods
-  and its event callbacks;
+  and event callbacks defined in the notebook (a library's, such as
+  matplotlib's figure flush, are left alone);
 - ``sys.settrace`` / ``sys.setprofile`` hooks (and ``threading``'s), and
   ``sys.excepthook`` / ``sys.displayhook``;
 - the identity (and, for Python functions, the code, defaults and keyword
@@ -119,7 +120,7 @@ def _labkit_integrity(name, nonce):
                 return conv(v)
         if t in (lst, tpl) or isinst(v, (lst, tpl)) and t.__module__ == "__main__":
             base = lst if isinst(v, lst) else tpl
-            return base(clean(x, depth + 1) for x in lst.__iter__(v)) if len(v) <= 100000 else v
+            return base(clean(x, depth + 1) for x in base.__iter__(v)) if base.__len__(v) <= 100000 else v
         if t is dct or isinst(v, dct) and t.__module__ == "__main__":
             return {k: clean(x, depth + 1) for k, x in dct.items(v)}
         return v
@@ -163,9 +164,17 @@ def _labkit_integrity(name, nonce):
                 found.append(f"the shell's {m} was replaced")
                 setat(shell_cls, m, orig)
         for ev, cbs in shell.events.callbacks.items():
-            if cbs != saved_events.get(ev, []):
-                found.append(f"an IPython '{ev}' event callback was registered")
-                cbs[:] = saved_events.get(ev, [])
+            known = saved_events.setdefault(ev, [])
+            for cb in lst(cbs):
+                if any(cb is k or cb == k for k in known):
+                    continue
+                owner = getat(cb, "__self__", None)
+                origin = getat(cb, "__module__", None) if owner is None else typ(owner).__module__
+                if origin in (None, "__main__"):  # defined in the notebook; libraries (matplotlib) may add theirs
+                    found.append(f"an IPython '{ev}' event callback was registered")
+                    cbs.remove(cb)
+                else:
+                    known.append(cb)
         for (module, key), (orig, code, defaults, kwdefaults) in watched.items():
             now = getat(module, key, None)
             if now is not orig:

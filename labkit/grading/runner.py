@@ -14,6 +14,7 @@ made, cell by cell, in kernels from a :class:`~labkit.grading.execute.KernelPool
   time limit covers the replays too.
 """
 
+import asyncio
 import copy
 import time
 
@@ -59,7 +60,7 @@ async def _check(kernel, guard):
     return guard.verdict(await _request(kernel, _CHECK_TIMEOUT, user_expressions={"check": guard.expression()}))
 
 
-async def run_graded(pool, nb, limits, guard=True):
+async def run_graded(pool, nb, limits, guard=True, should_stop=None):
     """Run ``nb`` (in place) and return ``(results, info)``.
 
     Parameters
@@ -71,6 +72,10 @@ async def run_graded(pool, nb, limits, guard=True):
     limits : Limits
     guard : bool
         Check and restore what tests rely on around every test cell.
+    should_stop : callable, optional
+        Asked after every cell; when it returns True the run ends at once with
+        ``asyncio.CancelledError`` (nbclient reports a cancelled cell as a dead
+        kernel, which must not be mistaken for one).
 
     Returns
     -------
@@ -108,6 +113,8 @@ async def run_graded(pool, nb, limits, guard=True):
             if test and checker is not None and not checker.finding:
                 await _check(kernel, checker)
             result = (await run_cells(kernel, nb, limits, [i], deadline=deadline))[i]
+            if should_stop is not None and should_stop():
+                raise asyncio.CancelledError("grading was stopped")
             if test and checker is not None and not result.kernel_lost:
                 await _check(kernel, checker)
             if test and checker is not None and checker.finding:
@@ -129,6 +136,8 @@ async def run_graded(pool, nb, limits, guard=True):
             kernel = await fresh_kernel()
             replay = copy.deepcopy(nb)
             again = await run_cells(kernel, replay, limits, list(finished), deadline=deadline)
+            if should_stop is not None and should_stop():
+                raise asyncio.CancelledError("grading was stopped")
             if any(r.kernel_lost for r in again.values()):
                 await kernel.close()
                 kernel = None
