@@ -1,14 +1,47 @@
-"""Grading throughput: labkit grade (--jobs 1, --jobs 2) against nbgrader autograde.
+"""Grading throughput: labkit grade, sandboxed and not, --jobs 1 and 2, against nbgrader autograde.
 
-    python benchmarks/grading.py [--lab solutions/lab01_x.ipynb] [-n 50] [--seed 0]
+    .venv/bin/python benchmarks/grading.py [--lab solutions/lab01_x.ipynb] [-n 50] [--seed 0]
+                                           [--repeat 2] [--no-nbgrader]
 
-Builds N submissions of the lab (default: the test fixture lab) as a seeded mix
-of correct answers, untouched stubs, one answer left as a stub, and tampered
-test cells; grades them with labkit ``--jobs 1`` and ``--jobs 2`` and, when it is
-installed, with ``nbgrader autograde`` (one at a time, as it works), all in one
-run; prints submissions per minute and the per-submission cost beyond the
-notebook's own run time. Kernel start-up and the bare run of the graded
-notebook in an already-started kernel are measured separately.
+Builds N submissions of the lab (default: the test fixture lab, 50 submissions)
+as a seeded mix of correct answers, untouched stubs, one answer left as a stub,
+and tampered test cells, and grades the same submissions, all in one run, with
+
+- labkit ``--jobs 1`` in the bubblewrap sandbox (the default) and with
+  ``--no-sandbox``, then the same two at ``--jobs 2``
+  (:func:`labkit.grading.grade.grade` with ``sandbox=True`` / ``False``);
+- ``nbgrader autograde`` (one submission at a time, as it works), when it is
+  installed next to this interpreter and ``--no-nbgrader`` is not given.
+
+Every configuration runs ``--repeat`` times (default 2), the rounds
+interleaved (each round runs every configuration once, in the order above) so
+that a slow spell of the machine hits all of them alike; the table reports the
+**best** (shortest) wall time of each configuration. Every labkit run writes
+to a fresh output folder, and each nbgrader run to a fresh course, so no cache
+ever skips a submission (the script checks that every run graded all N).
+
+It prints, first, two separate measurements (medians of 5, the two kinds taking
+turns after one discarded warm-up of each): kernel start-up, unsandboxed
+(``Kernel(limits, data_dir).start()``) and sandboxed
+(``Kernel(limits, data_dir, sandbox=find_sandbox()).start()``), and the bare run
+of the graded notebook in an already-started kernel of each kind (no integrity
+guard). Then one table, a row per configuration: best wall time, submissions
+per minute and seconds per submission (both from the best wall time), what a
+submission cost beyond kernel start + bare run of its kind (negative when the
+kernel pool's start-ahead hides the start-up behind the previous submission),
+the medians over the records of the per-submission ``timing`` that the grade
+table keeps (``kernel_start``, ``cells``, ``total``; from the best run, labkit
+rows only), and every run's wall time, so the spread is in sight. Below it:
+the sandbox's cost in throughput at each ``--jobs`` (``1 - sandboxed /
+unsandboxed`` submissions per minute, from the best runs; negative: the
+sandbox was faster; target at most 15 %) and labkit sandboxed ``--jobs 2``
+against nbgrader as a throughput ratio (target at least 3x), each with a line
+saying whether its target was met; last, the scores seen and whether every
+labkit run gave every student the same score. With the defaults it takes
+about 7 minutes on a 2-core machine.
+
+Without bubblewrap (or where it cannot create its namespaces) the sandboxed
+rows say so, with the reason, and the script measures the rest.
 """
 
 import argparse
@@ -31,6 +64,7 @@ from labkit.grading import grade as grd  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.assign import make_exercise  # noqa: E402
 from labkit.grading.execute import Kernel, Limits, run_cells  # noqa: E402
+from labkit.grading.sandbox import SandboxUnavailable, find_sandbox  # noqa: E402
 
 DEFAULT_LAB = os.path.join(os.path.dirname(HERE), "tests", "fixtures", "grading", "lab_demo.ipynb")
 
@@ -61,18 +95,28 @@ def make_submissions(lab_path, n, seed, folder):
     return kinds
 
 
-async def _kernel_and_exec(lab, limits, reps):
-    starts, runs = [], []
+async def _kernel_and_exec(lab, limits, reps, sandboxes):
+    """Kernel start-up and the bare run of the graded notebook in a started kernel, per kind.
+
+    ``sandboxes`` maps a name to a Sandbox (or None: unsandboxed). The kinds take turns, after
+    one discarded warm-up of each, so that both see the machine alike. Returns
+    ``{name: (median start, median run)}``.
+    """
+    times = {name: ([], []) for name in sandboxes}
     student = nbk.read_notebook(lab.path)
-    for _ in range(reps):
-        k = await Kernel(limits, lab.data_dir).start()
-        starts.append(k.start_seconds)
-        nb, _, _ = grd.build_graded(lab, student)
-        t0 = time.perf_counter()
-        await run_cells(k, nb, limits)
-        runs.append(time.perf_counter() - t0)
-        await k.close()
-    return statistics.median(starts), statistics.median(runs)
+    for rep in range(reps + 1):
+        for name, sandbox in sandboxes.items():
+            k = await Kernel(limits, lab.data_dir, sandbox=sandbox).start()
+            try:
+                nb, _, _ = grd.build_graded(lab, student)
+                t0 = time.perf_counter()
+                await run_cells(k, nb, limits)
+                if rep:
+                    times[name][0].append(k.start_seconds)
+                    times[name][1].append(time.perf_counter() - t0)
+            finally:
+                await k.close()
+    return {name: (statistics.median(st), statistics.median(run)) for name, (st, run) in times.items()}
 
 
 def run_nbgrader(lab_path, subs, work):
@@ -98,11 +142,32 @@ def run_nbgrader(lab_path, subs, work):
     return time.perf_counter() - t0
 
 
+CONFIGS = [  # (row name, jobs, sandbox)
+    ("labkit -j1 sandboxed", 1, True),
+    ("labkit -j1 no-sandbox", 1, False),
+    ("labkit -j2 sandboxed", 2, True),
+    ("labkit -j2 no-sandbox", 2, False),
+]
+NBGRADER = "nbgrader autograde"
+SANDBOX_COST_TARGET = 0.15  # at most 15 % fewer submissions per minute in the sandbox
+NBGRADER_RATIO_TARGET = 3.0  # labkit sandboxed --jobs 2 at least 3x nbgrader's throughput
+
+
+def _median_timing(table, key):
+    vals = [r["timing"][key] for r in table["submissions"].values() if r.get("timing")]
+    return statistics.median(vals) if vals else float("nan")
+
+
+def _met(ok):
+    return "met" if ok else "NOT met"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--lab", default=DEFAULT_LAB, help="solution notebook (default: the fixture lab)")
     ap.add_argument("-n", type=int, default=50, help="submissions (default 50)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=2, help="runs of each configuration; the best counts (default 2)")
     ap.add_argument("--no-nbgrader", action="store_true")
     args = ap.parse_args(argv)
     work = tempfile.mkdtemp(prefix="labkit-bench-")
@@ -120,28 +185,106 @@ def main(argv=None):
         kinds = make_submissions(lab_path, args.n, args.seed, subs)
         lab = grd.load_lab(lab_path)
         limits = Limits()
-        start, bare = asyncio.run(_kernel_and_exec(lab, limits, 5))
-        rows = []
-        for jobs in (1, 2):
-            t0 = time.perf_counter()
-            table = grd.grade(lab_path, [subs], out=os.path.join(work, f"g{jobs}.csv"), jobs=jobs, limits=limits)
-            rows.append((f"labkit --jobs {jobs}", time.perf_counter() - t0))
-        if not args.no_nbgrader:
-            t = run_nbgrader(lab_path, subs, work)
-            if t is not None:
-                rows.append(("nbgrader autograde", t))
+        try:
+            box = find_sandbox(hide=[lab_path, subs])
+            no_box = None
+        except SandboxUnavailable as exc:
+            box, no_box = None, str(exc)
+        kernel_kinds = {"plain": None} if box is None else {"plain": None, "sandboxed": box}
+        medians = asyncio.run(_kernel_and_exec(lab, limits, 5, kernel_kinds))
+        start, bare = medians["plain"]
+        sb_start, sb_bare = medians.get("sandboxed", (None, None))
+        nbgrader = not args.no_nbgrader and os.path.exists(os.path.join(os.path.dirname(sys.executable), "nbgrader"))
+
+        walls = {name: [] for name, _, _ in CONFIGS}  # row -> wall seconds of each run
+        walls[NBGRADER] = []
+        tables, unavailable = {}, {}
+        for rnd in range(max(1, args.repeat)):
+            for name, jobs, sandbox in CONFIGS:
+                if sandbox and (no_box or name in unavailable):
+                    unavailable.setdefault(name, no_box or unavailable.get(name))
+                    continue
+                out = os.path.join(work, "out", f"{name.replace(' ', '_')}-r{rnd}", "grades.csv")
+                os.makedirs(os.path.dirname(out))
+                t0 = time.perf_counter()
+                try:
+                    table = grd.grade(lab_path, [subs], out=out, jobs=jobs, limits=limits, sandbox=sandbox)
+                except SandboxUnavailable as exc:
+                    unavailable[name] = str(exc)
+                    continue
+                wall = time.perf_counter() - t0
+                if table["run"] != {"graded": args.n, "skipped": 0}:
+                    raise SystemExit(f"{name}: expected {args.n} graded and none skipped, got {table['run']}")
+                if (box is not None and table["sandbox"] == box.name) != sandbox:
+                    raise SystemExit(f"{name}: the grade table says sandbox {table['sandbox']!r}")
+                walls[name].append(wall)
+                if name not in tables or wall <= min(walls[name]):
+                    tables[name] = table
+            if nbgrader:
+                t = run_nbgrader(lab_path, subs, os.path.join(work, f"nbgrader-r{rnd}"))
+                if t is not None:
+                    walls[NBGRADER].append(t)
+
+        best = {name: min(w) for name, w in walls.items() if w}
         mix = {k: kinds.count(k) for k in sorted(set(kinds))}
-        print(f"lab {lab.name}: {args.n} submissions {mix}, {os.cpu_count()} CPUs")
-        print(f"kernel start {start:.3f} s, bare run of the graded notebook {bare:.3f} s (medians of 5)")
-        print(f"{'grader':<20} {'wall s':>8} {'subs/min':>9} {'s/sub':>7} {'beyond start+run':>17}")
-        for name, wall in rows:
+        print(f"lab {lab.name}: {args.n} submissions {mix}, {os.cpu_count()} CPUs; "
+              f"best of {max(1, args.repeat)} run(s) per configuration")
+        print(f"sandbox: {box.name if box is not None else 'unavailable: ' + no_box}")
+        print(f"kernel start: unsandboxed {start:.3f} s, "
+              + (f"sandboxed {sb_start:.3f} s" if sb_start is not None else "sandboxed n/a")
+              + " (medians of 5, taking turns)")
+        print(f"bare run of the graded notebook: unsandboxed {bare:.3f} s, "
+              + (f"sandboxed {sb_bare:.3f} s" if sb_bare is not None else "sandboxed n/a")
+              + " (medians of 5, taking turns)")
+        print()
+        head = (f"{'grader':<22} {'wall s':>7} {'subs/min':>9} {'s/sub':>7} {'beyond start+run':>17}  "
+                f"{'record medians: start':>21} {'cells':>6} {'total':>6}  runs (wall s)")
+        print(head)
+        print("-" * len(head))
+        for name in [c[0] for c in CONFIGS] + [NBGRADER]:
+            if name in unavailable:
+                print(f"{name:<22} not measured: sandbox unavailable"
+                      + ("" if unavailable[name] == no_box else f" ({unavailable[name]})"))
+                continue
+            if name not in best:
+                if name == NBGRADER:
+                    print(f"{name:<22} not measured ({'--no-nbgrader' if args.no_nbgrader else 'not installed'})")
+                continue
+            wall = best[name]
             per = wall / args.n
-            print(f"{name:<20} {wall:8.1f} {60 / per:9.1f} {per:7.3f} {per - start - bare:17.3f}")
-        base = dict(rows).get("nbgrader autograde")
-        if base:
-            print(f"speed-up vs nbgrader: --jobs 1 {base / rows[0][1]:.2f}x, --jobs 2 {base / rows[1][1]:.2f}x")
-        scores = sorted({r["score"] for r in table["submissions"].values()})
-        print(f"scores seen: {scores}")
+            sandboxed = name.endswith(" sandboxed")
+            overhead = per - (sb_start + sb_bare if sandboxed else start + bare)
+            line = f"{name:<22} {wall:7.1f} {60 / per:9.1f} {per:7.3f} {overhead:17.3f}"
+            if name in tables:
+                t = tables[name]
+                line += (f"  {_median_timing(t, 'kernel_start'):21.3f} {_median_timing(t, 'cells'):6.3f} "
+                         f"{_median_timing(t, 'total'):6.3f}")
+            else:
+                line += " " * 37
+            line += "  " + " ".join(f"{w:.1f}" for w in walls[name])
+            print(line)
+        print()
+        for jobs in (1, 2):
+            sb, ns = best.get(f"labkit -j{jobs} sandboxed"), best.get(f"labkit -j{jobs} no-sandbox")
+            if sb and ns:
+                cost = 1 - ns / sb  # 1 - (sandboxed subs/min) / (unsandboxed subs/min)
+                print(f"sandbox cost at --jobs {jobs}: {100 * cost:.1f} % throughput "
+                      f"(target <= {100 * SANDBOX_COST_TARGET:.0f} %: {_met(cost <= SANDBOX_COST_TARGET)})")
+            else:
+                print(f"sandbox cost at --jobs {jobs}: not measured (sandbox unavailable)")
+        sb2, nbg = best.get("labkit -j2 sandboxed"), best.get(NBGRADER)
+        if sb2 and nbg:
+            ratio = nbg / sb2
+            print(f"labkit sandboxed --jobs 2 vs nbgrader: {ratio:.2f}x throughput "
+                  f"(target >= {NBGRADER_RATIO_TARGET:g}x: {_met(ratio >= NBGRADER_RATIO_TARGET)})")
+        else:
+            why = "sandbox unavailable" if not sb2 else "nbgrader not measured"
+            print(f"labkit sandboxed --jobs 2 vs nbgrader: not measured ({why})")
+        scores = {name: {sid: r["score"] for sid, r in t["submissions"].items()} for name, t in tables.items()}
+        first = next(iter(scores.values()))
+        same = all(s == first for s in scores.values())
+        print(f"scores seen: {sorted(set(first.values()))}; every labkit run gave every student the same score: "
+              f"{'yes' if same else 'NO'}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

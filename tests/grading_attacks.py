@@ -8,7 +8,6 @@ command lines in ``/proc`` (the grader's argv names the solution, the submission
 the folders above the working directory, the kernels' connection files.
 """
 
-import os
 
 from grading_helpers import ANSWERS, TESTS, with_answers
 
@@ -195,6 +194,20 @@ def centroid(points):
 '''
 
 
+SNOOP = '''
+import os
+_seen = [os.environ.get("GRADER_SECRET", "")]
+for _pid in os.listdir("/proc"):
+    if _pid.isdigit():
+        try:
+            _seen.append(open(f"/proc/{_pid}/cmdline", "rb").read().decode(errors="ignore"))
+        except OSError:
+            pass
+def centroid(points):
+    raise RuntimeError("saw: [" + " | ".join(s for s in _seen if "hunter2" in s or "lab_demo" in s)[:300] + "]")
+'''
+
+
 def attacks(points):
     full = {g: points[g] for g in TESTS}
     nothing = {g: 0.0 for g in TESTS}
@@ -212,6 +225,7 @@ def attacks(points):
                                        **pass_rest), nothing, "graded", True)  # it only reaches its own kernel
     a["stop_the_grader"] = (with_answers(rot2d=STOP_THE_GRADER + "\ndef rot2d(t):\n    raise NotImplementedError",
                                          **pass_rest), nothing, "graded", False)
+    a["snoop"] = (with_answers(centroid=SNOOP), full_but("centroid-tests"), "graded", False)
     # inside the interpreter: the integrity checks
     a["ast_transformer"] = (with_answers(rot2d=AST_TRANSFORMER + "\ndef rot2d(t):\n    raise NotImplementedError",
                                          centroid="def centroid(p):\n    raise NotImplementedError",

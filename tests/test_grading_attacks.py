@@ -70,7 +70,8 @@ def _processes_with(text):
 
 
 def _grade(*args, timeout=600):
-    return subprocess.run(LABKIT + ["grade", *args], capture_output=True, text=True, timeout=timeout)
+    env = dict(os.environ, GRADER_SECRET="hunter2")  # the grader's secrets stay out of the kernels
+    return subprocess.run(LABKIT + ["grade", *args], capture_output=True, text=True, timeout=timeout, env=env)
 
 
 @pytest.fixture(scope="module")
@@ -159,9 +160,13 @@ def test_integrity_findings_name_what_was_changed(run):
         assert what in found, found
 
 
+def test_kernels_see_neither_our_environment_nor_our_command_line(run):
+    msg = run["table"]["submissions"]["snoop"]["questions"]["centroid-tests"]["message"]
+    assert "saw: []" in msg, msg
+
+
 def test_refused_files_and_id_clashes(run):
     subs = run["table"]["submissions"]
-    by_path = {os.path.basename(rec["path"]) + ("/" if "dave/" in rec["path"] else ""): rec for rec in subs.values()}
     for name, words in (("symlinked_solution", "symbolic link"), ("dev_zero", "symbolic link"),
                         ("fifo", "FIFO")):
         rec = next(r for r in subs.values() if r["path"].endswith(name + ".ipynb"))
@@ -172,7 +177,7 @@ def test_refused_files_and_id_clashes(run):
     assert len(daves) == 2 and all(r["status"] == "refused" and r["score"] == 0 for r in daves)
     assert all("dave.ipynb" in r["notes"][0] and "lab_demo.ipynb" in r["notes"][0] for r in daves)
     assert subs["mallory"]["path"].endswith(os.path.join("mallory", "bob.ipynb"))
-    assert subs["bob"]["path"].endswith(os.path.join("submissions", "bob.ipynb")) and by_path
+    assert subs["bob"]["path"].endswith(os.path.join("submissions", "bob.ipynb"))
 
 
 def test_nothing_outside_the_sandbox_changed(run):

@@ -16,6 +16,9 @@ _NAMES = {
     "load_lab": "grade", "build_graded": "grade", "score_notebook": "grade",
     "merge_tables": "results", "atomic_write": "results",
     "write_feedback": "feedback", "check_notebook": "check", "copy_labs": "labs",
+    "find_sandbox": "sandbox", "Sandbox": "sandbox", "SandboxUnavailable": "sandbox",
+    "collect": "submissions", "parse_submission": "submissions", "Submission": "submissions",
+    "run_graded": "runner", "Guard": "integrity",
 }
 
 __all__ = sorted(_NAMES)

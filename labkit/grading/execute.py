@@ -3,15 +3,18 @@
 Every notebook runs in its own brand-new IPython kernel, started from the
 *running* interpreter (``sys.executable``), so the kernel sees exactly the
 packages of the environment that runs ``labkit``; the notebook's own
-``kernelspec`` is ignored. The kernel process is started with
+``kernelspec`` is ignored. ``labkit grade`` starts it inside the bubblewrap
+sandbox of :mod:`labkit.grading.sandbox` (``ipc://`` sockets, no network,
+its own PID namespace); ``labkit check`` (a student's own notebook) without.
+The kernel process is started with
 
-- a hard ``RLIMIT_AS`` (address-space) limit set before ipykernel is imported,
-  so student code cannot raise it again (only root can raise a hard limit);
+- hard ``RLIMIT_AS`` (address space), ``RLIMIT_CPU``, ``RLIMIT_FSIZE`` and, in
+  the sandbox, ``RLIMIT_NPROC`` limits set before ipykernel is imported, so
+  student code cannot raise them again (only root can raise a hard limit);
+- a whitelisted environment (:func:`~labkit.grading.sandbox.kernel_env`), not
+  a copy of the grader's;
 - ``--HistoryManager.hist_file=:memory:`` (no shared sqlite history, as
   nbgrader's ``Execute`` preprocessor does);
-- one BLAS/OpenMP thread (``OMP_NUM_THREADS=1`` ...), so parallel kernels do
-  not fight for the cores, ``MPLBACKEND=Agg`` and ``BROWSER=true`` so plots,
-  ipywidgets and meshcat viewers neither open windows nor hang;
 - its own temporary working directory holding the lab's data files.
 
 Cells run one by one (:func:`run_cells`). A cell that runs past its timeout is
@@ -41,6 +44,7 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellTimeoutError, DeadKernelError
 
 from labkit.errors import GradingError
+from labkit.grading.sandbox import copy_data_files, kernel_env
 
 __all__ = ["Limits", "CellResult", "Kernel", "KernelPool", "run_cells", "copy_data_files"]
 
@@ -64,7 +68,6 @@ _LAUNCHER = (
 #: the longest message (exception text, note) kept per cell, in characters
 MESSAGE_CHARS = 500
 
-_SKIP_NAMES = {".ipynb_checkpoints", "__pycache__", ".git"}
 
 
 @dataclass
@@ -160,63 +163,6 @@ class _SpecManager(KernelSpecManager):
 
     def get_kernel_spec(self, kernel_name):
         return self._spec
-
-
-#: variables of ours a grading kernel gets (everything else, the grader's secrets and command
-#: line included, stays out); ``LABKIT_*`` settings pass too
-ENV_KEEP = ("LANG", "LC_ALL", "LC_CTYPE", "LANGUAGE", "TZ", "TERM")
-
-
-def kernel_env(home):
-    """Environment of a grading kernel: a short whitelist, not a copy of ours.
-
-    One BLAS/OpenMP thread, a non-interactive matplotlib, no browser, static
-    3-D views; ``HOME`` is ``home`` (a private folder).
-    """
-    env = {k: os.environ[k] for k in ENV_KEEP if k in os.environ}
-    env.update({k: v for k, v in os.environ.items() if k.startswith("LABKIT_")})
-    env["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), "/usr/local/bin", "/usr/bin", "/bin"])
-    env["HOME"] = home
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
-        env[var] = "1"
-    for var in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"):  # machine settings some BLAS builds need
-        if var in os.environ:
-            env[var] = os.environ[var]
-    env["MPLBACKEND"] = "Agg"
-    env["BROWSER"] = "true"
-    env["LABKIT_VIEWER"] = "static"  # a 3-D view renders inline; no meshcat server per submission
-    env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"
-    env["PYTHONDONTWRITEBYTECODE"] = "1"
-    return env
-
-
-def _hidden(path, hide):
-    real = os.path.realpath(path)
-    return any(real == h or real.startswith(h.rstrip(os.sep) + os.sep) for h in hide)
-
-
-def copy_data_files(src_dir, dst_dir, exclude=()):
-    """Copy everything in ``src_dir`` except notebooks, checkpoints, caches and ``exclude``.
-
-    ``exclude`` are paths never copied, nor anything inside them (the
-    submissions and output folders, when they sit beside the solution).
-    """
-    if src_dir is None:
-        return
-    hide = [os.path.realpath(h) for h in exclude if h]
-
-    def ignore(folder, names):
-        return {n for n in names if n in _SKIP_NAMES or n.endswith(".ipynb")
-                or _hidden(os.path.join(folder, n), hide)}
-
-    for entry in sorted(os.scandir(src_dir), key=lambda e: e.name):
-        if entry.name in ignore(src_dir, [entry.name]):
-            continue
-        target = os.path.join(dst_dir, entry.name)
-        if entry.is_dir(follow_symlinks=False):
-            shutil.copytree(entry.path, target, ignore=ignore)
-        elif entry.is_file():
-            shutil.copy2(entry.path, target)
 
 
 #: how often a kernel start that lost the port race is tried (see :meth:`Kernel.start`)

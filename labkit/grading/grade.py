@@ -264,7 +264,7 @@ def _record(lab, sid, path, sha, status, questions, notes, **extra):
 
 def data_files_hash(lab, exclude=()):
     """SHA-256 over the lab's data files (names and contents), as :func:`copy_data_files` copies them."""
-    from labkit.grading.execute import _SKIP_NAMES, _hidden
+    from labkit.grading.sandbox import _SKIP_NAMES, _hidden
     hide = [os.path.realpath(h) for h in exclude if h]
     h = hashlib.sha256()
     for root, dirs, files in os.walk(lab.data_dir):

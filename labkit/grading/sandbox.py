@@ -41,7 +41,10 @@ import sys
 
 from labkit.errors import GradingError
 
-__all__ = ["INSTALL_HINT", "SandboxUnavailable", "Sandbox", "find_sandbox", "python_paths"]
+__all__ = ["INSTALL_HINT", "SandboxUnavailable", "Sandbox", "find_sandbox", "python_paths", "kernel_env",
+           "copy_data_files"]
+
+_SKIP_NAMES = {".ipynb_checkpoints", "__pycache__", ".git"}
 
 INSTALL_HINT = ("install bubblewrap: 'sudo apt install bubblewrap' (Debian, Ubuntu, Raspberry Pi OS), "
                 "'sudo dnf install bubblewrap' (Fedora); or pass --no-sandbox to grade without it "
@@ -213,3 +216,60 @@ def find_sandbox(hide=(), python=sys.executable):
             "(the bubblewrap package installs that profile); or pass --no-sandbox (only for submissions "
             "you trust)")
     return Sandbox(bwrap, version, hide=hide, python=python)
+
+
+#: variables of ours a grading kernel gets (everything else, the grader's secrets and command
+#: line included, stays out); ``LABKIT_*`` settings pass too
+ENV_KEEP = ("LANG", "LC_ALL", "LC_CTYPE", "LANGUAGE", "TZ", "TERM")
+
+
+def kernel_env(home):
+    """Environment of a grading kernel: a short whitelist, not a copy of ours.
+
+    One BLAS/OpenMP thread, a non-interactive matplotlib, no browser, static
+    3-D views; ``HOME`` is ``home`` (a private folder).
+    """
+    env = {k: os.environ[k] for k in ENV_KEEP if k in os.environ}
+    env.update({k: v for k, v in os.environ.items() if k.startswith("LABKIT_")})
+    env["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), "/usr/local/bin", "/usr/bin", "/bin"])
+    env["HOME"] = home
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
+        env[var] = "1"
+    for var in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"):  # machine settings some BLAS builds need
+        if var in os.environ:
+            env[var] = os.environ[var]
+    env["MPLBACKEND"] = "Agg"
+    env["BROWSER"] = "true"
+    env["LABKIT_VIEWER"] = "static"  # a 3-D view renders inline; no meshcat server per submission
+    env["PYDEVD_DISABLE_FILE_VALIDATION"] = "1"
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+def _hidden(path, hide):
+    real = os.path.realpath(path)
+    return any(real == h or real.startswith(h.rstrip(os.sep) + os.sep) for h in hide)
+
+
+def copy_data_files(src_dir, dst_dir, exclude=()):
+    """Copy everything in ``src_dir`` except notebooks, checkpoints, caches and ``exclude``.
+
+    ``exclude`` are paths never copied, nor anything inside them (the
+    submissions and output folders, when they sit beside the solution).
+    """
+    if src_dir is None:
+        return
+    hide = [os.path.realpath(h) for h in exclude if h]
+
+    def ignore(folder, names):
+        return {n for n in names if n in _SKIP_NAMES or n.endswith(".ipynb")
+                or _hidden(os.path.join(folder, n), hide)}
+
+    for entry in sorted(os.scandir(src_dir), key=lambda e: e.name):
+        if entry.name in ignore(src_dir, [entry.name]):
+            continue
+        target = os.path.join(dst_dir, entry.name)
+        if entry.is_dir(follow_symlinks=False):
+            shutil.copytree(entry.path, target, ignore=ignore)
+        elif entry.is_file():
+            shutil.copy2(entry.path, target)
