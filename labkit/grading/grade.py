@@ -307,6 +307,11 @@ async def _grade_one(lab, item, pool, limits, guard=True, should_stop=None):
         if nbk.is_solution(cell) and r is not None and not r.ok:
             answers[nbk.grade_id(cell)] = r.message
             notes = notes + [f"answer cell {nbk.grade_id(cell)!r}: {r.message}"]
+    for i, cell in enumerate(nb.cells):  # the lab's own cells should never fail: the grading environment does
+        r = cell_results.get(i)
+        if r is not None and r.status == "error" and not nbk.is_solution(cell) and not nbk.is_test(cell):
+            notes = notes + [f"the lab's own cell {i} ({nbk.grade_id(cell) or 'no grade_id'}) failed: {r.message} "
+                             "(is every package the lab needs installed where labkit grade runs?)"]
     if info["restarts"]:
         notes = notes + [f"the kernel was lost {info['restarts']} time(s); each time a fresh one re-ran the "
                          "earlier cells and grading went on"]
