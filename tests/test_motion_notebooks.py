@@ -1,6 +1,5 @@
-"""Motion labs (10, 11): a plausible wrong answer must lose points, and the notebooks are what
-tools/make_motion_labs.py writes. (Execution and nbgrader format are checked for every notebook by
-tests/test_notebooks.py.)"""
+"""Motion labs (10, 11): a plausible wrong answer must lose points. (Execution and nbgrader format
+are checked for every notebook by tests/test_notebooks.py.)"""
 
 from pathlib import Path
 

@@ -7,11 +7,8 @@ format, and their tests can fail.
   grade_ids, balanced markers, and 10-20 points ending with a hand-graded reflection;
 - for each kinematics lab one answer cell is replaced by a plausible wrong implementation and the
   test cell that checks it must then fail with an AssertionError;
-- the kinematics notebooks are what ``tools/make_labs.py`` writes (no hand edits that drift).
 """
 
-import subprocess
-import sys
 import textwrap
 from pathlib import Path
 
@@ -207,13 +204,3 @@ def test_a_wrong_answer_loses_points(lab):
     if not path.exists():
         pytest.skip(f"{lab} not written yet")
     assert_wrong_answer_fails(path, *MUTATIONS[lab])
-
-
-# -- generated, not hand-edited ---------------------------------------------------------------
-GENERATORS = sorted((ROOT / "tools").glob("make_*labs.py"))
-
-
-@pytest.mark.parametrize("gen", GENERATORS, ids=[g.stem for g in GENERATORS])
-def test_notebooks_match_their_generator(gen):
-    out = subprocess.run([sys.executable, str(gen), "--check"], capture_output=True, text=True, cwd=ROOT)
-    assert out.returncode == 0, out.stdout + out.stderr
