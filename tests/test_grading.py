@@ -1,5 +1,6 @@
 """labkit.grading without kernels: format, validation, assign, grade tables, wheel."""
 
+import glob
 import json
 import os
 import re
@@ -412,3 +413,38 @@ def test_labs_falls_back_to_repo_folders(tmp_path, capsys):
     assert labs_root() == ROOT  # a source checkout has no labkit/_labs
     assert main(["labs", str(tmp_path / "d")]) == 0
     assert "copied" in capsys.readouterr().out
+
+
+def _hidden_asserts():
+    """Every hidden-test assert line of the course's labs that the student's exercise does not show."""
+    secret = {}
+    for sol in sorted(glob.glob(os.path.join(ROOT, "solutions", "*.ipynb"))):
+        visible = open(os.path.join(ROOT, "exercises", os.path.basename(sol)), encoding="utf-8").read()
+        for cell in nbk.read_notebook(sol).cells:
+            inside = False
+            for line in cell.source.split("\n"):
+                if nbk.BEGIN_HIDDEN in line or nbk.END_HIDDEN in line:
+                    inside = nbk.BEGIN_HIDDEN in line
+                elif inside and line.strip().startswith("assert") and len(line.strip()) >= 30:
+                    if json.dumps(line.strip())[1:-1] not in visible:
+                        secret[line.strip()] = os.path.basename(sol)
+    return secret
+
+
+def test_neither_sdist_nor_wheel_ships_hidden_tests(tmp_path):
+    import tarfile
+    pytest.importorskip("hatchling")
+    secret = _hidden_asserts()
+    assert len(secret) > 100  # the labs' hidden tests, found (so the check below can fail)
+    subprocess.run([sys.executable, "-m", "hatchling", "build", "-t", "sdist", "-d", str(tmp_path)], cwd=ROOT,
+                   check=True, capture_output=True)
+    (sdist,) = glob.glob(str(tmp_path / "*.tar.gz"))
+    with tarfile.open(sdist) as tf:
+        files = {m.name: tf.extractfile(m).read() for m in tf.getmembers() if m.isfile()}
+    with zipfile.ZipFile(_build_wheel(ROOT, tmp_path / "wheel")) as zf:
+        files.update({"wheel:" + n: zf.read(n) for n in zf.namelist()})
+    assert not any("/solutions/" in n or n.startswith("solutions/") for n in files)
+    assert not any("/tools/make_" in n for n in files)  # the old notebook generators held the hidden tests
+    leaks = {name: line for name, data in files.items() for line in secret
+             if line in data.decode("utf-8", "ignore") or json.dumps(line)[1:-1] in data.decode("utf-8", "ignore")}
+    assert not leaks, leaks
