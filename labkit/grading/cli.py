@@ -82,10 +82,70 @@ def _merge(args):
     return 0
 
 
+def _split_ipynb(paths):
+    return [p for p in paths if p.lower().endswith(".ipynb")], [p for p in paths if not p.lower().endswith(".ipynb")]
+
+
+def _manual(args):
+    from labkit.grading.manual import write_sheet
+    usage = "labkit grade manual SOLUTION.ipynb grades.json --out manual.html (or manual.csv)"
+    sol, tables = _split_ipynb(args.submissions)
+    if len(sol) != 1 or len(tables) != 1:
+        raise GradingError(f"{usage}: give the solution notebook and one grade table")
+    if not args.out:
+        raise GradingError(f"{usage}: --out is needed")
+    info = write_sheet(sol[0], tables[0], args.out, max_bytes=int(args.max_submission_mb * 2**20))
+    for problem in info["problems"]:
+        print(f"labkit grade manual: warning: {problem}", file=sys.stderr)
+    print(f"wrote {info['path']}: {info['answers']} answer(s) to grade by hand in {info['questions']} question(s)")
+    return 0
+
+
+def _manual_merge(args):
+    from labkit.grading.manual import merge_sheet
+    usage = "labkit grade manual-merge grades.json manual.csv [SOLUTION.ipynb] [--feedback DIR]"
+    sol, rest = _split_ipynb(args.submissions)
+    if len(rest) != 2 or len(sol) > 1:
+        raise GradingError(f"{usage}: give the grade table, then the filled sheet")
+    info = merge_sheet(rest[0], rest[1], solution=sol[0] if sol else None, feedback=args.feedback)
+    for warning in info["warnings"]:
+        print(f"labkit grade manual-merge: warning: {warning}", file=sys.stderr)
+    print(f"merged {info['merged']} answer(s) of {len(info['students'])} student(s) ({info['changed']} changed, "
+          f"{info['blank']} left blank) -> {info['csv']}, {info['json']}"
+          + (f"; rewrote {len(info['feedback'])} feedback page(s)" if args.feedback else ""))
+    return 0
+
+
+def _export(args):
+    from labkit.grading.gradebook import export_gradebook
+    usage = "labkit grade export grades.json ... --format canvas|moodle --out gradebook.csv"
+    if not args.format or not args.out:
+        raise GradingError(f"{usage}: --format and --out are needed")
+    info = export_gradebook(args.submissions, args.format, args.out, roster=args.roster,
+                            assignments=args.assignment, id_column=args.id_column,
+                            include_ungraded=args.include_ungraded)
+    for warning in info["warnings"]:
+        print(f"labkit grade export: warning: {warning}", file=sys.stderr)
+    print(f"wrote {info['path']}: {info['students']} student(s), {args.format} format")
+    return 0
+
+
+_EXPORT_ONLY = ("format", "roster", "assignment", "id_column", "include_ungraded")
+
+
 def cmd_grade(args):
+    if args.solution == "export":
+        return _export(args)
+    given = [o for o in _EXPORT_ONLY if getattr(args, o, None)]
+    if given:
+        raise GradingError(f"--{given[0].replace('_', '-')} is an option of 'labkit grade export'")
     _need_extra()
     if args.solution == "merge":
         return _merge(args)
+    if args.solution == "manual":
+        return _manual(args)
+    if args.solution == "manual-merge":
+        return _manual_merge(args)
     from labkit.grading.grade import Interrupted, grade
     from labkit.grading.results import parse_shard
     shard = parse_shard(args.shard) if args.shard else None
@@ -163,23 +223,42 @@ def add_parser(sub):
     p.add_argument("--force", action="store_true", help="overwrite files that exist")
     p.set_defaults(func=cmd_labs)
 
-    p = sub.add_parser("grade", help="autograde submissions (or: grade merge A.json B.json --out grades.csv)",
+    p = sub.add_parser("grade", help="autograde submissions (or: grade merge | manual | manual-merge | export)",
                        description="Grade submissions against a solution notebook: tests (hidden ones too) are "
                                    "restored from the solution, every submission runs in a fresh kernel. "
-                                   "'labkit grade merge A.json B.json ... --out grades.csv' joins shards.")
+                                   "'labkit grade merge A.json B.json ... --out grades.csv' joins shards. "
+                                   "'labkit grade manual SOLUTION.ipynb grades.json --out manual.html' (or .csv) "
+                                   "gathers the answers to grade by hand into one sheet; 'labkit grade "
+                                   "manual-merge grades.json manual.csv [SOLUTION.ipynb] [--feedback DIR]' merges "
+                                   "the filled sheet back. 'labkit grade export grades.json --format "
+                                   "canvas|moodle --out gradebook.csv' writes a gradebook import file.")
     p.add_argument("solution", metavar="SOLUTION.ipynb")
     p.add_argument("submissions", nargs="+", metavar="SUBMISSION", help="notebooks or folders of them")
-    p.add_argument("--out", help="grades.csv (grades.json is written next to it)")
+    p.add_argument("--out", help="grades.csv (grades.json is written next to it); with manual: the sheet "
+                                 "(.html or .csv); with export: the gradebook CSV")
     p.add_argument("--jobs", type=int, default=1, help="kernels running at once (default 1)")
     p.add_argument("--shard", metavar="K/N", help="grade only the K-th of N slices (round-robin over sorted paths)")
     p.add_argument("--force", action="store_true", help="regrade submissions already graded unchanged")
-    p.add_argument("--feedback", metavar="DIR", help="write one HTML feedback file per student")
+    p.add_argument("--feedback", metavar="DIR", help="write one HTML feedback file per student (with manual-merge: "
+                                                      "rewrite the pages of the students merged)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no per-student lines")
     p.add_argument("--no-sandbox", action="store_true",
                    help="run kernels without the bubblewrap sandbox (only for submissions you trust; "
                         "grades.json records it)")
     p.add_argument("--max-submission-mb", type=float, default=20.0,
                    help="largest submission file read, MiB (default 20); bigger ones are refused")
+    g = p.add_argument_group("gradebook export (labkit grade export grades.json ... --format F --out gradebook.csv)")
+    g.add_argument("--format", choices=("canvas", "moodle"), help="the learning platform's import format")
+    g.add_argument("--roster", metavar="ROSTER.csv",
+                   help="student id -> name, email, login, sis_id, canvas_id, section (a CSV with a header row)")
+    g.add_argument("--assignment", action="append", metavar="NAME",
+                   help="column name of the next grade table (default: the lab's name); Canvas: 'Name (id)' "
+                        "updates that assignment")
+    g.add_argument("--id-column", metavar="COLUMN",
+                   help="the column that gets the labkit student id (default: canvas 'SIS Login ID', "
+                        "moodle 'ID number')")
+    g.add_argument("--include-ungraded", action="store_true",
+                   help="also export submissions that could not be graded (with their score, 0)")
     _limit_options(p)
     p.set_defaults(func=cmd_grade)
 

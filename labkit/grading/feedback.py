@@ -4,6 +4,15 @@ One self-contained HTML page per student: each question's points, its status
 and, for a failed check, the error it raised (``AssertionError: <message>``).
 Only the error line is shown, never the traceback: a traceback would print
 the hidden tests' source.
+
+Given the lab (``write_feedback(..., lab=lab)``), the page reads like the
+lab: each row is titled by the question's heading in the solution and its
+points (``Q3 (2 points) · wrap angles``, the grade_id small beside it; see
+:func:`labkit.grading.questions.question_titles`), and a manually graded
+question shows the student's own answer (read from ``rec["path"]``) with,
+once merged (``labkit grade manual-merge``), the instructor's points and
+comment. Without the lab, rows are titled by grade_id as before. The page
+loads nothing and runs no script (its Content-Security-Policy forbids both).
 """
 
 import html
@@ -11,26 +20,56 @@ import os
 
 from labkit.grading.results import atomic_write
 
-__all__ = ["feedback_html", "feedback_name", "write_feedback"]
+__all__ = ["feedback_html", "feedback_name", "write_feedback", "feedback_answers"]
 
+ANSWER_CHARS = 20_000
+_PENDING, _HAND = "needs manual grading", "graded by hand"
+_CSP = "default-src 'none'; style-src 'unsafe-inline'"
 _STYLE = ("body{font-family:sans-serif;max-width:50em;margin:2em auto}"
-          "table{border-collapse:collapse;width:100%}td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left}"
+          "table{border-collapse:collapse;width:100%}td,th{border:1px solid #ccc;padding:.3em .6em;text-align:left;"
+          "vertical-align:top}"
           ".passed{background:#e6f4ea}.failed{background:#fce8e6}.partial{background:#fef7e0}"
-          ".manual{background:#e8f0fe}")
+          ".manual{background:#e8f0fe}.hand{background:#e6f4ea}small.gid{color:#5f6368;font-weight:normal}"
+          "pre{white-space:pre-wrap;word-break:break-word;margin:.2em 0;background:#f8f9fa;padding:.4em;"
+          "border:1px solid #e0e0e0}.label{color:#5f6368;font-size:.9em}")
 
 
 def _pts(x):
     return f"{float(x):g}"
 
 
-def feedback_html(rec, lab_name):
-    """The HTML text of one student's feedback (``rec``: a grade-table record)."""
+def _title(titles, gid):
+    t = (titles or {}).get(gid)
+    return t.get("title") if isinstance(t, dict) else t
+
+
+def feedback_html(rec, lab_name, titles=None, answers=None):
+    """The HTML text of one student's feedback (``rec``: a grade-table record).
+
+    ``titles`` (``{grade_id: title}``, or :func:`~labkit.grading.questions.question_titles`'s
+    dicts) titles the rows; ``answers`` (``{grade_id: text}``) is the
+    student's own text of the manually graded questions, shown below them.
+    """
     e = html.escape
     rows = []
-    for gid, q in rec["questions"].items():
-        css = {"passed": "passed", "partial": "partial", "needs manual grading": "manual"}.get(q["status"], "failed")
-        rows.append(f'<tr class="{css}"><td>{e(gid)}</td><td>{_pts(q["score"])} / {_pts(q["max"])}</td>'
-                    f'<td>{e(q["status"])}</td><td>{e(q.get("message", ""))}</td></tr>')
+    order = [g for g in (titles or {}) if g in rec["questions"]]  # the lab's order, when known
+    order += [g for g in rec["questions"] if g not in order]
+    for gid in order:
+        q = rec["questions"][gid]
+        css = {"passed": "passed", "partial": "partial", "needs manual grading": "manual",
+               _HAND: "hand"}.get(q["status"], "failed")
+        title = _title(titles, gid)
+        name = f'<b>{e(title)}</b> <small class="gid">{e(gid)}</small>' if title else e(gid)
+        message = q.get("message", "")
+        if q["status"] == _HAND:
+            message = f"comment: {q['comment']}" if q.get("comment") else ""
+        rows.append(f'<tr class="{css}"><td>{name}</td><td>{_pts(q["score"])} / {_pts(q["max"])}</td>'
+                    f'<td>{e(q["status"])}</td><td>{e(message)}</td></tr>')
+        text = (answers or {}).get(gid)
+        if text is not None and q["status"] in (_PENDING, _HAND):
+            from labkit.grading.questions import clean_text
+            rows.append(f'<tr class="{css}"><td colspan="4"><div class="label">your answer</div>'
+                        f"<pre>\n{e(clean_text(text, ANSWER_CHARS))}</pre></td></tr>")
     notes = "".join(f"<li>{e(n)}</li>" for n in rec.get("notes", []))
     if rec.get("integrity"):
         notes = f"<li><b>{e(rec['integrity'])}</b></li>" + notes if rec["integrity"] not in str(rec.get("notes")) \
@@ -39,7 +78,9 @@ def feedback_html(rec, lab_name):
     if rec.get("needs_manual"):
         manual = (f"<p>{len(rec['needs_manual'])} answer(s) will be graded by a person "
                   f"(up to {_pts(rec['manual_max'])} points in all); they count 0 until then.</p>")
-    return (f'<!DOCTYPE html>\n<html><head><meta charset="utf-8"><title>{e(lab_name)}: {e(rec["student"])}</title>'
+    return (f'<!DOCTYPE html>\n<html><head><meta charset="utf-8">'
+            f'<meta http-equiv="Content-Security-Policy" content="{_CSP}">'
+            f'<title>{e(lab_name)}: {e(rec["student"])}</title>'
             f"<style>{_STYLE}</style></head><body>\n"
             f"<h1>{e(lab_name)}: feedback for {e(rec['student'])}</h1>\n"
             f"<p><b>Score: {_pts(rec['score'])} / {_pts(rec['max_score'])}</b> ({e(rec['status'])})</p>\n{manual}\n"
@@ -55,8 +96,41 @@ def feedback_name(student):
     return (name if name.strip(". ") else "_" + name) + ".html"
 
 
-def write_feedback(rec, folder, lab_name):
-    """Write ``<folder>/<student>.html``; returns its path."""
+def feedback_answers(rec, lab):
+    """``{grade_id: text}``: the student's answers to the manually graded questions, read from ``rec["path"]``.
+
+    Only answers waiting for a person or graded by hand; ``{}`` when the
+    record was not graded or its file cannot be read safely now.
+    """
+    from labkit.errors import NotebookError
+    from labkit.grading import notebook as nbk
+    from labkit.grading.questions import student_answers
+    if rec.get("status") != "graded":
+        return {}
+    gids = [q.grade_id for q in lab.questions if q.kind == "manual" and not nbk.is_task(lab.nb.cells[q.cell])
+            and rec.get("questions", {}).get(q.grade_id, {}).get("status") in (_PENDING, _HAND)]
+    if not gids:
+        return {}
+    try:
+        found = student_answers(rec["path"], gids, lab.stubs)
+    except NotebookError:
+        return {}
+    return {g: t for g, t in found.items() if t is not None}
+
+
+def write_feedback(rec, folder, lab_name, lab=None, answers=None):
+    """Write ``<folder>/<student>.html``; returns its path.
+
+    With ``lab`` (a :class:`labkit.grading.grade.Lab`), rows are titled by
+    the lab's headings and manual answers are shown (read with
+    :func:`feedback_answers` unless ``answers`` is given).
+    """
+    titles = None
+    if lab is not None:
+        from labkit.grading.questions import question_titles
+        titles = question_titles(lab)
+        if answers is None:
+            answers = feedback_answers(rec, lab)
     path = os.path.join(folder, feedback_name(rec["student"]))
-    atomic_write(path, feedback_html(rec, lab_name))
+    atomic_write(path, feedback_html(rec, lab_name, titles, answers))
     return path

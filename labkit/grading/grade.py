@@ -252,7 +252,7 @@ def _record(lab, sid, path, sha, status, questions, notes, **extra):
     questions = questions or {q.grade_id: {"score": 0.0, "max": q.points, "status": "failed",
                                            "message": notes[0] if notes else ""} for q in lab.questions}
     rec = {
-        "student": sid, "path": os.fspath(path), "sha256": sha, "status": status,
+        "student": sid, "path": os.path.abspath(os.fspath(path)), "sha256": sha, "status": status,
         "score": sum(e["score"] for e in questions.values()),
         "max_score": lab.max_score, "manual_max": lab.manual_max,
         "needs_manual": [g for g, e in questions.items() if e["status"] == "needs manual grading"],
@@ -492,7 +492,7 @@ def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limi
             res.save_table(table, csv_path, json_path)
         if feedback:
             from labkit.grading.feedback import write_feedback
-            write_feedback(rec, feedback, lab.name)
+            write_feedback(rec, feedback, lab.name, lab=lab)
 
     bar = None
     if progress:

@@ -1,0 +1,186 @@
+"""What a person needs to read a question: its heading, its model answer, a student's answer.
+
+Shared by the manual-grading sheet (:mod:`labkit.grading.manual`) and the
+feedback pages (:mod:`labkit.grading.feedback`):
+
+- :func:`question_titles` names every graded cell of a lab by the nearest
+  markdown heading above it in the solution and its points:
+  ``"## Q3: wrap angles"`` over a 2-point test gives
+  ``"Q3 (2 points) · wrap angles"``; a heading without a ``label: topic``
+  shape gives ``"Q4 (graded by hand) · 2 points"``; a cell with no heading
+  above it is titled by its grade_id.
+- :func:`model_answer` is the solution region(s) of an answer cell (the
+  whole cell when it has no region), and :func:`mark_scheme` its
+  ``BEGIN MARK SCHEME`` regions.
+- :func:`student_answers` reads the answers of a submission from the file
+  the grade table recorded (``rec["path"]``), the way the grader does: only
+  a regular file, through :func:`labkit.grading.submissions.read_regular`
+  and :func:`~labkit.grading.submissions.parse_submission`, the answer cell
+  found by ``grade_id`` (of several copies, the last one that differs from
+  the stub, as :func:`labkit.grading.grade.build_graded` picks it).
+
+The file is read again when the sheet or the feedback is made: a
+submission changed since it was graded shows its new text. Nothing here runs
+student code.
+"""
+
+import re
+import textwrap
+
+from labkit.errors import NotebookError
+
+__all__ = ["question_titles", "title_for", "model_answer", "mark_scheme", "clean_text", "student_answers"]
+
+_HEADING = re.compile(r"^\s{0,3}(#{1,6})\s+(.*?)(?:\s+#+)?\s*$")
+_FENCE = re.compile(r"^\s{0,3}(```|~~~)")
+_SPLIT = re.compile(r"^(.{1,30}?)(?:\s*:|\s+[-–—]|(?<=\d)\.)\s+(.+)$")
+_TAG = re.compile(r"<[^>]*>")
+_CACHE = {}
+
+
+def _headings(source):
+    """The ATX headings of a markdown cell, code fences skipped."""
+    fenced = False
+    for line in source.split("\n"):
+        if _FENCE.match(line):
+            fenced = not fenced
+            continue
+        m = None if fenced else _HEADING.match(line)
+        if m:
+            text = _TAG.sub("", m.group(2)).replace("`", "").replace("**", "").strip()
+            if text:
+                yield text
+
+
+def _points(points):
+    return f"{float(points):g} point" + ("" if float(points) == 1 else "s")
+
+
+def title_for(heading, points, grade_id=None):
+    """``"Q3 (2 points) · wrap angles"`` from the heading ``"Q3: wrap angles"`` and 2 points.
+
+    The heading is split at its first ``label: topic``, ``label - topic`` or
+    ``Q2. topic``; one of another shape is kept whole:
+    ``"Q4 (graded by hand) · 2 points"``. Without a heading, the grade_id
+    stands in for it: ``"wrap-hidden · 2 points"``.
+    """
+    if not heading:
+        return f"{grade_id} · {_points(points)}" if grade_id else _points(points)
+    m = _SPLIT.match(heading)
+    if m:
+        return f"{m.group(1)} ({_points(points)}) · {m.group(2)}"
+    return f"{heading} · {_points(points)}"
+
+
+def question_titles(lab):
+    """``{grade_id: {"heading", "title", "points", "kind"}}`` for every question of ``lab``.
+
+    ``heading`` is the last markdown heading in the cells above the
+    question's cell (``None`` if there is none); ``title`` comes from
+    :func:`title_for`.
+    """
+    key = (id(lab), getattr(lab, "sha256", None))
+    if key in _CACHE:
+        return _CACHE[key]
+    last, at = None, []
+    for cell in lab.nb.cells:
+        at.append(last)
+        if cell.cell_type == "markdown":
+            for h in _headings(cell.source):
+                last = h
+    out = {}
+    for q in lab.questions:
+        heading = at[q.cell]
+        out[q.grade_id] = {"heading": heading, "title": title_for(heading, q.points, q.grade_id),
+                           "points": q.points, "kind": q.kind}
+    if len(_CACHE) > 32:
+        _CACHE.clear()
+    _CACHE[key] = out
+    return out
+
+
+def _regions(source, begin, end):
+    out, cur = [], None
+    for line in source.split("\n"):
+        if begin in line:
+            cur = []
+        elif end in line and cur is not None:
+            out.append(textwrap.dedent("\n".join(cur)).strip("\n"))
+            cur = None
+        elif cur is not None:
+            cur.append(line)
+    return out
+
+
+def model_answer(cell):
+    """The solution of an answer cell: its ``BEGIN/END SOLUTION`` regions, or the whole cell.
+
+    A cell without a solution region (a task, or an answer replaced whole) is
+    given whole, less its mark-scheme regions (:func:`mark_scheme` has those).
+    """
+    from labkit.grading import notebook as nbk
+    found = _regions(cell.source, nbk.BEGIN_SOLUTION, nbk.END_SOLUTION)
+    if found:
+        return "\n...\n".join(found)
+    kept, inside = [], False
+    for line in cell.source.split("\n"):
+        if nbk.BEGIN_MARK_SCHEME in line:
+            inside = True
+        elif nbk.END_MARK_SCHEME in line:
+            inside = False
+        elif not inside:
+            kept.append(line)
+    return "\n".join(kept).strip("\n")
+
+
+def mark_scheme(cell):
+    """The ``BEGIN/END MARK SCHEME`` regions of a cell, joined ("" if none)."""
+    from labkit.grading import notebook as nbk
+    return "\n...\n".join(_regions(cell.source, nbk.BEGIN_MARK_SCHEME, nbk.END_MARK_SCHEME))
+
+
+def clean_text(text, limit=None):
+    """Text as an HTML page and a CSV carry it unchanged: LF line ends, no NUL; cut to ``limit``."""
+    text = str(text).replace("\r\n", "\n").replace("\r", "\n").replace("\x00", "\ufffd")
+    if limit is not None and len(text) > limit:
+        text = f"{text[:limit]}\n[... {len(text) - limit} more characters cut; see the submission file]"
+    return text
+
+
+def student_answers(path, grade_ids, stubs=None, max_bytes=None):
+    """``{grade_id: source or None}`` for the cells ``grade_ids`` of the submission at ``path``.
+
+    ``None`` means the submission has no cell with that grade_id. ``stubs``
+    (``lab.stubs``) picks, of several copies, the last one that differs from
+    the stub, as the grader does.
+
+    Raises
+    ------
+    NotebookError
+        If the file cannot be read safely (a link, a FIFO, too large ...)
+        or is not a notebook.
+    """
+    from labkit.grading import notebook as nbk
+    from labkit.grading import submissions as subm
+    data = subm.read_regular(path, subm.MAX_BYTES if max_bytes is None else max_bytes)
+    try:
+        nb, _ = subm.parse_submission(data, path)
+    except NotebookError:
+        raise
+    except Exception as exc:  # noqa: BLE001  an odd file is reported, never a crash
+        raise NotebookError(f"{path}: cannot be read as a notebook ({type(exc).__name__}: {exc})") from None
+    stubs = stubs or {}
+    by_id = {}
+    for cell in nb.cells:
+        gid = nbk.grade_id(cell)
+        if isinstance(gid, str):
+            by_id.setdefault(gid, []).append(cell)
+    out = {}
+    for gid in grade_ids:
+        theirs = by_id.get(gid, [])
+        if not theirs:
+            out[gid] = None
+            continue
+        answered = [c for c in theirs if c.source != stubs.get(gid)]
+        out[gid] = (answered or theirs)[-1].source
+    return out
