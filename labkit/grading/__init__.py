@@ -18,7 +18,7 @@ _NAMES = {
     "write_feedback": "feedback", "check_notebook": "check", "copy_labs": "labs",
     "find_sandbox": "sandbox", "Sandbox": "sandbox", "SandboxUnavailable": "sandbox",
     "collect": "submissions", "parse_submission": "submissions", "Submission": "submissions",
-    "run_graded": "runner", "Guard": "integrity",
+    "run_graded": "runner", "Guard": "integrity", "expect_raises": "testing",
 }
 
 __all__ = sorted(_NAMES)

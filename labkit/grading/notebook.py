@@ -20,8 +20,10 @@ delimiter text (``BEGIN SOLUTION`` ...) starts or ends a region.
 import json
 import os
 import re
+import warnings
 
 import nbformat
+from nbformat.warnings import DuplicateCellId
 
 from labkit.errors import NotebookError
 
@@ -29,7 +31,7 @@ __all__ = [
     "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN",
     "Problem", "read_notebook", "write_notebook", "notebook_bytes",
     "nbgrader_meta", "is_grade", "is_solution", "is_locked", "is_task", "is_test",
-    "grade_id", "points", "find_notebooks", "validate_notebook", "validate_paths",
+    "grade_id", "points", "is_manual", "find_notebooks", "validate_notebook", "validate_paths",
 ]
 
 BEGIN_SOLUTION, END_SOLUTION = "BEGIN SOLUTION", "END SOLUTION"
@@ -70,7 +72,10 @@ def read_notebook(path):
     -----
     Notebooks older than nbformat 4.5 have no cell ids; nbformat would invent
     random ones, so here they get stable ids (``cell-0``, ``cell-1`` ...)
-    instead, which keeps ``labkit assign`` byte-for-byte reproducible.
+    instead, which keeps ``labkit assign`` byte-for-byte reproducible. A
+    notebook that has ids keeps the file's own, duplicates included (nbformat
+    would silently rename a duplicate at random; :func:`validate_notebook`
+    reports it instead).
     """
     path = os.fspath(path)
     try:
@@ -90,12 +95,18 @@ def read_notebook(path):
         raise NotebookError(f"{path}: nbformat {data.get('nbformat')} notebooks are not supported (4 is needed)")
     had_ids = data.get("nbformat_minor", 0) >= 5
     try:
-        nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DuplicateCellId)  # kept, and reported by validate_notebook
+            nb = nbformat.reads(raw.decode("utf-8"), as_version=4)
     except Exception as exc:
         raise NotebookError(f"{path}: not a valid notebook: {exc}") from None
     if not had_ids:
         for i, cell in enumerate(nb.cells):
             cell["id"] = f"cell-{i}"
+    elif isinstance(data["cells"], list) and len(data["cells"]) == len(nb.cells):
+        for cell, own in zip(nb.cells, data["cells"]):
+            if isinstance(own, dict) and isinstance(own.get("id"), str):
+                cell["id"] = own["id"]
     for i, cell in enumerate(nb.cells):
         if "source" not in cell or "cell_type" not in cell:
             raise NotebookError(f"{path}: cell {i} has no source or cell_type")
@@ -178,6 +189,11 @@ def is_test(cell):
     return is_grade(cell) and not is_solution(cell)
 
 
+def is_manual(cell):
+    """A manually graded answer: ``grade=True, solution=True`` (a person reads it)."""
+    return is_grade(cell) and is_solution(cell)
+
+
 def grade_id(cell):
     return nbgrader_meta(cell).get("grade_id")
 
@@ -214,17 +230,76 @@ def has_marker(source, begin):
     return any(begin in line for line in source.split("\n"))
 
 
+_HEADING = re.compile(r"^ {0,3}#{1,6}(\s|$)")
+
+
+def text_outside_solution(source):
+    """The lines of a markdown answer outside its solution regions, less blank lines and headings.
+
+    Empty when the cell has no solution region (assign then replaces it whole).
+    """
+    if not has_marker(source, BEGIN_SOLUTION):
+        return []
+    out, inside = [], False
+    for line in source.split("\n"):
+        if BEGIN_SOLUTION in line:
+            inside = True
+        elif END_SOLUTION in line:
+            inside = False
+        elif not inside and line.strip() and not _HEADING.match(line):
+            out.append(line.strip())
+    return out
+
+
+def _prompt_problem(nb, i, cell, exercise):
+    """Why manually graded answer ``nb.cells[i]`` does not show its question, or None.
+
+    The cell before it must be a markdown cell the student sees as it is: plain, or nbgrader
+    read-only, not an answer or a test, not empty. A markdown answer with a solution region
+    must hold nothing else but headings (skipped in an exercise, which has no regions).
+    """
+    prev = nb.cells[i - 1] if i else None
+    if prev is None:
+        why = "it is the first cell"
+    elif prev.get("cell_type") != "markdown":
+        why = f"cell {i - 1} before it is a {prev.get('cell_type')} cell, not markdown"
+    elif is_solution(prev) or is_grade(prev):
+        why = f"cell {i - 1} before it is an answer or test cell ({grade_id(prev)}), not read-only"
+    elif not prev.get("source", "").strip():
+        why = f"cell {i - 1} before it is empty"
+    else:
+        why = None
+    outside = [] if exercise or cell.get("cell_type") != "markdown" else text_outside_solution(cell.get("source", ""))
+    if outside:
+        line = outside[0] if len(outside[0]) <= 60 else outside[0][:57] + "..."
+        why = (why + "; " if why else "") + f"the answer cell holds text outside its solution region ({line!r})"
+    if why is None:
+        return None
+    name = grade_id(cell) or f"in cell {i}"
+    return (f"the prompt of manually graded answer {name} must be in a read-only cell before it "
+            f"(assign blanks the answer cell): {why}")
+
+
 # --------------------------------------------------------------------- validation
 
 def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
     """Check a lab notebook against the format; returns a list of :class:`Problem`.
 
-    Checks: a ``kernelspec``; nbgrader metadata of schema 3 with a
-    ``grade_id`` (a valid cell id, unique in the notebook) on every
-    nbgrader cell; ``points`` (a number >= 0) on every graded cell; balanced,
-    non-nested markers, each in the right kind of cell (solution regions in
-    answer cells, hidden tests in test cells, as nbgrader's
+    Checks: a ``kernelspec``; cell ids valid (1-64 letters, digits, ``-``,
+    ``_``) and unique; nbgrader metadata of schema 3 with a ``grade_id`` (a
+    valid cell id, unique in the notebook) on every nbgrader cell;
+    ``points`` (a number >= 0) on every graded cell and on no other cell;
+    balanced, non-nested markers, each in the right kind of cell (solution
+    regions in answer cells, hidden tests in test cells, as nbgrader's
     ``enforce_metadata`` demands); no committed outputs or execution counts.
+
+    A manually graded answer (``grade`` and ``solution``) is blanked by
+    assign, so its question must be in the cell right before it: a markdown
+    cell the student sees as it is (plain or read-only, not an answer or a
+    test). In a markdown answer with a solution region, anything outside the
+    region but headings and blank lines is the question in the wrong place
+    (the student types over it).
+
     With ``exercise=True`` (a generated student notebook) solution and hidden
     test markers are problems wherever they are. With ``outputs=False``
     outputs are tolerated (assign and grade clear them anyway).
@@ -238,7 +313,7 @@ def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
         add(None, None, "no kernelspec in the notebook metadata (open it in Jupyter and pick a kernel, "
                         "or add {\"kernelspec\": {\"name\": \"python3\", \"display_name\": \"Python 3\", "
                         "\"language\": \"python\"}})")
-    seen = {}
+    seen, seen_ids = {}, {}
     n_graded = 0
     for i, cell in enumerate(nb.cells):
         raw = cell.get("metadata", {}).get("nbgrader")
@@ -247,6 +322,14 @@ def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
         src = cell.get("source", "")
         if raw is not None and not isinstance(raw, dict):
             add(i, None, "metadata.nbgrader is not an object")
+        cid = cell.get("id")
+        if cid is not None:
+            if not isinstance(cid, str) or not _CELL_ID.match(cid):
+                add(i, gid, f"cell id {cid!r} must be 1-64 letters, digits, '-' or '_'")
+            elif cid in seen_ids:
+                add(i, gid, f"duplicate cell id {cid!r} (also cell {seen_ids[cid]})")
+            else:
+                seen_ids[cid] = i
         if outputs and cell.get("outputs"):
             add(i, gid, "has committed outputs (clear them: Kernel > Restart & Clear Output)")
         if outputs and cell.get("execution_count") is not None:
@@ -272,8 +355,15 @@ def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
                     add(i, gid, "graded cell without 'points'")
                 elif isinstance(pts, bool) or not isinstance(pts, (int, float)) or pts < 0:
                     add(i, gid, f"'points' must be a number >= 0, not {pts!r}")
+            elif "points" in meta:
+                add(i, gid, "'points' on a cell that is not graded (nbgrader 'grade' is false): "
+                            "remove 'points', or make it a graded cell")
             if is_test(cell) and cell.cell_type != "code" and not is_task(cell):
                 add(i, gid, "a test cell (grade, not solution) must be a code cell")
+            if is_manual(cell) and not is_task(cell):
+                msg = _prompt_problem(nb, i, cell, exercise)
+                if msg:
+                    add(i, gid, msg)
         for begin, end in ((BEGIN_SOLUTION, END_SOLUTION), (BEGIN_HIDDEN, END_HIDDEN),
                            (BEGIN_MARK_SCHEME, END_MARK_SCHEME)):
             for msg in marker_problems(src, begin, end):
