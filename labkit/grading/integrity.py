@@ -14,10 +14,11 @@ back and reports what it found changed:
   ``sys.excepthook`` / ``sys.displayhook``;
 - the identity (and, for Python functions, the code, defaults and keyword
   defaults) of every public function of ``builtins``, ``math``, ``operator``,
-  ``numpy``, ``numpy.testing`` and the numpy modules they come from
-  (``np.allclose``, ``np.isclose``, ``np.array_equal``, ``np.testing.*``,
-  ``math.isclose`` ...), ``sys.modules`` entries of those modules, and the
-  names ``np``, ``numpy`` and ``math`` in the notebook's namespace.
+  ``numpy``, ``numpy.testing``, the numpy modules they come from and the labs'
+  shared checks :mod:`labkit.grading.testing` (``np.allclose``, ``np.isclose``,
+  ``np.array_equal``, ``np.testing.*``, ``math.isclose``, ``expect_raises``
+  ...), ``sys.modules`` entries of those modules, and the names ``np``,
+  ``numpy``, ``math`` and ``expect_raises`` in the notebook's namespace.
 
 The call goes through ``user_expressions`` of an empty, silent request, which
 IPython evaluates without the cell transformers. A finding, or a check that
@@ -76,6 +77,10 @@ def _labkit_integrity(name, nonce):
                 watched[(module, key)] = (value, code, getat(value, "__defaults__", None),
                                           getat(value, "__kwdefaults__", None))
 
+    try:  # the labs' shared checks (expect_raises ...)
+        import labkit.grading.testing as lab_testing
+    except ImportError:
+        lab_testing = None
     modules = [builtins, math, operator, numpy, numpy.testing]
     for module in list(modules[3:]):  # where numpy's functions really live (what they call)
         for key in dir(module):
@@ -86,6 +91,10 @@ def _labkit_integrity(name, nonce):
                 modules.append(home)
     for module in modules:
         watch(module)
+    checks = {}
+    if lab_testing is not None:
+        watch(lab_testing)
+        checks = {k: getat(lab_testing, k) for k in getat(lab_testing, "__all__", [])}
     by_name = {m.__name__: m for m in modules}
     aliases = {"np": numpy, "numpy": numpy, "math": math}
     shell_cls = typ(shell)
@@ -193,6 +202,10 @@ def _labkit_integrity(name, nonce):
             if alias in ns and ns[alias] is not module:
                 found.append(f"the name {alias!r} no longer refers to the {module.__name__} module")
                 ns[alias] = module
+        for key, orig in checks.items():
+            if key in ns and ns[key] is not orig:
+                found.append(f"the name {key!r} no longer refers to labkit's {key}")
+                ns[key] = orig
         for key, value in lst(ns.items()):
             if (isinst(value, types.FunctionType) and getat(value, "__module__", None) == "__main__"
                     and not key.startswith("_") and not getat(value, "_labkit_plain", False)):
