@@ -3,6 +3,8 @@
 #   chromium   the visualiser's browser test renders exported HTML headless
 #   espeak-ng  synthesises the speech the keyword-spotting tests listen to
 #   bubblewrap the sandbox every grading kernel runs in (labkit grade refuses to run without it)
+#   slurm-wlm  with munge: the one-node Slurm cluster (tools/slurm-single-node.sh) on which
+#   munge      tests/test_slurm.py runs the README's job array (examples/slurm/grade-array.sbatch)
 # Runs apt only as root (CI) or with passwordless sudo; otherwise it says what is missing
 # and the tests that need it skip with that reason (outside CI).
 set -u
@@ -10,6 +12,11 @@ need=()
 command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || need+=(chromium)
 command -v espeak-ng >/dev/null 2>&1 || need+=(espeak-ng)
 command -v bwrap >/dev/null 2>&1 || need+=(bubblewrap)
+# slurmctld, slurmd and munged live in /usr/sbin, which a user's PATH may not have
+for p in slurmctld slurmd sbatch; do
+  command -v $p >/dev/null 2>&1 || [ -x /usr/sbin/$p ] || { need+=(slurm-wlm); break; }
+done
+command -v munged >/dev/null 2>&1 || [ -x /usr/sbin/munged ] || need+=(munge)
 [ ${#need[@]} -eq 0 ] && exit 0
 if [ "$(id -u)" = 0 ]; then SUDO=""; elif sudo -n true 2>/dev/null; then SUDO="sudo -n"; else
   echo "note: missing system packages: ${need[*]} (sudo apt-get install ${need[*]}); tests needing them will skip" >&2

@@ -77,8 +77,11 @@ class Lab:
         self.path = os.fspath(path)
         self.name = os.path.splitext(os.path.basename(self.path))[0]
         self.data_dir = os.path.dirname(os.path.abspath(self.path))
-        with open(self.path, "rb") as f:
-            self.sha256 = hashlib.sha256(f.read()).hexdigest()
+        try:
+            with open(self.path, "rb") as f:
+                self.sha256 = hashlib.sha256(f.read()).hexdigest()
+        except OSError as exc:
+            raise NotebookError(f"{self.path}: cannot read the solution: {exc.strerror}") from None
         self.nb = nbk.read_notebook(self.path)
         problems = nbk.validate_notebook(self.nb, self.path, outputs=False)
         if problems:
