@@ -1,8 +1,10 @@
 """Students' self-check (``labkit check NOTEBOOK``): run the visible tests.
 
 The notebook runs as it is (no solution needed) in a fresh kernel, in a
-temporary copy of its folder's data files, under the same limits as
-grading. Each test cell (nbgrader ``grade=True, solution=False``) scores its
+temporary copy of its folder's data files (regular files only, two folder
+levels deep, at most 200 MB: a notebook saved in a home folder or Downloads
+is refused with a message instead of dragging the tree along), under the
+same limits as grading. Each test cell (nbgrader ``grade=True, solution=False``) scores its
 points if it runs without an error; answers graded by a person are listed
 with their points. Hidden tests are not in the student's notebook, so the
 final grade can be lower.
@@ -19,8 +21,13 @@ from labkit.grading.grade import _partial
 __all__ = ["check_notebook", "format_check"]
 
 
+#: what ``labkit check`` copies from beside the notebook: a lab's data, not a home folder
+CHECK_MAX_DEPTH = 2
+CHECK_MAX_BYTES = 200 * 2**20
+
+
 async def _run(nb, limits, data_dir):
-    kernel = await Kernel(limits, data_dir).start()
+    kernel = await Kernel(limits, data_dir, copy_limits=(CHECK_MAX_DEPTH, CHECK_MAX_BYTES)).start()
     try:
         return await run_cells(kernel, nb, limits)
     finally:

@@ -182,8 +182,9 @@ class Kernel:
     only it and the grader see; ``exclude`` are data paths never copied.
     """
 
-    def __init__(self, limits, data_dir=None, sandbox=None, exclude=()):
+    def __init__(self, limits, data_dir=None, sandbox=None, exclude=(), copy_limits=(None, None)):
         self.limits = limits
+        self.copy_limits = copy_limits  # (folder depth, bytes) of the data files copied
         self.data_dir = data_dir
         self.sandbox = sandbox
         self.exclude = exclude
@@ -213,7 +214,11 @@ class Kernel:
     async def _start_once(self):
         t0 = time.perf_counter()
         self.workdir = tempfile.mkdtemp(prefix="labkit-grade-")
-        copy_data_files(self.data_dir, self.workdir, self.exclude)
+        try:
+            copy_data_files(self.data_dir, self.workdir, self.exclude, *self.copy_limits)
+        except BaseException:
+            shutil.rmtree(self.workdir, ignore_errors=True)
+            raise
         if self.sandbox is not None:
             self.private = tempfile.mkdtemp(prefix="labkit-kernel-")
             spec = _SpecManager(self.limits, self.sandbox.argv(self.workdir, self.private))

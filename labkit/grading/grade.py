@@ -266,20 +266,14 @@ def _record(lab, sid, path, sha, status, questions, notes, **extra):
 
 
 def data_files_hash(lab, exclude=()):
-    """SHA-256 over the lab's data files (names and contents), as :func:`copy_data_files` copies them."""
-    from labkit.grading.sandbox import _SKIP_NAMES, _hidden
-    hide = [os.path.realpath(h) for h in exclude if h]
+    """SHA-256 over the lab's data files (names and contents), the ones :func:`copy_data_files` copies."""
+    from labkit.grading.sandbox import data_files
     h = hashlib.sha256()
-    for root, dirs, files in os.walk(lab.data_dir):
-        dirs[:] = sorted(d for d in dirs if d not in _SKIP_NAMES and not _hidden(os.path.join(root, d), hide))
-        for name in sorted(files):
-            full = os.path.join(root, name)
-            if name.endswith(".ipynb") or _hidden(full, hide) or not os.path.isfile(full):
-                continue
-            h.update(os.path.relpath(full, lab.data_dir).encode() + b"\0")
-            with open(full, "rb") as f:
-                for block in iter(lambda: f.read(1 << 20), b""):
-                    h.update(block)
+    for path, rel, _ in data_files(lab.data_dir, exclude):
+        h.update(rel.encode() + b"\0")
+        with open(path, "rb") as f:
+            for block in iter(lambda: f.read(1 << 20), b""):
+                h.update(block)
     return h.hexdigest()
 
 

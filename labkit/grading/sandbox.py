@@ -36,6 +36,7 @@ import functools
 import json
 import os
 import shutil
+import stat
 import subprocess
 import sys
 
@@ -251,25 +252,53 @@ def _hidden(path, hide):
     return any(real == h or real.startswith(h.rstrip(os.sep) + os.sep) for h in hide)
 
 
-def copy_data_files(src_dir, dst_dir, exclude=()):
-    """Copy everything in ``src_dir`` except notebooks, checkpoints, caches and ``exclude``.
+def data_files(src_dir, exclude=(), max_depth=None):
+    """The regular files :func:`copy_data_files` would copy: ``[(path, relative path, bytes)]``.
 
-    ``exclude`` are paths never copied, nor anything inside them (the
-    submissions and output folders, when they sit beside the solution).
+    Skipped: notebooks, checkpoints, caches, hidden folders, ``exclude`` (and
+    anything inside), anything that is not a regular file (named pipes,
+    sockets, devices: reading one could block), symbolic links to folders, and
+    folders deeper than ``max_depth`` below ``src_dir`` (None: any depth).
+    A symbolic link to a regular file is copied as the file.
+    """
+    hide = [os.path.realpath(h) for h in exclude if h]
+    found = []
+    for root, dirs, files in os.walk(src_dir, followlinks=False):
+        depth = 0 if root == src_dir else os.path.relpath(root, src_dir).count(os.sep) + 1
+        dirs[:] = sorted(d for d in dirs if d not in _SKIP_NAMES and not d.startswith(".")
+                         and not _hidden(os.path.join(root, d), hide)
+                         and (max_depth is None or depth < max_depth))
+        for name in sorted(files):
+            path = os.path.join(root, name)
+            if name.endswith(".ipynb") or _hidden(path, hide):
+                continue
+            try:
+                st = os.stat(path)  # follows a link to a file; a dangling link raises
+            except OSError:
+                continue
+            if stat.S_ISREG(st.st_mode):
+                found.append((path, os.path.relpath(path, src_dir), st.st_size))
+    return found
+
+
+def copy_data_files(src_dir, dst_dir, exclude=(), max_depth=None, max_bytes=None):
+    """Copy the lab's data files from ``src_dir`` into ``dst_dir`` (see :func:`data_files`).
+
+    Raises
+    ------
+    GradingError
+        If the files add up to more than ``max_bytes`` (nothing is copied):
+        the notebook sits in a folder holding more than a lab's data.
     """
     if src_dir is None:
         return
-    hide = [os.path.realpath(h) for h in exclude if h]
-
-    def ignore(folder, names):
-        return {n for n in names if n in _SKIP_NAMES or n.endswith(".ipynb")
-                or _hidden(os.path.join(folder, n), hide)}
-
-    for entry in sorted(os.scandir(src_dir), key=lambda e: e.name):
-        if entry.name in ignore(src_dir, [entry.name]):
-            continue
-        target = os.path.join(dst_dir, entry.name)
-        if entry.is_dir(follow_symlinks=False):
-            shutil.copytree(entry.path, target, ignore=ignore)
-        elif entry.is_file():
-            shutil.copy2(entry.path, target)
+    files = data_files(src_dir, exclude, max_depth)
+    total = sum(size for _, _, size in files)
+    if max_bytes is not None and total > max_bytes:
+        raise GradingError(f"the folder of the notebook, {src_dir}, holds {total / 2**20:.0f} MB of other files, "
+                           f"more than a lab's data ({max_bytes / 2**20:.0f} MB at most are copied for the "
+                           "kernel): move the notebook into a folder of its own with the lab's data files")
+    for path, rel, _ in files:
+        target = os.path.join(dst_dir, rel)
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        shutil.copyfile(path, target)

@@ -1,0 +1,47 @@
+"""labkit check copies a lab's data, not whatever folder the student saved the notebook in."""
+
+import os
+
+import pytest
+
+pytest.importorskip("nbclient")
+
+from grading_helpers import ANSWERS, answered, make_lab, write_submission  # noqa: E402
+
+from labkit.cli import main  # noqa: E402
+from labkit.grading import assign as asg  # noqa: E402
+from labkit.grading import notebook as nbk  # noqa: E402
+from labkit.grading.sandbox import data_files  # noqa: E402
+
+
+@pytest.fixture()
+def exercise(tmp_path):
+    make_lab(str(tmp_path / "solutions"))
+    asg.assign(str(tmp_path / "solutions"), str(tmp_path / "exercises"))
+    return nbk.read_notebook(str(tmp_path / "exercises" / "lab_demo.ipynb"))
+
+
+def test_check_skips_pipes_and_deep_folders_and_still_finds_the_data(tmp_path, exercise):
+    home = tmp_path / "home"
+    (home / "Downloads" / "deep" / "deeper").mkdir(parents=True)
+    os.mkfifo(home / "Downloads" / "pipe")                         # would block a plain copy
+    (home / "Downloads" / "deep" / "deeper" / "far.txt").write_text("x")
+    os.symlink("/dev/zero", home / "zero")
+    (home / "points.csv").write_text(open(os.path.join(tmp_path, "exercises", "points.csv")).read())
+    nb = write_submission(str(home), "mine", answered(exercise, ANSWERS))
+    rels = {rel for _, rel, _ in data_files(str(home), max_depth=2)}
+    assert "points.csv" in rels and not any("pipe" in r or "far.txt" in r or "zero" in r for r in rels)
+    assert main(["check", nb, "--timeout", "10"]) == 0  # points.csv was there for the tests
+
+
+def test_check_refuses_a_folder_full_of_other_things(tmp_path, exercise, capsys):
+    home = tmp_path / "home"
+    home.mkdir()
+    with open(home / "video.mp4", "wb") as f:  # sparse: costs no disk
+        f.truncate(300 * 2**20)
+    nb = write_submission(str(home), "mine", answered(exercise, ANSWERS))
+    assert main(["check", nb]) == 2
+    err = capsys.readouterr().err
+    assert "300 MB" in err and "folder of its own" in err
+    assert not [d for d in os.listdir("/tmp") if d.startswith("labkit-grade-") and
+                os.path.exists(os.path.join("/tmp", d, "video.mp4"))]
