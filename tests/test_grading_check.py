@@ -45,3 +45,19 @@ def test_check_refuses_a_folder_full_of_other_things(tmp_path, exercise, capsys)
     assert "300 MB" in err and "folder of its own" in err
     assert not [d for d in os.listdir("/tmp") if d.startswith("labkit-grade-") and
                 os.path.exists(os.path.join("/tmp", d, "video.mp4"))]
+
+
+def test_check_says_whose_cell_failed_and_what_a_test_printed(tmp_path, exercise, capsys):
+    from grading_helpers import with_answers
+    nb = answered(exercise, with_answers(centroid="def centroid(points):\n    print('my centroid saw', len(points))\n"
+                                                  "    return [0, 0]"))
+    setup = next(c for c in nb.cells if c.cell_type == "code")
+    setup.source += "\nimport time\ntime.sleep(30)"  # the lab's own cell times out
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "points.csv").write_text(open(os.path.join(tmp_path, "exercises", "points.csv")).read())
+    path = write_submission(str(folder), "mine", nb)
+    assert main(["check", path, "--timeout", "3"]) == 1
+    out = capsys.readouterr().out
+    assert "the lab's own cell" in out and "not one of yours" in out and "longer than 3 s" in out
+    assert "it printed: my centroid saw 2" in out  # the failing centroid test's own output

@@ -41,7 +41,11 @@ def check_notebook(path, limits=None):
     -------
     rows : list of dict
         One per graded cell, in order: ``grade_id``, ``score``, ``max``,
-        ``status`` (``passed``/``partial``/``failed``/``manual``), ``message``.
+        ``status`` (``passed``/``partial``/``failed``/``manual``), ``message``
+        and, for a failed test, ``printed`` (the end of what it printed); then
+        one row with status ``lab cell`` for each of the lab's own (locked)
+        cells that failed or timed out, and ``answer`` for each answer cell of
+        the student's that did: those say whose cell it was.
     """
     limits = limits or Limits()
     nb = nbk.read_notebook(path)
@@ -62,21 +66,49 @@ def check_notebook(path, limits=None):
                 row["status"] = "passed" if row["score"] == row["max"] else "partial"
             else:
                 row["message"] = cap(r.message) if r is not None else "not run"
+                row["printed"] = _printed(r)
         rows.append(row)
+    for i, cell in enumerate(nb.cells):
+        r = results.get(i)
+        if cell.cell_type != "code" or r is None or r.ok or r.status == "not-run" or nbk.is_test(cell):
+            continue
+        whose = "answer" if nbk.is_solution(cell) else "lab cell"
+        rows.append({"grade_id": nbk.grade_id(cell) or f"cell {i}", "score": 0.0, "max": 0.0, "status": whose,
+                     "message": cap(r.message), "printed": _printed(r), "cell": i})
     return rows
+
+
+def _printed(result, n=300):
+    """The last ``n`` characters a cell printed (stdout and stderr), or ""."""
+    text = "".join(o.get("text", "") for o in (result.outputs if result else []) if o.get("output_type") == "stream")
+    text = text.strip()
+    return text if len(text) <= n else "..." + text[-n:]
 
 
 def format_check(rows, path):
     """A plain-text table of :func:`check_notebook`'s rows."""
+    cells = [r for r in rows if r["status"] in ("lab cell", "answer")]
+    rows = [r for r in rows if r not in cells]
     width = max([len("question")] + [len(r["grade_id"]) for r in rows])
     lines = [f"{path}: visible tests", f"{'question':<{width}}  {'points':>11}  status"]
     for r in rows:
         pts = f"{r['score']:g} of {r['max']:g}"
         msg = f"  {r['message']}" if r["message"] and r["status"] != "manual" else ""
         lines.append(f"{r['grade_id']:<{width}}  {pts:>11}  {r['status']}{msg}")
+        if r.get("printed"):
+            lines += ["      it printed: " + line for line in r["printed"].splitlines()]
     auto = [r for r in rows if r["status"] != "manual"]
     manual = sum(r["max"] for r in rows if r["status"] == "manual")
     lines.append(f"{'total':<{width}}  {sum(r['score'] for r in auto):g} of {sum(r['max'] for r in auto):g}"
                  + (f"  (+ up to {manual:g} graded by a person)" if manual else ""))
     lines.append("hidden tests run at grading time may award fewer points.")
+    for r in cells:
+        if r["status"] == "lab cell":
+            lines.append(f"note: the lab's own cell {r['cell']} ({r['grade_id']}), not one of yours, failed: "
+                         f"{r['message']}. The tests after it may fail for that reason; run it again, or tell "
+                         "your instructor if it keeps failing.")
+        else:
+            lines.append(f"note: your answer cell {r['grade_id']} failed: {r['message']}")
+        if r.get("printed"):
+            lines += ["      it printed: " + line for line in r["printed"].splitlines()]
     return "\n".join(lines)

@@ -185,7 +185,7 @@ def cmd_check(args):
     from labkit.grading.check import check_notebook, format_check
     rows = check_notebook(args.notebook, _limits(args))
     print(format_check(rows, args.notebook))
-    return 0 if all(r["status"] in ("passed", "manual") for r in rows) else 1
+    return 0 if all(r["status"] in ("passed", "manual", "answer") for r in rows) else 1
 
 
 def _limit_options(p):
