@@ -1,9 +1,9 @@
-"""Seed 002's learning results, reproduced on rendered parts, beside the paper's numbers.
+"""[ParallelScara]'s learning results, reproduced on rendered parts, beside the paper's numbers.
 
     python benchmarks/learn.py                 # 3 training seeds, the full protocol (a few minutes)
     python benchmarks/learn.py --seeds 0 --fast
 
-Protocol (seed 002 §4): 307 good + 307 defective parts x 4 rotations = 2456 images, grouped
+Protocol ([ParallelScara] §4): 307 good + 307 defective parts x 4 rotations = 2456 images, grouped
 60/20/20 split (1480/488/488; the paper's 1476/490/490 is an image-level split that leaks
 rotations), CNN of Fig 16 with early stopping on the validation split, autoencoder of Fig 18
 on the good training / validation parts (740/244), tested on the 488 test images. For the
@@ -110,7 +110,7 @@ def _fmt(vals):
 
 
 def report(rows, times, infer, seeds):
-    print(f"\nseed 002 §4 on rendered parts, {len(seeds)} training seed(s) {list(seeds)}: mean ± std over seeds\n")
+    print(f"\n[ParallelScara] §4 on rendered parts, {len(seeds)} training seed(s) {list(seeds)}: mean ± std over seeds\n")
     head = f"{'method':<42} {'positive':<10} {'precision':>15} {'recall':>15} {'F1':>15}   paper P/R/F1"
     print(head)
     print("-" * len(head))
@@ -122,7 +122,7 @@ def report(rows, times, infer, seeds):
             print(f"{name if k == 0 else '':<42} {pos:<10} {_fmt(P):>15} {_fmt(R):>15} {_fmt(F):>15}   {ptxt if k == 0 else ''}")
     print("\ntraining time on 2 threads (s):  CNN " + _fmt(times["CNN"]) + " (target < 60),  autoencoder "
           + _fmt(times["AE"]) + " (target < 60)")
-    print("\nAE t-SNE rule: seed 002's rule as stated (r_lim = mean distance of the good test points to their centre);"
+    print("\nAE t-SNE rule: [ParallelScara]'s rule as stated (r_lim = mean distance of the good test points to their centre);"
           "\n  by construction it rejects every good point beyond the mean distance. t-SNE fills a cluster about evenly;"
           "\n  for points spread evenly in a ball of radius R the mean distance is 3R/4 and a fraction (3/4)^3 = 0.42"
           "\n  lies inside it, so good-class recall stays near 0.42 whatever the autoencoder learns; the paper's 0.96"

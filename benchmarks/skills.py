@@ -1,4 +1,4 @@
-"""Skill acquisition (seed 000 §4): keyword accuracy, motion recognition, fusion (Table 8), latency.
+"""Skill acquisition ([DesktopArm] §4): keyword accuracy, motion recognition, fusion (Table 8), latency.
 
     .venv/bin/python benchmarks/skills.py [--quick] [--seed 0] [--trials 3000]
 

@@ -9,7 +9,7 @@ Prints one table. Rows:
 - centroid error vs the synthetic scene's ground truth (clean renders; noisy + blurred renders);
 - calibration RMS reprojection error: labkit.vision.calibrate_camera vs calling OpenCV directly
   (findChessboardCorners + cornerSubPix + calibrateCamera), and the table error of eq 4 vs the full model;
-- localisation error on synthetic scenes: seed 001's one-camera FOV model, the two-camera model,
+- localisation error on synthetic scenes: [PandaHandover]'s one-camera FOV model, the two-camera model,
   and a pinhole model with the calibrated K.
 Goals: full pipeline >= 200 frames/s, centroid error <= 0.5 px on clean renders.
 """

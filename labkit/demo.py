@@ -1,7 +1,7 @@
 """``labkit demo``: the course's end-to-end job, simulated on a laptop or a Pi.
 
 1. Kinematics of the three robots: FK/IK results, each checked by forward kinematics.
-2. Seed 002's sorting cell: synthetic camera -> detection -> crops -> defect classifier
+2. [ParallelScara]'s sorting cell: synthetic camera -> detection -> crops -> defect classifier
    (ONNX through OpenCV, no torch) -> the parallel SCARA on mock GPIO sorts good and
    defective parts into two trays.
 3. Offline HTML: the three robots animated, and a replay of the sorting run.
@@ -32,7 +32,7 @@ def kinematics_report(seed):
 
     print("== 1. Kinematics of the three course robots\n")
     arm = desktop_arm()
-    print("Desktop 3-DOF arm (seed 000, Table 3; geometric IK eqs 8-15 with the arccos fix)")
+    print("Desktop 3-DOF arm ([DesktopArm], Table 3; geometric IK eqs 8-15 with the arccos fix)")
     P = arm.sample_workspace(5, seed=seed)
     Q = arm.ikine_geometric(P)
     err = np.linalg.norm(arm.fkine(Q)[:, :3, 3] - P, axis=1)
@@ -45,7 +45,7 @@ def kinematics_report(seed):
         print(f"  target {_fmt(far, 1000)} mm -> refused: {exc}")
 
     pa = panda()
-    print("\nFranka Emika Panda (seed 001, modified DH): numerical IK, verified by FK")
+    print("\nFranka Emika Panda ([PandaHandover], modified DH): numerical IK, verified by FK")
     T = pa.fkine(pa.random_q(5, seed=seed))
     res = pa.ikine(T, seed=seed)
     for Ti, q, ok, r in zip(T, res.q, res.success, res.residual):
@@ -53,7 +53,7 @@ def kinematics_report(seed):
               f"{'success' if ok else 'FAILED'} (residual {r:.1e})")
 
     sc = ParallelScara()
-    print("\nParallel SCARA (seed 002, IK eq 1, FK by circle intersection)")
+    print("\nParallel SCARA ([ParallelScara], IK eq 1, FK by circle intersection)")
     P = np.vstack([sc.home, sc.sample_workspace(4, seed=seed)])
     phi = sc.ikine(P)
     back = sc.fkine(phi)
@@ -70,10 +70,11 @@ def run(args):
     if html_dir:
         os.makedirs(html_dir, exist_ok=True)
     if not args.kinematics_only:
+        from labkit.hardware.configs import robot_config
         from labkit.learn.sorting import run_sorting_demo
 
-        print("\n== 2. Seed 002's sorting cell: camera -> detection -> classifier -> SCARA (mock GPIO)\n")
-        summary = run_sorting_demo(seed=args.seed, n_parts=args.parts,
+        print("\n== 2. [ParallelScara]'s sorting cell: camera -> detection -> classifier -> SCARA (mock GPIO)\n")
+        summary = run_sorting_demo(seed=args.seed, n_parts=args.parts, robot_config=robot_config("parallel_scara"),
                                    html=os.path.join(html_dir, "sorting.html") if html_dir else None)
         print(summary.table())
         ok = ok and not summary.errors and summary.placed == summary.found > 0

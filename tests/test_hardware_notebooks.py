@@ -59,7 +59,7 @@ def test_lab_nbgrader_format():
     assert last.cell_type == "markdown" and last.metadata["nbgrader"]["points"] == 2 and \
         last.metadata["nbgrader"]["solution"] and last.metadata["nbgrader"]["grade"]
     text = " ".join(c.source for c in nb.cells)
-    assert "000_5b62f0e223a446df" in text and "002_4a2ea1cc99514bbb" in text and "1024" in text
+    assert "[DesktopArm]" in text and "[ParallelScara]" in text and "1024" in text
     try:
         from labkit.grading.notebook import validate_notebook
     except ImportError:

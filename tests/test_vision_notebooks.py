@@ -7,6 +7,7 @@
 - lab07: eqs 4.2-4.3 with the printed sign, (N1 - (n_min + n_max)) / 2.
 """
 
+import re
 from pathlib import Path
 
 import pytest
@@ -53,4 +54,4 @@ def test_labs_carry_10_to_20_points_and_cite_the_papers():
                   if c.metadata.get("nbgrader", {}).get("grade"))
         assert 10 <= pts <= 20
         text = " ".join(c.source for c in nb.cells)
-        assert "seed 00" in text and "Objectives" in text
+        assert re.search(r"\[(DesktopArm|PandaHandover|ParallelScara)\]", text) and "Objectives" in text

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="utf-8"?>
-<!-- Action groups for the desktop arm (schema: labkit/hardware/actions.py; seed 000 §2.2).
+<!-- Action groups for the desktop arm (schema: labkit/hardware/actions.py; [DesktopArm] §2.2).
      steps are A4988 microsteps (1/16), dir 1 = positive joint direction. -->
 <actions robot="desktop_arm" version="1">
   <group name="ACT_G0">

@@ -2,12 +2,13 @@
 
 On a Raspberry Pi the pins go through gpiozero's lgpio factory; everywhere
 else (or with ``LABKIT_GPIO=mock``) through a mock that records a timeline of
-every pin change. ``load_robot("hardware/desktop_arm.toml")`` builds a robot.
+every pin change. ``load_robot("desktop_arm")`` builds a robot.
 """
 
 from labkit.hardware.actions import read_actions, write_actions
 from labkit.hardware.clock import FakeClock, MonotonicClock
 from labkit.hardware.config import load_config, validate_config
+from labkit.hardware.configs import data_path, hardware_dir, robot_config, robot_names
 from labkit.hardware.drivers import A4988, MICROSTEP_TABLE, ULN2003, microstep_pins, microsteps_from_pins
 from labkit.hardware.gripper import Electromagnet, ServoClaw
 from labkit.hardware.motion import EStopError, MovePlan, bresenham_ticks, execute, plan_move, sync_schedule, tick_times
@@ -25,4 +26,5 @@ __all__ = [
     "tick_times", "PinBank", "TimelineFactory", "choose_backend", "is_raspberry_pi", "lgpio_status",
     "make_factory", "validate_pins", "Robot", "load_robot", "Safety", "install_sigterm", "release_all",
     "Stepper", "parse_ratio", "steps_per_rad", "FULL_STEP", "HALF_STEP", "Timeline", "timing_stats",
+    "data_path", "hardware_dir", "robot_config", "robot_names",
 ]

@@ -1,6 +1,6 @@
-"""XML action files (seed 000 §2.2 and §5): action groups of per-motor direction and steps.
+"""XML action files ([DesktopArm] §2.2 and §5): action groups of per-motor direction and steps.
 
-Seed 000 stores taught motions in an XML file; the runtime "reads the
+[DesktopArm] stores taught motions in an XML file; the runtime "reads the
 corresponding direction and step parameters of the X, Y and Z motors in
 sequence, executes them in sequence", with step parameters up to 10 240.
 labkit's schema (version 1)::
@@ -35,7 +35,7 @@ from labkit.errors import ConfigError
 
 __all__ = ["read_actions", "read_actions_tree", "write_actions", "MAX_STEPS", "MAX_FILE_BYTES"]
 
-#: seed 000 §5: "the maximum is 10,240"
+#: [DesktopArm] §5: "the maximum is 10,240"
 MAX_STEPS = 10240
 MAX_FILE_BYTES = 1_000_000
 _DIRS = {"1": 1, "+": 1, "+1": 1, "0": -1, "-": -1, "-1": -1}
@@ -113,7 +113,7 @@ def _item(el, where):
             except (TypeError, ValueError):
                 raise ConfigError(f"{where}: motor {axis} steps={steps!r} is not an integer") from None
             if not 0 <= n <= MAX_STEPS:
-                raise ConfigError(f"{where}: motor {axis} steps={n} outside 0..{MAX_STEPS} (seed 000 §5)")
+                raise ConfigError(f"{where}: motor {axis} steps={n} outside 0..{MAX_STEPS} ([DesktopArm] §5)")
             motors.append((axis, _DIRS[d] * n))
         return ("move", motors, sync == "true")
     if el.tag == "gripper":

@@ -26,7 +26,7 @@ HELP = ("keys: q/a joint 1 +/-, w/s joint 2 +/-, e/d joint 3 +/-, g grip, o open
 
 def add_parser(sub):
     p = sub.add_parser("doctor", help="check the pin backend, lgpio, robot configs, camera and extras")
-    p.add_argument("--config-dir", help="folder with robot *.toml files (default: ./hardware or the repo's)")
+    p.add_argument("--config-dir", help="folder with robot *.toml files (default: ./hardware and labkit's shipped configs)")
     p.add_argument("--no-camera", action="store_true", help="skip the camera probe")
     p.set_defaults(func=doctor)
     j = sub.add_parser("jog", help="jog a robot's joints from the keyboard (mock pins unless --real)")
@@ -41,9 +41,10 @@ def add_parser(sub):
 def _config_dirs(explicit=None):
     if explicit:
         return [Path(explicit)]
-    here = Path.cwd() / "hardware"
-    repo = Path(__file__).resolve().parents[2] / "hardware"
-    return [d for d in dict.fromkeys([here, repo]) if d.is_dir()]
+    from labkit.hardware.configs import hardware_dir
+    here = (Path.cwd() / "hardware").resolve()
+    shipped = hardware_dir().resolve()
+    return [d for d in dict.fromkeys([here, shipped]) if d.is_dir()]
 
 
 def find_configs(config_dir=None):
@@ -55,16 +56,17 @@ def find_configs(config_dir=None):
 
 
 def resolve_robot(name, config_dir=None):
-    """Path of a robot config from a name ("desktop_arm") or a path."""
+    """Path of a robot config from a name ("desktop_arm": ./hardware, then labkit's shipped
+    configs, or only ``config_dir`` when given) or a path."""
     p = Path(name)
-    if p.suffix == ".toml" or p.exists():
+    if p.suffix == ".toml" or p.is_file():
         return p
     for c in find_configs(config_dir):
         if c.stem == name:
             return c
     from labkit.errors import ConfigError
-    raise ConfigError(f"no robot config {name!r}; found: {[c.stem for c in find_configs(config_dir)]} "
-                      "(or give a path to a .toml)")
+    names = sorted(dict.fromkeys(c.stem for c in find_configs(config_dir)))
+    raise ConfigError(f"no robot config {name!r}; available: {names} (or give a path to a .toml)")
 
 
 def _camera_probe(timeout=5.0):
@@ -105,7 +107,7 @@ def doctor(args):
         rc = 1
     configs = find_configs(args.config_dir)
     if not configs:
-        print("  robot configs none found (looked in ./hardware and the repository's hardware/)")
+        print("  robot configs none found (looked in ./hardware and labkit's shipped configs)")
     for c in configs:
         try:
             cfg = load_config(c)

@@ -17,7 +17,7 @@ from labkit.hardware.timeline import FULL_STEP, HALF_STEP
 
 __all__ = ["MICROSTEP_TABLE", "microstep_pins", "microsteps_from_pins", "A4988", "ULN2003"]
 
-#: seed 000 Table 1 (A4988 MS1, MS2, MS3 levels -> microstep resolution):
+#: [DesktopArm] Table 1 (A4988 MS1, MS2, MS3 levels -> microstep resolution):
 #: steps per full step -> (MS1, MS2, MS3)
 MICROSTEP_TABLE = {
     1: (0, 0, 0),    # full step
@@ -30,7 +30,7 @@ _FROM_PINS = {v: k for k, v in MICROSTEP_TABLE.items()}
 
 
 def microstep_pins(microsteps):
-    """MS1, MS2, MS3 levels (0/1) for a microstep resolution (seed 000 Table 1).
+    """MS1, MS2, MS3 levels (0/1) for a microstep resolution ([DesktopArm] Table 1).
 
     Parameters
     ----------
@@ -46,7 +46,7 @@ def microstep_pins(microsteps):
         return MICROSTEP_TABLE[int(microsteps)]
     except (KeyError, TypeError, ValueError):
         raise ConfigError(f"microsteps = {microsteps!r} is not an A4988 mode; allowed: 1, 2, 4, 8, 16 "
-                          "(seed 000 Table 1)") from None
+                          "([DesktopArm] Table 1)") from None
 
 
 def microsteps_from_pins(ms1, ms2, ms3):
@@ -74,10 +74,10 @@ class A4988:
     enable : DigitalOutputDevice, optional
         The active-low ENABLE pin; may be shared by several drivers.
     ms : sequence of 3 DigitalOutputDevice, optional
-        MS1, MS2, MS3; None when they are hard-wired (seed 000 ties all three
+        MS1, MS2, MS3; None when they are hard-wired ([DesktopArm] ties all three
         high: 1/16, Table 1), in which case ``microsteps`` states the wiring.
     microsteps : int
-        1, 2, 4, 8 or 16 (seed 000 Table 1).
+        1, 2, 4, 8 or 16 ([DesktopArm] Table 1).
     clock : clock
         See :mod:`labkit.hardware.clock`.
     """
@@ -165,7 +165,7 @@ class ULN2003:
     coils : sequence of 4 DigitalOutputDevice
         IN1, IN2, IN3, IN4.
     mode : {"half", "full"}
-        "half": the 8-phase half-step sequence of seed 002 (stepCount = 8);
+        "half": the 8-phase half-step sequence of [ParallelScara] (stepCount = 8);
         "full": two-phase-on full steps (4 phases, more torque, half the resolution).
 
     Notes
@@ -181,7 +181,7 @@ class ULN2003:
         if len(coils) != 4:
             raise ConfigError(f"a ULN2003/28BYJ-48 needs four coil pins IN1..IN4; got {len(coils)}")
         if mode not in ("half", "full"):
-            raise ConfigError(f"mode = {mode!r}; allowed: 'half' (8 phases, seed 002) or 'full' (4 phases)")
+            raise ConfigError(f"mode = {mode!r}; allowed: 'half' (8 phases, [ParallelScara]) or 'full' (4 phases)")
         self.coils, self.mode, self.clock = list(coils), mode, clock
         self.sequence = HALF_STEP if mode == "half" else FULL_STEP
         self.microsteps = 2 if mode == "half" else 1

@@ -1,4 +1,4 @@
-"""Grippers: an electromagnet (seed 002's magOn/magOff) and a hobby-servo claw (PWM).
+"""Grippers: an electromagnet ([ParallelScara]'s magOn/magOff) and a hobby-servo claw (PWM).
 
 Both share one small interface: ``grip()``, ``ungrip()``, ``release()`` (the
 safe state: magnet off, servo pulses stopped) and ``state``.
@@ -12,7 +12,7 @@ __all__ = ["Electromagnet", "ServoClaw"]
 class Electromagnet:
     """An electromagnet switched by one output (through a transistor/MOSFET module).
 
-    ``grip()`` is seed 002's magOn, ``ungrip()`` its magOff (§3, Fig A.1).
+    ``grip()`` is [ParallelScara]'s magOn, ``ungrip()`` its magOff (§3, Fig A.1).
     """
 
     kind = "magnet"

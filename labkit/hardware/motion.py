@@ -1,6 +1,6 @@
 """Synchronised multi-axis moves: Bresenham interleaving, trapezoidal timing, deadlines.
 
-Seed 002's motorSync (§3, Appendix Fig A.2) moves two steppers so that they
+[ParallelScara]'s motorSync (§3, Appendix Fig A.2) moves two steppers so that they
 arrive together: the axis with more steps takes ``dStep = stepsL / stepsR``
 steps per step of the other. Generalised here to 2-3 (or more) axes: the axis
 with the most steps (N) sets the tick rate, and every other axis with d steps
@@ -41,7 +41,7 @@ def bresenham_ticks(d, n):
 
 
 def sync_schedule(deltas):
-    """Boolean matrix (N, n_axes): which axes step on each tick (generalised motorSync, seed 002).
+    """Boolean matrix (N, n_axes): which axes step on each tick (generalised motorSync, [ParallelScara]).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """The robot runtime: kinematic model + steppers + gripper + safety, from a TOML config.
 
-``load_robot("hardware/desktop_arm.toml")`` gives a :class:`Robot` on the pin
+``load_robot("desktop_arm")`` gives a :class:`Robot` on the pin
 backend of :func:`~labkit.hardware.pins.choose_backend` (the recording mock off
 a Pi). Positions are metres, joint angles radians. Every move is planned and
 checked whole (IK, soft limits) before the first pulse, and any exception
@@ -15,6 +15,7 @@ from labkit.errors import ConfigError, InputError, JointLimitError
 from labkit.hardware.actions import read_actions
 from labkit.hardware.clock import FakeClock, MonotonicClock
 from labkit.hardware.config import load_config
+from labkit.hardware.configs import is_robot_name, robot_config
 from labkit.hardware.drivers import A4988, ULN2003
 from labkit.hardware.gripper import Electromagnet, ServoClaw
 from labkit.hardware.motion import execute, plan_move
@@ -36,7 +37,9 @@ def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
     Parameters
     ----------
     path : str or Path
-        ``hardware/desktop_arm.toml`` or ``hardware/parallel_scara.toml`` (or your own).
+        A shipped config's name, ``"desktop_arm"`` or ``"parallel_scara"``
+        (:func:`~labkit.hardware.configs.robot_names`; found from any working
+        folder), or the path of a robot ``.toml`` file (your own).
     backend : {"mock", "lgpio", ...}, optional
         Pin backend; None chooses (``LABKIT_GPIO``, ``GPIOZERO_PIN_FACTORY``, Pi detection).
     clock : clock, optional
@@ -45,6 +48,8 @@ def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
     dry_run : bool
         Print each move's planned steps per axis instead of driving pins.
     """
+    if is_robot_name(path):
+        path = robot_config(path)
     return Robot(load_config(path), backend=backend, clock=clock, dry_run=dry_run, factory=factory)
 
 
@@ -147,7 +152,7 @@ class Robot:
         return np.array(self._home_q())
 
     def full_q(self, q=None):
-        """Joint vector of the kinematic model (the arm's passive joint 4 from seed 000 eq 15)."""
+        """Joint vector of the kinematic model (the arm's passive joint 4 from [DesktopArm] eq 15)."""
         q = self.q if q is None else np.asarray(q, float)
         if self.config["model"] == "desktop_arm":
             return np.array([q[0], q[1], q[2], np.pi / 2 - q[1] - q[2]])
@@ -194,7 +199,7 @@ class Robot:
     def _check_model(self, q):
         """Refuse joint targets the mechanism cannot take (beyond each motor's own soft limits)."""
         if self.config["model"] == "desktop_arm":
-            q4 = np.pi / 2 - q[1] - q[2]      # passive gripper link, seed 000 eq 15
+            q4 = np.pi / 2 - q[1] - q[2]      # passive gripper link, [DesktopArm] eq 15
             lo, hi = self.model.qlim[:, 3]
             if not lo - 1e-9 <= q4 <= hi + 1e-9:
                 raise JointLimitError(f"{self.name}: shoulder + elbow = {math.degrees(q[1] + q[2]):.3f} deg puts the "
@@ -281,11 +286,11 @@ class Robot:
         return False
 
     def pick(self, x=None, y=None, z=None, dry_run=None):
-        """(Move to (x, y[, z]) and) grip: claw closes / magnet on (seed 002 magOn), then lift."""
+        """(Move to (x, y[, z]) and) grip: claw closes / magnet on ([ParallelScara] magOn), then lift."""
         self._grip_at("grip", x, y, z, dry_run)
 
     def place(self, x=None, y=None, z=None, dry_run=None):
-        """(Move to (x, y[, z]) and) let go: claw opens / magnet off (seed 002 magOff), then lift."""
+        """(Move to (x, y[, z]) and) let go: claw opens / magnet off ([ParallelScara] magOff), then lift."""
         self._grip_at("ungrip", x, y, z, dry_run)
 
     def _grip_at(self, action, x, y, z, dry_run):
@@ -352,7 +357,7 @@ class Robot:
         return group, items
 
     def run_actions(self, path=None, group=None, dry_run=None):
-        """Run one action group of an XML action file (seed 000 §2.2), checked whole first.
+        """Run one action group of an XML action file ([DesktopArm] §2.2), checked whole first.
 
         Returns the group's name.
         """

@@ -1,16 +1,16 @@
 """A stepper joint: steps <-> angle, position tracking, soft limits.
 
-Steps per radian of the joint (seed 000 §3.2 for the arm, seed 002 §3 motorSync
+Steps per radian of the joint ([DesktopArm] §3.2 for the arm, [ParallelScara] §3 motorSync
 for the SCARA)::
 
     steps_per_rad = steps_per_rev * microsteps * gear_ratio / (2 pi)
 
 with ``steps_per_rev`` full steps of the motor (200 for a 1.8 deg NEMA-17, 32
-for a 28BYJ-48), ``microsteps`` per full step (A4988 Table 1 of seed 000; 2 for
-half-step drive of a 28BYJ-48, giving seed 002's st_rev = 64 half-steps per motor
-revolution) and ``gear_ratio`` motor turns per joint turn (seed 000: nominal
-5.18 and 19, measured 11:57 and 187:3591; seed 002: 64). A per-joint
-``steps_per_deg`` calibration overrides the product: seed 000 states "step
+for a 28BYJ-48), ``microsteps`` per full step (A4988 Table 1 of [DesktopArm]; 2 for
+half-step drive of a 28BYJ-48, giving [ParallelScara]'s st_rev = 64 half-steps per motor
+revolution) and ``gear_ratio`` motor turns per joint turn ([DesktopArm]: nominal
+5.18 and 19, measured 11:57 and 187:3591; [ParallelScara]: 64). A per-joint
+``steps_per_deg`` calibration overrides the product: [DesktopArm] states "step
 parameter 1024 <-> 18 deg", which does not follow from its own numbers
 (1.8 deg, 1/16, 5.18 give 828.8 steps for 18 deg; with 19, 3040), so a real
 arm is calibrated by measurement.
@@ -30,7 +30,7 @@ def parse_ratio(spec):
     """Gear reduction (motor turns per output turn) from a number or a ratio string.
 
     ``5.18`` -> 5.18; ``"1:5.18"`` -> 5.18; ``"11:57"`` -> 57/11 = 5.1818...
-    (seed 000 writes ratios as output:motor, e.g. "1:19", measured "187:3591").
+    ([DesktopArm] writes ratios as output:motor, e.g. "1:19", measured "187:3591").
 
     Raises
     ------

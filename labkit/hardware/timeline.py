@@ -16,7 +16,7 @@ import numpy as np
 __all__ = ["Timeline", "timing_stats", "HALF_STEP", "FULL_STEP"]
 
 #: 28BYJ-48 coil patterns (IN1..IN4) for half-step (8 phases) and full-step
-#: two-phase-on (4 phases) drive; seed 002 §3 (motorSync, stepCount = 8).
+#: two-phase-on (4 phases) drive; [ParallelScara] §3 (motorSync, stepCount = 8).
 HALF_STEP = ((1, 0, 0, 0), (1, 1, 0, 0), (0, 1, 0, 0), (0, 1, 1, 0),
              (0, 0, 1, 0), (0, 0, 1, 1), (0, 0, 0, 1), (1, 0, 0, 1))
 FULL_STEP = ((1, 1, 0, 0), (0, 1, 1, 0), (0, 0, 1, 1), (1, 0, 0, 1))

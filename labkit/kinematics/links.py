@@ -3,7 +3,7 @@
 Standard DH (Robotics Toolbox ``RevoluteDH``):   ``A = Rz(theta) Tz(d) Tx(a) Rx(alpha)``
 Modified DH (Craig, ``RevoluteMDH``):            ``A = Rx(alpha) Tx(a) Rz(theta) Tz(d)``
 
-Seed 001 (§3.3, eq 3.5) introduces the Panda's *modified* DH table but prints
+[PandaHandover] (§3.3, eq 3.5) introduces the Panda's *modified* DH table but prints
 the *standard*-DH matrix with i-1 labels; used with Franka's table that matrix
 puts the flange 0.76 m away from where it is (lab 01 asks students to find this).
 where, for a revolute joint, ``theta = q + offset`` and, for a prismatic one,

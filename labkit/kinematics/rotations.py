@@ -5,7 +5,7 @@ Conventions are explicit at every boundary:
 - Euler angles: ``seq`` as in scipy — lower case ``"xyz"`` means rotations
   about the *fixed* (extrinsic) axes, upper case ``"XYZ"`` about the moving
   (intrinsic) axes. Angles in radians unless ``degrees=True``.
-- Quaternions: ``order="wxyz"`` (scalar first, as in seed 001 §3.3.7 and the
+- Quaternions: ``order="wxyz"`` (scalar first, as in [PandaHandover] §3.3.7 and the
   Franka/ROS-free literature) or ``order="xyzw"`` (scalar last, scipy and ROS).
   The default is ``"wxyz"``; returned quaternions have a non-negative scalar part.
 """
@@ -60,7 +60,7 @@ def _angles(angles, degrees):
 def euler_to_quat(angles, seq="xyz", degrees=False, order="wxyz"):
     """Euler angles (3,) or (N, 3) -> unit quaternion(s) (4,) or (N, 4) in ``order``.
 
-    Example (seed 001 §3.3.7): ``euler_to_quat([170, 80, 30], "xyz", degrees=True)``
+    Example ([PandaHandover] §3.3.7): ``euler_to_quat([170, 80, 30], "xyz", degrees=True)``
     gives (w, x, y, z) ≈ (0.230, 0.723, 0.252, -0.601); the thesis prints +0.601,
     a sign slip (recompute z = c1 c2 s3 - s1 s2 c3 with the half angles).
     """

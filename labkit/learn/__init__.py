@@ -1,4 +1,4 @@
-"""Learning for seed 002's defect sorting: data, the CNN classifier, the autoencoder, outlier rules, ONNX deploy.
+"""Learning for [ParallelScara]'s defect sorting: data, the CNN classifier, the autoencoder, outlier rules, ONNX deploy.
 
 ``import labkit.learn`` does not import torch: the networks import it when they are built or
 trained (extra ``ml``). The deployment side (:class:`OnnxClassifier`, :class:`OnnxAutoencoder`)

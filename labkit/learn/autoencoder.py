@@ -1,4 +1,4 @@
-"""Seed 002's convolutional autoencoder (``002_4a2ea1cc99514bbb.txt`` §4, Figs 18-21), as an estimator.
+"""[ParallelScara]'s convolutional autoencoder (§4, Figs 18-21), as an estimator.
 
 Fig 18: the encoder has five 2-D convolutions with ReLU and two max-pooling layers, the
 decoder five (up-sampling) transposed convolutions; Adam on the mean squared error (Fig 19).
@@ -73,7 +73,7 @@ def build_autoencoder(channels=(8, 16), latent_channels=4, mean=0.0, std=1.0):
 
 
 class ConvAutoencoder:
-    """Convolutional autoencoder of seed 002 Fig 18 with scikit-learn's estimator shape.
+    """Convolutional autoencoder of [ParallelScara] Fig 18 with scikit-learn's estimator shape.
 
     ``X`` everywhere is either BGR images (N, H, W, 3) uint8 (converted by
     :func:`labkit.learn.data.to_gray`) or prepared greyscale (N, 1, 28, 28) float in [0, 1].
@@ -130,7 +130,7 @@ class ConvAutoencoder:
 
     # -- training ---------------------------------------------------------------------
     def fit(self, X, y=None, validation_data=None):
-        """Train to reconstruct ``X`` (good parts only, seed 002); ``validation_data`` = X_val for early stopping.
+        """Train to reconstruct ``X`` (good parts only, [ParallelScara]); ``validation_data`` = X_val for early stopping.
 
         ``y`` is ignored (unsupervised). Returns self.
         """
@@ -172,7 +172,7 @@ class ConvAutoencoder:
 
     # -- outputs ------------------------------------------------------------------------
     def latent_images(self, X):
-        """Latent images (N, L, 7, 7), seed 002 Fig 21."""
+        """Latent images (N, L, 7, 7), [ParallelScara] Fig 21."""
         return self._forward(X)[2]
 
     def transform(self, X):
@@ -181,7 +181,7 @@ class ConvAutoencoder:
         return Z.reshape(len(Z), -1)
 
     def reconstruct(self, X):
-        """Reconstructions (N, size, size) in input units (greyscale 0-1), seed 002 Fig 20."""
+        """Reconstructions (N, size, size) in input units (greyscale 0-1), [ParallelScara] Fig 20."""
         _, R, _ = self._forward(X)
         return np.clip(R[:, 0] * self.std_ + self.mean_, 0, 1)
 

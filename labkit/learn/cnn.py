@@ -1,9 +1,9 @@
-"""Seed 002's supervised defect classifier (``002_4a2ea1cc99514bbb.txt`` §4, Fig 16), as an estimator.
+"""[ParallelScara]'s supervised defect classifier (§4, Fig 16), as an estimator.
 
 Fig 16: two blocks of 3x3 convolution + ReLU + 2x2 max pooling, flatten, a dense layer with
 softmax; Adam and categorical cross-entropy (the paper trained it in MATLAB; the filter
 counts are not printed, labkit uses 8 and 16). Input: BGR 90x90 images zero-centred on the
-training set (seed 002 Fig 15) and scaled by 1/40 (about one over the pixels' standard
+training set ([ParallelScara] Fig 15) and scaled by 1/40 (about one over the pixels' standard
 deviation, so Adam's step suits; the paper only zero-centres) -- the mean image is stored *in* the network (a constant
 subtraction), so the trained model, and its ONNX export, take raw ``uint8`` crops.
 
@@ -54,7 +54,7 @@ def augment_batch(x, gen, shift=4):
     """Random symmetries of a (N, C, H, W) training batch: mirrors and a small translation.
 
     Each image is mirrored left-right and/or top-bottom with probability 1/2 each (a mirrored
-    part is still a plausible part with the same label; with seed 002's four rotations this
+    part is still a plausible part with the same label; with [ParallelScara]'s four rotations this
     gives all eight symmetries of the square), then the whole batch is shifted by up to
     ``shift`` pixels in each direction (``torch.roll``: the crops have a margin of background,
     so only background wraps round). The dense layer of Fig 16 sees each position separately;
@@ -78,7 +78,7 @@ def _nchw(X):
 
 
 class DefectCNN:
-    """Good/defective classifier of seed 002 Fig 16 with scikit-learn's estimator shape.
+    """Good/defective classifier of [ParallelScara] Fig 16 with scikit-learn's estimator shape.
 
     Parameters
     ----------

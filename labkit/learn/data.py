@@ -1,6 +1,6 @@
-"""The defect-part data set of seed 002 §4 (``002_4a2ea1cc99514bbb.txt``, "Data preparation"), generated.
+"""The defect-part data set of [ParallelScara] §4 ("Data preparation"), generated.
 
-Seed 002 photographed 307 good and 307 defective galvanised brake parts (90x90 px colour
+[ParallelScara] photographed 307 good and 307 defective galvanised brake parts (90x90 px colour
 crops), rotated each by 90, 180 and 270 degrees (2456 images), split 60/20/20 into
 1476/490/490 images with 50 % defective in each, and zero-centred the images on the training
 set. Here the parts are rendered (seeded, no downloads) by the vision package's zinc-plating
@@ -38,7 +38,7 @@ DEFECT_KINDS = ("matte", "white_rust", "spot", "scratch", "stain")
 _VISION_DEFECTS = ("spot", "scratch", "stain")
 #: how spots, scratches and stains are drawn (:func:`render_sample`)
 STYLES = ("calibrated", "worktable")
-#: seed 002 §4: parts per class, images after augmentation, split sizes, AE split sizes
+#: [ParallelScara] §4: parts per class, images after augmentation, split sizes, AE split sizes
 PAPER_COUNTS = {"parts_per_class": 307, "images": 2456, "split": (1476, 490, 490), "ae_split": (738, 245, 490)}
 
 
@@ -144,7 +144,7 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
     """The fully developed (severity 1) image of a calibrated defect, in the sprite frame.
 
     Sizes and contrasts are set so that every kind, at severity 1, changes the 28x28 greyscale
-    image of seed 002's autoencoder by tens of grey levels over at least a few pixels (checked by
+    image of [ParallelScara]'s autoencoder by tens of grey levels over at least a few pixels (checked by
     ``tests/test_learn.py``); lower severities blend it in linearly.
     """
     import cv2
@@ -236,7 +236,7 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     severity : float in [0, 1]
         0 draws the part clean, 1 the fully developed defect; in between the defect is blended in
         (``clean + severity * (defective - clean)``) on the same part, pose and lighting.
-    size_px, scale : crop side (px) and metres per pixel (seed 002's camera: 0.241 mm/px)
+    size_px, scale : crop side (px) and metres per pixel ([ParallelScara]'s camera: 0.241 mm/px)
     seed : int
         Seeds pose, size, lighting, gloss, plating texture and the defect's shape.
     gloss : (lo, hi)
@@ -293,7 +293,7 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
 
 
 def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
-    """Seed 002's augmentation: every image also rotated by 90, 180 and 270 degrees (exact, ``np.rot90``).
+    """[ParallelScara]'s augmentation: every image also rotated by 90, 180 and 270 degrees (exact, ``np.rot90``).
 
     Rotated copies keep their part's ``group``; images are ordered part by part.
     """
@@ -311,7 +311,7 @@ def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
 def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size_px=90, defects=DEFECT_KINDS,
                        severity=(0.6, 1.0), kinds=("disc", "bracket"), gloss=(0.25, 0.9), seed=0, progress_bar=None,
                        style="calibrated"):
-    """Seed 002's data set, rendered: ``n_good`` + ``n_defective`` parts, each in every rotation.
+    """[ParallelScara]'s data set, rendered: ``n_good`` + ``n_defective`` parts, each in every rotation.
 
     Defaults give the paper's 307 + 307 parts x 4 rotations = 2456 images of 90x90 px.
 
@@ -363,7 +363,7 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
 
 
 def split_dataset(ds, fractions=(0.6, 0.2, 0.2), grouped=True, seed=0):
-    """Stratified train/validation/test split (seed 002: 60/20/20, 50 % defective in each).
+    """Stratified train/validation/test split ([ParallelScara]: 60/20/20, 50 % defective in each).
 
     Per class, validation and test get ``floor(f * n)`` units and training the rest; the unit is a
     part (all its rotations; ``grouped=True``, no leakage) or a single image (``grouped=False``,
@@ -392,7 +392,7 @@ def split_dataset(ds, fractions=(0.6, 0.2, 0.2), grouped=True, seed=0):
 
 
 class ZeroCentre:
-    """Seed 002's pre-processing (Fig 15): subtract the training set's mean image (per pixel and channel).
+    """[ParallelScara]'s pre-processing (Fig 15): subtract the training set's mean image (per pixel and channel).
 
     ``transform`` returns float32 (N, 3, H, W) in channel-first order, ``(x - mean) * scale``
     (``scale=1``: the paper's plain zero-centring; :class:`~labkit.learn.DefectCNN` bakes the
@@ -420,7 +420,7 @@ class ZeroCentre:
 
 
 def to_gray(X, size=28):
-    """Seed 002's autoencoder input: resized to ``size`` x ``size``, greyscale, normalised to [0, 1].
+    """[ParallelScara]'s autoencoder input: resized to ``size`` x ``size``, greyscale, normalised to [0, 1].
 
     Returns float32 (N, 1, size, size).
     """
@@ -435,7 +435,7 @@ def to_gray(X, size=28):
 
 
 def autoencoder_split(train, val, test):
-    """Seed 002's unsupervised protocol: train and validate on good parts only, test on everything.
+    """[ParallelScara]'s unsupervised protocol: train and validate on good parts only, test on everything.
 
     From the CNN split: 738 / 245 good images (here 740 / 244, grouped) and the 490 (488) test
     images, half defective.

@@ -1,6 +1,6 @@
 """Real images: a folder of crops per class, and crops cut from camera frames by the vision pipeline.
 
-Seed 002 §4: "Images for the dataset were captured directly by the vision system of the
+[ParallelScara] §4: "Images for the dataset were captured directly by the vision system of the
 manipulator. To automate data acquisition one may use an object detection algorithm (Figure
 A.5) and trimming." :func:`capture_crops` is that step (``labkit.vision.detect_parts`` then a
 90x90 crop around each centroid); :func:`save_crops` writes them as PNGs into a class folder,
@@ -31,7 +31,7 @@ def load_image_folder(root, classes=CLASSES, size=(90, 90), resize=False):
     ----------
     root : path
     classes : sequence of folder names; ``classes[0]`` gets label 0 (good), ``classes[1]`` label 1.
-    size : (H, W) every image must have (seed 002: 90x90), unless ``resize``.
+    size : (H, W) every image must have ([ParallelScara]: 90x90), unless ``resize``.
     resize : bool
         Resize images of another size instead of refusing them.
 

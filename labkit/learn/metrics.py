@@ -1,10 +1,10 @@
-"""Precision, recall, F1 and the confusion matrix (seed 002 Figs 17 and 24), written out with numpy.
+"""Precision, recall, F1 and the confusion matrix ([ParallelScara] Figs 17 and 24), written out with numpy.
 
 Tested equal to scikit-learn's ``precision_score``, ``recall_score``, ``f1_score`` and
 ``confusion_matrix`` (including the zero-division convention: 0.0).
 
 Which class is "positive" matters. Labels are 0 = good, 1 = defective. For the CNN either
-reading is natural; for the autoencoder's radius rule (seed 002: P = 1.00, R = 0.96) only
+reading is natural; for the autoencoder's radius rule ([ParallelScara]: P = 1.00, R = 0.96) only
 ``pos_label=0`` (good) fits: r_lim is the *mean* distance of the good points to their centre,
 so unless all are equally far some good point lies beyond r_lim and is flagged defective --
 with "defective" as the positive class precision 1.00 is then out of reach. With "good"
@@ -68,7 +68,7 @@ def classification_report(y_true, y_pred, names=("good", "defective")):
 
 
 def plot_confusion_matrix(C, names=("good", "defective"), ax=None, title="confusion matrix"):
-    """Draw a confusion matrix (counts and row percentages), seed 002 Fig 17 style. Returns the axes."""
+    """Draw a confusion matrix (counts and row percentages), [ParallelScara] Fig 17 style. Returns the axes."""
     import matplotlib.pyplot as plt
 
     C = np.asarray(C)

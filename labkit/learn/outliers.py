@@ -1,6 +1,6 @@
-"""Outlier detection in an autoencoder's latent space: seed 002's t-SNE radius rule and inductive detectors.
+"""Outlier detection in an autoencoder's latent space: [ParallelScara]'s t-SNE radius rule and inductive detectors.
 
-Seed 002 (``002_4a2ea1cc99514bbb.txt`` §4, "Latent space exploration", Figs 22-24) embeds
+[ParallelScara] (§4, "Latent space exploration", Figs 22-24) embeds
 the latent vectors in 3-D with t-SNE, takes the good ("blue") points as one cluster (k-means
 with k = 1: its centre is their mean), sets r_lim to the mean distance of the good points to
 that centre (17.58 in the paper) and calls a point an outlier (defective) when it lies
@@ -36,7 +36,7 @@ def _as_matrix(Z, name="Z"):
 
 
 def radius_rule(E, good, reference="good"):
-    """Seed 002's one-cluster rule on an embedding ``E`` (n, d) given the known-good points ``good`` (mask or indices).
+    """[ParallelScara]'s one-cluster rule on an embedding ``E`` (n, d) given the known-good points ``good`` (mask or indices).
 
     Returns ``(labels, centre, r_lim, distances)``: centre = mean of the good points (k-means, k = 1),
     r_lim = their mean distance to it, label 1 where the distance exceeds r_lim.
@@ -63,7 +63,7 @@ def radius_rule(E, good, reference="good"):
 
 
 class TSNERadiusRule:
-    """Seed 002's t-SNE + radius rule (transductive: it labels exactly the points it was fitted on).
+    """[ParallelScara]'s t-SNE + radius rule (transductive: it labels exactly the points it was fitted on).
 
     Parameters
     ----------
@@ -171,7 +171,7 @@ class LatentDistanceDetector(_Threshold):
     """Distance of a latent vector to the training parts' mean, per dimension scaled by their spread.
 
     ``fit(Z_train, y=None, Z_val=None)``: centre and scale from ``Z_train`` (good parts), the
-    threshold is the ``quantile`` of the validation distances (good validation parts, seed 002's
+    threshold is the ``quantile`` of the validation distances (good validation parts, [ParallelScara]'s
     245; without ``Z_val`` the training distances, which are optimistic).
     """
 

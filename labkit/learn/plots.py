@@ -1,4 +1,4 @@
-"""Figures of seed 002 §4: training curves (Fig 19), reconstructions (Fig 20), latent images (Fig 21).
+"""Figures of [ParallelScara] §4: training curves (Fig 19), reconstructions (Fig 20), latent images (Fig 21).
 
 matplotlib is imported inside each function (extra ``viz``).
 """
@@ -11,7 +11,7 @@ __all__ = ["plot_training", "plot_reconstructions", "plot_latent_images"]
 
 
 def plot_training(history, ax=None, title="training"):
-    """Training and validation loss per epoch (seed 002 Fig 19) from a model's ``history_``."""
+    """Training and validation loss per epoch ([ParallelScara] Fig 19) from a model's ``history_``."""
     import matplotlib.pyplot as plt
 
     if not history:
@@ -30,7 +30,7 @@ def plot_training(history, ax=None, title="training"):
 
 
 def plot_reconstructions(originals, reconstructions, n=8, title="input (top) and reconstruction (bottom)"):
-    """Two rows of greyscale images (seed 002 Fig 20). ``originals`` (N, 1, s, s) or (N, s, s)."""
+    """Two rows of greyscale images ([ParallelScara] Fig 20). ``originals`` (N, 1, s, s) or (N, s, s)."""
     import matplotlib.pyplot as plt
 
     A = np.asarray(originals).reshape(len(originals), *np.asarray(originals).shape[-2:])
@@ -48,7 +48,7 @@ def plot_reconstructions(originals, reconstructions, n=8, title="input (top) and
 
 
 def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good (top), defective (bottom)"):
-    """Latent images (N, L, 7, 7) of good and defective parts, the L channels side by side (seed 002 Fig 21)."""
+    """Latent images (N, L, 7, 7) of good and defective parts, the L channels side by side ([ParallelScara] Fig 21)."""
     import matplotlib.pyplot as plt
 
     G, D = np.asarray(latent_good), np.asarray(latent_bad)

@@ -1,11 +1,11 @@
-"""The end-to-end sorting job of seed 002: camera -> detection -> crop -> classification -> SCARA sorts.
+"""The end-to-end sorting job of [ParallelScara]: camera -> detection -> crop -> classification -> SCARA sorts.
 
 :func:`run_sorting_demo` builds a synthetic worktable with good and defective zinc-plated
 parts (:func:`labkit.vision.worktable`), takes one camera frame, detects the parts
-(:func:`labkit.vision.detect_parts`, seed 002 Fig A.5), crops 90x90 px around each
+(:func:`labkit.vision.detect_parts`, [ParallelScara] Fig A.5), crops 90x90 px around each
 (:func:`labkit.learn.capture_crops`), classifies the crops, and drives the parallel SCARA
 of ``hardware/parallel_scara.toml`` on the mock GPIO (``labkit.hardware.load_robot``) through
-seed 002's pick-and-place loop (Fig A.1): good parts into the green tray, defective ones into
+[ParallelScara]'s pick-and-place loop (Fig A.1): good parts into the green tray, defective ones into
 the blue. A kinematic twin (:class:`labkit.vision.SimScara`) moves the parts in the scene so
 a second frame can check the table is empty and every part lies in its tray.
 
@@ -126,12 +126,9 @@ class _Both:
 
 
 def _config_path():
-    here = Path(__file__).resolve()
-    for base in (here.parents[2], Path.cwd()):
-        p = base / "hardware" / "parallel_scara.toml"
-        if p.exists():
-            return p
-    raise LabkitError("hardware/parallel_scara.toml not found (run from the labkit repository)")
+    """The parallel SCARA's config: the copy shipped with labkit (or the repository's hardware/)."""
+    from labkit.hardware.configs import robot_config
+    return robot_config("parallel_scara")
 
 
 def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,

@@ -1,10 +1,10 @@
 """A planar two-link arm with its full rigid-body dynamics under Cartesian impedance control.
 
-Dynamics (seed 001 eq 3.6, without friction)::
+Dynamics ([PandaHandover] eq 3.6, without friction)::
 
     M(q) q'' + C(q, q') q' + G(q) = tau
 
-Controller (seed 001 eqs 2.1 / 6.1, plus gravity compensation)::
+Controller ([PandaHandover] eqs 2.1 / 6.1, plus gravity compensation)::
 
     tau = J^T (-K x~ - B J q') + C(q, q') q' + G(q)
 
@@ -37,7 +37,7 @@ from labkit.motion._checks import finite, gains, positive, step_size
 
 __all__ = ["TwoLinkArm", "ArmResult", "simulate_two_link", "K_T", "K_R", "B_T", "B_R"]
 
-#: seed 001 §3.3 / §5.4.4 impedance gains: translational stiffness (N/m) and damping (N·s/m),
+#: [PandaHandover] §3.3 / §5.4.4 impedance gains: translational stiffness (N/m) and damping (N·s/m),
 #: rotational stiffness (N·m/rad) and damping (N·m·s/rad; the thesis prints "N/m" and "N·s/m")
 K_T, K_R, B_T, B_R = 525.0, 52.5, 35.0, 11.0
 
@@ -138,7 +138,7 @@ def _target(x_d, n_steps, dim):
 
 def simulate_two_link(arm, q0, x_d, K=K_T, B=B_T, duration=2.0, dt=1e-3, qd0=None,
                       coriolis=True, gravity_comp=True, f_ext=None):
-    """Cartesian impedance control of a :class:`TwoLinkArm` (seed 001 eq 6.1 + gravity compensation).
+    """Cartesian impedance control of a :class:`TwoLinkArm` ([PandaHandover] eq 6.1 + gravity compensation).
 
     Parameters
     ----------
@@ -148,7 +148,7 @@ def simulate_two_link(arm, q0, x_d, K=K_T, B=B_T, duration=2.0, dt=1e-3, qd0=Non
     x_d : array_like (2,) or (T, 2)
         Target position (m), constant or one per step (``T = round(duration/dt) + 1``).
     K, B : float, (2,) or (2, 2)
-        Cartesian stiffness (N/m) and damping (N·s/m); seed 001's K_t = 525, B_t = 35 by default.
+        Cartesian stiffness (N/m) and damping (N·s/m); [PandaHandover]'s K_t = 525, B_t = 35 by default.
     duration, dt : float
         Simulated time and fixed step (s).
     qd0 : array_like (2,), optional

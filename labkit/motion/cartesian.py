@@ -1,5 +1,5 @@
 """A Cartesian impedance-controlled end-effector as a point mass, and the surface-cleaning task
-(seed 001 §6.5, eq 6.5, Fig 6.7).
+([PandaHandover] §6.5, eq 6.5, Fig 6.7).
 
 The end-effector is a point mass ``m`` (kg, the arm's apparent Cartesian mass)
 driven by the translational part of eq 6.1 written in Cartesian space::
@@ -76,7 +76,7 @@ def track(x_d, K, B=B_T, m=1.0, dt=1e-3, x0=None, f_ext=None):
 
     ``B`` (N·s/m) is a scalar or (3,); ``x0`` the start (the first desired point by default, at rest);
     ``f_ext`` a constant external force (3,) in N. Use it to see what a stiffness schedule does
-    (seed 001 eq 6.4): positions and velocities are continuous, so when K steps by dK the commanded
+    ([PandaHandover] eq 6.4): positions and velocities are continuous, so when K steps by dK the commanded
     force steps by dK * x~ and nothing else.
     """
     X_d = finite(x_d, "x_d")
@@ -113,7 +113,7 @@ def cleaning_path(t, start=(0.45, 0.0), y_edge=0.10, y_end=-0.10, t_turn=20.0, d
 
 def surface_cleaning(duration=60.0, dt=1e-3, stiffness=cleaning_stiffness, damping=B_T, m=1.0,
                      z_surface=0.20, depth=0.02, mu=0.3, k_e=2.0e4, b_e=50.0, start_height=0.01, path=None):
-    """Simulate seed 001's surface-cleaning experiment (§6.5) with the eq 6.5 stiffness ramp.
+    """Simulate [PandaHandover]'s surface-cleaning experiment (§6.5) with the eq 6.5 stiffness ramp.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Discrete dynamic movement primitives (seed 001 ch. 5, eqs 5.1-5.7).
+"""Discrete dynamic movement primitives ([PandaHandover] ch. 5, eqs 5.1-5.7).
 
 Transformation system (eqs 5.1-5.2), with tau the movement duration::
 
@@ -10,7 +10,7 @@ and the forcing term (eqs 5.5-5.6)::
 
     f(x) = sum_i(Psi_i(x) w_i) / sum_i(Psi_i(x)) * x * (g - y0),   Psi_i(x) = exp(-h_i (x - c_i)^2)
 
-Seed 001 prints the denominator of eqs 5.3 and 5.6 as ``sum Psi_i w_i``, which
+[PandaHandover] prints the denominator of eqs 5.3 and 5.6 as ``sum Psi_i w_i``, which
 cancels the numerator to 1; the normalisation is by ``sum Psi_i``, used here.
 
 Because ``x(t)`` is known in closed form, ``f`` is a known input and the
@@ -58,7 +58,7 @@ class DMP:
     n_basis : int
         Gaussian basis functions per dimension (50 by default).
     alpha, beta, alpha_x : float
-        Gains of eqs 5.1 and 5.4; seed 001's values 60, 15, 1 by default
+        Gains of eqs 5.1 and 5.4; [PandaHandover]'s values 60, 15, 1 by default
         (alpha = 4 beta: critically damped).
     overlap : float
         Each basis function's value at its neighbour's centre, in (0, 1): sets
@@ -187,7 +187,7 @@ class DMP:
         return t, self._solve(t, y0, goal, yd0, tau)
 
     def rollout_difference(self, x, duration=None, dt=None):
-        """Difference-based DMP (seed 001 eq 5.7): start at the current state ``x``,
+        """Difference-based DMP ([PandaHandover] eq 5.7): start at the current state ``x``,
         goal ``x + (demo end - demo start)``, so the demonstrated displacement is kept."""
         self._need_fit()
         x = self._vec(x, "x")

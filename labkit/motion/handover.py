@@ -1,4 +1,4 @@
-"""The pick-and-handover task as a stage machine (seed 001 §3.3.5, ch. 5, §6.4, Table 6.1).
+"""The pick-and-handover task as a stage machine ([PandaHandover] §3.3.5, ch. 5, §6.4, Table 6.1).
 
 Seven steps (Table 6.1), each with its stiffness level (high/medium/low = 300/250/200 N/m):
 
@@ -43,7 +43,7 @@ HandoverResult = namedtuple("HandoverResult", "t x x_d target K step force holdi
 
 
 def incremental_error(x, x_d, counter, c_max):
-    """Incremental error of seed 001 eq 3.7: ``dX = C / C_max (X - X_d)``.
+    """Incremental error of [PandaHandover] eq 3.7: ``dX = C / C_max (X - X_d)``.
 
     ``counter`` C counts the control loops since the step began and is capped at
     ``c_max``, so the error fed to the impedance controller grows from 0 to the
@@ -67,7 +67,7 @@ def incremental_error(x, x_d, counter, c_max):
 
 
 class SettleCounter:
-    """Counts consecutive loops with the error under ``threshold`` (seed 001 §3.3.5, 500 loops).
+    """Counts consecutive loops with the error under ``threshold`` ([PandaHandover] §3.3.5, 500 loops).
 
     ``update(error)`` returns True once the last ``n`` updates all had a norm below
     ``threshold``; any update at or above it resets the count to 0.
@@ -120,12 +120,12 @@ def simulate_handover(home=(0.555, 0.0, 0.521), obj=(0.45, 0.25, 0.12), hand=(0.
                       c_max=1000, lift=0.15, approach=None, place=None, approach_time=2.5, place_time=3.0,
                       follow_time=4.0, hand_amplitude=0.05, hand_freq=0.25, dt=1e-3, max_time=60.0, seed=0,
                       eq37="ramp"):
-    """Run the pick-and-handover task of seed 001 Table 6.1 on the point-mass end-effector.
+    """Run the pick-and-handover task of [PandaHandover] Table 6.1 on the point-mass end-effector.
 
     Parameters
     ----------
     home, obj, hand : array_like (3,)
-        Default position (seed 001 §3.3: (0.555, 0, 0.521) m), the object, the hand's initial location (m).
+        Default position ([PandaHandover] §3.3: (0.555, 0, 0.521) m), the object, the hand's initial location (m).
     levels : dict, optional
         Stiffness levels ``{"high", "medium", "low"}`` in N/m (300/250/200 by default).
     m, damping : float
@@ -204,7 +204,7 @@ def simulate_handover(home=(0.555, 0.0, 0.521), obj=(0.45, 0.25, 0.12), hand=(0.
         t = i * dt
         x = plant.x
         if step in (2, 4):
-            if traj is None:  # a DMP segment from the previous target to the goal (seed 001 ch. 5)
+            if traj is None:  # a DMP segment from the previous target to the goal ([PandaHandover] ch. 5)
                 seg, goal, dur = (approach, obj, approach_time) if step == 2 else (place, hand, place_time)
                 traj = seg.rollout(y0=prev, goal=goal, duration=dur, dt=dt, yd0=np.zeros(3))[1]
             x_d = traj[min(C, len(traj) - 1)]

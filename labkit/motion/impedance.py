@@ -1,4 +1,4 @@
-"""1-D impedance control against a stiff environment (seed 001 §6.1, Fig 6.1).
+"""1-D impedance control against a stiff environment ([PandaHandover] §6.1, Fig 6.1).
 
 The robot's end-effector is a mass ``m`` (kg) held by the impedance controller
 with a virtual spring ``k`` (N/m) and damper ``b`` (N·s/m) to a target
@@ -49,7 +49,7 @@ def _params(m=None, b=None, k=None, k_e=None):
 
 
 def steady_contact_force(k, k_e, x_d, x_e):
-    """Steady contact force (N) of the impedance spring ``k`` against the wall ``k_e`` (seed 001 §6.1).
+    """Steady contact force (N) of the impedance spring ``k`` against the wall ``k_e`` ([PandaHandover] §6.1).
 
     ``f = k (x_d - x_e) k_e / (k + k_e)`` when the target lies behind the wall
     (``x_d > x_e``), else 0: the two springs act in series. Accepts arrays (broadcast).
@@ -128,7 +128,7 @@ def simulate_contact(m, b, k, x_d, x_e=np.inf, k_e=0.0, duration=2.0, dt=1e-3, x
     Notes
     -----
     Each step is the exact solution of the linear mode (free or contact) the
-    step starts in (seed 001 Fig 6.1 (a)/(c)); the mode is re-chosen at every step.
+    step starts in ([PandaHandover] Fig 6.1 (a)/(c)); the mode is re-chosen at every step.
     """
     m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
     duration = positive(duration, "duration", "s")

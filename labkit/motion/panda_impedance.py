@@ -1,6 +1,6 @@
 """Cartesian impedance control of the Panda with labkit's Jacobian and a diagonal-inertia model.
 
-Controller (seed 001 eqs 2.1 / 6.1-6.3)::
+Controller ([PandaHandover] eqs 2.1 / 6.1-6.3)::
 
     tau = J^T (-K x~ - B J q') + C(q, q') q'
     K = diag(K_t, K_r),  B = diag(B_t, B_r)
@@ -13,7 +13,7 @@ Dynamic model — a teaching model, *not* the identified Panda dynamics: the
 joint-space inertia is a constant diagonal ``M = diag(PANDA_INERTIA)``
 (rough magnitudes of the diagonal of the real M(q) near the ready pose,
 kg·m^2), so ``C = 0``; gravity is taken as compensated by the robot (libfranka
-adds it, seed 001 §3.2 after eq 3.6), so ``G = 0`` too; a small joint damping
+adds it, [PandaHandover] §3.2 after eq 3.6), so ``G = 0`` too; a small joint damping
 (``joint_damping``, N·m·s/rad) stands in for the friction the real arm has and
 damps the 7-DOF arm's null-space self-motion, which the 6-D task gains do not see.
 
@@ -185,7 +185,7 @@ def simulate_panda(T_d, q0=None, K=(K_T, K_R), B=(B_T, B_R), duration=2.0, dt=1e
         Initial joints (rad), the ready pose by default.
     K, B : pair, (6,) or (6, 6)
         Stiffness (N/m, N·m/rad) and damping (N·s/m, N·m·s/rad); a pair means
-        (translational, rotational). Seed 001's 525 / 52.5 and 35 / 11 by default.
+        (translational, rotational). [PandaHandover]'s 525 / 52.5 and 35 / 11 by default.
     duration, dt : float
         Simulated time and fixed step (s).
 

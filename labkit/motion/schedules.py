@@ -1,6 +1,6 @@
-"""Variable stiffness: by task stage (seed 001 Table 6.1) and by time (seed 001 eq 6.5, corrected).
+"""Variable stiffness: by task stage ([PandaHandover] Table 6.1) and by time ([PandaHandover] eq 6.5, corrected).
 
-Seed 001 eq 6.4 makes the translational stiffness a function of time,
+[PandaHandover] eq 6.4 makes the translational stiffness a function of time,
 ``K_t = (f_x(t), f_y(t), f_z(t))``; §6.4 picks it by task stage instead.
 
 Units: the translational stiffness is in N/m. (The thesis also lists its
@@ -15,7 +15,7 @@ from labkit.motion._checks import positive
 __all__ = ["TABLE_6_1", "STIFFNESS_LEVELS", "stage_stiffness", "cleaning_stiffness",
            "cleaning_stiffness_as_printed", "ramp"]
 
-#: Seed 001 Table 6.1: (step, description, stage, stiffness level)
+#: [PandaHandover] Table 6.1: (step, description, stage, stiffness level)
 TABLE_6_1 = (
     (1, "Hold at the default position", "No interaction", "high"),
     (2, "Move towards object's location and adjust orientation", "No interaction", "high"),
@@ -26,12 +26,12 @@ TABLE_6_1 = (
     (7, "Hold at the default position", "No interaction", "high"),
 )
 
-#: Seed 001 §6.4.2: K_t(high), K_t(med), K_t(low) in N/m
+#: [PandaHandover] §6.4.2: K_t(high), K_t(med), K_t(low) in N/m
 STIFFNESS_LEVELS = {"high": 300.0, "medium": 250.0, "low": 200.0}
 
 
 def stage_stiffness(step, levels=None):
-    """Translational stiffness (N/m) of a Table 6.1 step (seed 001 Table 6.1, §6.4.2).
+    """Translational stiffness (N/m) of a Table 6.1 step ([PandaHandover] Table 6.1, §6.4.2).
 
     Parameters
     ----------
@@ -73,7 +73,7 @@ def ramp(t, k0, k1, t0, t1):
 
 
 def cleaning_stiffness(t):
-    """Surface-cleaning stiffness schedule K_t(t) in N/m (seed 001 eq 6.5, ramp corrected).
+    """Surface-cleaning stiffness schedule K_t(t) in N/m ([PandaHandover] eq 6.5, ramp corrected).
 
     150 N/m for t < 10 s, a linear ramp to 300 N/m at 48 s (slope 150/38 ≈ 3.95 N/(m·s)),
     then 300 N/m. The same value is used for x, y and z (§6.5.2).
@@ -89,7 +89,7 @@ def cleaning_stiffness(t):
 
 
 def cleaning_stiffness_as_printed(t):
-    """Eq 6.5 exactly as seed 001 prints it (for the lab: it jumps at 10 s and 48 s)."""
+    """Eq 6.5 exactly as [PandaHandover] prints it (for the lab: it jumps at 10 s and 48 s)."""
     t = np.asarray(t, dtype=float)
     out = np.where(t < 10.0, 150.0, np.where(t < 48.0, 150.0 + 0.375 * t, 300.0))
     return float(out) if out.ndim == 0 else out

@@ -1,4 +1,4 @@
-"""Concrete robot models: the desktop arm (seed 000), the Panda (seed 001), the parallel SCARA (seed 002)."""
+"""Concrete robot models: the desktop arm ([DesktopArm]), the Panda ([PandaHandover]), the parallel SCARA ([ParallelScara])."""
 
 from labkit.robots.desktop_arm import DESKTOP_ARM, DesktopArm, desktop_arm
 from labkit.robots.panda import PANDA_FLANGE, PANDA_MDH, panda

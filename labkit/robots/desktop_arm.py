@@ -1,4 +1,4 @@
-"""The desktop 3-DOF stepper arm of seed 000 (Table 3, eqs 8-15).
+"""The desktop 3-DOF stepper arm of [DesktopArm] (Table 3, eqs 8-15).
 
 Kinematic model (standard DH, metres/radians), joint variables as in the
 paper's IK (eqs 13-15): ``theta2 = 0`` holds the upper arm vertical and
@@ -31,7 +31,7 @@ from labkit.robots._analytic import Failures, limit_error, reach_error
 
 __all__ = ["DesktopArm", "desktop_arm", "DESKTOP_ARM"]
 
-#: seed 000 Table 3 dimensions (m) and joint ranges (deg)
+#: [DesktopArm] Table 3 dimensions (m) and joint ranges (deg)
 DESKTOP_ARM = {
     "d1": 0.103, "a1": 0.140, "a2": 0.160, "a3": 0.070,
     "qlim_deg": ((-135, 135), (-15, 80), (-20, 95), (-90, 90)),
@@ -39,7 +39,7 @@ DESKTOP_ARM = {
 
 
 class DesktopArm(Chain):
-    """Seed 000's desktop arm: a :class:`Chain` plus its geometric IK."""
+    """[DesktopArm]'s desktop arm: a :class:`Chain` plus its geometric IK."""
 
     def __init__(self, d1=DESKTOP_ARM["d1"], a1=DESKTOP_ARM["a1"], a2=DESKTOP_ARM["a2"],
                  a3=DESKTOP_ARM["a3"], qlim_deg=DESKTOP_ARM["qlim_deg"]):
@@ -55,7 +55,7 @@ class DesktopArm(Chain):
         self.d1, self.a1, self.a2, self.a3 = d1, a1, a2, a3
 
     def ikine_geometric(self, p, elbow="up", errors="raise"):
-        """Joint angles that put the gripper centre at ``p`` (seed 000, eqs 8-15).
+        """Joint angles that put the gripper centre at ``p`` ([DesktopArm], eqs 8-15).
 
         Parameters
         ----------
@@ -141,5 +141,5 @@ class DesktopArm(Chain):
 
 
 def desktop_arm():
-    """Seed 000's desktop arm with Table 3's dimensions and ranges."""
+    """[DesktopArm]'s desktop arm with Table 3's dimensions and ranges."""
     return DesktopArm()

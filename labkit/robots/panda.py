@@ -1,4 +1,4 @@
-"""Franka Emika Panda, 7 DOF, modified DH (Craig) as published by Franka Emika (seed 001 eq 3.5)."""
+"""Franka Emika Panda, 7 DOF, modified DH (Craig) as published by Franka Emika ([PandaHandover] eq 3.5)."""
 
 import numpy as np
 

@@ -1,6 +1,6 @@
-"""The small parallel (five-bar) SCARA of seed 002.
+"""The small parallel (five-bar) SCARA of [ParallelScara].
 
-Geometry (seed 002 Fig 2): motors O_L = (-e, 0) and O_R = (e, 0); proximal
+Geometry ([ParallelScara] Fig 2): motors O_L = (-e, 0) and O_R = (e, 0); proximal
 arms of length l1 at angles phi_L, phi_R from the x axis put the elbows at
 A_L = O_L + l1 (cos phi_L, sin phi_L) and A_R = O_R + l1 (cos phi_R, sin phi_R);
 distal arms of length l2 meet at the tool centre point (TCP). All lengths in
@@ -36,7 +36,7 @@ def _angle_between(u, v):
 
 
 class ParallelScara:
-    """Seed 002's parallel SCARA: closed-form IK (eq 1), FK by circle intersection, workspace.
+    """[ParallelScara]'s parallel SCARA: closed-form IK (eq 1), FK by circle intersection, workspace.
 
     Parameters
     ----------
@@ -45,7 +45,7 @@ class ParallelScara:
     e : float
         Half the distance between the motor axes (m); 22.5 mm.
     qlim : ((lo_L, hi_L), (lo_R, hi_R))
-        Motor ranges (rad) that keep the proximal arms off the body (seed 002 §2).
+        Motor ranges (rad) that keep the proximal arms off the body ([ParallelScara] §2).
     min_distal_angle, min_elbow_angle : float
         Collision margins (rad): the angle between the two distal arms at the
         TCP, and between proximal and distal arm at each elbow (0.51 and 0.37 rad).
@@ -91,7 +91,7 @@ class ParallelScara:
         return np.stack([phi_L, phi_R], axis=-1), rL, rR
 
     def ikine(self, p, branch="out", errors="raise", check_workspace=True):
-        """Motor angles (phi_L, phi_R) that put the TCP at ``p`` (seed 002 eq 1).
+        """Motor angles (phi_L, phi_R) that put the TCP at ``p`` ([ParallelScara] eq 1).
 
         Parameters
         ----------
@@ -170,7 +170,7 @@ class ParallelScara:
 
         The TCP is where the circles of radius l2 around the two elbows meet, on
         the side away from the motors (to the left of A_L -> A_R, the working
-        mode of the paper's robot). Seed 002's eqs 2-3 are consistent with this
+        mode of the paper's robot). [ParallelScara]'s eqs 2-3 are consistent with this
         when gamma_R is measured from the -x axis; their slips are in the names
         (phi_P means phi_R, "gamma_T, gamma_P" mean gamma_L, gamma_R). Solving
         them for the angles is not needed: the intersection is closed-form.
@@ -204,7 +204,7 @@ class ParallelScara:
 
         Returns a dict of arrays (rad): ``distal`` (between the distal arms at the
         TCP), ``elbow_L`` and ``elbow_R`` (between proximal and distal arm at
-        each elbow). Seed 002 lists these limits with their operators lost in
+        each elbow). [ParallelScara] lists these limits with their operators lost in
         extraction; in the paper's branch they read ``pi - gamma_L - gamma_R >= 0.51``,
         ``gamma_R + phi_R >= 0.37`` and ``gamma_L + pi - phi_L >= 0.37``, where
         gamma_L, gamma_R are the distal arms' angles as in eq 3.

@@ -1,4 +1,4 @@
-"""Skill acquisition (seed 000 §4): action primitives and groups, the XML action library,
+"""Skill acquisition ([DesktopArm] §4): action primitives and groups, the XML action library,
 speech keywords, two-stream motion recognition, matching, audio-visual fusion, teaching.
 
 Heavy dependencies load on first use: pocketsphinx (speech, extra ``speech``),

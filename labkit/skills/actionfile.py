@@ -1,6 +1,6 @@
-"""The action-group library as an XML action file (seed 000 §2.2 and §5).
+"""The action-group library as an XML action file ([DesktopArm] §2.2 and §5).
 
-Seed 000 stores what the teach GUI defines in an XML file: per action, "the
+[DesktopArm] stores what the teach GUI defines in an XML file: per action, "the
 direction and step parameters of the X, Y and Z motors", which the runtime
 "reads in sequence and executes in sequence"; the speech module reads its
 keywords from the same action file (§4.2). labkit's skills library is one
@@ -116,7 +116,7 @@ class SkillLibrary:
         return out
 
     def keywords(self):
-        """``{primitive: keyword phrases}`` read from the action file (seed 000 §4.2)."""
+        """``{primitive: keyword phrases}`` read from the action file ([DesktopArm] §4.2)."""
         return {n: p.keywords for n, p in self.primitives.items()}
 
 
@@ -147,7 +147,7 @@ def _item_xml(parent, item):
 def save_library(lib, path):
     """Write ``lib`` as an XML action file (see the module docstring). Returns the path."""
     root = ET.Element("actions", robot=lib.robot, version="1", library="labkit-skills")
-    root.append(ET.Comment(" action primitives (seed 000 Table 4): per-motor direction and steps "))
+    root.append(ET.Comment(" action primitives ([DesktopArm] Table 4): per-motor direction and steps "))
     for n, p in sorted(lib.primitives.items()):
         for k in p.keywords:
             if "|" in k or not k.strip():
@@ -156,7 +156,7 @@ def save_library(lib, path):
                           keywords="|".join(p.keywords))
         for it in p.items:
             _item_xml(g, it)
-    root.append(ET.Comment(" action groups (seed 000 Table 5): their primitives' items in order "))
+    root.append(ET.Comment(" action groups ([DesktopArm] Table 5): their primitives' items in order "))
     for name, seq in lib.tasks.items():
         g = ET.SubElement(root, "group", name=name, primitives=" ".join(map(str, seq)))
         if name in lib.task_titles:

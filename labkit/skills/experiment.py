@@ -1,4 +1,4 @@
-"""The shape of seed 000's Table 8: audio-visual fusion against each channel alone.
+"""The shape of [DesktopArm]'s Table 8: audio-visual fusion against each channel alone.
 
 The paper teaches 28 demonstrations of four tasks and counts, per channel,
 the primitives recognised correctly (video 76-89 %, audio 80-93 %, fusion

@@ -1,4 +1,4 @@
-"""Audio-visual fusion of action-group candidates (seed 000 §4.3, eqs 5-7).
+"""Audio-visual fusion of action-group candidates ([DesktopArm] §4.3, eqs 5-7).
 
 Each channel (video, audio) gives its candidates as a list of
 :class:`~labkit.skills.matching.Match`, best first: ``VG0, VG1, ...`` and

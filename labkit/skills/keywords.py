@@ -1,4 +1,4 @@
-"""Keyword extraction from recognised text with regular expressions (seed 000 §4.2, Fig 9).
+"""Keyword extraction from recognised text with regular expressions ([DesktopArm] §4.2, Fig 9).
 
 The paper turns speech into text and then "uses regular expressions to extract
 action keywords": the keywords of every primitive are read from the action
@@ -120,7 +120,7 @@ _DEFAULT = None
 
 
 def extract_keywords(text, phrases=None):
-    """All keyword hits in ``text``, in order (seed 000 §4.2).
+    """All keyword hits in ``text``, in order ([DesktopArm] §4.2).
 
     Matching is case-insensitive, longest phrase first and non-overlapping:
     every phrase's matches are collected, then taken greedily by length so

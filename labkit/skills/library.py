@@ -1,4 +1,4 @@
-"""Action primitives and action groups of seed 000 (Tables 4 and 5).
+"""Action primitives and action groups of [DesktopArm] (Tables 4 and 5).
 
 Primitives are numbered 1-10 as in Table 4 (the paper's circled numbers);
 an action group is a sequence of primitive numbers (Table 5's twelve tasks).
@@ -21,7 +21,7 @@ class Primitive:
     keywords: tuple
 
 
-#: seed 000 Table 4; keywords are the phrases a demonstrator says (used by the speech matcher)
+#: [DesktopArm] Table 4; keywords are the phrases a demonstrator says (used by the speech matcher)
 PRIMITIVES = {p.number: p for p in (
     Primitive(1, "take test tube", "Remove the test tubes from the test tube rack.",
               ("take the test tube", "take test tube", "pick up the test tube", "grab the test tube")),
@@ -45,7 +45,7 @@ PRIMITIVES = {p.number: p for p in (
               ("raise the test tube", "lift the test tube", "hold it high", "take high test tube")),
 )}
 
-#: seed 000 Table 5: the twelve action groups as primitive sequences
+#: [DesktopArm] Table 5: the twelve action groups as primitive sequences
 TASKS = {
     "task1": (1, 4, 2, 9),
     "task2": (1, 7, 8, 4, 9),

@@ -1,4 +1,4 @@
-"""Matching a recognised primitive sequence to action groups (seed 000 §4.1-4.2).
+"""Matching a recognised primitive sequence to action groups ([DesktopArm] §4.1-4.2).
 
 The paper gives each candidate action group a *coverage* and keeps the best
 group and every other group above 50 %, without defining coverage. labkit
@@ -57,7 +57,7 @@ class Match:
 
 
 def match_groups(recognised, library=None, threshold=0.5):
-    """Candidate groups for a recognised sequence, best first (seed 000 §4.1).
+    """Candidate groups for a recognised sequence, best first ([DesktopArm] §4.1).
 
     Returns the best group (``ACT_G0``) and every other group whose coverage
     exceeds ``threshold``; ties are broken by the library's order. An empty

@@ -1,4 +1,4 @@
-"""Two-stream motion recognition of action primitives (seed 000 §4.1, eqs 1-3, Figs 5 and 8).
+"""Two-stream motion recognition of action primitives ([DesktopArm] §4.1, eqs 1-3, Figs 5 and 8).
 
 The paper's two-stream network feeds RGB frames (appearance) and optical-flow
 images (motion) to EfficientNetV2 feature extractors, classifies with an SVM
@@ -66,7 +66,7 @@ def _check_clip(frames, min_frames=2):
 
 
 def optical_flow(prev, nxt):
-    """Dense optical flow (H, W, 2) from grey frame ``prev`` to ``nxt`` (Farnebäck; seed 000 eqs 1-3)."""
+    """Dense optical flow (H, W, 2) from grey frame ``prev`` to ``nxt`` (Farnebäck; [DesktopArm] eqs 1-3)."""
     import cv2
     return cv2.calcOpticalFlowFarneback(prev, nxt, None, 0.5, 2, 9, 2, 5, 1.1, 0)
 
@@ -226,7 +226,7 @@ class StreamSVM:
 
 
 class TwoStreamRecognizer:
-    """Appearance SVM + motion SVM, scores fused by weighted mean (seed 000 Figs 5 and 8).
+    """Appearance SVM + motion SVM, scores fused by weighted mean ([DesktopArm] Figs 5 and 8).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Offline speech keyword spotting with pocketsphinx (seed 000 §4.2, Fig 9).
+"""Offline speech keyword spotting with pocketsphinx ([DesktopArm] §4.2, Fig 9).
 
 The paper streams speech to Baidu's cloud recogniser and extracts action
 keywords from the text with regular expressions. labkit stays offline: it

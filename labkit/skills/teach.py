@@ -1,11 +1,11 @@
-"""Teaching the desktop arm by showing and telling, end to end (seed 000 §2.2, §4, Fig 2).
+"""Teaching the desktop arm by showing and telling, end to end ([DesktopArm] §2.2, §4, Fig 2).
 
 ::
 
     demo = demonstrate("task3", seed=1)              # synthetic video + espeak-ng speech
     rec = train_recognizer(seed=0)                   # two-stream SVM on synthetic clips
     result = teach(demo, rec, KeywordSpotter())      # sequences -> matches -> fused group
-    with load_robot("hardware/desktop_arm.toml", backend="mock") as robot:
+    with load_robot("desktop_arm", backend="mock") as robot:
         replay(result.group, robot)                  # the hardware runner executes it
 
 Stages: the video :class:`~labkit.skills.recognition.Segmenter` turns the

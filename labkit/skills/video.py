@@ -1,4 +1,4 @@
-"""Synthetic demonstration video: an arm performing seed 000's ten action primitives.
+"""Synthetic demonstration video: an arm performing [DesktopArm]'s ten action primitives.
 
 The paper records a chemist with a fixed camera (320x240, 25 fps, changes in
 lighting, background and occlusion, §4.1). The labs need video without

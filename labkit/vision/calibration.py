@@ -1,6 +1,6 @@
-"""Camera calibration: seed 002's checkerboard scale calibration (eq 4) and a full OpenCV calibration.
+"""Camera calibration: [ParallelScara]'s checkerboard scale calibration (eq 4) and a full OpenCV calibration.
 
-- :class:`ScaleCalibration` (seed 002 §3.1.4, eq 4, Figs 8-9): one scale s_c and an
+- :class:`ScaleCalibration` ([ParallelScara] §3.1.4, eq 4, Figs 8-9): one scale s_c and an
   offset, x = s_c x_im - v_x (+ t_x), y = -s_c y_im + v_y + t_y, fitted to the
   detected corners of a 10 x 10 board of 10 mm squares lying at a known place on
   the table (the paper: centred on x = 0 at t_y = 95 mm); evaluated as Fig 9 by
@@ -29,7 +29,7 @@ FORMAT_VERSION = 1
 
 
 class ScaleCalibration:
-    """Seed 002's eq 4: pixel (x_im, y_im) -> table (x, y) with one scale and an offset.
+    """[ParallelScara]'s eq 4: pixel (x_im, y_im) -> table (x, y) with one scale and an offset.
 
     Attributes
     ----------

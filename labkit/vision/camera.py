@@ -15,7 +15,7 @@ from labkit.vision._checks import as_points
 
 __all__ = ["CameraModel", "scara_camera"]
 
-# seed 002 (§3.1.4, Fig 8): 0.241 mm/px, image x = robot x, image y = -robot y,
+# [ParallelScara] (§3.1.4, Fig 8): 0.241 mm/px, image x = robot x, image y = -robot y,
 # board centre (x = 0, y = t_y = 95 mm) seen at pixel (340, 212)
 PAPER_SCALE = 0.241e-3
 PAPER_CENTRE_PIXEL = (340.0, 212.0)
@@ -53,7 +53,7 @@ class CameraModel:
     def look_down(cls, position, f=800.0, size=(640, 480), principal=None, dist=None, yaw=0.0, tilt=(0.0, 0.0)):
         """A camera at ``position`` (x, y, z) m looking straight down at the table.
 
-        The image's u axis runs along world +x and v along world -y (as in seed 002
+        The image's u axis runs along world +x and v along world -y (as in [ParallelScara]
         Fig 8b) when ``yaw`` (rad, about the optical axis) and ``tilt`` (rad, about
         the camera's x and y axes) are zero. ``f`` is the focal length in pixels.
         """
@@ -79,7 +79,7 @@ class CameraModel:
         if np.linalg.norm(z) < 1e-9:
             raise InputError("position and target coincide")
         z /= np.linalg.norm(z)
-        down = np.array([0.0, -1.0, 0.0])             # image v along world -y (seed 002's view)
+        down = np.array([0.0, -1.0, 0.0])             # image v along world -y ([ParallelScara]'s view)
         x = np.cross(down, z)
         if np.linalg.norm(x) < 1e-9:
             x = np.array([1.0, 0.0, 0.0])
@@ -172,7 +172,7 @@ class CameraModel:
 
 
 def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), yaw=0.0, tilt=(0.0, 0.0)):
-    """The camera above seed 002's worktable.
+    """The camera above [ParallelScara]'s worktable.
 
     Chosen so that, like the paper's (§3.1.4, Fig 8), it sees the table at about
     0.241 mm/px with the board centre (x = 0, y = 95 mm) at pixel (340, 212),

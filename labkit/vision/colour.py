@@ -1,4 +1,4 @@
-"""Colour-marker detection with per-channel thresholds from the marker's histogram (seed 002 Figs 11-13, A.8-A.9).
+"""Colour-marker detection with per-channel thresholds from the marker's histogram ([ParallelScara] Figs 11-13, A.8-A.9).
 
 The paper reads low/high thresholds for the R, G and B bands off the histogram of
 the pink marker on the TCP (Fig 11b), masks each band (maskThresh, Fig A.9), multiplies
@@ -86,7 +86,7 @@ def marker_thresholds(sample, mask=None, space="rgb", coverage=0.99, margin=8):
 
 
 def band_masks(image, thresholds, space="rgb"):
-    """The three band masks (maskThresh, seed 002 Fig A.9): bool (3, H, W), low <= band <= high.
+    """The three band masks (maskThresh, [ParallelScara] Fig A.9): bool (3, H, W), low <= band <= high.
 
     For hue with ``low > high`` the interval wraps through 0.
     """
@@ -108,14 +108,14 @@ def band_masks(image, thresholds, space="rgb"):
 
 
 def colour_mask(image, thresholds, space="rgb"):
-    """Element-wise product of the band masks (the purple mask M_p, seed 002 Fig A.8 line 15), bool (H, W)."""
+    """Element-wise product of the band masks (the purple mask M_p, [ParallelScara] Fig A.8 line 15), bool (H, W)."""
     return band_masks(image, thresholds, space).all(axis=0)
 
 
 def detect_marker(image, thresholds, space="rgb", min_area=20):
     """The marker's blob (largest region of :func:`colour_mask`) or ``None`` when nothing matches.
 
-    Its ``.centroid`` (x, y) px is seed 002's TCP position in the image (Fig 13).
+    Its ``.centroid`` (x, y) px is [ParallelScara]'s TCP position in the image (Fig 13).
     """
     blobs = find_blobs(colour_mask(image, thresholds, space), min_area)
     return blobs[0] if blobs else None

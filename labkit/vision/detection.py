@@ -1,4 +1,4 @@
-"""Seed 002's part detector (getObjCoords, §3.1.3, Fig 6 and Appendix Fig A.5), one function per stage.
+"""[ParallelScara]'s part detector (getObjCoords, §3.1.3, Fig 6 and Appendix Fig A.5), one function per stage.
 
 greyscale -> table mask M -> Sobel H and V -> gradient magnitude E = sqrt(H.H + V.V)
 -> B = (E > 25) & M -> area opening -> hole filling -> blobs (centroid, area, bbox,
@@ -16,7 +16,7 @@ from labkit.vision._checks import as_bgr, as_gray, as_mask
 __all__ = ["Blob", "work_mask", "sobel_edges", "gradient_magnitude", "threshold_edges", "area_opening",
            "fill_holes", "find_blobs", "detection_stages", "detect_parts", "PAPER_THRESHOLD"]
 
-PAPER_THRESHOLD = 25.0   # seed 002 Fig A.5 line 18
+PAPER_THRESHOLD = 25.0   # [ParallelScara] Fig A.5 line 18
 
 
 @dataclass
@@ -44,7 +44,7 @@ class Blob:
 
 
 def work_mask(shape, roi=None, border=2):
-    """Binary table mask M (seed 002 Fig 6c): True inside ``roi`` = (x0, y0, x1, y1) px (inclusive-exclusive).
+    """Binary table mask M ([ParallelScara] Fig 6c): True inside ``roi`` = (x0, y0, x1, y1) px (inclusive-exclusive).
 
     ``roi=None`` takes the whole image less ``border`` pixels at each edge.
     Returns a bool array of shape ``shape[:2]``.
@@ -68,7 +68,7 @@ def sobel_edges(gray):
     -H and -V, which changes nothing downstream (only the magnitude is used).
 
     The 3x3 kernels [[1, 2, 1], [0, 0, 0], [-1, -2, -1]] and its transpose, unnormalised,
-    as MATLAB's ``fspecial('sobel')`` used in seed 002 Fig A.5 (lines 14-16).
+    as MATLAB's ``fspecial('sobel')`` used in [ParallelScara] Fig A.5 (lines 14-16).
     """
     import cv2
 
@@ -79,14 +79,14 @@ def sobel_edges(gray):
 
 
 def gradient_magnitude(H, V):
-    """E = sqrt(H .* H + V .* V) (seed 002 Fig A.5 line 17), float32, grey levels."""
+    """E = sqrt(H .* H + V .* V) ([ParallelScara] Fig A.5 line 17), float32, grey levels."""
     import cv2
 
     return cv2.magnitude(np.asarray(H, np.float32), np.asarray(V, np.float32))
 
 
 def threshold_edges(E, threshold=PAPER_THRESHOLD, mask=None):
-    """B = (E > threshold) & M, bool (seed 002 Fig A.5 line 18; threshold 25)."""
+    """B = (E > threshold) & M, bool ([ParallelScara] Fig A.5 line 18; threshold 25)."""
     B = np.asarray(E) > threshold
     if mask is not None:
         B &= as_mask(mask, B.shape)
@@ -170,7 +170,7 @@ def find_blobs(B, min_area=0):
 
 
 def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60):
-    """Every stage of seed 002's pipeline (Fig 6 b-i) as a dict of images.
+    """Every stage of [ParallelScara]'s pipeline (Fig 6 b-i) as a dict of images.
 
     Keys: ``gray`` (uint8), ``mask`` M (bool), ``H``, ``V``, ``E`` (float32),
     ``B`` (thresholded and masked), ``opened`` (area opening), ``filled`` (holes filled).
@@ -189,7 +189,7 @@ def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60):
 
 
 def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_blob_area=None):
-    """Parts on the table: seed 002's Sobel pipeline (getObjCoords, Fig A.5), blobs largest first.
+    """Parts on the table: [ParallelScara]'s Sobel pipeline (getObjCoords, Fig A.5), blobs largest first.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
-"""Grasp rectangles (x, y, theta, h, w) and the six adjustment actions (seed 000 §5.3, Fig 15).
+"""Grasp rectangles (x, y, theta, h, w) and the six adjustment actions ([DesktopArm] §5.3, Fig 15).
 
-Seed 000 describes the gripper's target by the rectangle's centre (x, y), the
+[DesktopArm] describes the gripper's target by the rectangle's centre (x, y), the
 angle theta between the image's horizontal axis and the rectangle, its height h
 and width w, and brings the gripper there with six basic actions: left/right,
 up/down, clockwise/counter-clockwise. Here everything is in image pixels
@@ -64,7 +64,7 @@ def grasp_rectangle(blob):
 
 
 def adjustment_actions(gripper, target, tol_px=1.0, tol_rad=np.deg2rad(2.0), step_px=None, step_rad=None):
-    """The actions that put the gripper's rectangle on the target's (seed 000 §5.3).
+    """The actions that put the gripper's rectangle on the target's ([DesktopArm] §5.3).
 
     Parameters
     ----------

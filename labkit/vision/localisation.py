@@ -1,8 +1,8 @@
-"""Seed 001's camera localisation: pixel centre (eq 3.8), pixel -> Cartesian (eq 3.9), camera -> robot (eq 3.10),
+"""[PandaHandover]'s camera localisation: pixel centre (eq 3.8), pixel -> Cartesian (eq 3.9), camera -> robot (eq 3.10),
 the one-camera field-of-view model (eqs 4.1-4.5) and the two-camera model (eqs 4.6-4.18), with a pinhole
 model to compare against.
 
-Boxes are (x_min, x_max, y_min, y_max) pixels, the column order of seed 001 Table 4.1.
+Boxes are (x_min, x_max, y_min, y_max) pixels, the column order of [PandaHandover] Table 4.1.
 
 Two slips of the text are corrected here (see seeds/README.md):
 
@@ -27,21 +27,21 @@ __all__ = ["box_centre", "pixel_to_cartesian", "camera_to_robot", "fov_length", 
            "project_box", "TABLE_4_1_BOXES", "TABLE_4_1_CALCULATED", "TABLE_4_2_MEASURED", "TABLE_4_3",
            "THETA", "N_DIAGONAL", "FRAME"]
 
-# seed 001 §4.5: N1 = 640, N2 = 480, N = 800, theta = 78 degrees
+# [PandaHandover] §4.5: N1 = 640, N2 = 480, N = 800, theta = 78 degrees
 THETA = np.deg2rad(78.0)
 N_DIAGONAL = 800
 FRAME = (640, 480)
 
-# seed 001 Table 4.1: (X_min, X_max, Y_min, Y_max) px and calculated (X, Y) m
+# [PandaHandover] Table 4.1: (X_min, X_max, Y_min, Y_max) px and calculated (X, Y) m
 TABLE_4_1_BOXES = np.array([[568, 640, 414, 480], [567, 640, 207, 273], [568, 640, 0, 67], [288, 351, 0, 68],
                             [0, 76, 0, 65], [0, 74, 207, 273], [0, 75, 416, 480], [287, 350, 412, 480],
                             [288, 350, 207, 274]], dtype=float)
 TABLE_4_1_CALCULATED = np.array([[0.348, 0.254], [0.347, 0.0], [0.348, -0.253], [0.0, -0.252], [-0.349, -0.254],
                                  [-0.347, 0.0], [-0.347, 0.255], [0.001, 0.252], [0.001, 0.0]])
-# seed 001 Table 4.2: measured (X, Y) m
+# [PandaHandover] Table 4.2: measured (X, Y) m
 TABLE_4_2_MEASURED = np.array([[0.355, 0.242], [0.355, 0.0], [0.355, -0.242], [0.0, -0.242], [-0.355, -0.242],
                                [-0.355, 0.0], [-0.355, 0.242], [0.0, 0.242], [0.0, 0.0]])
-# seed 001 Table 4.3: measured and calculated [x, y, z] cm w.r.t. the top camera (converted to metres)
+# [PandaHandover] Table 4.3: measured and calculated [x, y, z] cm w.r.t. the top camera (converted to metres)
 TABLE_4_3 = {
     "measured": np.array([[-9.5, 23.2, 93.3], [7.5, 32.1, 93.5], [0.0, 24.1, 93.5], [0.8, 29.8, 74.4],
                           [-9.0, 1.9, 74.4], [8.5, 1.2, 74.6]]) / 100,
@@ -58,13 +58,13 @@ def _boxes(box):
 
 
 def box_centre(box):
-    """Eq 3.8 (seed 001): centre (..., 2) px of boxes (..., 4) = (left, right, top, bottom)."""
+    """Eq 3.8 ([PandaHandover]): centre (..., 2) px of boxes (..., 4) = (left, right, top, bottom)."""
     b = _boxes(box)
     return 0.5 * np.stack([b[..., 0] + b[..., 1], b[..., 2] + b[..., 3]], axis=-1)
 
 
 def pixel_to_cartesian(p, pmax_pixel=FRAME, pmax_cartesian=(1.07, 0.8025)):
-    """Eq 3.9 (seed 001): pixel (..., 2) -> camera-frame Cartesian (..., 2) m, for a view of known size.
+    """Eq 3.9 ([PandaHandover]): pixel (..., 2) -> camera-frame Cartesian (..., 2) m, for a view of known size.
 
     ``(p - pmax_pixel / 2) * pmax_cartesian / pmax_pixel``; the paper's table under the camera is
     1.07 x 0.8025 m at 640 x 480 px.
@@ -75,7 +75,7 @@ def pixel_to_cartesian(p, pmax_pixel=FRAME, pmax_cartesian=(1.07, 0.8025)):
 
 
 def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
-    """Eq 3.10 (seed 001): P_m = P_c . T_A + T_B, element-wise; (..., 2) inputs get z = 0. Returns (..., 3) m.
+    """Eq 3.10 ([PandaHandover]): P_m = P_c . T_A + T_B, element-wise; (..., 2) inputs get z = 0. Returns (..., 3) m.
 
     T_A = (-1, -1, 0) mirrors the camera's XY plane onto the robot's; T_B = (0.55, -0.14, 0.5) m places it.
     """
@@ -87,7 +87,7 @@ def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
 
 
 def fov_length(n, d, theta=THETA, N=N_DIAGONAL):
-    """Eq 4.1 (seed 001): real length l = n d tan(theta / N) of ``n`` pixels at distance ``d`` m."""
+    """Eq 4.1 ([PandaHandover]): real length l = n d tan(theta / N) of ``n`` pixels at distance ``d`` m."""
     return np.asarray(n, float) * d * np.tan(theta / N)
 
 
@@ -110,7 +110,7 @@ def _offsets(lo, hi, n_frame, convention):
 
 
 def one_camera_offset(box, d, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention="table"):
-    """Eqs 4.2-4.3 (seed 001): (C_x, C_y) (..., 2) m from the camera's centre line to the box centre.
+    """Eqs 4.2-4.3 ([PandaHandover]): (C_x, C_y) (..., 2) m from the camera's centre line to the box centre.
 
     ``C = d ((n_min + n_max) - N_k) / 2 tan(theta / N)`` with the sign of Table 4.1
     (``convention="printed"`` flips it, as the text's eqs 4.2-4.3 print it).
@@ -124,7 +124,7 @@ def one_camera_offset(box, d, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention
 
 def one_camera_locate(box, d, camera_position=(0.0, 0.0, 0.0), cz=None, theta=THETA, N=N_DIAGONAL, frame=FRAME,
                       convention="table"):
-    """Eqs 4.4-4.5 (seed 001): P_O^M = [C_x, C_y, C_z] + P_M^C, (..., 3) m.
+    """Eqs 4.4-4.5 ([PandaHandover]): P_O^M = [C_x, C_y, C_z] + P_M^C, (..., 3) m.
 
     ``cz`` is the known height offset C_z of the object from the camera (default ``d``);
     ``camera_position`` P_M^C is the camera in the manipulator's frame, axes parallel to the camera's.
@@ -149,7 +149,7 @@ def fit_camera_distance(boxes, calculated, theta=THETA, N=N_DIAGONAL, frame=FRAM
 
 def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_top=FRAME, frame_side=(480, 640),
                       camera_position=None, convention="table"):
-    """Eqs 4.6-4.18 (seed 001): object position from a top and a side camera, coupled distances solved exactly.
+    """Eqs 4.6-4.18 ([PandaHandover]): object position from a top and a side camera, coupled distances solved exactly.
 
     Parameters
     ----------

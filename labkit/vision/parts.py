@@ -1,9 +1,9 @@
-"""Zinc-plated steel parts (seed 002 §4: small galvanised brake parts), with and without surface defects.
+"""Zinc-plated steel parts ([ParallelScara] §4: small galvanised brake parts), with and without surface defects.
 
 One renderer draws a part as an RGBA sprite on a metric grid; the worktable
 (:mod:`labkit.vision.scene`) composites sprites into its table texture, and
 :func:`render_part` makes the 90x90 px crops the learning labs train on
-(seed 002: 307 good + 307 defective crops of 90x90 px).
+([ParallelScara]: 307 good + 307 defective crops of 90x90 px).
 
 Shapes (lengths in metres): ``"disc"`` is a washer (outer radius ``size/2``,
 hole radius ``size/6``); ``"bracket"`` a rounded plate ``size`` x ``size/2``
@@ -159,7 +159,7 @@ def _add_defect(bgr, part, x, y, res, rng):
 
 def render_part(kind="disc", defect=None, size_px=90, scale=0.241e-3, part_size=None, seed=None,
                 variation=1.0, supersample=3):
-    """One 90x90 (``size_px``) BGR ``uint8`` crop of a part on the table, as seed 002's data set.
+    """One 90x90 (``size_px``) BGR ``uint8`` crop of a part on the table, as [ParallelScara]'s data set.
 
     Parameters
     ----------
@@ -168,7 +168,7 @@ def render_part(kind="disc", defect=None, size_px=90, scale=0.241e-3, part_size=
     size_px : int
         Side of the square crop in pixels.
     scale : float
-        Metres per pixel (seed 002's camera: 0.241 mm/px).
+        Metres per pixel ([ParallelScara]'s camera: 0.241 mm/px).
     part_size : float, optional
         Part size (m); random around 14 mm (disc) / 17 mm (bracket) by default.
     seed : int

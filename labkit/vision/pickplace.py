@@ -1,11 +1,11 @@
-"""Seed 002's general pick-and-place algorithm (Fig A.1) against a small robot protocol.
+"""[ParallelScara]'s general pick-and-place algorithm (Fig A.1) against a small robot protocol.
 
 Detect every part (getObjCoords, Fig A.5), convert the centroids to robot
 coordinates (px2xy, eq 4 or a full calibration), then for each part: move there
 (invKin + motorSync inside the robot), magnet on, move to its box, magnet off;
 finally return home. Any robot with ``move_to(x, y)``, ``pick()``, ``place()`` and
 ``home()`` works: :class:`~labkit.vision.sim_robot.SimScara`, or the robot of
-``labkit.hardware.load_robot("hardware/parallel_scara.toml")`` on the mock GPIO.
+``labkit.hardware.load_robot("parallel_scara")`` on the mock GPIO.
 """
 
 from typing import Protocol, runtime_checkable

@@ -5,7 +5,7 @@ texture; the texture is seen through a :class:`~labkit.vision.camera.CameraModel
 (every supersampled image pixel is traced back to the table through the lens
 distortion and the camera pose, ``cv2.remap``), so the image has exactly the
 geometry of that camera. The TCP marker sits above the table (the screw head
-holding the electromagnet, seed 002 Fig 11a) and is projected as a 3-D disc.
+holding the electromagnet, [ParallelScara] Fig 11a) and is projected as a 3-D disc.
 ``render`` returns the BGR ``uint8`` image and the ground truth: each object's
 world position (m) and its projection (px).
 """
@@ -46,7 +46,7 @@ class Marker:
     position: tuple = (0.0, 0.1)
     height: float = 0.03
     radius: float = 0.003
-    colour: tuple = (190, 90, 240)          # BGR pink, as in seed 002 Fig 11
+    colour: tuple = (190, 90, 240)          # BGR pink, as in [ParallelScara] Fig 11
 
 
 @dataclass
@@ -124,7 +124,7 @@ class Scene:
                 f"board={self.board is not None})")
 
     def work_mask(self, camera=None):
-        """Table mask M (seed 002 Fig 6c) for ``camera``: True where the work area ((x0, x1), (y0, y1)) m is seen.
+        """Table mask M ([ParallelScara] Fig 6c) for ``camera``: True where the work area ((x0, x1), (y0, y1)) m is seen.
 
         Without a work area the whole image (less a 2 px border) is inside.
         """
@@ -258,7 +258,7 @@ class Scene:
         Parameters
         ----------
         camera : CameraModel, optional
-            Defaults to :func:`~labkit.vision.camera.scara_camera` (seed 002's view).
+            Defaults to :func:`~labkit.vision.camera.scara_camera` ([ParallelScara]'s view).
         lighting : float
             Overall gain (1 = nominal exposure).
         light_gradient : (gx, gy)
@@ -363,7 +363,7 @@ def worktable(n_parts=6, defect_rate=0.0, seed=0, kinds=("disc", "bracket"), reg
 
 
 def calibration_scene(squares=(10, 10), square_size=0.010, center=(0.0, 0.095), angle=0.0):
-    """A table holding only seed 002's calibration board (10 x 10 squares of 10 mm at y = t_y = 95 mm)."""
+    """A table holding only [ParallelScara]'s calibration board (10 x 10 squares of 10 mm at y = t_y = 95 mm)."""
     half = max(squares) * square_size / 2 + 0.06
     extent = ((center[0] - half, center[0] + half), (center[1] - half, center[1] + half))
     return Scene(board=Checkerboard(center, squares, square_size, angle), extent=extent)

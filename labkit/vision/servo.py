@@ -1,4 +1,4 @@
-"""Vision-based TCP correction (seed 002 eq 5, Fig 10): move by IK, observe the marker, correct the angles.
+"""Vision-based TCP correction ([ParallelScara] eq 5, Fig 10): move by IK, observe the marker, correct the angles.
 
 Eq 5 writes the correction as Delta phi' = -(phi' - phi), phi' = invKin(TCP') for the wanted
 position and phi = invKin(TCP) for the one the camera sees. Applied as

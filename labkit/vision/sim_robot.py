@@ -3,7 +3,7 @@
 It speaks the same four verbs as ``labkit.hardware``'s robot — ``move_to(x, y)``,
 ``pick()`` (electromagnet on), ``place()`` (magnet off), ``home()`` — plus
 ``move_joints(phi)`` for the visual TCP correction. It can carry the imperfections
-that seed 002's correction (eq 5, Fig 10) compensates: a constant motor-angle
+that [ParallelScara]'s correction (eq 5, Fig 10) compensates: a constant motor-angle
 offset (assembly error), gear backlash (the output lags the input by half the
 backlash, against the last direction of motion) and an offset of the marker/TCP.
 Given a :class:`~labkit.vision.scene.Scene`, it moves the TCP marker and carries
@@ -95,7 +95,7 @@ class SimScara:
         self._update()
 
     def move_to(self, x, y):
-        """Move the TCP to (x, y) m by inverse kinematics (seed 002 eq 1); raises if unreachable."""
+        """Move the TCP to (x, y) m by inverse kinematics ([ParallelScara] eq 1); raises if unreachable."""
         phi = self.model.ikine(np.array([x, y], float))
         self.move_joints(phi)
         self.log[-1] = ("move_to", (float(x), float(y)))

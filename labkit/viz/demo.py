@@ -15,8 +15,8 @@ def checkerboard(rows=6, cols=8, px=32):
 def demo_trajectory(robot, duration=6.0, dt=0.05):
     """A smooth looping trajectory (N, n) for each course robot, checked against its IK/limits.
 
-    Desktop arm: the gripper draws a horizontal circle (geometric IK, seed 000);
-    SCARA: the TCP draws a circle (IK eq 1, seed 002); other chains: a joint-space
+    Desktop arm: the gripper draws a horizontal circle (geometric IK, [DesktopArm]);
+    SCARA: the TCP draws a circle (IK eq 1, [ParallelScara]); other chains: a joint-space
     sway around ``qr`` kept inside ``qlim``.
     """
     from labkit.robots import DesktopArm, ParallelScara
@@ -45,7 +45,7 @@ def demo_html(path, duration=6.0, dt=0.05):
     from labkit.robots import ParallelScara, desktop_arm, panda
     from labkit.viz.viewer import Viewer
 
-    v = Viewer(live=False, title="labkit: desktop arm (seed 000), Panda (seed 001), parallel SCARA (seed 002)")
+    v = Viewer(live=False, title="labkit: desktop arm ([DesktopArm]), Panda ([PandaHandover]), parallel SCARA ([ParallelScara])")
     placements = [(desktop_arm(), (0.35, -0.05, 0.0)), (panda(), (-0.45, -0.45, 0.0)), (ParallelScara(), (0.45, 0.4, 0.0))]
     for robot, base in placements:
         v.animate(robot, demo_trajectory(robot, duration, dt), dt=dt, base=base, loop=True, trace=True)

@@ -1,6 +1,6 @@
-"""A teach pendant in the notebook (seed 000's teaching GUI, as ipywidgets).
+"""A teach pendant in the notebook ([DesktopArm]'s teaching GUI, as ipywidgets).
 
-Seed 000 §2 describes its GUI: one scale per motor to set steps and
+[DesktopArm] §2 describes its GUI: one scale per motor to set steps and
 direction, actions added one by one into an action group that is stored
 (there as XML) and replayed, and a "Start Live Teaching" button. Here: one
 slider per joint (limits from the model, degrees on screen, radians inside),
@@ -29,7 +29,7 @@ def hardware_driver(hardware):
     """A pendant driver that moves a :func:`labkit.hardware.load_robot` robot (mock or real pins).
 
     The pendant works with the kinematic model's joint vector; the desktop arm's
-    fourth joint is passive (seed 000 eq 15), so only its three motors are sent.
+    fourth joint is passive ([DesktopArm] eq 15), so only its three motors are sent.
     A move the hardware refuses (limits) raises and the pendant shows the message.
     """
     n_motors = len(hardware.joints)
@@ -73,7 +73,7 @@ class TeachPendant:
     drivers : sequence of callables, optional
         Each is called with the joint vector (rad) after every accepted move.
     on_teach : callable, optional
-        Called by "start teaching" (e.g. to open the camera of seed 000's live teaching).
+        Called by "start teaching" (e.g. to open the camera of [DesktopArm]'s live teaching).
     """
 
     def __init__(self, robot, viewer=None, q0=None, step=0.01, drivers=(), on_teach=None):
@@ -128,7 +128,7 @@ class TeachPendant:
 
         Returns True if the move was made; False (and a message in
         :attr:`message`) when the target is unreachable or needs a joint outside
-        its range. The desktop arm keeps its gripper link horizontal (seed 000
+        its range. The desktop arm keeps its gripper link horizontal ([DesktopArm]
         eqs 8-15); the SCARA moves in its plane only (z refused); other chains
         keep the tool orientation (numerical IK from the current joints).
         """
@@ -201,7 +201,7 @@ class TeachPendant:
     def save_action_group(self, path, name="group", hardware=None):
         """Save the waypoints as an action group; returns the path.
 
-        ``*.xml`` writes the hardware runner's XML action file (seed 000 §2.2:
+        ``*.xml`` writes the hardware runner's XML action file ([DesktopArm] §2.2:
         per-motor direction and steps, one synchronised move per waypoint, from
         the first waypoint onwards), which needs ``hardware`` (a robot from
         :func:`labkit.hardware.load_robot`) for each motor's steps per radian;

@@ -76,7 +76,7 @@ class ChainVisual:
     frames : bool
         Draw a triad (x red, y green, z blue) at every frame and the tool.
     gripper : {"auto", "claw", "hand", "magnet", "sphere", None}
-        "auto" picks the claw for seed 000's desktop arm, the hand for the Panda.
+        "auto" picks the claw for [DesktopArm]'s desktop arm, the hand for the Panda.
     """
 
     def __init__(self, chain, radius=None, frames=False, gripper="auto"):
@@ -162,7 +162,7 @@ def _gripper(kind, r):
 
 
 class ScaraVisual:
-    """Seed 002's parallel five-bar SCARA: motors, proximal and distal arms, electromagnet.
+    """[ParallelScara]'s parallel five-bar SCARA: motors, proximal and distal arms, electromagnet.
 
     The arm plane lies ``height`` metres above the table (z = 0); the proximal
     arms at that height, the left and right distal arms ``thickness`` and

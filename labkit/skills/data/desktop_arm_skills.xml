@@ -1,6 +1,6 @@
 <?xml version='1.0' encoding='utf-8'?>
 <actions robot="desktop_arm" version="1" library="labkit-skills">
-  <!-- action primitives (seed 000 Table 4): per-motor direction and steps -->
+  <!-- action primitives ([DesktopArm] Table 4): per-motor direction and steps -->
   <group name="P01" primitive="1" title="take test tube" keywords="take the test tube|pick up the test tube|take test tube|grab the test tube">
     <action>
       <motor axis="x" dir="1" steps="1842" />
@@ -189,7 +189,7 @@
       <motor axis="z" dir="1" steps="3413" />
     </action>
   </group>
-  <!-- action groups (seed 000 Table 5): their primitives' items in order -->
+  <!-- action groups ([DesktopArm] Table 5): their primitives' items in order -->
   <group name="task1" primitives="1 4 2 9" title="Task 1">
     <action>
       <motor axis="x" dir="1" steps="1842" />
