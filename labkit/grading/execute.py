@@ -274,18 +274,21 @@ class Kernel:
         """
         if not await self.km.is_alive():
             return False
-        msg_id = self.kc.kernel_info()
+        return await self.reply_to(self.kc.kernel_info(), timeout) is not None
+
+    async def reply_to(self, msg_id, timeout):
+        """The shell reply to request ``msg_id``, or None if none came within ``timeout`` seconds."""
         deadline = time.monotonic() + timeout
         while True:
             left = deadline - time.monotonic()
             if left <= 0:
-                return False
+                return None
             try:
                 msg = await self.kc.get_shell_msg(timeout=left)
             except Exception:  # queue.Empty
-                return False
+                return None
             if msg.get("parent_header", {}).get("msg_id") == msg_id:
-                return True
+                return msg
 
     async def close(self):
         """Kill the kernel (its whole process group) and remove its directory."""

@@ -90,21 +90,7 @@ def _num(x):
 
 def _read_csv(path, what):
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read(64 * 2**20 + 1)
-    except OSError as exc:
-        raise GradingError(f"{what} {path}: cannot read: {exc.strerror}") from None
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise GradingError(f"{what} {path}: not UTF-8 text (byte {exc.start}); save it as 'CSV UTF-8'") from None
-    first = text.split("\n", 1)[0]
-    delim = max((",", ";", "\t"), key=first.count)
-    try:
-        return list(csv.reader(io.StringIO(text, newline=""), delimiter=delim))
-    except csv.Error as exc:
-        raise GradingError(f"{what} {path}: not a CSV file ({exc})") from None
+    return res.read_spreadsheet(path, 64 * 2**20, label=f"{what} {path}")
 
 
 def read_roster(path):

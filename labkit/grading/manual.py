@@ -405,23 +405,7 @@ def read_sheet(path):
         ``student``, ``grade_id`` or ``points`` column.
     """
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_SHEET_BYTES + 1)
-    except OSError as exc:
-        raise GradingError(f"{path}: cannot read: {exc.strerror}") from None
-    if len(data) > MAX_SHEET_BYTES:
-        raise GradingError(f"{path}: larger than {MAX_SHEET_BYTES // 2**20} MB; not a grading sheet")
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise GradingError(f"{path}: not UTF-8 text (byte {exc.start}); save it as 'CSV UTF-8'") from None
-    first = text.split("\n", 1)[0]
-    delim = max((",", ";", "\t"), key=first.count)
-    try:
-        table = list(csv.reader(io.StringIO(text, newline=""), delimiter=delim))
-    except csv.Error as exc:
-        raise GradingError(f"{path}: not a CSV file ({exc})") from None
+    table = res.read_spreadsheet(path, MAX_SHEET_BYTES)
     if not table:
         raise GradingError(f"{path}: empty; a sheet from 'labkit grade manual' is needed")
     header = [h.strip().lower() for h in table[0]]

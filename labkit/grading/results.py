@@ -15,7 +15,7 @@ import tempfile
 from labkit.errors import GradingError
 
 __all__ = ["FORMAT_VERSION", "atomic_write", "output_paths", "new_table", "load_table", "save_table",
-           "csv_safe", "table_csv", "shard", "parse_shard", "merge_tables"]
+           "csv_safe", "table_csv", "read_spreadsheet", "shard", "parse_shard", "merge_tables"]
 
 FORMAT_VERSION = 1
 
@@ -140,6 +140,40 @@ def table_csv(table):
                     _num(rec["manual_max"]), text(";".join(rec.get("needs_manual", [])))]
                    + [_num(qs[g]["score"]) if g in qs else "" for g in gids])
     return buf.getvalue()
+
+
+def read_spreadsheet(path, max_bytes, label=None):
+    """The rows of a CSV file a person saved from a spreadsheet: ``list`` of ``list`` of ``str``.
+
+    UTF-8 with or without a byte-order mark; the separator (comma, semicolon
+    or tab) is the one the first line uses most. ``label`` (e.g. ``"roster
+    x.csv"``) is how messages name the file (default: its path).
+
+    Raises
+    ------
+    GradingError
+        If the file cannot be read, is larger than ``max_bytes``, is not UTF-8
+        text, or is not CSV.
+    """
+    path = os.fspath(path)
+    label = label or path
+    try:
+        with open(path, "rb") as f:
+            data = f.read(max_bytes + 1)
+    except OSError as exc:
+        raise GradingError(f"{label}: cannot read: {exc.strerror}") from None
+    if len(data) > max_bytes:
+        raise GradingError(f"{label}: larger than {max_bytes // 2**20} MB; not a grading sheet")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise GradingError(f"{label}: not UTF-8 text (byte {exc.start}); save it as 'CSV UTF-8'") from None
+    first = text.split("\n", 1)[0]
+    delim = max((",", ";", "\t"), key=first.count)
+    try:
+        return list(csv.reader(io.StringIO(text, newline=""), delimiter=delim))
+    except csv.Error as exc:
+        raise GradingError(f"{label}: not a CSV file ({exc})") from None
 
 
 def parse_shard(text):

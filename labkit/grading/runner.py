@@ -32,17 +32,7 @@ async def _request(kernel, timeout, code="", user_expressions=None):
     """Send a silent execute request; its reply, or None if none came in ``timeout`` seconds."""
     msg_id = kernel.kc.execute(code, silent=True, store_history=False, user_expressions=user_expressions or {},
                                allow_stdin=False)
-    deadline = time.monotonic() + timeout
-    while True:
-        left = deadline - time.monotonic()
-        if left <= 0:
-            return None
-        try:
-            msg = await kernel.kc.get_shell_msg(timeout=left)
-        except Exception:  # queue.Empty
-            return None
-        if msg.get("parent_header", {}).get("msg_id") == msg_id:
-            return msg
+    return await kernel.reply_to(msg_id, timeout)
 
 
 async def _set_up(kernel, guard):
