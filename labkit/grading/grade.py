@@ -51,6 +51,7 @@ from labkit.grading.assign import exercise_cell
 from labkit.grading.execute import KernelPool, Limits, cap
 from labkit.grading.runner import run_graded
 from labkit.grading.sandbox import find_sandbox
+from labkit.grading.submissions import student_id  # noqa: F401  (the single-file id rule; re-exported)
 
 __all__ = ["Question", "Lab", "load_lab", "student_id", "build_graded", "score_notebook",
            "grade", "grade_async"]
@@ -135,18 +136,6 @@ def _hidden_region(source):
 def load_lab(path):
     """The :class:`Lab` of a solution notebook (raises NotebookError if it breaks the format)."""
     return Lab(path)
-
-
-def student_id(path, lab_name):
-    """File stem, or the parent folder's name when the file is named like the lab.
-
-    ``submissions/alice.ipynb`` -> ``alice``;
-    ``submissions/alice/lab01_fk.ipynb`` (solution ``lab01_fk.ipynb``) -> ``alice``.
-    """
-    stem = os.path.splitext(os.path.basename(path))[0]
-    if stem == lab_name:
-        return os.path.basename(os.path.dirname(os.path.abspath(path)))
-    return stem
 
 
 def build_graded(lab, student_nb):

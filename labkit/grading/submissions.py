@@ -53,7 +53,8 @@ from dataclasses import dataclass
 
 from labkit.errors import NotebookError
 
-__all__ = ["MAX_BYTES", "MAX_CELLS", "MAX_DEPTH", "Submission", "read_regular", "collect", "parse_submission"]
+__all__ = ["MAX_BYTES", "MAX_CELLS", "MAX_DEPTH", "Submission", "read_regular", "collect", "parse_submission",
+           "student_id"]
 
 MAX_BYTES = 20 * 2**20
 MAX_CELLS = 10000   # a lab has a few hundred; each cell costs a schema check
@@ -174,6 +175,16 @@ def _name(path):
     return os.path.basename(os.path.abspath(path))
 
 
+def student_id(path, lab_name):
+    """The id of a single notebook: its stem, or its folder's name when it is named like the lab.
+
+    ``submissions/alice.ipynb`` -> ``alice``;
+    ``submissions/alice/lab01_fk.ipynb`` (solution ``lab01_fk.ipynb``) -> ``alice``.
+    """
+    stem = os.path.splitext(os.path.basename(path))[0]
+    return _name(os.path.dirname(os.path.abspath(path))) if stem == lab_name else stem
+
+
 def _walk(root, lab_name, is_solution):
     """The entries under the folder ``root``, each with its student folder (None at the top)."""
     entries = []
@@ -182,8 +193,7 @@ def _walk(root, lab_name, is_solution):
         rel = os.path.relpath(path, root)
         top = rel.split(os.sep)[0]
         if top == rel:
-            stem = os.path.splitext(rel)[0]
-            return _Entry(path, rel, _name(root) if stem == lab_name else stem, None, problem)
+            return _Entry(path, rel, student_id(path, lab_name), None, problem)
         return _Entry(path, rel, top, os.path.join(root, top), problem)
 
     def failed(exc):
@@ -232,9 +242,7 @@ def collect(paths, lab_name, solution_path, max_bytes=MAX_BYTES):
         elif is_solution(given):
             skipped, found = skipped + 1, []
         else:
-            stem = os.path.splitext(os.path.basename(given))[0]
-            found = [_Entry(given, given, _name(os.path.dirname(os.path.abspath(given))) if stem == lab_name
-                            else stem)]
+            found = [_Entry(given, given, student_id(given, lab_name))]
         for e in found:
             if os.path.abspath(e.path) not in seen:
                 seen.add(os.path.abspath(e.path))
