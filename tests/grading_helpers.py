@@ -34,6 +34,18 @@ def make_lab(folder):
     return os.path.join(folder, "lab_demo.ipynb")
 
 
+def make_course(root):
+    """The fixture lab in ``root/solutions`` and its exercises, assigned, in ``root/exercises``.
+
+    Returns ``(solution path, exercise notebook, the other lab's exercise notebook)``.
+    """
+    from labkit.grading import assign, notebook
+    solution = make_lab(os.path.join(root, "solutions"))
+    assign.assign(os.path.join(root, "solutions"), os.path.join(root, "exercises"))
+    read = lambda name: notebook.read_notebook(os.path.join(root, "exercises", name))
+    return solution, read("lab_demo.ipynb"), read("lab_other.ipynb")
+
+
 def gid(cell):
     return cell.get("metadata", {}).get("nbgrader", {}).get("grade_id")
 

@@ -22,10 +22,9 @@ import pytest
 pytest.importorskip("nbclient")
 
 from grading_attacks import MARKER, attacks  # noqa: E402
-from grading_helpers import ANSWERS, TESTS, answered, make_lab, with_answers, write_submission  # noqa: E402
+from grading_helpers import ANSWERS, TESTS, answered, make_course, with_answers, write_submission  # noqa: E402
 
 from labkit.errors import GradingError  # noqa: E402
-from labkit.grading import assign as asg  # noqa: E402
 from labkit.grading import grade as grd  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.execute import Limits  # noqa: E402
@@ -77,9 +76,7 @@ def _grade(*args, timeout=600):
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
     root = tmp_path_factory.mktemp("attacks")
-    solution = make_lab(str(root / "solutions"))
-    asg.assign(str(root / "solutions"), str(root / "exercises"))
-    exercise = nbk.read_notebook(str(root / "exercises" / "lab_demo.ipynb"))
+    solution, exercise, _ = make_course(str(root))
     points = {q.grade_id: q.points for q in grd.load_lab(solution).questions}
     return root, solution, exercise, points
 

@@ -6,19 +6,15 @@ import pytest
 
 pytest.importorskip("nbclient")
 
-from grading_helpers import ANSWERS, answered, make_lab, write_submission  # noqa: E402
+from grading_helpers import ANSWERS, answered, make_course, write_submission  # noqa: E402
 
 from labkit.cli import main  # noqa: E402
-from labkit.grading import assign as asg  # noqa: E402
-from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.sandbox import data_files  # noqa: E402
 
 
 @pytest.fixture()
 def exercise(tmp_path):
-    make_lab(str(tmp_path / "solutions"))
-    asg.assign(str(tmp_path / "solutions"), str(tmp_path / "exercises"))
-    return nbk.read_notebook(str(tmp_path / "exercises" / "lab_demo.ipynb"))
+    return make_course(str(tmp_path))[1]
 
 
 def test_check_skips_pipes_and_deep_folders_and_still_finds_the_data(tmp_path, exercise):

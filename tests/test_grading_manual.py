@@ -20,11 +20,10 @@ import pytest
 pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 
-from grading_helpers import ANSWERS, answered, make_lab, with_answers, write_submission  # noqa: E402
+from grading_helpers import ANSWERS, answered, make_course, with_answers, write_submission  # noqa: E402
 
 from labkit.cli import main  # noqa: E402
 from labkit.errors import GradingError  # noqa: E402
-from labkit.grading import assign as asg  # noqa: E402
 from labkit.grading import gradebook as gb  # noqa: E402
 from labkit.grading import manual as man  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
@@ -40,9 +39,7 @@ TITLE = "Q4 (graded by hand) · 2 points"
 @pytest.fixture(scope="module")
 def graded(tmp_path_factory):
     root = tmp_path_factory.mktemp("manual")
-    solution = make_lab(str(root / "solutions"))
-    asg.assign(str(root / "solutions"), str(root / "exercises"))
-    exercise = nbk.read_notebook(str(root / "exercises" / "lab_demo.ipynb"))
+    solution, exercise, _ = make_course(str(root))
     subs = root / "submissions"
     subs.mkdir()
     write_submission(str(subs), "alice", answered(exercise, ANSWERS))

@@ -9,22 +9,17 @@ import pytest
 pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 
-from grading_helpers import LIMIT_ARGS, TESTS, crafted, make_lab, write_submission  # noqa: E402
+from grading_helpers import LIMIT_ARGS, TESTS, crafted, make_course, write_submission  # noqa: E402
 
 from labkit.cli import main  # noqa: E402
-from labkit.grading import assign as asg  # noqa: E402
 from labkit.grading import grade as grd  # noqa: E402
-from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.execute import Limits  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def setup(tmp_path_factory):
     root = tmp_path_factory.mktemp("grading")
-    solution = make_lab(str(root / "solutions"))
-    asg.assign(str(root / "solutions"), str(root / "exercises"))
-    exercise = nbk.read_notebook(str(root / "exercises" / "lab_demo.ipynb"))
-    other = nbk.read_notebook(str(root / "exercises" / "lab_other.ipynb"))
+    solution, exercise, other = make_course(str(root))
     lab = grd.load_lab(solution)
     points = {q.grade_id: q.points for q in lab.questions}
     subs = crafted(exercise, other, points)

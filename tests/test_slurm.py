@@ -31,11 +31,9 @@ import pytest
 pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 
-from grading_helpers import LIMIT_ARGS, crafted, make_lab, write_submission  # noqa: E402
+from grading_helpers import LIMIT_ARGS, crafted, make_course, write_submission  # noqa: E402
 
-from labkit.grading import assign as asg  # noqa: E402
 from labkit.grading import grade as grd  # noqa: E402
-from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.results import shard  # noqa: E402
 
 CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
@@ -128,10 +126,7 @@ def cluster():
 @pytest.fixture(scope="module")
 def lab_class(tmp_path_factory):
     root = tmp_path_factory.mktemp("slurm_class")
-    solution = make_lab(str(root / "solutions"))
-    asg.assign(str(root / "solutions"), str(root / "exercises"))
-    exercise = nbk.read_notebook(str(root / "exercises" / "lab_demo.ipynb"))
-    other = nbk.read_notebook(str(root / "exercises" / "lab_other.ipynb"))
+    solution, exercise, other = make_course(str(root))
     lab = grd.load_lab(solution)
     subs = crafted(exercise, other, {q.grade_id: q.points for q in lab.questions})
     folder = root / "submissions"
