@@ -133,7 +133,7 @@ def test_bad_input_is_refused_with_the_allowed_values():
         cad.scara_params(magnet_d="big")
     with pytest.raises(InputError, match="must be a labkit.robots.ParallelScara"):
         cad.scara_params(model=desktop_arm())
-    with pytest.raises(ConfigError, match="model = 'desktop_arm'.*parallel_scara"):
+    with pytest.raises(ConfigError, match="model = 'desktop_arm' is not a five-bar.*ParallelScara"):
         cad.scara_params(config="desktop_arm")
     with pytest.raises(InputError, match="magnet cup .* would hit the base"):
         cad.scara_params(magnet_d=60)

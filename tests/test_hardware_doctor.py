@@ -299,7 +299,7 @@ def test_the_floor_is_checked_along_the_path(arm):
     ends = min(z[0], z[-1])
     assert z.min() < ends - 2e-4                            # a real dip, found independently
     arm.move_joints(q0)
-    arm.FLOOR_Z = (z.min() + ends) / 2
+    arm.model.floor_z = (z.min() + ends) / 2              # the floor is the model's; raise it on this one
     before = len(arm.timeline)
     with pytest.raises(UnreachableError, match="on the way"):
         arm.move_joints(q1)

@@ -100,10 +100,10 @@ def test_panda_parameters():
 def test_scara_fk_ik_round_trip_across_workspace():
     sc = ParallelScara()
     P = sc.sample_workspace(10000, seed=0)
-    phi = sc.ikine(P)
+    phi = sc.ikine_geometric(P)
     assert np.abs(sc.fkine(phi) - P).max() < 1e-9
     # and in the other direction, from motor angles
-    np.testing.assert_allclose(sc.ikine(sc.fkine(phi)), phi, atol=1e-9)
+    np.testing.assert_allclose(sc.ikine_geometric(sc.fkine(phi)), phi, atol=1e-9)
 
 
 def test_scara_ik_matches_eq1_and_fk_geometry():
@@ -115,7 +115,7 @@ def test_scara_ik_matches_eq1_and_fk_geometry():
     rR, rL = np.hypot(x - e, y), np.hypot(x + e, y)
     phR = np.arctan2(y, x - e) - np.arccos((rR ** 2 + l1 ** 2 - l2 ** 2) / (2 * l1 * rR))
     phL = np.arctan2(y, x + e) + np.arccos((rL ** 2 + l1 ** 2 - l2 ** 2) / (2 * l1 * rL))
-    phi = sc.ikine(P)
+    phi = sc.ikine_geometric(P)
     d = np.angle(np.exp(1j * (phi - np.column_stack([phL, phR]))))
     assert np.abs(d).max() < 1e-12
     # loop closure: both distal arms have length l2
@@ -126,7 +126,7 @@ def test_scara_ik_matches_eq1_and_fk_geometry():
 
 def test_scara_home_and_constraints_from_the_paper():
     sc = ParallelScara()
-    phi = sc.ikine(sc.home)  # x = 0, y = 29.3 mm: the paper's start
+    phi = sc.ikine_geometric(sc.home_p)  # x = 0, y = 29.3 mm: the paper's start
     ang = sc.arm_angles(phi)
     # the home pose sits on the 0.37 rad elbow margin and is symmetric
     assert ang["elbow_L"] == pytest.approx(0.37, abs=2e-3) and ang["elbow_R"] == pytest.approx(ang["elbow_L"])
@@ -136,32 +136,32 @@ def test_scara_home_and_constraints_from_the_paper():
     assert inside.shape == X.shape and 0.05 < inside.mean() < 0.9
     # every point reported inside satisfies every margin
     pts = np.stack([X[inside], Y[inside]], axis=-1)
-    a = sc.arm_angles(sc.ikine(pts))
+    a = sc.arm_angles(sc.ikine_geometric(pts))
     assert (a["distal"] >= 0.51 - 1e-9).all() and (a["elbow_L"] >= 0.37 - 1e-9).all()
 
 
 def test_scara_other_branch_round_trip():
     sc = ParallelScara()
     P = np.array([[0.0, 0.12], [0.03, 0.1]])
-    phi = sc.ikine(P, branch="in", check_workspace=False)
+    phi = sc.ikine_geometric(P, branch="in", check_workspace=False)
     AL, AR = sc.elbows(phi)
     np.testing.assert_allclose(np.linalg.norm(P - AL, axis=1), sc.l2, atol=1e-12)
-    assert not np.allclose(phi, sc.ikine(P))
+    assert not np.allclose(phi, sc.ikine_geometric(P))
 
 
 def test_scara_errors():
     sc = ParallelScara()
     with pytest.raises(UnreachableError, match="out of reach"):
-        sc.ikine([0.0, 0.3])
+        sc.ikine_geometric([0.0, 0.3])
     with pytest.raises(UnreachableError, match="collide"):
-        sc.ikine([0.0, 0.02])  # closer than the home pose: elbows fold onto the arms
+        sc.ikine_geometric([0.0, 0.02])  # closer than the home pose: elbows fold onto the arms
     with pytest.raises(InputError, match="NaN"):
-        sc.ikine([np.nan, 0.1])
+        sc.ikine_geometric([np.nan, 0.1])
     with pytest.raises(InputError, match="shape"):
         sc.fkine([0.1, 0.2, 0.3])
     with pytest.raises(UnreachableError, match="apart"):
         sc.fkine([np.pi, 0.0])  # elbows 2 (e + l1) = 0.195 m apart > 2 l2 = 0.19 m
-    q, ok = sc.ikine(np.array([[0.0, 0.1], [0.0, 0.3]]), errors="mask")
+    q, ok = sc.ikine_geometric(np.array([[0.0, 0.1], [0.0, 0.3]]), errors="mask")
     np.testing.assert_array_equal(ok, [True, False])
 
 
@@ -172,8 +172,8 @@ def test_scara_sampler_refuses_an_empty_workspace():
 
 def test_scara_jacobian_matches_finite_differences():
     sc = ParallelScara()
-    phi = sc.ikine(sc.sample_workspace(20, seed=4))
-    J = sc.jacobian(phi)
+    phi = sc.ikine_geometric(sc.sample_workspace(20, seed=4))
+    J = sc.jacob0(phi)
     h = 1e-7
     for k in range(2):
         d = np.zeros(2)
@@ -186,7 +186,7 @@ def test_every_robot_model_has_jacob0_matching_finite_differences():
 
     rng = np.random.default_rng(3)
     sc = ParallelScara()
-    phi = sc.ikine(np.array([0.0, 0.1]))
+    phi = sc.ikine_geometric(np.array([0.0, 0.1]))
     J = sc.jacob0(phi)
     h = 1e-6
     fd = np.stack([(sc.fkine(phi + h * np.eye(2)[k]) - sc.fkine(phi - h * np.eye(2)[k])) / (2 * h) for k in range(2)],

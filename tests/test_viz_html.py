@@ -41,7 +41,7 @@ def test_static_html_inlines_viewer_and_scene(tmp_path):
 
 def test_static_html_references_no_network_url(tmp_path):
     v = Viewer(live=False)
-    v.animate(ParallelScara(), ParallelScara().ikine(ParallelScara().sample_workspace(5, seed=0)), dt=0.2)
+    v.animate(ParallelScara(), ParallelScara().ikine_geometric(ParallelScara().sample_workspace(5, seed=0)), dt=0.2)
     v.table(image=np.full((4, 4, 3), 200, np.uint8))
     page = v.html()
     assert network_references(page) == []

@@ -90,7 +90,7 @@ def test_two_robots_share_one_timeline():
     arm, sc = desktop_arm(), ParallelScara()
     v = Viewer(live=False)
     v.animate(arm, arm.random_q(5, seed=0), dt=0.2)
-    phi = sc.ikine(sc.sample_workspace(8, seed=0))
+    phi = sc.ikine_geometric(sc.sample_workspace(8, seed=0))
     v.animate(sc, phi, dt=0.1, base=(0.4, 0, 0))
     assert "/labkit/desktop_arm/tool" in v.scene.tracks and "/labkit/parallel_scara/tcp" in v.scene.tracks
     assert v.scene.n_frames == 8
@@ -100,7 +100,7 @@ def test_two_robots_share_one_timeline():
 def test_scara_closed_chain_consistent_with_fk(branch):
     sc = ParallelScara()
     P = sc.sample_workspace(6, seed=2)
-    phi = sc.ikine(P, branch=branch, check_workspace=branch == "out")
+    phi = sc.ikine_geometric(P, branch=branch, check_workspace=branch == "out")
     v = Viewer(live=False).animate(sc, phi, dt=0.1)
     root = "/labkit/parallel_scara"
     AL, AR = sc.elbows(phi)

@@ -72,7 +72,7 @@ def test_scara_urdf_both_branches_close_at_the_model_tcp():
     root = ET.fromstring(text)
     assert {j.get("name") for j in root.findall("joint") if j.get("type") == "revolute"} == {
         "motor_L", "motor_R", "elbow_L", "elbow_R"}
-    for phi in sc.ikine(sc.sample_workspace(6, seed=5)):
+    for phi in sc.ikine_geometric(sc.sample_workspace(6, seed=5)):
         poses = urdf_fk(text, scara_joint_values(sc, phi))
         tcp = sc.fkine(phi)
         np.testing.assert_allclose(poses["tcp"][:2, 3], tcp, atol=1e-9)

@@ -106,7 +106,7 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
     """
     import numpy as np
 
-    from labkit.robots import ParallelScara
+    from labkit.robots import ParallelScara, robot_model
 
     bad = sorted(set(overrides) - set(HARDWARE))
     if bad:
@@ -119,15 +119,15 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
     model = ParallelScara() if model is None else model
     if not isinstance(model, ParallelScara):
         raise InputError(f"model must be a labkit.robots.ParallelScara; got {type(model).__name__}")
-    home = np.asarray(model.home, dtype=float)
+    home = np.asarray(model.home_p, dtype=float)
     if config is not None:
         from labkit.hardware.config import load_config
         from labkit.hardware.configs import is_robot_name, robot_config
 
         cfg = load_config(robot_config(config) if is_robot_name(config) else config)
-        if cfg["model"] != "parallel_scara":
-            raise ConfigError(f"{cfg['path']}: model = {cfg['model']!r}; the printed parts are for "
-                              f"model = 'parallel_scara'")
+        if not isinstance(robot_model(cfg["model"]), ParallelScara):
+            raise ConfigError(f"{cfg['path']}: model = {cfg['model']!r} is not a five-bar; the printed parts are "
+                              "for a labkit.robots.ParallelScara model")
         if cfg["home_p"] is not None:
             home = np.asarray(cfg["home_p"], dtype=float)
     if camera is None:
@@ -142,7 +142,7 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
             raise InputError(f"{name} = {length:.1f} mm is too short for its joint rings ({sum(rings) / 2 + 2:.1f} mm "
                              f"at least)")
     # the pose of the assembly preview: the config's home TCP (reachable; the margins are the model's business)
-    phi = np.asarray(model.ikine(home, check_workspace=False), dtype=float)
+    phi = np.asarray(model.ikine_geometric(home, check_workspace=False), dtype=float)
     AL, AR = (np.asarray(a) for a in model.elbows(phi))
     tcp = np.asarray(model.fkine(phi))
     gamma = [math.atan2(*(tcp - A)[::-1]) for A in (AL, AR)]

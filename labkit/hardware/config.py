@@ -20,13 +20,13 @@ from labkit.errors import ConfigError
 from labkit.hardware.drivers import microstep_pins
 from labkit.hardware.pins import validate_pins
 from labkit.hardware.stepper import parse_ratio
+from labkit.robots import MODELS
 
-__all__ = ["load_config", "validate_config", "MODELS"]
-
-MODELS = ("desktop_arm", "parallel_scara")
+__all__ = ["load_config", "validate_config"]
 
 _ROBOT_KEYS = {"name", "model", "step_rate_hz", "max_rate_hz", "accel_steps_s2", "start_rate_hz",
-               "home_deg", "home_mm", "estop_pin", "action_file"}
+               "home_deg", "home_mm", "estop_pin", "action_file", "board"}
+_POWER_KEYS = {"motor_volts", "supply_amps", "fuse_amps"}
 _A4988_KEYS = {"enable_pin", "ms_pins", "microsteps", "pulse_width_us", "dir_setup_us"}
 _JOINT_KEYS = {"name", "axis", "driver", "step_pin", "dir_pin", "enable_pin", "ms_pins", "microsteps",
                "pins", "mode", "steps_per_rev", "gear_ratio", "steps_per_deg", "limits_deg", "invert"}
@@ -85,15 +85,21 @@ def load_config(path):
 
 def validate_config(raw, where="config"):
     """Validate a parsed config dict (see :func:`load_config`)."""
-    _check_keys(raw, {"robot", "a4988", "joints", "gripper"}, where)
+    _check_keys(raw, {"robot", "a4988", "joints", "gripper", "power"}, where)
     robot = raw.get("robot")
     if robot is None:
         raise ConfigError(f"{where}: missing [robot] table")
     _check_keys(robot, _ROBOT_KEYS, f"{where}: [robot]")
     model = robot.get("model")
-    if model not in MODELS:
-        raise ConfigError(f"{where}: [robot] model = {model!r}; allowed: {', '.join(MODELS)}")
-    out = {"name": str(robot.get("name", model)), "model": model}
+    drivable = [name for name, make in MODELS.items() if hasattr(make(), "motor_count")]
+    if model not in drivable:
+        raise ConfigError(f"{where}: [robot] model = {model!r}; allowed: {', '.join(drivable)} "
+                          "(the models labkit drives on motors)")
+    kin = MODELS[model]()
+    out = {"name": str(robot.get("name", model)), "model": model, "board": str(robot.get("board", "Raspberry Pi"))}
+    power = raw.get("power", {})
+    _check_keys(power, _POWER_KEYS, f"{where}: [power]")
+    out["power"] = {k: _number(v, f"{where}: power.{k}", True) for k, v in power.items()}
     out["step_rate_hz"] = _number(robot.get("step_rate_hz", 500), f"{where}: robot.step_rate_hz", True)
     out["max_rate_hz"] = _number(robot.get("max_rate_hz", 4000), f"{where}: robot.max_rate_hz", True)
     if out["step_rate_hz"] > out["max_rate_hz"]:
@@ -132,13 +138,15 @@ def validate_config(raw, where="config"):
         vals = [j[key] for j in out["joints"]]
         if len(set(vals)) != len(vals):
             raise ConfigError(f"{where}: joint {key}s must be unique; got {vals}")
-    want = 3 if model == "desktop_arm" else 2
+    want = kin.motor_count
     if len(out["joints"]) != want:
         raise ConfigError(f"{where}: model {model} has {want} motor joints; the config lists {len(out['joints'])}")
     if out["home_q"] is not None and len(out["home_q"]) != want:
         raise ConfigError(f"{where}: robot.home_deg needs {want} values; got {len(out['home_q'])}")
-    if out["home_p"] is not None and len(out["home_p"]) != (3 if model == "desktop_arm" else 2):
-        raise ConfigError(f"{where}: robot.home_mm needs {3 if model == 'desktop_arm' else 2} values")
+    axes = kin.task_axes
+    if out["home_p"] is not None and len(out["home_p"]) != len(axes):
+        raise ConfigError(f"{where}: robot.home_mm needs {len(axes)} values ({', '.join(axes)}) for model {model}; "
+                          f"got {len(out['home_p'])}")
 
     out["gripper"] = None
     if raw.get("gripper") is not None:

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from labkit.errors import ConfigError, HardwareError, InputError, JointLimitError
+from labkit.errors import ConfigError, HardwareError, InputError, JointLimitError, LabkitError, UnreachableError
 from labkit.hardware.actions import read_actions
 from labkit.hardware.clock import FakeClock, MonotonicClock
 from labkit.hardware.config import load_config
@@ -30,13 +30,9 @@ from labkit.hardware.motion import execute, plan_move
 from labkit.hardware.pins import PinBank, TimelineFactory, choose_backend, make_factory
 from labkit.hardware.safety import Safety, guard_signals, pin_kinds, signals_deferred, unguard_signals
 from labkit.hardware.stepper import Stepper
+from labkit.robots import robot_model
 
 __all__ = ["Robot", "load_robot"]
-
-
-def _model(name):
-    from labkit import robots
-    return robots.desktop_arm() if name == "desktop_arm" else robots.ParallelScara()
 
 
 def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
@@ -74,6 +70,8 @@ class Robot:
     Attributes
     ----------
     model : DesktopArm or ParallelScara
+        The kinematic model named by the config; the runtime drives it only through the motor
+        interface every drivable model has (:mod:`labkit.robots`), never by its name.
     joints : list of Stepper
     gripper : Electromagnet, ServoClaw or None
     clock, timeline, bank, safety
@@ -81,7 +79,7 @@ class Robot:
 
     def __init__(self, config, backend=None, clock=None, dry_run=False, factory=None):
         self.config, self.dry_run = config, bool(dry_run)
-        self.model = _model(config["model"])
+        self.model = robot_model(config["model"])
         if factory is None:
             backend = backend or choose_backend()[0]
         else:
@@ -173,17 +171,12 @@ class Robot:
 
     def full_q(self, q=None):
         """Joint vector of the kinematic model (the arm's passive joint 4 from [DesktopArm] eq 15)."""
-        q = self.q if q is None else np.asarray(q, float)
-        if self.config["model"] == "desktop_arm":
-            return np.array([q[0], q[1], q[2], np.pi / 2 - q[1] - q[2]])
-        return q
+        return self.model.joints_from_motors(self.q if q is None else np.asarray(q, float))
 
     @property
     def position(self):
         """Tool position from forward kinematics of the tracked joint angles, metres: (3,) or (2,)."""
-        if self.config["model"] == "desktop_arm":
-            return self.model.fkine(self.full_q())[:3, 3]
-        return self.model.fkine(self.q)
+        return self.model.tool_position(self.full_q())
 
     def estop_pressed(self):
         """True while the e-stop button (active low) is pressed; False without one."""
@@ -209,21 +202,25 @@ class Robot:
     # -- kinematics ----------------------------------------------------------
     def ik(self, x, y, z=None):
         """Motor joint angles (rad) for a tool position in metres (raises UnreachableError/JointLimitError)."""
-        if self.config["model"] == "desktop_arm":
-            if z is None:
-                raise InputError(f"{self.name}: move_to needs x, y and z (metres) for the 3-D arm")
-            return self.model.ikine_geometric([x, y, z])[:3]
-        if z is not None:
-            raise InputError(f"{self.name} is planar: give x and y (metres) only, got z = {z}")
-        return self.model.ikine([x, y])
+        axes = self.model.task_axes
+        p = [v for v in (x, y, z) if v is not None]
+        if len(p) != len(axes) or (z is None) != (len(axes) == 2):
+            raise InputError(f"{self.name}: a tool position is {', '.join(axes)} (metres); got "
+                             f"x = {x}, y = {y}, z = {z}" + (" (this robot is planar)" if len(axes) == 2 else ""))
+        try:
+            return self.model.motor_ikine(p)
+        except LabkitError as exc:
+            exc.args = (f"{self.name}: {exc.args[0]}; no step was sent",)
+            raise
 
     # -- planning and moving ---------------------------------------------------
-    def plan_joints(self, q, label="", rate_hz=None):
+    def plan_joints(self, q, label="", rate_hz=None, _solved=False):
         """Checked :class:`~labkit.hardware.motion.MovePlan` to joint angles ``q`` (rad); drives nothing."""
         q = np.asarray(q, float).reshape(-1)
         if q.shape != (len(self.joints),) or not np.isfinite(q).all():
             raise InputError(f"{self.name}: need {len(self.joints)} finite joint angles (rad); got {q.tolist()}")
-        self._check_model(q)
+        if not _solved:               # angles from motor_ikine passed the model's checks already
+            self._check_model(q)
         self._check_floor(q)
         deltas = []
         for i, (s, qi) in enumerate(zip(self.joints, q)):
@@ -235,47 +232,37 @@ class Robot:
         return self._plan(deltas, label, rate_hz)
 
     def _check_model(self, q):
-        """Refuse joint targets the mechanism cannot take (beyond each motor's own soft limits)."""
-        if self.config["model"] == "desktop_arm":
-            q4 = np.pi / 2 - q[1] - q[2]      # passive gripper link, [DesktopArm] eq 15
-            lo, hi = self.model.qlim[:, 3]
-            if not lo - 1e-9 <= q4 <= hi + 1e-9:
-                raise JointLimitError(f"{self.name}: shoulder + elbow = {math.degrees(q[1] + q[2]):.3f} deg puts the "
-                                      f"passive gripper link at {math.degrees(q4):.3f} deg, outside "
-                                      f"[{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg (Table 3); no step was sent",
-                                      joint=3, value=q4, qlim=(lo, hi))
-            return
-        from labkit.errors import UnreachableError
-        p = self.model.fkine(q)               # raises when the distal arms cannot close
-        phi, ok = self.model.ikine(p, errors="mask")
-        if not ok or not np.allclose(phi, q, atol=1e-6):
-            raise UnreachableError(f"{self.name}: motor angles {np.round(np.degrees(q), 3).tolist()} deg put the TCP at "
-                                   f"{np.round(p * 1000, 2).tolist()} mm, outside the workspace (collision margins or "
-                                   "the other assembly mode); no step was sent")
+        """Refuse motor angles the mechanism cannot take (beyond each motor's own soft limits):
+        the model's :meth:`check_motors` (the arm's passive joint 4, the SCARA's loop and margins)."""
+        try:
+            self.model.check_motors(q)
+        except LabkitError as exc:
+            exc.args = (f"{self.name}: motor angles {np.round(np.degrees(q), 3).tolist()} deg: {exc.args[0]}; "
+                        "no step was sent",)
+            raise
 
-    #: lowest tool height (m) of the desktop arm: the base plane z = 0 its base stands on
-    FLOOR_Z = 0.0
-    #: joint-space samples per move checked against the floor (moves are straight lines in joint space)
+    #: joint-space samples per move checked against the model's floor (moves are straight lines in joint space)
     FLOOR_SAMPLES = 33
 
     def _check_floor(self, q):
-        """Refuse a desktop-arm move whose target, or any point of its path, puts the tool below :attr:`FLOOR_Z`.
+        """Refuse a move whose target, or any point of its path, puts the tool below the model's ``floor_z``.
 
         A synchronised move steps all joints along one Bresenham line (:mod:`labkit.hardware.motion`), so they
         pass through ``q0 + s (q - q0)``, s in [0, 1]: the tool height is checked at :attr:`FLOOR_SAMPLES` s.
+        A model without a floor (``floor_z`` None: the planar SCARA) has nothing to check.
         """
-        if self.config["model"] != "desktop_arm":
+        floor = self.model.floor_z
+        if floor is None:
             return
-        from labkit.errors import UnreachableError
         q = np.asarray(q, float)
         path = self.q + np.linspace(0.0, 1.0, self.FLOOR_SAMPLES)[:, None] * (q - self.q)
-        z = self.model.fkine(np.column_stack([path, np.pi / 2 - path[:, 1] - path[:, 2]]))[:, 2, 3]
-        k = len(z) - 1 if z[-1] < self.FLOOR_Z - 1e-9 else int(np.argmin(z))
-        if z[k] < self.FLOOR_Z - 1e-9:
+        z = self.model.tool_position(self.model.joints_from_motors(path))[:, 2]
+        k = len(z) - 1 if z[-1] < floor - 1e-9 else int(np.argmin(z))
+        if z[k] < floor - 1e-9:
             where = ("put the tool at" if k == len(z) - 1 else
                      f"pass the tool (at {np.round(np.degrees(path[k]), 2).tolist()} deg on the way) through")
             raise UnreachableError(f"{self.name}: joint angles {np.round(np.degrees(q), 3).tolist()} deg {where} "
-                                   f"z = {z[k] * 1000:.1f} mm, below the base plane (z = {self.FLOOR_Z * 1000:g} mm); "
+                                   f"z = {z[k] * 1000:.1f} mm, below the base plane (z = {floor * 1000:g} mm); "
                                    "no step was sent")
 
     def _plan(self, deltas, label, rate_hz=None):
@@ -286,12 +273,12 @@ class Robot:
 
     def plan_to(self, x, y, z=None):
         """Checked plan to a tool position (metres): IK, then limits and the desktop arm's floor; drives nothing."""
-        if self.config["model"] == "desktop_arm" and z is not None and np.isfinite(z) and z < self.FLOOR_Z:
-            from labkit.errors import UnreachableError
+        floor = self.model.floor_z
+        if floor is not None and z is not None and np.isfinite(z) and z < floor:
             raise UnreachableError(f"{self.name}: target z = {z * 1000:.1f} mm is below the base plane (z = "
-                                   f"{self.FLOOR_Z * 1000:g} mm); allowed: z >= {self.FLOOR_Z * 1000:g} mm; "
-                                   "no step was sent")
-        return self.plan_joints(self.ik(x, y, z), label=f"to {np.round([v for v in (x, y, z) if v is not None], 4).tolist()} m")
+                                   f"{floor * 1000:g} mm); allowed: z >= {floor * 1000:g} mm; no step was sent")
+        return self.plan_joints(self.ik(x, y, z), _solved=True,
+                                label=f"to {np.round([v for v in (x, y, z) if v is not None], 4).tolist()} m")
 
     def run(self, plan, dry_run=None):
         """Execute a plan (or print it when dry-running). Returns the plan.
@@ -349,7 +336,7 @@ class Robot:
         g = self.config["gripper"]
         if x is None:
             return False
-        if self.config["model"] == "desktop_arm" and g["approach"]:
+        if len(self.model.task_axes) == 3 and g["approach"]:   # approach from above: a 3-D tool only
             z = self.position[2] if z is None else z
             self.move_to(x, y, z + g["approach"], dry_run)
             self.move_to(x, y, z, dry_run)

@@ -175,7 +175,7 @@ def _pi_label(cfg, wires, power_roles, flagged):
     by_phys = {}
     for w in wires:
         by_phys.setdefault(w.physical, w)
-    board = "Raspberry Pi 4B" if cfg["model"] == "desktop_arm" else "Raspberry Pi Zero 2W"
+    board = cfg["board"]
     rows = [f'<TR><TD COLSPAN="6" PORT="usb" BGCOLOR="#2e7d32"><FONT COLOR="white"><B>{board}</B>: 40-pin header J8, '
             'component side</FONT></TD></TR>',
             '<TR><TD COLSPAN="6">pin 1 = square pad; odd pins nearer the board centre</TD></TR>']
@@ -257,9 +257,13 @@ def wiring_graph(robot):
     from labkit.hardware.drivers import microstep_pins
     cfg, wires = wiring_plan(robot)
     warnings = boot_warnings((cfg, wires))
-    arm = cfg["model"] == "desktop_arm"
-    volts = 12 if arm else 5
-    supply = f"{volts} V / {5 if arm else 3} A"
+    power = cfg["power"]
+    missing = sorted({"motor_volts", "supply_amps", "fuse_amps"} - set(power))
+    if missing:
+        raise ConfigError(f"{cfg['path']}: the drawing needs the motor supply: add {', '.join(missing)} to [power] "
+                          "(volts and amps, positive numbers)")
+    volts = power["motor_volts"]
+    supply = f"{volts:g} V / {power['supply_amps']:g} A"
     a4988 = [j for j in cfg["joints"] if j["driver"] == "a4988"]
 
     # which side of the header each device sits on: where most of its pins are (the A4988 boards and their
@@ -335,7 +339,7 @@ def wiring_graph(robot):
     s = 5 * power_side
     node("psu", _board(f"MOTOR SUPPLY {supply}", (_ports(("plus", "+"), ("minus", "−")), []),
                        power_side < 0, "#ffcdd2"), s)
-    node("fuse", _box("a", f"<B>FUSE</B> {'3 A' if arm else '2 A'} slow-blow<BR/>in the + line, at the supply",
+    node("fuse", _box("a", f"<B>FUSE</B> {power['fuse_amps']:g} A slow-blow<BR/>in the + line, at the supply",
                       "#fff59d"), s - power_side)
     board("estop", "<FONT COLOR='white'>HARDWARE E-STOP<BR/>latching mushroom switch, 1 NC + 1 NO</FONT>",
           [("ncout", "NC out: breaks the motor supply"), ("no", "NO: tells the Pi (polled input)")],
@@ -376,7 +380,7 @@ def wiring_graph(robot):
             edge(f"{d}:1B", f"{m}:A", "#2e7d32", "1B")
             edge(f"{d}:2A", f"{m}:B", "#6d4c41", "2A")
             edge(f"{d}:2B", f"{m}:B", "#6d4c41", "2B")
-            edge("estop:ncout", f"{d}:VMOT", "#c62828", f"+{volts} V")
+            edge("estop:ncout", f"{d}:VMOT", "#c62828", f"+{volts:g} V")
             edge(f"{d}:GNDP", "star:g", "black")
             if shared:
                 for w in shared:
@@ -395,7 +399,7 @@ def wiring_graph(robot):
         node(m, _board(f"28BYJ-48 5 V · {j['name']}<BR/>{j['mode']}-step, gear {j['gear_ratio']:g}:1",
                        (_ports(("P", "5-wire plug")), []), sd < 0, "#f5f5f5"), 3 * sd)
         edge(f"{d}:MOT", f"{m}:P", "#6d4c41", "keyed plug")
-        edge("estop:ncout", f"{d}:PLUS", "#c62828", f"+{volts} V")
+        edge("estop:ncout", f"{d}:PLUS", "#c62828", f"+{volts:g} V")
         edge(f"{d}:MINUS", "star:g", "black")
     gr = cfg["gripper"]
     if gr is not None and gr["type"] == "magnet":
@@ -403,7 +407,7 @@ def wiring_graph(robot):
         near, far = [("SIG", "SIG (high = on)")], []
         (far if sd == power_side else near).extend([("VCC", "VCC"), ("GND", "GND")])
         board("magnet", "electromagnet module (SEN-MAG25N)", near, far, sd, "#fce4ec")
-        edge("estop:ncout", "magnet:VCC", "#c62828", f"+{volts} V")
+        edge("estop:ncout", "magnet:VCC", "#c62828", f"+{volts:g} V")
         edge("magnet:GND", "star:g", "black")
     elif gr is not None:
         sd = side["servo"]

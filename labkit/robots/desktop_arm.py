@@ -24,7 +24,7 @@ The text names the second link length "b2 = 160 mm"; it is a2.
 
 import numpy as np
 
-from labkit.errors import InputError
+from labkit.errors import InputError, JointLimitError
 from labkit.kinematics import Chain, RevoluteDH
 from labkit.kinematics._checks import as_points
 from labkit.robots._analytic import Failures, limit_error, reach_error
@@ -120,6 +120,46 @@ class DesktopArm(Chain):
             bad = (q[:, j] < qlim[0, j] - 1e-12) | (q[:, j] > qlim[1, j] + 1e-12)
             fails.add(bad, lambda i, j=j: limit_error(self.name, j, q[i, j], qlim[0, j], qlim[1, j]))
         return fails.finish(q, single, errors)
+
+    # -- what the robot runtime (labkit.hardware.Robot) needs ---------------------
+    #: three motors drive joints 1-3; joint 4, the gripper link, is passive (kept level by eq 15)
+    motor_count = 3
+    task_axes = ("x", "y", "z")
+    #: the base plane the arm stands on: the tool never goes below it (m)
+    floor_z = 0.0
+
+    def joints_from_motors(self, qm):
+        """Model joints (..., 4) from motor angles (..., 3): the passive joint 4 is pi/2 - q2 - q3 (eq 15)."""
+        qm = np.asarray(qm, dtype=float)
+        return np.concatenate([qm, (np.pi / 2 - qm[..., 1] - qm[..., 2])[..., None]], axis=-1)
+
+    def motors_from_joints(self, q):
+        """Motor angles (..., 3) from model joints (..., 4): joints 1-3."""
+        return np.asarray(q, dtype=float)[..., :3]
+
+    def tool_position(self, q):
+        """Gripper centre (..., 3) m for joint angles (..., 4): the translation of :meth:`fkine`."""
+        return self.fkine(q)[..., :3, 3]
+
+    def motor_ikine(self, p):
+        """Motor angles (3,) rad for a gripper position (x, y, z) m: eqs 8-15 (:meth:`ikine_geometric`),
+        raising :class:`~labkit.errors.UnreachableError` or :class:`~labkit.errors.JointLimitError`."""
+        return self.ikine_geometric(p)[:3]
+
+    def check_motors(self, qm):
+        """Refuse motor angles (3,) rad whose passive joint 4 (eq 15) leaves Table 3's range; return the joints (4,).
+
+        Each motor's own range is the runtime's soft limit; what only the model knows is that
+        shoulder + elbow fix the gripper link's angle.
+        """
+        q = self.joints_from_motors(np.asarray(qm, dtype=float).reshape(3))
+        lo, hi = self.qlim[:, 3]
+        if not lo - 1e-9 <= q[3] <= hi + 1e-9:
+            raise JointLimitError(f"shoulder + elbow = {np.degrees(q[1] + q[2]):.3f} deg puts the passive gripper "
+                                  f"link at {np.degrees(q[3]):.3f} deg, outside [{np.degrees(lo):.1f}, "
+                                  f"{np.degrees(hi):.1f}] deg (Table 3)", joint=3, value=float(q[3]),
+                                  qlim=(float(lo), float(hi)))
+        return q
 
     def sample_workspace(self, n, seed=None, return_q=False):
         """``n`` random gripper positions (n, 3) the arm reaches with the gripper link horizontal.

@@ -9,7 +9,8 @@ metres, angles in radians, positions ``(..., 2)`` as (x, y).
 
 import numpy as np
 
-from labkit.errors import InputError, UnreachableError
+from labkit.errors import InputError, JointLimitError, UnreachableError
+from labkit.kinematics.ik import IKResult
 from labkit.robots._analytic import Failures, limit_error, reach_error
 
 __all__ = ["ParallelScara"]
@@ -67,14 +68,22 @@ class ParallelScara:
         self.min_y = float(min_y)
         self.name = "parallel SCARA"
         self.n = 2
+        #: all-zero motor angles, as every labkit robot has (outside the motor ranges: both arms along +x)
+        self.qz = np.zeros(2)
 
     def __repr__(self):
         return f"ParallelScara(l1={self.l1}, l2={self.l2}, e={self.e})"
 
     @property
-    def home(self):
-        """The paper's initial TCP position (x = 0, y = 29.3 mm), metres."""
+    def home_p(self):
+        """The paper's initial TCP position (x = 0, y = 29.3 mm), metres; :attr:`qr` are its motor angles."""
         return np.array([0.0, 0.0293])
+
+    @property
+    def qr(self):
+        """The ready pose: motor angles (2,) rad of :attr:`home_p`, eq 1's branch, no workspace check
+        (NaN where a model with other lengths cannot reach the paper's home)."""
+        return self.ikine_geometric(self.home_p, errors="mask", check_workspace=False)[0]
 
     # -- inverse kinematics ------------------------------------------------
     def _ik_raw(self, P, branch):
@@ -90,8 +99,66 @@ class ParallelScara:
         phi_L = np.arctan2(y, x + e) + sign * np.arccos(np.clip(cL, -1, 1))
         return np.stack([phi_L, phi_R], axis=-1), rL, rR
 
-    def ikine(self, p, branch="out", errors="raise", check_workspace=True):
-        """Motor angles (phi_L, phi_R) that put the TCP at ``p`` ([ParallelScara] eq 1).
+    def ikine(self, p, branch="out", tol=1e-9):
+        """Motor angles for TCP position(s) ``p`` as an :class:`~labkit.kinematics.IKResult`, as every labkit robot.
+
+        The closed form of eq 1 (:meth:`ikine_geometric`) solves each target; ``success`` is then
+        verified, never assumed: FK of the answer lands within ``tol`` metres of the target, and the
+        angles pass :meth:`check_motors` (motor ranges, collision margins, working mode).
+
+        Parameters
+        ----------
+        p : array_like, shape (2,) or (N, 2)
+            TCP position(s) (x, y), metres.
+        branch : {"out", "in"}
+            Assembly branch, as in :meth:`ikine_geometric`.
+        tol : float
+            Largest accepted distance between FK of the answer and the target, metres.
+
+        Returns
+        -------
+        IKResult
+            ``q`` (2,) or (N, 2) rad (NaN where a target failed), ``success``, ``residual`` (m),
+            ``reason`` ("converged" or why the target failed); ``iterations`` 0 and ``searches`` 1
+            (closed form).
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> res = sc.ikine([[0.0, 0.10], [0.0, 0.5]])
+        >>> res.success.tolist()
+        [True, False]
+        >>> print(res.reason[1][:40])
+        parallel SCARA: target [0.0, 0.5] m is o
+        """
+        P = _xy(p, "p")
+        single = P.ndim == 1
+        Pf = P.reshape(-1, 2)
+        if Pf.ndim != 2 or P.ndim > 2:
+            raise InputError(f"p must have shape (2,) or (N, 2); got shape {P.shape}")
+        q, ok = self.ikine_geometric(Pf, branch=branch, errors="mask")
+        reason = np.array(["converged"] * len(Pf), dtype=object)
+        residual = np.full(len(Pf), np.inf)
+        for i in np.nonzero(~ok)[0]:
+            try:
+                self.ikine_geometric(Pf[i], branch=branch)
+            except (UnreachableError, JointLimitError) as exc:
+                reason[i] = str(exc)
+        for i in np.nonzero(ok)[0]:       # verify: FK of the answer, and the motor checks
+            try:
+                self.check_motors(q[i])
+                residual[i] = float(np.linalg.norm(self.fkine(q[i]) - Pf[i]))
+                if residual[i] > tol:
+                    ok[i], reason[i] = False, f"FK of the answer misses the target by {residual[i]:.3g} m"
+            except (UnreachableError, JointLimitError) as exc:
+                ok[i], reason[i] = False, str(exc)
+        if single:
+            return IKResult(q[0], bool(ok[0]), 0, 1, float(residual[0]), str(reason[0]))
+        return IKResult(q, ok, np.zeros(len(Pf), int), np.ones(len(Pf), int), residual, reason.astype(str))
+
+    def ikine_geometric(self, p, branch="out", errors="raise", check_workspace=True):
+        """Motor angles (phi_L, phi_R) that put the TCP at ``p`` ([ParallelScara] eq 1), closed form.
 
         Parameters
         ----------
@@ -228,7 +295,7 @@ class ParallelScara:
     def in_workspace(self, p, branch="out"):
         """Boolean ``(...)``: reachable, inside both motor ranges, clear of every collision margin,
         in front of the motor axes and in the paper's working mode."""
-        _, ok = self.ikine(p, branch=branch, errors="mask")
+        _, ok = self.ikine_geometric(p, branch=branch, errors="mask")
         return ok
 
     def workspace_map(self, xlim=(-0.2, 0.2), ylim=(-0.05, 0.2), resolution=0.002, branch="out"):
@@ -259,8 +326,9 @@ class ParallelScara:
             out = np.concatenate([out, hit])
         return out[:n]
 
-    def jacobian(self, phi):
-        """d(TCP)/d(phi), shape (..., 2, 2), by implicit differentiation of the loop closure."""
+    def jacob0(self, phi):
+        """d(TCP x, y)/d(phi_L, phi_R) in the base frame, shape (..., 2, 2), by implicit differentiation
+        of the loop closure (the name every labkit robot and the Robotics Toolbox use)."""
         AL, AR = self.elbows(phi)
         P = self.fkine(phi)
         phi = np.asarray(phi, dtype=float)
@@ -274,10 +342,55 @@ class ParallelScara:
         B[..., 1, 1] = np.einsum("...i,...i->...", uR, dAR)
         return np.linalg.solve(A, B)
 
-    def jacob0(self, phi):
-        """The Jacobian by the name every labkit robot (and the Robotics Toolbox) uses: :meth:`jacobian`,
-        d(TCP x, y)/d(phi_L, phi_R) in the base frame, shape (..., 2, 2)."""
-        return self.jacobian(phi)
+    # -- what the robot runtime (labkit.hardware.Robot) needs ---------------------
+    #: the motors the runtime drives (both joints are motors) and the tool coordinates it moves in
+    motor_count = 2
+    task_axes = ("x", "y")
+    #: no floor to keep the tool above: the TCP moves in the table plane
+    floor_z = None
+
+    def joints_from_motors(self, qm):
+        """Model joint angles (..., 2) from motor angles (..., 2): the same (both joints are driven)."""
+        return np.asarray(qm, dtype=float)
+
+    def motors_from_joints(self, q):
+        """Motor angles (..., 2) from model joint angles (..., 2): the same."""
+        return np.asarray(q, dtype=float)
+
+    def tool_position(self, q):
+        """TCP position (..., 2) m for joint angles (..., 2): :meth:`fkine`."""
+        return self.fkine(q)
+
+    def motor_ikine(self, p):
+        """Motor angles (2,) rad for a TCP position (x, y) m: eq 1 with every workspace check; raises
+        :class:`~labkit.errors.UnreachableError` or :class:`~labkit.errors.JointLimitError` naming why."""
+        return self.ikine_geometric(p)
+
+    def check_motors(self, qm):
+        """Refuse motor angles (2,) rad the mechanism cannot take; return the model joints (2,).
+
+        Checked from the angles themselves, without solving IK again: both motor ranges, the
+        distal arms closing (FK), the collision margins, the TCP in front of the motor axes and in
+        the paper's working mode -- the same conditions :meth:`ikine_geometric` checks a target by.
+        """
+        q = np.asarray(qm, dtype=float).reshape(2)
+        for j in range(2):
+            if not self.qlim[0, j] - 1e-9 <= q[j] <= self.qlim[1, j] + 1e-9:
+                raise limit_error(self.name, j, q[j], self.qlim[0, j], self.qlim[1, j], unit="rad")
+        p = self.fkine(q)                                    # raises when the distal arms cannot close
+        ang = self.arm_angles(q, p)
+        for key, limit, what in (("distal", self.min_distal_angle, "the distal arms would collide"),
+                                 ("elbow_L", self.min_elbow_angle, "left arms would collide at the elbow"),
+                                 ("elbow_R", self.min_elbow_angle, "right arms would collide at the elbow")):
+            if ang[key] < limit - 1e-9:
+                raise _margin_error(self.name, p, what, float(ang[key]), limit)
+        if p[1] <= self.min_y:
+            raise _margin_error(self.name, p, f"the TCP would be behind the motor axes (y <= {self.min_y} m: "
+                                "the body)", 0, 0)
+        if self._tcp_side(q, p) <= 0:
+            raise _margin_error(self.name, p, "the TCP would be on the base side of the elbows (other "
+                                "working mode)", 0, 0)
+        return q
 
 
 def _margin_error(robot, p, what, value, limit):
