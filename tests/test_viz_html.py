@@ -63,6 +63,13 @@ def test_network_references_catches_fetches(bad):
     assert network_references(f"<html><body>{bad}</body></html>")
 
 
+@pytest.mark.parametrize("fine", ['<img src="data:image/png;base64,iVBORw0KGgo=">', "<img src='data:image/png;base64,AA'>",
+                                  '<img src=data:image/gif;base64,R0lG>', '<a href="#top"></a><link href="#x">'])
+def test_network_references_lets_inline_data_through(fine):
+    """A quoted data: URL loads nothing (it was once reported as a fetch: the quote matched before the check)."""
+    assert network_references(f"<html><body>{fine}</body></html>") == []
+
+
 def test_animation_page_has_play_controls(tmp_path):
     arm = desktop_arm()
     v = Viewer(live=False).animate(arm, arm.random_q(10, seed=0), dt=0.1, loop=True)

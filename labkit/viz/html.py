@@ -10,6 +10,7 @@ slider.
 """
 
 import base64
+import gzip
 import html as _html
 import importlib.util
 import json
@@ -17,6 +18,7 @@ import os
 import re
 
 from labkit.errors import LabkitError
+from labkit.viz._lower import lower_commands, pack
 
 __all__ = ["scene_html", "viewer_js_path", "network_references"]
 
@@ -76,8 +78,6 @@ _BAR_JS = """
 
 
 def _commands_b64(commands):
-    from labkit.viz._lower import lower_commands, pack
-
     return [base64.b64encode(pack(d)).decode("ascii") for c in commands for d in lower_commands(c)]
 
 
@@ -86,8 +86,6 @@ _GZ_CACHE = {}
 
 def _viewer_js_gz_b64():
     """meshcat's viewer bundle gzipped and base64-encoded (~0.3 MB instead of 0.85 MB), cached."""
-    import gzip
-
     path = viewer_js_path()
     key = (path, os.path.getmtime(path))
     if key not in _GZ_CACHE:
@@ -112,6 +110,30 @@ def scene_html(recording, title="labkit viewer", controls=True, compress=False):
         Inline the viewer bundle gzipped (unpacked by the browser's ``DecompressionStream``:
         Chrome 80, Firefox 113, Safari 16.4 and later), for views embedded in notebooks, where
         every view carries its own copy. Pages written to disk keep the plain bundle.
+
+    Returns
+    -------
+    str
+        The page: meshcat's viewer bundle and the scene inlined (about 0.9 MB,
+        0.35 MB compressed), no network reference.
+
+    Raises
+    ------
+    LabkitError
+        If meshcat (extra ``viz``), whose bundled viewer JavaScript the page inlines, is not installed.
+
+    Examples
+    --------
+    >>> from labkit.viz import RecordingBackend, network_references, scene_html, shapes
+    >>> rec = RecordingBackend()
+    >>> rec.set_object("/labkit/ball", shapes.sphere(0.02), shapes.material("target"))
+    >>> page = scene_html(rec, title="one ball")
+    >>> page.startswith("<!DOCTYPE html>"), "<title>one ball</title>" in page
+    (True, True)
+    >>> network_references(page)                 # opens offline
+    []
+    >>> with open("ball.html", "w", encoding="utf-8") as f:
+    ...     _ = f.write(page)
     """
     cmds = _commands_b64(recording.state_commands())
     duration = max((float(t[-1]) for t, _ in recording.tracks.values()), default=0.0)
@@ -160,7 +182,7 @@ function labkit_start() {{
 
 # what would make a browser fetch something: an attribute or CSS url pointing off the page
 _FETCH_PATTERNS = [
-    re.compile(r"""<(script|img|iframe|link|source|video|audio|embed)\b[^>]*\b(src|href)\s*=\s*["']?(?!data:|#)""",
+    re.compile(r"""<(script|img|iframe|link|source|video|audio|embed)\b[^>]*\b(src|href)\s*=\s*(?!["']?(?:data:|#))["']?""",
                re.I),
     re.compile(r"""url\(\s*["']?\s*(https?:)?//""", re.I),
     re.compile(r"""@import\b""", re.I),
@@ -178,6 +200,26 @@ def network_references(page):
     ``@import``, dynamic ``import("http...")``; (b) every ``http://`` or
     ``https://`` literal anywhere, including inside the inlined viewer bundle,
     except XML namespace names (which browsers never fetch).
+
+    Parameters
+    ----------
+    page : str
+        The HTML text.
+
+    Returns
+    -------
+    list of str
+        Each offending fragment as found, in the order of the checks above.
+
+    Examples
+    --------
+    >>> from labkit.viz import network_references
+    >>> network_references('<img src="https://example.org/logo.png">')
+    ['<img src="', 'https://example.org/logo.png']
+    >>> network_references('<svg xmlns="http://www.w3.org/2000/svg"></svg>')   # a namespace name
+    []
+    >>> network_references('<img src="data:image/png;base64,AAAA">')   # inline data loads nothing
+    []
     """
     found = []
     for pat in _FETCH_PATTERNS:
