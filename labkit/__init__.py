@@ -3,10 +3,50 @@
 ``import labkit`` is light on purpose (numpy and the standard library; scipy
 is imported where it is used): the robot runtime must fit a Raspberry Pi Zero
 2W. Subpackages load what they need when they are imported.
+
+The floors, bottom up (:data:`IMPORT_RULES` is the rule, ``tests/test_architecture.py``
+holds every module to it and finds no import circle):
+
+==========  ==========================================================================
+floor       packages (each may import the floors below it, and only those named)
+==========  ==========================================================================
+base        ``errors``, ``_checks`` (one validation module), ``bibliography``, ``action_xml``
+            (the robots' XML action-file format: the runtime runs it, the skill library writes it)
+model       ``kinematics``; ``robots`` (the three robots, one interface)
+domain      ``motion``, ``vision``, ``learn`` (uses ``vision``'s renderer), ``skills``
+runtime     ``hardware`` (drives a ``robots`` model on pins; its CAD reads the camera model)
+view        ``viz`` (draws ``robots``; its pendant drives a ``hardware`` robot)
+scenarios   ``cells``: the sorting cell, pick-and-place, visual servoing, teaching
+apps        ``demo``, ``cli``; ``grading`` stands apart (it imports ``errors`` only)
+==========  ==========================================================================
 """
 
 from labkit import errors, kinematics, robots
 
 __version__ = "0.1.0"
 
-__all__ = ["errors", "kinematics", "robots", "__version__"]
+__all__ = ["errors", "kinematics", "robots", "__version__", "IMPORT_RULES"]
+
+_BASE = {"errors", "_checks", "bibliography", "action_xml"}
+_MODEL = _BASE | {"kinematics", "robots"}
+#: which of labkit's packages (and top-level modules) each one may import; ``labkit`` itself
+#: (its ``__version__``) anyone may
+IMPORT_RULES = {
+    "errors": set(),
+    "_checks": {"errors"},
+    "bibliography": {"errors"},
+    "action_xml": {"errors"},
+    "kinematics": _BASE,
+    "robots": _BASE | {"kinematics"},
+    "motion": _MODEL,
+    "vision": _MODEL,
+    "learn": _MODEL | {"vision"},
+    "skills": _MODEL,
+    "hardware": _MODEL | {"vision"},
+    "viz": _MODEL | {"hardware"},
+    "cells": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz"},
+    "grading": {"errors"},
+    "demo": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz", "cells"},
+    "cli": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz", "cells", "grading", "demo"},
+    "__main__": {"cli"},
+}

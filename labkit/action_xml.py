@@ -48,12 +48,35 @@ def read_actions(path):
     Items are ``("move", [(axis, signed_steps), ...], sync)``,
     ``("gripper", "grip" | "ungrip")`` and ``("wait", seconds)``.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The action file (XML, schema version 1, at most 1 MB).
+
+    Returns
+    -------
+    groups : dict of str to list of tuple
+        Group name -> its items in document order; ``signed_steps`` are driver
+        (micro)steps, negative for ``dir="0"``; ``sync`` is a bool; wait
+        ``seconds`` a float.
+
     Raises
     ------
     ConfigError
-        For a DTD/entity/external reference (XML bomb, XXE), malformed XML, an
-        unknown element or attribute value, or steps outside 0..10240; the
-        message names the file and the group.
+        For a missing file, a DTD/entity/external reference (XML bomb, XXE),
+        malformed XML, an unknown element or attribute value, or steps outside
+        0..10240; the message names the file and the group.
+
+    Examples
+    --------
+    >>> from labkit.hardware import read_actions, write_actions
+    >>> groups = {"ACT_G0": [("move", [("x", 1024), ("y", -512)], True),
+    ...                      ("gripper", "grip"), ("wait", 0.5)]}
+    >>> write_actions("pick.xml", groups, robot="desktop_arm")
+    >>> read_actions("pick.xml")
+    {'ACT_G0': [('move', [('x', 1024), ('y', -512)], True), ('gripper', 'grip'), ('wait', 0.5)]}
+    >>> read_actions("pick.xml") == groups       # a lossless round trip
+    True
     """
     return read_actions_tree(path)[0]
 
@@ -62,6 +85,23 @@ def read_actions_tree(path):
     """:func:`read_actions` plus the parsed root element, for readers of extra attributes.
 
     Returns ``(groups, root)``; the file is checked and parsed once.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The action file.
+
+    Returns
+    -------
+    groups : dict
+        As :func:`read_actions` returns.
+    root : xml.etree.ElementTree.Element
+        The ``<actions>`` element.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`read_actions`.
     """
     path = os.fspath(path)
     try:
@@ -133,7 +173,33 @@ def _item(el, where):
 
 
 def write_actions(path, groups, robot=""):
-    """Write ``{name: items}`` (as returned by :func:`read_actions`) to an action file."""
+    """Write ``{name: items}`` (as returned by :func:`read_actions`) to an action file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        File to write (UTF-8 XML with declaration; overwritten if it exists).
+    groups : dict of str to list of tuple
+        Group name -> items: ``("move", [(axis, signed_steps), ...][, sync])``,
+        ``("gripper", "grip" | "ungrip")`` or ``("wait", seconds)``. A negative
+        step count is written as ``dir="0"``; ``sync=False`` as ``sync="false"``.
+    robot : str, optional
+        Robot config name stored in the root's ``robot`` attribute.
+
+    Examples
+    --------
+    >>> from labkit.hardware import write_actions
+    >>> write_actions("wave.xml", {"ACT_G0": [("move", [("z", -300)], False)]}, robot="desktop_arm")
+    >>> print(open("wave.xml").read())  # doctest: +NORMALIZE_WHITESPACE
+    <?xml version='1.0' encoding='utf-8'?>
+    <actions robot="desktop_arm" version="1">
+      <group name="ACT_G0">
+        <action sync="false">
+          <motor axis="z" dir="0" steps="300" />
+        </action>
+      </group>
+    </actions>
+    """
     root = ET.Element("actions", robot=robot, version="1")
     for name, items in groups.items():
         g = ET.SubElement(root, "group", name=name)

@@ -84,7 +84,7 @@ def test_waypoints_play_and_save_action_group(tmp_path):
 
 def test_pendant_drives_the_mock_robot_and_saves_its_xml_action_file(tmp_path):
     from labkit.hardware import load_robot
-    from labkit.hardware.actions import read_actions
+    from labkit.action_xml import read_actions
     from labkit.robots import desktop_arm
     from labkit.viz import TeachPendant, hardware_driver
 

@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from labkit.errors import ConfigError, HardwareError, InputError, JointLimitError, LabkitError, UnreachableError
-from labkit.hardware.actions import read_actions
+from labkit.action_xml import read_actions
 from labkit.hardware.clock import FakeClock, MonotonicClock
 from labkit.hardware.config import load_config
 from labkit.hardware.configs import is_robot_name, robot_config

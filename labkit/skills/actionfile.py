@@ -4,7 +4,7 @@
 direction and step parameters of the X, Y and Z motors", which the runtime
 "reads in sequence and executes in sequence"; the speech module reads its
 keywords from the same action file (§4.2). labkit's skills library is one
-such file in the **hardware runner's format** (:mod:`labkit.hardware.actions`,
+such file in the **hardware runner's format** (:mod:`labkit.action_xml`,
 run by :meth:`labkit.hardware.Robot.run_actions`), with a few attributes
 that the runner ignores and this module reads::
 
@@ -32,7 +32,7 @@ that the runner ignores and this module reads::
   limits that held for each one (the runner still checks every group whole
   before moving).
 * Parsing goes through defusedxml with DTDs, entities and external
-  references forbidden (:func:`labkit.hardware.actions.read_actions`): XML
+  references forbidden (:func:`labkit.action_xml.read_actions`): XML
   bombs and external entities are refused with a :class:`ConfigError`.
 * :func:`save_library` then :func:`load_library` gives back an equal
   :class:`SkillLibrary` (lossless round trip).
@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 
 from labkit.errors import ConfigError, InputError
-from labkit.hardware.actions import MAX_STEPS, read_actions_tree
+from labkit.action_xml import MAX_STEPS, read_actions_tree
 from labkit.skills.keywords import all_phrases
 from labkit.skills.library import PRIMITIVES, TASKS, check_sequence
 
@@ -56,7 +56,24 @@ DEFAULT_FILE = "desktop_arm_skills.xml"
 
 
 def primitive_group_name(number):
-    """The group name of primitive ``number`` in an action file: ``P01`` ... ``P10``."""
+    """The group name of primitive ``number`` in an action file: ``P01`` ... ``P10``.
+
+    Parameters
+    ----------
+    number : int
+        Table 4 number of the primitive.
+
+    Returns
+    -------
+    str
+        ``"P"`` and the number in two digits.
+
+    Examples
+    --------
+    >>> from labkit.skills import primitive_group_name
+    >>> primitive_group_name(3), primitive_group_name(10)
+    ('P03', 'P10')
+    """
     return f"P{int(number):02d}"
 
 
@@ -66,6 +83,29 @@ class PrimitiveMotion:
 
     ``items`` are ``("move", ((axis, signed_steps), ...), sync)``,
     ``("gripper", "grip" | "ungrip")`` and ``("wait", seconds)``.
+
+    Parameters
+    ----------
+    number : int
+        Table 4 number, 1-10.
+    title : str
+        Human-readable name (the group's ``title`` attribute).
+    keywords : tuple of str
+        Phrases that name the primitive in speech (the group's ``keywords``
+        attribute, ``|``-separated in the file).
+    items : tuple
+        The motion, in the hardware runner's item form above; steps are signed motor
+        (micro)steps, seconds are seconds.
+
+    Examples
+    --------
+    >>> from labkit.skills import PrimitiveMotion
+    >>> stir = PrimitiveMotion(3, "stir", ("stir",), (
+    ...     ("move", (("y", 512), ("z", 512)), True),
+    ...     ("wait", 0.5),
+    ...     ("move", (("y", -512), ("z", -512)), True)))
+    >>> stir.net_steps()   # comes back to where it started
+    {'y': 0, 'z': 0}
     """
 
     number: int
@@ -74,7 +114,22 @@ class PrimitiveMotion:
     items: tuple
 
     def net_steps(self):
-        """Net signed steps per axis over the whole primitive (dict axis -> steps)."""
+        """Net signed steps per axis over the whole primitive (dict axis -> steps).
+
+        Returns
+        -------
+        dict of str to int
+            Axis name -> sum of its signed steps over every move; all zero for a
+            primitive that returns to its start pose.
+
+        Examples
+        --------
+        Every default primitive starts and ends at the home pose:
+
+        >>> from labkit.skills import default_library
+        >>> default_library().primitives[1].net_steps()
+        {'x': 0, 'y': 0, 'z': 0}
+        """
         net = {}
         for it in self.items:
             if it[0] == "move":
@@ -85,7 +140,30 @@ class PrimitiveMotion:
 
 @dataclass
 class SkillLibrary:
-    """Primitives with their motions and the action groups built from them."""
+    """Primitives with their motions and the action groups built from them.
+
+    Parameters
+    ----------
+    primitives : dict of int to PrimitiveMotion
+        Table 4 number -> the primitive with its motion.
+    tasks : dict of str to tuple of int
+        Action-group name -> its primitive sequence (Table 5).
+    robot : str, optional
+        The robot the steps are for (the file's ``robot`` attribute).
+    task_titles : dict of str to str, optional
+        Action-group name -> human-readable title.
+
+    Examples
+    --------
+    >>> from labkit.skills import default_library
+    >>> lib = default_library()
+    >>> lib.robot, lib.tasks["task1"], lib.task_titles["task1"]
+    ('desktop_arm', (1, 4, 2, 9), 'Task 1')
+    >>> lib.primitives[2].title
+    'shake test tube'
+    >>> lib.primitives[2].items   # one unsynchronised move of the base, side to side
+    (('move', (('x', 461), ('x', -922), ('x', 922), ('x', -922), ('x', 461)), False),)
+    """
 
     primitives: dict                      # number -> PrimitiveMotion
     tasks: dict                           # name -> tuple of primitive numbers
@@ -93,7 +171,33 @@ class SkillLibrary:
     task_titles: dict = field(default_factory=dict)
 
     def group_items(self, name):
-        """Runner items of a task (its primitives' items, in order) or of a primitive group."""
+        """Runner items of a task (its primitives' items, in order) or of a primitive group.
+
+        Parameters
+        ----------
+        name : str
+            A task name (``"task1"``) or a primitive's group name (``"P01"``).
+
+        Returns
+        -------
+        list of tuple
+            The items, in the form of :class:`PrimitiveMotion`'s ``items``.
+
+        Raises
+        ------
+        InputError
+            If no task or primitive group has that name (the message lists the tasks).
+
+        Examples
+        --------
+        >>> from labkit.skills import default_library
+        >>> lib = default_library()
+        >>> lib.group_items("P01")[:2]   # take test tube: turn the base, open the gripper
+        [('move', (('x', 1842),), True), ('gripper', 'ungrip')]
+        >>> items = lib.group_items("task12")   # take (1), rinse (5), place (9)
+        >>> items == lib.group_items("P01") + lib.group_items("P05") + lib.group_items("P09")
+        True
+        """
         if name in self.tasks:
             return [it for p in self.tasks[name] for it in self.primitives[p].items]
         for p in self.primitives.values():
@@ -102,7 +206,30 @@ class SkillLibrary:
         raise InputError(f"no group {name!r} in the library; tasks: {', '.join(self.tasks)}")
 
     def sequence_items(self, primitives):
-        """Runner items for any primitive sequence (e.g. a recognised one)."""
+        """Runner items for any primitive sequence (e.g. a recognised one).
+
+        Parameters
+        ----------
+        primitives : sequence of int
+            Table 4 numbers, in the order to run them.
+
+        Returns
+        -------
+        list of tuple
+            The primitives' items concatenated.
+
+        Raises
+        ------
+        InputError
+            If an entry is not a primitive number, or a primitive has no motion in this library.
+
+        Examples
+        --------
+        >>> from labkit.skills import default_library
+        >>> lib = default_library()
+        >>> lib.sequence_items([1, 4, 2, 9]) == lib.group_items("task1")
+        True
+        """
         seq = check_sequence(primitives)
         missing = [p for p in seq if p not in self.primitives]
         if missing:
@@ -110,13 +237,42 @@ class SkillLibrary:
         return [it for p in seq for it in self.primitives[p].items]
 
     def groups(self):
-        """``{group name: items}`` for every primitive and task (what the runner reads)."""
+        """``{group name: items}`` for every primitive and task (what the runner reads).
+
+        Returns
+        -------
+        dict of str to list
+            ``"P01"`` ... ``"P10"`` then every task, each with its runner items.
+
+        Examples
+        --------
+        >>> from labkit.skills import default_library
+        >>> groups = default_library().groups()
+        >>> len(groups), list(groups)[:3], list(groups)[-1]
+        (22, ['P01', 'P02', 'P03'], 'task12')
+        """
         out = {primitive_group_name(n): list(p.items) for n, p in sorted(self.primitives.items())}
         out.update({name: self.group_items(name) for name in self.tasks})
         return out
 
     def keywords(self):
-        """``{primitive: keyword phrases}`` read from the action file ([DesktopArm] §4.2)."""
+        """``{primitive: keyword phrases}`` read from the action file ([DesktopArm] §4.2).
+
+        Returns
+        -------
+        dict of int to tuple of str
+            Table 4 number -> its keyword phrases (the form
+            :func:`~labkit.skills.extract_keywords` takes as ``phrases``).
+
+        Examples
+        --------
+        >>> from labkit.skills import default_library, keyword_sequence
+        >>> kw = default_library().keywords()
+        >>> kw[7]
+        ('grip the solid', 'clamp the solid', 'grip', 'pinch')
+        >>> keyword_sequence("now pinch it", phrases=kw)
+        [7]
+        """
         return {n: p.keywords for n, p in self.primitives.items()}
 
 
@@ -145,7 +301,52 @@ def _item_xml(parent, item):
 
 
 def save_library(lib, path):
-    """Write ``lib`` as an XML action file (see the module docstring). Returns the path."""
+    """Write ``lib`` as an XML action file (see the module docstring). Returns the path.
+
+    Parameters
+    ----------
+    lib : SkillLibrary
+        The library to write.
+    path : str or os.PathLike
+        Where to write it (overwritten if it exists).
+
+    Returns
+    -------
+    str
+        ``path``, as a string.
+
+    Raises
+    ------
+    InputError
+        For a keyword that is empty or holds ``|``, a move beyond the runner's step
+        limit, an unknown item kind, a gripper state other than ``"grip"``/``"ungrip"``
+        or a wait outside 0-60 s.
+
+    Examples
+    --------
+    >>> from labkit.skills import PrimitiveMotion, SkillLibrary, load_library, save_library
+    >>> stir = PrimitiveMotion(3, "stir", ("stir", "mix"), (
+    ...     ("move", (("y", 512), ("z", 512)), True), ("wait", 0.5),
+    ...     ("move", (("y", -512), ("z", -512)), True)))
+    >>> lib = SkillLibrary({3: stir}, {"stir2": (3, 3)})
+    >>> save_library(lib, "stir.xml")
+    'stir.xml'
+    >>> print(open("stir.xml").read())   # doctest: +ELLIPSIS
+    <?xml version='1.0' encoding='utf-8'?>
+    <actions robot="desktop_arm" version="1" library="labkit-skills">
+    ...
+      <group name="P03" primitive="3" title="stir" keywords="stir|mix">
+        <action>
+          <motor axis="y" dir="1" steps="512" />
+          <motor axis="z" dir="1" steps="512" />
+        </action>
+        <wait seconds="0.5" />
+    ...
+      <group name="stir2" primitives="3 3">
+    ...
+    >>> load_library("stir.xml") == lib   # lossless round trip
+    True
+    """
     root = ET.Element("actions", robot=lib.robot, version="1", library="labkit-skills")
     root.append(ET.Comment(" action primitives ([DesktopArm] Table 4): per-motor direction and steps "))
     for n, p in sorted(lib.primitives.items()):
@@ -180,13 +381,40 @@ def _norm(item):
 def load_library(path):
     """Read a skills action file into a :class:`SkillLibrary`.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An XML action file as :func:`save_library` writes it (see the module docstring).
+
+    Returns
+    -------
+    SkillLibrary
+        Its primitives (groups with ``primitive="N"``) and tasks (groups with
+        ``primitives="..."``).
+
     Raises
     ------
     ConfigError
         For an XML bomb, external entity or DTD (refused by defusedxml),
-        malformed XML, a bad item (see :mod:`labkit.hardware.actions`), a bad
+        malformed XML, a bad item (see :mod:`labkit.action_xml`), a bad
         ``primitive``/``primitives`` attribute, or a task whose items are not
         its primitives' items.
+
+    Examples
+    --------
+    >>> from labkit.skills import default_file, load_library
+    >>> lib = load_library(default_file())
+    >>> len(lib.primitives), len(lib.tasks), lib.tasks["task12"]
+    (10, 12, (1, 5, 9))
+
+    A file with a DTD (the way in for XML bombs and external entities) is refused:
+
+    >>> with open("bomb.xml", "w") as f:
+    ...     _ = f.write('<!DOCTYPE a [<!ENTITY x "xx">]><actions>&x;</actions>')
+    >>> load_library("bomb.xml")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ConfigError: bomb.xml: refused: DTDForbidden (...); action files may not contain a DTD, ...
     """
     path = os.fspath(path)
     groups, root = read_actions_tree(path)  # size limit, defusedxml, item validation; parsed once
@@ -274,7 +502,28 @@ def _default_items():
 
 
 def make_default_library():
-    """The default desktop-arm library, built in code (what ``data/desktop_arm_skills.xml`` holds)."""
+    """The default desktop-arm library, built in code (what ``data/desktop_arm_skills.xml`` holds).
+
+    Steps are the A4988's 1/16 microsteps of ``hardware/desktop_arm.toml`` (about 46.1
+    per degree on the base, 170.7 on shoulder and elbow); every primitive starts and
+    ends at the home pose. ``python -m labkit.skills.actionfile`` writes it to the
+    shipped file.
+
+    Returns
+    -------
+    SkillLibrary
+        The ten primitives of [DesktopArm] Table 4 with their motions and the twelve
+        tasks of Table 5.
+
+    Examples
+    --------
+    >>> from labkit.skills import default_library, make_default_library
+    >>> lib = make_default_library()
+    >>> lib == default_library()   # the shipped file is up to date
+    True
+    >>> all(set(p.net_steps().values()) == {0} for p in lib.primitives.values())
+    True
+    """
     items = _default_items()
     prims = {n: PrimitiveMotion(n, p.name, all_phrases(n), tuple(_norm(it) for it in items[n]))
              for n, p in PRIMITIVES.items()}
@@ -283,12 +532,42 @@ def make_default_library():
 
 
 def default_library():
-    """The shipped library file, loaded (``labkit/skills/data/desktop_arm_skills.xml``)."""
+    """The shipped library file, loaded (``labkit/skills/data/desktop_arm_skills.xml``).
+
+    Returns
+    -------
+    SkillLibrary
+        The desktop arm's ten primitives and twelve tasks, read from :func:`default_file`.
+
+    Examples
+    --------
+    >>> from labkit.skills import default_library
+    >>> lib = default_library()
+    >>> sorted(lib.primitives) == list(range(1, 11)), len(lib.tasks)
+    (True, 12)
+    >>> lib.primitives[4].title, lib.primitives[4].keywords[0]
+    ('liquid titration', 'titrate the liquid')
+    """
     return load_library(default_file())
 
 
 def default_file():
-    """Path of the shipped skills action file."""
+    """Path of the shipped skills action file.
+
+    Returns
+    -------
+    str
+        Absolute path of ``desktop_arm_skills.xml`` inside the installed package; the
+        hardware runner reads it as is (``robot.run_actions(path, group="task1")``).
+
+    Examples
+    --------
+    >>> import os
+    >>> from labkit.skills import default_file
+    >>> path = default_file()
+    >>> os.path.basename(path), os.path.exists(path)
+    ('desktop_arm_skills.xml', True)
+    """
     return str(resources.files("labkit.skills").joinpath("data", DEFAULT_FILE))
 
 

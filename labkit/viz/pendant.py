@@ -23,6 +23,10 @@ import json
 import numpy as np
 
 from labkit.errors import InputError, LabkitError
+from labkit.action_xml import write_actions
+from labkit.robots import DesktopArm, ParallelScara
+from labkit.viz.viewer import Viewer
+from labkit.viz.visuals import ScaraVisual
 
 __all__ = ["TeachPendant"]
 
@@ -33,6 +37,32 @@ def hardware_driver(hardware):
     The pendant works with the kinematic model's joint vector; the desktop arm's
     fourth joint is passive ([DesktopArm] eq 15), so only its three motors are sent.
     A move the hardware refuses (limits) raises and the pendant shows the message.
+
+    Parameters
+    ----------
+    hardware : Robot
+        From :func:`labkit.hardware.load_robot`.
+
+    Returns
+    -------
+    callable
+        ``drive(q)``: moves the motors to the first ``len(hardware.joints)``
+        entries of ``q`` (rad) with ``hardware.move_joints``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.hardware import load_robot
+    >>> from labkit.robots import desktop_arm
+    >>> from labkit.viz import TeachPendant, hardware_driver
+    >>> hw = load_robot("desktop_arm", backend="mock")
+    >>> pendant = TeachPendant(desktop_arm(), q0=hw.full_q(), drivers=[hardware_driver(hw)])
+    >>> pendant.jog("x", 0.01)                       # IK, then the three motors step
+    True
+    >>> step = max(j.resolution for j in hw.joints)  # rad per microstep
+    >>> bool(np.all(np.abs(hw.q - pendant.q[:3]) <= step))
+    True
+    >>> hw.close()
     """
     n_motors = len(hardware.joints)
 
@@ -55,14 +85,10 @@ def _xml_moves(waypoints, hardware):
 
 
 def _is_desktop_arm(robot):
-    from labkit.robots import DesktopArm
-
     return isinstance(robot, DesktopArm)
 
 
 def _is_scara(robot):
-    from labkit.robots import ParallelScara
-
     return isinstance(robot, ParallelScara)
 
 
@@ -72,6 +98,7 @@ class TeachPendant:
     Parameters
     ----------
     robot : Chain or ParallelScara
+        The model the pendant moves (``desktop_arm()``, ``panda()``, ``ParallelScara()``).
     viewer : Viewer, optional
         Updated on every move (a static viewer is created when omitted).
     q0 : array_like (n,), optional
@@ -82,11 +109,37 @@ class TeachPendant:
         Each is called with the joint vector (rad) after every accepted move.
     on_teach : callable, optional
         Called by "start teaching" (e.g. to open the camera of [DesktopArm]'s live teaching).
+
+    Examples
+    --------
+    Teaching the desktop arm without a browser (the widgets call these methods):
+
+    >>> import json
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> from labkit.viz import TeachPendant
+    >>> pendant = TeachPendant(desktop_arm())
+    >>> pendant.n_sliders, np.round(np.degrees(pendant.q), 1)    # three motors; joint 4 follows
+    (3, array([  0.,  45.,  75., -30.]))
+    >>> pendant.set_joint(1, np.radians(30)), round(float(np.degrees(pendant.q[3])), 1)   # eq 15
+    (True, -15.0)
+    >>> pendant.add_waypoint()
+    1
+    >>> pendant.jog("z", 0.5), pendant.message                 # refused: nothing moves
+    (False, 'target (294.5, 0.0, 682.8) mm refused: desktop arm: target ... is out of reach: ...')
+    >>> pendant.jog("x", 0.01), pendant.message
+    (True, 'jog x +10.0 mm -> target (304.5, 0.0, 182.8) mm')
+    >>> pendant.add_waypoint(duration=0.5)
+    2
+    >>> pendant.play(dt=0.1).shape                             # (frames, joints), animated in the viewer
+    (6, 4)
+    >>> pendant.save_action_group("pick.json", name="pick")
+    'pick.json'
+    >>> len(json.load(open("pick.json"))["actions"])
+    2
     """
 
     def __init__(self, robot, viewer=None, q0=None, step=0.01, drivers=(), on_teach=None):
-        from labkit.viz.viewer import Viewer
-
         self.robot = robot
         self.viewer = viewer if viewer is not None else Viewer(live=False)
         self.scara = _is_scara(robot)
@@ -98,7 +151,7 @@ class TeachPendant:
         lim = np.asarray(robot.qlim, dtype=float)
         self.qlim = np.where(np.isfinite(lim), lim, np.array([[-np.pi], [np.pi]]))
         if q0 is None:
-            q0 = robot.ikine(robot.home) if self.scara else robot.qr
+            q0 = robot.qr
         self.q = self._levelled(np.clip(np.asarray(q0, dtype=float), self.qlim[0], self.qlim[1]))
         self.step = float(step)
         self.drivers = list(drivers)
@@ -121,13 +174,26 @@ class TeachPendant:
         """Tool (gripper / TCP) position (3,) in metres for ``q`` (default: the current joints)."""
         q = self.q if q is None else np.asarray(q, dtype=float)
         if self.scara:
-            from labkit.viz.visuals import ScaraVisual
-
             return ScaraVisual(self.robot).tool_positions(q)[0]
         return self.robot.fkine(q)[:3, 3]
 
     def set_joint(self, j, value):
-        """Move joint ``j`` (0-based) to ``value`` rad; refuses values outside ``qlim`` (returns False)."""
+        """Move joint ``j`` (0-based) to ``value`` rad; refuses values outside ``qlim`` (returns False).
+
+        Parameters
+        ----------
+        j : int
+            Joint index, 0-based.
+        value : float
+            Joint value, rad.
+
+        Returns
+        -------
+        bool
+            True if the joints moved (viewer and drivers updated); False with the
+            reason in :attr:`message` (outside the range, the desktop arm's
+            passive joint 4, or a SCARA pose its FK rejects).
+        """
         lo, hi = self.qlim[:, j]
         if not lo - 1e-9 <= value <= hi + 1e-9:
             return self._refuse(f"joint {j + 1}: {np.degrees(value):.1f} deg is outside "
@@ -157,6 +223,23 @@ class TeachPendant:
         its range. The desktop arm keeps its gripper link horizontal ([DesktopArm]
         eqs 8-15); the SCARA moves in its plane only (z refused); other chains
         keep the tool orientation (numerical IK from the current joints).
+
+        Parameters
+        ----------
+        axis : {"x", "y", "z"}
+            Base-frame axis to move along.
+        step : float, optional
+            Signed distance, metres (default the pendant's ``step``).
+
+        Returns
+        -------
+        bool
+            Whether the move was made.
+
+        Raises
+        ------
+        InputError
+            If ``axis`` is not "x", "y" or "z".
         """
         if axis not in ("x", "y", "z"):
             raise InputError(f"axis must be 'x', 'y' or 'z'; got {axis!r}")
@@ -177,7 +260,7 @@ class TeachPendant:
         if self.scara:
             if abs(p[2] - self.tool_position()[2]) > 1e-12:
                 raise InputError("the SCARA moves in its plane only; jog x or y")
-            return self.robot.ikine(p[:2])
+            return self.robot.ikine_geometric(p[:2])
         if hasattr(self.robot, "ikine_geometric"):
             return self.robot.ikine_geometric(p)
         T = self.robot.fkine(self.q).copy()
@@ -187,7 +270,23 @@ class TeachPendant:
         return np.asarray(res.q).reshape(-1) if ok else None
 
     def add_waypoint(self, duration=1.0):
-        """Append the current joints as an action lasting ``duration`` seconds; returns the count."""
+        """Append the current joints as an action lasting ``duration`` seconds; returns the count.
+
+        Parameters
+        ----------
+        duration : float
+            Seconds to move from the previous waypoint to this one.
+
+        Returns
+        -------
+        int
+            Number of waypoints now.
+
+        Raises
+        ------
+        InputError
+            If ``duration`` is not positive.
+        """
         if not duration > 0:
             raise InputError(f"duration must be positive seconds; got {duration!r}")
         self.waypoints.append({"q": self.q.tolist(), "duration": float(duration)})
@@ -195,7 +294,25 @@ class TeachPendant:
         return len(self.waypoints)
 
     def trajectory(self, dt=0.05):
-        """Joint trajectory through the waypoints (linear in joint space): (t (N,), q (N, n))."""
+        """Joint trajectory through the waypoints (linear in joint space): (t (N,), q (N, n)).
+
+        Parameters
+        ----------
+        dt : float
+            Sampling step, seconds (each segment gets ``ceil(duration / dt)`` samples).
+
+        Returns
+        -------
+        t : ndarray, shape (N,)
+            Times, seconds from the first waypoint.
+        q : ndarray, shape (N, n)
+            Joint values, rad.
+
+        Raises
+        ------
+        LabkitError
+            If there are no waypoints yet.
+        """
         if not self.waypoints:
             raise LabkitError("no waypoints yet: press 'add waypoint' first")
         qs = [np.asarray(w["q"]) for w in self.waypoints]
@@ -209,7 +326,18 @@ class TeachPendant:
         return np.asarray(t_out), np.asarray(q_out)
 
     def play(self, dt=0.05):
-        """Animate the waypoints in the viewer and send them, in order, to the drivers."""
+        """Animate the waypoints in the viewer and send them, in order, to the drivers.
+
+        Parameters
+        ----------
+        dt : float
+            Animation frame step, seconds.
+
+        Returns
+        -------
+        ndarray, shape (N, n)
+            The animated joint trajectory (:meth:`trajectory`), rad.
+        """
         _, q = self.trajectory(dt)
         self.viewer.animate(self.robot, q, dt=dt, name="pendant")
         for w in self.waypoints:
@@ -232,13 +360,31 @@ class TeachPendant:
         the first waypoint onwards), which needs ``hardware`` (a robot from
         :func:`labkit.hardware.load_robot`) for each motor's steps per radian;
         any other name writes :meth:`action_group` as JSON.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            File to write; ``.xml`` selects the XML action format.
+        name : str
+            Name of the action group.
+        hardware : Robot, optional
+            Needed for ``.xml``.
+
+        Returns
+        -------
+        str or os.PathLike or None
+            ``path``; None (and a message) when there are no waypoints.
+
+        Raises
+        ------
+        InputError
+            For an ``.xml`` path without ``hardware``.
         """
         if not self.waypoints:
             return self._refuse("nothing to save: add waypoints first") or None
         if str(path).lower().endswith(".xml"):
             if hardware is None:
                 raise InputError("saving an XML action file needs hardware=load_robot(...) for the motors' steps")
-            from labkit.hardware.actions import write_actions
 
             write_actions(path, {name: _xml_moves(self.waypoints, hardware)}, robot=hardware.config["model"])
         else:
@@ -296,12 +442,12 @@ class TeachPendant:
         return self._widget
 
     def _ipython_display_(self):
-        from IPython.display import display
+        from IPython.display import display  # lazy: IPython (Jupyter only)
 
         display(self.widget)
 
     def _build(self):
-        import ipywidgets as W
+        import ipywidgets as W  # lazy: ipywidgets (viz extra)
 
         self._sliders = []
         for j in range(self.n_sliders):
