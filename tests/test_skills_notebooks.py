@@ -46,7 +46,7 @@ MUTATIONS = [
     ("teach_and_replay", """
         # wrong: trusts the video channel alone
         group = skills.match_groups(video_seq)[0].group
-        skills.replay(group, robot)
+        cells.replay(group, robot)
         return group
     """, "test_teach_and_replay"),
 ]
