@@ -115,3 +115,24 @@ def test_microphone_without_device_is_a_clear_error(spotter, monkeypatch):
     monkeypatch.setitem(sys.modules, "sounddevice", None)  # import fails as if not installed
     with pytest.raises(HardwareError, match="sounddevice"):
         listen(spotter, 1.0)
+
+
+def test_a_spotter_with_its_own_phrases_reports_them():
+    """The decoder listens for the spotter's phrases, and the hits come from the same phrases (they once
+    came from the default ones, so a custom phrase was decoded and then dropped)."""
+    from labkit.skills.speech import KeywordSpotter, hits_from_words
+    spot = KeywordSpotter(phrases={7: ("hold the solid",)})
+    words = [("now", 0.0, 0.2), ("hold", 0.3, 0.5), ("the", 0.5, 0.6), ("solid", 0.6, 0.9)]
+    assert [h.primitive for h in hits_from_words(words, spot.phrases)] == [7]
+    assert hits_from_words(words) == []          # not one of the default phrases
+
+
+def test_bad_primitive_numbers_are_input_errors():
+    import pytest as _pytest
+    from labkit.errors import InputError
+    from labkit.skills import all_phrases, check_sequence
+    for bad in (["x"], [None], [float("nan")], [11], [True]):
+        with _pytest.raises(InputError, match=r"task\[0\] = .* is not a primitive number \(1 to 10\)"):
+            check_sequence(bad, "task")
+    with _pytest.raises(InputError, match="primitive_number = 11 is not a primitive number"):
+        all_phrases(11)

@@ -45,7 +45,37 @@ _ARTICLES = {"the", "a", "an"}
 
 
 def all_phrases(primitive_number):
-    """Spoken phrases then library keywords of one primitive, without duplicates, lower case."""
+    """Spoken phrases then library keywords of one primitive, without duplicates, lower case.
+
+    Parameters
+    ----------
+    primitive_number : int
+        Table 4 number, 1-10.
+
+    Returns
+    -------
+    tuple of str
+        :data:`SPOKEN_PHRASES` of the primitive first, then the keywords of its
+        :class:`~labkit.skills.Primitive`, whitespace normalised.
+
+    Raises
+    ------
+    InputError
+        If ``primitive_number`` is not a key of :data:`~labkit.skills.PRIMITIVES`.
+
+    Examples
+    --------
+    >>> from labkit.skills import all_phrases
+    >>> all_phrases(9)
+    ('place the test tube', 'put the test tube back', 'return the test tube')
+    >>> all_phrases(11)
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: primitive_number = 11 is not a primitive number (1 to 10)
+    """
+    if isinstance(primitive_number, bool) or primitive_number not in PRIMITIVES:
+        raise InputError(f"primitive_number = {primitive_number!r} is not a primitive number "
+                         f"(1 to {len(PRIMITIVES)})")
     p = PRIMITIVES[primitive_number]
     seen = []
     for k in SPOKEN_PHRASES.get(primitive_number, ()) + tuple(p.keywords):
@@ -67,6 +97,29 @@ def phrase_pattern(phrase):
     Words are separated by any run of spaces, punctuation or hyphens; an
     article may be dropped or swapped ("the"/"a"/"an"); a word may take a
     plural ``s``; the phrase must start and end on word boundaries.
+
+    Parameters
+    ----------
+    phrase : str
+        A keyword phrase, words separated by spaces.
+
+    Returns
+    -------
+    str
+        The pattern's source; compile it with ``re.IGNORECASE`` for any case.
+
+    Raises
+    ------
+    InputError
+        If ``phrase`` has no words.
+
+    Examples
+    --------
+    >>> import re
+    >>> from labkit.skills.keywords import phrase_pattern
+    >>> pat = re.compile(phrase_pattern("take the test tube"), re.IGNORECASE)
+    >>> [bool(pat.search(t)) for t in ("Take a test-tube", "take test tubes", "retake the test tube")]
+    [True, True, False]
     """
     words = phrase.lower().split()
     if not words:
@@ -87,6 +140,27 @@ def keyword_patterns(phrases=None):
 
     ``phrases`` maps primitive number -> phrases (default: :func:`all_phrases`
     of every primitive).
+
+    Parameters
+    ----------
+    phrases : dict of int to sequence of str, optional
+        Phrases per primitive number.
+
+    Returns
+    -------
+    list of (int, str, re.Pattern)
+        Most words first, then longest text, then primitive number.
+
+    Raises
+    ------
+    InputError
+        If a key is not a primitive number or a phrase is empty.
+
+    Examples
+    --------
+    >>> from labkit.skills.keywords import keyword_patterns
+    >>> [(n, ph) for n, ph, _ in keyword_patterns({7: ("grip", "grip the solid")})]
+    [(7, 'grip the solid'), (7, 'grip')]
     """
     if phrases is None:
         phrases = {n: all_phrases(n) for n in PRIMITIVES}
@@ -106,6 +180,30 @@ class KeywordHit:
 
     ``span`` is the character span in the text; ``start``/``end`` are times in
     seconds when the text came from speech (None for plain text).
+
+    Parameters
+    ----------
+    primitive : int
+        Table 4 number of the primitive the phrase names (the paper's *IdentNumber*).
+    phrase : str
+        The keyword phrase that matched, as listed (lower case).
+    text : str
+        The matched text as written (case, hyphens and plurals kept).
+    span : (int, int)
+        Start and end character index of ``text`` in the searched string.
+    start, end : float or None, optional
+        Time of the first and last word in the audio, seconds (set by
+        :class:`~labkit.skills.KeywordSpotter`); None for plain text.
+
+    Examples
+    --------
+    >>> from labkit.skills import extract_keywords
+    >>> text = "now I rinse the tubes"
+    >>> hit = extract_keywords(text)[0]
+    >>> hit.primitive, hit.phrase, hit.text
+    (5, 'rinse the tube', 'rinse the tubes')
+    >>> text[slice(*hit.span)]
+    'rinse the tubes'
     """
 
     primitive: int
@@ -126,6 +224,40 @@ def extract_keywords(text, phrases=None):
     every phrase's matches are collected, then taken greedily by length so
     that a long phrase wins over a shorter one inside it. An empty or
     keyword-free text gives ``[]``.
+
+    Parameters
+    ----------
+    text : str or None
+        Recognised or typed text; None gives ``[]``.
+    phrases : dict of int to sequence of str, optional
+        Phrases to look for per primitive number; by default :func:`all_phrases` of
+        every primitive (spoken phrases and Table 4's keywords).
+
+    Returns
+    -------
+    list of KeywordHit
+        The hits in the order they occur in ``text`` (``start``/``end`` None).
+
+    Raises
+    ------
+    InputError
+        If ``text`` is not a string, or ``phrases`` names a primitive that does not exist
+        or holds an empty phrase.
+
+    Examples
+    --------
+    Case, hyphens, plurals and a swapped article are tolerated; the longest
+    phrase wins ("place the test tube" is 9, not the "test tube" of 1):
+
+    >>> from labkit.skills import extract_keywords
+    >>> text = "Now I take a test-tube, SHAKE IT SIDEWAYS and place the test tubes back"
+    >>> for h in extract_keywords(text):
+    ...     print(h.primitive, repr(h.text), h.span)
+    1 'take a test-tube' (6, 22)
+    2 'SHAKE IT SIDEWAYS' (24, 41)
+    9 'place the test tubes' (46, 66)
+    >>> extract_keywords("I grip it", phrases={7: ("grip",)})[0].primitive
+    7
     """
     global _DEFAULT
     if text is None:
@@ -149,5 +281,27 @@ def extract_keywords(text, phrases=None):
 
 
 def keyword_sequence(text, phrases=None):
-    """The primitive numbers named in ``text``, in order (``IdentNumber`` list of §4.2)."""
+    """The primitive numbers named in ``text``, in order (``IdentNumber`` list of §4.2).
+
+    Parameters
+    ----------
+    text : str or None
+        Recognised or typed text.
+    phrases : dict of int to sequence of str, optional
+        Phrases per primitive number, as for :func:`extract_keywords`.
+
+    Returns
+    -------
+    list of int
+        The primitive of each keyword hit, left to right.
+
+    Examples
+    --------
+    >>> from labkit.skills import keyword_sequence, match_groups
+    >>> seq = keyword_sequence("take the test tube, titrate the liquid, shake it, put the test tube back")
+    >>> seq
+    [1, 4, 2, 9]
+    >>> match_groups(seq)[0].group
+    'task1'
+    """
     return [h.primitive for h in extract_keywords(text, phrases)]

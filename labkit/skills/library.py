@@ -13,7 +13,29 @@ __all__ = ["Primitive", "PRIMITIVES", "TASKS", "primitive", "check_sequence"]
 
 @dataclass(frozen=True)
 class Primitive:
-    """One action primitive: its number (Table 4), name, description and spoken keywords."""
+    """One action primitive: its number (Table 4), name, description and spoken keywords.
+
+    Parameters
+    ----------
+    number : int
+        Table 4 number, 1-10 (the paper's circled numbers).
+    name : str
+        Short name, e.g. ``"take test tube"``.
+    description : str
+        What the demonstrator does (Table 4's description).
+    keywords : tuple of str
+        Phrases that name the primitive in speech, read by the keyword matcher
+        (:mod:`labkit.skills.keywords`).
+
+    Examples
+    --------
+    >>> from labkit.skills import PRIMITIVES
+    >>> p = PRIMITIVES[2]
+    >>> p.number, p.name
+    (2, 'shake test tube')
+    >>> p.keywords
+    ('shake the test tube', 'shake', 'shake it')
+    """
 
     number: int
     name: str
@@ -63,7 +85,35 @@ TASKS = {
 
 
 def primitive(number):
-    """The :class:`Primitive` with Table 4 number ``number`` (1-10)."""
+    """The :class:`Primitive` with Table 4 number ``number`` (1-10).
+
+    Parameters
+    ----------
+    number : int
+        Table 4 number, 1 to 10 (anything ``int()`` accepts: ``4``, ``4.0``, ``"4"``).
+
+    Returns
+    -------
+    Primitive
+        The entry of :data:`PRIMITIVES`.
+
+    Raises
+    ------
+    InputError
+        If ``number`` is not one of Table 4's numbers.
+
+    Examples
+    --------
+    >>> from labkit.skills import primitive
+    >>> primitive(4).name
+    'liquid titration'
+    >>> primitive("10").description
+    'Hold the test tube and raise the arm to head height.'
+    >>> primitive(11)
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: no action primitive 11; Table 4 numbers them 1 to 10
+    """
     try:
         return PRIMITIVES[int(number)]
     except (KeyError, ValueError, TypeError):
@@ -71,10 +121,43 @@ def primitive(number):
 
 
 def check_sequence(seq, name="sequence"):
-    """``seq`` as a tuple of valid primitive numbers (raises InputError naming the bad entry)."""
+    """``seq`` as a tuple of valid primitive numbers (raises InputError naming the bad entry).
+
+    Parameters
+    ----------
+    seq : sequence of int
+        Primitive numbers (Table 4, 1-10); integral floats such as ``4.0`` are accepted,
+        booleans are not.
+    name : str, optional
+        What to call ``seq`` in the error message (e.g. ``"recognised"``).
+
+    Returns
+    -------
+    tuple of int
+        The same numbers, as Python ints.
+
+    Raises
+    ------
+    InputError
+        If an entry is not a primitive number; the message gives ``name``, its index and value.
+
+    Examples
+    --------
+    >>> from labkit.skills import TASKS, check_sequence
+    >>> check_sequence([1, 4.0, 2, 9]) == TASKS["task1"]
+    True
+    >>> check_sequence([1, 12], name="task")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: task[1] = 12 is not a primitive number (1 to 10)
+    """
     out = []
     for i, p in enumerate(seq):
-        if isinstance(p, bool) or int(p) != p or int(p) not in PRIMITIVES:
+        try:
+            bad = isinstance(p, bool) or int(p) != p or int(p) not in PRIMITIVES
+        except (TypeError, ValueError, OverflowError):   # "x", None, nan: not a number at all
+            bad = True
+        if bad:
             raise InputError(f"{name}[{i}] = {p!r} is not a primitive number (1 to {len(PRIMITIVES)})")
         out.append(int(p))
     return tuple(out)

@@ -41,6 +41,7 @@ Pipeline (:meth:`KeywordSpotter.recognise`)
 """
 
 import os
+import tempfile
 from dataclasses import replace
 from fractions import Fraction
 
@@ -67,8 +68,22 @@ _FRAME_S = 0.01  # pocketsphinx's default frame rate: 100 frames per second
 
 
 def pocketsphinx_available():
-    """True when pocketsphinx (extra ``speech``) can be imported."""
+    """True when pocketsphinx (extra ``speech``) can be imported.
+
+    Returns
+    -------
+    bool
+        Whether :class:`KeywordSpotter` can decode here.
+
+    Examples
+    --------
+    >>> import importlib.util
+    >>> from labkit.skills.speech import pocketsphinx_available
+    >>> pocketsphinx_available() == (importlib.util.find_spec("pocketsphinx") is not None)
+    True
+    """
     try:
+        # lazy: pocketsphinx (speech extra)
         import pocketsphinx  # noqa: F401
     except ImportError:
         return False
@@ -77,7 +92,7 @@ def pocketsphinx_available():
 
 def _require_pocketsphinx():
     try:
-        import pocketsphinx
+        import pocketsphinx  # lazy: pocketsphinx (speech extra)
     except ImportError:
         raise InputError("speech recognition needs pocketsphinx >= 5: pip install 'labkit-robotics[speech]' "
                          "(or pip install pocketsphinx)") from None
@@ -92,11 +107,43 @@ def to_model_rate(audio, samplerate, resample=True):
     other than 16 kHz is resampled with a polyphase filter
     (:func:`scipy.signal.resample_poly`) unless ``resample=False``.
 
+    Parameters
+    ----------
+    audio : array_like, shape (n,) or (n, channels)
+        Samples: integers (full scale of their type) or floats in [-1, 1].
+    samplerate : float
+        Rate of ``audio``, Hz (8000 or more).
+    resample : bool, optional
+        Resample a rate other than 16 kHz; with False such a rate is an error.
+
+    Returns
+    -------
+    ndarray of int16, shape (m,)
+        Mono samples at 16 kHz (m = n x 16000 / samplerate, rounded).
+
     Raises
     ------
     InputError
         For a rate below 8 kHz, a non-16 kHz rate with ``resample=False``, or
         samples that are not finite numbers.
+
+    Examples
+    --------
+    One second of a 440 Hz tone at half amplitude, recorded in stereo at 44.1 kHz:
+
+    >>> import numpy as np
+    >>> from labkit.skills import to_model_rate
+    >>> t = np.arange(44100) / 44100
+    >>> tone = 0.5 * np.sin(2 * np.pi * 440 * t)
+    >>> x = to_model_rate(np.stack([tone, tone], axis=1), 44100)
+    >>> x.shape, x.dtype.name
+    ((16000,), 'int16')
+    >>> bool(abs(int(np.abs(x).max()) - 16384) < 100)   # half of int16 full scale
+    True
+    >>> to_model_rate(tone, 4000)
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: audio at 4000 Hz is below 8 kHz: too little of the speech band is left ...
     """
     x = np.asarray(audio)
     if x.ndim == 2:
@@ -129,14 +176,47 @@ def to_model_rate(audio, samplerate, resample=True):
                              f"to recognise; record at 16 kHz (or at least 8 kHz)")
         ratio = Fraction(RATE / sr).limit_denominator(2000)
         if xf.size:
-            from scipy.signal import resample_poly
+            from scipy.signal import resample_poly  # lazy: scipy.signal (1 s, 77 MB)
             xf = resample_poly(xf, ratio.numerator, ratio.denominator)
     return np.clip(np.round(xf * 32767.0), -32768, 32767).astype(np.int16)
 
 
 def read_wav(path):
-    """``(samples, samplerate)`` of a WAV file (any PCM/float format scipy reads)."""
-    from scipy.io import wavfile
+    """``(samples, samplerate)`` of a WAV file (any PCM/float format scipy reads).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The WAV file.
+
+    Returns
+    -------
+    samples : ndarray, shape (n,) or (n, channels)
+        The samples in the file's own type (int16, int32, float32, ...).
+    samplerate : int
+        Samples per second.
+
+    Raises
+    ------
+    InputError
+        If the file does not exist or is not a WAV file scipy can read.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.io import wavfile
+    >>> from labkit.skills import read_wav
+    >>> tone = (0.3 * 32767 * np.sin(2 * np.pi * 440 * np.arange(11025) / 22050)).astype(np.int16)
+    >>> wavfile.write("tone.wav", 22050, tone)            # half a second at 22.05 kHz
+    >>> x, sr = read_wav("tone.wav")
+    >>> x.shape, x.dtype.name, sr, bool((x == tone).all())
+    ((11025,), 'int16', 22050, True)
+    >>> read_wav("missing.wav")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: WAV file 'missing.wav' not found
+    """
+    from scipy.io import wavfile  # lazy: scipy.io (0.2 s, 25 MB)
     path = os.fspath(path)
     if not os.path.exists(path):
         raise InputError(f"WAV file {path!r} not found")
@@ -155,6 +235,38 @@ def utterances(x16, rate=RATE, min_pause=0.25, min_length=0.12, pad=0.08, floor_
     percentile of frame energies). Pauses shorter than ``min_pause`` seconds
     are bridged, segments shorter than ``min_length`` dropped, each padded by
     ``pad`` seconds. Silence or empty audio gives ``[]``.
+
+    Parameters
+    ----------
+    x16 : ndarray of int16, shape (n,)
+        Mono audio.
+    rate : int, optional
+        Its sample rate, Hz.
+    min_pause : float, optional
+        Shortest pause that separates two utterances, seconds.
+    min_length : float, optional
+        Shortest utterance kept, seconds.
+    pad : float, optional
+        Margin added on each side of an utterance, seconds.
+    floor_db : float, optional
+        Frames below this energy (dBFS) are never speech.
+
+    Returns
+    -------
+    list of (int, int)
+        Start and end sample index of each utterance.
+
+    Examples
+    --------
+    Two 0.4 s tones in two seconds of silence:
+
+    >>> import numpy as np
+    >>> from labkit.skills.speech import utterances
+    >>> x = np.zeros(32000, np.int16)
+    >>> tone = (8000 * np.sin(2 * np.pi * 300 * np.arange(6400) / 16000)).astype(np.int16)
+    >>> x[4000:10400] = x[20000:26400] = tone
+    >>> [(a / 16000, b / 16000) for a, b in utterances(x)]   # seconds, padded by 0.08 s
+    [(0.17, 0.73), (1.17, 1.73)]
     """
     n = len(x16)
     hop = int(rate * 0.01)
@@ -198,6 +310,8 @@ class KeywordSpotter:
     Parameters
     ----------
     mode : {"grammar", "kws", "lm"}
+        How each utterance is decoded (see the module docstring): a JSGF grammar of
+        fillers and phrases (the most accurate), keyphrase spotting, or free dictation.
     phrases : dict primitive -> tuple of str, optional
         Phrases to listen for (default :data:`~labkit.skills.keywords.SPOKEN_PHRASES`);
         the regular-expression step also knows the library's keywords.
@@ -207,6 +321,26 @@ class KeywordSpotter:
         Keyphrase detection threshold in kws mode (smaller: fewer detections).
     pronunciations : dict word -> ARPAbet string, optional
         For words missing from the bundled dictionary.
+    min_pause : float
+        Pauses of at least this many seconds split the audio into separate
+        utterances (voice-activity detection, :func:`utterances`).
+
+    Raises
+    ------
+    InputError
+        If ``mode`` is not one of the three.
+
+    Examples
+    --------
+    Needs pocketsphinx (extra ``speech``); the speech here comes from espeak-ng:
+
+    >>> from labkit.skills import KeywordSpotter, say_sequence
+    >>> audio, sr, truth = say_sequence([7], rate=180, phrase=0, template="now I {}", gap=0.3)
+    >>> spotter = KeywordSpotter()
+    >>> spotter
+    KeywordSpotter(mode='grammar', 20 phrases)
+    >>> [(h.primitive, h.phrase) for h in spotter.recognise(audio, sr)]   # 22.05 kHz in, resampled
+    [(7, 'grip the solid')]
     """
 
     def __init__(self, mode="grammar", phrases=None, fillers=FILLERS, kws_threshold=1e-40, pronunciations=None,
@@ -227,7 +361,24 @@ class KeywordSpotter:
 
     # -- decoder -----------------------------------------------------------
     def grammar(self):
-        """The JSGF grammar used in grammar mode (a string)."""
+        """The JSGF grammar used in grammar mode (a string).
+
+        Returns
+        -------
+        str
+            Up to two optional fillers, one or more keyword phrases (each optionally
+            preceded by fillers), an optional filler at the end.
+
+        Examples
+        --------
+        >>> from labkit.skills import KeywordSpotter
+        >>> print(KeywordSpotter(phrases={7: ("grip the solid",)}, fillers=("now", "i")).grammar())
+        #JSGF V1.0;
+        grammar labkit;
+        public <s> = [<fill>] [<fill>] <kw> ( [<fill>] [<fill>] <kw> )* [<fill>];
+        <fill> = now | i;
+        <kw> = grip the solid;
+        """
         kws = sorted({p for ps in self.phrases.values() for p in ps})
         return ("#JSGF V1.0;\ngrammar labkit;\n"
                 "public <s> = [<fill>] [<fill>] <kw> ( [<fill>] [<fill>] <kw> )* [<fill>];\n"
@@ -240,7 +391,19 @@ class KeywordSpotter:
         return ws
 
     def decoder(self):
-        """The pocketsphinx Decoder (built on first use)."""
+        """The pocketsphinx Decoder (built on first use).
+
+        Returns
+        -------
+        pocketsphinx.Decoder
+            Configured for 16 kHz audio and this spotter's mode, with the extra
+            pronunciations added; the same object on later calls.
+
+        Raises
+        ------
+        InputError
+            If pocketsphinx is not installed, or a word has no pronunciation.
+        """
         if self._decoder is not None:
             return self._decoder
         ps = _require_pocketsphinx()
@@ -263,7 +426,6 @@ class KeywordSpotter:
             d.activate_search("labkit")
         elif self.mode == "kws":
             phrases = sorted({p for ps in self.phrases.values() for p in ps})
-            import tempfile
             with tempfile.NamedTemporaryFile("w", suffix=".kws", delete=False) as fh:
                 for p in phrases:
                     fh.write(f"{p} /{self.kws_threshold:g}/\n")
@@ -300,7 +462,35 @@ class KeywordSpotter:
         return words
 
     def transcribe(self, audio, samplerate=RATE, resample=True):
-        """``[(word, start, end), ...]`` recognised in the audio, times in seconds."""
+        """``[(word, start, end), ...]`` recognised in the audio, times in seconds.
+
+        Parameters
+        ----------
+        audio : array_like, shape (n,) or (n, channels)
+            Samples, as for :func:`to_model_rate`.
+        samplerate : float, optional
+            Rate of ``audio``, Hz.
+        resample : bool, optional
+            Resample a rate other than 16 kHz (else it is an error).
+
+        Returns
+        -------
+        list of (str, float, float)
+            Each recognised word with its start and end, seconds from the start of
+            the audio (in kws mode one entry per detected phrase).
+
+        Raises
+        ------
+        InputError
+            For audio :func:`to_model_rate` refuses, or pocketsphinx missing.
+
+        Examples
+        --------
+        >>> from labkit.skills import KeywordSpotter, say_sequence
+        >>> audio, sr, _ = say_sequence([7], rate=180, phrase=0, template="now I {}", gap=0.3)
+        >>> [w for w, start, end in KeywordSpotter().transcribe(audio, sr)]
+        ['now', 'i', 'grip', 'the', 'solid']
+        """
         x = to_model_rate(audio, samplerate, resample)
         out = []
         segs = utterances(x, min_pause=self.min_pause)
@@ -319,22 +509,137 @@ class KeywordSpotter:
         """Keyword hits with timestamps, in order (list of :class:`KeywordHit`).
 
         Empty or silent audio gives ``[]``.
+
+        Parameters
+        ----------
+        audio : array_like, shape (n,) or (n, channels)
+            Samples, as for :func:`to_model_rate`.
+        samplerate : float, optional
+            Rate of ``audio``, Hz.
+        resample : bool, optional
+            Resample a rate other than 16 kHz (else it is an error).
+
+        Returns
+        -------
+        list of KeywordHit
+            The primitive, phrase and ``start``/``end`` (seconds) of every keyword heard.
+
+        Raises
+        ------
+        InputError
+            For audio :func:`to_model_rate` refuses, or pocketsphinx missing.
+
+        Examples
+        --------
+        The hits' times agree with when espeak-ng said the phrases:
+
+        >>> import numpy as np
+        >>> from labkit.skills import KeywordSpotter, say_sequence
+        >>> audio, sr, truth = say_sequence([7, 9], rate=180, phrase=0, template="{}", gap=0.3)
+        >>> spotter = KeywordSpotter()
+        >>> hits = spotter.recognise(audio, sr)
+        >>> [(h.primitive, h.phrase) for h in hits]
+        [(7, 'grip the solid'), (9, 'place the test tube')]
+        >>> all(abs(h.start - k.start) < 0.2 and abs(h.end - k.end) < 0.2 for h, k in zip(hits, truth))
+        True
+        >>> spotter.recognise(np.zeros(16000, np.int16))   # one second of silence
+        []
         """
         words = self.transcribe(audio, samplerate, resample)
-        return hits_from_words(words)
+        return hits_from_words(words, self.phrases)
 
     def recognise_file(self, path):
-        """:meth:`recognise` on a WAV file."""
+        """:meth:`recognise` on a WAV file.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            A WAV file at 8 kHz or more (any format :func:`read_wav` reads).
+
+        Returns
+        -------
+        list of KeywordHit
+            As :meth:`recognise`.
+
+        Raises
+        ------
+        InputError
+            If the file is missing or unreadable, or its audio is refused.
+
+        Examples
+        --------
+        >>> from scipy.io import wavfile
+        >>> from labkit.skills import KeywordSpotter, say_sequence
+        >>> audio, sr, _ = say_sequence([7], rate=180, phrase=0, template="{}", gap=0.3)
+        >>> wavfile.write("demo.wav", sr, audio)
+        >>> [h.phrase for h in KeywordSpotter().recognise_file("demo.wav")]
+        ['grip the solid']
+        """
         x, sr = read_wav(path)
         return self.recognise(x, sr)
 
     def sequence(self, audio, samplerate=RATE):
-        """The recognised primitive numbers, in order."""
+        """The recognised primitive numbers, in order.
+
+        This is the audio channel's recognised sequence that
+        :func:`~labkit.skills.match_groups` and :func:`~labkit.skills.fuse` take.
+
+        Parameters
+        ----------
+        audio : array_like, shape (n,) or (n, channels)
+            Samples, as for :func:`to_model_rate`.
+        samplerate : float, optional
+            Rate of ``audio``, Hz (resampled to 16 kHz).
+
+        Returns
+        -------
+        list of int
+            The primitive of each keyword hit of :meth:`recognise`.
+
+        Raises
+        ------
+        InputError
+            For audio :func:`to_model_rate` refuses, or pocketsphinx missing.
+
+        Examples
+        --------
+        >>> from labkit.skills import KeywordSpotter, match_groups, say_sequence
+        >>> audio, sr, _ = say_sequence([5, 9], rate=180, phrase=0, template="{}", gap=0.3)
+        >>> seq = KeywordSpotter().sequence(audio, sr)
+        >>> seq, [(m.group, round(m.coverage, 3)) for m in match_groups(seq)]   # task 12 is 1, 5, 9
+        ([5, 9], [('task12', 0.667)])
+        """
         return [h.primitive for h in self.recognise(audio, samplerate)]
 
 
-def hits_from_words(words):
-    """Keyword hits (with times) from timed words ``[(word, start, end), ...]``."""
+def hits_from_words(words, phrases=None):
+    """Keyword hits (with times) from timed words ``[(word, start, end), ...]``.
+
+    Parameters
+    ----------
+    words : sequence of (str, float, float)
+        Recognised words with start and end times, seconds (as from
+        :meth:`KeywordSpotter.transcribe`).
+    phrases : dict of int to sequence of str, optional
+        The phrases to look for (a spotter's own ``phrases``); default: every primitive's
+        :func:`~labkit.skills.all_phrases`.
+
+    Returns
+    -------
+    list of KeywordHit
+        :func:`~labkit.skills.extract_keywords` of the words joined by spaces; each hit's
+        ``start``/``end`` are those of the first and last word it covers.
+
+    Examples
+    --------
+    >>> from labkit.skills.speech import hits_from_words
+    >>> words = [("now", 0.1, 0.3), ("grip", 0.4, 0.6), ("the", 0.6, 0.7), ("solid", 0.7, 1.1)]
+    >>> [(h.primitive, h.start, h.end) for h in hits_from_words(words)]
+    [(7, 0.4, 1.1)]
+    >>> [h.primitive for h in hits_from_words([("hold", 0, .2), ("the", .2, .3), ("solid", .3, .6)],
+    ...                                        phrases={7: ("hold the solid",)})]
+    [7]
+    """
     text, spans = "", []
     for w, s, e in words:
         if text:
@@ -342,7 +647,7 @@ def hits_from_words(words):
         spans.append((len(text), len(text) + len(w), s, e))
         text += w
     hits = []
-    for h in extract_keywords(text):
+    for h in extract_keywords(text, phrases):
         cover = [(s, e) for a, b, s, e in spans if a < h.span[1] and b > h.span[0]]
         hits.append(replace(h, start=round(min(c[0] for c in cover), 3), end=round(max(c[1] for c in cover), 3)))
     return hits
@@ -351,6 +656,25 @@ def hits_from_words(words):
 def listen(spotter, seconds=5.0, samplerate=RATE, device=None):
     """Record ``seconds`` from the microphone and spot keywords (needs ``sounddevice``).
 
+    No example runs here: it needs a microphone (record a WAV file and use
+    :meth:`KeywordSpotter.recognise_file` to try the same path without one).
+
+    Parameters
+    ----------
+    spotter : KeywordSpotter
+        The spotter that decodes the recording.
+    seconds : float, optional
+        How long to record.
+    samplerate : int, optional
+        Recording rate, Hz (16 kHz needs no resampling).
+    device : int or str, optional
+        ``sounddevice`` input device (default: the system's default input).
+
+    Returns
+    -------
+    list of KeywordHit
+        As :meth:`KeywordSpotter.recognise`, times from the start of the recording.
+
     Raises
     ------
     HardwareError
@@ -358,7 +682,7 @@ def listen(spotter, seconds=5.0, samplerate=RATE, device=None):
         (record a WAV file and use :meth:`KeywordSpotter.recognise_file` instead).
     """
     try:
-        import sounddevice as sd
+        import sounddevice as sd  # lazy: sounddevice (pi extra)
     except (ImportError, OSError) as exc:
         raise HardwareError("microphone input needs the 'sounddevice' package and PortAudio "
                             f"({exc}); or record a WAV file and call recognise_file()") from None
