@@ -207,3 +207,13 @@ def test_surface_cleaning_offsets():
 def test_bad_input_raises_input_error(call, msg):
     with pytest.raises(InputError, match=msg):
         call()
+
+
+def test_a_too_stiff_two_link_run_is_reported_not_returned():
+    """sqrt(K/m) dt > 2 makes the explicit step unstable: the run must raise, not spin the arm to 1e4 rad."""
+    from labkit.errors import ConvergenceError
+    from labkit.motion import TwoLinkArm, simulate_two_link
+    with pytest.raises(ConvergenceError, match="diverged.*lower the gains or dt"):
+        simulate_two_link(TwoLinkArm(), [0.3, 0.6], [0.5, 0.2], K=1e7, B=35, duration=2.0)
+    ok = simulate_two_link(TwoLinkArm(), [0.3, 0.6], [0.5, 0.2], K=1e7, B=35, duration=0.05, dt=1e-5)
+    assert np.isfinite(ok.q).all() and np.abs(ok.q).max() < 10        # the same gains, a step small enough

@@ -32,8 +32,8 @@ from collections import namedtuple
 
 import numpy as np
 
+from labkit._checks import finite, gains, positive, step_size
 from labkit.errors import ConvergenceError, InputError
-from labkit.motion._checks import finite, gains, positive, step_size
 
 __all__ = ["TwoLinkArm", "ArmResult", "simulate_two_link", "K_T", "K_R", "B_T", "B_R"]
 
@@ -44,6 +44,33 @@ K_T, K_R, B_T, B_R = 525.0, 52.5, 35.0, 11.0
 #: a run of an arm simulation. t (T,), q and qd (T, n), x and x_d (T, d), force (T, d) the commanded
 #: Cartesian force -K x~ - B x' (N; for the Panda a wrench: N and N·m), tau (T, n) joint torques (N·m)
 ArmResult = namedtuple("ArmResult", "t q qd x x_d force tau")
+ArmResult.__doc__ = """A run of an arm simulation (:func:`simulate_two_link`, :func:`~labkit.motion.simulate_panda`).
+
+A named tuple: unpack it or use the fields by name. ``T`` samples, ``n`` joints,
+``d`` task dimensions (2 for the planar arm, 3 for the Panda's tool position).
+
+Parameters
+----------
+t : ndarray, shape (T,)
+    Sample times, s.
+q, qd : ndarray, shape (T, n)
+    Joint angles (rad) and rates (rad/s).
+x, x_d : ndarray, shape (T, d)
+    Actual and desired end-effector position, m.
+force : ndarray, shape (T, d) or (T, 6)
+    Commanded Cartesian force ``-K x~ - B x'`` (N); for the Panda the wrench (N and N·m).
+tau : ndarray, shape (T, n)
+    Joint torques, N·m.
+
+Examples
+--------
+>>> from labkit.motion import TwoLinkArm, simulate_two_link
+>>> run = simulate_two_link(TwoLinkArm(), q0=[0.3, 0.6], x_d=[0.5, 0.2], duration=1.0)
+>>> run._fields
+('t', 'q', 'qd', 'x', 'x_d', 'force', 'tau')
+>>> run.t.shape, run.q.shape, run.x.shape
+((1001,), (1001, 2), (1001, 2))
+"""
 
 
 class TwoLinkArm:
@@ -59,6 +86,26 @@ class TwoLinkArm:
         Uniform rods, or point masses at the link tips.
     g : float
         Gravity, m/s^2 (acts along -y; 0 for a horizontal plane).
+
+    Raises
+    ------
+    InputError
+        A length or mass is not positive, ``g`` is negative, or ``model`` is unknown.
+
+    Examples
+    --------
+    The tip position, and the property the passivity argument needs:
+    ``M' - 2C`` is skew-symmetric:
+
+    >>> import numpy as np
+    >>> from labkit.motion import TwoLinkArm
+    >>> arm = TwoLinkArm(l1=0.4, l2=0.3, m1=2.0, m2=1.5)
+    >>> q, qd = np.array([0.3, 0.6]), np.array([0.5, -0.2])            # rad, rad/s
+    >>> np.round(arm.fkine(q), 4)                                       # m
+    array([0.5686, 0.3532])
+    >>> S = arm.Mdot(q, qd) - 2 * arm.C(q, qd)
+    >>> bool(np.allclose(S, -S.T))
+    True
     """
 
     def __init__(self, l1=0.4, l2=0.3, m1=2.0, m2=1.5, model="rods", g=9.81):
@@ -86,42 +133,156 @@ class TwoLinkArm:
                 f"model={self.model!r}, g={self.g})")
 
     def M(self, q):
-        """Inertia matrix (2, 2), kg·m^2: symmetric positive definite."""
+        """Inertia matrix (2, 2), kg·m^2: symmetric positive definite.
+
+        Parameters
+        ----------
+        q : array_like, shape (2,)
+            Joint angles, rad.
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+            ``M(q)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.motion import TwoLinkArm
+        >>> np.round(TwoLinkArm().M([0.3, 0.6]), 4)
+        array([[0.5402, 0.1193],
+               [0.1193, 0.045 ]])
+        """
         c2 = np.cos(q[1])
         m12 = self._b + self._c * c2
         return np.array([[self._a + 2 * self._c * c2, m12], [m12, self._b]])
 
     def C(self, q, qd):
-        """Coriolis/centrifugal matrix (2, 2) from Christoffel symbols: ``C q'`` is the torque (N·m)."""
+        """Coriolis/centrifugal matrix (2, 2) from Christoffel symbols: ``C q'`` is the torque (N·m).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (2,)
+            Joint angles (rad) and rates (rad/s).
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+            ``C(q, q')``.
+        """
         h = -self._c * np.sin(q[1])
         return np.array([[h * qd[1], h * (qd[0] + qd[1])], [-h * qd[0], 0.0]])
 
     def Mdot(self, q, qd):
-        """Time derivative of M along the motion, (2, 2)."""
+        """Time derivative of M along the motion, (2, 2).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (2,)
+            Joint angles (rad) and rates (rad/s).
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+            ``dM/dt``, kg·m^2/s.
+        """
         h = -self._c * np.sin(q[1]) * qd[1]
         return np.array([[2 * h, h], [h, 0.0]])
 
     def G(self, q):
-        """Gravity torque (2,), N·m."""
+        """Gravity torque (2,), N·m.
+
+        Parameters
+        ----------
+        q : array_like, shape (2,)
+            Joint angles, rad.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            ``G(q)``, the torque gravity compensation must supply.
+
+        Examples
+        --------
+        Arm stretched out horizontally: the shoulder holds both rods' weight at their centres:
+
+        >>> from labkit.motion import TwoLinkArm
+        >>> arm = TwoLinkArm()
+        >>> G = arm.G([0.0, 0.0])                                           # N·m
+        >>> print(f"{G[0]:.3f} {(2.0 * 0.2 + 1.5 * 0.55) * 9.81:.3f}")    # m1 g l1/2 + m2 g (l1 + l2/2)
+        12.017 12.017
+        """
         c1, c12 = np.cos(q[0]), np.cos(q[0] + q[1])
         return np.array([self._g1 * c1 + self._g2 * c12, self._g2 * c12])
 
     def fkine(self, q):
-        """End-effector position (2,) or (N, 2) in m, for q (2,) or (N, 2)."""
+        """End-effector position (2,) or (N, 2) in m, for q (2,) or (N, 2).
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (N, 2)
+            Joint angles, rad (from +x; joint 2 relative to link 1).
+
+        Returns
+        -------
+        ndarray, shape (2,) or (N, 2)
+            Tip position (x, y), m.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.motion import TwoLinkArm
+        >>> np.round(TwoLinkArm(l1=0.4, l2=0.3).fkine([[0.0, 0.0], [0.0, np.pi / 2]]), 3)
+        array([[0.7, 0. ],
+               [0.4, 0.3]])
+        """
         q = np.asarray(q, dtype=float)
         a, b = q[..., 0], q[..., 0] + q[..., 1]
         return np.stack([self.l1 * np.cos(a) + self.l2 * np.cos(b),
                          self.l1 * np.sin(a) + self.l2 * np.sin(b)], axis=-1)
 
     def jacob0(self, q):
-        """Translational Jacobian (2, 2): end-effector velocity (m/s) per joint rate (rad/s)."""
+        """Translational Jacobian (2, 2): end-effector velocity (m/s) per joint rate (rad/s).
+
+        Parameters
+        ----------
+        q : array_like, shape (2,)
+            Joint angles, rad.
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+            ``dx/dq``.
+
+        Examples
+        --------
+        Against a finite difference of :meth:`fkine`:
+
+        >>> import numpy as np
+        >>> from labkit.motion import TwoLinkArm
+        >>> arm, q, h = TwoLinkArm(), np.array([0.3, 0.6]), 1e-7
+        >>> fd = np.column_stack([(arm.fkine(q + h * e) - arm.fkine(q)) / h for e in np.eye(2)])
+        >>> bool(np.allclose(arm.jacob0(q), fd, atol=1e-6))
+        True
+        """
         s1, c1 = np.sin(q[0]), np.cos(q[0])
         s12, c12 = np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
         return np.array([[-self.l1 * s1 - self.l2 * s12, -self.l2 * s12],
                          [self.l1 * c1 + self.l2 * c12, self.l2 * c12]])
 
     def kinetic_energy(self, q, qd):
-        """``1/2 q'^T M(q) q'`` in J."""
+        """``1/2 q'^T M(q) q'`` in J.
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (2,)
+            Joint angles (rad) and rates (rad/s).
+
+        Returns
+        -------
+        float
+            Kinetic energy, J.
+        """
         qd = np.asarray(qd, dtype=float)
         return 0.5 * qd @ self.M(q) @ qd
 
@@ -136,6 +297,10 @@ def _target(x_d, n_steps, dim):
     raise InputError(f"x_d must be one target ({dim},) or one per step ({n_steps + 1}, {dim}); got {a.shape}")
 
 
+#: joint rate (rad/s) past which :func:`simulate_two_link` calls a run diverged (with |q| > 1000 rad)
+MAX_RATE = 1e6
+
+
 def simulate_two_link(arm, q0, x_d, K=K_T, B=B_T, duration=2.0, dt=1e-3, qd0=None,
                       coriolis=True, gravity_comp=True, f_ext=None):
     """Cartesian impedance control of a :class:`TwoLinkArm` ([PandaHandover] eq 6.1 + gravity compensation).
@@ -143,6 +308,7 @@ def simulate_two_link(arm, q0, x_d, K=K_T, B=B_T, duration=2.0, dt=1e-3, qd0=Non
     Parameters
     ----------
     arm : TwoLinkArm
+        The arm's geometry and masses.
     q0 : array_like (2,)
         Initial joint angles, rad.
     x_d : array_like (2,) or (T, 2)
@@ -163,6 +329,29 @@ def simulate_two_link(arm, q0, x_d, K=K_T, B=B_T, duration=2.0, dt=1e-3, qd0=Non
     Returns
     -------
     ArmResult
+        ``T = round(duration/dt) + 1`` samples; ``x``, ``x_d`` and ``force`` are (T, 2).
+
+    Raises
+    ------
+    InputError
+        ``arm`` is not a :class:`TwoLinkArm`, or an argument has the wrong shape or range.
+    ConvergenceError
+        The simulation diverged (gains too high for ``dt``).
+
+    Examples
+    --------
+    The arm settles on its target; a constant 5 N push down makes it sag by
+    f / K_t = 5 / 525 m, about 9.5 mm (a spring of 525 N/m):
+
+    >>> import numpy as np
+    >>> from labkit.motion import TwoLinkArm, simulate_two_link
+    >>> arm = TwoLinkArm()
+    >>> run = simulate_two_link(arm, q0=[0.3, 0.6], x_d=[0.5, 0.2], duration=2.0)
+    >>> np.round(run.x[-1], 4)                                          # m
+    array([0.5, 0.2])
+    >>> pushed = simulate_two_link(arm, q0=[0.3, 0.6], x_d=[0.5, 0.2], duration=3.0, f_ext=[0.0, -5.0])
+    >>> print(f"{(0.2 - pushed.x[-1, 1]) * 1e3:.1f} mm")
+    9.5 mm
     """
     if not isinstance(arm, TwoLinkArm):
         raise InputError(f"arm must be a TwoLinkArm; got {type(arm).__name__}")
@@ -215,6 +404,9 @@ def simulate_two_link(arm, q0, x_d, K=K_T, B=B_T, duration=2.0, dt=1e-3, qd0=Non
         a1, a2 = (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
         w1, w2 = w1 + dt * a1, w2 + dt * a2
         q1, q2 = q1 + dt * w1, q2 + dt * w2
-        if not (abs(q1) < 1e6 and abs(w1) < 1e6 and abs(w2) < 1e6):
-            raise ConvergenceError(f"the simulation diverged at t = {i * dt:.3f} s; lower the gains or dt")
+        # an arm that has turned a joint 1000 rad (160 turns) has diverged: the explicit step is unstable (K
+        # too stiff for dt: sqrt(K / m) dt > 2); bounding q at 1e6 rad let such a run end at 85 000 rad unnoticed
+        if not (abs(w1) < MAX_RATE and abs(w2) < MAX_RATE and abs(q1) < 1e3 and abs(q2) < 1e3):
+            raise ConvergenceError(f"the simulation diverged at t = {(i + 1) * dt:.3f} s (joint rates "
+                                   f"{w1:.3g}, {w2:.3g} rad/s); lower the gains or dt (sqrt(K/m) dt must stay below 2)")
     return ArmResult(np.arange(n + 1) * dt, Q, QD, X, np.array(X_d), F, TAU)
