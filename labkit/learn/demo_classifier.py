@@ -1,0 +1,67 @@
+"""The sorting demo's classifier: the small Fig 16 CNN of [ParallelScara] for the worktable's defects.
+
+:data:`SHIPPED_MODEL` is the one labkit ships (``labkit/learn/data/defect_cnn.onnx``, made by
+``tools/train_shipped_model.py``), run through OpenCV's dnn on the Pi; :func:`train_demo_classifier`
+trains the same network on the fly (seeded, needs torch). The sorting cell that uses it is
+:mod:`labkit.cells.sorting`.
+"""
+
+from pathlib import Path
+
+__all__ = ["DEMO_DATA", "SHIPPED_MODEL", "train_demo_classifier"]
+
+#: the packaged demo classifier (tools/train_shipped_model.py writes it and its .json sidecar)
+SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "defect_cnn.onnx"
+
+#: the demo classifier's data: the worktable's own defects (the vision renderer's), strong
+DEMO_DATA = dict(defects=("spot", "scratch", "stain"), severity=(0.8, 1.0), gloss=(0.3, 0.8), style="worktable")
+
+
+def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=2):
+    """A small Fig 16 CNN for the worktable's defects (spot, scratch, stain), seeded; a few seconds on 2 cores.
+
+    Trains on ``n_parts`` good + ``n_parts`` defective rendered crops (:data:`DEMO_DATA`, data
+    seed ``seed + 1000``), each in 4 rotations, with a grouped 80/20 validation split for early
+    stopping. Returns the fitted :class:`DefectCNN` (and ``(train, val)`` with ``return_data``).
+    :class:`DefectCNN`'s defaults otherwise (mirrors and shifts of each batch, so patience 5:
+    the validation loss of an augmented run is noisier), except ``threads=2``: the shipped model
+    was trained on two torch threads, and another thread count sums in another order -- after 25
+    epochs the weights differ (equally good: the same validation scores) and
+    ``tools/train_shipped_model.py --check`` could no longer confirm the file.
+
+    Parameters
+    ----------
+    seed : int
+        Seeds the data (``seed + 1000``), the split and the network.
+    n_parts : int
+        Good parts and defective parts rendered, each.
+    epochs : int
+        Most epochs to train (early stopping may end sooner).
+    progress : bool or callable, optional
+        The progress bar of :class:`DefectCNN` (None: shown in a notebook only).
+    return_data : bool
+        Also return the ``(train, val)`` :class:`~labkit.learn.PartsDataset` pair.
+    threads : int
+        torch intra-op threads (2: how the shipped model was trained).
+
+    Returns
+    -------
+    DefectCNN or (DefectCNN, (PartsDataset, PartsDataset))
+        The fitted network (with the data when ``return_data``).
+
+    Examples
+    --------
+    >>> from labkit.learn import train_demo_classifier
+    >>> cnn, (train, val) = train_demo_classifier(seed=0, n_parts=8, epochs=1, progress=False, return_data=True)
+    >>> cnn.predict_proba(val.images).shape[1], len(train) + len(val) == 4 * 16
+    (2, True)
+    """
+    # lazy: the sorting cell (on the Pi too) imports this module for SHIPPED_MODEL alone; training needs torch
+    from labkit.learn.cnn import DefectCNN
+    from labkit.learn.data import make_parts_dataset, split_dataset
+
+    ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
+    tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
+    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, patience=5, seed=seed, progress=progress, threads=threads).fit(
+        tr.images, tr.labels, validation_data=(va.images, va.labels))
+    return (cnn, (tr, va)) if return_data else cnn
