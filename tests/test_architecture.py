@@ -86,3 +86,83 @@ def test_the_circle_finder_finds_one():
     assert circles({"a": {"b"}, "b": set()}) == []
     g = import_graph()
     assert "labkit.kinematics.chain" in g["labkit.kinematics"]  # the package re-exports Chain
+
+
+def _floor(module):
+    """The package (or top-level module) a labkit module belongs to: labkit.vision.camera -> vision."""
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else "labkit"
+
+
+def test_every_import_keeps_to_the_rules():
+    """``labkit.IMPORT_RULES`` is where the floors are written down; every import, lazy ones included, keeps to it."""
+    from labkit import IMPORT_RULES
+
+    broken = []
+    for module, deps in sorted(import_graph().items()):
+        here = _floor(module)
+        if here == "labkit":
+            continue
+        assert here in IMPORT_RULES, f"{module}: its package {here!r} has no entry in labkit.IMPORT_RULES"
+        for dep in sorted(deps):
+            there = _floor(dep)
+            if there not in (here, "labkit") and there not in IMPORT_RULES[here]:
+                broken.append(f"{module} -> {dep} ({here} may import: {', '.join(sorted(IMPORT_RULES[here])) or 'nothing'})")
+    assert not broken, "imports that break labkit.IMPORT_RULES:\n  " + "\n  ".join(broken)
+
+
+def test_the_rules_are_a_ladder():
+    """The rules themselves have no circle: no two packages may import each other, however indirectly."""
+    from labkit import IMPORT_RULES
+
+    assert not circles({k: set(v) for k, v in IMPORT_RULES.items()})
+    assert "hardware" not in IMPORT_RULES["vision"] | IMPORT_RULES["learn"] | IMPORT_RULES["skills"]
+    assert "viz" not in IMPORT_RULES["vision"] | IMPORT_RULES["learn"] | IMPORT_RULES["skills"]
+
+
+def test_the_rule_checker_catches_a_broken_rule(tmp_path, monkeypatch):
+    """Rules without the one validation module for vision report vision's imports of it (the checker can fail)."""
+    import labkit
+
+    rules = dict(labkit.IMPORT_RULES)
+    monkeypatch.setattr(labkit, "IMPORT_RULES", {**rules, "vision": rules["vision"] - {"_checks"}})
+    try:
+        test_every_import_keeps_to_the_rules()
+    except AssertionError as exc:
+        assert "labkit.vision.camera -> labkit._checks" in str(exc), str(exc)
+    else:
+        raise AssertionError("labkit.vision.camera imports labkit._checks, and rules without it were not broken")
+
+
+def _own_returns(func):
+    """Return statements of ``func`` itself, not of functions defined inside it."""
+    out, todo = [], list(func.body)
+    while todo:
+        node = todo.pop()
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
+            continue
+        if isinstance(node, ast.Return):
+            out.append(node)
+        todo.extend(ast.iter_child_nodes(node))
+    return out
+
+
+def test_one_meaning_per_name():
+    """``fit`` fits in place and returns ``self`` (no classmethod constructor called fit); one pixel->table name;
+    ``jacob0``, not ``jacobian``, on every robot."""
+    fits, stale, seen = [], [], 0
+    for p in ROOT.rglob("*.py"):
+        tree = ast.parse(p.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef) and node.name == "fit":
+                seen += 1
+                decorators = {ast.unparse(d) for d in node.decorator_list}
+                returns = _own_returns(node)
+                if decorators & {"classmethod", "staticmethod"} or not returns or not all(
+                        isinstance(r.value, ast.Name) and r.value.id == "self" for r in returns):
+                    fits.append(f"{p.relative_to(ROOT.parent)}:{node.lineno}")
+            if isinstance(node, ast.FunctionDef) and node.name in ("pixel_to_plane", "pixel_to_cartesian", "jacobian"):
+                stale.append(f"{p.relative_to(ROOT.parent)}:{node.lineno} {node.name}")
+    assert fits == [], f"fit that does not return self: {fits}"
+    assert stale == [], f"old names back: {stale}"
+    assert seen >= 8, f"only {seen} fit methods found: the scan is not reading labkit"
