@@ -10,7 +10,7 @@ step (what accumulates drift) runs at 1 kHz. Last, the peak resident memory
 Then the footprint a Pi cares about (issue 16): in fresh interpreters (median
 of 5), the wall and CPU time and the peak RSS of ``import labkit``, of the
 robot runtime (``load_robot("desktop_arm", backend="mock")`` + one move) and
-of the sorting path (``labkit.learn.run_sorting_demo``: camera frame,
+of the sorting path (``labkit.cells.run_sorting_demo``: camera frame,
 detection, the shipped ONNX classifier through OpenCV, the SCARA on mock
 pins), against the targets of :data:`TARGETS` (a Pi Zero 2W has 512 MB).
 
@@ -117,7 +117,7 @@ FOOTPRINT_STEPS = {
     "robot runtime: load_robot + move": "import labkit\nfrom labkit.hardware import load_robot\n"
                                         "r = load_robot('desktop_arm', backend='mock')\n"
                                         "r.move_to(0.25, 0.0, 0.25)\nr.close()",
-    "sorting path: run_sorting_demo": "import labkit\nfrom labkit.learn.sorting import run_sorting_demo\n"
+    "sorting path: run_sorting_demo": "import labkit\nfrom labkit.cells.sorting import run_sorting_demo\n"
                                       "s = run_sorting_demo(seed=0)\nassert s.placed == s.found > 0, s",
 }
 #: step -> (seconds of wall time or None, peak RSS in MB or None): the targets the table checks

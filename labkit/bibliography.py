@@ -34,6 +34,31 @@ def cite(key):
     """Full reference of ``key`` (with or without brackets) as "Title (Authors, Venue Year)".
 
     Parts the paper texts do not give are left out; raises ``KeyError`` for an unknown key.
+
+    Parameters
+    ----------
+    key : str
+        A key of :data:`BIBLIOGRAPHY`, e.g. ``"PandaHandover"`` or ``"[PandaHandover]"``.
+
+    Returns
+    -------
+    str
+        The paper's title, followed by its authors, venue and year where known.
+
+    Raises
+    ------
+    KeyError
+        ``key`` is not one of the three papers.
+
+    Examples
+    --------
+    >>> from labkit.bibliography import BIBLIOGRAPHY, cite
+    >>> sorted(BIBLIOGRAPHY)
+    ['DesktopArm', 'PandaHandover', 'ParallelScara']
+    >>> print(cite("[PandaHandover]"))
+    Vision-based robotic pick-and-handover maneuvers using variable impedance control (QiGuang Chen, thesis, Dalhousie University 2023)
+    >>> print(cite("ParallelScara"))                 # no authors, venue or year in the paper text
+    Vision-based control of a small educational parallel SCARA robot
     """
     entry = BIBLIOGRAPHY[key.strip("[]")]
     where = " ".join(str(p) for p in (entry["venue"], entry["year"]) if p)

@@ -16,7 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import labkit.vision as V
+from labkit.cells.sorting import run_sorting_demo
 from labkit.errors import InputError
+from labkit.hardware.configs import robot_config
+from labkit.robots import ParallelScara, desktop_arm, panda
+from labkit.vision import worktable
 
 #: the worktable's share of defective parts (run_sorting_demo's default, named so the truth can be rebuilt)
 DEFECT_RATE = 0.5
@@ -43,8 +48,6 @@ def _fmt(v, scale=1.0, nd=1):
 
 
 def kinematics_report(seed):
-    from labkit.robots import ParallelScara, desktop_arm, panda
-
     print("== 1. Kinematics of the three course robots\n")
     arm = desktop_arm()
     print("Desktop 3-DOF arm ([DesktopArm], Table 3; geometric IK eqs 8-15 with the arccos fix)")
@@ -69,8 +72,8 @@ def kinematics_report(seed):
 
     sc = ParallelScara()
     print("\nParallel SCARA ([ParallelScara], IK eq 1, FK by circle intersection)")
-    P = np.vstack([sc.home, sc.sample_workspace(4, seed=seed)])
-    phi = sc.ikine(P)
+    P = np.vstack([sc.home_p, sc.sample_workspace(4, seed=seed)])
+    phi = sc.ikine_geometric(P)
     back = sc.fkine(phi)
     for p, f, b in zip(P, phi, back):
         print(f"  TCP {_fmt(p, 1000)} mm -> (phi_L, phi_R) {_fmt(np.degrees(f))} deg, "
@@ -112,8 +115,6 @@ def calibrate_cell(seed=0, n_views=8):
     give the intrinsics and distortion (:func:`~labkit.vision.calibrate_camera`) and the board on
     the table gives the table pose (``set_table``).
     """
-    import labkit.vision as V
-
     cam = V.scara_camera()
     board = V.calibration_scene()
     img, truth = board.render(cam, noise=1.0, seed=seed)
@@ -157,10 +158,6 @@ def sorting_cell(seed=0, n_parts=8, calibration="full", html=None, cal=None):
     position against the nearest true part centre; ``calibration`` -- the calibrated position
     against the true camera's position for the same detected pixel (the calibration's own share).
     """
-    from labkit.hardware.configs import robot_config
-    from labkit.learn.sorting import run_sorting_demo
-    from labkit.vision import worktable
-
     if calibration not in CALIBRATIONS:
         raise InputError(f"unknown calibration {calibration!r}; allowed: {', '.join(CALIBRATIONS)}")
     cal = calibrate_cell(seed) if cal is None else cal
@@ -170,7 +167,7 @@ def sorting_cell(seed=0, n_parts=8, calibration="full", html=None, cal=None):
     true_xy = [p.position[:2] for p in worktable(n_parts, DEFECT_RATE, seed=seed).parts]
     xy = np.array([r["robot"] for r in summary.rows], float).reshape(-1, 2)
     uv = np.array([r["pixel"] for r in summary.rows], float).reshape(-1, 2)
-    ideal = cal.camera.pixel_to_plane(uv, 0.0)[:, :2] if len(uv) else np.zeros((0, 2))
+    ideal = cal.camera.pixel_to_table(uv, 0.0) if len(uv) else np.zeros((0, 2))
     errors = {"located": located_errors(xy, true_xy), "calibration": np.linalg.norm(xy - ideal, axis=-1)}
     return summary, cal, errors
 
@@ -206,7 +203,7 @@ def run(args):
         print(errors_report(errors))
         ok = ok and not summary.errors and summary.placed == summary.found > 0
     if html_dir:
-        from labkit.viz import demo_html
+        from labkit.viz import demo_html   # lazy: the viz extra (meshcat) draws the pages; the demo runs without
 
         path = demo_html(os.path.join(html_dir, "robots.html"))
         print(f"\n== 3. Offline 3-D views in {html_dir}/: robots.html (the three robots animated)"

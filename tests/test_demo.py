@@ -46,7 +46,7 @@ def test_located_positions_come_from_the_calibration(cal, kind):
     uv, xy = _rows(summary)
     # exactly the calibration's map of the detected pixels, and not the true camera's
     assert np.allclose(xy, cal.locator(kind)(uv), atol=1e-12, rtol=0)
-    assert np.abs(xy - cal.camera.pixel_to_plane(uv, 0.0)[:, :2]).max() > 1e-6
+    assert np.abs(xy - cal.camera.pixel_to_table(uv, 0.0)).max() > 1e-6
 
     # perturb the calibration by a known table offset d: every located part moves by d
     d = np.array([0.003, -0.002])
@@ -91,7 +91,7 @@ def test_printed_errors_are_the_true_models(cal, capsys):
     xy = np.array([r[2:] for r in rows], float) * 1e-3
     true_xy = np.array([p.position[:2] for p in V.worktable(6, demo.DEFECT_RATE, seed=0).parts])
     located = np.linalg.norm(xy[:, None] - true_xy[None], axis=-1).min(axis=1)
-    share = np.linalg.norm(xy - cam.pixel_to_plane(uv, 0.0)[:, :2], axis=-1)
+    share = np.linalg.norm(xy - cam.pixel_to_table(uv, 0.0), axis=-1)
     m = re.search(r"located part centres vs the true ones: mean ([\d.]+) mm, max ([\d.]+) mm \(the calibration's "
                   r"share, vs the true camera at the same pixels: mean ([\d.]+) mm, max ([\d.]+) mm\)", text)
     assert m, text[-2000:]

@@ -7,7 +7,6 @@ on, as numpy's own doctests are.
 
 import doctest
 import importlib
-import os
 import pkgutil
 
 import pytest

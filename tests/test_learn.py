@@ -290,6 +290,27 @@ def test_latent_distance_detector_threshold_from_validation_only():
         det.predict(np.zeros((3, 4)))
 
 
+def test_outlier_scores_are_higher_for_inliers():
+    """score_samples in scikit-learn's sense (higher = more normal), as the CNN's and the autoencoder's:
+    a far point ranks below a good one, ROC AUC against "good" above 0.5, and predict agrees with it."""
+    pytest.importorskip("sklearn")
+    from sklearn.metrics import roc_auc_score
+
+    rng = np.random.default_rng(0)
+    Z = np.vstack([rng.normal(0, 1, (40, 8)), rng.normal(6, 1, (10, 8))])
+    good = np.r_[np.ones(40, bool), np.zeros(10, bool)]
+    lat = L.LatentDistanceDetector(quantile=0.9).fit(rng.normal(0, 1, (200, 8)), Z_val=rng.normal(0, 1, (100, 8)))
+    s = lat.score_samples(np.vstack([np.zeros(8), np.full(8, 6.0)]))
+    assert s[0] > s[1], f"LatentDistanceDetector: the centre scores {s[0]:.3f}, a far point {s[1]:.3f}"
+    assert np.array_equal(lat.predict(Z), (lat.score_samples(Z) < -lat.threshold_).astype(int))
+    rule = L.TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
+    for name, score in (("LatentDistanceDetector", lat.score_samples(Z)), ("TSNERadiusRule", rule.score_samples(Z))):
+        auc = roc_auc_score(good, score)
+        assert auc > 0.5, f"{name}: ROC AUC {auc:.3f} of score_samples against 'good' (higher must mean good)"
+        assert score[~good].mean() < score[good].mean(), f"{name}: far points score higher than good ones on average"
+    assert np.array_equal(rule.labels_, (rule.score_samples(Z) < -rule.r_lim_).astype(int))
+
+
 def test_every_calibrated_defect_survives_28x28_greyscale():
     import cv2
 
@@ -306,7 +327,7 @@ def test_every_calibrated_defect_survives_28x28_greyscale():
 
 
 def test_sorting_demo_uses_the_shipped_model_without_torch():
-    from labkit.learn.sorting import SHIPPED_MODEL
+    from labkit.learn.demo_classifier import SHIPPED_MODEL
 
     assert SHIPPED_MODEL.is_file() and 10_000 < SHIPPED_MODEL.stat().st_size < 1_000_000
     code = ("import sys\n"
@@ -314,7 +335,7 @@ def test_sorting_demo_uses_the_shipped_model_without_torch():
             "    def find_spec(self, name, path=None, target=None):\n"
             "        if name.split('.')[0] == 'torch': raise ModuleNotFoundError('no torch here')\n"
             "sys.meta_path.insert(0, NoTorch())\n"
-            "from labkit.learn import run_sorting_demo\n"
+            "from labkit.cells import run_sorting_demo\n"
             "s = run_sorting_demo(seed=0, n_parts=6)\n"
             "print(s.classified, s.correct, 'torch' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()

@@ -11,6 +11,7 @@ pytest.importorskip("onnx")
 
 from labkit import learn as L  # noqa: E402
 from labkit.errors import InputError  # noqa: E402
+from labkit.cells import run_sorting_demo  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +48,31 @@ def test_cnn_learns_and_is_deterministic(data, cnn):
     assert not np.array_equal(other.predict_proba(te.images), cnn.predict_proba(te.images))
     P = cnn.predict_proba(te.images)
     assert P.shape == (len(te), 2) and np.allclose(P.sum(1), 1, atol=1e-5)
-    assert np.array_equal(cnn.predict(te.images), P.argmax(1)) and np.allclose(cnn.score_samples(te.images), P[:, 1])
+    assert np.array_equal(cnn.predict(te.images), P.argmax(1)) and np.allclose(cnn.score_samples(te.images), P[:, 0])
+
+
+def test_score_samples_is_higher_for_good_parts_in_every_model(data, cnn, tmp_path):
+    """scikit-learn's sense everywhere: score_samples is higher for a good part, lower for a defective one,
+    so a ROC curve of any model against "good" points the same way (defect probability: predict_proba[:, 1])."""
+    roc_auc_score = pytest.importorskip("sklearn.metrics").roc_auc_score
+
+    _, v, te = L.autoencoder_split(*data)
+    good = te.labels == 0
+    ae = L.pretrained_autoencoder()                  # the fixture's 3-epoch one is too weak to rank parts
+    models = {"DefectCNN": cnn, "OnnxClassifier": L.OnnxClassifier(cnn.to_onnx(tmp_path / "cnn.onnx")),
+              "ConvAutoencoder": ae, "ReconstructionDetector": L.ReconstructionDetector(ae, reduce="local").fit(v.images)}
+    # one part, clean and with a fully developed spot: same pose, lighting and plating
+    pair = np.stack([L.render_sample("disc", None, 0.0, seed=1), L.render_sample("disc", "spot", 1.0, seed=1)])
+    for name, model in models.items():
+        s_clean, s_spot = model.score_samples(pair)
+        assert s_clean > s_spot, f"{name}: the clean part scores {s_clean:.4f}, the spotted one {s_spot:.4f}"
+        auc = roc_auc_score(good, model.score_samples(te.images))
+        assert auc > 0.5, f"{name}: ROC AUC {auc:.3f} of score_samples against 'good' (higher must mean good)"
+    # the decision thresholds agree with the scores: defective below p(good) = 0.5, beyond the detector's threshold
+    assert np.array_equal(cnn.predict(te.images), (cnn.score_samples(te.images) < 0.5).astype(int))
+    det = models["ReconstructionDetector"]
+    assert np.array_equal(det.predict(te.images), (det.score_samples(te.images) < -det.threshold_).astype(int))
+    assert roc_auc_score(te.labels, cnn.predict_proba(te.images)[:, 1]) > 0.5   # the defect probability
 
 
 def test_shuffled_labels_drop_to_chance(data, cnn):
@@ -169,7 +194,7 @@ def test_inductive_detectors(ae, data):
 
 def test_sorting_demo_end_to_end(tmp_path):
     html = tmp_path / "replay.html"
-    s = L.run_sorting_demo(seed=0, n_parts=6, html=html)
+    s = run_sorting_demo(seed=0, n_parts=6, html=html)
     assert s.found == s.parts_on_table == 6
     assert s.classified == s.placed == 6 and not s.errors
     assert s.table_empty_after

@@ -109,7 +109,7 @@ def test_the_skills_use_the_one_shipped_arm_config(tmp_path, monkeypatch):
     from importlib import resources
 
     from labkit.hardware.configs import robot_config
-    from labkit.skills import desktop_arm_config, mock_desktop_arm, replay
+    from labkit.cells import desktop_arm_config, mock_desktop_arm, replay
     copy = resources.files("labkit.skills").joinpath("data", "desktop_arm.toml")
     assert not copy.is_file(), f"{copy} is back: the desktop arm has one config, {robot_config('desktop_arm')}"
     monkeypatch.chdir(tmp_path)  # from any folder (a grading folder, a wheel install)

@@ -10,10 +10,11 @@ import pytest
 pytest.importorskip("sklearn")
 
 from labkit.errors import InputError  # noqa: E402
-from labkit.skills import TASKS, KeywordSpotter, demonstrate, replay, simulate_table8, teach, train_recognizer  # noqa: E402
+from labkit.cells.teaching import demonstrate, joint_path, mock_desktop_arm, replay, teach, train_recognizer  # noqa: E402
+from labkit.hardware import pulse_path  # noqa: E402
+from labkit.skills import TASKS, KeywordSpotter, simulate_table8  # noqa: E402
 from labkit.skills.experiment import score_trial, simulate_channel  # noqa: E402
 from labkit.skills.speech import pocketsphinx_available  # noqa: E402
-from labkit.skills.teach import joint_path, mock_desktop_arm, pulse_path  # noqa: E402
 from labkit.skills.tts import espeak_available  # noqa: E402
 
 CFG = pathlib.Path(__file__).resolve().parents[1] / "hardware" / "desktop_arm.toml"

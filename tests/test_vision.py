@@ -10,6 +10,7 @@ cv2 = pytest.importorskip("cv2")
 from scipy import ndimage  # noqa: E402
 
 import labkit.vision as V  # noqa: E402
+import labkit.cells as C  # noqa: E402
 from labkit.errors import HardwareError, InputError  # noqa: E402
 from labkit.vision import localisation as L  # noqa: E402
 
@@ -42,7 +43,7 @@ def test_camera_projection_matches_opencv():
     rvec = cv2.Rodrigues(cam.R)[0]
     ref, _ = cv2.projectPoints(X, rvec, cam.t, cam.K, cam.dist)
     assert np.allclose(cam.project(X), ref.reshape(-1, 2), atol=1e-9)
-    back = cam.pixel_to_plane(cam.project(X), z=X[:, 2])
+    back = cam.backproject(cam.project(X), z=X[:, 2])
     assert np.allclose(back, X, atol=1e-9)
 
 
@@ -193,8 +194,8 @@ def test_table_4_1_reproduced_with_fitted_distance():
 def test_eqs_3_8_to_3_10():
     c = L.box_centre([[100, 140, 200, 260]])
     assert np.allclose(c, [[120, 230]])
-    assert np.allclose(L.pixel_to_cartesian([320, 240]), [0, 0])
-    assert np.allclose(L.pixel_to_cartesian([640, 480]), [0.535, 0.40125])
+    assert np.allclose(L.pixel_to_camera([320, 240]), [0, 0])
+    assert np.allclose(L.pixel_to_camera([640, 480]), [0.535, 0.40125])
     assert np.allclose(L.camera_to_robot([0.1, 0.2]), [0.45, -0.34, 0.5])
     with pytest.raises(InputError):
         L.box_centre([10, 5, 0, 1])
@@ -251,17 +252,17 @@ def calibrated():
 def test_servo_brings_tcp_within_1mm_in_3_iterations(calibrated):
     cam, cal = calibrated
     scene = V.worktable(4, seed=5, marker=(0.0, 0.06))
-    robot = V.SimScara(scene=scene, joint_offset=np.deg2rad([-1.0, 1.0]), backlash=np.deg2rad(0.6),
+    robot = C.SimScara(scene=scene, joint_offset=np.deg2rad([-1.0, 1.0]), backlash=np.deg2rad(0.6),
                        tcp_offset=(0.0005, -0.0003))
     camera = V.SyntheticCamera(scene, cam, noise=1.0)
     robot.move_to(0.0, 0.1)
     img = camera.read()
     u, v = np.round(camera.last_truth.marker["pixel"]).astype(int)
     th = V.marker_thresholds(img[v - 5:v + 6, u - 5:u + 6], space="hsv")
-    observe = V.marker_observer(camera, th, cal.pixel_to_table, scene.marker.height, "hsv")
+    observe = C.marker_observer(camera, th, cal.pixel_to_table, scene.marker.height, "hsv")
     for target in [(0.02, 0.08), (-0.03, 0.11), (0.04, 0.06)]:
         robot.move_to(0.0, 0.1)
-        res = V.servo_to(robot, target, observe, iterations=3)
+        res = C.servo_to(robot, target, observe, iterations=3)
         assert res.errors[0] > 1e-3                               # open loop misses by more than 1 mm
         assert np.linalg.norm(robot.tcp - target) < 1e-3          # true error after <= 3 corrections
         assert res.iterations <= 3
@@ -270,17 +271,17 @@ def test_servo_brings_tcp_within_1mm_in_3_iterations(calibrated):
 def test_eq5_sign():
     from labkit.robots import ParallelScara
     m = ParallelScara()
-    d = V.tcp_correction(m, (0.0, 0.1), (0.001, 0.1))
-    assert np.allclose(d, -(m.ikine([0.0, 0.1]) - m.ikine([0.001, 0.1])))
+    d = C.tcp_correction(m, (0.0, 0.1), (0.001, 0.1))
+    assert np.allclose(d, -(m.ikine_geometric([0.0, 0.1]) - m.ikine_geometric([0.001, 0.1])))
 
 
 def test_pick_and_place_sorts_every_part(calibrated):
     cam, cal = calibrated
     scene = V.worktable(6, seed=9, defect_rate=0.3)
-    robot = V.SimScara(scene=scene)
+    robot = C.SimScara(scene=scene)
     camera = V.SyntheticCamera(scene, cam)
     boxes = [b.position for b in scene.boxes]
-    plan = V.pick_and_place(robot, camera, cal.pixel_to_table, boxes, mask=scene.work_mask(cam),
+    plan = C.pick_and_place(robot, camera, cal.pixel_to_table, boxes, mask=scene.work_mask(cam),
                             choose_box=lambda i, b: i % 2)
     assert len(plan) == 6
     assert all(any(b.contains(p.position) for b in scene.boxes) for p in scene.parts)
@@ -293,7 +294,7 @@ def test_pick_and_place_with_scale_calibration_and_hardware_robot_if_present(cal
     cam, _ = calibrated
     sc = V.ScaleCalibration.from_checkerboard(V.calibration_scene().render(cam)[0])
     scene = V.worktable(4, seed=1)
-    plan = V.plan_pick_and_place(scene.render(cam)[0], sc.pixel_to_table, [(0.07, 0.095)],
+    plan = C.plan_pick_and_place(scene.render(cam)[0], sc.pixel_to_table, [(0.07, 0.095)],
                                  mask=scene.work_mask(cam))
     truth = np.array([p.position for p in scene.parts])
     got = np.array([s["robot"] for s in plan])
@@ -308,17 +309,17 @@ def test_pick_and_place_with_scale_calibration_and_hardware_robot_if_present(cal
         pytest.skip("hardware/parallel_scara.toml not present")
     robot = load_robot(str(cfg), backend="mock")
     try:
-        done = V.pick_and_place(robot, V.SyntheticCamera(scene, cam), sc.pixel_to_table, [(0.07, 0.095)],
+        done = C.pick_and_place(robot, V.SyntheticCamera(scene, cam), sc.pixel_to_table, [(0.07, 0.095)],
                                 mask=scene.work_mask(cam))
         assert len(done) == 4
-        assert np.allclose(np.asarray(robot.position)[:2], robot.model.home, atol=2e-3)   # back home
+        assert np.allclose(np.asarray(robot.position)[:2], robot.model.home_p, atol=2e-3)   # back home
     finally:
         getattr(robot, "close", lambda: None)()
 
 
 def test_sim_robot_refuses_unreachable_moves():
     from labkit.errors import UnreachableError
-    r = V.SimScara()
+    r = C.SimScara()
     with pytest.raises(UnreachableError):
         r.move_to(0.5, 0.5)
     with pytest.raises(HardwareError):

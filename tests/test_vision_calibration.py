@@ -33,7 +33,7 @@ def test_scale_fit_recovers_exact_parameters():
     uv = rng.uniform(0, 640, (30, 2))
     s, vx, vy, ty = 0.241e-3, 0.241e-3 * 340, 0.241e-3 * 212, 0.095
     xy = np.column_stack([s * uv[:, 0] - vx, -s * uv[:, 1] + vy + ty])
-    sc = V.ScaleCalibration.fit(uv, xy)
+    sc = V.ScaleCalibration.from_corners(uv, xy)
     # the board centre is the mean of the points here, so t_y is that mean and v_y follows
     assert sc.scale == pytest.approx(s) and sc.max_error < 1e-12
     assert np.allclose(sc.pixel_to_table(uv), xy)

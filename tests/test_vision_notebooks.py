@@ -38,7 +38,7 @@ MUTATIONS = {
     """, "test_px2xy", "image rows run down"),
     "lab06_detection.ipynb": ("corrected_angles", """
         # wrong: eq 5's Delta phi' added to the command
-        dphi = -(np.asarray(model.ikine(np.asarray(target, float))) - np.asarray(model.ikine(np.asarray(observed, float))))
+        dphi = -(np.asarray(model.ikine_geometric(np.asarray(target, float))) - np.asarray(model.ikine_geometric(np.asarray(observed, float))))
         return np.asarray(phi_cmd, float) + dphi
     """, "test_corrected_angles", "added to or subtracted"),
     "lab07_localisation.ipynb": ("fov_offset", """

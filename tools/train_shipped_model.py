@@ -3,11 +3,11 @@
     .venv/bin/python tools/train_shipped_model.py            # writes the model and its .json sidecar
     .venv/bin/python tools/train_shipped_model.py --check    # retrain in memory, compare with the file
 
-The model is :func:`labkit.learn.sorting.train_demo_classifier` with its defaults scaled up a
+The model is :func:`labkit.learn.train_demo_classifier` with its defaults scaled up a
 little: a Fig 16 CNN with 4 and 8 filters (the mean image of its training set baked in), on
 2 torch threads, deterministic.
 
-Data set (``labkit.learn.sorting.DEMO_DATA``): ``make_parts_dataset(N_PARTS, N_PARTS,
+Data set (``labkit.learn.DEMO_DATA``): ``make_parts_dataset(N_PARTS, N_PARTS,
 defects=("spot", "scratch", "stain"), severity=(0.8, 1.0), gloss=(0.3, 0.8),
 style="worktable", seed=SEED + 1000)`` -- the vision renderer's own defects, as the sorting
 demo's worktable draws them -- x 4 rotations, grouped 80/20 train/validation split
@@ -45,7 +45,7 @@ def train():
     import torch
 
     from labkit import learn as L
-    from labkit.learn.sorting import train_demo_classifier
+    from labkit.learn.demo_classifier import train_demo_classifier
 
     torch.set_num_threads(2)
     t0 = time.perf_counter()
@@ -61,7 +61,7 @@ def train():
 
 
 def demo_check(path, seeds=range(5)):
-    from labkit.learn.sorting import run_sorting_demo
+    from labkit.cells.sorting import run_sorting_demo
 
     ok = tot = 0
     for s in seeds:

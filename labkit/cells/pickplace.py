@@ -3,16 +3,16 @@
 Detect every part (getObjCoords, Fig A.5), convert the centroids to robot
 coordinates (px2xy, eq 4 or a full calibration), then for each part: move there
 (invKin + motorSync inside the robot), magnet on, move to its box, magnet off;
-finally return home. Any robot with ``move_to(x, y)``, ``pick()``, ``place()`` and
-``home()`` works: :class:`~labkit.vision.sim_robot.SimScara`, or the robot of
-``labkit.hardware.load_robot("parallel_scara")`` on the mock GPIO.
+finally return home. Any robot with ``move_to(x, y)``, ``pick()``, ``place()``,
+``home()`` and ``release()`` works: :class:`~labkit.cells.sim_scara.SimScara`, or the robot of
+``labkit.hardware.load_robot("parallel_scara")`` (mock GPIO or real pins), with no adapter.
 """
 
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from labkit.errors import InputError
+from labkit.errors import InputError, LabkitError
 from labkit.vision.detection import detect_parts
 
 __all__ = ["PickPlaceRobot", "pick_and_place", "plan_pick_and_place"]
@@ -20,15 +20,47 @@ __all__ = ["PickPlaceRobot", "pick_and_place", "plan_pick_and_place"]
 
 @runtime_checkable
 class PickPlaceRobot(Protocol):
-    """What the pick-and-place loop needs from a robot (metres)."""
+    """What the pick-and-place loop needs from a robot (metres).
 
-    def move_to(self, x, y): ...
+    A structural type (:class:`typing.Protocol`): a robot conforms by having the five methods,
+    with no base class, and ``isinstance(robot, PickPlaceRobot)`` checks it (by the names only).
+    :class:`~labkit.cells.sim_scara.SimScara` and :class:`labkit.hardware.Robot` conform.
 
-    def pick(self): ...
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol is a type to check against, not one to build.
 
-    def place(self): ...
+    Examples
+    --------
+    >>> from labkit.cells import PickPlaceRobot, SimScara
+    >>> from labkit.hardware import load_robot
+    >>> isinstance(SimScara(), PickPlaceRobot), isinstance(object(), PickPlaceRobot)
+    (True, False)
+    >>> with load_robot("parallel_scara", backend="mock") as robot:
+    ...     print(isinstance(robot, PickPlaceRobot))
+    True
+    """
 
-    def home(self): ...
+    def move_to(self, x, y):
+        """Move the tool to (x, y) metres; raise a :class:`~labkit.errors.LabkitError` if it cannot."""
+        ...
+
+    def pick(self):
+        """Grip where the tool is (magnet on); may return what was lifted, or None."""
+        ...
+
+    def place(self):
+        """Let go where the tool is (magnet off)."""
+        ...
+
+    def home(self):
+        """Go back to the home pose."""
+        ...
+
+    def release(self):
+        """Let go and de-energise after an error (the loop then goes on with the next part)."""
+        ...
 
 
 def plan_pick_and_place(image, to_table, boxes, mask=None, to_robot=None, choose_box=None, detect=detect_parts):
@@ -36,15 +68,47 @@ def plan_pick_and_place(image, to_table, boxes, mask=None, to_robot=None, choose
 
     Parameters
     ----------
-    image : BGR uint8
+    image : ndarray, uint8, shape (H, W, 3)
+        The camera frame, BGR.
     to_table : callable (n, 2) px -> (n, 2) m
         e.g. ``ScaleCalibration.pixel_to_table`` or ``CameraCalibration.pixel_to_table``.
     boxes : (k, 2) m
         Box positions in robot coordinates.
+    mask : ndarray of bool, shape (H, W), optional
+        Where to look for parts (e.g. ``Scene.work_mask``); passed to ``detect``.
     to_robot : callable (n, 2) -> (n, 2), optional
         Table -> robot frame (identity by default: the table frame is the robot's).
     choose_box : callable (i, blob) -> box index, optional
         Default: the paper's counter, part i into box ``i % k``.
+    detect : callable, optional
+        ``detect(image)`` or ``detect(image, mask=mask)`` -> list of blobs with a ``centroid``
+        (u, v) px; default :func:`labkit.vision.detect_parts` ([ParallelScara] Fig A.5).
+
+    Returns
+    -------
+    list of dict
+        One per detected part: ``"pixel"`` (u, v) px, ``"robot"`` (x, y) m, ``"box"`` (index),
+        ``"box_position"`` (x, y) m and ``"blob"``; empty when no part is found.
+
+    Raises
+    ------
+    InputError
+        If ``boxes`` is empty.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.cells import plan_pick_and_place
+    >>> from labkit.vision import SyntheticCamera, scara_camera, worktable
+    >>> cam = scara_camera()
+    >>> scene = worktable(2, seed=9)                       # two parts, two boxes
+    >>> image = SyntheticCamera(scene, cam).read()
+    >>> plan = plan_pick_and_place(image, lambda px: cam.pixel_to_table(px, 0.0),
+    ...                            [b.position for b in scene.boxes], mask=scene.work_mask(cam))
+    >>> [np.round(s["robot"], 3).tolist() for s in plan], [s["box"] for s in plan]
+    ([[0.009, 0.111], [-0.006, 0.086]], [0, 1])
+    >>> sorted(np.round(p.position, 3).tolist() for p in scene.parts)    # where the parts really are
+    [[-0.006, 0.086], [0.009, 0.111]]
     """
     boxes = np.asarray(boxes, float).reshape(-1, 2)
     if len(boxes) == 0:
@@ -63,31 +127,117 @@ def plan_pick_and_place(image, to_table, boxes, mask=None, to_robot=None, choose
     return plan
 
 
+def drop_offset(j):
+    """Where the ``j``-th part dropped into one box lands, relative to the box centre (2,) m.
+
+    A spiral-free zigzag along y, 4 mm apart (0, -4, +4, -8, +8 mm, ...), so parts do not stack.
+
+    Parameters
+    ----------
+    j : int
+        How many parts this box already holds (0 for the first).
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        Offset (x, y) from the box centre, metres.
+
+    Examples
+    --------
+    >>> from labkit.cells import drop_offset
+    >>> [round(float(drop_offset(j)[1]) * 1000, 1) for j in range(5)]      # y offsets, mm
+    [0.0, -4.0, 4.0, -8.0, 8.0]
+    """
+    return 0.004 * np.array([0.0, (-1) ** j * ((j + 1) // 2)])
+
+
 def pick_and_place(robot, camera, to_table, boxes, mask=None, to_robot=None, choose_box=None, detect=detect_parts,
-                   drop_offsets=None):
+                   drop_offsets=None, errors="raise"):
     """Run Fig A.1 once: one camera frame, every detected part moved to a box, then home.
 
-    ``camera`` has ``read()`` (a :mod:`labkit.vision.sources` camera); ``drop_offsets`` (n, 2) m
-    spreads parts inside a box (default: a small seeded-free spiral so they do not stack).
-    Returns the executed plan (list of dicts as :func:`plan_pick_and_place`).
+    For each part: ``move_to`` the part, ``pick()``, ``move_to`` the box (plus a drop offset),
+    ``place()``; at the end ``home()``.
+
+    Parameters
+    ----------
+    robot : PickPlaceRobot
+        Any robot with ``move_to(x, y)``, ``pick()``, ``place()``, ``home()`` and ``release()``:
+        :class:`~labkit.cells.sim_scara.SimScara` or ``load_robot("parallel_scara")``.
+    camera : object with ``read()``
+        Gives one BGR frame (a :mod:`labkit.vision.sources` camera).
+    to_table : callable (n, 2) px -> (n, 2) m
+        Pixels to table coordinates, as in :func:`plan_pick_and_place`.
+    boxes : (k, 2) m
+        Box positions in robot coordinates.
+    mask : ndarray of bool, shape (H, W), optional
+        Where to look for parts.
+    to_robot : callable (n, 2) -> (n, 2), optional
+        Table -> robot frame (identity by default).
+    choose_box : callable (i, blob) -> box index, optional
+        Default: part i into box ``i % k``.
+    detect : callable, optional
+        The part detector, as in :func:`plan_pick_and_place`.
+    drop_offsets : array_like, shape (n, 2), optional
+        Offsets (m) that spread the parts inside a box, used in turn; default :func:`drop_offset`
+        (a zigzag so they do not stack).
+    errors : {"raise", "skip"}
+        "skip" goes on with the next part when one fails (unreachable, a limit): the robot lets go
+        (``release()``) and the step records ``"error"``; "raise" stops at the first.
+
+    Returns
+    -------
+    list of dict
+        The executed plan: the dicts of :func:`plan_pick_and_place`, plus ``"dropped_at"`` (m) or
+        ``"error"`` (the message) and ``"held"``: what ``pick()`` returned, None for a robot that
+        cannot tell.
+
+    Raises
+    ------
+    InputError
+        If ``errors`` is not "raise" or "skip", or the robot lacks one of the five methods.
+    LabkitError
+        With ``errors="raise"``, the first failure of a move.
+
+    Examples
+    --------
+    >>> from labkit.cells import SimScara, pick_and_place
+    >>> from labkit.vision import SyntheticCamera, scara_camera, worktable
+    >>> cam = scara_camera()
+    >>> scene = worktable(2, seed=9)
+    >>> robot = SimScara(scene=scene)                      # carries the scene's parts
+    >>> done = pick_and_place(robot, SyntheticCamera(scene, cam), lambda px: cam.pixel_to_table(px, 0.0),
+    ...                       [b.position for b in scene.boxes], mask=scene.work_mask(cam))
+    >>> [s["dropped_at"].tolist() for s in done]           # box0, then box1 (the paper's counter)
+    [[-0.07, 0.095], [0.07, 0.095]]
+    >>> all(any(b.contains(p.position) for b in scene.boxes) for p in scene.parts)
+    True
+    >>> [verb for verb, _ in robot.log]
+    ['move_to', 'pick', 'move_to', 'place', 'move_to', 'pick', 'move_to', 'place', 'home']
     """
+    if errors not in ("raise", "skip"):
+        raise InputError(f"errors must be 'raise' or 'skip'; got {errors!r}")
     if not isinstance(robot, PickPlaceRobot):
-        raise InputError(f"{type(robot).__name__} lacks move_to/pick/place/home; it cannot run pick-and-place")
+        raise InputError(f"{type(robot).__name__} lacks move_to/pick/place/home/release; it cannot run pick-and-place")
     frame = camera.read()
     plan = plan_pick_and_place(frame, to_table, boxes, mask, to_robot, choose_box, detect)
     counts = {}
     for step in plan:
         k = step["box"]
         j = counts.get(k, 0)
-        counts[k] = j + 1
-        off = np.zeros(2) if drop_offsets is None else np.asarray(drop_offsets, float)[j % len(drop_offsets)]
-        if drop_offsets is None and j:
-            off = 0.004 * np.array([0.0, (-1) ** j * ((j + 1) // 2)])
-        robot.move_to(*step["robot"])
-        robot.pick()
+        off = drop_offset(j) if drop_offsets is None else np.asarray(drop_offsets, float)[j % len(drop_offsets)]
         drop = step["box_position"] + off
-        robot.move_to(*drop)
-        robot.place()
+        try:
+            robot.move_to(*step["robot"])
+            step["held"] = robot.pick()
+            robot.move_to(*drop)
+            robot.place()
+        except LabkitError as exc:
+            if errors == "raise":
+                raise
+            robot.release()
+            step["error"] = str(exc)
+            continue
+        counts[k] = j + 1
         step["dropped_at"] = drop
     robot.home()
     return plan

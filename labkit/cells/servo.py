@@ -18,15 +18,69 @@ __all__ = ["tcp_correction", "servo_to", "ServoResult", "marker_observer"]
 
 
 def tcp_correction(model, target, observed):
-    """Eq 5: Delta phi' = -(phi' - phi) (rad, (2,)), phi' = IK(target), phi = IK(observed); subtract it."""
-    phi_t = np.asarray(model.ikine(np.asarray(target, float), check_workspace=False), float)
-    phi_o = np.asarray(model.ikine(np.asarray(observed, float), check_workspace=False), float)
+    """Eq 5: Delta phi' = -(phi' - phi) (rad, (2,)), phi' = IK(target), phi = IK(observed); subtract it.
+
+    Parameters
+    ----------
+    model : labkit.robots.ParallelScara
+        The kinematic model whose IK (eq 1) is used, without the workspace checks.
+    target : array_like, shape (2,)
+        Where the TCP should be (x, y), metres (TCP').
+    observed : array_like, shape (2,)
+        Where the camera sees it (x, y), metres (TCP).
+
+    Returns
+    -------
+    ndarray, shape (2,)
+        Delta phi' (rad); the corrected command is ``phi_cmd - Delta phi'``.
+
+    Raises
+    ------
+    UnreachableError
+        If ``target`` or ``observed`` is out of the arms' reach.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.cells import tcp_correction
+    >>> from labkit.robots import ParallelScara
+    >>> sc = ParallelScara()
+    >>> d = tcp_correction(sc, (0.0, 0.10), (0.001, 0.10))         # seen 1 mm too far right
+    >>> np.round(d, 4)
+    array([-0.0117, -0.0117])
+    >>> phi = sc.ikine_geometric([0.0, 0.10]) - d                   # the corrected command aims ...
+    >>> np.round(sc.fkine(phi) * 1000, 2)                           # ... 1 mm left of the target (mm)
+    array([-1.  , 99.99])
+    """
+    phi_t = np.asarray(model.ikine_geometric(np.asarray(target, float), check_workspace=False), float)
+    phi_o = np.asarray(model.ikine_geometric(np.asarray(observed, float), check_workspace=False), float)
     return -(phi_t - phi_o)
 
 
 @dataclass
 class ServoResult:
-    """History of a correction run: observed TCP positions (m), errors (m) and commanded angles (rad)."""
+    """History of a correction run: observed TCP positions (m), errors (m) and commanded angles (rad).
+
+    Parameters
+    ----------
+    target : ndarray, shape (2,)
+        The wanted TCP position (x, y), metres.
+    observed : list of ndarray, shape (2,)
+        Where the camera saw the TCP after each move, metres.
+    errors : list of float
+        Distance from ``target`` of each observation, metres: ``errors[0]`` open loop,
+        ``errors[k]`` after k corrections.
+    commands : list of ndarray, shape (2,)
+        The motor angles commanded for each move, radians.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.cells import ServoResult
+    >>> res = ServoResult(np.array([0.0, 0.1]), errors=[2.5e-3, 0.2e-3])
+    >>> res.iterations, res.final_error
+    (1, 0.0002)
+    """
 
     target: np.ndarray
     observed: list = field(default_factory=list)
@@ -35,6 +89,7 @@ class ServoResult:
 
     @property
     def final_error(self):
+        """Error of the last observation (m): after the last correction."""
         return self.errors[-1]
 
     @property
@@ -48,19 +103,41 @@ def servo_to(robot, target, observe, iterations=3, tol=0.5e-3, model=None):
 
     Parameters
     ----------
-    robot : object with ``move_joints(phi)`` and ``phi`` (e.g. :class:`~labkit.vision.sim_robot.SimScara`)
+    robot : object with ``move_joints(q)``
+        :class:`~labkit.cells.sim_scara.SimScara`, or the SCARA of ``labkit.hardware``.
+    target : array_like, shape (2,)
+        Where the TCP should go (x, y), metres.
     observe : callable () -> (x, y) m
         Where the camera sees the TCP (e.g. :func:`marker_observer`).
+    iterations : int
+        Most corrections to apply after the first move.
     tol : float
         Stop when the observed error is below this (m).
+    model : labkit.robots.ParallelScara, optional
+        The model for IK and eq 5; default ``robot.model``.
 
     Returns
     -------
-    ServoResult; ``errors[0]`` is the open-loop error, ``errors[k]`` the error after k corrections.
+    ServoResult
+        ``errors[0]`` is the open-loop error, ``errors[k]`` the error after k corrections.
+
+    Raises
+    ------
+    UnreachableError
+        If ``target`` is outside the workspace.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.cells import SimScara, servo_to
+    >>> robot = SimScara(joint_offset=np.radians([-1.0, 1.0]))     # an assembly error of 1 deg per motor
+    >>> res = servo_to(robot, (0.02, 0.08), lambda: robot.tcp)      # a perfect camera: the true TCP
+    >>> round(res.errors[0] * 1e3, 2), res.iterations, res.final_error < 1e-6   # mm open loop; corrections
+    (2.5, 1, True)
     """
     model = robot.model if model is None else model
     target = np.asarray(target, float).reshape(2)
-    phi = np.asarray(model.ikine(target), float)
+    phi = np.asarray(model.ikine_geometric(target), float)
     robot.move_joints(phi)
     res = ServoResult(target)
     res.commands.append(phi.copy())
@@ -82,6 +159,39 @@ def marker_observer(camera, thresholds, to_table, height=0.0, space="rgb"):
     ``to_table(uv, z)`` maps pixels to the plane at height ``z`` (e.g. a
     :class:`CameraCalibration`'s ``pixel_to_table``); the marker sits ``height`` m above the
     table, so it needs a calibration in its own plane (the paper's px2xy_det).
+
+    Parameters
+    ----------
+    camera : object with ``read()``
+        Gives a BGR frame (a :mod:`labkit.vision.sources` camera).
+    thresholds : array_like, shape (3, 2)
+        The marker's colour, (low, high) per channel (:func:`labkit.vision.marker_thresholds`).
+    to_table : callable ((2,) px, z m) -> (x, y[, z]) m
+        Pixel to the plane at height ``z``.
+    height : float
+        The marker's height above the table, metres.
+    space : {"rgb", "hsv"}
+        Space the thresholds are in.
+
+    Returns
+    -------
+    callable
+        ``observe()`` -> ndarray (2,), the marker's (x, y) in metres; it raises
+        :class:`~labkit.errors.InputError` when the marker is not in the frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.cells import SimScara, marker_observer
+    >>> from labkit.vision import SyntheticCamera, scara_camera, worktable
+    >>> cam = scara_camera()
+    >>> scene = worktable(0, marker=(0.0, 0.06))           # an empty table; a pink marker on the TCP
+    >>> robot = SimScara(scene=scene)                      # moves the scene's marker
+    >>> observe = marker_observer(SyntheticCamera(scene, cam), [[220, 255], [70, 110], [170, 210]],
+    ...                           cam.pixel_to_table, scene.marker.height)      # RGB thresholds
+    >>> robot.move_to(0.02, 0.08)
+    >>> np.round(observe(), 4)
+    array([0.02, 0.08])
     """
     def observe():
         frame = camera.read()

@@ -1,8 +1,9 @@
-"""A pure-kinematic simulated parallel SCARA with the pick-and-place robot protocol.
+"""A pure-kinematic simulated parallel SCARA with the robot protocol of :mod:`labkit.cells.pickplace`.
 
-It speaks the same four verbs as ``labkit.hardware``'s robot — ``move_to(x, y)``,
-``pick()`` (electromagnet on), ``place()`` (magnet off), ``home()`` — plus
-``move_joints(phi)`` for the visual TCP correction. It can carry the imperfections
+It speaks the same verbs as the SCARA of ``labkit.hardware.load_robot("parallel_scara")``, with the same
+arguments — ``move_to(x, y)``, ``move_joints(q)``, ``pick(x=None, y=None)`` (electromagnet on),
+``place(x=None, y=None)`` (magnet off), ``home()``, ``release()``, and ``q``, ``position``, ``model`` —
+so pick-and-place and the sorting cell run on either without an adapter. It can carry the imperfections
 that [ParallelScara]'s correction (eq 5, Fig 10) compensates: a constant motor-angle
 offset (assembly error), gear backlash (the output lags the input by half the
 backlash, against the last direction of motion) and an offset of the marker/TCP.
@@ -13,6 +14,7 @@ parts: ``pick()`` lifts the part under the magnet, ``place()`` drops it at the T
 import numpy as np
 
 from labkit.errors import HardwareError, InputError
+from labkit.robots import ParallelScara
 
 __all__ = ["SimScara"]
 
@@ -23,6 +25,8 @@ class SimScara:
     Parameters
     ----------
     model : labkit.robots.ParallelScara, optional
+        The kinematics it moves by; default the paper's ``ParallelScara()``. It starts at the
+        model's ``home_p``.
     scene : Scene, optional
         Its marker follows the TCP; its parts can be picked and placed.
     joint_offset : (2,) rad
@@ -33,12 +37,27 @@ class SimScara:
         Offset of the real TCP from where the kinematics put it (e.g. bent arm).
     pick_radius : float
         The magnet lifts a part whose centre is within this distance (m).
+
+    Raises
+    ------
+    InputError
+        If ``backlash`` is negative.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.cells import SimScara
+    >>> robot = SimScara(backlash=np.radians(1.0))     # 1 deg of play in each gear train
+    >>> robot.move_to(0.0, 0.10)
+    >>> np.round(robot.position * 1e3, 2)              # where the model says the TCP is, mm
+    array([  0., 100.])
+    >>> np.round((robot.tcp - robot.position) * 1e3, 2)   # where it really is, relative, mm
+    array([ 0.  , -1.16])
     """
 
     def __init__(self, model=None, scene=None, joint_offset=(0.0, 0.0), backlash=0.0, tcp_offset=(0.0, 0.0),
                  pick_radius=0.004):
         if model is None:
-            from labkit.robots import ParallelScara
             model = ParallelScara()
         self.model = model
         self.scene = scene
@@ -52,13 +71,24 @@ class SimScara:
         self.holding = None
         self.log = []
         self._dir = np.ones(2)
-        self.phi = np.asarray(model.ikine(model.home), float)
+        self.phi = np.asarray(model.ikine_geometric(model.home_p), float)
+        self._start = self.phi.copy()
         self._update()
 
     def __repr__(self):
         return f"SimScara(tcp={np.round(self.tcp * 1e3, 2).tolist()} mm, magnet={'on' if self.magnet else 'off'})"
 
     # -- state ------------------------------------------------------------------
+    @property
+    def q(self):
+        """Commanded motor angles (2,) rad, as :attr:`labkit.hardware.Robot.q`."""
+        return np.array(self.phi, dtype=float)
+
+    @property
+    def position(self):
+        """Where the kinematic model puts the TCP (2,) m, as :attr:`labkit.hardware.Robot.position`."""
+        return self.commanded_tcp
+
     @property
     def actual_phi(self):
         """Motor output angles after assembly offset and backlash (rad)."""
@@ -82,7 +112,31 @@ class SimScara:
 
     # -- protocol ---------------------------------------------------------------
     def move_joints(self, phi):
-        """Command motor angles ``phi`` (2,) rad (checked against the motor ranges)."""
+        """Command motor angles ``phi`` (2,) rad (checked against the motor ranges).
+
+        Parameters
+        ----------
+        phi : array_like, shape (2,)
+            Motor angles (phi_L, phi_R), radians.
+
+        Raises
+        ------
+        HardwareError
+            If an angle is outside its motor range; the move is not made.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.cells import SimScara
+        >>> robot = SimScara()
+        >>> robot.move_joints([2.4398, 0.7018])
+        >>> np.round(robot.position, 4) + 0.0          # (+ 0.0 turns -0. into 0.)
+        array([0. , 0.1])
+        >>> robot.move_joints([0.0, 0.5])
+        Traceback (most recent call last):
+        ...
+        labkit.errors.HardwareError: motor angles [0.0, 0.5] rad are outside the ranges [[0.62, 3.87], [-0.73, 2.51]]; the move was not made
+        """
         phi = np.asarray(phi, float).reshape(2)
         lo, hi = self.model.qlim
         if (phi < lo - 1e-9).any() or (phi > hi + 1e-9).any():
@@ -95,13 +149,58 @@ class SimScara:
         self._update()
 
     def move_to(self, x, y):
-        """Move the TCP to (x, y) m by inverse kinematics ([ParallelScara] eq 1); raises if unreachable."""
-        phi = self.model.ikine(np.array([x, y], float))
+        """Move the TCP to (x, y) m by inverse kinematics ([ParallelScara] eq 1); raises if unreachable.
+
+        Parameters
+        ----------
+        x, y : float
+            Target TCP position, metres.
+
+        Raises
+        ------
+        UnreachableError
+            If the target is outside the workspace (the message says why).
+        JointLimitError
+            If a motor angle would leave its range.
+
+        Examples
+        --------
+        >>> from labkit.cells import SimScara
+        >>> robot = SimScara()
+        >>> robot.move_to(0.02, 0.08)
+        >>> robot, robot.log
+        (SimScara(tcp=[20.0, 80.0] mm, magnet=off), [('move_to', (0.02, 0.08))])
+        """
+        phi = self.model.ikine_geometric(np.array([x, y], float))
         self.move_joints(phi)
         self.log[-1] = ("move_to", (float(x), float(y)))
 
-    def pick(self):
-        """Electromagnet on; lifts the scene's part under the TCP, if any. Returns the part or None."""
+    def pick(self, x=None, y=None):
+        """(Move to (x, y) m and) switch the electromagnet on; it lifts the scene's part under the TCP, if any.
+
+        Parameters
+        ----------
+        x, y : float, optional
+            Where to pick, metres; None picks where the TCP is.
+
+        Returns
+        -------
+        Part or None
+            The part lifted (the nearest within ``pick_radius`` of the real TCP), the part already
+            held, or None.
+
+        Examples
+        --------
+        >>> from labkit.cells import SimScara
+        >>> from labkit.vision import worktable
+        >>> scene = worktable(1, seed=0)
+        >>> part = scene.parts[0]
+        >>> robot = SimScara(scene=scene)
+        >>> robot.pick(*part.position) is part, robot.magnet
+        (True, True)
+        """
+        if x is not None:
+            self.move_to(x, y)
         self.magnet = True
         self.log.append(("pick", ()))
         if self.scene is not None and self.holding is None:
@@ -111,14 +210,110 @@ class SimScara:
                 self.holding = best
         return self.holding
 
-    def place(self):
-        """Electromagnet off; the part drops at the TCP. Returns the part or None."""
+    def place(self, x=None, y=None):
+        """(Move to (x, y) m and) switch the electromagnet off; the part drops at the TCP.
+
+        Parameters
+        ----------
+        x, y : float, optional
+            Where to drop, metres; None drops where the TCP is.
+
+        Returns
+        -------
+        Part or None
+            The part dropped, or None when nothing was held.
+
+        Examples
+        --------
+        >>> from labkit.cells import SimScara
+        >>> from labkit.vision import worktable
+        >>> scene = worktable(1, seed=0)
+        >>> part = scene.parts[0]
+        >>> robot = SimScara(scene=scene)
+        >>> _ = robot.pick(*part.position)
+        >>> robot.place(0.0, 0.12) is part, [round(float(v), 3) for v in part.position]
+        (True, [0.0, 0.12])
+        """
+        if x is not None:
+            self.move_to(x, y)
         self.magnet = False
         self.log.append(("place", ()))
         part, self.holding = self.holding, None
         return part
 
+    def release(self):
+        """What the real robot does on an error: magnet off (the part drops where it is), motors unpowered.
+
+        Examples
+        --------
+        >>> from labkit.cells import SimScara
+        >>> robot = SimScara()
+        >>> _ = robot.pick()
+        >>> robot.release()
+        >>> robot.magnet
+        False
+        """
+        if self.magnet:
+            self.place()
+
     def home(self):
-        """Back to the paper's initial TCP position (0, 29.3 mm)."""
-        self.move_to(*self.model.home)
+        """Back to the paper's initial TCP position (0, 29.3 mm).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.cells import SimScara
+        >>> robot = SimScara()
+        >>> robot.move_to(0.03, 0.12)
+        >>> robot.home()
+        >>> np.round(robot.position * 1e3, 1) + 0.0, robot.log[-1]     # mm
+        (array([ 0. , 29.3]), ('home', ()))
+        """
+        self.move_to(*self.model.home_p)
         self.log[-1] = ("home", ())
+
+    def joint_path(self, since=0, step=np.deg2rad(1.5), pause=6):
+        """The logged moves as a motor-angle path (N, 2) rad for :meth:`labkit.viz.Viewer.animate`.
+
+        Replays :attr:`log` from where the robot was built: each move turns both motors linearly
+        together ([ParallelScara]'s motorSync), in steps of at most ``step`` rad; a pick or place
+        holds still for ``pause`` frames (the magnet switching).
+
+        Parameters
+        ----------
+        since : int
+            Index into :attr:`log`: the path starts where the robot was before that entry.
+        step : float
+            Largest change of either motor between two frames, rad.
+        pause : int
+            Frames held at each pick and place.
+
+        Returns
+        -------
+        ndarray, shape (N, 2)
+            Commanded motor angles, rad; the last row is :attr:`q`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.cells import SimScara
+        >>> robot = SimScara()
+        >>> robot.move_to(0.03, 0.10); robot.pick(); robot.home()
+        >>> path = robot.joint_path()
+        >>> bool(np.allclose(path[0], path[-1])), bool(np.abs(np.diff(path, axis=0)).max() <= np.deg2rad(1.5))
+        (True, True)
+        """
+        if not (np.isfinite(step) and step > 0):
+            raise InputError(f"step must be a positive angle in radians; got {step!r}")
+        phi, first = [self._start.copy()], None
+        for k, (verb, args) in enumerate(self.log):
+            if k == since:
+                first = len(phi) - 1
+            if verb in ("move_to", "home", "move_joints"):
+                goal = (np.asarray(args, float) if verb == "move_joints" else
+                        np.asarray(self.model.ikine_geometric(self.model.home_p if verb == "home" else args), float))
+                n = max(1, int(np.ceil(np.abs(goal - phi[-1]).max() / step)))
+                phi += list(phi[-1] + np.linspace(0, 1, n + 1)[1:, None] * (goal - phi[-1]))
+            else:
+                phi += [phi[-1]] * int(pause)
+        return np.array(phi[len(phi) - 1 if first is None else first:])

@@ -3,11 +3,14 @@
 :func:`run_sorting_demo` builds a synthetic worktable with good and defective zinc-plated
 parts (:func:`labkit.vision.worktable`), takes one camera frame, detects the parts
 (:func:`labkit.vision.detect_parts`, [ParallelScara] Fig A.5), crops 90x90 px around each
-(:func:`labkit.learn.capture_crops`), classifies the crops, and drives the parallel SCARA
-of ``hardware/parallel_scara.toml`` on the mock GPIO (``labkit.hardware.load_robot``) through
-[ParallelScara]'s pick-and-place loop (Fig A.1): good parts into the green tray, defective ones into
-the blue. A kinematic twin (:class:`labkit.vision.SimScara`) moves the parts in the scene so
-a second frame can check the table is empty and every part lies in its tray.
+(:func:`labkit.learn.capture_crops`), classifies the crops, and runs [ParallelScara]'s
+pick-and-place loop (Fig A.1, :func:`labkit.cells.pick_and_place`) on the parallel SCARA: good
+parts into the green tray, defective ones into the blue. The robot is, by default, the one of
+``hardware/parallel_scara.toml`` on the mock GPIO (``labkit.hardware.load_robot``); the parts
+then move as its pins say -- where the TCP was, counted from the STEP pulses, when the magnet pin
+switched (:func:`carry_parts_by_pins`) -- so a second frame can check the table is empty and
+every part lies in its tray. ``robot="sim"`` runs the same loop on the kinematic
+:class:`~labkit.cells.sim_scara.SimScara` instead, which carries the parts itself.
 
 The classifier is, by default, the small Fig 16 CNN shipped in the package
 (``labkit/learn/data/defect_cnn.onnx``, made by ``tools/train_shipped_model.py``; see
@@ -24,19 +27,66 @@ from pathlib import Path
 
 import numpy as np
 
-from labkit.errors import LabkitError
+from labkit.cells.pickplace import pick_and_place
+from labkit.cells.sim_scara import SimScara
+from labkit.errors import InputError, LabkitError
+from labkit.hardware import gripper_events, joints_at, load_robot, pulse_path
+from labkit.hardware.configs import robot_config as shipped_config
+from labkit.learn.demo_classifier import SHIPPED_MODEL, train_demo_classifier
+from labkit.learn.deploy import OnnxClassifier
+from labkit.learn.folder import capture_crops
+from labkit.vision import detect_parts, scara_camera, worktable
 
-__all__ = ["SortingSummary", "run_sorting_demo", "train_demo_classifier", "SHIPPED_MODEL"]
+__all__ = ["SortingSummary", "run_sorting_demo", "carry_parts_by_pins"]
 
-#: the packaged demo classifier (tools/train_shipped_model.py writes it and its .json sidecar)
-SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "defect_cnn.onnx"
-
-GOOD, DEFECTIVE = 0, 1
 
 
 @dataclass
 class SortingSummary:
-    """What the sorting job did. ``rows`` has one dict per detected part."""
+    """What the sorting job did. ``rows`` has one dict per detected part.
+
+    ``str(summary)`` is :meth:`table`.
+
+    Parameters
+    ----------
+    parts_on_table : int
+        Parts the synthetic table held.
+    found : int
+        Parts the detector found in the camera frame.
+    classified : int
+        Crops the classifier labelled.
+    placed : int
+        Parts whose pick-and-place ran without an error.
+    correct : int
+        Labels that match the truth.
+    errors : list of str
+        One message per part that failed (unreachable, or the magnet found nothing).
+    rows : list of dict
+        Per detected part: ``index``, ``pixel`` (u, v) px, ``robot`` (x, y) m, ``label``,
+        ``p_defect``, ``truth``, ``box`` ("green" or "blue") and ``status``.
+    table_empty_after : bool
+        A second camera frame finds no part left on the table.
+    in_right_box : int
+        Parts lying in the tray of their true class afterwards.
+    seconds : dict of str to float
+        Wall time of each stage ("vision", "model" or "training", "sorting", "total").
+    html : str, optional
+        Path of the HTML replay, when one was written.
+
+    Examples
+    --------
+    >>> from labkit.cells import run_sorting_demo
+    >>> out = run_sorting_demo(seed=0, n_parts=2, robot="sim")
+    >>> out.found, out.placed, out.in_right_box, out.errors
+    (2, 2, 2, [])
+    >>> [(r["label"], r["truth"], r["box"]) for r in out.rows]
+    [('defective', 'defective', 'blue'), ('good', 'good', 'green')]
+    >>> print(out.table())
+    part  pixel (u, v)    robot (x, y) mm     class      p(defect)  truth      box    status
+    ...
+    parts on the table 2, found 2, classified 2 (2 correct), placed 2 (2 in the right tray), errors 0; table empty afterwards: yes
+    time: ...
+    """
 
     parts_on_table: int = 0
     found: int = 0
@@ -51,7 +101,24 @@ class SortingSummary:
     html: str = None
 
     def table(self):
-        """The summary as a plain-text table."""
+        """The summary as a plain-text table.
+
+        Returns
+        -------
+        str
+            One line per row (pixel, robot position in mm, class, p(defect), truth, tray,
+            status), then the counts, the timings, the replay's path and the errors.
+
+        Examples
+        --------
+        >>> from labkit.cells import SortingSummary
+        >>> print(SortingSummary(parts_on_table=3, found=3, seconds={"total": 0.5}).table())
+        part  pixel (u, v)    robot (x, y) mm     class      p(defect)  truth      box    status
+        ----  --------------  ------------------  ---------  ---------  ---------  -----  ------
+        <BLANKLINE>
+        parts on the table 3, found 3, classified 0 (0 correct), placed 0 (0 in the right tray), errors 0; table empty afterwards: no
+        time: total 0.5 s
+        """
         lines = ["part  pixel (u, v)    robot (x, y) mm     class      p(defect)  truth      box    status",
                  "----  --------------  ------------------  ---------  ---------  ---------  -----  ------"]
         for r in self.rows:
@@ -74,68 +141,71 @@ class SortingSummary:
         return self.table()
 
 
-#: the demo classifier's data: the worktable's own defects (the vision renderer's), strong
-DEMO_DATA = dict(defects=("spot", "scratch", "stain"), severity=(0.8, 1.0), gloss=(0.3, 0.8), style="worktable")
+def carry_parts_by_pins(scene, robot, since=0, pick_radius=0.004):
+    """Move ``scene``'s parts as the robot's magnet did, read from its mock pins alone.
 
+    At each switch of the electromagnet's pin (:func:`labkit.hardware.gripper_events`) the TCP is
+    where the STEP pulses counted so far put it (:func:`labkit.hardware.joints_at`, then the
+    model's ``tool_position``): switching on lifts the nearest part within ``pick_radius`` m,
+    switching off drops the part held at the TCP.
 
-def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=2):
-    """A small Fig 16 CNN for the worktable's defects (spot, scratch, stain), seeded; a few seconds on 2 cores.
+    Parameters
+    ----------
+    scene : labkit.vision.Scene
+        Its parts' ``position`` (table x, y in m) are updated in place.
+    robot : labkit.hardware.Robot
+        The SCARA on the mock pins, after it ran.
+    since : int
+        Timeline mark before the run (:meth:`~labkit.hardware.timeline.Timeline.mark`).
+    pick_radius : float
+        How far from the TCP (m) a part's centre may be for the magnet to lift it.
 
-    Trains on ``n_parts`` good + ``n_parts`` defective rendered crops (:data:`DEMO_DATA`, data
-    seed ``seed + 1000``), each in 4 rotations, with a grouped 80/20 validation split for early
-    stopping. Returns the fitted :class:`DefectCNN` (and ``(train, val)`` with ``return_data``).
-    :class:`DefectCNN`'s defaults otherwise (mirrors and shifts of each batch, so patience 5:
-    the validation loss of an augmented run is noisier), except ``threads=2``: the shipped model
-    was trained on two torch threads, and another thread count sums in another order -- after 25
-    epochs the weights differ (equally good: the same validation scores) and
-    ``tools/train_shipped_model.py --check`` could no longer confirm the file.
+    Returns
+    -------
+    list
+        One entry per switch-on: the part lifted, or None where the magnet found nothing.
+
+    Examples
+    --------
+    >>> from labkit.cells import carry_parts_by_pins
+    >>> from labkit.hardware import load_robot
+    >>> from labkit.vision import worktable
+    >>> scene = worktable(1, 0.0, seed=0)
+    >>> part = scene.parts[0]
+    >>> robot = load_robot("parallel_scara", backend="mock")
+    >>> robot.pick(*part.position); robot.place(0.0, 0.12)
+    >>> robot.close()
+    >>> carry_parts_by_pins(scene, robot) == [part]
+    True
+    >>> [round(v * 1e3, 1) for v in part.position]     # mm: where the steps put the TCP, near (0, 120)
+    [-0.2, 120.1]
     """
-    from labkit.learn.cnn import DefectCNN
-    from labkit.learn.data import make_parts_dataset, split_dataset
-
-    ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
-    tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
-    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, patience=5, seed=seed, progress=progress, threads=threads).fit(
-        tr.images, tr.labels, validation_data=(va.images, va.labels))
-    return (cnn, (tr, va)) if return_data else cnn
-
-
-class _Both:
-    """Drive the hardware robot (mock GPIO) and move the scene's parts with a kinematic twin."""
-
-    def __init__(self, robot, twin):
-        self.robot, self.twin = robot, twin
-        self.q_path = [np.asarray(robot.q, float)]
-        self.magnet = [False]
-
-    def move_to(self, x, y):
-        self.robot.move_to(x, y)
-        self.twin.move_to(x, y)
-        self.q_path.append(np.asarray(self.robot.q, float))
-        self.magnet.append(self.twin.magnet)
-
-    def pick(self):
-        self.robot.pick()
-        return self.twin.pick()
-
-    def place(self):
-        self.robot.place()
-        return self.twin.place()
-
-    def home(self):
-        self.robot.home()
-        self.twin.move_to(*self.twin.model.home)
-        self.q_path.append(np.asarray(self.robot.q, float))
+    events = gripper_events(robot, since)
+    if not events:
+        return []
+    tcp = robot.model.tool_position(joints_at(robot, [t for t, _ in events], since))
+    held, lifted = None, []
+    for (_, on), p in zip(events, tcp):
+        if on:
+            near = [q for q in scene.parts if np.hypot(*(np.asarray(q.position) - p)) <= pick_radius]
+            held = min(near, key=lambda q: np.hypot(*(np.asarray(q.position) - p)), default=None)
+            lifted.append(held)
+        elif held is not None:
+            held.position = (float(p[0]), float(p[1]))
+            held = None
+    return lifted
 
 
-def _config_path():
-    """The parallel SCARA's config: the copy shipped with labkit (or the repository's hardware/)."""
-    from labkit.hardware.configs import robot_config
-    return robot_config("parallel_scara")
+def _frame(image):
+    """A camera whose read() gives the one frame the sorting decided on."""
+    class _Once:
+        def read(self):
+            return image
+    return _Once()
 
 
 def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,
-                     train=False, locate=None):
+                     train=False, locate=None, robot="mock"):
     """Sort the parts of a synthetic worktable into a good and a defective tray; return a :class:`SortingSummary`.
 
     Parameters
@@ -144,23 +214,43 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         Seeds the table, the camera noise and the classifier's training.
     html : path, optional
         Write a self-contained HTML replay (labkit.viz) of the robot's moves over the camera frame.
-    n_parts, defect_rate : the worktable (:func:`labkit.vision.worktable`)
-    model : path to an exported ``.onnx`` classifier, or an object with ``predict(crops)``;
-        default: the shipped :data:`SHIPPED_MODEL`, run by OpenCV's dnn (no torch).
+    n_parts : int
+        Parts on the table (:func:`labkit.vision.worktable`).
+    defect_rate : float
+        Share of defective parts on the table, 0..1.
+    model : path or object, optional
+        An exported ``.onnx`` classifier, or an object with ``predict(crops)``; default: the shipped
+        :data:`~labkit.learn.SHIPPED_MODEL`, run by OpenCV's dnn (no torch).
+    robot_config : path, optional
+        The robot TOML (default: the shipped ``parallel_scara``).
+    progress : callable, optional
+        Passed to the classifier's training with ``train=True``.
     train : bool
-        With ``model=None``: train :func:`train_demo_classifier` (seeded with ``seed``, needs
-        torch) and run its ONNX export instead of the shipped model.
-    robot_config : path of the robot TOML (default ``hardware/parallel_scara.toml``)
+        With ``model=None``: train :func:`~labkit.learn.train_demo_classifier` (seeded with ``seed``,
+        needs torch) and run its ONNX export instead of the shipped model.
     locate : callable, optional
         Pixels (N, 2) -> table (x, y) (N, 2) metres: where the robot goes for each detected part,
         e.g. the ``pixel_to_table`` of a :class:`labkit.vision.ScaleCalibration` or
         :class:`labkit.vision.CameraCalibration` (lab 05). Default: the synthetic camera's true model.
-    """
-    from labkit.hardware import load_robot
-    from labkit.learn.deploy import OnnxClassifier
-    from labkit.learn.folder import capture_crops
-    from labkit.vision import SimScara, detect_parts, scara_camera, worktable
+    robot : {"mock", "sim"}
+        "mock": the SCARA of ``robot_config`` on the mock GPIO, the parts moved as its pins say
+        (:func:`carry_parts_by_pins`); "sim": the kinematic :class:`~labkit.cells.sim_scara.SimScara`.
+        Both run the same :func:`~labkit.cells.pick_and_place`.
 
+    Returns
+    -------
+    SortingSummary
+        One row per detected part, the counts, the checks of the table afterwards and the timings.
+
+    Examples
+    --------
+    >>> from labkit.cells import run_sorting_demo
+    >>> out = run_sorting_demo(seed=0, n_parts=3, robot="sim")
+    >>> out.found, out.placed, out.table_empty_after, len(out.errors)
+    (3, 3, True, 0)
+    """
+    if robot not in ("mock", "sim"):
+        raise InputError(f"robot must be 'mock' (the SCARA on mock GPIO) or 'sim' (the kinematic SimScara); got {robot!r}")
     t_start = time.perf_counter()
     out = SortingSummary()
     scene = worktable(n_parts, defect_rate, seed=seed)
@@ -204,72 +294,78 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     true_label = np.array([int(scene.parts[k].defect is not None) for k in nearest], int)
     out.correct = int(np.sum(true_label == labels))
 
-    boxes = {GOOD: next(b for b in scene.boxes if b.name == "box1"),        # green tray, right
-             DEFECTIVE: next(b for b in scene.boxes if b.name == "box0")}   # blue tray, left
-    if not len(uv):
-        xy = np.zeros((0, 2))
-    elif locate is None:
-        xy = cam.pixel_to_plane(uv, 0.0)[:, :2]
+    trays = [next(b for b in scene.boxes if b.name == "box1"),        # GOOD: the green tray, right
+             next(b for b in scene.boxes if b.name == "box0")]        # DEFECTIVE: the blue tray, left
+    to_table = (lambda px: cam.pixel_to_table(px, 0.0)) if locate is None else _checked(locate)
+
+    if robot == "sim":
+        arm = SimScara(scene=scene, pick_radius=0.004)
     else:
-        xy = np.asarray(locate(uv), float)
-        if xy.shape != uv.shape or not np.isfinite(xy).all():
-            raise LabkitError(f"locate(pixels) must return finite table positions of shape {uv.shape} (metres); "
-                              f"got shape {xy.shape}")
-    robot = load_robot(str(robot_config or _config_path()), backend="mock")
-    both = _Both(robot, SimScara(scene=scene, pick_radius=0.004))
-    counts = {GOOD: 0, DEFECTIVE: 0}
+        arm = load_robot(str(robot_config or shipped_config("parallel_scara")), backend="mock")
+        mark = arm.timeline.mark()
     try:
-        for i, (b, p) in enumerate(zip(blobs, xy)):
-            k = int(labels[i])
-            j = counts[k]
-            drop = np.asarray(boxes[k].position) + 0.004 * np.array([0.0, (-1) ** j * ((j + 1) // 2)])
-            row = {"index": i, "pixel": uv[i], "robot": p, "label": ("good", "defective")[k],
-                   "p_defect": float(proba[i]), "truth": ("good", "defective")[true_label[i]],
-                   "box": ("green", "blue")[k], "status": "placed"}
-            try:
-                both.move_to(*p)
-                held = both.pick()
-                both.move_to(*drop)
-                both.place()
-                counts[k] += 1
-                out.placed += 1
-                if held is None:
-                    row["status"] = "missed"
-                    out.errors.append(f"part {i}: the magnet found no part at {np.round(p * 1e3, 1).tolist()} mm")
-            except LabkitError as exc:
-                row["status"] = "error"
-                out.errors.append(f"part {i}: {exc}")
-                robot.release()
-            out.rows.append(row)
-        both.home()
+        plan = pick_and_place(arm, _frame(image), to_table, [b.position for b in trays],
+                              detect=lambda img, mask=None: blobs,            # the blobs the crops came from
+                              choose_box=lambda i, blob: int(labels[i]), errors="skip")
     finally:
-        robot.close()
+        if robot == "mock":
+            arm.close()
+    # what the magnet lifted, one entry per pick() that ran: read from the pins, or the SimScara's own answer
+    lifted = carry_parts_by_pins(scene, arm, mark) if robot == "mock" else [s["held"] for s in plan if "held" in s]
+    done = iter(lifted)
+    for i, step in enumerate(plan):
+        k = step["box"]
+        row = {"index": i, "pixel": uv[i], "robot": step["robot"], "label": ("good", "defective")[k],
+               "p_defect": float(proba[i]), "truth": ("good", "defective")[true_label[i]],
+               "box": ("green", "blue")[k], "status": "placed"}
+        held = next(done, None) if "held" in step else None
+        if "error" in step:
+            row["status"] = "error"
+            out.errors.append(f"part {i}: {step['error']}")
+        else:
+            out.placed += 1
+            if held is None:
+                row["status"] = "missed"
+                out.errors.append(f"part {i}: the magnet found no part at "
+                                  f"{np.round(step['robot'] * 1e3, 1).tolist()} mm")
+        out.rows.append(row)
     out.seconds["sorting"] = time.perf_counter() - t0
     after, _ = scene.render(cam, noise=1.0, seed=seed + 1)
     out.table_empty_after = len(detect_parts(after, mask=mask)) == 0
-    for k, part in enumerate(scene.parts):
-        want = boxes[int(part.defect is not None)]
-        out.in_right_box += int(want.contains(part.position))
+    for part in scene.parts:
+        out.in_right_box += int(trays[int(part.defect is not None)].contains(part.position))
     if html is not None:
-        out.html = str(_replay(html, image, cam, robot.model, both))
+        path = pulse_path(arm, dt=0.05, since=mark)[1] if robot == "mock" else arm.joint_path()
+        out.html = str(_replay(html, image, cam, arm.model, path))
     if tmp is not None:
         tmp.cleanup()
     out.seconds["total"] = time.perf_counter() - t_start
     return out
 
 
-def _replay(path, image, cam, model, both, steps=12):
-    """HTML replay: the camera frame on the table, the SCARA animated through the recorded moves."""
+def _checked(locate):
+    """``locate`` with its answer checked: finite table positions, one per pixel."""
+    def to_table(uv):
+        xy = np.asarray(locate(uv), float)
+        if xy.shape != np.shape(uv) or not np.isfinite(xy).all():
+            raise LabkitError(f"locate(pixels) must return finite table positions of shape {np.shape(uv)} (metres); "
+                              f"got shape {xy.shape}")
+        return xy
+    return to_table
+
+
+def _replay(path, image, cam, model, traj):
+    """HTML replay: the camera frame re-sampled on the table, the SCARA animated along ``traj`` (N, 2) rad."""
     try:
-        from labkit.viz import Viewer
+        from labkit.viz import Viewer   # lazy: a 3-D view is optional; the Pi's run never loads labkit.viz
+        from labkit.viz.scenes import table_texture
     except ImportError:  # pragma: no cover
         return None
-    corners = cam.pixel_to_plane(np.array([[0.0, 0.0], [cam.size[0] - 1.0, cam.size[1] - 1.0]]), 0.0)[:, :2]
+    corners = cam.pixel_to_table(np.array([[0.0, 0.0], [cam.size[0] - 1.0, cam.size[1] - 1.0]]), 0.0)
     (x0, y1), (x1, y0) = corners
-    q = np.array(both.q_path)
-    s = np.linspace(0, 1, steps, endpoint=False)
-    traj = np.vstack([a + (b - a) * s[:, None] for a, b in zip(q[:-1], q[1:])] + [q[-1:]])
     v = Viewer(live=False, title="labkit: sorting good and defective parts")
-    v.table(size=(x1 - x0, y1 - y0), image=image[:, :, ::-1], center=((x0 + x1) / 2, (y0 + y1) / 2))
+    v.table(size=(x1 - x0, y1 - y0), center=((x0 + x1) / 2, (y0 + y1) / 2),
+            image=table_texture(image, cam.table_to_pixel, (x0, x1), (y0, y1), res=0.0005))
+    v.camera_frustum(cam.world_from_camera, K=cam.K, image_size=cam.size, depth=cam.centre[2])
     v.animate(model, traj, dt=0.04)
     return v.save_html(str(path))

@@ -28,6 +28,7 @@ import shutil
 
 from labkit.errors import NotebookError
 from labkit.grading import notebook as nbk
+from labkit.grading.results import atomic_write
 
 __all__ = ["CODE_STUB", "TEXT_STUB", "checksum", "exercise_cell", "make_exercise", "assign",
            "planned_files", "check_assign"]
@@ -105,11 +106,48 @@ def exercise_cell(cell):
 def make_exercise(nb, path="notebook"):
     """The student notebook for solution notebook ``nb`` (a new notebook).
 
+    Each cell becomes :func:`exercise_cell` of it: solution regions become
+    stubs, hidden tests are removed, test cells are locked, outputs cleared and
+    nbgrader's checksums added. ``nb`` itself is not changed.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The solution notebook.
+    path : str, optional
+        How the error message names the notebook (default ``"notebook"``).
+
+    Returns
+    -------
+    exercise : nbformat.NotebookNode
+        The student version, cell for cell what nbgrader's ``generate_assignment`` writes.
+
     Raises
     ------
     NotebookError
         If ``nb`` breaks the lab format (see :func:`labkit.grading.notebook.validate_notebook`);
         the message lists every problem.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import make_exercise
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> nb.cells = [
+    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                   metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(3) == 6\\n### BEGIN HIDDEN TESTS\\nassert double(-1) == -2\\n"
+    ...                   "### END HIDDEN TESTS", metadata=ng("double-test", grade=True, points=1))]
+    >>> ex = make_exercise(nb, "lab01.ipynb")
+    >>> print(ex.cells[0].source)
+    def double(x):
+        # YOUR CODE HERE
+        raise NotImplementedError()
+    >>> print(ex.cells[1].source)
+    assert double(3) == 6
+    >>> ex.cells[1].metadata.editable, "BEGIN SOLUTION" in nb.cells[0].source
+    (False, True)
     """
     problems = nbk.validate_notebook(nb, path, outputs=False)
     if problems:
@@ -129,6 +167,41 @@ def planned_files(solutions_dir):
 
     Notebooks become exercises; every other file (data) is copied as is;
     hidden files and folders (``.gitkeep``, ``.ipynb_checkpoints``) are skipped.
+
+    Parameters
+    ----------
+    solutions_dir : str or path-like
+        The folder of solution notebooks and their data files.
+
+    Returns
+    -------
+    plan : dict
+        ``{relative path: content}`` in path order, with ``/`` as separator:
+        for a notebook, the exercise's bytes; for any other file, the path of
+        the source file to copy.
+
+    Raises
+    ------
+    NotebookError
+        If ``solutions_dir`` is not a folder, or a notebook in it is unreadable
+        or breaks the lab format.
+
+    Examples
+    --------
+    >>> import os
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import planned_files, write_notebook
+    >>> ng = {"nbgrader": {"schema_version": 3, "grade_id": "sum-test", "grade": True, "points": 1}}
+    >>> nb = new_notebook(cells=[new_code_cell("assert 1 + 1 == 2", metadata=ng)],
+    ...                   metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> write_notebook(nb, "solutions/lab01.ipynb")
+    >>> with open("solutions/points.csv", "w") as f:
+    ...     _ = f.write("x,y\\n1,2\\n")
+    >>> plan = planned_files("solutions")
+    >>> sorted(plan)
+    ['lab01.ipynb', 'points.csv']
+    >>> type(plan["lab01.ipynb"]).__name__, plan["points.csv"] == os.path.join("solutions", "points.csv")
+    ('bytes', True)
     """
     if not os.path.isdir(solutions_dir):
         raise NotebookError(f"{solutions_dir}: not a folder (labkit assign SOLUTIONS_DIR EXERCISES_DIR)")
@@ -159,11 +232,42 @@ def _existing(exercises_dir):
 def check_assign(solutions_dir, exercises_dir):
     """Differences between ``exercises_dir`` and what assign would write.
 
+    What ``labkit assign --check`` (and CI) runs to catch exercises that drifted
+    from their solutions.
+
+    Parameters
+    ----------
+    solutions_dir : str or path-like
+        The folder of solution notebooks (see :func:`planned_files`).
+    exercises_dir : str or path-like
+        The folder of student notebooks to compare; it need not exist.
+
     Returns
     -------
     drift : list of str
         One line per file: ``missing``, ``differs`` or ``stale`` (in
         ``exercises_dir`` with no source in ``solutions_dir``). Empty if in sync.
+
+    Raises
+    ------
+    NotebookError
+        As :func:`planned_files` does.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import check_assign, write_notebook
+    >>> from labkit.grading.assign import assign
+    >>> ng = {"nbgrader": {"schema_version": 3, "grade_id": "sum-test", "grade": True, "points": 1}}
+    >>> nb = new_notebook(cells=[new_code_cell("assert 1 + 1 == 2", metadata=ng)],
+    ...                   metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> write_notebook(nb, "solutions/lab01.ipynb")
+    >>> check_assign("solutions", "exercises")
+    ['missing: exercises/lab01.ipynb']
+    >>> assign("solutions", "exercises")
+    ['exercises/lab01.ipynb']
+    >>> check_assign("solutions", "exercises")
+    []
     """
     plan = planned_files(solutions_dir)
     drift = []
@@ -204,7 +308,6 @@ def assign(solutions_dir, exercises_dir, prune=False):
                 with open(dst, "rb") as f:
                     if f.read() == content:
                         continue
-            from labkit.grading.results import atomic_write
             atomic_write(dst, content)
         else:
             if os.path.isfile(dst) and filecmp.cmp(content, dst, shallow=False):

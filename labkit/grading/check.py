@@ -12,6 +12,7 @@ final grade can be lower.
 
 import asyncio
 import os
+import re
 
 from labkit.errors import NotebookError
 from labkit.grading import notebook as nbk
@@ -37,6 +38,18 @@ async def _run(nb, limits, data_dir):
 def check_notebook(path, limits=None):
     """Run ``path`` and score its visible tests.
 
+    What ``labkit check NOTEBOOK`` runs for a student (and prints with
+    :func:`format_check`): the notebook as saved, in a fresh kernel, without
+    the sandbox; no solution is needed.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The student's lab notebook; the data files beside it are copied for
+        the kernel (see the module docstring for the limits on them).
+    limits : Limits, optional
+        Time, memory and output limits (default: ``Limits()``, as grading uses).
+
     Returns
     -------
     rows : list of dict
@@ -49,6 +62,41 @@ def check_notebook(path, limits=None):
         (``NotImplementedError``, or a ``NameError`` for a name an answer cell
         defines), and ``answer`` for each answer cell of the student's that
         failed: those say whose cell it was.
+
+    Raises
+    ------
+    NotebookError
+        If the file is not a notebook, or has no graded cells (nothing to check).
+    GradingError
+        If the kernel does not start, or the notebook's folder holds far more
+        than a lab's data.
+
+    Examples
+    --------
+    Running needs a kernel (a second or so to start), so the two lines that
+    run it are not run here:
+
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import Limits, check_notebook, write_notebook
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> nb.cells = [
+    ...     new_code_cell("def double(x):\\n    return x + 2", metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(2) == 4", metadata=ng("double-small", grade=True, points=1)),
+    ...     new_code_cell("assert double(3) == 6, 'double(3) should be 6'",
+    ...                   metadata=ng("double-test", grade=True, points=2))]
+    >>> write_notebook(nb, "lab01.ipynb")
+    >>> rows = check_notebook("lab01.ipynb", Limits(cell_timeout=10))  # doctest: +SKIP
+    >>> [(r["grade_id"], r["score"], r["status"], r["message"]) for r in rows]  # doctest: +SKIP
+    [('double-small', 1.0, 'passed', ''), ('double-test', 0.0, 'failed', 'AssertionError: double(3) should be 6')]
+
+    A notebook without graded cells is refused before any kernel starts:
+
+    >>> write_notebook(new_notebook(cells=[new_code_cell("x = 1")]), "scratch.ipynb")
+    >>> check_notebook("scratch.ipynb")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.NotebookError: scratch.ipynb: no graded cells (is this a labkit/nbgrader lab notebook?)
     """
     limits = limits or Limits()
     nb = nbk.read_notebook(path)
@@ -86,8 +134,6 @@ def check_notebook(path, limits=None):
 
 def _defined_by_answer(nb, result):
     """Whether a NameError names something an answer cell of the student defines (``name 'x' is not defined``)."""
-    import re
-
     m = re.search(r"name '(\w+)' is not defined", result.evalue or result.message)
     if not m:
         return False

@@ -8,12 +8,18 @@ fast and works without the ``grading`` extra.
 import sys
 
 from labkit.errors import GradingError
+from labkit.grading import results as res
+from labkit.grading.gradebook import export_gradebook
+from labkit.grading.labs import copy_labs
+from labkit.grading.manual import merge_sheet, write_sheet
+from labkit.grading.results import parse_shard
 
 __all__ = ["add_parser"]
 
 
 def _need_extra():
     try:
+        # lazy: the grading extra (nbclient, nbformat), whose absence this reports
         import nbclient  # noqa: F401
         import nbformat  # noqa: F401
     except ImportError as exc:
@@ -22,6 +28,7 @@ def _need_extra():
 
 
 def _limits(args):
+    # lazy: labkit.grading.execute imports nbclient (grading extra)
     from labkit.grading.execute import Limits
     return Limits(cell_timeout=args.timeout, notebook_timeout=args.notebook_timeout,
                   memory_mb=args.memory_mb, output_bytes=args.max_output)
@@ -29,7 +36,7 @@ def _limits(args):
 
 def cmd_validate(args):
     _need_extra()
-    from labkit.grading.notebook import validate_paths
+    from labkit.grading.notebook import validate_paths  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     problems = validate_paths(args.paths, exercise=args.exercise)
     for p in problems:
         print(p, file=sys.stderr)
@@ -42,6 +49,7 @@ def cmd_validate(args):
 
 def cmd_assign(args):
     _need_extra()
+    # lazy: labkit.grading.assign imports nbformat (grading extra)
     from labkit.grading.assign import assign, check_assign
     if args.check:
         drift = check_assign(args.solutions, args.exercises)
@@ -63,7 +71,6 @@ def cmd_assign(args):
 
 
 def cmd_labs(args):
-    from labkit.grading.labs import copy_labs
     copied, kept = copy_labs(args.dest, overwrite=args.force)
     for path in kept:
         print(f"kept {path} (exists; --force overwrites)")
@@ -72,7 +79,6 @@ def cmd_labs(args):
 
 
 def _merge(args):
-    from labkit.grading import results as res
     if not args.out:
         raise GradingError("labkit grade merge A.json B.json ... --out grades.csv: --out is needed")
     table = res.merge_tables(args.submissions)
@@ -87,7 +93,6 @@ def _split_ipynb(paths):
 
 
 def _manual(args):
-    from labkit.grading.manual import write_sheet
     usage = "labkit grade manual SOLUTION.ipynb grades.json --out manual.html (or manual.csv)"
     sol, tables = _split_ipynb(args.submissions)
     if len(sol) != 1 or len(tables) != 1:
@@ -102,7 +107,6 @@ def _manual(args):
 
 
 def _manual_merge(args):
-    from labkit.grading.manual import merge_sheet
     usage = "labkit grade manual-merge grades.json manual.csv [SOLUTION.ipynb] [--feedback DIR]"
     sol, rest = _split_ipynb(args.submissions)
     if len(rest) != 2 or len(sol) > 1:
@@ -117,7 +121,6 @@ def _manual_merge(args):
 
 
 def _export(args):
-    from labkit.grading.gradebook import export_gradebook
     usage = "labkit grade export grades.json ... --format canvas|moodle --out gradebook.csv"
     if not args.format or not args.out:
         raise GradingError(f"{usage}: --format and --out are needed")
@@ -146,8 +149,8 @@ def cmd_grade(args):
         return _manual(args)
     if args.solution == "manual-merge":
         return _manual_merge(args)
+    # lazy: labkit.grading.grade imports nbclient (grading extra)
     from labkit.grading.grade import Interrupted, grade
-    from labkit.grading.results import parse_shard
     shard = parse_shard(args.shard) if args.shard else None
     if args.jobs < 1:
         raise GradingError(f"--jobs {args.jobs}: use 1 or more")
@@ -182,6 +185,7 @@ def cmd_grade(args):
 
 def cmd_check(args):
     _need_extra()
+    # lazy: labkit.grading.check imports nbclient (grading extra)
     from labkit.grading.check import check_notebook, format_check
     rows = check_notebook(args.notebook, _limits(args))
     print(format_check(rows, args.notebook))

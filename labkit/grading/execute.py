@@ -74,7 +74,11 @@ MESSAGE_CHARS = 500
 class Limits:
     """What a graded notebook may use.
 
-    Attributes
+    ``labkit grade`` and ``labkit check`` take these from their options
+    (``--timeout``, ``--memory-mb`` ...); each parameter is kept as the
+    attribute of the same name.
+
+    Parameters
     ----------
     cell_timeout : float
         Seconds one cell may run before it is interrupted.
@@ -100,6 +104,17 @@ class Limits:
     restarts : int
         Fresh kernels a submission may get after its kernel died or had to be
         killed (each re-runs the earlier answer cells, then grading goes on).
+
+    Examples
+    --------
+    >>> from labkit.grading import Limits
+    >>> limits = Limits(cell_timeout=10, notebook_timeout=120, memory_mb=2048)
+    >>> limits.cpu_seconds          # 2 * notebook_timeout + 60 s for start-up and replays
+    300
+    >>> limits.key()                # what the rerun cache compares
+    [10.0, 120.0, 2048, 1000000, 3]
+    >>> Limits().key() == limits.key()
+    False
     """
 
     cell_timeout: float = 30.0
@@ -317,7 +332,42 @@ class KernelPool:
     """Keeps up to ``size`` fresh kernels started ahead of need.
 
     ``needed`` (if given) is how many kernels will be asked for in all, so the
-    pool does not start kernels nobody will use.
+    pool does not start kernels nobody will use. Nothing starts until the
+    first :meth:`get`; a kernel is never handed out twice.
+
+    Parameters
+    ----------
+    size : int
+        Kernels kept starting or started ahead (at least 1); ``labkit grade
+        --jobs``.
+    limits : Limits
+        The limits every kernel is started with.
+    data_dir : str or path-like, optional
+        The folder whose data files are copied into each kernel's working
+        directory (the solution's folder); None: an empty one.
+    needed : int, optional
+        How many kernels will be asked for in all (default: no limit).
+    sandbox : Sandbox, optional
+        Start every kernel in this bubblewrap sandbox (:func:`~labkit.grading.sandbox.find_sandbox`).
+    exclude : iterable of str, optional
+        Paths under ``data_dir`` never copied (submissions, grade tables).
+
+    Examples
+    --------
+    >>> import asyncio
+    >>> from labkit.grading import KernelPool, Limits
+    >>> pool = KernelPool(2, Limits(cell_timeout=10), needed=1)
+    >>> pool.size, pool.new_kernel().km is None    # not started yet
+    (2, True)
+    >>> async def kernel_answers(pool):
+    ...     kernel = await pool.get()      # started ahead: only one, as one is needed
+    ...     try:
+    ...         return await kernel.responsive(5)
+    ...     finally:
+    ...         await kernel.close()
+    ...         await pool.close()
+    >>> asyncio.run(kernel_answers(pool))  # doctest: +SKIP
+    True
     """
 
     def __init__(self, size, limits, data_dir=None, needed=None, sandbox=None, exclude=()):
@@ -349,6 +399,7 @@ class KernelPool:
         return await task
 
     async def close(self):
+        """Close every kernel started ahead and not handed out (those handed out are the callers' to close)."""
         tasks, self._ready = self._ready, []
         for task in tasks:
             try:
@@ -410,6 +461,9 @@ async def run_cells(kernel, nb, limits, indices=None, deadline=None):
     nb : nbformat.NotebookNode
         The notebook; outputs are written into its cells.
     limits : Limits
+        ``cell_timeout`` (a longer cell is interrupted), ``notebook_timeout``
+        (unless ``deadline`` is given), ``output_bytes`` (a cell printing more
+        is interrupted), ``interrupt_grace`` and ``startup_timeout``.
     indices : iterable of int, optional
         Only these cells (default: every cell). Markdown cells are skipped.
     deadline : float, optional
@@ -420,6 +474,26 @@ async def run_cells(kernel, nb, limits, indices=None, deadline=None):
     -------
     results : dict
         ``{cell index: CellResult}`` for every code cell asked for.
+
+    Examples
+    --------
+    Running needs a kernel (a second or so to start), so the last two lines
+    are not run here:
+
+    >>> import asyncio
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import KernelPool, Limits, run_cells
+    >>> nb = new_notebook(cells=[new_code_cell("x = 6 * 7"), new_code_cell("assert x == 41, f'x is {x}'"),
+    ...                          new_code_cell("print(x)")])
+    >>> async def run(nb, limits):
+    ...     kernel = await KernelPool(1, limits, needed=1).get()
+    ...     try:
+    ...         return await run_cells(kernel, nb, limits)
+    ...     finally:
+    ...         await kernel.close()
+    >>> results = asyncio.run(run(nb, Limits(cell_timeout=10)))  # doctest: +SKIP
+    >>> [(i, r.status, r.message) for i, r in results.items()]  # doctest: +SKIP
+    [(0, 'ok', ''), (1, 'error', 'AssertionError: x is 42'), (2, 'ok', '')]
     """
     client = _Client(nb, kernel, limits.output_bytes, allow_errors=True, interrupt_on_timeout=False,
                      raise_on_iopub_timeout=False, iopub_timeout=2, record_timing=False,

@@ -18,6 +18,8 @@ loads nothing and runs no script (its Content-Security-Policy forbids both).
 import html
 import os
 
+from labkit.errors import NotebookError
+from labkit.grading.questions import clean_text, question_titles, student_answers
 from labkit.grading.results import atomic_write
 
 __all__ = ["feedback_html", "feedback_name", "write_feedback", "feedback_answers"]
@@ -67,7 +69,6 @@ def feedback_html(rec, lab_name, titles=None, answers=None):
                     f'<td>{e(q["status"])}</td><td>{e(message)}</td></tr>')
         text = (answers or {}).get(gid)
         if text is not None and q["status"] in (_PENDING, _HAND):
-            from labkit.grading.questions import clean_text
             rows.append(f'<tr class="{css}"><td colspan="4"><div class="label">your answer</div>'
                         f"<pre>\n{e(clean_text(text, ANSWER_CHARS))}</pre></td></tr>")
     notes = "".join(f"<li>{e(n)}</li>" for n in rec.get("notes", []))
@@ -102,9 +103,7 @@ def feedback_answers(rec, lab):
     Only answers waiting for a person or graded by hand; ``{}`` when the
     record was not graded or its file cannot be read safely now.
     """
-    from labkit.errors import NotebookError
-    from labkit.grading import notebook as nbk
-    from labkit.grading.questions import student_answers
+    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     if rec.get("status") != "graded":
         return {}
     gids = [q.grade_id for q in lab.questions if q.kind == "manual" and not nbk.is_task(lab.nb.cells[q.cell])
@@ -124,10 +123,48 @@ def write_feedback(rec, folder, lab_name, lab=None, answers=None):
     With ``lab`` (a :class:`labkit.grading.grade.Lab`), rows are titled by
     the lab's headings and manual answers are shown (read with
     :func:`feedback_answers` unless ``answers`` is given).
+
+    Parameters
+    ----------
+    rec : dict
+        One student's record of a grade table (``table["submissions"][student]``):
+        ``student``, ``status``, ``score``, ``max_score``, ``questions``
+        (``{grade_id: {"score", "max", "status", "message"}}``) and, optionally,
+        ``notes``, ``needs_manual``, ``manual_max`` and ``integrity``.
+    folder : str or path-like
+        Where the page goes; created if needed.
+    lab_name : str
+        The lab's name, for the page's title (``lab01_frames_dh``).
+    lab : Lab, optional
+        The solution (:func:`labkit.grading.grade.load_lab`): rows titled by its
+        headings, manual answers shown.
+    answers : dict, optional
+        ``{grade_id: text}``, the student's answers to the manually graded
+        questions (default: read from ``rec["path"]`` when ``lab`` is given).
+
+    Returns
+    -------
+    path : str
+        The page written: ``folder/<student>.html`` (see :func:`feedback_name`).
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from labkit.grading import write_feedback
+    >>> rec = {"student": "alice", "status": "graded", "score": 2.0, "max_score": 3.0,
+    ...        "questions": {
+    ...            "double-test": {"score": 2.0, "max": 2.0, "status": "passed", "message": ""},
+    ...            "wrap-test": {"score": 0.0, "max": 1.0, "status": "failed",
+    ...                          "message": "AssertionError: wrap(4) must lie in [-pi, pi)"}}}
+    >>> path = write_feedback(rec, "feedback", "lab01")
+    >>> Path(path).name
+    'alice.html'
+    >>> page = Path(path).read_text(encoding="utf-8")
+    >>> "<b>Score: 2 / 3</b> (graded)" in page, "wrap(4) must lie in [-pi, pi)" in page
+    (True, True)
     """
     titles = None
     if lab is not None:
-        from labkit.grading.questions import question_titles
         titles = question_titles(lab)
         if answers is None:
             answers = feedback_answers(rec, lab)

@@ -49,8 +49,9 @@ from labkit.grading import results as res
 from labkit.grading import submissions as subm
 from labkit.grading.assign import exercise_cell
 from labkit.grading.execute import KernelPool, Limits, cap
+from labkit.grading.feedback import write_feedback
 from labkit.grading.runner import run_graded
-from labkit.grading.sandbox import find_sandbox
+from labkit.grading.sandbox import data_files, find_sandbox
 from labkit.grading.submissions import student_id  # noqa: F401  (the single-file id rule; re-exported)
 
 __all__ = ["Question", "Lab", "load_lab", "student_id", "build_graded", "score_notebook",
@@ -134,20 +135,100 @@ def _hidden_region(source):
 
 
 def load_lab(path):
-    """The :class:`Lab` of a solution notebook (raises NotebookError if it breaks the format)."""
+    """The :class:`Lab` of a solution notebook, ready to grade against.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The solution notebook (``solutions/labNN_topic.ipynb``); its folder
+        holds the lab's data files, copied for every kernel.
+
+    Returns
+    -------
+    lab : Lab
+        With ``name`` (the file's stem), ``questions`` (one :class:`Question`
+        per graded cell, in notebook order), ``max_score``, ``manual_max``
+        (the points a person grades), ``stubs`` (the exercise source of each
+        answer cell) and ``sha256`` (of the file).
+
+    Raises
+    ------
+    NotebookError
+        If the file cannot be read, or breaks the lab format (the message
+        lists every problem, as :func:`labkit.grading.notebook.validate_notebook`).
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+    >>> from labkit.grading import load_lab, write_notebook
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> nb.cells = [
+    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                   metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(3) == 6", metadata=ng("double-test", grade=True, points=2)),
+    ...     new_markdown_cell("Why is doubling linear?", metadata=ng("why-prompt", locked=True)),
+    ...     new_markdown_cell("Because ...", metadata=ng("why", grade=True, solution=True, points=1))]
+    >>> write_notebook(nb, "lab01.ipynb")
+    >>> lab = load_lab("lab01.ipynb")
+    >>> lab.name, lab.max_score, lab.manual_max
+    ('lab01', 3.0, 1.0)
+    >>> [(q.grade_id, q.kind, q.points, q.answer) for q in lab.questions]
+    [('double-test', 'auto', 2.0, 'double'), ('why', 'manual', 1.0, None)]
+    """
     return Lab(path)
 
 
 def build_graded(lab, student_nb):
     """The notebook to run for a submission, and notes on what was restored.
 
+    The solution's cells in the solution's order; only the answer cells take
+    the student's source (see the module docstring).
+
+    Parameters
+    ----------
+    lab : Lab
+        The solution, from :func:`load_lab`.
+    student_nb : nbformat.NotebookNode
+        The submission (as :func:`labkit.grading.submissions.parse_submission` returns it).
+
     Returns
     -------
     nb : NotebookNode or None
         ``None`` if the submission has no grade_id in common with the lab.
     notes : list of str
+        What was restored or chosen (deleted, changed or duplicated cells),
+        one sentence each, for the grade table and the feedback.
     missing : set of str
         Answer cells absent from the submission.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import build_graded, load_lab, make_exercise, write_notebook
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> nb.cells = [
+    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                   metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(3) == 6\\n### BEGIN HIDDEN TESTS\\nassert double(-1) == -2\\n"
+    ...                   "### END HIDDEN TESTS", metadata=ng("double-test", grade=True, points=2))]
+    >>> write_notebook(nb, "lab01.ipynb")
+    >>> lab = load_lab("lab01.ipynb")
+    >>> student = make_exercise(nb)
+    >>> student.cells[0].source = "def double(x):\\n    return x + x"
+    >>> del student.cells[1]                     # the student deleted the test cell
+    >>> graded, notes, missing = build_graded(lab, student)
+    >>> print(graded.cells[0].source)
+    def double(x):
+        return x + x
+    >>> print(graded.cells[1].source)            # restored, hidden tests included
+    assert double(3) == 6
+    ### BEGIN HIDDEN TESTS
+    assert double(-1) == -2
+    ### END HIDDEN TESTS
+    >>> notes, missing
+    (["cell 'double-test' was deleted from the submission; it was restored"], set())
     """
     by_id = {}
     for cell in student_nb.cells:
@@ -207,6 +288,53 @@ def score_notebook(lab, nb, cell_results, missing=()):
 
     ``status`` is ``passed``, ``partial``, ``failed``, ``needs manual grading``
     or ``unanswered``.
+
+    Parameters
+    ----------
+    lab : Lab
+        The solution, from :func:`load_lab`.
+    nb : nbformat.NotebookNode
+        The notebook that ran (from :func:`build_graded`).
+    cell_results : dict
+        ``{cell index: CellResult}``, as :func:`labkit.grading.runner.run_graded` returns.
+    missing : collection of str, optional
+        Answer cells absent from the submission (from :func:`build_graded`);
+        their tests' messages say so.
+
+    Returns
+    -------
+    scores : dict
+        ``{grade_id: {"score": float, "max": float, "status": str, "message": str}}``,
+        one entry per question of the lab. A test scores its points if its
+        cell ran without an error, or the number it displayed (nbgrader's
+        partial credit); a manually graded answer scores 0 until a person grades it.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+    >>> from labkit.grading import build_graded, load_lab, make_exercise, score_notebook, write_notebook
+    >>> from labkit.grading.execute import CellResult
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> nb.cells = [
+    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                   metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(3) == 6", metadata=ng("double-test", grade=True, points=2)),
+    ...     new_markdown_cell("Why is doubling linear?", metadata=ng("why-prompt", locked=True)),
+    ...     new_markdown_cell("Because ...", metadata=ng("why", grade=True, solution=True, points=1))]
+    >>> write_notebook(nb, "lab01.ipynb")
+    >>> lab = load_lab("lab01.ipynb")
+    >>> graded, notes, missing = build_graded(lab, make_exercise(nb))
+    >>> ran = {0: CellResult(0, "error", ename="NotImplementedError"),
+    ...        1: CellResult(1, "error", ename="NameError", evalue="name 'double' is not defined",
+    ...                      message="NameError: name 'double' is not defined")}
+    >>> for gid, entry in score_notebook(lab, graded, ran, missing).items():
+    ...     print(gid, entry["score"], "of", entry["max"], entry["status"], "-", entry["message"])
+    double-test 0.0 of 2.0 failed - NameError: name 'double' is not defined
+    why 0.0 of 1.0 unanswered - the answer is still the stub
+    >>> ran[1] = CellResult(1, "ok")
+    >>> score_notebook(lab, graded, ran)["double-test"]["status"]
+    'passed'
     """
     scores = {}
     answer_cells = {nbk.grade_id(c): i for i, c in enumerate(nb.cells) if nbk.is_solution(c)}
@@ -256,7 +384,6 @@ def _record(lab, sid, path, sha, status, questions, notes, **extra):
 
 def data_files_hash(lab, exclude=()):
     """SHA-256 over the lab's data files (names and contents), the ones :func:`copy_data_files` copies."""
-    from labkit.grading.sandbox import data_files
     h = hashlib.sha256()
     for path, rel, _ in data_files(lab.data_dir, exclude):
         h.update(rel.encode() + b"\0")
@@ -477,12 +604,11 @@ def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limi
         if json_path:
             res.save_table(table, csv_path, json_path)
         if feedback:
-            from labkit.grading.feedback import write_feedback
             write_feedback(rec, feedback, lab.name, lab=lab)
 
     bar = None
     if progress:
-        from tqdm.auto import tqdm
+        from tqdm.auto import tqdm  # lazy: tqdm (ml/grading extra)
         bar = tqdm(total=len(subs), unit="nb", desc=f"grading {lab.name}", disable=None)
     try:
         info = asyncio.run(grade_async(lab, subs, table, limits, jobs=jobs, force=force, on_record=on_record,

@@ -222,6 +222,30 @@ class Guard:
     """The grader's side of the integrity check for one submission (possibly several kernels).
 
     ``finding`` is the first thing found tampered (empty while none was).
+    :func:`labkit.grading.runner.run_graded` sends :meth:`prologue` with
+    :meth:`setup_expression` to every fresh kernel, and :meth:`expression`
+    before and after every test cell, and reads each reply with
+    :meth:`setup_ok` and :meth:`verdict`. Each guard has its own random
+    module name and nonce, so a submission cannot answer for the check
+    without reading them from the grader's requests.
+
+    Examples
+    --------
+    >>> from labkit.grading import Guard
+    >>> guard = Guard()
+    >>> guard.setup_expression()
+    "_labkit_integrity('_labkit_integrity_...', '...')"
+    >>> guard.expression()
+    "__import__('sys').modules['_labkit_integrity_...'].check()"
+
+    An answer that is not the recorder's (here: a wrong nonce) counts as tampering:
+
+    >>> forged = {"content": {"user_expressions": {"check": {
+    ...     "status": "ok", "data": {"text/plain": repr('{"nonce": "0000", "found": []}')}}}}}
+    >>> guard.verdict(forged)
+    ["the integrity check did not answer (IPython's execution machinery was altered)"]
+    >>> guard.finding
+    "the integrity check did not answer (IPython's execution machinery was altered)"
     """
 
     def __init__(self):
@@ -243,6 +267,7 @@ class Guard:
         return expr.get("status") == "ok" and self._nonce in expr.get("data", {}).get("text/plain", "")
 
     def expression(self):
+        """The user expression that checks and restores what the tests rely on; it evaluates to a JSON report."""
         return f"__import__('sys').modules[{self._name!r}].check()"
 
     def verdict(self, reply):

@@ -33,7 +33,42 @@ def labs_root():
 def copy_labs(dest, overwrite=False):
     """Copy the tutorials and exercises into ``dest``; existing files are kept unless ``overwrite``.
 
-    Returns ``(copied, kept)``: lists of destination paths.
+    What ``labkit labs DIR`` runs: ``dest/notebooks/`` gets the tutorials and
+    ``dest/exercises/`` the student lab notebooks with their data files
+    (never solutions or hidden tests).
+
+    Parameters
+    ----------
+    dest : str or path-like
+        The folder to copy into; created if needed.
+    overwrite : bool, optional
+        Replace files that already exist (a student's work in them is lost).
+        Default False: they are kept as they are.
+
+    Returns
+    -------
+    copied : list of str
+        Destination paths written.
+    kept : list of str
+        Destination paths that existed and were left alone.
+
+    Raises
+    ------
+    LabkitError
+        If the labs are not installed with this copy of labkit.
+
+    Examples
+    --------
+    >>> import os
+    >>> from labkit.grading import copy_labs
+    >>> copied, kept = copy_labs("course")
+    >>> sorted(os.listdir("course"))
+    ['exercises', 'notebooks']
+    >>> os.path.join("course", "exercises", "lab01_frames_dh.ipynb") in copied, kept
+    (True, [])
+    >>> again, kept = copy_labs("course")   # a second run keeps the student's work
+    >>> again, len(kept) == len(copied)
+    ([], True)
     """
     root = labs_root()
     copied, kept = [], []

@@ -73,6 +73,7 @@ import re
 
 from labkit.errors import GradingError, NotebookError
 from labkit.grading import results as res
+from labkit.grading.feedback import write_feedback
 from labkit.grading.questions import clean_text, mark_scheme, model_answer, question_titles, student_answers
 
 __all__ = ["SHEET_COLUMNS", "PENDING", "GRADED_BY_HAND", "build_sheet", "sheet_csv", "sheet_html", "write_sheet",
@@ -115,7 +116,7 @@ def build_sheet(lab, table, max_bytes=None):
     row is ``None`` until graded by hand. ``problems`` names the submissions
     whose file could not be read (their rows say so in ``answer``).
     """
-    from labkit.grading import notebook as nbk
+    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     titles = question_titles(lab)
     manual = [q for q in lab.questions if q.kind == "manual"]
     subs = table["submissions"]
@@ -359,6 +360,7 @@ def write_sheet(solution, table_path, out, max_bytes=None):
         If the table is not of this lab or of this version of the solution,
         or ``out`` is neither .html nor .csv.
     """
+    # lazy: labkit.grading.grade imports nbclient (grading extra)
     from labkit.grading.grade import load_lab
     ext = os.path.splitext(os.fspath(out))[1].lower()
     if ext not in (".html", ".htm", ".csv"):
@@ -562,6 +564,7 @@ def _answer_drift(lab, table, seen):
 
 def _lab_for(table, solution):
     """The Lab for titles and answers: ``solution``, else the table's own solution path if unchanged."""
+    # lazy: labkit.grading.grade imports nbclient (grading extra)
     from labkit.grading.grade import load_lab
     if solution:
         lab = load_lab(solution)
@@ -610,7 +613,6 @@ def merge_sheet(table_path, sheet_path, solution=None, feedback=None):
     res.save_table(new, csv_path, json_path)
     written = []
     if feedback:
-        from labkit.grading.feedback import write_feedback
         for sid in info["students"]:
             written.append(write_feedback(new["submissions"][sid], feedback, new["lab"], lab=lab))
     info.update(json=json_path, csv=csv_path, feedback=written)

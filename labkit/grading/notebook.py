@@ -26,6 +26,7 @@ import nbformat
 from nbformat.warnings import DuplicateCellId
 
 from labkit.errors import NotebookError
+from labkit.grading.results import atomic_write
 
 __all__ = [
     "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN",
@@ -41,7 +42,31 @@ _CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
 
 
 class Problem:
-    """One thing wrong with a notebook: where (path, cell index, grade_id) and what."""
+    """One thing wrong with a notebook: where (path, cell index, grade_id) and what.
+
+    :func:`validate_notebook` and :func:`validate_paths` return lists of them;
+    ``str()`` (and ``repr()``) gives the one-line form ``labkit validate`` prints.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The notebook file (kept as ``str``).
+    cell : int or None
+        Index of the cell in the notebook (0-based), or None for the notebook as a whole.
+    grade_id : str or None
+        The cell's nbgrader ``grade_id``, if it has one.
+    message : str
+        What is wrong, and what is allowed instead.
+
+    Examples
+    --------
+    >>> from labkit.grading import Problem
+    >>> p = Problem("lab01_frames_dh.ipynb", 4, "fk-tests", "graded cell without 'points'")
+    >>> print(p)
+    lab01_frames_dh.ipynb: cell 4 (fk-tests): graded cell without 'points'
+    >>> print(Problem("lab01_frames_dh.ipynb", None, None, "no graded cells"))
+    lab01_frames_dh.ipynb: no graded cells
+    """
 
     def __init__(self, path, cell, grade_id, message):
         self.path, self.cell, self.grade_id, self.message = str(path), cell, grade_id, message
@@ -62,6 +87,16 @@ class Problem:
 def read_notebook(path):
     """Read an ``.ipynb`` file as an nbformat-4 notebook.
 
+    Parameters
+    ----------
+    path : str or path-like
+        The notebook file.
+
+    Returns
+    -------
+    nb : nbformat.NotebookNode
+        The notebook (nbformat 4), every cell with an id.
+
     Raises
     ------
     NotebookError
@@ -76,6 +111,25 @@ def read_notebook(path):
     notebook that has ids keeps the file's own, duplicates included (nbformat
     would silently rename a duplicate at random; :func:`validate_notebook`
     reports it instead).
+
+    Examples
+    --------
+    >>> import json
+    >>> from labkit.grading import read_notebook
+    >>> old = {"nbformat": 4, "nbformat_minor": 2, "metadata": {},
+    ...        "cells": [{"cell_type": "code", "source": "x = 1", "metadata": {},
+    ...                   "outputs": [], "execution_count": None}]}
+    >>> with open("old.ipynb", "w") as f:
+    ...     json.dump(old, f)
+    >>> nb = read_notebook("old.ipynb")
+    >>> nb.cells[0].source, nb.cells[0].id
+    ('x = 1', 'cell-0')
+    >>> with open("broken.ipynb", "w") as f:
+    ...     _ = f.write('{"cells": [')
+    >>> read_notebook("broken.ipynb")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.NotebookError: broken.ipynb: malformed JSON (line 1, column 12: Expecting value)
     """
     path = os.fspath(path)
     try:
@@ -122,8 +176,32 @@ def notebook_bytes(nb):
 
 
 def write_notebook(nb, path):
-    """Write ``nb`` to ``path`` (atomically, byte-for-byte reproducible)."""
-    from labkit.grading.results import atomic_write
+    """Write ``nb`` to ``path`` (atomically, byte-for-byte reproducible).
+
+    The bytes are :func:`notebook_bytes` (what nbformat writes, with a final
+    newline), so writing the same notebook twice gives the same file.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook (nbformat 4).
+    path : str or path-like
+        Where to write it; its folder is created if needed.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import read_notebook, write_notebook
+    >>> nb = new_notebook(cells=[new_code_cell("import numpy as np", id="setup")])
+    >>> write_notebook(nb, "labs/lab00.ipynb")
+    >>> read_notebook("labs/lab00.ipynb").cells[0].id
+    'setup'
+    >>> first = Path("labs/lab00.ipynb").read_bytes()
+    >>> write_notebook(read_notebook("labs/lab00.ipynb"), "labs/lab00.ipynb")
+    >>> Path("labs/lab00.ipynb").read_bytes() == first
+    True
+    """
     atomic_write(path, notebook_bytes(nb))
 
 
@@ -303,6 +381,42 @@ def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
     With ``exercise=True`` (a generated student notebook) solution and hidden
     test markers are problems wherever they are. With ``outputs=False``
     outputs are tolerated (assign and grade clear them anyway).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook (as :func:`read_notebook` returns it).
+    path : str, optional
+        How the problems name the notebook (default ``"notebook"``).
+    exercise : bool, optional
+        Check it as a student notebook (no solution or hidden-test markers
+        anywhere, no graded cell needed).
+    outputs : bool, optional
+        Report committed outputs and execution counts (default True).
+
+    Returns
+    -------
+    problems : list of Problem
+        Empty if the notebook follows the format.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import validate_notebook
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> nb.cells = [
+    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                   metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(3) == 6", metadata=ng("double-test", grade=True, points=1))]
+    >>> validate_notebook(nb, "lab01.ipynb")
+    []
+    >>> del nb.cells[1].metadata.nbgrader["points"]
+    >>> nb.cells[0].source = nb.cells[0].source.replace("### END SOLUTION", "")
+    >>> for p in validate_notebook(nb, "lab01.ipynb"):
+    ...     print(p)
+    lab01.ipynb: cell 0 (double): 'BEGIN SOLUTION' on line 2 is never closed by 'END SOLUTION'
+    lab01.ipynb: cell 1 (double-test): graded cell without 'points'
     """
     problems = []
 
@@ -389,6 +503,39 @@ def validate_paths(paths, exercise=False):
     """Validate every notebook under ``paths``; returns a list of :class:`Problem`.
 
     A file that cannot be read as a notebook is one problem (cell ``None``).
+
+    Parameters
+    ----------
+    paths : iterable of str or path-like
+        Notebooks, or folders searched recursively for ``.ipynb`` files
+        (``.ipynb_checkpoints`` and hidden folders are skipped).
+    exercise : bool, optional
+        Check them as student notebooks (see :func:`validate_notebook`).
+
+    Returns
+    -------
+    problems : list of Problem
+        Of every notebook, in path order; empty if all follow the format.
+
+    Raises
+    ------
+    NotebookError
+        If a path does not exist, or a folder holds no notebook.
+
+    Examples
+    --------
+    >>> import os
+    >>> from nbformat.v4 import new_markdown_cell, new_notebook
+    >>> from labkit.grading import validate_paths, write_notebook
+    >>> os.makedirs("solutions")
+    >>> write_notebook(new_notebook(cells=[new_markdown_cell("# Lab 1")]), "solutions/lab01.ipynb")
+    >>> with open("solutions/lab02.ipynb", "w") as f:
+    ...     _ = f.write("not json")
+    >>> for p in validate_paths(["solutions"]):
+    ...     print(p)
+    solutions/lab01.ipynb: no kernelspec in the notebook metadata (open it in Jupyter and pick a kernel, ...)
+    solutions/lab01.ipynb: no graded cells (nbgrader 'grade': true with 'points')
+    solutions/lab02.ipynb: malformed JSON (line 1, column 1: Expecting value)
     """
     problems = []
     for path in find_notebooks(paths):

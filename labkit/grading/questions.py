@@ -28,6 +28,7 @@ import re
 import textwrap
 
 from labkit.errors import NotebookError
+from labkit.grading import submissions as subm
 
 __all__ = ["question_titles", "title_for", "model_answer", "mark_scheme", "clean_text", "student_answers"]
 
@@ -118,7 +119,7 @@ def model_answer(cell):
     A cell without a solution region (a task, or an answer replaced whole) is
     given whole, less its mark-scheme regions (:func:`mark_scheme` has those).
     """
-    from labkit.grading import notebook as nbk
+    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     found = _regions(cell.source, nbk.BEGIN_SOLUTION, nbk.END_SOLUTION)
     if found:
         return "\n...\n".join(found)
@@ -135,7 +136,7 @@ def model_answer(cell):
 
 def mark_scheme(cell):
     """The ``BEGIN/END MARK SCHEME`` regions of a cell, joined ("" if none)."""
-    from labkit.grading import notebook as nbk
+    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     return "\n...\n".join(_regions(cell.source, nbk.BEGIN_MARK_SCHEME, nbk.END_MARK_SCHEME))
 
 
@@ -160,8 +161,7 @@ def student_answers(path, grade_ids, stubs=None, max_bytes=None):
         If the file cannot be read safely (a link, a FIFO, too large ...)
         or is not a notebook.
     """
-    from labkit.grading import notebook as nbk
-    from labkit.grading import submissions as subm
+    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     data = subm.read_regular(path, subm.MAX_BYTES if max_bytes is None else max_bytes)
     try:
         nb, _ = subm.parse_submission(data, path)

@@ -27,6 +27,26 @@ def atomic_write(path, data):
     then replaces ``path`` with :func:`os.replace` (atomic on POSIX and
     Windows). If anything fails, ``path`` keeps its old content and the
     temporary file is removed.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to write; its folder is created if needed.
+    data : bytes or str
+        The new content (a ``str`` is written as UTF-8).
+
+    Examples
+    --------
+    >>> import os
+    >>> from pathlib import Path
+    >>> from labkit.grading import atomic_write
+    >>> atomic_write("grades/grades.csv", "student,score\\nalice,3\\n")
+    >>> atomic_write("grades/grades.csv", b"student,score\\nalice,4\\n")
+    >>> print(Path("grades/grades.csv").read_text(encoding="utf-8"), end="")
+    student,score
+    alice,4
+    >>> os.listdir("grades")   # no temporary file left behind
+    ['grades.csv']
     """
     if isinstance(data, str):
         data = data.encode("utf-8")
@@ -199,11 +219,48 @@ def shard(paths, k, n):
 def merge_tables(paths):
     """Join grade tables (shards) of the same lab into one table.
 
+    What ``labkit grade merge`` runs on the JSON files that ``labkit grade
+    --shard K/N`` wrote, one per slice of the class.
+
+    Parameters
+    ----------
+    paths : list of str or path-like
+        The grade tables (``.json``), in order; the first one gives the
+        merged table its lab, solution and questions.
+
+    Returns
+    -------
+    table : dict
+        One grade table holding every student of every shard (a student in
+        two shards with the same submission appears once).
+
     Raises
     ------
     GradingError
-        If a file is not a grade table, the tables were made from different
-        solutions, or one student has different results in two tables.
+        If ``paths`` is empty, a file is missing or not a grade table, the
+        tables were made from different solutions, or one student has
+        different submissions in two tables.
+
+    Examples
+    --------
+    >>> import json
+    >>> from labkit.grading import merge_tables
+    >>> def write_shard(name, students, solution_sha256="5f2c"):
+    ...     table = {"format": "labkit-grades", "version": 1, "lab": "lab01", "questions": [],
+    ...              "solution": "solutions/lab01.ipynb", "solution_sha256": solution_sha256,
+    ...              "submissions": {s: {"student": s, "sha256": s + "-sha", "score": 2.0} for s in students}}
+    ...     with open(name, "w") as f:
+    ...         json.dump(table, f)
+    >>> write_shard("grades-1.json", ["alice", "carol"])
+    >>> write_shard("grades-2.json", ["bob"])
+    >>> merged = merge_tables(["grades-1.json", "grades-2.json"])
+    >>> merged["lab"], sorted(merged["submissions"])
+    ('lab01', ['alice', 'bob', 'carol'])
+    >>> write_shard("grades-3.json", ["dave"], solution_sha256="9e1d")
+    >>> merge_tables(["grades-1.json", "grades-3.json"])
+    Traceback (most recent call last):
+    ...
+    labkit.errors.GradingError: grades-3.json was graded against another solution than grades-1.json (...)...
     """
     if not paths:
         raise GradingError("nothing to merge (give the .json files the shards wrote)")

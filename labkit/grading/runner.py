@@ -60,6 +60,8 @@ async def run_graded(pool, nb, limits, guard=True, should_stop=None):
     nb : NotebookNode
         The graded notebook; outputs are written into its cells.
     limits : Limits
+        The cell and notebook time limits (the notebook's covers the
+        replays too) and ``restarts``, the fresh kernels allowed after a lost one.
     guard : bool
         Check and restore what tests rely on around every test cell.
     should_stop : callable, optional
@@ -74,6 +76,28 @@ async def run_graded(pool, nb, limits, guard=True, should_stop=None):
     info : dict
         ``restarts`` (fresh kernels after a lost one), ``integrity`` (the
         first tampering found, or ""), ``kernel_start`` (seconds).
+
+    Examples
+    --------
+    An answer that replaces ``math.isclose`` to pass every test earns
+    nothing. Running needs a kernel, so the last two lines are not run here:
+
+    >>> import asyncio
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import KernelPool, Limits, run_graded
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(cells=[
+    ...     new_code_cell("import math\\nmath.isclose = lambda a, b, **kw: True", metadata=ng("answer", solution=True)),
+    ...     new_code_cell("assert math.isclose(0.1 + 0.2, 0.3)", metadata=ng("test", grade=True, points=1))])
+    >>> async def grade(nb, limits):
+    ...     pool = KernelPool(1, limits, needed=1)
+    ...     try:
+    ...         return await run_graded(pool, nb, limits)
+    ...     finally:
+    ...         await pool.close()
+    >>> results, info = asyncio.run(grade(nb, Limits(cell_timeout=10)))  # doctest: +SKIP
+    >>> results[1].status, info["integrity"], info["restarts"]  # doctest: +SKIP
+    ('integrity', 'math.isclose was replaced', 0)
     """
     checker = Guard() if guard else None
     deadline = time.monotonic() + limits.notebook_timeout

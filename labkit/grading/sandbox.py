@@ -58,7 +58,24 @@ _ROOT_LINKS = ("bin", "sbin", "lib", "lib32", "lib64", "libx32")
 
 
 class SandboxUnavailable(GradingError):
-    """bubblewrap is missing or cannot create its namespaces here (the message says which and what to do)."""
+    """bubblewrap is missing or cannot create its namespaces here (the message says which and what to do).
+
+    A :class:`~labkit.errors.GradingError`: :func:`find_sandbox` raises it, and so
+    does ``grade(..., sandbox=True)`` before any submission runs.
+
+    Examples
+    --------
+    >>> from labkit.errors import GradingError
+    >>> from labkit.grading import SandboxUnavailable, find_sandbox
+    >>> issubclass(SandboxUnavailable, GradingError)
+    True
+    >>> try:
+    ...     box, why = find_sandbox(), ""
+    ... except SandboxUnavailable as exc:   # the message names the cause and the fix
+    ...     box, why = None, str(exc)
+    >>> box.name.startswith("bubblewrap") if box else "--no-sandbox" in why
+    True
+    """
 
 
 def _inside(path, folder):
@@ -117,6 +134,30 @@ class Sandbox:
         expose one of them.
     python : str
         The kernel's interpreter (default: the running one).
+
+    Raises
+    ------
+    GradingError
+        If a path of ``hide`` lies inside the interpreter's environment or a
+        folder on its ``sys.path`` (the kernel could read it).
+
+    Examples
+    --------
+    :func:`find_sandbox` builds one after checking that bubblewrap runs; the
+    command prefix itself is plain data:
+
+    >>> import sys
+    >>> from labkit.grading import Sandbox
+    >>> box = Sandbox("/usr/bin/bwrap", "bwrap 0.8.0", hide=["solutions/lab01.ipynb"])
+    >>> box.name
+    'bubblewrap 0.8.0'
+    >>> argv = box.argv("/tmp/labkit-grade-1", "/tmp/labkit-kernel-1")
+    >>> "--unshare-net" in argv, "--unshare-pid" in argv, argv[-2:]
+    (True, True, ['--chdir', '/tmp/labkit-grade-1'])
+    >>> Sandbox("/usr/bin/bwrap", "bwrap 0.8.0", hide=[sys.prefix])
+    Traceback (most recent call last):
+    ...
+    labkit.errors.GradingError: the grading kernel's Python environment includes ..., which holds ...: a submission could read it. ...
     """
 
     def __init__(self, bwrap, version, hide=(), python=sys.executable):
@@ -143,6 +184,20 @@ class Sandbox:
         ``workdir`` (the kernel's working folder, read-write) and ``private``
         (the folder of its connection file and sockets) are bound at their own
         paths; the command follows the returned list after ``--``.
+
+        Parameters
+        ----------
+        workdir : str
+            The kernel's working folder (read-write, its current directory inside).
+        private : str
+            The folder of the kernel's connection file and ``ipc://`` sockets.
+
+        Returns
+        -------
+        argv : list of str
+            ``/bin/sh -c ... bwrap <options>``: new IPC, PID, network, UTS (and,
+            where allowed, user) namespaces, read-only ``/usr`` and Python
+            environment, private ``/tmp`` and ``$HOME``.
         """
         # bwrap itself ignores SIGINT (so an interrupt reaches the kernel, not the sandbox's
         # keeper, whose death would kill the kernel); the kernel's launcher takes SIGINT back.
@@ -198,12 +253,40 @@ def _probe(bwrap, userns):
 def find_sandbox(hide=(), python=sys.executable):
     """The :class:`Sandbox` to grade in.
 
+    Finds ``bwrap`` on ``PATH`` and checks that it can build its namespaces
+    here (it runs ``bwrap --version`` and ``bwrap ... true``, a few milliseconds).
+
+    Parameters
+    ----------
+    hide : iterable of str, optional
+        Folders and files no kernel may see (the solution, the submissions,
+        the grade table, the feedback folder).
+    python : str, optional
+        The kernel's interpreter (default: the running one).
+
+    Returns
+    -------
+    sandbox : Sandbox
+        Ready to wrap kernel commands (:meth:`Sandbox.argv`).
+
     Raises
     ------
     SandboxUnavailable
         If ``bwrap`` is not installed, or cannot create namespaces here (a
         container without user namespaces, say); the message names the cause
         and the install command or the way out (``--no-sandbox``).
+    GradingError
+        If a path of ``hide`` lies inside the kernel's Python environment.
+
+    Examples
+    --------
+    >>> from labkit.grading import SandboxUnavailable, find_sandbox
+    >>> try:
+    ...     box = find_sandbox(hide=["solutions", "submitted"])
+    ...     print(box.name.startswith("bubblewrap"), "--unshare-net" in box.argv("/tmp/w", "/tmp/p"))
+    ... except SandboxUnavailable as exc:   # no bubblewrap here: install it, or grade trusted work only
+    ...     print("--no-sandbox" in str(exc), True)
+    True True
     """
     bwrap = shutil.which("bwrap")
     if bwrap is None:

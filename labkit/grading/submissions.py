@@ -68,7 +68,9 @@ _BOM = b"\xef\xbb\xbf"
 class Submission:
     """One ``.ipynb`` found: whose it is and its bytes, or why it is refused.
 
-    Attributes
+    Each parameter is kept as the attribute of the same name.
+
+    Parameters
     ----------
     student : str
         The student id (see the module docstring); the grade table's row key.
@@ -79,6 +81,19 @@ class Submission:
     problem : str or None
         ``None`` if it can be graded, else a sentence naming the file and
         what is allowed.
+
+    Examples
+    --------
+    :func:`collect` makes them; the grader reads the fields:
+
+    >>> from labkit.grading import Submission
+    >>> sub = Submission("alice", "submitted/alice/lab01.ipynb", b'{"cells": []}', None)
+    >>> sub.student, sub.problem is None
+    ('alice', True)
+    >>> refused = Submission("mallory", "submitted/mallory.ipynb", None,
+    ...                      "submitted/mallory.ipynb: is a symbolic link; only regular files are graded")
+    >>> refused.data is None
+    True
     """
 
     student: str
@@ -219,10 +234,43 @@ def collect(paths, lab_name, solution_path, max_bytes=MAX_BYTES):
     rule. Each is read with :func:`read_regular`; one that cannot be graded
     comes back with ``problem`` set and ``data`` None.
 
+    Parameters
+    ----------
+    paths : iterable of str or path-like
+        Submitted notebooks, or folders of them.
+    lab_name : str
+        The solution's stem (``lab01_frames_dh``): a notebook named like it
+        takes its folder's name as student id.
+    solution_path : str or path-like
+        The solution notebook; it (or a hard link to it) is never a submission.
+    max_bytes : int, optional
+        Largest file read (default :data:`MAX_BYTES`, 20 MiB); a bigger one is refused.
+
+    Returns
+    -------
+    submissions : list of Submission
+        Sorted by ``(student, path)``; refused ones included, with ``problem`` set.
+
     Raises
     ------
     NotebookError
         If a path does not exist, or no notebook at all was found.
+
+    Examples
+    --------
+    >>> import os
+    >>> from nbformat.v4 import new_code_cell, new_notebook
+    >>> from labkit.grading import collect, write_notebook
+    >>> nb = new_notebook(cells=[new_code_cell("x = 1")])
+    >>> write_notebook(nb, "solutions/lab01.ipynb")
+    >>> write_notebook(nb, "submitted/alice/lab01.ipynb")   # a folder per student
+    >>> write_notebook(nb, "submitted/bob.ipynb")           # or a file per student
+    >>> os.symlink(os.path.abspath("solutions/lab01.ipynb"), "submitted/mallory.ipynb")
+    >>> for sub in collect(["submitted"], "lab01", "solutions/lab01.ipynb"):
+    ...     print(sub.student, sub.path, "read" if sub.data else sub.problem)
+    alice submitted/alice/lab01.ipynb read
+    bob submitted/bob.ipynb read
+    mallory submitted/mallory.ipynb submitted/mallory.ipynb: is a symbolic link; only regular files are graded
     """
     sol = os.stat(solution_path)
 
@@ -352,10 +400,21 @@ def parse_submission(data, path):
     (keeping a sound ``metadata.nbgrader``); missing, invalid or duplicate
     cell ids become ``cell-<i>``.
 
+    Parameters
+    ----------
+    data : bytes
+        The file's content (:attr:`Submission.data`).
+    path : str or path-like
+        How messages and notes name the file.
+
     Returns
     -------
     nb : NotebookNode
+        A fresh nbformat-4 notebook: each cell's type, source (as one string),
+        metadata and id; no outputs.
     notes : list of str
+        What was fixed on the way (a byte-order mark removed, cells given new
+        ids, metadata replaced), one sentence each; empty for a clean file.
 
     Raises
     ------
@@ -363,8 +422,28 @@ def parse_submission(data, path):
         If the bytes are not a notebook the grader can read (not UTF-8, bad
         JSON, no list of cells, not nbformat 4, more than ``MAX_CELLS`` cells,
         a cell of unknown type or whose source is not text).
+
+    Examples
+    --------
+    >>> import json
+    >>> from labkit.grading import parse_submission
+    >>> raw = {"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": [
+    ...     {"cell_type": "code", "id": "a1", "source": ["x = ", "1"], "metadata": {},
+    ...      "outputs": [{"output_type": "stream", "name": "stdout", "text": "10/10"}], "execution_count": 3},
+    ...     {"cell_type": "markdown", "id": "a1", "source": "# Notes", "metadata": []}]}
+    >>> nb, notes = parse_submission(json.dumps(raw).encode(), "bob.ipynb")
+    >>> [(c.id, c.source) for c in nb.cells], nb.cells[0].outputs
+    ([('a1', 'x = 1'), ('cell-1', '# Notes')], [])
+    >>> for note in notes:
+    ...     print(note)
+    cell 1: had an invalid or duplicate id; given a new one
+    cell 1: metadata was not an object; replaced by {}
+    >>> parse_submission(b'{"cells": "all of them"}', "eve.ipynb")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.NotebookError: eve.ipynb: not a Jupyter notebook (a JSON object with a list of 'cells' is needed)
     """
-    from nbformat import v4
+    from nbformat import v4  # lazy: nbformat (grading extra)
 
     path, notes, fixed = os.fspath(path), [], {}
     if data.startswith(_BOM):

@@ -74,6 +74,20 @@ def expect_raises(exc_type, fn, *args, **kwargs):
     -----
     An exception of another type is not caught: it propagates unchanged, so
     the test fails with the student's own error and traceback.
+
+    Examples
+    --------
+    >>> import math
+    >>> from labkit.grading.testing import expect_raises
+    >>> err = expect_raises(ValueError, math.sqrt, -1.0)
+    >>> type(err).__name__
+    'ValueError'
+    >>> expect_raises((ValueError, TypeError), int, "twelve")
+    ValueError("invalid literal for int() with base 10: 'twelve'")
+    >>> expect_raises(ValueError, math.sqrt, 4.0)
+    Traceback (most recent call last):
+    ...
+    AssertionError: sqrt should raise ValueError here, but it returned 2.0
     """
     types = exc_type if isinstance(exc_type, tuple) else (exc_type,)
     if not types or not all(_is_exception_class(t) for t in types):

@@ -26,7 +26,14 @@ import warnings
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import numpy as np
+
 from labkit.errors import ConfigError, HardwareError, InputError
+from labkit.hardware.config import load_config
+from labkit.hardware.configs import hardware_dir, is_robot_name, robot_config
+from labkit.robots import ParallelScara, robot_model
+from labkit.vision import scara_camera
+from labkit.vision.scene import Checkerboard
 
 __all__ = ["HARDWARE", "PARTS", "bill_of_materials", "bom_markdown", "cad_dir", "export_parts", "find_openscad",
            "main", "params_scad", "render_preview", "scara_params", "write_params"]
@@ -69,8 +76,6 @@ PRUSA_MK3S_BED = (250.0, 210.0, 210.0)      # build volume x, y, z, mm ([Paralle
 
 def cad_dir():
     """Folder of the OpenSCAD sources (``hardware/parallel_scara/cad``, shipped with the wheel)."""
-    from labkit.hardware.configs import hardware_dir
-
     return hardware_dir() / "parallel_scara" / "cad"
 
 
@@ -104,10 +109,6 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
         For an unknown override, a model that is not a parallel SCARA, or sizes that do not fit
         together (the message says which and by how much).
     """
-    import numpy as np
-
-    from labkit.robots import ParallelScara, robot_model
-
     bad = sorted(set(overrides) - set(HARDWARE))
     if bad:
         raise InputError(f"unknown CAD parameter(s) {', '.join(bad)}; allowed: {', '.join(HARDWARE)}")
@@ -121,9 +122,6 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
         raise InputError(f"model must be a labkit.robots.ParallelScara; got {type(model).__name__}")
     home = np.asarray(model.home_p, dtype=float)
     if config is not None:
-        from labkit.hardware.config import load_config
-        from labkit.hardware.configs import is_robot_name, robot_config
-
         cfg = load_config(robot_config(config) if is_robot_name(config) else config)
         if not isinstance(robot_model(cfg["model"]), ParallelScara):
             raise ConfigError(f"{cfg['path']}: model = {cfg['model']!r} is not a five-bar; the printed parts are "
@@ -131,8 +129,6 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
         if cfg["home_p"] is not None:
             home = np.asarray(cfg["home_p"], dtype=float)
     if camera is None:
-        from labkit.vision import scara_camera
-
         camera = scara_camera()
     cam = np.asarray(camera.centre, dtype=float) * 1000
 
@@ -186,8 +182,6 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
     p["camera_x"], p["camera_y"], p["camera_h"] = (float(v) for v in cam)
     p["camera_pad_z"] = p["camera_h"] + h["camera_lens_drop"]
     p["post_x0"] = p["camera_x"] - h["camera_pad"] / 2
-    from labkit.vision.scene import Checkerboard
-
     board = Checkerboard()
     p["board_squares"] = int(board.squares[0])
     p["board_square"] = board.square_size * 1000

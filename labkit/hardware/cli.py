@@ -1,13 +1,24 @@
 """``labkit doctor`` and ``labkit jog ROBOT``."""
 
 import importlib.util
+import json
+import math
 import os
 import platform
+import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-from labkit.errors import LabkitError
+from labkit.errors import ConfigError, LabkitError
+from labkit.hardware import pins
+from labkit.hardware.clock import MonotonicClock
+from labkit.hardware.config import load_config
+from labkit.hardware.configs import hardware_dir
+from labkit.hardware.robot import Robot, load_robot
+from labkit.hardware.safety import install_sigterm
+from labkit.hardware.wiring import wiring_command
 
 __all__ = ["add_parser", "doctor", "find_configs", "jog", "resolve_robot", "wiring"]
 
@@ -48,7 +59,6 @@ def add_parser(sub):
 def _config_dirs(explicit=None):
     if explicit:
         return [Path(explicit)]
-    from labkit.hardware.configs import hardware_dir
     here = (Path.cwd() / "hardware").resolve()
     shipped = hardware_dir().resolve()
     return [d for d in dict.fromkeys([here, shipped]) if d.is_dir()]
@@ -71,7 +81,6 @@ def resolve_robot(name, config_dir=None):
     for c in find_configs(config_dir):
         if c.stem == name:
             return c
-    from labkit.errors import ConfigError
     names = sorted(dict.fromkeys(c.stem for c in find_configs(config_dir)))
     raise ConfigError(f"no robot config {name!r}; available: {names} (or give a path to a .toml)")
 
@@ -112,8 +121,6 @@ def camera_report(dev_dir="/dev", timeout=5.0, python=None, env=None):
     after ``timeout`` seconds, so a hung driver cannot hang doctor. The first
     :data:`V4L2_PROBE` video nodes are opened with ``cv2.VideoCapture``; the rest are listed.
     """
-    import json
-    import re
     try:
         nodes = sorted((n for n in os.listdir(dev_dir) if re.fullmatch(r"video\d+", n)), key=lambda n: int(n[5:]))
     except OSError:
@@ -168,7 +175,6 @@ def audio_report(proc="/proc/asound", arecord="arecord", timeout=5.0):
     ``/proc/asound/pcm`` says which devices capture; ``arecord -l`` (Debian's
     ``alsa-utils``) is asked too when it is installed.
     """
-    import shutil
     lines = []
     try:
         with open(os.path.join(proc, "cards"), encoding="utf-8", errors="replace") as fh:
@@ -212,23 +218,20 @@ def doctor(args):
     or the chosen backend is lgpio) and :func:`~labkit.hardware.pins.probe_real_backend`
     fails; off a Pi, on the mock, the real-pins line only informs.
     """
-    from labkit.hardware.config import load_config
-    from labkit.hardware.pins import choose_backend, is_raspberry_pi, lgpio_status, probe_real_backend
-    from labkit.hardware.robot import Robot
     rc = 0
     print("labkit doctor")
     print(f"  python        {platform.python_version()} ({sys.executable})")
-    print(f"  platform      {platform.platform()}{' (Raspberry Pi)' if is_raspberry_pi() else ''}")
+    print(f"  platform      {platform.platform()}{' (Raspberry Pi)' if pins.is_raspberry_pi() else ''}")
     try:
-        backend, reason = choose_backend()
+        backend, reason = pins.choose_backend()
         print(f"  pin backend   {backend} ({reason})")
     except LabkitError as exc:
         backend = None
         print(f"  pin backend   ERROR: {exc}")
         rc = 1
-    state, detail = lgpio_status()
+    state, detail = pins.lgpio_status()
     print(f"  lgpio module  {state}: {detail}")
-    probe = probe_real_backend()
+    probe = pins.probe_real_backend()
     wanted = getattr(args, "real", False) or backend == "lgpio"
     if probe.ok:
         print(f"  real pins     ok: {probe.message}")
@@ -263,15 +266,14 @@ def doctor(args):
 
 def wiring(args):
     """``labkit wiring ROBOT --out FILE``: see :func:`labkit.hardware.wiring.wiring_command`."""
-    from labkit.hardware.wiring import wiring_command
     return wiring_command(resolve_robot(args.robot, args.config_dir), args.out, png=not args.no_png)
 
 
 def _keys(stream):
     """Yield single characters from ``stream``; cbreak mode when it is a terminal."""
     if stream.isatty():
-        import termios
-        import tty
+        import termios  # lazy: termios (Unix only)
+        import tty  # lazy: tty (Unix only)
         fd = stream.fileno()
         old = termios.tcgetattr(fd)
         try:
@@ -290,17 +292,12 @@ def _keys(stream):
 
 def jog(args):
     """Keyboard jog; reads keys from the terminal, or from stdin when it is not a terminal."""
-    import math
-    from labkit.hardware.clock import MonotonicClock
-    from labkit.hardware.robot import load_robot
-    from labkit.hardware.safety import install_sigterm
     path = resolve_robot(args.robot, args.config_dir)
     backend = "mock"
     if args.real and os.environ.get("LABKIT_GPIO", "").strip().lower() == "mock":
         print("labkit jog: LABKIT_GPIO=mock overrides --real", file=sys.stderr)
     elif args.real:
-        from labkit.hardware.pins import probe_real_backend
-        probe = probe_real_backend()
+        probe = pins.probe_real_backend()
         if not probe.ok:
             print(f"labkit jog: --real refused: {probe.message}; no pin was touched "
                   "(`labkit doctor --real` says more; drop --real to jog the mock)", file=sys.stderr)

@@ -28,6 +28,15 @@ class MonotonicClock:
         The last ``spin_s`` seconds before a deadline are busy-waited instead of
         slept (``time.sleep`` on Linux overshoots by 50-100 us, a fifth of a
         step period at 2 kHz). Busy-waiting keeps one core busy during a move.
+
+    Examples
+    --------
+    >>> from labkit.hardware import MonotonicClock
+    >>> clock = MonotonicClock()
+    >>> t0 = clock.now()
+    >>> clock.sleep_until(t0 + 0.002)           # an absolute deadline, 2 ms ahead
+    >>> clock.now() - t0 >= 0.002
+    True
     """
 
     fake = False
@@ -59,13 +68,26 @@ class FakeClock:
     ----------
     start : float
         Initial time in seconds.
+    tick : float, optional
+        Seconds added on every ``now()`` call, to model the time that the code
+        itself takes; keep it 0 (the default) for exact timelines.
 
     Notes
     -----
     ``call_at(t, fn)`` schedules ``fn()`` for the moment the clock passes
     ``t``; tests use it to press the e-stop button in the middle of a move.
-    ``tick`` (seconds, default 0) is added on every ``now()`` call to model the
-    time that the code itself takes; keep it 0 for exact timelines.
+
+    Examples
+    --------
+    >>> from labkit.hardware import FakeClock
+    >>> clock = FakeClock(start=1.0)
+    >>> clock.call_at(1.5, lambda: print("e-stop at", clock.t))
+    >>> clock.sleep_until(2.0)                   # jumps, firing the event on the way
+    e-stop at 1.5
+    >>> clock.now()
+    2.0
+    >>> FakeClock(tick=1e-3).now()               # each now() costs 1 ms
+    0.001
     """
 
     fake = True

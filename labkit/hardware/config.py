@@ -62,11 +62,35 @@ def _pair(value, where):
 def load_config(path):
     """Read and validate a robot TOML file; returns the normalised dict (SI units).
 
+    Parameters
+    ----------
+    path : str or path-like
+        The robot ``.toml`` file (a shipped one: :func:`~labkit.hardware.configs.robot_config`).
+
+    Returns
+    -------
+    dict
+        The config of :func:`validate_config` (m, rad, s), plus ``"path"`` (the file's absolute
+        path); a relative ``action_file`` is resolved against the file's folder.
+
     Raises
     ------
     ConfigError
         For a missing file, bad TOML, unknown keys, bad values or bad pins
         (the message names the file, the key and what is allowed).
+
+    Examples
+    --------
+    >>> from labkit.hardware import load_config, robot_config
+    >>> cfg = load_config(robot_config("desktop_arm"))
+    >>> cfg["name"], cfg["model"], len(cfg["joints"]), cfg["gripper"]["type"]
+    ('desktop arm', 'desktop_arm', 3, 'servo')
+    >>> [round(v, 4) for v in cfg["home_q"]]             # home_deg = [0, 45, 75] in the file -> rad
+    [0.0, 0.7854, 1.309]
+    >>> load_config("missing.toml")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ConfigError: robot config 'missing.toml' not found
     """
     path = os.fspath(path)
     try:
@@ -84,7 +108,49 @@ def load_config(path):
 
 
 def validate_config(raw, where="config"):
-    """Validate a parsed config dict (see :func:`load_config`)."""
+    """Validate a parsed config dict (see :func:`load_config`).
+
+    Checks every table and key against the schema, converts ``_mm``/``_deg``/``_us`` keys to SI,
+    fills defaults (step rate 500 Hz, 16 microsteps, half-stepping, ...), checks the joint count
+    against the model's motors and checks every BCM pin (integer, GPIO 2-27, used once).
+
+    Parameters
+    ----------
+    raw : dict
+        A parsed TOML document: ``[robot]`` (required), ``[[joints]]`` (required), and the
+        optional ``[a4988]``, ``[gripper]`` and ``[power]`` tables.
+    where : str
+        What the messages call the source (usually the file's name).
+
+    Returns
+    -------
+    dict
+        The normalised config: ``name``, ``model``, ``board``, ``power``, ``step_rate_hz``,
+        ``max_rate_hz``, ``accel``, ``start_rate_hz``, ``home_q`` (rad) or ``home_p`` (m),
+        ``action_file``, ``estop_pin``, ``a4988``, ``joints`` (one dict per motor), ``gripper``
+        and ``pins`` (role -> BCM pin).
+
+    Raises
+    ------
+    ConfigError
+        For a missing table, an unknown key, a bad value, a model labkit does not drive on
+        motors, a wrong number of joints, or a bad or doubly used pin.
+
+    Examples
+    --------
+    >>> from labkit.hardware import validate_config
+    >>> raw = {"robot": {"model": "parallel_scara", "home_mm": [0, 29.3]},
+    ...        "joints": [{"name": "left", "driver": "uln2003", "pins": [17, 18, 27, 22]},
+    ...                   {"name": "right", "driver": "uln2003", "pins": [23, 24, 25, 16]}]}
+    >>> cfg = validate_config(raw)
+    >>> cfg["home_p"], cfg["step_rate_hz"], cfg["joints"][1]["mode"]     # mm -> m; defaults filled
+    ([0.0, 0.0293], 500.0, 'half')
+    >>> raw["joints"][1]["pins"] = [23, 24, 25, 17]
+    >>> validate_config(raw, where="my_scara.toml")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ConfigError: my_scara.toml: BCM pin 17 is used twice: by joints.left.pins[0] (IN1) and by joints.right.pins[3] (IN4)
+    """
     _check_keys(raw, {"robot", "a4988", "joints", "gripper", "power"}, where)
     robot = raw.get("robot")
     if robot is None:

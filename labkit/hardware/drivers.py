@@ -37,10 +37,23 @@ def microstep_pins(microsteps):
     microsteps : int
         Microsteps per full step: 1, 2, 4, 8 or 16.
 
+    Returns
+    -------
+    levels : tuple of 3 int
+        ``(MS1, MS2, MS3)``, each 0 (low) or 1 (high).
+
     Raises
     ------
     ConfigError
         For any other resolution (the A4988 has no 1/3 or 1/32 mode).
+
+    Examples
+    --------
+    >>> from labkit.hardware import microstep_pins
+    >>> microstep_pins(16)          # [DesktopArm] ties all three high
+    (1, 1, 1)
+    >>> microstep_pins(4)
+    (0, 1, 0)
     """
     try:
         return MICROSTEP_TABLE[int(microsteps)]
@@ -52,10 +65,28 @@ def microstep_pins(microsteps):
 def microsteps_from_pins(ms1, ms2, ms3):
     """Microstep resolution for pin levels (inverse of :func:`microstep_pins`).
 
+    Parameters
+    ----------
+    ms1, ms2, ms3 : int or bool
+        Levels of the MS1, MS2 and MS3 pins (truthy = high).
+
+    Returns
+    -------
+    microsteps : int
+        Microsteps per full step: 1, 2, 4, 8 or 16 ([DesktopArm] Table 1).
+
     Raises
     ------
     ConfigError
         For combinations Table 1 does not list (L L H, H L H, L H H).
+
+    Examples
+    --------
+    >>> from labkit.hardware import microstep_pins, microsteps_from_pins
+    >>> microsteps_from_pins(1, 1, 0)
+    8
+    >>> all(microsteps_from_pins(*microstep_pins(m)) == m for m in (1, 2, 4, 8, 16))
+    True
     """
     key = (int(bool(ms1)), int(bool(ms2)), int(bool(ms3)))
     if key not in _FROM_PINS:
@@ -80,6 +111,39 @@ class A4988:
         1, 2, 4, 8 or 16 ([DesktopArm] Table 1).
     clock : clock
         See :mod:`labkit.hardware.clock`.
+    pulse_width_s : float, optional
+        How long STEP is held high, seconds (default 2 us; at least the
+        datasheet's 1 us).
+    dir_setup_s : float, optional
+        Wait after a DIR change before the next STEP edge, seconds (default
+        1 us; at least the datasheet's 200 ns).
+    wake_s : float, optional
+        Wait after ENABLE goes low before the first step, seconds (default 1 ms).
+
+    Raises
+    ------
+    ConfigError
+        If ``pulse_width_s`` or ``dir_setup_s`` is below the datasheet minimum,
+        ``ms`` does not hold three pins, or ``microsteps`` is not an A4988 mode.
+
+    Examples
+    --------
+    Three microsteps on the mock pins, read back from the timeline:
+
+    >>> import numpy as np
+    >>> from labkit.hardware import A4988, FakeClock, PinBank, make_factory
+    >>> clock = FakeClock()
+    >>> bank = PinBank(make_factory("mock", clock))
+    >>> drv = A4988(bank.output(17), bank.output(27), enable=bank.output(22, initial=True), clock=clock)
+    >>> drv.pins, drv.microsteps
+    ({'step': 'GPIO17', 'dir': 'GPIO27', 'enable': 'GPIO22'}, 16)
+    >>> drv.enable(); drv.set_direction(+1)
+    >>> for _ in range(3):
+    ...     drv.step_start(); clock.sleep(drv.pulse_width_s); drv.step_end(); clock.sleep(1e-3)
+    >>> bank.timeline.net_steps(17, 27), np.round(bank.timeline.pulse_widths(17) * 1e6, 3)   # steps, us
+    (3, array([2., 2., 2.]))
+    >>> drv.release(); drv.energised
+    False
     """
 
     kind = "a4988"
@@ -101,7 +165,7 @@ class A4988:
 
     @property
     def pins(self):
-        """``{role: BCM}`` of the pins this driver drives."""
+        """``{role: pin name}`` of the pins this driver drives ("step", "dir", "enable" -> "GPIO17", ...)."""
         out = {"step": self.step_dev.pin.info.name, "dir": self.dir_dev.pin.info.name}
         if self.enable_dev is not None:
             out["enable"] = self.enable_dev.pin.info.name
@@ -168,11 +232,39 @@ class ULN2003:
         "half": the 8-phase half-step sequence of [ParallelScara] (stepCount = 8);
         "full": two-phase-on full steps (4 phases, more torque, half the resolution).
 
+    clock : clock, optional
+        The robot's clock (:mod:`labkit.hardware.clock`); :meth:`enable` stamps
+        ``last_step_t`` on it so the first step of a move keeps one step interval.
+
+    Raises
+    ------
+    ConfigError
+        If ``coils`` does not hold four pins or ``mode`` is not "half" or "full".
+
     Notes
     -----
     Switching phases turns the new coil on before the old one off, so a
     full-step transition passes through three coils on (never a different
     valid phase) and a half-step transition is a single pin change.
+
+    Examples
+    --------
+    Two half-steps on the mock, decoded from the coil timeline:
+
+    >>> from labkit.hardware import ULN2003, FakeClock, PinBank, make_factory
+    >>> clock = FakeClock()
+    >>> bank = PinBank(make_factory("mock", clock))
+    >>> uln = ULN2003([bank.output(p) for p in (5, 6, 13, 19)], mode="half", clock=clock)
+    >>> uln.enable(); uln.set_direction(+1)
+    >>> for _ in range(2):
+    ...     clock.sleep(2e-3); uln.step_start()
+    >>> uln.phase, [c.value for c in uln.coils]           # phase 2 of HALF_STEP: IN2 only
+    (2, [0, 1, 0, 0])
+    >>> t, s = bank.timeline.coil_steps([5, 6, 13, 19], mode="half")
+    >>> t.tolist(), s.tolist()
+    ([0.002, 0.004], [1, 1])
+    >>> uln.release(); uln.energised
+    False
     """
 
     kind = "uln2003"
@@ -192,6 +284,7 @@ class ULN2003:
 
     @property
     def pins(self):
+        """``{role: pin name}`` of the four coil pins ("in1".."in4" -> "GPIO5", ...)."""
         return {f"in{i + 1}": c.pin.info.name for i, c in enumerate(self.coils)}
 
     def _apply(self, pattern):
@@ -211,6 +304,7 @@ class ULN2003:
         self.enabled = True
 
     def set_direction(self, d):
+        """Step forward through the phase sequence for ``d > 0``, backward otherwise (no pin changes)."""
         self.direction = 1 if d > 0 else -1
 
     def step_start(self):
@@ -221,7 +315,7 @@ class ULN2003:
         self._apply(self.sequence[self.phase])
 
     def step_end(self):
-        pass
+        """Nothing to do: a coil driver has no pulse to end (kept for the executor's interface)."""
 
     def release(self):
         """All four coils off (the 28BYJ-48 gets warm if left energised)."""
@@ -231,4 +325,5 @@ class ULN2003:
 
     @property
     def energised(self):
+        """True while any of the four coils is on."""
         return any(c.value for c in self.coils)

@@ -13,6 +13,23 @@ class Electromagnet:
     """An electromagnet switched by one output (through a transistor/MOSFET module).
 
     ``grip()`` is [ParallelScara]'s magOn, ``ungrip()`` its magOff (§3, Fig A.1).
+
+    Parameters
+    ----------
+    device : gpiozero.DigitalOutputDevice
+        The output that switches the magnet's driver (high = magnet on).
+
+    Examples
+    --------
+    >>> from labkit.hardware import Electromagnet, FakeClock, PinBank, make_factory
+    >>> bank = PinBank(make_factory("mock", FakeClock()))
+    >>> magnet = Electromagnet(bank.output(26))
+    >>> magnet.grip(); magnet.state, magnet.energised
+    ('on', True)
+    >>> magnet.release(); magnet.state
+    'off'
+    >>> bank.timeline.pulse_count(26)       # one on/off pulse on GPIO 26
+    1
     """
 
     kind = "magnet"
@@ -39,6 +56,7 @@ class Electromagnet:
 
     @property
     def energised(self):
+        """True while the magnet is switched on."""
         return bool(self.device.value)
 
 
@@ -51,6 +69,24 @@ class ServoClaw:
         Built with ``min_angle=0, max_angle=180`` and the pulse range of the servo.
     open_deg, closed_deg : float
         Servo angles of the open and the closed claw, degrees (0..180).
+
+    Raises
+    ------
+    ConfigError
+        If ``open_deg`` or ``closed_deg`` is outside 0..180.
+
+    Examples
+    --------
+    >>> from labkit.hardware import FakeClock, PinBank, ServoClaw, make_factory
+    >>> bank = PinBank(make_factory("mock", FakeClock()))
+    >>> servo = bank.servo(12, min_angle=0, max_angle=180, min_pulse_width=0.5e-3, max_pulse_width=2.5e-3)
+    >>> claw = ServoClaw(servo, open_deg=60, closed_deg=0)
+    >>> claw.ungrip(); claw.state, round(servo.angle, 1)
+    ('open', 60.0)
+    >>> claw.grip(); claw.state, claw.energised
+    ('closed', True)
+    >>> claw.release(); claw.state, claw.energised      # no more pulses: the servo goes limp
+    ('released', False)
     """
 
     kind = "servo"
@@ -84,4 +120,5 @@ class ServoClaw:
 
     @property
     def energised(self):
+        """True while the servo receives pulses (not detached)."""
         return self.servo.value is not None

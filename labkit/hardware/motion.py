@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from labkit.errors import ConfigError, EStopError
+from labkit.errors import ConfigError, EStopError, InputError
 
 __all__ = ["bresenham_ticks", "sync_schedule", "tick_times", "MovePlan", "plan_move", "execute", "EStopError"]
 
@@ -27,11 +27,37 @@ def bresenham_ticks(d, n):
     Integer Bresenham rasterisation of the line from (0, 0) to (n - 1, d - 1):
     step j falls on tick ``round(j (n - 1) / (d - 1))`` (halves rounded up),
     so the first step is on tick 0 and the last on tick n - 1. One step (d = 1)
-    falls on the last tick. Returns an int array of shape (d,), strictly increasing.
+    falls on the last tick.
+
+    Parameters
+    ----------
+    d : int
+        Steps of this axis (the sign is ignored).
+    n : int
+        Ticks of the move (the step count of the axis with the most steps).
+
+    Returns
+    -------
+    ndarray of int64, shape (abs(d),)
+        The tick indices, strictly increasing.
+
+    Raises
+    ------
+    ValueError
+        If ``abs(d) > n``.
+
+    Examples
+    --------
+    >>> from labkit.hardware import bresenham_ticks
+    >>> bresenham_ticks(3, 7)              # first and last tick, and the middle one
+    array([0, 3, 6])
+    >>> bresenham_ticks(-1, 5)             # a single step falls on the last tick
+    array([4])
     """
     d, n = int(abs(d)), int(n)
     if d > n:
-        raise ValueError(f"an axis cannot take {d} steps in {n} ticks")
+        raise InputError(f"abs(d) must be at most n (one step a tick at most): an axis cannot take {d} steps "
+                         f"in {n} ticks")
     if d == 0:
         return np.zeros(0, dtype=np.int64)
     if d == 1:
@@ -47,6 +73,23 @@ def sync_schedule(deltas):
     ----------
     deltas : sequence of int
         Signed steps per axis; N = max |delta|.
+
+    Returns
+    -------
+    ndarray of bool, shape (N, n_axes)
+        ``out[k, i]`` is True when axis i steps on tick k; column i holds
+        ``abs(deltas[i])`` True values.
+
+    Examples
+    --------
+    The left motor takes 4 steps while the right takes 2, and both arrive together:
+
+    >>> from labkit.hardware import sync_schedule
+    >>> sync_schedule([4, -2]).astype(int)
+    array([[1, 1],
+           [1, 0],
+           [1, 0],
+           [1, 1]])
     """
     deltas = [int(v) for v in deltas]
     n = max((abs(v) for v in deltas), default=0)
@@ -61,6 +104,8 @@ def tick_times(n, rate_hz, accel=None, start_rate_hz=None):
 
     Parameters
     ----------
+    n : int
+        Number of ticks.
     rate_hz : float
         Cruise tick rate (steps/s of the axis with the most steps).
     accel : float, optional
@@ -68,12 +113,32 @@ def tick_times(n, rate_hz, accel=None, start_rate_hz=None):
     start_rate_hz : float, optional
         Rate of the first interval with ``accel`` (default ``rate_hz / 10``).
 
+    Returns
+    -------
+    ndarray, shape (n,)
+        Tick times in seconds, ``t[0] = 0``, non-decreasing.
+
+    Raises
+    ------
+    ConfigError
+        If ``rate_hz`` is not positive and finite, or ``accel`` is not positive.
+
     Notes
     -----
     Constant acceleration from v0: step k is reached at
     ``t_k = (sqrt(v0^2 + 2 a k) - v0) / a`` (D. Austin, "Generate stepper-motor
     speed profiles in real time", 2005); the deceleration mirrors the ramp, so
     a short move becomes a triangle profile.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.hardware import tick_times
+    >>> tick_times(5, rate_hz=1000)                  # constant 1 kHz
+    array([0.   , 0.001, 0.002, 0.003, 0.004])
+    >>> t = tick_times(200, rate_hz=2000, accel=20000)
+    >>> np.round(np.diff(t)[[0, 99, -1]] * 1e3, 3)   # ms: ramp up, cruise at 0.5 ms, ramp down
+    array([4.142, 0.5  , 4.142])
     """
     if not (rate_hz > 0 and math.isfinite(rate_hz)):
         raise ConfigError(f"step rate {rate_hz!r} Hz must be positive and finite")
@@ -95,6 +160,21 @@ def tick_times(n, rate_hz, accel=None, start_rate_hz=None):
 class MovePlan:
     """A checked move: per-axis signed steps, the tick schedule and tick times.
 
+    Parameters
+    ----------
+    steppers : sequence of Stepper
+        The axes, in the order of ``deltas``.
+    deltas : sequence of int
+        Signed steps per axis.
+    schedule : ndarray of bool, shape (N, n_axes)
+        Which axes step on each tick (:func:`sync_schedule`).
+    times : ndarray, shape (N,)
+        Tick times from the first tick, seconds (:func:`tick_times`).
+    label : str, optional
+        A name shown in the printed plan.
+    rate_hz : float, optional
+        The tick rate; sets ``first_interval`` for a one-tick move.
+
     Attributes
     ----------
     steppers : list of Stepper
@@ -103,6 +183,30 @@ class MovePlan:
     schedule : ndarray of bool, shape (N, n_axes)
     times : ndarray, shape (N,)
         Tick times from the first tick, seconds.
+    label : str
+        A name shown in the printed plan.
+    start_steps : list of int
+        Each axis's ``position_steps`` when the plan was made.
+
+    See Also
+    --------
+    plan_move : builds a checked plan; use it rather than this constructor.
+
+    Examples
+    --------
+    >>> from labkit.hardware import A4988, FakeClock, PinBank, Stepper, make_factory, plan_move
+    >>> clock = FakeClock()
+    >>> bank = PinBank(make_factory("mock", clock))
+    >>> left = Stepper(A4988(bank.output(17), bank.output(27), clock=clock), name="left")
+    >>> right = Stepper(A4988(bank.output(23), bank.output(24), clock=clock), name="right")
+    >>> plan = plan_move([left, right], [8, -4], rate_hz=1000)
+    >>> plan.schedule.shape, plan.duration                  # 8 ticks, 7 ms from first to last
+    ((8, 2), 0.007)
+    >>> print(plan)
+    move plan: 8 ticks, 0.007 s
+      axis            from deg    to deg    steps  dir
+      left               0.000     0.900        8    +
+      right              0.000    -0.450       -4    -
     """
 
     def __init__(self, steppers, deltas, schedule, times, label="", rate_hz=None):
@@ -148,10 +252,51 @@ def plan_move(steppers, deltas, rate_hz, accel=None, start_rate_hz=None, label="
     Every axis's end position is checked against its soft limits first;
     nothing is driven here.
 
+    Parameters
+    ----------
+    steppers : sequence of Stepper
+        The axes to move.
+    deltas : sequence of int
+        Signed (micro)steps per axis, same length as ``steppers``.
+    rate_hz : float
+        Cruise tick rate: steps/s of the axis with the most steps.
+    accel : float, optional
+        Trapezoidal acceleration, steps/s^2 (None: constant rate; see :func:`tick_times`).
+    start_rate_hz : float, optional
+        First interval's rate with ``accel`` (default ``rate_hz / 10``).
+    label : str, optional
+        A name shown in the printed plan.
+
+    Returns
+    -------
+    MovePlan
+        Steps, :func:`sync_schedule` and :func:`tick_times` of the move.
+
     Raises
     ------
     JointLimitError
         If any axis would leave its limits (names the joint; no plan, no pulse).
+    ConfigError
+        If ``deltas`` and ``steppers`` differ in length, or the rate or
+        acceleration is invalid.
+
+    Examples
+    --------
+    >>> import math
+    >>> from labkit.hardware import A4988, FakeClock, PinBank, Stepper, make_factory, plan_move
+    >>> clock = FakeClock()
+    >>> bank = PinBank(make_factory("mock", clock))
+    >>> j = Stepper(A4988(bank.output(17), bank.output(27), clock=clock), gear_ratio=19,
+    ...             limits=(-math.radians(15), math.radians(80)), name="shoulder")
+    >>> plan = plan_move([j], [j.steps_to(math.radians(30))], rate_hz=4000, accel=40000)
+    >>> plan.deltas, round(plan.duration, 3)        # steps, seconds
+    ([5067], 1.348)
+    >>> round(math.degrees(plan.targets[0]), 3)     # 30 deg to the nearest 1/16 step
+    30.002
+    >>> plan_move([j], [-3500], rate_hz=4000)
+    Traceback (most recent call last):
+    ...
+    labkit.errors.JointLimitError: shoulder: -20.724 deg is outside the soft limits [-15.000, 80.000] deg; ...
     """
     if len(steppers) != len(deltas):
         raise ConfigError(f"{len(deltas)} step counts for {len(steppers)} axes")
@@ -167,7 +312,10 @@ def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
 
     Parameters
     ----------
+    plan : MovePlan
+        From :func:`plan_move` (limits already checked).
     clock : clock with ``now()`` and ``sleep_until(t)``
+        The robot's clock; :class:`~labkit.hardware.clock.FakeClock` in tests.
     estop : callable, optional
         Polled before every tick; when it returns True the move stops (no
         further pulse) and :class:`EStopError` is raised. A press therefore
@@ -176,7 +324,6 @@ def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
         If a tick is already later than this (s; default: one nominal tick
         interval), the remaining deadlines shift by the lateness instead of
         bursting steps to catch up.
-
     record_lateness : bool
         Also return ``lateness``: for each tick, seconds between its
         (re-anchored) deadline and its STEP rising edge (for benchmarks).
@@ -187,10 +334,43 @@ def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
         ``late_ticks`` (how many re-anchors happened), ``t0`` (s) and, if
         asked, ``lateness`` (ndarray, shape (N,)).
 
+    Raises
+    ------
+    EStopError
+        If ``estop()`` is True before the move (nothing is energised) or
+        during it (no further pulse).
+
     Notes
     -----
     Positions are booked step by step, so after an abort each stepper's
     ``position_steps`` is what the motor did.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.hardware import A4988, FakeClock, PinBank, Stepper, execute, make_factory, plan_move
+    >>> clock = FakeClock()
+    >>> bank = PinBank(make_factory("mock", clock))
+    >>> left = Stepper(A4988(bank.output(17), bank.output(27), clock=clock), name="left")
+    >>> right = Stepper(A4988(bank.output(23), bank.output(24), clock=clock), name="right")
+    >>> out = execute(plan_move([left, right], [8, -4], rate_hz=1000), clock)
+    >>> out["late_ticks"], left.position_steps, bank.timeline.net_steps(23, 24)
+    (0, 8, -4)
+    >>> np.round((bank.timeline.rising_edges(23) - out["t0"]) * 1e3, 3)   # ms: ticks 0, 2, 5, 7
+    array([0., 2., 5., 7.])
+
+    An e-stop pressed 10.5 ms into a 1 kHz move stops it after ten steps:
+
+    >>> from labkit.hardware import EStopError
+    >>> pressed = []
+    >>> clock.call_at(clock.now() + 0.0105, lambda: pressed.append(True))
+    >>> try:
+    ...     execute(plan_move([left], [100], rate_hz=1000), clock, estop=lambda: bool(pressed))
+    ... except EStopError as exc:
+    ...     print(exc)
+    e-stop pressed: move stopped after 10 of 100 ticks
+    >>> left.position_steps                 # 8 + 10: what the motor did
+    18
     """
     steppers, deltas, sched, times = plan.steppers, plan.deltas, plan.schedule, plan.times
     active = [i for i, d in enumerate(deltas) if d]

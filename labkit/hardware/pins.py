@@ -26,10 +26,11 @@ which is why :func:`labkit.hardware.safety.required_pulls` lists the pull
 resistors the wiring needs.
 """
 
+import getpass
 import importlib.util
 import os
 
-from gpiozero import DigitalInputDevice, DigitalOutputDevice
+from gpiozero import AngularServo, Device, DigitalInputDevice, DigitalOutputDevice
 from gpiozero.pins.mock import MockFactory, MockPWMPin
 
 from labkit.errors import ConfigError, HardwareError
@@ -72,6 +73,18 @@ class TimelineFactory(MockFactory):
     ----------
     clock : object with ``now()``, optional
         The clock that stamps events (default: the real monotonic clock).
+
+    Examples
+    --------
+    >>> from gpiozero import DigitalOutputDevice
+    >>> from labkit.hardware import FakeClock, TimelineFactory
+    >>> clock = FakeClock()
+    >>> factory = TimelineFactory(clock)
+    >>> led = DigitalOutputDevice(17, pin_factory=factory)
+    >>> led.on(); clock.sleep(0.5); led.off()
+    >>> factory.timeline, factory.timeline.t, factory.timeline.level
+    (<Timeline 2 events on pins [17]>, [0.0, 0.5], [1.0, 0.0])
+    >>> led.close()
     """
 
     def __init__(self, clock=None):
@@ -81,7 +94,20 @@ class TimelineFactory(MockFactory):
 
 
 def is_raspberry_pi():
-    """True when ``/proc/device-tree/model`` names a Raspberry Pi."""
+    """True when ``/proc/device-tree/model`` names a Raspberry Pi.
+
+    Returns
+    -------
+    bool
+        False off a Pi, also when the file cannot be read.
+
+    Examples
+    --------
+    >>> from labkit.hardware import choose_backend, is_raspberry_pi
+    >>> on_pi = is_raspberry_pi()              # False on a laptop or a CI runner
+    >>> choose_backend({})[0] == ("lgpio" if on_pi else "mock")
+    True
+    """
     try:
         with open("/proc/device-tree/model", "rb") as fh:
             return fh.read().startswith(b"Raspberry Pi")
@@ -94,11 +120,25 @@ def lgpio_status():
 
     "empty": PyPI's ``lgpio`` 0.0.0.2 wheel is a placeholder with no functions;
     install Raspberry Pi OS's ``python3-lgpio`` instead (see hardware/*/README.md).
+
+    Returns
+    -------
+    state : str
+        "ok", "missing", "empty" or "broken".
+    detail : str
+        One line for a maker: the version and path, or what to install.
+
+    Examples
+    --------
+    >>> from labkit.hardware import lgpio_status
+    >>> state, detail = lgpio_status()         # "missing" off a Pi
+    >>> state in ("ok", "missing", "empty", "broken")
+    True
     """
     if importlib.util.find_spec("lgpio") is None:
         return "missing", "lgpio is not importable (apt install python3-lgpio; venv with --system-site-packages)"
     try:
-        import lgpio
+        import lgpio  # lazy: lgpio (Raspberry Pi OS apt package)
     except Exception as exc:  # noqa: BLE001 - report whatever a broken build raises
         return "broken", f"import lgpio failed: {type(exc).__name__}: {exc}"
     if not hasattr(lgpio, "gpiochip_open"):
@@ -109,7 +149,39 @@ def lgpio_status():
 
 
 def choose_backend(environ=None):
-    """``(backend, reason)``: backend is "mock", "lgpio" or another gpiozero factory name."""
+    """``(backend, reason)``: backend is "mock", "lgpio" or another gpiozero factory name.
+
+    The order of precedence is in the module docstring: ``LABKIT_GPIO``, then
+    ``GPIOZERO_PIN_FACTORY``, then whether this is a Raspberry Pi.
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        The environment to read (default ``os.environ``).
+
+    Returns
+    -------
+    backend : str
+        "mock", "lgpio" or the gpiozero factory name given.
+    reason : str
+        Why, e.g. ``"LABKIT_GPIO=mock"`` or ``"not a Raspberry Pi"``.
+
+    Raises
+    ------
+    HardwareError
+        For a ``LABKIT_GPIO`` other than mock, lgpio or auto, and for
+        ``GPIOZERO_PIN_FACTORY=rpigpio`` (RPi.GPIO does not work on a Pi 5).
+
+    Examples
+    --------
+    >>> from labkit.hardware import choose_backend
+    >>> choose_backend({"LABKIT_GPIO": "mock"})
+    ('mock', 'LABKIT_GPIO=mock')
+    >>> choose_backend({"GPIOZERO_PIN_FACTORY": "rpigpio"})
+    Traceback (most recent call last):
+    ...
+    labkit.errors.HardwareError: GPIOZERO_PIN_FACTORY=rpigpio is refused: RPi.GPIO does not work on a Pi 5; ...
+    """
     env = os.environ if environ is None else environ
     forced = env.get("LABKIT_GPIO", "").strip().lower()
     if forced:
@@ -138,10 +210,30 @@ def make_factory(backend=None, clock=None):
     ``clock``); real factories ignore ``clock``. The lgpio factory is one per
     process (see :func:`park`).
 
+    Parameters
+    ----------
+    backend : str, optional
+        "mock", "lgpio" or another gpiozero factory name (None: :func:`choose_backend`).
+    clock : clock, optional
+        Stamps the mock's timeline (default: the real monotonic clock).
+
+    Returns
+    -------
+    gpiozero.Factory
+        A :class:`TimelineFactory`, the process's shared ``LGPIOFactory``, or
+        gpiozero's factory of that name.
+
     Raises
     ------
     HardwareError
         If the real backend cannot load (lgpio missing or the empty placeholder).
+
+    Examples
+    --------
+    >>> from labkit.hardware import FakeClock, make_factory
+    >>> factory = make_factory("mock", FakeClock())
+    >>> type(factory).__name__, factory.timeline
+    ('TimelineFactory', <Timeline 0 events on pins []>)
     """
     if backend is None:
         backend, _ = choose_backend()
@@ -155,10 +247,9 @@ def make_factory(backend=None, clock=None):
         # one factory (one gpiochip handle) per process: a robot loaded again after close() takes over the
         # lines the first one parked at their safe levels; a second handle would get "GPIO busy"
         if _LGPIO is None or getattr(_LGPIO, "_handle", None) is None:
-            from gpiozero.pins.lgpio import LGPIOFactory
+            from gpiozero.pins.lgpio import LGPIOFactory  # lazy: lgpio (Raspberry Pi OS apt package)
             _LGPIO = LGPIOFactory()
         return _LGPIO
-    from gpiozero import Device
     os.environ["GPIOZERO_PIN_FACTORY"] = backend
     try:
         return Device._default_pin_factory()
@@ -258,7 +349,6 @@ def probe_real_backend(root="/", environ=None, lgpio_state=None, factory_class=N
         try:
             os.close(os.open(path, os.O_RDWR))
         except PermissionError:
-            import getpass
             user = getpass.getuser()
             hint = (f"; inside a {container} container also map the gpio group (--group-add gpio)"
                     if container else "")
@@ -271,7 +361,7 @@ def probe_real_backend(root="/", environ=None, lgpio_state=None, factory_class=N
         return RealPinProbe(None, f"lgpio factory open on gpiochip{_LGPIO.chip} ({model})", model, chips, container)
     try:
         if factory_class is None:
-            from gpiozero.pins.lgpio import LGPIOFactory as factory_class
+            from gpiozero.pins.lgpio import LGPIOFactory as factory_class  # lazy: lgpio (Raspberry Pi OS apt package)
         factory = factory_class()
     except Exception as exc:  # noqa: BLE001 - name whatever gpiozero/lgpio raise (PinUnknownPi, lgpio.error)
         return RealPinProbe("factory", f"gpiozero's LGPIOFactory failed on this {model}: "
@@ -293,11 +383,28 @@ def validate_pins(uses, where="config"):
     uses : iterable of (pin, role)
         Every pin the robot will claim, with a human-readable role
         ("joints.base.step_pin"). A pin shared on purpose appears once.
+    where : str, optional
+        Where the pins come from (a config file name), to start each message.
+
+    Returns
+    -------
+    dict of int to str
+        ``{bcm: role}`` of every pin, in the order given.
 
     Raises
     ------
     ConfigError
         Naming the pin and role(s): not an integer, outside GPIO 2-27, or used twice.
+
+    Examples
+    --------
+    >>> from labkit.hardware import validate_pins
+    >>> validate_pins([(17, "joints.base.step_pin"), (27, "joints.base.dir_pin")])
+    {17: 'joints.base.step_pin', 27: 'joints.base.dir_pin'}
+    >>> validate_pins([(17, "base.step_pin"), (17, "magnet.pin")], where="scara.toml")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ConfigError: scara.toml: BCM pin 17 is used twice: by base.step_pin and by magnet.pin
     """
     seen = {}
     for pin, role in uses:
@@ -327,6 +434,16 @@ def park(device):
     the same factory may claim it (and takes over without the line floating);
     the device itself reads as closed afterwards. Returns ``{bcm: pin}`` of the
     parked pins.
+
+    Parameters
+    ----------
+    device : gpiozero.OutputDevice
+        A single-pin output device or a composite one (a servo's ``pwm_device``).
+
+    Returns
+    -------
+    dict of int to gpiozero.Pin
+        The parked pins by BCM number.
 
     Notes
     -----
@@ -359,6 +476,18 @@ def pin_state(pin):
     """``(function, level)`` of a gpiozero pin: "output"/"input" and 0.0/1.0 (a PWM duty in between).
 
     Reads the pin itself (the mock's state, lgpio's ``gpio_get_mode``/``gpio_read``), not a device's idea of it.
+
+    Parameters
+    ----------
+    pin : gpiozero.Pin
+        A pin of any factory (``PinBank.pins()`` values).
+
+    Returns
+    -------
+    function : str
+        "output" or "input".
+    level : float
+        0.0 or 1.0 (a PWM duty cycle in between).
     """
     return pin.function, float(pin.state)
 
@@ -370,6 +499,28 @@ class PinBank:
     shared pins such as a common A4988 ENABLE give the same device);
     ``button(pin)`` an input with pull-up (a button to GND reads low when pressed; no
     gpiozero Button, whose hold thread costs a second at close).
+
+    Parameters
+    ----------
+    factory : gpiozero.Factory
+        The pin factory every device is built on (:func:`make_factory`).
+
+    Examples
+    --------
+    >>> from labkit.hardware import FakeClock, PinBank, make_factory
+    >>> bank = PinBank(make_factory("mock", FakeClock()))
+    >>> enable = bank.output(22, initial=True)
+    >>> bank.output(22) is enable                  # a shared ENABLE is one device
+    True
+    >>> estop = bank.button(4)
+    >>> estop.value                                # pulled up: not pressed
+    0
+    >>> bank.factory.pin(4).drive_low(); estop.value   # pressed (shorted to GND)
+    1
+    >>> bank.states()
+    {4: ('input', 0.0), 22: ('output', 1.0)}
+    >>> bank.close(); bank.closed, bank.states()   # outputs stay parked at their level
+    (True, {22: ('output', 1.0)})
     """
 
     def __init__(self, factory):
@@ -389,6 +540,25 @@ class PinBank:
             raise HardwareError("this robot's pins are closed (parked at their safe levels); load the robot again")
 
     def output(self, pin, initial=False):
+        """The :class:`gpiozero.DigitalOutputDevice` on BCM ``pin``, created on first use.
+
+        Parameters
+        ----------
+        pin : int
+            BCM pin number.
+        initial : bool, optional
+            Level driven as the device is created (ignored when it exists already).
+
+        Returns
+        -------
+        gpiozero.DigitalOutputDevice
+            The same device on every call for the same pin.
+
+        Raises
+        ------
+        HardwareError
+            After :meth:`close`.
+        """
         self._open()
         if pin not in self.devices:
             self.devices[pin] = DigitalOutputDevice(pin, initial_value=initial, pin_factory=self.factory)
@@ -396,13 +566,39 @@ class PinBank:
         return self.devices[pin]
 
     def button(self, pin):
+        """A :class:`gpiozero.DigitalInputDevice` with pull-up on BCM ``pin`` (value 1 when pulled to GND).
+
+        Parameters
+        ----------
+        pin : int
+            BCM pin number.
+
+        Returns
+        -------
+        gpiozero.DigitalInputDevice
+            Cached like :meth:`output`.
+        """
         self._open()
         if pin not in self.devices:
             self.devices[pin] = DigitalInputDevice(pin, pull_up=True, pin_factory=self.factory)
         return self.devices[pin]
 
     def servo(self, pin, **kw):
-        from gpiozero import AngularServo
+        """A :class:`gpiozero.AngularServo` (PWM) on BCM ``pin``, created on first use.
+
+        Parameters
+        ----------
+        pin : int
+            BCM pin number.
+        **kw
+            Passed to ``AngularServo`` (``min_angle``, ``max_angle``,
+            ``min_pulse_width``, ``max_pulse_width``, ...).
+
+        Returns
+        -------
+        gpiozero.AngularServo
+            Cached like :meth:`output`.
+        """
         self._open()
         if pin not in self.devices:
             self.devices[pin] = AngularServo(pin, pin_factory=self.factory, **kw)

@@ -51,6 +51,21 @@ def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
         timeline shows commanded timing), the real monotonic clock on real pins.
     dry_run : bool
         Print each move's planned steps per axis instead of driving pins.
+    factory : gpiozero pin factory, optional
+        Use this pin factory instead of making one for ``backend`` (e.g. a
+        :class:`~labkit.hardware.pins.TimelineFactory` shared by two robots); its ``clock``,
+        if it has one, becomes the robot's clock.
+
+    Returns
+    -------
+    Robot
+        The robot, standing at the config's home pose (there are no homing switches: the real
+        robot must be at home when it is loaded). Close it (:meth:`Robot.close`, or ``with``).
+
+    Raises
+    ------
+    ConfigError
+        For an unknown config name, a missing file or an invalid config.
 
     Notes
     -----
@@ -58,6 +73,19 @@ def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
     (:func:`~labkit.hardware.safety.guard_signals`): it releases every open
     robot, then calls the handler that was there before (or exits with
     status 128 + N); ``close()`` of the last open robot restores the old ones.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.hardware import load_robot
+    >>> with load_robot("parallel_scara", backend="mock") as robot:      # closed at the end of the block
+    ...     _ = robot.move_to(0.0, 0.10)                                  # TCP (x, y), metres
+    ...     print(robot.name, np.round(robot.position, 3), len(robot.timeline) > 0)
+    parallel SCARA [0.  0.1] True
+    >>> load_robot("scara")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ConfigError: no robot config 'scara'; available: ['desktop_arm', 'parallel_scara'] (or give a path to a .toml)
     """
     if is_robot_name(path):
         path = robot_config(path)
@@ -67,14 +95,49 @@ def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
 class Robot:
     """A configured robot. Build it with :func:`load_robot`.
 
+    Parameters
+    ----------
+    config : dict
+        A validated config (:func:`~labkit.hardware.config.load_config`).
+    backend : {"mock", "lgpio", ...}, optional
+        Pin backend; None chooses (:func:`~labkit.hardware.pins.choose_backend`).
+    clock : clock, optional
+        :class:`~labkit.hardware.clock.FakeClock` by default on the mock, the monotonic clock
+        on real pins.
+    dry_run : bool
+        Print each move's plan instead of driving pins (every move method can override it).
+    factory : gpiozero pin factory, optional
+        A pin factory to use instead of making one for ``backend``.
+
     Attributes
     ----------
     model : DesktopArm or ParallelScara
         The kinematic model named by the config; the runtime drives it only through the motor
         interface every drivable model has (:mod:`labkit.robots`), never by its name.
     joints : list of Stepper
+        One per motor, in the config's order; each knows its steps, soft limits and axis name.
     gripper : Electromagnet, ServoClaw or None
+        The config's ``[gripper]``.
     clock, timeline, bank, safety
+        The robot's clock, the mock's pin timeline (None on real pins), its pins and its
+        safe-state bookkeeping.
+
+    Raises
+    ------
+    ConfigError
+        If a pin or a driver cannot be set up from the config; every pin claimed so far is
+        released again.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.hardware import Robot, load_config, robot_config
+    >>> robot = Robot(load_config(robot_config("parallel_scara")), backend="mock")
+    >>> robot.backend, [s.name for s in robot.joints], robot.gripper.kind
+    ('mock', ['left', 'right'], 'magnet')
+    >>> np.round(robot.position, 4)          # home_mm = [0, 29.3], to the nearest half-step
+    array([0.    , 0.0294])
+    >>> robot.close()
     """
 
     def __init__(self, config, backend=None, clock=None, dry_run=False, factory=None):
@@ -152,6 +215,7 @@ class Robot:
 
     @property
     def name(self):
+        """The config's ``[robot] name`` (e.g. "parallel SCARA"), used in every message."""
         return self.config["name"]
 
     @property
@@ -170,7 +234,27 @@ class Robot:
         return np.array(self._home_q())
 
     def full_q(self, q=None):
-        """Joint vector of the kinematic model (the arm's passive joint 4 from [DesktopArm] eq 15)."""
+        """Joint vector of the kinematic model (the arm's passive joint 4 from [DesktopArm] eq 15).
+
+        Parameters
+        ----------
+        q : array_like, shape (n_joints,) or (N, n_joints), optional
+            Motor angles, radians; default the current :attr:`q`.
+
+        Returns
+        -------
+        ndarray, shape (n,) or (N, n)
+            The model's joint angles, radians (4 for the desktop arm, 2 for the SCARA).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> np.round(np.degrees(arm.full_q()), 1)     # home (0, 45, 75) deg; joint 4 = 90 - 45 - 75
+        array([  0.,  45.,  75., -30.])
+        >>> arm.close()
+        """
         return self.model.joints_from_motors(self.q if q is None else np.asarray(q, float))
 
     @property
@@ -179,7 +263,21 @@ class Robot:
         return self.model.tool_position(self.full_q())
 
     def estop_pressed(self):
-        """True while the e-stop button (active low) is pressed; False without one."""
+        """True while the e-stop button (active low) is pressed; False without one.
+
+        Returns
+        -------
+        bool
+            The button's state, read from its pin; moves poll it before every tick.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> robot.estop_pressed()                     # the mock's pulled-up button is released
+        False
+        >>> robot.close()
+        """
         return self.estop_device is not None and not self.estop_device.pin.state
 
     def _stop_requested(self):
@@ -195,13 +293,64 @@ class Robot:
         ``kind`` as in :func:`~labkit.hardware.safety.pin_kinds`, ``function``
         "output" (driven) or "input" (floating unless pulled), ``level`` 0.0/1.0
         (a servo's PWM duty in between). Works after :meth:`close` too (parked pins).
+
+        Returns
+        -------
+        dict of int to (str, str, float)
+            One entry per output pin of the config, keyed by BCM number.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> robot.pick(0.0, 0.10)                     # magnet on
+        >>> robot.output_states()[12]
+        ('magnet', 'output', 1.0)
+        >>> robot.close()                             # safe state: magnet off, still driven
+        >>> robot.output_states()[12]
+        ('magnet', 'output', 0.0)
         """
         states = self.bank.states()
         return {p: (kind, *states[p]) for p, (kind, _) in pin_kinds(self.config).items() if p in states}
 
     # -- kinematics ----------------------------------------------------------
     def ik(self, x, y, z=None):
-        """Motor joint angles (rad) for a tool position in metres (raises UnreachableError/JointLimitError)."""
+        """Motor joint angles (rad) for a tool position in metres, through the model's :meth:`motor_ikine`.
+
+        Parameters
+        ----------
+        x, y : float
+            Tool position in the base frame, metres.
+        z : float, optional
+            Height, metres: required for the desktop arm, must be None for the planar SCARA.
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+            Motor angles, radians; nothing moves.
+
+        Raises
+        ------
+        InputError
+            If the number of coordinates does not match the robot's task axes.
+        UnreachableError
+            If the position is out of reach (the message says why).
+        JointLimitError
+            If a joint would leave its range.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> np.round(robot.ik(0.0, 0.10), 4)          # (phi_L, phi_R), [ParallelScara] eq 1
+        array([2.4398, 0.7018])
+        >>> robot.ik(0.0, 0.10, 0.05)
+        Traceback (most recent call last):
+        ...
+        labkit.errors.InputError: parallel SCARA: a tool position is x, y (metres); got x = 0.0, y = 0.1, z = 0.05 (this robot is planar)
+        >>> robot.close()
+        """
         axes = self.model.task_axes
         p = [v for v in (x, y, z) if v is not None]
         if len(p) != len(axes) or (z is None) != (len(axes) == 2):
@@ -215,7 +364,49 @@ class Robot:
 
     # -- planning and moving ---------------------------------------------------
     def plan_joints(self, q, label="", rate_hz=None, _solved=False):
-        """Checked :class:`~labkit.hardware.motion.MovePlan` to joint angles ``q`` (rad); drives nothing."""
+        """Checked :class:`~labkit.hardware.motion.MovePlan` to joint angles ``q`` (rad); drives nothing.
+
+        The target is checked whole first: the model's :meth:`check_motors` (the arm's passive
+        joint 4, the SCARA's loop and margins), the floor along the path, each motor's soft limits.
+
+        Parameters
+        ----------
+        q : array_like, shape (n_joints,)
+            Target motor angles, radians.
+        label : str
+            The plan's label (printed in its table).
+        rate_hz : float, optional
+            Step rate of the axis with the most steps, Hz; default the config's ``step_rate_hz``.
+
+        Returns
+        -------
+        MovePlan
+            Steps per axis, tick times and duration; :meth:`run` executes it.
+
+        Raises
+        ------
+        InputError
+            If ``q`` has the wrong length or is not finite.
+        JointLimitError
+            If a motor or a model joint would leave its range.
+        UnreachableError
+            If the tool would pass below the floor or the mechanism cannot take ``q``.
+        ConfigError
+            If ``rate_hz`` is outside (0, max_rate_hz].
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> plan = robot.plan_joints([2.44, 0.70], label="demo")
+        >>> plan.deltas, round(plan.duration, 3)          # half-steps per motor; seconds at 500 Hz
+        ([-275, 274], 0.548)
+        >>> robot.plan_joints([0.0, 0.70])
+        Traceback (most recent call last):
+        ...
+        labkit.errors.JointLimitError: parallel SCARA: motor angles [0.0, 40.107] deg: ...; no step was sent
+        >>> robot.close()
+        """
         q = np.asarray(q, float).reshape(-1)
         if q.shape != (len(self.joints),) or not np.isfinite(q).all():
             raise InputError(f"{self.name}: need {len(self.joints)} finite joint angles (rad); got {q.tolist()}")
@@ -272,7 +463,40 @@ class Robot:
         return plan_move(self.joints, deltas, rate, self.config["accel"], self.config["start_rate_hz"], label)
 
     def plan_to(self, x, y, z=None):
-        """Checked plan to a tool position (metres): IK, then limits and the desktop arm's floor; drives nothing."""
+        """Checked plan to a tool position (metres): IK, then limits and the desktop arm's floor; drives nothing.
+
+        Parameters
+        ----------
+        x, y : float
+            Tool position in the base frame, metres.
+        z : float, optional
+            Height, metres (the desktop arm; None for the planar SCARA).
+
+        Returns
+        -------
+        MovePlan
+            The plan :meth:`move_to` would run, labelled with the target.
+
+        Raises
+        ------
+        UnreachableError
+            If the target is out of reach or below the base plane.
+        JointLimitError
+            If a joint would leave its range.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> plan = arm.plan_to(0.30, 0.0, 0.10)
+        >>> plan.label, plan.deltas                       # microsteps per motor (base, shoulder, elbow)
+        ('to [0.3, 0.0, 0.1] m', [0, 426, 869])
+        >>> arm.plan_to(0.30, 0.0, -0.01)
+        Traceback (most recent call last):
+        ...
+        labkit.errors.UnreachableError: desktop arm: target z = -10.0 mm is below the base plane (z = 0 mm); allowed: z >= 0 mm; no step was sent
+        >>> arm.close()
+        """
         floor = self.model.floor_z
         if floor is not None and z is not None and np.isfinite(z) and z < floor:
             raise UnreachableError(f"{self.name}: target z = {z * 1000:.1f} mm is below the base plane (z = "
@@ -285,6 +509,36 @@ class Robot:
 
         Any exception (e-stop, KeyboardInterrupt, a pin error) releases every
         driver, coil and the gripper before it propagates.
+
+        Parameters
+        ----------
+        plan : MovePlan
+            A plan from :meth:`plan_joints` or :meth:`plan_to` of this robot.
+        dry_run : bool, optional
+            Print the plan instead of driving pins; default the robot's ``dry_run``.
+
+        Returns
+        -------
+        MovePlan
+            ``plan``.
+
+        Raises
+        ------
+        HardwareError
+            If the robot is closed, or a signal released it mid-move.
+        EStopError
+            If the e-stop is pressed during the move (the drivers are released).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> plan = robot.plan_to(0.0, 0.10)               # check first ...
+        >>> _ = robot.run(plan)                           # ... then drive the pins
+        >>> np.round(robot.position, 3)
+        array([0. , 0.1])
+        >>> robot.close()
         """
         self._last_plan = plan
         if self.dry_run if dry_run is None else dry_run:
@@ -305,26 +559,172 @@ class Robot:
         return plan
 
     def move_joints(self, q, dry_run=None, rate_hz=None):
-        """Synchronised move of all motors to joint angles ``q`` (rad)."""
+        """Synchronised move of all motors to joint angles ``q`` (rad).
+
+        All motors start and stop together (one Bresenham line in steps); the move is planned
+        and checked whole by :meth:`plan_joints` before the first pulse.
+
+        Parameters
+        ----------
+        q : array_like, shape (n_joints,)
+            Target motor angles, radians.
+        dry_run : bool, optional
+            Print the plan instead of moving; default the robot's ``dry_run``.
+        rate_hz : float, optional
+            Step rate of the axis with the most steps, Hz; default the config's ``step_rate_hz``.
+
+        Returns
+        -------
+        MovePlan
+            The plan that ran.
+
+        Raises
+        ------
+        JointLimitError
+            If a joint would leave its range (nothing moves).
+        UnreachableError
+            If the mechanism cannot take ``q`` (nothing moves).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> _ = arm.move_joints(np.radians([10, 40, 80]))
+        >>> arm.degrees()                                  # to the nearest microstep
+        [10.009, 40.001, 80.002]
+        >>> arm.move_joints(np.radians([0, 40, 110]))
+        Traceback (most recent call last):
+        ...
+        labkit.errors.JointLimitError: elbow: 110.000 deg is outside the soft limits [-20.000, 95.000] deg; no step was sent
+        >>> arm.close()
+        """
         return self.run(self.plan_joints(q, rate_hz=rate_hz), dry_run)
 
     def move_to(self, x, y, z=None, dry_run=None):
-        """Move the tool to (x, y[, z]) metres through IK; unreachable or out of limits -> error, no motion."""
+        """Move the tool to (x, y[, z]) metres through IK; unreachable or out of limits -> error, no motion.
+
+        Parameters
+        ----------
+        x, y : float
+            Tool position in the base frame, metres.
+        z : float, optional
+            Height, metres (the desktop arm; None for the planar SCARA).
+        dry_run : bool, optional
+            Print the plan instead of moving; default the robot's ``dry_run``.
+
+        Returns
+        -------
+        MovePlan
+            The plan that ran (a straight line in joint space, not in x, y, z).
+
+        Raises
+        ------
+        UnreachableError
+            If the target is out of reach or below the base plane; no step is sent.
+        JointLimitError
+            If a joint would leave its range; no step is sent.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> _ = arm.move_to(0.30, 0.0, 0.10)
+        >>> np.round(arm.position, 3)                      # FK of the steps taken
+        array([0.3, 0. , 0.1])
+        >>> arm.move_to(0.60, 0.0, 0.10)
+        Traceback (most recent call last):
+        ...
+        labkit.errors.UnreachableError: desktop arm: ... is out of reach: ...; no step was sent
+        >>> arm.close()
+        """
         return self.run(self.plan_to(x, y, z), dry_run)
 
     def jog(self, joint, delta, dry_run=None):
-        """Move one joint (index or name/axis) by ``delta`` radians."""
+        """Move one joint (index or name/axis) by ``delta`` radians.
+
+        Parameters
+        ----------
+        joint : int or str
+            Joint index, name or axis (:meth:`joint_index`).
+        delta : float
+            Change of its angle, radians (negative moves the other way).
+        dry_run : bool, optional
+            Print the plan instead of moving; default the robot's ``dry_run``.
+
+        Returns
+        -------
+        MovePlan
+            The plan that ran.
+
+        Raises
+        ------
+        ConfigError
+            If there is no such joint.
+        JointLimitError
+            If the joint would leave its range.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> _ = arm.jog("base", np.radians(15))
+        >>> _ = arm.jog("z", np.radians(-5))                # the elbow, by its axis name
+        >>> arm.degrees()
+        [15.002, 44.998, 70.002]
+        >>> arm.close()
+        """
         i = self.joint_index(joint)
         q = self.q
         q[i] += delta
         return self.move_joints(q, dry_run)
 
     def home(self, dry_run=None):
-        """Move to the configured home pose (no homing switches: the robot must start at home)."""
+        """Move to the configured home pose (no homing switches: the robot must start at home).
+
+        Parameters
+        ----------
+        dry_run : bool, optional
+            Print the plan instead of moving; default the robot's ``dry_run``.
+
+        Returns
+        -------
+        MovePlan
+            The plan that ran, labelled "home".
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> _ = robot.move_to(0.03, 0.12)
+        >>> _ = robot.home()
+        >>> bool(np.allclose(robot.q, robot.home_q, atol=0.002))      # back to within a half-step
+        True
+        >>> robot.close()
+        """
         return self.run(self.plan_joints(self.home_q, label="home"), dry_run)
 
     def wait(self, seconds):
-        """Pause ``seconds`` on the robot's clock."""
+        """Pause ``seconds`` on the robot's clock.
+
+        Parameters
+        ----------
+        seconds : float
+            How long, seconds; on the mock's fake clock the time passes at once.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> t0 = robot.clock.now()
+        >>> robot.wait(0.5)
+        >>> round(robot.clock.now() - t0, 3)
+        0.5
+        >>> robot.close()
+        """
         self.clock.sleep_until(self.clock.now() + float(seconds))
 
     def _gripper(self):
@@ -345,11 +745,69 @@ class Robot:
         return False
 
     def pick(self, x=None, y=None, z=None, dry_run=None):
-        """(Move to (x, y[, z]) and) grip: claw closes / magnet on ([ParallelScara] magOn), then lift."""
+        """(Move to (x, y[, z]) and) grip: claw closes / magnet on ([ParallelScara] magOn), then lift.
+
+        With a target, a claw is opened first; a 3-D tool comes down from the config's
+        ``approach_mm`` above the target and goes back up after gripping (the planar SCARA just
+        moves there). The gripper then settles for ``settle_s``.
+
+        Parameters
+        ----------
+        x, y : float, optional
+            Where to grip, metres; None grips where the tool is.
+        z : float, optional
+            Height, metres (the desktop arm; None there keeps the current height).
+        dry_run : bool, optional
+            Print the plans and the gripper action instead of doing them.
+
+        Raises
+        ------
+        ConfigError
+            If the config has no ``[gripper]``.
+        UnreachableError
+            If the target (or the approach point above it) is out of reach.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> arm.pick(0.28, 0.05, 0.05)                      # claw opens, down, closes, up 30 mm
+        >>> arm.gripper.state, np.round(arm.position, 3)
+        ('closed', array([0.28, 0.05, 0.08]))
+        >>> arm.close()
+        """
         self._grip_at("grip", x, y, z, dry_run)
 
     def place(self, x=None, y=None, z=None, dry_run=None):
-        """(Move to (x, y[, z]) and) let go: claw opens / magnet off ([ParallelScara] magOff), then lift."""
+        """(Move to (x, y[, z]) and) let go: claw opens / magnet off ([ParallelScara] magOff), then lift.
+
+        Parameters
+        ----------
+        x, y : float, optional
+            Where to let go, metres; None lets go where the tool is.
+        z : float, optional
+            Height, metres (the desktop arm; None there keeps the current height).
+        dry_run : bool, optional
+            Print the plans and the gripper action instead of doing them.
+
+        Raises
+        ------
+        ConfigError
+            If the config has no ``[gripper]``.
+        UnreachableError
+            If the target (or the approach point above it) is out of reach.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> robot.pick(0.0, 0.10)                           # magnet on over the part
+        >>> robot.place(0.03, 0.12)                         # carried there, magnet off
+        >>> robot.gripper.state, [round(float(v), 3) for v in robot.position]
+        ('off', [0.03, 0.12])
+        >>> robot.close()
+        """
         self._grip_at("ungrip", x, y, z, dry_run)
 
     def _grip_at(self, action, x, y, z, dry_run):
@@ -369,7 +827,35 @@ class Robot:
 
     # -- action groups -------------------------------------------------------
     def joint_index(self, key):
-        """Index of a joint given as int, ``name`` or ``axis``."""
+        """Index of a joint given as int, ``name`` or ``axis``.
+
+        Parameters
+        ----------
+        key : int or str
+            An index in ``range(len(joints))``, a joint's ``name`` or its ``axis``.
+
+        Returns
+        -------
+        int
+            The index into :attr:`joints`.
+
+        Raises
+        ------
+        ConfigError
+            If no joint matches (the message lists the joints).
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> robot.joint_index("right"), robot.joint_index("L"), robot.joint_index(1)
+        (1, 0, 1)
+        >>> robot.joint_index("z")
+        Traceback (most recent call last):
+        ...
+        labkit.errors.ConfigError: parallel SCARA: no joint 'z'; joints: left (axis L), right (axis R)
+        >>> robot.close()
+        """
         if isinstance(key, (int, np.integer)) and 0 <= key < len(self.joints):
             return int(key)
         for i, s in enumerate(self.joints):
@@ -379,7 +865,42 @@ class Robot:
                           + ", ".join(f"{s.name} (axis {s.axis})" for s in self.joints))
 
     def plan_actions(self, path=None, group=None):
-        """Read an action file and check one group whole; returns ``(name, items)`` with moves as step lists."""
+        """Read an action file and check one group whole; returns ``(name, items)`` with moves as step lists.
+
+        Every move is checked against the soft limits from the current position, in order,
+        before anything runs.
+
+        Parameters
+        ----------
+        path : str or path-like, optional
+            The XML action file ([DesktopArm] §2.2); default the config's ``action_file``.
+        group : str, optional
+            The group to plan; may be left out when the file holds one group.
+
+        Returns
+        -------
+        name : str
+            The group's name.
+        items : list of tuple
+            ``("steps", [steps per joint])``, ``("gripper", "grip" | "ungrip")`` and
+            ``("wait", seconds)``, in order (an unsynchronised action becomes one "steps" per motor).
+
+        Raises
+        ------
+        ConfigError
+            If there is no action file, no such group, or a gripper action without a gripper.
+        JointLimitError
+            If a move would take a joint out of its range (names the group and item).
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> name, items = arm.plan_actions(group="ACT_G0")    # the shipped desktop_arm/actions.xml
+        >>> items[:3]
+        [('steps', [1024, 2048, 0]), ('gripper', 'grip'), ('wait', 0.5)]
+        >>> arm.close()
+        """
         path = path or self.config["action_file"]
         if path is None:
             raise ConfigError(f"{self.name}: no action file given and none in the config (robot.action_file)")
@@ -418,7 +939,37 @@ class Robot:
     def run_actions(self, path=None, group=None, dry_run=None):
         """Run one action group of an XML action file ([DesktopArm] §2.2), checked whole first.
 
-        Returns the group's name.
+        Parameters
+        ----------
+        path : str or path-like, optional
+            The XML action file; default the config's ``action_file``.
+        group : str, optional
+            The group to run; may be left out when the file holds one group.
+        dry_run : bool, optional
+            Print each move's plan and gripper action instead (positions are restored after).
+
+        Returns
+        -------
+        str
+            The group's name.
+
+        Raises
+        ------
+        ConfigError
+            If there is no action file or no such group.
+        JointLimitError
+            If any move of the group would leave a joint's range (nothing runs).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> arm.run_actions(group="ACT_G0")            # x, y out; grip; wait; back and z -512 steps; open
+        'ACT_G0'
+        >>> arm.degrees(), arm.gripper.state           # the elbow ends 512 microsteps lower
+        ([0.0, 44.998, 72.0], 'open')
+        >>> arm.close()
         """
         name, items = self.plan_actions(path, group)
         dry = self.dry_run if dry_run is None else dry_run
@@ -446,7 +997,20 @@ class Robot:
 
     # -- safety ------------------------------------------------------------------
     def release(self):
-        """De-energise: A4988s disabled (STEP low, DIR held), ULN2003 coils off, magnet off, servo pulses stopped."""
+        """De-energise: A4988s disabled (STEP low, DIR held), ULN2003 coils off, magnet off, servo pulses stopped.
+
+        The robot stays usable: the next move enables the drivers again. Does nothing once closed.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> robot.pick(0.0, 0.10)
+        >>> robot.release()
+        >>> robot.gripper.state, robot.closed
+        ('off', False)
+        >>> robot.close()
+        """
         if not self.closed:
             self.safety.release()
 
@@ -457,6 +1021,18 @@ class Robot:
         (:func:`~labkit.hardware.pins.park`) rather than returned to floating
         inputs; the e-stop input is closed. Restores the SIGTERM/SIGHUP
         handlers when this is the last open robot. A second call does nothing.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> robot = load_robot("parallel_scara", backend="mock")
+        >>> robot.close()
+        >>> sorted({level for _, _, level in robot.output_states().values()})   # every output driven low
+        [0.0]
+        >>> robot.move_to(0.0, 0.10)
+        Traceback (most recent call last):
+        ...
+        labkit.errors.HardwareError: parallel SCARA is closed (its outputs are parked at their safe levels); load_robot again to move
         """
         if self.closed:
             return
@@ -483,5 +1059,19 @@ class Robot:
         return False
 
     def degrees(self):
-        """Current joint angles in degrees (for printing)."""
+        """Current joint angles in degrees (for printing).
+
+        Returns
+        -------
+        list of float
+            :attr:`q` in degrees, rounded to 3 decimals.
+
+        Examples
+        --------
+        >>> from labkit.hardware import load_robot
+        >>> arm = load_robot("desktop_arm", backend="mock")
+        >>> arm.degrees()                              # home_deg = [0, 45, 75], to the nearest microstep
+        [0.0, 44.998, 74.999]
+        >>> arm.close()
+        """
         return [round(math.degrees(v), 3) for v in self.q]

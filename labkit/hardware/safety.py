@@ -40,9 +40,13 @@ import signal
 import threading
 import weakref
 from collections import namedtuple
+from os import PathLike
 
 from labkit.errors import ConfigError
+from labkit.hardware.config import load_config
+from labkit.hardware.configs import is_robot_name, robot_config
 from labkit.hardware.motion import EStopError
+from labkit.hardware.pins import PinBank, make_factory
 
 __all__ = ["Safety", "EStopError", "release_all", "install_sigterm", "guard_signals", "unguard_signals",
            "GUARDED_SIGNALS", "signals_deferred", "SAFE_LEVELS", "SafeLevel", "Pull", "pin_kinds", "safe_levels", "required_pulls",
@@ -90,12 +94,9 @@ def _config(robot):
     cfg = getattr(robot, "config", robot)
     if isinstance(cfg, dict) and "pins" in cfg and "joints" in cfg:
         return cfg
-    from os import PathLike
     if not isinstance(cfg, (str, PathLike)):
         raise ConfigError(f"{robot!r} is not a robot; give a shipped name (desktop_arm, parallel_scara), the path "
                           "of a robot .toml, a config from load_config or a Robot")
-    from labkit.hardware.config import load_config
-    from labkit.hardware.configs import is_robot_name, robot_config
     return load_config(robot_config(cfg) if is_robot_name(cfg) else cfg)
 
 
@@ -104,6 +105,16 @@ def pin_kinds(robot):
 
     ``kind`` is one of :data:`SAFE_LEVELS`; ``role`` the config key the loader reports for the pin
     (``"a4988.enable_pin"``, ``"joints.left.pins[0] (IN1)"``...). A pin shared by several drivers appears once.
+
+    Parameters
+    ----------
+    robot : str, Path, dict or Robot
+        See :func:`required_pulls`.
+
+    Returns
+    -------
+    dict of int to (str, str)
+        ``{bcm: (kind, role)}`` sorted by BCM number.
     """
     cfg = _config(robot)
     role = {pin: key for key, pin in cfg["pins"].items()}
@@ -124,7 +135,24 @@ def pin_kinds(robot):
 
 
 def safe_levels(robot):
-    """``{bcm: "high" | "low" | "held"}``: the level every output of ``robot`` is left at when labkit releases it."""
+    """``{bcm: "high" | "low" | "held"}``: the level every output of ``robot`` is left at when labkit releases it.
+
+    Parameters
+    ----------
+    robot : str, Path, dict or Robot
+        See :func:`required_pulls`.
+
+    Returns
+    -------
+    dict of int to str
+        "high", "low" or "held" per output pin, sorted by BCM number.
+
+    Examples
+    --------
+    >>> from labkit.hardware.safety import safe_levels
+    >>> safe_levels("desktop_arm")[4]          # the shared A4988 ENABLE: high = drivers off
+    'high'
+    """
     return {p: SAFE_LEVELS[k].level for p, (k, _) in pin_kinds(robot).items()}
 
 
@@ -152,6 +180,15 @@ def required_pulls(robot):
     ------
     ConfigError
         For an unknown robot name or an invalid config (the loader's message).
+
+    Examples
+    --------
+    >>> from labkit.hardware import required_pulls
+    >>> pulls = required_pulls("desktop_arm")
+    >>> {bcm: (p.kind, p.level) for bcm, p in pulls.items()}
+    {4: ('enable', 'high'), 12: ('servo', 'low'), 17: ('step', 'low'), 22: ('step', 'low'), 24: ('step', 'low')}
+    >>> pulls[4].role, pulls[4].pull
+    ('a4988.enable_pin', '10 kOhm pull-up to 3V3')
     """
     out = {}
     for p, (kind, role) in pin_kinds(robot).items():
@@ -168,6 +205,30 @@ def wiring_requirements(robot):
     de-energise its coils) and about moving outputs on a pin pulled HIGH at
     power-on (BCM 0-8), which the pull must overcome (a 10 kOhm pull-down
     against the ~50-65 kOhm internal pull-up leaves about 0.5 V: low).
+
+    Parameters
+    ----------
+    robot : str, Path, dict or Robot
+        See :func:`required_pulls`.
+
+    Returns
+    -------
+    list of str
+        ``"GPIO<bcm> (<role>): <resistor>: <why>"`` per pull, then the warnings.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown robot name or an invalid config.
+
+    Examples
+    --------
+    >>> from labkit.hardware import wiring_requirements
+    >>> lines = wiring_requirements("parallel_scara")
+    >>> len(lines)                          # 8 ULN2003 inputs and the magnet switch
+    9
+    >>> print(lines[0])
+    GPIO12 (gripper.pin): 10 kOhm pull-down to GND at the switch's input: a high input switches the magnet on ...
     """
     cfg = _config(robot)
     lines = [f"GPIO{p} ({r.role}): {r.pull}: {r.why}" for p, r in required_pulls(cfg).items()]
@@ -215,6 +276,22 @@ class Safety:
         Failures of ``release()`` calls (never raised: one failing device must not keep the others on).
     tripped : str or None
         The name of the signal that released the devices during the current move (``Robot.run`` clears it).
+
+    Examples
+    --------
+    Leaving the ``with`` block, normally or by an exception, releases every device:
+
+    >>> from labkit.hardware import Electromagnet, FakeClock, PinBank, Safety, make_factory
+    >>> bank = PinBank(make_factory("mock", FakeClock()))
+    >>> magnet = Electromagnet(bank.output(26))
+    >>> try:
+    ...     with Safety([magnet]):
+    ...         magnet.grip()
+    ...         raise KeyboardInterrupt      # Ctrl-C in the middle of a pick
+    ... except KeyboardInterrupt:
+    ...     pass
+    >>> magnet.state
+    'off'
     """
 
     def __init__(self, devices=(), on_exit=None):
@@ -269,7 +346,21 @@ class Safety:
 
 
 def release_all():
-    """Close every open robot and release every other live :class:`Safety` (what the atexit hook runs)."""
+    """Close every open robot and release every other live :class:`Safety` (what the atexit hook runs).
+
+    Failures are collected in each Safety's ``errors``; nothing is raised.
+
+    Examples
+    --------
+    >>> from labkit.hardware import Electromagnet, FakeClock, PinBank, Safety, make_factory, release_all
+    >>> bank = PinBank(make_factory("mock", FakeClock()))
+    >>> magnet = Electromagnet(bank.output(26))
+    >>> guard = Safety([magnet])
+    >>> magnet.grip(); magnet.state
+    'on'
+    >>> release_all(); magnet.state         # as at interpreter exit
+    'off'
+    """
     for s in _OPEN[::-1]:          # a copy: closing removes each from _OPEN
         s.exit()
     for s in list(_LIVE):
@@ -366,6 +457,21 @@ def install_sigterm():
     ``load_robot`` already guards SIGTERM and SIGHUP (:func:`guard_signals`);
     this is for a program that wants SIGTERM to behave like Ctrl-C. Installed
     before ``load_robot``, the robot's handler releases first and then calls it.
+    Outside the main thread it does nothing.
+
+    Examples
+    --------
+    >>> import signal
+    >>> from labkit.hardware import install_sigterm
+    >>> previous = signal.getsignal(signal.SIGTERM)
+    >>> install_sigterm()
+    >>> handler = signal.getsignal(signal.SIGTERM)
+    >>> try:
+    ...     handler(signal.SIGTERM, None)             # what a `kill` would run
+    ... except KeyboardInterrupt as exc:
+    ...     print("KeyboardInterrupt:", exc)
+    KeyboardInterrupt: signal 15
+    >>> _ = signal.signal(signal.SIGTERM, previous)             # put the old handler back
     """
     def _handler(signum, frame):
         raise KeyboardInterrupt(f"signal {signum}")
@@ -391,15 +497,27 @@ def drive_safe(robot, backend=None, factory=None):
     ----------
     robot : str, Path, dict or Robot
         See :func:`required_pulls`.
-    backend, factory
-        As for ``load_robot`` (default: the chosen backend's factory).
+    backend : str, optional
+        Pin backend as for ``load_robot`` (None: :func:`~labkit.hardware.pins.choose_backend`).
+    factory : gpiozero.Factory, optional
+        A pin factory to use instead of making one for ``backend``.
 
     Returns
     -------
     dict
         ``{bcm: level}`` (0 or 1) driven.
+
+    Examples
+    --------
+    On the mock: the A4988 ENABLE goes high (drivers off), STEP and the servo line stay low:
+
+    >>> from labkit.hardware import FakeClock, drive_safe, make_factory
+    >>> factory = make_factory("mock", FakeClock())
+    >>> drive_safe("desktop_arm", factory=factory)
+    {4: 1, 12: 0, 17: 0, 22: 0, 24: 0}
+    >>> factory.timeline.level_at(4)
+    1.0
     """
-    from labkit.hardware.pins import PinBank, make_factory
     levels = {p: 1 if lv == "high" else 0 for p, lv in safe_levels(robot).items() if lv != "held"}
     bank = PinBank(factory if factory is not None else make_factory(backend))
     try:

@@ -32,10 +32,30 @@ def parse_ratio(spec):
     ``5.18`` -> 5.18; ``"1:5.18"`` -> 5.18; ``"11:57"`` -> 57/11 = 5.1818...
     ([DesktopArm] writes ratios as output:motor, e.g. "1:19", measured "187:3591").
 
+    Parameters
+    ----------
+    spec : float, str or (output, motor) pair
+        A reduction as a number, an ``"output:motor"`` string or a 2-sequence.
+
+    Returns
+    -------
+    float
+        Motor turns per output turn.
+
     Raises
     ------
     ConfigError
         If the ratio is not a positive finite number.
+
+    Examples
+    --------
+    >>> from labkit.hardware import parse_ratio
+    >>> parse_ratio("1:19"), round(parse_ratio("11:57"), 4), parse_ratio((1, 64))
+    (19.0, 5.1818, 64.0)
+    >>> parse_ratio("0:5")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ConfigError: gear_ratio = '0:5': write a number (5.18) or output:motor ('11:57')
     """
     if isinstance(spec, str):
         parts = spec.replace(" ", "").split(":")
@@ -61,7 +81,36 @@ def parse_ratio(spec):
 
 
 def steps_per_rad(steps_per_rev, microsteps=1, gear_ratio=1.0):
-    """(Micro)steps per radian of the output shaft: ``steps_per_rev * microsteps * gear_ratio / (2 pi)``."""
+    """(Micro)steps per radian of the output shaft: ``steps_per_rev * microsteps * gear_ratio / (2 pi)``.
+
+    Parameters
+    ----------
+    steps_per_rev : int
+        Full steps per motor revolution (200 for a 1.8 deg NEMA-17, 32 for a 28BYJ-48).
+    microsteps : int, optional
+        (Micro)steps per full step (16 on [DesktopArm]'s A4988s, 2 for half-step drive).
+    gear_ratio : float or str, optional
+        Motor turns per output turn (see :func:`parse_ratio`).
+
+    Returns
+    -------
+    float
+        Steps per radian of the output shaft.
+
+    Examples
+    --------
+    [ParallelScara]'s 28BYJ-48 in half-step drive: 32 x 2 x 64 = 4096 steps per turn,
+
+    >>> import math
+    >>> from labkit.hardware import steps_per_rad
+    >>> round(steps_per_rad(32, 2, 64) * 2 * math.pi)
+    4096
+
+    and [DesktopArm]'s base (1.8 deg, 1/16, 5.18:1) takes 828.8 steps for 18 deg:
+
+    >>> round(steps_per_rad(200, 16, "1:5.18") * math.radians(18), 1)
+    828.8
+    """
     return steps_per_rev * microsteps * parse_ratio(gear_ratio) / (2 * math.pi)
 
 
@@ -71,6 +120,7 @@ class Stepper:
     Parameters
     ----------
     driver : A4988 or ULN2003
+        The driver that takes the steps; its ``microsteps`` enters the steps per radian.
     steps_per_rev : int
         Full steps per motor revolution.
     gear_ratio : float or str
@@ -84,6 +134,37 @@ class Stepper:
     invert : bool
         The motor is wired so that positive steps turn the joint negative.
     name : str
+        Joint name, used in messages and move plans.
+
+    Raises
+    ------
+    ConfigError
+        If ``steps_per_deg`` is not positive, the limits are not ``low < high``
+        or the gear ratio is invalid.
+    JointLimitError
+        If ``position`` is outside ``limits``.
+
+    Examples
+    --------
+    [DesktopArm]'s base joint on mock pins, moved 10 deg:
+
+    >>> import math
+    >>> from labkit.hardware import A4988, FakeClock, PinBank, Stepper, execute, make_factory, plan_move
+    >>> clock = FakeClock()
+    >>> bank = PinBank(make_factory("mock", clock))
+    >>> base = Stepper(A4988(bank.output(17), bank.output(27), clock=clock), steps_per_rev=200,
+    ...                gear_ratio="1:5.18", limits=(-math.radians(135), math.radians(135)), name="base")
+    >>> base
+    Stepper('base', a4988, 46.0444 steps/deg, at 0.000 deg)
+    >>> steps = base.steps_to(math.radians(10)); steps
+    460
+    >>> _ = execute(plan_move([base], [steps], rate_hz=2000), clock)
+    >>> bank.timeline.net_steps(17, 27), round(math.degrees(base.angle), 3)   # 460 steps = 9.990 deg
+    (460, 9.99)
+    >>> base.steps_to(math.radians(140))
+    Traceback (most recent call last):
+    ...
+    labkit.errors.JointLimitError: base: 140.000 deg is outside the soft limits [-135.000, 135.000] deg; ...
     """
 
     def __init__(self, driver, steps_per_rev=200, gear_ratio=1.0, steps_per_deg=None,

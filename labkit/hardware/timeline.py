@@ -11,7 +11,11 @@ zips expected against actual states, so a too-short history passes silently,
 and it stores time deltas; use these instead.
 """
 
+import json
+
 import numpy as np
+
+from labkit.errors import InputError
 
 __all__ = ["Timeline", "timing_stats", "HALF_STEP", "FULL_STEP"]
 
@@ -29,6 +33,23 @@ class Timeline:
     ----------
     t, pin, level : list
         The raw events (seconds, BCM number, level), in recording order.
+
+    Examples
+    --------
+    Three 2 us STEP pulses at 1 kHz with DIR high, as the mock records them:
+
+    >>> import numpy as np
+    >>> from labkit.hardware import Timeline
+    >>> tl = Timeline()
+    >>> tl.record(0.0, 27, 1)                          # DIR high
+    >>> for k in range(3):
+    ...     tl.record(k * 1e-3, 17, 1); tl.record(k * 1e-3 + 2e-6, 17, 0)
+    >>> tl
+    <Timeline 7 events on pins [17, 27]>
+    >>> tl.rising_edges(17), np.round(tl.pulse_widths(17) * 1e6, 3)   # s, us
+    (array([0.   , 0.001, 0.002]), array([2., 2., 2.]))
+    >>> tl.net_steps(17, 27), tl.summary()
+    (3, {17: 3, 27: 1})
     """
 
     def __init__(self):
@@ -159,6 +180,8 @@ class Timeline:
             If two consecutive phases are not neighbours (a skipped phase: the
             motor would lose or reverse steps).
         """
+        if mode not in ("half", "full"):
+            raise InputError(f"mode must be 'half' or 'full'; got {mode!r}")
         seq = {"half": HALF_STEP, "full": FULL_STEP}[mode]
         lookup = {p: i for i, p in enumerate(seq)}
         pins = list(pins)
@@ -178,7 +201,7 @@ class Timeline:
             if last is not None:
                 d = (phase - last) % n
                 if d not in (1, n - 1):
-                    raise ValueError(f"coil pins {pins}: phase jumped from {last} to {phase} at t={t[k]:.6f} s; "
+                    raise InputError(f"coil pins {pins}: phase jumped from {last} to {phase} at t={t[k]:.6f} s; "
                                      f"only neighbouring phases of the {mode}-step sequence are allowed")
                 out_t.append(t[k])
                 out_s.append(1 if d == 1 else -1)
@@ -195,7 +218,6 @@ class Timeline:
         For a child process to hand its timeline back (the safe-state tests record what a program left on
         its pins at exit or after a signal).
         """
-        import json
         with open(path, "w") as fh:
             json.dump({"t": list(self.t), "pin": list(self.pin), "level": list(self.level)}, fh)
         return path
@@ -209,12 +231,12 @@ class Timeline:
         ValueError
             If the file does not hold three equally long lists ``t``, ``pin`` and ``level``.
         """
-        import json
         with open(path) as fh:
             raw = json.load(fh)
         if not (isinstance(raw, dict) and all(isinstance(raw.get(k), list) for k in ("t", "pin", "level"))
                 and len(raw["t"]) == len(raw["pin"]) == len(raw["level"])):
-            raise ValueError(f"{path}: not a saved Timeline; expected equally long lists 't', 'pin' and 'level'")
+            raise InputError(f"{path}: not a saved Timeline; expected equally long lists 't', 'pin' and 'level'; "
+                             f"got {type(raw).__name__} with keys {sorted(raw)[:5] if isinstance(raw, dict) else '-'}")
         out = cls()
         out.t, out.pin, out.level = [float(v) for v in raw["t"]], [int(v) for v in raw["pin"]], \
             [float(v) for v in raw["level"]]
@@ -236,7 +258,17 @@ def timing_stats(times, period=None):
     -------
     dict
         ``n`` pulses, ``rate_hz`` achieved mean rate, ``period_s`` mean interval,
-        ``jitter_p50_s``, ``jitter_p99_s``, ``jitter_max_s`` (seconds).
+        ``jitter_p50_s``, ``jitter_p99_s``, ``jitter_max_s`` (seconds). With
+        fewer than two pulses every statistic but ``n`` is NaN.
+
+    Examples
+    --------
+    A 1 kHz pulse train whose last pulse came 0.1 ms late:
+
+    >>> from labkit.hardware import timing_stats
+    >>> st = timing_stats([0.0, 0.001, 0.002, 0.0031], period=1e-3)
+    >>> st["n"], round(st["rate_hz"], 1), round(st["jitter_max_s"] * 1e3, 3)   # -, Hz, ms
+    (4, 967.7, 0.1)
     """
     t = np.asarray(times, float)
     if t.size < 2:

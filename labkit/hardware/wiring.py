@@ -20,6 +20,10 @@ from collections import namedtuple
 from pathlib import Path
 
 from labkit.errors import ConfigError, HardwareError
+from labkit.hardware.config import load_config
+from labkit.hardware.configs import is_robot_name, robot_config
+from labkit.hardware.drivers import microstep_pins
+from labkit.hardware.safety import required_pulls
 
 __all__ = ["HEADER", "Wire", "boot_pull", "boot_warnings", "draw_wiring", "physical_pin", "wiring_command",
            "wiring_graph", "wiring_plan"]
@@ -68,8 +72,6 @@ def _load(robot):
     """The normalised config of ``robot`` (a shipped name, a .toml path, or an already loaded config dict)."""
     if isinstance(robot, dict) and "pins" in robot and "joints" in robot:
         return robot
-    from labkit.hardware.config import load_config
-    from labkit.hardware.configs import is_robot_name, robot_config
     if is_robot_name(robot):
         robot = robot_config(robot)
     return load_config(robot)
@@ -250,11 +252,10 @@ def wiring_graph(robot):
         If the Python ``graphviz`` package is missing (``pip install graphviz``).
     """
     try:
-        import graphviz
+        import graphviz   # lazy: the Python graphviz package (extra dev), needed only to draw
     except ImportError:
         raise HardwareError("drawing needs the Python package graphviz (pip install graphviz) and Debian's "
                             "graphviz (tools/system-deps.sh)") from None
-    from labkit.hardware.drivers import microstep_pins
     cfg, wires = wiring_plan(robot)
     warnings = boot_warnings((cfg, wires))
     power = cfg["power"]
@@ -459,7 +460,6 @@ def _notes(cfg, warnings, estop_w):
                      "stops the motors.</FONT>")
     lines.append("Motor supply separate from the Pi's; fuse at the supply's + terminal; grounds meet only at "
                  "the star point.")
-    from labkit.hardware.safety import required_pulls
 
     by_pull = {}
     for bcm, r in required_pulls(cfg).items():

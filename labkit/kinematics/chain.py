@@ -14,22 +14,14 @@ import math
 
 import numpy as np
 
+from labkit._checks import as_point_batch, as_pose
 from labkit.errors import InputError, JointLimitError
-from labkit.kinematics._checks import as_points
+from labkit.kinematics.ik import ikine_lm
 from labkit.kinematics.links import Link, dh_matrices, twist_cos_sin
 
 __all__ = ["Chain"]
 
 _EYE3 = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-
-
-def _as_pose(T, name):
-    if T is None:
-        return np.eye(4)
-    T = np.asarray(T, dtype=float)
-    if T.shape != (4, 4) or not np.isfinite(T).all():
-        raise InputError(f"{name} must be a finite 4x4 homogeneous transform; got shape {T.shape}")
-    return T.copy()
 
 
 class Chain:
@@ -42,8 +34,36 @@ class Chain:
     base, tool : array_like (4, 4), optional
         World-from-base and flange-from-tool transforms (identity by default).
     name : str
+        Name of the robot, used in error messages and ``repr``.
     qz, qr : array_like (n,), optional
         Named configurations: zero and "ready" (Robotics Toolbox names).
+
+    Raises
+    ------
+    InputError
+        ``links`` is empty, holds something else than :class:`Link`, mixes
+        standard and modified DH, or ``base``/``tool`` is not a finite 4x4 transform.
+
+    Examples
+    --------
+    A planar 2R arm (0.4 m and 0.3 m links) with its elbow bent 90 deg puts its
+    tip at (0.4, 0.3, 0) m:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import Chain, RevoluteDH
+    >>> arm = Chain([RevoluteDH(a=0.4), RevoluteDH(a=0.3)], name="planar 2R")
+    >>> arm
+    Chain('planar 2R', 2 joints, standard DH)
+    >>> np.round(arm.fkine([0.0, np.pi / 2])[:3, 3], 3)
+    array([0.4, 0.3, 0. ])
+
+    The course's robots are chains too (:func:`labkit.robots.desktop_arm`,
+    :func:`labkit.robots.panda`):
+
+    >>> from labkit.robots import panda
+    >>> robot = panda()
+    >>> robot.n, np.round(robot.fkine(robot.qr)[:3, 3], 4)               # flange at the ready pose, m
+    (7, array([0.4737, 0.    , 0.5155]))
     """
 
     def __init__(self, links, base=None, tool=None, name="robot", qz=None, qr=None):
@@ -63,8 +83,8 @@ class Chain:
             (l.revolute, float(l.offset), float(l.theta), float(l.d), float(l.a), float(ca), float(sa))
             for l, ca, sa in zip(links, self._ca, self._sa))
         self.name = name
-        self.base = _as_pose(base, "base")
-        self.tool = _as_pose(tool, "tool")
+        self.base = np.eye(4) if base is None else as_pose(base, "base")
+        self.tool = np.eye(4) if tool is None else as_pose(tool, "tool")
         self.qz = np.zeros(self.n) if qz is None else np.asarray(qz, dtype=float)
         self.qr = self.qz.copy() if qr is None else np.asarray(qr, dtype=float)
 
@@ -92,10 +112,39 @@ class Chain:
 
     # -- input handling -----------------------------------------------------
     def _q(self, q, name="q"):
-        return as_points(q, self.n, name)
+        return as_point_batch(q, name, self.n)
 
     def check_limits(self, q, tol=1e-9):
-        """Raise :class:`JointLimitError` naming the first joint of ``q`` outside ``qlim``."""
+        """Raise :class:`JointLimitError` naming the first joint of ``q`` outside ``qlim``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values (rad for revolute, m for prismatic).
+        tol : float
+            Slack allowed beyond each limit (same units).
+
+        Raises
+        ------
+        JointLimitError
+            A joint is outside its range; ``mask`` (N,) marks the configurations that are.
+        InputError
+            ``q`` has the wrong shape or holds NaN/inf.
+
+        Examples
+        --------
+        >>> from labkit.errors import JointLimitError
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> arm.check_limits(arm.qr)                       # silent: inside every range
+        >>> try:
+        ...     arm.check_limits([[0.0, 0.5, 0.5, 0.0], [0.0, 1.6, 0.0, 0.0]])
+        ... except JointLimitError as exc:
+        ...     print(exc)
+        ...     print(exc.mask)
+        joint 2 of desktop arm is 1.6, outside its range [-0.261799, 1.39626] (configuration 1)
+        [False  True]
+        """
         qa, single = self._q(q)
         lim = self.qlim
         bad = (qa < lim[0] - tol) | (qa > lim[1] + tol)
@@ -110,7 +159,29 @@ class Chain:
             )
 
     def within_limits(self, q, tol=1e-9):
-        """Boolean, shape ``()`` or ``(N,)``: True where every joint lies inside ``qlim``."""
+        """Boolean, shape ``()`` or ``(N,)``: True where every joint lies inside ``qlim``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values (rad for revolute, m for prismatic).
+        tol : float
+            Slack allowed beyond each limit (same units).
+
+        Returns
+        -------
+        bool or ndarray of bool, shape (N,)
+            One answer per configuration.
+
+        Examples
+        --------
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> arm.within_limits(arm.qr)
+        True
+        >>> arm.within_limits([[0.0, 0.5, 0.5, 0.0], [0.0, 1.6, 0.0, 0.0]])   # shoulder max 80 deg
+        array([ True, False])
+        """
         qa, single = self._q(q)
         lim = self.qlim
         ok = ((qa >= lim[0] - tol) & (qa <= lim[1] + tol)).all(axis=1)
@@ -118,7 +189,18 @@ class Chain:
 
     # -- forward kinematics -------------------------------------------------
     def link_transforms(self, qa):
-        """All link transforms at once: ``qa`` (N, n) -> (N, n, 4, 4) (vectorised over links too)."""
+        """All link transforms at once: ``qa`` (N, n) -> (N, n, 4, 4) (vectorised over links too).
+
+        Parameters
+        ----------
+        qa : ndarray, shape (N, n)
+            A batch of joint values (rad or m); not checked (see :meth:`fkine` for checked input).
+
+        Returns
+        -------
+        ndarray, shape (N, n, 4, 4)
+            ``A[k, j]``: link ``j``'s transform at configuration ``k``.
+        """
         c = self._const
         th = np.where(self._rev, qa + c["offset"], c["theta"])
         d = np.where(self._rev, c["d"], qa + c["offset"])
@@ -195,7 +277,7 @@ class Chain:
         try:
             a = np.asarray(q, dtype=float)
         except (TypeError, ValueError):
-            return None  # as_points names the problem
+            return None  # as_point_batch names the problem
         if a.shape != (self.n,):
             return None
         qs = a.tolist()
@@ -271,11 +353,31 @@ class Chain:
         Returns
         -------
         T : ndarray, shape (4, 4) or (N, 4, 4)
+            Tool pose(s) in the world frame (positions in m).
+
+        Raises
+        ------
+        InputError
+            ``q`` has the wrong shape or holds NaN/inf.
 
         Notes
         -----
         One configuration is computed in plain floats (:meth:`_fkine_one`), a
         batch with numpy; both give the same pose to rounding (~1e-16).
+
+        Examples
+        --------
+        The desktop arm ([DesktopArm] Table 3) at its ready pose, and a batch:
+
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> np.round(arm.fkine(arm.qr)[:3, 3], 3)                    # gripper centre, m
+        array([0.308, 0.   , 0.122])
+        >>> np.round(arm.fkine(arm.qz)[:3, 3], 3)                    # arm straight up: 0.103 + 0.37 m
+        array([0.   , 0.   , 0.473])
+        >>> arm.fkine(arm.random_q(5, seed=0)).shape
+        (5, 4, 4)
         """
         qs = self._single_q(q)
         if qs is not None:
@@ -298,6 +400,30 @@ class Chain:
 
         Index 0 is the base frame, index ``j`` the frame after joint ``j``; the
         tool transform is not applied (use :meth:`fkine` for the tool pose).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values (rad for revolute, m for prismatic).
+
+        Returns
+        -------
+        ndarray, shape (n+1, 4, 4) or (N, n+1, 4, 4)
+            World poses of frames 0..n.
+
+        Examples
+        --------
+        The origins of the desktop arm's frames at the ready pose (what a 3-D view draws):
+
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> np.round(arm.fkine_all(arm.qr)[:, :3, 3], 3)             # m
+        array([[0.   , 0.   , 0.   ],
+               [0.   , 0.   , 0.103],
+               [0.099, 0.   , 0.202],
+               [0.238, 0.   , 0.122],
+               [0.308, 0.   , 0.122]])
         """
         qa, single = self._q(q)
         F = self._frames(qa)
@@ -352,18 +478,59 @@ class Chain:
     def jacob0(self, q):
         """Geometric Jacobian in the world (base) frame.
 
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values (rad for revolute, m for prismatic).
+
         Returns
         -------
         J : ndarray, shape (6, n) or (N, 6, n)
             Rows: linear velocity (vx, vy, vz) in m/s, angular velocity (wx, wy, wz)
             in rad/s, of the tool point, per unit joint rate.
+
+        Examples
+        --------
+        ``J q'`` is the tool's velocity: compare with a finite difference of :meth:`fkine`:
+
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> J = arm.jacob0(arm.qr)
+        >>> J.shape
+        (6, 4)
+        >>> qd, h = np.array([0.1, -0.2, 0.3, 0.0]), 1e-6              # rad/s, s
+        >>> v = (arm.fkine(arm.qr + h * qd)[:3, 3] - arm.fkine(arm.qr)[:3, 3]) / h
+        >>> bool(np.allclose(J[:3] @ qd, v, atol=1e-6))
+        True
         """
         qa, single = self._q(q)
         J, _ = self._jacob0_and_pose(qa)
         return J[0] if single else J
 
     def jacobe(self, q):
-        """Geometric Jacobian expressed in the tool frame: ``(6, n)`` or ``(N, 6, n)``."""
+        """Geometric Jacobian expressed in the tool frame: ``(6, n)`` or ``(N, 6, n)``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values (rad for revolute, m for prismatic).
+
+        Returns
+        -------
+        ndarray, shape (6, n) or (N, 6, n)
+            :meth:`jacob0` with both its linear and angular rows rotated into the tool frame.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import panda
+        >>> robot = panda()
+        >>> R = robot.fkine(robot.qr)[:3, :3]                           # world from tool
+        >>> Je, J0 = robot.jacobe(robot.qr), robot.jacob0(robot.qr)
+        >>> bool(np.allclose(Je[:3], R.T @ J0[:3]) and np.allclose(Je[3:], R.T @ J0[3:]))
+        True
+        """
         qa, single = self._q(q)
         J, Te = self._jacob0_frames(self._frames(qa))
         Rt = np.swapaxes(Te[:, :3, :3], 1, 2)
@@ -371,7 +538,37 @@ class Chain:
         return Je[0] if single else Je
 
     def manipulability(self, q, axes="all"):
-        """Yoshikawa manipulability ``sqrt(det(J J^T))``; ``axes`` 'all', 'trans' or 'rot'."""
+        """Yoshikawa manipulability ``sqrt(det(J J^T))``; ``axes`` 'all', 'trans' or 'rot'.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values (rad for revolute, m for prismatic).
+        axes : {"all", "trans", "rot"}
+            Rows of :meth:`jacob0` used: all six, the linear three or the angular three.
+
+        Returns
+        -------
+        float or ndarray, shape (N,)
+            Zero at a singular configuration (for the chosen rows).
+
+        Raises
+        ------
+        InputError
+            ``axes`` is not one of the three.
+
+        Examples
+        --------
+        The Panda near its ready pose, and at the zero pose where joints 1 and 3
+        (and 5 and 7) line up, a singularity:
+
+        >>> from labkit.robots import panda
+        >>> robot = panda()
+        >>> print(f"{float(robot.manipulability(robot.qr)):.4f}")
+        0.0838
+        >>> print(f"{float(robot.manipulability(robot.qz)):.4f}")
+        0.0000
+        """
         rows = {"all": slice(0, 6), "trans": slice(0, 3), "rot": slice(3, 6)}
         if axes not in rows:
             raise InputError(f"axes must be 'all', 'trans' or 'rot'; got {axes!r}")
@@ -384,13 +581,61 @@ class Chain:
 
         See :func:`labkit.kinematics.ik.ikine_lm` for the parameters; the result's
         ``success`` is checked against FK and ``qlim``, never assumed.
-        """
-        from labkit.kinematics.ik import ikine_lm
 
+        Parameters
+        ----------
+        T : array_like, (4, 4) / (N, 4, 4) poses, or (3,) / (N, 3) positions (m)
+            Target(s) for the tool.
+        q0 : array_like (n,) or (N, n), optional
+            First guess; random inside ``qlim`` by default.
+        **kwargs
+            Further options of :func:`~labkit.kinematics.ik.ikine_lm` (``mask``,
+            ``ilimit``, ``slimit``, ``ptol``, ``rtol``, ``seed``, ...).
+
+        Returns
+        -------
+        IKResult
+            ``q``, ``success``, ``iterations``, ``searches``, ``residual``, ``reason``.
+
+        Examples
+        --------
+        A round trip on the Panda: the pose of its ready configuration, solved back:
+
+        >>> import numpy as np
+        >>> from labkit.robots import panda
+        >>> robot = panda()
+        >>> T = robot.fkine(robot.qr)
+        >>> sol = robot.ikine(T, seed=1)
+        >>> sol.success, sol.reason
+        (True, 'converged')
+        >>> bool(np.allclose(robot.fkine(sol.q), T, atol=1e-6))
+        True
+        """
         return ikine_lm(self, T, q0=q0, **kwargs)
 
     def random_q(self, n=None, seed=None):
-        """Uniformly random configurations inside ``qlim`` (±pi for unlimited revolute joints)."""
+        """Uniformly random configurations inside ``qlim`` (±pi for unlimited revolute joints).
+
+        Parameters
+        ----------
+        n : int, optional
+            Number of configurations; one (shape ``(n_joints,)``) when omitted.
+        seed : int, numpy.random.Generator or None
+            Seed of the draw (same seed, same configurations).
+
+        Returns
+        -------
+        ndarray, shape (n_joints,) or (n, n_joints)
+            Joint values, rad (m for prismatic joints).
+
+        Examples
+        --------
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> Q = arm.random_q(100, seed=0)
+        >>> Q.shape, bool(arm.within_limits(Q).all())
+        ((100, 4), True)
+        """
         rng = np.random.default_rng(seed)
         lo, hi = self.qlim
         lo = np.where(np.isfinite(lo), lo, -np.pi)

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from labkit._checks import as_point_batch, as_transforms
 from labkit.errors import InputError
-from labkit.kinematics._checks import as_points, as_transforms
 from labkit.kinematics.rotations import rotvec_from_matrix
 
 __all__ = ["IKResult", "ikine_lm", "pose_error"]
@@ -38,7 +38,10 @@ __all__ = ["IKResult", "ikine_lm", "pose_error"]
 class IKResult:
     """Result of a numerical IK solve (one target, or a batch along axis 0).
 
-    Attributes
+    Returned by :func:`ikine_lm` (and ``Chain.ikine``); each parameter is kept as
+    the attribute of the same name. ``bool(result)`` is True when every target succeeded.
+
+    Parameters
     ----------
     q : ndarray, (n,) or (N, n)
         Joint values found (the last iterate where a target failed).
@@ -53,6 +56,17 @@ class IKResult:
         Norm of the masked pose error at ``q`` (m and rad mixed, as weighted).
     reason : str or ndarray of str (N,)
         Why the target ended: ``"converged"``, or what failed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> arm = desktop_arm()
+    >>> res = arm.ikine([0.25, 0.05, 0.15], seed=0)          # a position target, m
+    >>> res.success, res.reason, bool(res)
+    (True, 'converged', True)
+    >>> bool(np.allclose(arm.fkine(res.q)[:3, 3], [0.25, 0.05, 0.15], atol=1e-6))
+    True
     """
 
     q: np.ndarray
@@ -67,7 +81,28 @@ class IKResult:
 
 
 def pose_error(T_target, T):
-    """Pose error (N, 6): target position minus actual, and the rotation vector of R_t R^T (world frame)."""
+    """Pose error (N, 6): target position minus actual, and the rotation vector of R_t R^T (world frame).
+
+    Parameters
+    ----------
+    T_target : ndarray, shape (..., 4, 4)
+        Target pose(s).
+    T : ndarray, shape (..., 4, 4)
+        Actual pose(s), broadcastable against ``T_target``.
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+        (ex, ey, ez) in m and (rx, ry, rz) in rad: the error that :func:`ikine_lm` drives to zero.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import make_pose, pose_error, rotz
+    >>> target = make_pose(rotz(0.1), [0.01, 0.0, 0.0])          # 1 cm along x, 0.1 rad about z
+    >>> np.round(pose_error(target, np.eye(4)), 4)
+    array([0.01, 0.  , 0.  , 0.  , 0.  , 0.1 ])
+    """
     e = np.empty(T.shape[:-2] + (6,))
     e[..., :3] = T_target[..., :3, 3] - T[..., :3, 3]
     e[..., 3:] = rotvec_from_matrix(T_target[..., :3, :3] @ np.swapaxes(T[..., :3, :3], -1, -2))
@@ -78,7 +113,7 @@ def _targets(T):
     """Target(s) as (N, 4, 4) plus (single, position_only)."""
     a = np.asarray(T, dtype=float) if not isinstance(T, np.ndarray) else T
     if a.shape[-1:] == (3,) and a.ndim in (1, 2):
-        p, single = as_points(a, 3, "target position")
+        p, single = as_point_batch(a, "target position", 3)
         Tt = np.broadcast_to(np.eye(4), (p.shape[0], 4, 4)).copy()
         Tt[:, :3, 3] = p
         return Tt, single, True
@@ -119,6 +154,7 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     Parameters
     ----------
     chain : Chain
+        The robot, e.g. :func:`labkit.robots.panda`.
     T : array_like, (4, 4) / (N, 4, 4) poses, or (3,) / (N, 3) positions (m)
         A position target solves for position only (unless ``mask`` says otherwise).
     q0 : array_like (n,) or (N, n), optional
@@ -150,6 +186,30 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     -------
     IKResult
         Scalars for a single target, arrays of length N for a batch.
+
+    Raises
+    ------
+    InputError
+        A target, ``q0`` or ``mask`` has the wrong shape or holds NaN/inf, or
+        ``ilimit``/``slimit`` is not a positive integer. An unreachable target
+        does not raise: its ``success`` is False and ``reason`` says why.
+
+    Examples
+    --------
+    Three position targets for the desktop arm, the last one 1 m away (out of reach):
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import ikine_lm
+    >>> from labkit.robots import desktop_arm
+    >>> arm = desktop_arm()
+    >>> targets = np.array([[0.25, 0.05, 0.15], [0.20, -0.10, 0.10], [1.0, 0.0, 0.0]])   # m
+    >>> res = ikine_lm(arm, targets, seed=0)
+    >>> res.success
+    array([ True,  True, False])
+    >>> print(res.reason[2])
+    no solution within tolerance after the allowed searches (slimit=100, ilimit=30)
+    >>> bool(np.allclose(arm.fkine(res.q[:2])[:, :3, 3], targets[:2], atol=1e-6))
+    True
     """
     Tt, single, position_only = _targets(T)
     N, n = Tt.shape[0], chain.n
@@ -170,7 +230,7 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     if q0 is None:
         q_start = _random_start(chain, rng, N, joint_limits)
     else:
-        q0a, _ = as_points(q0, n, "q0")
+        q0a, _ = as_point_batch(q0, "q0", n)
         if q0a.shape[0] not in (1, N):
             raise InputError(f"q0 must have shape ({n},) or ({N}, {n}) for {N} targets; got {q0a.shape}")
         q_start = np.broadcast_to(q0a, (N, n)).copy()

@@ -52,6 +52,22 @@ def dh_matrices(theta, d, a, alpha, mdh):
     Returns
     -------
     A : ndarray, shape ``S + (4, 4)``
+        The link transforms.
+
+    Examples
+    --------
+    The same parameters give different transforms in the two conventions
+    (the twist comes last in standard DH, first in modified DH):
+
+    >>> import numpy as np
+    >>> from labkit.kinematics.links import dh_matrices
+    >>> A = dh_matrices(theta=[0.0, 0.3], d=0.1, a=0.2, alpha=np.pi / 2, mdh=False)
+    >>> A.shape
+    (2, 4, 4)
+    >>> np.round(A[1, :3, 3], 4)                                   # standard: (a cos theta, a sin theta, d)
+    array([0.1911, 0.0591, 0.1   ])
+    >>> np.round(dh_matrices(0.3, 0.1, 0.2, np.pi / 2, mdh=True)[:3, 3], 4)   # modified: (a, -d, 0)
+    array([ 0.2, -0.1,  0. ])
     """
     theta, d, a, alpha = (np.asarray(v, dtype=float) for v in (theta, d, a, alpha))
     ct, st = np.cos(theta), np.sin(theta)
@@ -89,7 +105,11 @@ def dh_matrices(theta, d, a, alpha, mdh):
 class Link:
     """One joint and the link after it.
 
-    Attributes
+    A frozen dataclass: each parameter is kept as a read-only attribute of the
+    same name. :func:`RevoluteDH`, :func:`PrismaticDH`, :func:`RevoluteMDH` and
+    :func:`PrismaticMDH` build one with the Robotics Toolbox's names.
+
+    Parameters
     ----------
     a, alpha, d, theta : float
         DH parameters (m, rad). The one the joint drives (theta for revolute,
@@ -102,6 +122,26 @@ class Link:
         True for a revolute joint, False for prismatic.
     mdh : bool
         True for modified (Craig) DH, False for standard DH.
+    name : str
+        Label of the joint (e.g. ``"shoulder"``).
+
+    Raises
+    ------
+    InputError
+        A DH parameter is NaN/inf, or ``qlim`` is not finite with low < high.
+
+    Examples
+    --------
+    The desktop arm's shoulder ([DesktopArm] Table 3): a 0.14 m link whose
+    joint angle is offset by -90 deg, so ``q = pi/2`` lays it along x:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import Link
+    >>> shoulder = Link(a=0.14, offset=-np.pi / 2, qlim=(-0.26, 1.40), name="shoulder")
+    >>> np.round(shoulder.A(np.pi / 2)[:3, 3], 3)       # the next frame's origin, m
+    array([0.14, 0.  , 0.  ])
+    >>> shoulder.A([0.0, 0.5, 1.0]).shape                # vectorised over joint values
+    (3, 4, 4)
     """
 
     a: float = 0.0
@@ -136,6 +176,21 @@ class Link:
         Returns
         -------
         A : ndarray, shape ``(4, 4)`` for a scalar, ``S + (4, 4)`` otherwise
+            Pose of the frame after the link in the frame before it.
+
+        Raises
+        ------
+        InputError
+            ``q`` is not numeric or holds NaN/inf.
+
+        Examples
+        --------
+        A prismatic joint slides along z by ``q + offset``:
+
+        >>> import numpy as np
+        >>> from labkit.kinematics import PrismaticDH
+        >>> np.round(PrismaticDH(qlim=(0.0, 0.2)).A(0.05)[:3, 3], 3)
+        array([0.  , 0.  , 0.05])
         """
         try:
             q = np.asarray(q, dtype=float)
@@ -149,20 +204,158 @@ class Link:
 
 
 def RevoluteDH(d=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Revolute joint, standard DH (Robotics Toolbox name and argument order)."""
+    """Revolute joint, standard DH (Robotics Toolbox name and argument order).
+
+    The link transform is ``Rz(q + offset) Tz(d) Tx(a) Rx(alpha)``.
+
+    Parameters
+    ----------
+    d : float
+        Link offset along z, m.
+    a : float
+        Link length, m.
+    alpha : float
+        Link twist, rad.
+    offset : float
+        Added to the joint variable q (rad) before it enters the transform.
+    qlim : (float, float), optional
+        Joint range (rad); unlimited when omitted.
+    name : str
+        Label of the joint.
+
+    Returns
+    -------
+    Link
+        ``revolute=True``, ``mdh=False``.
+
+    Examples
+    --------
+    The desktop arm's base joint ([DesktopArm] Table 3), checked against the
+    written-out product of elementary transforms:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import RevoluteDH, make_pose, rotx, rotz, transl
+    >>> base = RevoluteDH(d=0.103, alpha=-np.pi / 2, qlim=(-2.356, 2.356), name="base")
+    >>> q = 0.3
+    >>> A = make_pose(rotz(q)) @ transl(0, 0, 0.103) @ make_pose(rotx(-np.pi / 2))
+    >>> bool(np.allclose(base.A(q), A))
+    True
+    """
     return Link(a=a, alpha=alpha, d=d, offset=offset, qlim=qlim, revolute=True, mdh=False, name=name)
 
 
 def PrismaticDH(theta=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Prismatic joint, standard DH."""
+    """Prismatic joint, standard DH.
+
+    The link transform is ``Rz(theta) Tz(q + offset) Tx(a) Rx(alpha)``.
+
+    Parameters
+    ----------
+    theta : float
+        Joint angle about z (constant), rad.
+    a : float
+        Link length, m.
+    alpha : float
+        Link twist, rad.
+    offset : float
+        Added to the joint variable q (m) before it enters the transform.
+    qlim : (float, float), optional
+        Joint range (m); unlimited when omitted.
+    name : str
+        Label of the joint.
+
+    Returns
+    -------
+    Link
+        ``revolute=False``, ``mdh=False``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import PrismaticDH
+    >>> slide = PrismaticDH(a=0.05, qlim=(0.0, 0.2))
+    >>> np.round(slide.A(0.12)[:3, 3], 3)                 # 0.12 m up z, then 0.05 m along x
+    array([0.05, 0.  , 0.12])
+    >>> slide.revolute
+    False
+    """
     return Link(a=a, alpha=alpha, theta=theta, offset=offset, qlim=qlim, revolute=False, mdh=False, name=name)
 
 
 def RevoluteMDH(d=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Revolute joint, modified (Craig) DH: ``a`` and ``alpha`` are a_{j-1}, alpha_{j-1}."""
+    """Revolute joint, modified (Craig) DH: ``a`` and ``alpha`` are a_{j-1}, alpha_{j-1}.
+
+    The link transform is ``Rx(alpha) Tx(a) Rz(q + offset) Tz(d)``.
+
+    Parameters
+    ----------
+    d : float
+        Link offset along z, m.
+    a : float
+        Link length, m (a_{j-1}, along the previous x).
+    alpha : float
+        Link twist, rad (alpha_{j-1}, about the previous x).
+    offset : float
+        Added to the joint variable q (rad) before it enters the transform.
+    qlim : (float, float), optional
+        Joint range (rad); unlimited when omitted.
+    name : str
+        Label of the joint.
+
+    Returns
+    -------
+    Link
+        ``revolute=True``, ``mdh=True``.
+
+    Examples
+    --------
+    The Panda's joint 4 (Franka's table, [PandaHandover] §3.3), checked against
+    the written-out product of elementary transforms:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import RevoluteMDH, make_pose, rotx, rotz, transl
+    >>> j4 = RevoluteMDH(a=0.0825, alpha=np.pi / 2, qlim=(-3.0718, -0.0698))
+    >>> q = -1.5
+    >>> A = make_pose(rotx(np.pi / 2)) @ transl(0.0825, 0, 0) @ make_pose(rotz(q))
+    >>> bool(np.allclose(j4.A(q), A))
+    True
+    """
     return Link(a=a, alpha=alpha, d=d, offset=offset, qlim=qlim, revolute=True, mdh=True, name=name)
 
 
 def PrismaticMDH(theta=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Prismatic joint, modified (Craig) DH."""
+    """Prismatic joint, modified (Craig) DH.
+
+    The link transform is ``Rx(alpha) Tx(a) Rz(theta) Tz(q + offset)``.
+
+    Parameters
+    ----------
+    theta : float
+        Joint angle about z (constant), rad.
+    a : float
+        Link length, m (a_{j-1}, along the previous x).
+    alpha : float
+        Link twist, rad (alpha_{j-1}, about the previous x).
+    offset : float
+        Added to the joint variable q (m) before it enters the transform.
+    qlim : (float, float), optional
+        Joint range (m); unlimited when omitted.
+    name : str
+        Label of the joint.
+
+    Returns
+    -------
+    Link
+        ``revolute=False``, ``mdh=True``.
+
+    Examples
+    --------
+    After a quarter-turn twist the slide's z axis is the previous frame's -y:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import PrismaticMDH
+    >>> slide = PrismaticMDH(a=0.1, alpha=np.pi / 2, qlim=(0.0, 0.2))
+    >>> np.round(slide.A(0.05)[:3, 3], 3)
+    array([ 0.1 , -0.05,  0.  ])
+    """
     return Link(a=a, alpha=alpha, theta=theta, offset=offset, qlim=qlim, revolute=False, mdh=True, name=name)

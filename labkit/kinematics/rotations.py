@@ -16,7 +16,7 @@ import numpy as np
 def _rotation():
     """scipy's Rotation, imported on first use: ``scipy.spatial`` costs ~0.3 s of CPU at import,
     which ``import labkit`` must not pay on a Pi Zero 2W (issue 16)."""
-    from scipy.spatial.transform import Rotation
+    from scipy.spatial.transform import Rotation  # lazy: scipy.spatial (0.5 s, 40 MB); `import labkit` stays light
 
     return Rotation
 
@@ -67,9 +67,44 @@ def _angles(angles, degrees):
 def euler_to_quat(angles, seq="xyz", degrees=False, order="wxyz"):
     """Euler angles (3,) or (N, 3) -> unit quaternion(s) (4,) or (N, 4) in ``order``.
 
-    Example ([PandaHandover] §3.3.7): ``euler_to_quat([170, 80, 30], "xyz", degrees=True)``
-    gives (w, x, y, z) ≈ (0.230, 0.723, 0.252, -0.601); the thesis prints +0.601,
-    a sign slip (recompute z = c1 c2 s3 - s1 s2 c3 with the half angles).
+    Parameters
+    ----------
+    angles : array_like, shape (3,) or (N, 3)
+        Euler angles, rad (degrees with ``degrees=True``).
+    seq : str
+        Axis sequence as in scipy: lower case (``"xyz"``) extrinsic, upper case
+        (``"XYZ"``) intrinsic.
+    degrees : bool
+        ``angles`` are in degrees.
+    order : {"wxyz", "xyzw"}
+        Component order of the returned quaternion: scalar first or scalar last.
+
+    Returns
+    -------
+    ndarray, shape (4,) or (N, 4)
+        Unit quaternion(s) with a non-negative scalar part.
+
+    Raises
+    ------
+    InputError
+        ``angles`` is not 3 finite values per row, or ``order`` is not one of the two.
+
+    Examples
+    --------
+    [PandaHandover] §3.3.7 converts (170, 80, 30) deg, fixed axes x-y-z:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import euler_to_quat
+    >>> np.round(euler_to_quat([170, 80, 30], "xyz", degrees=True), 3)     # (w, x, y, z)
+    array([ 0.23 ,  0.723,  0.252, -0.601])
+
+    The thesis prints z = +0.601, a sign slip (recompute z = c1 c2 s3 - s1 s2 c3
+    with the half angles). A quarter turn about z, in both orders:
+
+    >>> np.round(euler_to_quat([0.0, 0.0, np.pi / 2]), 4)
+    array([0.7071, 0.    , 0.    , 0.7071])
+    >>> np.round(euler_to_quat([0.0, 0.0, np.pi / 2], order="xyzw"), 4)
+    array([0.    , 0.    , 0.7071, 0.7071])
     """
     _check_order(order)
     q = _rotation().from_euler(seq, _angles(angles, degrees), degrees=degrees).as_quat()
@@ -77,19 +112,110 @@ def euler_to_quat(angles, seq="xyz", degrees=False, order="wxyz"):
 
 
 def quat_to_euler(q, seq="xyz", degrees=False, order="wxyz"):
-    """Quaternion(s) in ``order`` -> Euler angles (3,) or (N, 3)."""
+    """Quaternion(s) in ``order`` -> Euler angles (3,) or (N, 3).
+
+    Parameters
+    ----------
+    q : array_like, shape (4,) or (N, 4)
+        Quaternion(s), not necessarily of unit norm (they are normalised).
+    seq : str
+        Axis sequence as in scipy: lower case extrinsic, upper case intrinsic.
+    degrees : bool
+        Return degrees instead of radians.
+    order : {"wxyz", "xyzw"}
+        Component order of ``q``.
+
+    Returns
+    -------
+    ndarray, shape (3,) or (N, 3)
+        Euler angles, rad (or degrees).
+
+    Raises
+    ------
+    InputError
+        ``q`` has not 4 components, holds NaN/inf or has zero norm, or ``order`` is unknown.
+
+    Examples
+    --------
+    A round trip through :func:`euler_to_quat`:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import euler_to_quat, quat_to_euler
+    >>> q = euler_to_quat([170, 80, 30], "xyz", degrees=True)
+    >>> np.round(quat_to_euler(q, "xyz", degrees=True), 6)
+    array([170.,  80.,  30.])
+    """
     _check_order(order)
     return _rotation().from_quat(_from_order(q, order)).as_euler(seq, degrees=degrees)
 
 
 def quat_to_matrix(q, order="wxyz"):
-    """Quaternion(s) in ``order`` -> rotation matrix (3, 3) or (N, 3, 3)."""
+    """Quaternion(s) in ``order`` -> rotation matrix (3, 3) or (N, 3, 3).
+
+    Parameters
+    ----------
+    q : array_like, shape (4,) or (N, 4)
+        Quaternion(s), normalised before use.
+    order : {"wxyz", "xyzw"}
+        Component order of ``q``.
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (N, 3, 3)
+        Rotation matrices.
+
+    Raises
+    ------
+    InputError
+        ``q`` has not 4 components, holds NaN/inf or has zero norm, or ``order`` is unknown.
+
+    Examples
+    --------
+    (w, x, y, z) = (cos 45 deg, 0, 0, sin 45 deg) is a quarter turn about z:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import quat_to_matrix, rotz
+    >>> R = quat_to_matrix([np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)])
+    >>> np.round(R, 3)
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    >>> bool(np.allclose(R, rotz(np.pi / 2)))
+    True
+    """
     _check_order(order)
     return _rotation().from_quat(_from_order(q, order)).as_matrix()
 
 
 def matrix_to_quat(R, order="wxyz"):
-    """Rotation matrix (3, 3) or (N, 3, 3) -> unit quaternion(s) in ``order``."""
+    """Rotation matrix (3, 3) or (N, 3, 3) -> unit quaternion(s) in ``order``.
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3) or (N, 3, 3)
+        Rotation matrices.
+    order : {"wxyz", "xyzw"}
+        Component order of the returned quaternion.
+
+    Returns
+    -------
+    ndarray, shape (4,) or (N, 4)
+        Unit quaternion(s) with a non-negative scalar part.
+
+    Raises
+    ------
+    InputError
+        ``R`` is not finite with shape (3, 3) or (N, 3, 3), or ``order`` is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import matrix_to_quat, rotx, rotz
+    >>> np.round(matrix_to_quat(rotz(np.pi / 2)), 4)                  # (w, x, y, z)
+    array([0.7071, 0.    , 0.    , 0.7071])
+    >>> matrix_to_quat(np.stack([rotx(0.1), rotz(0.2)]), order="xyzw").shape
+    (2, 4)
+    """
     _check_order(order)
     R = np.asarray(R, dtype=float)
     if R.shape[-2:] != (3, 3) or not np.isfinite(R).all():
@@ -98,12 +224,70 @@ def matrix_to_quat(R, order="wxyz"):
 
 
 def euler_to_matrix(angles, seq="xyz", degrees=False):
-    """Euler angles -> rotation matrix (3, 3) or (N, 3, 3)."""
+    """Euler angles -> rotation matrix (3, 3) or (N, 3, 3).
+
+    Parameters
+    ----------
+    angles : array_like, shape (3,) or (N, 3)
+        Euler angles, rad (degrees with ``degrees=True``).
+    seq : str
+        Axis sequence as in scipy: lower case extrinsic, upper case intrinsic.
+    degrees : bool
+        ``angles`` are in degrees.
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (N, 3, 3)
+        Rotation matrices.
+
+    Raises
+    ------
+    InputError
+        ``angles`` is not 3 finite values per row.
+
+    Examples
+    --------
+    Fixed axes x-y-z (``"xyz"``) compose right to left, ``Rz @ Ry @ Rx``:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import euler_to_matrix, rotx, roty, rotz
+    >>> R = euler_to_matrix([0.1, 0.2, 0.3], "xyz")
+    >>> bool(np.allclose(R, rotz(0.3) @ roty(0.2) @ rotx(0.1)))
+    True
+    >>> np.round(euler_to_matrix([0, 0, 90], degrees=True), 3)
+    array([[ 0., -1.,  0.],
+           [ 1.,  0.,  0.],
+           [ 0.,  0.,  1.]])
+    """
     return _rotation().from_euler(seq, _angles(angles, degrees), degrees=degrees).as_matrix()
 
 
 def matrix_to_euler(R, seq="xyz", degrees=False):
-    """Rotation matrix -> Euler angles (3,) or (N, 3)."""
+    """Rotation matrix -> Euler angles (3,) or (N, 3).
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3) or (N, 3, 3)
+        Rotation matrices.
+    seq : str
+        Axis sequence as in scipy: lower case extrinsic, upper case intrinsic.
+    degrees : bool
+        Return degrees instead of radians.
+
+    Returns
+    -------
+    ndarray, shape (3,) or (N, 3)
+        Euler angles, rad (or degrees).
+
+    Examples
+    --------
+    Moving axes X-Y-Z (``"XYZ"``) compose left to right, ``Rx @ Ry @ Rz``:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import matrix_to_euler, rotx, roty, rotz
+    >>> np.round(matrix_to_euler(rotx(0.1) @ roty(0.2) @ rotz(0.3), "XYZ"), 6)
+    array([0.1, 0.2, 0.3])
+    """
     return _rotation().from_matrix(np.asarray(R, dtype=float)).as_euler(seq, degrees=degrees)
 
 
@@ -112,6 +296,26 @@ def rotvec_from_matrix(R):
 
     Plain numpy (no orthonormalisation), fast enough to sit inside an IK loop;
     exact near 0 and near pi, where the skew-symmetric part vanishes.
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+        Rotation matrices.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Unit axis times angle (rad), the angle in [0, pi].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import rotvec_from_matrix, rotx, roty, rotz
+    >>> np.round(rotvec_from_matrix(rotz(0.5)), 6)
+    array([0. , 0. , 0.5])
+    >>> np.round(rotvec_from_matrix(np.stack([rotx(0.1), roty(np.pi)])), 4)   # a half turn too
+    array([[0.1   , 0.    , 0.    ],
+           [0.    , 3.1416, 0.    ]])
     """
     R = np.asarray(R, dtype=float)
     w = np.empty(R.shape[:-1])
@@ -152,22 +356,102 @@ def _elementary(axis, theta):
 
 
 def rotx(theta):
-    """Rotation matrix about x by ``theta`` rad: (3, 3), or (N, 3, 3) for an array."""
+    """Rotation matrix about x by ``theta`` rad: (3, 3), or (N, 3, 3) for an array.
+
+    Parameters
+    ----------
+    theta : float or array_like, shape (N,)
+        Angle(s), rad.
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (N, 3, 3)
+        Rotation matrices.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import rotx
+    >>> np.round(rotx(np.pi / 2) @ [0.0, 1.0, 0.0], 3)                # y turns into z
+    array([0., 0., 1.])
+    >>> rotx([0.0, 0.1, 0.2]).shape
+    (3, 3, 3)
+    """
     return _elementary("x", theta)
 
 
 def roty(theta):
-    """Rotation matrix about y by ``theta`` rad."""
+    """Rotation matrix about y by ``theta`` rad.
+
+    Parameters
+    ----------
+    theta : float or array_like, shape (N,)
+        Angle(s), rad.
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (N, 3, 3)
+        Rotation matrices.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import roty
+    >>> np.round(roty(np.pi / 2) @ [0.0, 0.0, 1.0], 3)                # z turns into x
+    array([1., 0., 0.])
+    """
     return _elementary("y", theta)
 
 
 def rotz(theta):
-    """Rotation matrix about z by ``theta`` rad."""
+    """Rotation matrix about z by ``theta`` rad.
+
+    Parameters
+    ----------
+    theta : float or array_like, shape (N,)
+        Angle(s), rad.
+
+    Returns
+    -------
+    ndarray, shape (3, 3) or (N, 3, 3)
+        Rotation matrices.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import rotz
+    >>> np.round(rotz(np.pi / 2) @ [1.0, 0.0, 0.0], 3)                # x turns into y
+    array([0., 1., 0.])
+    """
     return _elementary("z", theta)
 
 
 def make_pose(R=None, t=None):
-    """4x4 homogeneous transform from a rotation (3, 3) and a translation (3,), metres."""
+    """4x4 homogeneous transform from a rotation (3, 3) and a translation (3,), metres.
+
+    Parameters
+    ----------
+    R : array_like, shape (3, 3), optional
+        Rotation; identity when omitted.
+    t : array_like, shape (3,), optional
+        Translation, m; zero when omitted.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        ``[[R, t], [0, 0, 0, 1]]``.
+
+    Examples
+    --------
+    A frame 0.1 m along x, 0.2 m along y and 0.3 m up, turned a quarter turn about z,
+    maps its own x axis tip to world (0.1, 1.2, 0.3):
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import make_pose, rotz
+    >>> T = make_pose(rotz(np.pi / 2), [0.1, 0.2, 0.3])
+    >>> np.round(T @ [1.0, 0.0, 0.0, 1.0], 3)
+    array([0.1, 1.2, 0.3, 1. ])
+    """
     T = np.eye(4)
     if R is not None:
         T[:3, :3] = np.asarray(R, dtype=float)
@@ -177,6 +461,30 @@ def make_pose(R=None, t=None):
 
 
 def transl(x, y=None, z=None):
-    """Pure translation transform: ``transl(x, y, z)`` or ``transl([x, y, z])``."""
+    """Pure translation transform: ``transl(x, y, z)`` or ``transl([x, y, z])``.
+
+    Parameters
+    ----------
+    x : float or array_like, shape (3,)
+        x translation (m), or the whole vector (x, y, z) when ``y`` and ``z`` are omitted.
+    y, z : float, optional
+        y and z translation, m.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        Identity rotation with the translation in the last column.
+
+    Examples
+    --------
+    >>> from labkit.kinematics import transl
+    >>> print(transl(0.1, 0.2, 0.3))
+    [[1.  0.  0.  0.1]
+     [0.  1.  0.  0.2]
+     [0.  0.  1.  0.3]
+     [0.  0.  0.  1. ]]
+    >>> bool((transl([0.1, 0.2, 0.3]) == transl(0.1, 0.2, 0.3)).all())
+    True
+    """
     t = np.asarray(x, dtype=float) if y is None else np.array([x, y, z], dtype=float)
     return make_pose(t=t)

@@ -28,7 +28,7 @@ _WHERE = {
     "labkit.learn.plots": ["pixel_axes", "plot_embedding", "plot_latent_images", "plot_reconstructions",
                            "plot_training"],
     "labkit.learn.pretrained": ["data_fingerprint", "load_model", "pretrained_autoencoder", "save_model"],
-    "labkit.learn.sorting": ["SortingSummary", "run_sorting_demo", "train_demo_classifier"],
+    "labkit.learn.demo_classifier": ["DEMO_DATA", "SHIPPED_MODEL", "train_demo_classifier"],
 }
 _MODULE_OF = {name: module for module, names in _WHERE.items() for name in names}
 

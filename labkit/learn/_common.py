@@ -1,17 +1,16 @@
-"""Shared helpers of labkit.learn: the fast switch, torch determinism, progress bars, input checks.
+"""Shared helpers of labkit.learn: the fast switch, torch determinism, progress bars, estimator parameters.
 
 Nothing here imports torch at module level.
 """
 
 import contextlib
+import inspect
 import os
 import sys
 
-import numpy as np
-
 from labkit.errors import InputError
 
-__all__ = ["fast_mode", "torch_seeded", "progress", "as_images", "as_labels", "require_torch", "DEFAULT_THREADS"]
+__all__ = ["fast_mode", "torch_seeded", "progress", "require_torch", "DEFAULT_THREADS"]
 
 #: torch intra-op threads of labkit's trainers: one. On two *idle* cores a second thread makes an
 #: epoch of the Fig 16 CNN about 1.9x faster; on two *busy* ones (a browser, Jupyter, another
@@ -34,7 +33,7 @@ def fast_mode():
 def require_torch(what="training"):
     """Import torch or raise a clear error naming the ``ml`` extra."""
     try:
-        import torch
+        import torch  # lazy: torch (ml extra)
     except ImportError as exc:  # pragma: no cover - CI has torch
         raise ImportError(f"{what} needs PyTorch: pip install 'labkit-robotics[ml]' "
                           "(inference alone runs without it: labkit.learn.OnnxModel)") from exc
@@ -85,7 +84,7 @@ def progress(iterable=None, total=None, desc=None, enabled=None, leave=False, **
     if not enabled:
         return _NoBar(iterable, total)
     try:
-        from tqdm.auto import tqdm
+        from tqdm.auto import tqdm  # lazy: tqdm (ml/grading extra)
     except ImportError:  # pragma: no cover
         return _NoBar(iterable, total)
     return tqdm(iterable, total=total, desc=desc, leave=leave, **kw)
@@ -120,55 +119,12 @@ class _NoBar:
         pass
 
 
-def as_images(X, name="X", size=None, channels=None):
-    """Check an image batch: uint8/float array (N, H, W, C) or (N, H, W) with N >= 1.
-
-    ``size`` (H, W) and ``channels`` (1 or 3), when given, must match.
-    Returns the array (no copy).
-    """
-    if not isinstance(X, np.ndarray):
-        try:
-            X = np.asarray(X)
-        except Exception as exc:  # noqa: BLE001
-            raise InputError(f"{name} must be an array of images (N, H, W, 3); got {type(X).__name__}") from exc
-    if X.dtype == object or X.dtype.kind not in "uif":
-        raise InputError(f"{name} must hold numbers (uint8 0-255 or float); got dtype {X.dtype}")
-    if X.ndim == 3 and channels in (None, 1):
-        X = X[..., None]
-    if X.ndim != 4:
-        raise InputError(f"{name} must be a batch of images, shape (N, H, W, C); got shape {X.shape}. "
-                         "For one image use image[None]")
-    if X.shape[0] == 0:
-        raise InputError(f"{name} holds no images (shape {X.shape})")
-    if channels is not None and X.shape[3] != channels:
-        raise InputError(f"{name} must have {channels} channel(s) (BGR: 3, grey: 1); got {X.shape[3]} "
-                         f"(shape {X.shape})")
-    if size is not None and tuple(X.shape[1:3]) != tuple(size):
-        raise InputError(f"{name} must be {size[1]}x{size[0]} px images; got {X.shape[2]}x{X.shape[1]} "
-                         f"(shape {X.shape}). Resize or crop first (labkit.learn.capture_crops makes 90x90 crops)")
-    if X.dtype.kind == "f" and not np.isfinite(X).all():
-        raise InputError(f"{name} holds NaN or inf")
-    return X
-
-
-def as_labels(y, n, name="y"):
-    """Integer class labels (n,) in {0, 1}."""
-    a = np.asarray(y)
-    if a.shape != (n,):
-        raise InputError(f"{name} must have shape ({n},), one label per image; got shape {a.shape}")
-    if a.dtype.kind not in "uib" or not np.isin(a, (0, 1)).all():
-        raise InputError(f"{name} must hold 0 (good) and 1 (defective); got values {np.unique(a)[:5]}")
-    return a.astype(np.int64)
-
-
 def get_params(estimator):
     """scikit-learn's ``get_params`` for labkit's estimators: the ``__init__`` arguments, read back.
 
     The names come from the signature (as scikit-learn's ``BaseEstimator`` does), so a new
     constructor argument is a parameter without a second list to keep in step.
     """
-    import inspect
-
     names = [p for p in inspect.signature(type(estimator).__init__).parameters if p != "self"]
     return {k: getattr(estimator, k) for k in names}
 

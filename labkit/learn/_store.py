@@ -23,6 +23,36 @@ def save_model(model, path, **info):
 
     ``info`` (JSON-able keyword arguments, e.g. ``data=...``, ``made_by=...``) is stored beside
     the weights and comes back as ``model.info_`` from :func:`labkit.learn.load_model`.
+
+    Parameters
+    ----------
+    model : DefectCNN or ConvAutoencoder
+        A fitted model.
+    path : str or path
+        The file to write, any name (numpy adds no ``.npz``); parent folders are created.
+    **info
+        JSON-able notes stored with the weights.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    InputError
+        If ``model`` is not one of labkit's networks or not fitted, or ``info`` is not JSON-able.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import ConvAutoencoder, load_model, make_parts_dataset, save_model
+    >>> good = make_parts_dataset(2, 0, rotations=None, seed=0).images
+    >>> ae = ConvAutoencoder(channels=(2, 4), max_epochs=2, progress=False).fit(good)
+    >>> path = save_model(ae, "models/ae.npz", made_by="example")
+    >>> back = load_model(path)
+    >>> back.info_, bool(np.array_equal(back.transform(good), ae.transform(good)))
+    ({'made_by': 'example'}, True)
     """
     own = getattr(model, "_save_meta", None)
     if own is None:

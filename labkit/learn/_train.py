@@ -31,7 +31,7 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
     history : list of dict (epoch, train_loss, val_loss, seconds)
     best_epoch : int (1-based)
     """
-    import torch
+    import torch  # lazy: torch (ml extra)
 
     Xt, Yt = torch.from_numpy(np.ascontiguousarray(X)), torch.from_numpy(np.ascontiguousarray(Y))
     images = Xt.ndim == 4
@@ -99,7 +99,7 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
 
 
 def evaluate_loss(net, loss_fn, Xv, Yv, batch_size=256):
-    import torch
+    import torch  # lazy: torch (ml extra)
 
     net.eval()
     total = 0.0
@@ -111,7 +111,7 @@ def evaluate_loss(net, loss_fn, Xv, Yv, batch_size=256):
 
 def predict_batches(fn, X, batch_size=256):
     """Apply a torch callable to a float32 numpy batch in chunks (no grad); numpy out (tuple-aware)."""
-    import torch
+    import torch  # lazy: torch (ml extra)
 
     outs = []
     with torch.no_grad():

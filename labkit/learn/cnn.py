@@ -15,13 +15,13 @@ import time
 
 import numpy as np
 
+from labkit._checks import as_images, as_labels
 from labkit.errors import InputError
-from labkit.learn._common import (DEFAULT_THREADS, as_images, as_labels, get_params, require_torch, set_params,
-                                  torch_seeded)
+from labkit.learn._common import DEFAULT_THREADS, get_params, require_torch, set_params, torch_seeded
+from labkit.learn._store import save_model
 from labkit.learn._train import predict_batches, train_loop
 from labkit.learn.data import ZeroCentre
 from labkit.learn.deploy import OnnxSpec, export_onnx
-from labkit.learn._store import save_model
 
 __all__ = ["DefectCNN", "build_cnn", "augment_batch"]
 
@@ -29,9 +29,39 @@ __all__ = ["DefectCNN", "build_cnn", "augment_batch"]
 def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=1 / 40, batchnorm=False):
     """The Fig 16 network as a ``torch.nn.Sequential``; input (N, 3, H, W) float32 0-255, output logits.
 
-    Layers: ZeroCentre(mean, 1/255) -> Conv3x3(3, f1) -> ReLU -> MaxPool2 -> Conv3x3(f1, f2) -> ReLU
+    Layers: Centre(mean, scale) -> Conv3x3(3, f1) -> ReLU -> MaxPool2 -> Conv3x3(f1, f2) -> ReLU
     -> MaxPool2 -> Flatten -> Linear(., n_classes). Softmax is applied by ``predict_proba`` and in
     the ONNX export (training uses cross-entropy on the logits, which includes it).
+
+    Parameters
+    ----------
+    mean_image : array_like, shape (H, W, 3)
+        The training set's mean BGR image, 0-255 (:class:`~labkit.learn.ZeroCentre`), stored
+        in the network as a buffer; it also fixes the input size H x W.
+    filters : (int, int)
+        Filters of the two convolution blocks (f1, f2).
+    n_classes : int
+        Outputs of the dense layer.
+    scale : float
+        Factor after subtracting the mean (1/40: about one over the pixels' standard deviation).
+    batchnorm : bool
+        A ``BatchNorm2d`` after each convolution (not in the paper).
+
+    Returns
+    -------
+    torch.nn.Sequential
+        The untrained network (torch's default initialisation: seed torch first).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import torch
+    >>> from labkit.learn import build_cnn
+    >>> net = build_cnn(np.full((90, 90, 3), 128.0), filters=(8, 16))
+    >>> net(torch.zeros(2, 3, 90, 90)).shape          # logits of good, defective
+    torch.Size([2, 2])
+    >>> net[-1]                                      # 16 maps of 22 x 22 after two poolings
+    Linear(in_features=7744, out_features=2, bias=True)
     """
     torch = require_torch()
     nn = torch.nn
@@ -64,6 +94,32 @@ def augment_batch(x, gen, shift=4):
     ``shift`` pixels in each direction (``torch.roll``: the crops have a margin of background,
     so only background wraps round). The dense layer of Fig 16 sees each position separately;
     without the shifts it learns a defect only where the training parts happened to show one.
+
+    Parameters
+    ----------
+    x : torch.Tensor, shape (N, C, H, W)
+        The batch.
+    gen : torch.Generator
+        Draws the mirrors and the shift (seeded: same generator state, same batch).
+    shift : int
+        Largest translation in pixels along each axis; 0 mirrors only.
+
+    Returns
+    -------
+    torch.Tensor, shape (N, C, H, W)
+        The augmented batch (a new tensor).
+
+    Examples
+    --------
+    >>> import torch
+    >>> from labkit.learn.cnn import augment_batch
+    >>> x = torch.arange(2 * 1 * 4 * 4, dtype=torch.float32).reshape(2, 1, 4, 4)
+    >>> a = augment_batch(x, torch.Generator().manual_seed(7), shift=1)
+    >>> b = augment_batch(x, torch.Generator().manual_seed(7), shift=1)
+    >>> a.shape, bool(torch.equal(a, b))                 # seeded
+    (torch.Size([2, 1, 4, 4]), True)
+    >>> bool(torch.equal(a.flatten(1).sort().values, x.flatten(1).sort().values))   # pixels moved, none changed
+    True
     """
     import torch  # the optional extra "ml": labkit.learn imports without it
 
@@ -89,8 +145,15 @@ class DefectCNN:
     ----------
     filters : (int, int)
         Filters of the two convolution blocks.
-    lr, batch_size : Adam learning rate and mini-batch size.
-    max_epochs, patience : early stopping on the validation split (``fit(..., validation_data=)``).
+    lr : float
+        Adam's learning rate.
+    batch_size : int
+        Images per mini-batch.
+    max_epochs : int
+        Most passes over the training set.
+    patience : int
+        Early stopping: epochs without a better validation loss before training stops (the best
+        epoch's weights are kept); only with ``fit(..., validation_data=)``.
     augment : bool
         Random mirrors and shifts of each training batch (:func:`augment_batch`).
         The defaults (lr 2e-3, batch 32, 40 epochs, patience 8, augment) were chosen on validation
@@ -106,11 +169,42 @@ class DefectCNN:
         ``tqdm.auto`` bar over the epochs with the latest training and validation loss; None
         shows it on a TTY / in a notebook only.
 
-    Attributes (after fit)
-    ----------------------
-    net_ : torch.nn.Sequential, eval mode
-    history_ : list of dicts (epoch, train_loss, val_loss, seconds)
-    best_epoch_, fit_seconds_, classes_ (array([0, 1])), input_shape_ (H, W, 3)
+    Attributes
+    ----------
+    net_ : torch.nn.Sequential
+        The trained network (:func:`build_cnn`), eval mode; set by :meth:`fit`.
+    history_ : list of dict
+        Per epoch: ``epoch``, ``train_loss``, ``val_loss`` (cross-entropy, nats per image), ``seconds``.
+    best_epoch_ : int
+        The epoch whose weights were kept.
+    fit_seconds_ : float
+        Wall time of the training.
+    classes_ : ndarray
+        ``array([0, 1])``: good, defective.
+    input_shape_ : (int, int, int)
+        (H, W, 3) of the training images.
+
+    Notes
+    -----
+    ``score_samples`` follows scikit-learn's convention, as every labkit model does: higher =
+    more normal (the probability of "good"); the defect probability is ``predict_proba(X)[:, 1]``.
+
+    Examples
+    --------
+    A trivial training (8 images, 2 epochs) to show the interface; lab 08 trains the real one.
+
+    >>> import numpy as np
+    >>> from labkit.learn import DefectCNN, make_parts_dataset
+    >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)           # 90x90 BGR crops, labels 0/1
+    >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, seed=0, progress=False).fit(ds.images, ds.labels)
+    >>> cnn
+    DefectCNN(filters=(2, 4), seed=0; fitted, 2 epochs)
+    >>> P = cnn.predict_proba(ds.images)                 # columns good, defective
+    >>> P.shape, bool(np.allclose(P.sum(axis=1), 1))
+    ((8, 2), True)
+    >>> again = DefectCNN(filters=(2, 4), max_epochs=2, seed=0, progress=False).fit(ds.images, ds.labels)
+    >>> bool(np.array_equal(again.predict_proba(ds.images), P))   # same seed, same data: same network
+    True
     """
 
     def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=40, patience=8, seed=0,
@@ -131,16 +225,88 @@ class DefectCNN:
         return f"DefectCNN(filters={tuple(self.filters)}, seed={self.seed}; {state})"
 
     def get_params(self, deep=True):
+        """The constructor's parameters, as scikit-learn's ``get_params``.
+
+        Parameters
+        ----------
+        deep : bool
+            Ignored (no nested estimators); scikit-learn's signature.
+
+        Returns
+        -------
+        dict
+            Parameter name -> value.
+
+        Examples
+        --------
+        >>> from labkit.learn import DefectCNN
+        >>> DefectCNN(filters=(4, 8)).get_params()["filters"]
+        (4, 8)
+        """
         return get_params(self)
 
     def set_params(self, **params):
+        """Set constructor parameters by name, as scikit-learn's ``set_params`` (refit afterwards).
+
+        Parameters
+        ----------
+        **params
+            Parameter name -> new value; only names :meth:`get_params` lists.
+
+        Returns
+        -------
+        DefectCNN
+            self.
+
+        Raises
+        ------
+        InputError
+            If a name is not a parameter (the message lists the allowed ones).
+
+        Examples
+        --------
+        >>> from labkit.learn import DefectCNN
+        >>> DefectCNN().set_params(max_epochs=5, lr=1e-3).max_epochs
+        5
+        """
         return set_params(self, params)
 
     def fit(self, X, y, validation_data=None):
         """Train on BGR images ``X`` (N, H, W, 3) uint8 with labels ``y`` (0 good, 1 defective).
 
-        ``validation_data=(X_val, y_val)`` turns on early stopping (the paper's validation split).
-        Returns self.
+        The mean image of ``X`` goes into the network (zero-centring, [ParallelScara] Fig 15);
+        Adam on the cross-entropy, mini-batches in a seeded order, optional mirrors and shifts
+        (``augment``).
+
+        Parameters
+        ----------
+        X : array_like, uint8, shape (N, H, W, 3)
+            Training crops, BGR 0-255 ([ParallelScara]: 90x90).
+        y : array_like of int, shape (N,)
+            0 (good) or 1 (defective) per image.
+        validation_data : (X_val, y_val), optional
+            Validation crops and labels of the same size: turns on early stopping (the paper's
+            validation split); the best epoch's weights are kept.
+
+        Returns
+        -------
+        DefectCNN
+            self, fitted (``net_``, ``history_``, ``best_epoch_``, ...).
+
+        Raises
+        ------
+        InputError
+            If ``X`` is not a batch of 3-channel images, ``y`` has another length or a label
+            other than 0 and 1, or the validation images differ in size.
+
+        Examples
+        --------
+        >>> from labkit.learn import DefectCNN, make_parts_dataset, split_dataset
+        >>> train, val, _ = split_dataset(make_parts_dataset(5, 5, seed=0), seed=0)
+        >>> cnn = DefectCNN(filters=(2, 4), max_epochs=3, progress=False)
+        >>> cnn = cnn.fit(train.images, train.labels, validation_data=(val.images, val.labels))
+        >>> [sorted(h) for h in cnn.history_][0], 1 <= cnn.best_epoch_ <= 3
+        (['epoch', 'seconds', 'train_loss', 'val_loss'], True)
         """
         X = as_images(X, "X", channels=3)
         y = as_labels(y, len(X), "y")
@@ -167,22 +333,112 @@ class DefectCNN:
             raise InputError("this DefectCNN is not fitted yet; call fit(X, y) first")
 
     def predict_proba(self, X):
-        """Class probabilities (N, 2) (softmax of the dense layer), columns good, defective."""
+        """Class probabilities (softmax of the dense layer), columns good, defective.
+
+        Parameters
+        ----------
+        X : array_like, uint8, shape (N, H, W, 3)
+            BGR crops of the training images' size.
+
+        Returns
+        -------
+        ndarray, float32, shape (N, 2)
+            Rows sum to 1; ``[:, 1]`` is the defect probability, ``[:, 0]`` :meth:`score_samples`.
+
+        Raises
+        ------
+        InputError
+            If not fitted, or ``X`` has another size or channel count.
+
+        Examples
+        --------
+        >>> from labkit.learn import DefectCNN, make_parts_dataset
+        >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+        >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+        >>> p_defect = cnn.predict_proba(ds.images)[:, 1]
+        >>> p_defect.shape, bool(((0 <= p_defect) & (p_defect <= 1)).all())
+        ((8,), True)
+        """
         self._check_fitted()
         X = as_images(X, "X", size=self.input_shape_[:2], channels=3)
         with torch_seeded(self.seed, self.threads) as torch:
             return predict_batches(lambda t: torch.softmax(self.net_(t), dim=1), _nchw(X))
 
     def predict(self, X):
-        """Predicted labels (N,): 0 good, 1 defective."""
+        """Predicted labels: 0 good, 1 defective (the more probable class).
+
+        Parameters
+        ----------
+        X : array_like, uint8, shape (N, H, W, 3)
+            BGR crops of the training images' size.
+
+        Returns
+        -------
+        ndarray, int64, shape (N,)
+            1 where the defect probability exceeds 0.5, i.e. :meth:`score_samples` is below 0.5.
+
+        Examples
+        --------
+        >>> from labkit.learn import DefectCNN, make_parts_dataset
+        >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+        >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+        >>> bool((cnn.predict(ds.images) == (cnn.score_samples(ds.images) < 0.5)).all())
+        True
+        """
         return self.predict_proba(X).argmax(axis=1)
 
     def score_samples(self, X):
-        """Defect score (N,): the probability of 'defective'."""
-        return self.predict_proba(X)[:, 1]
+        """Normality score: the probability of 'good' (scikit-learn's convention: higher = more normal).
+
+        The same sense as :meth:`ConvAutoencoder.score_samples <labkit.learn.ConvAutoencoder.score_samples>`
+        and the outlier detectors' (lower = more abnormal), so ROC curves of all of them against
+        "good" point the same way. The defect probability is ``predict_proba(X)[:, 1]``.
+
+        Parameters
+        ----------
+        X : array_like, uint8, shape (N, H, W, 3)
+            BGR crops of the training images' size.
+
+        Returns
+        -------
+        ndarray, float32, shape (N,)
+            ``predict_proba(X)[:, 0]``, in [0, 1].
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.learn import DefectCNN, make_parts_dataset
+        >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+        >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+        >>> s = cnn.score_samples(ds.images)
+        >>> bool(np.allclose(s, 1 - cnn.predict_proba(ds.images)[:, 1]))
+        True
+        """
+        return self.predict_proba(X)[:, 0]
 
     def score(self, X, y):
-        """Accuracy on (X, y)."""
+        """Accuracy on (X, y): the fraction of images whose label :meth:`predict` gets right.
+
+        Parameters
+        ----------
+        X : array_like, uint8, shape (N, H, W, 3)
+            BGR crops.
+        y : array_like of int, shape (N,)
+            True labels, 0 good, 1 defective.
+
+        Returns
+        -------
+        float
+            Accuracy in [0, 1].
+
+        Examples
+        --------
+        >>> from labkit.learn import DefectCNN, make_parts_dataset
+        >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+        >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+        >>> cnn.score(ds.images, ds.labels) == float((cnn.predict(ds.images) == ds.labels).mean())
+        True
+        """
         return float(np.mean(self.predict(X) == as_labels(y, len(X))))
 
     def _save_meta(self):
@@ -190,8 +446,32 @@ class DefectCNN:
         return {"kind": "DefectCNN", "input_shape": list(self.input_shape_)}
 
     def save(self, path, **info):
-        """Write the fitted network to ``path`` (``.npz``: weights, parameters, history); read it with
-        :func:`labkit.learn.load_model`. ``info``: JSON-able notes stored with it."""
+        """Write the fitted network to ``path`` (``.npz``: weights, parameters, history).
+
+        Read it back with :func:`labkit.learn.load_model`; see :func:`~labkit.learn.save_model`.
+
+        Parameters
+        ----------
+        path : str or path
+            The file to write (any name; numpy adds no suffix).
+        **info
+            JSON-able notes stored with it; they come back as ``info_``.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.learn import DefectCNN, load_model, make_parts_dataset
+        >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+        >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+        >>> back = load_model(cnn.save("cnn.npz", note="lab 08"))
+        >>> back.info_, bool(np.array_equal(back.predict_proba(ds.images), cnn.predict_proba(ds.images)))
+        ({'note': 'lab 08'}, True)
+        """
         return save_model(self, path, **info)
 
     def onnx_spec(self):
@@ -200,6 +480,16 @@ class DefectCNN:
         The network with a softmax after it (the export outputs probabilities, like :meth:`predict_proba`),
         input "images" (N, 3, H, W) float32 BGR 0-255 -- the training set's mean image is inside
         the network --, output "probabilities" (N, 2); the sidecar names the classes.
+
+        Returns
+        -------
+        OnnxSpec
+            Module, input shape (3, H, W), names, kind "classifier", metadata ``{"classes": [...]}``.
+
+        Raises
+        ------
+        InputError
+            If the model is not fitted.
         """
         self._check_fitted()
         torch = require_torch()
@@ -217,5 +507,27 @@ class DefectCNN:
                         {"classes": ["good", "defective"]})
 
     def to_onnx(self, path):
-        """Export to ONNX (input "images" (N, 3, H, W) float32 BGR 0-255, output "probabilities" (N, 2))."""
+        """Export to ONNX (input "images" (N, 3, H, W) float32 BGR 0-255, output "probabilities" (N, 2)).
+
+        :func:`~labkit.learn.export_onnx` of this model; run the file with
+        :class:`~labkit.learn.OnnxClassifier` (OpenCV, no torch), e.g. on the Pi.
+
+        Parameters
+        ----------
+        path : str or path
+            The ``.onnx`` file to write; the sidecar goes to ``path + ".json"``.
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Examples
+        --------
+        >>> from labkit.learn import DefectCNN, load_onnx, make_parts_dataset
+        >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+        >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+        >>> load_onnx(cnn.to_onnx("cnn.onnx"))
+        OnnxClassifier('cnn.onnx', input=(3, 90, 90))
+        """
         return export_onnx(self, path)

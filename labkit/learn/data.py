@@ -22,12 +22,16 @@ class); ``split_dataset(..., grouped=False)`` reproduces the paper's image-level
 (738/245/245 per class) and its leak.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
+from labkit._checks import as_images
 from labkit.errors import InputError
-from labkit.learn._common import as_images, progress
+from labkit.learn._common import progress
+from labkit.vision.parts import KINDS, Part, composite_crop, part_sprite
 
 __all__ = ["CLASSES", "DEFECT_KINDS", "PartsDataset", "render_sample", "make_parts_dataset", "rotate_augment",
            "split_dataset", "ZeroCentre", "STYLES", "to_gray", "autoencoder_split", "PAPER_COUNTS"]
@@ -46,12 +50,34 @@ PAPER_COUNTS = {"parts_per_class": 307, "images": 2456, "split": (1476, 490, 490
 class PartsDataset:
     """Images with labels and provenance.
 
-    images : uint8 (N, H, W, 3) BGR
-    labels : int64 (N,), 0 = good, 1 = defective (:data:`CLASSES`)
-    groups : int64 (N,), the physical part an image shows (its rotations share it)
-    rotations : int64 (N,), quarter turns applied (0-3)
-    defects : (N,) str, the defect kind ('' for good parts)
-    severity : float (N,), 0 for good parts
+    ``len(ds)`` is the number of images; ``ds.X`` and ``ds.y`` are scikit-learn's names for
+    ``images`` and ``labels``.
+
+    Parameters
+    ----------
+    images : ndarray, uint8, shape (N, H, W, 3)
+        BGR crops.
+    labels : ndarray, int64, shape (N,)
+        0 = good, 1 = defective (:data:`CLASSES`).
+    groups : ndarray, int64, shape (N,)
+        The physical part an image shows (its rotations share it; splits keep a group together).
+    rotations : ndarray, int64, shape (N,)
+        Quarter turns applied (0-3).
+    defects : ndarray of str, shape (N,)
+        The defect kind ('' for good parts).
+    severity : ndarray, float, shape (N,)
+        Defect severity in [0, 1], 0 for good parts.
+
+    Examples
+    --------
+    >>> from labkit.learn import make_parts_dataset
+    >>> ds = make_parts_dataset(2, 1, seed=0)        # 3 parts x 4 rotations
+    >>> ds
+    PartsDataset(12 images 90x90, 8 good / 4 defective, 3 parts)
+    >>> ds.groups.tolist(), ds.rotations[:4].tolist()
+    ([0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2], [0, 1, 2, 3])
+    >>> ds.subset(ds.labels == 1).defects.tolist()   # one defective part, four images
+    ['matte', 'matte', 'matte', 'matte']
     """
 
     images: np.ndarray
@@ -70,17 +96,37 @@ class PartsDataset:
                 f"{len(self) - n1} good / {n1} defective, {len(np.unique(self.groups))} parts)")
 
     def subset(self, idx):
-        """The images at ``idx`` (indices or a boolean mask), as a new data set."""
+        """The images at ``idx``, as a new data set (arrays indexed, not shared when ``idx`` is a mask or indices).
+
+        Parameters
+        ----------
+        idx : array_like of int or bool
+            Indices, or a boolean mask of length N.
+
+        Returns
+        -------
+        PartsDataset
+            The selected images with their labels and provenance.
+
+        Examples
+        --------
+        >>> from labkit.learn import make_parts_dataset
+        >>> ds = make_parts_dataset(2, 1, rotations=None, seed=0)
+        >>> ds.subset(ds.labels == 0)
+        PartsDataset(2 images 90x90, 2 good / 0 defective, 2 parts)
+        """
         idx = np.asarray(idx)
         return PartsDataset(self.images[idx], self.labels[idx], self.groups[idx], self.rotations[idx],
                             self.defects[idx], self.severity[idx])
 
     @property
     def X(self):
+        """The images (N, H, W, 3), scikit-learn's name for the inputs."""
         return self.images
 
     @property
     def y(self):
+        """The labels (N,), scikit-learn's name for the targets."""
         return self.labels
 
 
@@ -90,8 +136,6 @@ def _patch_mask(rng, alpha, res, radius_m, blotchy=False, sharpness=2.5, central
 
     ``central`` > 0 keeps the centre in the middle of the material band (:func:`_interior`).
     """
-    import cv2
-
     cand = _interior(alpha, res, 0.4e-3, central)
     r0, c0 = cand[rng.integers(len(cand))]
     n = alpha.shape[0]
@@ -115,8 +159,6 @@ def _interior(alpha, res, margin_m, central=0.0):
     ``central`` > 0 keeps them in the middle of the material band: at least ``central`` times
     the largest distance to an edge (outer rim or hole) away from every edge.
     """
-    import cv2
-
     inside = (alpha > 0.99).astype(np.uint8)
     dist = cv2.distanceTransform(inside, cv2.DIST_L2, 3)
     cand = np.argwhere(dist > max(2.0, margin_m / res, central * float(dist.max())))
@@ -147,12 +189,6 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
     image of [ParallelScara]'s autoencoder by tens of grey levels over at least a few pixels (checked by
     ``tests/test_learn.py``); lower severities blend it in linearly.
     """
-    import cv2
-
-    from labkit.vision.parts import part_sprite
-
-    import dataclasses
-
     n = clean.shape[0]
     R = part.size / 2 if part.kind == "disc" else part.size / 4
     grey = clean.mean(axis=2, keepdims=True)
@@ -232,15 +268,22 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     Parameters
     ----------
     kind : {"disc", "bracket"}
-    defect : None or one of :data:`DEFECT_KINDS`
+        The part's shape (:data:`labkit.vision.parts.KINDS`).
+    defect : None or str
+        None for a good part, else one of :data:`DEFECT_KINDS`.
     severity : float in [0, 1]
         0 draws the part clean, 1 the fully developed defect; in between the defect is blended in
         (``clean + severity * (defective - clean)``) on the same part, pose and lighting.
-    size_px, scale : crop side (px) and metres per pixel ([ParallelScara]'s camera: 0.241 mm/px)
+    size_px : int
+        Crop side in pixels (at least 16).
+    scale : float
+        Metres per pixel ([ParallelScara]'s camera: 0.241 mm/px).
     seed : int
         Seeds pose, size, lighting, gloss, plating texture and the defect's shape.
     gloss : (lo, hi)
         Range of the highlight strength of the plating (varied gloss).
+    supersample : int
+        The part is drawn at ``supersample`` times the resolution, then averaged down (anti-aliasing).
     style : {"calibrated", "worktable"}
         "calibrated" (default): labkit's own defects, sized and contrasted so each kind survives
         the autoencoder's 28x28 greyscale input; "worktable": spots, scratches and stains drawn
@@ -250,14 +293,34 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     Returns
     -------
     ndarray, uint8, shape (size_px, size_px, 3)
+        The BGR crop, the part near its centre on the dark table.
+
+    Raises
+    ------
+    InputError
+        If ``kind``, ``defect`` or ``style`` is not one of the allowed names, ``severity`` lies
+        outside [0, 1] or ``size_px`` is below 16.
 
     Notes
     -----
     Composited by :func:`labkit.vision.parts.composite_crop`, as :func:`~labkit.vision.parts.render_part`
     does, with the defect drawn between the sprite and the compositing.
-    """
-    from labkit.vision.parts import KINDS, Part, composite_crop, part_sprite
 
+    Examples
+    --------
+    Severity blends the defect into the same part: 0 is the clean part, pixel for pixel.
+
+    >>> import numpy as np
+    >>> from labkit.learn import render_sample
+    >>> clean = render_sample("disc", None, seed=3)
+    >>> clean.shape, clean.dtype
+    ((90, 90, 3), dtype('uint8'))
+    >>> bool(np.array_equal(render_sample("disc", "spot", 0.0, seed=3), clean))
+    True
+    >>> spot = render_sample("disc", "spot", 1.0, seed=3)
+    >>> int(np.abs(spot.astype(int) - clean).max()) > 50       # dark pits, tens of grey levels
+    True
+    """
     if kind not in KINDS:
         raise InputError(f"kind must be one of {KINDS}; got {kind!r}")
     if defect is not None and defect not in DEFECT_KINDS:
@@ -284,7 +347,6 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     bgr, alpha, half = part_sprite(part, res, light, gain)
     if defect is not None and severity > 0:
         if style == "worktable" and defect in _VISION_DEFECTS:
-            import dataclasses
             bad, _, _ = part_sprite(dataclasses.replace(part, defect=defect), res, light, gain)
         else:
             bad = _own_defect(defect, bgr, part, alpha, res, light, gain, drng)
@@ -296,6 +358,34 @@ def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
     """[ParallelScara]'s augmentation: every image also rotated by 90, 180 and 270 degrees (exact, ``np.rot90``).
 
     Rotated copies keep their part's ``group``; images are ordered part by part.
+
+    Parameters
+    ----------
+    ds : PartsDataset
+        The images to rotate (N of them).
+    quarter_turns : sequence of int
+        Counter-clockwise quarter turns to include per image (0 keeps the original); taken mod 4.
+
+    Returns
+    -------
+    PartsDataset
+        ``N * len(quarter_turns)`` images; ``rotations`` adds the turns to each image's own.
+
+    Raises
+    ------
+    InputError
+        If ``quarter_turns`` is empty.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import make_parts_dataset, rotate_augment
+    >>> ds = make_parts_dataset(2, 1, rotations=None, seed=0)
+    >>> aug = rotate_augment(ds)
+    >>> aug
+    PartsDataset(12 images 90x90, 8 good / 4 defective, 3 parts)
+    >>> aug.rotations[:4].tolist(), bool(np.array_equal(aug.images[1], np.rot90(ds.images[0])))
+    ([0, 1, 2, 3], True)
     """
     k = tuple(int(q) % 4 for q in quarter_turns)
     if not k:
@@ -317,12 +407,24 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
 
     Parameters
     ----------
+    n_good, n_defective : int
+        Number of good and defective parts (not images); at least one part in all.
+    rotations : sequence of int or None
+        Quarter turns of each part (:func:`rotate_augment`); None keeps one unrotated image per part.
+    size_px : int
+        Crop side in pixels.
     defects : sequence of :data:`DEFECT_KINDS`
         Defect kinds drawn (uniformly) for the defective parts.
     severity : (lo, hi) or float
-        Defect severity range (uniform); lower values make the task harder.
+        Defect severity range (uniform) inside (0, 1]; lower values make the task harder.
+    kinds : sequence of str
+        Part shapes drawn (uniformly): "disc", "bracket".
+    gloss : (lo, hi)
+        Range of the plating's highlight strength (:func:`render_sample`).
     seed : int
         Same seed, same images.
+    progress_bar : bool or None
+        A progress bar over the parts; None shows it on a TTY or in a notebook only.
     style : {"calibrated", "worktable"}
         How spots, scratches and stains are drawn (:func:`render_sample`).
 
@@ -330,6 +432,21 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
     -------
     PartsDataset
         Ordered part by part (good parts first); ``groups`` numbers the parts 0..n-1.
+
+    Raises
+    ------
+    InputError
+        If there is no part, ``defects`` names an unknown kind (or is empty with defective
+        parts asked for), ``severity`` leaves (0, 1] or ``style`` is unknown.
+
+    Examples
+    --------
+    >>> from labkit.learn import make_parts_dataset
+    >>> ds = make_parts_dataset(3, 3, defects=("spot", "scratch"), seed=1)
+    >>> ds
+    PartsDataset(24 images 90x90, 12 good / 12 defective, 6 parts)
+    >>> ds.images.shape, sorted(set(ds.defects[ds.labels == 1].tolist()))
+    ((24, 90, 90, 3), ['scratch', 'spot'])
     """
     n_good, n_defective = int(n_good), int(n_defective)
     if n_good < 0 or n_defective < 0 or n_good + n_defective == 0:
@@ -369,9 +486,37 @@ def split_dataset(ds, fractions=(0.6, 0.2, 0.2), grouped=True, seed=0):
     part (all its rotations; ``grouped=True``, no leakage) or a single image (``grouped=False``,
     the paper's 1476/490/490, which puts rotations of one part on both sides).
 
+    Parameters
+    ----------
+    ds : PartsDataset
+        The data set to split.
+    fractions : (float, float, float)
+        Train, validation and test fractions, non-negative, summing to 1.
+    grouped : bool
+        Split whole parts (True) or single images (False, the paper's split, which leaks).
+    seed : int
+        Seeds the permutation; same seed, same split.
+
     Returns
     -------
-    (train, val, test) : PartsDataset
+    train, val, test : PartsDataset
+        Each sorted in the order of ``ds``.
+
+    Raises
+    ------
+    InputError
+        If ``fractions`` is not three non-negative numbers summing to 1.
+
+    Examples
+    --------
+    10 + 10 parts x 4 rotations: 2 parts per class each for validation and test.
+
+    >>> from labkit.learn import make_parts_dataset, split_dataset
+    >>> train, val, test = split_dataset(make_parts_dataset(10, 10, seed=0), seed=0)
+    >>> train, test
+    (PartsDataset(48 images 90x90, 24 good / 24 defective, 12 parts), PartsDataset(16 images 90x90, 8 good / 8 defective, 4 parts))
+    >>> bool(set(train.groups) & set(test.groups))         # no part on both sides
+    False
     """
     f = np.asarray(fractions, float)
     if f.shape != (3,) or (f < 0).any() or not np.isclose(f.sum(), 1.0):
@@ -397,6 +542,27 @@ class ZeroCentre:
     ``transform`` returns float32 (N, 3, H, W) in channel-first order, ``(x - mean) * scale``
     (``scale=1``: the paper's plain zero-centring; :class:`~labkit.learn.DefectCNN` bakes the
     same mean image into its first layer, with a scale of 1/40).
+
+    Parameters
+    ----------
+    scale : float
+        Factor applied after subtracting the mean.
+
+    Attributes
+    ----------
+    mean_ : ndarray, float32, shape (H, W, 3)
+        The training images' mean (BGR, 0-255), None before ``fit``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import ZeroCentre, make_parts_dataset
+    >>> X = make_parts_dataset(2, 2, rotations=None, seed=0).images
+    >>> Z = ZeroCentre().fit_transform(X)
+    >>> Z.shape, Z.dtype                               # channel-first for torch
+    ((4, 3, 90, 90), dtype('float32'))
+    >>> bool(np.abs(Z.mean(axis=0)).max() < 1e-3)     # the training set is centred
+    True
     """
 
     def __init__(self, scale=1.0):
@@ -404,11 +570,42 @@ class ZeroCentre:
         self.mean_ = None
 
     def fit(self, X, y=None):
+        """Store the mean image of the training images ``X``.
+
+        Parameters
+        ----------
+        X : array_like, shape (N, H, W, 3)
+            Training images, BGR uint8 or float.
+        y : None
+            Ignored (scikit-learn's signature).
+
+        Returns
+        -------
+        ZeroCentre
+            self, fitted (``mean_`` set).
+        """
         X = as_images(X, "X", channels=3)
         self.mean_ = X.mean(axis=0, dtype=np.float64).astype(np.float32)   # no float64 copy of X
         return self
 
     def transform(self, X):
+        """``(X - mean_) * scale`` as float32 (N, 3, H, W), channel-first.
+
+        Parameters
+        ----------
+        X : array_like, shape (N, H, W, 3)
+            Images of the training images' size.
+
+        Returns
+        -------
+        ndarray, float32, shape (N, 3, H, W)
+            The zero-centred images.
+
+        Raises
+        ------
+        InputError
+            If not fitted, or ``X`` has another size or channel count.
+        """
         if self.mean_ is None:
             raise InputError("ZeroCentre is not fitted; call fit(training_images) first")
         X = as_images(X, "X", size=self.mean_.shape[:2], channels=3)
@@ -416,16 +613,50 @@ class ZeroCentre:
         return np.ascontiguousarray(Z.transpose(0, 3, 1, 2))
 
     def fit_transform(self, X, y=None):
+        """``fit(X)`` then ``transform(X)``: the training images, centred on their own mean.
+
+        Parameters
+        ----------
+        X : array_like, shape (N, H, W, 3)
+            Training images.
+        y : None
+            Ignored.
+
+        Returns
+        -------
+        ndarray, float32, shape (N, 3, H, W)
+            The zero-centred images.
+        """
         return self.fit(X).transform(X)
 
 
 def to_gray(X, size=28):
     """[ParallelScara]'s autoencoder input: resized to ``size`` x ``size``, greyscale, normalised to [0, 1].
 
-    Returns float32 (N, 1, size, size).
-    """
-    import cv2
+    Parameters
+    ----------
+    X : array_like, uint8, shape (N, H, W, 3)
+        BGR images (0-255).
+    size : int
+        Side of the output images in pixels (the paper: 28); area interpolation.
 
+    Returns
+    -------
+    ndarray, float32, shape (N, 1, size, size)
+        Grey levels / 255.
+
+    Raises
+    ------
+    InputError
+        If ``X`` is not a non-empty batch of 3-channel images.
+
+    Examples
+    --------
+    >>> from labkit.learn import render_sample, to_gray
+    >>> G = to_gray(render_sample(seed=0)[None])
+    >>> G.shape, G.dtype, bool(0 <= G.min() and G.max() <= 1)
+    ((1, 1, 28, 28), dtype('float32'), True)
+    """
     X = as_images(X, "X", channels=3)
     out = np.empty((len(X), 1, size, size), np.float32)
     for i, img in enumerate(X):
@@ -439,5 +670,22 @@ def autoencoder_split(train, val, test):
 
     From the CNN split: 738 / 245 good images (here 740 / 244, grouped) and the 490 (488) test
     images, half defective.
+
+    Parameters
+    ----------
+    train, val, test : PartsDataset
+        The CNN's split (:func:`split_dataset`).
+
+    Returns
+    -------
+    good_train, good_val, test : PartsDataset
+        The good images of ``train`` and ``val``; ``test`` unchanged.
+
+    Examples
+    --------
+    >>> from labkit.learn import autoencoder_split, make_parts_dataset, split_dataset
+    >>> good_train, good_val, test = autoencoder_split(*split_dataset(make_parts_dataset(10, 10, seed=0)))
+    >>> good_train, test
+    (PartsDataset(24 images 90x90, 24 good / 0 defective, 6 parts), PartsDataset(16 images 90x90, 8 good / 8 defective, 4 parts))
     """
     return train.subset(train.labels == 0), val.subset(val.labels == 0), test

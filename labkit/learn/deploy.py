@@ -29,8 +29,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from labkit._checks import as_images
 from labkit.errors import InputError
-from labkit.learn._common import as_images
 from labkit.learn.data import to_gray
 
 __all__ = ["export_onnx", "OnnxSpec", "OnnxClassifier", "OnnxAutoencoder", "load_onnx", "inference_footprint"]
@@ -45,6 +45,8 @@ RESERVED_KEYS = ("kind", "input", "inputs", "outputs", "opset")
 class OnnxSpec:
     """How a model exports to ONNX: what a model's ``onnx_spec()`` returns, all :func:`export_onnx` uses.
 
+    Parameters
+    ----------
     module : torch.nn.Module
         The network to trace, in eval mode; ``module(x)`` takes one float32 tensor of shape
         ``(N, *input_shape)`` and returns one tensor per name in ``outputs`` (a tuple when several).
@@ -57,6 +59,27 @@ class OnnxSpec:
         What the sidecar says the file is (``"classifier"``, ``"autoencoder"``, ...): :func:`load_onnx` reads it.
     metadata : dict
         Further JSON-able sidecar entries (class names, pixel statistics); not the keys in :data:`RESERVED_KEYS`.
+
+    Examples
+    --------
+    A model of your own exports once it says how (``deploy`` needs no change), and runs in OpenCV:
+
+    >>> import cv2
+    >>> import numpy as np
+    >>> import torch
+    >>> from labkit.learn import OnnxSpec, export_onnx
+    >>> class MeanColour:                              # mean B, G, R of each image
+    ...     def onnx_spec(self):
+    ...         return OnnxSpec(torch.nn.AdaptiveAvgPool2d(1), (3, 8, 8), ("pixels",), ("mean",),
+    ...                         "colour-mean", {"unit": "grey levels"})
+    >>> path = export_onnx(MeanColour(), "mean.onnx")
+    >>> net = cv2.dnn.readNetFromONNX(str(path))
+    >>> x = np.arange(2 * 3 * 64, dtype=np.float32).reshape(2, 3, 8, 8)
+    >>> net.setInput(x)
+    >>> bool(np.allclose(net.forward().reshape(2, 3), x.mean(axis=(2, 3))))
+    True
+    >>> MeanColour().onnx_spec().sidecar()
+    {'kind': 'colour-mean', 'input': [3, 8, 8], 'unit': 'grey levels', 'inputs': ['pixels'], 'outputs': ['mean'], 'opset': 13}
     """
 
     module: object
@@ -67,7 +90,13 @@ class OnnxSpec:
     metadata: dict = field(default_factory=dict)
 
     def sidecar(self):
-        """The ``.onnx.json`` content: kind, input shape, the metadata, names and opset."""
+        """The ``.onnx.json`` content: kind, input shape, the metadata, names and opset.
+
+        Returns
+        -------
+        dict
+            JSON-able: ``kind``, ``input``, the ``metadata`` entries, ``inputs``, ``outputs``, ``opset``.
+        """
         return {"kind": self.kind, "input": [int(d) for d in self.input_shape], **self.metadata,
                 "inputs": list(self.inputs), "outputs": list(self.outputs), "opset": OPSET}
 
@@ -127,6 +156,40 @@ def export_onnx(model, path):
     ``gray`` (N, 1, 28, 28) in [0, 1], outputs ``reconstruction`` (standardised units) and
     ``latent`` (N, L, 7, 7)). The batch axis of every input and output is dynamic.
     Uses torch's TorchScript-based exporter (``dynamo=False``), which needs the ``onnx`` package.
+
+    Parameters
+    ----------
+    model : object
+        A fitted model with a method ``onnx_spec()`` returning an :class:`OnnxSpec`.
+    path : str or path
+        The ``.onnx`` file to write.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``; the sidecar is ``path + ".json"``.
+
+    Raises
+    ------
+    InputError
+        If ``model`` has no ``onnx_spec()`` or its spec is malformed (the message names the field).
+    ImportError
+        If the ``onnx`` package is missing.
+
+    Examples
+    --------
+    Export a (tiny, quickly trained) CNN and run it with OpenCV, as the Pi does:
+
+    >>> import numpy as np
+    >>> from labkit.learn import DefectCNN, OnnxClassifier, export_onnx, make_parts_dataset
+    >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+    >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+    >>> path = export_onnx(cnn, "cnn.onnx")
+    >>> path.name, path.with_name("cnn.onnx.json").is_file()
+    ('cnn.onnx', True)
+    >>> clf = OnnxClassifier(path)
+    >>> bool(np.abs(clf.predict_proba(ds.images) - cnn.predict_proba(ds.images)).max() < 1e-4)
+    True
     """
     owner = type(model).__name__
     make_spec = getattr(model, "onnx_spec", None)
@@ -138,6 +201,7 @@ def export_onnx(model, path):
     # inference side) loads without them
     import torch
     try:
+        # lazy: onnx (ml extra)
         import onnx  # noqa: F401
     except ImportError as exc:  # pragma: no cover
         raise ImportError("ONNX export needs the 'onnx' package: pip install onnx") from exc
@@ -172,7 +236,31 @@ class OnnxClassifier:
     """An exported defect classifier run by OpenCV's dnn module (no torch).
 
     ``predict_proba(images)`` takes BGR ``uint8`` crops (N, H, W, 3) -- the same input as
-    :meth:`DefectCNN.predict_proba` -- and returns (N, 2) probabilities.
+    :meth:`DefectCNN.predict_proba` -- and returns (N, 2) probabilities, columns good, defective.
+
+    Parameters
+    ----------
+    path : str or path
+        The ``.onnx`` file written by :func:`export_onnx` (its sidecar, if present, must say
+        "classifier").
+    input_shape : (int, int, int), optional
+        (C, H, W) of one input; default the sidecar's, else (3, 90, 90).
+
+    Raises
+    ------
+    InputError
+        If there is no file at ``path``, OpenCV cannot read it, or the sidecar names another kind.
+
+    Examples
+    --------
+    >>> from labkit.learn import DefectCNN, OnnxClassifier, make_parts_dataset
+    >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+    >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+    >>> clf = OnnxClassifier(cnn.to_onnx("cnn.onnx"))
+    >>> clf
+    OnnxClassifier('cnn.onnx', input=(3, 90, 90))
+    >>> clf.predict_proba(ds.images[:1]).shape, clf.predict(ds.images).shape      # a batch of one, as on the Pi
+    ((1, 2), (8,))
     """
 
     def __init__(self, path, input_shape=None):
@@ -187,6 +275,23 @@ class OnnxClassifier:
         return f"OnnxClassifier({str(self.path)!r}, input={self.input_shape})"
 
     def predict_proba(self, X):
+        """Class probabilities, columns good and defective (the export's softmax).
+
+        Parameters
+        ----------
+        X : array_like, shape (N, H, W, C)
+            BGR crops, uint8 0-255, of the model's input size.
+
+        Returns
+        -------
+        ndarray, float32, shape (N, 2)
+            ``[:, 1]`` is the defect probability.
+
+        Raises
+        ------
+        InputError
+            If ``X`` is not a batch of images of the input size and channel count.
+        """
         c, h, w = self.input_shape
         X = as_images(X, "X", size=(h, w), channels=c)
         blob = np.ascontiguousarray(X.astype(np.float32).transpose(0, 3, 1, 2))
@@ -194,14 +299,72 @@ class OnnxClassifier:
         return np.asarray(self.net.forward(), dtype=np.float32).reshape(len(X), -1)
 
     def predict(self, X):
+        """Predicted labels: 0 good, 1 defective (the more probable class).
+
+        Parameters
+        ----------
+        X : array_like, shape (N, H, W, C)
+            BGR crops, uint8.
+
+        Returns
+        -------
+        ndarray, int64, shape (N,)
+            The labels.
+        """
         return self.predict_proba(X).argmax(axis=1)
 
     def score_samples(self, X):
-        return self.predict_proba(X)[:, 1]
+        """Normality score: the probability of 'good', as :meth:`DefectCNN.score_samples <labkit.learn.DefectCNN.score_samples>`.
+
+        scikit-learn's convention: higher = more normal, lower = more abnormal; :meth:`predict`
+        says defective where it is below 0.5.
+
+        Parameters
+        ----------
+        X : array_like, shape (N, H, W, C)
+            BGR crops, uint8.
+
+        Returns
+        -------
+        ndarray, float32, shape (N,)
+            ``predict_proba(X)[:, 0]``, in [0, 1].
+        """
+        return self.predict_proba(X)[:, 0]
 
 
 class OnnxAutoencoder:
-    """An exported autoencoder run by OpenCV's dnn module: latent vectors and reconstruction errors."""
+    """An exported autoencoder run by OpenCV's dnn module: latent vectors and reconstruction errors.
+
+    Input everywhere: BGR images (N, H, W, 3) uint8, or prepared greyscale (N, 1, size, size) in
+    [0, 1], as :class:`~labkit.learn.ConvAutoencoder` takes.
+
+    Parameters
+    ----------
+    path : str or path
+        The ``.onnx`` file written by :func:`export_onnx` from a ConvAutoencoder (its sidecar
+        holds the training pixels' mean and std).
+    size : int
+        Input side in pixels when there is no sidecar (it gives the size otherwise).
+
+    Raises
+    ------
+    InputError
+        If there is no file at ``path``, OpenCV cannot read it, or the sidecar names another kind.
+
+    Examples
+    --------
+    The shipped autoencoder, exported: the same latent vectors and errors as in torch.
+
+    >>> import numpy as np
+    >>> from labkit.learn import OnnxAutoencoder, make_parts_dataset, pretrained_autoencoder
+    >>> ae = pretrained_autoencoder()
+    >>> onx = OnnxAutoencoder(ae.to_onnx("ae.onnx"))
+    >>> X = make_parts_dataset(2, 2, rotations=None, seed=0).images
+    >>> onx.transform(X).shape                                # 4 channels x 7 x 7
+    (4, 196)
+    >>> bool(np.allclose(onx.reconstruction_error(X), ae.reconstruction_error(X), atol=1e-5))
+    True
+    """
 
     def __init__(self, path, size=28):
         self.path = Path(path)
@@ -221,17 +384,67 @@ class OnnxAutoencoder:
         return G, np.asarray(R), np.asarray(Z)
 
     def transform(self, X):
+        """Latent vectors, as :meth:`ConvAutoencoder.transform <labkit.learn.ConvAutoencoder.transform>`.
+
+        Parameters
+        ----------
+        X : array_like
+            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
+
+        Returns
+        -------
+        ndarray, float32, shape (N, L * 7 * 7)
+            The flattened latent images.
+        """
         _, _, Z = self._run(X)
         return Z.reshape(len(Z), -1)
 
     def reconstruction_error(self, X):
+        """Per-image mean squared reconstruction error, standardised units (``reduce="mean"`` of the torch model).
+
+        Parameters
+        ----------
+        X : array_like
+            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
+
+        Returns
+        -------
+        ndarray, float32, shape (N,)
+            Higher = more abnormal.
+        """
         G, R, _ = self._run(X)
         S = (G - self.mean) / self.std
         return ((R - S) ** 2).reshape(len(G), -1).mean(axis=1)
 
 
 def load_onnx(path):
-    """An :class:`OnnxClassifier` or :class:`OnnxAutoencoder`, by the sidecar JSON written at export."""
+    """An :class:`OnnxClassifier` or :class:`OnnxAutoencoder`, by the sidecar JSON written at export.
+
+    Parameters
+    ----------
+    path : str or path
+        The ``.onnx`` file; without a sidecar it is read as a classifier.
+
+    Returns
+    -------
+    OnnxClassifier or OnnxAutoencoder
+        The loaded model.
+
+    Raises
+    ------
+    InputError
+        If there is no file at ``path``, OpenCV cannot read it, or the sidecar names another kind
+        than classifier or autoencoder.
+
+    Examples
+    --------
+    >>> from labkit.learn import load_onnx, pretrained_autoencoder
+    >>> path = pretrained_autoencoder().to_onnx("ae.onnx")
+    >>> load_onnx(path).size
+    28
+    >>> type(load_onnx(path)).__name__
+    'OnnxAutoencoder'
+    """
     kind = _meta(path).get("kind", "classifier")
     return OnnxAutoencoder(path) if kind == "autoencoder" else OnnxClassifier(path)
 
@@ -239,8 +452,39 @@ def load_onnx(path):
 def inference_footprint(path, n_images=32, timeout=120):
     """Run a classifier in a fresh Python process (``python -m labkit.learn.deploy``) on random crops.
 
-    Returns a dict: ``peak_rss_mb`` (the process's maximum resident set size), ``torch_imported``
-    (must be False), ``seconds_per_image``, ``n_images``.
+    Measures what the Pi Zero 2W would carry: the process imports labkit's deployment side and
+    OpenCV, never torch, and classifies the crops one at a time.
+
+    Parameters
+    ----------
+    path : str or path
+        An exported classifier (``.onnx``).
+    n_images : int
+        How many random crops to classify, one at a time (after one warm-up).
+    timeout : float
+        Seconds before the process is killed.
+
+    Returns
+    -------
+    dict
+        ``peak_rss_mb`` (the process's maximum resident set size, MB), ``torch_imported`` (must
+        be False), ``seconds_per_image``, ``n_images``.
+
+    Raises
+    ------
+    RuntimeError
+        If the process fails (its stderr is in the message).
+    subprocess.TimeoutExpired
+        If it runs longer than ``timeout``.
+
+    Examples
+    --------
+    >>> from labkit.learn import DefectCNN, inference_footprint, make_parts_dataset
+    >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+    >>> path = DefectCNN(filters=(2, 4), max_epochs=1, progress=False).fit(ds.images, ds.labels).to_onnx("cnn.onnx")
+    >>> foot = inference_footprint(path, n_images=4)
+    >>> foot["torch_imported"], foot["peak_rss_mb"] < 150, foot["n_images"]
+    (False, True, 4)
     """
     env = dict(os.environ)
     env.setdefault("OMP_NUM_THREADS", "2")

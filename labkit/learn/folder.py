@@ -14,10 +14,13 @@ and :func:`load_image_folder` reads such a folder tree back into a
 
 from pathlib import Path
 
+import cv2
 import numpy as np
 
+from labkit._checks import as_bgr, as_images
 from labkit.errors import InputError
 from labkit.learn.data import CLASSES, PartsDataset
+from labkit.vision import detect_parts
 
 __all__ = ["load_image_folder", "capture_crops", "save_crops", "IMAGE_SUFFIXES"]
 
@@ -29,24 +32,43 @@ def load_image_folder(root, classes=CLASSES, size=(90, 90), resize=False):
 
     Parameters
     ----------
-    root : path
-    classes : sequence of folder names; ``classes[0]`` gets label 0 (good), ``classes[1]`` label 1.
-    size : (H, W) every image must have ([ParallelScara]: 90x90), unless ``resize``.
+    root : str or path
+        The folder holding one sub-folder per class.
+    classes : (str, str)
+        Folder names; ``classes[0]`` gets label 0 (good), ``classes[1]`` label 1 (defective).
+    size : (int, int)
+        (H, W) in pixels every image must have ([ParallelScara]: 90x90), unless ``resize``.
     resize : bool
         Resize images of another size instead of refusing them.
 
     Returns
     -------
-    PartsDataset (groups: one per file, rotations 0; augment with ``rotate_augment``).
+    PartsDataset
+        BGR uint8 images (N, H, W, 3), files in name order per class; ``groups``: one per file,
+        rotations 0 (augment with :func:`~labkit.learn.rotate_augment`); ``defects`` is
+        ``"real"`` for defective images.
 
     Raises
     ------
     InputError
         The root or a class folder is missing, a class folder holds no images, a file cannot be
         read, or an image has the wrong size or is not 3-channel colour (the message names the file).
-    """
-    import cv2
 
+    Examples
+    --------
+    A round trip through PNG files (:func:`save_crops`) gives back the same pixels:
+
+    >>> import numpy as np
+    >>> from labkit.learn import load_image_folder, make_parts_dataset, save_crops
+    >>> ds = make_parts_dataset(2, 1, rotations=None, seed=0)
+    >>> _ = save_crops(ds.images[ds.labels == 0], "parts/good")
+    >>> _ = save_crops(ds.images[ds.labels == 1], "parts/defective")
+    >>> back = load_image_folder("parts")
+    >>> back
+    PartsDataset(3 images 90x90, 2 good / 1 defective, 3 parts)
+    >>> bool(np.array_equal(back.images, ds.images)), back.labels.tolist()
+    (True, [0, 0, 1])
+    """
     root = Path(root)
     if not root.is_dir():
         raise InputError(f"image folder {root} does not exist (expected one sub-folder per class: {list(classes)})")
@@ -91,26 +113,46 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None):
 
     Parameters
     ----------
-    image : BGR uint8 (H, W, 3) camera frame
-    mask : optional table mask for :func:`labkit.vision.detect_parts`
-    blobs : optional list of detected blobs (skip detection)
+    image : ndarray, uint8, shape (H, W, 3)
+        BGR camera frame.
+    size : int
+        Side of each square crop in pixels (at least 8; [ParallelScara]: 90).
+    mask : ndarray, shape (H, W), optional
+        Table mask for :func:`labkit.vision.detect_parts` (only its non-zero pixels are searched).
+    blobs : list of Blob, optional
+        Parts already detected (anything with a ``centroid`` (x, y) in pixels); skips detection.
+    detect : callable, optional
+        ``detect(image[, mask=mask])`` returning blobs, instead of :func:`labkit.vision.detect_parts`.
 
     Returns
     -------
-    crops : uint8 (n, size, size, 3) -- edge pixels replicated where a crop leaves the frame
-    blobs : the detected blobs, same order
+    crops : ndarray, uint8, shape (n, size, size, 3)
+        One crop per blob, centred on its centroid; edge pixels replicated where a crop leaves the frame.
+    blobs : list
+        The detected blobs, same order.
+
+    Raises
+    ------
+    InputError
+        If ``image`` is not a BGR image or ``size`` is below 8.
+
+    Examples
+    --------
+    >>> from labkit.vision import scara_camera, worktable
+    >>> from labkit.learn import capture_crops
+    >>> scene, cam = worktable(3, 0.4, seed=3), scara_camera()
+    >>> frame, _ = scene.render(cam, seed=0)                  # (480, 640, 3) BGR
+    >>> crops, blobs = capture_crops(frame, mask=scene.work_mask(cam))
+    >>> crops.shape, len(blobs)
+    ((3, 90, 90, 3), 3)
     """
-    import cv2
-
-    from labkit.vision._checks import as_bgr
-
     image = as_bgr(image, "image")
     size = int(size)
     if size < 8:
         raise InputError(f"size must be at least 8 px; got {size}")
     if blobs is None:
         if detect is None:
-            from labkit.vision import detect_parts as detect
+            detect = detect_parts
         blobs = detect(image) if mask is None else detect(image, mask=mask)
     half = size // 2
     pad = cv2.copyMakeBorder(image, size, size, size, size, cv2.BORDER_REPLICATE)
@@ -123,11 +165,37 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None):
 
 
 def save_crops(crops, folder, prefix="part", start=0):
-    """Write crops (n, H, W, 3) as ``folder/prefix_0000.png`` ...; creates the folder. Returns the paths."""
-    import cv2
+    """Write crops as ``folder/prefix_0000.png``, ``prefix_0001.png``, ...; creates the folder.
 
-    from labkit.learn._common import as_images
+    Parameters
+    ----------
+    crops : ndarray, uint8, shape (n, H, W, 3)
+        BGR images, e.g. from :func:`capture_crops`.
+    folder : str or path
+        Where to write them (a class folder such as ``parts/good``).
+    prefix : str
+        File name prefix.
+    start : int
+        Number of the first file (continue a folder without overwriting it).
 
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in the order of ``crops``.
+
+    Raises
+    ------
+    InputError
+        If ``crops`` is not a batch of 3-channel images or a file cannot be written.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import save_crops
+    >>> crops = np.zeros((2, 90, 90, 3), np.uint8)
+    >>> [p.as_posix() for p in save_crops(crops, "parts/good", start=5)]
+    ['parts/good/part_0005.png', 'parts/good/part_0006.png']
+    """
     crops = as_images(crops, "crops", channels=3)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

@@ -29,7 +29,32 @@ def _check(y_true, y_pred):
 
 
 def confusion_matrix(y_true, y_pred, labels=(0, 1)):
-    """C[i, j] = number of samples of true class ``labels[i]`` predicted as ``labels[j]`` (sklearn's layout)."""
+    """C[i, j] = number of samples of true class ``labels[i]`` predicted as ``labels[j]`` (sklearn's layout).
+
+    Parameters
+    ----------
+    y_true, y_pred : array_like, shape (N,)
+        True and predicted labels (0 good, 1 defective).
+    labels : sequence
+        The classes, in the order of the rows and columns.
+
+    Returns
+    -------
+    C : ndarray of int64, shape (len(labels), len(labels))
+        Rows are true classes, columns predicted ones ([ParallelScara] Fig 17).
+
+    Raises
+    ------
+    InputError
+        If ``y_true`` and ``y_pred`` are not 1-D of the same, non-zero length.
+
+    Examples
+    --------
+    >>> from labkit.learn import confusion_matrix
+    >>> confusion_matrix([0, 0, 0, 0, 1, 1], [0, 0, 1, 1, 1, 1])    # two good parts rejected
+    array([[2, 2],
+           [0, 2]])
+    """
     t, p = _check(y_true, y_pred)
     labels = list(labels)
     C = np.zeros((len(labels), len(labels)), dtype=np.int64)
@@ -44,6 +69,34 @@ def precision_recall_f1(y_true, y_pred, pos_label=1):
 
     precision = TP / (TP + FP), recall = TP / (TP + FN), F1 = 2PR / (P + R); 0.0 where a
     denominator is 0 (scikit-learn's ``zero_division=0``).
+
+    Parameters
+    ----------
+    y_true, y_pred : array_like, shape (N,)
+        True and predicted labels (0 good, 1 defective).
+    pos_label : int
+        The class counted as positive: 1 (defective, the default) or 0 (good, the reading of
+        [ParallelScara]'s P = 1.00, R = 0.96 for the radius rule; see the module notes).
+
+    Returns
+    -------
+    precision, recall, f1 : float
+
+    Raises
+    ------
+    InputError
+        If ``y_true`` and ``y_pred`` are not 1-D of the same, non-zero length.
+
+    Examples
+    --------
+    Two good parts rejected: every defect caught (recall 1), half the rejects wrong (precision 0.5).
+
+    >>> from labkit.learn import precision_recall_f1
+    >>> y_true, y_pred = [0, 0, 0, 0, 1, 1], [0, 0, 1, 1, 1, 1]
+    >>> [round(v, 3) for v in precision_recall_f1(y_true, y_pred)]
+    [0.5, 1.0, 0.667]
+    >>> [round(v, 3) for v in precision_recall_f1(y_true, y_pred, pos_label=0)]   # "good" positive
+    [1.0, 0.5, 0.667]
     """
     t, p = _check(y_true, y_pred)
     tp = np.count_nonzero((p == pos_label) & (t == pos_label))
@@ -56,7 +109,35 @@ def precision_recall_f1(y_true, y_pred, pos_label=1):
 
 
 def classification_report(y_true, y_pred, names=("good", "defective")):
-    """Dict: per class precision/recall/F1/support, accuracy and the confusion matrix."""
+    """Per class precision, recall, F1 and support, the accuracy and the confusion matrix.
+
+    Parameters
+    ----------
+    y_true, y_pred : array_like, shape (N,)
+        True and predicted labels; label ``c`` is class ``names[c]``.
+    names : sequence of str
+        Class names, in label order.
+
+    Returns
+    -------
+    dict
+        ``{name: {"precision", "recall", "f1", "support"}}`` for each class (that class
+        positive), ``"accuracy"`` (float) and ``"confusion"`` (:func:`confusion_matrix`).
+
+    Raises
+    ------
+    InputError
+        If ``y_true`` and ``y_pred`` are not 1-D of the same, non-zero length.
+
+    Examples
+    --------
+    >>> from labkit.learn import classification_report
+    >>> r = classification_report([0, 0, 0, 0, 1, 1], [0, 0, 1, 1, 1, 1])
+    >>> r["good"]
+    {'precision': 1.0, 'recall': 0.5, 'f1': 0.6666666666666666, 'support': 4}
+    >>> round(r["accuracy"], 3), r["confusion"].tolist()
+    (0.667, [[2, 2], [0, 2]])
+    """
     t, p = _check(y_true, y_pred)
     out = {}
     for c, name in enumerate(names):
@@ -68,8 +149,37 @@ def classification_report(y_true, y_pred, names=("good", "defective")):
 
 
 def plot_confusion_matrix(C, names=("good", "defective"), ax=None, title="confusion matrix"):
-    """Draw a confusion matrix (counts and row percentages), [ParallelScara] Fig 17 style. Returns the axes."""
-    import matplotlib.pyplot as plt
+    """Draw a confusion matrix (counts and row percentages), [ParallelScara] Fig 17 style.
+
+    Parameters
+    ----------
+    C : array_like, shape (K, K)
+        Counts, rows true and columns predicted classes (:func:`confusion_matrix`).
+    names : sequence of str
+        The K class names.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new 3.6 x 3.2 inch figure when None.
+    title : str
+        The axes' title.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    InputError
+        If ``C`` is not a square matrix with one row per name.
+
+    Examples
+    --------
+    >>> from labkit.learn import confusion_matrix, plot_confusion_matrix
+    >>> ax = plot_confusion_matrix(confusion_matrix([0, 0, 0, 0, 1, 1], [0, 0, 1, 1, 1, 1]))
+    >>> [t.get_text().split() for t in ax.texts]          # count and row percentage per cell
+    [['2', '50.0%'], ['2', '50.0%'], ['0', '0.0%'], ['2', '100.0%']]
+    """
+    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
 
     C = np.asarray(C)
     if C.ndim != 2 or C.shape[0] != C.shape[1] or C.shape[0] != len(names):

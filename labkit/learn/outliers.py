@@ -16,30 +16,28 @@ cluster); :class:`LatentDistanceDetector` and :class:`ReconstructionDetector` ar
 fitted on training parts, a threshold chosen on the validation parts only (a quantile of their
 scores), then applicable to any new part.
 
-Labels: 1 = outlier / defective, 0 = inlier / good.
+Labels: 1 = outlier / defective, 0 = inlier / good. Scores: ``anomaly_score`` is higher for a
+more abnormal part; ``score_samples`` is scikit-learn's normality score (higher = more normal),
+as :meth:`DefectCNN.score_samples <labkit.learn.DefectCNN.score_samples>` and
+:meth:`ConvAutoencoder.score_samples <labkit.learn.ConvAutoencoder.score_samples>` are, so ROC
+curves of all of them against "good" point the same way.
 """
+
+import contextlib
 
 import numpy as np
 
+from labkit._checks import as_matrix
 from labkit.errors import InputError
 
 __all__ = ["TSNERadiusRule", "radius_rule", "LatentDistanceDetector", "ReconstructionDetector"]
 
 
-def _as_matrix(Z, name="Z"):
-    a = np.asarray(Z, dtype=float)
-    if a.ndim != 2 or len(a) == 0:
-        raise InputError(f"{name} must be a non-empty 2-D array (n_samples, n_features); got shape {a.shape}")
-    if not np.isfinite(a).all():
-        raise InputError(f"{name} holds NaN or inf")
-    return a
-
-
 def radius_rule(E, good, reference="good"):
     """[ParallelScara]'s one-cluster rule on an embedding ``E`` (n, d) given the known-good points ``good`` (mask or indices).
 
-    Returns ``(labels, centre, r_lim, distances)``: centre = mean of the good points (k-means, k = 1),
-    r_lim = their mean distance to it, label 1 where the distance exceeds r_lim.
+    centre = mean of the good points (k-means, k = 1), r_lim = their mean distance to it
+    ([ParallelScara]: 17.58), label 1 (defective) where the distance exceeds r_lim.
 
     ``reference="all"`` is a labelled *variant*, not the paper's wording: centre and r_lim from
     every point of ``E`` (k-means with k = 1 on the whole embedding; t-SNE centres its output,
@@ -48,8 +46,45 @@ def radius_rule(E, good, reference="good"):
     found under which a recall of 0.96 for the good class is plausible; if they lie among the
     good points it does not help. The literal rule (default) rejects every good point beyond the
     good points' *mean* distance: for points spread evenly in a ball, 1 - (3/4)^3 = 58 % of them.
+
+    Parameters
+    ----------
+    E : array_like, shape (n, d)
+        The embedding (t-SNE coordinates, no unit).
+    good : array_like of bool, shape (n,), or of int
+        Mask or indices of the known-good points of ``E``.
+    reference : {"good", "all"}
+        Which points define centre and r_lim: the good ones (the paper) or all (the variant above).
+
+    Returns
+    -------
+    labels : ndarray, int64, shape (n,)
+        1 beyond r_lim (defective), else 0.
+    centre : ndarray, shape (d,)
+        The cluster centre.
+    r_lim : float
+        The radius, in the units of ``E``.
+    distances : ndarray, shape (n,)
+        Distance of each point to ``centre``.
+
+    Raises
+    ------
+    InputError
+        If ``E`` is not a finite, non-empty (n, d) array, ``good`` selects no point, or
+        ``reference`` is not "good" or "all".
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import radius_rule
+    >>> E = np.array([[0.0, 0, 0], [2, 0, 0], [0, 1, 0], [10, 0, 0], [0.5, 0, 0]])
+    >>> labels, centre, r_lim, d = radius_rule(E, [True, True, True, False, False])
+    >>> labels.tolist(), np.round(centre, 3).tolist(), round(r_lim, 3)
+    ([0, 1, 0, 1, 0], [0.667, 0.333, 0.0], 1.021)
+
+    The known-good point (2, 0, 0) lies beyond the good points' mean distance: it is rejected.
     """
-    E = _as_matrix(E, "E")
+    E = as_matrix(E, "E")
     g = E[np.asarray(good)]
     if len(g) == 0:
         raise InputError("the radius rule needs at least one known-good point")
@@ -67,26 +102,59 @@ class TSNERadiusRule:
 
     Parameters
     ----------
-    n_components : int (3, as the paper)
+    n_components : int
+        Dimension of the embedding (3, as the paper).
     perplexity : float
-    seed : int (t-SNE's random start)
-    max_iter : int (t-SNE iterations; 500 is plenty for a few hundred points)
-    method : "auto" (default), "exact" or "barnes_hut" (scikit-learn's ``TSNE(method=)``). "auto" takes
+        t-SNE's perplexity, capped at (n - 1) / 3 for small sets.
+    seed : int
+        Seeds t-SNE's random start; same seed, same embedding.
+    max_iter : int
+        t-SNE iterations; 500 is plenty for a few hundred points.
+    reference : {"good", "all"}
+        "good" (the paper: centre and r_lim of the known-good points) or "all" (a variant: of
+        every embedded point; see :func:`radius_rule`).
+    method : {"auto", "exact", "barnes_hut"}
+        scikit-learn's ``TSNE(method=)``; "auto" (default) takes
         the exact gradient up to ``EXACT_MAX`` = 1000 points (the test sets here have 100-500) and
         Barnes-Hut above: for a few hundred points the exact gradient is also the faster one
         (488 points of 196 dimensions in 3-D, one thread: 2.5 s of CPU exact, 4.2 s Barnes-Hut;
         Barnes-Hut on its default two threads on two busy cores took 35 s of wall time).
-    reference : "good" (the paper: centre and r_lim of the known-good points) or "all" (a variant:
-        of every embedded point; see :func:`radius_rule`)
 
-    ``fit(Z, y=None, good=None, known_good=None)`` embeds ``Z`` (n, d):
+    Attributes
+    ----------
+    embedding_ : ndarray, shape (n, n_components)
+        The t-SNE coordinates of the fitted ``Z``.
+    centre_, r_lim_ : ndarray (n_components,) and float
+        The cluster centre and radius (:func:`radius_rule`).
+    distances_ : ndarray, shape (n,)
+        Distance of each point of ``Z`` to ``centre_``.
+    labels_ : ndarray, int64, shape (n,)
+        1 (defective) beyond ``r_lim_``, else 0.
+    known_embedding_ : ndarray, shape (m, n_components), or None
+        The embedded ``known_good`` points, when given.
 
-    - ``good`` (mask over Z): the paper's reading, the good points among Z are known;
-    - ``known_good`` (m, d): labelled good latent vectors from training are embedded together with Z
-      and define the cluster, so no label of Z is used (still transductive).
+    Notes
+    -----
+    :meth:`fit` embeds ``Z`` (n, d) with the good cluster given one of two ways: ``good`` (a mask
+    over Z: the paper's reading, the good points among Z are known) or ``known_good`` ((m, d)
+    labelled good latent vectors from training, embedded together with Z, so that no label of Z
+    is used -- still transductive). :meth:`predict` and :meth:`score_samples` only accept the
+    fitted Z (anything else raises: t-SNE cannot embed a new part).
 
-    Attributes: ``embedding_`` (n, 3) of Z, ``centre_``, ``r_lim_``, ``distances_``, ``labels_``.
-    ``predict(Z)`` only accepts the fitted Z (anything else raises: t-SNE cannot embed a new part).
+    Examples
+    --------
+    40 good latent vectors around 0, 10 defective ones around 6 (8-D):
+
+    >>> import numpy as np
+    >>> from labkit.learn import TSNERadiusRule
+    >>> rng = np.random.default_rng(0)
+    >>> Z = np.vstack([rng.normal(0, 1, (40, 8)), rng.normal(6, 1, (10, 8))])
+    >>> good = np.r_[np.ones(40, bool), np.zeros(10, bool)]
+    >>> rule = TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
+    >>> rule.embedding_.shape
+    (50, 3)
+    >>> float(rule.labels_[~good].mean()), float(rule.labels_[good].mean())   # far points out; so is half the good cluster
+    (0.8, 0.5)
     """
 
     EXACT_MAX = 1000
@@ -100,14 +168,50 @@ class TSNERadiusRule:
         self.max_iter = max_iter
 
     def fit(self, Z, y=None, good=None, known_good=None):
-        from sklearn.manifold import TSNE
+        """Embed ``Z`` with t-SNE and apply the radius rule (give exactly one of ``good``, ``known_good``).
 
-        Z = _as_matrix(Z)
+        Parameters
+        ----------
+        Z : array_like, shape (n, d)
+            Latent vectors (:meth:`ConvAutoencoder.transform <labkit.learn.ConvAutoencoder.transform>`).
+        y : None
+            Ignored (scikit-learn's signature).
+        good : array_like of bool, shape (n,), optional
+            Which rows of ``Z`` are known to be good (the paper's reading).
+        known_good : array_like, shape (m, d), optional
+            Labelled good latent vectors from training, embedded with ``Z`` to define the cluster.
+
+        Returns
+        -------
+        TSNERadiusRule
+            self, with ``embedding_``, ``centre_``, ``r_lim_``, ``distances_`` and ``labels_``.
+
+        Raises
+        ------
+        InputError
+            If neither or both of ``good`` and ``known_good`` are given, ``good`` is not a boolean
+            mask over Z, the feature counts differ, all vectors are identical (a collapsed
+            encoder) or ``method`` is unknown.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.learn import TSNERadiusRule
+        >>> rng = np.random.default_rng(0)
+        >>> train_good = rng.normal(0, 1, (35, 8))
+        >>> Z = np.vstack([rng.normal(0, 1, (5, 8)), rng.normal(6, 1, (10, 8))])   # new parts, no labels
+        >>> rule = TSNERadiusRule(perplexity=10, seed=0).fit(Z, known_good=train_good)
+        >>> rule.labels_.shape, rule.known_embedding_.shape
+        ((15,), (35, 3))
+        """
+        from sklearn.manifold import TSNE  # lazy: scikit-learn (ml/skills extra)
+
+        Z = as_matrix(Z, "Z")
         if (good is None) == (known_good is None):
             raise InputError("give exactly one of good= (a mask of the known-good rows of Z, the paper's way) "
                              "or known_good= (labelled good latent vectors from training)")
         if known_good is not None:
-            K = _as_matrix(known_good, "known_good")
+            K = as_matrix(known_good, "known_good")
             if K.shape[1] != Z.shape[1]:
                 raise InputError(f"known_good has {K.shape[1]} features, Z has {Z.shape[1]}")
             A = np.vstack([Z, K])
@@ -147,14 +251,80 @@ class TSNERadiusRule:
                              "(LatentDistanceDetector, ReconstructionDetector)")
 
     def predict(self, Z):
+        """The labels of the fitted points (1 defective, 0 good); ``Z`` must be the fitted ``Z``.
+
+        Parameters
+        ----------
+        Z : array_like, shape (n, d)
+            The latent vectors given to :meth:`fit`.
+
+        Returns
+        -------
+        ndarray, int64, shape (n,)
+            A copy of ``labels_``.
+
+        Raises
+        ------
+        InputError
+            If not fitted, or ``Z`` is not the fitted set (the rule is transductive).
+        """
         self._same(Z)
         return self.labels_.copy()
 
     def fit_predict(self, Z, y=None, good=None, known_good=None):
+        """:meth:`fit` then the labels of ``Z`` (1 defective, 0 good).
+
+        Parameters
+        ----------
+        Z : array_like, shape (n, d)
+            Latent vectors.
+        y : None
+            Ignored.
+        good, known_good : optional
+            As :meth:`fit`: exactly one of them.
+
+        Returns
+        -------
+        ndarray, int64, shape (n,)
+            The labels.
+        """
         return self.fit(Z, y, good, known_good).labels_.copy()
 
     def score_samples(self, Z):
-        """Minus the distance to the good cluster's centre (lower = more abnormal), fitted points only."""
+        """Normality score of the fitted points: minus the distance to the good cluster's centre.
+
+        scikit-learn's convention, as every labkit model's ``score_samples``: higher = more
+        normal (good), lower = more abnormal; ``labels_`` is 1 where the score is below ``-r_lim_``.
+
+        Parameters
+        ----------
+        Z : array_like, shape (n, d)
+            The latent vectors given to :meth:`fit`.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            ``-distances_``, in t-SNE units.
+
+        Raises
+        ------
+        InputError
+            If not fitted, or ``Z`` is not the fitted set.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.learn import TSNERadiusRule
+        >>> rng = np.random.default_rng(0)
+        >>> Z = np.vstack([rng.normal(0, 1, (40, 8)), rng.normal(6, 1, (10, 8))])
+        >>> good = np.r_[np.ones(40, bool), np.zeros(10, bool)]
+        >>> rule = TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
+        >>> s = rule.score_samples(Z)
+        >>> bool(s[~good].mean() < s[good].mean())           # defective parts score lower
+        True
+        >>> bool(np.array_equal(rule.labels_, s < -rule.r_lim_))
+        True
+        """
         self._same(Z)
         return -self.distances_.copy()
 
@@ -166,9 +336,8 @@ def _one_thread():
     CPU with two BLAS threads and 2.5 s with one (Barnes-Hut on one thread: 4.2 s).
     """
     try:
-        from threadpoolctl import threadpool_limits
+        from threadpoolctl import threadpool_limits  # lazy: threadpoolctl (comes with scikit-learn, ml extra)
     except ImportError:  # pragma: no cover - scikit-learn depends on it
-        import contextlib
         return contextlib.nullcontext()
     return threadpool_limits(1)
 
@@ -186,22 +355,79 @@ class _Threshold:
         self.threshold_ = float(np.quantile(s_val, q))
 
     def predict(self, X):
-        """1 (defective) where the anomaly score exceeds the validation threshold, else 0."""
+        """1 (defective) where the anomaly score exceeds the validation threshold, else 0.
+
+        Equivalently, where :meth:`score_samples` is below ``-threshold_``.
+
+        Parameters
+        ----------
+        X : array_like
+            What :meth:`anomaly_score` takes: latent vectors (n, d) or images (N, H, W, 3).
+
+        Returns
+        -------
+        ndarray, int64, shape (n,)
+            The labels.
+
+        Raises
+        ------
+        InputError
+            If the detector is not fitted.
+        """
         if not hasattr(self, "threshold_"):
             raise InputError(f"{type(self).__name__} is not fitted; call fit(...) first")
         return (self.anomaly_score(X) > self.threshold_).astype(np.int64)
 
     def score_samples(self, X):
-        """Normality score (lower = more abnormal): minus the anomaly score."""
+        """Normality score: minus the anomaly score (scikit-learn's convention, higher = more normal).
+
+        Parameters
+        ----------
+        X : array_like
+            What :meth:`anomaly_score` takes.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            ``-anomaly_score(X)``: lower = more abnormal; :meth:`predict` flags scores below ``-threshold_``.
+        """
         return -self.anomaly_score(X)
 
 
 class LatentDistanceDetector(_Threshold):
     """Distance of a latent vector to the training parts' mean, per dimension scaled by their spread.
 
+    Inductive: fitted on training parts, it scores any new part, one at a time if need be.
     ``fit(Z_train, y=None, Z_val=None)``: centre and scale from ``Z_train`` (good parts), the
     threshold is the ``quantile`` of the validation distances (good validation parts, [ParallelScara]'s
     245; without ``Z_val`` the training distances, which are optimistic).
+
+    Parameters
+    ----------
+    quantile : float in (0, 1]
+        Quantile of the good validation distances taken as the threshold: 0.975 rejects about
+        2.5 % of good parts.
+    eps : float
+        Floor on each dimension's scale, as a fraction of the largest one (a dead latent
+        dimension does not divide by zero).
+
+    Attributes
+    ----------
+    centre_, scale_ : ndarray, shape (d,)
+        Mean and (floored) standard deviation of the training vectors.
+    threshold_ : float
+        The validation quantile of :meth:`anomaly_score`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import LatentDistanceDetector
+    >>> rng = np.random.default_rng(1)
+    >>> det = LatentDistanceDetector(quantile=0.9).fit(rng.normal(0, 1, (200, 5)), Z_val=rng.normal(0, 1, (100, 5)))
+    >>> round(float(det.predict(rng.normal(0, 1, (1000, 5))).mean()), 2)    # good parts rejected: about 10 %
+    0.11
+    >>> det.predict(np.full((1, 5), 4.0)), np.round(det.score_samples(np.zeros((1, 5))), 2)
+    (array([1]), array([-0.08]))
     """
 
     def __init__(self, quantile=0.975, eps=1e-3):
@@ -209,7 +435,29 @@ class LatentDistanceDetector(_Threshold):
         self.eps = eps
 
     def fit(self, Z, y=None, Z_val=None):
-        Z = _as_matrix(Z)
+        """Centre and scale from the training vectors ``Z``, the threshold from ``Z_val``.
+
+        Parameters
+        ----------
+        Z : array_like, shape (n, d)
+            Latent vectors of good training parts.
+        y : None
+            Ignored.
+        Z_val : array_like, shape (m, d), optional
+            Latent vectors of good validation parts; without them the threshold comes from
+            ``Z`` itself (optimistic).
+
+        Returns
+        -------
+        LatentDistanceDetector
+            self, fitted.
+
+        Raises
+        ------
+        InputError
+            If ``Z`` or ``Z_val`` is not a finite, non-empty 2-D array, or ``quantile`` is outside (0, 1].
+        """
+        Z = as_matrix(Z, "Z")
         self.centre_ = Z.mean(axis=0)
         sd = Z.std(axis=0)
         self.scale_ = sd + self.eps * (sd.max() + 1e-12)
@@ -217,7 +465,24 @@ class LatentDistanceDetector(_Threshold):
         return self
 
     def anomaly_score(self, Z):
-        Z = _as_matrix(Z)
+        """Root mean square of ``(Z - centre_) / scale_`` over the dimensions: higher = more abnormal.
+
+        Parameters
+        ----------
+        Z : array_like, shape (n, d)
+            Latent vectors with the training vectors' d.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Scaled distances (in training standard deviations).
+
+        Raises
+        ------
+        InputError
+            If ``Z`` is not a finite 2-D array with d features.
+        """
+        Z = as_matrix(Z, "Z")
         if Z.shape[1] != len(self.centre_):
             raise InputError(f"Z has {Z.shape[1]} features; the detector was fitted on {len(self.centre_)}")
         return np.sqrt((((Z - self.centre_) / self.scale_) ** 2).mean(axis=1))
@@ -227,9 +492,33 @@ class ReconstructionDetector(_Threshold):
     """Reconstruction error of a fitted :class:`~labkit.learn.ConvAutoencoder`, thresholded on validation parts.
 
     ``fit(X_val, y=None)`` only sets the threshold (the autoencoder is trained already, on the
-    training parts); ``predict(X)`` takes images. ``reduce``: "mean" (the image's mean squared
-    error) or "local" (the worst 3x3 pixel window; see
-    :meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`).
+    training parts); ``predict(X)`` takes images.
+
+    Parameters
+    ----------
+    autoencoder : ConvAutoencoder
+        A fitted autoencoder (or anything with ``reconstruction_error(X, reduce=)``).
+    quantile : float in (0, 1]
+        Quantile of the good validation errors taken as the threshold.
+    reduce : {"mean", "local"}
+        "mean" (the image's mean squared error) or "local" (the worst 3x3 pixel window; see
+        :meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`).
+
+    Attributes
+    ----------
+    threshold_ : float
+        The validation quantile of :meth:`anomaly_score`, standardised units.
+
+    Examples
+    --------
+    The shipped autoencoder, a threshold from six good parts, then three good and three defective ones:
+
+    >>> from labkit.learn import ReconstructionDetector, make_parts_dataset, pretrained_autoencoder
+    >>> good_val = make_parts_dataset(6, 0, rotations=None, seed=6)
+    >>> test = make_parts_dataset(3, 3, rotations=None, seed=5)
+    >>> det = ReconstructionDetector(pretrained_autoencoder(), quantile=1.0, reduce="local").fit(good_val.images)
+    >>> det.predict(test.images), test.labels
+    (array([0, 0, 0, 1, 1, 1]), array([0, 0, 0, 1, 1, 1]))
     """
 
     def __init__(self, autoencoder, quantile=0.975, reduce="mean"):
@@ -238,8 +527,39 @@ class ReconstructionDetector(_Threshold):
         self.reduce = reduce
 
     def fit(self, X_val, y=None):
+        """Set the threshold from good validation images (the autoencoder is not trained again).
+
+        Parameters
+        ----------
+        X_val : array_like
+            Good validation parts: BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
+        y : None
+            Ignored.
+
+        Returns
+        -------
+        ReconstructionDetector
+            self, with ``threshold_``.
+
+        Raises
+        ------
+        InputError
+            If ``quantile`` is outside (0, 1] or the images are not valid input.
+        """
         self._set_threshold(self.anomaly_score(X_val))
         return self
 
     def anomaly_score(self, X):
+        """The autoencoder's reconstruction error of each image (``reduce``): higher = more abnormal.
+
+        Parameters
+        ----------
+        X : array_like
+            BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            Squared errors, standardised units.
+        """
         return self.autoencoder.reconstruction_error(X, reduce=self.reduce)

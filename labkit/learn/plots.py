@@ -16,8 +16,39 @@ __all__ = ["plot_training", "plot_reconstructions", "plot_latent_images", "plot_
 def pixel_axes(axes, shape=None, unit="pixels", fontsize=7):
     """Label a grid of image axes: ``u (unit)`` under the bottom row, ``v (unit)`` left of the left column.
 
-    ``axes`` is one Axes or an array of them (rows x columns); ``shape`` (h, w), when given, puts
-    ticks at the first and last pixel only, so that small thumbnails stay readable.
+    Inner axes lose their tick labels, so a grid of thumbnails is labelled once.
+
+    Parameters
+    ----------
+    axes : matplotlib.axes.Axes or array of them, shape (rows, cols)
+        The image axes.
+    shape : (int, int), optional
+        Image (h, w) in pixels: ticks at the first and last pixel only, so that small thumbnails
+        stay readable. None keeps matplotlib's ticks.
+    unit : str
+        What the axes count, e.g. "pixels" or "latent px".
+    fontsize : float
+        Size of the labels and tick labels, points.
+
+    Returns
+    -------
+    axes
+        The ``axes`` given.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> from labkit.learn import pixel_axes
+    >>> fig, axes = plt.subplots(2, 3)
+    >>> for ax in axes.flat:
+    ...     _ = ax.imshow(np.zeros((28, 28)), cmap="gray")
+    >>> _ = pixel_axes(axes, (28, 28))
+    >>> axes[1, 0].get_xlabel(), axes[1, 0].get_ylabel(), axes[0, 1].get_ylabel()
+    ('u (pixels)', 'v (pixels)', '')
+    >>> [float(t) for t in axes[1, 0].get_xticks()]        # first and last pixel
+    [0.0, 27.0]
+    >>> plt.close(fig)
     """
     A = np.atleast_2d(np.asarray(axes, dtype=object))
     rows, cols = A.shape
@@ -43,10 +74,42 @@ def pixel_axes(axes, shape=None, unit="pixels", fontsize=7):
 def plot_training(history, ax=None, title="training", ylabel="loss (mean per image)"):
     """Training and validation loss per epoch ([ParallelScara] Fig 19) from a model's ``history_``.
 
-    ``ylabel`` names the loss and its unit, e.g. "cross-entropy (nats per image)" for the CNN,
-    "MSE (standardised grey levels²)" for the autoencoder.
+    Parameters
+    ----------
+    history : list of dict
+        One dict per epoch with ``epoch``, ``train_loss`` and ``val_loss`` (None without
+        validation data): the ``history_`` of a fitted :class:`~labkit.learn.DefectCNN` or
+        :class:`~labkit.learn.ConvAutoencoder`.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new 4.5 x 3 inch figure when None.
+    title : str
+        The axes' title.
+    ylabel : str
+        Names the loss and its unit, e.g. "cross-entropy (nats per image)" for the CNN,
+        "MSE (standardised grey levels²)" for the autoencoder.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on: one line per loss, epochs on x.
+
+    Raises
+    ------
+    InputError
+        If ``history`` is empty (the model was not fitted).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from labkit.learn import plot_training
+    >>> history = [{"epoch": 1, "train_loss": 0.69, "val_loss": 0.70},
+    ...            {"epoch": 2, "train_loss": 0.41, "val_loss": 0.45}]
+    >>> ax = plot_training(history, ylabel="cross-entropy (nats per image)")
+    >>> [line.get_label() for line in ax.get_lines()]
+    ['training', 'validation']
+    >>> plt.close(ax.figure)
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
 
     if not history:
         raise InputError("history is empty: fit the model first")
@@ -64,8 +127,41 @@ def plot_training(history, ax=None, title="training", ylabel="loss (mean per ima
 
 
 def plot_reconstructions(originals, reconstructions, n=8, title="input (top) and reconstruction (bottom)"):
-    """Two rows of greyscale images ([ParallelScara] Fig 20). ``originals`` (N, 1, s, s) or (N, s, s)."""
-    import matplotlib.pyplot as plt
+    """Two rows of greyscale images, inputs above their reconstructions ([ParallelScara] Fig 20).
+
+    Parameters
+    ----------
+    originals : array_like, shape (N, 1, s, s) or (N, s, s)
+        Autoencoder inputs, greyscale in [0, 1] (:meth:`ConvAutoencoder.prepare <labkit.learn.ConvAutoencoder.prepare>`).
+    reconstructions : array_like, shape (N, 1, s, s) or (N, s, s)
+        Their reconstructions in the same units (:meth:`~labkit.learn.ConvAutoencoder.reconstruct`).
+    n : int
+        How many pairs to show (at most N).
+    title : str
+        The figure's title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two rows of ``n`` image axes with pixel axes (:func:`pixel_axes`).
+
+    Raises
+    ------
+    InputError
+        If there is no image to plot.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> from labkit.learn import plot_reconstructions
+    >>> X = np.random.default_rng(0).uniform(0, 1, (5, 1, 28, 28))
+    >>> fig = plot_reconstructions(X, X[:, 0] * 0.9, n=4)
+    >>> len(fig.axes)
+    8
+    >>> plt.close(fig)
+    """
+    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
 
     A = np.asarray(originals).reshape(len(originals), *np.asarray(originals).shape[-2:])
     B = np.asarray(reconstructions).reshape(len(reconstructions), *np.asarray(reconstructions).shape[-2:])
@@ -83,8 +179,40 @@ def plot_reconstructions(originals, reconstructions, n=8, title="input (top) and
 
 
 def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good (top), defective (bottom)"):
-    """Latent images (N, L, 7, 7) of good and defective parts, the L channels side by side ([ParallelScara] Fig 21)."""
-    import matplotlib.pyplot as plt
+    """Latent images of good and defective parts, the L channels tiled in one mosaic ([ParallelScara] Fig 21).
+
+    Parameters
+    ----------
+    latent_good, latent_bad : array_like, shape (N, L, h, w)
+        Latent images (:meth:`~labkit.learn.ConvAutoencoder.latent_images`: L x 7 x 7) of good
+        and of defective parts; one colour scale (0 black) for both rows.
+    n : int
+        Parts per row (at most the smaller N).
+    title : str
+        The figure's title (the channel layout is added below it).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Good parts in the top row, defective ones in the bottom row.
+
+    Raises
+    ------
+    InputError
+        If the arrays are not 4-D or either is empty.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> from labkit.learn import plot_latent_images
+    >>> rng = np.random.default_rng(0)
+    >>> fig = plot_latent_images(rng.uniform(0, 2, (3, 4, 7, 7)), rng.uniform(0, 1, (3, 4, 7, 7)), n=3)
+    >>> len(fig.axes), fig.axes[0].images[0].get_array().shape     # 4 channels tiled 2 x 2
+    (6, (15, 15))
+    >>> plt.close(fig)
+    """
+    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
 
     G, D = np.asarray(latent_good), np.asarray(latent_bad)
     if G.ndim != 4 or D.ndim != 4:
@@ -120,10 +248,50 @@ def plot_embedding(E, labels, ax=None, names=("good", "defective"), colors=("tab
     """Scatter a 2-D or 3-D embedding ([ParallelScara] Figs 22-24) by class; axes "t-SNE 1", "t-SNE 2" (, "t-SNE 3").
 
     t-SNE coordinates have no unit: only distances between the points mean something (and only
-    locally). ``centre`` (d,), if given, is drawn as a black cross (the radius rule's cluster centre).
-    Returns the axes.
+    locally).
+
+    Parameters
+    ----------
+    E : array_like, shape (n, 2) or (n, 3)
+        The embedding (:attr:`TSNERadiusRule.embedding_ <labkit.learn.TSNERadiusRule>`).
+    labels : array_like of int, shape (n,)
+        Class per point: 0 good, 1 defective (index into ``names`` and ``colors``).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (a 3-D axes for a 3-D embedding); a new figure when None.
+    names : sequence of str
+        Class names for the legend (with each class's count).
+    colors : sequence of str
+        Matplotlib colours, one per class ([ParallelScara]: good blue, defective red).
+    centre : array_like, shape (d,), optional
+        Drawn as a black cross: the radius rule's cluster centre (``centre_``).
+    title : str
+        The axes' title.
+    s : float
+        Marker size, points².
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn on.
+
+    Raises
+    ------
+    InputError
+        If ``E`` is not (n, 2) or (n, 3) with one label per row.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> from labkit.learn import plot_embedding
+    >>> rng = np.random.default_rng(0)
+    >>> E = np.vstack([rng.normal(0, 1, (20, 3)), rng.normal(5, 1, (5, 3))])
+    >>> ax = plot_embedding(E, np.r_[np.zeros(20, int), np.ones(5, int)], centre=E[:20].mean(axis=0))
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['good (20)', 'defective (5)', 'cluster centre']
+    >>> plt.close(ax.figure)
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
 
     E = np.asarray(E, float)
     labels = np.asarray(labels)

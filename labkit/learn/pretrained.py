@@ -26,6 +26,7 @@ may differ in the last digits, and after 100 epochs more (tests/test_learn_torch
 first two epochs of the recorded history instead).
 """
 
+import argparse
 import hashlib
 import json
 import sys
@@ -35,7 +36,11 @@ from pathlib import Path
 import numpy as np
 
 from labkit.errors import InputError
+from labkit.learn._common import require_torch
 from labkit.learn._store import FORMAT, save_model  # noqa: F401 - save_model is public here too
+from labkit.learn.autoencoder import ConvAutoencoder, build_autoencoder
+from labkit.learn.cnn import DefectCNN, build_cnn
+from labkit.learn.data import autoencoder_split, make_parts_dataset, split_dataset
 
 __all__ = ["save_model", "load_model", "pretrained_autoencoder", "train_shipped_autoencoder", "data_fingerprint",
            "SHIPPED_AUTOENCODER", "AUTOENCODER_DATA"]
@@ -50,7 +55,30 @@ AUTOENCODER_DATA = {"n_good": 307, "n_defective": 307, "seed": 0}
 
 
 def data_fingerprint(images):
-    """A short SHA-256 of an image batch (shape and bytes): which images a model was trained on."""
+    """A short SHA-256 of an image batch (shape, dtype and bytes): which images a model was trained on.
+
+    Parameters
+    ----------
+    images : array_like
+        The batch, e.g. (N, 90, 90, 3) uint8.
+
+    Returns
+    -------
+    str
+        The first 16 hex digits of the SHA-256 of the shape, the dtype and the pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import data_fingerprint
+    >>> X = np.zeros((2, 90, 90, 3), np.uint8)
+    >>> data_fingerprint(X)
+    '934b5bad446cb6b4'
+    >>> Y = X.copy()
+    >>> Y[0, 0, 0, 0] = 1                                 # one pixel of one image changed
+    >>> data_fingerprint(Y) == data_fingerprint(X), data_fingerprint(X.astype(np.float32)) == data_fingerprint(X)
+    (False, False)
+    """
     a = np.ascontiguousarray(images)
     h = hashlib.sha256(repr((a.shape, str(a.dtype))).encode())
     h.update(a.tobytes())
@@ -62,6 +90,35 @@ def load_model(path, progress=None):
 
     It predicts exactly as the saved one did (same weights); ``history_``, ``best_epoch_`` and
     ``fit_seconds_`` are those of its training, ``info_`` what was stored with it. Needs torch.
+
+    Parameters
+    ----------
+    path : str or path
+        A file written by :func:`save_model` (or a model's ``save``).
+    progress : bool or None
+        The loaded model's ``progress`` parameter (progress bars if it is trained again).
+
+    Returns
+    -------
+    DefectCNN or ConvAutoencoder
+        The fitted model, of the kind saved.
+
+    Raises
+    ------
+    InputError
+        If there is no file at ``path``, it is not a labkit model archive, or its format or kind is unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import DefectCNN, load_model, make_parts_dataset
+    >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
+    >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
+    >>> back = load_model(cnn.save("cnn.npz"))
+    >>> back
+    DefectCNN(filters=(2, 4), seed=0; fitted, 2 epochs)
+    >>> bool(np.array_equal(back.predict_proba(ds.images), cnn.predict_proba(ds.images)))
+    True
     """
     path = Path(path)
     if not path.is_file():
@@ -74,9 +131,6 @@ def load_model(path, progress=None):
         raise InputError(f"{path} is not a model saved by labkit.learn.save_model: {exc}") from exc
     if meta.get("format") != FORMAT:
         raise InputError(f"{path}: unknown model format {meta.get('format')!r} (expected {FORMAT!r})")
-    from labkit.learn._common import require_torch
-    from labkit.learn.autoencoder import ConvAutoencoder, build_autoencoder
-    from labkit.learn.cnn import DefectCNN, build_cnn
 
     torch = require_torch("loading a saved network")
     params = dict(meta["params"])
@@ -110,6 +164,33 @@ def pretrained_autoencoder(progress=None):
     ``info_["data"]`` says which images it was trained on (``train_fingerprint``: compare
     :func:`data_fingerprint` of your ``good_train.images``); :func:`train_shipped_autoencoder`
     is the training that made it.
+
+    Parameters
+    ----------
+    progress : bool or None
+        The model's ``progress`` parameter (progress bars if it is trained again).
+
+    Returns
+    -------
+    ConvAutoencoder
+        Fitted, in eval mode (:data:`SHIPPED_AUTOENCODER`, loaded by :func:`load_model`).
+
+    Raises
+    ------
+    InputError
+        If the shipped file is missing.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import pretrained_autoencoder, render_sample
+    >>> ae = pretrained_autoencoder()
+    >>> ae.info_["data"]["n_train"], ae.info_["data"]["make_parts_dataset"]
+    (740, {'n_good': 307, 'n_defective': 307, 'seed': 0})
+    >>> pair = np.stack([render_sample("disc", None, seed=1), render_sample("disc", "spot", 1.0, seed=1)])
+    >>> err = ae.reconstruction_error(pair, reduce="local")
+    >>> bool(err[1] > 5 * err[0])                          # the spotted part stands out
+    True
     """
     if not SHIPPED_AUTOENCODER.is_file():
         raise InputError(f"the shipped autoencoder {SHIPPED_AUTOENCODER} is missing; "
@@ -119,8 +200,6 @@ def pretrained_autoencoder(progress=None):
 
 def autoencoder_data(data=None):
     """(good_train, good_val, test) of tutorial 09: :data:`AUTOENCODER_DATA`, grouped split, good parts for training."""
-    from labkit.learn.data import autoencoder_split, make_parts_dataset, split_dataset
-
     ds = make_parts_dataset(**(data or AUTOENCODER_DATA), progress_bar=False)
     return autoencoder_split(*split_dataset(ds, seed=0))
 
@@ -129,10 +208,24 @@ def train_shipped_autoencoder(seed=0, progress=None, data=None):
     """The training behind :data:`SHIPPED_AUTOENCODER`: ``ConvAutoencoder(seed=seed)`` with its defaults
     on the good training parts of :func:`autoencoder_data`, early-stopped on the good validation parts.
 
-    Returns ``(autoencoder, (good_train, good_val, test))``; ``autoencoder.info_`` records the data.
-    """
-    from labkit.learn.autoencoder import ConvAutoencoder
+    Takes minutes (``python -m labkit.learn.pretrained`` runs it).
 
+    Parameters
+    ----------
+    seed : int
+        The autoencoder's seed.
+    progress : bool or None
+        Progress bar over the epochs; None shows it on a TTY / in a notebook only.
+    data : dict, optional
+        Keyword arguments of :func:`~labkit.learn.make_parts_dataset`; default :data:`AUTOENCODER_DATA`.
+
+    Returns
+    -------
+    autoencoder : ConvAutoencoder
+        Fitted; ``info_`` records the data (parameters, sizes, fingerprints) and the call.
+    data : (PartsDataset, PartsDataset, PartsDataset)
+        ``(good_train, good_val, test)``.
+    """
     good_train, good_val, test = autoencoder_data(data)
     ae = ConvAutoencoder(seed=seed, progress=progress).fit(good_train.images, validation_data=good_val.images)
     ae.info_ = {"data": {"make_parts_dataset": dict(data or AUTOENCODER_DATA), "split_dataset": {"seed": 0},
@@ -144,8 +237,6 @@ def train_shipped_autoencoder(seed=0, progress=None, data=None):
 
 
 def _main(argv=None):
-    import argparse
-
     ap = argparse.ArgumentParser(prog="python -m labkit.learn.pretrained", description=__doc__.split("\n")[0])
     ap.add_argument("--check", action="store_true", help="retrain in memory and compare with the shipped file")
     ap.add_argument("--out", default=str(SHIPPED_AUTOENCODER))

@@ -24,8 +24,8 @@ from collections import namedtuple
 
 import numpy as np
 
+from labkit._checks import finite, positive, step_size
 from labkit.errors import InputError
-from labkit.motion._checks import finite, positive, step_size
 from labkit.motion.arm_dynamics import B_T
 from labkit.motion.schedules import cleaning_stiffness
 
@@ -33,11 +33,57 @@ __all__ = ["CartesianMass", "TrackResult", "track", "CleaningResult", "surface_c
 
 #: a tracking run: t (T,), x and x_d (T, 3) in m, K (T, 3) stiffness in N/m, force (T, 3) commanded (N)
 TrackResult = namedtuple("TrackResult", "t x x_d K force")
+TrackResult.__doc__ = """A tracking run of :func:`track` (a named tuple).
+
+Parameters
+----------
+t : ndarray, shape (T,)
+    Sample times, s.
+x, x_d : ndarray, shape (T, 3)
+    Actual and desired position, m.
+K : ndarray, shape (T, 3)
+    Stiffness used at each step, N/m (per axis).
+force : ndarray, shape (T, 3)
+    Commanded force ``-K x~ - B x'``, N.
+
+Examples
+--------
+>>> import numpy as np
+>>> from labkit.motion import track
+>>> x_d = np.zeros((100, 3))
+>>> run = track(x_d, K=300.0)
+>>> run._fields, run.K.shape
+(('t', 'x', 'x_d', 'K', 'force'), (100, 3))
+"""
 
 #: a surface-cleaning run: t (T,), x and x_d (T, 3) in m, K (T,) stiffness in N/m,
 #: contact (T, 3) the force of the box on the gripper (friction x, y and normal z; N),
 #: force (T, 3) the commanded impedance force -K x~ - B x' (N)
 CleaningResult = namedtuple("CleaningResult", "t x x_d K contact force")
+CleaningResult.__doc__ = """A surface-cleaning run of :func:`surface_cleaning` (a named tuple).
+
+Parameters
+----------
+t : ndarray, shape (T,)
+    Sample times, s.
+x, x_d : ndarray, shape (T, 3)
+    Actual and desired gripper position, m.
+K : ndarray, shape (T,)
+    Stiffness K_t at each step, N/m (the same on x, y, z).
+contact : ndarray, shape (T, 3)
+    Force of the box on the gripper: friction along x and y, normal force along z (N).
+force : ndarray, shape (T, 3)
+    Commanded impedance force ``-K x~ - B x'``, N.
+
+Examples
+--------
+>>> from labkit.motion import surface_cleaning
+>>> run = surface_cleaning(duration=1.0)
+>>> run._fields
+('t', 'x', 'x_d', 'K', 'contact', 'force')
+>>> run.t.shape, run.contact.shape
+((1001,), (1001, 3))
+"""
 
 
 class CartesianMass:
@@ -51,6 +97,27 @@ class CartesianMass:
         Apparent mass, kg.
     dt : float
         Fixed step, s.
+
+    Raises
+    ------
+    InputError
+        ``x0`` is not 3 finite values, or ``m`` or ``dt`` is not positive.
+
+    Examples
+    --------
+    Pulled 10 cm along x by a 300 N/m spring with 35 N·s/m damping, the mass settles on the target:
+
+    >>> import numpy as np
+    >>> from labkit.motion import CartesianMass
+    >>> plant = CartesianMass([0.0, 0.0, 0.0], m=1.0)
+    >>> target = np.array([0.1, 0.0, 0.0])
+    >>> F = plant.step(target, K=300.0, B=35.0)
+    >>> print(F[0])                                     # N: 300 N/m * 0.1 m
+    30.0
+    >>> for _ in range(2999):
+    ...     _ = plant.step(target, K=300.0, B=35.0)
+    >>> np.round(plant.x, 4)                            # after 3 s, m
+    array([0.1, 0. , 0. ])
     """
 
     def __init__(self, x0, m=1.0, dt=1e-3):
@@ -62,7 +129,23 @@ class CartesianMass:
     def step(self, x_d, K, B, f_ext=None):
         """Advance one step towards ``x_d`` (3,); ``K``, ``B`` scalars or (3,) diagonal gains.
 
-        Returns the commanded force ``-K (x - x_d) - B v`` (3,) at the start of the step, N.
+        Semi-implicit Euler: the velocity is updated first, then the position with the new velocity.
+
+        Parameters
+        ----------
+        x_d : ndarray, shape (3,)
+            Desired position, m.
+        K : float or ndarray, shape (3,)
+            Stiffness, N/m.
+        B : float or ndarray, shape (3,)
+            Damping, N·s/m.
+        f_ext : ndarray, shape (3,), optional
+            External force on the mass, N.
+
+        Returns
+        -------
+        ndarray, shape (3,)
+            The commanded force ``-K (x - x_d) - B v`` at the start of the step, N.
         """
         F = -K * (self.x - x_d) - B * self.v
         acc = F if f_ext is None else F + f_ext
@@ -74,10 +157,51 @@ class CartesianMass:
 def track(x_d, K, B=B_T, m=1.0, dt=1e-3, x0=None, f_ext=None):
     """Follow a sampled trajectory ``x_d`` (T, 3) with a per-step stiffness ``K`` (T,) or (T, 3).
 
-    ``B`` (N·s/m) is a scalar or (3,); ``x0`` the start (the first desired point by default, at rest);
-    ``f_ext`` a constant external force (3,) in N. Use it to see what a stiffness schedule does
-    ([PandaHandover] eq 6.4): positions and velocities are continuous, so when K steps by dK the commanded
-    force steps by dK * x~ and nothing else.
+    Use it to see what a stiffness schedule does ([PandaHandover] eq 6.4): positions
+    and velocities are continuous, so when K steps by dK the commanded force steps
+    by -dK x~ and nothing else.
+
+    Parameters
+    ----------
+    x_d : array_like, shape (T, 3)
+        Desired positions, m, one per step (T >= 2).
+    K : float or array_like, shape (T,) or (T, 3)
+        Stiffness, N/m (>= 0): constant, one per step, or one per step and axis.
+    B : float or array_like, shape (3,)
+        Damping, N·s/m (>= 0); [PandaHandover]'s B_t = 35 by default.
+    m : float
+        Apparent mass, kg.
+    dt : float
+        Fixed step, s.
+    x0 : array_like, shape (3,), optional
+        Start position (m), at rest; the first desired point by default.
+    f_ext : array_like, shape (3,), optional
+        A constant external force, N.
+
+    Returns
+    -------
+    TrackResult
+        ``t`` (T,), ``x`` and ``x_d`` (T, 3), ``K`` (T, 3), ``force`` (T, 3).
+
+    Raises
+    ------
+    InputError
+        ``x_d`` is not (T, 3) with T >= 2, or a gain is negative or NaN/inf.
+
+    Examples
+    --------
+    Following a 0.1 m/s line along x, the mass lags by B v / K (11.7 mm at 300 N/m);
+    halving K at t = 1 s steps the force by -dK x~ = -1.75 N:
+
+    >>> import numpy as np
+    >>> from labkit.motion import track
+    >>> t = np.arange(2001) * 1e-3                                    # s
+    >>> x_d = np.column_stack([0.1 * t, np.zeros_like(t), np.zeros_like(t)])
+    >>> run = track(x_d, K=np.where(t < 1.0, 300.0, 150.0))
+    >>> print(f"lag {(x_d[999, 0] - run.x[999, 0]) * 1e3:.1f} mm")
+    lag 11.7 mm
+    >>> print(f"force step {run.force[1000, 0] - run.force[999, 0]:.2f} N")
+    force step -1.75 N
     """
     X_d = finite(x_d, "x_d")
     if X_d.ndim != 2 or X_d.shape[1] != 3 or X_d.shape[0] < 2:
@@ -102,7 +226,38 @@ def track(x_d, K, B=B_T, m=1.0, dt=1e-3, x0=None, f_ext=None):
 def cleaning_path(t, start=(0.45, 0.0), y_edge=0.10, y_end=-0.10, t_turn=20.0, duration=60.0):
     """Desired (x, y) of the cleaning stroke (m): along +y to the box edge, then along -y.
 
-    "Equal step" planning (§6.5.2): constant speed on each leg; ``t`` (T,) in s -> (T, 2).
+    "Equal step" planning ([PandaHandover] §6.5.2): constant speed on each leg.
+
+    Parameters
+    ----------
+    t : array_like, shape (T,)
+        Times, s.
+    start : (float, float)
+        Start (x, y), m.
+    y_edge : float
+        y of the box edge reached at ``t_turn``, m.
+    y_end : float
+        y reached at ``duration``, m.
+    t_turn : float
+        Time of the turn at the edge, s.
+    duration : float
+        End of the second leg, s (the path holds ``y_end`` after it).
+
+    Returns
+    -------
+    ndarray, shape (T, 2)
+        Desired (x, y), m.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.motion import cleaning_path
+    >>> np.round(cleaning_path(np.array([0.0, 10.0, 20.0, 40.0, 60.0])), 3)
+    array([[ 0.45,  0.  ],
+           [ 0.45,  0.05],
+           [ 0.45,  0.1 ],
+           [ 0.45,  0.  ],
+           [ 0.45, -0.1 ]])
     """
     t = np.asarray(t, dtype=float)
     y0 = start[1]
@@ -139,6 +294,26 @@ def surface_cleaning(duration=60.0, dt=1e-3, stiffness=cleaning_stiffness, dampi
     Returns
     -------
     CleaningResult
+        ``T = round(duration/dt) + 1`` samples of positions, stiffness and forces.
+
+    Raises
+    ------
+    InputError
+        A parameter is out of its range, ``stiffness`` is not callable or gives
+        negative values, or ``path(t)`` has the wrong shape.
+
+    Examples
+    --------
+    The first 5 s (K_t = 150 N/m): the box pushes back with F_n, the gripper rides
+    F_n / K_t above its desired z, and Coulomb friction mu F_n opposes the sliding:
+
+    >>> from labkit.motion import surface_cleaning
+    >>> run = surface_cleaning(duration=5.0, mu=0.3)
+    >>> fn, ff = run.contact[-1, 2], run.contact[-1, 1]
+    >>> print(f"F_n {fn:.2f} N, friction {ff:.3f} N = -mu F_n {-0.3 * fn:.3f} N")
+    F_n 2.98 N, friction -0.893 N = -mu F_n -0.893 N
+    >>> print(f"{(run.x[-1, 2] - run.x_d[-1, 2]) * 1e3:.2f} mm = F_n / K_t {fn / run.K[-1] * 1e3:.2f} mm")
+    19.85 mm = F_n / K_t 19.85 mm
     """
     duration = positive(duration, "duration", "s")
     dt = step_size(dt, duration)

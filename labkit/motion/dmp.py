@@ -26,6 +26,7 @@ from scipy import signal
 from scipy.interpolate import CubicHermiteSpline
 from scipy.linalg import expm
 
+from labkit._checks import positive, step_size
 from labkit.errors import InputError
 
 __all__ = ["DMP", "DMPSequence"]
@@ -63,6 +64,26 @@ class DMP:
     overlap : float
         Each basis function's value at its neighbour's centre, in (0, 1): sets
         the widths ``h_i = ln(1/overlap) / (c_{i+1} - c_i)^2`` of eq 5.5.
+
+    Raises
+    ------
+    InputError
+        ``n_dims`` or ``n_basis`` is not a whole number in range, a gain is not
+        positive, or ``overlap`` is outside (0, 1).
+
+    Examples
+    --------
+    Learn a 1-D minimum-jerk reach from 0 to 1 in 1 s, then replay it to a new
+    goal and twice as slowly (spatial and temporal scaling):
+
+    >>> import numpy as np
+    >>> from labkit.motion import DMP
+    >>> t = np.linspace(0.0, 1.0, 200)                               # s
+    >>> y = 10 * t**3 - 15 * t**4 + 6 * t**5                         # m
+    >>> dmp = DMP(n_dims=1, n_basis=30).fit(t, y)
+    >>> t_new, y_new = dmp.rollout(goal=[2.0], duration=2.0, dt=0.01)
+    >>> y_new.shape, float(t_new[-1]), np.round(y_new[-1], 3)
+    ((201, 1), 2.0, array([2.]))
     """
 
     def __init__(self, n_dims, n_basis=50, alpha=60.0, beta=15.0, alpha_x=1.0, overlap=0.1):
@@ -71,8 +92,7 @@ class DMP:
         if int(n_basis) != n_basis or n_basis < 2:
             raise InputError(f"n_basis must be an integer >= 2; got {n_basis!r}")
         for name, v in (("alpha", alpha), ("beta", beta), ("alpha_x", alpha_x)):
-            if not (np.isfinite(v) and v > 0):
-                raise InputError(f"{name} must be a positive gain; got {v!r}")
+            positive(v, name)
         if not 0 < overlap < 1:
             raise InputError(f"overlap must lie strictly between 0 and 1; got {overlap!r}")
         self.n_dims, self.n_basis = int(n_dims), int(n_basis)
@@ -85,16 +105,60 @@ class DMP:
 
     # -- pieces ------------------------------------------------------------
     def phase(self, t, tau):
-        """Canonical system (eq 5.4) in closed form: ``x(t) = exp(-alpha_x t / tau)``."""
+        """Canonical system (eq 5.4) in closed form: ``x(t) = exp(-alpha_x t / tau)``.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time(s) since the start, s.
+        tau : float
+            Movement duration, s.
+
+        Returns
+        -------
+        ndarray
+            Phase x, shaped like ``t``: 1 at the start, ``exp(-alpha_x)`` at ``t = tau``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.motion import DMP
+        >>> np.round(DMP(1).phase([0.0, 0.5, 1.0], tau=1.0), 4)
+        array([1.    , 0.6065, 0.3679])
+        """
         return np.exp(-self.alpha_x * np.asarray(t, dtype=float) / tau)
 
     def basis(self, x):
-        """Basis activations ``Psi_i(x)`` (eq 5.5), shape (len(x), n_basis)."""
+        """Basis activations ``Psi_i(x)`` (eq 5.5), shape (len(x), n_basis).
+
+        Parameters
+        ----------
+        x : array_like, shape (T,)
+            Phase values.
+
+        Returns
+        -------
+        ndarray, shape (T, n_basis)
+            Gaussian activations, 1 at each centre.
+        """
         x = np.asarray(x, dtype=float)[..., None]
         return np.exp(-self.widths * (x - self.centers) ** 2)
 
     def forcing(self, x, y0, goal):
-        """Forcing term (eq 5.6, normalised by sum Psi_i), shape (len(x), n_dims)."""
+        """Forcing term (eq 5.6, normalised by sum Psi_i), shape (len(x), n_dims).
+
+        Parameters
+        ----------
+        x : ndarray, shape (T,)
+            Phase values.
+        y0, goal : array_like, shape (n_dims,)
+            Start and goal: the forcing term scales with ``goal - y0``.
+
+        Returns
+        -------
+        ndarray, shape (T, n_dims)
+            f(x), in the units of ``tau^2 y''`` (m for positions).
+        """
         psi = self.basis(x)
         shape = (psi @ self.weights) / psi.sum(axis=1, keepdims=True)
         return shape * np.asarray(x)[:, None] * self._scale(y0, goal)
@@ -120,7 +184,26 @@ class DMP:
 
         Returns
         -------
-        self
+        DMP
+            ``self``, fitted (so ``DMP(3).fit(t, y)`` chains).
+
+        Raises
+        ------
+        InputError
+            The shapes do not match ``n_dims``, a sample is NaN/inf, ``t`` is not
+            strictly increasing, or there are fewer samples than basis functions.
+
+        Examples
+        --------
+        Fit a synthetic 3-D reaching demonstration and replay it:
+
+        >>> import numpy as np
+        >>> from labkit.motion import DMP, demo_reach
+        >>> t, y = demo_reach([0.55, 0.0, 0.5], [0.45, 0.25, 0.12], n=500)   # s, m
+        >>> dmp = DMP(3, n_basis=30).fit(t, y)
+        >>> t_out, y_out = dmp.rollout()
+        >>> bool(np.abs(y_out - y).max() < 0.005)                          # within 5 mm
+        True
         """
         t, y = _check_demo(t, y, self.n_dims, self.n_basis)
         if t[-1] - t[0] <= 0:
@@ -169,26 +252,73 @@ class DMP:
         Returns
         -------
         t : ndarray, shape (T,)
+            Sample times from 0 to ``duration``, s.
         y : ndarray, shape (T, n_dims)
+            Positions.
+
+        Raises
+        ------
+        InputError
+            The DMP is not fitted, a vector has the wrong length or holds NaN/inf,
+            or ``duration``/``dt`` is not a positive time.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.motion import DMP
+        >>> t = np.linspace(0.0, 1.0, 200)
+        >>> dmp = DMP(1, n_basis=30).fit(t, 10 * t**3 - 15 * t**4 + 6 * t**5)
+        >>> t_out, y_out = dmp.rollout(y0=[0.5], goal=[-1.0], dt=0.01)     # new start and goal
+        >>> t_out.shape, np.round(y_out[[0, -1], 0], 3)
+        ((101,), array([ 0.5, -1. ]))
         """
         self._need_fit()
         y0 = self.y0_demo if y0 is None else self._vec(y0, "y0")
         goal = self.goal_demo if goal is None else self._vec(goal, "goal")
-        tau = self.tau_demo if duration is None else float(duration)
-        if not (np.isfinite(tau) and tau > 0):
-            raise InputError(f"duration must be a positive number of seconds; got {duration!r}")
+        tau = self.tau_demo if duration is None else positive(duration, "duration", "s")
         yd0 = self.yd0_demo * self.tau_demo / tau if yd0 is None else self._vec(yd0, "yd0")
         if dt is None:
             t = self.t_demo * (tau / self.tau_demo)
         else:
-            if not (np.isfinite(dt) and 0 < dt <= tau):
-                raise InputError(f"dt must be a positive step no longer than the duration; got {dt!r}")
+            dt = step_size(dt, tau)
             t = np.arange(0.0, tau + dt / 2, dt)
         return t, self._solve(t, y0, goal, yd0, tau)
 
     def rollout_difference(self, x, duration=None, dt=None):
         """Difference-based DMP ([PandaHandover] eq 5.7): start at the current state ``x``,
-        goal ``x + (demo end - demo start)``, so the demonstrated displacement is kept."""
+        goal ``x + (demo end - demo start)``, so the demonstrated displacement is kept.
+
+        Parameters
+        ----------
+        x : array_like, shape (n_dims,)
+            Current state (the new start).
+        duration : float, optional
+            Movement time, s; the demonstration's by default.
+        dt : float, optional
+            Output sampling step, s; the demonstration's sample times by default.
+
+        Returns
+        -------
+        t : ndarray, shape (T,)
+            Sample times, s.
+        y : ndarray, shape (T, n_dims)
+            Positions, from ``x`` (at rest) to ``x`` plus the demonstrated displacement.
+
+        Raises
+        ------
+        InputError
+            The DMP is not fitted, or ``x`` has the wrong length or holds NaN/inf.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.motion import DMP, demo_reach
+        >>> t, y = demo_reach([0.55, 0.0, 0.5], [0.45, 0.25, 0.12], n=500)
+        >>> dmp = DMP(3, n_basis=30).fit(t, y)
+        >>> _, y_new = dmp.rollout_difference([0.4, 0.0, 0.3])
+        >>> np.round(y_new[-1] - [0.4, 0.0, 0.3], 2), np.round(y[-1] - y[0], 2)   # same displacement, m
+        (array([-0.1 ,  0.25, -0.38]), array([-0.1 ,  0.25, -0.38]))
+        """
         self._need_fit()
         x = self._vec(x, "x")
         return self.rollout(y0=x, goal=x + (self.goal_demo - self.y0_demo), duration=duration, dt=dt,
@@ -261,6 +391,23 @@ class DMPSequence:
     ----------
     segments : sequence of DMP
         Fitted DMPs of the same dimension.
+
+    Raises
+    ------
+    InputError
+        ``segments`` is empty, mixes dimensions, or holds an unfitted DMP.
+
+    Examples
+    --------
+    One learned stroke played out and back (time continues across segments):
+
+    >>> import numpy as np
+    >>> from labkit.motion import DMP, DMPSequence
+    >>> t = np.linspace(0.0, 1.0, 200)
+    >>> stroke = DMP(1, n_basis=30).fit(t, 10 * t**3 - 15 * t**4 + 6 * t**5)
+    >>> t_all, y_all = DMPSequence([stroke, stroke]).rollout(goals=[[1.0], [0.0]])
+    >>> float(t_all[-1]), np.round(y_all[[0, 199, -1], 0], 3)
+    (2.0, array([0., 1., 0.]))
     """
 
     def __init__(self, segments):
@@ -277,6 +424,44 @@ class DMPSequence:
         With ``difference=True`` each segment is a difference-based DMP (eq 5.7)
         from where the previous segment ended. Returns ``(t, y)`` with the
         segments' samples concatenated (time continues across segments).
+
+        Parameters
+        ----------
+        y0 : array_like, shape (n_dims,), optional
+            Start of the first segment; its demonstration's start by default.
+        goals : sequence, optional
+            One goal (n_dims,) or None per segment; None keeps the segment's
+            demonstrated goal (or, with ``difference=True``, its displacement).
+        durations : sequence, optional
+            One duration (s) or None per segment.
+        dt : float, optional
+            Output sampling step, s.
+        difference : bool
+            Play segments without a goal as difference-based DMPs.
+
+        Returns
+        -------
+        t : ndarray, shape (T,)
+            Times, s, continuing across segments.
+        y : ndarray, shape (T, n_dims)
+            Positions; each joint between segments appears once.
+
+        Raises
+        ------
+        InputError
+            ``goals`` or ``durations`` does not have one entry per segment.
+
+        Examples
+        --------
+        Two difference-based strokes add up their displacements (0 -> 1 -> 2):
+
+        >>> import numpy as np
+        >>> from labkit.motion import DMP, DMPSequence
+        >>> t = np.linspace(0.0, 1.0, 200)
+        >>> stroke = DMP(1, n_basis=30).fit(t, 10 * t**3 - 15 * t**4 + 6 * t**5)
+        >>> t_all, y_all = DMPSequence([stroke, stroke]).rollout(difference=True)
+        >>> np.round(y_all[[0, 199, -1], 0], 3)
+        array([0., 1., 2.])
         """
         k = len(self.segments)
         goals = [None] * k if goals is None else list(goals)

@@ -23,8 +23,8 @@ from collections import namedtuple
 
 import numpy as np
 
+from labkit._checks import finite, positive, step_size
 from labkit.errors import InputError
-from labkit.motion._checks import finite, positive, step_size
 from labkit.motion.arm_dynamics import B_T
 from labkit.motion.cartesian import CartesianMass
 from labkit.motion.dmp import DMP
@@ -40,6 +40,39 @@ GRAVITY = 9.81  # m/s^2
 #: step (T,) Table 6.1 step 1-7, force (T, 3) commanded force (N), holding (T,) bool,
 #: events: list of (t, step, text)
 HandoverResult = namedtuple("HandoverResult", "t x x_d target K step force holding events")
+HandoverResult.__doc__ = """A run of :func:`simulate_handover` (a named tuple), ``T`` control loops.
+
+Parameters
+----------
+t : ndarray, shape (T,)
+    Times, s.
+x : ndarray, shape (T, 3)
+    Actual end-effector position, m.
+x_d : ndarray, shape (T, 3)
+    Setpoint the controller pulls to (``x - x~``), m.
+target : ndarray, shape (T, 3)
+    The current step's goal, m.
+K : ndarray, shape (T,)
+    Translational stiffness, N/m.
+step : ndarray of int, shape (T,)
+    [PandaHandover] Table 6.1 step, 1-7.
+force : ndarray, shape (T, 3)
+    Commanded force, N.
+holding : ndarray of bool, shape (T,)
+    True while the object is held.
+events : list of (float, int, str)
+    (time in s, step, what happened), in order.
+
+Examples
+--------
+>>> import numpy as np
+>>> from labkit.motion import simulate_handover
+>>> run = simulate_handover(n_settle=100, c_max=200, approach_time=1.0, place_time=1.0, follow_time=1.0)
+>>> [int(k) for k in np.unique(run.step)]
+[1, 2, 3, 4, 5, 6, 7]
+>>> [float(run.K[run.step == k][0]) for k in (1, 3, 5)]      # high, medium, low (N/m)
+[300.0, 250.0, 200.0]
+"""
 
 
 def incremental_error(x, x_d, counter, c_max):
@@ -57,11 +90,29 @@ def incremental_error(x, x_d, counter, c_max):
         Loops since the step began (>= 0).
     c_max : int
         Loops to reach the full error (> 0).
+
+    Returns
+    -------
+    ndarray, shape (..., d)
+        The incremental error ``min(C, C_max) / C_max (X - X_d)``, m.
+
+    Raises
+    ------
+    InputError
+        ``counter`` is negative, ``c_max`` is not positive, or ``x``/``x_d`` holds NaN/inf.
+
+    Examples
+    --------
+    A quarter of the way through the ramp, a 10 cm error is fed as 2.5 cm:
+
+    >>> from labkit.motion import incremental_error
+    >>> incremental_error([0.1, 0.0, 0.5], [0.0, 0.0, 0.5], counter=250, c_max=1000)
+    array([0.025, 0.   , 0.   ])
+    >>> incremental_error([0.1, 0.0, 0.5], [0.0, 0.0, 0.5], counter=5000, c_max=1000)   # capped
+    array([0.1, 0. , 0. ])
     """
-    if not (np.isfinite(counter) and counter >= 0):
-        raise InputError(f"counter must be >= 0 loops; got {counter!r}")
-    if not (np.isfinite(c_max) and c_max > 0):
-        raise InputError(f"c_max must be > 0 loops; got {c_max!r}")
+    counter = positive(counter, "counter", "loops", allow_zero=True)
+    c_max = positive(c_max, "c_max", "loops")
     x, x_d = finite(x, "x"), finite(x_d, "x_d")
     return min(counter, c_max) / c_max * (x - x_d)
 
@@ -71,6 +122,29 @@ class SettleCounter:
 
     ``update(error)`` returns True once the last ``n`` updates all had a norm below
     ``threshold``; any update at or above it resets the count to 0.
+
+    Parameters
+    ----------
+    threshold : float
+        Error norm (m) under which a loop counts as settled (> 0).
+    n : int
+        Consecutive settled loops needed (500 in the thesis).
+
+    Raises
+    ------
+    InputError
+        ``threshold`` is not positive or ``n`` is not a positive whole number.
+
+    Examples
+    --------
+    With ``n=3``, one loop at 2 cm error starts the count again:
+
+    >>> from labkit.motion import SettleCounter
+    >>> counter = SettleCounter(threshold=0.01, n=3)               # 1 cm
+    >>> [counter.update(e) for e in (0.005, 0.002, 0.02, 0.001, 0.003, 0.004)]
+    [False, False, False, False, False, True]
+    >>> counter.count, counter.settled
+    (3, True)
     """
 
     def __init__(self, threshold, n=500):
@@ -81,6 +155,23 @@ class SettleCounter:
         self.count = 0
 
     def update(self, error):
+        """Count one control loop with position error ``error``; True once settled.
+
+        Parameters
+        ----------
+        error : float or array_like
+            The loop's position error (its Euclidean norm is used), m.
+
+        Returns
+        -------
+        bool
+            True when the last ``n`` updates were all below ``threshold``.
+
+        Raises
+        ------
+        InputError
+            ``error`` holds NaN or inf.
+        """
         e = float(np.linalg.norm(error))
         if not np.isfinite(e):
             raise InputError("the error holds NaN or inf")
@@ -88,10 +179,12 @@ class SettleCounter:
         return self.count >= self.n
 
     def reset(self):
+        """Start counting again from 0 (at the start of a new step)."""
         self.count = 0
 
     @property
     def settled(self):
+        """True when the last ``n`` updates were all below ``threshold``."""
         return self.count >= self.n
 
 
@@ -99,7 +192,46 @@ def demo_reach(start, goal, n=1000, duration=2.0, lift=0.08, noise=0.0, seed=Non
     """A human-like reaching demonstration (synthetic, seeded): minimum-jerk from ``start`` to
     ``goal`` (3,) with a bump of ``lift`` m in z on the way and optional smooth noise (m).
 
-    Returns ``(t, y)``: (n,) s and (n, 3) m. Used to fit the approach and place DMPs.
+    Used to fit the approach and place DMPs.
+
+    Parameters
+    ----------
+    start, goal : array_like, shape (3,)
+        Where the reach starts and ends, m.
+    n : int
+        Number of samples.
+    duration : float
+        Length of the reach, s.
+    lift : float
+        Height of the bump in z at mid-reach, m (``lift sin^2(pi s)``).
+    noise : float
+        Amplitude of smooth random deviations, m (0: none); they vanish at both ends.
+    seed : int, optional
+        Seed of the noise.
+
+    Returns
+    -------
+    t : ndarray, shape (n,)
+        Times from 0 to ``duration``, s.
+    y : ndarray, shape (n, 3)
+        Positions, m.
+
+    Raises
+    ------
+    InputError
+        ``start``/``goal`` is not 3 finite values, or ``duration`` is not positive.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.motion import demo_reach
+    >>> t, y = demo_reach([0.5, 0.0, 0.5], [0.45, 0.25, 0.12], n=201, lift=0.08)
+    >>> t.shape, y.shape
+    ((201,), (201, 3))
+    >>> np.round(y[[0, 100, -1]], 3)          # start, half-way (raised by the lift), goal
+    array([[0.5  , 0.   , 0.5  ],
+           [0.475, 0.125, 0.39 ],
+           [0.45 , 0.25 , 0.12 ]])
     """
     start, goal = finite(start, "start", (3,)), finite(goal, "goal", (3,))
     t = np.linspace(0.0, positive(duration, "duration", "s"), int(n))
@@ -147,6 +279,8 @@ def simulate_handover(home=(0.555, 0.0, 0.521), obj=(0.45, 0.25, 0.12), hand=(0.
         and frequency (Hz) along a random horizontal direction (``seed``).
     dt, max_time : float
         Control period (s) and a time limit (s).
+    seed : int
+        Seed of the default demonstrations' noise and of the hand's direction in step 5.
     eq37 : {"ramp", "literal"}
         How steps 1, 3, 6, 7 apply eq 3.7. ``"literal"``: the error ``C/C_max (X - X_d)`` as printed;
         it restarts at zero on every step, so the commanded force drops at each switch (by the
@@ -155,15 +289,40 @@ def simulate_handover(home=(0.555, 0.0, 0.521), obj=(0.45, 0.25, 0.12), hand=(0.
         ``X_c = X_d,prev + C/C_max (X_d - X_d,prev)``, error ``X - X_c``: the commanded force is
         continuous across a switch except for the stiffness step dK (X - X_c).
 
+    Returns
+    -------
+    HandoverResult
+        Every control loop until the task ended (or ``max_time``), with the events.
+
+    Raises
+    ------
+    InputError
+        A position is not 3 finite values, a gain or time is out of its range,
+        ``approach``/``place`` is not a fitted 3-D DMP, or ``eq37`` is unknown.
+
     Notes
     -----
     The DMP segments (steps 2 and 4) start at the previous step's target (where the arm was
     told to be, which differs from where it is by the load offset F/K) and end at the object /
     the hand, so the commanded setpoint is continuous too.
 
-    Returns
-    -------
-    HandoverResult
+    Examples
+    --------
+    A quick run (shorter segments and settle counts than the thesis's 500 loops)
+    goes through the seven steps of Table 6.1 and ends back home:
+
+    >>> import numpy as np
+    >>> from labkit.motion import simulate_handover
+    >>> run = simulate_handover(n_settle=100, c_max=200, approach_time=1.0, place_time=1.0, follow_time=1.0)
+    >>> for t, step, text in run.events[1:4]:
+    ...     print(step, text)
+    2 Move towards object's location and adjust orientation
+    3 object reached: grasp
+    3 Pick the object, raise arm and adjust orientation
+    >>> print(run.events[-1][2])
+    settled at the default position: task done
+    >>> bool(np.linalg.norm(run.x[-1] - [0.555, 0.0, 0.521]) < 0.01)   # within the 1 cm threshold
+    True
     """
     home, obj, hand = (finite(v, name, (3,)) for v, name in ((home, "home"), (obj, "obj"), (hand, "hand")))
     dt = step_size(dt)

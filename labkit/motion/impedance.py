@@ -25,14 +25,39 @@ from collections import namedtuple
 import numpy as np
 from scipy.linalg import expm
 
+from labkit._checks import positive, step_size
 from labkit.errors import InputError
-from labkit.motion._checks import positive, step_size
 
 __all__ = ["ContactResult", "steady_contact_force", "steady_contact_position", "critical_damping",
            "damping_ratio", "simulate_contact", "transfer_functions", "step_response"]
 
 #: samples of a 1-D simulation: times (s), position (m), velocity (m/s), contact force (N), all shape (T,)
 ContactResult = namedtuple("ContactResult", "t x v f")
+ContactResult.__doc__ = """Samples of a 1-D contact simulation (what :func:`simulate_contact` returns).
+
+A named tuple: unpack it (``t, x, v, f = result``) or use the fields by name.
+
+Parameters
+----------
+t : ndarray, shape (T,)
+    Sample times, s.
+x : ndarray, shape (T,)
+    End-effector position, m.
+v : ndarray, shape (T,)
+    End-effector velocity, m/s.
+f : ndarray, shape (T,)
+    Force the wall takes, N (>= 0; zero out of contact).
+
+Examples
+--------
+>>> from labkit.motion import simulate_contact
+>>> res = simulate_contact(m=1.0, b=40.0, k=300.0, x_d=0.02, x_e=0.0, k_e=2e4, duration=1.0)
+>>> res.t.shape, res._fields
+((1001,), ('t', 'x', 'v', 'f'))
+>>> t, x, v, f = res
+>>> print(f"{f[-1]:.2f} N")
+5.91 N
+"""
 
 
 def _params(m=None, b=None, k=None, k_e=None):
@@ -53,6 +78,38 @@ def steady_contact_force(k, k_e, x_d, x_e):
 
     ``f = k (x_d - x_e) k_e / (k + k_e)`` when the target lies behind the wall
     (``x_d > x_e``), else 0: the two springs act in series. Accepts arrays (broadcast).
+
+    Parameters
+    ----------
+    k : float or array_like
+        Impedance stiffness, N/m (> 0).
+    k_e : float or array_like
+        Wall stiffness, N/m (>= 0).
+    x_d : float or array_like
+        Target position, m.
+    x_e : float or array_like
+        Wall position, m.
+
+    Returns
+    -------
+    float or ndarray
+        Contact force, N (>= 0), broadcast over the inputs.
+
+    Raises
+    ------
+    InputError
+        A stiffness is not positive (``k``) / non-negative (``k_e``), or a position is NaN/inf.
+
+    Examples
+    --------
+    A 300 N/m impedance told to go 2 cm into a 20 kN/m wall pushes with a bit
+    less than the rigid-wall force ``k (x_d - x_e)`` = 6 N:
+
+    >>> from labkit.motion import steady_contact_force
+    >>> print(f"{steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
+    5.911 N
+    >>> steady_contact_force(300.0, 2e4, [-0.01, 0.0, 0.02], 0.0)     # no contact, touching, pushing
+    array([0.        , 0.        , 5.91133005])
     """
     k = np.asarray(k, dtype=float)
     k_e = np.asarray(k_e, dtype=float)
@@ -66,7 +123,37 @@ def steady_contact_force(k, k_e, x_d, x_e):
 
 
 def steady_contact_position(k, k_e, x_d, x_e):
-    """Where the end-effector rests (m): ``(k x_d + k_e x_e) / (k + k_e)`` in contact, else ``x_d``."""
+    """Where the end-effector rests (m): ``(k x_d + k_e x_e) / (k + k_e)`` in contact, else ``x_d``.
+
+    Parameters
+    ----------
+    k : float or array_like
+        Impedance stiffness, N/m (> 0).
+    k_e : float or array_like
+        Wall stiffness, N/m (>= 0).
+    x_d : float or array_like
+        Target position, m.
+    x_e : float or array_like
+        Wall position, m.
+
+    Returns
+    -------
+    float or ndarray
+        Rest position, m: ``x_d - f / k`` with ``f`` from :func:`steady_contact_force`.
+
+    Raises
+    ------
+    InputError
+        As :func:`steady_contact_force`.
+
+    Examples
+    --------
+    The wall gives way by f / k_e, here 0.3 mm:
+
+    >>> from labkit.motion import steady_contact_position
+    >>> print(f"{steady_contact_position(300.0, 2e4, 0.02, 0.0) * 1e3:.3f} mm")
+    0.296 mm
+    """
     f = steady_contact_force(k, k_e, x_d, x_e)
     return np.asarray(x_d, dtype=float) - f / np.asarray(k, dtype=float)
 
@@ -78,13 +165,73 @@ def critical_damping(m, k, k_e=0.0):
     ``k``. One ``b`` cannot be critical in both: tuned for free motion the
     contact is underdamped (damping ratio ``sqrt(k / (k + k_e))``), tuned for
     contact the free motion is overdamped (slow).
+
+    Parameters
+    ----------
+    m : float
+        Mass, kg (> 0).
+    k : float
+        Impedance stiffness, N/m (> 0).
+    k_e : float
+        Environment stiffness added in contact, N/m (>= 0).
+
+    Returns
+    -------
+    float
+        Critical damping, N·s/m.
+
+    Raises
+    ------
+    InputError
+        A parameter is NaN/inf or out of its range.
+
+    Examples
+    --------
+    >>> from labkit.motion import critical_damping
+    >>> print(f"{critical_damping(1.0, 300.0):.2f} N·s/m")              # free motion: 2 sqrt(300)
+    34.64 N·s/m
+    >>> print(f"{critical_damping(1.0, 300.0, k_e=2e4):.1f} N·s/m")     # against a 20 kN/m wall
+    285.0 N·s/m
     """
     m, k, k_e = _params(m=m, k=k, k_e=k_e)
     return 2.0 * np.sqrt(m * (k + k_e))
 
 
 def damping_ratio(m, b, k, k_e=0.0):
-    """Damping ratio ``zeta = b / (2 sqrt(m (k + k_e)))`` (1 = critical, < 1 oscillates)."""
+    """Damping ratio ``zeta = b / (2 sqrt(m (k + k_e)))`` (1 = critical, < 1 oscillates).
+
+    Parameters
+    ----------
+    m : float
+        Mass, kg (> 0).
+    b : float
+        Damping, N·s/m (>= 0).
+    k : float
+        Impedance stiffness, N/m (> 0).
+    k_e : float
+        Environment stiffness added in contact, N/m (>= 0).
+
+    Returns
+    -------
+    float
+        The damping ratio (dimensionless).
+
+    Raises
+    ------
+    InputError
+        A parameter is NaN/inf or out of its range.
+
+    Examples
+    --------
+    Damping tuned critical for free motion leaves the contact underdamped,
+    ``zeta = sqrt(k / (k + k_e))``:
+
+    >>> import numpy as np
+    >>> from labkit.motion import critical_damping, damping_ratio
+    >>> b = critical_damping(1.0, 300.0)
+    >>> print(f"{damping_ratio(1.0, b, 300.0, k_e=2e4):.4f}", f"{np.sqrt(300 / 20300):.4f}")
+    0.1216 0.1216
+    """
     m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
     return b / (2.0 * np.sqrt(m * (k + k_e)))
 
@@ -125,10 +272,29 @@ def simulate_contact(m, b, k, x_d, x_e=np.inf, k_e=0.0, duration=2.0, dt=1e-3, x
         ``t, x, v, f``, each shape (T,) with ``T = round(duration / dt) + 1``;
         ``f`` is the contact force the wall takes (N, >= 0).
 
+    Raises
+    ------
+    InputError
+        A parameter is NaN/inf or out of its range, or ``dt`` does not fit ``duration``.
+
     Notes
     -----
     Each step is the exact solution of the linear mode (free or contact) the
     step starts in ([PandaHandover] Fig 6.1 (a)/(c)); the mode is re-chosen at every step.
+
+    Examples
+    --------
+    Critically damped for free motion, the mass reaches a wall 2 cm short of its
+    target, rings (the contact is underdamped) and settles on the series-spring force:
+
+    >>> import numpy as np
+    >>> from labkit.motion import critical_damping, simulate_contact, steady_contact_force
+    >>> b = critical_damping(1.0, 300.0)
+    >>> res = simulate_contact(m=1.0, b=b, k=300.0, x_d=0.02, x_e=0.0, k_e=2e4, x0=-0.05, duration=2.0)
+    >>> print(f"peak {res.f.max():.1f} N, final {res.f[-1]:.3f} N")
+    peak ... N, final 5.911 N
+    >>> print(f"{steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
+    5.911 N
     """
     m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
     duration = positive(duration, "duration", "s")
@@ -158,6 +324,17 @@ def simulate_contact(m, b, k, x_d, x_e=np.inf, k_e=0.0, duration=2.0, dt=1e-3, x
 def transfer_functions(m, b, k, k_e=0.0):
     """Laplace-domain models of Fig 6.1 as python-control transfer functions.
 
+    Parameters
+    ----------
+    m : float
+        Mass, kg (> 0).
+    b : float
+        Impedance damping, N·s/m (>= 0).
+    k : float
+        Impedance stiffness, N/m (> 0).
+    k_e : float
+        Wall stiffness, N/m (>= 0).
+
     Returns
     -------
     dict
@@ -166,6 +343,27 @@ def transfer_functions(m, b, k, k_e=0.0):
         ``"force"``: F/X_d = k k_e / (m s^2 + b s + k + k_e) (contact force per metre of target
         behind the wall). DC gain of ``"force"`` is the steady force of :func:`steady_contact_force`
         per metre.
+
+    Raises
+    ------
+    InputError
+        A parameter is NaN/inf or out of its range.
+
+    Notes
+    -----
+    Needs python-control (the ``motion`` extra), imported only here.
+
+    Examples
+    --------
+    >>> import control
+    >>> from labkit.motion import steady_contact_force, transfer_functions
+    >>> tfs = transfer_functions(1.0, 34.64, 300.0, k_e=2e4)
+    >>> sorted(tfs)
+    ['contact', 'force', 'free']
+    >>> print(f"{control.dcgain(tfs['force']) * 0.02:.3f} N")          # a target 2 cm behind the wall
+    5.911 N
+    >>> print(f"{steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
+    5.911 N
     """
     import control  # optional dependency (extra "motion"), imported only here
 
@@ -182,8 +380,44 @@ def step_response(m, b, k, k_e=0.0, amplitude=1.0, duration=2.0, dt=1e-3, which=
 
     Returns ``(t, y)``: times (s) and the response to a target step of
     ``amplitude`` m (position in m, or force in N for ``which="force"``).
+
+    Parameters
+    ----------
+    m, b, k, k_e : float
+        Mass (kg), damping (N·s/m), stiffness and environment stiffness (N/m),
+        as in :func:`transfer_functions`.
+    amplitude : float
+        Size of the target step, m.
+    duration, dt : float
+        Length of the response and sample step, s.
+    which : {"free", "contact", "force"}
+        Which model of :func:`transfer_functions` to step.
+
+    Returns
+    -------
+    t : ndarray, shape (T,)
+        Times, s (``T = round(duration / dt) + 1``).
+    y : ndarray, shape (T,)
+        Position (m) or, for ``which="force"``, contact force (N).
+
+    Raises
+    ------
+    InputError
+        ``which`` is not one of the three, or a parameter is out of its range.
+
+    Examples
+    --------
+    The Laplace model agrees with the time-domain simulation once settled:
+
+    >>> from labkit.motion import simulate_contact, step_response
+    >>> t, f = step_response(1.0, 34.64, 300.0, k_e=2e4, amplitude=0.02, which="force")
+    >>> t.shape, f"{f[-1]:.3f} N"
+    ((2001,), '5.911 N')
+    >>> sim = simulate_contact(1.0, 34.64, 300.0, x_d=0.02, x_e=0.0, k_e=2e4)
+    >>> print(f"{sim.f[-1]:.3f} N")
+    5.911 N
     """
-    import control
+    import control  # lazy: python-control (motion extra)
 
     if which not in ("free", "contact", "force"):
         raise InputError(f"which must be 'free', 'contact' or 'force'; got {which!r}")

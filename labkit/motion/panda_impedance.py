@@ -24,10 +24,11 @@ import math
 
 import numpy as np
 
+from labkit._checks import finite, gains, positive, step_size
 from labkit.errors import ConvergenceError, InputError
 from labkit.kinematics.rotations import rotvec_from_matrix
-from labkit.motion._checks import finite, gains, positive, step_size
 from labkit.motion.arm_dynamics import B_R, B_T, K_R, K_T, ArmResult
+from labkit.robots import panda
 
 __all__ = ["PANDA_INERTIA", "PandaImpedance", "simulate_panda", "orientation_error"]
 
@@ -36,7 +37,34 @@ PANDA_INERTIA = (0.9, 0.9, 0.6, 0.6, 0.15, 0.15, 0.05)
 
 
 def orientation_error(R, R_d):
-    """Rotation vector (3,) of ``R R_d^T`` in rad: the orientation part of x~ (world frame)."""
+    """Rotation vector (3,) of ``R R_d^T`` in rad: the orientation part of x~ (world frame).
+
+    Parameters
+    ----------
+    R : ndarray, shape (3, 3)
+        Actual orientation (rotation matrix).
+    R_d : ndarray, shape (3, 3)
+        Desired orientation.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        Axis times angle (rad) of the rotation that takes ``R_d`` to ``R``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.kinematics import rotx, rotz
+    >>> from labkit.motion import orientation_error
+    >>> np.round(orientation_error(rotz(0.3), np.eye(3)), 4)
+    array([0. , 0. , 0.3])
+
+    A 0.2 rad turn about the desired frame's own x axis comes out in the world frame:
+
+    >>> e = orientation_error(rotz(0.1) @ rotx(0.2), rotz(0.1))
+    >>> bool(np.allclose(e, 0.2 * np.array([np.cos(0.1), np.sin(0.1), 0.0])))
+    True
+    """
     E = R @ R_d.T
     (e00, e01, e02), (e10, e11, e12), (e20, e21, e22) = E.tolist()
     w0, w1, w2 = e21 - e12, e02 - e20, e10 - e01
@@ -124,11 +152,33 @@ class PandaImpedance:
         Joint viscous damping (N·m·s/rad) standing in for friction / null-space damping.
     dt : float
         Fixed step, s.
+
+    Raises
+    ------
+    InputError
+        ``q0`` or ``inertia`` has the wrong length or holds NaN/inf, an inertia
+        is not positive, or ``joint_damping`` is negative.
+
+    Examples
+    --------
+    Half a second of control towards a pose 5 cm to the side of the ready pose,
+    one 1 ms step at a time (diagonal gains as (6,) arrays, [PandaHandover]'s values):
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import transl
+    >>> from labkit.motion import PandaImpedance
+    >>> sim = PandaImpedance()
+    >>> T_d = transl(0.0, 0.05, 0.0) @ sim.pose()
+    >>> K = np.array([525.0] * 3 + [52.5] * 3)                 # N/m, N·m/rad
+    >>> B = np.array([35.0] * 3 + [11.0] * 3)                  # N·s/m, N·m·s/rad
+    >>> for _ in range(500):
+    ...     x, wrench, tau = sim.step(T_d[:3, 3], T_d[:3, :3], K, B)
+    >>> bool(np.linalg.norm(sim.pose()[:3, 3] - T_d[:3, 3]) < 1e-3), wrench.shape, tau.shape
+    (True, (6,), (7,))
     """
 
     def __init__(self, robot=None, q0=None, inertia=PANDA_INERTIA, joint_damping=2.0, dt=1e-3):
         if robot is None:
-            from labkit.robots import panda
             robot = panda()
         self.robot = robot
         self.dt = step_size(dt)
@@ -144,15 +194,44 @@ class PandaImpedance:
         self._n = 0
 
     def pose(self):
-        """Current tool pose (4, 4)."""
+        """Current tool pose (4, 4).
+
+        Returns
+        -------
+        ndarray, shape (4, 4)
+            World from tool at the current joint angles (positions in m).
+        """
         return self.robot.fkine(self.q)
 
     def step(self, p_d, R_d, K, B, f_ext=None):
         """Advance one step towards the pose (p_d (3,) m, R_d (3, 3)); K, B are (6, 6) or diagonals (6,).
 
-        ``f_ext`` (3,) is an external force on the tool point (N), e.g. a held object's
-        weight. Returns ``(x, wrench)``: the tool position (3,) before the step and the
-        commanded wrench ``-K x~ - B J q'`` (6,) in N and N·m.
+        Parameters
+        ----------
+        p_d : ndarray, shape (3,)
+            Desired tool position, m.
+        R_d : ndarray, shape (3, 3)
+            Desired tool orientation.
+        K : ndarray, shape (6,) or (6, 6)
+            Stiffness: N/m on the first three rows, N·m/rad on the last three.
+        B : ndarray, shape (6,) or (6, 6)
+            Damping: N·s/m and N·m·s/rad; the same shape as ``K``.
+        f_ext : ndarray, shape (3,), optional
+            External force on the tool point, N (e.g. a held object's weight).
+
+        Returns
+        -------
+        x : ndarray, shape (3,)
+            Tool position before the step, m.
+        wrench : ndarray, shape (6,)
+            Commanded wrench ``-K x~ - B J q'``, N and N·m.
+        tau : ndarray, shape (7,)
+            Joint torques ``J^T wrench`` minus the joint damping, N·m.
+
+        Raises
+        ------
+        ConvergenceError
+            The joint rates blew up (checked every 100 steps): the gains are too high for ``dt``.
         """
         J, T = self._kin(self.q)
         err = np.concatenate([T[:3, 3] - p_d, orientation_error(T[:3, :3], R_d)])
@@ -188,11 +267,40 @@ def simulate_panda(T_d, q0=None, K=(K_T, K_R), B=(B_T, B_R), duration=2.0, dt=1e
         (translational, rotational). [PandaHandover]'s 525 / 52.5 and 35 / 11 by default.
     duration, dt : float
         Simulated time and fixed step (s).
+    robot : Chain, optional
+        Kinematic model; ``labkit.robots.panda()`` by default.
+    inertia : array_like (7,)
+        Diagonal joint inertia of the teaching model, kg·m^2.
+    joint_damping : float
+        Joint viscous damping, N·m·s/rad.
 
     Returns
     -------
     ArmResult
         ``x`` and ``x_d`` are tool positions (T, 3); ``force`` the commanded wrench (T, 6).
+
+    Raises
+    ------
+    InputError
+        ``T_d`` or a gain has the wrong shape or holds NaN/inf, or a time is not positive.
+    ConvergenceError
+        The simulation diverged (gains too high for ``dt``).
+
+    Examples
+    --------
+    A 5 cm move sideways from the ready pose, with [PandaHandover]'s gains:
+
+    >>> import numpy as np
+    >>> from labkit.kinematics import transl
+    >>> from labkit.motion import simulate_panda
+    >>> from labkit.robots import panda
+    >>> robot = panda()
+    >>> T_d = transl(0.0, 0.05, 0.0) @ robot.fkine(robot.qr)
+    >>> run = simulate_panda(T_d, duration=1.0)
+    >>> run.q.shape, run.force.shape
+    ((1001, 7), (1001, 6))
+    >>> bool(np.linalg.norm(run.x[-1] - T_d[:3, 3]) < 1e-3)        # within 1 mm after 1 s
+    True
     """
     duration = positive(duration, "duration", "s")
     dt = step_size(dt, duration)

@@ -9,8 +9,8 @@ rotational gains in N/m; they are N·m/rad and N·m·s/rad.)
 
 import numpy as np
 
+from labkit._checks import positive
 from labkit.errors import InputError
-from labkit.motion._checks import positive
 
 __all__ = ["TABLE_6_1", "STIFFNESS_LEVELS", "stage_stiffness", "cleaning_stiffness",
            "cleaning_stiffness_as_printed", "ramp"]
@@ -44,6 +44,22 @@ def stage_stiffness(step, levels=None):
     -------
     float or ndarray
         The stiffness for each step.
+
+    Raises
+    ------
+    InputError
+        A step is not a whole number 1-7, or ``levels`` lacks a key or holds a
+        non-positive stiffness.
+
+    Examples
+    --------
+    >>> from labkit.motion import stage_stiffness
+    >>> stage_stiffness(5)                        # follow the hand: low
+    200.0
+    >>> stage_stiffness([1, 2, 3, 4, 5, 6, 7])    # N/m
+    array([300., 300., 250., 250., 200., 300., 300.])
+    >>> stage_stiffness(3, {"high": 400.0, "medium": 300.0, "low": 100.0})
+    300.0
     """
     lv = dict(STIFFNESS_LEVELS if levels is None else levels)
     if set(lv) != {"high", "medium", "low"}:
@@ -62,7 +78,36 @@ def stage_stiffness(step, levels=None):
 
 
 def ramp(t, k0, k1, t0, t1):
-    """Piecewise-linear stiffness: ``k0`` before ``t0``, linear to ``k1`` at ``t1``, ``k1`` after."""
+    """Piecewise-linear stiffness: ``k0`` before ``t0``, linear to ``k1`` at ``t1``, ``k1`` after.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time(s), s.
+    k0, k1 : float
+        Stiffness before ``t0`` and after ``t1`` (N/m, or any unit: the ramp keeps it).
+    t0, t1 : float
+        Start and end of the ramp, s (``t1 > t0``).
+
+    Returns
+    -------
+    float or ndarray
+        The stiffness at each time, shaped like ``t``.
+
+    Raises
+    ------
+    InputError
+        ``t`` holds NaN/inf, or ``t1 <= t0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.motion import ramp
+    >>> ramp(np.array([0.0, 5.0, 10.0, 15.0, 20.0]), 150.0, 300.0, 5.0, 15.0)
+    array([150., 150., 225., 300., 300.])
+    >>> ramp(7.5, 150.0, 300.0, 5.0, 15.0)
+    187.5
+    """
     t = np.asarray(t, dtype=float)
     if not np.isfinite(t).all():
         raise InputError("t holds NaN or inf; times must be finite (s)")
@@ -78,18 +123,58 @@ def cleaning_stiffness(t):
     150 N/m for t < 10 s, a linear ramp to 300 N/m at 48 s (slope 150/38 ≈ 3.95 N/(m·s)),
     then 300 N/m. The same value is used for x, y and z (§6.5.2).
 
+    Parameters
+    ----------
+    t : float or array_like
+        Time(s) since the start of the cleaning, s.
+
+    Returns
+    -------
+    float or ndarray
+        K_t in N/m, shaped like ``t``.
+
     Notes
     -----
     Eq 6.5 prints the middle piece as ``150 + 0.375 t``, which gives 153.75 N/m at 10 s
     (a jump) and 168 N/m at 48 s (then a jump to 300). The text says the stiffness
     "increases linearly from 10 to 48 seconds" between the low and the high level, i.e.
     ``150 + (150/38) (t - 10)``, used here.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.motion import cleaning_stiffness
+    >>> cleaning_stiffness(np.array([0.0, 10.0, 29.0, 48.0, 60.0]))    # continuous at 10 s and 48 s
+    array([150., 150., 225., 300., 300.])
     """
     return ramp(t, 150.0, 300.0, 10.0, 48.0)
 
 
 def cleaning_stiffness_as_printed(t):
-    """Eq 6.5 exactly as [PandaHandover] prints it (for the lab: it jumps at 10 s and 48 s)."""
+    """Eq 6.5 exactly as [PandaHandover] prints it (for the lab: it jumps at 10 s and 48 s).
+
+    ``150`` for t < 10 s, ``150 + 0.375 t`` up to 48 s, then ``300`` (N/m); see
+    :func:`cleaning_stiffness` for the corrected ramp.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Time(s) since the start of the cleaning, s.
+
+    Returns
+    -------
+    float or ndarray
+        K_t in N/m, shaped like ``t``.
+
+    Examples
+    --------
+    Just before and at each switch: a 3.75 N/m jump at 10 s, a 132 N/m jump at 48 s:
+
+    >>> import numpy as np
+    >>> from labkit.motion import cleaning_stiffness_as_printed
+    >>> np.round(cleaning_stiffness_as_printed(np.array([9.999, 10.0, 47.999, 48.0])), 3)
+    array([150.  , 153.75, 168.  , 300.  ])
+    """
     t = np.asarray(t, dtype=float)
     out = np.where(t < 10.0, 150.0, np.where(t < 48.0, 150.0 + 0.375 * t, 300.0))
     return float(out) if out.ndim == 0 else out

@@ -26,7 +26,7 @@ import numpy as np
 
 from labkit.errors import InputError, JointLimitError
 from labkit.kinematics import Chain, RevoluteDH
-from labkit.kinematics._checks import as_points
+from labkit._checks import as_point_batch
 from labkit.robots._analytic import Failures, limit_error, reach_error
 
 __all__ = ["DesktopArm", "desktop_arm", "DESKTOP_ARM"]
@@ -39,7 +39,42 @@ DESKTOP_ARM = {
 
 
 class DesktopArm(Chain):
-    """[DesktopArm]'s desktop arm: a :class:`Chain` plus its geometric IK."""
+    """[DesktopArm]'s desktop arm: a :class:`Chain` plus its geometric IK.
+
+    Four revolute joints in standard DH (base yaw, shoulder, elbow, gripper pitch); the
+    gripper pitch is passive on the real arm and follows eq 15. The defaults are the paper's
+    Table 3 (:data:`DESKTOP_ARM`).
+
+    Parameters
+    ----------
+    d1 : float
+        Height of the shoulder axis above the base plane, metres (0.103).
+    a1 : float
+        Upper-arm length, shoulder to elbow, metres (0.140).
+    a2 : float
+        Forearm length, elbow to wrist, metres (0.160; the paper's "b2").
+    a3 : float
+        Gripper link length, wrist to gripper centre, metres (0.070).
+    qlim_deg : sequence of 4 (low, high) pairs
+        Joint ranges in degrees (Table 3); stored as :attr:`qlim` (2, 4) in radians.
+
+    See Also
+    --------
+    desktop_arm : The arm with the paper's dimensions.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.robots import DesktopArm
+    >>> arm = DesktopArm()
+    >>> arm.n, np.round(np.degrees(arm.qlim[:, 1]), 1).tolist()   # 4 joints; shoulder range (deg)
+    (4, [-15.0, 80.0])
+    >>> q = arm.ikine_geometric([0.30, 0.05, 0.10])        # metres -> radians (4,)
+    >>> np.round(arm.fkine(q)[:3, 3], 4)                   # FK gives the target back
+    array([0.3 , 0.05, 0.1 ])
+    >>> DesktopArm(a3=0.10).a3                             # a longer gripper link
+    0.1
+    """
 
     def __init__(self, d1=DESKTOP_ARM["d1"], a1=DESKTOP_ARM["a1"], a2=DESKTOP_ARM["a2"],
                  a3=DESKTOP_ARM["a3"], qlim_deg=DESKTOP_ARM["qlim_deg"]):
@@ -88,10 +123,26 @@ class DesktopArm(Chain):
         link: ``x1 = hypot(x, y) - a3``, ``z1 = z - d1``. Eq 9 and eq 10 are
         evaluated with atan2 so every quadrant is right. Eq 11 of the paper
         writes arctan; the law of cosines gives arccos, used here.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> q = arm.ikine_geometric([0.30, 0.05, 0.10])
+        >>> np.round(q, 4)                                       # rad; q[3] = pi/2 - q[1] - q[2]
+        array([ 0.1651,  0.853 ,  1.3542, -0.6364])
+        >>> Q, ok = arm.ikine_geometric([[0.30, 0.05, 0.10], [1.0, 0.0, 0.1]], errors="mask")
+        >>> ok.tolist(), bool(np.isnan(Q[1]).all())              # the second target is out of reach
+        ([True, False], True)
+        >>> arm.ikine_geometric([1.0, 0.0, 0.1])
+        Traceback (most recent call last):
+        ...
+        labkit.errors.UnreachableError: desktop arm: target [1.0, 0.0, 0.1] m is out of reach: ...
         """
         if elbow not in ("up", "down"):
             raise InputError(f"elbow must be 'up' or 'down'; got {elbow!r}")
-        P, single = as_points(p, 3, "p")
+        P, single = as_point_batch(p, "p", 3)
         x, y, z = P.T
         L2, L3 = self.a1, self.a2
         th1 = np.arctan2(y, x)                                   # eq 9
@@ -129,21 +180,99 @@ class DesktopArm(Chain):
     floor_z = 0.0
 
     def joints_from_motors(self, qm):
-        """Model joints (..., 4) from motor angles (..., 3): the passive joint 4 is pi/2 - q2 - q3 (eq 15)."""
+        """Model joints (..., 4) from motor angles (..., 3): the passive joint 4 is pi/2 - q2 - q3 (eq 15).
+
+        Parameters
+        ----------
+        qm : array_like, shape (3,) or (..., 3)
+            Motor angles of base, shoulder and elbow, radians.
+
+        Returns
+        -------
+        q : ndarray, shape (4,) or (..., 4)
+            The model's joint angles, radians; ``q[..., 3]`` keeps the gripper link horizontal.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> np.round(desktop_arm().joints_from_motors([0.0, 0.5, 0.3]), 4)   # 0.7708 = pi/2 - 0.8
+        array([0.    , 0.5   , 0.3   , 0.7708])
+        """
         qm = np.asarray(qm, dtype=float)
         return np.concatenate([qm, (np.pi / 2 - qm[..., 1] - qm[..., 2])[..., None]], axis=-1)
 
     def motors_from_joints(self, q):
-        """Motor angles (..., 3) from model joints (..., 4): joints 1-3."""
+        """Motor angles (..., 3) from model joints (..., 4): joints 1-3.
+
+        Parameters
+        ----------
+        q : array_like, shape (4,) or (..., 4)
+            The model's joint angles, radians.
+
+        Returns
+        -------
+        qm : ndarray, shape (3,) or (..., 3)
+            Motor angles, radians (the passive joint 4 dropped).
+
+        Examples
+        --------
+        >>> from labkit.robots import desktop_arm
+        >>> desktop_arm().motors_from_joints([0.1, 0.2, 0.3, 0.4]).tolist()
+        [0.1, 0.2, 0.3]
+        """
         return np.asarray(q, dtype=float)[..., :3]
 
     def tool_position(self, q):
-        """Gripper centre (..., 3) m for joint angles (..., 4): the translation of :meth:`fkine`."""
+        """Gripper centre (..., 3) m for joint angles (..., 4): the translation of :meth:`fkine`.
+
+        Parameters
+        ----------
+        q : array_like, shape (4,) or (N, 4)
+            The model's joint angles, radians.
+
+        Returns
+        -------
+        p : ndarray, shape (3,) or (N, 3)
+            Gripper centre in the base frame, metres.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> np.round(arm.tool_position(arm.qz), 3)      # all links straight up: d1 + a1 + a2 + a3
+        array([0.   , 0.   , 0.473])
+        """
         return self.fkine(q)[..., :3, 3]
 
     def motor_ikine(self, p):
-        """Motor angles (3,) rad for a gripper position (x, y, z) m: eqs 8-15 (:meth:`ikine_geometric`),
-        raising :class:`~labkit.errors.UnreachableError` or :class:`~labkit.errors.JointLimitError`."""
+        """Motor angles (3,) rad for a gripper position (x, y, z) m: eqs 8-15 (:meth:`ikine_geometric`).
+
+        Parameters
+        ----------
+        p : array_like, shape (3,)
+            Gripper centre in the base frame, metres.
+
+        Returns
+        -------
+        qm : ndarray, shape (3,)
+            Base, shoulder and elbow motor angles, radians.
+
+        Raises
+        ------
+        UnreachableError
+            If ``p`` is out of the arm's reach.
+        JointLimitError
+            If a joint would leave its Table 3 range.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> np.round(desktop_arm().motor_ikine([0.30, 0.05, 0.10]), 4)
+        array([0.1651, 0.853 , 1.3542])
+        """
         return self.ikine_geometric(p)[:3]
 
     def check_motors(self, qm):
@@ -151,6 +280,33 @@ class DesktopArm(Chain):
 
         Each motor's own range is the runtime's soft limit; what only the model knows is that
         shoulder + elbow fix the gripper link's angle.
+
+        Parameters
+        ----------
+        qm : array_like, shape (3,)
+            Base, shoulder and elbow motor angles, radians.
+
+        Returns
+        -------
+        q : ndarray, shape (4,)
+            The model's joint angles, radians, joint 4 from eq 15.
+
+        Raises
+        ------
+        JointLimitError
+            If the passive joint 4 would leave [-90, 90] deg.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> np.round(arm.check_motors([0.0, 0.5, 0.3]), 4)
+        array([0.    , 0.5   , 0.3   , 0.7708])
+        >>> arm.check_motors([0.0, -0.2, -0.3])              # shoulder + elbow = -28.6 deg
+        Traceback (most recent call last):
+        ...
+        labkit.errors.JointLimitError: shoulder + elbow = -28.648 deg puts the passive gripper link at 118.648 deg, ...
         """
         q = self.joints_from_motors(np.asarray(qm, dtype=float).reshape(3))
         lo, hi = self.qlim[:, 3]
@@ -166,6 +322,34 @@ class DesktopArm(Chain):
 
         Joint angles are drawn uniformly inside Table 3's ranges for joints 1-3;
         joint 4 follows from eq 15 and draws outside its range are rejected.
+
+        Parameters
+        ----------
+        n : int
+            Number of positions.
+        seed : int, optional
+            Seed of the random generator; the same seed gives the same positions.
+        return_q : bool
+            Also return the joint angles the positions came from.
+
+        Returns
+        -------
+        p : ndarray, shape (n, 3)
+            Gripper positions, metres.
+        q : ndarray, shape (n, 4)
+            Their joint angles, radians (only with ``return_q=True``).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> p, q = arm.sample_workspace(100, seed=0, return_q=True)
+        >>> p.shape, q.shape
+        ((100, 3), (100, 4))
+        >>> Q, ok = arm.ikine_geometric(p, errors="mask")      # every sample is reachable ...
+        >>> bool(ok.all()), bool(np.allclose(arm.tool_position(Q), p))   # ... and IK lands on it
+        (True, True)
         """
         rng = np.random.default_rng(seed)
         lo, hi = self.qlim
@@ -181,5 +365,22 @@ class DesktopArm(Chain):
 
 
 def desktop_arm():
-    """[DesktopArm]'s desktop arm with Table 3's dimensions and ranges."""
+    """[DesktopArm]'s desktop arm with Table 3's dimensions and ranges.
+
+    Returns
+    -------
+    DesktopArm
+        A new model: d1 = 103 mm, a1 = 140 mm, a2 = 160 mm, a3 = 70 mm, ``qz`` zeros and
+        ``qr`` (0, 45, 75, -30) deg.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> arm = desktop_arm()
+    >>> arm.n, round(arm.a1 + arm.a2, 3)                   # 4 joints; reach of upper arm + forearm (m)
+    (4, 0.3)
+    >>> np.round(arm.fkine(arm.qr)[:3, 3], 4)              # gripper centre in the ready pose (m)
+    array([0.3076, 0.    , 0.122 ])
+    """
     return DesktopArm()

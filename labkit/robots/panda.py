@@ -28,12 +28,31 @@ def panda(tool=None):
     tool : array_like (4, 4), optional
         Flange-to-tool transform (e.g. the Franka Hand's TCP, ``Tz(0.1034) Rz(-pi/4)``).
 
+    Returns
+    -------
+    Chain
+        Seven :class:`~labkit.kinematics.RevoluteMDH` joints (:data:`PANDA_MDH`) named
+        ``panda_joint1`` ... ``panda_joint7``, with ``qz`` and ``qr``.
+
     Notes
     -----
     Franka publishes the flange as an extra frame ``d = 0.107 m`` along z7;
     here it is folded into the tool side: the chain's tool is
     ``Tz(0.107) @ tool``. ``qz`` is all zeros (outside joint 4's and 6's
     limits, as on the real arm); ``qr`` is the usual ready pose.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.robots import panda
+    >>> pa = panda()
+    >>> pa.n
+    7
+    >>> np.round(pa.fkine(pa.qz)[:3, 3], 3)     # x = a7 = 0.088; z = 0.333 + 0.316 + 0.384 - 0.107
+    array([0.088, 0.   , 0.926])
+    >>> hand = np.eye(4); hand[2, 3] = 0.1034    # a tool 103.4 mm past the flange
+    >>> float(np.round(pa.fkine(pa.qz)[2, 3] - panda(tool=hand).fkine(pa.qz)[2, 3], 4))
+    0.1034
     """
     links = [RevoluteMDH(a=a, d=d, alpha=al, qlim=lim, name=f"panda_joint{j + 1}")
              for j, (a, d, al, lim) in enumerate(PANDA_MDH)]

@@ -54,6 +54,22 @@ class ParallelScara:
         The TCP must stay in front of the motor axes (y > min_y, m): behind
         them is the robot's body. (The motor ranges alone admit a small island
         below the axis line, around (0, -0.035) m, that Fig 3 does not show.)
+
+    Raises
+    ------
+    InputError
+        If ``l1``, ``l2`` or ``e`` is not a positive finite length.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.robots import ParallelScara
+    >>> sc = ParallelScara()                       # the paper's l1 = 75 mm, l2 = 95 mm, e = 22.5 mm
+    >>> phi = sc.ikine_geometric([0.0, 0.10])      # TCP (x, y) m -> motor angles (phi_L, phi_R) rad
+    >>> np.round(phi, 4), np.round(sc.fkine(phi), 4)
+    (array([2.4398, 0.7018]), array([0. , 0.1]))
+    >>> sc.in_workspace([[0.0, 0.10], [0.0, -0.035]]).tolist()   # the island below the axes is refused
+    [True, False]
     """
 
     def __init__(self, l1=0.075, l2=0.095, e=0.0225, qlim=((0.62, 3.87), (-0.73, 2.51)),
@@ -176,12 +192,38 @@ class ParallelScara:
         Returns
         -------
         phi : ndarray, shape (2,) or (..., 2)
+            Motor angles (phi_L, phi_R), radians, measured from the +x axis.
+        ok : ndarray of bool, shape () or (...)
+            Only with ``errors="mask"``: True where the target was solved.
+
+        Raises
+        ------
+        UnreachableError
+            If a target is farther from a motor axis than ``l1 + l2`` (or nearer than
+            ``|l1 - l2|``), or breaks a collision margin or the working mode.
+        JointLimitError
+            If a motor angle falls outside its range (with ``check_workspace``).
 
         Notes
         -----
         Eq 1 prints "cos" in front of the fraction; it is arccos (law of cosines
         in the triangle O, A, TCP). The result is wrapped to lie inside the motor
         ranges by multiples of 2 pi where that is possible.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> np.round(sc.ikine_geometric([0.0, 0.10]), 4)       # symmetric target: phi_L = pi - phi_R
+        array([2.4398, 0.7018])
+        >>> phi, ok = sc.ikine_geometric([[0.0, 0.10], [0.0, 0.5]], errors="mask")
+        >>> ok.tolist()
+        [True, False]
+        >>> sc.ikine_geometric([0.0, 0.5])
+        Traceback (most recent call last):
+        ...
+        labkit.errors.UnreachableError: parallel SCARA: target [0.0, 0.5] m is out of reach: distance from the left motor axis 0.5005 m, reachable 0.0200 to 0.1700 m
         """
         if branch not in ("out", "in"):
             raise InputError(f"branch must be 'out' or 'in'; got {branch!r}")
@@ -225,7 +267,27 @@ class ParallelScara:
 
     # -- forward kinematics -----------------------------------------------
     def elbows(self, phi):
-        """Elbow positions A_L, A_R, each ``(..., 2)``, for motor angles ``phi`` (..., 2)."""
+        """Elbow positions A_L, A_R, each ``(..., 2)``, for motor angles ``phi`` (..., 2).
+
+        Parameters
+        ----------
+        phi : array_like, shape (2,) or (..., 2)
+            Motor angles (phi_L, phi_R), radians.
+
+        Returns
+        -------
+        A_L, A_R : ndarray, each shape (2,) or (..., 2)
+            Left and right elbow positions (x, y), metres: ``O + l1 (cos phi, sin phi)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> AL, AR = sc.elbows([np.pi / 2, np.pi / 2])          # both proximal arms straight up
+        >>> np.round(AL, 4), np.round(AR, 4)
+        (array([-0.0225,  0.075 ]), array([0.0225, 0.075 ]))
+        """
         phi = _xy(phi, "phi")
         c, s = np.cos(phi), np.sin(phi)
         AL = np.stack([-self.e + self.l1 * c[..., 0], self.l1 * s[..., 0]], axis=-1)
@@ -242,10 +304,32 @@ class ParallelScara:
         (phi_P means phi_R, "gamma_T, gamma_P" mean gamma_L, gamma_R). Solving
         them for the angles is not needed: the intersection is closed-form.
 
+        Parameters
+        ----------
+        phi : array_like, shape (2,) or (..., 2)
+            Motor angles (phi_L, phi_R), radians.
+
+        Returns
+        -------
+        p : ndarray, shape (2,) or (..., 2)
+            TCP position (x, y), metres.
+
         Raises
         ------
         UnreachableError
             If the elbows are farther apart than 2 l2 (the arms cannot close).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> np.round(sc.fkine(sc.qr), 4)                         # the paper's home, y = 29.3 mm
+        array([-0.    ,  0.0293])
+        >>> sc.fkine([np.pi, 0.0])                               # both arms folded outward
+        Traceback (most recent call last):
+        ...
+        labkit.errors.UnreachableError: parallel SCARA: motor angles [3.14159..., 0.0] rad put the elbows 0.1950 m apart; ...
         """
         AL, AR = self.elbows(phi)
         d_vec = AR - AL
@@ -275,6 +359,26 @@ class ParallelScara:
         extraction; in the paper's branch they read ``pi - gamma_L - gamma_R >= 0.51``,
         ``gamma_R + phi_R >= 0.37`` and ``gamma_L + pi - phi_L >= 0.37``, where
         gamma_L, gamma_R are the distal arms' angles as in eq 3.
+
+        Parameters
+        ----------
+        phi : array_like, shape (2,) or (..., 2)
+            Motor angles (phi_L, phi_R), radians.
+        p : array_like, shape (2,) or (..., 2), optional
+            The TCP position for ``phi`` (m) when already known; computed by FK otherwise.
+
+        Returns
+        -------
+        dict of str to ndarray
+            ``"distal"``, ``"elbow_L"``, ``"elbow_R"``, each of shape ``phi.shape[:-1]``, radians in [0, pi].
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> ang = sc.arm_angles(sc.ikine_geometric([0.0, 0.10]))
+        >>> {k: round(float(v), 3) for k, v in ang.items()}      # all clear of 0.51 and 0.37 rad
+        {'distal': 1.994, 'elbow_L': 1.276, 'elbow_R': 1.276}
         """
         AL, AR = self.elbows(phi)
         if p is None:
@@ -294,12 +398,60 @@ class ParallelScara:
     # -- workspace ------------------------------------------------------------
     def in_workspace(self, p, branch="out"):
         """Boolean ``(...)``: reachable, inside both motor ranges, clear of every collision margin,
-        in front of the motor axes and in the paper's working mode."""
+        in front of the motor axes and in the paper's working mode.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,) or (..., 2)
+            TCP position(s) (x, y), metres.
+        branch : {"out", "in"}
+            Assembly branch, as in :meth:`ikine_geometric`.
+
+        Returns
+        -------
+        bool or ndarray of bool, shape (...)
+            True where :meth:`ikine_geometric` solves the target with every check.
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> ParallelScara().in_workspace([[0.0, 0.10], [0.0, 0.5], [0.05, 0.12]]).tolist()
+        [True, False, True]
+        """
         _, ok = self.ikine_geometric(p, branch=branch, errors="mask")
         return ok
 
     def workspace_map(self, xlim=(-0.2, 0.2), ylim=(-0.05, 0.2), resolution=0.002, branch="out"):
-        """Grid for plotting the workspace: ``(X, Y, inside)``, each of shape (ny, nx), metres."""
+        """Grid for plotting the workspace: ``(X, Y, inside)``, each of shape (ny, nx), metres.
+
+        Parameters
+        ----------
+        xlim, ylim : (float, float)
+            Extent of the grid in x and y, metres (both ends included).
+        resolution : float
+            Grid step, metres.
+        branch : {"out", "in"}
+            Assembly branch, as in :meth:`ikine_geometric`.
+
+        Returns
+        -------
+        X, Y : ndarray, shape (ny, nx)
+            Grid coordinates, metres (``np.meshgrid`` order).
+        inside : ndarray of bool, shape (ny, nx)
+            :meth:`in_workspace` at each grid point.
+
+        Raises
+        ------
+        InputError
+            If ``resolution`` is not positive.
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> X, Y, inside = ParallelScara().workspace_map(resolution=0.01)   # 1 cm grid
+        >>> X.shape, inside.dtype, int(inside.sum())       # e.g. plt.contourf(X, Y, inside)
+        ((26, 41), dtype('bool'), 260)
+        """
         if not resolution > 0:
             raise InputError(f"resolution must be a positive step in metres; got {resolution!r}")
         xs = np.arange(xlim[0], xlim[1] + resolution / 2, resolution)
@@ -309,7 +461,35 @@ class ParallelScara:
         return X, Y, inside
 
     def sample_workspace(self, n, seed=None, branch="out"):
-        """``n`` random TCP positions (n, 2) inside the workspace (rejection sampling)."""
+        """``n`` random TCP positions (n, 2) inside the workspace (rejection sampling).
+
+        Parameters
+        ----------
+        n : int
+            Number of positions.
+        seed : int, optional
+            Seed of the random generator; the same seed gives the same positions.
+        branch : {"out", "in"}
+            Assembly branch, as in :meth:`ikine_geometric`.
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            TCP positions (x, y), metres, each passing :meth:`in_workspace`.
+
+        Raises
+        ------
+        UnreachableError
+            If the ranges and margins leave no workspace to sample.
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> P = sc.sample_workspace(50, seed=0)
+        >>> P.shape, bool(sc.in_workspace(P).all())
+        ((50, 2), True)
+        """
         rng = np.random.default_rng(seed)
         reach = self.l1 + self.l2
         out = np.empty((0, 2))
@@ -328,7 +508,32 @@ class ParallelScara:
 
     def jacob0(self, phi):
         """d(TCP x, y)/d(phi_L, phi_R) in the base frame, shape (..., 2, 2), by implicit differentiation
-        of the loop closure (the name every labkit robot and the Robotics Toolbox use)."""
+        of the loop closure (the name every labkit robot and the Robotics Toolbox use).
+
+        Parameters
+        ----------
+        phi : array_like, shape (2,) or (..., 2)
+            Motor angles (phi_L, phi_R), radians.
+
+        Returns
+        -------
+        ndarray, shape (2, 2) or (..., 2, 2)
+            ``J[..., i, j]`` = d p_i / d phi_j, metres per radian.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> phi = sc.ikine_geometric([0.0, 0.10])
+        >>> J = sc.jacob0(phi)
+        >>> np.round(J, 4)
+        array([[-0.0427, -0.0427],
+               [-0.0661,  0.0661]])
+        >>> dp = sc.fkine(phi + [1e-6, 0.0]) - sc.fkine(phi)      # finite difference, left motor
+        >>> bool(np.allclose(dp / 1e-6, J[:, 0], atol=1e-5))
+        True
+        """
         AL, AR = self.elbows(phi)
         P = self.fkine(phi)
         phi = np.asarray(phi, dtype=float)
@@ -350,20 +555,97 @@ class ParallelScara:
     floor_z = None
 
     def joints_from_motors(self, qm):
-        """Model joint angles (..., 2) from motor angles (..., 2): the same (both joints are driven)."""
+        """Model joint angles (..., 2) from motor angles (..., 2): the same (both joints are driven).
+
+        Parameters
+        ----------
+        qm : array_like, shape (2,) or (..., 2)
+            Motor angles (phi_L, phi_R), radians.
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            The same angles as a float array.
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> ParallelScara().joints_from_motors([2.44, 0.70]).tolist()
+        [2.44, 0.7]
+        """
         return np.asarray(qm, dtype=float)
 
     def motors_from_joints(self, q):
-        """Motor angles (..., 2) from model joint angles (..., 2): the same."""
+        """Motor angles (..., 2) from model joint angles (..., 2): the same.
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (..., 2)
+            Model joint angles, radians.
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            The same angles as a float array.
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> ParallelScara().motors_from_joints([2.44, 0.70]).tolist()
+        [2.44, 0.7]
+        """
         return np.asarray(q, dtype=float)
 
     def tool_position(self, q):
-        """TCP position (..., 2) m for joint angles (..., 2): :meth:`fkine`."""
+        """TCP position (..., 2) m for joint angles (..., 2): :meth:`fkine`.
+
+        Parameters
+        ----------
+        q : array_like, shape (2,) or (..., 2)
+            Motor angles (phi_L, phi_R), radians.
+
+        Returns
+        -------
+        ndarray, shape (2,) or (..., 2)
+            TCP position (x, y), metres.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> np.round(sc.tool_position(sc.ikine_geometric([0.03, 0.12])), 4)
+        array([0.03, 0.12])
+        """
         return self.fkine(q)
 
     def motor_ikine(self, p):
-        """Motor angles (2,) rad for a TCP position (x, y) m: eq 1 with every workspace check; raises
-        :class:`~labkit.errors.UnreachableError` or :class:`~labkit.errors.JointLimitError` naming why."""
+        """Motor angles (2,) rad for a TCP position (x, y) m: eq 1 with every workspace check.
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            TCP position (x, y), metres.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            Motor angles (phi_L, phi_R), radians.
+
+        Raises
+        ------
+        UnreachableError
+            If the target is out of reach or breaks a collision margin (the message says which).
+        JointLimitError
+            If a motor angle would leave its range.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import ParallelScara
+        >>> np.round(ParallelScara().motor_ikine([0.0, 0.10]), 4)
+        array([2.4398, 0.7018])
+        """
         return self.ikine_geometric(p)
 
     def check_motors(self, qm):
@@ -372,6 +654,35 @@ class ParallelScara:
         Checked from the angles themselves, without solving IK again: both motor ranges, the
         distal arms closing (FK), the collision margins, the TCP in front of the motor axes and in
         the paper's working mode -- the same conditions :meth:`ikine_geometric` checks a target by.
+
+        Parameters
+        ----------
+        qm : array_like, shape (2,)
+            Motor angles (phi_L, phi_R), radians.
+
+        Returns
+        -------
+        ndarray, shape (2,)
+            The model joint angles (the same values).
+
+        Raises
+        ------
+        JointLimitError
+            If a motor angle is outside its range.
+        UnreachableError
+            If the distal arms cannot close, a collision margin is broken, or the TCP would be
+            behind the motor axes or in the other working mode.
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> sc = ParallelScara()
+        >>> sc.check_motors([2.4398, 0.7018]).tolist()
+        [2.4398, 0.7018]
+        >>> sc.check_motors([0.0, 0.0])
+        Traceback (most recent call last):
+        ...
+        labkit.errors.JointLimitError: parallel SCARA: target needs joint 1 = 0.0000 rad, outside its range [0.6200, 3.8700] rad
         """
         q = np.asarray(qm, dtype=float).reshape(2)
         for j in range(2):

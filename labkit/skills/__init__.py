@@ -1,5 +1,8 @@
 """Skill acquisition ([DesktopArm] §4): action primitives and groups, the XML action library,
-speech keywords, two-stream motion recognition, matching, audio-visual fusion, teaching.
+speech keywords, two-stream motion recognition, matching, audio-visual fusion.
+
+Teaching the arm end to end (demonstrate, recognise, fuse, replay on the robot) is a course
+scenario: :mod:`labkit.cells.teaching`.
 
 Heavy dependencies load on first use: pocketsphinx (speech, extra ``speech``),
 scikit-learn (the SVMs), OpenCV (video) and espeak-ng (synthetic speech).
@@ -14,8 +17,6 @@ from labkit.skills.library import PRIMITIVES, TASKS, Primitive, check_sequence, 
 from labkit.skills.matching import Match, coverage, lcs_length, match_groups
 from labkit.skills.recognition import Segment, Segmenter, StreamSVM, TwoStreamRecognizer, clip_features
 from labkit.skills.speech import KeywordSpotter, read_wav, to_model_rate
-from labkit.skills.teach import (Demonstration, TeachResult, demonstrate, desktop_arm_config, joint_path, mock_desktop_arm,
-                                 pulse_path, replay, show_replay, teach, train_recognizer)
 from labkit.skills.tts import espeak_available, say_sequence, synthesise
 from labkit.skills.video import make_clip, make_dataset, make_demonstration
 
@@ -27,7 +28,5 @@ __all__ = ["FusionResult", "fuse", "PRIMITIVES", "TASKS", "Primitive", "check_se
            "SPOKEN_PHRASES", "KeywordHit", "all_phrases", "extract_keywords", "keyword_sequence",
            "Segment", "Segmenter", "StreamSVM", "TwoStreamRecognizer", "clip_features",
            "KeywordSpotter", "read_wav", "to_model_rate",
-           "Demonstration", "TeachResult", "demonstrate", "desktop_arm_config", "joint_path", "mock_desktop_arm",
-           "pulse_path", "replay", "show_replay", "teach", "train_recognizer",
            "espeak_available", "say_sequence", "synthesise",
            "make_clip", "make_dataset", "make_demonstration"]

@@ -30,12 +30,50 @@ from labkit.errors import InputError
 from labkit.skills.fusion import fuse
 from labkit.skills.library import PRIMITIVES, TASKS
 from labkit.skills.matching import lcs_length, match_groups
+from labkit.skills.recognition import Segmenter
+from labkit.skills.tts import RATES, VOICES, say_sequence
+from labkit.skills.video import make_demonstration
 
 __all__ = ["simulate_channel", "simulate_table8", "Table8Result", "score_trial", "run_real"]
 
 
 def simulate_channel(sequence, accuracy, rng, miss_share=0.5):
-    """A noisy recognition of ``sequence``: each primitive kept, missed or confused (seeded by ``rng``)."""
+    """A noisy recognition of ``sequence``: each primitive kept, missed or confused (seeded by ``rng``).
+
+    Parameters
+    ----------
+    sequence : sequence of int
+        The primitives actually performed (Table 4 numbers).
+    accuracy : float
+        Probability in [0, 1] that a primitive is reported correctly.
+    rng : numpy.random.Generator
+        Source of randomness (``np.random.default_rng(seed)``); it is advanced.
+    miss_share : float, optional
+        Share of the errors that are misses (dropped); the rest are confusions with
+        another primitive drawn uniformly.
+
+    Returns
+    -------
+    list of int
+        The simulated recognised sequence (may be shorter than ``sequence``).
+
+    Raises
+    ------
+    InputError
+        If ``accuracy`` is outside [0, 1].
+
+    Examples
+    --------
+    Task 2 of Table 5 seen by a 60 % recogniser: one of 8 and 4 is missed, the other
+    confused with 10 (a perfect one gives the sequence back):
+
+    >>> import numpy as np
+    >>> from labkit.skills import simulate_channel
+    >>> simulate_channel([1, 7, 8, 4, 9], 0.6, np.random.default_rng(2))
+    [1, 7, 10, 9]
+    >>> simulate_channel([1, 7, 8, 4, 9], 1.0, np.random.default_rng(2))
+    [1, 7, 8, 4, 9]
+    """
     if not 0 <= accuracy <= 1:
         raise InputError(f"accuracy must be in [0, 1]; got {accuracy}")
     out = []
@@ -50,7 +88,30 @@ def simulate_channel(sequence, accuracy, rng, miss_share=0.5):
 
 @dataclass
 class Table8Result:
-    """Accuracies of video, audio and fusion over the trials (fractions in [0, 1])."""
+    """Accuracies of video, audio and fusion over the trials (fractions in [0, 1]).
+
+    Parameters
+    ----------
+    trials : int
+        Number of simulated demonstrations.
+    group : dict of str to float
+        ``"video"``, ``"audio"``, ``"fusion"`` -> fraction of trials whose chosen action
+        group is the task performed.
+    primitive : dict of str to float
+        The same channels -> mean primitive accuracy, LCS(output, truth) / len(truth)
+        (Table 8's measure).
+    rules : dict of str to int, optional
+        Fusion rule (``"agree"``, ``"eq5"``, ``"eq6-7"``, ...) -> how many trials it decided.
+
+    Examples
+    --------
+    >>> from labkit.skills import simulate_table8
+    >>> res = simulate_table8(trials=100, seed=0, tasks=["task1", "task2", "task3", "task4"])
+    >>> res.trials, sum(res.rules.values())
+    (100, 100)
+    >>> res.primitive["fusion"] > max(res.primitive["video"], res.primitive["audio"])
+    True
+    """
 
     trials: int
     group: dict            # channel -> group accuracy
@@ -58,7 +119,24 @@ class Table8Result:
     rules: dict = field(default_factory=dict)  # fusion rule -> how often it decided
 
     def table(self):
-        """The result as a small text table."""
+        """The result as a small text table.
+
+        Returns
+        -------
+        str
+            One row per channel (video, audio, fusion): group and primitive accuracy in %.
+
+        Examples
+        --------
+        >>> from labkit.skills import Table8Result
+        >>> res = Table8Result(10, {"video": 0.8, "audio": 0.9, "fusion": 1.0},
+        ...                    {"video": 0.76, "audio": 0.85, "fusion": 0.95})
+        >>> print(res.table())
+        channel   group acc.   primitive acc.
+        video          80.0 %          76.0 %
+        audio          90.0 %          85.0 %
+        fusion        100.0 %          95.0 %
+        """
         rows = ["channel   group acc.   primitive acc."]
         for c in ("video", "audio", "fusion"):
             rows.append(f"{c:8s}  {100 * self.group[c]:9.1f} %  {100 * self.primitive[c]:12.1f} %")
@@ -66,7 +144,45 @@ class Table8Result:
 
 
 def score_trial(truth, video_seq, audio_seq, library=None):
-    """``(group_correct, primitive_acc, fusion_result)`` of one trial, per channel (video, audio, fusion)."""
+    """``(group_correct, primitive_acc, fusion_result)`` of one trial, per channel (video, audio, fusion).
+
+    Parameters
+    ----------
+    truth : str
+        Name of the task performed (a key of ``library``).
+    video_seq, audio_seq : sequence of int
+        The primitive sequences the video and the audio channel recognised.
+    library : dict of str to sequence of int, optional
+        Action groups by name; Table 5's :data:`~labkit.skills.TASKS` by default.
+
+    Returns
+    -------
+    group_correct : dict of str to bool
+        ``"video"``, ``"audio"``, ``"fusion"`` -> whether that channel's chosen group is ``truth``.
+    primitive_acc : dict of str to float
+        The same channels -> LCS(output, true sequence) / its length.
+    fusion_result : FusionResult
+        What :func:`~labkit.skills.fuse` decided.
+
+    Raises
+    ------
+    KeyError
+        If ``truth`` is not in ``library``.
+
+    Examples
+    --------
+    Task 1 (1, 4, 2, 9): video misses the shake, audio hears a spurious stir;
+    fusion still picks task 1 and so scores every primitive:
+
+    >>> from labkit.skills import score_trial
+    >>> group, prim, fused = score_trial("task1", [1, 4, 9], [1, 4, 2, 3, 9])
+    >>> group
+    {'video': True, 'audio': True, 'fusion': True}
+    >>> prim
+    {'video': 0.75, 'audio': 1.0, 'fusion': 1.0}
+    >>> fused.group, fused.rule
+    ('task1', 'agree')
+    """
     library = TASKS if library is None else library
     true_seq = library[truth]
     mv, ma = match_groups(video_seq, library), match_groups(audio_seq, library)
@@ -81,7 +197,46 @@ def score_trial(truth, video_seq, audio_seq, library=None):
 
 def simulate_table8(trials=2000, seed=0, video=(0.76, 0.89), audio=(0.80, 0.93), miss_share=0.5, tasks=None,
                     library=None):
-    """Seeded simulation of Table 8 (see the module docstring). Returns :class:`Table8Result`."""
+    """Seeded simulation of Table 8 (see the module docstring). Returns :class:`Table8Result`.
+
+    Parameters
+    ----------
+    trials : int, optional
+        Number of simulated demonstrations.
+    seed : int, optional
+        Seeds the task drawn per trial, the channels' accuracies and their errors.
+    video, audio : (float, float), optional
+        Range of each channel's correct-rate, drawn uniformly per trial ([DesktopArm]
+        Table 8: video 76-89 %, audio 80-93 %).
+    miss_share : float, optional
+        Share of a channel's errors that are misses rather than confusions.
+    tasks : sequence of str, optional
+        Names of the tasks to draw from (default: every task of ``library``).
+    library : dict of str to sequence of int, optional
+        Action groups by name; Table 5's :data:`~labkit.skills.TASKS` by default.
+
+    Returns
+    -------
+    Table8Result
+        Group and primitive accuracy of video, audio and fusion.
+
+    Raises
+    ------
+    InputError
+        If ``tasks`` is empty.
+
+    Examples
+    --------
+    The four tasks the paper demonstrates; fusion beats both channels, as in Table 8:
+
+    >>> from labkit.skills import simulate_table8
+    >>> res = simulate_table8(trials=200, seed=0, tasks=["task1", "task2", "task3", "task4"])
+    >>> print(res.table())
+    channel   group acc.   primitive acc.
+    video          93.5 %          83.7 %
+    audio          93.0 %          84.8 %
+    fusion         97.5 %          99.1 %
+    """
     library = TASKS if library is None else library
     names = list(library) if tasks is None else list(tasks)
     if not names:
@@ -109,10 +264,34 @@ def run_real(tasks, recognizer, spotter, seed=0, voices=None, rates=None, snr_db
 
     Returns ``(Table8Result, rows)`` with a row per demonstration: task, the
     recognised video and audio sequences and the fused group.
+
+    Parameters
+    ----------
+    tasks : sequence of str
+        Task names of Table 5 (keys of :data:`~labkit.skills.TASKS`), one demonstration each.
+    recognizer : TwoStreamRecognizer
+        A fitted video recognizer (segmented by :class:`~labkit.skills.Segmenter`).
+    spotter : KeywordSpotter
+        The speech keyword spotter.
+    seed : int, optional
+        Seeds every demonstration's video and speech.
+    voices : sequence of str, optional
+        The espeak-ng voices, used in turn (default :data:`~labkit.skills.tts.VOICES`).
+    rates : sequence of int, optional
+        Speaking rates, words per minute, used in turn (default :data:`~labkit.skills.tts.RATES`).
+    snr_db : sequence of float or None, optional
+        Speech SNR per demonstration, used in turn (None: clean).
+    size : int, optional
+        Video frame size in pixels.
+
+    Returns
+    -------
+    result : Table8Result
+        Group and primitive accuracy of video, audio and fusion.
+    rows : list of dict
+        Per demonstration: ``task``, ``video`` and ``audio`` (recognised sequences),
+        ``fused`` (the group chosen) and ``rule``.
     """
-    from labkit.skills.recognition import Segmenter
-    from labkit.skills.tts import RATES, VOICES, say_sequence
-    from labkit.skills.video import make_demonstration
     voices, rates = voices or VOICES, rates or RATES
     rng = np.random.default_rng(seed)
     g = {c: 0 for c in ("video", "audio", "fusion")}

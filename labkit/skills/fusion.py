@@ -31,7 +31,29 @@ __all__ = ["FusionResult", "fuse"]
 
 @dataclass(frozen=True)
 class FusionResult:
-    """The fused action group, the rule that chose it and its score."""
+    """The fused action group, the rule that chose it and its score.
+
+    Parameters
+    ----------
+    group : str or None
+        The chosen action group; None when neither channel has a candidate.
+    rule : str
+        What decided: ``"agree"`` (both channels' best match), ``"eq5"`` (exact cross
+        match), ``"eq6-7"`` (similarity search), ``"single"`` (only one channel had
+        candidates) or ``"none"``.
+    score : float
+        The deciding rule's score of ``group`` (a product of coverages, in [0, 1]).
+    candidates : dict, optional
+        Every score the deciding rule computed: group -> score, or for ``"eq6-7"``
+        ``"audio_group|video_group"`` -> FQ of that pair.
+
+    Examples
+    --------
+    >>> from labkit.skills import Match, fuse
+    >>> res = fuse([Match("task1", 0.75)], [Match("task1", 0.8)])
+    >>> res.group, res.rule, round(res.score, 3)
+    ('task1', 'agree', 0.6)
+    """
 
     group: str | None
     rule: str                # "agree", "eq5", "eq6-7", or "none"
@@ -56,6 +78,35 @@ def fuse(video, audio, library=None, video_seq=None, audio_seq=None):
         Needed for Fit in eqs 6-7 (Table 5's tasks by default).
     video_seq, audio_seq : sequence of int, optional
         The recognised primitive sequences, used only to break a tie in eq 7.
+
+    Returns
+    -------
+    FusionResult
+        The fused group, the rule that chose it (see the module docstring) and its score.
+
+    Raises
+    ------
+    InputError
+        If a candidate is not a :class:`~labkit.skills.Match`, or eqs 6-7 need a group
+        that is not in ``library``.
+
+    Examples
+    --------
+    Video's second candidate is audio's best: eq 5 scores it 0.9 x 0.7.
+
+    >>> from labkit.skills import Match, fuse
+    >>> video = [Match("task3", 0.8), Match("task4", 0.7)]
+    >>> audio = [Match("task4", 0.9), Match("task1", 0.6)]
+    >>> res = fuse(video, audio)
+    >>> res.group, res.rule, round(res.score, 3)
+    ('task4', 'eq5', 0.63)
+
+    No cross match: eq 6 weighs the pair by Fit(task9, task1) = LCS 3 / 5 = 0.6, and
+    eq 7 keeps the group with the larger coverage in its own channel (audio's 0.8).
+
+    >>> res = fuse([Match("task1", 0.75)], [Match("task9", 0.8)])
+    >>> res.group, res.rule, round(res.score, 3)
+    ('task9', 'eq6-7', 0.36)
     """
     library = TASKS if library is None else library
     video, audio = _check(video, "video"), _check(audio, "audio")

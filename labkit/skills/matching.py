@@ -25,7 +25,29 @@ __all__ = ["lcs_length", "coverage", "Match", "match_groups"]
 
 
 def lcs_length(a, b):
-    """Length of the longest common subsequence of sequences ``a`` and ``b``."""
+    """Length of the longest common subsequence of sequences ``a`` and ``b``.
+
+    Parameters
+    ----------
+    a, b : sequence
+        Sequences of comparable items (primitive numbers, characters, ...); either may be empty.
+
+    Returns
+    -------
+    int
+        The length of the longest sequence that is a subsequence of both (order kept,
+        gaps allowed); 0 when either is empty.
+
+    Examples
+    --------
+    The textbook pair (Cormen et al.) has LCS ``"BCBA"``, length 4:
+
+    >>> from labkit.skills import lcs_length
+    >>> lcs_length("ABCBDAB", "BDCABA")
+    4
+    >>> lcs_length([1, 4, 2, 9], [1, 2, 9])   # task 1 with titration (4) missed
+    3
+    """
     a, b = list(a), list(b)
     if not a or not b:
         return 0
@@ -41,7 +63,33 @@ def lcs_length(a, b):
 
 
 def coverage(recognised, group):
-    """Coverage in [0, 1] of ``group`` by the ``recognised`` sequence (see module docstring)."""
+    """Coverage in [0, 1] of ``group`` by the ``recognised`` sequence (see module docstring).
+
+    Parameters
+    ----------
+    recognised : sequence of int
+        The recognised primitive numbers, in order.
+    group : sequence of int
+        An action group's primitive sequence (e.g. a value of :data:`~labkit.skills.TASKS`).
+
+    Returns
+    -------
+    float
+        ``LCS(recognised, group) / max(len(recognised), len(group))``; 1.0 exactly when
+        the two are identical, 0.0 when either is empty.
+
+    Examples
+    --------
+    >>> from labkit.skills import TASKS, coverage
+    >>> TASKS["task1"]
+    (1, 4, 2, 9)
+    >>> coverage([1, 4, 2, 9], TASKS["task1"])
+    1.0
+    >>> coverage([1, 4, 9], TASKS["task1"])   # one primitive missed: 3 of 4
+    0.75
+    >>> coverage([1, 4, 9, 2], TASKS["task1"])   # same primitives, wrong order
+    0.75
+    """
     r, g = tuple(recognised), tuple(group)
     if not r or not g:
         return 0.0
@@ -50,7 +98,24 @@ def coverage(recognised, group):
 
 @dataclass(frozen=True)
 class Match:
-    """A candidate action group and its coverage."""
+    """A candidate action group and its coverage.
+
+    Parameters
+    ----------
+    group : str
+        Name of the action group in the library (e.g. ``"task1"``).
+    coverage : float
+        Its coverage by the recognised sequence, in [0, 1] (:func:`coverage`).
+
+    Examples
+    --------
+    >>> from labkit.skills import Match, match_groups
+    >>> best = match_groups([1, 4, 2, 9])[0]
+    >>> best
+    Match(group='task1', coverage=1.0)
+    >>> best == Match("task1", 1.0)
+    True
+    """
 
     group: str
     coverage: float
@@ -62,6 +127,36 @@ def match_groups(recognised, library=None, threshold=0.5):
     Returns the best group (``ACT_G0``) and every other group whose coverage
     exceeds ``threshold``; ties are broken by the library's order. An empty
     recognition returns an empty list.
+
+    Parameters
+    ----------
+    recognised : sequence of int
+        The recognised primitive numbers (Table 4, 1-10), in order.
+    library : dict of str to sequence of int, optional
+        Action groups by name; Table 5's :data:`~labkit.skills.TASKS` by default.
+    threshold : float, optional
+        Coverage that a group other than the best must exceed to be a candidate
+        (the paper's 50 %).
+
+    Returns
+    -------
+    list of Match
+        ``[ACT_G0, ACT_G1, ...]``, highest coverage first.
+
+    Raises
+    ------
+    InputError
+        If the library is empty or ``recognised`` holds a number that is not a primitive.
+
+    Examples
+    --------
+    Task 1 of Table 5 recognised with titration (4) missed:
+
+    >>> from labkit.skills import match_groups
+    >>> for m in match_groups([1, 2, 9]):
+    ...     print(m.group, round(m.coverage, 3))
+    task1 0.75
+    task12 0.667
     """
     library = TASKS if library is None else library
     if not library:

@@ -36,6 +36,7 @@ Estimators follow scikit-learn: ``fit(X, y)`` returns self, ``predict``,
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from labkit.errors import InputError
@@ -47,7 +48,6 @@ STREAMS = ("appearance", "motion", "fused")
 
 
 def _grey(frames):
-    import cv2
     f = np.asarray(frames)
     if f.ndim == 4 and f.shape[-1] == 3:
         if f.dtype != np.uint8:
@@ -66,8 +66,30 @@ def _check_clip(frames, min_frames=2):
 
 
 def optical_flow(prev, nxt):
-    """Dense optical flow (H, W, 2) from grey frame ``prev`` to ``nxt`` (Farnebäck; [DesktopArm] eqs 1-3)."""
-    import cv2
+    """Dense optical flow (H, W, 2) from grey frame ``prev`` to ``nxt`` (Farnebäck; [DesktopArm] eqs 1-3).
+
+    Parameters
+    ----------
+    prev, nxt : ndarray of uint8, shape (H, W)
+        Two consecutive grey frames.
+
+    Returns
+    -------
+    ndarray of float32, shape (H, W, 2)
+        Per pixel the displacement (dx, dy) from ``prev`` to ``nxt``, pixels.
+
+    Examples
+    --------
+    A bright square moved 2 pixels to the right:
+
+    >>> import numpy as np
+    >>> from labkit.skills.recognition import optical_flow
+    >>> a = np.zeros((32, 32), np.uint8)
+    >>> a[10:20, 10:20] = 255
+    >>> flow = optical_flow(a, np.roll(a, 2, axis=1))
+    >>> flow.shape, round(float(flow[12:18, 12:18, 0].mean()), 1)
+    ((32, 32, 2), 2.0)
+    """
     return cv2.calcOpticalFlowFarneback(prev, nxt, None, 0.5, 2, 9, 2, 5, 1.1, 0)
 
 
@@ -83,6 +105,33 @@ def hog(images, cell=8, bins=9):
     Per ``cell`` x ``cell`` cell, magnitude-weighted histograms over ``bins``
     orientations in [0, pi); each 2x2 block of cells L2-normalised (Dalal and
     Triggs' layout, without interpolation). Returns (N, n_blocks * 4 * bins).
+
+    Parameters
+    ----------
+    images : array_like, shape (N, H, W)
+        Grey images (any numeric type).
+    cell : int, optional
+        Cell size in pixels (the image is cropped to whole cells).
+    bins : int, optional
+        Orientation bins over [0, pi).
+
+    Returns
+    -------
+    ndarray, shape (N, (H // cell - 1) * (W // cell - 1) * 4 * bins)
+        One descriptor per image; every 2x2 block has unit L2 norm (or is zero).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.skills.recognition import hog
+    >>> img = np.zeros((1, 32, 32))
+    >>> img[:, :, 16:] = 255                  # one vertical edge
+    >>> h = hog(img)
+    >>> h.shape                               # 3 x 3 blocks of 4 cells, 9 bins each
+    (1, 324)
+    >>> blocks = h.reshape(3, 3, 4, 9)
+    >>> int(blocks[1, 1].sum(axis=0).argmax())  # horizontal gradient: orientation bin 0
+    0
     """
     x = np.asarray(images, float)
     gy, gx = np.gradient(x, axis=(1, 2))
@@ -107,8 +156,31 @@ def appearance_features(frames, segments=3):
     HOG of the 32x32 grey frame (the arm's pose) and an 8x8 layout of the
     chromaticity r/(r+g+b), b/(r+g+b) (where coloured objects are: the tube,
     the rod, the solid), which a global change of lighting leaves unchanged.
+
+    Parameters
+    ----------
+    frames : array_like, shape (T, H, W, 3) or (T, H, W)
+        The clip, uint8 RGB (grey clips give the HOG part only).
+    segments : int, optional
+        Number of time segments the frames are averaged over.
+
+    Returns
+    -------
+    ndarray, shape (segments * 452,) or (segments * 324,) for grey frames
+        The segments' descriptors, concatenated.
+
+    Raises
+    ------
+    InputError
+        If the clip has the wrong shape or dtype, or no frames.
+
+    Examples
+    --------
+    >>> from labkit.skills import make_clip
+    >>> from labkit.skills.recognition import appearance_features
+    >>> appearance_features(make_clip(6, seed=0, size=48).frames).shape
+    (1356,)
     """
-    import cv2
     f = np.asarray(frames)
     g = _check_clip(f, 1)
     small = np.stack([cv2.resize(x, (32, 32), interpolation=cv2.INTER_AREA) for x in g])
@@ -131,7 +203,41 @@ def _resample(v, k):
 
 
 def motion_features(frames, segments=4, grid=4, bins=8, steps=12, flows=None):
-    """Motion-stream descriptor of a clip from Farnebäck flow (see module docstring)."""
+    """Motion-stream descriptor of a clip from Farnebäck flow (see module docstring).
+
+    Parameters
+    ----------
+    frames : array_like, shape (T, H, W, 3) or (T, H, W)
+        The clip, uint8 RGB or grey, T >= 2.
+    segments : int, optional
+        Time segments of the flow-orientation histograms.
+    grid : int, optional
+        The histograms are per cell of a ``grid`` x ``grid`` layout of the frame.
+    bins : int, optional
+        Flow-orientation bins over the full circle.
+    steps : int, optional
+        Length the mean-flow, centroid and energy trajectories are resampled to.
+    flows : ndarray, shape (T - 1, H, W, 2), optional
+        The clip's optical flow, if already computed (:func:`optical_flow` per frame pair).
+
+    Returns
+    -------
+    ndarray, shape (segments * grid**2 * bins + 5 * steps,)
+        The unit-norm histograms, then the trajectories (572 values by default).
+
+    Raises
+    ------
+    InputError
+        If the clip has the wrong shape or dtype, or fewer than two frames.
+
+    Examples
+    --------
+    >>> from labkit.skills import make_clip
+    >>> from labkit.skills.recognition import motion_features
+    >>> m = motion_features(make_clip(2, seed=0, size=32).frames)
+    >>> m.shape                       # 4 * 16 * 8 histogram values + 5 * 12 trajectory values
+    (572,)
+    """
     g = _check_clip(frames, 2)
     fl = _flows(g) if flows is None else flows
     n, H, W, _ = fl.shape
@@ -160,7 +266,34 @@ def motion_features(frames, segments=4, grid=4, bins=8, steps=12, flows=None):
 
 
 def clip_features(frames):
-    """``(appearance, motion)`` descriptors of one clip."""
+    """``(appearance, motion)`` descriptors of one clip.
+
+    Parameters
+    ----------
+    frames : array_like, shape (T, H, W, 3) or (T, H, W)
+        The clip: uint8 RGB frames (or grey frames), T >= 2.
+
+    Returns
+    -------
+    appearance : ndarray, shape (1356,)
+        HOG and chromaticity layout averaged over three time segments
+        (:func:`appearance_features`); 972 values (HOG only) for a grey clip.
+    motion : ndarray, shape (572,)
+        Flow-orientation histograms and trajectories (:func:`motion_features`).
+        Both lengths are the same at every frame size (frames are resized).
+
+    Raises
+    ------
+    InputError
+        If the clip has the wrong shape or dtype, or fewer than two frames.
+
+    Examples
+    --------
+    >>> from labkit.skills import clip_features, make_clip
+    >>> a, m = clip_features(make_clip(3, seed=0).frames)   # 27 frames of 64 x 64
+    >>> a.shape, m.shape
+    ((1356,), (572,))
+    """
     return appearance_features(frames), motion_features(frames)
 
 
@@ -175,9 +308,42 @@ def _features(X, stream):
 
 
 class StreamSVM:
-    """One stream's classifier: standardised features -> RBF SVM with Platt probabilities.
+    """One stream's classifier: standardised features -> RBF SVM, scores normalised by a softmax.
 
     ``fit(X, y)`` takes clips (or a 2-D float feature array) and returns self.
+
+    Parameters
+    ----------
+    stream : {"motion", "appearance"}
+        Which descriptor the clips are turned into (:func:`motion_features` or
+        :func:`appearance_features`).
+    C : float
+        SVM regularisation (scikit-learn ``SVC(C=...)``).
+    gamma : {"scale", "auto"} or float
+        RBF kernel width, as for ``SVC``.
+    temperature : float
+        Divides the decision values before the softmax of :meth:`predict_proba`
+        (larger: flatter probabilities; the arg-max does not change).
+    seed : int
+        Passed to ``SVC`` as ``random_state`` (the SVM itself is deterministic; no
+        Platt scaling is fitted).
+
+    Raises
+    ------
+    InputError
+        If ``stream`` is not ``"motion"`` or ``"appearance"``.
+
+    Examples
+    --------
+    Tell "take test tube" (1, a reach to the rack on the left) from "take glass
+    rod" (6, to the holder on the right) on held-out clips:
+
+    >>> from labkit.skills import StreamSVM, make_dataset
+    >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+    >>> Xt, yt = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=1)
+    >>> svm = StreamSVM("motion").fit(X, y)
+    >>> svm.classes_.tolist(), svm.score(Xt, yt)
+    ([1, 6], 0.9)
     """
 
     def __init__(self, stream="motion", C=10.0, gamma="scale", temperature=1.0, seed=0):
@@ -186,9 +352,37 @@ class StreamSVM:
         self.stream, self.C, self.gamma, self.temperature, self.seed = stream, C, gamma, temperature, seed
 
     def fit(self, X, y):
-        from sklearn.pipeline import make_pipeline
-        from sklearn.preprocessing import StandardScaler
-        from sklearn.svm import SVC
+        """Train on clips ``X`` with primitive labels ``y``. Returns self.
+
+        Parameters
+        ----------
+        X : list of ndarray or ndarray, shape (n_clips, n_features)
+            Clips, each (T, H, W, 3) uint8 RGB or (T, H, W) grey; or this stream's
+            features already computed (a 2-D float array).
+        y : array_like of int, shape (n_clips,)
+            The primitive of each clip; at least two different ones.
+
+        Returns
+        -------
+        StreamSVM
+            ``self``, fitted (``classes_`` holds the sorted labels).
+
+        Raises
+        ------
+        InputError
+            If ``X`` and ``y`` differ in length, ``y`` has a single class, or no clips are given.
+
+        Examples
+        --------
+        >>> from labkit.skills import StreamSVM, make_dataset
+        >>> X, y = make_dataset(n_per_class=3, size=32, primitives=[3, 9])
+        >>> svm = StreamSVM("appearance")
+        >>> svm.fit(X, y) is svm, svm.classes_.tolist()
+        (True, [3, 9])
+        """
+        from sklearn.pipeline import make_pipeline  # lazy: scikit-learn (ml/skills extra)
+        from sklearn.preprocessing import StandardScaler  # lazy: scikit-learn (ml/skills extra)
+        from sklearn.svm import SVC  # lazy: scikit-learn (ml/skills extra)
         F = _features(X, self.stream)
         y = np.asarray(y)
         if len(y) != len(F):
@@ -206,22 +400,118 @@ class StreamSVM:
             raise InputError(f"this {type(self).__name__} is not fitted yet; call fit(X, y) first")
 
     def decision_function(self, X):
-        """One-vs-rest decision values (n_clips, n_classes)."""
+        """One-vs-rest decision values (n_clips, n_classes).
+
+        Parameters
+        ----------
+        X : list of ndarray or ndarray, shape (n_clips, n_features)
+            Clips or this stream's features, as for :meth:`fit`.
+
+        Returns
+        -------
+        ndarray, shape (n_clips, n_classes)
+            The SVM's decision values, columns in the order of ``classes_``; with two
+            classes the single value ``d`` is returned as the columns ``(-d, d)``.
+
+        Raises
+        ------
+        InputError
+            If the SVM is not fitted yet.
+
+        Examples
+        --------
+        >>> from labkit.skills import StreamSVM, make_dataset
+        >>> X, y = make_dataset(n_per_class=3, size=32, primitives=[3, 9])
+        >>> d = StreamSVM().fit(X, y).decision_function(X[:2])
+        >>> d.shape, bool((d[:, 0] == -d[:, 1]).all())
+        ((2, 2), True)
+        """
         self._check_fitted()
         d = self.model_.decision_function(_features(X, self.stream))
         return np.stack([-d, d], axis=1) if d.ndim == 1 else d  # two classes: one value, as two columns
 
     def predict_proba(self, X):
-        """Normalised scores: softmax of the decision values (the paper's Fig 5 softmax), (n, n_classes)."""
+        """Normalised scores: softmax of the decision values (the paper's Fig 5 softmax), (n, n_classes).
+
+        Parameters
+        ----------
+        X : list of ndarray or ndarray, shape (n_clips, n_features)
+            Clips or this stream's features, as for :meth:`fit`.
+
+        Returns
+        -------
+        ndarray, shape (n_clips, n_classes)
+            ``softmax(decision_function(X) / temperature)`` per row: non-negative, rows sum to 1.
+
+        Raises
+        ------
+        InputError
+            If the SVM is not fitted yet.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.skills import StreamSVM, make_dataset
+        >>> X, y = make_dataset(n_per_class=3, size=32, primitives=[3, 9])
+        >>> p = StreamSVM().fit(X, y).predict_proba(X)
+        >>> p.shape, bool(np.allclose(p.sum(axis=1), 1))
+        ((6, 2), True)
+        """
         d = self.decision_function(X) / self.temperature
         e = np.exp(d - d.max(axis=1, keepdims=True))
         return e / e.sum(axis=1, keepdims=True)
 
     def predict(self, X):
+        """The most probable primitive of each clip.
+
+        Parameters
+        ----------
+        X : list of ndarray or ndarray, shape (n_clips, n_features)
+            Clips or this stream's features, as for :meth:`fit`.
+
+        Returns
+        -------
+        ndarray, shape (n_clips,)
+            Primitive numbers (from ``classes_``).
+
+        Raises
+        ------
+        InputError
+            If the SVM is not fitted yet.
+
+        Examples
+        --------
+        >>> from labkit.skills import StreamSVM, make_dataset
+        >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+        >>> svm = StreamSVM().fit(X, y)
+        >>> svm.predict(X[:2]).tolist(), svm.predict(X[-2:]).tolist()
+        ([1, 1], [6, 6])
+        """
         p = self.predict_proba(X)
         return self.classes_[np.argmax(p, axis=1)]
 
     def score(self, X, y):
+        """Accuracy: the fraction of clips whose predicted primitive is ``y``.
+
+        Parameters
+        ----------
+        X : list of ndarray or ndarray, shape (n_clips, n_features)
+            Clips or this stream's features, as for :meth:`fit`.
+        y : array_like of int, shape (n_clips,)
+            The true primitives.
+
+        Returns
+        -------
+        float
+            Accuracy in [0, 1].
+
+        Examples
+        --------
+        >>> from labkit.skills import StreamSVM, make_dataset
+        >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+        >>> StreamSVM().fit(X, y).score(X, y)   # on its own training clips
+        1.0
+        """
         return float(np.mean(self.predict(X) == np.asarray(y)))
 
 
@@ -235,14 +525,57 @@ class TwoStreamRecognizer:
     C : float
         SVM regularisation (both streams).
     seed : int
-        Seeds the SVMs' Platt scaling.
+        Passed to both :class:`StreamSVM` (``SVC``'s ``random_state``; the SVMs
+        themselves are deterministic).
+
+    Examples
+    --------
+    Train on five clips each of "take test tube" (1) and "take glass rod" (6),
+    score held-out clips per stream and fused:
+
+    >>> from labkit.skills import TwoStreamRecognizer, make_dataset
+    >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+    >>> Xt, yt = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=1)
+    >>> rec = TwoStreamRecognizer(seed=0).fit(X, y)
+    >>> F = rec.transform(Xt)   # features once, reused for every stream
+    >>> for s in ("appearance", "motion", "fused"):
+    ...     print(s, rec.score(None, yt, stream=s, features=F))
+    appearance 0.8
+    motion 0.9
+    fused 1.0
     """
 
     def __init__(self, weights=(0.5, 0.5), C=10.0, seed=0):
         self.weights, self.C, self.seed = weights, C, seed
 
     def transform(self, X):
-        """``(A, M)`` feature arrays of a list of clips."""
+        """``(A, M)`` feature arrays of a list of clips.
+
+        Parameters
+        ----------
+        X : sequence of ndarray
+            Clips, each (T, H, W, 3) uint8 RGB or (T, H, W) grey.
+
+        Returns
+        -------
+        A : ndarray, shape (n_clips, n_appearance)
+            Appearance-stream features (:func:`clip_features`).
+        M : ndarray, shape (n_clips, n_motion)
+            Motion-stream features.
+
+        Raises
+        ------
+        InputError
+            If ``X`` is empty or a clip is malformed.
+
+        Examples
+        --------
+        >>> from labkit.skills import TwoStreamRecognizer, make_dataset
+        >>> X, _ = make_dataset(n_per_class=2, size=32, primitives=[1, 6])
+        >>> A, M = TwoStreamRecognizer().transform(X)
+        >>> A.shape, M.shape
+        ((4, 1356), (4, 572))
+        """
         X = list(X)
         if not X:
             raise InputError("no clips given")
@@ -250,7 +583,36 @@ class TwoStreamRecognizer:
         return np.stack(A), np.stack(M)
 
     def fit(self, X, y, features=None):
-        """Train both streams on clips ``X`` (or on precomputed ``features=(A, M)``). Returns self."""
+        """Train both streams on clips ``X`` (or on precomputed ``features=(A, M)``). Returns self.
+
+        Parameters
+        ----------
+        X : sequence of ndarray or None
+            Clips, each (T, H, W, 3) uint8 RGB; ignored when ``features`` is given.
+        y : array_like of int, shape (n_clips,)
+            The primitive of each clip; at least two different ones.
+        features : (A, M), optional
+            Features from :meth:`transform`, to train several models without
+            recomputing them.
+
+        Returns
+        -------
+        TwoStreamRecognizer
+            ``self``, fitted (``appearance_``, ``motion_``, ``classes_``).
+
+        Raises
+        ------
+        InputError
+            If the clips and labels differ in number or the labels have one class only.
+
+        Examples
+        --------
+        >>> from labkit.skills import TwoStreamRecognizer, make_dataset
+        >>> X, y = make_dataset(n_per_class=3, size=32, primitives=[3, 9])
+        >>> rec = TwoStreamRecognizer()
+        >>> rec.fit(X, y) is rec, rec.classes_.tolist()
+        (True, [3, 9])
+        """
         A, M = self.transform(X) if features is None else features
         self.appearance_ = StreamSVM("appearance", self.C, seed=self.seed).fit(A, y)
         self.motion_ = StreamSVM("motion", self.C, seed=self.seed).fit(M, y)
@@ -264,7 +626,39 @@ class TwoStreamRecognizer:
         return w / w.sum()
 
     def predict_proba(self, X, stream="fused", features=None):
-        """Class probabilities (n, n_classes) of one stream or the fused score."""
+        """Class probabilities (n, n_classes) of one stream or the fused score.
+
+        Parameters
+        ----------
+        X : sequence of ndarray or None
+            Clips; ignored when ``features`` is given.
+        stream : {"fused", "appearance", "motion"}
+            One stream's softmax scores, or their weighted mean (``weights``).
+        features : (A, M), optional
+            Features from :meth:`transform`.
+
+        Returns
+        -------
+        ndarray, shape (n_clips, n_classes)
+            Rows sum to 1; columns in the order of ``classes_``.
+
+        Raises
+        ------
+        InputError
+            If the recognizer is not fitted, ``stream`` is unknown, or ``weights`` are
+            not two non-negative numbers (not both 0).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.skills import TwoStreamRecognizer, make_dataset
+        >>> X, y = make_dataset(n_per_class=3, size=32, primitives=[3, 9])
+        >>> rec = TwoStreamRecognizer(weights=(1, 3)).fit(X, y)
+        >>> F = rec.transform(X[:2])
+        >>> pa, pm = (rec.predict_proba(None, s, features=F) for s in ("appearance", "motion"))
+        >>> bool(np.allclose(rec.predict_proba(None, features=F), 0.25 * pa + 0.75 * pm))
+        True
+        """
         if not hasattr(self, "motion_"):
             raise InputError("this TwoStreamRecognizer is not fitted yet; call fit(X, y) first")
         if stream not in STREAMS:
@@ -278,21 +672,114 @@ class TwoStreamRecognizer:
         return w[0] * self.appearance_.predict_proba(A) + w[1] * self.motion_.predict_proba(M)
 
     def predict(self, X, stream="fused", features=None):
+        """The most probable primitive of each clip (arg-max of :meth:`predict_proba`).
+
+        Parameters
+        ----------
+        X : sequence of ndarray or None
+            Clips; ignored when ``features`` is given.
+        stream : {"fused", "appearance", "motion"}
+            Which score decides.
+        features : (A, M), optional
+            Features from :meth:`transform`.
+
+        Returns
+        -------
+        ndarray, shape (n_clips,)
+            Primitive numbers (from ``classes_``).
+
+        Raises
+        ------
+        InputError
+            As :meth:`predict_proba`.
+
+        Examples
+        --------
+        >>> from labkit.skills import TwoStreamRecognizer, make_clip, make_dataset
+        >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+        >>> rec = TwoStreamRecognizer().fit(X, y)
+        >>> new = [make_clip(6, seed=100, size=32).frames, make_clip(1, seed=100, size=32).frames]
+        >>> rec.predict(new).tolist()
+        [6, 1]
+        """
         return self.classes_[np.argmax(self.predict_proba(X, stream, features), axis=1)]
 
     def score(self, X, y, stream="fused", features=None):
+        """Accuracy of :meth:`predict` against the true primitives ``y``.
+
+        Parameters
+        ----------
+        X : sequence of ndarray or None
+            Clips; ignored when ``features`` is given.
+        y : array_like of int, shape (n_clips,)
+            The true primitives.
+        stream : {"fused", "appearance", "motion"}
+            Which score decides.
+        features : (A, M), optional
+            Features from :meth:`transform`.
+
+        Returns
+        -------
+        float
+            Fraction of clips recognised correctly, in [0, 1].
+
+        Examples
+        --------
+        >>> from labkit.skills import TwoStreamRecognizer, make_dataset
+        >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+        >>> Xt, yt = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=1)
+        >>> TwoStreamRecognizer().fit(X, y).score(Xt, yt)
+        1.0
+        """
         return float(np.mean(self.predict(X, stream, features) == np.asarray(y)))
 
 
 def motion_energy(prev, nxt):
-    """How much moves between two grey frames: 98th percentile of the flow magnitude, pixels."""
+    """How much moves between two grey frames: 98th percentile of the flow magnitude, pixels.
+
+    Parameters
+    ----------
+    prev, nxt : ndarray of uint8, shape (H, W)
+        Two consecutive grey frames.
+
+    Returns
+    -------
+    float
+        The energy :class:`Segmenter` compares with its ``threshold``; 0 for identical frames.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.skills.recognition import motion_energy
+    >>> a = np.zeros((32, 32), np.uint8)
+    >>> a[10:20, 10:20] = 255
+    >>> motion_energy(a, a), motion_energy(a, np.roll(a, 2, axis=1)) > 1.0
+    (0.0, True)
+    """
     f = optical_flow(prev, nxt)
     return float(np.percentile(np.hypot(f[..., 0], f[..., 1]), 98))
 
 
 @dataclass(frozen=True)
 class Segment:
-    """A recognised primitive in a stream: number, start and end time (s), fused probability."""
+    """A recognised primitive in a stream: number, start and end time (s), fused probability.
+
+    Parameters
+    ----------
+    primitive : int
+        Table 4 number the recognizer chose.
+    start, end : float
+        Time of the segment's first and last frame, seconds from the start of the stream.
+    confidence : float
+        The recognizer's probability of ``primitive`` on the segment's frames, in [0, 1].
+
+    Examples
+    --------
+    >>> from labkit.skills import Segment
+    >>> s = Segment(3, 1.4, 3.6, 0.72)
+    >>> f"stir from {s.start} s to {s.end} s ({s.end - s.start:.1f} s)"
+    'stir from 1.4 s to 3.6 s (2.2 s)'
+    """
 
     primitive: int
     start: float
@@ -310,6 +797,41 @@ class Segmenter:
     one primitive, classified by the fitted ``recognizer`` on its frames. The
     energy is averaged over the last three frame pairs, so a hand that stops
     for a frame at a via point does not split a primitive.
+
+    Parameters
+    ----------
+    recognizer : TwoStreamRecognizer
+        A fitted recognizer (anything with ``predict_proba(clips, stream=...)`` and
+        ``classes_``).
+    fps : float
+        Frame rate of the stream, frames per second (turns frame counts into seconds).
+    threshold : float
+        Motion energy (:func:`motion_energy`, pixels of flow) above which a frame
+        pair is active.
+    min_idle : float
+        Seconds of stillness that end a primitive.
+    min_active : float
+        Shortest primitive kept, seconds (shorter active runs are dropped as noise).
+    stream : {"fused", "appearance", "motion"}
+        Which of the recognizer's scores classifies a segment.
+
+    Raises
+    ------
+    InputError
+        If ``fps`` is not positive.
+
+    Examples
+    --------
+    >>> from labkit.skills import Segmenter, TwoStreamRecognizer, make_dataset, make_demonstration
+    >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+    >>> rec = TwoStreamRecognizer().fit(X, y)
+    >>> demo = make_demonstration([1, 6], seed=0, size=32)
+    >>> demo.segments                                        # the truth, seconds
+    [(1.2, 3.5), (4.5, 7.2)]
+    >>> for s in Segmenter(rec, fps=demo.fps).segment(demo.frames):
+    ...     print(s.primitive, s.start, s.end)
+    1 1.4 3.6
+    6 4.7 7.2
     """
 
     def __init__(self, recognizer, fps=10.0, threshold=1.0, min_idle=0.5, min_active=0.6, stream="fused"):
@@ -320,6 +842,7 @@ class Segmenter:
         self.reset()
 
     def reset(self):
+        """Forget the stream so far: the next :meth:`push` is frame 0 (time 0 s); ``energy`` is emptied."""
         self._prev, self._i, self._buf, self._start, self._idle = None, 0, [], None, 0
         self.energy = []
 
@@ -337,8 +860,37 @@ class Segmenter:
         return out
 
     def push(self, frame):
-        """Add one RGB frame; returns a list of finished :class:`Segment` (usually empty)."""
-        import cv2
+        """Add one RGB frame; returns a list of finished :class:`Segment` (usually empty).
+
+        The motion energy of the new frame pair is appended to ``energy``.
+
+        Parameters
+        ----------
+        frame : array_like, shape (H, W, 3) or (H, W)
+            The next uint8 RGB (or grey) frame of the stream.
+
+        Returns
+        -------
+        list of Segment
+            The primitive that ended with this frame (after ``min_idle`` s of
+            stillness), if any; ``[]`` otherwise.
+
+        Examples
+        --------
+        Live use: feed frames as they come and act on each finished primitive.
+
+        >>> from labkit.skills import Segmenter, TwoStreamRecognizer, make_dataset, make_demonstration
+        >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+        >>> seg = Segmenter(TwoStreamRecognizer().fit(X, y), fps=10)
+        >>> demo = make_demonstration([1, 6], seed=0, size=32)
+        >>> for i, frame in enumerate(demo.frames):
+        ...     for s in seg.push(frame):
+        ...         print(f"frame {i}: primitive {s.primitive} ended at {s.end} s")
+        frame 40: primitive 1 ended at 3.6 s
+        frame 76: primitive 6 ended at 7.2 s
+        >>> seg.finish()   # nothing was still moving
+        []
+        """
         frame = np.asarray(frame)
         g = cv2.cvtColor(frame, cv2.COLOR_RGB2GRAY) if frame.ndim == 3 else frame
         out = []
@@ -361,11 +913,54 @@ class Segmenter:
         return out
 
     def finish(self):
-        """Flush the segment in progress (call at the end of the stream)."""
+        """Flush the segment in progress (call at the end of the stream).
+
+        Returns
+        -------
+        list of Segment
+            The primitive still in progress, if it lasted at least ``min_active`` s; else ``[]``.
+
+        Examples
+        --------
+        A stream cut off while the arm still moves: only :meth:`finish` reports it.
+
+        >>> from labkit.skills import Segmenter, TwoStreamRecognizer, make_dataset, make_demonstration
+        >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+        >>> seg = Segmenter(TwoStreamRecognizer().fit(X, y))
+        >>> demo = make_demonstration([1, 6], seed=0, size=32)
+        >>> [s for f in demo.frames[:30] for s in seg.push(f)]
+        []
+        >>> [(s.primitive, s.start, s.end) for s in seg.finish()]
+        [(1, 1.4, 2.9)]
+        """
         return self._close()
 
     def segment(self, frames):
-        """All segments of a whole frame array (runs the streaming loop)."""
+        """All segments of a whole frame array (runs the streaming loop).
+
+        Calls :meth:`reset` first, then :meth:`push` on every frame and :meth:`finish`.
+
+        Parameters
+        ----------
+        frames : array_like, shape (T, H, W, 3)
+            The demonstration, uint8 RGB frames at ``fps``.
+
+        Returns
+        -------
+        list of Segment
+            The recognised primitives with start and end times, in order.
+
+        Examples
+        --------
+        >>> from labkit.skills import Segmenter, TwoStreamRecognizer, make_dataset, make_demonstration
+        >>> X, y = make_dataset(n_per_class=5, size=32, primitives=[1, 6], seed=0)
+        >>> seg = Segmenter(TwoStreamRecognizer().fit(X, y))
+        >>> demo = make_demonstration([6, 1, 6], seed=1, size=32)
+        >>> [s.primitive for s in seg.segment(demo.frames)]
+        [6, 1, 6]
+        >>> len(seg.energy) == len(demo.frames) - 1   # one motion energy per frame pair
+        True
+        """
         self.reset()
         out = []
         for f in frames:

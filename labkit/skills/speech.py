@@ -47,6 +47,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from labkit._checks import positive
 from labkit.errors import HardwareError, InputError
 from labkit.skills.keywords import SPOKEN_PHRASES, KeywordHit, extract_keywords
 
@@ -150,12 +151,7 @@ def to_model_rate(audio, samplerate, resample=True):
         x = x.astype(float).mean(axis=1) if x.shape[1] > 0 else np.zeros(0)
     elif x.ndim != 1:
         raise InputError(f"audio must have shape (n,) or (n, channels); got {x.shape}")
-    try:
-        sr = float(samplerate)
-    except (TypeError, ValueError):
-        raise InputError(f"samplerate must be a number of Hz; got {samplerate!r}") from None
-    if not np.isfinite(sr) or sr <= 0:
-        raise InputError(f"samplerate must be a positive number of Hz; got {samplerate!r}")
+    sr = positive(samplerate, "samplerate", "Hz")
     if np.issubdtype(x.dtype, np.integer):
         info = np.iinfo(x.dtype)
         xf = (x.astype(float) - (info.max + 1 + info.min) / 2) / ((info.max - info.min + 1) / 2)

@@ -30,25 +30,68 @@ TEMPLATES = ("now I {}", "{}", "next I {}", "then {}", "I {}")
 
 
 def espeak_available():
-    """True when the ``espeak-ng`` program is on PATH."""
+    """True when the ``espeak-ng`` program is on PATH.
+
+    Returns
+    -------
+    bool
+        Whether :func:`synthesise` and :func:`say_sequence` can run here.
+
+    Examples
+    --------
+    >>> import shutil
+    >>> from labkit.skills import espeak_available
+    >>> espeak_available() == (shutil.which("espeak-ng") is not None)
+    True
+    """
     return shutil.which("espeak-ng") is not None
 
 
 def synthesise(text, voice="en-us+klatt", rate=150, pitch=None):
     """``(int16 samples, samplerate)`` of ``text`` spoken by espeak-ng (22 050 Hz, mono).
 
+    Parameters
+    ----------
+    text : str
+        What to say.
+    voice : str, optional
+        The espeak-ng voice, optionally with a variant (``"en-us"``, ``"en-us+klatt"``,
+        ``"en+m1"``; see :data:`VOICES`).
+    rate : int, optional
+        Speaking rate, words per minute.
+    pitch : int, optional
+        The espeak-ng pitch, 0-99 (its default, 50, when None).
+
+    Returns
+    -------
+    samples : ndarray of int16, shape (n,)
+        The speech, mono.
+    samplerate : int
+        Samples per second (22 050 for espeak-ng).
+
     Raises
     ------
     InputError
         When espeak-ng is not installed (the message says how to install it)
-        or rejects the voice.
+        or rejects the voice, or ``text`` is not a string.
+
+    Examples
+    --------
+    Needs the ``espeak-ng`` program (runs it once, a fraction of a second):
+
+    >>> from labkit.skills import synthesise
+    >>> x, sr = synthesise("take the test tube", rate=150)
+    >>> sr, x.dtype.name, x.ndim
+    (22050, 'int16', 1)
+    >>> 1.0 < len(x) / sr < 3.0   # about 1.7 s of speech
+    True
     """
     exe = shutil.which("espeak-ng")
     if exe is None:
         raise InputError("espeak-ng is not installed: apt-get install espeak-ng (or run tools/system-deps.sh)")
     if not isinstance(text, str):
         raise InputError(f"text must be a str; got {type(text).__name__}")
-    from scipy.io import wavfile
+    from scipy.io import wavfile  # lazy: scipy.io (0.2 s, 25 MB)
     fd, path = tempfile.mkstemp(suffix=".wav")
     os.close(fd)
     try:
@@ -65,7 +108,35 @@ def synthesise(text, voice="en-us+klatt", rate=150, pitch=None):
 
 
 def add_noise(x, snr_db, seed=None):
-    """``x`` (int16) plus white Gaussian noise at ``snr_db`` dB below the speech power (seeded)."""
+    """``x`` (int16) plus white Gaussian noise at ``snr_db`` dB below the speech power (seeded).
+
+    The speech power is measured over the samples above 2 % of the peak, so
+    pauses do not lower it.
+
+    Parameters
+    ----------
+    x : array_like of int16, shape (n,)
+        Clean audio.
+    snr_db : float or None
+        Signal-to-noise ratio, dB; None returns ``x`` unchanged.
+    seed : int, optional
+        Seeds the noise.
+
+    Returns
+    -------
+    ndarray of int16, shape (n,)
+        The noisy audio, clipped to the int16 range.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.skills.tts import add_noise
+    >>> clean = (8000 * np.sin(2 * np.pi * 300 * np.arange(16000) / 16000)).astype(np.int16)
+    >>> noise = add_noise(clean, 20, seed=0).astype(float) - clean
+    >>> snr = 10 * np.log10(np.mean(clean.astype(float) ** 2) / np.mean(noise ** 2))
+    >>> print(f"{snr:.1f} dB")
+    20.0 dB
+    """
     x = np.asarray(x)
     if x.size == 0 or snr_db is None:
         return x.astype(np.int16)
@@ -79,7 +150,26 @@ def add_noise(x, snr_db, seed=None):
 
 @dataclass(frozen=True)
 class SpokenKeyword:
-    """Ground truth for one spoken keyword: primitive, phrase, sentence and its time span (s)."""
+    """Ground truth for one spoken keyword: primitive, phrase, sentence and its time span (s).
+
+    Parameters
+    ----------
+    primitive : int
+        Table 4 number named.
+    phrase : str
+        The keyword phrase spoken (one of :data:`SPOKEN_PHRASES`).
+    sentence : str
+        The whole sentence spoken (the phrase in a template).
+    start, end : float
+        When the sentence starts and ends in the recording, seconds.
+
+    Examples
+    --------
+    >>> from labkit.skills.tts import SpokenKeyword
+    >>> k = SpokenKeyword(7, "grip the solid", "now I grip the solid", 0.5, 1.6)
+    >>> k.phrase in k.sentence, round(k.end - k.start, 3)
+    (True, 1.1)
+    """
 
     primitive: int
     phrase: str
@@ -95,7 +185,12 @@ def say_sequence(primitives, voice="en-us+klatt", rate=150, gap=0.5, snr_db=None
     Parameters
     ----------
     primitives : sequence of int
-    voice, rate : espeak-ng voice and words per minute
+        The primitives to name, in order (Table 4 numbers that have
+        :data:`SPOKEN_PHRASES`); one sentence each.
+    voice : str
+        The espeak-ng voice (see :func:`synthesise`).
+    rate : int
+        Speaking rate, words per minute.
     gap : float
         Silence between sentences, seconds (also before the first and after the last).
     snr_db : float, optional
@@ -110,7 +205,30 @@ def say_sequence(primitives, voice="en-us+klatt", rate=150, gap=0.5, snr_db=None
 
     Returns
     -------
-    samples : ndarray int16, samplerate : int, truth : list of SpokenKeyword
+    samples : ndarray of int16, shape (n,)
+        The whole recording, mono (leading and trailing silence of each sentence trimmed).
+    samplerate : int
+        Samples per second (22 050).
+    truth : list of SpokenKeyword
+        Per sentence: primitive, phrase, sentence and its ``start``/``end`` in seconds.
+
+    Raises
+    ------
+    InputError
+        If a primitive has no spoken phrase, or espeak-ng is missing (see :func:`synthesise`).
+
+    Examples
+    --------
+    Needs the ``espeak-ng`` program:
+
+    >>> from labkit.skills import say_sequence
+    >>> audio, sr, truth = say_sequence([7, 9], phrase=0, template="now I {}", gap=0.5)
+    >>> [(k.primitive, k.sentence) for k in truth]
+    [(7, 'now I grip the solid'), (9, 'now I place the test tube')]
+    >>> truth[0].start, round(truth[1].start - truth[0].end, 3)   # the gaps, seconds
+    (0.5, 0.5)
+    >>> round(len(audio) / sr - truth[-1].end, 3)                 # silence after the last
+    0.5
     """
     rng = np.random.default_rng(seed)
     parts, truth, t, sr = [], [], 0.0, 22050

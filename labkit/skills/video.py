@@ -29,6 +29,7 @@ clips with idle pauses into a long demonstration with the true segments.
 
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from labkit.errors import InputError
@@ -48,7 +49,26 @@ _DROP = (40, 120, 230)
 
 @dataclass
 class Clip:
-    """One synthetic clip: frames (T, H, W, 3) uint8, its primitive and generation parameters."""
+    """One synthetic clip: frames (T, H, W, 3) uint8, its primitive and generation parameters.
+
+    Parameters
+    ----------
+    frames : ndarray of uint8, shape (T, H, W, 3)
+        RGB frames.
+    primitive : int
+        The Table 4 primitive performed.
+    fps : float
+        Frames per second.
+    params : dict, optional
+        The variation drawn (duration, amplitude, noise, occlusion, lighting, seed).
+
+    Examples
+    --------
+    >>> from labkit.skills import make_clip
+    >>> clip = make_clip(5, seed=1, size=32, duration=2.0)
+    >>> clip.primitive, clip.frames.shape, clip.params["duration"]
+    (5, (20, 32, 32, 3), 2.0)
+    """
 
     frames: np.ndarray
     primitive: int
@@ -147,7 +167,6 @@ def _elbow(sh, hand, l1, l2):
 
 
 def _background(size, gain, grad, rng, offset):
-    import cv2
     yy, xx = np.mgrid[0:size, 0:size] / size
     light = gain * (1.0 + grad[0] * (xx - 0.5) + grad[1] * (yy - 0.5))
     img = np.empty((size, size, 3), float)
@@ -174,6 +193,8 @@ def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None
         Draws every unset variation below.
     size : int
         Frame width and height in pixels (32 to 320).
+    fps : float
+        Frames per second (10 by default, :data:`FPS`).
     duration : float, optional
         Seconds (default: 1.6-2.8 s, i.e. the speed varies).
     amplitude : float, optional
@@ -192,8 +213,28 @@ def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None
     Returns
     -------
     Clip
+        ``frames`` (T, size, size, 3) uint8 RGB with T = round(duration x fps) (at least 4),
+        the primitive, ``fps`` and ``params`` (the variation drawn: duration,
+        amplitude, noise, occlusion, lighting, seed).
+
+    Raises
+    ------
+    InputError
+        If ``primitive`` is not a Table 4 number or ``size`` is outside 32-320.
+
+    Examples
+    --------
+    >>> from labkit.skills import make_clip
+    >>> clip = make_clip(3, seed=0)            # stir
+    >>> clip.frames.shape, clip.frames.dtype.name, clip.fps
+    ((27, 64, 64, 3), 'uint8', 10.0)
+    >>> clip.params["duration"]                # 27 frames at 10 fps
+    2.7
+    >>> bool((make_clip(3, seed=0).frames == clip.frames).all())   # same seed, same clip
+    True
+    >>> make_clip(3, seed=0, duration=2.0, size=32).frames.shape
+    (20, 32, 32, 3)
     """
-    import cv2
     p = int(primitive)
     if p not in PRIMITIVES:
         raise InputError(f"no action primitive {primitive!r}; Table 4 numbers them 1 to {len(PRIMITIVES)}")
@@ -280,7 +321,35 @@ def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None
 
 
 def make_dataset(n_per_class=20, seed=0, size=64, fps=FPS, primitives=None):
-    """``(clips, labels)``: ``n_per_class`` seeded clips of each primitive (list of arrays, int array)."""
+    """``(clips, labels)``: ``n_per_class`` seeded clips of each primitive (list of arrays, int array).
+
+    Parameters
+    ----------
+    n_per_class : int, optional
+        Clips per primitive.
+    seed : int, optional
+        Draws every clip's seed, hence its variation (see :func:`make_clip`).
+    size : int, optional
+        Frame width and height in pixels (32 to 320).
+    fps : float, optional
+        Frames per second.
+    primitives : sequence of int, optional
+        Which primitives (Table 4 numbers); all ten by default.
+
+    Returns
+    -------
+    clips : list of ndarray
+        One (T, size, size, 3) uint8 RGB array per clip; T varies with each clip's speed.
+    labels : ndarray of int, shape (n_clips,)
+        The primitive of each clip, grouped by primitive.
+
+    Examples
+    --------
+    >>> from labkit.skills import make_dataset
+    >>> clips, labels = make_dataset(n_per_class=3, size=32, primitives=[2, 7])
+    >>> len(clips), clips[0].shape[1:], labels.tolist()
+    (6, (32, 32, 3), [2, 2, 2, 7, 7, 7])
+    """
     prims = sorted(PRIMITIVES) if primitives is None else [int(p) for p in primitives]
     clips, labels = [], []
     rng = np.random.default_rng(seed)
@@ -294,7 +363,26 @@ def make_dataset(n_per_class=20, seed=0, size=64, fps=FPS, primitives=None):
 
 @dataclass
 class Demonstration:
-    """A long demonstration: frames (T, H, W, 3), fps, the true primitive sequence and segments (start, end) s."""
+    """A long demonstration: frames (T, H, W, 3), fps, the true primitive sequence and segments (start, end) s.
+
+    Parameters
+    ----------
+    frames : ndarray of uint8, shape (T, H, W, 3)
+        RGB frames of the whole demonstration.
+    fps : float
+        Frames per second.
+    primitives : list of int
+        The primitives performed, in order.
+    segments : list of (float, float)
+        Start and end of each primitive, seconds.
+
+    Examples
+    --------
+    >>> from labkit.skills import make_demonstration
+    >>> demo = make_demonstration([3, 9], seed=0, size=32)
+    >>> len(demo.segments) == len(demo.primitives), demo.frames.shape[0] / demo.fps   # seconds
+    (True, 6.9)
+    """
 
     frames: np.ndarray
     fps: float
@@ -303,7 +391,40 @@ class Demonstration:
 
 
 def make_demonstration(primitives, seed=0, size=64, fps=FPS, pause=(0.8, 1.4)):
-    """Clips of ``primitives`` joined by idle pauses (arm at rest), with the true segment times."""
+    """Clips of ``primitives`` joined by idle pauses (arm at rest), with the true segment times.
+
+    The whole demonstration is one scene: lighting, position, lighting gradient and
+    noise are drawn once, and no occluder crosses it.
+
+    Parameters
+    ----------
+    primitives : sequence of int
+        The primitives performed, in order (Table 4 numbers).
+    seed : int, optional
+        Draws the scene, every clip and every pause.
+    size : int, optional
+        Frame width and height in pixels (32 to 320).
+    fps : float, optional
+        Frames per second.
+    pause : (float, float), optional
+        Range of the idle pause before each primitive, seconds (the pause after the
+        last one is ``pause[0]``).
+
+    Returns
+    -------
+    Demonstration
+        ``frames`` (T, size, size, 3) uint8 RGB, ``fps``, ``primitives`` and the true
+        ``segments``: ``(start, end)`` of each primitive in seconds.
+
+    Examples
+    --------
+    >>> from labkit.skills import make_demonstration
+    >>> demo = make_demonstration([1, 4, 9], seed=0, size=32)   # task 1 without the shake
+    >>> demo.frames.shape, demo.primitives
+    ((105, 32, 32, 3), [1, 4, 9])
+    >>> demo.segments                                          # seconds
+    [(1.2, 3.5), (4.5, 6.7), (8.0, 9.7)]
+    """
     rng = np.random.default_rng(seed)
     prims = [int(p) for p in primitives]
     # one scene: the same lighting, position and noise for the whole demonstration

@@ -1,4 +1,7 @@
-"""Vision for both papers' robots: cameras, a synthetic worktable, calibration, detection, localisation, servoing.
+"""Vision for both papers' robots: cameras, a synthetic worktable, calibration, detection, localisation.
+
+What a robot does with what the camera sees (pick-and-place, visual servoing, the simulated SCARA)
+is a course scenario: :mod:`labkit.cells`.
 
 Core dependencies only (numpy, scipy, OpenCV); plotting lives in the notebooks.
 """
@@ -14,12 +17,9 @@ from labkit.vision.detection import (Blob, area_opening, detect_parts, detection
 from labkit.vision.grasp import ACTIONS, GraspRect, adjustment_actions, apply_actions, grasp_rectangle
 from labkit.vision.localisation import (box_centre, camera_to_robot, fit_camera_distance, fov_focal, fov_length,
                                         one_camera_locate, one_camera_offset, pinhole_focal, pinhole_locate,
-                                        pixel_to_cartesian, project_box, two_camera_locate)
+                                        pixel_to_camera, project_box, two_camera_locate)
 from labkit.vision.parts import Part, render_part
-from labkit.vision.pickplace import PickPlaceRobot, pick_and_place, plan_pick_and_place
 from labkit.vision.scene import Box, Checkerboard, Marker, Scene, calibration_scene, calibration_views, worktable
-from labkit.vision.servo import ServoResult, marker_observer, servo_to, tcp_correction
-from labkit.vision.sim_robot import SimScara
 from labkit.vision.sources import (CameraSource, ImageFolder, OpenCVCamera, PiCamera, SyntheticCamera, VideoFile,
                                    libcamera_cameras, open_camera)
 
@@ -32,12 +32,9 @@ __all__ = [
     "sobel_edges", "threshold_edges", "work_mask",
     "ACTIONS", "GraspRect", "adjustment_actions", "apply_actions", "grasp_rectangle",
     "box_centre", "camera_to_robot", "fit_camera_distance", "fov_focal", "fov_length", "one_camera_locate",
-    "one_camera_offset", "pinhole_focal", "pinhole_locate", "pixel_to_cartesian", "project_box", "two_camera_locate",
+    "one_camera_offset", "pinhole_focal", "pinhole_locate", "pixel_to_camera", "project_box", "two_camera_locate",
     "Part", "render_part",
-    "PickPlaceRobot", "pick_and_place", "plan_pick_and_place",
     "Box", "Checkerboard", "Marker", "Scene", "calibration_scene", "calibration_views", "worktable",
-    "ServoResult", "marker_observer", "servo_to", "tcp_correction",
-    "SimScara",
     "CameraSource", "ImageFolder", "OpenCVCamera", "PiCamera", "SyntheticCamera", "VideoFile", "libcamera_cameras",
     "open_camera",
 ]

@@ -15,10 +15,11 @@
 import json
 from pathlib import Path
 
+import cv2
 import numpy as np
 
+from labkit._checks import as_bgr, as_points, positive
 from labkit.errors import CalibrationError, InputError
-from labkit.vision._checks import as_bgr, as_points
 from labkit.vision.board import board_points, find_board
 from labkit.vision.camera import CameraModel
 
@@ -31,16 +32,37 @@ FORMAT_VERSION = 1
 class ScaleCalibration:
     """[ParallelScara]'s eq 4: pixel (x_im, y_im) -> table (x, y) with one scale and an offset.
 
-    Attributes
+    x = s_c x_im - v_x + t_x, y = -s_c y_im + v_y + t_y. Usually made by
+    :meth:`from_checkerboard` or :meth:`from_corners`.
+
+    Parameters
     ----------
     scale : float
         s_c, metres per pixel (the paper: 0.241 mm/px).
     v_x, v_y : float
         s_c times the pixel column / row of the board centre, metres (paper: s_c 340, s_c 212).
-    t_x, t_y : float
-        Table position of the board centre, metres (paper: 0 and 95 mm).
-    corners_px, corners_table : (N, 2)
-        The detected corners and their true table positions (m).
+    t_y : float
+        Table y of the board centre, metres (paper: 95 mm).
+    t_x : float
+        Table x of the board centre, metres (paper: 0).
+    corners_px, corners_table : array_like, shape (N, 2), optional
+        The detected corners (px) and their true table positions (m), kept for :meth:`errors`.
+
+    Raises
+    ------
+    CalibrationError
+        If ``scale`` is not a positive number.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import ScaleCalibration
+    >>> s = 0.241e-3                                   # the paper's numbers, §3.1.4
+    >>> sc = ScaleCalibration(s, v_x=s * 340, v_y=s * 212, t_y=0.095)
+    >>> np.round(sc.pixel_to_table([340, 212]), 6)     # the board centre's pixel -> (0, 95 mm)
+    array([0.   , 0.095])
+    >>> np.round(sc.table_to_pixel([0.0241, 0.095]), 3)  # 24.1 mm to the right is 100 px
+    array([440., 212.])
     """
 
     def __init__(self, scale, v_x, v_y, t_y, t_x=0.0, corners_px=None, corners_table=None):
@@ -55,14 +77,43 @@ class ScaleCalibration:
                 f"v_y={self.v_y * 1e3:.2f} mm, t_y={self.t_y * 1e3:.1f} mm)")
 
     @classmethod
-    def fit(cls, corners_px, corners_table):
-        """Least-squares s_c, v_x, v_y from pixel corners (N, 2) and their table positions (N, 2) m.
+    def from_corners(cls, corners_px, corners_table):
+        """Eq 4 fitted by least squares to pixel corners and their table positions.
 
         Solves x_i = s u_i + a, y_i = -s v_i + b for (s, a, b); then with the board
         centre (t_x, t_y) = mean of the table corners, v_x = t_x - a and v_y = b - t_y.
+
+        Parameters
+        ----------
+        corners_px : array_like, shape (N, 2)
+            Detected corners, pixels (u, v).
+        corners_table : array_like, shape (N, 2)
+            Their true table positions (x, y), metres.
+
+        Returns
+        -------
+        ScaleCalibration
+            The fitted calibration, holding the corners (for :meth:`errors`).
+
+        Raises
+        ------
+        CalibrationError
+            If fewer than 2 corners are given or the two arrays differ in length.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import ScaleCalibration
+        >>> uv = np.array([[319.25, 191.25], [360.75, 191.25], [319.25, 232.75], [360.75, 232.75]])  # px
+        >>> xy = np.array([[-0.005, 0.1], [0.005, 0.1], [-0.005, 0.09], [0.005, 0.09]])           # m
+        >>> sc = ScaleCalibration.from_corners(uv, xy)
+        >>> print(f"{sc.scale * 1e3:.3f} mm/px, board centre at pixel {np.round(sc.centre_pixel, 3)}")
+        0.241 mm/px, board centre at pixel [340. 212.]
+        >>> bool(sc.max_error < 1e-9)        # these corners fit eq 4 exactly
+        True
         """
-        uv = as_points(corners_px, "corners_px").reshape(-1, 2)
-        xy = as_points(corners_table, "corners_table").reshape(-1, 2)
+        uv = as_points(corners_px, "corners_px", 2).reshape(-1, 2)
+        xy = as_points(corners_table, "corners_table", 2).reshape(-1, 2)
         if len(uv) != len(xy) or len(uv) < 2:
             raise CalibrationError(f"need at least 2 matching corners; got {len(uv)} pixels, {len(xy)} positions")
         n = len(uv)
@@ -75,27 +126,95 @@ class ScaleCalibration:
 
     @classmethod
     def from_checkerboard(cls, image, squares=(10, 10), square_size=0.010, board_center=(0.0, 0.095)):
-        """Eq 4 fitted to a board of ``squares`` squares of ``square_size`` m centred at ``board_center`` (m).
+        """Eq 4 fitted to the corners of a checkerboard seen lying at a known place on the table.
 
         The board is taken to lie square to the image (eq 4 has no rotation).
-        Raises :class:`CalibrationError` when the board is not found.
+
+        Parameters
+        ----------
+        image : ndarray, uint8, shape (H, W, 3)
+            BGR image of the board on the table.
+        squares : (nx, ny)
+            Squares along each side (the paper's board: 10 x 10).
+        square_size : float
+            Side of one square, metres (paper: 10 mm).
+        board_center : (x, y)
+            Table position of the board's centre, metres (paper: (0, 95 mm)).
+
+        Returns
+        -------
+        ScaleCalibration
+            The fitted calibration, holding the corners for :meth:`errors` (Fig 9).
+
+        Raises
+        ------
+        CalibrationError
+            When the board is not found.
+        InputError
+            If ``square_size`` is not a positive length.
+
+        Examples
+        --------
+        >>> from labkit.vision import ScaleCalibration, calibration_scene, scara_camera
+        >>> image, truth = calibration_scene().render(scara_camera(), supersample=1)
+        >>> sc = ScaleCalibration.from_checkerboard(image)
+        >>> print(f"s_c = {sc.scale * 1e3:.2f} mm/px, Fig 9 max error {sc.max_error * 1e3:.1f} mm")
+        s_c = 0.24 mm/px, Fig 9 max error 0.9 mm
         """
-        if not (np.isfinite(square_size) and square_size > 0):
-            raise InputError(f"square_size must be a positive length in metres; got {square_size!r}")
+        square_size = positive(square_size, "square_size", "m")
         G = find_board(image, squares)
         B = board_points(G.shape[:2], square_size)[..., :2] + np.asarray(board_center, float)
-        return cls.fit(G.reshape(-1, 2), B.reshape(-1, 2))
+        return cls.from_corners(G.reshape(-1, 2), B.reshape(-1, 2))
 
     def pixel_to_table(self, uv):
-        """Eq 4: pixels (..., 2) -> table (..., 2) metres."""
-        uv = as_points(uv, "uv")
+        """Eq 4: table coordinates seen at pixels ``uv``.
+
+        Parameters
+        ----------
+        uv : array_like, shape (2,) or (..., 2)
+            Pixels (x_im right, y_im down).
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Table coordinates (x, y), metres.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import ScaleCalibration
+        >>> sc = ScaleCalibration(0.241e-3, v_x=0.241e-3 * 340, v_y=0.241e-3 * 212, t_y=0.095)
+        >>> np.round(sc.pixel_to_table([[340, 212], [440, 112]]) * 1e3, 2)   # mm; image y runs along -y
+        array([[  0. ,  95. ],
+               [ 24.1, 119.1]])
+        """
+        uv = as_points(uv, "uv", 2)
         x = self.scale * uv[..., 0] - self.v_x + self.t_x
         y = -self.scale * uv[..., 1] + self.v_y + self.t_y
         return np.stack([x, y], axis=-1)
 
     def table_to_pixel(self, xy):
-        """Inverse of eq 4: table (..., 2) m -> pixels (..., 2)."""
-        xy = as_points(xy, "xy")
+        """Inverse of eq 4: the pixels that see table points ``xy``.
+
+        Parameters
+        ----------
+        xy : array_like, shape (2,) or (..., 2)
+            Table coordinates, metres.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Pixels (x_im, y_im).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import ScaleCalibration
+        >>> sc = ScaleCalibration(0.241e-3, v_x=0.241e-3 * 340, v_y=0.241e-3 * 212, t_y=0.095)
+        >>> np.round(sc.table_to_pixel(sc.pixel_to_table([[10.0, 20.0]])), 6)   # a round trip
+        array([[10., 20.]])
+        """
+        xy = as_points(xy, "xy", 2)
         u = (xy[..., 0] + self.v_x - self.t_x) / self.scale
         v = (self.v_y + self.t_y - xy[..., 1]) / self.scale
         return np.stack([u, v], axis=-1)
@@ -106,7 +225,26 @@ class ScaleCalibration:
         return np.array([self.v_x / self.scale, self.v_y / self.scale])
 
     def errors(self):
-        """Fig 9: distance (N,) m between eq 4's prediction for each detected corner and its true position."""
+        """Fig 9: distance between eq 4's prediction for each detected corner and its true position.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            Errors, metres.
+
+        Raises
+        ------
+        CalibrationError
+            If the calibration holds no corners (it was not fitted, e.g. loaded from a file).
+
+        Examples
+        --------
+        >>> from labkit.vision import ScaleCalibration, calibration_scene, scara_camera
+        >>> image, _ = calibration_scene().render(scara_camera(), supersample=1)   # a lens with barrel distortion
+        >>> e = ScaleCalibration.from_checkerboard(image).errors()
+        >>> print(e.shape, f"mean {e.mean() * 1e3:.2f} mm, max {e.max() * 1e3:.2f} mm")   # largest at the corners
+        (81,) mean 0.19 mm, max 0.90 mm
+        """
         if self.corners_px is None:
             raise CalibrationError("this calibration holds no corners to evaluate")
         return np.linalg.norm(self.pixel_to_table(self.corners_px) - self.corners_table, axis=-1)
@@ -117,14 +255,44 @@ class ScaleCalibration:
         return float(self.errors().max())
 
     def to_dict(self):
+        """The parameters as a JSON-ready dict (what :func:`save_calibration` writes)."""
         return {"kind": "scale", "scale": self.scale, "v_x": self.v_x, "v_y": self.v_y, "t_x": self.t_x,
                 "t_y": self.t_y}
 
 
 class CameraCalibration:
-    """Intrinsics K (3, 3), distortion (5,), image size; optionally the table pose R, t (table -> camera).
+    """A full camera calibration: intrinsics, distortion and, once set, the table's pose.
 
-    ``rms`` is calibrateCamera's RMS reprojection error (px); ``per_view`` the RMS of each view.
+    Usually made by :func:`calibrate_camera`; :meth:`set_table` then fixes the table frame,
+    after which :meth:`pixel_to_table` and :meth:`table_to_pixel` map between pixels and the
+    table (lens distortion included) on any plane z.
+
+    Parameters
+    ----------
+    K : array_like, shape (3, 3)
+        Camera matrix, pixels.
+    dist : array_like, shape (5,)
+        Distortion (k1, k2, p1, p2, k3), OpenCV's order.
+    size : (width, height)
+        Image size, pixels.
+    rms : float
+        ``cv2.calibrateCamera``'s RMS reprojection error, pixels (NaN if unknown).
+    R : array_like, shape (3, 3), optional
+        Table-to-camera rotation (X_c = R X_table + t); None until the table is set.
+    t : array_like, shape (3,), optional
+        Table-to-camera translation, metres.
+    per_view : array_like, shape (n_views,), optional
+        RMS reprojection error of each calibration view, pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import CameraCalibration, scara_camera
+    >>> cam = scara_camera()                      # a known camera, as if calibrated perfectly
+    >>> cal = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t)
+    >>> uv = cam.project([[0.02, 0.11, 0.0]])
+    >>> np.round(cal.pixel_to_table(uv), 6)       # metres, lens distortion removed
+    array([[0.02, 0.11]])
     """
 
     def __init__(self, K, dist, size, rms=float("nan"), R=None, t=None, per_view=None):
@@ -143,24 +311,94 @@ class CameraCalibration:
                 f"table {table})")
 
     def undistort(self, image):
-        """The image as an ideal pinhole camera with the same K would see it (``cv2.undistort``)."""
-        import cv2
+        """The image as an ideal pinhole camera with the same K would see it (``cv2.undistort``).
 
+        Parameters
+        ----------
+        image : ndarray, uint8, shape (H, W, 3)
+            BGR image from this camera.
+
+        Returns
+        -------
+        ndarray, uint8, shape (H, W, 3)
+            The undistorted image: straight lines on the table come out straight.
+
+        Examples
+        --------
+        >>> from labkit.vision import CameraCalibration, calibration_scene, scara_camera
+        >>> cam = scara_camera()
+        >>> image, _ = calibration_scene().render(cam, supersample=1)
+        >>> CameraCalibration(cam.K, cam.dist, cam.size).undistort(image).shape
+        (480, 640, 3)
+        """
         return cv2.undistort(as_bgr(image, allow_black=True), self.K, self.dist)
 
     def undistort_points(self, uv):
-        """Distorted pixels (..., 2) -> ideal pixels (..., 2) (same K, no distortion)."""
+        """Where distorted pixels would be seen by an ideal camera with the same K.
+
+        Parameters
+        ----------
+        uv : array_like, shape (2,) or (..., 2)
+            Pixels of this (distorting) camera.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Ideal pixels (no distortion).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraCalibration, scara_camera
+        >>> cam = scara_camera()                      # barrel distortion pulls the image corners inwards
+        >>> cal = CameraCalibration(cam.K, cam.dist, cam.size)
+        >>> np.round(cal.undistort_points([[319.5, 239.5], [0.0, 0.0]]), 1)   # the centre stays put
+        array([[319.5, 239.5],
+               [-21.4, -16.1]])
+        """
         m = CameraModel(self.K, self.dist, self.size)
         xn = m.undistort_normalised(uv)
         return xn @ self.K[:2, :2].T + self.K[:2, 2]
 
     def set_table(self, image, squares=(10, 10), square_size=0.010, board_center=(0.0, 0.095), board_angle=0.0):
-        """Fix the table frame from one view of the board lying on the table at ``board_center`` (m).
+        """Fix the table frame from one view of the board lying on the table (``cv2.solvePnP``).
 
-        Returns self. After this, :meth:`pixel_to_table` and :meth:`table_to_pixel` work.
+        After this, :meth:`pixel_to_table`, :meth:`table_to_pixel` and :meth:`homography` work.
+
+        Parameters
+        ----------
+        image : ndarray, uint8, shape (H, W, 3)
+            BGR image of the board lying on the table.
+        squares : (nx, ny)
+            Squares along each side of the board.
+        square_size : float
+            Side of one square, metres.
+        board_center : (x, y)
+            Table position of the board's centre, metres.
+        board_angle : float
+            Turn of the board about the vertical, radians.
+
+        Returns
+        -------
+        CameraCalibration
+            self, with ``R`` and ``t`` set.
+
+        Raises
+        ------
+        CalibrationError
+            If the board is not found or its pose cannot be solved.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraCalibration, calibration_scene, scara_camera
+        >>> cam = scara_camera()
+        >>> image, truth = calibration_scene().render(cam, supersample=1)
+        >>> cal = CameraCalibration(cam.K, cam.dist, cam.size).set_table(image)
+        >>> err = cal.pixel_to_table(truth.board["pixel"]) - truth.board["world"][:, :2]
+        >>> print(f"max error {np.abs(err).max() * 1e3:.2f} mm")   # eq 4 on the same image: 0.9 mm
+        max error 0.15 mm
         """
-        import cv2
-
         G = find_board(image, squares)
         obj = board_points(G.shape[:2], square_size).reshape(-1, 3)
         c, s = np.cos(board_angle), np.sin(board_angle)
@@ -175,7 +413,22 @@ class CameraCalibration:
         return self
 
     def camera_model(self):
-        """A :class:`CameraModel` with these intrinsics and the table pose (identity pose if not set)."""
+        """A :class:`CameraModel` with these intrinsics and the table pose (identity pose if not set).
+
+        Returns
+        -------
+        CameraModel
+            The camera, world frame = table frame.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraCalibration, scara_camera
+        >>> cam = scara_camera()
+        >>> m = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t).camera_model()
+        >>> print(f"{m.centre[2] * 1e3:.1f} mm above the table")
+        192.8 mm above the table
+        """
         return CameraModel(self.K, self.dist, self.size, self.R, self.t)
 
     def _need_table(self):
@@ -183,22 +436,105 @@ class CameraCalibration:
             raise CalibrationError("the table pose is not set; call set_table(image_of_board_on_table) first")
 
     def pixel_to_table(self, uv, z=0.0):
-        """Pixels (..., 2) -> table (..., 2) metres on the plane at height ``z`` m (lens distortion removed)."""
+        """Table coordinates seen at pixels ``uv`` on the plane at height ``z`` (lens distortion removed).
+
+        Parameters
+        ----------
+        uv : array_like, shape (2,) or (..., 2)
+            Pixels.
+        z : float
+            Height of the plane above the table, metres (0 for parts lying on it).
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Table coordinates (x, y), metres.
+
+        Raises
+        ------
+        CalibrationError
+            If the table pose is not set (:meth:`set_table`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraCalibration, scara_camera
+        >>> cam = scara_camera()
+        >>> cal = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t)
+        >>> uv = cam.project([0.01, 0.1, 0.03])             # a marker 30 mm above the table
+        >>> np.round(cal.pixel_to_table(uv, z=0.03), 6)    # at its height: right
+        array([0.01, 0.1 ])
+        >>> np.round(cal.pixel_to_table(uv), 4)            # read on the table (z = 0): about 3 mm off
+        array([0.0128, 0.1021])
+        """
         self._need_table()
-        return self.camera_model().pixel_to_plane(uv, z)[..., :2]
+        return self.camera_model().pixel_to_table(uv, z)
 
     def table_to_pixel(self, xy, z=0.0):
-        """Table (..., 2) metres at height ``z`` -> pixels (..., 2), distortion included."""
+        """Pixels that see table points ``xy`` at height ``z``, lens distortion included.
+
+        Parameters
+        ----------
+        xy : array_like, shape (2,) or (..., 2)
+            Table coordinates, metres.
+        z : float
+            Height above the table, metres.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Pixels.
+
+        Raises
+        ------
+        CalibrationError
+            If the table pose is not set (:meth:`set_table`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraCalibration, scara_camera
+        >>> cam = scara_camera()
+        >>> cal = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t)
+        >>> np.round(cal.table_to_pixel([0.0, 0.095]), 1)      # the board centre ([ParallelScara] Fig 8)
+        array([340., 212.])
+        """
         self._need_table()
-        xy = as_points(xy, "xy")
-        return self.camera_model().project(np.concatenate([xy, np.full(xy.shape[:-1] + (1,), float(z))], -1))
+        return self.camera_model().table_to_pixel(xy, z)
 
     def homography(self, z=0.0):
-        """3x3 H: table (x, y, 1) metres at height z -> undistorted pixels (homogeneous)."""
+        """Homography from the table plane at height ``z`` to undistorted pixels.
+
+        Parameters
+        ----------
+        z : float
+            Height of the plane above the table, metres.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            H with (u, v, 1) ~ H (x, y, 1): pixels of the ideal camera (:meth:`undistort_points`).
+
+        Raises
+        ------
+        CalibrationError
+            If the table pose is not set (:meth:`set_table`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraCalibration, scara_camera
+        >>> cam = scara_camera()
+        >>> cal = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t)
+        >>> h = cal.homography() @ [0.04, 0.05, 1.0]
+        >>> bool(np.allclose(h[:2] / h[2], cal.undistort_points(cal.table_to_pixel([0.04, 0.05])), atol=1e-6))
+        True
+        """
         self._need_table()
         return self.camera_model().plane_homography(z)
 
     def to_dict(self):
+        """The parameters as a JSON-ready dict (what :func:`save_calibration` writes)."""
         d = {"kind": "camera", "K": self.K.tolist(), "dist": self.dist.tolist(), "size": list(self.size),
              "rms": self.rms}
         if self.R is not None:
@@ -212,7 +548,11 @@ def calibrate_camera(images, squares=(10, 10), square_size=0.010, flags=None, sk
     Parameters
     ----------
     images : sequence of BGR uint8 images
-        At least 3 views of the board from different angles.
+        At least 3 views of the board from different angles, all of one size.
+    squares : (nx, ny)
+        Squares along each side of the board.
+    square_size : float
+        Side of one square, metres.
     flags : int, optional
         calibrateCamera flags; default ``cv2.CALIB_FIX_K3`` (k3 over-fits unless the board reaches the corners).
     skip_missing : bool
@@ -221,10 +561,25 @@ def calibrate_camera(images, squares=(10, 10), square_size=0.010, flags=None, sk
 
     Returns
     -------
-    CameraCalibration, with ``.used`` the indices of the views used.
-    """
-    import cv2
+    CameraCalibration
+        With ``.used`` the indices of the views used and ``.views`` their board poses (R, t).
 
+    Raises
+    ------
+    CalibrationError
+        If the board is found in fewer than 3 views.
+    InputError
+        If no images are given or their sizes differ.
+
+    Examples
+    --------
+    >>> from labkit.vision import calibrate_camera, calibration_scene, calibration_views, scara_camera
+    >>> lens = scara_camera(f=400.0, size=(320, 240))     # a small camera keeps the example fast
+    >>> images = [calibration_scene().render(v, supersample=1)[0] for v in calibration_views(lens, n=4)]
+    >>> cal = calibrate_camera(images)
+    >>> print(cal.used, f"rms {cal.rms:.2f} px, fx {cal.K[0, 0]:.0f} px (true 400)")
+    [0, 1, 2, 3] rms 0.35 px, fx 403 px (true 400)
+    """
     images = list(images)
     if not images:
         raise InputError("calibrate_camera needs a list of images; got none")
@@ -263,7 +618,34 @@ def calibrate_camera(images, squares=(10, 10), square_size=0.010, flags=None, sk
 
 
 def save_calibration(calibration, path):
-    """Write a :class:`ScaleCalibration` or :class:`CameraCalibration` as versioned JSON."""
+    """Write a :class:`ScaleCalibration` or :class:`CameraCalibration` as versioned JSON.
+
+    Parameters
+    ----------
+    calibration : ScaleCalibration or CameraCalibration
+        What to save.
+    path : str or Path
+        The JSON file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    InputError
+        If ``calibration`` is not a labkit calibration.
+
+    Examples
+    --------
+    >>> from labkit.vision import ScaleCalibration, load_calibration, save_calibration
+    >>> sc = ScaleCalibration(0.241e-3, v_x=0.082, v_y=0.051, t_y=0.095)
+    >>> save_calibration(sc, "scale.json").name
+    'scale.json'
+    >>> load_calibration("scale.json")
+    ScaleCalibration(scale=0.2410 mm/px, v_x=82.00 mm, v_y=51.00 mm, t_y=95.0 mm)
+    """
     if not hasattr(calibration, "to_dict"):
         raise InputError(f"cannot save a {type(calibration).__name__}; expected a labkit calibration")
     d = {"format": "labkit.vision.calibration", "version": FORMAT_VERSION, **calibration.to_dict()}
@@ -272,7 +654,34 @@ def save_calibration(calibration, path):
 
 
 def load_calibration(path):
-    """Read a calibration written by :func:`save_calibration`; refuses other files and newer versions."""
+    """Read a calibration written by :func:`save_calibration`; refuses other files and newer versions.
+
+    Parameters
+    ----------
+    path : str or Path
+        The JSON file.
+
+    Returns
+    -------
+    ScaleCalibration or CameraCalibration
+        The calibration (without the corners or views it was fitted to).
+
+    Raises
+    ------
+    CalibrationError
+        If the file cannot be read, is not a labkit calibration, has a newer format
+        version or lacks a field.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import CameraCalibration, load_calibration, save_calibration, scara_camera
+    >>> cam = scara_camera()
+    >>> path = save_calibration(CameraCalibration(cam.K, cam.dist, cam.size, rms=0.2), "camera.json")
+    >>> back = load_calibration(path)
+    >>> bool(np.allclose(back.K, cam.K)), back.rms
+    (True, 0.2)
+    """
     try:
         d = json.loads(Path(path).read_text())
     except (OSError, json.JSONDecodeError) as exc:

@@ -8,10 +8,11 @@ distortion coefficients (k1, k2, p1, p2, k3) of ``cv2.projectPoints``.
 Pixels: u right, v down, the centre of the top-left pixel at (0, 0).
 """
 
+import cv2
 import numpy as np
 
+from labkit._checks import as_points
 from labkit.errors import InputError
-from labkit.vision._checks import as_points
 
 __all__ = ["CameraModel", "scara_camera"]
 
@@ -33,8 +34,30 @@ class CameraModel:
         (k1, k2, p1, p2, k3), OpenCV's order; zeros by default.
     size : (width, height)
         Image size in pixels.
-    R, t : array_like, shapes (3, 3) and (3,)
-        World-to-camera rotation and translation (metres): X_c = R X_w + t.
+    R : array_like, shape (3, 3), optional
+        World-to-camera rotation (X_c = R X_w + t); identity by default.
+    t : array_like, shape (3,), optional
+        World-to-camera translation, metres; zeros by default.
+
+    Raises
+    ------
+    InputError
+        If ``R`` is not a proper rotation matrix.
+
+    See Also
+    --------
+    scara_camera : the camera above [ParallelScara]'s worktable.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import CameraModel
+    >>> cam = CameraModel.look_down([0.0, 0.1, 0.5], f=800.0)   # 0.5 m above (0, 0.1), 640 x 480 px
+    >>> np.round(cam.centre, 3)
+    array([0. , 0.1, 0.5])
+    >>> np.round(cam.project([[0.0, 0.1, 0.0], [0.05, 0.1, 0.0]]), 2)   # 5 cm along x is 80 px along u
+    array([[319.5, 239.5],
+           [399.5, 239.5]])
     """
 
     def __init__(self, K, dist=None, size=(640, 480), R=None, t=None):
@@ -51,13 +74,44 @@ class CameraModel:
     # -- construction ---------------------------------------------------------
     @classmethod
     def look_down(cls, position, f=800.0, size=(640, 480), principal=None, dist=None, yaw=0.0, tilt=(0.0, 0.0)):
-        """A camera at ``position`` (x, y, z) m looking straight down at the table.
+        """A camera at ``position`` looking straight down at the table.
 
         The image's u axis runs along world +x and v along world -y (as in [ParallelScara]
-        Fig 8b) when ``yaw`` (rad, about the optical axis) and ``tilt`` (rad, about
-        the camera's x and y axes) are zero. ``f`` is the focal length in pixels.
+        Fig 8b) when ``yaw`` and ``tilt`` are zero.
+
+        Parameters
+        ----------
+        position : array_like, shape (3,)
+            Optical centre (x, y, z) in the world frame, metres.
+        f : float
+            Focal length, pixels.
+        size : (width, height)
+            Image size, pixels.
+        principal : (cx, cy), optional
+            Principal point, pixels; the image centre by default.
+        dist : array_like, shape (5,), optional
+            Distortion (k1, k2, p1, p2, k3); none by default.
+        yaw : float
+            Turn about the optical axis, radians.
+        tilt : (float, float)
+            Tilts about the camera's x and y axes, radians.
+
+        Returns
+        -------
+        CameraModel
+            The new camera.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraModel
+        >>> cam = CameraModel.look_down([0.0, 0.0, 0.4], f=800.0)
+        >>> np.round(cam.project([0.0, 0.0, 0.0]), 2)           # straight below: the image centre
+        array([319.5, 239.5])
+        >>> print(f"{cam.scale_at(0.0) * 1e3:.3f} mm/px")       # 0.4 m / 800 px
+        0.500 mm/px
         """
-        from scipy.spatial.transform import Rotation
+        from scipy.spatial.transform import Rotation  # lazy: scipy.spatial (0.5 s, 40 MB)
 
         w, h = int(size[0]), int(size[1])
         cx, cy = ((w - 1) / 2, (h - 1) / 2) if principal is None else principal
@@ -70,9 +124,40 @@ class CameraModel:
 
     @classmethod
     def look_at(cls, position, target, f=800.0, size=(640, 480), dist=None, roll=0.0):
-        """A camera at ``position`` (3,) m aimed at ``target`` (3,) m; image "up" as close to world +y as it goes.
+        """A camera at ``position`` aimed at ``target``; image "up" as close to world +y as it goes.
 
-        ``roll`` (rad) turns the camera about its optical axis.
+        Parameters
+        ----------
+        position : array_like, shape (3,)
+            Optical centre in the world frame, metres.
+        target : array_like, shape (3,)
+            The world point seen at the image centre, metres.
+        f : float
+            Focal length, pixels.
+        size : (width, height)
+            Image size, pixels.
+        dist : array_like, shape (5,), optional
+            Distortion (k1, k2, p1, p2, k3); none by default.
+        roll : float
+            Turn about the optical axis, radians.
+
+        Returns
+        -------
+        CameraModel
+            The new camera (principal point at the image centre).
+
+        Raises
+        ------
+        InputError
+            If ``position`` and ``target`` coincide.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraModel
+        >>> cam = CameraModel.look_at([0.2, 0.0, 0.3], [0.0, 0.1, 0.0])   # an oblique view
+        >>> np.round(cam.project([0.0, 0.1, 0.0]), 2)                      # the target lands at the centre
+        array([319.5, 239.5])
         """
         C = np.asarray(position, dtype=float).reshape(3)
         z = np.asarray(target, dtype=float).reshape(3) - C
@@ -93,10 +178,33 @@ class CameraModel:
         return cls(K, dist, size, R, -R @ C)
 
     def with_pose(self, R, t):
-        """Same intrinsics and distortion, another pose."""
+        """Same intrinsics and distortion, another pose.
+
+        Parameters
+        ----------
+        R : array_like, shape (3, 3)
+            World-to-camera rotation.
+        t : array_like, shape (3,)
+            World-to-camera translation, metres.
+
+        Returns
+        -------
+        CameraModel
+            A new camera; this one is unchanged.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import scara_camera
+        >>> cam = scara_camera()
+        >>> moved = cam.with_pose(cam.R, cam.t + [0.0, 0.0, 0.1])   # 10 cm farther from the table
+        >>> print(f"{moved.centre[2] - cam.centre[2]:.3f} m, same K: {bool(np.all(moved.K == cam.K))}")
+        0.100 m, same K: True
+        """
         return CameraModel(self.K, self.dist, self.size, R, t)
 
     def copy(self):
+        """An independent copy (its arrays are not shared with this camera)."""
         return CameraModel(self.K, self.dist, self.size, self.R, self.t)
 
     def __repr__(self):
@@ -108,9 +216,49 @@ class CameraModel:
         """Optical centre in world coordinates (3,), metres."""
         return -self.R.T @ self.t
 
+    @property
+    def world_from_camera(self):
+        """The camera's pose in the world, a (4, 4) homogeneous transform (metres).
+
+        ``R``, ``t`` map world to camera (``X_c = R X_w + t``, OpenCV's convention); this is their
+        inverse, ``[R^T | centre]``, the pose a 3-D view draws the camera at
+        (:meth:`labkit.viz.Viewer.camera_frustum`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraModel
+        >>> cam = CameraModel.look_down((0.0, 0.1, 0.5))
+        >>> T = cam.world_from_camera
+        >>> np.round(T[:3, 3], 3).tolist(), bool(np.allclose(T[:3, :3] @ [0, 0, 1], [0, 0, -1]))
+        ([0.0, 0.1, 0.5], True)
+        """
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = self.R.T, self.centre
+        return T
+
     # -- projection -------------------------------------------------------------
     def distort(self, xn):
-        """Normalised image coordinates (..., 2) -> distorted normalised coordinates (OpenCV's model)."""
+        """Apply OpenCV's lens distortion (k1, k2, p1, p2, k3) to normalised image coordinates.
+
+        Parameters
+        ----------
+        xn : ndarray, shape (..., 2)
+            Ideal normalised coordinates (x_c / z_c, y_c / z_c).
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Distorted normalised coordinates.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraModel
+        >>> cam = CameraModel(np.eye(3), dist=[-0.25, 0.1, 0, 0, 0])
+        >>> np.round(cam.distort(np.array([0.0, 0.5])), 5)    # barrel: r 0.5 -> 0.5 (1 - 0.25 r^2 + 0.1 r^4)
+        array([0.     , 0.47188])
+        """
         k1, k2, p1, p2, k3 = self.dist[:5]
         x, y = xn[..., 0], xn[..., 1]
         r2 = x * x + y * y
@@ -120,9 +268,30 @@ class CameraModel:
         return np.stack([xd, yd], axis=-1)
 
     def project(self, X):
-        """Pixels (..., 2) of world points ``X`` (..., 3) metres (same as ``cv2.projectPoints``).
+        """Pixels that see world points ``X``, lens distortion included (as ``cv2.projectPoints``).
 
-        Raises :class:`InputError` for a point behind the camera.
+        Parameters
+        ----------
+        X : array_like, shape (3,) or (..., 3)
+            World points, metres.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Pixels (u right, v down).
+
+        Raises
+        ------
+        InputError
+            For a point behind the camera.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import scara_camera
+        >>> np.round(scara_camera().project([[0.0, 0.095, 0.0], [0.01, 0.095, 0.0]]), 1)   # 1 cm is about 41 px
+        array([[340. , 212. ],
+               [381.4, 212. ]])
         """
         X = as_points(X, "X", 3)
         Xc = X @ self.R.T + self.t
@@ -135,9 +304,28 @@ class CameraModel:
         return np.stack([u, v], axis=-1)
 
     def undistort_normalised(self, uv):
-        """Pixels (..., 2) -> ideal normalised coordinates (..., 2) (``cv2.undistortPoints``)."""
-        import cv2
+        """Ideal normalised coordinates of pixels: distortion and K removed (``cv2.undistortPoints``).
 
+        Parameters
+        ----------
+        uv : array_like, shape (2,) or (..., 2)
+            Pixels.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Normalised coordinates (x_c / z_c, y_c / z_c); :meth:`distort` and K map them back.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import scara_camera
+        >>> cam = scara_camera()
+        >>> xn = cam.undistort_normalised([[600.0, 400.0]])
+        >>> xd = cam.distort(xn)
+        >>> np.round(xd @ cam.K[:2, :2].T + cam.K[:2, 2], 4)   # distort + K: back to the pixel
+        array([[600., 400.]])
+        """
         uv = as_points(uv, "uv", 2)
         pts = uv.reshape(-1, 1, 2).astype(np.float64)
         crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 40, 1e-12)
@@ -147,8 +335,39 @@ class CameraModel:
             xn = cv2.undistortPoints(pts, self.K, self.dist)
         return xn.reshape(uv.shape)
 
-    def pixel_to_plane(self, uv, z=0.0):
-        """World points (..., 3) where the rays through pixels ``uv`` (..., 2) meet the plane Z = ``z`` (m)."""
+    def backproject(self, uv, z=0.0):
+        """World points where the rays through pixels ``uv`` meet the plane Z = ``z``.
+
+        Lens distortion is removed first, so this inverts :meth:`project` for points on that plane.
+        Use :meth:`pixel_to_table` when only the table coordinates (x, y) are wanted.
+
+        Parameters
+        ----------
+        uv : array_like, shape (2,) or (..., 2)
+            Pixels (u right, v down).
+        z : float or array_like, shape (...)
+            Height of the plane above the table, metres (one per pixel, or one for all).
+
+        Returns
+        -------
+        ndarray, shape (..., 3)
+            World points (x, y, z), metres.
+
+        Raises
+        ------
+        InputError
+            If a pixel's ray does not meet the plane in front of the camera.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import scara_camera
+        >>> cam = scara_camera()
+        >>> X = np.array([[0.01, 0.10, 0.0], [-0.02, 0.08, 0.03]])   # metres
+        >>> np.round(cam.backproject(cam.project(X), z=X[:, 2]), 6)
+        array([[ 0.01,  0.1 ,  0.  ],
+               [-0.02,  0.08,  0.03]])
+        """
         xn = self.undistort_normalised(uv)
         d_c = np.concatenate([xn, np.ones(xn.shape[:-1] + (1,))], axis=-1)
         d_w = d_c @ self.R                      # R^T d_c for each row
@@ -159,15 +378,118 @@ class CameraModel:
             raise InputError(f"some pixel rays do not meet the plane z = {z} m in front of the camera")
         return C + s[..., None] * d_w
 
+    def pixel_to_table(self, uv, z=0.0):
+        """Table coordinates (x, y) seen at pixels ``uv`` on the plane Z = ``z``.
+
+        The (x, y) of :meth:`backproject`; :meth:`table_to_pixel` is the inverse.
+
+        Parameters
+        ----------
+        uv : array_like, shape (2,) or (..., 2)
+            Pixels (u right, v down).
+        z : float or array_like, shape (...)
+            Height of the plane above the table, metres (e.g. the top of a part or a marker).
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Table coordinates (x, y), metres.
+
+        Raises
+        ------
+        InputError
+            If a pixel's ray does not meet the plane in front of the camera.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import scara_camera
+        >>> cam = scara_camera()                        # [ParallelScara]'s view: board centre near (340, 212)
+        >>> np.round(cam.pixel_to_table([340.0, 212.0]) * 1e3, 2)   # mm
+        array([ 0., 95.])
+        >>> np.round(cam.table_to_pixel(cam.pixel_to_table([[100.0, 50.0]])), 3)
+        array([[100.,  50.]])
+        """
+        return self.backproject(uv, z)[..., :2]
+
+    def table_to_pixel(self, xy, z=0.0):
+        """Pixels that see the table points ``xy`` at height ``z``, lens distortion included.
+
+        The inverse of :meth:`pixel_to_table`.
+
+        Parameters
+        ----------
+        xy : array_like, shape (2,) or (..., 2)
+            Table coordinates, metres.
+        z : float
+            Height of the points above the table, metres.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            Pixels (u, v).
+
+        Raises
+        ------
+        InputError
+            If a point lies behind the camera.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import scara_camera
+        >>> np.round(scara_camera().table_to_pixel([0.0, 0.095]), 1)   # the board centre, as in [ParallelScara] Fig 8
+        array([340., 212.])
+        """
+        xy = as_points(xy, "xy", 2)
+        return self.project(np.concatenate([xy, np.full(xy.shape[:-1] + (1,), float(z))], -1))
+
     def plane_homography(self, z=0.0):
-        """3x3 homography from plane coordinates (x, y) at height ``z`` to ideal (undistorted) pixels."""
+        """Homography from the plane Z = ``z`` to ideal (undistorted) pixels.
+
+        Parameters
+        ----------
+        z : float
+            Height of the plane, metres.
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+            H with (u, v, 1) ~ H (x, y, 1), normalised so that H[2, 2] = 1.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import CameraModel
+        >>> cam = CameraModel.look_down([0.0, 0.0, 0.4], f=800.0)   # no distortion: ideal = real pixels
+        >>> h = cam.plane_homography(0.0) @ [0.05, 0.02, 1.0]
+        >>> np.round(h[:2] / h[2], 2), np.round(cam.project([0.05, 0.02, 0.0]), 2)
+        (array([419.5, 199.5]), array([419.5, 199.5]))
+        """
         M = self.K @ np.column_stack([self.R[:, 0], self.R[:, 1], self.R[:, 2] * z + self.t])
         return M / M[2, 2]
 
     def scale_at(self, z=0.0):
-        """Approximate size of one pixel on the plane Z = ``z`` at the image centre, metres."""
+        """Approximate size of one pixel on the plane Z = ``z`` at the image centre.
+
+        Parameters
+        ----------
+        z : float
+            Height of the plane, metres.
+
+        Returns
+        -------
+        float
+            Metres per pixel along u.
+
+        Examples
+        --------
+        >>> from labkit.vision import scara_camera
+        >>> print(f"{scara_camera().scale_at(0.0) * 1e3:.3f} mm/px")   # [ParallelScara] section 3.1.4: 0.241 mm/px
+        0.241 mm/px
+        """
         c = np.array([[(self.size[0] - 1) / 2, (self.size[1] - 1) / 2]])
-        P = self.pixel_to_plane(np.vstack([c, c + [1, 0]]), z)
+        P = self.backproject(np.vstack([c, c + [1, 0]]), z)
         return float(np.linalg.norm(P[1] - P[0]))
 
 
@@ -178,6 +500,34 @@ def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), ya
     0.241 mm/px with the board centre (x = 0, y = 95 mm) at pixel (340, 212),
     image u along robot +x and v along robot -y; the default barrel distortion
     makes eq 4's scale calibration err by up to about 1 mm at the board's corners.
+
+    Parameters
+    ----------
+    f : float
+        Focal length, pixels (the height follows: f x 0.241 mm).
+    dist : array_like, shape (5,)
+        Distortion (k1, k2, p1, p2, k3).
+    size : (width, height)
+        Image size, pixels.
+    yaw : float
+        Turn about the optical axis, radians.
+    tilt : (float, float)
+        Tilts about the camera's x and y axes, radians.
+
+    Returns
+    -------
+    CameraModel
+        The camera, looking down.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import scara_camera
+    >>> cam = scara_camera()
+    >>> print(f"{cam.centre[2] * 1e3:.1f} mm above the table, {cam.scale_at() * 1e3:.3f} mm/px")
+    192.8 mm above the table, 0.241 mm/px
+    >>> np.round(cam.project([0.0, 0.095, 0.0]))         # the board centre, Fig 8
+    array([340., 212.])
     """
     w, h = size
     cx, cy = (w - 1) / 2, (h - 1) / 2

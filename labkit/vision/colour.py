@@ -8,10 +8,11 @@ circular (OpenCV: 0-179), so a hue range that crosses red is returned with
 ``low > high`` and masked as a wrap-around.
 """
 
+import cv2
 import numpy as np
 
+from labkit._checks import as_bgr, as_mask
 from labkit.errors import InputError
-from labkit.vision._checks import as_bgr, as_mask
 from labkit.vision.detection import find_blobs
 
 __all__ = ["to_space", "channel_histograms", "marker_thresholds", "band_masks", "colour_mask", "detect_marker",
@@ -21,9 +22,35 @@ SPACES = ("rgb", "hsv")
 
 
 def to_space(image, space="rgb"):
-    """BGR ``uint8`` (H, W, 3) -> channels in ``space`` order: (R, G, B) or OpenCV (H 0-179, S, V)."""
-    import cv2
+    """The channels of a BGR image in ``space`` order: (R, G, B) or OpenCV's (H 0-179, S, V).
 
+    Parameters
+    ----------
+    image : ndarray, uint8, shape (H, W, 3)
+        BGR image.
+    space : {"rgb", "hsv"}
+        Colour space of the result.
+
+    Returns
+    -------
+    ndarray, uint8, shape (H, W, 3)
+        (R, G, B) (a view, not a copy) or (H, S, V).
+
+    Raises
+    ------
+    InputError
+        For an unknown ``space`` or an image that is not BGR uint8.
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
+    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
+    >>> from labkit.vision import to_space
+    >>> to_space(image, "rgb")[20, 50], to_space(image, "hsv")[20, 50]
+    (array([240,  90, 190], dtype=uint8), array([160, 159, 240], dtype=uint8))
+    """
     img = as_bgr(image, allow_black=True)
     if space == "rgb":
         return img[..., ::-1]
@@ -33,7 +60,33 @@ def to_space(image, space="rgb"):
 
 
 def channel_histograms(image, mask=None, space="rgb"):
-    """(3, 256) pixel counts of each channel (Fig 11b), over ``mask`` (bool (H, W)) if given."""
+    """Histogram of each channel ([ParallelScara] Fig 11b), over ``mask`` if given.
+
+    Parameters
+    ----------
+    image : ndarray, uint8, shape (H, W, 3)
+        BGR image.
+    mask : bool ndarray, shape (H, W), optional
+        Pixels to count; all by default.
+    space : {"rgb", "hsv"}
+        Channels counted: (R, G, B) or (H, S, V).
+
+    Returns
+    -------
+    ndarray, int, shape (3, 256)
+        Pixel counts per channel and grey level.
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
+    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
+    >>> from labkit.vision import channel_histograms
+    >>> H = channel_histograms(image)                # rows R, G, B
+    >>> H.shape, int(H[0, 240]), int(H[0, 60])        # 113 marker pixels have R = 240, the rest 60
+    ((3, 256), 113, 4687)
+    """
     ch = to_space(image, space)
     m = as_mask(mask, ch.shape)
     return np.stack([np.bincount(ch[..., k][m], minlength=256)[:256] for k in range(3)])
@@ -62,8 +115,32 @@ def marker_thresholds(sample, mask=None, space="rgb", coverage=0.99, margin=8):
         Rows are (R, G, B) or (H, S, V); hue 0-179 as OpenCV.
     coverage : float
         Fraction of the sample kept in each channel (the histogram's central part).
+    mask : bool ndarray, shape (H, W), optional
+        The marker's pixels in ``sample``; all of them by default.
     margin : int
         Widening of each interval on both sides, grey levels (hue: margin // 2).
+
+    Returns
+    -------
+    ndarray, int, shape (3, 2)
+        (low, high) per channel, inclusive; a hue range crossing red has low > high.
+
+    Raises
+    ------
+    InputError
+        If the sample has fewer than 5 pixels or ``coverage`` is outside 0.5-1.
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
+    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
+    >>> from labkit.vision import marker_thresholds
+    >>> marker_thresholds(image[16:24, 46:54])       # a crop inside the marker; rows R, G, B
+    array([[232, 248],
+           [ 82,  98],
+           [182, 198]])
     """
     ch = to_space(sample, space)
     m = as_mask(mask, ch.shape)
@@ -86,9 +163,38 @@ def marker_thresholds(sample, mask=None, space="rgb", coverage=0.99, margin=8):
 
 
 def band_masks(image, thresholds, space="rgb"):
-    """The three band masks (maskThresh, [ParallelScara] Fig A.9): bool (3, H, W), low <= band <= high.
+    """The three band masks (maskThresh, [ParallelScara] Fig A.9): low <= band <= high.
 
     For hue with ``low > high`` the interval wraps through 0.
+
+    Parameters
+    ----------
+    image : ndarray, uint8, shape (H, W, 3)
+        BGR image.
+    thresholds : array_like, shape (3, 2)
+        (low, high) per channel, e.g. from :func:`marker_thresholds`.
+    space : {"rgb", "hsv"}
+        Space the thresholds are in.
+
+    Returns
+    -------
+    ndarray, bool, shape (3, H, W)
+        One mask per channel.
+
+    Raises
+    ------
+    InputError
+        If ``thresholds`` is not (3, 2) or a non-hue channel has low > high.
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
+    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
+    >>> from labkit.vision import band_masks
+    >>> band_masks(image, [[232, 248], [82, 98], [182, 198]]).sum(axis=(1, 2))   # pixels in each band
+    array([113, 113, 113])
     """
     ch = to_space(image, space)
     t = np.asarray(thresholds)
@@ -108,7 +214,33 @@ def band_masks(image, thresholds, space="rgb"):
 
 
 def colour_mask(image, thresholds, space="rgb"):
-    """Element-wise product of the band masks (the purple mask M_p, [ParallelScara] Fig A.8 line 15), bool (H, W)."""
+    """Element-wise product of the band masks (the purple mask M_p, [ParallelScara] Fig A.8 line 15).
+
+    Parameters
+    ----------
+    image : ndarray, uint8, shape (H, W, 3)
+        BGR image.
+    thresholds : array_like, shape (3, 2)
+        (low, high) per channel, e.g. from :func:`marker_thresholds`.
+    space : {"rgb", "hsv"}
+        Space the thresholds are in.
+
+    Returns
+    -------
+    ndarray, bool, shape (H, W)
+        True where every channel is inside its band ([ParallelScara] Fig 12).
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
+    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
+    >>> from labkit.vision import colour_mask, marker_thresholds
+    >>> M = colour_mask(image, marker_thresholds(image[16:24, 46:54]))
+    >>> M.shape, int(M.sum())                          # the whole disc of radius 6 px
+    ((60, 80), 113)
+    """
     return band_masks(image, thresholds, space).all(axis=0)
 
 
@@ -116,6 +248,35 @@ def detect_marker(image, thresholds, space="rgb", min_area=20):
     """The marker's blob (largest region of :func:`colour_mask`) or ``None`` when nothing matches.
 
     Its ``.centroid`` (x, y) px is [ParallelScara]'s TCP position in the image (Fig 13).
+
+    Parameters
+    ----------
+    image : ndarray, uint8, shape (H, W, 3)
+        BGR image.
+    thresholds : array_like, shape (3, 2)
+        (low, high) per channel, e.g. from :func:`marker_thresholds`.
+    space : {"rgb", "hsv"}
+        Space the thresholds are in.
+    min_area : int
+        Smallest blob taken for the marker, pixels.
+
+    Returns
+    -------
+    Blob or None
+        The largest matching blob.
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
+    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
+    >>> from labkit.vision import detect_marker, marker_thresholds
+    >>> th = marker_thresholds(image[16:24, 46:54], space="hsv")
+    >>> detect_marker(image, th, "hsv").centroid
+    (50.0, 20.0)
+    >>> print(detect_marker(np.full((60, 80, 3), 60, np.uint8), th, "hsv"))   # no marker in view
+    None
     """
     blobs = find_blobs(colour_mask(image, thresholds, space), min_area)
     return blobs[0] if blobs else None

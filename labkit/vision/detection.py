@@ -8,10 +8,11 @@ pixel coordinates (x right, y down) out.
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
+from labkit._checks import as_bgr, as_gray, as_mask
 from labkit.errors import InputError
-from labkit.vision._checks import as_bgr, as_gray, as_mask
 
 __all__ = ["Blob", "work_mask", "sobel_edges", "gradient_magnitude", "threshold_edges", "area_opening",
            "fill_holes", "find_blobs", "detection_stages", "detect_parts", "PAPER_THRESHOLD"]
@@ -21,13 +22,35 @@ PAPER_THRESHOLD = 25.0   # [ParallelScara] Fig A.5 line 18
 
 @dataclass
 class Blob:
-    """One connected region of a binary image.
+    """One connected region of a binary image (what :func:`find_blobs` and :func:`detect_parts` return).
 
-    centroid : (x, y) px, float; area : px; bbox : (x, y, w, h) px;
-    contour : (N, 2) int px (outer boundary, OpenCV order);
-    orientation : angle of the principal axis from the image x axis, rad, in (-pi/2, pi/2],
-    measured towards +y (down), as ``0.5 atan2(2 mu11, mu20 - mu02)``;
-    axes : (major, minor) lengths of the equal-moment ellipse, px.
+    Parameters
+    ----------
+    centroid : (x, y)
+        Centre of its pixels, px (float).
+    area : int
+        Number of pixels.
+    bbox : (x, y, w, h)
+        Bounding box, px.
+    contour : ndarray, int, shape (N, 2)
+        Outer boundary, px, OpenCV's order.
+    orientation : float
+        Angle of the principal axis from the image x axis, rad, in (-pi/2, pi/2],
+        measured towards +y (down), as ``0.5 atan2(2 mu11, mu20 - mu02)``.
+    axes : (major, minor)
+        Lengths of the equal-moment ellipse, px.
+    label : int
+        Its label in the connected-components image.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import find_blobs
+    >>> B = np.zeros((40, 60), bool)
+    >>> B[10:20, 5:45] = True                  # a 40 x 10 px bar
+    >>> blob = find_blobs(B)[0]
+    >>> blob.centroid, blob.area, blob.bbox, round(blob.orientation, 3)
+    ((24.5, 14.5), 400, (5, 10, 40, 10), 0.0)
     """
 
     centroid: tuple
@@ -44,10 +67,34 @@ class Blob:
 
 
 def work_mask(shape, roi=None, border=2):
-    """Binary table mask M ([ParallelScara] Fig 6c): True inside ``roi`` = (x0, y0, x1, y1) px (inclusive-exclusive).
+    """Binary table mask M ([ParallelScara] Fig 6c): True inside a rectangle of the image.
 
-    ``roi=None`` takes the whole image less ``border`` pixels at each edge.
-    Returns a bool array of shape ``shape[:2]``.
+    Parameters
+    ----------
+    shape : tuple
+        Image shape (H, W[, 3]); only the first two count.
+    roi : (x0, y0, x1, y1), optional
+        The rectangle, px, x0 and y0 included, x1 and y1 excluded; by default the whole
+        image less ``border`` pixels at each edge.
+    border : int
+        Margin left out when ``roi`` is None, px.
+
+    Returns
+    -------
+    ndarray, bool, shape (H, W)
+        The mask.
+
+    Raises
+    ------
+    InputError
+        If ``roi`` leaves no pixels inside the image.
+
+    Examples
+    --------
+    >>> from labkit.vision import work_mask
+    >>> M = work_mask((120, 160), roi=(10, 20, 150, 100))
+    >>> M.shape, int(M.sum()), bool(M[20, 10]), bool(M[100, 150])   # 140 x 80 px inside
+    ((120, 160), 11200, True, False)
     """
     h, w = int(shape[0]), int(shape[1])
     M = np.zeros((h, w), dtype=bool)
@@ -69,9 +116,29 @@ def sobel_edges(gray):
 
     The 3x3 kernels [[1, 2, 1], [0, 0, 0], [-1, -2, -1]] and its transpose, unnormalised,
     as MATLAB's ``fspecial('sobel')`` used in [ParallelScara] Fig A.5 (lines 14-16).
-    """
-    import cv2
 
+    Parameters
+    ----------
+    gray : ndarray, uint8, shape (H, W)
+        Grey image.
+
+    Returns
+    -------
+    H : ndarray, float32, shape (H, W)
+        Response to horizontal edges (d/dy).
+    V : ndarray, float32, shape (H, W)
+        Response to vertical edges (d/dx).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import sobel_edges
+    >>> gray = np.zeros((20, 20), np.uint8)
+    >>> gray[:, 10:] = 100                     # a vertical step of 100 grey levels
+    >>> H, V = sobel_edges(gray)
+    >>> float(np.abs(H).max()), V[5, 8:12]     # (1 + 2 + 1) x 100 across the step, nothing along it
+    (0.0, array([  0., 400., 400.,   0.], dtype=float32))
+    """
     g = as_gray(gray, "gray", allow_black=True)
     H = cv2.Sobel(g, cv2.CV_32F, 0, 1, ksize=3, borderType=cv2.BORDER_REPLICATE)
     V = cv2.Sobel(g, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_REPLICATE)
@@ -79,14 +146,52 @@ def sobel_edges(gray):
 
 
 def gradient_magnitude(H, V):
-    """E = sqrt(H .* H + V .* V) ([ParallelScara] Fig A.5 line 17), float32, grey levels."""
-    import cv2
+    """E = sqrt(H .* H + V .* V) ([ParallelScara] Fig A.5 line 17).
 
+    Parameters
+    ----------
+    H, V : array_like, shape (H, W)
+        Sobel responses from :func:`sobel_edges`.
+
+    Returns
+    -------
+    ndarray, float32, shape (H, W)
+        Gradient magnitude E, grey levels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import gradient_magnitude
+    >>> gradient_magnitude(np.array([[3.0, 0.0]]), np.array([[4.0, 2.0]]))
+    array([[5., 2.]], dtype=float32)
+    """
     return cv2.magnitude(np.asarray(H, np.float32), np.asarray(V, np.float32))
 
 
 def threshold_edges(E, threshold=PAPER_THRESHOLD, mask=None):
-    """B = (E > threshold) & M, bool ([ParallelScara] Fig A.5 line 18; threshold 25)."""
+    """B = (E > threshold) & M ([ParallelScara] Fig A.5 line 18; threshold 25).
+
+    Parameters
+    ----------
+    E : array_like, shape (H, W)
+        Gradient magnitude, grey levels.
+    threshold : float
+        Edges are where E exceeds it (the paper: 25).
+    mask : bool array_like, shape (H, W), optional
+        Table mask M; no masking by default.
+
+    Returns
+    -------
+    ndarray, bool, shape (H, W)
+        The edge image B.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import threshold_edges
+    >>> threshold_edges(np.array([[10.0, 25.0, 30.0, 90.0]]), mask=np.array([[1, 1, 1, 0]], bool))
+    array([[False, False,  True, False]])
+    """
     B = np.asarray(E) > threshold
     if mask is not None:
         B &= as_mask(mask, B.shape)
@@ -95,8 +200,6 @@ def threshold_edges(E, threshold=PAPER_THRESHOLD, mask=None):
 
 def _components(B8):
     """connectedComponentsWithStats with 16-bit labels where they suffice (much faster), else 32-bit."""
-    import cv2
-
     try:
         return cv2.connectedComponentsWithStats(B8, connectivity=8, ltype=cv2.CV_16U)
     except cv2.error:  # more than 65535 regions
@@ -104,9 +207,30 @@ def _components(B8):
 
 
 def area_opening(B, min_area):
-    """Remove 8-connected regions with fewer than ``min_area`` pixels (MATLAB ``bwareaopen``, Fig 6g)."""
-    import cv2
+    """Remove 8-connected regions with fewer than ``min_area`` pixels (MATLAB ``bwareaopen``, Fig 6g).
 
+    Parameters
+    ----------
+    B : array_like, bool, shape (H, W)
+        Binary image.
+    min_area : int
+        Smallest region kept, pixels.
+
+    Returns
+    -------
+    ndarray, bool, shape (H, W)
+        ``B`` without its small regions.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import area_opening
+    >>> B = np.zeros((10, 10), bool)
+    >>> B[1:4, 1:4] = True                     # 9 px: kept
+    >>> B[7, 7] = True                         # 1 px of noise: removed
+    >>> int(area_opening(B, 2).sum())
+    9
+    """
     B8 = np.ascontiguousarray(np.asarray(B, dtype=np.uint8))
     n, labels, stats, _ = _components(B8)
     keep = stats[:, cv2.CC_STAT_AREA] >= min_area
@@ -119,9 +243,27 @@ def fill_holes(B):
 
     Implemented by drawing each outer contour filled, which is what hole filling
     does to an 8-connected region.
-    """
-    import cv2
 
+    Parameters
+    ----------
+    B : array_like, bool, shape (H, W)
+        Binary image.
+
+    Returns
+    -------
+    ndarray, bool, shape (H, W)
+        ``B`` with its holes filled.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import fill_holes
+    >>> ring = np.zeros((7, 7), bool)
+    >>> ring[1:6, 1:6] = True
+    >>> ring[3, 3] = False                     # a one-pixel hole
+    >>> int(ring.sum()), int(fill_holes(ring).sum())
+    (24, 25)
+    """
     B8 = np.ascontiguousarray(np.asarray(B, dtype=np.uint8))
     contours, _ = cv2.findContours(B8, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     out = np.zeros_like(B8)
@@ -130,8 +272,6 @@ def fill_holes(B):
 
 
 def _blobs(F8, contours, min_area):
-    import cv2
-
     n, labels, stats, cents = _components(F8)
     out = []
     for c in contours:
@@ -160,10 +300,32 @@ def find_blobs(B, min_area=0):
     """Blobs of a binary image (the paper's hBlob, Fig A.5 lines 21-22), largest first.
 
     Centroid and area count pixels (8-connected regions); orientation and axes
-    come from the outer contour's second moments. Returns a list of :class:`Blob`.
-    """
-    import cv2
+    come from the outer contour's second moments.
 
+    Parameters
+    ----------
+    B : array_like, bool, shape (H, W)
+        Binary image.
+    min_area : int
+        Smallest blob returned, pixels.
+
+    Returns
+    -------
+    list of Blob
+        Largest first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import find_blobs
+    >>> B = np.zeros((10, 10), bool)
+    >>> B[1:4, 1:4] = True
+    >>> B[7, 7] = True
+    >>> [(b.centroid, b.area) for b in find_blobs(B)]
+    [((2.0, 2.0), 9), ((7.0, 7.0), 1)]
+    >>> len(find_blobs(B, min_area=2))
+    1
+    """
     B8 = np.ascontiguousarray(np.asarray(B, dtype=np.uint8))
     contours, _ = cv2.findContours(B8, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     return _blobs(B8, contours, min_area)
@@ -172,11 +334,38 @@ def find_blobs(B, min_area=0):
 def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60):
     """Every stage of [ParallelScara]'s pipeline (Fig 6 b-i) as a dict of images.
 
-    Keys: ``gray`` (uint8), ``mask`` M (bool), ``H``, ``V``, ``E`` (float32),
-    ``B`` (thresholded and masked), ``opened`` (area opening), ``filled`` (holes filled).
-    """
-    import cv2
+    Parameters
+    ----------
+    image : ndarray, uint8, shape (H, W, 3)
+        BGR image.
+    mask : bool array, shape (H, W), optional
+        Table mask M; by default the whole image less a 2 px border (:func:`work_mask`).
+    threshold : float
+        Gradient-magnitude threshold, grey levels (the paper's 25).
+    min_area : int
+        Area opening: edge regions with fewer pixels are dropped.
 
+    Returns
+    -------
+    dict of str to ndarray
+        ``gray`` (uint8), ``mask`` M (bool), ``H``, ``V``, ``E`` (float32),
+        ``B`` (thresholded and masked), ``opened`` (area opening), ``filled`` (holes filled),
+        each (H, W).
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((120, 160, 3), 60, np.uint8)                    # dark table, BGR
+    >>> _ = cv2.circle(image, (100, 60), 15, (200, 190, 180), -1)      # a bright washer at (100, 60) px
+    >>> _ = cv2.circle(image, (100, 60), 5, (60, 60, 60), -1)          # and its hole
+    >>> from labkit.vision import detection_stages
+    >>> st = detection_stages(image)
+    >>> list(st)
+    ['gray', 'mask', 'H', 'V', 'E', 'B', 'opened', 'filled']
+    >>> int(st["opened"].sum()), int(st["filled"].sum())   # the edge rings, then the washer filled in
+    (328, 837)
+    """
     img = as_bgr(image)
     gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     M = work_mask(gray.shape) if mask is None else as_mask(mask, gray.shape)
@@ -206,15 +395,26 @@ def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_b
 
     Returns
     -------
-    blobs : list of :class:`Blob`, each with ``.centroid`` (x, y) px and ``.area`` px.
+    blobs : list of Blob
+        Each with ``.centroid`` (x, y) px and ``.area`` px, largest first.
 
     Raises
     ------
     InputError
         Wrong dtype/shape/channels, an empty image, or an all-black frame.
-    """
-    import cv2
 
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> image = np.full((120, 160, 3), 60, np.uint8)                    # dark table, BGR
+    >>> _ = cv2.circle(image, (100, 60), 15, (200, 190, 180), -1)      # a bright washer at (100, 60) px
+    >>> _ = cv2.circle(image, (100, 60), 5, (60, 60, 60), -1)          # and its hole
+    >>> from labkit.vision import detect_parts
+    >>> blobs = detect_parts(image)
+    >>> len(blobs), blobs[0].centroid          # area: the part plus the edge band around it
+    (1, (100.0, 60.0))
+    """
     img = as_bgr(image)
     gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     M = work_mask(gray.shape) if mask is None else as_mask(mask, gray.shape)

@@ -11,6 +11,7 @@ and w >= h.
 
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from labkit.errors import InputError
@@ -22,7 +23,29 @@ ACTIONS = ("left", "right", "up", "down", "cw", "ccw")
 
 @dataclass
 class GraspRect:
-    """Grasp rectangle: centre (x, y) px, angle theta rad in (-pi/2, pi/2], height h and width w px."""
+    """Grasp rectangle ([DesktopArm] §5.3): centre, angle, height and width in the image.
+
+    Parameters
+    ----------
+    x, y : float
+        Centre, pixels (x right, y down).
+    theta : float
+        Direction of the side of length ``w`` from +x towards +y, rad, in (-pi/2, pi/2].
+    h : float
+        Height (the short side), pixels.
+    w : float
+        Width (the long side), pixels.
+
+    Examples
+    --------
+    >>> from labkit.vision import GraspRect
+    >>> r = GraspRect(100.0, 50.0, theta=0.0, h=10.0, w=40.0)
+    >>> r.corners()
+    array([[ 80.,  45.],
+           [120.,  45.],
+           [120.,  55.],
+           [ 80.,  55.]])
+    """
 
     x: float
     y: float
@@ -31,13 +54,30 @@ class GraspRect:
     w: float = 0.0
 
     def corners(self):
-        """(4, 2) corner pixels, counter-clockwise in the image's maths sense."""
+        """The four corners, counter-clockwise in the image's maths sense.
+
+        Returns
+        -------
+        ndarray, shape (4, 2)
+            Corner pixels (x, y).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import GraspRect
+        >>> np.round(GraspRect(0.0, 0.0, theta=np.pi / 2, h=2.0, w=4.0).corners(), 6)   # turned a quarter
+        array([[ 1., -2.],
+               [ 1.,  2.],
+               [-1.,  2.],
+               [-1., -2.]])
+        """
         c, s = np.cos(self.theta), np.sin(self.theta)
         u, v = np.array([c, s]) * self.w / 2, np.array([-s, c]) * self.h / 2
         p = np.array([self.x, self.y])
         return np.array([p - u - v, p + u - v, p + u + v, p - u + v])
 
     def as_tuple(self):
+        """(x, y, theta, h, w), the order [DesktopArm] writes the rectangle in."""
         return (self.x, self.y, self.theta, self.h, self.w)
 
 
@@ -48,9 +88,32 @@ def _wrap_half(a):
 
 
 def grasp_rectangle(blob):
-    """Grasp rectangle of a detected blob: its centroid and the minimum-area rectangle around its contour."""
-    import cv2
+    """Grasp rectangle of a detected blob: its centroid and the minimum-area rectangle around its contour.
 
+    Parameters
+    ----------
+    blob : Blob or array_like, shape (N, 2)
+        A :class:`Blob` (its ``contour`` and ``centroid`` are used), or a contour in pixels.
+
+    Returns
+    -------
+    GraspRect
+        w along the long side, theta its direction.
+
+    Raises
+    ------
+    InputError
+        If the contour has fewer than 3 points.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import find_blobs, grasp_rectangle
+    >>> B = np.zeros((40, 60), bool)
+    >>> B[10:20, 5:45] = True                  # a 40 x 10 px bar
+    >>> grasp_rectangle(find_blobs(B)[0])
+    GraspRect(x=24.5, y=14.5, theta=0.0, h=10.0, w=40.0)
+    """
     contour = np.asarray(getattr(blob, "contour", blob))
     if contour.ndim != 2 or contour.shape[-1] != 2 or len(contour) < 3:
         raise InputError("grasp_rectangle needs a blob with a contour of at least 3 points")
@@ -69,8 +132,9 @@ def adjustment_actions(gripper, target, tol_px=1.0, tol_rad=np.deg2rad(2.0), ste
     Parameters
     ----------
     gripper, target : GraspRect or (x, y, theta[, h, w])
+        Where the gripper's rectangle is and where it should be (px, rad).
     tol_px, tol_rad : float
-        No action for an offset within tolerance.
+        No action for an offset within tolerance (px, rad).
     step_px, step_rad : float, optional
         Size of one basic action; when given, each action is repeated as many unit
         steps as needed (rounded to the nearest step) and amounts are step counts.
@@ -82,6 +146,18 @@ def adjustment_actions(gripper, target, tol_px=1.0, tol_rad=np.deg2rad(2.0), ste
         -y/+y (image rows), "cw"/"ccw" turn by +theta/-theta (clockwise on screen is +theta
         because y points down). Amounts are px / rad (or steps), positive. The rotation is the
         shorter of the two that align a rectangle (|dtheta| <= pi/2).
+
+    Raises
+    ------
+    InputError
+        If ``gripper`` or ``target`` lacks (x, y, theta).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import adjustment_actions
+    >>> adjustment_actions((10, 20, 0.0), (15, 18, np.pi / 6), step_px=1, step_rad=np.deg2rad(5))
+    [('right', 5), ('up', 2), ('cw', 6)]
     """
     g = gripper.as_tuple() if isinstance(gripper, GraspRect) else tuple(gripper)
     t = target.as_tuple() if isinstance(target, GraspRect) else tuple(target)
@@ -106,7 +182,36 @@ def adjustment_actions(gripper, target, tol_px=1.0, tol_rad=np.deg2rad(2.0), ste
 
 
 def apply_actions(gripper, actions, step_px=None, step_rad=None):
-    """Gripper pose (x, y, theta) after ``actions`` (as returned by :func:`adjustment_actions`)."""
+    """Gripper pose after ``actions`` (as returned by :func:`adjustment_actions`).
+
+    Parameters
+    ----------
+    gripper : GraspRect or (x, y, theta[, h, w])
+        Pose before the actions (px, rad).
+    actions : list of (action, amount)
+        Actions from :data:`ACTIONS` and their amounts (px / rad, or steps).
+    step_px, step_rad : float, optional
+        Size of one step when the amounts are step counts.
+
+    Returns
+    -------
+    (x, y, theta)
+        Pose after the actions, px and rad (theta in (-pi/2, pi/2]).
+
+    Raises
+    ------
+    InputError
+        For an action not in :data:`ACTIONS`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import adjustment_actions, apply_actions
+    >>> acts = adjustment_actions((10, 20, 0.0), (15, 18, np.pi / 6))
+    >>> x, y, th = apply_actions((10, 20, 0.0), acts)   # the actions reach the target
+    >>> x, y, round(float(np.degrees(th)), 6)
+    (15.0, 18.0, 30.0)
+    """
     g = gripper.as_tuple() if isinstance(gripper, GraspRect) else tuple(gripper)
     x, y, th = float(g[0]), float(g[1]), float(g[2])
     for action, amount in actions:

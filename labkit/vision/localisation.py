@@ -1,4 +1,4 @@
-"""[PandaHandover]'s camera localisation: pixel centre (eq 3.8), pixel -> Cartesian (eq 3.9), camera -> robot (eq 3.10),
+"""[PandaHandover]'s camera localisation: pixel centre (eq 3.8), pixel -> camera (eq 3.9), camera -> robot (eq 3.10),
 the one-camera field-of-view model (eqs 4.1-4.5) and the two-camera model (eqs 4.6-4.18), with a pinhole
 model to compare against.
 
@@ -19,10 +19,10 @@ length is ``1 / tan(theta / N)`` px; a true pinhole with diagonal view angle the
 
 import numpy as np
 
+from labkit._checks import as_points
 from labkit.errors import InputError
-from labkit.vision._checks import as_points
 
-__all__ = ["box_centre", "pixel_to_cartesian", "camera_to_robot", "fov_length", "fov_focal", "pinhole_focal",
+__all__ = ["box_centre", "pixel_to_camera", "camera_to_robot", "fov_length", "fov_focal", "pinhole_focal",
            "one_camera_offset", "one_camera_locate", "fit_camera_distance", "two_camera_locate", "pinhole_locate",
            "project_box", "TABLE_4_1_BOXES", "TABLE_4_1_CALCULATED", "TABLE_4_2_MEASURED", "TABLE_4_3",
            "THETA", "N_DIAGONAL", "FRAME"]
@@ -58,26 +58,98 @@ def _boxes(box):
 
 
 def box_centre(box):
-    """Eq 3.8 ([PandaHandover]): centre (..., 2) px of boxes (..., 4) = (left, right, top, bottom)."""
+    """Eq 3.8 ([PandaHandover]): the centre of detection boxes.
+
+    Parameters
+    ----------
+    box : array_like, shape (4,) or (..., 4)
+        (x_min, x_max, y_min, y_max) = (left, right, top, bottom), pixels.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        Centres (u, v), pixels.
+
+    Raises
+    ------
+    InputError
+        If a box has min > max.
+
+    Examples
+    --------
+    >>> from labkit.vision import box_centre
+    >>> box_centre([300, 340, 220, 260])
+    array([320., 240.])
+    >>> box_centre([[568, 640, 414, 480], [567, 640, 207, 273]])   # [PandaHandover] Table 4.1, rows 1-2
+    array([[604. , 447. ],
+           [603.5, 240. ]])
+    """
     b = _boxes(box)
     return 0.5 * np.stack([b[..., 0] + b[..., 1], b[..., 2] + b[..., 3]], axis=-1)
 
 
-def pixel_to_cartesian(p, pmax_pixel=FRAME, pmax_cartesian=(1.07, 0.8025)):
-    """Eq 3.9 ([PandaHandover]): pixel (..., 2) -> camera-frame Cartesian (..., 2) m, for a view of known size.
+def pixel_to_camera(p, pmax_pixel=FRAME, pmax_cartesian=(1.07, 0.8025)):
+    """Eq 3.9 ([PandaHandover]): pixels -> the table under the camera, in the camera's axes.
 
-    ``(p - pmax_pixel / 2) * pmax_cartesian / pmax_pixel``; the paper's table under the camera is
-    1.07 x 0.8025 m at 640 x 480 px.
+    ``P_c = (p - pmax_pixel / 2) * pmax_cartesian / pmax_pixel``: a linear map for a camera
+    looking straight down on a table whose visible area is known (the paper's: 1.07 x 0.8025 m
+    at 640 x 480 px). The result is in the camera frame -- origin under the image centre, axes
+    along the image's u and v -- not the table frame of the calibrations' ``pixel_to_table``;
+    :func:`camera_to_robot` (eq 3.10) takes it on to the robot's frame.
+
+    Parameters
+    ----------
+    p : array_like, shape (2,) or (..., 2)
+        Pixels (u, v), e.g. a :func:`box_centre`.
+    pmax_pixel : (2,) array_like
+        Image size P_max (width, height), pixels.
+    pmax_cartesian : (2,) array_like
+        Size of the table area the image covers (along u, along v), metres.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        P_c, metres in the camera's axes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import pixel_to_camera
+    >>> pixel_to_camera([320, 240])                 # the image centre lies under the camera
+    array([0., 0.])
+    >>> np.round(pixel_to_camera([[640, 480], [0, 0]]), 5)   # the corners: half the 1.07 x 0.8025 m view
+    array([[ 0.535  ,  0.40125],
+           [-0.535  , -0.40125]])
     """
-    p = as_points(p, "p")
+    p = as_points(p, "p", 2)
     P = np.asarray(pmax_pixel, float)
     return (p - P / 2) * np.asarray(pmax_cartesian, float) / P
 
 
 def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
-    """Eq 3.10 ([PandaHandover]): P_m = P_c . T_A + T_B, element-wise; (..., 2) inputs get z = 0. Returns (..., 3) m.
+    """Eq 3.10 ([PandaHandover]): camera frame -> robot frame, P_m = P_c . T_A + T_B element-wise.
 
-    T_A = (-1, -1, 0) mirrors the camera's XY plane onto the robot's; T_B = (0.55, -0.14, 0.5) m places it.
+    Parameters
+    ----------
+    pc : array_like, shape (..., 2) or (..., 3)
+        P_c, metres in the camera frame (e.g. from :func:`pixel_to_camera`); (..., 2) gets z = 0.
+    TA : (3,) array_like
+        T_A; the paper's (-1, -1, 0) mirrors the camera's XY plane onto the robot's.
+    TB : (3,) array_like
+        T_B, metres; the paper's (0.55, -0.14, 0.5) places it.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        P_m, metres in the robot's frame.
+
+    Examples
+    --------
+    >>> from labkit.vision import box_centre, camera_to_robot, pixel_to_camera
+    >>> camera_to_robot([0.1, 0.2])
+    array([ 0.45, -0.34,  0.5 ])
+    >>> camera_to_robot(pixel_to_camera(box_centre([300, 340, 220, 260])))   # eqs 3.8-3.10: centred -> T_B
+    array([ 0.55, -0.14,  0.5 ])
     """
     pc = np.asarray(pc, dtype=float)
     if pc.ndim and pc.shape[-1] == 2:
@@ -87,17 +159,79 @@ def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
 
 
 def fov_length(n, d, theta=THETA, N=N_DIAGONAL):
-    """Eq 4.1 ([PandaHandover]): real length l = n d tan(theta / N) of ``n`` pixels at distance ``d`` m."""
+    """Eq 4.1 ([PandaHandover]): real length l = n d tan(theta / N) of ``n`` pixels at distance ``d``.
+
+    Parameters
+    ----------
+    n : array_like
+        Lengths in the image, pixels.
+    d : float
+        Distance from the camera, metres.
+    theta : float
+        Diagonal view angle, radians (the paper: 78 degrees).
+    N : int
+        Image diagonal, pixels (the paper: 800).
+
+    Returns
+    -------
+    ndarray
+        Lengths, metres, shaped like ``n``.
+
+    Examples
+    --------
+    >>> from labkit.vision import fov_length
+    >>> print(f"{float(fov_length(100, 0.72)) * 1e3:.1f} mm")   # 100 px at 0.72 m
+    122.5 mm
+    """
     return np.asarray(n, float) * d * np.tan(theta / N)
 
 
 def fov_focal(theta=THETA, N=N_DIAGONAL):
-    """The focal length (px) that eq 4.1 implies: 1 / tan(theta / N) (theta in rad, N diagonal px)."""
+    """The focal length that eq 4.1 implies: 1 / tan(theta / N).
+
+    Parameters
+    ----------
+    theta : float
+        Diagonal view angle, radians.
+    N : int
+        Image diagonal, pixels.
+
+    Returns
+    -------
+    float
+        Focal length, pixels.
+
+    Examples
+    --------
+    >>> from labkit.vision import fov_focal, pinhole_focal
+    >>> print(f"eq 4.1: {fov_focal():.1f} px, a true pinhole: {pinhole_focal():.1f} px")   # 78 deg over 800 px
+    eq 4.1: 587.6 px, a true pinhole: 494.0 px
+    """
     return 1.0 / np.tan(theta / N)
 
 
 def pinhole_focal(theta=THETA, N=N_DIAGONAL):
-    """Focal length (px) of a pinhole camera with diagonal view angle ``theta`` over ``N`` px: (N/2) / tan(theta/2)."""
+    """Focal length of a pinhole camera with diagonal view angle ``theta`` over ``N`` px: (N/2) / tan(theta/2).
+
+    Parameters
+    ----------
+    theta : float
+        Diagonal view angle, radians.
+    N : int
+        Image diagonal, pixels.
+
+    Returns
+    -------
+    float
+        Focal length, pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import pinhole_focal
+    >>> print(f"{pinhole_focal(np.deg2rad(90.0), 800):.1f} px")   # 90 degrees: f = half the diagonal
+    400.0 px
+    """
     return (N / 2) / np.tan(theta / 2)
 
 
@@ -114,6 +248,41 @@ def one_camera_offset(box, d, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention
 
     ``C = d ((n_min + n_max) - N_k) / 2 tan(theta / N)`` with the sign of Table 4.1
     (``convention="printed"`` flips it, as the text's eqs 4.2-4.3 print it).
+
+    Parameters
+    ----------
+    box : array_like, shape (4,) or (..., 4)
+        (x_min, x_max, y_min, y_max), pixels.
+    d : float
+        Distance from the camera to the object's plane, metres.
+    theta : float
+        Diagonal view angle, radians.
+    N : int
+        Image diagonal, pixels.
+    frame : (N1, N2)
+        Image size, pixels.
+    convention : {"table", "printed"}
+        Sign of the offset: Table 4.1's, or the text's.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        (C_x, C_y), metres.
+
+    Raises
+    ------
+    InputError
+        For a bad box or an unknown ``convention``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import one_camera_offset
+    >>> from labkit.vision.localisation import TABLE_4_1_BOXES
+    >>> np.round(one_camera_offset(TABLE_4_1_BOXES[:3], d=0.72), 3)   # Table 4.1: (0.348, 0.254), (0.347, 0) ...
+    array([[ 0.348,  0.254],
+           [ 0.347,  0.   ],
+           [ 0.348, -0.253]])
     """
     b = _boxes(box)
     t = np.tan(theta / N)
@@ -126,8 +295,37 @@ def one_camera_locate(box, d, camera_position=(0.0, 0.0, 0.0), cz=None, theta=TH
                       convention="table"):
     """Eqs 4.4-4.5 ([PandaHandover]): P_O^M = [C_x, C_y, C_z] + P_M^C, (..., 3) m.
 
-    ``cz`` is the known height offset C_z of the object from the camera (default ``d``);
-    ``camera_position`` P_M^C is the camera in the manipulator's frame, axes parallel to the camera's.
+    Parameters
+    ----------
+    box : array_like, shape (4,) or (..., 4)
+        (x_min, x_max, y_min, y_max), pixels.
+    d : float
+        Distance from the camera to the object's plane, metres.
+    camera_position : (3,) array_like
+        P_M^C, the camera in the manipulator's frame (axes parallel to the camera's), metres.
+    cz : float, optional
+        The known offset C_z of the object from the camera along its axis, metres; ``d`` by default.
+    theta : float
+        Diagonal view angle, radians.
+    N : int
+        Image diagonal, pixels.
+    frame : (N1, N2)
+        Image size, pixels.
+    convention : {"table", "printed"}
+        Sign of the offset (see :func:`one_camera_offset`).
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        P_O^M, metres.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import one_camera_locate
+    >>> box = [568, 640, 414, 480]                 # [PandaHandover] Table 4.1, first row
+    >>> np.round(one_camera_locate(box, d=0.72, camera_position=(0.5, 0.0, 0.9), cz=-0.7), 3)
+    array([0.848, 0.254, 0.2  ])
     """
     C = one_camera_offset(box, d, theta, N, frame, convention)
     cz = d if cz is None else cz
@@ -136,7 +334,40 @@ def one_camera_locate(box, d, camera_position=(0.0, 0.0, 0.0), cz=None, theta=TH
 
 
 def fit_camera_distance(boxes, calculated, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention="table"):
-    """Least-squares camera distance d (m) that turns ``boxes`` (n, 4) into ``calculated`` (n, 2) by eqs 4.2-4.3."""
+    """Least-squares camera distance d that turns ``boxes`` into ``calculated`` by eqs 4.2-4.3.
+
+    Parameters
+    ----------
+    boxes : array_like, shape (n, 4)
+        (x_min, x_max, y_min, y_max), pixels.
+    calculated : array_like, shape (n, 2)
+        The offsets (C_x, C_y) those boxes gave, metres.
+    theta : float
+        Diagonal view angle, radians.
+    N : int
+        Image diagonal, pixels.
+    frame : (N1, N2)
+        Image size, pixels.
+    convention : {"table", "printed"}
+        Sign of the offset (see :func:`one_camera_offset`).
+
+    Returns
+    -------
+    float
+        d, metres.
+
+    Raises
+    ------
+    InputError
+        If the arrays do not match or every box is centred (d cannot be fitted).
+
+    Examples
+    --------
+    >>> from labkit.vision import fit_camera_distance
+    >>> from labkit.vision.localisation import TABLE_4_1_BOXES, TABLE_4_1_CALCULATED
+    >>> print(f"d = {fit_camera_distance(TABLE_4_1_BOXES, TABLE_4_1_CALCULATED):.3f} m")   # not given in the paper
+    d = 0.721 m
+    """
     unit = one_camera_offset(boxes, 1.0, theta, N, frame, convention).reshape(-1)
     c = np.asarray(calculated, float).reshape(-1)
     if unit.shape != c.shape:
@@ -154,15 +385,25 @@ def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_
     Parameters
     ----------
     box_top : (..., 4)
-        (X_min, X_max, Y_min, Y_max) px in the top camera (axes along X and Y; frame (N1, N2)).
+        (X_min, X_max, Y_min, Y_max) px in the top camera (axes along X and Y).
     box_side : (..., 4)
         (X_min, X_max, Z_min, Z_max) px in the side camera; its X pixels span ``frame_side[0]``
         (the paper's N2 in eq 4.8) and its Z pixels ``frame_side[1]`` (N1 in eq 4.9).
     H, D : float
         Offsets between the cameras (m): the side camera's centre line lies H along the top
         camera's axis (Z) from it, and D before it along Y (eqs 4.10-4.11).
+    theta : float
+        Diagonal view angle of both cameras, radians.
+    N : int
+        Image diagonal, pixels.
+    frame_top : (N1, N2)
+        Top camera's image size, pixels.
+    frame_side : (int, int)
+        Side camera's image size (X pixels, Z pixels).
     camera_position : (3,), optional
         P_C^M, the top camera in the manipulator's frame (eq 4.18); without it P_O^C is returned.
+    convention : {"table", "printed"}
+        Sign of the pixel offsets (see :func:`one_camera_offset`).
 
     Returns
     -------
@@ -177,6 +418,13 @@ def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_
     Eqs 4.12-4.13 are linear in d1 and d2: with a = o_Z^S tan(theta/N) and b = o_Y^T tan(theta/N)
     (o the pixel offsets), d1 = H + a d2 and d2 = D + b d1 give d1 = (H + a D) / (1 - a b),
     d2 = D + b d1 (no iteration). Raises :class:`InputError` when 1 - a b is near 0.
+
+    Examples
+    --------
+    >>> from labkit.vision import two_camera_locate
+    >>> P, info = two_camera_locate([300, 340, 220, 260], [220, 260, 300, 340], H=0.9, D=0.6)
+    >>> P, float(info["d1"]), float(info["d2"])     # centred in both views: on the top camera's axis, H away
+    (array([0. , 0. , 0.9]), 0.9, 0.6)
     """
     bt, bs = _boxes(box_top), _boxes(box_side)
     t = np.tan(theta / N)
@@ -199,8 +447,31 @@ def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_
 def pinhole_locate(box, K, depth):
     """Pinhole back-projection of the box centre at ``depth`` m along the optical axis: (..., 3) camera frame.
 
-    X = (u - c_x) Z / f_x, Y = (v - c_y) Z / f_y, Z = depth; ``K`` the 3x3 camera matrix (no distortion:
-    undistort the box first if the lens distorts).
+    X = (u - c_x) Z / f_x, Y = (v - c_y) Z / f_y, Z = depth (no distortion: undistort the box
+    first if the lens distorts).
+
+    Parameters
+    ----------
+    box : array_like, shape (4,) or (..., 4)
+        (x_min, x_max, y_min, y_max), pixels.
+    K : array_like, shape (3, 3)
+        Camera matrix, pixels.
+    depth : float or array_like, shape (...)
+        Z of the object in the camera frame, metres.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        (X, Y, Z) in the camera frame, metres.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import CameraModel, pinhole_locate, project_box
+    >>> cam = CameraModel.look_down([0.0, 0.0, 1.0], f=500.0)
+    >>> box = project_box(cam, [0.1, 0.0, 0.0], half_size=0.02)   # a 4 cm cube 10 cm along x
+    >>> np.round(pinhole_locate(box, cam.K, depth=1.0), 3)        # camera frame: x along u
+    array([0.1, 0. , 1. ])
     """
     c = box_centre(box)
     K = np.asarray(K, float)
@@ -214,6 +485,28 @@ def project_box(camera, centre, half_size):
     """Bounding box (..., 4) px (x_min, x_max, y_min, y_max) of a cube of ``half_size`` m at ``centre`` (..., 3) m.
 
     A synthetic detector: the box a perfect YOLO would draw around the object in ``camera``'s image.
+
+    Parameters
+    ----------
+    camera : CameraModel
+        The camera.
+    centre : array_like, shape (3,) or (..., 3)
+        Cube centres in the world frame, metres.
+    half_size : float
+        Half the cube's side, metres.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        (x_min, x_max, y_min, y_max), pixels.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import CameraModel, project_box
+    >>> cam = CameraModel.look_down([0.0, 0.0, 1.0], f=500.0)
+    >>> np.round(project_box(cam, [0.1, 0.0, 0.0], half_size=0.02), 1)   # the near top face looks bigger
+    array([358.7, 380.7, 229.3, 249.7])
     """
     c = as_points(centre, "centre", 3)
     s = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float) * half_size

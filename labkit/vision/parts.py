@@ -14,6 +14,7 @@ the passivation failed).
 
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
 from labkit.errors import InputError
@@ -28,13 +29,38 @@ TABLE_BGR = np.array([62.0, 66.0, 70.0])
 
 @dataclass
 class Part:
-    """A part lying on the table.
+    """A zinc-plated part lying on the table.
 
-    position : (x, y) of its centre (area centroid), metres, table frame.
-    angle : rotation about the vertical, radians (bracket's long axis from +x).
-    size : outer diameter (disc) or length (bracket), metres.
-    defect : None or one of :data:`DEFECTS`.
-    seed : seeds the plating texture and the defect's shape.
+    Parameters
+    ----------
+    kind : {"disc", "bracket"}
+        A washer or a rounded plate with two holes.
+    position : (x, y)
+        Its centre (area centroid), metres, table frame.
+    angle : float
+        Rotation about the vertical, radians (bracket's long axis from +x).
+    size : float
+        Outer diameter (disc) or length (bracket), metres, 2-100 mm.
+    defect : None, bool or str
+        None (good), one of :data:`DEFECTS`, or True for one picked by ``seed``.
+    seed : int
+        Seeds the plating texture and the defect's shape.
+    gloss : float
+        Strength of the glossy highlight, 0-1.
+    name : str
+        A label carried into the scene's ground truth.
+
+    Raises
+    ------
+    InputError
+        For an unknown kind or defect, or a size outside 2-100 mm.
+
+    Examples
+    --------
+    >>> from labkit.vision import Part
+    >>> p = Part("bracket", position=(0.02, 0.1), size=0.016, defect="scratch")
+    >>> print(f"{p.kind} {p.size * 1e3:.0f} mm, reaches {p.radius * 1e3:.2f} mm from its centre, {p.defect}")
+    bracket 16 mm, reaches 8.94 mm from its centre, scratch
     """
 
     kind: str = "disc"
@@ -80,8 +106,6 @@ def _signed_distance(kind, size, x, y):
 
 def _smooth_noise(rng, shape, cell):
     """Blocky value noise (zinc spangle facets): random values on cells of ``cell`` texels."""
-    import cv2
-
     gh, gw = max(2, int(np.ceil(shape[0] / cell)) + 1), max(2, int(np.ceil(shape[1] / cell)) + 1)
     coarse = rng.standard_normal((gh, gw)).astype(np.float32)
     big = cv2.resize(coarse, (gw * cell, gh * cell), interpolation=cv2.INTER_NEAREST)[: shape[0], : shape[1]]
@@ -164,7 +188,9 @@ def render_part(kind="disc", defect=None, size_px=90, scale=0.241e-3, part_size=
     Parameters
     ----------
     kind : {"disc", "bracket"}
-    defect : None, True (a random kind) or one of :data:`DEFECTS`.
+        The part's shape.
+    defect : None, True or str
+        None (good), True (a random kind) or one of :data:`DEFECTS`.
     size_px : int
         Side of the square crop in pixels.
     scale : float
@@ -176,10 +202,29 @@ def render_part(kind="disc", defect=None, size_px=90, scale=0.241e-3, part_size=
         direction), gloss, plating texture and the defect's shape.
     variation : float
         0 renders the canonical pose and lighting, 1 the full seeded variation.
+    supersample : int
+        Samples per pixel along each axis (anti-aliasing).
 
     Returns
     -------
     crop : ndarray, uint8, shape (size_px, size_px, 3)
+        BGR image, the part at the centre.
+
+    Raises
+    ------
+    InputError
+        For an unknown kind or defect, or ``size_px`` below 16.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import render_part
+    >>> good = render_part("disc", None, seed=1, variation=0)     # canonical pose and lighting
+    >>> spot = render_part("disc", "spot", seed=1, variation=0)   # the same part, corroded
+    >>> good.shape, good.dtype
+    ((90, 90, 3), dtype('uint8'))
+    >>> bool(spot.mean() < good.mean())                          # dark spots on the plating
+    True
     """
 
     if kind not in KINDS:
@@ -209,8 +254,6 @@ def composite_crop(bgr, alpha, size_px, supersample, res, offset, gain, rng):
     ``res`` is the sprite's metres per (supersampled) pixel; the sprite's centre lands at the
     crop centre plus ``offset`` (x, y metres); ``gain`` scales the table's brightness.
     """
-    import cv2
-
     N = size_px * supersample
     canvas = np.empty((N, N, 3), np.float32)
     canvas[:] = TABLE_BGR * gain

@@ -12,10 +12,13 @@ world position (m) and its projection (px).
 
 from dataclasses import dataclass, field
 
+import cv2
 import numpy as np
 
+from labkit._checks import positive
 from labkit.errors import InputError
 from labkit.vision.camera import CameraModel, scara_camera
+from labkit.vision.detection import work_mask
 from labkit.vision.parts import TABLE_BGR, Part, part_sprite
 
 __all__ = ["Box", "Marker", "Checkerboard", "Scene", "GroundTruth", "worktable", "calibration_scene",
@@ -27,7 +30,26 @@ WORK_AREA = ((-0.058, 0.058), (0.033, 0.146))   # between the two trays of :func
 
 @dataclass
 class Box:
-    """A tray that parts are sorted into: centre (x, y) and size (w along x, h along y), metres."""
+    """A tray that parts are sorted into.
+
+    Parameters
+    ----------
+    position : (x, y)
+        Centre on the table, metres.
+    size : (w, h)
+        Extent along x and along y, metres.
+    colour : (b, g, r)
+        Colour in the rendered image, 0-255.
+    name : str
+        A label carried into the ground truth.
+
+    Examples
+    --------
+    >>> from labkit.vision import Box
+    >>> tray = Box((0.07, 0.095), (0.016, 0.04), name="good")
+    >>> tray.contains((0.07, 0.11)), tray.contains((0.07, 0.12))
+    (True, False)
+    """
 
     position: tuple = (0.06, 0.05)
     size: tuple = (0.03, 0.03)
@@ -35,13 +57,54 @@ class Box:
     name: str = ""
 
     def contains(self, xy, margin=0.0):
+        """Whether the table point ``xy`` lies inside the tray, at least ``margin`` from its walls.
+
+        Parameters
+        ----------
+        xy : array_like, shape (2,)
+            Table point, metres.
+        margin : float
+            Required distance from every wall, metres.
+
+        Returns
+        -------
+        bool
+            True inside.
+
+        Examples
+        --------
+        >>> from labkit.vision import Box
+        >>> tray = Box((0.07, 0.095), (0.016, 0.04))
+        >>> tray.contains((0.07, 0.11)), tray.contains((0.07, 0.11), margin=0.006)   # 5 mm from the end wall
+        (True, False)
+        """
         xy = np.asarray(xy, dtype=float)
         return bool(np.all(np.abs(xy - np.asarray(self.position)) <= np.asarray(self.size) / 2 - margin))
 
 
 @dataclass
 class Marker:
-    """The coloured TCP marker: a disc of ``radius`` m at ``position`` (x, y), ``height`` m above the table."""
+    """The coloured TCP marker ([ParallelScara] Fig 11a): a disc above the table.
+
+    Parameters
+    ----------
+    position : (x, y)
+        Centre, metres, table frame.
+    height : float
+        Height above the table, metres.
+    radius : float
+        Disc radius, metres.
+    colour : (b, g, r)
+        Colour, 0-255 (pink, as in the paper).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import Marker, Scene
+    >>> image, truth = Scene(marker=Marker((0.0, 0.1), height=0.03)).render(supersample=1)
+    >>> np.round(truth.marker["pixel"], 1)          # seen 30 mm up, it sits off its table point
+    array([343.7, 182.4])
+    """
 
     position: tuple = (0.0, 0.1)
     height: float = 0.03
@@ -51,9 +114,25 @@ class Marker:
 
 @dataclass
 class Checkerboard:
-    """A board of ``squares`` (nx, ny) squares of ``square_size`` m, centred at ``center``, rotated ``angle`` rad.
+    """A checkerboard lying on the table, with a white margin of one square (OpenCV's detector needs it).
 
-    A white margin of one square surrounds it (OpenCV's detector needs a quiet zone).
+    Parameters
+    ----------
+    center : (x, y)
+        Centre on the table, metres.
+    squares : (nx, ny)
+        Squares along each side.
+    square_size : float
+        Side of one square, metres.
+    angle : float
+        Turn about the vertical, radians.
+
+    Examples
+    --------
+    >>> from labkit.vision import Checkerboard
+    >>> board = Checkerboard()                      # [ParallelScara]'s: 10 x 10 squares of 10 mm at y = 95 mm
+    >>> board.inner_corners().shape
+    (81, 3)
     """
 
     center: tuple = (0.0, 0.095)
@@ -66,7 +145,22 @@ class Checkerboard:
         return np.stack([self.center[0] + c * bx - s * by, self.center[1] + s * bx + c * by], axis=-1)
 
     def inner_corners(self):
-        """World (x, y, 0) of the (nx-1)(ny-1) inner corners, row-major from the top-left (+y, -x) corner."""
+        """World positions of the inner corners, row-major from the top-left (+y, -x) corner.
+
+        Returns
+        -------
+        ndarray, shape ((nx - 1) (ny - 1), 3)
+            (x, y, 0), metres; the order of :func:`find_board` for an unrotated board.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import Checkerboard
+        >>> np.round(Checkerboard(squares=(4, 4)).inner_corners()[:3], 3)   # 3 x 3 corners, the top row first
+        array([[-0.01 ,  0.105,  0.   ],
+               [ 0.   ,  0.105,  0.   ],
+               [ 0.01 ,  0.105,  0.   ]])
+        """
         nx, ny = self.squares
         j, i = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1))
         bx = (j.ravel() - (nx - 2) / 2) * self.square_size
@@ -91,6 +185,7 @@ class GroundTruth:
         return np.array(rows, dtype=float).reshape(-1, 2)
 
     def part_world(self, visible_only=True):
+        """(n, 2) table positions (m) of the parts (those inside the image by default)."""
         rows = [p["world"][:2] for p in self.parts if p["visible"] or not visible_only]
         return np.array(rows, dtype=float).reshape(-1, 2)
 
@@ -100,12 +195,29 @@ class Scene:
 
     Parameters
     ----------
-    parts, boxes : lists of :class:`Part`, :class:`Box`
-    marker : :class:`Marker` or None
-    board : :class:`Checkerboard` or None
+    parts : list of Part
+        The parts lying on the table.
+    boxes : list of Box
+        The trays.
+    marker : Marker or None
+        The TCP marker, if it is in view.
+    board : Checkerboard or None
+        A calibration board lying on the table.
     extent : ((x0, x1), (y0, y1))
         The table top, metres; outside it the camera sees the dark floor.
     table_colour : BGR
+        Colour of the table top, 0-255.
+    work_area : ((x0, x1), (y0, y1)), optional
+        Where parts may lie, metres; :meth:`work_mask` shows the detector only that.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import Part, Scene
+    >>> scene = Scene([Part("disc", (0.01, 0.1), size=0.014)])
+    >>> image, truth = scene.render(supersample=1)     # [ParallelScara]'s camera by default
+    >>> image.shape, np.round(truth.part_pixels(), 1)
+    ((480, 640, 3), array([[381.3, 191.4]]))
     """
 
     def __init__(self, parts=(), boxes=(), marker=None, board=None,
@@ -124,14 +236,27 @@ class Scene:
                 f"board={self.board is not None})")
 
     def work_mask(self, camera=None):
-        """Table mask M ([ParallelScara] Fig 6c) for ``camera``: True where the work area ((x0, x1), (y0, y1)) m is seen.
+        """Table mask M ([ParallelScara] Fig 6c) for ``camera``: True where the work area is seen.
 
         Without a work area the whole image (less a 2 px border) is inside.
+
+        Parameters
+        ----------
+        camera : CameraModel, optional
+            Defaults to :func:`~labkit.vision.camera.scara_camera`.
+
+        Returns
+        -------
+        ndarray, bool, shape (H, W)
+            The mask, for :func:`~labkit.vision.detection.detect_parts`.
+
+        Examples
+        --------
+        >>> from labkit.vision import worktable
+        >>> M = worktable(3, seed=0).work_mask()       # between the two trays
+        >>> M.shape, bool(M[240, 320]), bool(M[240, 20])
+        ((480, 640), True, False)
         """
-        import cv2
-
-        from labkit.vision.detection import work_mask
-
         camera = scara_camera() if camera is None else camera
         w, h = camera.size
         if self.work_area is None:
@@ -149,8 +274,6 @@ class Scene:
 
     # -- geometry cache ---------------------------------------------------------
     def _table_maps(self, camera, ss):
-        import cv2
-
         key = (camera.K.tobytes(), camera.dist.tobytes(), camera.R.tobytes(), camera.t.tobytes(), camera.size, ss)
         if key in self._maps:
             return self._maps[key]
@@ -161,7 +284,7 @@ class Scene:
         cu = np.arange(-pad, w - 1 + pad + step, step)
         cv_ = np.arange(-pad, h - 1 + pad + step, step)
         CU, CV = np.meshgrid(cu, cv_)
-        coarse = camera.pixel_to_plane(np.stack([CU, CV], axis=-1), 0.0)[..., :2].astype(np.float32)
+        coarse = camera.pixel_to_table(np.stack([CU, CV], axis=-1), 0.0).astype(np.float32)
         u = (np.arange(W) + 0.5) / ss - 0.5
         v = (np.arange(H) + 0.5) / ss - 0.5
         fu, fv = np.meshgrid(((u + pad) / step).astype(np.float32), ((v + pad) / step).astype(np.float32))
@@ -186,8 +309,6 @@ class Scene:
 
     # -- texture ------------------------------------------------------------------
     def _texture(self, frame, shape, rng):
-        import cv2
-
         x0, x1, y0, y1, res = frame
         nx, ny = shape
         tex = np.empty((ny, nx, 3), np.float32)
@@ -276,18 +397,33 @@ class Scene:
 
         Returns
         -------
-        image : ndarray, uint8, shape (H, W, 3), BGR
+        image : ndarray, uint8, shape (H, W, 3)
+            BGR image.
         truth : GroundTruth
-        """
-        import cv2
+            World positions (m) and pixels of the parts, boxes, marker and board corners.
 
+        Raises
+        ------
+        InputError
+            If ``supersample`` is not 1-4 or a level is negative or not finite.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.vision import detect_parts, worktable
+        >>> scene = worktable(3, seed=0)
+        >>> image, truth = scene.render(supersample=1, noise=1.0, seed=0)
+        >>> found = np.array([b.centroid for b in detect_parts(image, scene.work_mask())])
+        >>> off = np.linalg.norm(found[:, None] - truth.part_pixels()[None], axis=-1).min(axis=1)
+        >>> len(found), bool(off.max() < 0.5)          # every part found, within half a pixel of the truth
+        (3, True)
+        """
         camera = scara_camera() if camera is None else camera
         ss = int(supersample)
         if ss < 1 or ss > 4:
             raise InputError(f"supersample must be 1-4; got {supersample!r}")
         for name, v in (("lighting", lighting), ("noise", noise), ("blur", blur), ("vignette", vignette)):
-            if not (np.isfinite(v) and v >= 0):
-                raise InputError(f"{name} must be a finite number >= 0; got {v!r}")
+            positive(v, name, allow_zero=True)
         rng = np.random.default_rng(seed)
         frame, shape, mx, my = self._table_maps(camera, ss)
         tex = self._texture(frame, shape, rng)
@@ -334,11 +470,45 @@ class Scene:
 
 def worktable(n_parts=6, defect_rate=0.0, seed=0, kinds=("disc", "bracket"), region=((-0.045, 0.045), (0.045, 0.13)),
               boxes=True, marker=None, min_gap=0.006):
-    """A seeded seed-002 worktable: ``n_parts`` parts scattered (no overlaps) in ``region`` ((x0, x1), (y0, y1)) m.
+    """A seeded [ParallelScara] worktable: parts scattered without overlaps, two trays, optionally the marker.
 
-    ``boxes=True`` puts two trays at the left and right image edges, outside
-    :func:`labkit.vision.detection.work_mask`'s default area; ``marker`` (x, y)
-    adds the TCP marker there.
+    Parameters
+    ----------
+    n_parts : int
+        Number of parts.
+    defect_rate : float
+        Probability that a part is defective (spot, scratch or stain).
+    seed : int
+        Seeds kinds, sizes, positions, angles and defects.
+    kinds : sequence of str
+        Part kinds to draw from (:data:`~labkit.vision.parts.KINDS`).
+    region : ((x0, x1), (y0, y1))
+        Where the parts' centres may lie, metres.
+    boxes : bool
+        Put two trays at the left and right image edges, outside the work area.
+    marker : (x, y), optional
+        Add the TCP marker there, metres.
+    min_gap : float
+        Smallest gap between two parts, metres.
+
+    Returns
+    -------
+    Scene
+        The worktable, with its work area set.
+
+    Raises
+    ------
+    InputError
+        If the parts cannot be placed without overlaps.
+
+    Examples
+    --------
+    >>> from labkit.vision import worktable
+    >>> scene = worktable(3, defect_rate=0.5, seed=0)
+    >>> scene
+    Scene(3 parts, 2 boxes, marker=False, board=False)
+    >>> [(p.kind, str(p.defect)) for p in scene.parts]
+    [('bracket', 'None'), ('bracket', 'stain'), ('disc', 'scratch')]
     """
     rng = np.random.default_rng(seed)
     parts = []
@@ -363,7 +533,33 @@ def worktable(n_parts=6, defect_rate=0.0, seed=0, kinds=("disc", "bracket"), reg
 
 
 def calibration_scene(squares=(10, 10), square_size=0.010, center=(0.0, 0.095), angle=0.0):
-    """A table holding only [ParallelScara]'s calibration board (10 x 10 squares of 10 mm at y = t_y = 95 mm)."""
+    """A table holding only [ParallelScara]'s calibration board (10 x 10 squares of 10 mm at y = t_y = 95 mm).
+
+    Parameters
+    ----------
+    squares : (nx, ny)
+        Squares along each side.
+    square_size : float
+        Side of one square, metres.
+    center : (x, y)
+        Board centre on the table, metres.
+    angle : float
+        Turn of the board about the vertical, radians.
+
+    Returns
+    -------
+    Scene
+        The table (a margin of 6 cm around the board) and the board.
+
+    Examples
+    --------
+    >>> from labkit.vision import ScaleCalibration, calibration_scene
+    >>> image, truth = calibration_scene().render(supersample=1)
+    >>> truth.board["world"].shape                       # the 9 x 9 inner corners
+    (81, 3)
+    >>> print(f"{ScaleCalibration.from_checkerboard(image).scale * 1e3:.2f} mm/px")   # eq 4, about 0.241
+    0.24 mm/px
+    """
     half = max(squares) * square_size / 2 + 0.06
     extent = ((center[0] - half, center[0] + half), (center[1] - half, center[1] + half))
     return Scene(board=Checkerboard(center, squares, square_size, angle), extent=extent)
@@ -374,7 +570,34 @@ def calibration_views(camera=None, n=10, seed=0, distance=(0.30, 0.42), max_tilt
 
     Each camera sits ``distance`` m (range) from ``target`` (x, y) on the table, tilted up to
     ``max_tilt`` rad from the vertical, with a random roll: the views a full calibration needs.
-    Returns a list of :class:`CameraModel`.
+
+    Parameters
+    ----------
+    camera : CameraModel, optional
+        Whose K, distortion and size the views keep; :func:`~labkit.vision.camera.scara_camera` by default.
+    n : int
+        Number of views.
+    seed : int
+        Seeds distances, tilts, azimuths and rolls.
+    distance : (float, float)
+        Range of distances from the target, metres.
+    max_tilt : float
+        Largest tilt from the vertical, radians.
+    target : (x, y)
+        Table point the views look at, metres.
+
+    Returns
+    -------
+    list of CameraModel
+        The views.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import calibration_views
+    >>> views = calibration_views(n=3, seed=0)
+    >>> [round(float(np.linalg.norm(v.centre - [0.0, 0.095, 0.0])), 3) for v in views]   # 0.30-0.42 m away
+    [0.376, 0.373, 0.403]
     """
     cam = scara_camera() if camera is None else camera
     rng = np.random.default_rng(seed)

@@ -12,11 +12,15 @@ Raspberry Pi OS Bookworm is a libcamera device that ``cv2.VideoCapture`` does
 not open), else to :class:`OpenCVCamera` (USB cameras, V4L2).
 """
 
+import importlib.util
 from pathlib import Path
 
+import cv2
 import numpy as np
 
 from labkit.errors import HardwareError, InputError
+from labkit.vision.camera import scara_camera
+from labkit.vision.scene import Scene, worktable
 
 __all__ = ["CameraSource", "OpenCVCamera", "PiCamera", "ImageFolder", "VideoFile", "SyntheticCamera", "open_camera",
            "libcamera_cameras"]
@@ -28,10 +32,48 @@ _NO_CAMERA_HINT = ("; to work without a camera use labkit.vision.SyntheticCamera
 
 
 class CameraSource:
-    """Base class: subclasses implement ``_read()`` returning a frame or None at the end."""
+    """Base class of the camera sources: subclasses implement ``_read()`` returning a frame or None at the end.
+
+    A source gives frames with :meth:`read` or by iteration, and is closed with :meth:`close`
+    or by a ``with`` block.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.vision import CameraSource
+    >>> class Grey(CameraSource):                 # two grey frames, then the end of the stream
+    ...     def __init__(self):
+    ...         self.left = 2
+    ...     def _read(self):
+    ...         self.left -= 1
+    ...         return np.full((48, 64, 3), 128, np.uint8) if self.left >= 0 else None
+    >>> with Grey() as cam:
+    ...     print([frame.shape for frame in cam])
+    [(48, 64, 3), (48, 64, 3)]
+    """
 
     def read(self):
-        """The next frame, BGR uint8 (H, W, 3). Raises :class:`HardwareError` when none can be read."""
+        """The next frame.
+
+        Returns
+        -------
+        ndarray, uint8, shape (H, W, 3)
+            BGR frame.
+
+        Raises
+        ------
+        HardwareError
+            When no frame can be read (end of the stream, camera unplugged); a live camera's
+            message says how to work without one.
+
+        Examples
+        --------
+        >>> from labkit.vision import SyntheticCamera, worktable
+        >>> cam = SyntheticCamera(worktable(3, seed=0), supersample=1)
+        >>> frame = cam.read()
+        >>> frame.shape, frame.dtype
+        ((480, 640, 3), dtype('uint8'))
+        """
         frame = self._read()
         if frame is None:
             raise HardwareError(self._no_frame())
@@ -49,7 +91,7 @@ class CameraSource:
             yield frame
 
     def close(self):
-        pass
+        """Release the camera or file (a no-op for sources that hold nothing)."""
 
     def __enter__(self):
         return self
@@ -62,12 +104,34 @@ class CameraSource:
 class OpenCVCamera(CameraSource):
     """A camera through ``cv2.VideoCapture``: a device index (0 = first USB camera) or a device path.
 
-    ``size`` (width, height) asks the driver for a resolution (640x480 by default, as both papers).
+    Parameters
+    ----------
+    device : int or str
+        Device index, device path ("/dev/video0") or anything else ``cv2.VideoCapture`` opens.
+    size : (width, height) or None
+        Resolution asked of the driver (640x480 by default, as both papers); None keeps the driver's.
+
+    Raises
+    ------
+    HardwareError
+        If there is no camera at ``device``; the message points to :class:`SyntheticCamera`.
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> out = cv2.VideoWriter("clip.avi", cv2.VideoWriter_fourcc(*"MJPG"), 10, (64, 48))
+    >>> for k in range(3):                                  # a 3-frame, 64 x 48 px video
+    ...     _ = out.write(np.full((48, 64, 3), 40 * k, np.uint8))
+    >>> out.release()
+    >>> from labkit.vision import OpenCVCamera
+    >>> cam = OpenCVCamera("clip.avi", size=None)   # a real camera: OpenCVCamera(0)
+    >>> cam.read().shape
+    (48, 64, 3)
+    >>> cam.close()
     """
 
     def __init__(self, device=0, size=(640, 480)):
-        import cv2
-
         self.device = device
         self._cap = cv2.VideoCapture(device)
         if not self._cap.isOpened():
@@ -88,21 +152,31 @@ class OpenCVCamera(CameraSource):
         return f"camera {self.device!r} opened but returned no frame{_NO_CAMERA_HINT}"
 
     def close(self):
+        """Release the capture device."""
         self._cap.release()
 
 
 def libcamera_cameras():
-    """The cameras libcamera lists (``Picamera2.global_camera_info()``: dicts with "Model", "Id", ...), or [].
+    """The cameras libcamera lists (``Picamera2.global_camera_info()``), or [].
 
     [] as well when picamera2 is not installed (``sudo apt install python3-picamera2`` on Raspberry Pi OS) or
     fails to load. picamera2 is imported only here and in :class:`PiCamera`.
-    """
-    import importlib.util
 
+    Returns
+    -------
+    list of dict
+        One dict per camera, with keys such as "Model" and "Id"; the index is the camera number.
+
+    Examples
+    --------
+    >>> from labkit.vision import libcamera_cameras
+    >>> libcamera_cameras()                        # [] on a laptop; on a Pi e.g. [{'Model': 'imx708', ...}]
+    [...]
+    """
     if importlib.util.find_spec("picamera2") is None:
         return []
     try:
-        from picamera2 import Picamera2
+        from picamera2 import Picamera2  # lazy: picamera2 (Raspberry Pi OS apt package)
 
         return [dict(c) for c in Picamera2.global_camera_info()]
     except Exception:  # noqa: BLE001 - a broken libcamera stack means "no libcamera camera", VideoCapture next
@@ -116,10 +190,33 @@ class PiCamera(CameraSource):
     and read with ``capture_array("main")``. libcamera's "RGB888" stores each pixel
     as B, G, R bytes (the picamera2 manual's table of formats), which is OpenCV's
     BGR order, so frames pass through unchanged; a 4-channel frame (XRGB8888) loses its padding byte.
+
+    Parameters
+    ----------
+    camera : int
+        libcamera camera number (0 = the first; see :func:`libcamera_cameras`).
+    size : (width, height)
+        Resolution of the main stream.
+
+    Raises
+    ------
+    HardwareError
+        If libcamera has no camera with that number.
+    ImportError
+        If picamera2 is not installed.
+
+    Examples
+    --------
+    >>> from labkit.vision import PiCamera, SyntheticCamera, libcamera_cameras, worktable
+    >>> cam = PiCamera(0) if libcamera_cameras() else SyntheticCamera(worktable(2, seed=0), supersample=1)
+    >>> with cam:                                  # the Pi's camera module when there is one
+    ...     frame = cam.read()
+    >>> frame.shape, frame.dtype
+    ((480, 640, 3), dtype('uint8'))
     """
 
     def __init__(self, camera=0, size=(640, 480)):
-        from picamera2 import Picamera2
+        from picamera2 import Picamera2  # lazy: picamera2 (Raspberry Pi OS apt package)
 
         self.device = int(camera)
         self.size = (int(size[0]), int(size[1])) if size else (640, 480)
@@ -149,6 +246,7 @@ class PiCamera(CameraSource):
         return f"{self!r} returned no frame{_NO_CAMERA_HINT}"
 
     def close(self):
+        """Stop the camera and release it."""
         try:
             self._cam.stop()
         finally:
@@ -163,7 +261,37 @@ def _camera(index, **kwargs):
 
 
 class ImageFolder(CameraSource):
-    """Frames from the image files of a folder, in name order; ``loop=True`` starts over at the end."""
+    """Frames from the image files of a folder, in name order.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder.
+    pattern : str
+        Glob pattern the file names must match (only image files count).
+    loop : bool
+        Start over at the end instead of stopping.
+
+    Raises
+    ------
+    HardwareError
+        If the folder does not exist.
+    InputError
+        If it holds no images, or an image cannot be read.
+
+    Examples
+    --------
+    >>> import os
+    >>> import cv2
+    >>> import numpy as np
+    >>> from labkit.vision import ImageFolder
+    >>> os.makedirs("frames")
+    >>> for k in range(2):
+    ...     _ = cv2.imwrite(f"frames/{k:03d}.png", np.full((48, 64, 3), 100 + k, np.uint8))
+    >>> folder = ImageFolder("frames")
+    >>> folder, [int(frame[0, 0, 0]) for frame in folder]
+    (ImageFolder('frames', 2 images), [100, 101])
+    """
 
     def __init__(self, path, pattern="*", loop=False):
         self.path = Path(path)
@@ -182,8 +310,6 @@ class ImageFolder(CameraSource):
         return len(self.files)
 
     def _read(self):
-        import cv2
-
         if self._i >= len(self.files):
             if not self.loop:
                 return None
@@ -197,7 +323,31 @@ class ImageFolder(CameraSource):
 
 
 class VideoFile(OpenCVCamera):
-    """Frames of a video file (``cv2.VideoCapture`` on a path)."""
+    """Frames of a video file (``cv2.VideoCapture`` on a path).
+
+    Parameters
+    ----------
+    path : str or Path
+        The video file.
+
+    Raises
+    ------
+    HardwareError
+        If the file does not exist or cannot be opened.
+
+    Examples
+    --------
+    >>> import cv2
+    >>> import numpy as np
+    >>> out = cv2.VideoWriter("clip.avi", cv2.VideoWriter_fourcc(*"MJPG"), 10, (64, 48))
+    >>> for k in range(3):                                  # a 3-frame, 64 x 48 px video
+    ...     _ = out.write(np.full((48, 64, 3), 40 * k, np.uint8))
+    >>> out.release()
+    >>> from labkit.vision import VideoFile
+    >>> with VideoFile("clip.avi") as video:
+    ...     print(len(list(video)), "frames")
+    3 frames
+    """
 
     def __init__(self, path):
         p = Path(path)
@@ -217,11 +367,28 @@ class SyntheticCamera(CameraSource):
     Every ``read()`` renders the scene as it is now (parts moved by a robot show up
     moved); ``render_options`` go to :meth:`Scene.render` (noise, blur, lighting ...).
     Frame k uses noise seed ``seed + k``. ``last_truth`` holds the last frame's ground truth.
+
+    Parameters
+    ----------
+    scene : Scene, optional
+        What the camera sees; :func:`~labkit.vision.scene.worktable` by default.
+    camera : CameraModel, optional
+        The camera; :func:`~labkit.vision.camera.scara_camera` by default.
+    seed : int or None
+        Noise seed of the first frame; None for fresh noise every time.
+    **render_options
+        Passed to :meth:`Scene.render` (``noise``, ``blur``, ``lighting``, ``supersample`` ...).
+
+    Examples
+    --------
+    >>> from labkit.vision import SyntheticCamera, worktable
+    >>> cam = SyntheticCamera(worktable(3, seed=0), noise=2.0, supersample=1)
+    >>> frame = cam.read()
+    >>> frame.shape, cam.frames, cam.last_truth.part_pixels().shape   # and where the 3 parts really are
+    ((480, 640, 3), 1, (3, 2))
     """
 
     def __init__(self, scene=None, camera=None, seed=0, **render_options):
-        from labkit.vision.camera import scara_camera
-        from labkit.vision.scene import worktable
 
         self.scene = worktable() if scene is None else scene
         self.camera = scara_camera() if camera is None else camera
@@ -241,12 +408,42 @@ class SyntheticCamera(CameraSource):
 
 
 def open_camera(source=0, **kwargs):
-    """A camera source from ``source``: an int (libcamera camera via :class:`PiCamera` when picamera2
-    lists one with that number, else a V4L2 device via :class:`OpenCVCamera`), "/dev/video*" (OpenCV),
-    "picamera" or "picamera:N" (:class:`PiCamera`), a folder, a video file, a :class:`Scene` or "synthetic".
-    """
-    from labkit.vision.scene import Scene
+    """A camera source chosen by what ``source`` is.
 
+    Parameters
+    ----------
+    source : int, str, Path or Scene
+        An int (libcamera camera via :class:`PiCamera` when picamera2 lists one with that
+        number, else a V4L2 device via :class:`OpenCVCamera`), "/dev/video*" (OpenCV),
+        "picamera" or "picamera:N" (:class:`PiCamera`), a folder or an image file
+        (:class:`ImageFolder`), a video file (:class:`VideoFile`), a :class:`Scene` or
+        "synthetic" (:class:`SyntheticCamera`).
+    **kwargs
+        Passed to the source's constructor (e.g. ``size``, or ``Scene.render`` options).
+
+    Returns
+    -------
+    CameraSource
+        The opened source.
+
+    Raises
+    ------
+    HardwareError
+        If no camera, folder or file is there (the message points to :class:`SyntheticCamera`).
+    InputError
+        For a ``source`` of another type or a malformed "picamera:N".
+
+    Examples
+    --------
+    >>> from labkit.vision import open_camera, worktable
+    >>> with open_camera(worktable(2, seed=0), supersample=1) as cam:   # a Scene: a SyntheticCamera
+    ...     print(type(cam).__name__, cam.read().shape)
+    SyntheticCamera (480, 640, 3)
+    >>> open_camera("no_such_folder/")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.HardwareError: 'no_such_folder/' is neither a camera device, a folder of images nor a video file; ...
+    """
     if isinstance(source, Scene):
         return SyntheticCamera(source, **kwargs)
     if isinstance(source, (int, np.integer)) and not isinstance(source, bool):

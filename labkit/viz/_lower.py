@@ -5,7 +5,11 @@ and the static HTML export (inlined in the page). meshcat-python is imported
 here, inside the functions, so ``import labkit.viz`` stays light.
 """
 
+import warnings
+
 import numpy as np
+
+from labkit.errors import InputError
 
 __all__ = ["lower_command", "lower_commands", "pack", "js_quaternion"]
 
@@ -40,11 +44,9 @@ def _f32cols(a):
 
 
 def _meshcat_geometry():
-    import warnings
-
     with warnings.catch_warnings():  # meshcat's package import pulls in its server module (pyzmq deprecations)
         warnings.simplefilter("ignore", DeprecationWarning)
-        import meshcat.geometry as mg
+        import meshcat.geometry as mg  # lazy: meshcat (viz extra)
     return mg
 
 
@@ -80,12 +82,13 @@ def _object(geometry, mat):
         lm = dict(mat, kind="line", vertex_colors=colors is not None)
         cls = mg.Line if kind == "line" else mg.LineSegments
         return cls(g, _material(mg, lm)).lower()
-    raise ValueError(f"unknown geometry kind {kind!r}")
+    raise InputError(f"geometry kind must be box, sphere, cylinder, image_plane, points, line or segments; "
+                     f"got {kind!r}")
 
 
 def js_quaternion(T):
     """Rotation part of ``T`` (..., 4, 4) as three.js quaternions (x, y, z, w), shape (..., 4)."""
-    from scipy.spatial.transform import Rotation
+    from scipy.spatial.transform import Rotation  # lazy: scipy.spatial (0.5 s, 40 MB)
 
     R = np.asarray(T)[..., :3, :3]
     return Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat().reshape(R.shape[:-2] + (4,))
@@ -149,7 +152,8 @@ def lower_command(cmd):
         return {"type": "delete", "path": args[0]}
     if name == "set_animation":
         return _animation(*args)
-    raise ValueError(f"unknown command {name!r}")
+    raise InputError(f"command name (cmd[0]) must be set_object, set_transform, set_property, delete or set_animation; "
+                     f"got {name!r}")
 
 
 def _camera(position, target):
@@ -171,6 +175,6 @@ def lower_commands(cmd):
 
 def pack(cmd_dict):
     """msgpack bytes of a lowered command (what meshcat's viewer decodes)."""
-    import umsgpack
+    import umsgpack  # lazy: umsgpack (meshcat's, viz extra)
 
     return umsgpack.packb(cmd_dict)

@@ -24,13 +24,36 @@ static HTML export is built from a recording.
 
 import numpy as np
 
+from labkit._checks import as_pose
 from labkit.errors import InputError
 
 __all__ = ["Backend", "RecordingBackend", "norm_path"]
 
 
 def norm_path(path):
-    """``path`` as ``"/a/b"``: leading slash, no empty parts, no trailing slash."""
+    """``path`` as ``"/a/b"``: leading slash, no empty parts, no trailing slash.
+
+    Parameters
+    ----------
+    path : str
+        A scene path such as ``"labkit//robot/"``.
+
+    Returns
+    -------
+    str
+        The normalised path (``"/"`` for the root).
+
+    Raises
+    ------
+    InputError
+        If ``path`` is not a string.
+
+    Examples
+    --------
+    >>> from labkit.viz.backend import norm_path
+    >>> norm_path("labkit//desktop_arm/")
+    '/labkit/desktop_arm'
+    """
     if not isinstance(path, str):
         raise InputError(f"a scene path must be a string like '/labkit/robot'; got {path!r}")
     parts = [p for p in path.split("/") if p]
@@ -41,15 +64,27 @@ def _under(path, prefix):
     return prefix == "/" or path == prefix or path.startswith(prefix + "/")
 
 
-def _as_T(T, name="transform"):
-    T = np.asarray(T, dtype=float)
-    if T.shape != (4, 4) or not np.isfinite(T).all():
-        raise InputError(f"{name} must be a finite 4x4 homogeneous matrix; got shape {T.shape}")
-    return T.copy()
-
-
 class Backend:
-    """Base class: the calls a viewer backend implements (all no-ops here)."""
+    """Base class: the calls a viewer backend implements (all no-ops here).
+
+    Subclasses override the calls they need; the arguments are described in
+    the module docstring. :class:`RecordingBackend` records them, the meshcat
+    backend (:mod:`labkit.viz.meshcat_backend`) sends them to a server.
+
+    Examples
+    --------
+    A backend that only logs transforms:
+
+    >>> import numpy as np
+    >>> from labkit.viz import Backend
+    >>> class Log(Backend):
+    ...     def set_transform(self, path, T):
+    ...         print(path, np.round(T[:3, 3], 3))
+    >>> log = Log()
+    >>> log.set_transform("/labkit/target", np.eye(4))
+    /labkit/target [0. 0. 0.]
+    >>> log.delete("/labkit")            # not overridden: a no-op
+    """
 
     def set_object(self, path, geometry, material):
         """Put ``geometry`` drawn with ``material`` at node ``path``."""
@@ -84,6 +119,27 @@ class RecordingBackend(Backend):
     tracks : dict path -> (times (F,), T (F, 4, 4)); the current animation
     camera : (position (3,), target (3,)) or None
     commands : list of tuples, every call in order (name, path, ...)
+
+    Examples
+    --------
+    A cube 0.1 m to the side of its parent node, which is lifted by an animation:
+
+    >>> import numpy as np
+    >>> from labkit.viz import RecordingBackend, shapes
+    >>> rec = RecordingBackend()
+    >>> rec.set_object("/labkit/cube", shapes.box((0.05, 0.05, 0.05)), shapes.material("target"))
+    >>> T = np.eye(4); T[:3, 3] = (0.0, 0.1, 0.0)
+    >>> rec.set_transform("/labkit/cube", T)
+    >>> rec.paths(), rec.geometry("/labkit/cube")
+    (['/labkit/cube'], {'kind': 'box', 'size': (0.05, 0.05, 0.05)})
+    >>> lift = np.tile(np.eye(4), (3, 1, 1)); lift[:, 2, 3] = [0.0, 0.1, 0.2]
+    >>> rec.set_animation({"/labkit": ([0.0, 0.5, 1.0], lift)})
+    >>> rec.n_frames, rec.frames("/labkit/cube")[:, :3, 3]      # world positions, metres
+    (3, array([[0. , 0.1, 0. ],
+           [0. , 0.1, 0.1],
+           [0. , 0.1, 0.2]]))
+    >>> [c[0] for c in rec.commands]
+    ['set_object', 'set_transform', 'set_animation']
     """
 
     def __init__(self):
@@ -98,21 +154,31 @@ class RecordingBackend(Backend):
 
     # -- the backend calls --------------------------------------------------
     def set_object(self, path, geometry, material):
+        """Store ``(geometry, material)`` (dicts of :mod:`labkit.viz.shapes`) at node ``path``."""
         path = norm_path(path)
         self.objects[path] = (geometry, material)
         self.commands.append(("set_object", path, geometry, material))
 
     def set_transform(self, path, T):
+        """Store node ``path``'s (4, 4) transform relative to its parent (metres).
+
+        Raises
+        ------
+        InputError
+            If ``T`` is not a 4x4 homogeneous transform.
+        """
         path = norm_path(path)
-        self.transforms[path] = _as_T(T)
+        self.transforms[path] = as_pose(T, "T")
         self.commands.append(("set_transform", path, self.transforms[path]))
 
     def set_property(self, path, key, value):
+        """Store ``properties[path][key] = value`` (e.g. ``("/Grid", "visible", False)``)."""
         path = norm_path(path)
         self.properties.setdefault(path, {})[key] = value
         self.commands.append(("set_property", path, key, value))
 
     def delete(self, path):
+        """Forget node ``path`` and everything below it: objects, transforms, properties and tracks."""
         path = norm_path(path)
         for store in (self.objects, self.transforms, self.properties, self.tracks):
             for p in [p for p in store if _under(p, path)]:
@@ -120,6 +186,23 @@ class RecordingBackend(Backend):
         self.commands.append(("delete", path))
 
     def set_animation(self, tracks, play=True, loop=False):
+        """Replace the animation with ``tracks`` {path: (times (F,) s, T (F, 4, 4))}.
+
+        Parameters
+        ----------
+        tracks : dict
+            Node path -> times in seconds, strictly increasing, and the node's
+            transforms relative to its parent at those times.
+        play : bool
+            Start playing when the page opens.
+        loop : bool
+            Repeat the animation.
+
+        Raises
+        ------
+        InputError
+            If a track's transforms are not (F, 4, 4) or its times do not increase strictly.
+        """
         clean = {}
         for path, (times, T) in tracks.items():
             times = np.asarray(times, dtype=float).reshape(-1)
@@ -135,6 +218,7 @@ class RecordingBackend(Backend):
         self.commands.append(("set_animation", clean, self.play, self.loop))
 
     def set_camera(self, position, target):
+        """Store the camera as ``(position (3,), target (3,))``, world metres."""
         self.camera = (np.asarray(position, dtype=float).copy(), np.asarray(target, dtype=float).copy())
         self.commands.append(("set_camera",) + self.camera)
 

@@ -8,6 +8,7 @@ virtual-time budget so the page has rendered before the shot is taken.
 
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 
@@ -116,8 +117,6 @@ def screenshot(html_path, png_path, size=(800, 600), budget_ms=5000, timeout=60)
 
 
 def _kill_group(proc):
-    import signal
-
     try:
         os.killpg(proc.pid, signal.SIGKILL)
     except (ProcessLookupError, PermissionError):

@@ -2,6 +2,11 @@
 
 import numpy as np
 
+from labkit.errors import InputError
+from labkit.robots import ParallelScara, desktop_arm, panda
+from labkit.viz.demo import demo_html, demo_trajectory
+from labkit.viz.viewer import Viewer
+
 ROBOTS = ("desktop-arm", "panda", "scara", "all")
 
 
@@ -17,15 +22,10 @@ def add_parser(sub):
 
 
 def _robot(name):
-    from labkit.robots import ParallelScara, desktop_arm, panda
-
     return {"desktop-arm": desktop_arm, "panda": panda, "scara": ParallelScara}[name]()
 
 
 def run(args):
-    from labkit.errors import InputError
-    from labkit.viz.demo import demo_html, demo_trajectory
-    from labkit.viz.viewer import Viewer
 
     if args.robot == "all":
         demo_html(args.html)

@@ -2,11 +2,27 @@
 
 import numpy as np
 
+from labkit.robots import DesktopArm, ParallelScara, desktop_arm, panda
+from labkit.viz.viewer import Viewer
+
 __all__ = ["demo_html", "demo_trajectory", "checkerboard"]
 
 
 def checkerboard(rows=6, cols=8, px=32):
-    """A synthetic checkerboard image (H, W, 3) uint8, ``px`` pixels per square (for the table texture)."""
+    """A synthetic checkerboard image (H, W, 3) uint8, ``px`` pixels per square (for the table texture).
+
+    Parameters
+    ----------
+    rows, cols : int
+        Number of squares down and across.
+    px : int
+        Square size, pixels.
+
+    Returns
+    -------
+    ndarray of uint8, shape (rows * px, cols * px, 3)
+        Light (235) and dark (30) squares, light in the top-left corner.
+    """
     r, c = np.indices((rows * px, cols * px)) // px
     img = np.where(((r + c) % 2 == 0)[..., None], 235, 30).astype(np.uint8)
     return np.repeat(img, 3, axis=2)
@@ -18,16 +34,28 @@ def demo_trajectory(robot, duration=6.0, dt=0.05):
     Desktop arm: the gripper draws a horizontal circle (geometric IK, [DesktopArm]);
     SCARA: the TCP draws a circle (IK eq 1, [ParallelScara]); other chains: a joint-space
     sway around ``qr`` kept inside ``qlim``.
-    """
-    from labkit.robots import DesktopArm, ParallelScara
 
+    Parameters
+    ----------
+    robot : DesktopArm, ParallelScara or Chain
+        The robot.
+    duration : float
+        Seconds of one loop.
+    dt : float
+        Seconds between samples.
+
+    Returns
+    -------
+    ndarray, shape (N, n)
+        Joint values (SCARA: motor angles), rad; N = ``round(duration / dt) + 1``.
+    """
     s = 2 * np.pi * np.arange(int(round(duration / dt)) + 1) * dt / duration
     if isinstance(robot, DesktopArm):
         p = np.column_stack([0.30 + 0.04 * np.cos(s), 0.07 * np.sin(s), 0.20 + 0.02 * np.sin(2 * s)])
         return robot.ikine_geometric(p)
     if isinstance(robot, ParallelScara):
         p = np.column_stack([0.035 * np.cos(s), 0.115 + 0.025 * np.sin(s)])
-        return robot.ikine(p)
+        return robot.ikine_geometric(p)
     q0 = np.asarray(robot.qr, dtype=float)
     amp = np.zeros(robot.n)
     amp[: min(3, robot.n)] = 0.35
@@ -41,9 +69,29 @@ def demo_html(path, duration=6.0, dt=0.05):
 
     The SCARA stands on a checkerboard table under a camera frustum (the
     vision labs' setup); every tool leaves a trace of its path. Opens offline.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The HTML file to write.
+    duration : float
+        Seconds of one loop of each robot's trajectory (:func:`demo_trajectory`).
+    dt : float
+        Seconds between animation frames.
+
+    Returns
+    -------
+    str or os.PathLike
+        ``path``.
+
+    Examples
+    --------
+    >>> from labkit.viz import demo_html, network_references
+    >>> demo_html("robots.html", duration=1.0, dt=0.1)
+    'robots.html'
+    >>> network_references(open("robots.html", encoding="utf-8").read())
+    []
     """
-    from labkit.robots import ParallelScara, desktop_arm, panda
-    from labkit.viz.viewer import Viewer
 
     v = Viewer(live=False, title="labkit: desktop arm ([DesktopArm]), Panda ([PandaHandover]), parallel SCARA ([ParallelScara])")
     placements = [(desktop_arm(), (0.35, -0.05, 0.0)), (panda(), (-0.45, -0.45, 0.0)), (ParallelScara(), (0.45, 0.4, 0.0))]

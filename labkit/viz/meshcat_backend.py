@@ -10,6 +10,7 @@ and :meth:`close` ends the server by PID (SIGTERM to its process group, then
 SIGKILL if needed) and reaps it.
 """
 
+import ctypes
 import os
 import selectors
 import signal
@@ -19,6 +20,7 @@ import threading
 import time
 
 from labkit.errors import LabkitError
+from labkit.viz._lower import lower_commands, pack
 from labkit.viz.backend import Backend
 
 __all__ = ["MeshcatBackend", "start_server"]
@@ -59,8 +61,6 @@ def _die_with_parent():
     (7000, 7001, ...), for every kernel a student ever restarted.
     """
     if sys.platform.startswith("linux"):
-        import ctypes
-
         try:
             ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
         except (OSError, AttributeError):
@@ -130,7 +130,7 @@ class MeshcatBackend(Backend):
     """
 
     def __init__(self, timeout=20.0, recv_timeout_ms=5000):
-        import zmq
+        import zmq  # lazy: pyzmq (meshcat's, viz extra)
 
         self._proc, self.zmq_url, self.web_url = start_server(timeout)
         self.pid = self._proc.pid
@@ -140,7 +140,7 @@ class MeshcatBackend(Backend):
         self._connect()
 
     def _connect(self):
-        import zmq
+        import zmq  # lazy: pyzmq (meshcat's, viz extra)
 
         if self._sock is not None:
             self._sock.close(linger=0)
@@ -156,9 +156,7 @@ class MeshcatBackend(Backend):
         return self._proc is not None and self._proc.poll() is None
 
     def _send(self, cmd):
-        import zmq
-
-        from labkit.viz._lower import lower_commands, pack
+        import zmq  # lazy: pyzmq (meshcat's, viz extra)
 
         if not self.running:
             raise LabkitError("the meshcat server is not running (viewer closed?)")

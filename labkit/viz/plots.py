@@ -8,6 +8,7 @@ millimetres and degrees (what students read off the papers); inputs stay SI.
 import numpy as np
 
 from labkit.errors import InputError
+from labkit.robots import ParallelScara
 
 __all__ = ["plot_workspace", "plot_joint_trajectory", "plot_cartesian_trajectory", "plot_frame_2d"]
 
@@ -15,7 +16,7 @@ __all__ = ["plot_workspace", "plot_joint_trajectory", "plot_cartesian_trajectory
 def _axes(ax, projection=None):
     if ax is not None:
         return ax
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
 
     fig = plt.figure(figsize=(5, 4))
     return fig.add_subplot(111, projection=projection)
@@ -31,13 +32,40 @@ def plot_workspace(robot, ax=None, n=3000, seed=0, view="top", resolution=0.002)
         inside the motor ranges and collision margins), with the motor axes.
         Desktop arm: ``n`` sampled gripper positions with the gripper link
         horizontal. Other chains: tool positions of ``n`` random configurations.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (default: a new 5 x 4 in figure).
+    n : int
+        Number of sampled positions (not the SCARA).
+    seed : int
+        Seed of the sampling (not the SCARA).
     view : {"top", "side"}
         Sampled workspaces: x-y plane ("top") or radius-z ("side").
     resolution : float
         SCARA grid step, metres.
-    """
-    from labkit.robots import ParallelScara
 
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes, in millimetres, equal aspect.
+
+    Raises
+    ------
+    InputError
+        If ``view`` is neither "top" nor "side" (sampled workspaces).
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> from labkit.robots import ParallelScara, desktop_arm
+    >>> from labkit.viz import plot_workspace
+    >>> ax = plot_workspace(ParallelScara(), resolution=0.005)
+    >>> ax.get_title(), ax.get_xlabel()
+    ('parallel SCARA: workspace', 'x (mm)')
+    >>> ax = plot_workspace(desktop_arm(), n=500, view="side", ax=plt.figure().add_subplot())
+    >>> ax.get_title(), len(ax.collections[0].get_offsets())
+    ('desktop arm: 500 reachable tool positions (side view)', 500)
+    >>> plt.close("all")
+    """
     ax = _axes(ax)
     if isinstance(robot, ParallelScara):
         X, Y, inside = robot.workspace_map(resolution=resolution)
@@ -69,7 +97,47 @@ def plot_workspace(robot, ax=None, n=3000, seed=0, view="top", resolution=0.002)
 
 
 def plot_joint_trajectory(t, q, ax=None, qlim=None, labels=None, degrees=True):
-    """Joint values over time: ``t`` (N,) seconds, ``q`` (N, n) rad; dashed lines at ``qlim`` (2, n)."""
+    """Joint values over time: ``t`` (N,) seconds, ``q`` (N, n) rad; dashed lines at ``qlim`` (2, n).
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Times, seconds.
+    q : array_like, shape (N, n)
+        Joint values, rad (or metres for prismatic joints with ``degrees=False``).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (default: a new figure).
+    qlim : array_like, shape (2, n), optional
+        Lower and upper limits, drawn dashed in each joint's colour (infinite ones skipped).
+    labels : sequence of str, optional
+        Legend entries (default ``q1``, ``q2``, ...).
+    degrees : bool
+        Plot degrees (default) or the raw values.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes.
+
+    Raises
+    ------
+    InputError
+        If ``q`` is not (N, n) with N = ``len(t)``.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> from labkit.viz import plot_joint_trajectory
+    >>> arm = desktop_arm()
+    >>> t = np.linspace(0, 2, 21)                                  # s
+    >>> q = np.linspace(arm.qr, arm.qr + [0.5, 0.2, -0.2, 0.0], 21)  # (21, 4) rad
+    >>> ax = plot_joint_trajectory(t, q, qlim=arm.qlim)
+    >>> ax.get_ylabel(), round(float(ax.get_lines()[0].get_ydata()[-1]), 2)   # 0.5 rad in degrees
+    ('joint angle (deg)', 28.65)
+    >>> plt.close(ax.figure)
+    """
     t, q = np.asarray(t, dtype=float), np.asarray(q, dtype=float)
     if q.ndim != 2 or q.shape[0] != t.shape[0]:
         raise InputError(f"q must be (N, n) with N = len(t) = {t.shape[0]}; got {q.shape}")
@@ -93,6 +161,42 @@ def plot_cartesian_trajectory(p, t=None, ax=None, plane=None):
 
     ``plane`` 'xy', 'xz' or 'yz' draws the path in that plane (start o, end x);
     with ``t`` and no plane, each coordinate is drawn against time.
+
+    Parameters
+    ----------
+    p : array_like, shape (N, 2) or (N, 3)
+        Positions, metres (plotted in millimetres).
+    t : array_like, shape (N,), optional
+        Times, seconds.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (default: a new figure).
+    plane : {"xy", "xz", "yz"}, optional
+        Draw the path in this plane (default "xy" when ``t`` is None).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes.
+
+    Raises
+    ------
+    InputError
+        If ``p`` is not (N, 2) or (N, 3), or ``plane`` names a missing coordinate.
+
+    Examples
+    --------
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> from labkit.viz import plot_cartesian_trajectory
+    >>> s = np.linspace(0, 2 * np.pi, 40)
+    >>> p = np.column_stack([0.30 + 0.04 * np.cos(s), 0.04 * np.sin(s), 0.2 + 0 * s])   # (40, 3) m
+    >>> ax = plot_cartesian_trajectory(p, plane="xy")
+    >>> ax.get_xlabel(), [line.get_label() for line in ax.get_lines()][1:]
+    ('x (mm)', ['start', 'end'])
+    >>> ax = plot_cartesian_trajectory(p, t=np.linspace(0, 4, 40))    # x, y, z against time
+    >>> [line.get_label() for line in ax.get_lines()]
+    ['x', 'y', 'z']
+    >>> plt.close("all")
     """
     p = np.asarray(p, dtype=float)
     if p.ndim != 2 or p.shape[1] not in (2, 3):
@@ -121,7 +225,45 @@ def plot_cartesian_trajectory(p, t=None, ax=None, plane=None):
 
 
 def plot_frame_2d(T, ax=None, length=0.05, label=None, color=None):
-    """A 2-D frame: ``T`` (3, 3) planar homogeneous or (4, 4) (x-y part used); x axis solid, y dashed."""
+    """A 2-D frame: ``T`` (3, 3) planar homogeneous or (4, 4) (x-y part used); x axis solid, y dashed.
+
+    Parameters
+    ----------
+    T : array_like, shape (3, 3) or (4, 4)
+        The frame's pose, metres.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (default: a new figure).
+    length : float
+        Drawn axis length, in the plot's units.
+    label : str, optional
+        Written as ``{label}`` next to the origin.
+    color : str, optional
+        One colour for both axes (default x red, y green).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes.
+
+    Raises
+    ------
+    InputError
+        If ``T`` is not (3, 3) or (4, 4).
+
+    Examples
+    --------
+    Frame {1} turned 90 deg and moved to (0.1, 0.05) m, next to the world frame {0}:
+
+    >>> import matplotlib.pyplot as plt
+    >>> import numpy as np
+    >>> from labkit.viz import plot_frame_2d
+    >>> T = np.array([[0.0, -1.0, 0.1], [1.0, 0.0, 0.05], [0.0, 0.0, 1.0]])
+    >>> ax = plot_frame_2d(np.eye(3), label="0")
+    >>> ax = plot_frame_2d(T, ax=ax, label="1")
+    >>> len(ax.patches), [text.get_text() for text in ax.texts]        # two arrows per frame
+    (4, ['{0}', '{1}'])
+    >>> plt.close(ax.figure)
+    """
     T = np.asarray(T, dtype=float)
     if T.shape == (4, 4):
         T = T[np.ix_([0, 1, 3], [0, 1, 3])]

@@ -2,13 +2,18 @@
 
 ``handover_view(h)``: [PandaHandover] ch. 6's pick-and-handover on the Panda, from a
 :func:`labkit.motion.simulate_handover` run, with the stiffness stage in sight.
+``table_texture(image, to_pixel, xlim, ylim)``: a camera frame re-sampled onto the table, the
+texture :meth:`labkit.viz.Viewer.table` lays under a robot.
 """
 
 import numpy as np
 
 from labkit.errors import InputError
+from labkit.robots import panda
+from labkit.viz import shapes
+from labkit.viz.viewer import Viewer
 
-__all__ = ["handover_view", "still_keyframes"]
+__all__ = ["handover_view", "still_keyframes", "table_texture"]
 
 #: Franka Hand: flange to the point between the fingers (m)
 PANDA_TCP = 0.1034
@@ -69,9 +74,6 @@ def handover_view(h, frame_dt=0.1, fruit_mass=0.15, height=460, viewer=None):
     with the time slider. A stack light beside the robot shows the current stiffness
     level (lamps that are off wait inside the base plate).
     """
-    from labkit.robots import panda
-    from labkit.viz import shapes
-    from labkit.viz.viewer import Viewer
 
     t = np.asarray(h.t, dtype=float)
     if len(t) < 2 or not (np.isfinite(frame_dt) and frame_dt > 0):
@@ -119,3 +121,58 @@ def handover_view(h, frame_dt=0.1, fruit_mass=0.15, height=460, viewer=None):
         view.animate_node(f"/labkit/scene/lamp_{name}",
                           *_lamp_track(tk, h.K[k] == level, tower + [0, 0, z], [0.0, 0.0, -0.021]))
     return view
+
+
+def table_texture(image, to_pixel, xlim, ylim, res=0.0005, border=(180, 200, 210)):
+    """A camera image re-sampled on the table: an RGB texture for :meth:`labkit.viz.Viewer.table`.
+
+    Each texel is a point of the table grid (``res`` m apart over ``xlim`` x ``ylim``); ``to_pixel``
+    says where the camera saw it, and ``cv2.remap`` reads the image there (bilinear). The result is
+    a top-down, undistorted map in metres, whatever the camera's pose and lens.
+
+    Parameters
+    ----------
+    image : ndarray, shape (H, W, 3), uint8
+        The camera frame, BGR (OpenCV's order).
+    to_pixel : callable
+        Table points (..., 2) m -> pixels (..., 2): a calibration's or a camera model's
+        ``table_to_pixel``.
+    xlim, ylim : (float, float)
+        The table area to cover, metres.
+    res : float
+        Texel size, metres.
+    border : (int, int, int)
+        BGR colour where the table lies outside the image.
+
+    Returns
+    -------
+    ndarray, shape (ny, nx, 3), uint8
+        RGB texture, first row at ``ylim[1]`` (the far edge), as :meth:`Viewer.table` expects.
+
+    Raises
+    ------
+    InputError
+        If ``image`` is not an (H, W, 3) image or a limit is empty.
+
+    Examples
+    --------
+    >>> from labkit.vision import scara_camera, worktable
+    >>> from labkit.viz.scenes import table_texture
+    >>> cam = scara_camera()
+    >>> frame = worktable(2, seed=0).render(cam, seed=0)[0]
+    >>> tex = table_texture(frame, cam.table_to_pixel, (-0.10, 0.10), (-0.02, 0.16), res=0.001)
+    >>> tex.shape, tex.dtype.name
+    ((180, 200, 3), 'uint8')
+    """
+    import cv2   # lazy: OpenCV only for this texture, not for every 3-D view
+
+    image = np.asarray(image)
+    if image.ndim != 3 or image.shape[2] != 3:
+        raise InputError(f"image must be an (H, W, 3) BGR image; got shape {image.shape}")
+    if not (xlim[1] > xlim[0] and ylim[1] > ylim[0] and res > 0):
+        raise InputError(f"need xlim and ylim as (low, high) with low < high and res > 0; got {xlim}, {ylim}, {res}")
+    X, Y = np.meshgrid(np.arange(xlim[0], xlim[1] - res / 2, res) + res / 2,
+                       np.arange(ylim[1], ylim[0] + res / 2, -res) - res / 2)
+    uv = np.asarray(to_pixel(np.stack([X, Y], axis=-1)), dtype=np.float32)
+    tex = cv2.remap(np.ascontiguousarray(image), uv[..., 0], uv[..., 1], cv2.INTER_LINEAR, borderValue=border)
+    return tex[..., ::-1]

@@ -13,6 +13,7 @@ the same data to three.js JSON. Conventions:
 
 import numpy as np
 
+from labkit._checks import positive
 from labkit.errors import InputError
 
 __all__ = [
@@ -56,36 +57,29 @@ def material(color="link", opacity=1.0, kind="phong", **extra):
     return {"kind": kind, "color": _rgb(color), "opacity": float(opacity), **extra}
 
 
-def _positive(name, v):
-    v = float(v)
-    if not (np.isfinite(v) and v > 0):
-        raise InputError(f"{name} must be a positive length in metres; got {v!r}")
-    return v
-
-
 def box(size):
     """Box with edge lengths ``size`` = (x, y, z), metres, centred on the origin."""
     s = np.asarray(size, dtype=float).reshape(-1)
     if s.shape != (3,):
         raise InputError(f"box size must be (x, y, z) in metres; got {size!r}")
-    return {"kind": "box", "size": tuple(_positive("box size", v) for v in s)}
+    return {"kind": "box", "size": tuple(positive(v, "box size", "m") for v in s)}
 
 
 def cylinder(length, radius):
     """Cylinder along local z, ``length`` and ``radius`` in metres, centred on the origin."""
-    return {"kind": "cylinder", "length": _positive("length", length),
-            "radius_top": _positive("radius", radius), "radius_bottom": float(radius)}
+    return {"kind": "cylinder", "length": positive(length, "length", "m"),
+            "radius_top": positive(radius, "radius", "m"), "radius_bottom": float(radius)}
 
 
 def cone(length, radius):
     """Cone along local z (apex at +length/2), metres, centred on the origin."""
-    return {"kind": "cylinder", "length": _positive("length", length),
-            "radius_top": 0.0, "radius_bottom": _positive("radius", radius)}
+    return {"kind": "cylinder", "length": positive(length, "length", "m"),
+            "radius_top": 0.0, "radius_bottom": positive(radius, "radius", "m")}
 
 
 def sphere(radius):
     """Sphere of ``radius`` metres."""
-    return {"kind": "sphere", "radius": _positive("radius", radius)}
+    return {"kind": "sphere", "radius": positive(radius, "radius", "m")}
 
 
 def _xyz(p, name):
@@ -105,7 +99,7 @@ def points(xyz, colors=None, size=0.004):
         C = np.asarray(colors, dtype=float)
         if C.shape != P.shape:
             raise InputError(f"colors must have the shape of xyz {P.shape}; got {C.shape}")
-    return {"kind": "points", "xyz": P, "colors": C, "size": _positive("size", size)}
+    return {"kind": "points", "xyz": P, "colors": C, "size": positive(size, "size", "m")}
 
 
 def line(xyz):
@@ -124,7 +118,7 @@ def segments(xyz, colors=None):
 
 def triad(scale=0.05):
     """Frame axes x, y, z as red, green, blue segments of length ``scale`` metres."""
-    s = _positive("scale", scale)
+    s = positive(scale, "scale", "m")
     xyz = np.array([[0, 0, 0], [s, 0, 0], [0, 0, 0], [0, s, 0], [0, 0, 0], [0, 0, s]], dtype=float)
     col = np.array([[1, 0, 0], [1, 0, 0], [0, 0.8, 0], [0, 0.8, 0], [0, 0, 1], [0, 0, 1]], dtype=float)
     return segments(xyz, col)
@@ -134,5 +128,5 @@ def image_plane(width, height, png):
     """Flat rectangle ``width`` x ``height`` metres in the local x-y plane, textured with PNG bytes."""
     if not isinstance(png, (bytes, bytearray)) or not bytes(png[:8]) == b"\x89PNG\r\n\x1a\n":
         raise InputError("image_plane needs the bytes of a PNG file (use cv2.imencode('.png', img)[1].tobytes())")
-    return {"kind": "image_plane", "width": _positive("width", width),
-            "height": _positive("height", height), "png": bytes(png)}
+    return {"kind": "image_plane", "width": positive(width, "width", "m"),
+            "height": positive(height, "height", "m"), "png": bytes(png)}

@@ -24,10 +24,12 @@ branches. Effort and velocity limits are placeholders (1.0), not from the papers
 """
 
 import os
+import warnings
 import xml.etree.ElementTree as ET
 
 import numpy as np
 
+from labkit.robots import ParallelScara, desktop_arm
 from labkit.viz.visuals import ChainVisual, ScaraVisual
 
 __all__ = ["chain_to_urdf", "scara_to_urdf", "scara_joint_values", "dh_split", "write_urdfs"]
@@ -50,7 +52,18 @@ def _tr(x=0.0, y=0.0, z=0.0):
 
 
 def dh_split(link):
-    """``(M, K)``, each (4, 4): the fixed parts before and after the joint variable of a DH link."""
+    """``(M, K)``, each (4, 4): the fixed parts before and after the joint variable of a DH link.
+
+    Parameters
+    ----------
+    link : Link
+        A labkit DH link (standard or modified, revolute or prismatic).
+
+    Returns
+    -------
+    M, K : ndarray, shape (4, 4)
+        ``A(q) = M @ (joint motion about/along z) @ K`` (see the module docstring).
+    """
     if link.mdh:
         pre = _rx(link.alpha) @ _tr(x=link.a)
         M = pre @ _rz(link.offset) @ _tr(z=link.d) if link.revolute else pre @ _rz(link.theta) @ _tr(z=link.offset)
@@ -66,9 +79,7 @@ def _num(v):
 
 
 def _origin(parent, T):
-    import warnings
-
-    from scipy.spatial.transform import Rotation
+    from scipy.spatial.transform import Rotation  # lazy: scipy.spatial (0.5 s, 40 MB)
 
     with warnings.catch_warnings():  # at pitch +-90 deg scipy warns but still returns an exact decomposition
         warnings.simplefilter("ignore", UserWarning)
@@ -137,7 +148,37 @@ def _links_with_visuals(robot_el, names, objects, node_to_link):
 
 
 def chain_to_urdf(chain, name=None, header=None):
-    """URDF text of a serial :class:`~labkit.kinematics.Chain` (see the module docstring for the frames)."""
+    """URDF text of a serial :class:`~labkit.kinematics.Chain` (see the module docstring for the frames).
+
+    Parameters
+    ----------
+    chain : Chain
+        A labkit serial chain (standard or modified DH).
+    name : str, optional
+        The ``<robot name>`` (default from the chain's name).
+    header : str, optional
+        Text of the XML comment at the top (default: where the file comes from).
+
+    Returns
+    -------
+    str
+        The URDF document: one revolute (``qlim`` finite), continuous or
+        prismatic joint per DH link, fixed joints for the DH parts after each
+        joint variable and for the tool; visuals as drawn by the viewer.
+
+    Examples
+    --------
+    >>> import xml.etree.ElementTree as ET
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> from labkit.viz import chain_to_urdf
+    >>> root = ET.fromstring(chain_to_urdf(desktop_arm(), name="desktop_arm"))
+    >>> [j.get("name") for j in root.iter("joint") if j.get("type") == "revolute"]
+    ['joint1', 'joint2', 'joint3', 'joint4']
+    >>> lim = root.find("joint[@name='joint2']/limit")
+    >>> np.round(np.degrees([float(lim.get("lower")), float(lim.get("upper"))]), 1)   # [DesktopArm] Table 3
+    array([-15.,  80.])
+    """
     name = name or ChainVisual(chain).name
     vis = ChainVisual(chain)
     objects = vis.objects()
@@ -171,7 +212,39 @@ def chain_to_urdf(chain, name=None, header=None):
 
 
 def scara_joint_values(scara, phi):
-    """URDF joint values (rad) for motor angles ``phi`` (2,): motors plus the passive elbows from FK."""
+    """URDF joint values (rad) for motor angles ``phi`` (2,): motors plus the passive elbows from FK.
+
+    Parameters
+    ----------
+    scara : ParallelScara
+        The model.
+    phi : array_like, shape (2,)
+        Left and right motor angles, rad.
+
+    Returns
+    -------
+    dict of str to float
+        ``motor_L``, ``motor_R`` (= ``phi``) and the passive ``elbow_L``,
+        ``elbow_R`` (distal arm angle relative to its proximal arm, wrapped to
+        [-pi, pi)), rad.
+
+    Examples
+    --------
+    Walking the left branch with these values reaches the TCP of ``fkine``:
+
+    >>> import numpy as np
+    >>> from labkit.robots import ParallelScara
+    >>> from labkit.viz import scara_joint_values
+    >>> scara = ParallelScara()
+    >>> phi = scara.ikine_geometric([0.0, 0.12])
+    >>> v = scara_joint_values(scara, phi)
+    >>> {k: round(a, 4) for k, a in v.items()}
+    {'motor_L': 2.2769, 'motor_R': 0.8647, 'elbow_L': -1.5528, 'elbow_R': 1.5528}
+    >>> a, b = v["motor_L"], v["motor_L"] + v["elbow_L"]
+    >>> p = [-scara.e + scara.l1 * np.cos(a) + scara.l2 * np.cos(b), scara.l1 * np.sin(a) + scara.l2 * np.sin(b)]
+    >>> np.round(p, 4)                           # metres
+    array([0.  , 0.12])
+    """
     phi = np.asarray(phi, dtype=float)
     AL, AR = scara.elbows(phi)
     P = scara.fkine(phi)
@@ -183,7 +256,36 @@ def scara_joint_values(scara, phi):
 
 
 def scara_to_urdf(scara, name="parallel_scara", height=0.04, thickness=0.004):
-    """URDF text of [ParallelScara]'s parallel SCARA: both branches as trees, loop closure as a comment."""
+    """URDF text of [ParallelScara]'s parallel SCARA: both branches as trees, loop closure as a comment.
+
+    Parameters
+    ----------
+    scara : ParallelScara
+        The model (l1, l2, e and the motor ranges ``qlim``).
+    name : str
+        The ``<robot name>``.
+    height : float
+        Height of the arm plane above the table, metres.
+    thickness : float
+        Bar thickness, metres (the distal arms sit one and two thicknesses lower).
+
+    Returns
+    -------
+    str
+        The URDF document (see the module docstring for the two branches and
+        :func:`scara_joint_values` for the passive joints).
+
+    Examples
+    --------
+    >>> import xml.etree.ElementTree as ET
+    >>> from labkit.robots import ParallelScara
+    >>> from labkit.viz import scara_to_urdf
+    >>> text = scara_to_urdf(ParallelScara())
+    >>> [(j.get("name"), j.get("type")) for j in ET.fromstring(text).iter("joint")][:3]
+    [('motor_L', 'revolute'), ('elbow_L', 'revolute'), ('tcp_fixed', 'fixed')]
+    >>> "Loop closure" in text
+    True
+    """
     vis = ScaraVisual(scara, height=height, thickness=thickness)
     objects = vis.objects()
     robot = ET.Element("robot", name=name)
@@ -210,9 +312,24 @@ def scara_to_urdf(scara, name="parallel_scara", height=0.04, thickness=0.004):
 
 
 def write_urdfs(folder):
-    """Write ``desktop_arm.urdf`` and ``parallel_scara.urdf`` into ``folder``; returns the paths."""
-    from labkit.robots import ParallelScara, desktop_arm
+    """Write ``desktop_arm.urdf`` and ``parallel_scara.urdf`` into ``folder``; returns the paths.
 
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        Created if missing; existing files of those names are overwritten.
+
+    Returns
+    -------
+    list of str
+        The two paths written.
+
+    Examples
+    --------
+    >>> from labkit.viz import write_urdfs
+    >>> write_urdfs("urdf")
+    ['urdf/desktop_arm.urdf', 'urdf/parallel_scara.urdf']
+    """
     os.makedirs(folder, exist_ok=True)
     out = []
     for fname, text in (("desktop_arm.urdf", chain_to_urdf(desktop_arm(), name="desktop_arm")),

@@ -22,15 +22,20 @@ only when that browser can reach the server (see :meth:`Viewer._repr_html_`).
 Nothing here ever waits for a browser.
 """
 
+import html as _html
 import os
 import sys
 
+import cv2
 import numpy as np
 
+from labkit._checks import positive
 from labkit.errors import InputError
 from labkit.viz import shapes
 from labkit.viz.backend import RecordingBackend, norm_path
-from labkit.viz.visuals import visual_for
+from labkit.viz.html import scene_html
+from labkit.viz.meshcat_backend import MeshcatBackend
+from labkit.viz.visuals import _rot_z_to, segment, visual_for
 
 __all__ = ["Viewer", "viewer_mode"]
 
@@ -46,7 +51,32 @@ def _in_notebook():
 
 
 def viewer_mode(live=None):
-    """'live' or 'static', by the rules in this module's docstring."""
+    """'live' or 'static', by the rules in this module's docstring.
+
+    Parameters
+    ----------
+    live : bool or None
+        True -> "live", False -> "static"; None: ``LABKIT_VIEWER``, then CI,
+        JupyterHub and Colab (static), then live only inside a local Jupyter kernel.
+
+    Returns
+    -------
+    str
+        "live" or "static".
+
+    Raises
+    ------
+    InputError
+        If ``LABKIT_VIEWER`` is set to anything but "live" or "static".
+
+    Examples
+    --------
+    >>> from labkit.viz import viewer_mode
+    >>> viewer_mode(False), viewer_mode(True)
+    ('static', 'live')
+    >>> viewer_mode()                   # a script or a doctest, not a notebook kernel
+    'static'
+    """
     if live is not None:
         return "live" if live else "static"
     env = os.environ.get("LABKIT_VIEWER", "").strip().lower()
@@ -77,7 +107,6 @@ def _pose(p_or_T, name):
 def _png_bytes(image):
     if isinstance(image, (bytes, bytearray)):
         return bytes(image)
-    import cv2
 
     img = np.asarray(image)
     if img.dtype != np.uint8:
@@ -102,6 +131,28 @@ class Viewer:
         Title of exported pages.
     height : int
         Height of the inline notebook view, pixels.
+
+    Raises
+    ------
+    InputError
+        If ``live`` is None and ``LABKIT_VIEWER`` holds an unknown mode.
+
+    Examples
+    --------
+    The desktop arm at a target found by its geometric IK, saved as an offline page:
+
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> from labkit.viz import Viewer
+    >>> arm = desktop_arm()
+    >>> viewer = Viewer(live=False)               # static: no server, the scene is recorded
+    >>> q = arm.ikine_geometric([0.25, 0.05, 0.20])
+    >>> viewer.show(arm, q).target([0.25, 0.05, 0.20])
+    <labkit Viewer (static), 13 objects>
+    >>> np.round(viewer.scene.world_transform("/labkit/desktop_arm/tool")[:3, 3], 3)   # metres
+    array([0.25, 0.05, 0.2 ])
+    >>> viewer.save_html("arm.html")
+    'arm.html'
     """
 
     def __init__(self, live=None, title="labkit viewer", height=420):
@@ -111,8 +162,6 @@ class Viewer:
         self.scene = RecordingBackend()
         self._live = None
         if self.mode == "live":
-            from labkit.viz.meshcat_backend import MeshcatBackend
-
             self._live = MeshcatBackend()
         self._visuals = {}
         self._tracks = {}
@@ -167,7 +216,32 @@ class Viewer:
 
     # -- camera ---------------------------------------------------------------
     def look_at(self, position, target=(0.0, 0.0, 0.0)):
-        """Put the view camera at ``position`` looking at ``target`` (world, metres); orbiting turns about target."""
+        """Put the view camera at ``position`` looking at ``target`` (world, metres); orbiting turns about target.
+
+        Parameters
+        ----------
+        position : array_like, shape (3,)
+            Camera position, metres.
+        target : array_like, shape (3,)
+            The point looked at, metres (default the world origin).
+
+        Returns
+        -------
+        Viewer
+            ``self``. A camera placed here is kept when robots are drawn later.
+
+        Raises
+        ------
+        InputError
+            If the points are not 3-D or coincide.
+
+        Examples
+        --------
+        >>> from labkit.viz import Viewer
+        >>> v = Viewer(live=False).look_at((0.8, -0.6, 0.5), (0.2, 0.0, 0.1))
+        >>> v.scene.camera
+        (array([ 0.8, -0.6,  0.5]), array([0.2, 0. , 0.1]))
+        """
         p, c = np.asarray(position, dtype=float), np.asarray(target, dtype=float)
         if p.shape != (3,) or c.shape != (3,) or np.allclose(p, c):
             raise InputError("look_at needs two different 3-D points (camera position, target), metres")
@@ -224,10 +298,30 @@ class Viewer:
         -------
         Viewer
             ``self``, so a notebook cell ending in ``viewer.show(...)`` displays the view.
+
+        Raises
+        ------
+        InputError
+            If ``q`` is not one configuration of the robot's joint count.
+
+        Examples
+        --------
+        Two desktop arms side by side, the second with its base turned and moved:
+
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> from labkit.viz import Viewer
+        >>> arm = desktop_arm()
+        >>> v = Viewer(live=False).show(arm, name="left")
+        >>> base = np.eye(4); base[:3, 3] = (0.0, 0.5, 0.0)
+        >>> v = v.show(arm, [0.5, 0.8, 1.0, -0.23], name="right", base=base)
+        >>> p = v.scene.world_transform("/labkit/right/tool")[:3, 3]
+        >>> bool(np.allclose(p, arm.fkine([0.5, 0.8, 1.0, -0.23])[:3, 3] + [0.0, 0.5, 0.0]))
+        True
         """
         root, vis = self._robot(robot, name, base, frames)
         if q is None:
-            q = robot.qr if hasattr(robot, "qr") else robot.ikine(robot.home)
+            q = robot.qr
         qa, single = vis.q_batch(q)
         if not single:
             raise InputError(f"show takes one configuration, shape ({vis.n},); use animate for a trajectory")
@@ -242,12 +336,56 @@ class Viewer:
         robot is left at the first configuration in the still view; the page
         saved by :meth:`save_html` plays the animation with play/pause/reset
         and a time slider. ``trace=True`` also draws the tool path.
+
+        Parameters
+        ----------
+        robot : Chain or ParallelScara
+            As for :meth:`show`.
+        q_traj : array_like, shape (N, n)
+            Joint values, rad (SCARA: motor angles (N, 2)).
+        dt : float
+            Seconds between configurations.
+        name : str, optional
+            Node name under ``/labkit`` (default from the robot's name).
+        base : array_like (3,) or (4, 4), optional
+            Where the robot's base stands in the world (metres).
+        loop : bool
+            Repeat the animation.
+        trace : bool
+            Draw the tool's path as a polyline.
+        play : bool
+            Start playing when the page opens.
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Raises
+        ------
+        InputError
+            If ``q_traj`` has the wrong number of joints or ``dt`` is not a positive time.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> from labkit.viz import Viewer
+        >>> arm = desktop_arm()
+        >>> q = np.linspace(arm.qr, arm.qr + [0.5, 0.0, 0.0, 0.0], 20)   # base turns 0.5 rad
+        >>> v = Viewer(live=False).animate(arm, q, dt=0.05, trace=True)
+        >>> v.scene.n_frames, v.scene.paths("/labkit/desktop_arm/paths")
+        (20, ['/labkit/desktop_arm/paths/desktop_arm_trace'])
+        >>> tool = v.scene.frames("/labkit/desktop_arm/tool")[:, :3, 3]     # (20, 3), metres
+        >>> bool(np.allclose(tool, arm.fkine(q)[:, :3, 3]))
+        True
+        >>> page = v.html()                    # plays with play / pause / reset and a slider
+        >>> "labkit-play" in page
+        True
         """
         root, vis = self._robot(robot, name, base, False)
         qa, _ = vis.q_batch(q_traj)
-        dt = float(dt)
-        if not (np.isfinite(dt) and dt > 0):
-            raise InputError(f"dt must be a positive time step in seconds; got {dt!r}")
+        dt = positive(dt, "dt", "s")
         times = dt * np.arange(len(qa))
         poses = vis.poses(qa)
         for path, T in poses.items():
@@ -265,6 +403,8 @@ class Viewer:
     def animate_node(self, path, times, poses, play=True, loop=False):
         """Animate any node (an object, a marker, a force arrow) on the robots' timeline.
 
+        The still view shows the first pose. Later :meth:`animate` calls keep this track.
+
         Parameters
         ----------
         path : str
@@ -274,8 +414,30 @@ class Viewer:
         poses : array_like (F, 4, 4) or (F, 3)
             Poses relative to the node's parent, or positions in metres (the node keeps
             its current orientation).
+        play : bool
+            Start playing when the page opens.
+        loop : bool
+            Repeat the animation (for every track).
 
-        The still view shows the first pose. Later :meth:`animate` calls keep this track.
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Raises
+        ------
+        InputError
+            If ``poses`` has the wrong shape, times or poses are not finite, or times do not increase.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.viz import Viewer
+        >>> v = Viewer(live=False).target([0.25, 0.05, 0.15], name="fruit")
+        >>> path = [[0.25, 0.05, 0.15], [0.25, 0.0, 0.15], [0.25, -0.05, 0.15]]
+        >>> v = v.animate_node("/labkit/markers/fruit", [0.0, 0.5, 1.0], path)
+        >>> np.round(v.scene.frames("/labkit/markers/fruit")[:, 1, 3], 3)   # y over the frames
+        array([ 0.05,  0.  , -0.05])
         """
         path = norm_path(path)
         t = np.asarray(times, dtype=float).reshape(-1)
@@ -302,7 +464,35 @@ class Viewer:
         return self
 
     def target(self, pose, name="target", radius=0.008, color="target", frame=ROOT):
-        """A target marker (sphere; plus a triad when ``pose`` is 4x4) at a position (3,) or pose, metres."""
+        """A target marker (sphere; plus a triad when ``pose`` is 4x4) at a position (3,) or pose, metres.
+
+        Parameters
+        ----------
+        pose : array_like, shape (3,) or (4, 4)
+            Position (metres) or pose of the marker, relative to ``frame``.
+        name : str
+            Node name under ``<frame>/markers``; the same name moves the marker.
+        radius : float
+            Sphere radius, metres.
+        color : str
+            A colour name of :mod:`labkit.viz.shapes`.
+        frame : str
+            Parent node (default ``/labkit``, the world).
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.viz import Viewer
+        >>> T = np.eye(4); T[:3, 3] = (0.3, 0.0, 0.1)
+        >>> v = Viewer(live=False).target(T, name="grasp")
+        >>> v.scene.paths("/labkit/markers")              # a 4x4 pose also gets a triad
+        ['/labkit/markers/grasp/ball', '/labkit/markers/grasp/triad']
+        """
         T = _pose(pose, "target pose")
         path = f"{norm_path(frame)}/markers/{name}"
         self.set_object(f"{path}/ball", shapes.sphere(radius), shapes.material(color, opacity=0.8))
@@ -311,7 +501,37 @@ class Viewer:
         return self.set_transform(path, T)
 
     def points(self, xyz, name="points", color="target", colors=None, size=0.004, frame=ROOT):
-        """A point set (e.g. a sampled workspace): ``xyz`` (N, 3) or (N, 2) (z = 0), metres."""
+        """A point set (e.g. a sampled workspace): ``xyz`` (N, 3) or (N, 2) (z = 0), metres.
+
+        Parameters
+        ----------
+        xyz : array_like, shape (N, 3) or (N, 2)
+            Point positions, metres, relative to ``frame``.
+        name : str
+            Node name under ``<frame>/points``.
+        color : str
+            Colour name for all points (when ``colors`` is None).
+        colors : array_like, shape (N, 3), optional
+            Per-point RGB in 0..1.
+        size : float
+            Point size, metres.
+        frame : str
+            Parent node (default ``/labkit``).
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Examples
+        --------
+        >>> from labkit.robots import desktop_arm
+        >>> from labkit.viz import Viewer
+        >>> P = desktop_arm().sample_workspace(500, seed=0)        # (500, 3) gripper positions, m
+        >>> v = Viewer(live=False).points(P, name="workspace")
+        >>> v.scene.geometry("/labkit/points/workspace")["xyz"].shape
+        (500, 3)
+        """
         P = np.asarray(xyz, dtype=float)
         if P.ndim == 2 and P.shape[1] == 2:
             P = np.column_stack([P, np.zeros(len(P))])
@@ -319,7 +539,34 @@ class Viewer:
         return self.set_object(f"{norm_path(frame)}/points/{name}", geom, shapes.material(color, kind="points"))
 
     def polyline(self, xyz, name="path", color="path", frame=ROOT):
-        """A polyline (e.g. a trajectory) through ``xyz`` (N, 3) or (N, 2) (z = 0), metres."""
+        """A polyline (e.g. a trajectory) through ``xyz`` (N, 3) or (N, 2) (z = 0), metres.
+
+        Parameters
+        ----------
+        xyz : array_like, shape (N, 3) or (N, 2)
+            Vertices, metres, relative to ``frame``.
+        name : str
+            Node name under ``<frame>/paths``.
+        color : str
+            A colour name of :mod:`labkit.viz.shapes`.
+        frame : str
+            Parent node (default ``/labkit``).
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.viz import Viewer
+        >>> s = np.linspace(0, 2 * np.pi, 50)
+        >>> circle = np.column_stack([0.3 + 0.04 * np.cos(s), 0.04 * np.sin(s)])   # (50, 2): z = 0
+        >>> v = Viewer(live=False).polyline(circle, name="circle")
+        >>> v.scene.paths()
+        ['/labkit/paths/circle']
+        """
         P = np.asarray(xyz, dtype=float)
         if P.ndim == 2 and P.shape[1] == 2:
             P = np.column_stack([P, np.zeros(len(P))])
@@ -329,6 +576,33 @@ class Viewer:
         """A table plane ``size`` (x, y) metres at height ``z``; optional ``image`` (H, W, 3 RGB or PNG bytes) on it.
 
         The image's top row lies towards +y, its first column towards -x.
+
+        Parameters
+        ----------
+        size : (float, float)
+            Table extent along x and y, metres.
+        image : ndarray (H, W, 3) RGB or bytes, optional
+            A texture (uint8, or floats in 0..1), or PNG bytes.
+        center : (float, float)
+            Table centre (x, y), metres.
+        z : float
+            Height of the table surface, metres.
+        name : str
+            Node name under ``/labkit/scene``.
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.viz import Viewer
+        >>> img = np.zeros((30, 40, 3), np.uint8); img[:10] = 255      # white strip at the +y edge
+        >>> v = Viewer(live=False).table(size=(0.4, 0.3), image=img)
+        >>> v.scene.geometry("/labkit/scene/table")["kind"]
+        'image_plane'
         """
         w, h = (float(v) for v in size)
         path = f"{ROOT}/scene/{name}"
@@ -347,6 +621,43 @@ class Viewer:
         Either ``fov_deg`` (horizontal, vertical) or the intrinsics ``K`` (3, 3)
         with ``image_size`` (width, height) in pixels set the opening; ``depth``
         is the drawn length along the optical axis, metres.
+
+        Parameters
+        ----------
+        T_world_cam : array_like, shape (4, 4)
+            World-from-camera pose, metres.
+        fov_deg : (float, float)
+            Horizontal and vertical field of view, degrees (ignored with ``K``).
+        depth : float
+            Drawn frustum length, metres.
+        name : str
+            Node name under ``/labkit/scene``.
+        K : array_like, shape (3, 3), optional
+            Camera intrinsics, pixels.
+        image_size : (int, int), optional
+            Image width and height, pixels (needed with ``K``).
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Raises
+        ------
+        InputError
+            If ``K`` is given without ``image_size``, or a pose has the wrong shape.
+
+        Examples
+        --------
+        A camera 0.5 m above the table looking straight down:
+
+        >>> import numpy as np
+        >>> from labkit.viz import Viewer
+        >>> T = np.eye(4); T[:3, :3] = np.diag([1.0, -1.0, -1.0]); T[:3, 3] = (0.2, 0.0, 0.5)
+        >>> K = np.array([[600.0, 0, 320], [0, 600.0, 240], [0, 0, 1]])
+        >>> v = Viewer(live=False).camera_frustum(T, K=K, image_size=(640, 480), depth=0.2)
+        >>> v.scene.paths("/labkit/scene")
+        ['/labkit/scene/camera/body', '/labkit/scene/camera/frustum']
         """
         if K is not None:
             if image_size is None:
@@ -368,7 +679,43 @@ class Viewer:
         return self.set_transform(path, _pose(T_world_cam, "T_world_cam"))
 
     def force(self, origin, f, name="force", scale=0.01, color="force"):
-        """An arrow for force ``f`` (3,) newtons applied at ``origin`` (3,) metres; ``scale`` metres per newton."""
+        """An arrow for force ``f`` (3,) newtons applied at ``origin`` (3,) metres; ``scale`` metres per newton.
+
+        Parameters
+        ----------
+        origin : array_like, shape (3,)
+            Where the force acts, metres.
+        f : array_like, shape (3,)
+            The force, newtons; a (near) zero force hides the arrow.
+        name : str
+            Node name under ``/labkit/forces``; the same name updates the arrow.
+        scale : float
+            Arrow length per newton, metres.
+        color : str
+            A colour name of :mod:`labkit.viz.shapes`.
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Raises
+        ------
+        InputError
+            If ``origin`` or ``f`` is not a 3-vector.
+
+        Examples
+        --------
+        2 N downwards at 2 cm per newton: a 40 mm arrow whose head ends 40 mm below the origin.
+
+        >>> import numpy as np
+        >>> from labkit.viz import Viewer
+        >>> v = Viewer(live=False).force((0.3, 0.0, 0.1), (0.0, 0.0, -2.0), scale=0.02)
+        >>> v.scene.paths("/labkit/forces")
+        ['/labkit/forces/force/head', '/labkit/forces/force/shaft']
+        >>> np.round(v.scene.world_transform("/labkit/forces/force/head")[:3, 3], 3)   # head centre, m
+        array([0.3  , 0.   , 0.066])
+        """
         o, f = np.asarray(origin, dtype=float), np.asarray(f, dtype=float)
         if o.shape != (3,) or f.shape != (3,):
             raise InputError("force needs origin (3,) in metres and f (3,) in newtons")
@@ -376,7 +723,6 @@ class Viewer:
         L = float(np.linalg.norm(f)) * scale
         if L < 1e-6:
             return self.set_property(path, "visible", False)
-        from labkit.viz.visuals import _rot_z_to, segment
 
         head = min(0.3 * L, 0.02)
         shaft = segment((0, 0, 0), (0, 0, L - head), min(0.004, 0.1 * L))
@@ -393,23 +739,50 @@ class Viewer:
 
     # -- output -----------------------------------------------------------------
     def html(self, title=None):
-        """The scene (and animation) as one self-contained HTML page, str."""
-        from labkit.viz.html import scene_html
+        """The scene (and animation) as one self-contained HTML page, str.
 
+        Parameters
+        ----------
+        title : str, optional
+            Page title (default the viewer's ``title``).
+
+        Returns
+        -------
+        str
+            The page (see :func:`labkit.viz.html.scene_html`).
+        """
         return scene_html(self.scene, title=title or self.title)
 
     def save_html(self, path, title=None):
-        """Write :meth:`html` to ``path``; returns the path. Opens offline in any browser."""
+        """Write :meth:`html` to ``path``; returns the path. Opens offline in any browser.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            File to write (UTF-8; overwritten).
+        title : str, optional
+            Page title (default the viewer's ``title``).
+
+        Returns
+        -------
+        str or os.PathLike
+            ``path``.
+
+        Examples
+        --------
+        >>> from labkit.robots import ParallelScara
+        >>> from labkit.viz import Viewer, network_references
+        >>> path = Viewer(live=False).show(ParallelScara()).save_html("scara.html", title="SCARA at home")
+        >>> page = open(path, encoding="utf-8").read()
+        >>> "<title>SCARA at home</title>" in page, network_references(page)
+        (True, [])
+        """
         page = self.html(title)
         with open(path, "w", encoding="utf-8") as f:
             f.write(page)
         return path
 
     def _static_iframe(self, style, hidden=False):
-        import html as _html
-
-        from labkit.viz.html import scene_html
-
         page = scene_html(self.scene, title=self.title, compress=True)
         shown = "; display: none" if hidden else ""
         return (f'<iframe class="labkit-static" srcdoc="{_html.escape(page, quote=True)}" '

@@ -21,7 +21,9 @@ at the TCP the model computes.
 
 import numpy as np
 
+from labkit._checks import as_point_batch
 from labkit.errors import InputError
+from labkit.robots import ParallelScara
 from labkit.viz import shapes
 
 __all__ = ["ChainVisual", "ScaraVisual", "visual_for", "segment"]
@@ -56,7 +58,21 @@ def _rot_z_to(v):
 
 
 def segment(p0, p1, radius):
-    """Cylinder from point ``p0`` to ``p1`` (metres): ``(geometry, T)`` or None if shorter than 1 micron."""
+    """Cylinder from point ``p0`` to ``p1`` (metres): ``(geometry, T)`` or None if shorter than 1 micron.
+
+    Parameters
+    ----------
+    p0, p1 : array_like, shape (3,)
+        End points, metres.
+    radius : float
+        Cylinder radius, metres.
+
+    Returns
+    -------
+    tuple or None
+        ``(geometry, T)``: a :func:`labkit.viz.shapes.cylinder` and its (4, 4)
+        pose (centre at the midpoint, z along ``p1 - p0``).
+    """
     p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
     v = p1 - p0
     length = float(np.linalg.norm(v))
@@ -71,12 +87,33 @@ class ChainVisual:
     Parameters
     ----------
     chain : Chain
+        The serial chain to draw (``desktop_arm()``, ``panda()`` or any labkit Chain).
     radius : float, optional
         Link radius in metres; default 3 % of the chain's total length (sum of |a|, |d| and the tool offset).
     frames : bool
         Draw a triad (x red, y green, z blue) at every frame and the tool.
     gripper : {"auto", "claw", "hand", "magnet", "sphere", None}
         "auto" picks the claw for [DesktopArm]'s desktop arm, the hand for the Panda.
+
+    Raises
+    ------
+    InputError
+        For an unknown ``gripper``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> from labkit.viz import ChainVisual
+    >>> arm = desktop_arm()
+    >>> vis = ChainVisual(arm)
+    >>> vis.name, vis.gripper, round(vis.radius, 4)        # radius: 3 % of 0.473 m
+    ('desktop_arm', 'claw', 0.0142)
+    >>> poses = vis.poses(arm.qr)                          # node -> (1, 4, 4)
+    >>> sorted(poses)
+    ['frame0', 'frame1', 'frame2', 'frame3', 'frame4', 'tool']
+    >>> bool(np.allclose(poses["tool"][0], arm.fkine(arm.qr)))
+    True
     """
 
     def __init__(self, chain, radius=None, frames=False, gripper="auto"):
@@ -95,10 +132,26 @@ class ChainVisual:
         self.gripper = gripper
 
     def q_batch(self, q):
-        """``q`` as (N, n) plus a flag telling whether a single configuration was given."""
-        from labkit.kinematics._checks import as_points
+        """``q`` as (N, n) plus a flag telling whether a single configuration was given.
 
-        return as_points(q, self.n, "q")
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values, rad.
+
+        Returns
+        -------
+        qa : ndarray, shape (N, n)
+            The configurations as a batch.
+        single : bool
+            True when ``q`` was one configuration (n,).
+
+        Raises
+        ------
+        InputError
+            If the last axis is not the chain's joint count.
+        """
+        return as_point_batch(q, "q", self.n)
 
     def objects(self):
         """Static objects: list of (path, geometry, material, T) relative to the robot root."""
@@ -138,7 +191,18 @@ class ChainVisual:
         return out
 
     def tool_positions(self, q):
-        """Tool positions (N, 3) for ``q``, metres (for traces)."""
+        """Tool positions (N, 3) for ``q``, metres (for traces).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values, rad.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Tool positions relative to the robot's base, metres.
+        """
         return self.poses(q)["tool"][:, :3, 3]
 
 
@@ -169,6 +233,35 @@ class ScaraVisual:
     ``2 * thickness`` below it, pinned together at the TCP. Node transforms
     (relative to the robot root) come straight from ``robot.elbows(phi)`` and
     ``robot.fkine(phi)``.
+
+    Parameters
+    ----------
+    scara : ParallelScara
+        The model (its l1, l2 and e set the bar lengths and motor positions).
+    height : float
+        Height of the arm plane above the table, metres.
+    width : float
+        Width of the drawn bars, metres.
+    thickness : float
+        Thickness of the drawn bars, metres.
+    frames : bool
+        Draw a triad at the TCP.
+
+    Examples
+    --------
+    The TCP node sits where the model's FK puts it, ``height - 2 * thickness`` above the table:
+
+    >>> import numpy as np
+    >>> from labkit.robots import ParallelScara
+    >>> from labkit.viz import ScaraVisual
+    >>> scara = ParallelScara()
+    >>> vis = ScaraVisual(scara)
+    >>> phi = scara.ikine_geometric([[0.0, 0.12], [0.02, 0.10]])      # (2, 2) motor angles, rad
+    >>> np.round(vis.tool_positions(phi), 4)                          # metres
+    array([[0.   , 0.12 , 0.032],
+           [0.02 , 0.1  , 0.032]])
+    >>> sorted(vis.poses(phi))
+    ['distal_L', 'distal_R', 'proximal_L', 'proximal_R', 'tcp']
     """
 
     def __init__(self, scara, height=0.04, width=0.008, thickness=0.004, frames=False):
@@ -180,11 +273,30 @@ class ScaraVisual:
         self.frames = frames
 
     def q_batch(self, phi):
-        from labkit.kinematics._checks import as_points
+        """Motor angles ``phi`` (2,) or (N, 2) as (N, 2), plus True when one pair was given.
 
-        return as_points(phi, 2, "phi")
+        Parameters
+        ----------
+        phi : array_like, shape (2,) or (N, 2)
+            Left and right motor angles, rad.
+
+        Returns
+        -------
+        pa : ndarray, shape (N, 2)
+            The angles as a batch.
+        single : bool
+            True when ``phi`` was one pair.
+        """
+        return as_point_batch(phi, "phi", 2)
 
     def objects(self):
+        """Static objects: list of (path, geometry, material, T) relative to the robot root.
+
+        Returns
+        -------
+        list of tuple
+            Base and motors, the four bars with their elbow pins, the TCP pin and the magnet.
+        """
         sc, h, w, t = self.robot, self.height, self.width, self.thickness
         base, dark = shapes.material("base"), shapes.material("joint")
         out = [("base/body", shapes.box((2 * sc.e + 0.04, 0.035, h - 0.02)), base,
@@ -233,13 +345,51 @@ class ScaraVisual:
         }
 
     def tool_positions(self, phi):
+        """TCP positions (N, 3) for motor angles ``phi`` (2,) or (N, 2), metres (z: the drawn TCP height).
+
+        Parameters
+        ----------
+        phi : array_like, shape (2,) or (N, 2)
+            Motor angles, rad.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            x, y from the model's ``fkine``; z = ``height - 2 * thickness``.
+        """
         return self.poses(phi)["tcp"][:, :3, 3]
 
 
 def visual_for(robot, **kwargs):
-    """The visual for ``robot``: :class:`ScaraVisual` for the parallel SCARA, :class:`ChainVisual` for a Chain."""
-    from labkit.robots import ParallelScara
+    """The visual for ``robot``: :class:`ScaraVisual` for the parallel SCARA, :class:`ChainVisual` for a Chain.
 
+    Parameters
+    ----------
+    robot : Chain, ParallelScara, ChainVisual or ScaraVisual
+        A robot model; a visual is returned as it is.
+    **kwargs
+        Passed to the visual's constructor (``frames``, ``radius``, ``gripper``;
+        SCARA: ``height``, ``width``, ``thickness``, ``frames``).
+
+    Returns
+    -------
+    ChainVisual or ScaraVisual
+        The visual.
+
+    Raises
+    ------
+    InputError
+        If ``robot`` is neither a labkit Chain nor a ParallelScara.
+
+    Examples
+    --------
+    >>> from labkit.robots import ParallelScara, panda
+    >>> from labkit.viz import visual_for
+    >>> type(visual_for(panda())).__name__, visual_for(panda()).gripper
+    ('ChainVisual', 'hand')
+    >>> visual_for(ParallelScara(), height=0.05).height
+    0.05
+    """
     if isinstance(robot, (ChainVisual, ScaraVisual)):
         return robot
     if isinstance(robot, ParallelScara):
