@@ -130,3 +130,33 @@ def test_check_motors_refuses_what_the_mechanism_cannot_take(name):
     with pytest.raises(LabkitError, match="passive gripper link" if name == "desktop_arm" else "outside its range"):
         robot.check_motors(bad)
     assert robot.floor_z is None or robot.floor_z == 0.0
+
+
+@pytest.mark.parametrize("config, target", [("desktop_arm", (0.30, 0.05, 0.10)), ("parallel_scara", (0.02, 0.10))])
+def test_the_runtime_solves_one_ik_per_move_and_uses_no_model_name(config, target, monkeypatch):
+    """hardware.Robot moves through the motor interface only: one closed-form IK per move_to, no IK at all for
+    move_joints (the mechanism is checked from the angles), and nothing keyed on the config's model name."""
+    from labkit.hardware import load_robot
+    calls = {"ik": 0, "check": 0}
+    with load_robot(config, backend="mock") as robot:
+        model, q_home = robot.model, robot.home_q
+        ik, check = model.ikine_geometric, model.check_motors
+
+        def counting_ik(*a, **k):
+            calls["ik"] += 1
+            return ik(*a, **k)
+
+        def counting_check(*a, **k):
+            calls["check"] += 1
+            return check(*a, **k)
+
+        monkeypatch.setattr(model, "ikine_geometric", counting_ik)
+        monkeypatch.setattr(model, "check_motors", counting_check)
+        robot.move_to(*target)
+        assert calls == {"ik": 1, "check": 0}, calls
+        np.testing.assert_allclose(robot.position, target, atol=2e-3)
+        robot.config["model"] = "renamed"            # the runtime never reads the name again
+        robot.move_joints(q_home)
+        assert calls == {"ik": 1, "check": 1}, calls
+        with pytest.raises(Exception, match=r"^[a-zA-Z ]+: (?!.*(desktop arm|parallel SCARA): ).*no step was sent"):
+            robot.move_to(*(np.asarray(target) + np.r_[0.5, np.zeros(len(target) - 1)]))   # out of reach: named once

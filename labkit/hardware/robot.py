@@ -359,7 +359,8 @@ class Robot:
         try:
             return self.model.motor_ikine(p)
         except LabkitError as exc:
-            exc.args = (f"{self.name}: {exc.args[0]}; no step was sent",)
+            msg = str(exc.args[0]).removeprefix(f"{self.model.name}: ")   # the robot's name, once
+            exc.args = (f"{self.name}: {msg}; no step was sent",)
             raise
 
     # -- planning and moving ---------------------------------------------------
@@ -428,8 +429,8 @@ class Robot:
         try:
             self.model.check_motors(q)
         except LabkitError as exc:
-            exc.args = (f"{self.name}: motor angles {np.round(np.degrees(q), 3).tolist()} deg: {exc.args[0]}; "
-                        "no step was sent",)
+            msg = str(exc.args[0]).removeprefix(f"{self.model.name}: ")
+            exc.args = (f"{self.name}: motor angles {np.round(np.degrees(q), 3).tolist()} deg: {msg}; no step was sent",)
             raise
 
     #: joint-space samples per move checked against the model's floor (moves are straight lines in joint space)
