@@ -48,7 +48,9 @@ PUBLIC = _public()
 @pytest.mark.parametrize("qualname", sorted(PUBLIC))
 def test_numpydoc(qualname):
     pkg, name, obj = PUBLIC[qualname]
-    report = numpydoc_validate.validate(f"{pkg}.{name}")
+    # by the defining module's path: "labkit.robots.desktop_arm" names the module, not the function it exports
+    report = numpydoc_validate.validate(qualname)
+    assert report["type"] in ("function", "type", "_ProtocolMeta"), f"{qualname} resolved to a {report['type']}, not {name}"
     errors = [f"{code}: {msg}" for code, msg in report["errors"] if code in CODES]
     if inspect.isclass(obj) and any(e.startswith("RT01") for e in errors):
         errors = [e for e in errors if not e.startswith("RT01")]   # a class returns an instance

@@ -43,7 +43,13 @@ class PickPlaceRobot(Protocol):
     """
 
     def move_to(self, x, y):
-        """Move the tool to (x, y) metres; raise a :class:`~labkit.errors.LabkitError` if it cannot."""
+        """Move the tool to (x, y) metres; raise a :class:`~labkit.errors.LabkitError` if it cannot.
+
+        Parameters
+        ----------
+        x, y : float
+            Target position in robot coordinates, metres.
+        """
         ...
 
     def pick(self):

@@ -57,6 +57,7 @@ def joints_at(robot, times, since=0):
     >>> q = joints_at(robot, [t0, robot.clock.now() + 1.0], since=start)
     >>> bool(np.allclose(q[0], robot.home_q, atol=1e-3)), bool(np.allclose(q[1], robot.q))
     (True, True)
+    >>> robot.close()
     """
     part = _timeline(robot, since, "joints_at")
     ts = np.asarray(times, dtype=float).reshape(-1)
@@ -111,6 +112,7 @@ def pulse_path(robot, dt=0.1, since=0):
     >>> t, q = pulse_path(arm, dt=0.05)
     >>> q.shape[1], bool(np.allclose(np.degrees(q[-1, :3]), [30, 40, 60], atol=0.1))
     (4, True)
+    >>> arm.close()
     """
     dt = float(dt)
     if not (np.isfinite(dt) and dt > 0):
@@ -152,6 +154,7 @@ def gripper_events(robot, since=0):
     >>> robot.pick(0.0, 0.10); robot.place()
     >>> [on for _, on in gripper_events(robot)]
     [True, False]
+    >>> robot.close()
     """
     g = robot.config["gripper"]
     if g is None or g["type"] != "magnet":

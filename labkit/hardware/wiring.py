@@ -39,7 +39,32 @@ _MOVES = {"step": "a rising edge is one microstep", "uln": "holds a coil on: the
 
 Wire = namedtuple("Wire", "bcm physical device terminal kind role")
 Wire.__doc__ = """One wire from a header pin: ``device``/``terminal`` it goes to, ``kind`` (step, dir, enable, ms,
-uln, magnet, servo, estop) and ``role``, the config key the loader reports for that pin."""
+uln, magnet, servo, estop) and ``role``, the config key the loader reports for that pin.
+
+Parameters
+----------
+bcm : int
+    The GPIO's BCM number.
+physical : int
+    Its pin on the 40-pin header (1-40, :func:`physical_pin`).
+device : str
+    The node it goes to: ``"drv_<joint>"``, ``"bus"`` (a pin shared by several A4988 boards),
+    ``"magnet"``, ``"servo"`` or ``"estop"``.
+terminal : str
+    The device's terminal ("STEP", "DIR", "EN", "MS1", "IN1", "SIG", "NO", ...).
+kind : str
+    step, dir, enable, ms, uln, magnet, servo or estop.
+role : str
+    The config key of the pin, as the loader names it (e.g. ``"joints.left.pins[0] (IN1)"``).
+
+Examples
+--------
+>>> from labkit.hardware.wiring import wiring_plan
+>>> _, wires = wiring_plan("parallel_scara")
+>>> w = wires[0]
+>>> w.bcm, w.physical, w.device, w.terminal, w.kind
+(17, 11, 'drv_left', 'IN1', 'uln')
+"""
 
 _FONT = "Helvetica"
 _PULL_BG = {"high": "#ffe082", "low": "#b3e5fc"}
@@ -51,10 +76,30 @@ _KIND_COLOR = {"step": "#1565c0", "dir": "#6a1b9a", "enable": "#00838f", "ms": "
 def physical_pin(bcm):
     """Physical header pin (1-40) of BCM GPIO ``bcm`` (0-27).
 
+    Parameters
+    ----------
+    bcm : int
+        BCM GPIO number.
+
+    Returns
+    -------
+    int
+        The physical pin number on the 40-pin header (J8), 1-40.
+
     Raises
     ------
     ConfigError
         For anything that is not a GPIO on the header (BCM 28 and up, a power pin name, a non-integer).
+
+    Examples
+    --------
+    >>> from labkit.hardware.wiring import physical_pin
+    >>> physical_pin(17), physical_pin(2)
+    (11, 3)
+    >>> physical_pin("GND")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.ConfigError: 'GND' is not a GPIO on the 40-pin header; allowed: BCM numbers 0..27 (5V, 3V3 and GND pins carry power and cannot be driven)
     """
     if isinstance(bcm, bool) or not isinstance(bcm, int) or bcm not in HEADER:
         raise ConfigError(f"{bcm!r} is not a GPIO on the 40-pin header; allowed: BCM numbers 0..27 "
@@ -63,7 +108,29 @@ def physical_pin(bcm):
 
 
 def boot_pull(bcm):
-    """``"high"`` or ``"low"``: the pull a GPIO has from power-on until software sets it (BCM 0-8 up, 9-27 down)."""
+    """``"high"`` or ``"low"``: the pull a GPIO has from power-on until software sets it (BCM 0-8 up, 9-27 down).
+
+    Parameters
+    ----------
+    bcm : int
+        BCM GPIO number, 0-27.
+
+    Returns
+    -------
+    str
+        ``"high"`` or ``"low"`` (the BCM2711/BCM2837 reset state).
+
+    Raises
+    ------
+    ConfigError
+        If ``bcm`` is not a GPIO on the header.
+
+    Examples
+    --------
+    >>> from labkit.hardware.wiring import boot_pull
+    >>> boot_pull(4), boot_pull(17)       # a magnet on GPIO4 would switch on while the Pi boots
+    ('high', 'low')
+    """
     physical_pin(bcm)
     return "high" if bcm <= 8 else "low"
 
@@ -100,6 +167,15 @@ def wiring_plan(robot):
         What the loader refuses (a pin outside GPIO 2-27, a power pin, a pin used twice; the message names the key).
     HardwareError
         If a config pin is not drawn (a config key this module does not know yet), so no pin goes missing silently.
+
+    Examples
+    --------
+    >>> from labkit.hardware.wiring import wiring_plan
+    >>> cfg, wires = wiring_plan("desktop_arm")
+    >>> len(wires), wires[0]                  # ENABLE is shared by the three A4988 boards: one bus wire
+    (12, Wire(bcm=4, physical=7, device='bus', terminal='EN', kind='enable', role='a4988.enable_pin'))
+    >>> sorted({w.kind for w in wires})
+    ['dir', 'enable', 'estop', 'ms', 'servo', 'step']
     """
     cfg = _load(robot)
     role = {pin: key for key, pin in cfg["pins"].items()}  # the loader's {config key: BCM pin}
@@ -143,6 +219,26 @@ def boot_warnings(robot):
 
     A moving or gripping output (STEP, ULN2003 IN, magnet, servo) on a pin pulled HIGH at power-on acts
     before labkit runs; so does an A4988 ENABLE (active low) on a pin pulled LOW. Suggests free GPIO 9-27.
+
+    Parameters
+    ----------
+    robot : str, Path, dict or (dict, list of Wire)
+        What :func:`wiring_plan` takes, or its answer.
+
+    Returns
+    -------
+    list of (str, str)
+        ``(level, text)`` per finding, in header order; empty when nothing is worth saying.
+
+    Examples
+    --------
+    >>> from labkit.hardware.wiring import boot_warnings
+    >>> boot_warnings("parallel_scara")                   # GPIO12 (magnet) is pulled low: nothing to warn
+    []
+    >>> for level, text in boot_warnings("desktop_arm")[:2]:
+    ...     print(level, text)
+    note GPIO4 (pin 7, a4988.enable_pin): ENABLE is pulled high at power-on, so the drivers stay off while the Pi boots (good).
+    note GPIO5 (pin 29, a4988.ms_pins[0] (MS1)) is pulled high at power-on; harmless (MS1 moves nothing).
     """
     _, wires = robot if isinstance(robot, tuple) else wiring_plan(robot)
     used = {w.bcm for w in wires}
@@ -244,12 +340,30 @@ def _ports(*pairs):
 def wiring_graph(robot):
     """A :class:`graphviz.Graph` of ``robot``'s wiring (see :func:`wiring_plan`); render it with :func:`draw_wiring`.
 
+    Parameters
+    ----------
+    robot : str, Path or dict
+        A shipped name, a robot ``.toml`` path or a loaded config (as :func:`wiring_plan`); the
+        config needs a ``[power]`` table (motor_volts, supply_amps, fuse_amps).
+
+    Returns
+    -------
+    graphviz.Graph
+        The drawing (dot engine): header, driver boards, motors, gripper, supplies, e-stops and notes.
+
     Raises
     ------
     ConfigError, HardwareError
         As :func:`wiring_plan`.
     HardwareError
         If the Python ``graphviz`` package is missing (``pip install graphviz``).
+
+    Examples
+    --------
+    >>> from labkit.hardware.wiring import wiring_graph
+    >>> g = wiring_graph("parallel_scara")                # needs the graphviz package (extra dev)
+    >>> g.name, g.engine, "GPIO17" in g.source
+    ('parallel SCARA', 'dot', True)
     """
     try:
         import graphviz   # lazy: the Python graphviz package (extra dev), needed only to draw
@@ -478,6 +592,15 @@ def _notes(cfg, warnings, estop_w):
 def draw_wiring(robot, out, png=True):
     """Write the wiring diagram of ``robot`` as SVG (``out`` with suffix .svg) and, if ``png``, PNG beside it.
 
+    Parameters
+    ----------
+    robot : str, Path or dict
+        A shipped name, a robot ``.toml`` path or a loaded config (as :func:`wiring_plan`).
+    out : str or Path
+        Output file; its suffix (.svg, .png or none) is replaced. Missing folders are made.
+    png : bool
+        Also write the PNG.
+
     Returns
     -------
     list of Path
@@ -487,6 +610,14 @@ def draw_wiring(robot, out, png=True):
     ------
     ConfigError, HardwareError
         As :func:`wiring_graph`; HardwareError also when Graphviz's ``dot`` program is missing.
+
+    Examples
+    --------
+    >>> from labkit.hardware.wiring import draw_wiring
+    >>> draw_wiring("parallel_scara", "scara_wiring.svg", png=False)     # runs Graphviz's dot
+    [PosixPath('scara_wiring.svg')]
+    >>> "<svg" in open("scara_wiring.svg").read()
+    True
     """
     g = wiring_graph(robot)   # first: it says what is missing when graphviz is not installed
     import graphviz
@@ -507,7 +638,30 @@ def draw_wiring(robot, out, png=True):
 
 
 def wiring_command(robot, out, png=True):
-    """What ``labkit wiring ROBOT --out FILE`` does: draw, print the files and the boot-time warnings; returns 0."""
+    """What ``labkit wiring ROBOT --out FILE`` does: draw, print the files and the boot-time warnings; returns 0.
+
+    Parameters
+    ----------
+    robot : str, Path or dict
+        A shipped name, a robot ``.toml`` path or a loaded config.
+    out : str or Path
+        Output file, as :func:`draw_wiring`.
+    png : bool
+        Also write the PNG.
+
+    Returns
+    -------
+    int
+        0 (the command's exit status); errors raise instead.
+
+    Examples
+    --------
+    >>> from labkit.hardware.wiring import wiring_command
+    >>> wiring_command("parallel_scara", "wiring", png=False)
+    parallel SCARA: 10 header wires drawn from .../parallel_scara.toml
+      wrote wiring.svg
+    0
+    """
     cfg, wires = wiring_plan(robot)
     paths = draw_wiring(cfg, out, png=png)
     print(f"{cfg['name']}: {len(wires)} header wires drawn from {cfg['path']}")
