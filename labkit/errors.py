@@ -141,7 +141,7 @@ class ConvergenceError(LabkitError, RuntimeError):
     ...     simulate_two_link(TwoLinkArm(), q0=[0.3, 0.6], x_d=[0.5, 0.2], K=1e9)   # N/m
     ... except ConvergenceError as exc:
     ...     print(exc)
-    the simulation diverged at t = 0.002 s; lower the gains or dt
+    the simulation diverged at t = 0.003 s (joint rates ...); lower the gains or dt (sqrt(K/m) dt must stay below 2)
     """
 
 
