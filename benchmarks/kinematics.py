@@ -142,7 +142,7 @@ def main():
     P = sc.sample_workspace(M, seed=args.seed)
     t = best_of(lambda: sc.ikine_geometric(P), 1)
     err = np.abs(sc.fkine(sc.ikine_geometric(P)) - P).max()
-    rows.append((f"SCARA IK eq 1, {M:,}", "labkit ParallelScara.ikine",
+    rows.append((f"SCARA IK eq 1, {M:,}", "labkit ParallelScara.ikine_geometric",
                  f"{M / t / 1e6:.2f} M targets/s", f"max FK error {err:.1e} m"))
 
     _print(rows)
