@@ -166,3 +166,29 @@ def test_one_meaning_per_name():
     assert fits == [], f"fit that does not return self: {fits}"
     assert stale == [], f"old names back: {stale}"
     assert seen >= 8, f"only {seen} fit methods found: the scan is not reading labkit"
+
+
+def test_every_import_inside_a_function_says_why():
+    """Imports sit at the top of a file; one kept inside a function (an optional extra, the Pi's footprint)
+    carries a ``lazy:`` comment on its line or on the import block's lines just above it."""
+    silent = []
+    for p in sorted(ROOT.rglob("*.py")):
+        lines = p.read_text(encoding="utf-8").splitlines()
+        for func in ast.walk(ast.parse("\n".join(lines))):
+            if not isinstance(func, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(func):
+                if not isinstance(node, (ast.Import, ast.ImportFrom)):
+                    continue
+                k, said = node.lineno - 1, False
+                while k >= 0:
+                    text = lines[k].strip()
+                    if "lazy" in text.split("#", 1)[-1] and "#" in text:
+                        said = True
+                        break
+                    if k < node.lineno - 1 and not (text.startswith(("import ", "from ", "#")) or text == ""):
+                        break
+                    k -= 1
+                if not said:
+                    silent.append(f"{p.relative_to(ROOT.parent)}:{node.lineno}: {lines[node.lineno - 1].strip()}")
+    assert not silent, "imports inside functions with no 'lazy:' reason:\n  " + "\n  ".join(silent)

@@ -17,6 +17,7 @@ camera's focal length in pixels, h = f s_c; labkit's model camera (f = 800 px at
 ``openscad``, Debian's package) and optionally renders a preview of the assembly.
 """
 
+import argparse
 import math
 import os
 import shutil
@@ -588,8 +589,6 @@ def main(argv=None):
     ...
     0
     """
-    import argparse
-
     ap = argparse.ArgumentParser(prog="python -m labkit.hardware.cad", description=__doc__.split("\n")[0])
     ap.add_argument("--out", default="build/parallel_scara",
                     help="folder for the STL files (default: build/parallel_scara)")

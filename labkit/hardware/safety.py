@@ -254,7 +254,7 @@ def _hook_exit():
     """Register :func:`release_all` once, after gpiozero's own exit hook (atexit runs last-in first-out)."""
     global _HOOKED
     if not _HOOKED:
-        import gpiozero  # noqa: F401 - its atexit hook is registered on import; ours must come later
+        import gpiozero  # noqa: F401 - lazy: its atexit hook is registered on import; ours must come later
         atexit.register(release_all)
         _HOOKED = True
 

@@ -620,7 +620,7 @@ def draw_wiring(robot, out, png=True):
     True
     """
     g = wiring_graph(robot)   # first: it says what is missing when graphviz is not installed
-    import graphviz
+    import graphviz   # lazy: the graphviz package (extra dev), needed only to draw
     base = Path(out)
     base = base.with_suffix("") if base.suffix.lower() in (".svg", ".png") else base
     base.parent.mkdir(parents=True, exist_ok=True)

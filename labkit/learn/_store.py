@@ -58,7 +58,7 @@ def save_model(model, path, **info):
     if own is None:
         raise InputError(f"save_model takes a fitted DefectCNN or ConvAutoencoder; got {type(model).__name__}")
     model._check_fitted()
-    import torch  # extra 'ml': only a trained network gets here
+    import torch  # lazy: extra 'ml': only a trained network gets here
 
     params = {k: (list(v) if isinstance(v, tuple) else v) for k, v in model.get_params().items() if k != "progress"}
     meta = {"format": FORMAT, "params": params, "history": model.history_,

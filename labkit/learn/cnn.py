@@ -121,7 +121,7 @@ def augment_batch(x, gen, shift=4):
     >>> bool(torch.equal(a.flatten(1).sort().values, x.flatten(1).sort().values))   # pixels moved, none changed
     True
     """
-    import torch  # the optional extra "ml": labkit.learn imports without it
+    import torch  # lazy: the optional extra "ml": labkit.learn imports without it
 
     n = x.shape[0]
     fw = torch.rand(n, generator=gen) < 0.5

@@ -197,7 +197,7 @@ def export_onnx(model, path):
         raise InputError(f"export_onnx takes a model with an onnx_spec() method returning an OnnxSpec "
                          f"(a fitted DefectCNN or ConvAutoencoder, or your own); got a {owner}")
     spec = _check_spec(make_spec(), owner)
-    # torch and onnx are the optional extra "ml": imported here so that this module (the Pi's
+    # lazy: torch and onnx are the optional extra "ml": imported here so that this module (the Pi's
     # inference side) loads without them
     import torch
     try:
@@ -504,7 +504,7 @@ def _peak_rss_mb():
                 return float(line.split()[1]) / 1024.0
     except OSError:
         pass
-    import resource  # Unix only (not on Windows laptops): imported on this non-Linux fallback path only
+    import resource  # lazy: Unix only (not on Windows laptops): imported on this non-Linux fallback path only
     r = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     return r / 1024.0 / (1024.0 if sys.platform == "darwin" else 1.0)
 

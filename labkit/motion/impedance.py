@@ -365,7 +365,7 @@ def transfer_functions(m, b, k, k_e=0.0):
     >>> print(f"{steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
     5.911 N
     """
-    import control  # optional dependency (extra "motion"), imported only here
+    import control  # lazy: optional dependency (extra "motion"), imported only here
 
     m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
     return {
