@@ -21,6 +21,7 @@ _SUBCOMMANDS = [
 
 
 def build_parser():
+    """The ``labkit`` argument parser, with every subcommand each module adds through ``add_parser``."""
     parser = argparse.ArgumentParser(
         prog="labkit",
         description="labkit: Jupyter-first robotics courseware (kinematics, vision, learning, "
@@ -38,6 +39,7 @@ def build_parser():
 
 
 def main(argv=None):
+    """Run the ``labkit`` command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

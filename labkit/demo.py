@@ -30,6 +30,7 @@ CALIBRATIONS = ("full", "scale")
 
 
 def add_parser(sub):
+    """Add the ``demo`` subcommand (its options: seed, parts, calibration, html folder) to ``sub``."""
     p = sub.add_parser("demo", help="kinematics of the three robots, then the simulated pick-and-sort cell")
     p.add_argument("--seed", type=int, default=0, help="seed of the random targets and the worktable (default 0)")
     p.add_argument("--out", metavar="DIR", default="labkit-demo",
@@ -48,6 +49,7 @@ def _fmt(v, scale=1.0, nd=1):
 
 
 def kinematics_report(seed):
+    """Print part 1 of the demo, FK and IK of the three robots, each answer checked by FK; True when all pass."""
     print("== 1. Kinematics of the three course robots\n")
     arm = desktop_arm()
     print("Desktop 3-DOF arm ([DesktopArm], Table 3; geometric IK eqs 8-15 with the arccos fix)")
@@ -183,6 +185,7 @@ def errors_report(errors):
 
 
 def run(args):
+    """The ``labkit demo`` subcommand: kinematics, the sorting cell, the offline pages; returns the exit status."""
     ok = kinematics_report(args.seed)
     html_dir = None if args.no_html else args.out
     if html_dir:

@@ -35,6 +35,7 @@ def _limits(args):
 
 
 def cmd_validate(args):
+    """``labkit validate``: check a lab notebook's format and print what is wrong; returns the exit status."""
     _need_extra()
     from labkit.grading.notebook import validate_paths  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     problems = validate_paths(args.paths, exercise=args.exercise)
@@ -48,6 +49,7 @@ def cmd_validate(args):
 
 
 def cmd_assign(args):
+    """``labkit assign``: write the exercises from the solutions (or ``--check`` that they are up to date)."""
     _need_extra()
     # lazy: labkit.grading.assign imports nbformat (grading extra)
     from labkit.grading.assign import assign, check_assign
@@ -71,6 +73,7 @@ def cmd_assign(args):
 
 
 def cmd_labs(args):
+    """``labkit labs``: copy the tutorials and exercises that ship with labkit into a folder."""
     copied, kept = copy_labs(args.dest, overwrite=args.force)
     for path in kept:
         print(f"kept {path} (exists; --force overwrites)")
@@ -137,6 +140,7 @@ _EXPORT_ONLY = ("format", "roster", "assignment", "id_column", "include_ungraded
 
 
 def cmd_grade(args):
+    """``labkit grade``: grade a folder of submissions against a solution (or export a gradebook)."""
     if args.solution == "export":
         return _export(args)
     given = [o for o in _EXPORT_ONLY if getattr(args, o, None)]
@@ -184,6 +188,7 @@ def cmd_grade(args):
 
 
 def cmd_check(args):
+    """``labkit check``: run a student's visible tests on their notebook and say what passed."""
     _need_extra()
     # lazy: labkit.grading.check imports nbclient (grading extra)
     from labkit.grading.check import check_notebook, format_check

@@ -243,14 +243,17 @@ def nbgrader_meta(cell):
 
 
 def is_grade(cell):
+    """True when ``cell`` carries points (nbgrader ``grade``: an autograded test or a manual answer)."""
     return bool(nbgrader_meta(cell).get("grade", False))
 
 
 def is_solution(cell):
+    """True when ``cell`` is an answer cell (nbgrader ``solution``)."""
     return bool(nbgrader_meta(cell).get("solution", False))
 
 
 def is_task(cell):
+    """True when ``cell`` is a manually graded task (nbgrader ``task``)."""
     return bool(nbgrader_meta(cell).get("task", False))
 
 
@@ -273,6 +276,7 @@ def is_manual(cell):
 
 
 def grade_id(cell):
+    """The nbgrader ``grade_id`` of ``cell``, or None."""
     return nbgrader_meta(cell).get("grade_id")
 
 
@@ -305,6 +309,7 @@ def marker_problems(source, begin, end):
 
 
 def has_marker(source, begin):
+    """True when a line of ``source`` contains the marker ``begin`` (e.g. ``### BEGIN SOLUTION``)."""
     return any(begin in line for line in source.split("\n"))
 
 

@@ -36,6 +36,7 @@ HELP = ("keys: q/a joint 1 +/-, w/s joint 2 +/-, e/d joint 3 +/-, g grip, o open
 
 
 def add_parser(sub):
+    """Add the hardware subcommands (``doctor``, ``jog``, ``wiring``) to ``sub``."""
     p = sub.add_parser("doctor", help="check the pin backend, real pins, robot configs, cameras, audio inputs and extras")
     p.add_argument("--config-dir", help="folder with robot *.toml files (default: ./hardware and labkit's shipped configs)")
     p.add_argument("--no-camera", action="store_true", help="skip the camera probe")

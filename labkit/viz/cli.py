@@ -11,6 +11,7 @@ ROBOTS = ("desktop-arm", "panda", "scara", "all")
 
 
 def add_parser(sub):
+    """Add the ``view`` subcommand (a robot's 3-D view as one offline HTML page) to ``sub``."""
     p = sub.add_parser("view", help="write a 3-D view of a course robot as one offline HTML file")
     p.add_argument("robot", choices=ROBOTS, help="which robot ('all': the three-robot animation)")
     p.add_argument("--html", required=True, metavar="PATH", help="where to write the page")
@@ -27,6 +28,7 @@ def _robot(name):
 
 def run(args):
 
+    """The ``labkit view`` subcommand: write the page(s); returns the exit status."""
     if args.robot == "all":
         demo_html(args.html)
         print(f"wrote {args.html} (desktop arm, Panda and SCARA animation; opens offline)")
