@@ -192,3 +192,16 @@ def test_every_import_inside_a_function_says_why():
                 if not said:
                     silent.append(f"{p.relative_to(ROOT.parent)}:{node.lineno}: {lines[node.lineno - 1].strip()}")
     assert not silent, "imports inside functions with no 'lazy:' reason:\n  " + "\n  ".join(silent)
+
+
+def test_the_readme_map_names_every_package_in_the_rules():
+    """README's Layout table repeats the floors for readers; it may not drift from labkit.IMPORT_RULES."""
+    import re
+
+    from labkit import IMPORT_RULES
+
+    text = (ROOT.parent / "README.md").read_text(encoding="utf-8")
+    table = text.split("## Layout", 1)[1].split("\n## ", 1)[0]
+    named = set(re.findall(r"`([a-z_]+)`", "\n".join(l for l in table.splitlines() if l.startswith("| "))))
+    assert set(IMPORT_RULES) - {"__main__"} <= named, f"README's map lacks {set(IMPORT_RULES) - named - {'__main__'}}"
+    assert named <= set(IMPORT_RULES), f"README's map names packages the rules do not know: {named - set(IMPORT_RULES)}"
