@@ -82,6 +82,11 @@ class Chain:
         self._steps = tuple(
             (l.revolute, float(l.offset), float(l.theta), float(l.d), float(l.a), float(ca), float(sa))
             for l, ca, sa in zip(links, self._ca, self._sa))
+        # both routes apply the links as one sequence of elementary steps (j, about_z): standard DH is
+        # Rz(theta) Tz(d) then Tx(a) Rx(alpha) per link, modified DH the x step first; link j is done
+        # after its second step
+        self._order = tuple((j, about_z) for j in range(len(links))
+                            for about_z in ((False, True) if self._mdh else (True, False)))
         self.name = name
         self.base = np.eye(4) if base is None else as_pose(base, "base")
         self.tool = np.eye(4) if tool is None else as_pose(tool, "tool")
@@ -222,9 +227,13 @@ class Chain:
         B = self.base
         X, Y, Z, P = (np.repeat(B[:3, k:k + 1], N, axis=1) for k in range(4))
         out = [(X, Y, Z, P)] if keep_all else []
-        for j in range(self.n):
-            a, ca, sa = c["a"][j], self._ca[j], self._sa[j]
-            if self._mdh:  # Rx(alpha) Tx(a) first
+        for j, about_z in self._order:
+            if about_z:                 # Rz(theta) Tz(d)
+                cj, sj = ct[j], st[j]
+                X, Y = cj * X + sj * Y, cj * Y - sj * X
+                P = P + dd[j] * Z
+            else:                       # Tx(a) Rx(alpha)
+                a, ca, sa = c["a"][j], self._ca[j], self._sa[j]
                 if a:
                     P = P + a * X
                 if not ca:  # quarter turn: swap the axes
@@ -233,19 +242,7 @@ class Chain:
                     Y, Z = ca * Y + sa * Z, ca * Z - sa * Y
                 elif ca < 0:
                     Y, Z = -Y, -Z
-            cj, sj = ct[j], st[j]
-            X, Y = cj * X + sj * Y, cj * Y - sj * X
-            P = P + dd[j] * Z
-            if not self._mdh:  # then Tx(a) Rx(alpha)
-                if a:
-                    P = P + a * X
-                if not ca:  # quarter turn: swap the axes
-                    Y, Z = (Z, -Y) if sa > 0 else (-Z, Y)
-                elif sa:
-                    Y, Z = ca * Y + sa * Z, ca * Z - sa * Y
-                elif ca < 0:
-                    Y, Z = -Y, -Z
-            if keep_all:
+            if keep_all and about_z == self._mdh:   # link j done
                 out.append((X, Y, Z, P))
         return out if keep_all else [(X, Y, Z, P)]
 
@@ -292,31 +289,20 @@ class Chain:
         """
         cos, sin = math.cos, math.sin
         (x0, y0, z0, p0), (x1, y1, z1, p1), (x2, y2, z2, p2) = self.base[:3].tolist()
-        mdh = self._mdh
-        for qj, (rev, off, th, d, a, ca, sa) in zip(qs, self._steps):
-            if rev:
-                th = qj + off
-            else:
-                d = qj + off
-            if mdh:  # Rx(alpha) Tx(a) first
-                if a:
-                    p0, p1, p2 = p0 + a * x0, p1 + a * x1, p2 + a * x2
-                if not ca:  # quarter turn: swap the axes
-                    if sa > 0:
-                        y0, y1, y2, z0, z1, z2 = z0, z1, z2, -y0, -y1, -y2
-                    else:
-                        y0, y1, y2, z0, z1, z2 = -z0, -z1, -z2, y0, y1, y2
-                elif sa:
-                    y0, y1, y2, z0, z1, z2 = (ca * y0 + sa * z0, ca * y1 + sa * z1, ca * y2 + sa * z2,
-                                              ca * z0 - sa * y0, ca * z1 - sa * y1, ca * z2 - sa * y2)
-                elif ca < 0:
-                    y0, y1, y2, z0, z1, z2 = -y0, -y1, -y2, -z0, -z1, -z2
-            cj, sj = cos(th), sin(th)
-            x0, x1, x2, y0, y1, y2 = (cj * x0 + sj * y0, cj * x1 + sj * y1, cj * x2 + sj * y2,
-                                      cj * y0 - sj * x0, cj * y1 - sj * x1, cj * y2 - sj * x2)
-            if d:
-                p0, p1, p2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
-            if not mdh:  # then Tx(a) Rx(alpha)
+        steps = self._steps
+        for j, about_z in self._order:
+            rev, off, th, d, a, ca, sa = steps[j]
+            if about_z:                 # Rz(theta) Tz(d)
+                if rev:
+                    th = qs[j] + off
+                else:
+                    d = qs[j] + off
+                cj, sj = cos(th), sin(th)
+                x0, x1, x2, y0, y1, y2 = (cj * x0 + sj * y0, cj * x1 + sj * y1, cj * x2 + sj * y2,
+                                          cj * y0 - sj * x0, cj * y1 - sj * x1, cj * y2 - sj * x2)
+                if d:
+                    p0, p1, p2 = p0 + d * z0, p1 + d * z1, p2 + d * z2
+            else:                       # Tx(a) Rx(alpha)
                 if a:
                     p0, p1, p2 = p0 + a * x0, p1 + a * x1, p2 + a * x2
                 if not ca:  # quarter turn: swap the axes
