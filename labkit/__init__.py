@@ -10,7 +10,7 @@ holds every module to it and finds no import circle):
 ==========  ==========================================================================
 floor       packages (each may import the floors below it, and only those named)
 ==========  ==========================================================================
-base        ``errors``, ``_checks`` (one validation module), ``bibliography``, ``action_xml``
+base        ``errors``, ``_checks`` (one validation module), ``_lazy``, ``bibliography``, ``action_xml``
             (the robots' XML action-file format: the runtime runs it, the skill library writes it)
 model       ``kinematics``; ``robots`` (the three robots, one interface)
 domain      ``motion``, ``vision``, ``learn`` (uses ``vision``'s renderer), ``skills``
@@ -27,13 +27,14 @@ __version__ = "0.1.0"
 
 __all__ = ["errors", "kinematics", "robots", "__version__", "IMPORT_RULES"]
 
-_BASE = {"errors", "_checks", "bibliography", "action_xml"}
+_BASE = {"errors", "_checks", "_lazy", "bibliography", "action_xml"}
 _MODEL = _BASE | {"kinematics", "robots"}
 #: which of labkit's packages (and top-level modules) each one may import; ``labkit`` itself
 #: (its ``__version__``) anyone may
 IMPORT_RULES = {
     "errors": set(),
     "_checks": {"errors"},
+    "_lazy": set(),
     "bibliography": {"errors"},
     "action_xml": {"errors"},
     "kinematics": _BASE,

@@ -10,9 +10,9 @@ The package imports a cell's module when one of its names is first used, so the 
 a Pi Zero does not load the teaching cell's speech and video stack.
 """
 
-import importlib
+from labkit._lazy import lazy_exports
 
-# where each public name lives; the submodule is imported on first use (PEP 562's module __getattr__)
+# where each public name lives; the submodule is imported on first use (labkit._lazy)
 _WHERE = {
     "labkit.cells.pickplace": ["PickPlaceRobot", "drop_offset", "pick_and_place", "plan_pick_and_place"],
     "labkit.cells.servo": ["ServoResult", "marker_observer", "servo_to", "tcp_correction"],
@@ -21,26 +21,5 @@ _WHERE = {
     "labkit.cells.teaching": ["Demonstration", "TeachResult", "demonstrate", "desktop_arm_config", "joint_path",
                            "mock_desktop_arm", "replay", "show_replay", "teach", "train_recognizer"],
 }
-_MODULE_OF = {name: module for module, names in _WHERE.items() for name in names}
 
-__all__ = list(_MODULE_OF)
-
-
-def __getattr__(name):
-    module = _MODULE_OF.get(name)
-    if module is None:
-        if name.startswith("__"):
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-        try:                                       # a submodule not imported yet: labkit.cells.sorting
-            return importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -11,9 +11,9 @@ imports :mod:`labkit.learn.cnn`), so importing one of them -- on the Pi, only
 :mod:`labkit.learn.deploy` -- does not load the others.
 """
 
-import importlib
+from labkit._lazy import lazy_exports
 
-# where each public name lives; the submodule is imported on first use (PEP 562's module __getattr__)
+# where each public name lives; the submodule is imported on first use (labkit._lazy)
 _WHERE = {
     "labkit.learn.autoencoder": ["ConvAutoencoder", "build_autoencoder"],
     "labkit.learn.cnn": ["DefectCNN", "build_cnn"],
@@ -30,26 +30,5 @@ _WHERE = {
     "labkit.learn.pretrained": ["data_fingerprint", "load_model", "pretrained_autoencoder", "save_model"],
     "labkit.learn.demo_classifier": ["DEMO_DATA", "SHIPPED_MODEL", "train_demo_classifier"],
 }
-_MODULE_OF = {name: module for module, names in _WHERE.items() for name in names}
 
-__all__ = list(_MODULE_OF)
-
-
-def __getattr__(name):
-    module = _MODULE_OF.get(name)
-    if module is None:
-        if name.startswith("__"):
-            raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-        try:                                       # a submodule not imported yet: labkit.learn.plots
-            return importlib.import_module(f"{__name__}.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"{__name__}.{name}":
-                raise
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _WHERE)
