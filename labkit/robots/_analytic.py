@@ -11,6 +11,7 @@ class Failures:
     def __init__(self, n_targets):
         self.failed = np.zeros(n_targets, dtype=bool)
         self.first = None  # (index, exception) of the lowest failing index
+        self._rules = []   # (targets newly failed, make_error), in the order the checks ran
 
     def add(self, bad, make_error):
         """Mark targets ``bad`` (bool array) as failed; ``make_error(i)`` builds the exception for target i."""
@@ -20,6 +21,14 @@ class Failures:
             if self.first is None or i < self.first[0]:
                 self.first = (i, make_error(i))
             self.failed |= new
+            self._rules.append((new, make_error))
+
+    def error(self, i):
+        """The exception of the first check target ``i`` failed (None when it did not fail)."""
+        for new, make_error in self._rules:
+            if new[i]:
+                return make_error(i)
+        return None
 
     def finish(self, q, single, errors):
         """Return ``q`` (errors='raise': raise if any failed) or ``(q, ok)`` (errors='mask')."""

@@ -9,7 +9,7 @@ metres, angles in radians, positions ``(..., 2)`` as (x, y).
 
 import numpy as np
 
-from labkit.errors import InputError, JointLimitError, UnreachableError
+from labkit.errors import InputError, UnreachableError
 from labkit.kinematics.ik import IKResult
 from labkit.robots._analytic import Failures, limit_error, reach_error
 
@@ -120,7 +120,8 @@ class ParallelScara:
 
         The closed form of eq 1 (:meth:`ikine_geometric`) solves each target; ``success`` is then
         verified, never assumed: FK of the answer lands within ``tol`` metres of the target, and the
-        angles pass :meth:`check_motors` (motor ranges, collision margins, working mode).
+        angles lie inside the motor ranges. (The collision margins and the working mode are eq 1's own
+        workspace checks, the ones :meth:`check_motors` applies to angles.)
 
         Parameters
         ----------
@@ -149,27 +150,22 @@ class ParallelScara:
         parallel SCARA: target [0.0, 0.5] m is o
         """
         P = _xy(p, "p")
-        single = P.ndim == 1
-        Pf = P.reshape(-1, 2)
-        if Pf.ndim != 2 or P.ndim > 2:
+        if P.ndim > 2:
             raise InputError(f"p must have shape (2,) or (N, 2); got shape {P.shape}")
-        q, ok = self.ikine_geometric(Pf, branch=branch, errors="mask")
-        reason = np.array(["converged"] * len(Pf), dtype=object)
+        Pf = P.reshape(-1, 2)
+        phi, fails = self._solve(Pf, branch, check_workspace=True)
+        ok = ~fails.failed
+        q = np.where(ok[:, None], phi, np.nan)
+        reason = np.array([("converged" if k else str(fails.error(i))) for i, k in enumerate(ok)], dtype=object)
         residual = np.full(len(Pf), np.inf)
-        for i in np.nonzero(~ok)[0]:
-            try:
-                self.ikine_geometric(Pf[i], branch=branch)
-            except (UnreachableError, JointLimitError) as exc:
-                reason[i] = str(exc)
-        for i in np.nonzero(ok)[0]:       # verify: FK of the answer, and the motor checks
-            try:
-                self.check_motors(q[i])
-                residual[i] = float(np.linalg.norm(self.fkine(q[i]) - Pf[i]))
-                if residual[i] > tol:
-                    ok[i], reason[i] = False, f"FK of the answer misses the target by {residual[i]:.3g} m"
-            except (UnreachableError, JointLimitError) as exc:
-                ok[i], reason[i] = False, str(exc)
-        if single:
+        if ok.any():                     # verify: FK of the answer, and the motor ranges
+            residual[ok] = np.linalg.norm(self.fkine(q[ok]) - Pf[ok], axis=-1)
+        inside = ((q >= self.qlim[0] - 1e-9) & (q <= self.qlim[1] + 1e-9)).all(axis=1)
+        for i in np.nonzero(ok & ~inside)[0]:
+            ok[i], reason[i] = False, f"the answer {np.round(q[i], 6).tolist()} rad leaves the motor ranges"
+        for i in np.nonzero(ok & (residual > tol))[0]:
+            ok[i], reason[i] = False, f"FK of the answer misses the target by {residual[i]:.3g} m"
+        if P.ndim == 1:
             return IKResult(q[0], bool(ok[0]), 0, 1, float(residual[0]), str(reason[0]))
         return IKResult(q, ok, np.zeros(len(Pf), int), np.ones(len(Pf), int), residual, reason.astype(str))
 
@@ -229,7 +225,18 @@ class ParallelScara:
             raise InputError(f"branch must be 'out' or 'in'; got {branch!r}")
         P = _xy(p, "p")
         shape = P.shape[:-1]
-        Pf = P.reshape(-1, 2)
+        phi, fails = self._solve(P.reshape(-1, 2), branch, check_workspace)
+        single = P.ndim == 1
+        out = fails.finish(phi, single, errors)
+        if single or len(shape) == 1:
+            return out
+        if errors == "mask":
+            return out[0].reshape(shape + (2,)), out[1].reshape(shape)
+        return out.reshape(shape + (2,))
+
+    def _solve(self, Pf, branch, check_workspace):
+        """Eq 1 for targets ``Pf`` (N, 2): the angles (N, 2), wrapped into the motor ranges where a copy
+        fits, and the :class:`Failures` of the reach check (and, with ``check_workspace``, the workspace's)."""
         phi, rL, rR = self._ik_raw(Pf, branch)
         lo_r, hi_r = abs(self.l1 - self.l2), self.l1 + self.l2
         fails = Failures(len(Pf))
@@ -241,29 +248,31 @@ class ParallelScara:
         mid = self.qlim.mean(axis=0)
         phi = phi - 2 * np.pi * np.round((phi - mid) / (2 * np.pi))
         if check_workspace:
-            for j in range(2):
-                bad = (phi[:, j] < self.qlim[0, j] - 1e-12) | (phi[:, j] > self.qlim[1, j] + 1e-12)
-                fails.add(bad, lambda i, j=j: limit_error(
-                    self.name, j, phi[i, j], self.qlim[0, j], self.qlim[1, j], unit="rad"))
-            ang = self.arm_angles(phi)
-            for key, limit, what in (("distal", self.min_distal_angle, "the distal arms would collide"),
-                                     ("elbow_L", self.min_elbow_angle, "left arms would collide at the elbow"),
-                                     ("elbow_R", self.min_elbow_angle, "right arms would collide at the elbow")):
-                bad = ang[key] < limit - 1e-12
-                fails.add(bad, lambda i, key=key, limit=limit, what=what: _margin_error(
-                    self.name, Pf[i], what, ang[key][i], limit))
-            fails.add(Pf[:, 1] <= self.min_y, lambda i: _margin_error(
-                self.name, Pf[i], f"the TCP would be behind the motor axes (y <= {self.min_y} m: the body)", 0, 0))
-            side = self._tcp_side(phi, Pf)
-            fails.add(side <= 0, lambda i: _margin_error(
-                self.name, Pf[i], "the TCP would be on the base side of the elbows (other working mode)", 0, 0))
-        single = P.ndim == 1
-        out = fails.finish(phi, single, errors)
-        if single or len(shape) == 1:
-            return out
-        if errors == "mask":
-            return out[0].reshape(shape + (2,)), out[1].reshape(shape)
-        return out.reshape(shape + (2,))
+            self._check_ranges(phi, fails, 1e-12)
+            self._check_margins(phi, Pf, self.arm_angles(phi), fails, 1e-12)
+        return phi, fails
+
+    def _check_ranges(self, phi, fails, tol):
+        """Mark in ``fails`` the rows of ``phi`` (N, 2) outside a motor range (``tol`` rad of slack)."""
+        for j in range(2):
+            bad = (phi[:, j] < self.qlim[0, j] - tol) | (phi[:, j] > self.qlim[1, j] + tol)
+            fails.add(bad, lambda i, j=j: limit_error(
+                self.name, j, phi[i, j], self.qlim[0, j], self.qlim[1, j], unit="rad"))
+
+    def _check_margins(self, phi, P, ang, fails, tol):
+        """Mark in ``fails`` the rows whose arm angles ``ang`` (:meth:`arm_angles` of ``phi`` (N, 2)) break a
+        collision margin (``tol`` rad of slack), or whose TCP ``P`` (N, 2) lies behind the motor axes or in
+        the other working mode."""
+        for key, limit, what in (("distal", self.min_distal_angle, "the distal arms would collide"),
+                                 ("elbow_L", self.min_elbow_angle, "left arms would collide at the elbow"),
+                                 ("elbow_R", self.min_elbow_angle, "right arms would collide at the elbow")):
+            bad = ang[key] < limit - tol
+            fails.add(bad, lambda i, key=key, limit=limit, what=what: _margin_error(
+                self.name, P[i], what, ang[key][i], limit))
+        fails.add(P[:, 1] <= self.min_y, lambda i: _margin_error(
+            self.name, P[i], f"the TCP would be behind the motor axes (y <= {self.min_y} m: the body)", 0, 0))
+        fails.add(self._tcp_side(phi, P) <= 0, lambda i: _margin_error(
+            self.name, P[i], "the TCP would be on the base side of the elbows (other working mode)", 0, 0))
 
     # -- forward kinematics -----------------------------------------------
     def elbows(self, phi):
@@ -685,22 +694,12 @@ class ParallelScara:
         labkit.errors.JointLimitError: parallel SCARA: target needs joint 1 = 0.0000 rad, outside its range [0.6200, 3.8700] rad
         """
         q = np.asarray(qm, dtype=float).reshape(2)
-        for j in range(2):
-            if not self.qlim[0, j] - 1e-9 <= q[j] <= self.qlim[1, j] + 1e-9:
-                raise limit_error(self.name, j, q[j], self.qlim[0, j], self.qlim[1, j], unit="rad")
-        p = self.fkine(q)                                    # raises when the distal arms cannot close
-        ang = self.arm_angles(q, p)
-        for key, limit, what in (("distal", self.min_distal_angle, "the distal arms would collide"),
-                                 ("elbow_L", self.min_elbow_angle, "left arms would collide at the elbow"),
-                                 ("elbow_R", self.min_elbow_angle, "right arms would collide at the elbow")):
-            if ang[key] < limit - 1e-9:
-                raise _margin_error(self.name, p, what, float(ang[key]), limit)
-        if p[1] <= self.min_y:
-            raise _margin_error(self.name, p, f"the TCP would be behind the motor axes (y <= {self.min_y} m: "
-                                "the body)", 0, 0)
-        if self._tcp_side(q, p) <= 0:
-            raise _margin_error(self.name, p, "the TCP would be on the base side of the elbows (other "
-                                "working mode)", 0, 0)
+        Q, fails = q[None], Failures(1)
+        self._check_ranges(Q, fails, 1e-9)
+        fails.finish(Q, True, "raise")                       # a range first: the arms may not close
+        p = self.fkine(Q)                                    # raises when the distal arms cannot close
+        self._check_margins(Q, p, self.arm_angles(Q, p), fails, 1e-9)
+        fails.finish(Q, True, "raise")
         return q
 
 
