@@ -157,11 +157,11 @@ def validate_config(raw, where="config"):
         raise ConfigError(f"{where}: missing [robot] table")
     _check_keys(robot, _ROBOT_KEYS, f"{where}: [robot]")
     model = robot.get("model")
-    drivable = [name for name, make in MODELS.items() if hasattr(make(), "motor_count")]
-    if model not in drivable:
+    kin = MODELS[model]() if isinstance(model, str) and model in MODELS else None
+    if not hasattr(kin, "motor_count"):     # unknown, or a model with no motors (the Panda)
+        drivable = [name for name, make in MODELS.items() if hasattr(make(), "motor_count")]
         raise ConfigError(f"{where}: [robot] model = {model!r}; allowed: {', '.join(drivable)} "
                           "(the models labkit drives on motors)")
-    kin = MODELS[model]()
     out = {"name": str(robot.get("name", model)), "model": model, "board": str(robot.get("board", "Raspberry Pi"))}
     power = raw.get("power", {})
     _check_keys(power, _POWER_KEYS, f"{where}: [power]")
