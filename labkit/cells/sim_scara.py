@@ -16,7 +16,37 @@ import numpy as np
 from labkit.errors import HardwareError, InputError
 from labkit.robots import ParallelScara
 
-__all__ = ["SimScara"]
+__all__ = ["SimScara", "part_under"]
+
+
+def part_under(parts, tcp, radius):
+    """The part an electromagnet at ``tcp`` lifts: the nearest of ``parts`` whose centre is within ``radius``.
+
+    Parameters
+    ----------
+    parts : sequence of Part
+        The scene's parts (``position`` is table (x, y), metres).
+    tcp : array_like, shape (2,)
+        Where the magnet is, metres.
+    radius : float
+        How far from ``tcp`` (m) a part's centre may be.
+
+    Returns
+    -------
+    Part or None
+        The part lifted, or None when none is near enough.
+
+    Examples
+    --------
+    >>> from labkit.cells.sim_scara import part_under
+    >>> from labkit.vision import worktable
+    >>> parts = worktable(2, seed=0).parts
+    >>> part_under(parts, parts[1].position, 0.004) is parts[1], part_under(parts, (0.5, 0.5), 0.004)
+    (True, None)
+    """
+    tcp = np.asarray(tcp, dtype=float)
+    best = min(parts, key=lambda q: np.hypot(*(np.asarray(q.position) - tcp)), default=None)
+    return best if best is not None and np.hypot(*(np.asarray(best.position) - tcp)) <= radius else None
 
 
 class SimScara:
@@ -204,10 +234,7 @@ class SimScara:
         self.magnet = True
         self.log.append(("pick", ()))
         if self.scene is not None and self.holding is None:
-            tcp = self.tcp
-            best = min(self.scene.parts, key=lambda p: np.hypot(*(np.asarray(p.position) - tcp)), default=None)
-            if best is not None and np.hypot(*(np.asarray(best.position) - tcp)) <= self.pick_radius:
-                self.holding = best
+            self.holding = part_under(self.scene.parts, self.tcp, self.pick_radius)
         return self.holding
 
     def place(self, x=None, y=None):

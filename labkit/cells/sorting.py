@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from labkit.cells.pickplace import pick_and_place
-from labkit.cells.sim_scara import SimScara
+from labkit.cells.sim_scara import SimScara, part_under
 from labkit.errors import InputError, LabkitError
 from labkit.hardware import gripper_events, joints_at, load_robot, pulse_path
 from labkit.hardware.configs import robot_config as shipped_config
@@ -187,8 +187,7 @@ def carry_parts_by_pins(scene, robot, since=0, pick_radius=0.004):
     held, lifted = None, []
     for (_, on), p in zip(events, tcp):
         if on:
-            near = [q for q in scene.parts if np.hypot(*(np.asarray(q.position) - p)) <= pick_radius]
-            held = min(near, key=lambda q: np.hypot(*(np.asarray(q.position) - p)), default=None)
+            held = part_under(scene.parts, p, pick_radius)
             lifted.append(held)
         elif held is not None:
             held.position = (float(p[0]), float(p[1]))
