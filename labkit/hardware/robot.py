@@ -359,9 +359,7 @@ class Robot:
         try:
             return self.model.motor_ikine(p)
         except LabkitError as exc:
-            msg = str(exc.args[0]).removeprefix(f"{self.model.name}: ")   # the robot's name, once
-            exc.args = (f"{self.name}: {msg}; no step was sent",)
-            raise
+            raise self._refused(exc)
 
     # -- planning and moving ---------------------------------------------------
     def plan_joints(self, q, label="", rate_hz=None, _solved=False):
@@ -429,9 +427,13 @@ class Robot:
         try:
             self.model.check_motors(q)
         except LabkitError as exc:
-            msg = str(exc.args[0]).removeprefix(f"{self.model.name}: ")
-            exc.args = (f"{self.name}: motor angles {np.round(np.degrees(q), 3).tolist()} deg: {msg}; no step was sent",)
-            raise
+            raise self._refused(exc, f"motor angles {np.round(np.degrees(q), 3).tolist()} deg: ")
+
+    def _refused(self, exc, detail=""):
+        """The model's error ``exc``, reworded as this robot's refusal: its name once, then ``detail``."""
+        msg = str(exc.args[0]).removeprefix(f"{self.model.name}: ")
+        exc.args = (f"{self.name}: {detail}{msg}; no step was sent",)
+        return exc
 
     #: joint-space samples per move checked against the model's floor (moves are straight lines in joint space)
     FLOOR_SAMPLES = 33
