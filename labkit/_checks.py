@@ -199,17 +199,19 @@ def as_matrix(value, name):
     return a
 
 
-def as_points(x, name, dim):
+def as_points(x, name, dim, allow_empty=True):
     """``x`` as a finite float array of points, shape (dim,) or (..., dim): one point or any batch of them.
 
     Parameters
     ----------
     x : array_like, shape (dim,) or (..., dim)
-        The point coordinates, last axis ``dim`` wide. An empty batch (0, dim) is allowed.
+        The point coordinates, last axis ``dim`` wide.
     name : str
         The argument's name, for the message.
     dim : int
         How many coordinates a point has (2 for pixels, 3 for positions...).
+    allow_empty : bool
+        Accept an empty batch such as (0, dim).
 
     Returns
     -------
@@ -219,7 +221,8 @@ def as_points(x, name, dim):
     Raises
     ------
     InputError
-        If ``x`` is not numeric, its last axis is not ``dim`` wide, or it holds NaN or inf.
+        If ``x`` is not numeric, its last axis is not ``dim`` wide, it is empty (with
+        ``allow_empty=False``), or it holds NaN or inf.
 
     See Also
     --------
@@ -228,6 +231,8 @@ def as_points(x, name, dim):
     a = _as_float(x, name, f"shape ({dim},) or (..., {dim})")
     if a.ndim == 0 or a.shape[-1] != dim:
         raise InputError(f"{name} must have shape ({dim},) or (..., {dim}); got shape {a.shape}")
+    if a.size == 0 and not allow_empty:
+        raise InputError(f"{name} is empty (shape {a.shape}); give at least one point")
     if not np.isfinite(a).all():
         raise InputError(f"{name} holds NaN or inf; all values must be finite; got {_got(x)}")
     return a

@@ -231,3 +231,10 @@ def test_the_module_stays_light():
     code = "import sys, labkit._checks; print(' '.join(m for m in ('cv2', 'torch', 'scipy') if m in sys.modules))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "", f"labkit._checks pulled in: {out.stdout}"
+
+
+def test_as_points_can_refuse_an_empty_batch():
+    from labkit._checks import as_points
+    assert as_points(np.zeros((0, 2)), "p", 2).shape == (0, 2)
+    with pytest.raises(InputError, match=r"p is empty \(shape \(0, 2\)\); give at least one point"):
+        as_points(np.zeros((0, 2)), "p", 2, allow_empty=False)

@@ -9,25 +9,12 @@ metres, angles in radians, positions ``(..., 2)`` as (x, y).
 
 import numpy as np
 
+from labkit._checks import as_points
 from labkit.errors import InputError, UnreachableError
 from labkit.kinematics.ik import IKResult
 from labkit.robots._analytic import Failures, limit_error, reach_error
 
 __all__ = ["ParallelScara"]
-
-
-def _xy(p, name):
-    try:
-        a = np.asarray(p, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be numeric with shape (..., 2); got {p!r}") from exc
-    if a.ndim == 0 or a.shape[-1] != 2:
-        raise InputError(f"{name} must have shape (2,) or (..., 2); got shape {a.shape}")
-    if a.size == 0:
-        raise InputError(f"{name} is empty (shape {a.shape}); give at least one point")
-    if not np.isfinite(a).all():
-        raise InputError(f"{name} holds NaN or inf; all values must be finite")
-    return a
 
 
 def _angle_between(u, v):
@@ -149,7 +136,7 @@ class ParallelScara:
         >>> print(res.reason[1][:40])
         parallel SCARA: target [0.0, 0.5] m is o
         """
-        P = _xy(p, "p")
+        P = as_points(p, "p", 2, allow_empty=False)
         if P.ndim > 2:
             raise InputError(f"p must have shape (2,) or (N, 2); got shape {P.shape}")
         Pf = P.reshape(-1, 2)
@@ -223,7 +210,7 @@ class ParallelScara:
         """
         if branch not in ("out", "in"):
             raise InputError(f"branch must be 'out' or 'in'; got {branch!r}")
-        P = _xy(p, "p")
+        P = as_points(p, "p", 2, allow_empty=False)
         shape = P.shape[:-1]
         phi, fails = self._solve(P.reshape(-1, 2), branch, check_workspace)
         single = P.ndim == 1
@@ -297,7 +284,7 @@ class ParallelScara:
         >>> np.round(AL, 4), np.round(AR, 4)
         (array([-0.0225,  0.075 ]), array([0.0225, 0.075 ]))
         """
-        phi = _xy(phi, "phi")
+        phi = as_points(phi, "phi", 2, allow_empty=False)
         c, s = np.cos(phi), np.sin(phi)
         AL = np.stack([-self.e + self.l1 * c[..., 0], self.l1 * s[..., 0]], axis=-1)
         AR = np.stack([self.e + self.l1 * c[..., 1], self.l1 * s[..., 1]], axis=-1)
