@@ -295,7 +295,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
 
     trays = [next(b for b in scene.boxes if b.name == "box1"),        # GOOD: the green tray, right
              next(b for b in scene.boxes if b.name == "box0")]        # DEFECTIVE: the blue tray, left
-    to_table = (lambda px: cam.pixel_to_table(px, 0.0)) if locate is None else _checked(locate)
+    to_table = cam.pixel_to_table if locate is None else _checked(locate)
 
     if robot == "sim":
         arm = SimScara(scene=scene, pick_radius=0.004)
