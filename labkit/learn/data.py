@@ -31,14 +31,18 @@ import numpy as np
 from labkit._checks import as_images
 from labkit.errors import InputError
 from labkit.learn._common import progress
+from labkit.learn.camera import apply_camera, draw_camera
 from labkit.vision.parts import KINDS, Part, composite_crop, part_sprite
 
-__all__ = ["CLASSES", "DEFECT_KINDS", "PartsDataset", "render_sample", "make_parts_dataset", "rotate_augment",
+__all__ = ["CLASSES", "DEFECT_KINDS", "HELD_OUT_DEFECTS", "PartsDataset", "render_sample", "make_parts_dataset", "rotate_augment",
            "split_dataset", "ZeroCentre", "STYLES", "to_gray", "autoencoder_split", "PAPER_COUNTS"]
 
 CLASSES = ("good", "defective")
 #: defects labkit draws itself (subtle) and the vision renderer's own (strong at severity 1)
 DEFECT_KINDS = ("matte", "white_rust", "spot", "scratch", "stain")
+#: defects no classifier of labkit is trained on: the shifted suite's held-out kind
+#: (:func:`labkit.learn.shifted_suite`); "pitting" is a cluster of small pits, 0.3-0.55 mm across
+HELD_OUT_DEFECTS = ("pitting",)
 _VISION_DEFECTS = ("spot", "scratch", "stain")
 #: how spots, scratches and stains are drawn (:func:`render_sample`)
 STYLES = ("calibrated", "worktable")
@@ -251,6 +255,18 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
         out = clean * (1 - 0.35 * burr) + 250.0 * 0.35 * burr
         target = np.array([78.0, 80.0, 84.0], np.float32) * gain
         return out * (1 - 0.85 * w) + target * 0.85 * w
+    elif kind == "pitting":
+        # held out of every training set: a cluster of 6-14 pits, each well under a spot's size
+        cand = _interior(alpha, res, 0.3 * R)
+        r0, c0 = cand[rng.integers(len(cand))]
+        w = np.zeros((n, n), np.float32)
+        for _ in range(rng.integers(6, 15)):
+            a, rr = rng.uniform(0, 2 * np.pi), rng.uniform(0, 0.45 * R / res)
+            w = np.maximum(w, _blob((n, n), r0 + rr * np.sin(a), c0 + rr * np.cos(a),
+                                    rng.uniform(0.3e-3, 0.55e-3) / res, rng, (0.7, 1.0), sharp=2.5))
+        w = w[..., None]
+        target = np.array([40.0, 44.0, 52.0], np.float32) * gain
+        return clean * (1 - 0.85 * w) + target * 0.85 * w
     elif kind == "stain":
         # a brownish, irregular discolouration
         w = _patch_mask(rng, alpha, res, rng.uniform(0.35, 0.6) * R, blotchy=True, sharpness=3.0)[..., None]
@@ -262,7 +278,7 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
 
 
 def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.241e-3, seed=None,
-                  gloss=(0.25, 0.9), supersample=2, style="calibrated"):
+                  gloss=(0.25, 0.9), supersample=2, style="calibrated", camera=None):
     """One 90x90 BGR crop of a zinc-plated part, good or with a defect of a given severity.
 
     Parameters
@@ -270,7 +286,7 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     kind : {"disc", "bracket"}
         The part's shape (:data:`labkit.vision.parts.KINDS`).
     defect : None or str
-        None for a good part, else one of :data:`DEFECT_KINDS`.
+        None for a good part, else one of :data:`DEFECT_KINDS` or :data:`HELD_OUT_DEFECTS`.
     severity : float in [0, 1]
         0 draws the part clean, 1 the fully developed defect; in between the defect is blended in
         (``clean + severity * (defective - clean)``) on the same part, pose and lighting.
@@ -289,6 +305,10 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
         the autoencoder's 28x28 greyscale input; "worktable": spots, scratches and stains drawn
         by the vision renderer (:mod:`labkit.vision.parts`, thin scratches, small spots), as on
         the sorting demo's worktable (matte and white rust are labkit's in both styles).
+    camera : dict, optional
+        Another camera's settings (:func:`labkit.learn.apply_camera`'s ``gamma``, ``gain``,
+        ``white_balance``, ``blur``, ``noise``, and ``zoom``: the part drawn ``zoom`` times
+        larger, i.e. at ``scale / zoom`` metres per pixel); None: the renderer's own camera.
 
     Returns
     -------
@@ -299,7 +319,7 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     ------
     InputError
         If ``kind``, ``defect`` or ``style`` is not one of the allowed names, ``severity`` lies
-        outside [0, 1] or ``size_px`` is below 16.
+        outside [0, 1], ``size_px`` is below 16 or a camera setting is out of its range.
 
     Notes
     -----
@@ -320,11 +340,14 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     >>> spot = render_sample("disc", "spot", 1.0, seed=3)
     >>> int(np.abs(spot.astype(int) - clean).max()) > 50       # dark pits, tens of grey levels
     True
+    >>> bright = render_sample("disc", None, seed=3, camera={"gamma": 0.7})   # a brighter camera
+    >>> bool(bright.mean() > clean.mean() + 20)
+    True
     """
     if kind not in KINDS:
         raise InputError(f"kind must be one of {KINDS}; got {kind!r}")
-    if defect is not None and defect not in DEFECT_KINDS:
-        raise InputError(f"defect must be None or one of {DEFECT_KINDS}; got {defect!r}")
+    if defect is not None and defect not in DEFECT_KINDS + HELD_OUT_DEFECTS:
+        raise InputError(f"defect must be None or one of {DEFECT_KINDS + HELD_OUT_DEFECTS}; got {defect!r}")
     if style not in STYLES:
         raise InputError(f"style must be one of {STYLES}; got {style!r}")
     if not (np.isfinite(severity) and 0 <= severity <= 1):
@@ -332,6 +355,11 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     size_px = int(size_px)
     if size_px < 16:
         raise InputError(f"size_px must be at least 16; got {size_px}")
+    cam = {} if camera is None else draw_camera(camera, np.random.default_rng(None if seed is None else (int(seed), 26)))
+    zoom = float(cam.pop("zoom", 1.0))
+    if not (np.isfinite(zoom) and 0.5 <= zoom <= 2.0):
+        raise InputError(f"camera['zoom'] must be in [0.5, 2] (the part that many times larger); got {zoom!r}")
+    scale = scale / zoom
     rng = np.random.default_rng(seed)
     base = 0.014 if kind == "disc" else 0.017
     psize = base * (1 + rng.uniform(-0.08, 0.08))
@@ -351,7 +379,10 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
         else:
             bad = _own_defect(defect, bgr, part, alpha, res, light, gain, drng)
         bgr = bgr + np.float32(severity) * (bad - bgr)
-    return composite_crop(np.clip(bgr, 0, 255), alpha, size_px, supersample, res, offset, gain, rng)
+    crop = composite_crop(np.clip(bgr, 0, 255), alpha, size_px, supersample, res, offset, gain, rng)
+    if cam:
+        crop = apply_camera(crop[None], **cam, seed=int(rng.integers(2 ** 31)))[0]
+    return crop
 
 
 def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
@@ -400,7 +431,7 @@ def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
 
 def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size_px=90, defects=DEFECT_KINDS,
                        severity=(0.6, 1.0), kinds=("disc", "bracket"), gloss=(0.25, 0.9), seed=0, progress_bar=None,
-                       style="calibrated"):
+                       style="calibrated", camera=None):
     """[ParallelScara]'s data set, rendered: ``n_good`` + ``n_defective`` parts, each in every rotation.
 
     Defaults give the paper's 307 + 307 parts x 4 rotations = 2456 images of 90x90 px.
@@ -427,6 +458,12 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
         A progress bar over the parts; None shows it on a TTY or in a notebook only.
     style : {"calibrated", "worktable"}
         How spots, scratches and stains are drawn (:func:`render_sample`).
+    camera : dict, optional
+        What a real camera changes, each entry a fixed value or a (lo, hi) range
+        (:func:`labkit.learn.draw_camera`; :data:`labkit.learn.CAMERA_RANGES` is the training's
+        randomisation): ``zoom`` is drawn per part (all its rotations at one scale), ``gamma``,
+        ``gain``, ``white_balance``, ``blur`` and ``noise`` per image, after the rotations
+        (:func:`labkit.learn.apply_camera`). None (default): the renderer's own camera, no shift.
 
     Returns
     -------
@@ -447,14 +484,18 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
     PartsDataset(24 images 90x90, 12 good / 12 defective, 6 parts)
     >>> ds.images.shape, sorted(set(ds.defects[ds.labels == 1].tolist()))
     ((24, 90, 90, 3), ['scratch', 'spot'])
+    >>> from labkit.learn import CAMERA_RANGES
+    >>> shaken = make_parts_dataset(3, 3, defects=("spot", "scratch"), seed=1, camera=CAMERA_RANGES)
+    >>> bool((shaken.labels == ds.labels).all()), bool((shaken.images != ds.images).any())   # same parts, other cameras
+    (True, True)
     """
     n_good, n_defective = int(n_good), int(n_defective)
     if n_good < 0 or n_defective < 0 or n_good + n_defective == 0:
         raise InputError(f"need at least one part; got n_good={n_good}, n_defective={n_defective}")
     defects = tuple(defects)
-    bad = [d for d in defects if d not in DEFECT_KINDS]
+    bad = [d for d in defects if d not in DEFECT_KINDS + HELD_OUT_DEFECTS]
     if bad or (n_defective and not defects):
-        raise InputError(f"defects must be a non-empty subset of {DEFECT_KINDS}; got {defects!r}")
+        raise InputError(f"defects must be a non-empty subset of {DEFECT_KINDS + HELD_OUT_DEFECTS}; got {defects!r}")
     lo, hi = (float(severity), float(severity)) if np.isscalar(severity) else map(float, severity)
     if style not in STYLES:
         raise InputError(f"style must be one of {STYLES}; got {style!r}")
@@ -467,16 +508,23 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
     dkind = rng.integers(max(len(defects), 1), size=n)
     sev = rng.uniform(lo, hi, size=n)
     seeds = rng.integers(2 ** 31, size=n)
+    # the camera's draws come after the parts' own, so camera=None renders exactly what it always did
+    zoom = draw_camera({"zoom": camera["zoom"]}, rng, n)["zoom"] if camera and "zoom" in camera else None
     images = np.empty((n, size_px, size_px, 3), np.uint8)
     names = np.empty(n, dtype=object)
     for i in progress(range(n), desc="rendering parts", enabled=progress_bar):
         d = defects[dkind[i]] if labels[i] else None
         images[i] = render_sample(kinds[kind[i]], d, sev[i] if d else 0.0, size_px, seed=int(seeds[i]), gloss=gloss,
-                                  style=style)
+                                  style=style, camera=None if zoom is None else {"zoom": float(zoom[i])})
         names[i] = d or ""
     ds = PartsDataset(images, labels, np.arange(n, dtype=np.int64), np.zeros(n, np.int64), names.astype(str),
                       np.where(labels == 1, sev, 0.0))
-    return rotate_augment(ds, rotations) if rotations is not None else ds
+    ds = rotate_augment(ds, rotations) if rotations is not None else ds
+    photo = {k: v for k, v in (camera or {}).items() if k != "zoom"}
+    if photo:
+        cam = draw_camera(photo, rng, len(ds))
+        ds.images = apply_camera(ds.images, **cam, seed=int(rng.integers(2 ** 31)))
+    return ds
 
 
 def split_dataset(ds, fractions=(0.6, 0.2, 0.2), grouped=True, seed=0):
