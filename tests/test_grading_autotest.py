@@ -63,12 +63,13 @@ def test_directives_parse_as_nbgrader_reads_them():
 def test_a_bad_directive_is_refused_naming_the_cell_and_line(tmp_path, line, why):
     nb = lab("assert a == 5\n" + line)
     with pytest.raises(NotebookError) as err:
-        parse_directives(nb.cells[2].source, "lab.ipynb: cell 2 (answer-test)")
-    assert str(err.value).startswith("lab.ipynb: cell 2 (answer-test): line 2: ") and why in str(err.value)
+        parse_directives(nb.cells[2].source, "lab.ipynb: cell 3 (answer-test)")
+    assert str(err.value).startswith("lab.ipynb: cell 3 (answer-test): line 2: ") and why in str(err.value)
     problems = nbk.validate_notebook(nb, "lab.ipynb")  # labkit validate says the same
     assert [(p.cell, p.grade_id, p.rule) for p in problems] == [(2, "answer-test", None)], problems
     assert problems[0].message.startswith("line 2: ") and why in problems[0].message
-    with pytest.raises(NotebookError, match=r"lab\.ipynb: cell 2 \(answer-test\): line 2: "):  # assign refuses
+    # assign refuses, naming nb.cells[2] as JupyterLab numbers it (from 1)
+    with pytest.raises(NotebookError, match=r"lab\.ipynb: cell 3 \(answer-test\): line 2: "):
         asg.make_exercise(nb, "lab.ipynb")
 
 
@@ -192,10 +193,10 @@ def test_instantiated_checks_hash_what_the_solution_computes(tmp_path):
 
 
 @pytest.mark.parametrize("test_source, answer, why", [
-    ("### AUTOTEST missing_name", None, r"cell 2 \(answer-test\): line 1: AUTOTEST 'missing_name' failed when the "
+    ("### AUTOTEST missing_name", None, r"cell 3 \(answer-test\): line 1: AUTOTEST 'missing_name' failed when the "
                                         r"solution ran to compute the AUTOTEST values: NameError"),
-    ("x = 1 / 0\n### AUTOTEST a", None, r"cell 2 \(answer-test\): the code before line 2 failed .*ZeroDivisionError"),
-    ("### AUTOTEST a", "a = 5\nraise RuntimeError('broken solution')", r"cell 1 \(answer\) failed .*broken solution"),
+    ("x = 1 / 0\n### AUTOTEST a", None, r"cell 3 \(answer-test\): the code before line 2 failed .*ZeroDivisionError"),
+    ("### AUTOTEST a", "a = 5\nraise RuntimeError('broken solution')", r"cell 2 \(answer\) failed .*broken solution"),
 ])
 def test_a_solution_that_fails_is_refused_naming_where(tmp_path, test_source, answer, why):
     nb = lab(test_source, **({"answer": answer} if answer else {}))

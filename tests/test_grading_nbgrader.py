@@ -264,7 +264,7 @@ def test_nbgraders_fixture_course_warns_once_naming_the_authoring_rule(foreign, 
             assert warned == [], warned
             continue
         assert len(warned) == 1 and warned[0].startswith("labkit grade: warning: "), err
-        assert "'prompt-before-answer'" in warned[0] and "cell 3 (baz), cell 4 (quux)" in warned[0]
+        assert "'prompt-before-answer'" in warned[0] and "cell 4 (baz), cell 5 (quux)" in warned[0]   # cells[3:5], numbered from 1
     shutil.copy(course / "source" / "fixtures" / "p1.ipynb", tmp_path / "p1.ipynb")
     rc, _, err = _labkit("validate", str(tmp_path / "p1.ipynb"))  # a lab written for labkit: refused
     assert rc == 1 and "the prompt of manually graded answer baz must be in a read-only cell" in err

@@ -98,6 +98,11 @@ def _messages(problems):
     return "\n".join(str(p) for p in problems)
 
 
+def _shown(index):
+    """The number JupyterLab shows for the cell at 0-based ``index`` (its first cell is 1)."""
+    return index + 1
+
+
 def test_crafted_lab_is_valid_and_its_exercise_too(tmp_path):
     raw = lab()
     assert _problems(tmp_path, raw) == []
@@ -140,14 +145,14 @@ def _heading_only_prompt(raw):            # the title of the question, without t
 
 
 @pytest.mark.parametrize("edit, detail", [
-    (_prompt_inside_answer, (r"cell 4 before it is a code cell, not markdown; the answer cell holds text "
+    (_prompt_inside_answer, (r"cell BEFORE before it is a code cell, not markdown; the answer cell holds text "
                              r"outside its solution region \('Why is `rot2d\(-a\)` the inverse")),
-    (_prompt_in_blanked_answer, r"cell 4 before it is a code cell, not markdown$"),
+    (_prompt_in_blanked_answer, r"cell BEFORE before it is a code cell, not markdown$"),
     (_text_outside_region_only, r": the answer cell holds text outside its solution region \('Explain in two"),
-    (_after_another_answer, r"cell 6 before it is an answer or test cell \(explain-more\), not read-only"),
-    (_after_empty_markdown, r"cell 6 before it is empty"),
+    (_after_another_answer, r"cell BEFORE before it is an answer or test cell \(explain-more\), not read-only"),
+    (_after_empty_markdown, r"cell BEFORE before it is empty"),
     (_first_cell, r"it is the first cell"),
-    (_heading_only_prompt, r"cell 5 before it holds only a heading \('## Q2 \(graded by hand\)'\), not the question$"),
+    (_heading_only_prompt, r"cell BEFORE before it holds only a heading \('## Q2 \(graded by hand\)'\), not the question$"),
 ], ids=["prompt-inside-answer", "prompt-in-blanked-answer", "text-outside-region", "after-an-answer",
         "after-empty-markdown", "first-cell", "heading-only-prompt"])
 def test_manual_answer_needs_its_prompt_in_a_read_only_cell_before_it(tmp_path, edit, detail):
@@ -158,7 +163,8 @@ def test_manual_answer_needs_its_prompt_in_a_read_only_cell_before_it(tmp_path, 
     assert len(hits) == 1, _messages(problems)
     assert hits[0].cell == _index(raw, "explain") and hits[0].grade_id == "explain"
     assert "(assign blanks the answer cell): " in hits[0].message
-    assert re.search(detail, hits[0].message), hits[0].message
+    before = _shown(_index(raw, "explain") - 1)        # the cell before the answer, numbered as JupyterLab does
+    assert re.search(detail.replace("BEFORE", str(before)), hits[0].message), hits[0].message
 
 
 @pytest.mark.parametrize("prompt_cell", [
@@ -229,7 +235,8 @@ def test_a_test_cell_without_nbgrader_metadata_is_warned_about(tmp_path, capsys,
     # labkit validate prints it as a warning and passes
     assert main(["validate", str(tmp_path / "lab.ipynb")]) == 0
     out = capsys.readouterr()
-    assert f"labkit validate: warning: {tmp_path / 'lab.ipynb'}: cell {at}: a code cell with an assert" in out.err
+    assert f"labkit validate: warning: {tmp_path / 'lab.ipynb'}: cell {_shown(at)}: a code cell with an assert" \
+        in out.err
     assert out.out.strip() == "ok (1 warning(s))"
     # and gives it the metadata of a test: no warning
     raw["cells"][at] = _code("lost", LOST, grade=True, locked=True, points=1)
@@ -297,9 +304,9 @@ def _points_on_read_only(raw):
 
 
 @pytest.mark.parametrize("edit, target, pattern", [
-    (_dup_cell_id, "demo-q1-rot2d", r"duplicate cell id 'demo-setup' \(also cell 1\)"),
+    (_dup_cell_id, "demo-q1-rot2d", r"duplicate cell id 'demo-setup' \(also cell FIRST\)"),
     (_bad_cell_id, "demo-setup", r"cell id 'set up!' must be 1-64 letters, digits, '-' or '_'"),
-    (_dup_grade_id, "demo-q1-rot2d", r"duplicate grade_id \(also cell 1\)"),
+    (_dup_grade_id, "demo-q1-rot2d", r"duplicate grade_id \(also cell FIRST\)"),
     (_outputs, "rot2d-tests", r"has committed outputs"),
     (_exec_count, "rot2d-tests", r"has an execution count"),
     (_no_kernelspec, None, r"no kernelspec in the notebook metadata"),
@@ -312,12 +319,31 @@ def _points_on_read_only(raw):
 def test_validate_catches_each_rule(tmp_path, edit, target, pattern):
     raw = lab()
     index = _index(raw, target) if target else None
+    pattern = pattern.replace("FIRST", str(_shown(_index(raw, "demo-setup"))))   # the id's first holder
     edit(raw)
     problems = _problems(tmp_path, raw)
     hits = [p for p in problems if re.search(pattern, p.message)]
     assert hits, _messages(problems)
     assert hits[0].cell == index
     assert main(["validate", str(tmp_path / "lab.ipynb")]) == 1
+
+
+def test_validate_numbers_cells_from_1_as_jupyterlab_shows_them(tmp_path, capsys):
+    """The first cell is cell 1 in every message; ``Problem.cell`` stays the 0-based index."""
+    raw = lab()
+    first = raw["cells"][0]
+    first["metadata"]["nbgrader"].update(grade=True)          # a graded cell without points: the notebook's first
+    _dup_grade_id(raw)
+    problems = _problems(tmp_path, raw)
+    by_message = {p.message: p for p in problems}
+    p = by_message["graded cell without 'points'"]
+    assert p.cell == 0 and str(p).endswith(": cell 1 (demo-intro): graded cell without 'points'"), str(p)
+    dup = next(p for p in problems if p.message.startswith("duplicate grade_id"))
+    assert dup.cell == _index(raw, "demo-q1-rot2d") and dup.message == "duplicate grade_id (also cell 2)"
+    assert str(dup).endswith(f": cell {_shown(dup.cell)} (demo-setup): duplicate grade_id (also cell 2)")
+    assert main(["validate", str(tmp_path / "lab.ipynb")]) == 1
+    err = capsys.readouterr().err
+    assert ": cell 1 (demo-intro): graded cell without 'points'" in err and ": cell 0" not in err, err
 
 
 def test_read_notebook_keeps_the_files_cell_ids(tmp_path):

@@ -259,7 +259,7 @@ def needs_instantiating(nb):
 
 def _where(path, i, cell):
     gid = nbk.grade_id(cell)
-    return f"{path}: cell {i}" + (f" ({gid})" if gid else "")
+    return f"{path}: cell {nbk.cell_number(i)}" + (f" ({gid})" if gid else "")
 
 
 class _Solution:

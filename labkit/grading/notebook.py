@@ -36,6 +36,7 @@ __all__ = [
     "Problem", "read_notebook", "write_notebook", "notebook_bytes",
     "nbgrader_meta", "is_grade", "is_solution", "is_locked", "is_task", "is_test",
     "grade_id", "points", "is_manual", "find_notebooks", "validate_notebook", "validate_paths", "notebook_warnings",
+    "cell_number",
 ]
 
 BEGIN_SOLUTION, END_SOLUTION = "BEGIN SOLUTION", "END SOLUTION"
@@ -48,7 +49,9 @@ class Problem:
     """One thing wrong with a notebook: where (path, cell index, grade_id) and what.
 
     :func:`validate_notebook` and :func:`validate_paths` return lists of them;
-    ``str()`` (and ``repr()``) gives the one-line form ``labkit validate`` prints.
+    ``str()`` (and ``repr()``) gives the one-line form ``labkit validate`` prints,
+    which numbers cells from 1 as JupyterLab does (the first cell is ``cell 1``;
+    :func:`cell_number`), while ``cell`` stays the 0-based index.
 
     Parameters
     ----------
@@ -70,8 +73,8 @@ class Problem:
     --------
     >>> from labkit.grading import Problem
     >>> p = Problem("lab01_frames_dh.ipynb", 4, "fk-tests", "graded cell without 'points'")
-    >>> print(p)
-    lab01_frames_dh.ipynb: cell 4 (fk-tests): graded cell without 'points'
+    >>> print(p)                                   # index 4 is JupyterLab's fifth cell
+    lab01_frames_dh.ipynb: cell 5 (fk-tests): graded cell without 'points'
     >>> print(Problem("lab01_frames_dh.ipynb", None, None, "no graded cells", rule="graded-cells"))
     lab01_frames_dh.ipynb: no graded cells
     """
@@ -83,12 +86,37 @@ class Problem:
     def __str__(self):
         where = self.path
         if self.cell is not None:
-            where += f": cell {self.cell}"
+            where += f": cell {cell_number(self.cell)}"
         if self.grade_id:
             where += f" ({self.grade_id})"
         return f"{where}: {self.message}"
 
     __repr__ = __str__
+
+
+def cell_number(index):
+    """The number a person reads for the cell at 0-based ``index``: JupyterLab's, counting from 1.
+
+    Every message of ``labkit validate`` (and the authoring-rule warnings of
+    ``labkit assign`` and ``labkit grade``) names cells this way.
+
+    Parameters
+    ----------
+    index : int
+        The cell's index in ``nb.cells`` (0-based).
+
+    Returns
+    -------
+    number : int
+        ``index + 1``.
+
+    Examples
+    --------
+    >>> from labkit.grading.notebook import cell_number
+    >>> cell_number(0)                             # the notebook's first cell
+    1
+    """
+    return index + 1
 
 
 # --------------------------------------------------------------------------- I/O
@@ -172,7 +200,7 @@ def read_notebook(path):
                 cell["id"] = own["id"]
     for i, cell in enumerate(nb.cells):
         if "source" not in cell or "cell_type" not in cell:
-            raise NotebookError(f"{path}: cell {i} has no source or cell_type")
+            raise NotebookError(f"{path}: cell {cell_number(i)} has no source or cell_type")
     return nb
 
 
@@ -354,15 +382,15 @@ def _prompt_problem(nb, i, cell, exercise):
     if prev is None:
         why = "it is the first cell"
     elif prev.get("cell_type") != "markdown":
-        why = f"cell {i - 1} before it is a {prev.get('cell_type')} cell, not markdown"
+        why = f"cell {cell_number(i - 1)} before it is a {prev.get('cell_type')} cell, not markdown"
     elif is_solution(prev) or is_grade(prev):
-        why = f"cell {i - 1} before it is an answer or test cell ({grade_id(prev)}), not read-only"
+        why = f"cell {cell_number(i - 1)} before it is an answer or test cell ({grade_id(prev)}), not read-only"
     elif not prev.get("source", "").strip():
-        why = f"cell {i - 1} before it is empty"
+        why = f"cell {cell_number(i - 1)} before it is empty"
     elif all(_HEADING.match(line) for line in prev.get("source", "").split("\n") if line.strip()):
         heading = prev.get("source", "").strip().split("\n")[0].strip()
         heading = heading if len(heading) <= 60 else heading[:57] + "..."
-        why = f"cell {i - 1} before it holds only a heading ({heading!r}), not the question"
+        why = f"cell {cell_number(i - 1)} before it holds only a heading ({heading!r}), not the question"
     else:
         why = None
     outside = [] if exercise or cell.get("cell_type") != "markdown" else text_outside_solution(cell.get("source", ""))
@@ -371,7 +399,7 @@ def _prompt_problem(nb, i, cell, exercise):
         why = (why + "; " if why else "") + f"the answer cell holds text outside its solution region ({line!r})"
     if why is None:
         return None
-    name = grade_id(cell) or f"in cell {i}"
+    name = grade_id(cell) or f"in cell {cell_number(i)}"
     return (f"the prompt of manually graded answer {name} must be in a read-only cell before it "
             f"(assign blanks the answer cell): {why}")
 
@@ -436,8 +464,8 @@ def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
     >>> nb.cells[0].source = nb.cells[0].source.replace("### END SOLUTION", "")
     >>> for p in validate_notebook(nb, "lab01.ipynb"):
     ...     print(p)
-    lab01.ipynb: cell 0 (double): 'BEGIN SOLUTION' on line 2 is never closed by 'END SOLUTION'
-    lab01.ipynb: cell 1 (double-test): graded cell without 'points'
+    lab01.ipynb: cell 1 (double): 'BEGIN SOLUTION' on line 2 is never closed by 'END SOLUTION'
+    lab01.ipynb: cell 2 (double-test): graded cell without 'points'
     """
     problems = []
 
@@ -462,7 +490,7 @@ def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
             if not isinstance(cid, str) or not _CELL_ID.match(cid):
                 add(i, gid, f"cell id {cid!r} must be 1-64 letters, digits, '-' or '_'")
             elif cid in seen_ids:
-                add(i, gid, f"duplicate cell id {cid!r} (also cell {seen_ids[cid]})")
+                add(i, gid, f"duplicate cell id {cid!r} (also cell {cell_number(seen_ids[cid])})")
             else:
                 seen_ids[cid] = i
         if outputs and cell.get("outputs"):
@@ -479,7 +507,7 @@ def validate_notebook(nb, path="notebook", exercise=False, outputs=True):
             elif not isinstance(gid, str) or not _CELL_ID.match(gid):
                 add(i, gid, "grade_id must be 1-64 letters, digits, '-' or '_'")
             elif gid in seen:
-                add(i, gid, f"duplicate grade_id (also cell {seen[gid]})")
+                add(i, gid, f"duplicate grade_id (also cell {cell_number(seen[gid])})")
             else:
                 seen[gid] = i
             for key in ("grade", "solution", "locked"):
@@ -576,7 +604,7 @@ def notebook_warnings(nb, path="notebook"):
     ...     new_code_cell("assert double(3) == 6")])          # the test cell lost its metadata
     >>> for w in notebook_warnings(nb, "lab01.ipynb"):
     ...     print(w)
-    lab01.ipynb: cell 1: a code cell with an assert after answer cell 'double' has no nbgrader metadata, ...
+    lab01.ipynb: cell 2: a code cell with an assert after answer cell 'double' has no nbgrader metadata, ...
     >>> nb.cells[1].source = "print('assert is only a word here')"
     >>> notebook_warnings(nb, "lab01.ipynb")
     []
@@ -591,7 +619,7 @@ def notebook_warnings(nb, path="notebook"):
             if prev.get("cell_type") != "code":
                 break
             if is_solution(prev):
-                answer = grade_id(prev) or f"in cell {j}"
+                answer = grade_id(prev) or f"in cell {cell_number(j)}"
                 break
             if prev.get("metadata", {}).get("nbgrader") is not None and not is_test(prev):
                 break
@@ -604,7 +632,7 @@ def notebook_warnings(nb, path="notebook"):
                              "'points', a 'grade_id'), or take the assert out"))
     solution = any(is_solution(c) and BEGIN_SOLUTION in c.get("source", "") for c in nb.cells)
     for i, name, test in (stranded(nb.cells, _checker_kind) if solution else ()):  # a solution: stubs bind nothing
-        found.append(Problem(path, i, grade_id(nb.cells[i]), f"reads {name!r}, which only test cell {test} "
+        found.append(Problem(path, i, grade_id(nb.cells[i]), f"reads {name!r}, which only test cell {cell_number(test)} "
                              f"({grade_id(nb.cells[test]) or 'no grade_id'}) binds: labkit grade runs tests in a "
                              "checker kernel of their own, so the student's kernel never has it; bind it in a "
                              "lab cell"))

@@ -92,15 +92,15 @@ def check_lab(nb, path, command):
     >>> sorted(broken), len(caught)
     (['prompt-before-answer'], 1)
     >>> print(caught[0].message)
-    p1.ipynb breaks labkit's authoring rule 'prompt-before-answer' (...) in cell 1 (baz): labkit validate refuses
+    p1.ipynb breaks labkit's authoring rule 'prompt-before-answer' (...) in cell 2 (baz): labkit validate refuses
     that in a lab written for labkit, but nbgrader's format allows it, so labkit grade goes on. First: the prompt
-    of manually graded answer baz must be in a read-only cell before it (...): cell 0 before it is a code cell, ...
+    of manually graded answer baz must be in a read-only cell before it (...): cell 1 before it is a code cell, ...
     >>> nb.cells[1].metadata.nbgrader["points"] = "two"
     >>> check_lab(nb, "p1.ipynb", "assign")
     Traceback (most recent call last):
     ...
     labkit.errors.NotebookError: p1.ipynb is not a valid lab notebook:
-      p1.ipynb: cell 1 (baz): 'points' must be a number >= 0, not 'two'
+      p1.ipynb: cell 2 (baz): 'points' must be a number >= 0, not 'two'
     """
     if command not in ("assign", "grade"):
         raise ValueError(f"command {command!r}: use 'assign' or 'grade'")
@@ -112,8 +112,8 @@ def check_lab(nb, path, command):
     for p in problems:
         broken.setdefault(p.rule, []).append(p)
     for rule, found in broken.items():
-        where = ", ".join(f"cell {p.cell}" + (f" ({p.grade_id})" if p.grade_id else "") if p.cell is not None
-                          else "the notebook" for p in found)
+        where = ", ".join(f"cell {nbk.cell_number(p.cell)}" + (f" ({p.grade_id})" if p.grade_id else "")
+                          if p.cell is not None else "the notebook" for p in found)
         warnings.warn(AuthoringWarning(
             f"{path} breaks labkit's authoring rule {rule!r} ({AUTHORING_RULES[rule]}) in {where}: labkit "
             f"validate refuses that in a lab written for labkit, but nbgrader's format allows it, so labkit "
