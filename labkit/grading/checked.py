@@ -23,11 +23,12 @@ import asyncio
 import copy
 import time
 
+from labkit.errors import GradingError
 from labkit.grading import notebook as nbk
 from labkit.grading.checker import CheckerSession, checker_source
 from labkit.grading.execute import CellResult, run_cells
 from labkit.grading.integrity import Guard
-from labkit.grading.runner import _check, _flag, _request, _set_up
+from labkit.grading.runner import _check, _flag, _set_up
 
 __all__ = ["run_checked", "CheckerKernels"]
 
@@ -42,7 +43,8 @@ class CheckerKernels:
     A checker only ever runs the solution's own cells and holds data decoded
     from answers (:mod:`labkit.grading.crossing`), never student code, so it
     can grade the next submission once its namespace is reset
-    (``InteractiveShell.reset``) and the checker's helpers installed again:
+    (``InteractiveShell.reset``, in the same request that installs the
+    checker's helpers again):
     the kernel's start and the lab's imports (numpy, torch) are paid once per
     ``--jobs`` slot instead of once per submission. A checker whose cell was
     interrupted (a timeout, too much output) or that died is closed, never
@@ -71,7 +73,7 @@ class CheckerKernels:
         self.budget = CHECKER_CPU_SHARE * limits.cpu_seconds
 
     async def get(self):
-        """A kept checker, reset and alive, or None."""
+        """A kept checker, alive, or None (its namespace is reset with its set-up: ``set_up_checker(reset=True)``)."""
         while self.idle:
             kernel = self.idle.pop()
             if await kernel.km.is_alive():
@@ -80,14 +82,10 @@ class CheckerKernels:
         return None
 
     async def put(self, kernel):
-        """Keep ``kernel`` for the next submission after resetting it, or close it."""
+        """Keep ``kernel`` for the next submission, or close it (interrupted, dead, used up)."""
         kernel.uses = getattr(kernel, "uses", 0) + 1
         if (not getattr(kernel, "reusable", True) or kernel.uses >= CHECKER_USES
                 or getattr(kernel, "busy", 0.0) >= self.budget or not await kernel.km.is_alive()):
-            await kernel.close()
-            return
-        reply = await _request(kernel, 30.0, code="get_ipython().reset(new_session=False)")
-        if (reply or {}).get("content", {}).get("status") != "ok":
             await kernel.close()
             return
         self.idle.append(kernel)
@@ -171,6 +169,13 @@ async def run_checked(pool, nb, plan, limits, guard=True, should_stop=None, kept
     async def fresh(which):
         nonlocal start_seconds
         kernel = await kept.get() if which == "checker" and kept is not None else None
+        if kernel is not None:
+            try:
+                await session.set_up_checker(kernel, reset=True)
+                return kernel
+            except GradingError:  # a kept checker that cannot be reset: a fresh one instead
+                await kernel.close()
+                kernel = None
         if kernel is None:
             kernel = await pool.get()
             start_seconds += kernel.start_seconds
@@ -242,6 +247,7 @@ async def run_checked(pool, nb, plan, limits, guard=True, should_stop=None, kept
         await student.close()
         raise
     finished = False
+    checked_at = None  # what the student's kernel had run at the recorder's last check: none again while unchanged
     try:
         for i in code_cells:
             kind = plan.kinds.get(i, "lab")
@@ -249,11 +255,13 @@ async def run_checked(pool, nb, plan, limits, guard=True, should_stop=None, kept
                 if session.checker is None:
                     results[i] = CellResult(i, "not-run", message=lost["checker"])
                     continue
-                if recorder is not None and session.student is not None and not recorder.finding:
+                if recorder is not None and session.student is not None and not recorder.finding \
+                        and checked_at != (len(student_done), session.calls, restarts):
                     await _check(session.student, recorder)
                 result = await in_checker(i)
                 if recorder is not None and session.student is not None and not session.student_lost:
                     await _check(session.student, recorder)
+                    checked_at = (len(student_done), session.calls, restarts)
                 _flag(result, recorder)
                 results[i] = result
                 if result.status in ("ok", "error", "integrity") and not result.kernel_lost:

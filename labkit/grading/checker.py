@@ -34,6 +34,8 @@ import json
 import secrets
 import time
 
+import zmq
+import zmq.asyncio
 from nbformat.v4 import output_from_msg
 
 from labkit.errors import GradingError
@@ -148,10 +150,11 @@ class CheckerSession:
         if _expression_text(reply, "setup") != self._helper:
             raise _setup_error("student's", reply, "setup")
 
-    async def set_up_checker(self, kernel):
-        """Install the proxies and the look-up in a (fresh) checker kernel."""
+    async def set_up_checker(self, kernel, reset=False):
+        """Install the proxies and the look-up in a checker kernel (a fresh one, or one kept: ``reset`` first)."""
         self.checker = kernel
-        reply, _, _, _ = await _silent(kernel, _SETUP_TIMEOUT, CHECKER_SIDE, {
+        code = "get_ipython().reset(new_session=False)\n" + CHECKER_SIDE if reset else CHECKER_SIDE
+        reply, _, _, _ = await _silent(kernel, _SETUP_TIMEOUT, code, {
             "setup": f"_labkit_checker({self.modules!r}, {REQUEST_PREFIX!r})"})
         if _expression_text(reply, "setup") != "ready":
             raise _setup_error("checker's", reply, "setup")
@@ -216,14 +219,17 @@ class CheckerSession:
         deadline = time.monotonic() + timeout
         t0 = time.perf_counter()
         result = CellResult(index, "ok")
+        code = source
         if fetch or absent:
-            pre = await self._execute(f"__import__('sys').modules['_labkit_checker'].fetch({list(fetch)!r}, "
-                                      f"{list(absent)!r})", deadline, silent=True)
-            if pre.status != "ok":
-                pre.message = "the grader could not take the answers' names to the checker: " + pre.message
-                pre.seconds = time.perf_counter() - t0
-                return pre
-        result = await self._execute(source, deadline)
+            take = f"__import__('sys').modules['_labkit_checker'].fetch({list(fetch)!r}, {list(absent)!r})"
+            if _takes_a_first_line(source):
+                code = take + "\n" + source  # one request instead of two (a test's line numbers move by one)
+            else:
+                pre = await self._execute(take, deadline, silent=True)
+                if pre.status != "ok":
+                    pre.seconds = time.perf_counter() - t0
+                    return pre
+        result = await self._execute(code, deadline)
         result.index = index
         result.seconds = time.perf_counter() - t0
         self.checker.busy = getattr(self.checker, "busy", 0.0) + result.seconds
@@ -237,16 +243,19 @@ class CheckerSession:
         msg_id = kc.execute(code, silent=silent, store_history=False, allow_stdin=True, stop_on_error=False)
         result = CellResult(-1, "ok")
         outputs, size, reply, idle, replied = [], 0, None, False, 0.0
+        # one poller on the three sockets: a checker's request is answered the moment it is asked
+        poller = zmq.asyncio.Poller()
+        stdin, iopub, shell = kc.stdin_channel.socket, kc.iopub_channel.socket, kc.shell_channel.socket
+        for sock in (stdin, iopub, shell):
+            poller.register(sock, zmq.POLLIN)
         while reply is None or not idle:
             left = deadline - time.monotonic()
             if left <= 0:
                 return await self._interrupted(result, f"the cell ran longer than {self.limits.cell_timeout:g} s "
                                                        "and was interrupted", "timeout", outputs)
-            try:
+            ready = dict(await poller.poll(int(1000 * min(left, 0.25))))
+            if stdin in ready:
                 msg = await kc.get_stdin_msg(timeout=0)
-            except Exception:  # queue.Empty
-                msg = None
-            if msg is not None:
                 if msg.get("parent_header", {}).get("msg_id") == msg_id and msg["msg_type"] == "input_request":
                     prompt = str(msg.get("content", {}).get("prompt", ""))
                     if prompt.startswith(REQUEST_PREFIX):
@@ -254,33 +263,26 @@ class CheckerSession:
                     else:
                         kc.input("\x04")  # a test's own input(): EOF
                 continue
-            try:
-                msg = await kc.get_iopub_msg(timeout=min(left, 0.01))
-            except Exception:  # queue.Empty
-                msg = None
-            if msg is None:
-                if reply is None:
-                    try:
-                        shell = await kc.get_shell_msg(timeout=0)
-                    except Exception:  # queue.Empty
-                        shell = None
-                    if shell is not None and shell.get("parent_header", {}).get("msg_id") == msg_id:
-                        reply, replied = shell, time.monotonic()
-                    elif not await kernel.km.is_alive():
-                        result.status, result.kernel_lost = "dead", True
-                        result.message = "the checker's kernel died while running this cell"
-                        result.outputs = outputs
-                        return result
-                elif time.monotonic() - replied > 1.0:
-                    break  # the reply came and iopub has been quiet: its idle message is late
+            if shell in ready:
+                msg = await kc.get_shell_msg(timeout=0)
+                if reply is None and msg.get("parent_header", {}).get("msg_id") == msg_id:
+                    reply, replied = msg, time.monotonic()
                 continue
+            if iopub not in ready:
+                if reply is not None and time.monotonic() - replied > 1.0:
+                    break  # the reply came and iopub has been quiet: its idle message is late
+                if reply is None and not await kernel.km.is_alive():
+                    result.status, result.kernel_lost = "dead", True
+                    result.message = "the checker's kernel died while running this cell"
+                    result.outputs = outputs
+                    return result
+                continue
+            msg = await kc.get_iopub_msg(timeout=0)
             if msg.get("parent_header", {}).get("msg_id") != msg_id:
                 continue
             kind, content = msg["msg_type"], msg.get("content", {})
             if kind == "status":
                 idle = content.get("execution_state") == "idle"
-                if idle and reply is None:
-                    reply = await kernel.reply_to(msg_id, max(0.1, deadline - time.monotonic()))
                 continue
             if kind == "clear_output":
                 outputs.clear()
@@ -317,6 +319,11 @@ class CheckerSession:
             result.kernel_lost = True
             result.message += "; the checker stopped answering and was killed"
         return result
+
+
+def _takes_a_first_line(source):
+    """Whether a line can go before ``source``: not before a cell magic or a ``__future__`` import."""
+    return not source.lstrip().startswith("%%") and "__future__" not in source
 
 
 def _setup_error(which, reply, key):

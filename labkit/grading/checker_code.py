@@ -154,13 +154,17 @@ def _labkit_checker(modules, prefix):
         wanted = list(names) + [n for n in absent if n not in ns]
         if not wanted:
             return
-        reply = ask({"op": "fetch", "names": wanted})
+        try:
+            reply = ask({"op": "fetch", "names": wanted})
+        except crossing.AnswerError as exc:
+            raise crossing.AnswerError(f"the grader could not take the answers' names to the checker: {exc}") from None
         try:
             found = json.loads(reply["value"])
         except (ValueError, TypeError, RecursionError):
             found = None
         if not isinstance(found, dict):
-            raise crossing.AnswerError("the student's kernel did not answer the grader's look-up")
+            raise crossing.AnswerError("the grader could not take the answers' names to the checker: "
+                                       "the student's kernel did not answer the grader's look-up")
         for key in wanted:
             item = found.get(key)
             if not isinstance(item, dict) or item.get("missing"):
