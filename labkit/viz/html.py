@@ -22,7 +22,7 @@ import re
 from labkit.errors import LabkitError
 from labkit.viz._lower import lower_commands, pack
 
-__all__ = ["scene_html", "viewer_js_path", "network_references", "html_export_problem"]
+__all__ = ["scene_html", "live_page", "viewer_js_path", "network_references", "html_export_problem"]
 
 
 def html_export_problem():
@@ -86,8 +86,12 @@ _BAR = """
 
 _BAR_JS = """
 (function () {
-  var an = viewer.animator, slider = document.getElementById("labkit-time"),
-      clock = document.getElementById("labkit-clock"), total = %(duration)f;
+  // the play bar: it replays the animation at any time, also one that arrives later (the live page)
+  var an = viewer.animator, bar = document.getElementById("labkit-bar"),
+      slider = document.getElementById("labkit-time"), clock = document.getElementById("labkit-clock");
+  function total() {
+    return an.actions.reduce(function (m, a) { return Math.max(m, a._clip.duration); }, 0);
+  }
   document.getElementById("labkit-play").onclick = function () {
     if (an.actions.every(function (a) { return a.time >= a._clip.duration; })) an.reset();
     an.actions.forEach(function (a) { a.paused = false; });
@@ -97,9 +101,11 @@ _BAR_JS = """
   document.getElementById("labkit-reset").onclick = function () { an.pause(); an.reset(); };
   slider.oninput = function () { an.pause(); an.seek(parseFloat(slider.value)); };
   function tick() {
-    var t = an.actions.reduce(function (m, a) { return Math.max(m, a.time); }, 0);
+    var T = total(), t = an.actions.reduce(function (m, a) { return Math.max(m, a.time); }, 0);
+    bar.style.display = T > 0 ? "flex" : "none";
+    slider.max = T;
     if (document.activeElement !== slider) slider.value = t;
-    clock.textContent = t.toFixed(2) + " s / " + total.toFixed(2) + " s";
+    clock.textContent = t.toFixed(2) + " s / " + T.toFixed(2) + " s";
     requestAnimationFrame(tick);
   }
   tick();
@@ -169,7 +175,7 @@ def scene_html(recording, title="labkit viewer", controls=True, compress=False):
     duration = max((float(t[-1]) for t, _ in recording.tracks.values()), default=0.0)
     has_bar = controls and bool(recording.tracks)
     bar = _BAR.format(duration=duration) if has_bar else ""
-    bar_js = _BAR_JS % {"duration": duration} if has_bar else ""
+    bar_js = _BAR_JS if has_bar else ""
     safe_title = _html.escape(title)
     if compress:
         load = f"""<script>
@@ -205,6 +211,63 @@ function labkit_start() {{
 }}
 </script>
 {load}
+</body>
+</html>
+"""
+
+
+def live_page(title="labkit viewer · live"):
+    """The live viewer's page (served by :mod:`labkit.viz.server`): meshcat's viewer fed by the websocket.
+
+    The scene comes from the server (every command the kernel sent, and the
+    whole scene again on every connection); the play bar replays the
+    animation whenever it is pressed, also after the cell that made it has
+    finished, and hides while there is no animation. The websocket is
+    ``ws://<this page's host and path>ws``, so the page's own URL (with its
+    token) says where to connect.
+
+    Parameters
+    ----------
+    title : str
+        Page title, also shown in the top-left corner.
+
+    Returns
+    -------
+    str
+        The page, meshcat's viewer bundle inlined (no network reference but its own server).
+
+    Raises
+    ------
+    LabkitError
+        If meshcat (extra ``viz``) is not installed.
+
+    Examples
+    --------
+    >>> from labkit.viz.html import live_page
+    >>> page = live_page()
+    >>> "viewer.connect(" in page, 'id="labkit-play"' in page
+    (True, True)
+    """
+    with open(viewer_js_path(), encoding="utf-8") as f:
+        js = f.read()
+    safe_title = _html.escape(title)
+    return f"""<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{safe_title}</title><style>{_STYLE}</style></head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="labkit-title">{safe_title}</div>
+{_BAR.format(duration=0.0)}
+<script>
+{js}
+</script>
+<script>
+window.viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+viewer.connect((location.protocol === "https:" ? "wss://" : "ws://") + location.host
+               + location.pathname.replace(/\\/?$/, "/") + "ws");
+{_BAR_JS}
+window.labkit_ready = true;
+</script>
 </body>
 </html>
 """

@@ -2,16 +2,20 @@
 
 meshcat-python's ``Visualizer`` starts ``python -m meshcat.servers.zmqserver``
 as a subprocess (``start_new_session=True``, URLs read from its stdout) but has
-no working ``close()`` (``ViewerWindow`` has no ``close`` method) and its
-``wait()``/``get_image()`` block until a browser connects. This backend starts
-the same server itself, reads the two URL lines with a timeout, never asks
-the server to wait for a browser, sends each command with a receive timeout,
-and :meth:`close` ends the server by PID (SIGTERM to its process group, then
-SIGKILL if needed) and reaps it.
+no working ``close()`` (``ViewerWindow`` has no ``close`` method), its
+``wait()``/``get_image()`` block until a browser connects, and its web server
+listens on every interface. This backend starts meshcat's bridge through
+:mod:`labkit.viz.server` (bound to 127.0.0.1 unless ``LABKIT_VIEWER_HOST``
+says otherwise, every page behind a random token of this viewer's own),
+reads the two URL lines with a timeout, never asks the server to wait for a
+browser, sends each command with a receive timeout, and :meth:`close` ends
+the server by PID (SIGTERM to its process group, then SIGKILL if needed) and
+reaps it.
 """
 
 import ctypes
 import os
+import secrets
 import selectors
 import signal
 import subprocess
@@ -22,6 +26,7 @@ import time
 from labkit.errors import LabkitError
 from labkit.viz._lower import lower_commands, pack
 from labkit.viz.backend import Backend
+from labkit.viz.server import HOST_ENV, TOKEN_ENV, viewer_host
 
 __all__ = ["MeshcatBackend", "start_server"]
 
@@ -67,14 +72,20 @@ def _die_with_parent():
             pass
 
 
-def start_server(timeout=20.0):
-    """Start meshcat's ZeroMQ/websocket server; returns ``(proc, zmq_url, web_url)``.
+def start_server(timeout=20.0, host=None, token=None):
+    """Start labkit's meshcat server (:mod:`labkit.viz.server`); returns ``(proc, zmq_url, web_url)``.
 
-    Raises :class:`LabkitError` (after killing the process) if the server does
-    not report its URLs within ``timeout`` seconds.
+    ``host`` is where its web server listens (default ``LABKIT_VIEWER_HOST``, else
+    127.0.0.1), ``token`` the secret every URL of it starts with (default a new random
+    one); ``web_url`` is ``http://HOST:PORT/TOKEN/``. Raises :class:`LabkitError` (after
+    killing the process) if the server does not report its URLs within ``timeout`` seconds,
+    :class:`~labkit.errors.InputError` if ``host`` is not an IP address.
     """
-    cmd = [sys.executable, "-u", "-m", "meshcat.servers.zmqserver"]
-    proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+    env = dict(os.environ)
+    env[HOST_ENV] = viewer_host(host)
+    env[TOKEN_ENV] = token or secrets.token_hex(16)
+    cmd = [sys.executable, "-u", "-m", "labkit.viz.server"]
+    proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, env=env,
                             stderr=subprocess.DEVNULL, start_new_session=True, preexec_fn=_die_with_parent)
     deadline = time.monotonic() + timeout
     urls = {}
@@ -126,13 +137,22 @@ class MeshcatBackend(Backend):
     pid : int
         The server's process id.
     web_url : str
-        Where a browser (or the notebook's iframe) shows the live scene.
+        Where a browser shows the live scene: ``http://HOST:PORT/TOKEN/``.
+    host : str
+        The address its web server listens on (127.0.0.1 unless opened up).
+    port : int
+        Its web server's port.
+    token : str
+        The secret every URL of this server starts with.
     """
 
-    def __init__(self, timeout=20.0, recv_timeout_ms=5000):
+    def __init__(self, timeout=20.0, recv_timeout_ms=5000, host=None):
         import zmq  # lazy: pyzmq (meshcat's, viz extra)
 
-        self._proc, self.zmq_url, self.web_url = start_server(timeout)
+        self.host = viewer_host(host)
+        self.token = secrets.token_hex(16)
+        self._proc, self.zmq_url, self.web_url = start_server(timeout, self.host, self.token)
+        self.port = int(self.web_url.rsplit(":", 1)[1].split("/", 1)[0])
         self.pid = self._proc.pid
         self._ctx = zmq.Context.instance()
         self._sock = None

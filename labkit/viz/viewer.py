@@ -15,15 +15,23 @@ where a browser cannot reach a server on the kernel's machine, and outside a
 notebook; live inside a local Jupyter kernel. Static views are self-contained
 HTML (viewer JavaScript inlined, no network), shown inline as an iframe.
 
-In a notebook the output always embeds the static scene as it was when the
-cell ran, so the saved notebook, its nbconvert HTML and a notebook viewer show
-it with no kernel; in live mode the live viewer replaces it in the browser
-only when that browser can reach the server (see :meth:`Viewer._repr_html_`).
-Nothing here ever waits for a browser.
+In a notebook the output is the view's own scene as the cell left it,
+self-contained, and a PNG of it (:mod:`labkit.viz.notebook`), never the URL
+of a server: the saved notebook, its nbconvert HTML, an untrusted copy,
+GitHub and nbviewer show it with no kernel. A live server (its own port, a
+random token, bound to 127.0.0.1 unless ``LABKIT_VIEWER_HOST`` opens it up:
+:mod:`labkit.viz.server`) replaces the saved scene only in the browser page
+where the cell ran, and only once it has answered with its token. Nothing
+here ever waits for a browser.
+
+Unless :meth:`Viewer.look_at` placed it, the camera frames every object the
+view holds over its whole animation, from their bounding box
+(:mod:`labkit.viz.framing`).
 """
 
 import html as _html
 import os
+import secrets
 import sys
 
 import cv2
@@ -33,8 +41,10 @@ from labkit._checks import positive
 from labkit.errors import InputError
 from labkit.viz import shapes
 from labkit.viz.backend import RecordingBackend, norm_path
+from labkit.viz.framing import frame_camera, scene_points
 from labkit.viz.html import scene_html
 from labkit.viz.meshcat_backend import MeshcatBackend
+from labkit.viz.notebook import display_viewer, output_bundle, png_size
 from labkit.viz.visuals import _rot_z_to, segment, visual_for
 
 __all__ = ["Viewer", "viewer_mode"]
@@ -163,10 +173,12 @@ class Viewer:
         self._live = None
         if self.mode == "live":
             self._live = MeshcatBackend()
+        self.key = secrets.token_hex(8)   # names this view's live server in the browser page, never saved
         self._visuals = {}
         self._tracks = {}
         self._loop = False
         self._camera_set = False
+        self._framed = None
 
     # -- plumbing -------------------------------------------------------------
     @property
@@ -176,7 +188,7 @@ class Viewer:
 
     @property
     def url(self):
-        """The live server's web URL, or None for a static viewer."""
+        """The live server's web URL ``http://127.0.0.1:PORT/TOKEN/`` (its token included), or None when static."""
         return self._live.web_url if self._live is not None else None
 
     @property
@@ -250,14 +262,47 @@ class Viewer:
         self._camera_set = True
         return self
 
-    def _auto_camera(self, visual, base):
-        """Frame a newly drawn robot, unless the user placed the camera with :meth:`look_at`."""
+    def frame(self):
+        """Point the camera at everything the view holds, over its whole animation (unless :meth:`look_at` placed it).
+
+        Called before every output (notebook view, page, widget), so it is rarely
+        needed by hand; the camera is recomputed only when objects or the animation
+        changed, not when a robot just moves (a teach pendant's view stays put).
+
+        Returns
+        -------
+        Viewer
+            ``self``.
+
+        Examples
+        --------
+        A tall robot and its path in view: the camera looks at the centre of their bounding box.
+
+        >>> import numpy as np
+        >>> from labkit.robots import desktop_arm
+        >>> from labkit.viz import Viewer
+        >>> from labkit.viz.framing import scene_points
+        >>> arm = desktop_arm()
+        >>> v = Viewer(live=False).animate(arm, np.linspace(arm.qr, arm.qr + [1.5, 0, 0, 0], 30), trace=True)
+        >>> position, target = v.frame().scene.camera
+        >>> P = scene_points(v.scene)
+        >>> bool(np.allclose(target, (P.min(axis=0) + P.max(axis=0)) / 2))
+        True
+        """
         if self._camera_set:
-            return
-        R = visual.reach
-        c = base[:3, 3] + np.array([0.0, 0.0, 0.3 * R])
-        self.look_at(c + R * np.array([0.75, 0.6, 0.35]), c)
-        self._camera_set = False
+            return self
+        sig = (tuple(sorted(self.scene.objects)), tuple(sorted(self.scene.properties.items(), key=str)),
+               self.scene.n_frames, tuple(sorted(self.scene.tracks)))
+        if sig == self._framed:
+            return self
+        P = scene_points(self.scene)
+        if len(P):
+            w, h = png_size(self.height)
+            position, target = frame_camera(P, aspect=w / h)
+            for b in self.backends:
+                b.set_camera(position, target)
+        self._framed = sig
+        return self
 
     # -- robots ---------------------------------------------------------------
     def _robot(self, robot, name, base, frames):
@@ -274,8 +319,6 @@ class Viewer:
         vis = self._visuals[root]
         base = np.eye(4) if base is None else _pose(base, "base")
         self.set_transform(root, base)
-        if new:
-            self._auto_camera(vis, base)
         return root, vis
 
     def show(self, robot, q=None, name=None, base=None, frames=False):
@@ -751,7 +794,7 @@ class Viewer:
         str
             The page (see :func:`labkit.viz.html.scene_html`).
         """
-        return scene_html(self.scene, title=title or self.title)
+        return scene_html(self.frame().scene, title=title or self.title)
 
     def save_html(self, path, title=None):
         """Write :meth:`html` to ``path``; returns the path. Opens offline in any browser.
@@ -782,52 +825,29 @@ class Viewer:
             f.write(page)
         return path
 
-    def _static_iframe(self, style, hidden=False):
-        page = scene_html(self.scene, title=self.title, compress=True)
-        shown = "; display: none" if hidden else ""
-        return (f'<iframe class="labkit-static" srcdoc="{_html.escape(page, quote=True)}" '
-                f'style="{style}{shown}"></iframe>')
-
     def widget_html(self):
-        """HTML for an ipywidgets ``HTML`` view (no scripts run there): the live viewer's iframe
-        while a server runs, else the self-contained static scene."""
+        """HTML for an ipywidgets ``HTML`` view (a teach pendant's; no scripts run there): the live
+        viewer's page (its URL carries its token) while a server runs, else the self-contained static scene.
+
+        Returns
+        -------
+        str
+            One ``<iframe>``.
+        """
         style = f"width: 100%; height: {self.height}px; border: none"
+        self.frame()
         if self._live is not None and self._live.running:
             return f'<iframe src="{self.url}" style="{style}"></iframe>'
-        return self._static_iframe(style)
+        page = scene_html(self.scene, title=self.title, compress=True)
+        return f'<iframe class="labkit-static" srcdoc="{_html.escape(page, quote=True)}" style="{style}"></iframe>'
 
-    def _repr_html_(self):
-        """The notebook view: the static scene as it is now, embedded, so a saved or exported
-        notebook shows it with no kernel and no server. While a live server runs, a small script
-        swaps in the live viewer, but only where the browser can reach it: a browser on the
-        kernel's machine. A browser elsewhere (JupyterLab on the robot's Pi, the page on a laptop)
-        cannot reach ``127.0.0.1`` of the Pi, and keeps the static view."""
-        style = f"width: 100%; height: {self.height}px; border: none"
-        static = self._static_iframe(style)
-        if self._live is None or not self._live.running:
-            return f'<div class="labkit-viewer">{static}</div>'
-        uid = f"labkit-viewer-{id(self):x}-{len(self.scene.objects)}-{os.getpid()}"
-        url = self.url
-        return f"""<div class="labkit-viewer" id="{uid}">{static}
-<iframe class="labkit-live" style="{style}; display: none"></iframe>
-<div class="labkit-where" style="font: 12px sans-serif; color: #666">static view, saved with the notebook;
-live viewer: <a href="{url}" target="_blank">{url}</a> (from a browser on the kernel's machine)</div>
-<script>
-(function () {{
-  var box = document.getElementById("{uid}"), url = "{url}";
-  if (!box || typeof fetch !== "function") return;
-  var here = window.location.hostname;
-  if (["localhost", "127.0.0.1", "::1", "[::1]", ""].indexOf(here) < 0) return;  // the browser is elsewhere
-  var ctl = typeof AbortController === "function" ? new AbortController() : null;
-  if (ctl) setTimeout(function () {{ ctl.abort(); }}, 5000);
-  fetch(url, {{mode: "no-cors", cache: "no-store", signal: ctl ? ctl.signal : undefined}}).then(function () {{
-    var live = box.querySelector(".labkit-live");
-    live.src = url; live.style.display = "block";
-    box.querySelector(".labkit-static").style.display = "none";
-    box.querySelector(".labkit-where").textContent = "live viewer (" + url + ")";
-  }}).catch(function () {{}});
-}})();
-</script></div>"""
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        """The notebook output (:func:`labkit.viz.notebook.output_bundle`): the scene's own HTML and PNG, no URL."""
+        return output_bundle(self.frame())
+
+    def _ipython_display_(self):
+        """Show the view; a live one in this browser page only, saved as its own scene (:mod:`labkit.viz.notebook`)."""
+        display_viewer(self.frame())
 
     def close(self):
         """Stop the live server, if any (the recorded scene stays available)."""
@@ -847,5 +867,4 @@ live viewer: <a href="{url}" target="_blank">{url}</a> (from a browser on the ke
             pass
 
     def __repr__(self):
-        where = f"live at {self.url}" if self._live is not None else "static"
-        return f"<labkit Viewer ({where}), {len(self.scene.objects)} objects>"
+        return f"<labkit Viewer ({self.mode}), {len(self.scene.objects)} objects>"
