@@ -145,7 +145,7 @@ def scene_points(recording, prefix="/labkit"):
     return np.vstack(out) if out else np.zeros((0, 3))
 
 
-def frame_camera(points, direction=VIEW_DIRECTION, vfov_deg=VFOV_DEG, aspect=1.6, margin=1.1):
+def frame_camera(points, direction=VIEW_DIRECTION, vfov_deg=VFOV_DEG, aspect=1.6, margin=1.3):
     """Camera ``(position, target)`` from which all ``points`` fit the view, looking at their box's centre.
 
     Parameters
@@ -159,7 +159,7 @@ def frame_camera(points, direction=VIEW_DIRECTION, vfov_deg=VFOV_DEG, aspect=1.6
     aspect : float
         Width over height of the view the camera is framed for.
     margin : float
-        Extra room around the points (1.1: 10 percent).
+        Extra room around the points (1.3: 30 percent).
 
     Returns
     -------
