@@ -18,6 +18,7 @@ from labkit.vision.grasp import ACTIONS, GraspRect, adjustment_actions, apply_ac
 from labkit.vision.localisation import (box_centre, camera_to_robot, fit_camera_distance, fov_focal, fov_length,
                                         one_camera_locate, one_camera_offset, pinhole_focal, pinhole_locate,
                                         pixel_to_camera, project_box, two_camera_locate)
+from labkit.vision.noise import estimate_noise, presmoothing
 from labkit.vision.parts import Part, render_part
 from labkit.vision.scene import Box, Checkerboard, Marker, Scene, calibration_scene, calibration_views, worktable
 from labkit.vision.sources import (CameraSource, ImageFolder, OpenCVCamera, PiCamera, SyntheticCamera, VideoFile,
@@ -33,6 +34,7 @@ __all__ = [
     "ACTIONS", "GraspRect", "adjustment_actions", "apply_actions", "grasp_rectangle",
     "box_centre", "camera_to_robot", "fit_camera_distance", "fov_focal", "fov_length", "one_camera_locate",
     "one_camera_offset", "pinhole_focal", "pinhole_locate", "pixel_to_camera", "project_box", "two_camera_locate",
+    "estimate_noise", "presmoothing",
     "Part", "render_part",
     "Box", "Checkerboard", "Marker", "Scene", "calibration_scene", "calibration_views", "worktable",
     "CameraSource", "ImageFolder", "OpenCVCamera", "PiCamera", "SyntheticCamera", "VideoFile", "libcamera_cameras",

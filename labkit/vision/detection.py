@@ -1,9 +1,13 @@
 """[ParallelScara]'s part detector (getObjCoords, §3.1.3, Fig 6 and Appendix Fig A.5), one function per stage.
 
-greyscale -> table mask M -> Sobel H and V -> gradient magnitude E = sqrt(H.H + V.V)
--> B = (E > 25) & M -> area opening -> hole filling -> blobs (centroid, area, bbox,
-contour, orientation). Images are OpenCV arrays: BGR ``uint8`` (H, W, 3) in,
-pixel coordinates (x right, y down) out.
+greyscale -> table mask M -> [noise pre-filter] -> Sobel H and V -> gradient magnitude
+E = sqrt(H.H + V.V) -> B = (E > 25) & M -> area opening -> hole filling -> blobs (centroid, area,
+bbox, contour, orientation). Images are OpenCV arrays: BGR ``uint8`` (H, W, 3) in, pixel
+coordinates (x right, y down) out.
+
+The noise pre-filter is labkit's, not the paper's (:mod:`labkit.vision.noise`): a Gaussian blur
+whose width follows the sensor noise estimated in the frame, 0 (no blur, the paper's pipeline)
+while the noise is too weak to make edges of its own.
 """
 
 from dataclasses import dataclass
@@ -11,8 +15,9 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from labkit._checks import as_bgr, as_gray, as_mask
+from labkit._checks import as_bgr, as_gray, as_mask, positive
 from labkit.errors import InputError
+from labkit.vision.noise import estimate_noise, presmoothing
 
 __all__ = ["Blob", "work_mask", "sobel_edges", "gradient_magnitude", "threshold_edges", "area_opening",
            "fill_holes", "find_blobs", "detection_stages", "detect_parts", "PAPER_THRESHOLD"]
@@ -40,7 +45,8 @@ class Blob:
     axes : (major, minor)
         Lengths of the equal-moment ellipse, px.
     label : int
-        Its label in the connected-components image.
+        Its label in the connected-components image (:func:`find_blobs`), or its number among
+        the parts, from 1, in the order OpenCV traced their contours (:func:`detect_parts`).
 
     Examples
     --------
@@ -272,29 +278,65 @@ def fill_holes(B):
     return out.astype(bool)
 
 
-def _blobs(F8, contours, min_area):
-    n, labels, stats, cents = _components(F8)
+def _blob(c, area, centroid, bbox, label):
+    """A Blob from its outer contour ``c`` (orientation and axes from its moments) and its pixel statistics."""
+    m = cv2.moments(c)
+    if m["m00"] > 0:
+        mu20, mu02, mu11 = m["mu20"] / m["m00"], m["mu02"] / m["m00"], m["mu11"] / m["m00"]
+    else:
+        mu20 = mu02 = mu11 = 0.0
+    th = 0.5 * np.arctan2(2 * mu11, mu20 - mu02)
+    if th <= -np.pi / 2 + 1e-12:
+        th += np.pi
+    common = np.sqrt(((mu20 - mu02) / 2) ** 2 + mu11 ** 2)
+    l1, l2 = (mu20 + mu02) / 2 + common, max((mu20 + mu02) / 2 - common, 0.0)
+    return Blob((float(centroid[0]), float(centroid[1])), int(area), tuple(int(v) for v in bbox), c.reshape(-1, 2),
+                float(th), (float(4 * np.sqrt(l1)), float(4 * np.sqrt(l2))), int(label))
+
+
+def _blobs(B8, contours, min_area):
+    """Blobs of the 8-connected regions of ``B8`` that ``contours`` (its outer contours) trace, largest first."""
+    n, labels, stats, cents = _components(B8)
     out = []
     for c in contours:
         x0, y0 = c[0, 0]
         k = int(labels[y0, x0])
-        area = int(stats[k, cv2.CC_STAT_AREA])
-        if k == 0 or area < min_area:
-            continue
-        m = cv2.moments(c)
-        if m["m00"] > 0:
-            mu20, mu02, mu11 = m["mu20"] / m["m00"], m["mu02"] / m["m00"], m["mu11"] / m["m00"]
-        else:
-            mu20 = mu02 = mu11 = 0.0
-        th = 0.5 * np.arctan2(2 * mu11, mu20 - mu02)
-        if th <= -np.pi / 2 + 1e-12:
-            th += np.pi
-        common = np.sqrt(((mu20 - mu02) / 2) ** 2 + mu11 ** 2)
-        l1, l2 = (mu20 + mu02) / 2 + common, max((mu20 + mu02) / 2 - common, 0.0)
-        out.append(Blob((float(cents[k, 0]), float(cents[k, 1])), area, tuple(int(v) for v in stats[k, :4]),
-                        c.reshape(-1, 2), float(th), (float(4 * np.sqrt(l1)), float(4 * np.sqrt(l2))), k))
+        if k and stats[k, cv2.CC_STAT_AREA] >= min_area:
+            out.append(_blob(c, stats[k, cv2.CC_STAT_AREA], cents[k], stats[k, :4], k))
     out.sort(key=lambda b: -b.area)
     return out
+
+
+def _filled_blobs(contours, min_area):
+    """Blobs of the outer ``contours`` filled (what hole filling leaves), largest first, each drawn in its own box."""
+    out = []
+    for i, c in enumerate(contours):
+        x, y, w, h = cv2.boundingRect(c)
+        region = np.zeros((h, w), np.uint8)
+        cv2.drawContours(region, [c], -1, 1, thickness=cv2.FILLED, offset=(-x, -y))
+        mp = cv2.moments(region, binaryImage=True)
+        if mp["m00"] > 0 and mp["m00"] >= min_area:
+            out.append(_blob(c, round(mp["m00"]), (x + mp["m10"] / mp["m00"], y + mp["m01"] / mp["m00"]),
+                             (x, y, w, h), i + 1))
+    out.sort(key=lambda b: -b.area)
+    return out
+
+
+def _opened_outline(B8, min_area):
+    """Outer contours of ``B8`` after an area opening (one labelling, the kept regions copied by box)."""
+    n, labels, stats, _c = _components(B8)
+    keep = np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] >= min_area) + 1
+    if keep.size > 32:            # many regions: one pass over the whole image is faster
+        lut = np.zeros(n, np.uint8)
+        lut[keep] = 1
+        opened = np.take(lut, labels)
+    else:
+        opened = np.zeros_like(B8)
+        for k in keep:
+            x, y, w, h = stats[k, :4]
+            box = opened[y:y + h, x:x + w]
+            box |= labels[y:y + h, x:x + w] == k
+    return cv2.findContours(opened, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)[0]
 
 
 def find_blobs(B, min_area=0):
@@ -332,8 +374,21 @@ def find_blobs(B, min_area=0):
     return _blobs(B8, contours, min_area)
 
 
-def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60):
-    """Every stage of [ParallelScara]'s pipeline (Fig 6 b-i) as a dict of images.
+def _presmooth(gray, M, threshold, noise):
+    """The noise pre-filter: ``gray`` blurred for ``noise`` ("auto": estimated inside ``M``), and the width, px."""
+    if isinstance(noise, str):
+        if noise != "auto":
+            raise InputError(f"noise must be 'auto' or a standard deviation in grey levels (0: no pre-filter, "
+                             f"the paper's pipeline); got {noise!r}")
+        sigma = estimate_noise(gray, M)
+    else:
+        sigma = positive(noise, "noise", "grey levels", allow_zero=True)
+    rho = presmoothing(sigma, threshold)
+    return (cv2.GaussianBlur(gray, (0, 0), rho) if rho else gray), rho
+
+
+def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, noise="auto"):
+    """Every stage of [ParallelScara]'s pipeline (Fig 6 b-i) as a dict of images, with labkit's noise pre-filter.
 
     Parameters
     ----------
@@ -345,13 +400,22 @@ def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60):
         Gradient-magnitude threshold, grey levels (the paper's 25).
     min_area : int
         Area opening: edge regions with fewer pixels are dropped.
+    noise : "auto" or float
+        Sensor noise of the grey image, grey levels, for the pre-filter
+        (:func:`~labkit.vision.noise.presmoothing`): ``"auto"`` estimates it inside the mask
+        (:func:`~labkit.vision.noise.estimate_noise`); 0 turns the pre-filter off (the paper's pipeline).
 
     Returns
     -------
     dict of str to ndarray
-        ``gray`` (uint8), ``mask`` M (bool), ``H``, ``V``, ``E`` (float32),
-        ``B`` (thresholded and masked), ``opened`` (area opening), ``filled`` (holes filled),
-        each (H, W).
+        ``gray`` (uint8), ``mask`` M (bool), ``smoothed`` (uint8: ``gray`` after the pre-filter,
+        ``gray`` itself when the noise needs none), ``H``, ``V``, ``E`` (float32, of ``smoothed``),
+        ``B`` (thresholded and masked), ``opened`` (area opening), ``filled`` (holes filled), each (H, W).
+
+    Raises
+    ------
+    InputError
+        As :func:`detect_parts`.
 
     Examples
     --------
@@ -363,23 +427,32 @@ def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60):
     >>> from labkit.vision import detection_stages
     >>> st = detection_stages(image)
     >>> list(st)
-    ['gray', 'mask', 'H', 'V', 'E', 'B', 'opened', 'filled']
+    ['gray', 'mask', 'smoothed', 'H', 'V', 'E', 'B', 'opened', 'filled']
+    >>> st["smoothed"] is st["gray"]                   # no noise: nothing to smooth
+    True
     >>> int(st["opened"].sum()), int(st["filled"].sum())   # the edge rings, then the washer filled in
     (328, 837)
     """
     img = as_bgr(image)
     gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     M = work_mask(gray.shape) if mask is None else as_mask(mask, gray.shape)
-    H, V = sobel_edges(gray)
+    smoothed, _ = _presmooth(gray, M, threshold, noise)
+    H, V = sobel_edges(smoothed)
     E = gradient_magnitude(H, V)
     B = threshold_edges(E, threshold, M)
     opened = area_opening(B, min_area)
     filled = fill_holes(opened)
-    return {"gray": gray, "mask": M, "H": H, "V": V, "E": E, "B": B, "opened": opened, "filled": filled}
+    return {"gray": gray, "mask": M, "smoothed": smoothed, "H": H, "V": V, "E": E, "B": B, "opened": opened,
+            "filled": filled}
 
 
-def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_blob_area=None):
+def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_blob_area=None, noise="auto"):
     """Parts on the table: [ParallelScara]'s Sobel pipeline (getObjCoords, Fig A.5), blobs largest first.
+
+    Before the Sobel step the grey image is blurred just enough that sensor noise makes almost
+    no edges of its own (labkit's stage, :mod:`labkit.vision.noise`; the paper's camera was
+    never noisy enough to need it). On a clean frame the blur is 0 and the result is the
+    paper's pipeline exactly; ``noise=0`` forces that.
 
     Parameters
     ----------
@@ -393,6 +466,9 @@ def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_b
         Area opening: edge regions with fewer pixels are dropped (px).
     min_blob_area : int, optional
         Drop filled blobs smaller than this (px); default ``2 * min_area``.
+    noise : "auto" or float
+        Sensor noise of the grey image, grey levels: ``"auto"`` estimates it inside the mask; a
+        number gives it (e.g. measured once on the camera); 0 turns the pre-filter off.
 
     Returns
     -------
@@ -402,7 +478,8 @@ def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_b
     Raises
     ------
     InputError
-        Wrong dtype/shape/channels, an empty image, or an all-black frame.
+        Wrong dtype/shape/channels, an empty image, an all-black frame, or ``noise``
+        neither "auto" nor a number >= 0.
 
     Examples
     --------
@@ -415,16 +492,21 @@ def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_b
     >>> blobs = detect_parts(image)
     >>> len(blobs), blobs[0].centroid          # area: the part plus the edge band around it
     (1, (100.0, 60.0))
+
+    A dim room's sensor noise (8 grey levels per channel): the paper's pipeline finds seven
+    "parts" in the edges of noise, the pre-filter the one washer.
+
+    >>> noisy = np.clip(image + np.random.default_rng(0).normal(0, 8, image.shape), 0, 255).astype(np.uint8)
+    >>> blobs = detect_parts(noisy)
+    >>> len(detect_parts(noisy, noise=0)), len(blobs), tuple(round(v, 1) for v in blobs[0].centroid)
+    (7, 1, (100.0, 59.9))
     """
     img = as_bgr(image)
     gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     M = work_mask(gray.shape) if mask is None else as_mask(mask, gray.shape)
+    gray, _ = _presmooth(gray, M, threshold, noise)
     H = cv2.Sobel(gray, cv2.CV_32F, 0, 1, ksize=3, borderType=cv2.BORDER_REPLICATE)
     V = cv2.Sobel(gray, cv2.CV_32F, 1, 0, ksize=3, borderType=cv2.BORDER_REPLICATE)
-    E = cv2.magnitude(H, V)
-    B = (E > threshold) & M
-    opened = area_opening(B, min_area).view(np.uint8)
-    contours, _ = cv2.findContours(opened, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    filled = np.zeros_like(opened)
-    cv2.drawContours(filled, contours, -1, 1, thickness=cv2.FILLED)
-    return _blobs(filled, contours, 2 * min_area if min_blob_area is None else min_blob_area)
+    B = (cv2.magnitude(H, V) > threshold) & M
+    contours = _opened_outline(B.view(np.uint8), min_area)
+    return _filled_blobs(contours, 2 * min_area if min_blob_area is None else min_blob_area)
