@@ -135,3 +135,25 @@ def write_submission(folder, name, content):
     else:
         nbformat.write(content, path)
     return path
+
+
+def as_nbgrader(exercise):
+    """``exercise`` (written by ``labkit assign``) less labkit's two run-to-the-end additions: each stub's
+    ``'not answered yet: ...'`` message and the ``raises-exception`` tags (nbgrader's checksums recomputed).
+    What nbgrader's own release of the same solution must then be, byte for byte."""
+    import re
+
+    from labkit.grading import assign, notebook
+    nb = copy.deepcopy(exercise)
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cell.source = re.sub(r"raise NotImplementedError\((['\"])not answered yet: [^\n]*\1\)$",
+                                 "raise NotImplementedError()", cell.source, flags=re.M)
+        tags = cell.metadata.get("tags")
+        if tags is not None:
+            tags[:] = [t for t in tags if t != assign.RUN_ALL_TAG]
+            if not tags:
+                del cell.metadata["tags"]
+        if "checksum" in cell.metadata.get("nbgrader", {}):
+            cell.metadata.nbgrader["checksum"] = assign.checksum(cell)
+    return notebook.notebook_bytes(nb)

@@ -11,7 +11,10 @@ import pytest
 
 pytest.importorskip("nbclient")
 
+from grading_helpers import as_nbgrader  # noqa: E402
+
 from labkit.grading import assign as asg  # noqa: E402
+from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading import grade as grd  # noqa: E402
 from labkit.grading.execute import Limits  # noqa: E402
 from labkit.grading.notebook import validate_paths  # noqa: E402
@@ -80,9 +83,14 @@ def test_nbgrader_releases_and_grades_lab01_like_labkit(tmp_path):
         f"c.CourseDirectory.db_url = 'sqlite:///{course / 'gradebook.db'}'\n"
         "c.Execute.timeout = 120\n")
     _nbgrader(course, "generate_assignment", "lab01")
-    # labkit's committed exercise is what nbgrader releases, byte for byte
+    # labkit's committed exercise is what nbgrader releases, byte for byte, once labkit's two run-to-the-end
+    # additions are taken out (the stubs' "not answered yet" and the raises-exception tags)...
     released = course / "release" / "lab01" / sol.name
-    assert released.read_bytes() == (ROOT / "exercises" / sol.name).read_bytes()
+    committed = nbk.read_notebook(str(ROOT / "exercises" / sol.name))
+    assert released.read_bytes() == as_nbgrader(committed)
+    # ...and what `labkit assign --as-nbgrader` writes
+    assert released.read_bytes() == nbk.notebook_bytes(asg.make_exercise(nbk.read_notebook(str(sol)), str(sol),
+                                                                          run_all=False))
     # a student who submits the solution gets the same score from both graders
     sub = course / "submitted" / "alice" / "lab01"
     sub.mkdir(parents=True)

@@ -158,9 +158,10 @@ def test_assign_student_version(lab, tmp_path):
         assert secret not in text, secret
     assert [c.cell_type for c in ex.cells] == [c.cell_type for c in sol.cells]
     by = {gid(c): c for c in ex.cells if gid(c)}
-    # stubs at the marker's indentation; the code around the region is kept
+    # stubs at the marker's indentation, naming the question above them ("## Q1: 2-D rotation");
+    # the code around the region is kept
     assert by["rot2d"].source == ('def rot2d(theta):\n    """2x2 rotation matrix of angle theta (radians)."""\n'
-                                  "    # YOUR CODE HERE\n    raise NotImplementedError()")
+                                  "    # YOUR CODE HERE\n    raise NotImplementedError('not answered yet: Q1 · 2-D rotation')")
     assert by["explain"].source == "YOUR ANSWER HERE"
     # visible tests kept and locked, hidden part gone
     assert by["rot2d-tests"].source.splitlines() == sol.cells[_cell(sol, "rot2d-tests")].source.splitlines()[:2]

@@ -33,7 +33,7 @@ import pytest
 pytest.importorskip("nbgrader")
 pytest.importorskip("nbclient")
 
-from grading_helpers import TESTS, crafted, make_lab, write_submission  # noqa: E402
+from grading_helpers import TESTS, as_nbgrader, crafted, make_lab, write_submission  # noqa: E402
 
 from labkit.cli import main  # noqa: E402
 from labkit.grading import assign as asg  # noqa: E402
@@ -72,9 +72,13 @@ def course(tmp_path_factory):
 
 
 def test_assign_is_byte_identical_to_nbgrader_release(course):
-    _, course, _, labkit_ex = course
+    _, course, src, labkit_ex = course
     release = course / "release" / "ps1"
-    assert (release / "lab_demo.ipynb").read_bytes() == (labkit_ex / "lab_demo.ipynb").read_bytes()
+    # `labkit assign --as-nbgrader` writes nbgrader's release byte for byte; plain `labkit assign` writes it with
+    # the two run-to-the-end additions (the stubs name their question; raises-exception tags), nothing else
+    assert (release / "lab_demo.ipynb").read_bytes() == asg.planned_files(str(src), run_all=False)["lab_demo.ipynb"]
+    assert (release / "lab_demo.ipynb").read_bytes() == as_nbgrader(nbk.read_notebook(str(labkit_ex / "lab_demo.ipynb")))
+    assert (release / "lab_demo.ipynb").read_bytes() != (labkit_ex / "lab_demo.ipynb").read_bytes()
     assert (release / "points.csv").read_bytes() == (labkit_ex / "points.csv").read_bytes()
 
 
@@ -327,7 +331,7 @@ def test_autotest_checks_are_nbgraders_with_the_values_hashed(foreign, tmp_path,
     and labkit's hash is the salted sha1 of the value nbgrader writes in clear.
     """
     course, _, _ = foreign
-    rc, _, err = _labkit("assign", str(course / "source" / assignment), str(tmp_path))
+    rc, _, err = _labkit("assign", "--as-nbgrader", str(course / "source" / assignment), str(tmp_path))
     assert rc == 0, err
     ours = nbk.read_notebook(str(tmp_path / "p1.ipynb"))
     theirs = nbk.read_notebook(str(course / "release" / assignment / "p1.ipynb"))

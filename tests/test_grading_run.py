@@ -189,10 +189,12 @@ def test_check_for_students(setup, tmp_path, capsys):
     stub = write_submission(str(tmp_path), "mine3", subs["untouched"][0])
     assert main(["check", stub] + LIMIT_ARGS) == 1
     out = capsys.readouterr().out
-    line = next(l for l in out.splitlines() if l.startswith("rot2d-tests"))
-    assert "0 of 2" in line and "NotImplementedError" in line
-    line = next(l for l in out.splitlines() if l.startswith("wrap-hidden"))
-    assert "2 of 2" in line  # its visible part is only a comment
+    # each test by its question as the student reads it ("## Q1: 2-D rotation"), its id beside it
+    line = next(l for l in out.splitlines() if "[rot2d-tests]" in l)
+    assert line.startswith("Q1 · 2-D rotation  [rot2d-tests]"), line
+    assert "0 of 2" in line and "NotImplementedError: not answered yet: Q1 · 2-D rotation" in line
+    line = next(l for l in out.splitlines() if "[wrap-hidden]" in l)
+    assert line.startswith("Q3 · wrap angles") and "2 of 2" in line  # its visible part is only a comment
 
 
 def test_pool_kernels_are_fresh(setup):

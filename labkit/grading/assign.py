@@ -36,14 +36,18 @@ from labkit.errors import NotebookError
 from labkit.grading import autotest
 from labkit.grading import notebook as nbk
 from labkit.grading.directives import has_directives
+from labkit.grading.headings import question_headings, question_label
 from labkit.grading.results import atomic_write
 from labkit.grading.rules import check_lab
+from labkit.grading.scopes import cell_names
 
-__all__ = ["CODE_STUB", "TEXT_STUB", "checksum", "exercise_cell", "make_exercise", "assign",
-           "planned_files", "check_assign"]
+__all__ = ["CODE_STUB", "TEXT_STUB", "RUN_ALL_TAG", "checksum", "exercise_cell", "exercise_cells", "make_exercise",
+           "assign", "planned_files", "check_assign"]
 
 CODE_STUB = "# YOUR CODE HERE\nraise NotImplementedError()"
 TEXT_STUB = "YOUR ANSWER HERE"
+#: Jupyter's cell tag for "an error here does not stop Run All" (JupyterLab, Notebook, nbclient, nbconvert)
+RUN_ALL_TAG = "raises-exception"
 
 
 def checksum(cell):
@@ -80,14 +84,56 @@ def _replace_regions(source, begin, end, stub_lines=None):
     return "\n".join(out), found
 
 
-def exercise_cell(cell):
+def _code_stub(question=None):
+    """The code that stands for a solution: nbgrader's stub, or one whose error names ``question``.
+
+    ``_code_stub()`` is nbgrader's ``# YOUR CODE HERE`` / ``raise NotImplementedError()``;
+    ``_code_stub("Q2 · The geometric IK")`` raises ``NotImplementedError('not answered yet: Q2 ·
+    The geometric IK')``, so a cell that calls the unwritten answer says which question it waits for.
+    """
+    if question is None:
+        return CODE_STUB
+    return f"# YOUR CODE HERE\nraise NotImplementedError({'not answered yet: ' + question!r})"
+
+
+def exercise_cell(cell, question=None):
     """The student version of one solution cell (a new cell; ``cell`` is untouched).
+
+    Parameters
+    ----------
+    cell : nbformat.NotebookNode
+        A solution cell.
+    question : str, optional
+        The question the cell answers, as the student reads it (``"Q2 · The geometric IK"``):
+        its code stub then raises ``NotImplementedError('not answered yet: Q2 · ...')``.
+        Default: nbgrader's bare stub (:data:`CODE_STUB`).
+
+    Returns
+    -------
+    cell : nbformat.NotebookNode
+        The exercise cell, as nbgrader's ``generate_assignment`` writes it (with ``question``,
+        the stub's message aside).
 
     Raises
     ------
     NotebookError
         If a code cell still holds an ``### AUTOTEST`` directive: :func:`make_exercise`
         (or :func:`labkit.grading.autotest.instantiate`) turns them into checks first.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell
+    >>> from labkit.grading.assign import exercise_cell
+    >>> cell = new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                      metadata={"nbgrader": {"schema_version": 3, "grade_id": "double", "solution": True}})
+    >>> print(exercise_cell(cell).source)
+    def double(x):
+        # YOUR CODE HERE
+        raise NotImplementedError()
+    >>> print(exercise_cell(cell, "Q1 · Doubling").source)
+    def double(x):
+        # YOUR CODE HERE
+        raise NotImplementedError('not answered yet: Q1 · Doubling')
     """
     if cell.get("cell_type") == "code" and has_directives(cell.get("source", "")):
         raise NotebookError(f"cell {nbk.grade_id(cell) or cell.get('id')!r} still holds ### AUTOTEST directives; "
@@ -102,7 +148,7 @@ def exercise_cell(cell):
         meta["deletable"] = False
         meta["editable"] = False
     # ClearSolutions
-    stub = CODE_STUB if cell.cell_type == "code" else TEXT_STUB
+    stub = _code_stub(question) if cell.cell_type == "code" else TEXT_STUB
     cell.source, replaced = _replace_regions(cell.source, nbk.BEGIN_SOLUTION, nbk.END_SOLUTION, stub.split("\n"))
     if sol and not replaced:
         cell.source = stub
@@ -122,7 +168,94 @@ def exercise_cell(cell):
     return cell
 
 
-def make_exercise(nb, path="notebook"):
+def _may_raise(cells):
+    """Which code cells can stop Run All in an exercise: answers, tests, and the cells that use them.
+
+    An answer cell and a test cell may always raise (a stub, a failed check). A lab cell may when it
+    reads a name such a cell binds (the solution's bindings: an unwritten answer binds nothing, or a
+    stub that raises), and its own names are then in doubt too; a lab cell that binds a name anew
+    clears it.
+    """
+    doubtful, out = set(), []
+    for cell in cells:
+        if cell.cell_type != "code":
+            out.append(False)
+            continue
+        binds, reads, _ = cell_names(cell.source)
+        raises = nbk.is_solution(cell) or nbk.is_test(cell) or bool(reads & doubtful)
+        if raises:
+            doubtful |= binds
+        else:
+            doubtful -= binds
+        out.append(raises)
+    return out
+
+
+def exercise_cells(nb, run_all=True):
+    """The student version of each cell of solution ``nb`` (whose AUTOTEST directives are instantiated).
+
+    With ``run_all`` (labkit's default) two things are added to nbgrader's release so that Run All
+    reaches the end of a fresh exercise: each code stub raises ``NotImplementedError('not answered
+    yet: Q2 · The geometric IK')``, naming the question above it as the student reads it
+    (:func:`labkit.grading.headings.question_label`), and each code cell that may raise before the
+    student has answered (answers, tests and the lab cells that use their names) carries Jupyter's
+    ``raises-exception`` tag (:data:`RUN_ALL_TAG`), so that Run All in JupyterLab, the classic
+    Notebook and nbclient goes on past its error. Neither changes what is graded: an unanswered
+    question still scores 0.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The solution notebook, with no ``### AUTOTEST`` directive left.
+    run_all : bool, optional
+        False: each cell exactly as nbgrader's ``generate_assignment`` writes it.
+
+    Returns
+    -------
+    cells : list of nbformat.NotebookNode
+        New cells, one per cell of ``nb``; ``nb`` is not changed.
+
+    Raises
+    ------
+    NotebookError
+        As :func:`exercise_cell` does.
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+    >>> from labkit.grading.assign import exercise_cells
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(cells=[
+    ...     new_markdown_cell("## 1. Doubling (1 point)", metadata=ng("q1", locked=True)),
+    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                   metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(3) == 6", metadata=ng("double-test", grade=True, points=1)),
+    ...     new_code_cell("print(double(21))", metadata=ng("demo", locked=True)),
+    ...     new_code_cell("print('independent of the answers')", metadata=ng("other", locked=True))])
+    >>> cells = exercise_cells(nb)
+    >>> print(cells[1].source.split("\\n")[-1])
+        raise NotImplementedError('not answered yet: Q1 · Doubling')
+    >>> [c.metadata.get("tags", []) for c in cells[1:]]
+    [['raises-exception'], ['raises-exception'], ['raises-exception'], []]
+    >>> print(exercise_cells(nb, run_all=False)[1].source.split("\\n")[-1])
+        raise NotImplementedError()
+    """
+    if not run_all:
+        return [exercise_cell(c) for c in nb.cells]
+    headings = question_headings(nb.cells)
+    out = []
+    for cell, heading, raises in zip(nb.cells, headings, _may_raise(nb.cells)):
+        question = question_label(heading) if heading else nbk.grade_id(cell) or f"cell {len(out)}"
+        ex = exercise_cell(cell, question)
+        if raises:
+            tags = ex.metadata.setdefault("tags", [])
+            if RUN_ALL_TAG not in tags:
+                tags.append(RUN_ALL_TAG)
+        out.append(ex)
+    return out
+
+
+def make_exercise(nb, path="notebook", run_all=True):
     """The student notebook for solution notebook ``nb`` (a new notebook).
 
     Each cell becomes :func:`exercise_cell` of it: solution regions become
@@ -139,11 +272,16 @@ def make_exercise(nb, path="notebook"):
         How the error message names the notebook (default ``"notebook"``); for a lab with
         AUTOTEST directives, its file (the solution runs beside its data files, and
         ``autotests.yml`` is looked for from there).
+    run_all : bool, optional
+        True (default): stubs that name their question and ``raises-exception`` tags, so that Run
+        All reaches the end of the fresh exercise (see :func:`exercise_cells`). False: byte for
+        byte what nbgrader's ``generate_assignment`` releases.
 
     Returns
     -------
     exercise : nbformat.NotebookNode
-        The student version, cell for cell what nbgrader's ``generate_assignment`` writes.
+        The student version, cell for cell what nbgrader's ``generate_assignment`` writes (with
+        ``run_all``, the two additions aside).
 
     Raises
     ------
@@ -171,6 +309,8 @@ def make_exercise(nb, path="notebook"):
     >>> print(ex.cells[0].source)
     def double(x):
         # YOUR CODE HERE
+        raise NotImplementedError('not answered yet: double')
+    >>> print(make_exercise(nb, "lab01.ipynb", run_all=False).cells[0].source.split("\\n")[-1])
         raise NotImplementedError()
     >>> print(ex.cells[1].source)
     assert double(3) == 6
@@ -180,7 +320,7 @@ def make_exercise(nb, path="notebook"):
     check_lab(nb, path, "assign")  # format problems stop here; authoring rules only warn
     nb = autotest.instantiate(nb, path)  # a copy when it has directives
     out = copy.deepcopy(nb)
-    out.cells = [exercise_cell(c) for c in nb.cells]
+    out.cells = exercise_cells(nb, run_all)
     out.metadata.pop("celltoolbar", None)
     return out
 
@@ -189,7 +329,7 @@ def _skip(name):
     return name.startswith(".") or name in ("__pycache__",)
 
 
-def planned_files(solutions_dir):
+def planned_files(solutions_dir, run_all=True):
     """``{relative path: bytes}`` that ``labkit assign`` writes for ``solutions_dir``.
 
     Notebooks become exercises; every other file (data) is copied as is;
@@ -199,6 +339,8 @@ def planned_files(solutions_dir):
     ----------
     solutions_dir : str or path-like
         The folder of solution notebooks and their data files.
+    run_all : bool, optional
+        As :func:`make_exercise` takes it (default True; False: nbgrader's release byte for byte).
 
     Returns
     -------
@@ -241,7 +383,7 @@ def planned_files(solutions_dir):
             src = os.path.join(root, name)
             rel = os.path.relpath(src, solutions_dir).replace(os.sep, "/")
             if name.endswith(".ipynb"):
-                plan[rel] = nbk.notebook_bytes(make_exercise(nbk.read_notebook(src), src))
+                plan[rel] = nbk.notebook_bytes(make_exercise(nbk.read_notebook(src), src, run_all))
             else:
                 plan[rel] = src  # copied, compared by content
     return plan
@@ -256,7 +398,7 @@ def _existing(exercises_dir):
     return found
 
 
-def check_assign(solutions_dir, exercises_dir):
+def check_assign(solutions_dir, exercises_dir, run_all=True):
     """Differences between ``exercises_dir`` and what assign would write.
 
     What ``labkit assign --check`` (and CI) runs to catch exercises that drifted
@@ -268,6 +410,8 @@ def check_assign(solutions_dir, exercises_dir):
         The folder of solution notebooks (see :func:`planned_files`).
     exercises_dir : str or path-like
         The folder of student notebooks to compare; it need not exist.
+    run_all : bool, optional
+        As :func:`make_exercise` takes it (default True).
 
     Returns
     -------
@@ -296,7 +440,7 @@ def check_assign(solutions_dir, exercises_dir):
     >>> check_assign("solutions", "exercises")
     []
     """
-    plan = planned_files(solutions_dir)
+    plan = planned_files(solutions_dir, run_all)
     drift = []
     for rel, content in plan.items():
         dst = os.path.join(exercises_dir, rel)
@@ -314,18 +458,19 @@ def check_assign(solutions_dir, exercises_dir):
     return drift
 
 
-def assign(solutions_dir, exercises_dir, prune=False):
+def assign(solutions_dir, exercises_dir, prune=False, run_all=True):
     """Write the student version of every lab in ``solutions_dir`` into ``exercises_dir``.
 
     Unchanged files are not rewritten. With ``prune=True`` files in
     ``exercises_dir`` that have no source are deleted (hidden files are kept).
+    ``run_all=False`` writes nbgrader's release byte for byte (see :func:`make_exercise`).
 
     Returns
     -------
     written : list of str
         The files written (or deleted, with ``prune``).
     """
-    plan = planned_files(solutions_dir)
+    plan = planned_files(solutions_dir, run_all)
     written = []
     for rel, content in plan.items():
         dst = os.path.join(exercises_dir, rel)

@@ -18,6 +18,7 @@ from labkit.errors import NotebookError
 from labkit.grading import notebook as nbk
 from labkit.grading.execute import Kernel, Limits, cap, run_cells
 from labkit.grading.grade import _partial
+from labkit.grading.headings import question_headings, question_label
 
 __all__ = ["check_notebook", "format_check"]
 
@@ -53,7 +54,10 @@ def check_notebook(path, limits=None):
     Returns
     -------
     rows : list of dict
-        One per graded cell, in order: ``grade_id``, ``score``, ``max``,
+        One per graded cell, in order: ``grade_id``, ``question`` (the question
+        the cell belongs to as the student reads it, ``"Q3 · The slip in eq 11"``
+        from the heading ``## 3. The slip in eq 11 (2 points)`` above it; the
+        grade_id where there is no heading), ``score``, ``max``,
         ``status`` (``passed``/``partial``/``failed``/``manual``), ``message``
         and, for a failed test, ``printed`` (the end of what it printed); then
         one row with status ``lab cell`` for each of the lab's own (locked)
@@ -104,10 +108,15 @@ def check_notebook(path, limits=None):
     if not graded:
         raise NotebookError(f"{path}: no graded cells (is this a labkit/nbgrader lab notebook?)")
     results = asyncio.run(_run(nb, limits, os.path.dirname(os.path.abspath(path))))
+    headings = question_headings(nb.cells)
+
+    def question(i):
+        return question_label(headings[i]) if headings[i] else nbk.grade_id(nb.cells[i]) or f"cell {i}"
+
     rows = []
     for i, cell in graded:
-        row = {"grade_id": nbk.grade_id(cell) or f"cell {i}", "score": 0.0, "max": nbk.points(cell),
-               "status": "failed", "message": ""}
+        row = {"grade_id": nbk.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
+               "max": nbk.points(cell), "status": "failed", "message": ""}
         if nbk.is_solution(cell) or nbk.is_task(cell) or cell.cell_type != "code":
             row.update(status="manual", message="graded by a person")
         else:
@@ -127,8 +136,8 @@ def check_notebook(path, limits=None):
         if whose == "lab cell" and r.status == "error" and (r.ename == "NotImplementedError"
                                                              or r.ename == "NameError" and _defined_by_answer(nb, r)):
             whose = "needs answer"  # a demo cell calling a stub the student has not written yet
-        rows.append({"grade_id": nbk.grade_id(cell) or f"cell {i}", "score": 0.0, "max": 0.0, "status": whose,
-                     "message": cap(r.message), "printed": _printed(r), "cell": i})
+        rows.append({"grade_id": nbk.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
+                     "max": 0.0, "status": whose, "message": cap(r.message), "printed": _printed(r), "cell": i})
     return rows
 
 
@@ -148,33 +157,80 @@ def _printed(result, n=300):
     return text if len(text) <= n else "..." + text[-n:]
 
 
-def format_check(rows, path):
-    """A plain-text table of :func:`check_notebook`'s rows."""
+def _named(row, dim=False):
+    """``"Q3 · The slip in eq 11  [test_arctan_slip]"``: the question, its test id beside it (dimmed)."""
+    q, gid = row.get("question") or row["grade_id"], row["grade_id"]
+    if q == gid:
+        return q, len(q)
+    tag = f"[{gid}]"
+    return (f"{q}  \x1b[2m{tag}\x1b[0m" if dim else f"{q}  {tag}"), len(q) + 2 + len(tag)
+
+
+def format_check(rows, path, dim=False):
+    """A plain-text table of :func:`check_notebook`'s rows, one line per visible test.
+
+    Each test is named by its question as the student reads it, with its test id beside it.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`check_notebook`'s rows.
+    path : str
+        The notebook, as the first line names it.
+    dim : bool, optional
+        Print the test ids dimmed (ANSI), for a terminal (default False: plain text).
+
+    Returns
+    -------
+    text : str
+        The table, the total, and a note for each failed cell that was not a test.
+
+    Examples
+    --------
+    >>> from labkit.grading.check import format_check
+    >>> rows = [{"grade_id": "test_wrist_point", "question": "Q1 · Wrist point and base angle", "score": 0.0,
+    ...          "max": 2.0, "status": "failed", "message": "NotImplementedError: not answered yet: Q1"},
+    ...         {"grade_id": "test_dls_step", "question": "Q5 · One damped-least-squares step", "score": 2.0,
+    ...          "max": 2.0, "status": "passed", "message": ""}]
+    >>> print(format_check(rows, "lab02.ipynb"))
+    lab02.ipynb: visible tests
+    question                                              points  status
+    Q1 · Wrist point and base angle  [test_wrist_point]   0 of 2  failed  NotImplementedError: not answered yet: Q1
+    Q5 · One damped-least-squares step  [test_dls_step]   2 of 2  passed
+    total                                                 2 of 4
+    hidden tests run at grading time may award fewer points.
+    """
     cells = [r for r in rows if r["status"] in ("lab cell", "answer", "needs answer")]
     rows = [r for r in rows if r not in cells]
-    width = max([len("question")] + [len(r["grade_id"]) for r in rows])
-    lines = [f"{path}: visible tests", f"{'question':<{width}}  {'points':>11}  status"]
-    for r in rows:
+    named = [_named(r, dim) for r in rows]
+    width = max([len("question")] + [n for _, n in named])
+    lines = [f"{path}: visible tests", f"{'question':<{width}}  {'points':>6}  status"]
+    for r, (name, n) in zip(rows, named):
         pts = f"{r['score']:g} of {r['max']:g}"
         msg = f"  {r['message']}" if r["message"] and r["status"] != "manual" else ""
-        lines.append(f"{r['grade_id']:<{width}}  {pts:>11}  {r['status']}{msg}")
+        lines.append(f"{name}{' ' * (width - n)}  {pts:>6}  {r['status']}{msg}")
         if r.get("printed"):
             lines += ["      it printed: " + line for line in r["printed"].splitlines()]
     auto = [r for r in rows if r["status"] != "manual"]
     manual = sum(r["max"] for r in rows if r["status"] == "manual")
-    lines.append(f"{'total':<{width}}  {sum(r['score'] for r in auto):g} of {sum(r['max'] for r in auto):g}"
+    total = f"{sum(r['score'] for r in auto):g} of {sum(r['max'] for r in auto):g}"
+    lines.append(f"{'total':<{width}}  {total:>6}"
                  + (f"  (+ up to {manual:g} graded by a person)" if manual else ""))
     lines.append("hidden tests run at grading time may award fewer points.")
     for r in cells:
+        where = f" ({r['grade_id']}, in {r['question']})" if r.get("question", r["grade_id"]) != r["grade_id"] \
+            else f" ({r['grade_id']})"
         if r["status"] == "lab cell":
-            lines.append(f"note: the lab's own cell {r['cell']} ({r['grade_id']}), not one of yours, failed: "
+            lines.append(f"note: the lab's own cell {r['cell']}{where}, not one of yours, failed: "
                          f"{r['message']}. The tests after it may fail for that reason; run it again, or tell "
                          "your instructor if it keeps failing.")
         elif r["status"] == "needs answer":
-            lines.append(f"note: the lab's cell {r['cell']} ({r['grade_id']}) uses an answer of yours that is not "
+            lines.append(f"note: the lab's cell {r['cell']}{where} uses an answer of yours that is not "
                          f"written yet: {r['message']}")
         else:
-            lines.append(f"note: your answer cell {r['grade_id']} failed: {r['message']}")
+            lines.append(f"note: your answer cell {r['grade_id']}"
+                         + (f" ({r['question']})" if r.get("question", r["grade_id"]) != r["grade_id"] else "")
+                         + f" failed: {r['message']}")
         if r.get("printed"):
             lines += ["      it printed: " + line for line in r["printed"].splitlines()]
     return "\n".join(lines)

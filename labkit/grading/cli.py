@@ -6,6 +6,7 @@ fast and works without the ``grading`` extra.
 """
 
 import functools
+import os
 import sys
 import warnings
 
@@ -83,7 +84,7 @@ def cmd_assign(args):
     # lazy: labkit.grading.assign imports nbformat (grading extra)
     from labkit.grading.assign import assign, check_assign
     if args.check:
-        drift = check_assign(args.solutions, args.exercises)
+        drift = check_assign(args.solutions, args.exercises, run_all=not args.as_nbgrader)
         for line in drift:
             print(line, file=sys.stderr)
         if drift:
@@ -93,7 +94,7 @@ def cmd_assign(args):
             return 1
         print(f"{args.exercises} is up to date")
         return 0
-    written = assign(args.solutions, args.exercises, prune=args.prune)
+    written = assign(args.solutions, args.exercises, prune=args.prune, run_all=not args.as_nbgrader)
     for path in written:
         print(f"wrote {path}")
     if not written:
@@ -232,7 +233,8 @@ def cmd_check(args):
     # lazy: labkit.grading.check imports nbclient (grading extra)
     from labkit.grading.check import check_notebook, format_check
     rows = check_notebook(args.notebook, _limits(args))
-    print(format_check(rows, args.notebook))
+    # the test ids dimmed on a terminal (https://no-color.org: NO_COLOR turns that off)
+    print(format_check(rows, args.notebook, dim=sys.stdout.isatty() and not os.environ.get("NO_COLOR")))
     return 0 if all(r["status"] in ("passed", "manual", "answer") for r in rows) else 1
 
 
@@ -258,11 +260,17 @@ def add_parser(sub):
     p = sub.add_parser("assign", help="write the student notebooks from the solutions",
                        description="Write EXERCISES_DIR from SOLUTIONS_DIR as nbgrader's generate_assignment does: "
                                    "solutions replaced by stubs, hidden tests removed, outputs cleared. "
-                                   "Other files are copied.")
+                                   "Other files are copied. So that Run All reaches the end of a fresh exercise, "
+                                   "each stub raises NotImplementedError('not answered yet: Q2 · <its heading>') "
+                                   "and the cells that may raise carry Jupyter's raises-exception tag "
+                                   "(--as-nbgrader leaves both out).")
     p.add_argument("solutions", metavar="SOLUTIONS_DIR")
     p.add_argument("exercises", metavar="EXERCISES_DIR")
     p.add_argument("--check", action="store_true", help="write nothing; exit 1 naming the files that differ")
     p.add_argument("--prune", action="store_true", help="delete files in EXERCISES_DIR that have no source")
+    p.add_argument("--as-nbgrader", action="store_true",
+                   help="write exactly what nbgrader generate_assignment releases: its bare stubs, no "
+                        "raises-exception tags (Run All then stops at the first unanswered question)")
     p.set_defaults(func=cmd_assign)
 
     p = sub.add_parser("labs", help="copy the tutorials and exercises into a folder",

@@ -51,7 +51,7 @@ from labkit.grading import autotest
 from labkit.grading import notebook as nbk
 from labkit.grading import results as res
 from labkit.grading import submissions as subm
-from labkit.grading.assign import exercise_cell
+from labkit.grading.assign import exercise_cells
 from labkit.grading.execute import KernelPool, Limits, cap
 from labkit.grading.feedback import write_feedback
 from labkit.grading.handgrades import answer_sha256, keep_hand_grades
@@ -104,11 +104,12 @@ class Lab:
         self.exercise_sources = {}  # grade_id -> exercise source, every nbgrader cell
         self.questions = []
         answer = None
+        student = exercise_cells(self.nb)  # as assign writes them (stubs naming their question)
         for i, cell in enumerate(self.nb.cells):
             gid = nbk.grade_id(cell)
             if not gid:
                 continue
-            self.exercise_sources[gid] = exercise_cell(cell).source
+            self.exercise_sources[gid] = student[i].source
             if nbk.is_solution(cell):
                 self.stubs[gid] = self.exercise_sources[gid]
                 answer = gid
