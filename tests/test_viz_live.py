@@ -1,4 +1,5 @@
-"""The live viewer starts its own meshcat server, never waits for a browser, and close() ends it (by PID)."""
+"""The live viewer starts its own meshcat server, never waits for a browser, and close() ends it (by PID);
+a notebook page shows it only where its cell ran, and only once its server answered with its token."""
 
 import functools
 import http.server
@@ -20,6 +21,7 @@ pytest.importorskip("zmq")
 
 from labkit.viz import Viewer  # noqa: E402
 from labkit.viz.browser import CHROMIUM_FLAGS, find_chromium  # noqa: E402
+from labkit.viz.notebook import output_bundle  # noqa: E402
 
 
 def _server_children():
@@ -33,7 +35,7 @@ def _server_children():
                 ppid = int(f.read().rsplit(")", 1)[1].split()[1])
         except (OSError, ValueError, IndexError):
             continue
-        if b"meshcat.servers.zmqserver" in cmd and ppid == os.getpid():
+        if b"labkit.viz.server" in cmd and ppid == os.getpid():
             out.append(int(pid))
     return out
 
@@ -48,13 +50,14 @@ def test_live_viewer_streams_and_close_stops_the_server():
     v = Viewer(live=True)
     pid = v.server_pid
     try:
-        assert v.mode == "live" and v.url.startswith("http://127.0.0.1:")
+        assert v.mode == "live" and v.url == f"http://127.0.0.1:{v._live.port}/{v._live.token}/"
         assert pid in _server_children()
         v.show(arm, arm.qr)
         v.animate(arm, arm.random_q(5, seed=0), dt=0.1)
-        out = v._repr_html_()
-        # the notebook output embeds the static scene and names the live viewer for the swap
-        assert 'class="labkit-static" srcdoc=' in out and f'url = "{v.url}"' in out
+        # the output first sent registers the live server (port and token) in the page; the saved one does not
+        first, saved = output_bundle(v, live=v._live)[0]["text/html"], v._repr_mimebundle_()[0]["text/html"]
+        assert f'token: "{v._live.token}"' in first and v._live.token not in saved
+        assert 'class="labkit-static" srcdoc=' in saved
         assert v.widget_html().startswith(f'<iframe src="{v.url}"')  # the pendant's widget view
         assert time.monotonic() - t0 < 30  # nothing waited for a browser
         # the recording mirrors the live scene, so the page can still be saved
@@ -63,7 +66,7 @@ def test_live_viewer_streams_and_close_stops_the_server():
         v.close()
     assert _gone(pid), f"meshcat server {pid} still running after close()"
     v.close()  # idempotent
-    assert "srcdoc" in v._repr_html_() and "labkit-live" not in v._repr_html_()  # static only
+    assert "srcdoc" in v.widget_html() and v.url not in v.widget_html()  # static only
 
 
 def test_context_manager_and_env_static(monkeypatch):
@@ -78,12 +81,12 @@ def test_no_server_left_behind():
     assert _server_children() == []
 
 
-# -- the notebook output in a real browser: live where reachable, else the embedded static scene ----
+# -- the notebook output in a real browser: live only in the page where it ran, else the saved scene ----
 def _iframes(dom):
-    """{'static': shown?, 'live': shown?} of the viewer output in a dumped DOM."""
+    """{'static': shown?, 'live': shown?} of the viewer outputs in a dumped DOM (any output shown counts)."""
     shown = {}
     for cls, style in re.findall(r'<iframe class="labkit-(static|live)"[^>]*?style="([^"]*)"', dom):
-        shown[cls] = "display: none" not in style
+        shown[cls] = shown.get(cls, False) or "display: none" not in style
     return shown
 
 
@@ -109,24 +112,37 @@ def served(tmp_path):
     httpd.server_close()
 
 
-def test_notebook_output_goes_live_only_where_the_browser_reaches_the_server(served):
+def _page(folder, name, *bundles):
+    (folder / name).write_text("<html><body>" + "".join(b["text/html"] for b in bundles) + "</body></html>",
+                               encoding="utf-8")
+    return name
+
+
+def test_notebook_output_goes_live_only_in_its_own_page_and_server(served):
     if find_chromium() is None:
         if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
             pytest.fail("CI=true but no Chromium on PATH: run tools/system-deps.sh")
         pytest.skip("no Chromium installed (apt-get install chromium)")
     folder, port = served
     arm = desktop_arm()
-    with Viewer(live=True) as v:
+    with Viewer(live=True) as v, Viewer(live=True) as other:
         v.show(arm, arm.qr)
-        (folder / "out.html").write_text("<html><body>" + v._repr_html_() + "</body></html>", encoding="utf-8")
-        # the browser on the kernel's machine: the live viewer replaces the static one
-        assert _iframes(_chromium_dom(f"http://127.0.0.1:{port}/out.html")) == {"static": False, "live": True}
-        # JupyterLab on the robot's Pi, browser on a laptop: the page's host is not this machine,
-        # and 127.0.0.1 would be the laptop: the static scene stays
-        remote = _chromium_dom(f"http://robot-pi.test:{port}/out.html", host_rules="MAP robot-pi.test 127.0.0.1")
+        first, saved = output_bundle(v, live=v._live)[0], output_bundle(v)[0]
+        # the page where the cell ran: the output first sent, then (cell finished) the saved one replacing it
+        ran = _page(folder, "ran.html", first, saved)
+        assert _iframes(_chromium_dom(f"http://127.0.0.1:{port}/{ran}")) == {"static": False, "live": True}
+        # the saved notebook opened in another page, even while this kernel's server runs: its saved scene
+        reopened = _page(folder, "reopened.html", saved)
+        assert _iframes(_chromium_dom(f"http://127.0.0.1:{port}/{reopened}")) == {"static": True, "live": False}
+        # a page told of another server on that port (another kernel's, a reused port): the token does not answer
+        forged = dict(first, **{"text/html": first["text/html"].replace(v._live.token, other._live.token)})
+        wrong = _page(folder, "wrong.html", forged)
+        assert _iframes(_chromium_dom(f"http://127.0.0.1:{port}/{wrong}")) == {"static": True, "live": False}
+        # JupyterLab on the robot's Pi, browser on a laptop: 127.0.0.1 would be the laptop: the saved scene stays
+        remote = _chromium_dom(f"http://robot-pi.test:{port}/{ran}", host_rules="MAP robot-pi.test 127.0.0.1")
         assert _iframes(remote) == {"static": True, "live": False}
-    # kernel stopped (the saved notebook reopened, its HTML export): no server answers, static stays
-    assert _iframes(_chromium_dom(f"http://127.0.0.1:{port}/out.html")) == {"static": True, "live": False}
+    # kernel stopped: no server answers, the saved scene stays
+    assert _iframes(_chromium_dom(f"http://127.0.0.1:{port}/{ran}")) == {"static": True, "live": False}
 
 
 def test_a_killed_kernel_takes_its_server_with_it(tmp_path):

@@ -5,8 +5,10 @@ and the static HTML export (inlined in the page). meshcat-python is imported
 here, inside the functions, so ``import labkit.viz`` stays light.
 """
 
+import base64
 import warnings
 
+import cv2
 import numpy as np
 
 from labkit.errors import InputError
@@ -66,7 +68,7 @@ def _object(geometry, mat):
         data["object"]["matrix"] = list(_Y_TO_Z.T.flatten())  # three.js reads column-major
         return data
     if kind == "image_plane":
-        tex = mg.ImageTexture(mg.PngImage(geometry["png"]))
+        tex = mg.ImageTexture(_texture_image(mg, geometry["png"]))
         m = dict(mat, kind="basic", color=(1.0, 1.0, 1.0))
         return mg.Mesh(mg.Box([geometry["width"], geometry["height"], 1e-4]), _material(mg, m, tex)).lower()
     if kind == "points":
@@ -84,6 +86,24 @@ def _object(geometry, mat):
         return cls(g, _material(mg, lm)).lower()
     raise InputError(f"geometry kind must be box, sphere, cylinder, image_plane, points, line or segments; "
                      f"got {kind!r}")
+
+
+def _texture_image(mg, png):
+    """The texture as meshcat lowers images, as JPEG (quality 90) where that is smaller than the PNG.
+
+    A table textured with a camera frame is a photograph: its PNG is several times the JPEG,
+    and every saved 3-D output carries it (base64 in msgpack in base64). Images with an alpha
+    channel, or that JPEG does not shrink, stay PNG.
+    """
+    img = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
+    if img is not None and (img.ndim == 2 or img.shape[2] == 3):
+        ok, jpg = cv2.imencode(".jpg", img, [cv2.IMWRITE_JPEG_QUALITY, 90])
+        if ok and len(jpg) < 0.8 * len(png):
+            class Jpeg(mg.Image):
+                def lower(self, object_data):
+                    return {"uuid": self.uuid, "url": "data:image/jpeg;base64," + base64.b64encode(jpg).decode("ascii")}
+            return Jpeg()
+    return mg.PngImage(png)
 
 
 def js_quaternion(T):
