@@ -25,6 +25,7 @@ exercise. Format problems stop assign; labkit's own authoring rules, which
 nbgrader's format does not have, only warn (:mod:`labkit.grading.rules`).
 """
 
+import ast
 import copy
 import filecmp
 import hashlib
@@ -39,7 +40,7 @@ from labkit.grading.directives import has_directives
 from labkit.grading.headings import question_headings, question_label
 from labkit.grading.results import atomic_write
 from labkit.grading.rules import check_lab
-from labkit.grading.scopes import cell_names
+from labkit.grading.scopes import _Binder, _python, cell_names
 
 __all__ = ["CODE_STUB", "TEXT_STUB", "RUN_ALL_TAG", "checksum", "exercise_cell", "exercise_cells", "make_exercise",
            "assign", "planned_files", "check_assign"]
@@ -173,22 +174,38 @@ def _may_raise(cells):
 
     An answer cell and a test cell may always raise (a stub, a failed check). A lab cell may when it
     reads a name such a cell binds (the solution's bindings: an unwritten answer binds nothing, or a
-    stub that raises), and its own names are then in doubt too; a lab cell that binds a name anew
-    clears it.
+    stub that raises) before binding it itself, and its own names are then in doubt too; a lab cell
+    that binds a name anew clears it.
     """
     doubtful, out = set(), []
     for cell in cells:
         if cell.cell_type != "code":
             out.append(False)
             continue
-        binds, reads, _ = cell_names(cell.source)
-        raises = nbk.is_solution(cell) or nbk.is_test(cell) or bool(reads & doubtful)
+        binds = cell_names(cell.source)[0]
+        raises = nbk.is_solution(cell) or nbk.is_test(cell) or _reads_first(cell.source, doubtful)
         if raises:
             doubtful |= binds
         else:
             doubtful -= binds
         out.append(raises)
     return out
+
+
+def _reads_first(source, names):
+    """Whether a cell reads one of ``names`` before its own top level binds it anew, statement by statement."""
+    try:
+        tree = ast.parse(_python(source))
+    except (SyntaxError, ValueError):
+        return False
+    names = set(names)
+    for stmt in tree.body:
+        if any(isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load) and n.id in names for n in ast.walk(stmt)):
+            return True
+        binder = _Binder()
+        binder.visit(stmt)
+        names -= binder.bound
+    return False
 
 
 def exercise_cells(nb, run_all=True):

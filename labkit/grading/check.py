@@ -16,6 +16,7 @@ import re
 
 from labkit.errors import NotebookError
 from labkit.grading import notebook as nbk
+from labkit.grading.assign import _may_raise
 from labkit.grading.execute import Kernel, Limits, cap, run_cells
 from labkit.grading.grade import _partial
 from labkit.grading.headings import question_headings, question_label
@@ -64,7 +65,8 @@ def check_notebook(path, limits=None):
         cells that failed or timed out, ``needs answer`` for one that failed
         only because it calls an answer still left as a stub
         (``NotImplementedError``, or a ``NameError`` for a name an answer cell
-        defines), and ``answer`` for each answer cell of the student's that
+        defines, or one that a cell reading an answer's names binds), and
+        ``answer`` for each answer cell of the student's that
         failed: those say whose cell it was.
 
     Raises
@@ -128,14 +130,17 @@ def check_notebook(path, limits=None):
                 row["message"] = cap(r.message) if r is not None else "not run"
                 row["printed"] = _printed(r)
         rows.append(row)
+    waits = _may_raise(nb.cells)  # the lab cells that read an answer's names, or names such cells bind
     for i, cell in enumerate(nb.cells):
         r = results.get(i)
         if cell.cell_type != "code" or r is None or r.ok or r.status == "not-run" or nbk.is_test(cell):
             continue
         whose = "answer" if nbk.is_solution(cell) else "lab cell"
-        if whose == "lab cell" and r.status == "error" and (r.ename == "NotImplementedError"
-                                                             or r.ename == "NameError" and _defined_by_answer(nb, r)):
-            whose = "needs answer"  # a demo cell calling a stub the student has not written yet
+        if whose == "lab cell" and r.status == "error" and (
+                r.ename == "NotImplementedError"
+                or r.ename == "NameError" and (_defined_by_answer(nb, r) or waits[i])):
+            whose = "needs answer"  # a demo cell calling a stub the student has not written yet, or reading
+            # what a cell that waits on an answer binds
         rows.append({"grade_id": nbk.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
                      "max": 0.0, "status": whose, "message": cap(r.message), "printed": _printed(r), "cell": i})
     return rows
