@@ -15,7 +15,8 @@ base        ``errors``, ``_checks`` (one validation module), ``_lazy``, ``biblio
             ``printing`` (:func:`rounded`: numbers as examples print them, the same on every CPU)
 model       ``kinematics``; ``robots`` (the three robots, one interface)
 domain      ``motion``, ``vision``, ``learn`` (uses ``vision``'s renderer), ``skills``
-runtime     ``hardware`` (drives a ``robots`` model on pins; its CAD reads the camera model)
+runtime     ``hardware`` (drives a ``robots`` model on pins)
+maker       ``maker``: printable parts (they read the camera model), wiring drawings, ``labkit doctor``
 view        ``viz`` (draws ``robots``; its pendant drives a ``hardware`` robot)
 scenarios   ``cells``: the sorting cell, pick-and-place, visual servoing, teaching
 apps        ``demo``, ``cli``; ``grading`` stands apart (it imports ``errors`` only)
@@ -46,11 +47,12 @@ IMPORT_RULES = {
     "vision": _MODEL,
     "learn": _MODEL | {"vision"},
     "skills": _MODEL,
-    "hardware": _MODEL | {"vision"},
+    "hardware": _MODEL,
+    "maker": _MODEL | {"vision", "hardware"},
     "viz": _MODEL | {"hardware"},
     "cells": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz"},
     "grading": {"errors"},
     "demo": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz", "cells"},
-    "cli": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz", "cells", "grading", "demo"},
+    "cli": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "maker", "viz", "cells", "grading", "demo"},
     "__main__": {"cli"},
 }

@@ -16,7 +16,8 @@ _SUBCOMMANDS = [
     ("labkit.demo", "add_parser"),
     ("labkit.grading.cli", "add_parser"),
     ("labkit.hardware.cli", "add_parser"),
-    ("labkit.hardware.cad_cli", "add_parser"),
+    ("labkit.maker.doctor", "add_parser"),
+    ("labkit.maker.cad_cli", "add_parser"),
     ("labkit.viz.cli", "add_parser"),
 ]
 

@@ -18,7 +18,7 @@ import pytest
 
 from labkit.cli import main
 from labkit.errors import LabkitError
-from labkit.hardware import cli as hwcli
+from labkit.maker import doctor as hwcli
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""The parallel SCARA's printed parts (labkit.hardware.cad + hardware/parallel_scara/cad/scara.scad).
+"""The parallel SCARA's printed parts (labkit.maker.cad + hardware/parallel_scara/cad/scara.scad).
 
 The STL files are exported with openscad and measured from the mesh: each is closed, and the
 hole centres of every link (found by slicing the mesh and taking the centroid of each hole's
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from labkit.errors import ConfigError, InputError
-from labkit.hardware import cad
+from labkit.maker import cad
 from labkit.robots import DESKTOP_ARM, ParallelScara, desktop_arm
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -62,7 +62,7 @@ def _circle_holes(trimesh, mesh, z, d):
 def test_committed_params_file_is_the_generated_one():
     committed = (ROOT / "hardware" / "parallel_scara" / "cad" / "params.scad").read_text()
     assert committed == cad.params_scad(), ("hardware/parallel_scara/cad/params.scad is stale: "
-                                            "run python -m labkit.hardware.cad --params")
+                                            "run python -m labkit.maker.cad --params")
 
 
 def test_params_follow_the_model_config_and_camera():

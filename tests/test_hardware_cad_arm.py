@@ -1,4 +1,4 @@
-"""The desktop arm's printed parts (labkit.hardware.cad_arm + hardware/desktop_arm/cad/arm.scad).
+"""The desktop arm's printed parts (labkit.maker.cad_arm + hardware/desktop_arm/cad/arm.scad).
 
 The STL files are exported with openscad and measured from the mesh (``tests/mesh_helpers.py``:
 slices, hole centroids, circle fits): the joint axes of every link lie the model's DH distances
@@ -20,8 +20,8 @@ import pytest
 from scipy.optimize import newton
 
 from labkit.errors import ConfigError, InputError
-from labkit.hardware import cad_arm
-from labkit.hardware.openscad import find_openscad
+from labkit.maker import cad_arm
+from labkit.maker.openscad import find_openscad
 from labkit.robots import DesktopArm, ParallelScara
 
 ROOT = Path(__file__).resolve().parents[1]

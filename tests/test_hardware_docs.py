@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from labkit.hardware.safety import SAFE_LEVELS, required_pulls
-from labkit.hardware.wiring import physical_pin
+from labkit.hardware.header import physical_pin
 
 ROOT = Path(__file__).resolve().parents[1]
 HW = ROOT / "hardware" / "README.md"

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from labkit.errors import UnreachableError
-from labkit.hardware import cli as hwcli
+from labkit.maker import doctor as hwcli
 from labkit.hardware import pins
 from labkit.hardware.pins import RealPinProbe, probe_real_backend
 

@@ -1,4 +1,4 @@
-"""Wiring diagrams drawn from the robot configs (labkit.hardware.wiring, ``labkit wiring``).
+"""Wiring diagrams drawn from the robot configs (labkit.maker.wiring, ``labkit wiring``).
 
 The drawing is read back from its SVG: the header cells' text positions give which name sits at which physical
 pin, and each labelled wire's end must touch the header at that pin's row and side. Checked against a BCM ->
@@ -21,7 +21,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from labkit.errors import ConfigError
-from labkit.hardware import wiring
+from labkit.maker import wiring
 from labkit.hardware.configs import robot_config
 
 REPO = Path(__file__).resolve().parents[1]
@@ -277,7 +277,7 @@ def test_cli_writes_svg_and_png(tmp_path, capsys):
 
 
 def test_import_stays_light():
-    code = "import sys, labkit.hardware.wiring; print('graphviz' in sys.modules)"
+    code = "import sys, labkit.maker.wiring; print('graphviz' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 

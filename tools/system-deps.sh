@@ -9,7 +9,7 @@
 #   munge      tests/test_slurm.py runs the README's job array (examples/slurm/grade-array.sbatch)
 #   openscad   exports both robots' printed parts (labkit cad ROBOT; tests/test_hardware_cad.py, test_hardware_cad_arm.py)
 #   xvfb       with xauth: a headless X display for openscad's PNG preview of the assembly (xvfb-run)
-#   graphviz   its dot program lays out and renders the wiring diagrams (labkit wiring, labkit/hardware/wiring.py)
+#   graphviz   its dot program lays out and renders the wiring diagrams (labkit wiring, labkit/maker/wiring.py)
 #   mmdebstrap unpacks the Raspberry Pi OS Bookworm (Debian 12 arm64) userland that tests/test_pi_emulated.py
 #   qemu-user-static  runs labkit in, under user-mode emulation (tools/pi_userland.py; bubblewrap makes it the root)
 # Runs apt only as root (CI) or with passwordless sudo; otherwise it says what is missing

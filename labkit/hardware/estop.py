@@ -27,7 +27,7 @@ low when it is set up; a test presses the mushroom (or cuts the wire) with
 from gpiozero.pins.mock import MockFactory
 
 from labkit.errors import EStopError
-from labkit.hardware.wiring import physical_pin
+from labkit.hardware.header import physical_pin
 
 __all__ = ["EStop"]
 

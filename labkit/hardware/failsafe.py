@@ -36,7 +36,7 @@ gives the same level while the line floats. ``level``: "high", "low" or "held" (
 moves nothing); ``pull``: the resistor to fit, without its value (``[pulls] ohms`` gives that), or None where a
 floating line is harmless."""
 
-#: kind of pin (the kinds of :class:`labkit.hardware.wiring.Wire`) -> its safe level and the pull it needs
+#: kind of pin (the kinds of :class:`labkit.maker.wiring.Wire`) -> its safe level and the pull it needs
 SAFE_LEVELS = {
     "enable": SafeLevel("high", "pull-up to 3V3",
                         "A4988 ENABLE is active low: high disables the outputs. The carrier has no pull on EN, so a "

@@ -1,7 +1,7 @@
 """``labkit cad ROBOT``: a robot's printable parts (STL through openscad), their bought parts, their parameters.
 
-One command for both robots: ``parallel_scara`` (:mod:`labkit.hardware.cad`) and ``desktop_arm``
-(:mod:`labkit.hardware.cad_arm`). ``--list`` names the printed parts and how many of each,
+One command for both robots: ``parallel_scara`` (:mod:`labkit.maker.cad`) and ``desktop_arm``
+(:mod:`labkit.maker.cad_arm`). ``--list`` names the printed parts and how many of each,
 ``--bom`` prints the bought parts as a markdown table, ``--params`` rewrites the committed
 ``params.scad`` from the model, and otherwise every part (or ``--parts``) is exported as STL into
 ``--out`` (``--png`` adds a preview of the assembly).
@@ -16,7 +16,7 @@ from labkit.errors import InputError
 __all__ = ["ROBOTS", "add_parser", "run"]
 
 #: robot name -> the module that draws its parts
-ROBOTS = {"parallel_scara": "labkit.hardware.cad", "desktop_arm": "labkit.hardware.cad_arm"}
+ROBOTS = {"parallel_scara": "labkit.maker.cad", "desktop_arm": "labkit.maker.cad_arm"}
 
 
 def add_parser(sub):
@@ -65,7 +65,7 @@ def run(robot, argv=None):
 
     Examples
     --------
-    >>> from labkit.hardware.cad_cli import run
+    >>> from labkit.maker.cad_cli import run
     >>> run("desktop_arm", ["--list"])
     base             x1
     turret           x1

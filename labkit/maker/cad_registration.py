@@ -1,6 +1,6 @@
 """Where the parallel SCARA's board locator and homing jig go ([ParallelScara] §3.1.4), mm.
 
-Both are placed from the printed base's front face and sides (:func:`labkit.hardware.cad.scara_params`
+Both are placed from the printed base's front face and sides (:func:`labkit.maker.cad.scara_params`
 computes the base): the locator lies on the table for good, its fence hugging the base with
 ``fence_gap`` all round, and holds the calibration checkerboard in a window centred where the
 calibration assumes the board (``labkit.vision.Checkerboard``: x = 0, y = 95 mm); the homing jig
@@ -21,7 +21,7 @@ def registration_params(p, model, phi):
     Parameters
     ----------
     p : dict
-        The parameters :func:`labkit.hardware.cad.scara_params` has computed so far (the base's
+        The parameters :func:`labkit.maker.cad.scara_params` has computed so far (the base's
         ``base_front_y``, ``base_half_w``, the board and the home pose), mm.
     model : ParallelScara
         The kinematic model (its elbows at the home pose).
@@ -36,7 +36,7 @@ def registration_params(p, model, phi):
 
     Examples
     --------
-    >>> from labkit.hardware.cad import scara_params
+    >>> from labkit.maker.cad import scara_params
     >>> p = scara_params()                    # calls registration_params
     >>> [round(v, 1) for v in p["board_window"]], round(p["cradle_r"], 2)
     ([-50.1, 44.9, 50.1, 145.1], 12.6)
@@ -79,7 +79,7 @@ def check_registration(p):
 
     Examples
     --------
-    >>> from labkit.hardware.cad import scara_params
+    >>> from labkit.maker.cad import scara_params
     >>> scara_params(fence_w=8)
     Traceback (most recent call last):
     ...

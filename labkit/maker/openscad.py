@@ -1,8 +1,8 @@
 """Running OpenSCAD headless: the one place labkit's CAD modules call the ``openscad`` program.
 
 Both robots' printed parts are OpenSCAD sources that ``include <params.scad>``, a file written
-from the robot's model (:mod:`labkit.hardware.cad` for the parallel SCARA,
-:mod:`labkit.hardware.cad_arm` for the desktop arm). Exporting copies the source into a
+from the robot's model (:mod:`labkit.maker.cad` for the parallel SCARA,
+:mod:`labkit.maker.cad_arm` for the desktop arm). Exporting copies the source into a
 temporary folder beside the ``params.scad`` of the asked dimensions and runs
 ``openscad -o PART.stl -D part="PART" SOURCE`` once per part, a few at a time; nothing is
 written next to the shipped sources. ``openscad`` is Debian's package (tools/system-deps.sh);
@@ -54,7 +54,7 @@ def params_text(params, head, notes=None):
 
     Examples
     --------
-    >>> from labkit.hardware.openscad import params_text
+    >>> from labkit.maker.openscad import params_text
     >>> print(params_text({"l1": 75.0, "home": [-1e-17, 29.3], "mount": "planetary"}, ["generated"],
     ...                   {"l1": "mm"}), end="")
     // generated
@@ -79,7 +79,7 @@ def find_openscad():
 
     Examples
     --------
-    >>> from labkit.hardware.openscad import find_openscad
+    >>> from labkit.maker.openscad import find_openscad
     >>> find_openscad()            # doctest: +SKIP
     '/usr/bin/openscad'
     >>> exe = find_openscad()
@@ -151,8 +151,8 @@ def export_stl(source, params_text, parts, out_dir, allowed=None, openscad=None,
 
     Examples
     --------
-    >>> from labkit.hardware.openscad import export_stl
-    >>> from labkit.hardware import cad
+    >>> from labkit.maker.openscad import export_stl
+    >>> from labkit.maker import cad
     >>> export_stl(cad.cad_dir() / "scara.scad", cad.params_scad(), "tcp_marker", "stl")   # doctest: +SKIP
     {'tcp_marker': PosixPath('.../stl/tcp_marker.stl')}
     >>> export_stl("scara.scad", "", ["wheel"], "stl", allowed=["tcp_marker", "base"])
@@ -219,8 +219,8 @@ def render_png(source, params_text, png, openscad=None, imgsize=(1400, 1000), ca
 
     Examples
     --------
-    >>> from labkit.hardware.openscad import render_png
-    >>> from labkit.hardware import cad
+    >>> from labkit.maker.openscad import render_png
+    >>> from labkit.maker import cad
     >>> render_png(cad.cad_dir() / "scara.scad", cad.params_scad(), "assembly.png")   # doctest: +SKIP
     PosixPath('.../assembly.png')
     """

@@ -25,16 +25,11 @@ from labkit.hardware.config import load_config
 from labkit.hardware.configs import is_robot_name, robot_config
 from labkit.hardware.drivers import microstep_pins
 from labkit.hardware.failsafe import ohms_text, pull_parts, required_pulls
+from labkit.hardware.header import HEADER, physical_pin
 
-__all__ = ["HEADER", "Wire", "boot_pull", "boot_warnings", "draw_wiring", "physical_pin", "wiring_command",
+__all__ = ["Wire", "boot_pull", "boot_warnings", "draw_wiring", "wiring_command",
            "wiring_graph", "wiring_plan"]
 
-#: The 40-pin header (J8) of the Pi 4B, 3B(+), Zero 2W and 5, by physical pin 1..40: a BCM GPIO number or a
-#: power/ground name (odd pins are the row nearer the board's centre, pin 1 has the square pad)
-HEADER = ("3V3", "5V", 2, "5V", 3, "GND", 4, 14, "GND", 15, 17, 18, 27, "GND", 22, 23, "3V3", 24, 10, "GND",
-          9, 25, 11, 8, "GND", 7, 0, 1, 5, "GND", 6, 12, 13, "GND", 19, 16, 26, 20, "GND", 21)
-
-#: what each kind of output does when it is held high while the Pi boots (before labkit claims the pin)
 _MOVES = {"step": "a rising edge is one microstep", "uln": "holds a coil on: the rotor jumps to that phase",
           "magnet": "switches the magnet on", "servo": "a steady high is no servo pulse: many servos run to an end"}
 
@@ -60,7 +55,7 @@ role : str
 
 Examples
 --------
->>> from labkit.hardware.wiring import wiring_plan
+>>> from labkit.maker.wiring import wiring_plan
 >>> _, wires = wiring_plan("parallel_scara")
 >>> w = wires[0]
 >>> w.bcm, w.physical, w.device, w.terminal, w.kind
@@ -72,40 +67,6 @@ _PULL_BG = {"high": "#ffe082", "low": "#b3e5fc"}
 _POWER_BG = {"5V": "#ef9a9a", "3V3": "#ffcc80", "GND": "#bdbdbd"}
 _KIND_COLOR = {"step": "#1565c0", "dir": "#6a1b9a", "enable": "#00838f", "ms": "#558b2f", "uln": "#1565c0",
                "magnet": "#ad1457", "servo": "#ad1457", "estop": "#d50000"}
-
-
-def physical_pin(bcm):
-    """Physical header pin (1-40) of BCM GPIO ``bcm`` (0-27).
-
-    Parameters
-    ----------
-    bcm : int
-        BCM GPIO number.
-
-    Returns
-    -------
-    int
-        The physical pin number on the 40-pin header (J8), 1-40.
-
-    Raises
-    ------
-    ConfigError
-        For anything that is not a GPIO on the header (BCM 28 and up, a power pin name, a non-integer).
-
-    Examples
-    --------
-    >>> from labkit.hardware.wiring import physical_pin
-    >>> physical_pin(17), physical_pin(2)
-    (11, 3)
-    >>> physical_pin("GND")
-    Traceback (most recent call last):
-    ...
-    labkit.errors.ConfigError: 'GND' is not a GPIO on the 40-pin header; allowed: BCM numbers 0..27 (5V, 3V3 and GND pins carry power and cannot be driven)
-    """
-    if isinstance(bcm, bool) or not isinstance(bcm, int) or bcm not in HEADER:
-        raise ConfigError(f"{bcm!r} is not a GPIO on the 40-pin header; allowed: BCM numbers 0..27 "
-                          "(5V, 3V3 and GND pins carry power and cannot be driven)")
-    return HEADER.index(bcm) + 1
 
 
 def boot_pull(bcm):
@@ -128,7 +89,7 @@ def boot_pull(bcm):
 
     Examples
     --------
-    >>> from labkit.hardware.wiring import boot_pull
+    >>> from labkit.maker.wiring import boot_pull
     >>> boot_pull(4), boot_pull(17)       # a magnet on GPIO4 would switch on while the Pi boots
     ('high', 'low')
     """
@@ -171,7 +132,7 @@ def wiring_plan(robot):
 
     Examples
     --------
-    >>> from labkit.hardware.wiring import wiring_plan
+    >>> from labkit.maker.wiring import wiring_plan
     >>> cfg, wires = wiring_plan("desktop_arm")
     >>> len(wires), wires[0]                  # ENABLE is shared by the three A4988 boards: one bus wire
     (12, Wire(bcm=4, physical=7, device='bus', terminal='EN', kind='enable', role='a4988.enable_pin'))
@@ -211,7 +172,7 @@ def wiring_plan(robot):
     missing = sorted(set(role) - {w.bcm for w in wires})
     if missing:
         raise HardwareError(f"{cfg['name']}: pins {missing} ({', '.join(role[p] for p in missing)}) are in the "
-                            "config but labkit.hardware.wiring does not know how to draw them")
+                            "config but labkit.maker.wiring does not know how to draw them")
     return cfg, wires
 
 
@@ -233,7 +194,7 @@ def boot_warnings(robot):
 
     Examples
     --------
-    >>> from labkit.hardware.wiring import boot_warnings
+    >>> from labkit.maker.wiring import boot_warnings
     >>> boot_warnings("parallel_scara")                   # GPIO12 (magnet) is pulled low: nothing to warn
     []
     >>> for level, text in boot_warnings("desktop_arm")[:2]:
@@ -361,7 +322,7 @@ def wiring_graph(robot):
 
     Examples
     --------
-    >>> from labkit.hardware.wiring import wiring_graph
+    >>> from labkit.maker.wiring import wiring_graph
     >>> g = wiring_graph("parallel_scara")                # needs the graphviz package (extra dev)
     >>> g.name, g.engine, "GPIO17" in g.source
     ('parallel SCARA', 'dot', True)
@@ -658,7 +619,7 @@ def draw_wiring(robot, out, png=True):
 
     Examples
     --------
-    >>> from labkit.hardware.wiring import draw_wiring
+    >>> from labkit.maker.wiring import draw_wiring
     >>> draw_wiring("parallel_scara", "scara_wiring.svg", png=False)     # runs Graphviz's dot
     [PosixPath('scara_wiring.svg')]
     >>> "<svg" in open("scara_wiring.svg").read()
@@ -701,7 +662,7 @@ def wiring_command(robot, out, png=True):
 
     Examples
     --------
-    >>> from labkit.hardware.wiring import wiring_command
+    >>> from labkit.maker.wiring import wiring_command
     >>> wiring_command("parallel_scara", "wiring", png=False)
     parallel SCARA: 10 header wires drawn from .../parallel_scara.toml
       wrote wiring.svg

@@ -1,10 +1,10 @@
 // Printable parts of the desktop 3-DOF arm of [DesktopArm] (labkit).
 //
-// Every dimension comes from params.scad, which labkit.hardware.cad_arm writes from
+// Every dimension comes from params.scad, which labkit.maker.cad_arm writes from
 // labkit.robots.DesktopArm() (d1, a1, a2, a3 and the joint ranges of [DesktopArm] Table 3),
 // hardware/desktop_arm.toml (home pose) and the bought parts' sizes; the only numbers here are
 // cosmetic (facets) and the preview's vitamins. Do not add sizes here: change the model or the
-// overrides of labkit.hardware.cad_arm.arm_params() and regenerate (labkit cad desktop_arm --params).
+// overrides of labkit.maker.cad_arm.arm_params() and regenerate (labkit cad desktop_arm --params).
 //
 // Export one part:  openscad -o turret.stl -D 'part="turret"' arm.scad
 // or all of them:    labkit cad desktop_arm --out DIR

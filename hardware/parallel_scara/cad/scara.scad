@@ -1,13 +1,13 @@
 // Printable parts of the parallel (five-bar) SCARA of [ParallelScara] (labkit).
 //
-// Every dimension comes from params.scad, which labkit.hardware.cad writes from
+// Every dimension comes from params.scad, which labkit.maker.cad writes from
 // labkit.robots.ParallelScara() (e, l1, l2), hardware/parallel_scara.toml (home pose) and
 // labkit.vision.scara_camera() (camera position); the only numbers here are cosmetic (corner
 // radii, facets). Do not add sizes here: change the model or the overrides of
-// labkit.hardware.cad.scara_params() and regenerate (python -m labkit.hardware.cad --params).
+// labkit.maker.cad.scara_params() and regenerate (python -m labkit.maker.cad --params).
 //
 // Export one part:  openscad -o proximal_left.stl -D 'part="proximal_left"' scara.scad
-// or all of them:    python -m labkit.hardware.cad --out DIR
+// or all of them:    python -m labkit.maker.cad --out DIR
 //
 // Frames. Arms: local, lying as printed (z = 0 on the bed), first hole on the origin, second
 // at (l, 0). tcp_holder: TCP axis on the origin, as assembled. tcp_marker: flipped for printing
