@@ -19,7 +19,7 @@ runtime     ``hardware`` (drives a ``robots`` model on pins)
 maker       ``maker``: printable parts (they read the camera model), wiring drawings, ``labkit doctor``
 view        ``viz`` (draws ``robots``; its pendant drives a ``hardware`` robot)
 scenarios   ``cells``: the sorting cell, pick-and-place, visual servoing, teaching
-apps        ``demo``, ``cli``; ``grading`` stands apart (it imports ``errors`` only)
+apps        ``demo``, ``cli``; ``grading`` stands apart (it imports ``errors`` and ``_lazy`` only)
 ==========  ==========================================================================
 """
 
@@ -51,7 +51,7 @@ IMPORT_RULES = {
     "maker": _MODEL | {"vision", "hardware"},
     "viz": _MODEL | {"hardware"},
     "cells": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz"},
-    "grading": {"errors"},
+    "grading": {"errors", "_lazy"},
     "demo": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz", "cells"},
     "cli": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "maker", "viz", "cells", "grading", "demo"},
     "__main__": {"cli"},

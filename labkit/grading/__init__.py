@@ -6,31 +6,22 @@ The public names are loaded on first use, so ``import labkit.grading`` (and
 not re-exported here: ``from labkit.grading.grade import grade``.
 """
 
-import importlib
+from labkit._lazy import lazy_exports
 
-_NAMES = {
-    "validate_notebook": "notebook", "validate_paths": "notebook", "read_notebook": "notebook",
-    "write_notebook": "notebook", "Problem": "notebook",
-    "make_exercise": "assign", "check_assign": "assign", "planned_files": "assign",
-    "Limits": "execute", "KernelPool": "execute", "run_cells": "execute",
-    "load_lab": "grade", "build_graded": "grade", "score_notebook": "grade",
-    "merge_tables": "results", "atomic_write": "results",
-    "write_feedback": "feedback", "check_notebook": "check", "copy_labs": "labs",
-    "find_sandbox": "sandbox", "Sandbox": "sandbox", "SandboxUnavailable": "sandbox",
-    "collect": "submissions", "parse_submission": "submissions", "Submission": "submissions",
-    "run_graded": "runner", "Guard": "integrity", "expect_raises": "testing",
+_WHERE = {
+    "labkit.grading.notebook": ["validate_notebook", "validate_paths", "read_notebook", "write_notebook", "Problem"],
+    "labkit.grading.assign": ["make_exercise", "check_assign", "planned_files"],
+    "labkit.grading.execute": ["Limits", "KernelPool", "run_cells"],
+    "labkit.grading.grade": ["load_lab", "build_graded", "score_notebook"],
+    "labkit.grading.results": ["merge_tables", "atomic_write"],
+    "labkit.grading.feedback": ["write_feedback"],
+    "labkit.grading.check": ["check_notebook"],
+    "labkit.grading.labs": ["copy_labs"],
+    "labkit.grading.sandbox": ["find_sandbox", "Sandbox", "SandboxUnavailable"],
+    "labkit.grading.submissions": ["collect", "parse_submission", "Submission"],
+    "labkit.grading.runner": ["run_graded"],
+    "labkit.grading.integrity": ["Guard"],
+    "labkit.grading.testing": ["expect_raises"],
 }
 
-__all__ = sorted(_NAMES)
-
-
-def __getattr__(name):
-    if name in _NAMES:
-        value = getattr(importlib.import_module(f"labkit.grading.{_NAMES[name]}"), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'labkit.grading' has no attribute {name!r}")
-
-
-def __dir__():
-    return __all__
+__all__, __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -44,8 +44,8 @@ import os
 import signal
 import time
 from dataclasses import dataclass
+from importlib import metadata
 
-import labkit
 from labkit.errors import GradingError, NotebookError
 from labkit.grading import autotest
 from labkit.grading import notebook as nbk
@@ -589,6 +589,14 @@ async def grade_async(lab, subs, table, limits, jobs=1, force=False, on_record=N
     return {"graded": len(todo), "skipped": skipped}
 
 
+def _version():
+    """labkit's installed version (it keys the grade cache), without importing labkit's library."""
+    try:
+        return metadata.version("labkit-robotics")
+    except metadata.PackageNotFoundError:  # run from a source tree that was never installed
+        return "source"
+
+
 def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limits=None,
           feedback=None, progress=False, sandbox=True, max_bytes=subm.MAX_BYTES, checker=True):
     """Grade submissions of one lab; the API behind ``labkit grade``.
@@ -666,7 +674,7 @@ def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limi
     box = find_sandbox(hide=[os.path.abspath(lab.path)] + exclude) if sandbox else None
     mode = box.name if box is not None else "none (--no-sandbox)"
     checked = bool(checker) and lab.plan is not None
-    context = (f"labkit {labkit.__version__}; data {data_files_hash(lab, exclude)}; sandbox {bool(box)}"
+    context = (f"labkit {_version()}; data {data_files_hash(lab, exclude)}; sandbox {bool(box)}"
                + ("; checker" if checked else "") + (f"; autotests {lab.autotests}" if lab.autotests else ""))
     table = res.load_table(json_path, lab) if json_path else None
     previous = None
