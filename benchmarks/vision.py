@@ -2,10 +2,17 @@
 
     python benchmarks/vision.py [--quick]
 
-Prints one table. Rows:
-- detection frames/s on 640x480: labkit's full seed-002 pipeline (detect_parts: grey, mask, Sobel H/V,
-  magnitude, threshold 25, area opening, hole filling, blobs) vs a bare cv2.threshold +
-  connectedComponentsWithStats on the grey image;
+Prints two tables. The first, per camera shift (none; gamma 0.7 / 1.4; gain 0.7 / 1.3; Gaussian
+blur 1.5 px; sensor noise 2-14 grey levels per channel) on fresh seeded worktables (6 parts each,
+the table mask of the sorting cell): parts missed, spurious blobs (in all, and in the worst frame),
+centroid error against the scene's ground truth and frames/s, for labkit's detect_parts (with its
+noise pre-filter) beside [ParallelScara]'s pipeline without it (``noise=0``), both measured in this run.
+Goals: 0 missed and <= 1 spurious per frame up to noise 10, >= 200 frames/s, <= 0.5 px on clean renders.
+
+The second, one row per measure:
+- detection frames/s on 640x480: labkit's full [ParallelScara] pipeline (detect_parts: grey, mask, noise
+  pre-filter, Sobel H/V, magnitude, threshold 25, area opening, hole filling, blobs) vs a bare
+  cv2.threshold + connectedComponentsWithStats on the grey image;
 - centroid error vs the synthetic scene's ground truth (clean renders; noisy + blurred renders);
 - calibration RMS reprojection error: labkit.vision.calibrate_camera vs calling OpenCV directly
   (findChessboardCorners + cornerSubPix + calibrateCamera), and the table error of eq 4 vs the full model;
@@ -37,6 +44,64 @@ def bare(img):
     g = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     _, b = cv2.threshold(g, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
     return cv2.connectedComponentsWithStats(b, connectivity=8)
+
+
+SHIFTS = [("none", 0), ("gamma", 0.7), ("gamma", 1.4), ("gain", 0.7), ("gain", 1.3), ("blur", 1.5)] + \
+    [("noise", s) for s in (2, 4, 6, 8, 10, 12, 14)]
+
+
+def shifted(img, kind, value, seed):
+    """``img`` as another camera gives it: gamma, gain, defocus blur (px) or sensor noise (grey levels per channel)."""
+    f = img.astype(np.float32)
+    if kind == "gamma":
+        f = 255 * (f / 255) ** value
+    elif kind == "gain":
+        f = f * value
+    elif kind == "blur":
+        f = cv2.GaussianBlur(f, (0, 0), value)
+    elif kind == "noise":
+        f = f + np.random.default_rng(seed).normal(0, value, f.shape).astype(np.float32)
+    return np.clip(np.round(f), 0, 255).astype(np.uint8)
+
+
+def shift_rows(n_scenes, seconds):
+    """Per shift and pipeline: missed, spurious (all, worst frame), mean/max centroid error px, frames/s."""
+    frames = []
+    for s in range(n_scenes):
+        scene = V.worktable(6, defect_rate=0.5, seed=52_000 + s)
+        img, truth = scene.render(seed=s)
+        frames.append((img, truth.part_pixels(), scene.work_mask()))
+    pipelines = {"labkit (pre-filter)": {}, "paper (noise=0)": {"noise": 0}}
+    rows = []
+    for kind, value in SHIFTS:
+        shot = [(shifted(img, kind, value, k), gt, m) for k, (img, gt, m) in enumerate(frames)]
+        for name, kw in pipelines.items():
+            missed, spurious, worst, errs = 0, 0, 0, []
+            for img, gt, m in shot:
+                c = np.array([b.centroid for b in V.detect_parts(img, m, **kw)]).reshape(-1, 2)
+                d = np.linalg.norm(c[:, None] - gt[None], axis=-1) if len(c) else np.full((0, len(gt)), np.inf)
+                near = d.min(axis=0, initial=np.inf)
+                missed += int((near > 3).sum())
+                errs.extend(near[near <= 3])
+                extra = int((d.min(axis=1) > 3).sum()) if len(c) else 0
+                spurious, worst = spurious + extra, max(worst, extra)
+            n, t0 = 0, time.perf_counter()
+            while time.perf_counter() - t0 < seconds:
+                img, _, m = shot[n % len(shot)]
+                V.detect_parts(img, m, **kw)
+                n += 1
+            e = np.array(errs)
+            rows.append((f"{kind} {value}" if kind != "none" else "none", name, missed, f"{spurious} ({worst})",
+                         f"{e.mean():.3f} / {e.max():.3f}" if e.size else "-", f"{n / (time.perf_counter() - t0):.0f}"))
+    return rows, 6 * n_scenes
+
+
+def print_table(head, rows):
+    widths = [max(len(str(r[i])) for r in [head, *rows]) for i in range(len(head))]
+    print("  ".join(str(c).ljust(w) for c, w in zip(head, widths)))
+    print("  ".join("-" * w for w in widths))
+    for r in rows:
+        print("  ".join(str(c).ljust(w) for c, w in zip(r, widths)))
 
 
 def centroid_errors(n_scenes, noise, blur, bare_detector=False):
@@ -116,12 +181,19 @@ def localisation_rows(n=200, seed=0):
 
 
 def main(quick=False):
+    srows, n_parts = shift_rows(5 if quick else 20, 0.3 if quick else 1.0)
+    print(f"Detection under camera shifts: {n_parts} parts on {n_parts // 6} fresh worktables (640x480)")
+    print_table(("shift", "pipeline", "missed", "spurious (worst frame)", "centroid err mean / max px", "frames/s"),
+                srows)
+    print()
     rows = []
     scene = V.worktable(6, defect_rate=0.5, seed=3, boxes=False)
     img, _ = scene.render(seed=0, noise=1.0)
     secs = 0.5 if quick else 2.0
     f_full, f_bare = fps(V.detect_parts, img, secs), fps(bare, img, secs)
-    rows.append(("detection, labkit seed-002 pipeline", f"{f_full:.0f} frames/s", ">= 200"))
+    f_paper = fps(lambda im: V.detect_parts(im, noise=0), img, secs)
+    rows.append(("detection, labkit pipeline (pre-filter)", f"{f_full:.0f} frames/s", ">= 200"))
+    rows.append(("detection, [ParallelScara] pipeline alone", f"{f_paper:.0f} frames/s", "-"))
     rows.append(("detection, bare threshold + components", f"{f_bare:.0f} frames/s", "-"))
     ns = 3 if quick else 10
     e, m = centroid_errors(ns, 0.0, 0.0)
@@ -138,13 +210,8 @@ def main(quick=False):
     rows.append(("table error at the board corners, full", f"max {efull * 1e3:.3f} mm", "-"))
     for k, v in localisation_rows(50 if quick else 400).items():
         rows.append((f"localisation, {k}", f"mean {v.mean() * 1e3:.1f} mm, max {v.max() * 1e3:.1f} mm", "-"))
-    w = max(len(r[0]) for r in rows)
-    w2 = max(len(r[1]) for r in rows)
-    print(f"{'measure':<{w}}  {'result':<{w2}}  goal")
-    print("-" * (w + w2 + 16))
-    for a, b, c in rows:
-        print(f"{a:<{w}}  {b:<{w2}}  {c}")
-    return rows
+    print_table(("measure", "result", "goal"), rows)
+    return srows + rows
 
 
 if __name__ == "__main__":

@@ -29,9 +29,10 @@ __all__ = ["FALSE_EDGE_RATE", "estimate_noise", "presmoothing"]
 
 FALSE_EDGE_RATE = 1e-3   # at most this fraction of noise pixels above the threshold (before the area opening)
 
-# Immerkaer's mask: the difference of two Laplacians. It removes a constant and any linear ramp; white
-# noise of standard deviation sigma comes out with standard deviation 6 sigma (its squared weights sum to 36).
-_RESIDUAL = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], np.float32)
+# Immerkaer's mask [[1, -2, 1], [-2, 4, -2], [1, -2, 1]], the difference of two Laplacians, applied as the
+# outer product it is. It removes a constant and any linear ramp; white noise of standard deviation sigma
+# comes out with standard deviation 6 sigma (its squared weights sum to 36).
+_SECOND_DIFFERENCE = np.array([1, -2, 1], np.float32)
 _MAD = 0.674489750196   # median of |N(0, 1)|
 
 
@@ -79,7 +80,8 @@ def estimate_noise(gray, mask=None):
     m = None if mask is None else as_mask(mask, g.shape).view(np.uint8)
     if m is not None and not m.any():
         raise InputError("mask selects no pixel: the noise is measured where the mask is True")
-    r = cv2.convertScaleAbs(cv2.filter2D(g, cv2.CV_16S, _RESIDUAL, borderType=cv2.BORDER_REFLECT_101))
+    r = cv2.convertScaleAbs(cv2.sepFilter2D(g, cv2.CV_16S, _SECOND_DIFFERENCE, _SECOND_DIFFERENCE,
+                                            borderType=cv2.BORDER_REFLECT_101))
     h = cv2.calcHist([r], [0], m, [256], [0, 256]).ravel()
     c = np.cumsum(h)
     half = c[-1] / 2
