@@ -11,7 +11,10 @@ time (kernel start included), its slowest cell and, for a solution, its
 slowest *locked* cell (the lab's own cells and test cells: the ones
 ``labkit check`` runs under its 30 s per-cell limit), against the targets of
 120 s a notebook and 10 s a locked cell, and says which notebooks miss them.
-Exit status 1 when a notebook fails or misses a target.
+It also gives the size of each saved 3-D view (the output's HTML, its scene
+and meshcat's viewer inlined, plus its PNG, as the notebook file holds them):
+how many a notebook has, the largest and their total, against 1 MB a view
+(issue 24). Exit status 1 when a notebook fails or misses a target.
 
 The peer for "how long a lab takes" is the lab itself on this machine: the
 table is the measurement; the targets come from issue 15 (two hours of
@@ -34,6 +37,7 @@ from nbclient.exceptions import CellExecutionError
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK_TARGET_S = 120.0
+VIEW_TARGET_MB = 1.0       # one saved 3-D output: HTML + PNG
 LOCKED_TARGET_S = 10.0
 
 
@@ -42,8 +46,21 @@ def _locked(cell):
     return bool(m.get("locked")) and cell.cell_type == "code"
 
 
+def view_sizes(nb):
+    """Bytes (HTML + PNG, as saved) of each 3-D output of an executed notebook, in cell order."""
+    sizes = []
+    for cell in nb.cells:
+        for out in cell.get("outputs", []):
+            data = out.get("data", {})
+            html = data.get("text/html", "")
+            html = "".join(html) if isinstance(html, list) else html
+            if 'class="labkit-viewer"' in html:
+                sizes.append(len(html.encode("utf-8")) + len(data.get("image/png", "")))
+    return sizes
+
+
 def run_notebook(path):
-    """Run ``path`` in its folder; returns (wall_s, [(cell index, seconds, locked)], error or None)."""
+    """Run ``path`` in its folder; returns (wall_s, [(cell index, seconds, locked)], error or None, notebook)."""
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(nb, timeout=1200, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}})
@@ -61,7 +78,7 @@ def run_notebook(path):
                 break
             finally:
                 cells.append((i, time.monotonic() - t, _locked(cell)))
-    return time.monotonic() - t0, cells, error
+    return time.monotonic() - t0, cells, error, nb
 
 
 def main(argv=None):
@@ -88,13 +105,16 @@ def main(argv=None):
         if only:
             todo = [(k, p) for k, p in todo if p.name.lstrip("lab")[:2] in only]
         print(f"labkit labs, default settings, one notebook at a time, {os.cpu_count()} cores; "
-              f"targets: notebook <= {NOTEBOOK_TARGET_S:.0f} s, locked cell <= {LOCKED_TARGET_S:.0f} s")
-        head = f"{'kind':<9} {'notebook':<36} {'wall s':>7} {'slowest cell':>15} {'slowest locked':>15}  verdict"
+              f"targets: notebook <= {NOTEBOOK_TARGET_S:.0f} s, locked cell <= {LOCKED_TARGET_S:.0f} s, "
+              f"3-D view (HTML + PNG) <= {VIEW_TARGET_MB:.0f} MB")
+        head = (f"{'kind':<9} {'notebook':<36} {'wall s':>7} {'slowest cell':>15} {'slowest locked':>15} "
+                f"{'3-D views: n, max, total MB':>28}  verdict")
         print(head)
         print("-" * len(head))
         missed = []
         for kind, path in todo:
-            wall, cells, error = run_notebook(path)
+            wall, cells, error, nb = run_notebook(path)
+            views = view_sizes(nb)
             slow = max(cells, key=lambda c: c[1], default=(None, 0.0, False))
             locked = max((c for c in cells if c[2]), key=lambda c: c[1], default=None)
             name = path.name.replace(".solution", "")
@@ -105,11 +125,14 @@ def main(argv=None):
                 problems.append(f"over {NOTEBOOK_TARGET_S:.0f} s")
             if kind == "solution" and locked and locked[1] > LOCKED_TARGET_S:
                 problems.append(f"locked cell {locked[0]} over {LOCKED_TARGET_S:.0f} s")
+            if views and max(views) > VIEW_TARGET_MB * 1e6:
+                problems.append(f"a 3-D view over {VIEW_TARGET_MB:.0f} MB")
             verdict = "; ".join(problems) or "ok"
             if problems:
                 missed.append(f"{kind} {name}: {verdict}")
             lk = f"#{locked[0]} {locked[1]:6.1f}" if (kind == "solution" and locked) else "-"
-            print(f"{kind:<9} {name:<36} {wall:7.1f} {f'#{slow[0]} {slow[1]:6.1f}':>15} {lk:>15}  {verdict}",
+            vw = f"{len(views)}, {max(views) / 1e6:.2f}, {sum(views) / 1e6:.2f}" if views else "-"
+            print(f"{kind:<9} {name:<36} {wall:7.1f} {f'#{slow[0]} {slow[1]:6.1f}':>15} {lk:>15} {vw:>28}  {verdict}",
                   flush=True)
         print(f"\n{len(todo) - len(missed)} of {len(todo)} notebooks meet the targets")
         for m in missed:

@@ -32,6 +32,7 @@ import os
 import sys
 
 from labkit.errors import InputError
+from labkit.viz.html import live_page
 
 __all__ = ["HOST_ENV", "TOKEN_ENV", "viewer_host", "main"]
 
@@ -145,8 +146,6 @@ def main(argv=None):
     if len(token) < 16 or not token.isalnum():
         print(f"{TOKEN_ENV} must hold the server's token (16+ letters and digits)", file=sys.stderr)
         return 2
-    from labkit.viz.html import live_page
-
     Bridge = _bridge_class()
     Bridge.token, Bridge.web_host, Bridge.page = token, viewer_host(), live_page()
     bridge = Bridge(host=DEFAULT_HOST)  # ZeroMQ on loopback: only this machine's kernel sends commands
