@@ -161,6 +161,19 @@ def display_viewer(viewer):
     -------
     str or None
         The display id when a live view was registered, else None.
+
+    Examples
+    --------
+    Outside a notebook IPython prints the bundle; a static view registers nothing:
+
+    >>> import contextlib, io
+    >>> from labkit.viz import Viewer
+    >>> from labkit.viz.notebook import display_viewer
+    >>> out = io.StringIO()
+    >>> with contextlib.redirect_stdout(out):
+    ...     display_id = display_viewer(Viewer(live=False))
+    >>> display_id is None, "image/png" in out.getvalue()
+    (True, True)
     """
     from IPython import get_ipython  # lazy: IPython (notebooks only)
     from IPython.display import display, update_display  # lazy: IPython (notebooks only)

@@ -141,6 +141,15 @@ def main(argv=None):
     -------
     int
         Exit status (2 without a token).
+
+    Examples
+    --------
+    Without the token in its environment the server refuses to start:
+
+    >>> import os
+    >>> from labkit.viz.server import TOKEN_ENV, main
+    >>> TOKEN_ENV in os.environ, main()
+    (False, 2)
     """
     token = os.environ.get(TOKEN_ENV, "")
     if len(token) < 16 or not token.isalnum():
