@@ -11,7 +11,8 @@ Run ``python benchmarks/motion.py``. One table:
 
 Conventions handled per library:
 
-- labkit: ``DMP(n, 50).fit(t, y)``, ``rollout()`` returns the demo's own times.
+- labkit: ``DMP(n, 50).fit(t, y)``, ``rollout()`` returns the demo's own times; its weights by least
+  squares (the default) and, on the row "labkit (lwr)", by locally weighted regression.
 - movement_primitives: ``DMP(n, execution_time=T, dt=dt, n_weights_per_dim=50)``, ``imitate(t, y)``,
   ``open_loop()`` returns times 0, dt, ..., T (its own alpha_y = 25, beta_y = 6.25).
 - pydmps: ``DMPs_discrete(n, n_bfs=50, dt=1/1000)`` maps the demo onto its own unit run time
@@ -50,10 +51,10 @@ def _best(fn, repeat):
     return best, out
 
 
-def run_labkit(t, y, goal, repeat):
+def run_labkit(t, y, goal, repeat, regression="lstsq"):
     from labkit.motion import DMP
 
-    fit_s, dmp = _best(lambda: DMP(y.shape[1], n_basis=50).fit(t, y), repeat)
+    fit_s, dmp = _best(lambda: DMP(y.shape[1], n_basis=50, regression=regression).fit(t, y), repeat)
     roll_s, (tt, yy) = _best(lambda: dmp.rollout(), repeat)
     _, yg = dmp.rollout(goal=goal)
     return fit_s, roll_s, yy, yg[-1]
@@ -121,7 +122,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5, help="timing repeats (best of)")
     args = ap.parse_args(argv)
-    runners = {"labkit": run_labkit, "movement_primitives": run_mp, "pydmps": run_pydmps}
+    runners = {"labkit": run_labkit, "labkit (lwr)": lambda *a: run_labkit(*a, regression="lwr"),
+               "movement_primitives": run_mp, "pydmps": run_pydmps}
     rows = []
     for n_dims in (1, 3):
         t, y = demo(n_dims)

@@ -132,3 +132,58 @@ def test_bad_rollout_arguments():
         dmp.rollout(dt=-0.1)
     with pytest.raises(InputError, match="n_basis"):
         DMP(3, n_basis=1)
+
+
+def _moving_demo(n=1000, duration=2.0):
+    # ends at the goal still moving (as benchmarks/motion.py's demo): the forcing term is still at work at T
+    t = np.linspace(0, duration, n)
+    s = t / duration
+    base = 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
+    return t, np.column_stack([0.3 * base + 0.04 * np.sin(3 * np.pi * s) * s, 0.2 * base + 0.05 * np.sin(np.pi * s) ** 2,
+                               0.25 * np.sin(np.pi * s) - 0.15 * base])
+
+
+def test_new_goal_is_reached_at_the_demos_end_time_as_closely_as_movement_primitives():
+    mp = pytest.importorskip("movement_primitives.dmp")
+    t, y = _moving_demo()
+    for goal in (y[-1] + [0.2, -0.15, 0.15],              # z's new goal is its start: eq 5.6 scales its forcing by 0
+                 y[-1] + [-0.5, 0.1, -0.05]):             # x's displacement flips sign
+        ref = mp.DMP(n_dims=3, execution_time=t[-1], dt=t[1] - t[0], n_weights_per_dim=50)
+        ref.imitate(t, y)
+        ref.configure(start_y=y[0], goal_y=goal)
+        ref_err = np.linalg.norm(ref.open_loop()[1][-1] - goal)
+        for regression in ("lstsq", "lwr"):
+            dmp = DMP(3, n_basis=50, regression=regression).fit(t, y)
+            err = np.linalg.norm(dmp.rollout(goal=goal)[1][-1] - goal)
+            if regression == "lstsq":
+                assert err <= ref_err, f"new goal {goal}: labkit misses it at T by {err:.2e} m, movement_primitives by {ref_err:.2e} m"
+            # either way the miss is the demo's own miss at T stretched with the movement, not a mirrored shape
+            stretch = np.abs(np.where(dmp.unscaled, 1.0, (goal - y[0]) / (y[-1] - y[0])))
+            own = np.abs(dmp.rollout()[1][-1] - y[-1])
+            assert err <= np.linalg.norm(stretch * own) + 1e-6, (regression, err, own)
+
+
+def test_forcing_scale_follows_eq_5_6_for_a_dimension_that_moved_in_the_demo():
+    t, y = _moving_demo()
+    dmp = DMP(3).fit(t, y)
+    goal = y[-1].copy()
+    goal[2] = y[0, 2]                                       # z goes nowhere this time
+    _, yy = dmp.rollout(goal=goal, yd0=np.zeros(3))
+    assert np.abs(yy[:, 2] - y[0, 2]).max() < 1e-12         # (g - y0) = 0: no forcing, a spring at rest at its goal
+    # a dimension that did not move in the demo keeps its demonstrated shape, not goal-scaled
+    flat = y.copy()
+    flat[:, 1] = 0.1 + 0.05 * np.sin(np.pi * t / t[-1]) ** 2   # a bump that returns to its start
+    dmp = DMP(3).fit(t, flat)
+    assert dmp.unscaled.tolist() == [False, True, False]
+    _, a = dmp.rollout()
+    _, b = dmp.rollout(goal=flat[-1] + [0.0, 0.1, 0.0])
+    assert np.ptp(b[:, 1] - a[:, 1]) == pytest.approx(0.1, abs=2e-3)   # the same bump, on a spring to the new goal
+    assert b[:, 1].max() > flat[:, 1].max() - 1e-3
+
+
+def test_least_squares_fits_closer_than_lwr_and_regression_is_checked():
+    t, y = _moving_demo()
+    e = {r: np.sqrt(np.mean((DMP(3, regression=r).fit(t, y).rollout()[1] - y) ** 2)) for r in ("lstsq", "lwr")}
+    assert e["lstsq"] < e["lwr"] / 10, e
+    with pytest.raises(InputError, match="regression"):
+        DMP(3, regression="ridge")

@@ -13,6 +13,15 @@ and the forcing term (eqs 5.5-5.6)::
 [PandaHandover] prints the denominator of eqs 5.3 and 5.6 as ``sum Psi_i w_i``, which
 cancels the numerator to 1; the normalisation is by ``sum Psi_i``, used here.
 
+The thesis does not say how the weights are learned. By default they are fitted together, by least
+squares on the demonstration's forcing term (``regression="lstsq"``, as movement_primitives
+does); ``regression="lwr"`` fits each weight alone by locally weighted regression (Schaal and
+Ijspeert's classic, pydmps's). With 50 basis functions the joint fit reproduces a demonstration
+about 80 times more closely: neighbouring basis functions overlap, and LWR ignores that. The
+reproduction error at the end matters beyond the demo: at a new goal it is stretched with the
+movement (y(t) - y0 scales by (g' - y0) / (g - y0) per dimension), and with alpha_x = 1 the phase is
+still exp(-1) at t = tau, so the forcing term has not died out by then.
+
 Because ``x(t)`` is known in closed form, ``f`` is a known input and the
 transformation system is a linear ODE: a rollout is its exact solution (the
 homogeneous part in closed form plus the forced part through a first-order-hold
@@ -64,12 +73,15 @@ class DMP:
     overlap : float
         Each basis function's value at its neighbour's centre, in (0, 1): sets
         the widths ``h_i = ln(1/overlap) / (c_{i+1} - c_i)^2`` of eq 5.5.
+    regression : {"lstsq", "lwr"}
+        How :meth:`fit` learns the weights: all together by least squares (default), or each
+        alone by locally weighted regression.
 
     Raises
     ------
     InputError
         ``n_dims`` or ``n_basis`` is not a whole number in range, a gain is not
-        positive, or ``overlap`` is outside (0, 1).
+        positive, ``overlap`` is outside (0, 1), or ``regression`` is neither "lstsq" nor "lwr".
 
     Examples
     --------
@@ -86,7 +98,7 @@ class DMP:
     ((201, 1), 2.0, array([2.]))
     """
 
-    def __init__(self, n_dims, n_basis=50, alpha=60.0, beta=15.0, alpha_x=1.0, overlap=0.1):
+    def __init__(self, n_dims, n_basis=50, alpha=60.0, beta=15.0, alpha_x=1.0, overlap=0.1, regression="lstsq"):
         if int(n_dims) != n_dims or n_dims < 1:
             raise InputError(f"n_dims must be a positive integer; got {n_dims!r}")
         if int(n_basis) != n_basis or n_basis < 2:
@@ -95,6 +107,9 @@ class DMP:
             positive(v, name)
         if not 0 < overlap < 1:
             raise InputError(f"overlap must lie strictly between 0 and 1; got {overlap!r}")
+        if regression not in ("lstsq", "lwr"):
+            raise InputError(f"regression must be 'lstsq' (least squares) or 'lwr' (locally weighted); got {regression!r}")
+        self.regression = regression
         self.n_dims, self.n_basis = int(n_dims), int(n_basis)
         self.alpha, self.beta, self.alpha_x = float(alpha), float(beta), float(alpha_x)
         # centres equally spaced in time along the phase; widths from the neighbour spacing
@@ -102,6 +117,8 @@ class DMP:
         gaps = np.abs(np.diff(self.centers))
         self.widths = np.log(1.0 / overlap) / np.append(gaps, gaps[-1]) ** 2
         self.weights = None
+        # dimensions whose demonstration does not move: their forcing term is not goal-scaled
+        self.unscaled = np.zeros(self.n_dims, dtype=bool)
 
     # -- pieces ------------------------------------------------------------
     def phase(self, t, tau):
@@ -164,14 +181,21 @@ class DMP:
         return shape * np.asarray(x)[:, None] * self._scale(y0, goal)
 
     def _scale(self, y0, goal):
-        # (g - y0) of eq 5.6; a dimension whose demo does not move is not goal-scaled,
-        # otherwise its forcing term would be lost (Ijspeert et al.'s known degenerate case)
+        # (g - y0) of eq 5.6. A dimension whose *demonstration* does not move is not goal-scaled,
+        # or its forcing term could not be learned (Ijspeert et al.'s known degenerate case); a
+        # dimension that moved in the demo is scaled as eq 5.6 says, by 0 when the new goal is its
+        # start (taking 1 there, as labkit once did, replayed the shape mirrored and magnified by
+        # 1 / (g_demo - y0_demo))
         d = np.asarray(goal, dtype=float) - np.asarray(y0, dtype=float)
-        return np.where(np.abs(d) < 1e-9, 1.0, d)
+        return np.where(self.unscaled, 1.0, d)
 
     # -- learning ------------------------------------------------------------
     def fit(self, t, y, yd=None, ydd=None):
-        """Learn the weights from one demonstration by locally weighted regression.
+        """Learn the weights from one demonstration (least squares or LWR, see ``regression``).
+
+        The target is eqs 5.1-5.2 solved for f along the demonstration,
+        ``f_target = tau^2 y'' - alpha (beta (g - y) - tau y')``; each sample weighs by the
+        time it covers, so uneven sampling does not bias the fit.
 
         Parameters
         ----------
@@ -217,16 +241,23 @@ class DMP:
         self.tau_demo, self.t_demo = tau, s
         self.y0_demo, self.goal_demo = y[0].copy(), y[-1].copy()
         self.yd0_demo = yd[0].copy()
+        self.unscaled = np.abs(y[-1] - y[0]) < 1e-9
         a, b, g = self.alpha, self.beta, y[-1]
         f_target = tau ** 2 * ydd - a * (b * (g - y) - tau * yd)        # eqs 5.1-5.2 solved for f
         x = self.phase(s, tau)
-        xi = x[:, None] * self._scale(y[0], g)                           # (T, D)
+        scale = self._scale(y[0], g)                                     # (D,)
         psi = self.basis(x)                                              # (T, N)
-        # each sample weighs by the time it covers, so uneven sampling does not bias the fit
         dt = np.gradient(s)
-        num = psi.T @ (dt[:, None] * xi * f_target)                      # (N, D)
-        den = psi.T @ (dt[:, None] * xi ** 2)
-        self.weights = num / np.maximum(den, 1e-300)
+        if self.regression == "lwr":                                     # w_i = sum Psi_i xi f / sum Psi_i xi^2
+            xi = x[:, None] * scale                                      # (T, D)
+            num = psi.T @ (dt[:, None] * xi * f_target)                  # (N, D)
+            den = psi.T @ (dt[:, None] * xi ** 2)
+            self.weights = num / np.maximum(den, 1e-300)
+        else:                                                            # f = (Phi w) (g - y0), all w at once
+            Phi = psi * (x / psi.sum(axis=1))[:, None]                   # (T, N)
+            A = Phi.T @ (dt[:, None] * Phi)
+            A[np.diag_indices_from(A)] += 1e-10 * np.trace(A) / self.n_basis   # a basis no sample reaches gets 0
+            self.weights = np.linalg.solve(A, Phi.T @ (dt[:, None] * f_target)) / scale
         return self
 
     def _need_fit(self):
