@@ -11,6 +11,7 @@ answer is drawn because the cell ran without an error. The grader still scores a
 (tests/test_courseware.py).
 """
 
+import ast
 import math
 import re
 from concurrent.futures import ThreadPoolExecutor
@@ -89,10 +90,12 @@ def test_run_all_reaches_the_last_cell_of_a_fresh_exercise(ran, path):
     questions = _questions(nb)
     answers = {nbk.grade_id(c): questions[i] for i, c in enumerate(nb.cells)
                if nbk.is_solution(c) and c.cell_type == "code"}
-    bound = set()  # what the solution's top-level answers assign
+    bound = set()  # what the solution's top-level answers assign or define
     for cell in nbformat.read(ROOT / "solutions" / path.name, as_version=4).cells:
         if nbk.is_solution(cell) and cell.cell_type == "code":
-            bound |= set(re.findall(r"^(\w+)\s*=", cell.source, re.M))
+            for stmt in ast.parse(cell.source).body:
+                bound |= {n.id for n in ast.walk(stmt) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
+                bound |= {stmt.name} if isinstance(stmt, (ast.FunctionDef, ast.ClassDef)) else set()
     said = set()
     for i, cell in enumerate(code):
         for out in cell.outputs:
