@@ -14,6 +14,7 @@ import os
 import re
 import shutil
 import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -34,6 +35,7 @@ from labkit.grading.questions import question_titles, title_for  # noqa: E402
 BOB_TEXT = "=HYPERLINK(\"http://x\") <b>transpose</b> & </pre><script>alert(1)</script>\nit undoes the turn"
 MODEL = ANSWERS["explain"]
 TITLE = "Q4 (graded by hand) · 2 points"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
@@ -105,6 +107,16 @@ def test_titles_come_from_the_solution_headings(graded):
     assert titles["explain"]["title"] == TITLE
     assert title_for(None, 1, "x-tests") == "x-tests · 1 point"
     assert title_for("Exercise 3 — forward kinematics", 4) == "Exercise 3 (4 points) · forward kinematics"
+    # a heading that states its points already keeps them once (the feedback said "· 2 points" again)
+    assert title_for("Q1 (2 points) · double", 2) == "Q1 (2 points) · double"
+    assert title_for("2. The standard-DH link transform (2 + 1 points)", 2) == \
+        "2. The standard-DH link transform (2 + 1 points)"
+
+
+@pytest.mark.parametrize("solution", sorted((ROOT / "solutions").glob("lab*.ipynb")), ids=lambda p: p.stem)
+def test_no_title_of_a_course_lab_says_its_points_twice(solution):
+    for gid, t in question_titles(load_lab(solution)).items():
+        assert len(re.findall(r"\d\s*points?\b", t["title"])) <= 1, (gid, t["title"])    # "2 points", once
 
 
 # ------------------------------------------------------------------ the sheet

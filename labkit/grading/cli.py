@@ -12,7 +12,7 @@ import warnings
 
 from labkit.errors import AuthoringWarning, GradingError
 from labkit.grading import results as res
-from labkit.grading.gradebook import export_gradebook
+from labkit.grading.gradebook import CANVAS_COLUMNS, ID_COLUMNS, MOODLE_COLUMNS, export_gradebook
 from labkit.grading.handgrades import describe_drop
 from labkit.grading.labs import copy_labs
 from labkit.grading.manual import merge_sheet, write_sheet
@@ -306,7 +306,15 @@ def add_parser(sub):
                         "kernel of their own (a lab can ask for it in its metadata: \"labkit\": {\"checker\": false})")
     p.add_argument("--max-submission-mb", type=float, default=20.0,
                    help="largest submission file read, MiB (default 20); bigger ones are refused")
-    g = p.add_argument_group("gradebook export (labkit grade export grades.json ... --format F --out gradebook.csv)")
+    g = p.add_argument_group(
+        "gradebook export (labkit grade export grades.json ... --format F --out gradebook.csv)",
+        description=(f"The columns it writes. canvas (Grades > Import): {', '.join(CANVAS_COLUMNS)}, then one column "
+                     "per grade table (the lab's name, or --assignment), and a 'Points Possible' row (each lab's "
+                     f"maximum) before the students' rows. moodle (Grades > Import > CSV file): "
+                     f"{', '.join(MOODLE_COLUMNS)}, then one column per grade table. A lab's cell is the student's "
+                     "total score (autograded plus hand-graded points). The labkit student id goes into "
+                     f"--id-column (canvas: {', '.join(ID_COLUMNS['canvas'])}; moodle: "
+                     f"{', '.join(ID_COLUMNS['moodle'])}; the first is the default); --roster fills the others."))
     g.add_argument("--format", choices=("canvas", "moodle"), help="the learning platform's import format")
     g.add_argument("--roster", metavar="ROSTER.csv",
                    help="student id -> name, email, login, sis_id, canvas_id, section (a CSV with a header row)")

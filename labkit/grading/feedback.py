@@ -7,7 +7,9 @@ the hidden tests' source.
 
 Given the lab (``write_feedback(..., lab=lab)``), the page reads like the
 lab: each row is titled by the question's heading in the solution and its
-points (``Q3 (2 points) · wrap angles``, the grade_id small beside it; see
+points (``Q3 (2 points) · wrap angles``, the grade_id small beside it; a
+heading that states its points already, ``Q1 (2 points) · double``, is the
+title as it is, so the points are said once; see
 :func:`labkit.grading.questions.question_titles`), and a manually graded
 question shows the student's own answer (read from ``rec["path"]``) with,
 once merged (``labkit grade manual-merge``), the instructor's points and

@@ -270,13 +270,13 @@ _SCRIPT = r"""
     var name = decodeURIComponent((location.pathname.split("/").pop() || "")).replace(/\.html?$/i, "");
     var a = document.createElement("a");
     a.href = URL.createObjectURL(new Blob([got.csv], {type: "text/csv;charset=utf-8"}));
-    a.download = (name || "manual") + ".csv";
+    a.download = form.getAttribute("data-csv") || (name || "manual") + ".csv";
     document.body.appendChild(a);
     a.click();
     setTimeout(function () { URL.revokeObjectURL(a.href); a.remove(); }, 2000);
     statusEl.className = "";
-    statusEl.textContent = "Saved " + a.download + ": merge it with labkit grade manual-merge grades.json " +
-      a.download;
+    statusEl.textContent = "Saved " + a.download + ": merge it with labkit grade manual-merge " +
+      (form.getAttribute("data-table") || "grades.json") + " " + a.download;
   }
   window.labkitSheetCSV = function () { return build().csv; };
   load();
@@ -301,8 +301,13 @@ def _sheet_key(sheet):
     return hashlib.sha256(data).hexdigest()[:32]
 
 
-def sheet_html(sheet):
-    """The self-contained HTML page of a sheet (inputs, a CSV download button, no network)."""
+def sheet_html(sheet, table="grades.json", csv_name="manual.csv"):
+    """The self-contained HTML page of a sheet (inputs, a CSV download button, no network).
+
+    ``table`` (the grade table's path, as given to ``labkit grade manual``)
+    and ``csv_name`` (the name the download button saves the filled CSV as)
+    make the page's ``labkit grade manual-merge`` command the one to run.
+    """
     e = lambda t: html.escape(str(t), quote=True)
     total = sum(len(q["rows"]) for q in sheet["questions"])
     parts = []
@@ -339,11 +344,12 @@ def sheet_html(sheet):
         f"<title>{lab}: grading by hand</title>\n<style>{_STYLE}</style></head><body>\n"
         f"<h1>{lab}: answers to grade by hand</h1>\n"
         '<p class="note">Give each answer its points (empty: not graded yet) and, if you like, a comment the '
-        "student will read. Then press <b>Download filled CSV</b> and merge it: "
-        f"<code>labkit grade manual-merge grades.json {lab}-manual.csv</code> (any name will do). What you type "
+        f"student will read. Then press <b>Download filled CSV</b> (your browser saves it as {e(csv_name)}) and "
+        f"merge it: <code>labkit grade manual-merge {e(table)} {e(csv_name)}</code>. What you type "
         "is kept in this browser until you clear it. This page holds students' work: keep it private.</p>\n"
         + (f'<p class="note">Some submissions could not be read:</p><ul>{problems}</ul>\n' if problems else "")
-        + f'<form id="sheet" data-lab="{lab}" data-key="{_sheet_key(sheet)}" autocomplete="off">\n'
+        + f'<form id="sheet" data-lab="{lab}" data-key="{_sheet_key(sheet)}" data-table="{e(table)}" '
+        f'data-csv="{e(csv_name)}" autocomplete="off">\n'
         '<div id="bar"><button type="button" id="download">Download filled CSV</button> '
         '<button type="button" id="forget">Clear entries kept in this browser</button> '
         f'<span id="count">{total} answer(s)</span><span id="status"></span></div>\n'
@@ -375,7 +381,8 @@ def write_sheet(solution, table_path, out, max_bytes=None):
     sheet = build_sheet(lab, table, max_bytes)
     if table_path and os.path.abspath(out) in [os.path.abspath(p) for p in _table_paths(table_path)]:
         raise GradingError(f"--out {out} would overwrite the grade table; choose another name")
-    res.atomic_write(out, sheet_csv(sheet) if ext == ".csv" else sheet_html(sheet))
+    csv_name = os.path.splitext(os.path.basename(os.fspath(out)))[0] + ".csv"   # manual.html saves manual.csv
+    res.atomic_write(out, sheet_csv(sheet) if ext == ".csv" else sheet_html(sheet, os.fspath(table_path), csv_name))
     return {"path": os.fspath(out), "questions": len(sheet["questions"]),
             "answers": sum(len(q["rows"]) for q in sheet["questions"]), "problems": sheet["problems"]}
 

@@ -7,8 +7,10 @@ feedback pages (:mod:`labkit.grading.feedback`):
   markdown heading above it in the solution and its points:
   ``"## Q3: wrap angles"`` over a 2-point test gives
   ``"Q3 (2 points) · wrap angles"``; a heading without a ``label: topic``
-  shape gives ``"Q4 (graded by hand) · 2 points"``; a cell with no heading
-  above it is titled by its grade_id.
+  shape gives ``"Q4 (graded by hand) · 2 points"``; a heading that states
+  its points already (``"Q1 (2 points) · double"``, ``"2. FK (2 + 1
+  points)"``) is kept as it is; a cell with no heading above it is titled
+  by its grade_id.
 - :func:`model_answer` is the solution region(s) of an answer cell (the
   whole cell when it has no region), and :func:`mark_scheme` its
   ``BEGIN MARK SCHEME`` regions.
@@ -36,6 +38,7 @@ _HEADING = re.compile(r"^\s{0,3}(#{1,6})\s+(.*?)(?:\s+#+)?\s*$")
 _FENCE = re.compile(r"^\s{0,3}(```|~~~)")
 _SPLIT = re.compile(r"^(.{1,30}?)(?:\s*:|\s+[-–—]|(?<=\d)\.)\s+(.+)$")
 _TAG = re.compile(r"<[^>]*>")
+_STATES_POINTS = re.compile(r"\d\s*points?\b", re.I)   # "2 points", "(1 point)", "2 + 1 points"
 _CACHE = {}
 
 
@@ -62,11 +65,41 @@ def title_for(heading, points, grade_id=None):
 
     The heading is split at its first ``label: topic``, ``label - topic`` or
     ``Q2. topic``; one of another shape is kept whole:
-    ``"Q4 (graded by hand) · 2 points"``. Without a heading, the grade_id
-    stands in for it: ``"wrap-hidden · 2 points"``.
+    ``"Q4 (graded by hand) · 2 points"``. A heading that states points
+    itself (``"Q1 (2 points) · double"``, ``"2. The DH transform (2 + 1
+    points)"``) is the title as it is: the points are not said twice (the
+    cell's own points stand beside the title on the sheet and the feedback
+    page). Without a heading, the grade_id stands in for it:
+    ``"wrap-hidden · 2 points"``.
+
+    Parameters
+    ----------
+    heading : str or None
+        The question's markdown heading, without its ``#`` marks.
+    points : float
+        The graded cell's points.
+    grade_id : str, optional
+        The cell's grade_id, the title where there is no heading.
+
+    Returns
+    -------
+    title : str
+        How the sheet and the feedback page name the question.
+
+    Examples
+    --------
+    >>> from labkit.grading.questions import title_for
+    >>> title_for("Q3: wrap angles", 2)
+    'Q3 (2 points) · wrap angles'
+    >>> title_for("Q1 (2 points) · double", 2)
+    'Q1 (2 points) · double'
+    >>> title_for(None, 1, "wrap-hidden")
+    'wrap-hidden · 1 point'
     """
     if not heading:
         return f"{grade_id} · {_points(points)}" if grade_id else _points(points)
+    if _STATES_POINTS.search(heading):
+        return heading
     m = _SPLIT.match(heading)
     if m:
         return f"{m.group(1)} ({_points(points)}) · {m.group(2)}"
