@@ -14,7 +14,16 @@ set through ``LABKIT_VIEWER`` in the server's environment (the kernel inherits i
   page embedded as ``<iframe srcdoc=...>``;
 - ``live`` (a local Jupyter kernel): the kernel starts a meshcat server, and
   since this browser runs on the kernel's machine it can reach it, so the live
-  view (``<iframe src="http://127.0.0.1:PORT/static/">``) must be the one shown.
+  view (``<iframe src="http://127.0.0.1:PORT/TOKEN/">``) must be the one shown.
+
+In live mode the test then does what broke a student's saved notebooks (issue
+24): a second notebook (the SCARA, animated) runs in its own live kernel
+beside the first; its live view must replay (the play bar) after its cell has
+finished; both are saved (no URL, no token, a PNG in every 3-D output), the
+page is reloaded with both kernels still running, and each notebook reopened
+must show its own robot: each view differs from an empty scene, is closer to
+its own screenshot taken while it ran than to the other notebook's. An
+untrusted copy (JupyterLab strips its iframes) must show the view's PNG.
 
 Needs chromium and chromium-driver (tools/system-deps.sh installs both) and
 selenium and jupyterlab (the ``dev`` extra). Under CI (env ``CI=true``) a
@@ -23,6 +32,7 @@ wait is bounded and says what it waited for; the browser, the Jupyter server,
 its kernels and any meshcat server a kernel started are always stopped.
 """
 
+import base64
 import json
 import os
 import secrets
@@ -42,11 +52,23 @@ import pytest
 
 from labkit.viz import Viewer
 from labkit.viz.browser import find_chromedriver, find_chromium, webdriver_args
+from labkit.viz.snapshot import scene_png
 
 cv2 = pytest.importorskip("cv2")
 
 REPO = Path(__file__).resolve().parents[1]
 TUTORIAL = REPO / "notebooks" / "01_frames_and_dh.ipynb"
+OTHER = "other_robot.ipynb"        # the second notebook of the live case: one animated SCARA
+UNTRUSTED = "untrusted_copy.ipynb"  # tutorial 01 as saved, changed by hand: its signature no longer matches
+OTHER_CELL = """import numpy as np
+from labkit.robots import ParallelScara
+from labkit.viz import Viewer
+
+s = ParallelScara()
+t = np.linspace(0, 2 * np.pi, 40)
+view = Viewer(height=360)
+view.animate(s, s.ikine_geometric(np.column_stack([0.03 * np.cos(t), 0.11 + 0.03 * np.sin(t)])), dt=0.1, trace=True)
+view"""
 MODES = ("static", "live")  # LABKIT_VIEWER of each server (its kernel inherits it)
 WINDOW = (1280, 1000)      # browser window, pixels
 SERVER_START_S = 45        # jupyter lab answering /api/status
@@ -162,6 +184,11 @@ class JupyterLab:
         self.root = workdir / "root"
         self.root.mkdir()
         shutil.copy(TUTORIAL, self.root / TUTORIAL.name)
+        other = {"cells": [{"cell_type": "code", "id": "other-scara", "metadata": {}, "execution_count": None,
+                            "outputs": [], "source": OTHER_CELL}],
+                 "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}},
+                 "nbformat": 4, "nbformat_minor": 5}
+        (self.root / OTHER).write_text(json.dumps(other), encoding="utf-8")
         self.port = _free_port()
         self.token = secrets.token_hex(16)
         self.base = f"http://127.0.0.1:{self.port}"
@@ -343,7 +370,8 @@ return true;
 
 _PROGRESS = """
 const app = window.jupyterapp, w = Array.from(app.shell.widgets('main')).find(w => w.id === arguments[0]);
-const want = arguments[1], cells = w.content.widgets, out = {done: [], errors: [], nodes: {}};
+const want = arguments[1], sel = arguments[2] || 'iframe', cells = w.content.widgets,
+      out = {done: [], errors: [], nodes: {}};
 for (let i = 0; i < cells.length; i++) {
   const m = cells[i].model;
   if (m.type !== 'code') continue;
@@ -353,12 +381,21 @@ for (let i = 0; i < cells.length; i++) {
   }
   if (want.includes(m.id)) {
     out.nodes[m.id] = cells[i].node;
-    if (m.executionCount !== null && cells[i].node.querySelector('.jp-OutputArea-output iframe')) out.done.push(m.id);
+    if (m.executionCount !== null && cells[i].node.querySelector('.jp-OutputArea-output ' + sel)) out.done.push(m.id);
   }
 }
 out.kernel = w.sessionContext.session.kernel.status;
 return out;
 """
+
+
+_SAVE = """
+const done = arguments[arguments.length - 1], app = window.jupyterapp;
+const w = Array.from(app.shell.widgets('main')).find(w => w.id === arguments[0]);
+w.context.save().then(() => done('saved'), e => done('save failed: ' + e));
+"""
+
+_OPEN = "window.jupyterapp.commands.execute('docmanager:open', {path: arguments[0]}); return true;"
 
 
 def _viewer_cells():
@@ -402,9 +439,9 @@ def _shown_iframe(driver, node, mode):
             if (mode == "live") == kind.startswith("live"):
                 return f, kind, len(frames)
         return False, f"{len(frames)} iframe(s), shown: {kinds or 'none'}"
-    expect = ("the live view, an iframe src=http://127.0.0.1:PORT/static/ (a browser on the kernel's machine "
-              "reaches the meshcat server; see Viewer._repr_html_)" if mode == "live"
-              else "the static view, an iframe srcdoc=... (see Viewer._repr_html_ and labkit/viz/html.py)")
+    expect = ("the live view, an iframe src=http://127.0.0.1:PORT/TOKEN/ (in the page where the cell ran, a "
+              "browser on the kernel's machine reaches its server; see labkit/viz/notebook.py)" if mode == "live"
+              else "the static view, an iframe srcdoc=... (see labkit/viz/notebook.py and labkit/viz/html.py)")
     return _wait(f"the 3-D cell's output to show {expect}", probe, VIEW_S)
 
 
@@ -456,78 +493,234 @@ def _drawn_view(driver, iframe, kind, empty, cid):
 
 
 # -- the test --------------------------------------------------------------------------------------
-def _run_and_look(lab, driver, want, times, t0, record_property):
-    """Open the notebook, Run All, and check every 3-D view in it."""
-    mode = lab.mode
-    driver.get(lab.url(f"lab/tree/{TUTORIAL.name}"))
+def _open(lab, driver, name, fresh_page=False):
+    """Open notebook ``name`` (in a new page load, or beside what is open) and wait for its idle kernel."""
+    if fresh_page:
+        driver.get(lab.url(f"lab/tree/{name}"))
+    else:
+        driver.execute_script(_OPEN, name)
 
     def notebook_ready():
-        wid, state = driver.execute_script(_FIND_NOTEBOOK, TUTORIAL.name)
-        return wid or (False, state)
-    wid = _wait(f"JupyterLab to open {TUTORIAL.name} with an idle kernel (server log: {lab.log_path})",
-                notebook_ready, NOTEBOOK_READY_S)
-    times["open"] = time.monotonic() - t0
+        from selenium.common.exceptions import TimeoutException
 
-    driver.execute_script(_RUN_ALL, wid)
+        try:
+            wid, state = driver.execute_script(_FIND_NOTEBOOK, name)
+        except TimeoutException:  # the page is still busy loading JupyterLab (a loaded machine)
+            return False, "the page did not answer a script within its timeout (still loading)"
+        return wid or (False, state)
+    return _wait(f"JupyterLab to open {name} with an idle kernel (server log: {lab.log_path})",
+                 notebook_ready, NOTEBOOK_READY_S)
+
+
+def _outputs(lab, driver, wid, name, want, run, selector="iframe"):
+    """The DOM nodes of the cells ``want`` once each shows an output holding ``selector`` (after Run All if ``run``)."""
+    if run:
+        driver.execute_script(_RUN_ALL, wid)
 
     def ran():
-        p = driver.execute_script(_PROGRESS, wid, want)
-        assert not p["errors"], (f"Run All of {TUTORIAL.name} (LABKIT_VIEWER={lab.mode}) raised:\n"
+        p = driver.execute_script(_PROGRESS, wid, want, selector)
+        assert not p["errors"], (f"Run All of {name} (LABKIT_VIEWER={lab.mode}) raised:\n"
                                  + "\n".join(p["errors"]) + "\nrun the notebook locally to see the traceback")
         if set(p["done"]) == set(want):
             return p
         return False, f"3-D cells with output {p['done']} of {want}, kernel {p['kernel']}"
-    nodes = _wait(f"Run All to give every 3-D cell {want} an iframe output", ran, RUN_S)["nodes"]
-    lab.remember_children()
-    times["run"] = time.monotonic() - t0
+    return _wait(f"{name}: every 3-D cell {want} to show an output with an {selector}", ran, RUN_S)["nodes"]
 
+
+def _look(lab, driver, nodes, want, shown, tag, record_property):
+    """Screenshot every 3-D view of ``nodes``, each checked against an empty scene; ``shown``: 'live'/'static'."""
     shots = {}
     for cid in want:
         node = nodes[cid]
-        iframe, kind, n_frames = _shown_iframe(driver, node, lab.mode)
+        iframe, kind, n_frames = _shown_iframe(driver, node, shown)
         html = node.get_attribute("innerHTML")
         assert "srcdoc" in html, (f"cell {cid}'s output (LABKIT_VIEWER={lab.mode}) embeds no static scene "
                                   f"(iframe srcdoc): a saved or exported notebook would show nothing; "
-                                  f"see Viewer._repr_html_")
+                                  f"see labkit/viz/notebook.py")
         driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", iframe)
         size = (iframe.size["width"], iframe.size["height"])
         assert size[0] > 200 and size[1] > 200, f"cell {cid}'s 3-D view is {size} pixels: expected a sizeable view"
         empty = _empty_scene(driver, size)
         png, changed = _drawn_view(driver, iframe, kind, empty, cid)
-        cv2.imwrite(str(lab.workdir / f"{cid}.png"), png)
+        cv2.imwrite(str(lab.workdir / f"{tag}-{cid}.png"), png)
         assert changed <= MAX_FRACTION * size[0] * size[1], (
             f"cell {cid}'s {kind} view differs from an empty scene on {changed} of {size[0]}x{size[1]} "
             f"pixels, nearly all: expected the robot on the scene's background, got a blank or foreign page "
             f"(no WebGL? an error page?)")
         shots[cid] = png
-        record_property(f"{lab.mode}_{cid}_robot_pixels", changed)
-        print(f"\n[{lab.mode}] {cid}: {kind}, {n_frames} iframe(s) in the output, {size[0]}x{size[1]}, "
+        record_property(f"{tag}_{cid}_robot_pixels", changed)
+        print(f"\n[{tag}] {cid}: {kind}, {n_frames} iframe(s) in the output, {size[0]}x{size[1]}, "
               f"{changed} pixels differ from the empty scene")
+    return shots
+
+
+def _run_and_look(lab, driver, want, times, t0, record_property):
+    """Open the notebook, Run All, and check every 3-D view in it; returns (notebook widget id, screenshots)."""
+    wid = _open(lab, driver, TUTORIAL.name, fresh_page=True)
+    times["open"] = time.monotonic() - t0
+    nodes = _outputs(lab, driver, wid, TUTORIAL.name, want, run=True)
+    lab.remember_children()
+    times["run"] = time.monotonic() - t0
+    shots = _look(lab, driver, nodes, want, lab.mode, lab.mode, record_property)
     if len(want) > 1:
         a, b = shots[want[0]], shots[want[1]]
         diff = _changed(a, b)
-        record_property(f"{mode}_pixels_differing_between_views", diff)
+        record_property(f"{lab.mode}_pixels_differing_between_views", diff)
         assert diff > MIN_FRACTION * a.shape[0] * a.shape[1] / 2, (
             f"cells {want[0]} and {want[1]} show different robots but their views differ on only {diff} "
             f"pixels: is every view showing the same (or no) scene?")
     times["views"] = time.monotonic() - t0
+    return wid, shots
 
 
-def _shut_kernel_down(lab, record_property):
-    # shut the kernel down as a student's "Shut Down Kernel" does; the meshcat servers it started go with it
+def _save(driver, wid, name):
+    got = driver.execute_async_script(_SAVE, wid)
+    assert got == "saved", f"JupyterLab could not save {name}: {got}"
+
+
+def _saved_views(path):
+    """{cell id: 3-D output bundle} of a saved notebook, each checked to carry its scene, a PNG and no server."""
+    nb = json.loads(path.read_text(encoding="utf-8"))
+    views = {}
+    for c in nb["cells"]:
+        for o in c.get("outputs", []):
+            html = "".join(o.get("data", {}).get("text/html", ""))
+            if 'class="labkit-viewer"' not in html:
+                continue
+            head, tail = html.split("srcdoc=", 1)[0], html.rsplit("</iframe>", 1)[-1]
+            assert 'class="labkit-static" srcdoc=' in html, f"{path.name} cell {c['id']}: no embedded scene"
+            assert "http://127.0.0.1:" not in head + tail and 'token: "' not in html and "port: " not in html, \
+                f"{path.name} cell {c['id']}: the saved 3-D output names a live server"
+            assert o["data"].get("image/png"), f"{path.name} cell {c['id']}: the 3-D output carries no image/png"
+            views[c["id"]] = o["data"]
+    return views
+
+
+_PLAY_AND_WATCH = """
+const done = arguments[arguments.length - 1], an = viewer.animator, seen = [], t0 = performance.now();
+const time = () => an.actions.reduce((m, a) => Math.max(m, a.time), 0);
+document.getElementById('labkit-reset').click();
+document.getElementById('labkit-play').click();
+(function watch() {
+  seen.push(time());
+  if (performance.now() - t0 < 1500) requestAnimationFrame(watch); else done(seen);
+})();
+"""
+
+
+def _replays(driver, iframe, cid):
+    """The live view's play bar replays the animation after the cell has finished; its slider moves the robot."""
+    from selenium.webdriver.common.by import By
+
+    state = "return {bar: getComputedStyle(document.getElementById('labkit-bar')).display, " \
+            "T: viewer.animator.actions.reduce((m, a) => Math.max(m, a._clip.duration), 0)}"
+    seek = "const s = document.getElementById('labkit-time'); s.value = arguments[0]; s.oninput();"
+    driver.switch_to.frame(iframe)
+    try:
+        def bar():
+            st = driver.execute_script(state)
+            return st if st["bar"] != "none" and st["T"] > 0 else (False, st)
+        total = _wait(f"cell {cid}'s live view to show its play bar with the animation", bar, VIEW_S)["T"]
+        seen = driver.execute_async_script(_PLAY_AND_WATCH)
+        pane = driver.find_element(By.ID, "meshcat-pane")
+        driver.execute_script(seek, 0.0)
+        time.sleep(0.3)
+        a = _png(pane)
+        driver.execute_script(seek, total / 2)
+        time.sleep(0.3)
+        b = _png(pane)
+    finally:
+        driver.switch_to.default_content()
+    assert seen and seen[0] < 0.25 * total and max(seen) > 0.25 * total, (
+        f"cell {cid}'s live view did not replay on reset and play: animation times seen over 1.5 s: "
+        f"{[round(t, 2) for t in seen[::10]]} (of {total:.2f} s)")
+    moved = _changed(a, b)
+    assert moved > 200, (f"cell {cid}'s live view: the robot did not move between the slider at 0 s and at "
+                         f"{total / 2:.2f} s ({moved} pixels changed)")
+    return moved
+
+
+def _closer_to_own(tag, shot, own, other):
+    mine, theirs = _changed(shot, own), _changed(shot, other)
+    assert mine < theirs, (f"{tag}: the reopened view differs from its own notebook's view on {mine} pixels and "
+                           f"from the other notebook's on {theirs}: it does not show its own robot")
+    return mine, theirs
+
+
+def _two_notebooks(lab, driver, wid, want, shots, record_property):
+    """The live case of issue 24: two live kernels, both saved, each reopened showing its own robot."""
+    _save(driver, wid, TUTORIAL.name)
+    other = _open(lab, driver, OTHER)
+    nodes = _outputs(lab, driver, other, OTHER, ["other-scara"], run=True)
+    other_shot = _look(lab, driver, nodes, ["other-scara"], "live", "live-other", record_property)["other-scara"]
+    iframe, _, _ = _shown_iframe(driver, nodes["other-scara"], "live")
+    record_property("live_replay_pixels_moved", _replays(driver, iframe, "other-scara"))
+    _save(driver, other, OTHER)
+    lab.remember_children()
     kernels = lab.api("GET", "kernels")
-    assert len(kernels) == 1, f"expected the notebook's one kernel, the server lists {kernels}"
+    assert len(kernels) == 2, f"expected two live kernels (each notebook's), the server lists {kernels}"
+    # the files as saved: each view its own scene and PNG, no server
+    mine, theirs = _saved_views(lab.root / TUTORIAL.name), _saved_views(lab.root / OTHER)
+    assert set(mine) == set(want) and set(theirs) == {"other-scara"}
+    nb = json.loads((lab.root / TUTORIAL.name).read_text(encoding="utf-8"))
+    nb["metadata"]["edited_by_hand"] = True  # its signature no longer matches: JupyterLab does not trust it
+    (lab.root / UNTRUSTED).write_text(json.dumps(nb), encoding="utf-8")
+    # a new page (as a student reopening the notebooks), both kernels still running
+    wid = _open(lab, driver, TUTORIAL.name, fresh_page=True)
+    nodes = _outputs(lab, driver, wid, TUTORIAL.name, want, run=False)
+    again = _look(lab, driver, nodes, want, "static", "reopened", record_property)
+    for cid in want:
+        record_property(f"reopened_{cid}_pixels_vs_own_vs_other", _closer_to_own(cid, again[cid], shots[cid], other_shot))
+    other = _open(lab, driver, OTHER)
+    nodes = _outputs(lab, driver, other, OTHER, ["other-scara"], run=False)
+    back = _look(lab, driver, nodes, ["other-scara"], "static", "reopened-other", record_property)["other-scara"]
+    for cid in want:
+        record_property(f"reopened_other_pixels_vs_own_vs_{cid}", _closer_to_own(OTHER, back, other_shot, shots[cid]))
+    # the untrusted copy: no iframe survives; the view's own PNG is what shows
+    untrusted = _open(lab, driver, UNTRUSTED)
+    nodes = _outputs(lab, driver, untrusted, UNTRUSTED, want, run=False, selector="img")
+    for cid in want:
+        from selenium.webdriver.common.by import By
+
+        node = nodes[cid]
+        assert not node.find_elements(By.CSS_SELECTOR, ".jp-OutputArea-output iframe"), \
+            f"{UNTRUSTED} cell {cid}: an untrusted notebook kept an iframe"
+        img = node.find_element(By.CSS_SELECTOR, ".jp-OutputArea-output img")
+        driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", img)
+        _wait(f"{UNTRUSTED} cell {cid}: its picture to load", lambda img=img: driver.execute_script(
+            "return arguments[0].complete && arguments[0].naturalWidth > 0", img), VIEW_S)
+        shot = _png(img)
+        cv2.imwrite(str(lab.workdir / f"untrusted-{cid}.png"), shot)
+        own = cv2.imdecode(np.frombuffer(base64.b64decode(mine[cid]["image/png"]), np.uint8), cv2.IMREAD_COLOR)
+        own = cv2.resize(own, (shot.shape[1], shot.shape[0]), interpolation=cv2.INTER_AREA)
+        blank = cv2.imdecode(np.frombuffer(scene_png(Viewer(live=False).scene, (own.shape[1], own.shape[0]),
+                                                     title="labkit viewer"), np.uint8), cv2.IMREAD_COLOR)
+        n = shot.shape[0] * shot.shape[1]
+        same, robot = _changed(shot, own), _changed(shot, blank)
+        record_property(f"untrusted_{cid}_pixels_vs_own_png_vs_empty", (same, robot))
+        print(f"[untrusted] {cid}: {shot.shape[1]}x{shot.shape[0]} picture, {same} pixels differ from its own PNG, "
+              f"{robot} from an empty scene's")
+        assert same < 0.01 * n and robot > MIN_FRACTION * n, (
+            f"{UNTRUSTED} cell {cid}: the picture shown differs from the view's own PNG on {same} of {n} pixels "
+            f"and from an empty scene's on {robot}: expected the robot's PNG (labkit/viz/notebook.py)")
+
+
+def _shut_kernels_down(lab, record_property):
+    # shut the kernels down as a student's "Shut Down Kernel" does; the meshcat servers they started go with them
+    kernels = lab.api("GET", "kernels")
+    assert kernels, "expected the notebooks' kernels, the server lists none"
     children = dict(lab.remember_children())
     kernel_pids = [p for p, c in children.items() if "ipykernel" in c]
     assert kernel_pids, f"found no kernel process under the jupyter server (pid {lab.proc.pid}): {children}"
-    lab.api("DELETE", f"kernels/{kernels[0]['id']}", timeout=SHUTDOWN_S)
-    _wait(f"the kernel process {kernel_pids} to exit after DELETE /api/kernels/{kernels[0]['id']}",
+    for k in kernels:
+        lab.api("DELETE", f"kernels/{k['id']}", timeout=SHUTDOWN_S)
+    _wait(f"the kernel processes {kernel_pids} to exit after DELETE /api/kernels/...",
           lambda: not any(_alive(p, children[p]) for p in kernel_pids)
           or (False, {p: c[:80] for p, c in children.items() if _alive(p, c)}), SHUTDOWN_S)
-    left = {p: c for p, c in children.items() if "meshcat" in c and _alive(p, c)}
+    left = {p: c for p, c in children.items() if "labkit.viz.server" in c and _alive(p, c)}
     record_property(f"{lab.mode}_meshcat_servers_left", len(left))
     if left:
-        print(f"[{lab.mode}] meshcat servers still running after the kernel shut down: {left} (ended by the fixture)")
+        print(f"[{lab.mode}] meshcat servers still running after the kernels shut down: {left} (ended by the fixture)")
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -543,7 +736,10 @@ def test_tutorial_01_runs_and_shows_its_3d_views_in_jupyterlab(mode, labs, drive
     times["server"] = time.monotonic() - t0
     lab.start_kernel(TUTORIAL.name)  # the kernel boots while JupyterLab loads, and the notebook joins it
     try:
-        _run_and_look(lab, driver, want, times, t0, record_property)
+        wid, shots = _run_and_look(lab, driver, want, times, t0, record_property)
+        if mode == "live":
+            _two_notebooks(lab, driver, wid, want, shots, record_property)
+            times["two notebooks"] = time.monotonic() - t0
     except BaseException:
         page = lab.workdir / "page.png"
         try:
@@ -553,7 +749,7 @@ def test_tutorial_01_runs_and_shows_its_3d_views_in_jupyterlab(mode, labs, drive
         except Exception as exc:  # noqa: BLE001 - the failure itself is what matters
             print(f"\n[{mode}] no screenshot of the page at the failure: {exc}")
         raise
-    _shut_kernel_down(lab, record_property)
+    _shut_kernels_down(lab, record_property)
     times["total"] = time.monotonic() - t0
     record_property(f"{lab.mode}_seconds", round(times["total"], 1))
     print(f"[{lab.mode}] seconds from start: " + ", ".join(f"{k} {v:.1f}" for k, v in times.items()))

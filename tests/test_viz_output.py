@@ -252,7 +252,7 @@ def test_the_live_server_listens_on_loopback_only_and_answers_only_its_token(mon
 def test_labkit_viewer_host_opens_the_web_server_only(monkeypatch):
     monkeypatch.setenv("LABKIT_VIEWER_HOST", "0.0.0.0")
     with _live() as v:
-        sockets = dict((p, addr) for addr, p in _listening(v.server_pid))
+        sockets = {p: addr for addr, p in _listening(v.server_pid)}
         assert sockets.pop(v._live.port) == "0.0.0.0"           # the page, for a laptop's browser
         assert set(sockets.values()) == {"127.0.0.1"}, sockets  # ZeroMQ: the kernel on this machine only
     monkeypatch.setenv("LABKIT_VIEWER_HOST", "pi.local")

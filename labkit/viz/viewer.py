@@ -313,9 +313,6 @@ class Viewer:
             for path, geom, mat, T in vis.objects():
                 self.set_object(f"{root}/{path}", geom, mat, T)
             self._visuals[root] = vis
-            new = True
-        else:
-            new = False
         vis = self._visuals[root]
         base = np.eye(4) if base is None else _pose(base, "base")
         self.set_transform(root, base)
