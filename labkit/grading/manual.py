@@ -66,6 +66,7 @@ file now.
 import base64
 import copy
 import csv
+import functools
 import hashlib
 import html
 import io
@@ -73,6 +74,7 @@ import json
 import math
 import os
 import re
+from importlib import resources
 
 from labkit.errors import GradingError, NotebookError
 from labkit.grading import results as res
@@ -184,115 +186,10 @@ def sheet_csv(sheet):
     return buf.getvalue()
 
 
-_STYLE = """
-body{font-family:sans-serif;max-width:75em;margin:1.5em auto;padding:0 1em;color:#202124}
-h2{margin-top:2em;border-bottom:2px solid #dadce0}h2 small,td small{color:#5f6368;font-weight:normal}
-pre{white-space:pre-wrap;word-break:break-word;max-height:30em;overflow:auto;margin:0;
-background:#f8f9fa;padding:.4em;border:1px solid #e0e0e0;font-size:.9em}
-table{border-collapse:collapse;width:100%}
-td,th{border:1px solid #dadce0;padding:.4em;vertical-align:top;text-align:left}
-td.who{width:10em;word-break:break-all}td.pts{width:7em}td.pts input{width:5.5em}
-td.com{width:22em}td.com textarea{width:100%;min-height:4em;box-sizing:border-box}
-tr.done{background:#e6f4ea}tr.bad{background:#fce8e6}.model pre{background:#e8f0fe}
-#bar{position:sticky;top:0;background:#fff;padding:.6em 0;border-bottom:1px solid #dadce0}
-#status{margin-left:1em}#status.err{color:#c5221f}.note{color:#5f6368}
-""".strip()
-
-_SCRIPT = r"""
-(function () {
-  "use strict";
-  var form = document.getElementById("sheet");
-  var key = "labkit-manual:" + form.getAttribute("data-key");
-  var lab = form.getAttribute("data-lab");
-  var sections = Array.prototype.slice.call(document.querySelectorAll("section.q"));
-  var rows = Array.prototype.slice.call(document.querySelectorAll("tr.row"));
-  var statusEl = document.getElementById("status");
-  var store = null;
-  try { store = window.localStorage; store.getItem(key); } catch (e) { store = null; }
-  function pts(tr) { return tr.querySelector("input.points"); }
-  function com(tr) { return tr.querySelector("textarea.comment"); }
-  function rowKey(tr) { return tr.getAttribute("data-student") + "\u0000" + tr.getAttribute("data-gid"); }
-  function text(el) { return el ? el.textContent : ""; }
-  function safe(t) { t = String(t); return /^[=+\-@\t\r]/.test(t) ? "'" + t : t; }
-  function field(t) { t = String(t); return /[",\n\r]/.test(t) ? '"' + t.replace(/"/g, '""') + '"' : t; }
-  function line(cells) { return cells.map(field).join(","); }
-  function counts() {
-    var done = 0;
-    rows.forEach(function (tr) {
-      var filled = pts(tr).value.trim() !== "";
-      tr.classList.toggle("done", filled);
-      if (filled) { done += 1; }
-    });
-    document.getElementById("count").textContent = done + " of " + rows.length + " answers have points";
-  }
-  function save() {
-    if (!store) { return; }
-    var out = {};
-    rows.forEach(function (tr) { out[rowKey(tr)] = [pts(tr).value, com(tr).value]; });
-    try { store.setItem(key, JSON.stringify(out)); } catch (e) { /* full or refused: the CSV is the record */ }
-  }
-  function load() {
-    if (!store) { return; }
-    var saved = {};
-    try { saved = JSON.parse(store.getItem(key) || "{}") || {}; } catch (e) { saved = {}; }
-    rows.forEach(function (tr) {
-      var v = saved[rowKey(tr)];
-      if (v && v.length === 2) { pts(tr).value = v[0]; com(tr).value = v[1]; }
-    });
-  }
-  function build() {
-    var problems = [];
-    var out = [line(["student", "grade_id", "max_points", "points", "comment", "answer", "question", "lab"])];
-    sections.forEach(function (sec) {
-      var gid = sec.getAttribute("data-gid"), max = sec.getAttribute("data-max");
-      var title = sec.getAttribute("data-title");
-      out.push(line(["", safe(gid), max, "", safe(text(sec.querySelector("pre.scheme"))),
-                     safe(text(sec.querySelector("pre.model"))), safe(title), safe(lab)]));
-      Array.prototype.slice.call(sec.querySelectorAll("tr.row")).forEach(function (tr) {
-        var input = pts(tr), v = input.value.trim(), who = tr.getAttribute("data-student");
-        var bad = (input.validity && input.validity.badInput) ? "is not a number" :
-                  (v !== "" && !(Number(v) >= 0 && Number(v) <= Number(max))) ? "must be between 0 and " + max : "";
-        tr.classList.toggle("bad", !!bad);
-        if (bad) { problems.push(who + " (" + title + "): the points " + bad); }
-        out.push(line([safe(who), safe(gid), max, v, safe(com(tr).value), safe(text(tr.querySelector("pre.answer"))),
-                       safe(title), safe(lab)]));
-      });
-    });
-    return {csv: out.join("\n") + "\n", problems: problems};
-  }
-  function download() {
-    var got = build();
-    if (got.problems.length) {
-      statusEl.className = "err";
-      statusEl.textContent = "Not saved: " + got.problems.join("; ");
-      return;
-    }
-    var name = decodeURIComponent((location.pathname.split("/").pop() || "")).replace(/\.html?$/i, "");
-    var a = document.createElement("a");
-    a.href = URL.createObjectURL(new Blob([got.csv], {type: "text/csv;charset=utf-8"}));
-    a.download = form.getAttribute("data-csv") || (name || "manual") + ".csv";
-    document.body.appendChild(a);
-    a.click();
-    setTimeout(function () { URL.revokeObjectURL(a.href); a.remove(); }, 2000);
-    statusEl.className = "";
-    statusEl.textContent = "Saved " + a.download + ": merge it with labkit grade manual-merge " +
-      (form.getAttribute("data-table") || "grades.json") + " " + a.download;
-  }
-  window.labkitSheetCSV = function () { return build().csv; };
-  load();
-  counts();
-  form.addEventListener("input", function () { save(); counts(); });
-  form.addEventListener("submit", function (ev) { ev.preventDefault(); });
-  document.getElementById("download").addEventListener("click", download);
-  document.getElementById("forget").addEventListener("click", function () {
-    if (store) { try { store.removeItem(key); } catch (e) { /* nothing kept */ } }
-    form.reset();
-    counts();
-    statusEl.className = "";
-    statusEl.textContent = "The entries kept in this browser are cleared; the page shows the grades it was made with.";
-  });
-}());
-""".strip("\n")
+@functools.lru_cache(maxsize=None)
+def _asset(name):
+    """The page's style sheet or script (``manual.css``, ``manual.js``), shipped beside this module."""
+    return resources.files("labkit.grading").joinpath(name).read_text(encoding="utf-8").strip("\n")
 
 
 def _sheet_key(sheet):
@@ -334,14 +231,14 @@ def sheet_html(sheet, table="grades.json", csv_name="manual.csv"):
             f'<div class="model"><p><b>{what}</b></p><pre class="model">\n{e(q["model_answer"])}</pre>{scheme}</div>\n'
             f"{body}\n</section>")
     problems = "".join(f"<li>{e(p)}</li>" for p in sheet["problems"])
-    script_hash = base64.b64encode(hashlib.sha256(_SCRIPT.encode("utf-8")).digest()).decode()
+    script_hash = base64.b64encode(hashlib.sha256(_asset("manual.js").encode("utf-8")).digest()).decode()
     csp = f"default-src 'none'; style-src 'unsafe-inline'; script-src 'sha256-{script_hash}'"
     lab = e(sheet["lab"])
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">\n'
         f'<meta http-equiv="Content-Security-Policy" content="{csp}">\n'
         f'<meta name="viewport" content="width=device-width, initial-scale=1">\n'
-        f"<title>{lab}: grading by hand</title>\n<style>{_STYLE}</style></head><body>\n"
+        f"<title>{lab}: grading by hand</title>\n<style>{_asset('manual.css')}</style></head><body>\n"
         f"<h1>{lab}: answers to grade by hand</h1>\n"
         '<p class="note">Give each answer its points (empty: not graded yet) and, if you like, a comment the '
         f"student will read. Then press <b>Download filled CSV</b> (your browser saves it as {e(csv_name)}) and "
@@ -354,7 +251,7 @@ def sheet_html(sheet, table="grades.json", csv_name="manual.csv"):
         '<button type="button" id="forget">Clear entries kept in this browser</button> '
         f'<span id="count">{total} answer(s)</span><span id="status"></span></div>\n'
         + "\n".join(parts)
-        + f"\n</form>\n<script>{_SCRIPT}</script>\n</body></html>\n")
+        + f"\n</form>\n<script>{_asset('manual.js')}</script>\n</body></html>\n")
 
 
 def write_sheet(solution, table_path, out, max_bytes=None):
