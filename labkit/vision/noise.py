@@ -6,8 +6,8 @@ deviation sqrt(12) sigma (the kernel's squared weights sum to 12) and the two ar
 the magnitude of pure noise is Rayleigh distributed and exceeds the threshold T in a fraction
 ``exp(-T^2 / (24 sigma^2))`` of the pixels: 0.1 % at sigma = 1.9, 20 % at sigma = 4, 50 % at
 sigma = 6 (a camera's sigma = 10 per colour channel is about 6.7 in grey). Past a few per cent the
-edge pixels of noise connect into regions larger than the area opening removes. The paper's
-camera, in good light, never got there.
+edge pixels of noise connect into regions larger than the area opening removes. [ParallelScara]
+set its threshold on its own USB camera's frames (§3.1.3, Fig 6) and does not discuss noise.
 
 The stage here estimates sigma from the frame (:func:`estimate_noise`) and, when the noise would
 make more than ``false_rate`` of the pixels edges, blurs the grey image with the narrowest
