@@ -29,11 +29,17 @@ _WHERE = {
     "labkit.learn.folder": ["capture_crops", "load_image_folder", "save_crops"],
     "labkit.learn.metrics": ["classification_report", "confusion_matrix", "plot_confusion_matrix",
                              "precision_recall_f1"],
-    "labkit.learn.outliers": ["LatentDistanceDetector", "ReconstructionDetector", "TSNERadiusRule", "radius_rule"],
+    "labkit.learn.outliers": ["AutoencoderDetector", "LatentDistanceDetector", "MIN_ABOVE", "ReconstructionDetector",
+                              "threshold_rejection"],
+    "labkit.learn.baselines": ["BaselineDetector", "PCAReconstruction", "SHIPPED_DIGITS_AUTOENCODER",
+                               "baseline_detectors", "compare_detectors", "detector_metrics", "digits_task",
+                               "flat_gray"],
+    "labkit.learn.tsne_rule": ["TSNERadiusRule", "radius_rule"],
     "labkit.learn.plots": ["pixel_axes", "plot_embedding", "plot_latent_images", "plot_reconstructions",
                            "plot_training"],
     "labkit.learn.pretrained": ["data_fingerprint", "load_model", "pretrained_autoencoder", "save_model"],
-    "labkit.learn.demo_classifier": ["DEMO_DATA", "SHIPPED_MODEL", "train_demo_classifier"],
+    "labkit.learn.demo_classifier": ["DEMO_DATA", "DEMO_PARTS", "SHIPPED_MODEL", "train_demo_classifier"],
+    "labkit.learn.lab_cnn": ["LAB_CNN_DATA", "SHIPPED_CNN", "lab_cnn_data", "pretrained_cnn", "train_lab_cnn"],
 }
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -1,20 +1,38 @@
-"""Outlier detection in an autoencoder's latent space: [ParallelScara]'s t-SNE radius rule and inductive detectors.
+"""Inductive outlier detectors on an autoencoder: fitted on good parts, a threshold from good validation parts.
 
-[ParallelScara] (§4, "Latent space exploration", Figs 22-24) embeds
-the latent vectors in 3-D with t-SNE, takes the good ("blue") points as one cluster (k-means
-with k = 1: its centre is their mean), sets r_lim to the mean distance of the good points to
-that centre (17.58 in the paper) and calls a point an outlier (defective) when it lies
-farther than r_lim.
+Each scores any new part on its own (a sorting robot sees one at a time), unlike
+[ParallelScara]'s t-SNE rule (:mod:`labkit.learn.tsne_rule`, transductive):
 
-That rule is **transductive**: t-SNE has no mapping from latent space to the embedding; it
-places a fixed set of points relative to each other, and adding one new part moves all of
-them (and, with a new random start, rotates the whole picture). A sorting robot sees one part
-at a time, so it cannot use the rule without re-embedding everything for every part; and the
-paper's centre comes from knowing which test points are good. :class:`TSNERadiusRule` reproduces it
-(on a fixed set of points, optionally with labelled good points from training to define the
-cluster); :class:`LatentDistanceDetector` and :class:`ReconstructionDetector` are inductive:
-fitted on training parts, a threshold chosen on the validation parts only (a quantile of their
-scores), then applicable to any new part.
+- :class:`ReconstructionDetector`: the autoencoder's reconstruction error, the whole image's
+  mean (``reduce="mean"``) or its worst 3x3 window (``"local"``);
+- :class:`LatentDistanceDetector`: the Mahalanobis distance of the latent vector to the training
+  parts' (Ledoit-Wolf shrunk covariance);
+- :class:`AutoencoderDetector` (**labkit's default**): both, each standardised on the validation
+  parts, the larger counts.
+
+Which to use (``benchmarks/learn.py``, mean AUC; scikit-learn's digits: one digit as normal, the
+other nine as anomalies, over the 10 digits):
+
+=========================  ============  =======================  ==========================
+detector                   parts (AUC)   digits (AUC, 10 digits)  when
+=========================  ============  =======================  ==========================
+reconstruction, local      0.98          0.91                     a small defect on a known object
+reconstruction, mean       0.96          0.97                     -
+latent distance            0.73          1.00                     another object (a new class)
+AutoencoderDetector        0.98          0.99                     not knowing which (default)
+PCA reconstruction         0.84          1.00                     the baseline to beat
+=========================  ============  =======================  ==========================
+
+A small defect changes a few of 784 pixels, which the latent code (it must rebuild the part's
+pose and light) hardly registers; another digit lands far from the training digits' latent
+codes while the autoencoder, which can rebuild almost any stroke, still reconstructs it well.
+
+The threshold is the ``quantile`` of the good validation scores; the fraction of good parts it
+rejects has a sampling spread (:func:`threshold_rejection`): with the 97.5 % quantile of 36
+scores it rejects 5 ± 4 % of good parts (not 2.5: ``np.quantile`` interpolates between
+the two largest), of 244 scores 2.9 ± 1.1 %. Give at least
+:data:`MIN_ABOVE` / (1 - quantile) validation scores (200 at 0.975), from different parts (the
+rotations of one part are not independent); fewer warn.
 
 Labels: 1 = outlier / defective, 0 = inlier / good. Scores: ``anomaly_score`` is higher for a
 more abnormal part; ``score_samples`` is scikit-learn's normality score (higher = more normal),
@@ -23,324 +41,64 @@ as :meth:`DefectCNN.score_samples <labkit.learn.DefectCNN.score_samples>` and
 curves of all of them against "good" point the same way.
 """
 
-import contextlib
+import warnings
 
 import numpy as np
 
 from labkit._checks import as_matrix
 from labkit.errors import InputError
 
-__all__ = ["TSNERadiusRule", "radius_rule", "LatentDistanceDetector", "ReconstructionDetector"]
+__all__ = ["LatentDistanceDetector", "ReconstructionDetector", "AutoencoderDetector", "threshold_rejection",
+           "MIN_ABOVE"]
+
+#: validation scores a quantile threshold needs above it: n (1 - quantile) >= MIN_ABOVE (see :func:`threshold_rejection`)
+MIN_ABOVE = 5
 
 
-def radius_rule(E, good, reference="good"):
-    """[ParallelScara]'s one-cluster rule on an embedding ``E`` (n, d) given the known-good points ``good`` (mask or indices).
+def threshold_rejection(n, quantile=0.975):
+    """Fraction of good parts a threshold at the ``quantile`` of ``n`` good validation scores rejects: mean and spread.
 
-    centre = mean of the good points (k-means, k = 1), r_lim = their mean distance to it
-    ([ParallelScara]: 17.58), label 1 (defective) where the distance exceeds r_lim.
-
-    ``reference="all"`` is a labelled *variant*, not the paper's wording: centre and r_lim from
-    every point of ``E`` (k-means with k = 1 on the whole embedding; t-SNE centres its output,
-    which fits the paper's centre "near zero"). If the defective points surround the good
-    cluster they raise the mean distance, so most good points fall inside -- the only reading
-    found under which a recall of 0.96 for the good class is plausible; if they lie among the
-    good points it does not help. The literal rule (default) rejects every good point beyond the
-    good points' *mean* distance: for points spread evenly in a ball, 1 - (3/4)^3 = 58 % of them.
+    For ``n`` independent validation scores, the fraction of the good population above their
+    k-th smallest is Beta(n + 1 - k, k) distributed, whatever the score's distribution;
+    ``np.quantile``'s (linear) ``quantile`` sits at k = 1 + quantile (n - 1).
 
     Parameters
     ----------
-    E : array_like, shape (n, d)
-        The embedding (t-SNE coordinates, no unit).
-    good : array_like of bool, shape (n,), or of int
-        Mask or indices of the known-good points of ``E``.
-    reference : {"good", "all"}
-        Which points define centre and r_lim: the good ones (the paper) or all (the variant above).
+    n : int
+        Number of good validation scores (at least 1).
+    quantile : float in (0, 1]
+        The threshold's quantile.
 
     Returns
     -------
-    labels : ndarray, int64, shape (n,)
-        1 beyond r_lim (defective), else 0.
-    centre : ndarray, shape (d,)
-        The cluster centre.
-    r_lim : float
-        The radius, in the units of ``E``.
-    distances : ndarray, shape (n,)
-        Distance of each point to ``centre``.
+    mean, sd : float
+        Expected fraction of good parts rejected, and its standard deviation over validation sets.
 
     Raises
     ------
     InputError
-        If ``E`` is not a finite, non-empty (n, d) array, ``good`` selects no point, or
-        ``reference`` is not "good" or "all".
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from labkit import rounded
-    >>> from labkit.learn import radius_rule
-    >>> E = np.array([[0.0, 0, 0], [2, 0, 0], [0, 1, 0], [10, 0, 0], [0.5, 0, 0]])
-    >>> labels, centre, r_lim, d = radius_rule(E, [True, True, True, False, False])
-    >>> labels.tolist(), rounded(centre, 3).tolist(), round(r_lim, 3)
-    ([0, 1, 0, 1, 0], [0.667, 0.333, 0.0], 1.021)
-
-    The known-good point (2, 0, 0) lies beyond the good points' mean distance: it is rejected.
-    """
-    E = as_matrix(E, "E")
-    g = E[np.asarray(good)]
-    if len(g) == 0:
-        raise InputError("the radius rule needs at least one known-good point")
-    if reference not in ("good", "all"):
-        raise InputError(f"reference must be 'good' (the paper) or 'all' (variant); got {reference!r}")
-    ref = g if reference == "good" else E
-    centre = ref.mean(axis=0)
-    r_lim = float(np.linalg.norm(ref - centre, axis=1).mean())
-    d = np.linalg.norm(E - centre, axis=1)
-    return (d > r_lim).astype(np.int64), centre, r_lim, d
-
-
-class TSNERadiusRule:
-    """[ParallelScara]'s t-SNE + radius rule (transductive: it labels exactly the points it was fitted on).
-
-    Parameters
-    ----------
-    n_components : int
-        Dimension of the embedding (3, as the paper).
-    perplexity : float
-        t-SNE's perplexity, capped at (n - 1) / 3 for small sets.
-    seed : int
-        Seeds t-SNE's random start; same seed, same embedding.
-    max_iter : int
-        t-SNE iterations; 500 is plenty for a few hundred points.
-    reference : {"good", "all"}
-        "good" (the paper: centre and r_lim of the known-good points) or "all" (a variant: of
-        every embedded point; see :func:`radius_rule`).
-    method : {"auto", "exact", "barnes_hut"}
-        scikit-learn's ``TSNE(method=)``; "auto" (default) takes
-        the exact gradient up to ``EXACT_MAX`` = 1000 points (the test sets here have 100-500) and
-        Barnes-Hut above: for a few hundred points the exact gradient is also the faster one
-        (488 points of 196 dimensions in 3-D, one thread: 2.5 s of CPU exact, 4.2 s Barnes-Hut;
-        Barnes-Hut on its default two threads on two busy cores took 35 s of wall time).
-
-    Attributes
-    ----------
-    embedding_ : ndarray, shape (n, n_components)
-        The t-SNE coordinates of the fitted ``Z``.
-    centre_, r_lim_ : ndarray (n_components,) and float
-        The cluster centre and radius (:func:`radius_rule`).
-    distances_ : ndarray, shape (n,)
-        Distance of each point of ``Z`` to ``centre_``.
-    labels_ : ndarray, int64, shape (n,)
-        1 (defective) beyond ``r_lim_``, else 0.
-    known_embedding_ : ndarray, shape (m, n_components), or None
-        The embedded ``known_good`` points, when given.
+        If ``n`` < 1 or ``quantile`` is outside (0, 1].
 
     Notes
     -----
-    :meth:`fit` embeds ``Z`` (n, d) with the good cluster given one of two ways: ``good`` (a mask
-    over Z: the paper's reading, the good points among Z are known) or ``known_good`` ((m, d)
-    labelled good latent vectors from training, embedded together with Z, so that no label of Z
-    is used -- still transductive). :meth:`predict` and :meth:`score_samples` only accept the
-    fitted Z (anything else raises: t-SNE cannot embed a new part).
+    The spread is about sqrt(q (1 - q) / n): to reject 2.5 % of good parts to within about a
+    point, n is about 240 ([ParallelScara]'s 245 good validation images); the relative spread
+    sd / (1 - q) stays under about 0.45 when n (1 - q) >= :data:`MIN_ABOVE` = 5.
 
     Examples
     --------
-    40 good latent vectors around 0, 10 defective ones around 6 (8-D):
-
-    >>> import numpy as np
-    >>> from labkit.learn import TSNERadiusRule
-    >>> rng = np.random.default_rng(0)
-    >>> Z = np.vstack([rng.normal(0, 1, (40, 8)), rng.normal(6, 1, (10, 8))])
-    >>> good = np.r_[np.ones(40, bool), np.zeros(10, bool)]
-    >>> rule = TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
-    >>> rule.embedding_.shape
-    (50, 3)
-    >>> float(rule.labels_[~good].mean()), float(rule.labels_[good].mean())   # far points out; so is half the good cluster
-    (0.8, 0.5)
+    >>> from labkit.learn import threshold_rejection
+    >>> [round(x, 3) for x in threshold_rejection(36)]       # lab 09's validation parts before
+    [0.051, 0.036]
+    >>> [round(x, 3) for x in threshold_rejection(244)]      # tutorial 09's
+    [0.029, 0.011]
     """
-
-    EXACT_MAX = 1000
-
-    def __init__(self, n_components=3, perplexity=30.0, seed=0, max_iter=500, reference="good", method="auto"):
-        self.reference = reference
-        self.method = method
-        self.n_components = n_components
-        self.perplexity = perplexity
-        self.seed = seed
-        self.max_iter = max_iter
-
-    def fit(self, Z, y=None, good=None, known_good=None):
-        """Embed ``Z`` with t-SNE and apply the radius rule (give exactly one of ``good``, ``known_good``).
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            Latent vectors (:meth:`ConvAutoencoder.transform <labkit.learn.ConvAutoencoder.transform>`).
-        y : None
-            Ignored (scikit-learn's signature).
-        good : array_like of bool, shape (n,), optional
-            Which rows of ``Z`` are known to be good (the paper's reading).
-        known_good : array_like, shape (m, d), optional
-            Labelled good latent vectors from training, embedded with ``Z`` to define the cluster.
-
-        Returns
-        -------
-        TSNERadiusRule
-            self, with ``embedding_``, ``centre_``, ``r_lim_``, ``distances_`` and ``labels_``.
-
-        Raises
-        ------
-        InputError
-            If neither or both of ``good`` and ``known_good`` are given, ``good`` is not a boolean
-            mask over Z, the feature counts differ, all vectors are identical (a collapsed
-            encoder) or ``method`` is unknown.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from labkit.learn import TSNERadiusRule
-        >>> rng = np.random.default_rng(0)
-        >>> train_good = rng.normal(0, 1, (35, 8))
-        >>> Z = np.vstack([rng.normal(0, 1, (5, 8)), rng.normal(6, 1, (10, 8))])   # new parts, no labels
-        >>> rule = TSNERadiusRule(perplexity=10, seed=0).fit(Z, known_good=train_good)
-        >>> rule.labels_.shape, rule.known_embedding_.shape
-        ((15,), (35, 3))
-        """
-        from sklearn.manifold import TSNE  # lazy: scikit-learn (ml/skills extra)
-
-        Z = as_matrix(Z, "Z")
-        if (good is None) == (known_good is None):
-            raise InputError("give exactly one of good= (a mask of the known-good rows of Z, the paper's way) "
-                             "or known_good= (labelled good latent vectors from training)")
-        if known_good is not None:
-            K = as_matrix(known_good, "known_good")
-            if K.shape[1] != Z.shape[1]:
-                raise InputError(f"known_good has {K.shape[1]} features, Z has {Z.shape[1]}")
-            A = np.vstack([Z, K])
-            mask = np.r_[np.zeros(len(Z), bool), np.ones(len(K), bool)]
-        else:
-            mask = np.asarray(good)
-            if mask.dtype != bool or mask.shape != (len(Z),):
-                raise InputError(f"good must be a boolean mask of shape ({len(Z)},); got {mask.dtype} {mask.shape}")
-            A = Z
-        if np.ptp(A, axis=0).max() == 0:
-            raise InputError("all latent vectors are identical (a collapsed encoder, e.g. dead ReLUs in the "
-                             "latent layer); t-SNE cannot embed them -- retrain or use more latent channels")
-        perp = min(float(self.perplexity), (len(A) - 1) / 3.0)
-        if self.method not in ("auto", "exact", "barnes_hut"):
-            raise InputError(f"method must be 'auto', 'exact' or 'barnes_hut'; got {self.method!r}")
-        method = self.method
-        if method == "auto":
-            method = "exact" if len(A) <= self.EXACT_MAX or self.n_components >= 4 else "barnes_hut"
-        tsne = TSNE(n_components=self.n_components, perplexity=perp, init="pca", random_state=self.seed,
-                    max_iter=int(self.max_iter), method=method)
-        with _one_thread():
-            E = tsne.fit_transform(A)
-        labels, self.centre_, self.r_lim_, d = radius_rule(E, mask, self.reference)
-        self.embedding_, self.distances_, self.labels_ = E[:len(Z)], d[:len(Z)], labels[:len(Z)]
-        self.known_embedding_ = E[len(Z):] if known_good is not None else None
-        self._fitted_on = Z
-        return self
-
-    def _same(self, Z):
-        if not hasattr(self, "_fitted_on"):
-            raise InputError("TSNERadiusRule is not fitted; call fit(Z, good=...) first")
-        Z = np.asarray(Z, dtype=float)
-        if Z.shape != self._fitted_on.shape or not np.array_equal(Z, self._fitted_on):
-            raise InputError("the t-SNE radius rule is transductive: t-SNE embeds a fixed set of points and has "
-                             "no mapping for a new one, so it can only label the points it was fitted on. "
-                             "Refit with the new parts included, or use an inductive detector "
-                             "(LatentDistanceDetector, ReconstructionDetector)")
-
-    def predict(self, Z):
-        """The labels of the fitted points (1 defective, 0 good); ``Z`` must be the fitted ``Z``.
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            The latent vectors given to :meth:`fit`.
-
-        Returns
-        -------
-        ndarray, int64, shape (n,)
-            A copy of ``labels_``.
-
-        Raises
-        ------
-        InputError
-            If not fitted, or ``Z`` is not the fitted set (the rule is transductive).
-        """
-        self._same(Z)
-        return self.labels_.copy()
-
-    def fit_predict(self, Z, y=None, good=None, known_good=None):
-        """:meth:`fit` then the labels of ``Z`` (1 defective, 0 good).
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            Latent vectors.
-        y : None
-            Ignored.
-        good, known_good : optional
-            As :meth:`fit`: exactly one of them.
-
-        Returns
-        -------
-        ndarray, int64, shape (n,)
-            The labels.
-        """
-        return self.fit(Z, y, good, known_good).labels_.copy()
-
-    def score_samples(self, Z):
-        """Normality score of the fitted points: minus the distance to the good cluster's centre.
-
-        scikit-learn's convention, as every labkit model's ``score_samples``: higher = more
-        normal (good), lower = more abnormal; ``labels_`` is 1 where the score is below ``-r_lim_``.
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            The latent vectors given to :meth:`fit`.
-
-        Returns
-        -------
-        ndarray, shape (n,)
-            ``-distances_``, in t-SNE units.
-
-        Raises
-        ------
-        InputError
-            If not fitted, or ``Z`` is not the fitted set.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from labkit.learn import TSNERadiusRule
-        >>> rng = np.random.default_rng(0)
-        >>> Z = np.vstack([rng.normal(0, 1, (40, 8)), rng.normal(6, 1, (10, 8))])
-        >>> good = np.r_[np.ones(40, bool), np.zeros(10, bool)]
-        >>> rule = TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
-        >>> s = rule.score_samples(Z)
-        >>> bool(s[~good].mean() < s[good].mean())           # defective parts score lower
-        True
-        >>> bool(np.array_equal(rule.labels_, s < -rule.r_lim_))
-        True
-        """
-        self._same(Z)
-        return -self.distances_.copy()
-
-
-def _one_thread():
-    """BLAS / OpenMP on one thread (threadpoolctl, which scikit-learn brings), as the trainers' torch.
-
-    Two threads on two busy cores mostly wait for each other: t-SNE of 488 points took 3.2 s of
-    CPU with two BLAS threads and 2.5 s with one (Barnes-Hut on one thread: 4.2 s).
-    """
-    try:
-        from threadpoolctl import threadpool_limits  # lazy: threadpoolctl (comes with scikit-learn, ml extra)
-    except ImportError:  # pragma: no cover - scikit-learn depends on it
-        return contextlib.nullcontext()
-    return threadpool_limits(1)
+    n, q = int(n), float(quantile)
+    if n < 1 or not 0 < q <= 1:
+        raise InputError(f"n must be at least 1 and quantile in (0, 1]; got n={n}, quantile={quantile!r}")
+    k = 1 + q * (n - 1)
+    a, b = n + 1 - k, k
+    return float(a / (a + b)), float(np.sqrt(a * b / ((a + b) ** 2 * (a + b + 1))))
 
 
 class _Threshold:
@@ -353,7 +111,20 @@ class _Threshold:
         q = float(self.quantile)
         if not 0 < q <= 1:
             raise InputError(f"quantile must be in (0, 1]; got {self.quantile!r}")
+        s_val = np.asarray(s_val, dtype=float)
         self.threshold_ = float(np.quantile(s_val, q))
+        self.n_val_ = len(s_val)
+        self.rejection_, self.rejection_sd_ = threshold_rejection(len(s_val), q)
+        need = int(np.ceil(MIN_ABOVE / (1 - q) - 1e-9)) if q < 1 else 0
+        if len(s_val) < need:
+            warnings.warn(f"{type(self).__name__}: a threshold at the {q:g} quantile of {len(s_val)} validation "
+                          f"scores rejects {100 * self.rejection_:.1f} +- {100 * self.rejection_sd_:.1f} % of good "
+                          f"parts; give at least {need} validation scores (n (1 - quantile) >= {MIN_ABOVE}) for a "
+                          "stable one", UserWarning, stacklevel=3)
+
+    def _check_fitted(self):
+        if not hasattr(self, "threshold_"):
+            raise InputError(f"{type(self).__name__} is not fitted; call fit(...) first")
 
     def predict(self, X):
         """1 (defective) where the anomaly score exceeds the validation threshold, else 0.
@@ -375,8 +146,7 @@ class _Threshold:
         InputError
             If the detector is not fitted.
         """
-        if not hasattr(self, "threshold_"):
-            raise InputError(f"{type(self).__name__} is not fitted; call fit(...) first")
+        self._check_fitted()
         return (self.anomaly_score(X) > self.threshold_).astype(np.int64)
 
     def score_samples(self, X):
@@ -396,28 +166,38 @@ class _Threshold:
 
 
 class LatentDistanceDetector(_Threshold):
-    """Distance of a latent vector to the training parts' mean, per dimension scaled by their spread.
+    """Mahalanobis distance of a latent vector to the training parts', with a Ledoit-Wolf shrunk covariance.
 
     Inductive: fitted on training parts, it scores any new part, one at a time if need be.
-    ``fit(Z_train, y=None, Z_val=None)``: centre and scale from ``Z_train`` (good parts), the
-    threshold is the ``quantile`` of the validation distances (good validation parts, [ParallelScara]'s
-    245; without ``Z_val`` the training distances, which are optimistic).
+    ``fit(Z_train, y=None, Z_val=None)``: mean and covariance from ``Z_train`` (good parts), the
+    threshold is the ``quantile`` of the validation distances (good validation parts; without
+    ``Z_val`` the training distances, which are optimistic).
 
     Parameters
     ----------
     quantile : float in (0, 1]
         Quantile of the good validation distances taken as the threshold: 0.975 rejects about
         2.5 % of good parts.
-    eps : float
-        Floor on each dimension's scale, as a fraction of the largest one (a dead latent
-        dimension does not divide by zero).
 
     Attributes
     ----------
-    centre_, scale_ : ndarray, shape (d,)
-        Mean and (floored) standard deviation of the training vectors.
+    centre_ : ndarray, shape (d,)
+        Mean of the training vectors.
+    precision_ : ndarray, shape (d, d)
+        Inverse of their shrunk covariance (scikit-learn's ``LedoitWolf``).
     threshold_ : float
         The validation quantile of :meth:`anomaly_score`.
+    rejection_, rejection_sd_ : float
+        Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
+
+    Notes
+    -----
+    labkit's first version divided each dimension by its own spread and ignored the
+    correlations; on the parts it scored at chance (AUC 0.58): the 196 latent numbers of a part
+    move together with its pose and light, and what a defect changes lies across them. The full
+    covariance, shrunk towards a multiple of the identity as Ledoit and Wolf's estimate does (196
+    dimensions from a few hundred parts), gives AUC 0.73 on the parts and 1.00 on the digits.
+    Only :meth:`fit` needs scikit-learn; scoring is numpy.
 
     Examples
     --------
@@ -429,19 +209,24 @@ class LatentDistanceDetector(_Threshold):
     0.11
     >>> det.predict(np.full((1, 5), 4.0)), np.round(det.score_samples(np.zeros((1, 5))), 2)
     (array([1]), array([-0.08]))
+
+    Correlated dimensions: a point off the training parts' diagonal is far, though each of its
+    coordinates is ordinary.
+
+    >>> t = rng.normal(0, 1, 500)
+    >>> Z = np.c_[t, t + rng.normal(0, 0.1, 500)]
+    >>> det = LatentDistanceDetector().fit(Z)
+    >>> det.predict([[1.0, 1.0], [1.0, -1.0]])
+    array([0, 1])
     """
 
-    def __init__(self, quantile=0.975, eps=1e-3):
-        super().__init__(quantile)
-        self.eps = eps
-
     def fit(self, Z, y=None, Z_val=None):
-        """Centre and scale from the training vectors ``Z``, the threshold from ``Z_val``.
+        """Mean and shrunk covariance from the training vectors ``Z``, the threshold from ``Z_val``.
 
         Parameters
         ----------
         Z : array_like, shape (n, d)
-            Latent vectors of good training parts.
+            Latent vectors of good training parts (at least 2).
         y : None
             Ignored.
         Z_val : array_like, shape (m, d), optional
@@ -456,17 +241,21 @@ class LatentDistanceDetector(_Threshold):
         Raises
         ------
         InputError
-            If ``Z`` or ``Z_val`` is not a finite, non-empty 2-D array, or ``quantile`` is outside (0, 1].
+            If ``Z`` or ``Z_val`` is not a finite, non-empty 2-D array, ``Z`` has one row, or
+            ``quantile`` is outside (0, 1].
         """
+        from sklearn.covariance import LedoitWolf  # lazy: scikit-learn (ml extra), only to fit
+
         Z = as_matrix(Z, "Z")
-        self.centre_ = Z.mean(axis=0)
-        sd = Z.std(axis=0)
-        self.scale_ = sd + self.eps * (sd.max() + 1e-12)
+        if len(Z) < 2:
+            raise InputError(f"Z must hold at least 2 training vectors for a covariance; got {len(Z)}")
+        lw = LedoitWolf().fit(Z)
+        self.centre_, self.precision_ = lw.location_, lw.precision_
         self._set_threshold(self.anomaly_score(Z if Z_val is None else Z_val))
         return self
 
     def anomaly_score(self, Z):
-        """Root mean square of ``(Z - centre_) / scale_`` over the dimensions: higher = more abnormal.
+        """Mahalanobis distance to the training mean, divided by sqrt(d): higher = more abnormal.
 
         Parameters
         ----------
@@ -476,17 +265,20 @@ class LatentDistanceDetector(_Threshold):
         Returns
         -------
         ndarray, shape (n,)
-            Scaled distances (in training standard deviations).
+            sqrt((z - centre)^T precision (z - centre) / d): about 1 for a typical training vector.
 
         Raises
         ------
         InputError
-            If ``Z`` is not a finite 2-D array with d features.
+            If not fitted, or ``Z`` is not a finite 2-D array with d features.
         """
+        if not hasattr(self, "precision_"):
+            raise InputError("LatentDistanceDetector is not fitted; call fit(Z_train, Z_val=...) first")
         Z = as_matrix(Z, "Z")
         if Z.shape[1] != len(self.centre_):
             raise InputError(f"Z has {Z.shape[1]} features; the detector was fitted on {len(self.centre_)}")
-        return np.sqrt((((Z - self.centre_) / self.scale_) ** 2).mean(axis=1))
+        D = Z - self.centre_
+        return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", D, self.precision_, D), 0) / Z.shape[1])
 
 
 class ReconstructionDetector(_Threshold):
@@ -503,12 +295,16 @@ class ReconstructionDetector(_Threshold):
         Quantile of the good validation errors taken as the threshold.
     reduce : {"mean", "local"}
         "mean" (the image's mean squared error) or "local" (the worst 3x3 pixel window; see
-        :meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`).
+        :meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`): "local" for a small
+        defect on a known object (parts: AUC 0.98, mean 0.96), "mean" for a whole shape gone
+        wrong (digits: 0.97, local 0.91).
 
     Attributes
     ----------
     threshold_ : float
         The validation quantile of :meth:`anomaly_score`, standardised units.
+    rejection_, rejection_sd_ : float
+        Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
 
     Examples
     --------
@@ -520,6 +316,8 @@ class ReconstructionDetector(_Threshold):
     >>> det = ReconstructionDetector(pretrained_autoencoder(), quantile=1.0, reduce="local").fit(good_val.images)
     >>> det.predict(test.images), test.labels
     (array([0, 0, 0, 1, 1, 1]), array([0, 0, 0, 1, 1, 1]))
+    >>> round(det.rejection_, 2)                  # the largest of 6 scores: about 1 good part in 7 above it
+    0.14
     """
 
     def __init__(self, autoencoder, quantile=0.975, reduce="mean"):
@@ -564,3 +362,150 @@ class ReconstructionDetector(_Threshold):
             Squared errors, standardised units.
         """
         return self.autoencoder.reconstruction_error(X, reduce=self.reduce)
+
+
+class AutoencoderDetector(_Threshold):
+    """labkit's default detector: the local reconstruction error and the latent distance, whichever is worse.
+
+    Each score is standardised on the good validation parts (its logarithm's mean and standard
+    deviation), the anomaly score is the larger of the two, and the threshold the ``quantile``
+    of the validation parts' anomaly scores. A small defect raises the local reconstruction
+    error; another object (a new class) raises the latent distance; this detector catches both
+    (parts AUC 0.98, digits 0.99; the table in :mod:`labkit.learn.outliers`).
+
+    Parameters
+    ----------
+    autoencoder : ConvAutoencoder
+        A fitted autoencoder (anything with ``transform(X)`` and ``reconstruction_error(X, reduce=)``).
+    quantile : float in (0, 1]
+        Quantile of the good validation scores taken as the threshold.
+    scores : sequence of {"local", "mean", "latent"}
+        Which scores it combines: "local" and "mean" are :class:`ReconstructionDetector`'s
+        ``reduce``, "latent" the :class:`LatentDistanceDetector`'s distance.
+
+    Attributes
+    ----------
+    latent_ : LatentDistanceDetector or None
+        Fitted on the training parts' latent vectors (when "latent" is among ``scores``).
+    log_mean_, log_sd_ : ndarray, shape (len(scores),)
+        Mean and standard deviation of each score's logarithm on the validation parts.
+    threshold_ : float
+        The validation quantile of :meth:`anomaly_score` (in validation standard deviations).
+    rejection_, rejection_sd_ : float
+        Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
+
+    Examples
+    --------
+    The shipped autoencoder; it was trained on tutorial 09's good parts, which fit the latent
+    distance here, and a threshold from 40 good parts of another rendering (the largest score):
+
+    >>> from labkit.learn import AutoencoderDetector, make_parts_dataset, pretrained_autoencoder
+    >>> train = make_parts_dataset(40, 0, rotations=None, seed=0)
+    >>> val = make_parts_dataset(40, 0, rotations=None, seed=6)
+    >>> det = AutoencoderDetector(pretrained_autoencoder(), quantile=1.0).fit(train.images, X_val=val.images)
+    >>> test = make_parts_dataset(3, 3, rotations=None, seed=5)
+    >>> det.predict(test.images), test.labels
+    (array([0, 0, 0, 1, 1, 1]), array([0, 0, 0, 1, 1, 1]))
+    >>> det.scores_of(test.images).shape          # each score per image, standardised
+    (6, 2)
+    """
+
+    SCORES = ("local", "mean", "latent")
+
+    def __init__(self, autoencoder, quantile=0.975, scores=("local", "latent")):
+        super().__init__(quantile)
+        self.autoencoder = autoencoder
+        self.scores = scores
+
+    def _raw(self, X):
+        cols = []
+        for name in self.scores:
+            if name == "latent":
+                cols.append(self.latent_.anomaly_score(self.autoencoder.transform(X)))
+            else:
+                cols.append(self.autoencoder.reconstruction_error(X, reduce=name))
+        return np.log(np.maximum(np.column_stack(cols).astype(float), 1e-12))
+
+    def fit(self, X, y=None, X_val=None):
+        """Fit the latent distance on the training parts ``X``; standardise and threshold on ``X_val``.
+
+        Parameters
+        ----------
+        X : array_like
+            Good training parts, the ones the autoencoder was trained on: BGR images (N, H, W, 3)
+            or prepared greyscale (N, 1, 28, 28).
+        y : None
+            Ignored.
+        X_val : array_like, optional
+            Good validation parts; without them ``X`` itself (optimistic: the autoencoder has
+            seen those).
+
+        Returns
+        -------
+        AutoencoderDetector
+            self, fitted.
+
+        Raises
+        ------
+        InputError
+            If ``scores`` is empty or names an unknown score, ``quantile`` is outside (0, 1],
+            or the images are not valid input.
+        """
+        names = tuple(self.scores) if not isinstance(self.scores, str) else (self.scores,)
+        bad = [s for s in names if s not in self.SCORES]
+        if not names or bad or len(set(names)) != len(names):
+            raise InputError(f"scores must be distinct names out of {self.SCORES}; got {self.scores!r}")
+        self.scores = names
+        X_val = X if X_val is None else X_val
+        self.latent_ = None
+        if "latent" in names:
+            self.latent_ = LatentDistanceDetector(self.quantile)
+            with warnings.catch_warnings():          # its own threshold is not used here
+                warnings.simplefilter("ignore", UserWarning)
+                self.latent_.fit(self.autoencoder.transform(X), Z_val=self.autoencoder.transform(X_val))
+        L = self._raw(X_val)
+        self.log_mean_ = L.mean(axis=0)
+        self.log_sd_ = np.maximum(L.std(axis=0), 1e-12)
+        self._set_threshold(((L - self.log_mean_) / self.log_sd_).max(axis=1))
+        return self
+
+    def scores_of(self, X):
+        """Each score of each image, standardised on the validation parts: (N, len(scores)).
+
+        Parameters
+        ----------
+        X : array_like
+            BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
+
+        Returns
+        -------
+        ndarray, shape (N, len(scores))
+            (log score - ``log_mean_``) / ``log_sd_``, in the order of ``scores``.
+
+        Raises
+        ------
+        InputError
+            If the detector is not fitted.
+        """
+        self._check_fitted()
+        return (self._raw(X) - self.log_mean_) / self.log_sd_
+
+    def anomaly_score(self, X):
+        """The larger standardised score of each image (:meth:`scores_of`): higher = more abnormal.
+
+        Parameters
+        ----------
+        X : array_like
+            BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            In validation standard deviations of the log scores.
+
+        Raises
+        ------
+        InputError
+            If the detector is not fitted.
+        """
+        return self.scores_of(X).max(axis=1)
