@@ -194,7 +194,13 @@ def lower_commands(cmd):
 
 
 def pack(cmd_dict):
-    """msgpack bytes of a lowered command (what meshcat's viewer decodes)."""
+    """msgpack bytes of a lowered command (what meshcat's viewer decodes).
+
+    An animation's keyframes go as 32-bit floats (7 significant digits: 0.1 micrometre on a
+    metre, far below a pixel): they are most of a saved 3-D view (579 frames of tutorial 06's
+    SCARA were 0.4 MB as 64-bit floats). Everything else keeps 64-bit floats.
+    """
     import umsgpack  # lazy: umsgpack (meshcat's, viz extra)
 
-    return umsgpack.packb(cmd_dict)
+    single = cmd_dict.get("type") == "set_animation"
+    return umsgpack.packb(cmd_dict, force_float_precision="single" if single else "double")
