@@ -14,6 +14,11 @@ it cannot be, so a new install command cannot slip in untested:
 - not run here: the Pi's apt packages (the emulated Pi userland installs them), PyPI's and PyTorch's
   indexes (checked instead: the torch range is pyproject's, the CPU index is PyTorch's, and the
   constraint file refuses every CUDA build, on fake wheels), ``./run test`` (this suite), a server.
+
+The students' one command (``pip install --no-compile --extra-index-url <CPU index> -c
+constraints/no-cuda.txt "<wheel>[student]"``) is run as written too: with no index reachable pip
+ignores the extra index, and the ``student`` extra is checked against pyproject (torch's range is
+``ml``'s, its marker leaves torch out on Linux ARM only) and against every lab's imports.
 """
 
 import json
@@ -44,12 +49,16 @@ CPU_INDEX = "https://download.pytorch.org/whl/cpu"
 #: a command that installs or sets up: a code block with one is an install block, every line of which
 #: this test must account for
 INSTALLISH = re.compile(r"(^|\s|/)(pip|apt|apt-get)\s|-m venv|^\./run\b|^\.\s+\S*activate$|^jupyter\s")
+#: the students' one command (README.md, "For students"): the CPU index beside PyPI, CUDA refused
+STUDENT = (r"^pip install --no-compile --extra-index-url " + re.escape(CPU_INDEX)
+           + r" -c constraints/no-cuda\.txt \"" + re.escape(WHEEL) + r"\[student\]\"$")
 #: run here as written
 RUN = [re.compile(p) for p in (
     r"^\./run wheel$",
     r"^python3 -m venv (--system-site-packages )?~/labkit-venv$",
     r"^(~/labkit-venv/bin/)?pip install (-c constraints/no-cuda\.txt )?\"" + re.escape(WHEEL)
     + r"\[[a-z,]+\]\"( jupyterlab)?$",
+    STUDENT,
     r"^\. ~/labkit-venv/bin/activate$",
     r"^~/labkit-venv/bin/labkit doctor$",
     r"^labkit labs ~/labs$",
@@ -226,15 +235,19 @@ def test_an_extra_is_added_by_name_once_labkit_is_installed(ran):
 def test_cpu_torch_command_is_pyprojects_range_on_pytorchs_cpu_index():
     ml = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]["ml"]
     (torch_req,) = [packaging_req.Requirement(r) for r in ml if r.startswith("torch")]
-    seen = 0
+    seen, students = 0, 0
     for readme in READMES:
         for c in install_commands(readme):
-            if "--index-url" in c:
-                m = re.fullmatch(r"(?:~/labkit-venv/bin/)?pip install --index-url (\S+) \"(torch[^\"]*)\"", c)
-                assert m and m.group(1) == CPU_INDEX, c
-                assert packaging_req.Requirement(m.group(2)).specifier == torch_req.specifier, (c, str(torch_req))
-                seen += 1
-    assert seen >= 3                                   # README's ml and students' blocks, hardware/README.md's
+            if "download.pytorch.org" not in c:
+                continue
+            if re.match(STUDENT, c):                       # the CPU index beside PyPI, for the [student] extra
+                students += 1
+                continue
+            m = re.fullmatch(r"(?:~/labkit-venv/bin/)?pip install --index-url (\S+) \"(torch[^\"]*)\"", c)
+            assert m and m.group(1) == CPU_INDEX, c
+            assert packaging_req.Requirement(m.group(2)).specifier == torch_req.specifier, (c, str(torch_req))
+            seen += 1
+    assert seen >= 2 and students == 1                 # README's and hardware/README.md's ml blocks; the students'
     assert Version("2.13.0") in torch_req.specifier    # the CPU build the suite runs on satisfies the range
     try:
         import torch
@@ -308,3 +321,109 @@ def test_the_constraint_fails_where_only_cuda_builds_exist(tmp_path):
     r, got = _resolve(wheels, True, tmp_path)
     assert got is None and r.returncode != 0
     assert "ResolutionImpossible" in r.stderr or "conflict" in r.stderr, r.stderr
+
+
+# -- the students' extra ------------------------------------------------------------------------------------
+
+def _optional():
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+
+
+def _closure(extra, env):
+    """``{name: Requirement}`` that ``labkit-robotics[extra]`` brings on the machine described by ``env``."""
+    optional, out, todo = _optional(), {}, [extra]
+    while todo:
+        for spec in optional[todo.pop()]:
+            req = packaging_req.Requirement(spec)
+            if req.marker is not None and not req.marker.evaluate(env):
+                continue
+            if req.name == "labkit-robotics":
+                todo.extend(req.extras)
+            else:
+                out[req.name] = req
+    return out
+
+
+#: marker environments of the machines the README names (platform_system, platform_machine as Python reports them)
+MACHINES = {"linux-x86_64": ("Linux", "x86_64"), "windows-amd64": ("Windows", "AMD64"),
+            "macos-arm64": ("Darwin", "arm64"), "macos-x86_64": ("Darwin", "x86_64"),
+            "pi-aarch64": ("Linux", "aarch64"), "pi-armv7l": ("Linux", "armv7l")}
+
+
+@pytest.mark.parametrize("machine", sorted(MACHINES))
+def test_the_student_extra_brings_cpu_torch_on_a_laptop_and_none_on_a_pi(machine):
+    system, arch = MACHINES[machine]
+    env = {"platform_system": system, "platform_machine": arch, "sys_platform": system.lower(),
+           "python_version": "3.11"}
+    got = _closure("student", env)
+    (ml_torch,) = [packaging_req.Requirement(r) for r in _optional()["ml"] if r.startswith("torch")]
+    laptop = not machine.startswith("pi-")
+    assert ("torch" in got) == laptop and ("onnx" in got) == laptop, sorted(got)
+    if laptop:
+        assert got["torch"].specifier == ml_torch.specifier          # one torch range: ml's
+        assert Version("2.13.0") in got["torch"].specifier
+    assert "jupyterlab" in got and not any(n.startswith(("nvidia", "triton")) for n in got)
+    # every other extra a lab uses comes in whole, on every machine
+    for extra in ("viz", "grading", "skills", "speech", "motion"):
+        assert set(_closure(extra, env)) <= set(got), extra
+
+
+def _installed_closure(names):
+    """``names`` and every distribution they require, read from the installed packages' metadata."""
+    from importlib import metadata
+
+    norm = lambda n: re.sub(r"[-_.]+", "-", n).lower()
+    seen, todo = set(), [norm(n) for n in names]
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        try:
+            requires = metadata.requires(name) or []
+        except metadata.PackageNotFoundError:
+            continue
+        for spec in requires:
+            req = packaging_req.Requirement(spec)
+            if req.marker is None or req.marker.evaluate({"extra": ""}):
+                todo.append(norm(req.name))
+    return seen
+
+
+#: imports labkit makes lazily that no lab needs on a laptop: the Pi's pins and camera (Raspberry Pi OS's
+#: apt packages python3-lgpio and python3-picamera2), its microphone (the pi extra), the maker's wiring
+#: drawings (dev)
+NOT_FOR_THE_LABS = {"lgpio", "picamera2", "sounddevice", "graphviz"}
+
+
+def test_the_student_extra_has_every_package_the_labs_import():
+    """Each third-party import of a tutorial or an exercise, and each that labkit makes lazily (speech,
+    ONNX export, t-SNE, progress bars, meshcat's transport), comes with labkit[student] on a laptop."""
+    import json as _json
+    from importlib import metadata
+
+    dists = metadata.packages_distributions()
+    core = [packaging_req.Requirement(r).name for r in
+            tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]]
+    student = _closure("student", {"platform_system": "Linux", "platform_machine": "x86_64",
+                                   "sys_platform": "linux", "python_version": "3.11"})
+    have = _installed_closure(core + sorted(student))
+    imported = set()
+    for nb in sorted((ROOT / "notebooks").glob("*.ipynb")) + sorted((ROOT / "exercises").glob("*.ipynb")):
+        for cell in _json.loads(nb.read_text(encoding="utf-8"))["cells"]:
+            if cell["cell_type"] == "code":
+                imported |= set(re.findall(r"^\s*(?:from|import)\s+([A-Za-z_]\w*)", "".join(cell["source"]), re.M))
+    lazy = set()
+    for py in (ROOT / "labkit").rglob("*.py"):                   # the imports labkit marks "# lazy: ..."
+        lazy |= set(re.findall(r"^\s*(?:from|import)\s+([A-Za-z_]\w*)[^\n]*# lazy", py.read_text(), re.M))
+    assert {"torch", "cv2", "matplotlib"} <= imported and {"pocketsphinx", "sklearn", "control"} <= lazy
+    missing = {}
+    for name in sorted(imported | lazy - NOT_FOR_THE_LABS):
+        if name in sys.stdlib_module_names or name == "labkit":
+            continue
+        found = dists.get(name)
+        if not found:
+            missing[name] = "not installed here either"
+        elif not any(re.sub(r"[-_.]+", "-", d).lower() in have for d in found):
+            missing[name] = found
+    assert not missing, f"imported by the labs (or lazily by labkit) but not brought by [student]: {missing}"
