@@ -91,6 +91,18 @@ def _attach_js(uid, key, live=None):
 </script>"""
 
 
+def _drawn(viewer, w, h):
+    """(PNG base64, page) of the viewer's scene, drawn once per state of the scene (a live view's
+    output is built twice: when shown and when its cell has finished, mostly with nothing changed)."""
+    key = (len(viewer.scene.commands), w, h, viewer.title)
+    cached = getattr(viewer, "_drawn_cache", None)
+    if cached is None or cached[0] != key:
+        png = base64.b64encode(scene_png(viewer.scene, (w, h), title=viewer.title)).decode("ascii")
+        cached = (key, png, scene_html(viewer.scene, title=viewer.title, compress=True))
+        viewer._drawn_cache = cached
+    return cached[1], cached[2]
+
+
 def output_bundle(viewer, live=None):
     """The notebook output of ``viewer``: ``(data, metadata)`` for ``IPython.display.display(..., raw=True)``.
 
@@ -122,8 +134,7 @@ def output_bundle(viewer, live=None):
     """
     h = int(viewer.height)
     w, _ = png_size(h)
-    png = base64.b64encode(scene_png(viewer.scene, (w, h), title=viewer.title)).decode("ascii")
-    page = scene_html(viewer.scene, title=viewer.title, compress=True)
+    png, page = _drawn(viewer, w, h)
     uid = f"labkit-view-{secrets.token_hex(6)}"
     style = _STYLE.format(h=h)
     animated = bool(viewer.scene.tracks)
