@@ -10,6 +10,7 @@ scikit-learn (the SVMs), OpenCV (video) and espeak-ng (synthetic speech).
 
 from labkit.skills.actionfile import (PrimitiveMotion, SkillLibrary, default_file, default_library, load_library,
                                       make_default_library, primitive_group_name, save_library)
+from labkit.skills.commands import command_hits, command_sequence, load_free_sentences
 from labkit.skills.experiment import Table8Result, score_trial, simulate_channel, simulate_table8
 from labkit.skills.fusion import FusionResult, fuse
 from labkit.skills.keywords import SPOKEN_PHRASES, KeywordHit, all_phrases, extract_keywords, keyword_sequence
@@ -25,6 +26,7 @@ __all__ = ["FusionResult", "fuse", "PRIMITIVES", "TASKS", "Primitive", "check_se
            "PrimitiveMotion", "SkillLibrary", "default_file", "default_library", "load_library",
            "make_default_library", "primitive_group_name", "save_library",
            "Table8Result", "score_trial", "simulate_channel", "simulate_table8",
+           "command_hits", "command_sequence", "load_free_sentences",
            "SPOKEN_PHRASES", "KeywordHit", "all_phrases", "extract_keywords", "keyword_sequence",
            "Segment", "Segmenter", "StreamSVM", "TwoStreamRecognizer", "clip_features",
            "KeywordSpotter", "read_wav", "to_model_rate",

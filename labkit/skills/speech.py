@@ -17,7 +17,7 @@ Pipeline (:meth:`KeywordSpotter.recognise`)
    above the noise floor and below the peak, pauses >= ``min_pause`` split)
    cuts the audio into utterances. Empty or silent audio has none, so it yields
    no keywords (not an error).
-3. **Decoding** each utterance, in one of three modes:
+3. **Decoding** each utterance, in one of four modes:
 
    ``"grammar"`` (default, the most accurate on the test audio)
        a JSGF grammar: optional filler words ("now", "I", "then", ...) around
@@ -33,38 +33,54 @@ Pipeline (:meth:`KeywordSpotter.recognise`)
        free dictation with the bundled English language model, then the
        regular expressions: the paper's pipeline; on synthetic speech the
        bundled dictation model gets almost no keyword right (~3 %).
+   ``"free"`` (for instructions spoken freely)
+       the paper's pipeline made to work offline: dictation with the bundled
+       acoustic model and a trigram of lab instructions
+       (:mod:`labkit.skills.langmodel`: the rules' verbs, objects, pronouns and
+       fillers, any order), then the instruction rules of
+       :mod:`labkit.skills.commands` in place of the fixed phrases, so
+       "Okay, take the glass rod. Stir it. Place the test tube back." is 6, 3, 9.
+       The added noise floor is -50 dBFS here (a real microphone's; on
+       synthetic speech with digital silence the acoustic model hears far
+       better with it than with none).
 
 4. **Keywords**: the hypothesis text goes through
-   :func:`~labkit.skills.keywords.extract_keywords`; each hit gets the start
+   :func:`~labkit.skills.keywords.extract_keywords` (``"free"``:
+   :func:`~labkit.skills.commands.command_hits`); each hit gets the start
    and end time (seconds from the start of the audio) of the words it covers,
    from pocketsphinx's word segmentation (10 ms frames).
 """
 
+import math
 import os
 import tempfile
+from contextlib import contextmanager
 from dataclasses import replace
-from fractions import Fraction
 
 import numpy as np
 
-from labkit._checks import positive
 from labkit.errors import HardwareError, InputError
+from labkit.skills.audio import RATE, read_wav, to_model_rate, utterances
+from labkit.skills.commands import timed_command_hits
 from labkit.skills.keywords import SPOKEN_PHRASES, KeywordHit, extract_keywords
+from labkit.skills.langmodel import arpa, instruction_corpus, vocabulary
 
-__all__ = ["RATE", "FILLERS", "KeywordSpotter", "to_model_rate", "read_wav", "utterances", "listen",
+__all__ = ["RATE", "MODES", "FILLERS", "KeywordSpotter", "to_model_rate", "read_wav", "utterances", "listen",
            "pocketsphinx_available"]
 
-#: sample rate of pocketsphinx's bundled acoustic model
-RATE = 16000
+#: the decoding modes of :class:`KeywordSpotter`
+MODES = ("grammar", "kws", "lm", "free")
 #: words a demonstrator may say around a keyword phrase (grammar mode)
 FILLERS = ("now", "i", "then", "next", "and", "first", "finally", "we", "will")
 #: pronunciations (CMU ARPAbet) for keyword words missing from the bundled dictionary
 EXTRA_PRONUNCIATIONS = {
     "titrate": "T AY T R EY T",
+    "titrated": "T AY T R EY T IH D",
     "titrates": "T AY T R EY T S",
     "titration": "T AY T R EY SH AH N",
     "titrating": "T AY T R EY T IH NG",
 }
+_QUIET_FLOOR_DB = 20 * math.log10(4 / 32768)  # about -78 dBFS: a noise of 4 (int16) rms
 _FRAME_S = 0.01  # pocketsphinx's default frame rate: 100 frames per second
 
 
@@ -100,217 +116,20 @@ def _require_pocketsphinx():
     return pocketsphinx
 
 
-def to_model_rate(audio, samplerate, resample=True):
-    """Mono int16 samples at 16 kHz from ``audio`` at ``samplerate`` Hz.
-
-    ``audio`` is int16 (or another integer type, scaled by its range) or float
-    in [-1, 1], shape (n,) or (n, channels) (channels are averaged). A rate
-    other than 16 kHz is resampled with a polyphase filter
-    (:func:`scipy.signal.resample_poly`) unless ``resample=False``.
-
-    Parameters
-    ----------
-    audio : array_like, shape (n,) or (n, channels)
-        Samples: integers (full scale of their type) or floats in [-1, 1].
-    samplerate : float
-        Rate of ``audio``, Hz (8000 or more).
-    resample : bool, optional
-        Resample a rate other than 16 kHz; with False such a rate is an error.
-
-    Returns
-    -------
-    ndarray of int16, shape (m,)
-        Mono samples at 16 kHz (m = n x 16000 / samplerate, rounded).
-
-    Raises
-    ------
-    InputError
-        For a rate below 8 kHz, a non-16 kHz rate with ``resample=False``, or
-        samples that are not finite numbers.
-
-    Examples
-    --------
-    One second of a 440 Hz tone at half amplitude, recorded in stereo at 44.1 kHz:
-
-    >>> import numpy as np
-    >>> from labkit.skills import to_model_rate
-    >>> t = np.arange(44100) / 44100
-    >>> tone = 0.5 * np.sin(2 * np.pi * 440 * t)
-    >>> x = to_model_rate(np.stack([tone, tone], axis=1), 44100)
-    >>> x.shape, x.dtype.name
-    ((16000,), 'int16')
-    >>> bool(abs(int(np.abs(x).max()) - 16384) < 100)   # half of int16 full scale
-    True
-    >>> to_model_rate(tone, 4000)
-    Traceback (most recent call last):
-    ...
-    labkit.errors.InputError: audio at 4000 Hz is below 8 kHz: too little of the speech band is left ...
-    """
-    x = np.asarray(audio)
-    if x.ndim == 2:
-        x = x.astype(float).mean(axis=1) if x.shape[1] > 0 else np.zeros(0)
-    elif x.ndim != 1:
-        raise InputError(f"audio must have shape (n,) or (n, channels); got {x.shape}")
-    sr = positive(samplerate, "samplerate", "Hz")
-    if np.issubdtype(x.dtype, np.integer):
-        info = np.iinfo(x.dtype)
-        xf = (x.astype(float) - (info.max + 1 + info.min) / 2) / ((info.max - info.min + 1) / 2)
-    elif np.issubdtype(x.dtype, np.floating):
-        xf = x.astype(float)
-    elif x.size == 0:
-        xf = np.zeros(0)
-    else:
-        raise InputError(f"audio samples must be integers or floats; got dtype {x.dtype}")
-    if not np.isfinite(xf).all():
-        raise InputError("audio holds NaN or infinite samples")
-    if round(sr) != RATE:
-        if not resample:
-            raise InputError(f"audio is at {sr:g} Hz; the English model needs {RATE} Hz "
-                             "(pass resample=True, or resample it yourself)")
-        if sr < 8000:
-            raise InputError(f"audio at {sr:g} Hz is below 8 kHz: too little of the speech band is left "
-                             f"to recognise; record at 16 kHz (or at least 8 kHz)")
-        ratio = Fraction(RATE / sr).limit_denominator(2000)
-        if xf.size:
-            from scipy.signal import resample_poly  # lazy: scipy.signal (1 s, 77 MB)
-            xf = resample_poly(xf, ratio.numerator, ratio.denominator)
-    return np.clip(np.round(xf * 32767.0), -32768, 32767).astype(np.int16)
-
-
-def read_wav(path):
-    """``(samples, samplerate)`` of a WAV file (any PCM/float format scipy reads).
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The WAV file.
-
-    Returns
-    -------
-    samples : ndarray, shape (n,) or (n, channels)
-        The samples in the file's own type (int16, int32, float32, ...).
-    samplerate : int
-        Samples per second.
-
-    Raises
-    ------
-    InputError
-        If the file does not exist or is not a WAV file scipy can read.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from scipy.io import wavfile
-    >>> from labkit.skills import read_wav
-    >>> tone = (0.3 * 32767 * np.sin(2 * np.pi * 440 * np.arange(11025) / 22050)).astype(np.int16)
-    >>> wavfile.write("tone.wav", 22050, tone)            # half a second at 22.05 kHz
-    >>> x, sr = read_wav("tone.wav")
-    >>> x.shape, x.dtype.name, sr, bool((x == tone).all())
-    ((11025,), 'int16', 22050, True)
-    >>> read_wav("missing.wav")
-    Traceback (most recent call last):
-    ...
-    labkit.errors.InputError: WAV file 'missing.wav' not found
-    """
-    from scipy.io import wavfile  # lazy: scipy.io (0.2 s, 25 MB)
-    path = os.fspath(path)
-    if not os.path.exists(path):
-        raise InputError(f"WAV file {path!r} not found")
-    try:
-        sr, x = wavfile.read(path)
-    except ValueError as exc:
-        raise InputError(f"{path}: not a readable WAV file ({exc})") from None
-    return x, sr
-
-
-def utterances(x16, rate=RATE, min_pause=0.25, min_length=0.12, pad=0.08, floor_db=-50.0):
-    """``[(start, end), ...]`` sample ranges of speech in int16 audio (energy VAD).
-
-    A 10 ms frame is speech when its energy is above ``max(noise floor + 9 dB,
-    peak - 38 dB, floor_db)`` (dB re full scale; noise floor = 10th
-    percentile of frame energies). Pauses shorter than ``min_pause`` seconds
-    are bridged, segments shorter than ``min_length`` dropped, each padded by
-    ``pad`` seconds. Silence or empty audio gives ``[]``.
-
-    Parameters
-    ----------
-    x16 : ndarray of int16, shape (n,)
-        Mono audio.
-    rate : int, optional
-        Its sample rate, Hz.
-    min_pause : float, optional
-        Shortest pause that separates two utterances, seconds.
-    min_length : float, optional
-        Shortest utterance kept, seconds.
-    pad : float, optional
-        Margin added on each side of an utterance, seconds.
-    floor_db : float, optional
-        Frames below this energy (dBFS) are never speech.
-
-    Returns
-    -------
-    list of (int, int)
-        Start and end sample index of each utterance.
-
-    Examples
-    --------
-    Two 0.4 s tones in two seconds of silence:
-
-    >>> import numpy as np
-    >>> from labkit.skills.speech import utterances
-    >>> x = np.zeros(32000, np.int16)
-    >>> tone = (8000 * np.sin(2 * np.pi * 300 * np.arange(6400) / 16000)).astype(np.int16)
-    >>> x[4000:10400] = x[20000:26400] = tone
-    >>> [(a / 16000, b / 16000) for a, b in utterances(x)]   # seconds, padded by 0.08 s
-    [(0.17, 0.73), (1.17, 1.73)]
-    """
-    n = len(x16)
-    hop = int(rate * 0.01)
-    if n < hop:
-        return []
-    nf = n // hop
-    fr = x16[: nf * hop].astype(float).reshape(nf, hop) / 32768.0
-    e = 10 * np.log10(np.mean(fr ** 2, axis=1) + 1e-12)
-    peak, floor = np.max(e), np.percentile(e, 10)
-    if peak < floor_db:
-        return []
-    thr = max(floor + 9.0, peak - 38.0, floor_db)
-    on = e > thr
-    segs, i = [], 0
-    while i < nf:
-        if on[i]:
-            j = i
-            while j < nf and on[j]:
-                j += 1
-            segs.append([i, j])
-            i = j
-        else:
-            i += 1
-    merged = []
-    for s in segs:
-        if merged and (s[0] - merged[-1][1]) * 0.01 < min_pause:
-            merged[-1][1] = s[1]
-        else:
-            merged.append(s)
-    out = []
-    p = int(round(pad / 0.01))
-    for s, e_ in merged:
-        if (e_ - s) * 0.01 >= min_length:
-            out.append((max(0, (s - p) * hop), min(n, (e_ + p) * hop)))
-    return out
-
-
 class KeywordSpotter:
     """Spot primitive keywords in speech (see the module docstring for the pipeline).
 
     Parameters
     ----------
-    mode : {"grammar", "kws", "lm"}
+    mode : {"grammar", "kws", "lm", "free"}
         How each utterance is decoded (see the module docstring): a JSGF grammar of
-        fillers and phrases (the most accurate), keyphrase spotting, or free dictation.
+        fillers and phrases (the most accurate on the scripted phrases), keyphrase
+        spotting, free dictation with the general English model, or dictation with
+        a model of lab instructions and the instruction rules (for free sentences).
     phrases : dict primitive -> tuple of str, optional
         Phrases to listen for (default :data:`~labkit.skills.keywords.SPOKEN_PHRASES`);
-        the regular-expression step also knows the library's keywords.
+        the regular-expression step also knows the library's keywords. Not used
+        by ``"free"``, whose rules know verbs and objects instead.
     fillers : tuple of str
         Words allowed around phrases in grammar mode.
     kws_threshold : float
@@ -320,11 +139,15 @@ class KeywordSpotter:
     min_pause : float
         Pauses of at least this many seconds split the audio into separate
         utterances (voice-activity detection, :func:`utterances`).
+    noise_floor_db : float, optional
+        Level of the seeded white noise added before decoding, dBFS (it keeps
+        digital silence from making log energies infinite); default -50 in
+        ``"free"`` mode, -78 in the others.
 
     Raises
     ------
     InputError
-        If ``mode`` is not one of the three.
+        If ``mode`` is not one of the four.
 
     Examples
     --------
@@ -340,10 +163,12 @@ class KeywordSpotter:
     """
 
     def __init__(self, mode="grammar", phrases=None, fillers=FILLERS, kws_threshold=1e-40, pronunciations=None,
-                 min_pause=0.35):
-        if mode not in ("grammar", "kws", "lm"):
-            raise InputError(f"mode must be 'grammar', 'kws' or 'lm'; got {mode!r}")
+                 min_pause=0.35, noise_floor_db=None):
+        if mode not in MODES:
+            raise InputError(f"mode must be one of {', '.join(map(repr, MODES))}; got {mode!r}")
         self.mode = mode
+        self.noise_floor_db = float(noise_floor_db if noise_floor_db is not None
+                                    else -50.0 if mode == "free" else _QUIET_FLOOR_DB)
         self.phrases = {int(k): tuple(" ".join(p.lower().split()) for p in v)
                         for k, v in (SPOKEN_PHRASES if phrases is None else phrases).items()}
         self.fillers = tuple(f.lower() for f in fillers)
@@ -353,6 +178,8 @@ class KeywordSpotter:
         self._decoder = None
 
     def __repr__(self):
+        if self.mode == "free":
+            return "KeywordSpotter(mode='free', instruction rules)"
         return f"KeywordSpotter(mode={self.mode!r}, {sum(map(len, self.phrases.values()))} phrases)"
 
     # -- decoder -----------------------------------------------------------
@@ -381,10 +208,17 @@ class KeywordSpotter:
                 f"<fill> = {' | '.join(self.fillers)};\n<kw> = {' | '.join(kws)};\n")
 
     def _words(self):
+        if self.mode == "free":
+            return set(vocabulary(self._corpus()))
         ws = {w for ps in self.phrases.values() for p in ps for w in p.split()}
         if self.mode == "grammar":
             ws |= set(self.fillers)
         return ws
+
+    def _corpus(self):
+        if getattr(self, "_corpus_cache", None) is None:
+            self._corpus_cache = instruction_corpus(4000, seed=0)
+        return self._corpus_cache
 
     def decoder(self):
         """The pocketsphinx Decoder (built on first use).
@@ -406,6 +240,11 @@ class KeywordSpotter:
         kw = {"samprate": RATE, "loglevel": "FATAL"}
         if self.mode == "lm":
             d = ps.Decoder(**kw)
+        elif self.mode == "free":
+            # a dictionary of the model's words alone: with all 134 000 of the bundled one, loading the
+            # trigram takes pocketsphinx about 30 s; with these 90, a few milliseconds
+            with _temp_file(_dictionary_lines(ps, self._words()), ".dict") as name:
+                d = ps.Decoder(lm=None, dict=name, lw=5.0, **kw)
         else:
             d = ps.Decoder(lm=None, **kw)
         missing = []
@@ -431,6 +270,10 @@ class KeywordSpotter:
             finally:
                 os.unlink(name)
             d.activate_search("labkit_kws")
+        elif self.mode == "free":
+            with _temp_file(arpa(self._corpus(), order=3), ".arpa") as name:
+                d.add_lm_file("labkit_free", name)
+            d.activate_search("labkit_free")
         self._cmn = d.get_cmn(False)
         self._decoder = d
         return d
@@ -440,8 +283,9 @@ class KeywordSpotter:
         """``[(word, start_s, end_s), ...]`` for one utterance of int16 16 kHz audio."""
         d = self.decoder()
         # digital silence (exact zeros, as from a synthesiser or a muted mic) makes log energies -inf;
-        # a fixed low-level dither (about -78 dBFS, seeded: same audio, same answer) avoids it
-        dither = np.random.default_rng(len(x16)).normal(0.0, 4.0, len(x16))
+        # a fixed low-level noise floor (noise_floor_db, seeded: same audio, same answer) avoids it
+        sigma = 32768.0 * 10 ** (self.noise_floor_db / 20)
+        dither = np.random.default_rng(len(x16)).normal(0.0, sigma, len(x16))
         x16 = np.clip(x16.astype(float) + dither, -32768, 32767).astype(np.int16)
         d.start_utt()
         d.process_raw(x16.tobytes(), no_search=False, full_utt=True)
@@ -542,6 +386,8 @@ class KeywordSpotter:
         []
         """
         words = self.transcribe(audio, samplerate, resample)
+        if self.mode == "free":
+            return timed_command_hits(words)
         return hits_from_words(words, self.phrases)
 
     def recognise_file(self, path):
@@ -606,6 +452,24 @@ class KeywordSpotter:
         ([5, 9], [('task12', 0.667)])
         """
         return [h.primitive for h in self.recognise(audio, samplerate)]
+
+
+@contextmanager
+def _temp_file(text, suffix):
+    """The name of a temporary file holding ``text``, removed on exit."""
+    with tempfile.NamedTemporaryFile("w", suffix=suffix, delete=False, encoding="utf-8") as fh:
+        fh.write(text)
+    try:
+        yield fh.name
+    finally:
+        os.unlink(fh.name)
+
+
+def _dictionary_lines(ps, words):
+    """The bundled dictionary's entries (alternative pronunciations too) of ``words``, as its text."""
+    words = set(words)
+    with open(ps.Config()["dict"], encoding="utf-8") as fh:
+        return "".join(line for line in fh if line.split(" ", 1)[0].split("(", 1)[0] in words)
 
 
 def hits_from_words(words, phrases=None):

@@ -1,0 +1,220 @@
+"""Audio in for speech recognition: samples to 16 kHz mono, WAV files, utterances (energy VAD).
+
+What :class:`~labkit.skills.KeywordSpotter` does to audio before any decoding:
+convert it to mono 16-bit samples at the acoustic model's 16 kHz
+(:func:`to_model_rate`), read it from a WAV file (:func:`read_wav`), and cut it
+into utterances at pauses (:func:`utterances`).
+"""
+
+import os
+from fractions import Fraction
+
+import numpy as np
+
+from labkit._checks import positive
+from labkit.errors import InputError
+
+__all__ = ["RATE", "to_model_rate", "read_wav", "utterances"]
+
+#: sample rate of pocketsphinx's bundled acoustic model
+RATE = 16000
+
+
+def to_model_rate(audio, samplerate, resample=True):
+    """Mono int16 samples at 16 kHz from ``audio`` at ``samplerate`` Hz.
+
+    ``audio`` is int16 (or another integer type, scaled by its range) or float
+    in [-1, 1], shape (n,) or (n, channels) (channels are averaged). A rate
+    other than 16 kHz is resampled with a polyphase filter
+    (:func:`scipy.signal.resample_poly`) unless ``resample=False``.
+
+    Parameters
+    ----------
+    audio : array_like, shape (n,) or (n, channels)
+        Samples: integers (full scale of their type) or floats in [-1, 1].
+    samplerate : float
+        Rate of ``audio``, Hz (8000 or more).
+    resample : bool, optional
+        Resample a rate other than 16 kHz; with False such a rate is an error.
+
+    Returns
+    -------
+    ndarray of int16, shape (m,)
+        Mono samples at 16 kHz (m = n x 16000 / samplerate, rounded).
+
+    Raises
+    ------
+    InputError
+        For a rate below 8 kHz, a non-16 kHz rate with ``resample=False``, or
+        samples that are not finite numbers.
+
+    Examples
+    --------
+    One second of a 440 Hz tone at half amplitude, recorded in stereo at 44.1 kHz:
+
+    >>> import numpy as np
+    >>> from labkit.skills import to_model_rate
+    >>> t = np.arange(44100) / 44100
+    >>> tone = 0.5 * np.sin(2 * np.pi * 440 * t)
+    >>> x = to_model_rate(np.stack([tone, tone], axis=1), 44100)
+    >>> x.shape, x.dtype.name
+    ((16000,), 'int16')
+    >>> bool(abs(int(np.abs(x).max()) - 16384) < 100)   # half of int16 full scale
+    True
+    >>> to_model_rate(tone, 4000)
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: audio at 4000 Hz is below 8 kHz: too little of the speech band is left ...
+    """
+    x = np.asarray(audio)
+    if x.ndim == 2:
+        x = x.astype(float).mean(axis=1) if x.shape[1] > 0 else np.zeros(0)
+    elif x.ndim != 1:
+        raise InputError(f"audio must have shape (n,) or (n, channels); got {x.shape}")
+    sr = positive(samplerate, "samplerate", "Hz")
+    if np.issubdtype(x.dtype, np.integer):
+        info = np.iinfo(x.dtype)
+        xf = (x.astype(float) - (info.max + 1 + info.min) / 2) / ((info.max - info.min + 1) / 2)
+    elif np.issubdtype(x.dtype, np.floating):
+        xf = x.astype(float)
+    elif x.size == 0:
+        xf = np.zeros(0)
+    else:
+        raise InputError(f"audio samples must be integers or floats; got dtype {x.dtype}")
+    if not np.isfinite(xf).all():
+        raise InputError("audio holds NaN or infinite samples")
+    if round(sr) != RATE:
+        if not resample:
+            raise InputError(f"audio is at {sr:g} Hz; the English model needs {RATE} Hz "
+                             "(pass resample=True, or resample it yourself)")
+        if sr < 8000:
+            raise InputError(f"audio at {sr:g} Hz is below 8 kHz: too little of the speech band is left "
+                             f"to recognise; record at 16 kHz (or at least 8 kHz)")
+        ratio = Fraction(RATE / sr).limit_denominator(2000)
+        if xf.size:
+            from scipy.signal import resample_poly  # lazy: scipy.signal (1 s, 77 MB)
+            xf = resample_poly(xf, ratio.numerator, ratio.denominator)
+    return np.clip(np.round(xf * 32767.0), -32768, 32767).astype(np.int16)
+
+
+def read_wav(path):
+    """``(samples, samplerate)`` of a WAV file (any PCM/float format scipy reads).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The WAV file.
+
+    Returns
+    -------
+    samples : ndarray, shape (n,) or (n, channels)
+        The samples in the file's own type (int16, int32, float32, ...).
+    samplerate : int
+        Samples per second.
+
+    Raises
+    ------
+    InputError
+        If the file does not exist or is not a WAV file scipy can read.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from scipy.io import wavfile
+    >>> from labkit.skills import read_wav
+    >>> tone = (0.3 * 32767 * np.sin(2 * np.pi * 440 * np.arange(11025) / 22050)).astype(np.int16)
+    >>> wavfile.write("tone.wav", 22050, tone)            # half a second at 22.05 kHz
+    >>> x, sr = read_wav("tone.wav")
+    >>> x.shape, x.dtype.name, sr, bool((x == tone).all())
+    ((11025,), 'int16', 22050, True)
+    >>> read_wav("missing.wav")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: WAV file 'missing.wav' not found
+    """
+    from scipy.io import wavfile  # lazy: scipy.io (0.2 s, 25 MB)
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise InputError(f"WAV file {path!r} not found")
+    try:
+        sr, x = wavfile.read(path)
+    except ValueError as exc:
+        raise InputError(f"{path}: not a readable WAV file ({exc})") from None
+    return x, sr
+
+
+def utterances(x16, rate=RATE, min_pause=0.25, min_length=0.12, pad=0.08, floor_db=-50.0):
+    """``[(start, end), ...]`` sample ranges of speech in int16 audio (energy VAD).
+
+    A 10 ms frame is speech when its energy is above ``max(noise floor + 9 dB,
+    peak - 38 dB, floor_db)`` (dB re full scale; noise floor = 10th
+    percentile of frame energies). Pauses shorter than ``min_pause`` seconds
+    are bridged, segments shorter than ``min_length`` dropped, each padded by
+    ``pad`` seconds. Silence or empty audio gives ``[]``.
+
+    Parameters
+    ----------
+    x16 : ndarray of int16, shape (n,)
+        Mono audio.
+    rate : int, optional
+        Its sample rate, Hz.
+    min_pause : float, optional
+        Shortest pause that separates two utterances, seconds.
+    min_length : float, optional
+        Shortest utterance kept, seconds.
+    pad : float, optional
+        Margin added on each side of an utterance, seconds.
+    floor_db : float, optional
+        Frames below this energy (dBFS) are never speech.
+
+    Returns
+    -------
+    list of (int, int)
+        Start and end sample index of each utterance.
+
+    Examples
+    --------
+    Two 0.4 s tones in two seconds of silence:
+
+    >>> import numpy as np
+    >>> from labkit.skills.speech import utterances
+    >>> x = np.zeros(32000, np.int16)
+    >>> tone = (8000 * np.sin(2 * np.pi * 300 * np.arange(6400) / 16000)).astype(np.int16)
+    >>> x[4000:10400] = x[20000:26400] = tone
+    >>> [(a / 16000, b / 16000) for a, b in utterances(x)]   # seconds, padded by 0.08 s
+    [(0.17, 0.73), (1.17, 1.73)]
+    """
+    n = len(x16)
+    hop = int(rate * 0.01)
+    if n < hop:
+        return []
+    nf = n // hop
+    fr = x16[: nf * hop].astype(float).reshape(nf, hop) / 32768.0
+    e = 10 * np.log10(np.mean(fr ** 2, axis=1) + 1e-12)
+    peak, floor = np.max(e), np.percentile(e, 10)
+    if peak < floor_db:
+        return []
+    thr = max(floor + 9.0, peak - 38.0, floor_db)
+    on = e > thr
+    segs, i = [], 0
+    while i < nf:
+        if on[i]:
+            j = i
+            while j < nf and on[j]:
+                j += 1
+            segs.append([i, j])
+            i = j
+        else:
+            i += 1
+    merged = []
+    for s in segs:
+        if merged and (s[0] - merged[-1][1]) * 0.01 < min_pause:
+            merged[-1][1] = s[1]
+        else:
+            merged.append(s)
+    out = []
+    p = int(round(pad / 0.01))
+    for s, e_ in merged:
+        if (e_ - s) * 0.01 >= min_length:
+            out.append((max(0, (s - p) * hop), min(n, (e_ + p) * hop)))
+    return out
