@@ -14,7 +14,9 @@ schema-3 metadata (``metadata.nbgrader``)::
 
 Markers are recognised the way nbgrader does it (``ClearSolutions``,
 ``ClearHiddenTests``, ``ClearMarkScheme``): a line that *contains* the
-delimiter text (``BEGIN SOLUTION`` ...) starts or ends a region.
+delimiter text (``BEGIN SOLUTION`` ...) starts or ends a region. The
+delimiters, the cell predicates and the one region scanner are
+:mod:`labkit.grading.core`'s, which needs no nbformat.
 """
 
 import ast
@@ -27,21 +29,19 @@ import nbformat
 from nbformat.warnings import DuplicateCellId
 
 from labkit.errors import NotebookError
+from labkit.grading.core import (BEGIN_HIDDEN, BEGIN_MARK_SCHEME, BEGIN_SOLUTION, END_HIDDEN, END_MARK_SCHEME,
+                                 END_SOLUTION, grade_id, has_marker, is_grade, is_manual, is_solution,
+                                 is_task, is_test, marker_problems, nbgrader_meta, replace_regions)
 from labkit.grading.directives import directive_problems, has_directives
 from labkit.grading.results import atomic_write
 from labkit.grading.scopes import stranded
 
+# the delimiters and cell predicates are labkit.grading.core's (imported above for this module's use)
 __all__ = [
-    "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN",
-    "Problem", "read_notebook", "write_notebook", "notebook_bytes",
-    "nbgrader_meta", "is_grade", "is_solution", "is_locked", "is_task", "is_test",
-    "grade_id", "points", "is_manual", "find_notebooks", "validate_notebook", "validate_paths", "notebook_warnings",
+    "Problem", "read_notebook", "write_notebook", "notebook_bytes", "find_notebooks", "validate_notebook", "validate_paths", "notebook_warnings",
     "cell_number",
 ]
 
-BEGIN_SOLUTION, END_SOLUTION = "BEGIN SOLUTION", "END SOLUTION"
-BEGIN_HIDDEN, END_HIDDEN = "BEGIN HIDDEN TESTS", "END HIDDEN TESTS"
-BEGIN_MARK_SCHEME, END_MARK_SCHEME = "BEGIN MARK SCHEME", "END MARK SCHEME"
 _CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
 
 
@@ -50,8 +50,9 @@ class Problem:
 
     :func:`validate_notebook` and :func:`validate_paths` return lists of them;
     ``str()`` (and ``repr()``) gives the one-line form ``labkit validate`` prints,
-    which numbers cells from 1 as JupyterLab does (the first cell is ``cell 1``;
-    :func:`cell_number`), while ``cell`` stays the 0-based index.
+    which numbers cells from 1, as a person counts them down the notebook in
+    JupyterLab (the first cell is ``cell 1``; :func:`cell_number`), while
+    ``cell`` stays the 0-based index.
 
     Parameters
     ----------
@@ -73,7 +74,7 @@ class Problem:
     --------
     >>> from labkit.grading import Problem
     >>> p = Problem("lab01_frames_dh.ipynb", 4, "fk-tests", "graded cell without 'points'")
-    >>> print(p)                                   # index 4 is JupyterLab's fifth cell
+    >>> print(p)                                   # index 4 is the notebook's fifth cell
     lab01_frames_dh.ipynb: cell 5 (fk-tests): graded cell without 'points'
     >>> print(Problem("lab01_frames_dh.ipynb", None, None, "no graded cells", rule="graded-cells"))
     lab01_frames_dh.ipynb: no graded cells
@@ -95,7 +96,7 @@ class Problem:
 
 
 def cell_number(index):
-    """The number a person reads for the cell at 0-based ``index``: JupyterLab's, counting from 1.
+    """The number a person reads for the cell at 0-based ``index``, counting down the notebook from 1.
 
     Every message of ``labkit validate`` (and the authoring-rule warnings of
     ``labkit assign`` and ``labkit grade``) names cells this way.
@@ -271,85 +272,6 @@ def find_notebooks(paths, what="notebook"):
     return sorted(dict.fromkeys(found))
 
 
-# ------------------------------------------------------------------ cell metadata
-
-def nbgrader_meta(cell):
-    """The cell's ``metadata.nbgrader`` dict (empty if none)."""
-    meta = cell.get("metadata", {}).get("nbgrader", {})
-    return meta if isinstance(meta, dict) else {}
-
-
-def is_grade(cell):
-    """True when ``cell`` carries points (nbgrader ``grade``: an autograded test or a manual answer)."""
-    return bool(nbgrader_meta(cell).get("grade", False))
-
-
-def is_solution(cell):
-    """True when ``cell`` is an answer cell (nbgrader ``solution``)."""
-    return bool(nbgrader_meta(cell).get("solution", False))
-
-
-def is_task(cell):
-    """True when ``cell`` is a manually graded task (nbgrader ``task``)."""
-    return bool(nbgrader_meta(cell).get("task", False))
-
-
-def is_locked(cell):
-    """nbgrader's ``utils.is_locked``: test cells are always locked, answer cells never."""
-    meta = nbgrader_meta(cell)
-    if not meta or is_solution(cell):
-        return False
-    return True if is_grade(cell) else bool(meta.get("locked", False))
-
-
-def is_test(cell):
-    """An autograded test cell: ``grade=True, solution=False`` (a code cell)."""
-    return is_grade(cell) and not is_solution(cell)
-
-
-def is_manual(cell):
-    """A manually graded answer: ``grade=True, solution=True`` (a person reads it)."""
-    return is_grade(cell) and is_solution(cell)
-
-
-def grade_id(cell):
-    """The nbgrader ``grade_id`` of ``cell``, or None."""
-    return nbgrader_meta(cell).get("grade_id")
-
-
-def points(cell):
-    """The cell's points as a float (0 if it has none)."""
-    try:
-        return float(nbgrader_meta(cell).get("points", 0) or 0)
-    except (TypeError, ValueError):
-        return 0.0
-
-
-# ------------------------------------------------------------------------ markers
-
-def marker_problems(source, begin, end):
-    """Messages for unbalanced or nested ``begin``/``end`` marker lines in ``source``."""
-    problems = []
-    open_line = None
-    for n, line in enumerate(source.split("\n"), 1):
-        if begin in line:
-            if open_line is not None:
-                problems.append(f"'{begin}' on line {n} is nested inside the region opened on line {open_line}")
-            open_line = n
-        elif end in line:
-            if open_line is None:
-                problems.append(f"'{end}' on line {n} has no matching '{begin}'")
-            open_line = None
-    if open_line is not None:
-        problems.append(f"'{begin}' on line {open_line} is never closed by '{end}'")
-    return problems
-
-
-def has_marker(source, begin):
-    """True when a line of ``source`` contains the marker ``begin`` (e.g. ``### BEGIN SOLUTION``)."""
-    return any(begin in line for line in source.split("\n"))
-
-
 _HEADING = re.compile(r"^ {0,3}#{1,6}(\s|$)")
 
 
@@ -358,17 +280,10 @@ def text_outside_solution(source):
 
     Empty when the cell has no solution region (assign then replaces it whole).
     """
-    if not has_marker(source, BEGIN_SOLUTION):
-        return []
-    out, inside = [], False
-    for line in source.split("\n"):
-        if BEGIN_SOLUTION in line:
-            inside = True
-        elif END_SOLUTION in line:
-            inside = False
-        elif not inside and line.strip() and not _HEADING.match(line):
-            out.append(line.strip())
-    return out
+    if not has_marker(source, BEGIN_SOLUTION) or marker_problems(source, BEGIN_SOLUTION, END_SOLUTION):
+        return []  # no region (replaced whole), or unbalanced markers (reported on their own)
+    outside, _ = replace_regions(source, BEGIN_SOLUTION, END_SOLUTION)
+    return [line.strip() for line in outside.split("\n") if line.strip() and not _HEADING.match(line)]
 
 
 def _prompt_problem(nb, i, cell, exercise):
