@@ -9,6 +9,13 @@ Measures, on this machine:
    voices, three speaking rates, clean and with white noise at 20 dB SNR. A
    keyword counts when the right primitive is found overlapping its sentence;
    false alarms are counted separately;
+1b. free instructions (``labkit/skills/data/free_sentences.txt``: 48 sentences with
+   fillers and pronouns, "Okay, take the glass rod. Stir it. Place the test
+   tube back."), each spoken in three of fifteen voice x rate pairs (five
+   voices, 130/160/190 words/min), clean and at 20 dB SNR, decoded by every
+   recogniser: keyword recall (in-order matches, LCS, over all keywords) and
+   exact sequences, with the fixed phrases and with the instruction rules
+   (labkit.skills.commands) reading the same transcript;
 2. motion recognition accuracy on held-out synthetic clips: appearance
    stream, motion stream and fused (training and test clips from different
    seeds);
@@ -28,10 +35,16 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), os.pardir))
 
+import numpy as np  # noqa: E402
+
 from labkit.skills import PRIMITIVES, TASKS, KeywordSpotter, TwoStreamRecognizer, espeak_available  # noqa: E402
+from labkit.skills.audio import to_model_rate  # noqa: E402
+from labkit.skills.commands import load_free_sentences, timed_command_hits  # noqa: E402
 from labkit.skills.experiment import run_real, simulate_table8  # noqa: E402
 from labkit.skills.keywords import SPOKEN_PHRASES  # noqa: E402
-from labkit.skills.tts import RATES, VOICES, say_sequence  # noqa: E402
+from labkit.skills.matching import lcs_length  # noqa: E402
+from labkit.skills.speech import hits_from_words  # noqa: E402
+from labkit.skills.tts import RATES, VOICES, add_noise, say_sequence, synthesise  # noqa: E402
 from labkit.skills.video import make_dataset  # noqa: E402
 
 
@@ -70,16 +83,94 @@ def keyword_benchmark(mode, voices, rates, snrs, seed):
     return ok / n, fa, n, per_voice, t_total / max(n_calls, 1)
 
 
+FREE_VOICES = ("en-us", "en-us+klatt", "en-gb-x-rp", "en-us+f2", "en+m1")
+FREE_RATES = (130, 160, 190)
+
+
+def free_clips(sentences, per_sentence, snrs, seed):
+    """``[(truth, voice, rate, snr, int16 16 kHz audio), ...]``: each sentence in ``per_sentence`` voice x rate
+    pairs (spread over the grid so every pair is used), with 0.4 s of silence either side."""
+    grid = [(v, r) for v in FREE_VOICES for r in FREE_RATES]
+    step = max(1, len(grid) // per_sentence)
+    out = []
+    for i, (truth, text) in enumerate(sentences):
+        for j in range(per_sentence):
+            v, r = grid[(i + j * step) % len(grid)]
+            x, sr = synthesise(text, v, r)
+            pad = np.zeros(int(0.4 * sr), np.int16)
+            x = to_model_rate(np.concatenate([pad, x, pad]), sr)
+            for snr in snrs:
+                y = add_noise(x, snr, seed=seed + 100 * i + j) if snr is not None else x
+                out.append((truth, v, r, snr, y))
+    return out
+
+
+def free_benchmark(mode, clips):
+    """Per SNR: {reader: (recall, exact, extra, n_keywords, n_sentences)}, and the decode time per clip (s)."""
+    sp = KeywordSpotter(mode=mode)
+    sp.decoder()
+    acc, t_total = {}, 0.0
+    for truth, _, _, snr, x in clips:
+        t = time.perf_counter()
+        words = sp.transcribe(x, 16000)
+        t_total += time.perf_counter() - t
+        for reader, got in (("phrases", hits_from_words(words)), ("rules", timed_command_hits(words))):
+            seq = [h.primitive for h in got]
+            m = lcs_length(truth, seq)
+            a = acc.setdefault(snr, {}).setdefault(reader, [0, 0, 0, 0, 0])
+            a[0] += m
+            a[1] += tuple(seq) == tuple(truth)
+            a[2] += len(seq) - m
+            a[3] += len(truth)
+            a[4] += 1
+    return acc, t_total / max(1, len(clips))
+
+
+def free_rows(q, seed):
+    """Table rows of measure 1b (free instructions, every recogniser)."""
+    if not espeak_available():
+        return [("free sentences", "skipped: espeak-ng not installed", ">= 90 % / >= 75 %", "-")]
+    rows = []
+    sentences = load_free_sentences()
+    if q:
+        sentences = sentences[::4]
+    clips = free_clips(sentences, 1 if q else 3, (None, 20), seed)
+    print(f"  free instructions: {len(sentences)} sentences, {len(clips)} clips "
+          f"({', '.join(FREE_VOICES)}; {'/'.join(map(str, FREE_RATES))} wpm; clean and 20 dB)")
+    for mode in ("free", "grammar", "kws", "lm"):
+        acc, t_clip = free_benchmark(mode, clips)
+        for reader in ("rules", "phrases"):
+            if mode == "free" and reader == "phrases":
+                continue
+            cells = []
+            for snr in (None, 20):
+                ok, ex, extra, n, m = acc[snr][reader]
+                cells.append(f"{100 * ok / n:.1f} % / {100 * ex / m:.0f} % ({extra} extra)")
+            label = f"free sentences, {mode} + {'instruction rules' if reader == 'rules' else 'fixed phrases'}"
+            target, verdict = "", ""
+            if mode == "free":
+                ok_all = all(acc[snr]["rules"][0] / acc[snr]["rules"][3] >= 0.90
+                             and acc[snr]["rules"][1] / acc[snr]["rules"][4] >= 0.75 for snr in (None, 20))
+                target, verdict = ">= 90 % / >= 75 %", "(quick: few clips)" if q else "pass" if ok_all else "FAIL"
+            rows.append((label, f"clean {cells[0]}, 20 dB {cells[1]}", target, verdict))
+        print(f"  {mode}: {1000 * t_clip:.0f} ms per clip")
+    rows.append(("  (free sentences: keyword recall / exact sequences, extra keywords)", "", "", ""))
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer clips, voices and trials (a smoke run)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--trials", type=int, default=3000)
+    ap.add_argument("--free", action="store_true", help="only measure 1b, free instructions")
     args = ap.parse_args()
     q = args.quick
     rows = []
     print(f"machine: {platform.machine()} {platform.processor() or ''} ({os.cpu_count()} cores), "
           f"Python {platform.python_version()}")
+    if args.free:
+        return print_table(free_rows(q, args.seed))
 
     # 1. keywords
     if espeak_available():
@@ -98,6 +189,9 @@ def main():
     else:
         lat_s = None
         rows.append(("keyword accuracy, espeak-ng", "skipped: espeak-ng not installed", ">= 95 %", "-"))
+
+    # 1b. free instructions, every recogniser
+    rows += free_rows(q, args.seed)
 
     # 2. motion recognition on held-out clips
     ntr, nte = (12, 6) if q else (40, 20)
@@ -146,6 +240,11 @@ def main():
         rows.append(("latency per primitive, speech (VAD + decode)", f"{1000 * lat_s:.1f} ms",
                      "paper: ~820 ms on a Pi 4", ""))
 
+    return print_table(rows)
+
+
+def print_table(rows):
+    """Print the rows (measure, result, target, ok); 0 when none failed, else 1."""
     w = max(len(a) for a, *_ in rows)
     w2 = max(len(b) for _, b, *_ in rows)
     print(f"\n{'measure':{w}s}  {'result':{w2}s}  {'target':22s}  ok")

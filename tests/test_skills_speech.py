@@ -136,3 +136,111 @@ def test_bad_primitive_numbers_are_input_errors():
             check_sequence(bad, "task")
     with _pytest.raises(InputError, match="primitive_number = 11 is not a primitive number"):
         all_phrases(11)
+
+
+# -- free instructions: transcribe, then the instruction rules (mode="free") -------------------------------------
+
+def test_the_rules_read_every_shipped_free_sentence_exactly():
+    """The 48 shipped instructions (fillers, pronouns, "then", "finally", "back", "let me") against the
+    sequences written beside them by hand."""
+    from labkit.skills import command_sequence, load_free_sentences
+    sentences = load_free_sentences()
+    assert len(sentences) >= 40
+    wrong = [(seq, text, command_sequence(text)) for seq, text in sentences if tuple(command_sequence(text)) != seq]
+    assert wrong == []
+
+
+def test_the_rules_resolve_pronouns_to_the_object_in_hand():
+    from labkit.skills import command_sequence
+    assert command_sequence("Grip the solid, drop it in, and put it back.") == [7, 8, 9]   # solid in: tube in hand
+    assert command_sequence("Take the glass rod, stir, then put it down.") == [6, 3]     # placing the rod: nothing
+    assert command_sequence("Take the test tube and hold it up high.") == [1, 10]
+    assert command_sequence("Hold the test tube.") == []                                  # names no primitive
+    assert command_sequence("put it back", held="solid") == [8]
+    assert command_sequence("Okay, um, let me see. Then, finally, and so on.") == []
+    assert command_sequence("TAKE THE TEST-TUBE; shake it!") == [1, 2]
+
+
+def test_the_rules_read_every_scripted_phrase_as_its_primitive():
+    from labkit.skills import SPOKEN_PHRASES, command_sequence
+    for n, phrases in SPOKEN_PHRASES.items():
+        for p in phrases:
+            assert command_sequence(p) == [n], p
+            assert command_sequence(f"now I {p}, then finally") == [n], p
+
+
+def test_the_rules_reject_bad_input():
+    from labkit.skills import command_sequence
+    from labkit.skills.commands import primitive_for, read_free_sentences
+    with pytest.raises(InputError, match="text must be a str; got int"):
+        command_sequence(5)
+    with pytest.raises(InputError, match="held must be one of"):
+        command_sequence("put it back", held="cup")
+    with pytest.raises(InputError, match="verb must be one of"):
+        primitive_for("juggle", "tube")
+    with pytest.raises(InputError, match="line 2: primitives are numbered 1 to 10; got '1 12'"):
+        read_free_sentences(["# c", "1 12 | take the tube"])
+    with pytest.raises(InputError, match="line 1: 'x' are not primitive numbers"):
+        read_free_sentences(["x | take the tube"])
+
+
+def _arpa_model(text):
+    """{order: {ngram: (log10 p, log10 backoff)}} parsed from ARPA text."""
+    model, k = {}, None
+    for line in text.splitlines():
+        if line.startswith("\\") and line.endswith("-grams:"):
+            k = int(line[1])
+            model[k] = {}
+        elif k and line.strip() and not line.startswith("\\"):
+            f = line.split()
+            bo = float(f[k + 1]) if len(f) > k + 1 else 0.0
+            model[k][tuple(f[1:k + 1])] = (float(f[0]), bo)
+    return model
+
+
+def test_the_instruction_language_model_is_a_normalised_backoff_trigram():
+    """For every history the model holds, P(w | h) summed over the vocabulary (with back-off) is 1."""
+    from labkit.skills.langmodel import arpa, instruction_corpus
+    corpus = instruction_corpus(300, seed=2)
+    assert corpus == instruction_corpus(300, seed=2) and corpus != instruction_corpus(300, seed=3)
+    m = _arpa_model(arpa(corpus, order=3, discount=0.5))
+    vocab = [g[0] for g in m[1] if g != ("<s>",)]
+
+    def p(h, w):
+        g = (*h, w)
+        if g in m[len(g)]:
+            return 10 ** m[len(g)][g][0]
+        return 10 ** m[len(h)].get(h, (0, 0.0))[1] * p(h[1:], w)
+
+    for h in [h for h in list(m[1]) + list(m[2]) if h[-1] != "</s>"][:60]:
+        assert abs(sum(p(h, w) for w in vocab) - 1.0) < 1e-3, h
+    with pytest.raises(InputError, match="order must be 1 to 5"):
+        arpa(corpus, order=7)
+    with pytest.raises(InputError, match="no words"):
+        arpa([[]])
+
+
+def test_free_mode_decodes_free_sentences_end_to_end():
+    """A few shipped instructions, two espeak-ng voices, one at 20 dB SNR: the transcript read by the
+    rules gives the sequence, with each keyword timed inside the recording."""
+    _need("espeak-ng", "pocketsphinx")
+    from labkit.skills import load_free_sentences
+    from labkit.skills.tts import add_noise
+    sentences = load_free_sentences()
+    spot = KeywordSpotter(mode="free")
+    assert repr(spot) == "KeywordSpotter(mode='free', instruction rules)"
+    found = total = exact = 0
+    for i, (voice, rate, snr) in zip((0, 1, 4, 15), (("en-us", 130, None), ("en-us+klatt", 190, 20),
+                                                     ("en-us+klatt", 150, None), ("en-us", 170, 20))):
+        seq, text = sentences[i]
+        x, sr = synthesise(text, voice, rate)
+        x = add_noise(np.concatenate([np.zeros(sr // 2, np.int16), x]), snr, seed=i)
+        hits = spot.recognise(x, sr)
+        got = [h.primitive for h in hits]
+        from labkit.skills.matching import lcs_length
+        found, total, exact = found + lcs_length(seq, got), total + len(seq), exact + (tuple(got) == seq)
+        assert all(0.4 < h.start < h.end <= len(x) / sr for h in hits), hits
+        assert [h.start for h in hits] == sorted(h.start for h in hits)
+    assert found / total >= 0.9 and exact >= 3, (found, total, exact)
+    with pytest.raises(InputError, match="'grammar', 'kws', 'lm', 'free'"):
+        KeywordSpotter(mode="cloud")
