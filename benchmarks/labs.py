@@ -1,6 +1,10 @@
 """How long each lab takes a student: every tutorial and every solution, default settings.
 
     .venv/bin/python benchmarks/labs.py [--only 08,09] [--solutions-only | --tutorials-only]
+    .venv/bin/python benchmarks/labs.py --install [--torch torch==2.13.0 --no-torch-index]
+
+``--install`` measures README.md's student install instead: its download, the venv it leaves and
+its time, against 1.5 GiB and 180 s (``benchmarks/student_install.py`` says how).
 
 Copies the labs as a student gets them (``labkit labs`` into an empty temporary
 folder; the instructor's solutions beside the exercises), then runs each
@@ -34,6 +38,8 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
+
+import student_install  # benchmarks/student_install.py, beside this script
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOK_TARGET_S = 120.0
@@ -84,10 +90,16 @@ def run_notebook(path):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--only", default="", help="comma-separated lab numbers, e.g. 08,09")
+    ap.add_argument("--install", action="store_true",
+                    help="measure README.md's student install instead (download, venv, time: student_install.py)")
+    student_install.add_options(ap)
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--solutions-only", action="store_true")
     g.add_argument("--tutorials-only", action="store_true")
     args = ap.parse_args(argv)
+    if args.install:
+        m = student_install.measure(args.torch, not args.no_torch_index)
+        return student_install.report(m, args.torch, not args.no_torch_index)
     only = {s.strip().zfill(2) for s in args.only.split(",") if s.strip()}
 
     for k in [k for k in os.environ if k.startswith("LABKIT_") or k == "MPLBACKEND"]:
