@@ -51,7 +51,7 @@ from labkit.grading import autotest
 from labkit.grading import notebook as nbk
 from labkit.grading import results as res
 from labkit.grading import submissions as subm
-from labkit.grading.assign import exercise_cells
+from labkit.grading.assign import exercise_cell, exercise_cells
 from labkit.grading.execute import KernelPool, Limits, cap
 from labkit.grading.feedback import write_feedback
 from labkit.grading.handgrades import answer_sha256, keep_hand_grades
@@ -101,6 +101,7 @@ class Lab:
             self.autotests = hashlib.sha256("\0".join(c.source for c in self.nb.cells if nbk.is_test(c)).encode()
                                             ).hexdigest()
         self.stubs = {}   # answer grade_id -> exercise source
+        self.bare_stubs = {}  # answer grade_id -> nbgrader's stub (its own release, labkit assign --as-nbgrader)
         self.exercise_sources = {}  # grade_id -> exercise source, every nbgrader cell
         self.questions = []
         answer = None
@@ -112,6 +113,7 @@ class Lab:
             self.exercise_sources[gid] = student[i].source
             if nbk.is_solution(cell):
                 self.stubs[gid] = self.exercise_sources[gid]
+                self.bare_stubs[gid] = exercise_cell(cell).source
                 answer = gid
             if nbk.is_grade(cell) or nbk.is_task(cell):
                 manual = nbk.is_solution(cell) or nbk.is_task(cell) or cell.cell_type != "code"
@@ -286,8 +288,10 @@ def build_graded(lab, student_nb):
                 missing.add(gid)
                 notes.append(f"answer cell {gid!r} is missing from the submission; the empty stub was graded")
                 continue
-            answered = [c for c in theirs if c.source != lab.stubs[gid]]
+            answered = [c for c in theirs if c.source not in (lab.stubs[gid], lab.bare_stubs[gid])]
             cell.source = (answered or theirs)[-1].source
+            if cell.source == lab.bare_stubs[gid]:  # untouched, from nbgrader's release of the lab
+                cell.source = lab.stubs[gid]
             if len(theirs) > 1:
                 notes.append(f"answer cell {gid!r} appears {len(theirs)} times; the last answered copy was graded")
         elif nbk.is_test(cell) or nbk.is_locked(cell):
