@@ -64,6 +64,7 @@ sys.path.insert(0, os.path.dirname(HERE))
 import nbformat  # noqa: E402
 
 from labkit.grading import grade as grd  # noqa: E402
+from labkit.grading import core  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.assign import make_exercise  # noqa: E402
 from labkit.grading.execute import Kernel, Limits, run_cells  # noqa: E402
@@ -80,7 +81,7 @@ def solution_answer(source):
 def make_submissions(lab_path, n, seed, folder):
     sol = nbk.read_notebook(lab_path)
     ex = make_exercise(sol, lab_path)
-    answers = {nbk.grade_id(c): solution_answer(c.source) for c in sol.cells if nbk.is_solution(c)}
+    answers = {core.grade_id(c): solution_answer(c.source) for c in sol.cells if core.is_solution(c)}
     rng = random.Random(seed)
     kinds = []
     for i in range(n):
@@ -88,10 +89,10 @@ def make_submissions(lab_path, n, seed, folder):
         nb = nbformat.from_dict(nbformat.reads(nbformat.writes(ex), 4))
         stub = rng.choice(sorted(answers)) if kind == "one_stub" else None
         for c in nb.cells:
-            gid = nbk.grade_id(c)
+            gid = core.grade_id(c)
             if gid in answers and kind != "untouched" and gid != stub:
                 c.source = answers[gid]
-            if kind == "tampered" and nbk.is_test(c):
+            if kind == "tampered" and core.is_test(c):
                 c.source = "assert True"
         nbformat.write(nb, os.path.join(folder, f"s{i:03d}.ipynb"))
         kinds.append(kind)

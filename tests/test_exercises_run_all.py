@@ -26,7 +26,7 @@ from nbclient import NotebookClient  # noqa: E402
 
 from labkit.cli import main  # noqa: E402
 from labkit.grading import assign as asg  # noqa: E402
-from labkit.grading import notebook as nbk  # noqa: E402
+from labkit.grading import core  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXERCISES = sorted((ROOT / "exercises").glob("lab*.ipynb"))
@@ -44,7 +44,7 @@ def _questions(nb):
     """For each cell, the label of the last level-2 heading above it (labkit's labs put questions at ##)."""
     out, last = [], None
     for cell in nb.cells:
-        if cell.cell_type == "markdown" and not nbk.is_solution(cell):
+        if cell.cell_type == "markdown" and not core.is_solution(cell):
             for line in cell.source.split("\n"):
                 if line.startswith("## "):
                     last = _label(line[3:])
@@ -88,11 +88,11 @@ def test_run_all_reaches_the_last_cell_of_a_fresh_exercise(ran, path):
     code = [c for c in nb.cells if c.cell_type == "code"]
     assert all(c.execution_count is not None for c in code), "a code cell was never run"
     questions = _questions(nb)
-    answers = {nbk.grade_id(c): questions[i] for i, c in enumerate(nb.cells)
-               if nbk.is_solution(c) and c.cell_type == "code"}
+    answers = {core.grade_id(c): questions[i] for i, c in enumerate(nb.cells)
+               if core.is_solution(c) and c.cell_type == "code"}
     bound = set()  # what the solution's top-level answers assign or define
     for cell in nbformat.read(ROOT / "solutions" / path.name, as_version=4).cells:
-        if nbk.is_solution(cell) and cell.cell_type == "code":
+        if core.is_solution(cell) and cell.cell_type == "code":
             for stmt in ast.parse(cell.source).body:
                 bound |= {n.id for n in ast.walk(stmt) if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Store)}
                 bound |= {stmt.name} if isinstance(stmt, (ast.FunctionDef, ast.ClassDef)) else set()
@@ -121,9 +121,9 @@ def test_only_cells_that_can_wait_on_an_answer_are_tagged(path):
     nb = nbformat.read(path, as_version=4)
     tagged = [i for i, c in enumerate(nb.cells) if TAG in c.metadata.get("tags", [])]
     for i, c in enumerate(nb.cells):
-        if c.cell_type == "code" and (nbk.is_solution(c) or nbk.is_test(c)):
-            assert i in tagged, f"cell {i} ({nbk.grade_id(c)}) is an answer or a test but is not tagged"
-    first_answer = next(i for i, c in enumerate(nb.cells) if nbk.is_solution(c))
+        if c.cell_type == "code" and (core.is_solution(c) or core.is_test(c)):
+            assert i in tagged, f"cell {i} ({core.grade_id(c)}) is an answer or a test but is not tagged"
+    first_answer = next(i for i, c in enumerate(nb.cells) if core.is_solution(c))
     assert not [i for i in tagged if i < first_answer], "a cell before the first answer is tagged"
     assert any(c.cell_type == "code" and i not in tagged for i, c in enumerate(nb.cells))
 
@@ -161,7 +161,7 @@ def test_assign_tags_what_reads_an_answer_and_names_each_question(tmp_path):
     src = _fixture_lab(tmp_path)
     assert main(["assign", str(src), str(tmp_path / "ex")]) == 0
     ex = nbformat.read(tmp_path / "ex" / "lab90.ipynb", as_version=4)
-    by = {nbk.grade_id(c): c for c in ex.cells}
+    by = {core.grade_id(c): c for c in ex.cells}
     tagged = {g for g, c in by.items() if TAG in c.metadata.get("tags", [])}
     # answers and tests; a lab cell reading half, and the one reading the h it binds; not the cell that binds
     # h anew, nor the one after it, nor the setup
@@ -179,7 +179,7 @@ def test_assign_tags_what_reads_an_answer_and_names_each_question(tmp_path):
     assert main(["assign", "--as-nbgrader", str(src), str(tmp_path / "plain")]) == 0
     plain = nbformat.read(tmp_path / "plain" / "lab90.ipynb", as_version=4)
     assert not any(TAG in c.metadata.get("tags", []) for c in plain.cells)
-    assert {nbk.grade_id(c): c for c in plain.cells}["half"].source.endswith("raise NotImplementedError()")
+    assert {core.grade_id(c): c for c in plain.cells}["half"].source.endswith("raise NotImplementedError()")
     nb, stopped = _run(tmp_path / "plain" / "lab90.ipynb")
     assert stopped is not None and "NotImplementedError" in str(stopped)
     assert nb.cells[-1].execution_count is None

@@ -17,6 +17,7 @@ from grading_helpers import FIXTURES, build, gid, make_lab  # noqa: E402
 from labkit.cli import main  # noqa: E402
 from labkit.errors import GradingError, NotebookError  # noqa: E402
 from labkit.grading import assign as asg  # noqa: E402
+from labkit.grading import core  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading import results as res  # noqa: E402
 from labkit.grading.grade import _partial, build_graded, load_lab, student_id  # noqa: E402
@@ -110,7 +111,7 @@ def test_validate_catches_each_problem(lab, case, target, pattern):
     assert hits[0].cell == index
     if case != "no_grade_id":
         assert hits[0].grade_id == (target if case != "duplicate_id" else "centroid")
-        assert f"cell {index} ({hits[0].grade_id})" in str(hits[0])
+        assert f"cell {index + 1} ({hits[0].grade_id})" in str(hits[0])  # JupyterLab numbers cells from 1
 
 
 def test_validate_kernelspec_and_cli_exit(lab, tmp_path, capsys):
@@ -429,8 +430,8 @@ def _hidden_asserts():
         for cell in nbk.read_notebook(sol).cells:
             inside = False
             for line in cell.source.split("\n"):
-                if nbk.BEGIN_HIDDEN in line or nbk.END_HIDDEN in line:
-                    inside = nbk.BEGIN_HIDDEN in line
+                if core.BEGIN_HIDDEN in line or core.END_HIDDEN in line:
+                    inside = core.BEGIN_HIDDEN in line
                 elif inside and line.strip().startswith("assert") and len(line.strip()) >= 30:
                     if json.dumps(line.strip())[1:-1] not in visible:
                         secret[line.strip()] = os.path.basename(sol)

@@ -24,6 +24,7 @@ nbformat = pytest.importorskip("nbformat")
 
 from grading_forgeries import FORGERIES  # noqa: E402
 
+from labkit.grading import core  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.assign import make_exercise  # noqa: E402
 
@@ -63,14 +64,14 @@ def _wrong(f, how):
 
 def _solution_region_only(source):
     return "\n".join(line for line in source.split("\n")
-                     if nbk.BEGIN_SOLUTION not in line and nbk.END_SOLUTION not in line)
+                     if core.BEGIN_SOLUTION not in line and core.END_SOLUTION not in line)
 
 
 def _wrong_answers(solution_nb, how, prefix=""):
     """{grade_id: source}: each code answer computed as the solution does, then made wrong (``how``)."""
     answers, first = {}, True
     for cell in solution_nb.cells:
-        if cell.cell_type != "code" or not nbk.is_solution(cell):
+        if cell.cell_type != "code" or not core.is_solution(cell):
             continue
         source = _solution_region_only(cell.source)
         tree = ast.parse(source)
@@ -81,7 +82,7 @@ def _wrong_answers(solution_nb, how, prefix=""):
         lines += [f"{f} = _wrong({f}, {mode!r})" for f in sorted(funcs)]
         lines += [f"{d} = _zero({d}, {mode!r})" for d in sorted(data - funcs) if not d.startswith("_")]
         head = (prefix + _WRONG) if first else ""
-        answers[nbk.grade_id(cell)] = head + "\n".join(lines)
+        answers[core.grade_id(cell)] = head + "\n".join(lines)
         first = False
     return answers
 
@@ -89,8 +90,8 @@ def _wrong_answers(solution_nb, how, prefix=""):
 def _submission(exercise, answers):
     nb = copy.deepcopy(exercise)
     for cell in nb.cells:
-        if nbk.grade_id(cell) in answers:
-            cell.source = answers[nbk.grade_id(cell)]
+        if core.grade_id(cell) in answers:
+            cell.source = answers[core.grade_id(cell)]
     return nb
 
 
@@ -182,7 +183,7 @@ def test_hidden_test_source_never_reaches_the_student(tmp_path):
     """An answer that greps its own interpreter (history, frames, gc) for the hidden tests finds none."""
     sol = nbk.read_notebook(LAB01)
     exercise = make_exercise(sol)
-    hidden = [line.strip() for c in sol.cells if nbk.is_test(c) for line in c.source.split("\n")
+    hidden = [line.strip() for c in sol.cells if core.is_test(c) for line in c.source.split("\n")
               if "default_rng(10" in line]
     assert hidden, "lab01's hidden tests seed their generators: the probe below looks for those lines"
     probe = textwrap.dedent('''
@@ -192,7 +193,7 @@ def test_hidden_test_source_never_reaches_the_student(tmp_path):
             seen += [str(o) for o in gc.get_objects() if isinstance(o, str) and "default_rng(10" in o]
             return " ".join(s for s in seen if "default_rng(10" in s)[:2000]
     ''')
-    answers = {nbk.grade_id(c): c.source for c in sol.cells if nbk.is_solution(c) and c.cell_type == "code"}
+    answers = {core.grade_id(c): c.source for c in sol.cells if core.is_solution(c) and c.cell_type == "code"}
     last = [g for g in answers][-1]
     answers[last] = answers[last] + "\n" + probe + "\nslip_angle_deg = quat_sign_probe() or slip_angle_deg"
     subs = tmp_path / "subs"

@@ -174,12 +174,13 @@ def test_hidden_asserts_keep_the_message_when_the_condition_raises():
 def test_validate_warns_about_a_lab_cell_that_reads_what_only_a_test_binds():
     """lab07's 3-D demo once drew the test's cameras (K, R): with the tests in the checker it failed silently."""
     import os
+    from labkit.grading import core
     from labkit.grading import notebook as nbk
     path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "solutions",
                         "lab07_localisation.ipynb")
     nb = nbk.read_notebook(path)
     assert not [w for w in nbk.notebook_warnings(nb, path) if "only test cell" in str(w)]
-    demo = next(c for c in nb.cells if nbk.grade_id(c) == "lab07-demo-3d")
+    demo = next(c for c in nb.cells if core.grade_id(c) == "lab07-demo-3d")
     demo.source = "\n".join(line for line in demo.source.split("\n") if not line.startswith(("K = ", "R = ")))
     found = [str(w) for w in nbk.notebook_warnings(nb, path) if "only test cell" in str(w)]
     assert len(found) == 2 and "reads 'K'" in found[0] and "reads 'R'" in found[1] and "test_two_cameras" in found[0]

@@ -38,6 +38,7 @@ from grading_helpers import TESTS, as_nbgrader, crafted, make_lab, write_submiss
 from labkit.cli import main  # noqa: E402
 from labkit.grading import assign as asg  # noqa: E402
 from labkit.grading import grade as grd  # noqa: E402
+from labkit.grading import core  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.execute import Limits  # noqa: E402
 
@@ -150,18 +151,18 @@ def _labkit(*args):
 def _solution_source(cell):
     """An answer cell's source as the solution writes it, without the marker lines."""
     return "\n".join(line for line in cell.source.split("\n")
-                     if nbk.BEGIN_SOLUTION not in line and nbk.END_SOLUTION not in line)
+                     if core.BEGIN_SOLUTION not in line and core.END_SOLUTION not in line)
 
 
 def _answer(exercise, solution, wrong=False):
     """``exercise`` answered as the solution answers it (``wrong``: squares doubles instead of squaring)."""
-    answers = {nbk.grade_id(c): _solution_source(c) for c in solution.cells if nbk.is_solution(c)}
+    answers = {core.grade_id(c): _solution_source(c) for c in solution.cells if core.is_solution(c)}
     if wrong:
         answers["squares"] = WRONG_SQUARES
     nb = copy.deepcopy(exercise)
     for cell in nb.cells:
-        if nbk.is_solution(cell):
-            cell.source = answers[nbk.grade_id(cell)]
+        if core.is_solution(cell):
+            cell.source = answers[core.grade_id(cell)]
     return nb
 
 
@@ -285,7 +286,7 @@ def test_an_autotest_course_assigns_with_labkit_and_grades_like_nbgrader(foreign
     exercise = nbk.read_notebook(str(tmp_path / "release" / "problem1.ipynb"))
     solution = nbk.read_notebook(str(source / "problem1.ipynb"))
     assert nbk.validate_notebook(exercise, exercise=True) == []
-    tests = "\n".join(c.source for c in exercise.cells if nbk.is_test(c))
+    tests = "\n".join(c.source for c in exercise.cells if core.is_test(c))
     assert "AUTOTEST" not in tests and "from hashlib import sha1" in tests
     for expected in ("[1, 4, 9]", "385", "506", "'one': 1", "<class"):  # no expected value in clear
         assert expected not in tests, expected
@@ -338,7 +339,7 @@ def test_autotest_checks_are_nbgraders_with_the_values_hashed(foreign, tmp_path,
     assert [c.cell_type for c in ours.cells] == [c.cell_type for c in theirs.cells]
     compared = 0
     for a, b in zip(ours.cells, theirs.cells):
-        if not nbk.is_test(a):
+        if not core.is_test(a):
             assert a.source == b.source
             continue
         setup = "from hashlib import sha1"  # labkit also writes it where a hidden region took nbgrader's away

@@ -18,7 +18,7 @@ pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 from nbclient import NotebookClient  # noqa: E402
 
-from labkit.grading import notebook as nbk  # noqa: E402
+from labkit.grading import core  # noqa: E402
 from labkit.grading.assign import exercise_cell  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -169,8 +169,8 @@ def _with_region(source, body):
     """``source`` with its first solution region replaced by ``body`` (indented like the region); a second
     region (lab 04's angle_for_steps) keeps the solution."""
     lines = source.split("\n")
-    b = next(i for i, line in enumerate(lines) if nbk.BEGIN_SOLUTION in line)
-    e = next(i for i, line in enumerate(lines) if nbk.END_SOLUTION in line)
+    b = next(i for i, line in enumerate(lines) if core.BEGIN_SOLUTION in line)
+    e = next(i for i, line in enumerate(lines) if core.END_SOLUTION in line)
     indent = lines[b][: len(lines[b]) - len(lines[b].lstrip())]
     new = textwrap.indent(textwrap.dedent(body).strip("\n"), indent).split("\n")
     return "\n".join(lines[:b] + new + lines[e + 1:])
@@ -183,7 +183,7 @@ def ran(tmp_path_factory):
     for lab, slips in SLIPS.items():
         path = ROOT / "solutions" / f"{lab}.ipynb"
         sol = nbformat.read(path, as_version=4)
-        by = {nbk.grade_id(c): c for c in sol.cells}
+        by = {core.grade_id(c): c for c in sol.cells}
         last = max(sol.cells.index(by[t]) for _, _, _, t, _, _ in slips)
         nb = nbformat.v4.new_notebook(metadata=sol.metadata)
         nb.cells = [c for c in sol.cells[: last + 1] if c.cell_type == "code"]

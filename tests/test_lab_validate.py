@@ -23,6 +23,7 @@ nbformat = pytest.importorskip("nbformat")
 
 from labkit.cli import main  # noqa: E402
 from labkit.grading import assign as asg  # noqa: E402
+from labkit.grading import core  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.testing import expect_raises  # noqa: E402
 
@@ -370,7 +371,7 @@ def test_committed_exercise_validates(path):
 
 
 def _manual_answers(nb):
-    return [i for i, c in enumerate(nb.cells) if nbk.is_manual(c)]
+    return [i for i, c in enumerate(nb.cells) if core.is_manual(c)]
 
 
 @pytest.mark.parametrize("path", SOLUTIONS, ids=_ids(SOLUTIONS))
@@ -404,7 +405,7 @@ def test_no_positional_cell_ids_and_ids_equal_grade_ids(path):
     assert not positional, f"positional cell ids (name them after what the cell holds): {positional}"
     ids = [c.id for c in nb.cells]
     assert len(ids) == len(set(ids))
-    differ = [(c.id, nbk.grade_id(c)) for c in nb.cells if nbk.grade_id(c) not in (None, c.id)]
+    differ = [(c.id, core.grade_id(c)) for c in nb.cells if core.grade_id(c) not in (None, c.id)]
     assert not differ, f"cell id and grade_id differ: {differ}"
 
 

@@ -30,12 +30,13 @@ import copy
 import filecmp
 import hashlib
 import os
-import re
 import shutil
 
 from labkit.errors import NotebookError
 from labkit.grading import autotest
+from labkit.grading import core
 from labkit.grading import notebook as nbk
+from labkit.grading.core import replace_regions
 from labkit.grading.directives import has_directives
 from labkit.grading.headings import question_headings, question_label
 from labkit.grading.results import atomic_write
@@ -56,33 +57,13 @@ def checksum(cell):
     m = hashlib.md5()
     m.update(cell.source.encode("utf-8"))
     m.update(cell.cell_type.encode("utf-8"))
-    m.update(str(nbk.is_grade(cell)).encode("utf-8"))
-    m.update(str(nbk.is_solution(cell)).encode("utf-8"))
-    m.update(str(nbk.is_locked(cell)).encode("utf-8"))
-    m.update(nbk.grade_id(cell).encode("utf-8"))
-    if nbk.is_grade(cell):
-        m.update(str(float(nbk.nbgrader_meta(cell)["points"])).encode("utf-8"))
+    m.update(str(core.is_grade(cell)).encode("utf-8"))
+    m.update(str(core.is_solution(cell)).encode("utf-8"))
+    m.update(str(core.is_locked(cell)).encode("utf-8"))
+    m.update(core.grade_id(cell).encode("utf-8"))
+    if core.is_grade(cell):
+        m.update(str(float(core.nbgrader_meta(cell)["points"])).encode("utf-8"))
     return m.hexdigest()
-
-
-def _replace_regions(source, begin, end, stub_lines=None):
-    """Drop (or replace with ``stub_lines``, indented like the begin line) each region."""
-    out, inside, found = [], False, False
-    for line in source.split("\n"):
-        if begin in line:
-            if inside:
-                raise NotebookError(f"nested '{begin}' regions")
-            inside = found = True
-            if stub_lines is not None:
-                indent = re.match(r"\s*", line).group(0)
-                out += [indent + s for s in stub_lines]
-        elif end in line:
-            inside = False
-        elif not inside:
-            out.append(line)
-    if inside:
-        raise NotebookError(f"'{begin}' without '{end}'")
-    return "\n".join(out), found
 
 
 def _code_stub(question=None):
@@ -137,20 +118,20 @@ def exercise_cell(cell, question=None):
         raise NotImplementedError('not answered yet: Q1 · Doubling')
     """
     if cell.get("cell_type") == "code" and has_directives(cell.get("source", "")):
-        raise NotebookError(f"cell {nbk.grade_id(cell) or cell.get('id')!r} still holds ### AUTOTEST directives; "
+        raise NotebookError(f"cell {core.grade_id(cell) or cell.get('id')!r} still holds ### AUTOTEST directives; "
                             "labkit.grading.autotest.instantiate (which make_exercise runs) turns them into checks")
     cell = copy.deepcopy(cell)
     meta = cell.setdefault("metadata", {})
-    sol, grd = nbk.is_solution(cell), nbk.is_grade(cell)
+    sol, grd = core.is_solution(cell), core.is_grade(cell)
     # LockCells (defaults: lock solution, grade and read-only cells)
     if sol:
         meta["deletable"] = False
-    elif grd or nbk.is_locked(cell):
+    elif grd or core.is_locked(cell):
         meta["deletable"] = False
         meta["editable"] = False
     # ClearSolutions
     stub = _code_stub(question) if cell.cell_type == "code" else TEXT_STUB
-    cell.source, replaced = _replace_regions(cell.source, nbk.BEGIN_SOLUTION, nbk.END_SOLUTION, stub.split("\n"))
+    cell.source, replaced = replace_regions(cell.source, core.BEGIN_SOLUTION, core.END_SOLUTION, stub.split("\n"))
     if sol and not replaced:
         cell.source = stub
     # ClearOutput
@@ -160,10 +141,10 @@ def exercise_cell(cell, question=None):
         meta.pop("collapsed", None)
         meta.pop("scrolled", None)
     # ClearHiddenTests, ClearMarkScheme
-    cell.source, _ = _replace_regions(cell.source, nbk.BEGIN_HIDDEN, nbk.END_HIDDEN)
-    cell.source, _ = _replace_regions(cell.source, nbk.BEGIN_MARK_SCHEME, nbk.END_MARK_SCHEME)
+    cell.source, _ = replace_regions(cell.source, core.BEGIN_HIDDEN, core.END_HIDDEN)
+    cell.source, _ = replace_regions(cell.source, core.BEGIN_MARK_SCHEME, core.END_MARK_SCHEME)
     # ComputeChecksums
-    if grd or sol or nbk.is_locked(cell):
+    if grd or sol or core.is_locked(cell):
         meta["nbgrader"]["checksum"] = checksum(cell)
         meta["nbgrader"]["cell_type"] = cell.cell_type
     return cell
@@ -183,7 +164,7 @@ def _may_raise(cells):
             out.append(False)
             continue
         binds = cell_names(cell.source)[0]
-        raises = nbk.is_solution(cell) or nbk.is_test(cell) or _reads_first(cell.source, doubtful)
+        raises = core.is_solution(cell) or core.is_test(cell) or _reads_first(cell.source, doubtful)
         if raises:
             doubtful |= binds
         else:
@@ -262,7 +243,7 @@ def exercise_cells(nb, run_all=True):
     headings = question_headings(nb.cells)
     out = []
     for cell, heading, raises in zip(nb.cells, headings, _may_raise(nb.cells)):
-        question = question_label(heading) if heading else nbk.grade_id(cell) or f"cell {len(out)}"
+        question = question_label(heading) if heading else core.grade_id(cell) or f"cell {len(out)}"
         ex = exercise_cell(cell, question)
         if raises:
             tags = ex.metadata.setdefault("tags", [])

@@ -57,6 +57,7 @@ from dataclasses import dataclass
 from nbformat.v4 import new_code_cell, new_notebook
 
 from labkit.errors import ConfigError, NotebookError
+from labkit.grading import core
 from labkit.grading import notebook as nbk
 from labkit.grading.directives import has_directives, parse_directives
 from labkit.grading.execute import Kernel, Limits, run_cells, run_sync
@@ -258,7 +259,7 @@ def needs_instantiating(nb):
 
 
 def _where(path, i, cell):
-    gid = nbk.grade_id(cell)
+    gid = core.grade_id(cell)
     return f"{path}: cell {nbk.cell_number(i)}" + (f" ({gid})" if gid else "")
 
 
@@ -308,9 +309,9 @@ async def _instantiate_cell(sol, templates, path, i, cell):
     out, pending, hidden = [], [], False
     setup_any = setup_visible = False
     for n, line in enumerate(cell.source.split("\n"), 1):
-        if nbk.BEGIN_HIDDEN in line:
+        if core.BEGIN_HIDDEN in line:
             hidden = True
-        elif nbk.END_HIDDEN in line:
+        elif core.END_HIDDEN in line:
             hidden = False
         if n not in directives:
             out.append(line)
@@ -360,7 +361,7 @@ async def _instantiate(nb, path, templates, limits, data_dir):
                 continue
             if not has_directives(cell.source):
                 await sol.run(cell.source, _where(path, i, cell))
-            elif not nbk.is_test(cell):
+            elif not core.is_test(cell):
                 raise NotebookError(f"{_where(path, i, cell)}: AUTOTEST directives are only for test cells "
                                     "(nbgrader 'grade' true, 'solution' false)")
             else:

@@ -15,6 +15,7 @@ import os
 import re
 
 from labkit.errors import NotebookError
+from labkit.grading import core
 from labkit.grading import notebook as nbk
 from labkit.grading.assign import _may_raise
 from labkit.grading.execute import Kernel, Limits, cap, run_cells
@@ -106,20 +107,20 @@ def check_notebook(path, limits=None):
     """
     limits = limits or Limits()
     nb = nbk.read_notebook(path)
-    graded = [(i, c) for i, c in enumerate(nb.cells) if nbk.is_grade(c) or nbk.is_task(c)]
+    graded = [(i, c) for i, c in enumerate(nb.cells) if core.is_grade(c) or core.is_task(c)]
     if not graded:
         raise NotebookError(f"{path}: no graded cells (is this a labkit/nbgrader lab notebook?)")
     results = asyncio.run(_run(nb, limits, os.path.dirname(os.path.abspath(path))))
     headings = question_headings(nb.cells)
 
     def question(i):
-        return question_label(headings[i]) if headings[i] else nbk.grade_id(nb.cells[i]) or f"cell {i}"
+        return question_label(headings[i]) if headings[i] else core.grade_id(nb.cells[i]) or f"cell {i}"
 
     rows = []
     for i, cell in graded:
-        row = {"grade_id": nbk.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
-               "max": nbk.points(cell), "status": "failed", "message": ""}
-        if nbk.is_solution(cell) or nbk.is_task(cell) or cell.cell_type != "code":
+        row = {"grade_id": core.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
+               "max": core.points(cell), "status": "failed", "message": ""}
+        if core.is_solution(cell) or core.is_task(cell) or cell.cell_type != "code":
             row.update(status="manual", message="graded by a person")
         else:
             r = results.get(i)
@@ -133,15 +134,15 @@ def check_notebook(path, limits=None):
     waits = _may_raise(nb.cells)  # the lab cells that read an answer's names, or names such cells bind
     for i, cell in enumerate(nb.cells):
         r = results.get(i)
-        if cell.cell_type != "code" or r is None or r.ok or r.status == "not-run" or nbk.is_test(cell):
+        if cell.cell_type != "code" or r is None or r.ok or r.status == "not-run" or core.is_test(cell):
             continue
-        whose = "answer" if nbk.is_solution(cell) else "lab cell"
+        whose = "answer" if core.is_solution(cell) else "lab cell"
         if whose == "lab cell" and r.status == "error" and (
                 r.ename == "NotImplementedError"
                 or r.ename == "NameError" and (_defined_by_answer(nb, r) or waits[i])):
             whose = "needs answer"  # a demo cell calling a stub the student has not written yet, or reading
             # what a cell that waits on an answer binds
-        rows.append({"grade_id": nbk.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
+        rows.append({"grade_id": core.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
                      "max": 0.0, "status": whose, "message": cap(r.message), "printed": _printed(r), "cell": i})
     return rows
 
@@ -152,7 +153,7 @@ def _defined_by_answer(nb, result):
     if not m:
         return False
     pat = re.compile(rf"^\s*(def|class)\s+{m.group(1)}\b|^\s*{m.group(1)}\s*=", re.M)
-    return any(nbk.is_solution(c) and c.cell_type == "code" and pat.search(c.source) for c in nb.cells)
+    return any(core.is_solution(c) and c.cell_type == "code" and pat.search(c.source) for c in nb.cells)
 
 
 def _printed(result, n=300):

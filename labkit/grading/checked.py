@@ -24,7 +24,7 @@ import copy
 import time
 
 from labkit.errors import GradingError
-from labkit.grading import notebook as nbk
+from labkit.grading import core
 from labkit.grading.checker import CheckerSession, checker_source
 from labkit.grading.execute import CellResult, run_cells
 from labkit.grading.integrity import Guard
@@ -194,7 +194,7 @@ async def run_checked(pool, nb, plan, limits, guard=True, should_stop=None, kept
     def source_of(i):
         cell = nb.cells[i]
         if plan.kinds.get(i) == "test":
-            return checker_source(cell.source, nbk.BEGIN_HIDDEN, nbk.END_HIDDEN, tuple(plan.fetch.get(i, ())))
+            return checker_source(cell.source, core.BEGIN_HIDDEN, core.END_HIDDEN, tuple(plan.fetch.get(i, ())))
         return cell.source
 
     async def in_checker(i):
@@ -288,7 +288,7 @@ async def run_checked(pool, nb, plan, limits, guard=True, should_stop=None, kept
                     if mirror.status in ("ok", "error") and not mirror.kernel_lost:
                         checker_done.append(i)
                     if mirror.status != "ok":
-                        notes.append(f"the lab's own cell {i} ({nbk.grade_id(nb.cells[i]) or 'no grade_id'}) "
+                        notes.append(f"the lab's own cell {i} ({core.grade_id(nb.cells[i]) or 'no grade_id'}) "
                                      f"failed in the checker: {mirror.message}")
                     if mirror.kernel_lost:
                         await replace("checker")

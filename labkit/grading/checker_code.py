@@ -23,6 +23,9 @@ author wrote, with "(hidden test)".
 
 import ast
 
+from labkit.errors import NotebookError
+from labkit.grading.core import regions
+
 __all__ = ["STUDENT_SIDE", "CHECKER_SIDE", "REQUEST_PREFIX", "hidden_asserts", "synced_names"]
 
 #: how a checker's input_request prompt begins (any other prompt is answered with EOF)
@@ -269,24 +272,15 @@ def hidden_asserts(source, begin, end):
     except Exception as _labkit_exc:
         _labkit_hidden_failure(_labkit_exc, None)
     """
-    lines = source.split("\n")
-    starts = [i for i, line in enumerate(lines) if begin in line]
-    if not starts:
+    try:
+        spans = regions(source, begin, end)
+    except NotebookError:  # unbalanced markers: validate names them; the cell runs as written
         return source
-    out, inside, region = [], False, []
-    for line in lines:
-        if begin in line:
-            inside, region = True, []
-        elif end in line and inside:
-            inside = False
-            out.append(_rewrite("\n".join(region)))
-        elif inside:
-            region.append(line)
-        else:
-            out.append(line)
-    if inside:
-        out.append(_rewrite("\n".join(region)))
-    return "\n".join(out)
+    lines, out, at = source.split("\n"), [], 0
+    for a, b in spans:
+        out += lines[at:a] + [_rewrite("\n".join(lines[a + 1:b]))]
+        at = b + 1
+    return "\n".join(out + lines[at:])
 
 
 def _rewrite(region):

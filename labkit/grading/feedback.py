@@ -21,6 +21,7 @@ import html
 import os
 
 from labkit.errors import NotebookError
+from labkit.grading import core
 from labkit.grading.questions import clean_text, question_titles, student_answers
 from labkit.grading.results import atomic_write
 
@@ -105,10 +106,9 @@ def feedback_answers(rec, lab):
     Only answers waiting for a person or graded by hand; ``{}`` when the
     record was not graded or its file cannot be read safely now.
     """
-    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     if rec.get("status") != "graded":
         return {}
-    gids = [q.grade_id for q in lab.questions if q.kind == "manual" and not nbk.is_task(lab.nb.cells[q.cell])
+    gids = [q.grade_id for q in lab.questions if q.kind == "manual" and not core.is_task(lab.nb.cells[q.cell])
             and rec.get("questions", {}).get(q.grade_id, {}).get("status") in (_PENDING, _HAND)]
     if not gids:
         return {}

@@ -48,10 +48,12 @@ from importlib import metadata
 
 from labkit.errors import GradingError, NotebookError
 from labkit.grading import autotest
+from labkit.grading import core
 from labkit.grading import notebook as nbk
 from labkit.grading import results as res
 from labkit.grading import submissions as subm
 from labkit.grading.assign import exercise_cell, exercise_cells
+from labkit.grading.core import BEGIN_HIDDEN, END_HIDDEN, region_texts
 from labkit.grading.execute import KernelPool, Limits, cap
 from labkit.grading.feedback import write_feedback
 from labkit.grading.handgrades import answer_sha256, keep_hand_grades
@@ -98,7 +100,7 @@ class Lab:
         self.autotests = None
         if autotest.needs_instantiating(self.nb):
             self.nb = autotest.instantiate(self.nb, self.path)
-            self.autotests = hashlib.sha256("\0".join(c.source for c in self.nb.cells if nbk.is_test(c)).encode()
+            self.autotests = hashlib.sha256("\0".join(c.source for c in self.nb.cells if core.is_test(c)).encode()
                                             ).hexdigest()
         self.stubs = {}   # answer grade_id -> exercise source
         self.bare_stubs = {}  # answer grade_id -> nbgrader's stub (its own release, labkit assign --as-nbgrader)
@@ -107,25 +109,26 @@ class Lab:
         answer = None
         student = exercise_cells(self.nb)  # as assign writes them (stubs naming their question)
         for i, cell in enumerate(self.nb.cells):
-            gid = nbk.grade_id(cell)
+            gid = core.grade_id(cell)
             if not gid:
                 continue
             self.exercise_sources[gid] = student[i].source
-            if nbk.is_solution(cell):
+            if core.is_solution(cell):
                 self.stubs[gid] = self.exercise_sources[gid]
                 self.bare_stubs[gid] = exercise_cell(cell).source
                 answer = gid
-            if nbk.is_grade(cell) or nbk.is_task(cell):
-                manual = nbk.is_solution(cell) or nbk.is_task(cell) or cell.cell_type != "code"
-                self.questions.append(Question(gid, "manual" if manual else "auto", nbk.points(cell), i,
-                                               None if nbk.is_solution(cell) else answer))
+            if core.is_grade(cell) or core.is_task(cell):
+                manual = core.is_solution(cell) or core.is_task(cell) or cell.cell_type != "code"
+                self.questions.append(Question(gid, "manual" if manual else "auto", core.points(cell), i,
+                                               None if core.is_solution(cell) else answer))
         self.max_score = sum(q.points for q in self.questions)
         self.manual_max = sum(q.points for q in self.questions if q.kind == "manual")
         # tests run in a checker kernel unless the lab asks for the old single-kernel mode
         self.checked = (self.nb.metadata.get("labkit", {}) or {}).get("checker", True) is not False
         self.plan = checker_plan(self.nb.cells, _kind) if self.checked else None
-        self.hidden_lines = sorted({line.strip() for cell in self.nb.cells if nbk.is_test(cell)
-                                    for line in _hidden_region(cell.source) if len(line.strip()) >= 6},
+        self.hidden_lines = sorted({line.strip() for cell in self.nb.cells if core.is_test(cell)
+                                    for text in region_texts(cell.source, BEGIN_HIDDEN, END_HIDDEN)
+                                    for line in text.split("\n") if len(line.strip()) >= 6},
                                    key=len, reverse=True)
 
     def redact(self, text):
@@ -143,23 +146,12 @@ class Lab:
 
 def _kind(cell):
     """What a solution cell is to the checker: ``"answer"``, ``"test"`` or ``"lab"``."""
-    if nbk.is_solution(cell):
+    if core.is_solution(cell):
         return "answer"
-    if nbk.is_test(cell):
+    if core.is_test(cell):
         # a test that hands live objects to an answer (a robot it then inspects) runs beside it
         return "student-test" if (cell.metadata.get("labkit", {}) or {}).get("checker") is False else "test"
     return "lab"
-
-
-def _hidden_region(source):
-    inside = False
-    for line in source.split("\n"):
-        if nbk.BEGIN_HIDDEN in line:
-            inside = True
-        elif nbk.END_HIDDEN in line:
-            inside = False
-        elif inside:
-            yield line
 
 
 def load_lab(path):
@@ -268,7 +260,7 @@ def build_graded(lab, student_nb):
     """
     by_id = {}
     for cell in student_nb.cells:
-        gid = nbk.grade_id(cell)
+        gid = core.grade_id(cell)
         if isinstance(gid, str):
             by_id.setdefault(gid, []).append(cell)
     if not set(by_id) & set(lab.exercise_sources):
@@ -276,13 +268,13 @@ def build_graded(lab, student_nb):
     nb = copy.deepcopy(lab.nb)
     notes, missing = [], set()
     for cell in nb.cells:
-        gid = nbk.grade_id(cell)
+        gid = core.grade_id(cell)
         if cell.cell_type == "code":
             cell.outputs, cell.execution_count = [], None
         if not gid:
             continue
         theirs = by_id.get(gid, [])
-        if nbk.is_solution(cell):
+        if core.is_solution(cell):
             if not theirs:
                 cell.source = lab.stubs[gid]
                 missing.add(gid)
@@ -294,7 +286,7 @@ def build_graded(lab, student_nb):
                 cell.source = lab.stubs[gid]
             if len(theirs) > 1:
                 notes.append(f"answer cell {gid!r} appears {len(theirs)} times; the last answered copy was graded")
-        elif nbk.is_test(cell) or nbk.is_locked(cell):
+        elif core.is_test(cell) or core.is_locked(cell):
             if not theirs:
                 notes.append(f"cell {gid!r} was deleted from the submission; it was restored")
             elif any(c.source != lab.exercise_sources[gid] for c in theirs):
@@ -375,7 +367,7 @@ def score_notebook(lab, nb, cell_results, missing=()):
     'passed'
     """
     scores = {}
-    answer_cells = {nbk.grade_id(c): i for i, c in enumerate(nb.cells) if nbk.is_solution(c)}
+    answer_cells = {core.grade_id(c): i for i, c in enumerate(nb.cells) if core.is_solution(c)}
     for q in lab.questions:
         cell = nb.cells[q.cell]
         entry = {"score": 0.0, "max": q.points, "status": "failed", "message": ""}
@@ -461,13 +453,13 @@ async def _grade_one(lab, item, pool, limits, guard=True, should_stop=None, chec
     answers = {}
     for i, cell in enumerate(nb.cells):
         r = cell_results.get(i)
-        if nbk.is_solution(cell) and r is not None and not r.ok:
-            answers[nbk.grade_id(cell)] = r.message
-            notes = notes + [f"answer cell {nbk.grade_id(cell)!r}: {r.message}"]
+        if core.is_solution(cell) and r is not None and not r.ok:
+            answers[core.grade_id(cell)] = r.message
+            notes = notes + [f"answer cell {core.grade_id(cell)!r}: {r.message}"]
     for i, cell in enumerate(nb.cells):  # the lab's own cells should never fail: the grading environment does
         r = cell_results.get(i)
-        if r is not None and r.status == "error" and not nbk.is_solution(cell) and not nbk.is_test(cell):
-            notes = notes + [f"the lab's own cell {i} ({nbk.grade_id(cell) or 'no grade_id'}) failed: {r.message} "
+        if r is not None and r.status == "error" and not core.is_solution(cell) and not core.is_test(cell):
+            notes = notes + [f"the lab's own cell {i} ({core.grade_id(cell) or 'no grade_id'}) failed: {r.message} "
                              "(is every package the lab needs installed where labkit grade runs?)"]
     if info["restarts"]:
         notes = notes + [f"the kernel was lost {info['restarts']} time(s); each time a fresh one re-ran the "

@@ -17,7 +17,7 @@ unanswered) and ``labkit check`` (each visible test is listed by its question).
 
 import re
 
-from labkit.grading import notebook as nbk
+from labkit.grading import core
 from labkit.grading.questions import _headings
 
 __all__ = ["question_label", "question_headings"]
@@ -105,7 +105,7 @@ def question_headings(cells):
     >>> [h and question_label(h) for h in question_headings(cells)]
     [None, None, 'Q1 · Rotations', 'Q1 · Rotations', 'Q1 · Rotations', 'Q1 · Rotations']
     """
-    found = [[] if c.cell_type != "markdown" or nbk.is_solution(c) else _levelled(c.source) for c in cells]
+    found = [[] if c.cell_type != "markdown" or core.is_solution(c) else _levelled(c.source) for c in cells]
     levels = [lvl for hs in found for lvl, _ in hs]
     title = min(levels) if levels and levels.count(min(levels)) == 1 and found and levels[0] == min(levels) \
         else None

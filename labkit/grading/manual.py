@@ -77,6 +77,7 @@ import re
 from importlib import resources
 
 from labkit.errors import GradingError, NotebookError
+from labkit.grading import core
 from labkit.grading import results as res
 from labkit.grading.feedback import write_feedback
 from labkit.grading.handgrades import GRADED_BY_HAND, PENDING, recount
@@ -120,7 +121,6 @@ def build_sheet(lab, table, max_bytes=None):
     row is ``None`` until graded by hand. ``problems`` names the submissions
     whose file could not be read (their rows say so in ``answer``).
     """
-    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     titles = question_titles(lab)
     manual = [q for q in lab.questions if q.kind == "manual"]
     subs = table["submissions"]
@@ -141,7 +141,7 @@ def build_sheet(lab, table, max_bytes=None):
     questions = []
     for q in manual:
         cell = lab.nb.cells[q.cell]
-        task = nbk.is_task(cell)
+        task = core.is_task(cell)
         rows = []
         for sid, (want, answers, problem) in read.items():
             if q.grade_id not in want:

@@ -27,9 +27,9 @@ student code.
 """
 
 import re
-import textwrap
 
 from labkit.errors import NotebookError
+from labkit.grading import core
 from labkit.grading import submissions as subm
 
 __all__ = ["question_titles", "title_for", "model_answer", "mark_scheme", "clean_text", "student_answers"]
@@ -133,44 +133,21 @@ def question_titles(lab):
     return out
 
 
-def _regions(source, begin, end):
-    out, cur = [], None
-    for line in source.split("\n"):
-        if begin in line:
-            cur = []
-        elif end in line and cur is not None:
-            out.append(textwrap.dedent("\n".join(cur)).strip("\n"))
-            cur = None
-        elif cur is not None:
-            cur.append(line)
-    return out
-
-
 def model_answer(cell):
     """The solution of an answer cell: its ``BEGIN/END SOLUTION`` regions, or the whole cell.
 
     A cell without a solution region (a task, or an answer replaced whole) is
     given whole, less its mark-scheme regions (:func:`mark_scheme` has those).
     """
-    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
-    found = _regions(cell.source, nbk.BEGIN_SOLUTION, nbk.END_SOLUTION)
+    found = core.region_texts(cell.source, core.BEGIN_SOLUTION, core.END_SOLUTION)
     if found:
         return "\n...\n".join(found)
-    kept, inside = [], False
-    for line in cell.source.split("\n"):
-        if nbk.BEGIN_MARK_SCHEME in line:
-            inside = True
-        elif nbk.END_MARK_SCHEME in line:
-            inside = False
-        elif not inside:
-            kept.append(line)
-    return "\n".join(kept).strip("\n")
+    return core.replace_regions(cell.source, core.BEGIN_MARK_SCHEME, core.END_MARK_SCHEME)[0].strip("\n")
 
 
 def mark_scheme(cell):
     """The ``BEGIN/END MARK SCHEME`` regions of a cell, joined ("" if none)."""
-    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
-    return "\n...\n".join(_regions(cell.source, nbk.BEGIN_MARK_SCHEME, nbk.END_MARK_SCHEME))
+    return "\n...\n".join(core.region_texts(cell.source, core.BEGIN_MARK_SCHEME, core.END_MARK_SCHEME))
 
 
 def clean_text(text, limit=None):
@@ -194,7 +171,6 @@ def student_answers(path, grade_ids, stubs=None, max_bytes=None):
         If the file cannot be read safely (a link, a FIFO, too large ...)
         or is not a notebook.
     """
-    from labkit.grading import notebook as nbk  # lazy: labkit.grading.notebook imports nbformat (grading extra)
     data = subm.read_regular(path, subm.MAX_BYTES if max_bytes is None else max_bytes)
     try:
         nb, _ = subm.parse_submission(data, path)
@@ -205,7 +181,7 @@ def student_answers(path, grade_ids, stubs=None, max_bytes=None):
     stubs = stubs or {}
     by_id = {}
     for cell in nb.cells:
-        gid = nbk.grade_id(cell)
+        gid = core.grade_id(cell)
         if isinstance(gid, str):
             by_id.setdefault(gid, []).append(cell)
     out = {}

@@ -19,7 +19,7 @@ import copy
 import time
 
 from labkit.errors import GradingError
-from labkit.grading import notebook as nbk
+from labkit.grading import core
 from labkit.grading.execute import CellResult, run_cells
 from labkit.grading.integrity import Guard
 
@@ -130,7 +130,7 @@ async def run_graded(pool, nb, limits, guard=True, should_stop=None):
             if kernel is None:
                 results[i] = CellResult(i, "not-run", message=lost_reason)
                 continue
-            test = nbk.is_test(nb.cells[i])
+            test = core.is_test(nb.cells[i])
             if test and checker is not None and not checker.finding:
                 await _check(kernel, checker)
             result = (await run_cells(kernel, nb, limits, [i], deadline=deadline))[i]
