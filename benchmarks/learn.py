@@ -3,6 +3,7 @@
     python benchmarks/learn.py                 # 3 training seeds, the full protocol (a few minutes)
     python benchmarks/learn.py --seeds 0 --fast
     python benchmarks/learn.py --seeds 0 --pretrained   # seed 0's autoencoder: the shipped one (no AE training)
+    python benchmarks/learn.py --shifts        # issue 26: shifted suite + convergence, 5 seeds (tens of minutes)
 
 Protocol ([ParallelScara] §4): 307 good + 307 defective parts x 4 rotations = 2456 images, grouped
 60/20/20 split (1480/488/488; the paper's 1476/490/490 is an image-level split that leaks
@@ -150,6 +151,188 @@ def report(rows, times, infer, seeds, threads=None):
               f"{infer['torch_imported']}; model {infer['onnx_kb']:.0f} kB")
 
 
+def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_recipe=False, cnn_only=False):
+    """Issue 26: the shifted suite for the lab CNN (every seed), the shipped models and the global-statistics
+    baseline; training time, epochs and best epoch per seed (convergence: the best epoch before the cap)."""
+    from labkit import learn as L
+
+    threads = 1 if threads is None else int(threads)
+    t0 = time.perf_counter()
+    suite = L.shifted_suite()
+    tr, va, te = L.lab_cnn_data()
+    print(f"shifted suite (seed {L.SUITE_SEED}): {len(suite)} sets of {len(suite['none'])} crops, rendered with the "
+          f"lab CNN's data {len(tr)}/{len(va)}/{len(te)} in {time.perf_counter() - t0:.0f} s")
+    base = L.GlobalStatsClassifier().fit(tr.images, tr.labels)
+    results, demo_results, per_seed = {}, {}, []
+    for seed in seeds:
+        cnn, _ = L.train_lab_cnn(seed, progress=False, threads=threads, splits=(tr, va, te))
+        rows = L.evaluate_shifts(cnn, suite)
+        pred = cnn.predict(te.images)
+        f1, lo, hi = L.bootstrap_interval(te.labels, pred, te.groups, n_boot=1000, seed=seed)
+        per_seed.append({"seed": seed, "seconds": round(cnn.fit_seconds_, 1), "epochs": len(cnn.history_),
+                         "best_epoch": cnn.best_epoch_, "max_epochs": cnn.max_epochs,
+                         "test_f1": round(f1, 4), "test_f1_ci95": [round(lo, 4), round(hi, 4)],
+                         "shifts": {r["shift"]: {"f1": round(r["f1"], 4), "false_alarm": round(r["false_alarm"], 4),
+                                                 "auc": round(r["auc"], 4)} for r in rows}})
+        results[f"CNN seed {seed}"] = rows
+        print(f"  seed {seed}: {per_seed[-1]['epochs']} epochs (best {cnn.best_epoch_}, cap {cnn.max_epochs}), "
+              f"{cnn.fit_seconds_:.0f} s; test F1 {f1:.3f} [{lo:.3f}, {hi:.3f}]", flush=True)
+        if json_out:     # after every seed: a long run that is cut off keeps what it measured
+            import json
+            Path(json_out).write_text(json.dumps(per_seed, indent=1))
+    if cnn_only:
+        return per_seed
+    demo_suite = L.shifted_suite(data=L.DEMO_PARTS)
+    shipped = {"lab CNN (shipped)": L.evaluate_shifts(L.pretrained_cnn(), suite) if L.SHIPPED_CNN.is_file() else None,
+               "global stats": L.evaluate_shifts(base, suite)}
+    if paper_recipe:
+        old = L.make_parts_dataset(307, 307, seed=0, progress_bar=False)
+        otr, ova, _ = L.split_dataset(old, seed=0)
+        paper = L.DefectCNN(normalise=None, seed=0, progress=False, threads=threads).fit(
+            otr.images, otr.labels, validation_data=(ova.images, ova.labels))
+        shipped["before: paper input, no camera"] = L.evaluate_shifts(paper, suite)
+    demo_tr = L.make_parts_dataset(300, 300, seed=1000, progress_bar=False, **L.DEMO_DATA)
+    demo_results["sorting classifier (ONNX)"] = L.evaluate_shifts(L.OnnxClassifier(L.SHIPPED_MODEL), demo_suite)
+    demo_results["global stats"] = L.evaluate_shifts(L.GlobalStatsClassifier().fit(demo_tr.images, demo_tr.labels),
+                                                     demo_suite)
+    names = list(suite)
+    print(f"\nlab CNN over {len(seeds)} seeds, mean ± sd (F1, false alarms), beside the shipped one and the baseline")
+    head = f"{'set':<22} {'CNN F1':>13} {'false alarms':>15}" + "".join(f" {k[:24]:>26}" for k in shipped if shipped[k])
+    print(head)
+    for k, name in enumerate(names):
+        f = np.array([results[s][k]["f1"] for s in results])
+        fa = 100 * np.array([results[s][k]["false_alarm"] for s in results])
+        extra = "".join(f"  {shipped[m][k]['f1']:.3f} / {100 * shipped[m][k]['false_alarm']:5.1f} %".rjust(26)
+                        for m in shipped if shipped[m])
+        print(f"{name:<22} {f.mean():.3f} ± {f.std():.3f} {fa.mean():6.1f} ± {fa.std():4.1f} %{extra}")
+    gap = [np.mean([results[s][k]["f1"] for s in results]) - shipped["global stats"][k]["f1"]
+           for k in range(len(names)) if not names[k].startswith("held")]
+    print(f"F1 above the global-statistics baseline (every set but the held-out kind): smallest {min(gap):+.3f}, "
+          f"mean {np.mean(gap):+.3f} (target >= +0.05)")
+    print("\nthe sorting cell's classifier (shifted suite of the worktable's parts, DEMO_PARTS)")
+    print(L.format_shifts(demo_results))
+    print("\nconvergence (early stopping on the validation loss; converged = best epoch before the cap)")
+    for r in per_seed:
+        print(f"  seed {r['seed']}: {r['seconds']:6.1f} s, {r['epochs']:3d} epochs, best {r['best_epoch']:3d} "
+              f"(cap {r['max_epochs']}): {'converged' if r['epochs'] < r['max_epochs'] else 'NOT converged (hit the cap)'}")
+    if json_out:
+        print(f"per-seed results written to {json_out} (python -m labkit.learn.lab_cnn --seeds-from {json_out} "
+              "stores them with the shipped model)")
+    return per_seed
+
+
+def detector_scores(ae, train, val, test, y, quantile=0.975, seed=0, tsne_max=None):
+    """Issue 26: every outlier detector labkit offers and the scikit-learn baselines on one task ->
+    name -> {auc, f1, recall, rejection} (F1 at the detector's validation threshold, equal prevalence).
+    The t-SNE rule embeds the test set itself (transductive); ``tsne_max`` caps the anomalies it embeds."""
+    import warnings
+
+    from labkit import learn as L
+
+    rows = {}
+
+    def add(name, s, thr):
+        rows[name] = L.detector_metrics(s, y, (s > thr).astype(np.int64))
+
+    with warnings.catch_warnings():       # the digits' 45 validation images warn (too few); the table shows it
+        warnings.simplefilter("ignore", UserWarning)
+        d = L.AutoencoderDetector(ae, quantile).fit(train, X_val=val)
+        add("AutoencoderDetector (default)", d.anomaly_score(test), d.threshold_)
+        for r in ("local", "mean"):
+            d = L.ReconstructionDetector(ae, quantile, r).fit(val)
+            add(f"reconstruction error, {r}", d.anomaly_score(test), d.threshold_)
+        Ztr, Zva, Zte = ae.transform(train), ae.transform(val), ae.transform(test)
+        d = L.LatentDistanceDetector(quantile).fit(Ztr, Z_val=Zva)
+        add("latent distance (Ledoit-Wolf)", d.anomaly_score(Zte), d.threshold_)
+        sub = np.arange(len(y))
+        if tsne_max is not None and (y == 1).sum() > tsne_max:
+            bad = np.random.default_rng(seed).choice(np.flatnonzero(y == 1), tsne_max, replace=False)
+            sub = np.r_[np.flatnonzero(y == 0), np.sort(bad)]
+        rule = L.TSNERadiusRule(seed=seed).fit(Zte[sub], good=y[sub] == 0)
+        rows["t-SNE radius rule (paper, transductive)"] = L.detector_metrics(-rule.score_samples(Zte[sub]), y[sub],
+                                                                             rule.labels_)
+        for name, b in L.baseline_detectors(quantile, seed).items():
+            b.fit(train, X_val=val)
+            add(f"baseline: {name}", b.anomaly_score(test), b.threshold_)
+    return rows
+
+
+def outlier_detectors(digits=tuple(range(10)), ae_seeds=(0,), fast=False, threads=None, json_out=None):
+    """Issue 26, "detectors checked off their data": the detectors' table on the parts (the shipped autoencoder for
+    seed 0, trained again for other seeds) and on scikit-learn's digits (an autoencoder trained per digit)."""
+    from labkit import learn as L
+    from labkit.learn.pretrained import autoencoder_data
+
+    threads = 1 if threads is None else int(threads)
+    kw = {"max_epochs": 8} if fast else {}
+    g, v, te = autoencoder_data()
+    parts = []
+    for s in ae_seeds:
+        if s == 0 and not fast:
+            ae = L.pretrained_autoencoder()   # ConvAutoencoder(seed=0) trained on exactly these good parts
+        else:
+            ae = L.ConvAutoencoder(seed=s, progress=False, threads=threads, **kw).fit(g.images, validation_data=v.images)
+        parts.append(detector_scores(ae, g.images, v.images, te.images, te.labels, seed=s))
+        print(f"  parts, autoencoder seed {s}: AutoencoderDetector AUC "
+              f"{parts[-1]['AutoencoderDetector (default)']['auc']:.3f}", flush=True)
+    digs = []
+    for c in digits:
+        train, val, test, y = L.digits_task(c)
+        t0 = time.perf_counter()
+        ae = L.ConvAutoencoder(seed=0, progress=False, threads=threads, **kw).fit(train, validation_data=val)
+        digs.append(detector_scores(ae, train, val, test, y, tsne_max=400))
+        print(f"  digit {c}: autoencoder {len(ae.history_)} epochs, {time.perf_counter() - t0:.0f} s; "
+              f"AutoencoderDetector AUC {digs[-1]['AutoencoderDetector (default)']['auc']:.3f}", flush=True)
+    report_detectors(parts, digs, ae_seeds, digits, len(v), len(val))
+    if json_out:
+        import json
+        Path(json_out).write_text(json.dumps({"parts": {"ae_seeds": list(ae_seeds), "rows": parts},
+                                              "digits": {"digits": list(digits), "rows": digs}}, indent=1))
+        print(f"per-seed / per-digit results written to {json_out}")
+    return parts, digs
+
+
+def report_detectors(parts, digits, ae_seeds, digit_list, n_val_parts, n_val_digit):
+    """The detectors' table: AUC, F1 at the chosen threshold and the normal-rejection rate, parts and digits."""
+    from labkit.learn import threshold_rejection
+
+    def cell(rows, name, key):
+        a = np.array([r[name][key] for r in rows]) * (100 if key == "rejection" else 1)
+        fmt = "{:.1f}" if key == "rejection" else "{:.3f}"
+        return (fmt.format(a.mean()) + (" ± " + fmt.format(a.std()) if len(a) > 1 else "")), a.mean()
+
+    names = list((parts or digits)[0])
+    print(f"\noutlier detectors: parts (autoencoder seeds {list(ae_seeds)}; {n_val_parts} good validation images), "
+          f"scikit-learn's digits (one digit normal, the other nine anomalies, digits {list(digit_list)}; "
+          f"{n_val_digit} normal validation images): mean ± sd; F1 at the validation threshold (97.5 % quantile, "
+          "equal prevalence), rejected = normal test samples flagged (%)")
+    head = f"{'detector':<42} {'parts AUC':>15} {'F1':>15} {'rejected %':>12} {'digits AUC':>15} {'F1':>15} {'rejected %':>12}"
+    print(head)
+    print("-" * len(head))
+    best = {}
+    for name in names:
+        out = f"{name:<42}"
+        for rows, key in ((parts, "parts"), (digits, "digits")):
+            if not rows:
+                out += f" {'-':>15} {'-':>15} {'-':>12}"
+                continue
+            (auc, m), (f1, _), (rej, _) = (cell(rows, name, k) for k in ("auc", "f1", "rejection"))
+            out += f" {auc:>15} {f1:>15} {rej:>12}"
+            best.setdefault(key, {})[name] = m
+        print(out)
+    default = "AutoencoderDetector (default)"
+    for key, b in best.items():
+        base = max((k for k in b if k.startswith("baseline")), key=b.get)
+        print(f"{key}: labkit's default AUC {b[default]:.3f}, best baseline {base[10:]} {b[base]:.3f} "
+              f"(default {b[default] - b[base]:+.3f}); best labkit detector {max((k for k in b if not k.startswith('baseline')), key=b.get)}")
+    for n in (n_val_parts, n_val_digit):
+        m, s = threshold_rejection(n)
+        print(f"a threshold at the 97.5 % quantile of {n} validation scores rejects {100 * m:.1f} ± {100 * s:.1f} % "
+              "of normal samples (labkit.learn.threshold_rejection)")
+    print("t-SNE radius rule: embeds the test set itself (digits: the normal test images and 400 anomalies); it "
+          "rejects every normal point beyond their mean distance by construction: a picture, not a detector")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -157,7 +340,25 @@ def main(argv=None):
     p.add_argument("--threads", type=int, default=None, help="torch threads (default: labkit's, 1)")
     p.add_argument("--pretrained", action="store_true",
                    help="for seed 0 use the shipped autoencoder (the same training, done once) instead of training")
+    p.add_argument("--shifts", action="store_true", help="issue 26: the shifted suite and convergence, lab CNN seeds "
+                   "0-4 (or --seeds), the shipped models and the global-statistics baseline")
+    p.add_argument("--json", metavar="PATH", help="with --shifts: write the per-seed results here")
+    p.add_argument("--paper-recipe", action="store_true", help="with --shifts: also the paper's input and data (seed 0)")
+    p.add_argument("--cnn-only", action="store_true", help="with --shifts: train and score the seeds only (to run "
+                   "seeds side by side, each with its own --json)")
+    p.add_argument("--detectors", action="store_true", help="issue 26: every outlier detector beside scikit-learn's "
+                   "baselines on the parts and on scikit-learn's digits (--digits, --ae-seeds; --json writes them)")
+    p.add_argument("--digits", type=int, nargs="*", default=list(range(10)), help="with --detectors: the normal digits")
+    p.add_argument("--ae-seeds", type=int, nargs="+", default=[0], help="with --detectors: autoencoder seeds on the "
+                   "parts (0 is the shipped one; others train for minutes)")
     a = p.parse_args(argv)
+    if a.detectors:
+        outlier_detectors(tuple(a.digits), tuple(a.ae_seeds), a.fast, a.threads, a.json)
+        return 0
+    if a.shifts:
+        camera_shifts(a.seeds if "--seeds" in (argv or sys.argv) else (0, 1, 2, 3, 4), a.threads, a.json,
+                      a.paper_recipe, a.cnn_only)
+        return 0
     rows, times, infer = run(a.seeds, a.fast, a.threads, a.pretrained)
     report(rows, times, infer, a.seeds, a.threads)
     return 0

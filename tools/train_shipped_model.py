@@ -38,7 +38,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-SEED, N_PARTS, EPOCHS = 0, 300, 25
+SEED, N_PARTS, EPOCHS = 0, 300, 60
 
 
 def train():
@@ -47,7 +47,7 @@ def train():
     from labkit import learn as L
     from labkit.learn.demo_classifier import train_demo_classifier
 
-    torch.set_num_threads(2)
+    torch.set_num_threads(1)
     t0 = time.perf_counter()
     cnn, (tr, va) = train_demo_classifier(SEED, n_parts=N_PARTS, epochs=EPOCHS, progress=False, return_data=True)
     secs = time.perf_counter() - t0

@@ -18,6 +18,16 @@ The classifier is, by default, the small Fig 16 CNN shipped in the package
 no torch and never imports it. ``train=True`` trains the same network on the fly instead
 (seeded, needs torch; :func:`train_demo_classifier`), exports it to ONNX and runs that. With
 ``model=`` an exported ``.onnx`` classifier (or any object with ``predict``) is used.
+
+**A threshold that follows the camera.** A real camera is not the renderer's: another room's
+light, another exposure, gain or white balance shifts every crop (``camera=`` simulates one,
+:func:`labkit.learn.apply_camera`). Before sorting, the operator lays a handful of parts they
+know to be good on the table (``calibrate=5``); :func:`calibrate_tone` fits, from their crops,
+the tone curve that maps them onto the classifier's own training parts
+(:class:`labkit.learn.ToneCalibration`, against the ``tone_reference`` the model's sidecar
+carries), and every crop is corrected by it before the classifier sees it. The classifier's
+``predict_proba`` is untouched -- the 0.5 threshold keeps meaning "more likely defective than
+good" -- and the calibration's fit is printed with the summary.
 """
 
 import tempfile
@@ -32,13 +42,17 @@ from labkit.cells.sim_scara import SimScara, part_under
 from labkit.errors import InputError, LabkitError
 from labkit.hardware import gripper_events, joints_at, load_robot, pulse_path
 from labkit.hardware.configs import robot_config as shipped_config
+from labkit.learn.camera import ToneCalibration, apply_camera
 from labkit.learn.demo_classifier import SHIPPED_MODEL, train_demo_classifier
 from labkit.learn.deploy import OnnxClassifier
 from labkit.learn.folder import capture_crops
 from labkit.printing import rounded
 from labkit.vision import detect_parts, scara_camera, worktable
 
-__all__ = ["SortingSummary", "run_sorting_demo", "carry_parts_by_pins"]
+__all__ = ["SortingSummary", "calibrate_tone", "carry_parts_by_pins", "run_sorting_demo"]
+
+#: seed offset of the calibration table (good parts only) the operator lays out before sorting
+CALIBRATION_SEED = 7919
 
 
 
@@ -73,6 +87,8 @@ class SortingSummary:
         Wall time of each stage ("vision", "model" or "training", "sorting", "total").
     html : str, optional
         Path of the HTML replay, when one was written.
+    calibration : ToneCalibration, optional
+        The camera's tone calibration the crops went through (None: uncalibrated).
 
     Examples
     --------
@@ -100,6 +116,7 @@ class SortingSummary:
     in_right_box: int = 0
     seconds: dict = field(default_factory=dict)
     html: str = None
+    calibration: object = None
 
     def table(self):
         """The summary as a plain-text table.
@@ -130,6 +147,8 @@ class SortingSummary:
         lines.append(f"parts on the table {self.parts_on_table}, found {self.found}, classified {self.classified} "
                      f"({self.correct} correct), placed {self.placed} ({self.in_right_box} in the right tray), "
                      f"errors {len(self.errors)}; table empty afterwards: {'yes' if self.table_empty_after else 'no'}")
+        if self.calibration is not None:
+            lines.append(f"camera calibrated on good parts: {self.calibration!r}")
         t = ", ".join(f"{k} {v:.1f} s" for k, v in self.seconds.items())
         lines.append(f"time: {t}")
         if self.html:
@@ -196,6 +215,80 @@ def carry_parts_by_pins(scene, robot, since=0, pick_radius=0.004):
     return lifted
 
 
+def calibrate_tone(good_crops, model=None, reference=None, max_correction=2.0):
+    """Fit the camera's tone correction from crops of parts the operator marked good.
+
+    Parameters
+    ----------
+    good_crops : array_like, uint8, shape (N, 90, 90, 3)
+        Crops of good parts on the actual camera (:func:`labkit.learn.capture_crops` of a frame
+        of them); a handful: 5 are enough.
+    model : OnnxClassifier, DefectCNN or path, optional
+        The classifier whose training camera to match: its ``tone_reference`` (the ONNX
+        sidecar's, or a DefectCNN's ``tone_reference_``); default the shipped classifier.
+    reference : array_like, shape (3, 14), optional
+        The reference quantiles directly (:func:`labkit.learn.tone_quantiles` of good training crops).
+    max_correction : float
+        Largest accepted correction factor (:class:`~labkit.learn.ToneCalibration`).
+
+    Returns
+    -------
+    ToneCalibration
+        Fitted; its ``transform`` corrects crops from this camera.
+
+    Raises
+    ------
+    InputError
+        If neither ``reference`` nor the model carries a tone reference.
+    CalibrationError
+        If the good parts need a larger correction than ``max_correction`` allows.
+
+    Examples
+    --------
+    A camera with gamma 1.4 (darker): five good parts give back about 1 / 1.4.
+
+    >>> from labkit.cells import calibrate_tone
+    >>> from labkit.learn import apply_camera, capture_crops
+    >>> from labkit.vision import scara_camera, worktable
+    >>> scene, cam = worktable(5, 0.0, seed=1), scara_camera()
+    >>> frame, _ = scene.render(cam, seed=1)
+    >>> crops, _ = capture_crops(apply_camera(frame[None], gamma=1.4)[0], mask=scene.work_mask(cam))
+    >>> round(calibrate_tone(crops).exponent_, 1)
+    0.7
+    """
+    if reference is None:
+        if model is None or isinstance(model, (str, Path)):
+            model = OnnxClassifier(SHIPPED_MODEL if model is None else model)
+        ref = getattr(model, "metadata", {}).get("tone_reference") if hasattr(model, "metadata") else \
+            getattr(model, "tone_reference_", None)
+        if ref is None:
+            raise InputError(f"{model!r} carries no tone_reference (the pixel quantiles of its good training parts); "
+                             "pass reference=labkit.learn.tone_quantiles(good_training_crops)")
+        reference = ref
+    return ToneCalibration(reference, max_correction).fit(good_crops)
+
+
+def _shifted(image, camera, seed):
+    """The frame as the actual camera gives it (``camera``: apply_camera's settings; None: the renderer's)."""
+    if not camera:
+        return image
+    if "zoom" in camera:
+        raise InputError("camera may change gamma, gain, white_balance, blur and noise of the frames; a zoom "
+                         "(another camera height) needs another camera calibration (lab 05), not a tone curve")
+    return apply_camera(image[None], **camera, seed=seed)[0]
+
+
+def _calibration_crops(n, camera, seed):
+    """Crops of ``n`` good parts on a table of their own, seen by the actual camera (the operator's calibration)."""
+    scene, cam = worktable(int(n), 0.0, seed=seed + CALIBRATION_SEED), scara_camera()
+    frame, _ = scene.render(cam, noise=1.0, seed=seed + CALIBRATION_SEED)
+    frame = _shifted(frame, camera, seed + CALIBRATION_SEED)
+    crops, _ = capture_crops(frame, mask=scene.work_mask(cam))
+    if not len(crops):
+        raise LabkitError(f"the calibration table of {n} good parts showed no part to the detector")
+    return crops
+
+
 def _frame(image):
     """A camera whose read() gives the one frame the sorting decided on."""
     class _Once:
@@ -205,7 +298,7 @@ def _frame(image):
 
 
 def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,
-                     train=False, locate=None, robot="mock"):
+                     train=False, locate=None, robot="mock", camera=None, calibrate=0):
     """Sort the parts of a synthetic worktable into a good and a defective tray; return a :class:`SortingSummary`.
 
     Parameters
@@ -236,6 +329,14 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         "mock": the SCARA of ``robot_config`` on the mock GPIO, the parts moved as its pins say
         (:func:`carry_parts_by_pins`); "sim": the kinematic :class:`~labkit.cells.sim_scara.SimScara`.
         Both run the same :func:`~labkit.cells.pick_and_place`.
+    camera : dict, optional
+        The actual camera's difference from the renderer's (:func:`labkit.learn.apply_camera`'s
+        ``gamma``, ``gain``, ``white_balance``, ``blur``, ``noise``), applied to every frame;
+        e.g. ``{"gamma": 0.7}`` for a brighter one. None: the renderer's camera.
+    calibrate : int or ToneCalibration
+        Before sorting, the operator lays out this many good parts (a table of their own,
+        seeded from ``seed``) and the crops of the sort go through :func:`calibrate_tone`'s
+        correction fitted on them; or a fitted :class:`~labkit.learn.ToneCalibration`. 0: none.
 
     Returns
     -------
@@ -269,6 +370,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     cam = scara_camera()
     mask = scene.work_mask(cam)
     image, truth = scene.render(cam, noise=1.0, seed=seed)
+    image = _shifted(image, camera, seed)
     out.parts_on_table = len(scene.parts)
     blobs = detect_parts(image, mask=mask)
     crops, blobs = capture_crops(image, blobs=blobs)
@@ -291,6 +393,14 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     else:
         clf = model
     out.seconds["training" if (model is None and train) else "model"] = time.perf_counter() - t0
+    if isinstance(calibrate, ToneCalibration):
+        out.calibration = calibrate
+    elif calibrate:
+        t0 = time.perf_counter()
+        out.calibration = calibrate_tone(_calibration_crops(calibrate, camera, seed), clf)
+        out.seconds["camera calibration"] = time.perf_counter() - t0
+    if out.calibration is not None and len(crops):
+        crops = out.calibration.transform(crops)
     t0 = time.perf_counter()
     if len(crops):
         proba = clf.predict_proba(crops)[:, 1] if hasattr(clf, "predict_proba") else clf.predict(crops).astype(float)
@@ -343,6 +453,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         out.rows.append(row)
     out.seconds["sorting"] = time.perf_counter() - t0
     after, _ = scene.render(cam, noise=1.0, seed=seed + 1)
+    after = _shifted(after, camera, seed + 1)
     out.table_empty_after = len(detect_parts(after, mask=mask)) == 0
     for part in scene.parts:
         out.in_right_box += int(trays[int(part.defect is not None)].contains(part.position))

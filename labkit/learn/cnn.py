@@ -26,10 +26,10 @@ from labkit.learn.deploy import OnnxSpec, export_onnx
 __all__ = ["DefectCNN", "build_cnn", "augment_batch"]
 
 
-def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=1 / 40, batchnorm=False):
+def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=False, normalise=None):
     """The Fig 16 network as a ``torch.nn.Sequential``; input (N, 3, H, W) float32 0-255, output logits.
 
-    Layers: Centre(mean, scale) -> Conv3x3(3, f1) -> ReLU -> MaxPool2 -> Conv3x3(f1, f2) -> ReLU
+    Layers: Centre(mean, scale, normalise) -> Conv3x3(3, f1) -> ReLU -> MaxPool2 -> Conv3x3(f1, f2) -> ReLU
     -> MaxPool2 -> Flatten -> Linear(., n_classes). Softmax is applied by ``predict_proba`` and in
     the ONNX export (training uses cross-entropy on the logits, which includes it).
 
@@ -42,10 +42,19 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=1 / 40, batchnorm=
         Filters of the two convolution blocks (f1, f2).
     n_classes : int
         Outputs of the dense layer.
-    scale : float
-        Factor after subtracting the mean (1/40: about one over the pixels' standard deviation).
+    scale : float, optional
+        Factor after subtracting the mean; default 1/40 (about one over the pixels' standard
+        deviation) for raw pixels, 1 for ``normalise="log"`` (already of unit spread).
     batchnorm : bool
         A ``BatchNorm2d`` after each convolution (not in the paper).
+    normalise : {None, "log"}
+        None: the paper's input, ``(x - mean) * scale``. "log": each image is first taken to
+        log intensities ``log(1 + x)``, minus each channel's mean over the image, divided by
+        the image's standard deviation, then the (normalised) training mean is subtracted and
+        ``scale`` applied. A camera's gain and white balance add a constant to a channel's log
+        intensities and its gamma multiplies them, so this input is the same under both (up to
+        clipping and the +1); ``mean_image`` must then be the mean of normalised images
+        (:func:`normalise_images`).
 
     Returns
     -------
@@ -68,13 +77,20 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=1 / 40, batchnorm=
     mean = np.asarray(mean_image, np.float32)           # (H, W, 3) BGR
     h, w = mean.shape[:2]
 
+    if normalise not in NORMALISATIONS:
+        raise InputError(f"normalise must be one of {NORMALISATIONS}; got {normalise!r}")
+    scale = (1.0 if normalise else 1 / 40) if scale is None else scale
+
     class Centre(nn.Module):
         def __init__(self):
             super().__init__()
             self.register_buffer("mean", torch.from_numpy(mean.transpose(2, 0, 1)[None].copy()))
             self.scale = float(scale)
+            self.normalise = normalise
 
         def forward(self, x):
+            if self.normalise:
+                x = _log_standardise(torch, x, self.normalise == "smooth log")
             return (x - self.mean) * self.scale
 
     f1, f2 = (int(f) for f in filters)
@@ -83,6 +99,62 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=1 / 40, batchnorm=
     return nn.Sequential(Centre(), nn.Conv2d(3, f1, 3, padding=1), *bn(f1), nn.ReLU(), nn.MaxPool2d(2),
                          nn.Conv2d(f1, f2, 3, padding=1), *bn(f2), nn.ReLU(), nn.MaxPool2d(2), nn.Flatten(),
                          nn.Linear(flat, n_classes))
+
+
+#: the input normalisations of :func:`build_cnn`
+NORMALISATIONS = (None, "log", "smooth log")
+#: the 5-tap binomial kernel of "smooth log" (a Gaussian of sigma 1 px)
+_BINOMIAL = np.array([1.0, 4.0, 6.0, 4.0, 1.0], np.float32) / 16
+
+
+def _log_standardise(torch, x, smooth=False):
+    """(N, 3, H, W) 0-255 -> log(1 + x), minus each channel's image mean, over the image's standard deviation.
+
+    ``smooth`` first blurs each channel with a 5x5 binomial kernel (sigma 1 px), so sensor noise
+    and focus matter less."""
+    if smooth:
+        k = torch.from_numpy(np.outer(_BINOMIAL, _BINOMIAL)[None, None].repeat(3, axis=0).copy())
+        x = torch.nn.functional.conv2d(torch.nn.functional.pad(x, (2, 2, 2, 2), mode="replicate"), k, groups=3)
+    x = torch.log1p(x)
+    x = x - x.mean(dim=(2, 3), keepdim=True)
+    return x / torch.sqrt((x * x).mean(dim=(1, 2, 3), keepdim=True) + 1e-4)
+
+
+def normalise_images(X, batch_size=256, smooth=False):
+    """``build_cnn(..., normalise="log")``'s per-image input normalisation, as numpy (N, H, W, 3) float32.
+
+    Parameters
+    ----------
+    X : array_like, shape (N, H, W, 3)
+        BGR crops, 0-255.
+    batch_size : int
+        Images per torch call.
+
+    Returns
+    -------
+    ndarray, float32, shape (N, H, W, 3)
+        Log intensities, each channel centred on its image mean, over the image's standard deviation.
+
+    Examples
+    --------
+    Gain and gamma leave the normalised image (nearly) as it was:
+
+    >>> import numpy as np
+    >>> from labkit.learn import apply_camera, make_parts_dataset
+    >>> from labkit.learn.cnn import normalise_images
+    >>> X = make_parts_dataset(2, 0, rotations=None, seed=0).images
+    >>> a, b = normalise_images(X), normalise_images(apply_camera(X, gamma=1.4, gain=0.8))
+    >>> bool(np.abs(a - b).mean() < 0.1 * np.abs(a).mean())
+    True
+    """
+    torch = require_torch()
+    X = as_images(X, "X", channels=3)
+    out = np.empty(X.shape, np.float32)
+    with torch.no_grad():
+        for i in range(0, len(X), batch_size):
+            t = torch.from_numpy(_nchw(X[i:i + batch_size]))
+            out[i:i + batch_size] = _log_standardise(torch, t, smooth).numpy().transpose(0, 2, 3, 1)
+    return out
 
 
 def augment_batch(x, gen, shift=4):
@@ -154,6 +226,13 @@ class DefectCNN:
     patience : int
         Early stopping: epochs without a better validation loss before training stops (the best
         epoch's weights are kept); only with ``fit(..., validation_data=)``.
+    normalise : {"log", None}
+        The input's normalisation (:func:`build_cnn`): "log" (default) standardises each
+        image's log intensities, so a camera's gain, white balance and gamma do not change what
+        the network sees (issue 26: with the paper's plain zero-centring, None, a brighter
+        camera sent every good part to the defective tray); None is [ParallelScara]'s input.
+    batchnorm : bool
+        A ``BatchNorm2d`` after each convolution (:func:`build_cnn`; not in the paper).
     augment : bool
         Random mirrors and shifts of each training batch (:func:`augment_batch`).
         The defaults (lr 2e-3, batch 32, 40 epochs, patience 8, augment) were chosen on validation
@@ -183,6 +262,11 @@ class DefectCNN:
         ``array([0, 1])``: good, defective.
     input_shape_ : (int, int, int)
         (H, W, 3) of the training images.
+    tone_reference_ : ndarray, shape (3, 14), optional
+        Set by whoever trains the model (labkit's trainers do): :func:`~labkit.learn.tone_quantiles`
+        of good parts on the training's own (unshifted) camera; saved with the model and written
+        to the ONNX sidecar, so that :class:`~labkit.learn.ToneCalibration` can match a new
+        camera to it.
 
     Notes
     -----
@@ -207,10 +291,12 @@ class DefectCNN:
     True
     """
 
-    def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=40, patience=8, seed=0,
+    def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=60, patience=8, seed=0,
                  threads=DEFAULT_THREADS,
-                 progress=None, augment=True):
+                 progress=None, augment=True, normalise="log", batchnorm=False):
         self.filters = filters
+        self.batchnorm = batchnorm
+        self.normalise = normalise
         self.augment = augment
         self.lr = lr
         self.batch_size = batch_size
@@ -317,8 +403,9 @@ class DefectCNN:
             val = (_nchw(Xv), as_labels(yv, len(Xv), "y_val"))
         t0 = time.perf_counter()
         with torch_seeded(self.seed, self.threads) as torch:
-            mean = ZeroCentre().fit(X).mean_
-            self.net_ = build_cnn(mean, self.filters)
+            mean = ZeroCentre().fit(normalise_images(X, smooth=self.normalise == "smooth log") if self.normalise
+                                    else X).mean_
+            self.net_ = build_cnn(mean, self.filters, normalise=self.normalise, batchnorm=self.batchnorm)
             loss = torch.nn.CrossEntropyLoss()
             self.history_, self.best_epoch_ = train_loop(
                 self.net_, loss, _nchw(X), y, val, self.lr, self.batch_size, self.max_epochs, self.patience,
@@ -443,7 +530,10 @@ class DefectCNN:
 
     def _save_meta(self):
         """What :func:`labkit.learn.load_model` needs beyond the weights and parameters."""
-        return {"kind": "DefectCNN", "input_shape": list(self.input_shape_)}
+        meta = {"kind": "DefectCNN", "input_shape": list(self.input_shape_)}
+        if getattr(self, "tone_reference_", None) is not None:
+            meta["tone_reference"] = np.round(np.asarray(self.tone_reference_, float), 2).tolist()
+        return meta
 
     def save(self, path, **info):
         """Write the fitted network to ``path`` (``.npz``: weights, parameters, history).
@@ -503,8 +593,10 @@ class DefectCNN:
             def forward(self, x):
                 return torch.softmax(self.net(x), dim=1)
 
-        return OnnxSpec(WithSoftmax(self.net_).eval(), (c, h, w), ("images",), ("probabilities",), "classifier",
-                        {"classes": ["good", "defective"]})
+        meta = {"classes": ["good", "defective"]}
+        if getattr(self, "tone_reference_", None) is not None:
+            meta["tone_reference"] = np.round(np.asarray(self.tone_reference_, float), 2).tolist()
+        return OnnxSpec(WithSoftmax(self.net_).eval(), (c, h, w), ("images",), ("probabilities",), "classifier", meta)
 
     def to_onnx(self, path):
         """Export to ONNX (input "images" (N, 3, H, W) float32 BGR 0-255, output "probabilities" (N, 2)).

@@ -4,30 +4,41 @@
 ``tools/train_shipped_model.py``), run through OpenCV's dnn on the Pi; :func:`train_demo_classifier`
 trains the same network on the fly (seeded, needs torch). The sorting cell that uses it is
 :mod:`labkit.cells.sorting`.
+
+It is trained for a real camera: defects from severity 0.15 up, every crop through another
+camera of :data:`~labkit.learn.CAMERA_RANGES` (gamma, gain, white balance, blur, noise, scale),
+and the network's input normalised per image (``DefectCNN(normalise="log")``); the sidecar
+carries the tone of its good parts on the renderer's own camera (``tone_reference``), which the
+sorting cell's camera calibration matches (:func:`labkit.cells.calibrate_tone`). The shifted
+suite scores it on :data:`DEMO_PARTS` (``shifted_suite(data=DEMO_PARTS)``).
 """
 
 from pathlib import Path
 
-__all__ = ["DEMO_DATA", "SHIPPED_MODEL", "train_demo_classifier"]
+from labkit.learn.camera import CAMERA_RANGES
+
+__all__ = ["DEMO_DATA", "DEMO_PARTS", "SHIPPED_MODEL", "train_demo_classifier"]
 
 #: the packaged demo classifier (tools/train_shipped_model.py writes it and its .json sidecar)
 SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "defect_cnn.onnx"
 
-#: the demo classifier's data: the worktable's own defects (the vision renderer's), strong
-DEMO_DATA = dict(defects=("spot", "scratch", "stain"), severity=(0.8, 1.0), gloss=(0.3, 0.8), style="worktable")
+#: the demo's parts: the worktable's own defects (the vision renderer's) and gloss
+DEMO_PARTS = dict(defects=("spot", "scratch", "stain"), gloss=(0.3, 0.8), style="worktable")
+#: the demo classifier's training data: those parts, defects from severity 0.15, under random cameras
+DEMO_DATA = dict(DEMO_PARTS, severity=(0.15, 1.0), camera=CAMERA_RANGES)
 
 
-def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=2):
+def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=1):
     """A small Fig 16 CNN for the worktable's defects (spot, scratch, stain), seeded; a few seconds on 2 cores.
 
     Trains on ``n_parts`` good + ``n_parts`` defective rendered crops (:data:`DEMO_DATA`, data
     seed ``seed + 1000``), each in 4 rotations, with a grouped 80/20 validation split for early
-    stopping. Returns the fitted :class:`DefectCNN` (and ``(train, val)`` with ``return_data``).
-    :class:`DefectCNN`'s defaults otherwise (mirrors and shifts of each batch, so patience 5:
-    the validation loss of an augmented run is noisier), except ``threads=2``: the shipped model
-    was trained on two torch threads, and another thread count sums in another order -- after 25
-    epochs the weights differ (equally good: the same validation scores) and
-    ``tools/train_shipped_model.py --check`` could no longer confirm the file.
+    stopping; ``tone_reference_`` is set from good parts on the renderer's own camera
+    (:func:`labkit.learn.lab_cnn.tone_reference`). Returns the fitted :class:`DefectCNN` (and
+    ``(train, val)`` with ``return_data``). :class:`DefectCNN`'s defaults otherwise (the input
+    normalised per image, mirrors and shifts of each batch, patience 8), on one torch thread
+    (labkit's default: the shipped model was trained so, and another thread count sums in
+    another order, so ``tools/train_shipped_model.py --check`` could no longer confirm the file).
 
     Parameters
     ----------
@@ -42,7 +53,7 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
     return_data : bool
         Also return the ``(train, val)`` :class:`~labkit.learn.PartsDataset` pair.
     threads : int
-        torch intra-op threads (2: how the shipped model was trained).
+        torch intra-op threads (1: how the shipped model was trained).
 
     Returns
     -------
@@ -59,9 +70,11 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
     # lazy: the sorting cell (on the Pi too) imports this module for SHIPPED_MODEL alone; training needs torch
     from labkit.learn.cnn import DefectCNN
     from labkit.learn.data import make_parts_dataset, split_dataset
+    from labkit.learn.lab_cnn import tone_reference
 
     ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
     tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
-    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, patience=5, seed=seed, progress=progress, threads=threads).fit(
+    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, seed=seed, progress=progress, threads=threads).fit(
         tr.images, tr.labels, validation_data=(va.images, va.labels))
+    cnn.tone_reference_ = tone_reference({**DEMO_DATA, "seed": seed + 1000})
     return (cnn, (tr, va)) if return_data else cnn

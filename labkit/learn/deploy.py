@@ -246,6 +246,13 @@ class OnnxClassifier:
     input_shape : (int, int, int), optional
         (C, H, W) of one input; default the sidecar's, else (3, 90, 90).
 
+    Attributes
+    ----------
+    metadata : dict
+        The sidecar's entries ({} without one): ``classes``, and for a model trained by labkit
+        ``tone_reference`` (the pixel quantiles of good parts on its training camera,
+        :func:`~labkit.learn.tone_quantiles`, which :class:`~labkit.learn.ToneCalibration` matches).
+
     Raises
     ------
     InputError
@@ -269,6 +276,7 @@ class OnnxClassifier:
         if meta and meta.get("kind") != "classifier":
             raise InputError(f"{path} holds a {meta.get('kind')}, not a classifier")
         self.input_shape = tuple(input_shape or meta.get("input", (3, 90, 90)))
+        self.metadata = meta
         self.net = _read_net(path)
 
     def __repr__(self):

@@ -142,11 +142,15 @@ def load_model(path, progress=None):
         model.mean_, model.std_ = meta["mean"], meta["std"]
         model.net_, _ = build_autoencoder(model.channels, model.latent_channels, model.mean_, model.std_)
     elif meta["kind"] == "DefectCNN":
+        params.setdefault("normalise", None)        # saved before the input normalisation existed
+        params.setdefault("batchnorm", False)
         model = DefectCNN(**params, progress=progress)
         model.input_shape_ = tuple(meta["input_shape"])
         mean = state["0.mean"][0].transpose(1, 2, 0)
-        model.net_ = build_cnn(mean, model.filters)
+        model.net_ = build_cnn(mean, model.filters, normalise=model.normalise, batchnorm=model.batchnorm)
         model.classes_ = np.array([0, 1])
+        if "tone_reference" in meta:
+            model.tone_reference_ = np.asarray(meta["tone_reference"], float)
     else:
         raise InputError(f"{path}: unknown model kind {meta['kind']!r}")
     model.net_.load_state_dict({k: torch.from_numpy(np.array(v)) for k, v in state.items()})
