@@ -17,8 +17,8 @@ model       ``kinematics``; ``robots`` (the three robots, one interface)
 domain      ``motion``, ``vision``, ``learn`` (uses ``vision``'s renderer), ``skills``
 runtime     ``hardware`` (drives a ``robots`` model on pins)
 maker       ``maker``: printable parts (they read the camera model), wiring drawings, ``labkit doctor``
-view        ``viz`` (draws ``robots``; its pendant drives a ``hardware`` robot)
-scenarios   ``cells``: the sorting cell, pick-and-place, visual servoing, teaching
+view        ``viz`` (draws ``robots`` as their registry entry names, ``robots.MODELS``)
+scenarios   ``cells``: the sorting cell, pick-and-place, visual servoing, teaching, the teach pendant
 apps        ``demo``, ``cli``; ``grading`` stands apart (it imports ``errors`` and ``_lazy`` only)
 ==========  ==========================================================================
 """
@@ -49,7 +49,7 @@ IMPORT_RULES = {
     "skills": _MODEL,
     "hardware": _MODEL,
     "maker": _MODEL | {"vision", "hardware"},
-    "viz": _MODEL | {"hardware"},
+    "viz": _MODEL,
     "cells": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz"},
     "grading": {"errors", "_lazy"},
     "demo": _MODEL | {"motion", "vision", "learn", "skills", "hardware", "viz", "cells"},

@@ -205,3 +205,43 @@ def test_the_readme_map_names_every_package_in_the_rules():
     named = set(re.findall(r"`([a-z_]+)`", "\n".join(l for l in table.splitlines() if l.startswith("| "))))
     assert set(IMPORT_RULES) - {"__main__"} <= named, f"README's map lacks {set(IMPORT_RULES) - named - {'__main__'}}"
     assert named <= set(IMPORT_RULES), f"README's map names packages the rules do not know: {named - set(IMPORT_RULES)}"
+
+
+def _robot_classes():
+    """Names of the concrete classes the robot registry builds, and their labkit bases (DesktopArm, Chain, ...)."""
+    from labkit.robots import MODELS, robot_model
+
+    return {c.__name__ for key in MODELS for c in type(robot_model(key)).__mro__ if c.__module__.startswith("labkit.")}
+
+
+def isinstance_checks(tree, classes):
+    """Line numbers of the ``isinstance(x, C)`` calls in ``tree`` whose class (or one in a tuple of them) is named in
+    ``classes``, written plainly or as an attribute (``labkit.robots.ParallelScara``)."""
+    def named(node):
+        if isinstance(node, ast.Tuple):
+            return set().union(*(named(e) for e in node.elts)) if node.elts else set()
+        return {node.id} if isinstance(node, ast.Name) else {node.attr} if isinstance(node, ast.Attribute) else set()
+
+    return sorted(node.lineno for node in ast.walk(tree)
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "isinstance"
+            and len(node.args) == 2 and named(node.args[1]) & classes)
+
+
+def test_no_isinstance_on_a_robot_class_outside_robots():
+    """Views, the pendant, the demo, URDF export and the maker tools look a model up in ``labkit.robots.MODELS``
+    (its ``model_key``) or ask a protocol what it can do; only ``labkit/robots/`` may ask which class a model is."""
+    classes = _robot_classes()
+    assert {"DesktopArm", "ParallelScara", "Chain"} <= classes, classes
+    found = []
+    for p in sorted(ROOT.rglob("*.py")):
+        if p.relative_to(ROOT).parts[0] == "robots":
+            continue
+        found += [f"{p.relative_to(ROOT.parent)}:{n}" for n in isinstance_checks(ast.parse(p.read_text("utf-8")), classes)]
+    assert not found, "isinstance on a robot class outside labkit/robots/ (use the registry or a protocol):\n  " + \
+        "\n  ".join(found)
+
+
+def test_the_isinstance_scan_finds_one():
+    tree = ast.parse("if isinstance(r, (int, labkit.robots.ParallelScara)) or isinstance(r, SteppedModel):\n    pass\n"
+                     "ok = isinstance(r, DesktopArm)")
+    assert isinstance_checks(tree, {"ParallelScara", "DesktopArm"}) == [1, 3]

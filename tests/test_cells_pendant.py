@@ -1,4 +1,4 @@
-"""Teach pendant: slider per joint with model limits, Cartesian jog through IK, waypoints, play, save (no browser)."""
+"""Teach pendant (labkit.cells.pendant): slider per motor with model limits, Cartesian jog through IK, waypoints, play, save (no browser)."""
 
 import json
 
@@ -9,7 +9,8 @@ from labkit.robots import ParallelScara, desktop_arm, panda
 
 pytest.importorskip("ipywidgets")
 
-from labkit.viz import TeachPendant, Viewer  # noqa: E402
+from labkit.cells import TeachPendant  # noqa: E402
+from labkit.viz import Viewer  # noqa: E402
 
 
 def test_sliders_follow_model_limits_and_drive_viewer():
@@ -86,7 +87,7 @@ def test_pendant_drives_the_mock_robot_and_saves_its_xml_action_file(tmp_path):
     from labkit.hardware import load_robot
     from labkit.action_xml import read_actions
     from labkit.robots import desktop_arm
-    from labkit.viz import TeachPendant, hardware_driver
+    from labkit.cells import TeachPendant, hardware_driver
 
     hw = load_robot("hardware/desktop_arm.toml", backend="mock")
     arm = desktop_arm()

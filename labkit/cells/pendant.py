@@ -1,17 +1,20 @@
-"""A teach pendant in the notebook ([DesktopArm]'s teaching GUI, as ipywidgets).
+"""A teach pendant in the notebook ([DesktopArm]'s teaching GUI, as ipywidgets): a controller beside the cells.
 
 [DesktopArm] §2 describes its GUI: one scale per motor to set steps and
 direction, actions added one by one into an action group that is stored
 (there as XML) and replayed, and a "Start Live Teaching" button. Here: one
-slider per joint (limits from the model, degrees on screen, radians inside;
-the desktop arm gets the paper's three, one per motor, its passive joint 4
-following eq 15 so the gripper stays level),
-Cartesian x/y/z jog buttons that go through the robot's IK and refuse
-unreachable targets with a message, "add waypoint", "play", "save action
-group" (JSON until the skills/hardware issues bring the XML action format) and
+slider per motor (limits from the model, degrees on screen, radians inside; a
+:class:`~labkit.robots.SteppedModel`'s passive joints follow its motors, so the
+desktop arm's gripper stays level by eq 15; a model without motors gets one
+slider per joint), jog buttons along the model's ``task_axes`` that go through
+its IK and refuse unreachable targets with a message, "add waypoint", "play",
+"save action group" (JSON, or the hardware runner's XML action file) and
 "start teaching" (clears the waypoints and starts a new group; a callback can
 start a camera or a real robot). Every change drives the viewer and any
 ``drivers`` (callables receiving the joint vector, e.g. a mock or real robot).
+
+The pendant uses only the :class:`~labkit.robots.RobotModel` interface (and the arm's and the
+motors' where a model has them), so any registered model works, with no branch on which one.
 
 All logic lives in plain methods (:meth:`set_joint`, :meth:`jog`,
 :meth:`add_waypoint`, :meth:`play`, :meth:`save_action_group`); the widgets
@@ -25,9 +28,8 @@ import numpy as np
 from labkit.errors import InputError, LabkitError
 from labkit.action_xml import write_actions
 from labkit.printing import rounded
-from labkit.robots import DesktopArm, ParallelScara
+from labkit.robots import ArmModel, SteppedModel
 from labkit.viz.viewer import Viewer
-from labkit.viz.visuals import ScaraVisual
 
 __all__ = ["TeachPendant"]
 
@@ -55,7 +57,7 @@ def hardware_driver(hardware):
     >>> import numpy as np
     >>> from labkit.hardware import load_robot
     >>> from labkit.robots import desktop_arm
-    >>> from labkit.viz import TeachPendant, hardware_driver
+    >>> from labkit.cells import TeachPendant, hardware_driver
     >>> hw = load_robot("desktop_arm", backend="mock")
     >>> pendant = TeachPendant(desktop_arm(), q0=hw.full_q(), drivers=[hardware_driver(hw)])
     >>> pendant.jog("x", 0.01)                       # IK, then the three motors step
@@ -85,25 +87,18 @@ def _xml_moves(waypoints, hardware):
     return [it for it in items if it[1]]
 
 
-def _is_desktop_arm(robot):
-    return isinstance(robot, DesktopArm)
-
-
-def _is_scara(robot):
-    return isinstance(robot, ParallelScara)
-
-
 class TeachPendant:
     """Sliders, jog buttons and an action group for one robot, driving a viewer.
 
     Parameters
     ----------
-    robot : Chain or ParallelScara
-        The model the pendant moves (``desktop_arm()``, ``panda()``, ``ParallelScara()``).
+    robot : RobotModel
+        The model the pendant moves (``desktop_arm()``, ``panda()``, ``ParallelScara()``, any registered
+        model or a serial chain).
     viewer : Viewer, optional
         Updated on every move (a static viewer is created when omitted).
     q0 : array_like (n,), optional
-        Starting joint values, rad (default: the robot's ``qr``; SCARA: IK of home).
+        Starting joint values, rad (default: the robot's ``qr``).
     step : float
         Cartesian jog step, metres.
     drivers : sequence of callables, optional
@@ -119,7 +114,7 @@ class TeachPendant:
     >>> import numpy as np
     >>> from labkit import rounded
     >>> from labkit.robots import desktop_arm
-    >>> from labkit.viz import TeachPendant
+    >>> from labkit.cells import TeachPendant
     >>> pendant = TeachPendant(desktop_arm())
     >>> pendant.n_sliders, rounded(np.degrees(pendant.q), 1)    # three motors; joint 4 follows
     (3, array([  0.,  45.,  75., -30.]))
@@ -144,12 +139,15 @@ class TeachPendant:
     def __init__(self, robot, viewer=None, q0=None, step=0.01, drivers=(), on_teach=None):
         self.robot = robot
         self.viewer = viewer if viewer is not None else Viewer(live=False)
-        self.scara = _is_scara(robot)
-        # the desktop arm's joint 4 is passive: it keeps the gripper level ([DesktopArm] eq 15), so the
-        # pendant has the paper's three scales, one per motor, and derives joint 4
-        self.level = _is_desktop_arm(robot)
-        self.n = 2 if self.scara else robot.n
-        self.n_sliders = 3 if self.level else self.n
+        self.axes = tuple(robot.task_axes)
+        # one scale per motor, as [DesktopArm]'s GUI; passive joints (the desktop arm's gripper link,
+        # eq 15) follow the motors through the model's joints_from_motors
+        self._stepped = isinstance(robot, SteppedModel)
+        self.n = robot.n
+        self.n_sliders = robot.motor_count if self._stepped else self.n
+        # a tool that can hold any orientation (six joints or more) keeps it while jogging (pose IK from
+        # the current joints); with fewer, the position alone is solved (ikine_point)
+        self.keep_orientation = isinstance(robot, ArmModel) and robot.n >= 6
         lim = np.asarray(robot.qlim, dtype=float)
         self.qlim = np.where(np.isfinite(lim), lim, np.array([[-np.pi], [np.pi]]))
         if q0 is None:
@@ -166,18 +164,15 @@ class TeachPendant:
         self._refresh()
 
     def _levelled(self, q):
-        if self.level:
-            q = np.array(q, dtype=float)
-            q[3] = np.pi / 2 - q[1] - q[2]  # [DesktopArm] eq 15
+        if self._stepped:
+            q = np.asarray(self.robot.joints_from_motors(np.asarray(q, dtype=float)[:self.n_sliders]), float)
         return q
 
     # -- the pendant's logic (what the buttons call) ------------------------
     def tool_position(self, q=None):
-        """Tool (gripper / TCP) position (3,) in metres for ``q`` (default: the current joints)."""
+        """Tool (gripper / TCP) position (k,) m along the model's ``task_axes`` for ``q`` (default: the current joints)."""
         q = self.q if q is None else np.asarray(q, dtype=float)
-        if self.scara:
-            return ScaraVisual(self.robot).tool_positions(q)[0]
-        return self.robot.fkine(q)[:3, 3]
+        return np.asarray(self.robot.tool_position(q), dtype=float)
 
     def set_joint(self, j, value):
         """Move joint ``j`` (0-based) to ``value`` rad; refuses values outside ``qlim`` (returns False).
@@ -193,38 +188,40 @@ class TeachPendant:
         -------
         bool
             True if the joints moved (viewer and drivers updated); False with the
-            reason in :attr:`message` (outside the range, the desktop arm's
-            passive joint 4, or a SCARA pose its FK rejects).
+            reason in :attr:`message` (outside the range, a passive joint, or a
+            pose the model's FK rejects, e.g. a SCARA whose arms cannot close).
         """
         lo, hi = self.qlim[:, j]
         if not lo - 1e-9 <= value <= hi + 1e-9:
             return self._refuse(f"joint {j + 1}: {np.degrees(value):.1f} deg is outside "
                                 f"[{np.degrees(lo):.1f}, {np.degrees(hi):.1f}] deg")
-        if self.level and j == 3:
-            return self._refuse("joint 4 of the desktop arm is passive: it follows joints 2 and 3 "
-                                "([DesktopArm] eq 15); move those instead")
+        if j >= self.n_sliders:
+            return self._refuse(f"joint {j + 1} of the {self.robot.name} is passive: it follows the motors "
+                                f"(joints 1-{self.n_sliders}); move those instead")
         q = self.q.copy()
         q[j] = value
         q = self._levelled(q)
-        if self.level and not self.qlim[0, 3] - 1e-9 <= q[3] <= self.qlim[1, 3] + 1e-9:
-            return self._refuse(f"joint {j + 1} -> {np.degrees(value):.1f} deg would need the passive joint 4 at "
-                                f"{np.degrees(q[3]):.1f} deg, outside [{np.degrees(self.qlim[0, 3]):.1f}, "
-                                f"{np.degrees(self.qlim[1, 3]):.1f}] deg")
-        if self.scara:
-            try:
-                self.robot.fkine(q)
-            except ValueError as exc:
-                return self._refuse(str(exc))
+        for k in range(self.n_sliders, self.n):
+            if not self.qlim[0, k] - 1e-9 <= q[k] <= self.qlim[1, k] + 1e-9:
+                return self._refuse(f"joint {j + 1} -> {np.degrees(value):.1f} deg would need the passive joint "
+                                    f"{k + 1} at {np.degrees(q[k]):.1f} deg, outside "
+                                    f"[{np.degrees(self.qlim[0, k]):.1f}, {np.degrees(self.qlim[1, k]):.1f}] deg")
+        try:
+            self.robot.tool_position(q)        # a closed chain may not close (the SCARA's FK refuses)
+        except (ValueError, LabkitError) as exc:
+            return self._refuse(str(exc))
         return self._accept(q, f"joint {j + 1} -> {np.degrees(value):.1f} deg")
 
     def jog(self, axis, step=None):
         """Move the tool by ``step`` metres along ``axis`` ('x', 'y' or 'z') through IK.
 
         Returns True if the move was made; False (and a message in
-        :attr:`message`) when the target is unreachable or needs a joint outside
-        its range. The desktop arm keeps its gripper link horizontal ([DesktopArm]
-        eqs 8-15); the SCARA moves in its plane only (z refused); other chains
-        keep the tool orientation (numerical IK from the current joints).
+        :attr:`message`) when the target is unreachable, needs a joint outside
+        its range, or ``axis`` is not one of the model's ``task_axes`` (the
+        SCARA moves in its plane). A model with six joints or more keeps the
+        tool orientation (pose IK from the current joints); one with fewer
+        solves the position alone (its ``ikine_point``: the desktop arm keeps its
+        gripper link horizontal, [DesktopArm] eqs 8-15).
 
         Parameters
         ----------
@@ -245,31 +242,27 @@ class TeachPendant:
         """
         if axis not in ("x", "y", "z"):
             raise InputError(f"axis must be 'x', 'y' or 'z'; got {axis!r}")
+        if axis not in self.axes:
+            return self._refuse(f"the {self.robot.name} moves its tool along {', '.join(self.axes)} only "
+                                f"(its task axes, in its plane); jog one of those")
         d = self.step if step is None else float(step)
-        k = "xyz".index(axis)
         p = self.tool_position().copy()
-        p[k] += d
+        p[self.axes.index(axis)] += d
         where = f"target ({', '.join(f'{v:.1f}' for v in rounded(p * 1000, 1))}) mm"
         try:
-            q = self._ik(p)
+            res = self._ik(p)
         except (ValueError, LabkitError) as exc:
             return self._refuse(f"{where} refused: {exc}")
-        if q is None:
-            return self._refuse(f"{where} refused: IK found no solution there")
-        return self._accept(q, f"jog {axis} {d * 1000:+.1f} mm -> {where}")
+        if not np.all(res.success):
+            return self._refuse(f"{where} refused: {res.reason}")
+        return self._accept(np.asarray(res.q, dtype=float).reshape(-1), f"jog {axis} {d * 1000:+.1f} mm -> {where}")
 
     def _ik(self, p):
-        if self.scara:
-            if abs(p[2] - self.tool_position()[2]) > 1e-12:
-                raise InputError("the SCARA moves in its plane only; jog x or y")
-            return self.robot.ikine_geometric(p[:2])
-        if hasattr(self.robot, "ikine_geometric"):
-            return self.robot.ikine_geometric(p)
-        T = self.robot.fkine(self.q).copy()
-        T[:3, 3] = p
-        res = self.robot.ikine(T, q0=self.q)
-        ok = bool(np.all(res.success))
-        return np.asarray(res.q).reshape(-1) if ok else None
+        if not self.keep_orientation:
+            return self.robot.ikine_point(p)
+        T = np.array(self.robot.fkine(self.q), dtype=float)
+        T[[("x", "y", "z").index(a) for a in self.axes], 3] = p
+        return self.robot.ikine(T, q0=self.q)
 
     def add_waypoint(self, duration=1.0):
         """Append the current joints as an action lasting ``duration`` seconds; returns the count.
@@ -461,7 +454,7 @@ class TeachPendant:
             self._sliders.append(s)
         self.buttons = {}
         jog = []
-        for axis in "xyz":
+        for axis in self.axes:
             for sign in (-1, 1):
                 b = W.Button(description=f"{'+' if sign > 0 else '-'}{axis}", layout=W.Layout(width="48px"))
                 b.on_click(lambda _b, a=axis, s=sign: self.jog(a, s * self.step))

@@ -20,7 +20,7 @@ from labkit.errors import ConfigError
 from labkit.hardware.drivers import microstep_pins
 from labkit.hardware.pins import validate_pins
 from labkit.hardware.stepper import parse_ratio
-from labkit.robots import MODELS
+from labkit.robots import MODELS, SteppedModel, robot_model
 
 __all__ = ["load_config", "validate_config"]
 
@@ -163,9 +163,9 @@ def validate_config(raw, where="config"):
         raise ConfigError(f"{where}: missing [robot] table")
     _check_keys(robot, _ROBOT_KEYS, f"{where}: [robot]")
     model = robot.get("model")
-    kin = MODELS[model]() if isinstance(model, str) and model in MODELS else None
-    if not hasattr(kin, "motor_count"):     # unknown, or a model with no motors (the Panda)
-        drivable = [name for name, make in MODELS.items() if hasattr(make(), "motor_count")]
+    kin = robot_model(model) if isinstance(model, str) and model in MODELS else None
+    if not isinstance(kin, SteppedModel):     # unknown, or a model with no motors (the Panda)
+        drivable = [name for name in MODELS if isinstance(robot_model(name), SteppedModel)]
         raise ConfigError(f"{where}: [robot] model = {model!r}; allowed: {', '.join(drivable)} "
                           "(the models labkit drives on motors)")
     out = {"name": str(robot.get("name", model)), "model": model, "board": str(robot.get("board", "Raspberry Pi"))}

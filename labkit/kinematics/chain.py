@@ -67,6 +67,11 @@ class Chain:
     (7, array([0.4737, 0.    , 0.5155]))
     """
 
+    #: its key in ``labkit.robots.MODELS`` (None: a chain no entry names, drawn as a chain)
+    model_key = None
+    #: the base-frame coordinates of the tool that :meth:`tool_position` and :meth:`ikine_point` use
+    task_axes = ("x", "y", "z")
+
     def __init__(self, links, base=None, tool=None, name="robot", qz=None, qr=None):
         links = list(links)
         if not links or not all(isinstance(l, Link) for l in links):
@@ -600,6 +605,58 @@ class Chain:
         True
         """
         return ikine_lm(self, T, q0=q0, **kwargs)
+
+    def tool_position(self, q):
+        """Tool position (3,) or (N, 3) m for joint values (n,) or (N, n): the translation of :meth:`fkine`.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,) or (N, n)
+            Joint values, rad (m for prismatic joints).
+
+        Returns
+        -------
+        ndarray, shape (3,) or (N, 3)
+            Tool position in the world frame, metres.
+
+        Examples
+        --------
+        >>> from labkit import rounded
+        >>> from labkit.robots import desktop_arm
+        >>> arm = desktop_arm()
+        >>> rounded(arm.tool_position(arm.qz), 3)      # all links straight up: d1 + a1 + a2 + a3
+        array([0.   , 0.   , 0.473])
+        """
+        return self.fkine(q)[..., :3, 3]
+
+    def ikine_point(self, p, q0=None, **kwargs):
+        """Joint values that put the tool at position(s) ``p``, orientation free (numerical, :meth:`ikine`).
+
+        Parameters
+        ----------
+        p : array_like, shape (3,) or (N, 3)
+            Tool position(s) in the world frame, metres.
+        q0 : array_like (n,) or (N, n), optional
+            First guess; random inside ``qlim`` by default.
+        **kwargs
+            Further options of :func:`~labkit.kinematics.ik.ikine_lm` (``seed``, ``ptol``, ...).
+
+        Returns
+        -------
+        IKResult
+            As :meth:`ikine`; ``success`` verified on the position.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from labkit.robots import panda
+        >>> pa = panda()
+        >>> res = pa.ikine_point([0.4, 0.1, 0.5], seed=0)
+        >>> bool(res.success), bool(np.allclose(pa.tool_position(res.q), [0.4, 0.1, 0.5], atol=1e-6))
+        (True, True)
+        """
+        P, single = as_point_batch(p, "p", 3)
+        return ikine_lm(self, P[0] if single else P, q0=q0, **kwargs)
 
     def random_q(self, n=None, seed=None):
         """Uniformly random configurations inside ``qlim`` (±pi for unlimited revolute joints).

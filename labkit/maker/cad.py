@@ -29,7 +29,7 @@ from labkit.maker.cad_registration import check_registration, registration_param
 from labkit.hardware.config import load_config
 from labkit.hardware.configs import hardware_dir, is_robot_name, robot_config
 from labkit.maker.openscad import export_stl, find_openscad, params_text, render_png
-from labkit.robots import ParallelScara, robot_model
+from labkit.robots import ParallelScara
 from labkit.vision import scara_camera
 from labkit.vision.scene import Checkerboard
 
@@ -158,12 +158,12 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
             raise InputError(f"CAD parameter {k} = {v!r} must be a finite number (mm)")
         h[k] = float(v)
     model = ParallelScara() if model is None else model
-    if not isinstance(model, ParallelScara):
-        raise InputError(f"model must be a labkit.robots.ParallelScara; got {type(model).__name__}")
+    if getattr(model, "model_key", None) != "parallel_scara":      # the registry entry these parts are drawn for
+        raise InputError(f"model must be a labkit.robots.ParallelScara (MODELS['parallel_scara']); got {type(model).__name__}")
     home = np.asarray(model.home_p, dtype=float)
     if config is not None:
         cfg = load_config(robot_config(config) if is_robot_name(config) else config)
-        if not isinstance(robot_model(cfg["model"]), ParallelScara):
+        if cfg["model"] != "parallel_scara":
             raise ConfigError(f"{cfg['path']}: model = {cfg['model']!r} is not a five-bar; the printed parts are "
                               "for a labkit.robots.ParallelScara model")
         if cfg["home_p"] is not None:

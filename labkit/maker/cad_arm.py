@@ -30,7 +30,7 @@ from labkit.maker.cad_cli import run
 from labkit.hardware.config import load_config
 from labkit.hardware.configs import hardware_dir, is_robot_name, robot_config
 from labkit.maker.openscad import export_stl, params_text, render_png
-from labkit.robots import DesktopArm, robot_model
+from labkit.robots import DesktopArm
 
 __all__ = ["HARDWARE", "MOUNTS", "PARTS", "arm_params", "bill_of_materials", "bom_markdown", "cad_dir",
            "export_parts", "main", "params_scad", "render_preview", "write_params"]
@@ -162,12 +162,12 @@ def arm_params(model=None, config="desktop_arm", mount="planetary", **overrides)
             raise InputError(f"CAD parameter {k} = {v!r} must be a finite number (mm)")
         h[k] = float(v)
     model = DesktopArm() if model is None else model
-    if not isinstance(model, DesktopArm):
-        raise InputError(f"model must be a labkit.robots.DesktopArm; got {type(model).__name__}")
+    if getattr(model, "model_key", None) != "desktop_arm":      # the registry entry these parts are drawn for
+        raise InputError(f"model must be a labkit.robots.DesktopArm (MODELS['desktop_arm']); got {type(model).__name__}")
     home = np.degrees(np.asarray(model.qr, dtype=float))[:3]
     if config is not None:
         cfg = load_config(robot_config(config) if is_robot_name(config) else config)
-        if not isinstance(robot_model(cfg["model"]), DesktopArm):
+        if cfg["model"] != "desktop_arm":
             raise ConfigError(f"{cfg['path']}: model = {cfg['model']!r} is not a desktop arm; the printed parts are "
                               "for a labkit.robots.DesktopArm model")
         if cfg["home_q"] is not None:

@@ -1,54 +1,20 @@
 """Concrete robot models: the desktop arm ([DesktopArm]), the Panda ([PandaHandover]), the parallel SCARA ([ParallelScara]).
 
-Every model speaks one interface, the Robotics Toolbox's names: ``fkine`` (batch on a leading
-axis), ``ikine`` returning an :class:`~labkit.kinematics.IKResult` whose ``success`` is verified
-by FK, ``jacob0``, ``qlim`` (2, n), ``qz``/``qr`` joint vectors and ``n``. The two robots labkit
-drives on steppers add what the runtime (:class:`labkit.hardware.Robot`) needs to drive motors:
-``motor_count``, ``task_axes``, ``floor_z``, ``joints_from_motors``/``motors_from_joints``,
-``tool_position``, ``motor_ikine`` and ``check_motors``. ``tests/test_robot_interface.py`` holds
-all three to it.
+Every model is a :class:`RobotModel` (:mod:`.interface`): ``n``, ``qlim`` (2, n), ``qz``/``qr``, the
+tool's ``task_axes``, ``tool_position`` and ``ikine_point`` returning an
+:class:`~labkit.kinematics.IKResult` whose ``success`` is verified. The arms are also
+:class:`ArmModel` s (4x4 ``fkine``, pose ``ikine``, (6, n) ``jacob0``, the Robotics Toolbox's names);
+the two robots labkit drives on steppers are :class:`SteppedModel` s, what the runtime
+(:class:`labkit.hardware.Robot`) needs. :data:`MODELS` (:mod:`.registry`) builds each by name and
+names what the views call to draw it. ``tests/test_robot_interface.py`` holds every entry to it.
 """
 
-from labkit.errors import InputError
 from labkit.robots.desktop_arm import DESKTOP_ARM, DesktopArm, desktop_arm
+from labkit.robots.interface import ArmModel, RobotModel, SteppedModel
 from labkit.robots.panda import PANDA_FLANGE, PANDA_MDH, panda
+from labkit.robots.registry import CHAIN_VIEWS, MODELS, ModelEntry, robot_model, views_of
 from labkit.robots.scara import ParallelScara
 
 __all__ = ["DESKTOP_ARM", "DesktopArm", "desktop_arm", "PANDA_FLANGE", "PANDA_MDH", "panda", "ParallelScara",
-           "MODELS", "robot_model"]
-
-#: the models a robot config's ``[robot] model`` may name, and how each is built
-MODELS = {"desktop_arm": desktop_arm, "parallel_scara": ParallelScara, "panda": panda}
-
-
-def robot_model(name):
-    """The kinematic model called ``name`` in :data:`MODELS` (a robot config's ``[robot] model``).
-
-    Parameters
-    ----------
-    name : str
-        ``"desktop_arm"``, ``"parallel_scara"`` or ``"panda"``.
-
-    Returns
-    -------
-    DesktopArm, ParallelScara or Chain
-        A new model with the paper's dimensions.
-
-    Raises
-    ------
-    InputError
-        If ``name`` is not a key of :data:`MODELS`.
-
-    Examples
-    --------
-    >>> from labkit.robots import robot_model
-    >>> robot_model("parallel_scara").n
-    2
-    >>> robot_model("scara")
-    Traceback (most recent call last):
-    ...
-    labkit.errors.InputError: no robot model 'scara'; allowed: desktop_arm, parallel_scara, panda
-    """
-    if name not in MODELS:
-        raise InputError(f"no robot model {name!r}; allowed: {', '.join(MODELS)}")
-    return MODELS[name]()
+           "RobotModel", "ArmModel", "SteppedModel", "MODELS", "ModelEntry", "CHAIN_VIEWS", "robot_model",
+           "views_of"]

@@ -1,8 +1,9 @@
-"""Shared bookkeeping for the analytic IK solvers: per-target failures, raise or mask."""
+"""Shared bookkeeping for the analytic IK solvers: per-target failures, raise or mask, or a verified IKResult."""
 
 import numpy as np
 
 from labkit.errors import InputError, JointLimitError, UnreachableError
+from labkit.kinematics import IKResult
 from labkit.printing import rounded
 
 
@@ -66,3 +67,27 @@ def reach_error(robot, p, dist, lo, hi, what="distance"):
         f"{robot}: target {rounded(p, 6).tolist()} m is out of reach: {what} {dist:.4f} m, "
         f"reachable {lo:.4f} to {hi:.4f} m"
     )
+
+
+def point_result(model, P, q, fails, single, tol):
+    """The :class:`IKResult` of closed-form answers ``q`` (N, n) to point targets ``P`` (N, k).
+
+    ``success`` is verified, never assumed: the target did not fail in ``fails``, ``model.tool_position``
+    of the answer lands within ``tol`` metres of it, and the answer lies inside ``model.qlim``. Failed
+    rows of ``q`` are NaN; ``iterations`` 0 and ``searches`` 1 (closed form).
+    """
+    ok = ~fails.failed
+    q = np.where(ok[:, None], q, np.nan)
+    reason = np.array([("converged" if k else str(fails.error(i))) for i, k in enumerate(ok)], dtype=object)
+    residual = np.full(len(P), np.inf)
+    if ok.any():
+        residual[ok] = np.linalg.norm(model.tool_position(q[ok]) - P[ok], axis=-1)
+    lo, hi = model.qlim
+    inside = ((q >= lo - 1e-9) & (q <= hi + 1e-9)).all(axis=1)
+    for i in np.nonzero(ok & ~inside)[0]:
+        ok[i], reason[i] = False, f"the answer {rounded(q[i], 6).tolist()} rad leaves the joint ranges"
+    for i in np.nonzero(ok & (residual > tol))[0]:
+        ok[i], reason[i] = False, f"the answer's tool position misses the target by {residual[i]:.3g} m"
+    if single:
+        return IKResult(q[0], bool(ok[0]), 0, 1, float(residual[0]), str(reason[0]))
+    return IKResult(q, ok, np.zeros(len(P), int), np.ones(len(P), int), residual, reason.astype(str))

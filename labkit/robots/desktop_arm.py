@@ -27,7 +27,7 @@ import numpy as np
 from labkit.errors import InputError, JointLimitError
 from labkit.kinematics import Chain, RevoluteDH
 from labkit._checks import as_point_batch
-from labkit.robots._analytic import Failures, limit_error, reach_error
+from labkit.robots._analytic import Failures, limit_error, point_result, reach_error
 
 __all__ = ["DesktopArm", "desktop_arm", "DESKTOP_ARM"]
 
@@ -140,9 +140,47 @@ class DesktopArm(Chain):
         ...
         labkit.errors.UnreachableError: desktop arm: target [1.0, 0.0, 0.1] m is out of reach: ...
         """
+        P, single = as_point_batch(p, "p", 3)
+        q, fails = self._solve(P, elbow)
+        return fails.finish(q, single, errors)
+
+    def ikine_point(self, p, elbow="up", tol=1e-9):
+        """Joint angles for gripper position(s) ``p`` as an :class:`~labkit.kinematics.IKResult`, as every labkit robot.
+
+        Eqs 8-15 (:meth:`ikine_geometric`, the gripper link kept horizontal) solve each target;
+        ``success`` is verified: FK of the answer lands within ``tol`` metres of the target and the
+        angles lie inside Table 3's ranges.
+
+        Parameters
+        ----------
+        p : array_like, shape (3,) or (N, 3)
+            Gripper centre(s) in the base frame, metres.
+        elbow : {"up", "down"}
+            As in :meth:`ikine_geometric`.
+        tol : float
+            Largest accepted distance between FK of the answer and the target, metres.
+
+        Returns
+        -------
+        IKResult
+            ``q`` (4,) or (N, 4) rad (NaN where a target failed), ``success``, ``residual`` (m),
+            ``reason`` ("converged" or why the target failed); ``iterations`` 0, ``searches`` 1.
+
+        Examples
+        --------
+        >>> from labkit.robots import desktop_arm
+        >>> res = desktop_arm().ikine_point([[0.30, 0.05, 0.10], [1.0, 0.0, 0.1]])
+        >>> res.success.tolist(), res.reason[1][:47]
+        ([True, False], 'desktop arm: target [1.0, 0.0, 0.1] m is out of')
+        """
+        P, single = as_point_batch(p, "p", 3)
+        q, fails = self._solve(P, elbow)
+        return point_result(self, P, q, fails, single, tol)
+
+    def _solve(self, P, elbow):
+        """Eqs 8-15 for targets ``P`` (N, 3): the angles (N, 4) and the :class:`Failures` of reach and ranges."""
         if elbow not in ("up", "down"):
             raise InputError(f"elbow must be 'up' or 'down'; got {elbow!r}")
-        P, single = as_point_batch(p, "p", 3)
         x, y, z = P.T
         L2, L3 = self.a1, self.a2
         th1 = np.arctan2(y, x)                                   # eq 9
@@ -170,12 +208,14 @@ class DesktopArm(Chain):
         for j in range(4):
             bad = (q[:, j] < qlim[0, j] - 1e-12) | (q[:, j] > qlim[1, j] + 1e-12)
             fails.add(bad, lambda i, j=j: limit_error(self.name, j, q[i, j], qlim[0, j], qlim[1, j]))
-        return fails.finish(q, single, errors)
+        return q, fails
+
+    #: its key in labkit.robots.MODELS (its tool moves in Chain's task axes x, y, z)
+    model_key = "desktop_arm"
 
     # -- what the robot runtime (labkit.hardware.Robot) needs ---------------------
     #: three motors drive joints 1-3; joint 4, the gripper link, is passive (kept level by eq 15)
     motor_count = 3
-    task_axes = ("x", "y", "z")
     #: the base plane the arm stands on: the tool never goes below it (m)
     floor_z = 0.0
 
@@ -222,29 +262,6 @@ class DesktopArm(Chain):
         [0.1, 0.2, 0.3]
         """
         return np.asarray(q, dtype=float)[..., :3]
-
-    def tool_position(self, q):
-        """Gripper centre (..., 3) m for joint angles (..., 4): the translation of :meth:`fkine`.
-
-        Parameters
-        ----------
-        q : array_like, shape (4,) or (N, 4)
-            The model's joint angles, radians.
-
-        Returns
-        -------
-        p : ndarray, shape (3,) or (N, 3)
-            Gripper centre in the base frame, metres.
-
-        Examples
-        --------
-        >>> from labkit import rounded
-        >>> from labkit.robots import desktop_arm
-        >>> arm = desktop_arm()
-        >>> rounded(arm.tool_position(arm.qz), 3)      # all links straight up: d1 + a1 + a2 + a3
-        array([0.   , 0.   , 0.473])
-        """
-        return self.fkine(q)[..., :3, 3]
 
     def motor_ikine(self, p):
         """Motor angles (3,) rad for a gripper position (x, y, z) m: eqs 8-15 (:meth:`ikine_geometric`).

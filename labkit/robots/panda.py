@@ -60,5 +60,7 @@ def panda(tool=None):
     flange = np.eye(4)
     flange[2, 3] = PANDA_FLANGE
     T_tool = flange if tool is None else flange @ np.asarray(tool, dtype=float)
-    return Chain(links, tool=T_tool, name="Panda",
-                 qz=np.zeros(7), qr=np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, np.pi / 4]))
+    robot = Chain(links, tool=T_tool, name="Panda",
+                  qz=np.zeros(7), qr=np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, np.pi / 4]))
+    robot.model_key = "panda"       # its entry in labkit.robots.MODELS
+    return robot

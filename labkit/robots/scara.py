@@ -9,11 +9,10 @@ metres, angles in radians, positions ``(..., 2)`` as (x, y).
 
 import numpy as np
 
-from labkit._checks import as_points
+from labkit._checks import as_point_batch, as_points
 from labkit.errors import InputError, UnreachableError
 from labkit.printing import rounded
-from labkit.kinematics.ik import IKResult
-from labkit.robots._analytic import Failures, limit_error, reach_error
+from labkit.robots._analytic import Failures, limit_error, point_result, reach_error
 
 __all__ = ["ParallelScara"]
 
@@ -103,7 +102,7 @@ class ParallelScara:
         phi_L = np.arctan2(y, x + e) + sign * np.arccos(np.clip(cL, -1, 1))
         return np.stack([phi_L, phi_R], axis=-1), rL, rR
 
-    def ikine(self, p, branch="out", tol=1e-9):
+    def ikine_point(self, p, branch="out", tol=1e-9):
         """Motor angles for TCP position(s) ``p`` as an :class:`~labkit.kinematics.IKResult`, as every labkit robot.
 
         The closed form of eq 1 (:meth:`ikine_geometric`) solves each target; ``success`` is then
@@ -131,31 +130,17 @@ class ParallelScara:
         --------
         >>> from labkit.robots import ParallelScara
         >>> sc = ParallelScara()
-        >>> res = sc.ikine([[0.0, 0.10], [0.0, 0.5]])
+        >>> res = sc.ikine_point([[0.0, 0.10], [0.0, 0.5]])
         >>> res.success.tolist()
         [True, False]
         >>> print(res.reason[1][:40])
         parallel SCARA: target [0.0, 0.5] m is o
         """
-        P = as_points(p, "p", 2, allow_empty=False)
-        if P.ndim > 2:
-            raise InputError(f"p must have shape (2,) or (N, 2); got shape {P.shape}")
-        Pf = P.reshape(-1, 2)
-        phi, fails = self._solve(Pf, branch, check_workspace=True)
-        ok = ~fails.failed
-        q = np.where(ok[:, None], phi, np.nan)
-        reason = np.array([("converged" if k else str(fails.error(i))) for i, k in enumerate(ok)], dtype=object)
-        residual = np.full(len(Pf), np.inf)
-        if ok.any():                     # verify: FK of the answer, and the motor ranges
-            residual[ok] = np.linalg.norm(self.fkine(q[ok]) - Pf[ok], axis=-1)
-        inside = ((q >= self.qlim[0] - 1e-9) & (q <= self.qlim[1] + 1e-9)).all(axis=1)
-        for i in np.nonzero(ok & ~inside)[0]:
-            ok[i], reason[i] = False, f"the answer {rounded(q[i], 6).tolist()} rad leaves the motor ranges"
-        for i in np.nonzero(ok & (residual > tol))[0]:
-            ok[i], reason[i] = False, f"FK of the answer misses the target by {residual[i]:.3g} m"
-        if P.ndim == 1:
-            return IKResult(q[0], bool(ok[0]), 0, 1, float(residual[0]), str(reason[0]))
-        return IKResult(q, ok, np.zeros(len(Pf), int), np.ones(len(Pf), int), residual, reason.astype(str))
+        if branch not in ("out", "in"):
+            raise InputError(f"branch must be 'out' or 'in'; got {branch!r}")
+        P, single = as_point_batch(p, "p", 2)
+        phi, fails = self._solve(P, branch, check_workspace=True)
+        return point_result(self, P, phi, fails, single, tol)
 
     def ikine_geometric(self, p, branch="out", errors="raise", check_workspace=True):
         """Motor angles (phi_L, phi_R) that put the TCP at ``p`` ([ParallelScara] eq 1), closed form.
@@ -545,10 +530,13 @@ class ParallelScara:
         B[..., 1, 1] = np.einsum("...i,...i->...", uR, dAR)
         return np.linalg.solve(A, B)
 
-    # -- what the robot runtime (labkit.hardware.Robot) needs ---------------------
-    #: the motors the runtime drives (both joints are motors) and the tool coordinates it moves in
-    motor_count = 2
+    #: its key in labkit.robots.MODELS, and the tool coordinates it moves in
+    model_key = "parallel_scara"
     task_axes = ("x", "y")
+
+    # -- what the robot runtime (labkit.hardware.Robot) needs ---------------------
+    #: the motors the runtime drives (both joints are motors)
+    motor_count = 2
     #: no floor to keep the tool above: the TCP moves in the table plane
     floor_z = None
 

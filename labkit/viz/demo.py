@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from labkit.robots import DesktopArm, ParallelScara, desktop_arm, panda
+from labkit.errors import UnreachableError
+from labkit.robots import robot_model, views_of
 from labkit.viz.viewer import Viewer
 
 __all__ = ["demo_html", "demo_trajectory", "checkerboard"]
@@ -29,15 +30,16 @@ def checkerboard(rows=6, cols=8, px=32):
 
 
 def demo_trajectory(robot, duration=6.0, dt=0.05):
-    """A smooth looping trajectory (N, n) for each course robot, checked against its IK/limits.
+    """A smooth looping trajectory (N, n) for a robot, checked against its IK/limits.
 
-    Desktop arm: the gripper draws a horizontal circle (geometric IK, [DesktopArm]);
-    SCARA: the TCP draws a circle (IK eq 1, [ParallelScara]); other chains: a joint-space
-    sway around ``qr`` kept inside ``qlim``.
+    A model whose :data:`labkit.robots.MODELS` entry names a ``demo_loop`` draws that task-space loop
+    through its ``ikine_point`` (the desktop arm's gripper a horizontal circle, eqs 8-15 of
+    [DesktopArm]; the SCARA's TCP a circle, eq 1 of [ParallelScara]); other models sway their first
+    three joints around ``qr``, kept inside ``qlim``.
 
     Parameters
     ----------
-    robot : DesktopArm, ParallelScara or Chain
+    robot : RobotModel or Chain
         The robot.
     duration : float
         Seconds of one loop.
@@ -48,14 +50,32 @@ def demo_trajectory(robot, duration=6.0, dt=0.05):
     -------
     ndarray, shape (N, n)
         Joint values (SCARA: motor angles), rad; N = ``round(duration / dt) + 1``.
+
+    Raises
+    ------
+    UnreachableError
+        If the model cannot follow its registered loop (the message names the first failing point).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.robots import desktop_arm
+    >>> from labkit.viz.demo import demo_trajectory
+    >>> arm = desktop_arm()
+    >>> q = demo_trajectory(arm, duration=1.0, dt=0.25)
+    >>> q.shape, np.round(arm.tool_position(q[0]), 3).tolist()     # the loop starts at centre + (0.04, 0, 0)
+    ((5, 4), [0.34, 0.0, 0.2])
     """
     s = 2 * np.pi * np.arange(int(round(duration / dt)) + 1) * dt / duration
-    if isinstance(robot, DesktopArm):
-        p = np.column_stack([0.30 + 0.04 * np.cos(s), 0.07 * np.sin(s), 0.20 + 0.02 * np.sin(2 * s)])
-        return robot.ikine_geometric(p)
-    if isinstance(robot, ParallelScara):
-        p = np.column_stack([0.035 * np.cos(s), 0.115 + 0.025 * np.sin(s)])
-        return robot.ikine_geometric(p)
+    loop = views_of(robot).get("demo_loop")
+    if loop is not None:
+        centre, radius = (np.asarray(v, dtype=float) for v in loop)
+        wave = np.column_stack([np.cos(s), np.sin(s), np.sin(2 * s)])[:, :len(centre)]
+        res = robot.ikine_point(centre + radius * wave)
+        if not np.all(res.success):
+            i = int(np.nonzero(~np.asarray(res.success))[0][0])
+            raise UnreachableError(f"{robot.name} cannot follow its demo loop: point {i}: {res.reason[i]}")
+        return res.q
     q0 = np.asarray(robot.qr, dtype=float)
     amp = np.zeros(robot.n)
     amp[: min(3, robot.n)] = 0.35
@@ -94,8 +114,9 @@ def demo_html(path, duration=6.0, dt=0.05):
     """
 
     v = Viewer(live=False, title="labkit: desktop arm ([DesktopArm]), Panda ([PandaHandover]), parallel SCARA ([ParallelScara])")
-    placements = [(desktop_arm(), (0.35, -0.05, 0.0)), (panda(), (-0.45, -0.45, 0.0)), (ParallelScara(), (0.45, 0.4, 0.0))]
-    for robot, base in placements:
+    placements = [("desktop_arm", (0.35, -0.05, 0.0)), ("panda", (-0.45, -0.45, 0.0)), ("parallel_scara", (0.45, 0.4, 0.0))]
+    for key, base in placements:
+        robot = robot_model(key)
         v.animate(robot, demo_trajectory(robot, duration, dt), dt=dt, base=base, loop=True, trace=True)
     v.table(size=(0.3, 0.225), image=checkerboard(), center=(0.45, 0.4 + 0.1), z=0.0005)
     T_cam = np.eye(4)

@@ -8,7 +8,7 @@ millimetres and degrees (what students read off the papers); inputs stay SI.
 import numpy as np
 
 from labkit.errors import InputError
-from labkit.robots import ParallelScara
+from labkit.robots import views_of
 
 __all__ = ["plot_workspace", "plot_joint_trajectory", "plot_cartesian_trajectory", "plot_frame_2d"]
 
@@ -22,26 +22,72 @@ def _axes(ax, projection=None):
     return fig.add_subplot(111, projection=projection)
 
 
+def _five_bar(robot, ax, n, seed, view, resolution):
+    """The exact map of a five-bar's ``workspace_map`` (reach, motor ranges, collision margins), motor axes at +-e."""
+    X, Y, inside = robot.workspace_map(resolution=resolution)
+    ax.contourf(X * 1000, Y * 1000, inside.astype(float), levels=[0.5, 1.5], colors=["#7fb3e6"])
+    ax.contour(X * 1000, Y * 1000, inside.astype(float), levels=[0.5], colors=["#1f4e8c"])
+    ax.plot([-robot.e * 1000, robot.e * 1000], [0, 0], "ko", label="motor axes")
+    ax.set_title(f"{robot.name}: workspace")
+    ax.legend(loc="lower right")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+
+
+def _scatter(robot, ax, P, n, view):
+    axes = tuple(robot.task_axes)
+    if view not in ("top", "side"):
+        raise InputError(f"view must be 'top' or 'side'; got {view!r}")
+    if view == "side" and "z" not in axes:
+        raise InputError(f"view 'side' needs a z task axis; {robot.name} moves its tool along {', '.join(axes)}")
+    x, y = P[:, axes.index("x")], P[:, axes.index("y")]
+    if view == "top":
+        labels = ("x (mm)", "y (mm)")
+    else:
+        x, y, labels = np.hypot(x, y), P[:, axes.index("z")], ("radius (mm)", "z (mm)")
+    ax.scatter(x * 1000, y * 1000, s=2, alpha=0.4)
+    ax.set_title(f"{robot.name}: {n} reachable tool positions ({view} view)")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
+
+
+def _samples(robot, ax, n, seed, view, resolution):
+    """``n`` tool positions from the model's own ``sample_workspace`` (the desktop arm's keep its gripper level)."""
+    _scatter(robot, ax, robot.sample_workspace(n, seed=seed), n, view)
+
+
+def _joints(robot, ax, n, seed, view, resolution):
+    """Tool positions of ``n`` configurations drawn uniformly inside ``qlim`` (+-pi where unlimited)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = np.asarray(robot.qlim, dtype=float)
+    lo, hi = np.where(np.isfinite(lo), lo, -np.pi), np.where(np.isfinite(hi), hi, np.pi)
+    _scatter(robot, ax, robot.tool_position(lo + (hi - lo) * rng.random((int(n), robot.n))), n, view)
+
+
+#: the workspace plots a :data:`labkit.robots.MODELS` entry's ``views["workspace"]`` may name
+WORKSPACES = {"five_bar": _five_bar, "samples": _samples, "joints": _joints}
+
+
 def plot_workspace(robot, ax=None, n=3000, seed=0, view="top", resolution=0.002):
-    """The reachable workspace of ``robot``.
+    """The reachable workspace of ``robot``, drawn as its :data:`labkit.robots.MODELS` entry names.
 
     Parameters
     ----------
-    robot : ParallelScara, DesktopArm or Chain
-        SCARA: the exact map of :meth:`ParallelScara.workspace_map` (reachable,
-        inside the motor ranges and collision margins), with the motor axes.
-        Desktop arm: ``n`` sampled gripper positions with the gripper link
-        horizontal. Other chains: tool positions of ``n`` random configurations.
+    robot : RobotModel or Chain
+        ``"five_bar"`` (the SCARA): the exact map of :meth:`ParallelScara.workspace_map` (reachable,
+        inside the motor ranges and collision margins), with the motor axes. ``"samples"`` (the desktop
+        arm): ``n`` positions from the model's ``sample_workspace`` (gripper link horizontal).
+        ``"joints"`` (other chains): tool positions of ``n`` random configurations inside ``qlim``.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into (default: a new 5 x 4 in figure).
     n : int
-        Number of sampled positions (not the SCARA).
+        Number of sampled positions (not the five-bar map).
     seed : int
-        Seed of the sampling (not the SCARA).
+        Seed of the sampling (not the five-bar map).
     view : {"top", "side"}
-        Sampled workspaces: x-y plane ("top") or radius-z ("side").
+        Sampled workspaces: x-y plane ("top") or radius-z ("side", needs a z task axis).
     resolution : float
-        SCARA grid step, metres.
+        Five-bar grid step, metres.
 
     Returns
     -------
@@ -51,7 +97,8 @@ def plot_workspace(robot, ax=None, n=3000, seed=0, view="top", resolution=0.002)
     Raises
     ------
     InputError
-        If ``view`` is neither "top" nor "side" (sampled workspaces).
+        If ``view`` is neither "top" nor "side" or the tool has no z axis for "side" (sampled
+        workspaces), or the model's views name a plot :data:`WORKSPACES` lacks.
 
     Examples
     --------
@@ -66,32 +113,12 @@ def plot_workspace(robot, ax=None, n=3000, seed=0, view="top", resolution=0.002)
     ('desktop arm: 500 reachable tool positions (side view)', 500)
     >>> plt.close("all")
     """
+    kind = views_of(robot).get("workspace")
+    if kind not in WORKSPACES:
+        raise InputError(f"cannot plot the workspace of {robot!r}: its views name {kind!r}; "
+                         f"labkit.viz.plots.WORKSPACES holds {', '.join(WORKSPACES)}")
     ax = _axes(ax)
-    if isinstance(robot, ParallelScara):
-        X, Y, inside = robot.workspace_map(resolution=resolution)
-        ax.contourf(X * 1000, Y * 1000, inside.astype(float), levels=[0.5, 1.5], colors=["#7fb3e6"])
-        ax.contour(X * 1000, Y * 1000, inside.astype(float), levels=[0.5], colors=["#1f4e8c"])
-        ax.plot([-robot.e * 1000, robot.e * 1000], [0, 0], "ko", label="motor axes")
-        ax.set_title(f"{robot.name}: workspace")
-        ax.legend(loc="lower right")
-    else:
-        if hasattr(robot, "sample_workspace"):
-            P = robot.sample_workspace(n, seed=seed)
-        else:
-            P = robot.fkine(robot.random_q(n, seed=seed))[:, :3, 3]
-        if view == "top":
-            x, y, labels = P[:, 0], P[:, 1], ("x (mm)", "y (mm)")
-        elif view == "side":
-            x, y, labels = np.hypot(P[:, 0], P[:, 1]), P[:, 2], ("radius (mm)", "z (mm)")
-        else:
-            raise InputError(f"view must be 'top' or 'side'; got {view!r}")
-        ax.scatter(x * 1000, y * 1000, s=2, alpha=0.4)
-        ax.set_title(f"{robot.name}: {n} reachable tool positions ({view} view)")
-        ax.set_xlabel(labels[0])
-        ax.set_ylabel(labels[1])
-    if isinstance(robot, ParallelScara):
-        ax.set_xlabel("x (mm)")
-        ax.set_ylabel("y (mm)")
+    WORKSPACES[kind](robot, ax, n, seed, view, resolution)
     ax.set_aspect("equal")
     return ax
 

@@ -29,10 +29,12 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from labkit.robots import ParallelScara, desktop_arm
+from labkit.errors import InputError
+from labkit.robots import MODELS, SteppedModel, robot_model, views_of
 from labkit.viz.visuals import ChainVisual, ScaraVisual
 
-__all__ = ["chain_to_urdf", "scara_to_urdf", "scara_joint_values", "dh_split", "write_urdfs"]
+__all__ = ["chain_to_urdf", "scara_to_urdf", "scara_joint_values", "dh_split", "URDF", "robot_to_urdf",
+           "write_urdfs"]
 
 
 def _rx(a):
@@ -312,8 +314,51 @@ def scara_to_urdf(scara, name="parallel_scara", height=0.04, thickness=0.004):
     return _text(robot, header)
 
 
+#: the URDF writers a :data:`labkit.robots.MODELS` entry's ``views["urdf"]`` may name
+URDF = {"chain": chain_to_urdf, "scara": scara_to_urdf}
+
+
+def robot_to_urdf(robot, name=None):
+    """URDF text of ``robot``, written by the writer its :data:`labkit.robots.MODELS` entry names in :data:`URDF`.
+
+    Parameters
+    ----------
+    robot : RobotModel or Chain
+        The model (a chain no entry names is written as a chain).
+    name : str, optional
+        The ``<robot name>`` (default: its ``model_key``, else the writer's default).
+
+    Returns
+    -------
+    str
+        The URDF document.
+
+    Raises
+    ------
+    InputError
+        If the model's views name a writer :data:`URDF` lacks.
+
+    Examples
+    --------
+    >>> import xml.etree.ElementTree as ET
+    >>> from labkit.robots import robot_model
+    >>> from labkit.viz.urdf import robot_to_urdf
+    >>> ET.fromstring(robot_to_urdf(robot_model("panda"))).get("name")
+    'panda'
+    """
+    kind = views_of(robot).get("urdf")
+    if kind not in URDF:
+        raise InputError(f"cannot write a URDF of {robot!r}: its views name {kind!r}; labkit.viz.urdf.URDF "
+                         f"holds {', '.join(URDF)}")
+    name = name or getattr(robot, "model_key", None)
+    return URDF[kind](robot, name=name) if name else URDF[kind](robot)
+
+
 def write_urdfs(folder):
-    """Write ``desktop_arm.urdf`` and ``parallel_scara.urdf`` into ``folder``; returns the paths.
+    """Write ``<key>.urdf`` into ``folder`` for every :data:`labkit.robots.MODELS` entry labkit drives on motors.
+
+    Those are the robots ``hardware/`` builds (each a :class:`~labkit.robots.SteppedModel`): today
+    the desktop arm and the parallel SCARA.
 
     Parameters
     ----------
@@ -323,7 +368,7 @@ def write_urdfs(folder):
     Returns
     -------
     list of str
-        The two paths written.
+        The paths written, in the registry's order.
 
     Examples
     --------
@@ -333,10 +378,12 @@ def write_urdfs(folder):
     """
     os.makedirs(folder, exist_ok=True)
     out = []
-    for fname, text in (("desktop_arm.urdf", chain_to_urdf(desktop_arm(), name="desktop_arm")),
-                        ("parallel_scara.urdf", scara_to_urdf(ParallelScara()))):
-        path = os.path.join(folder, fname)
+    for key in MODELS:
+        robot = robot_model(key)
+        if not isinstance(robot, SteppedModel):
+            continue
+        path = os.path.join(folder, f"{key}.urdf")
         with open(path, "w", encoding="utf-8") as f:
-            f.write(text)
+            f.write(robot_to_urdf(robot, name=key))
         out.append(path)
     return out

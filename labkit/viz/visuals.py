@@ -23,10 +23,10 @@ import numpy as np
 
 from labkit._checks import as_point_batch
 from labkit.errors import InputError
-from labkit.robots import ParallelScara
+from labkit.robots import views_of
 from labkit.viz import shapes
 
-__all__ = ["ChainVisual", "ScaraVisual", "visual_for", "segment"]
+__all__ = ["ChainVisual", "ScaraVisual", "VISUALS", "visual_for", "segment"]
 
 
 def _slug(name):
@@ -93,7 +93,8 @@ class ChainVisual:
     frames : bool
         Draw a triad (x red, y green, z blue) at every frame and the tool.
     gripper : {"auto", "claw", "hand", "magnet", "sphere", None}
-        "auto" picks the claw for [DesktopArm]'s desktop arm, the hand for the Panda.
+        "auto": the ``"gripper"`` its :data:`labkit.robots.MODELS` entry names (the desktop arm's
+        claw, the Panda's hand; a sphere for a chain no entry names).
 
     Raises
     ------
@@ -125,8 +126,7 @@ class ChainVisual:
         self.radius = float(radius) if radius else 0.03 * total
         self.frames = frames
         if gripper == "auto":
-            low = chain.name.lower()
-            gripper = "claw" if "desktop" in low else "hand" if "panda" in low else "sphere"
+            gripper = views_of(chain).get("gripper", "sphere")
         if gripper not in ("claw", "hand", "magnet", "sphere", None):
             raise InputError(f"gripper must be auto, claw, hand, magnet, sphere or None; got {gripper!r}")
         self.gripper = gripper
@@ -360,26 +360,31 @@ class ScaraVisual:
         return self.poses(phi)["tcp"][:, :3, 3]
 
 
+#: the visuals a :data:`labkit.robots.MODELS` entry's ``views["visual"]`` may name
+VISUALS = {"chain": ChainVisual, "scara": ScaraVisual}
+
+
 def visual_for(robot, **kwargs):
-    """The visual for ``robot``: :class:`ScaraVisual` for the parallel SCARA, :class:`ChainVisual` for a Chain.
+    """The visual for ``robot``: the one its :data:`labkit.robots.MODELS` entry names in :data:`VISUALS`.
 
     Parameters
     ----------
-    robot : Chain, ParallelScara, ChainVisual or ScaraVisual
-        A robot model; a visual is returned as it is.
+    robot : RobotModel, Chain or a visual
+        A robot model (a chain no entry names is drawn as a :class:`ChainVisual`); a visual (anything
+        with ``objects()`` and ``poses(q)``) is returned as it is.
     **kwargs
         Passed to the visual's constructor (``frames``, ``radius``, ``gripper``;
         SCARA: ``height``, ``width``, ``thickness``, ``frames``).
 
     Returns
     -------
-    ChainVisual or ScaraVisual
+    ChainVisual, ScaraVisual or another registered visual
         The visual.
 
     Raises
     ------
     InputError
-        If ``robot`` is neither a labkit Chain nor a ParallelScara.
+        If the registry has no views for ``robot``, or they name a visual :data:`VISUALS` lacks.
 
     Examples
     --------
@@ -390,10 +395,10 @@ def visual_for(robot, **kwargs):
     >>> visual_for(ParallelScara(), height=0.05).height
     0.05
     """
-    if isinstance(robot, (ChainVisual, ScaraVisual)):
+    if callable(getattr(robot, "objects", None)) and callable(getattr(robot, "poses", None)):
         return robot
-    if isinstance(robot, ParallelScara):
-        return ScaraVisual(robot, **kwargs)
-    if hasattr(robot, "fkine_all") and hasattr(robot, "links"):
-        return ChainVisual(robot, **kwargs)
-    raise InputError(f"cannot draw {robot!r}: give a labkit Chain (desktop_arm(), panda()) or a ParallelScara")
+    kind = views_of(robot).get("visual")
+    if kind not in VISUALS:
+        raise InputError(f"cannot draw {robot!r}: its views name visual {kind!r}; labkit.viz.visuals.VISUALS "
+                         f"holds {', '.join(VISUALS)}")
+    return VISUALS[kind](robot, **kwargs)
