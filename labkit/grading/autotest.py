@@ -58,7 +58,6 @@ from nbformat.v4 import new_code_cell, new_notebook
 
 from labkit.errors import ConfigError, NotebookError
 from labkit.grading import core
-from labkit.grading import notebook as nbk
 from labkit.grading.directives import has_directives, parse_directives
 from labkit.grading.execute import Kernel, Limits, run_cells, run_sync
 
@@ -260,7 +259,7 @@ def needs_instantiating(nb):
 
 def _where(path, i, cell):
     gid = core.grade_id(cell)
-    return f"{path}: cell {nbk.cell_number(i)}" + (f" ({gid})" if gid else "")
+    return f"{path}: cell {core.cell_number(i)}" + (f" ({gid})" if gid else "")
 
 
 class _Solution:

@@ -114,11 +114,11 @@ def check_notebook(path, limits=None):
     headings = question_headings(nb.cells)
 
     def question(i):
-        return question_label(headings[i]) if headings[i] else core.grade_id(nb.cells[i]) or f"cell {i}"
+        return question_label(headings[i]) if headings[i] else core.grade_id(nb.cells[i]) or f"cell {core.cell_number(i)}"
 
     rows = []
     for i, cell in graded:
-        row = {"grade_id": core.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
+        row = {"grade_id": core.grade_id(cell) or f"cell {core.cell_number(i)}", "question": question(i), "score": 0.0,
                "max": core.points(cell), "status": "failed", "message": ""}
         if core.is_solution(cell) or core.is_task(cell) or cell.cell_type != "code":
             row.update(status="manual", message="graded by a person")
@@ -142,7 +142,7 @@ def check_notebook(path, limits=None):
                 or r.ename == "NameError" and (_defined_by_answer(nb, r) or waits[i])):
             whose = "needs answer"  # a demo cell calling a stub the student has not written yet, or reading
             # what a cell that waits on an answer binds
-        rows.append({"grade_id": core.grade_id(cell) or f"cell {i}", "question": question(i), "score": 0.0,
+        rows.append({"grade_id": core.grade_id(cell) or f"cell {core.cell_number(i)}", "question": question(i), "score": 0.0,
                      "max": 0.0, "status": whose, "message": cap(r.message), "printed": _printed(r), "cell": i})
     return rows
 
@@ -227,7 +227,7 @@ def format_check(rows, path, dim=False):
         where = f" ({r['grade_id']}, in {r['question']})" if r.get("question", r["grade_id"]) != r["grade_id"] \
             else f" ({r['grade_id']})"
         if r["status"] == "lab cell":
-            lines.append(f"note: the lab's own cell {r['cell']}{where}, not one of yours, failed: "
+            lines.append(f"note: the lab's own cell {core.cell_number(r['cell'])}{where}, not one of yours, failed: "
                          f"{r['message']}. The tests after it may fail for that reason; run it again, or tell "
                          "your instructor if it keeps failing.")
         elif r["status"] == "needs answer":

@@ -288,7 +288,7 @@ async def run_checked(pool, nb, plan, limits, guard=True, should_stop=None, kept
                     if mirror.status in ("ok", "error") and not mirror.kernel_lost:
                         checker_done.append(i)
                     if mirror.status != "ok":
-                        notes.append(f"the lab's own cell {i} ({core.grade_id(nb.cells[i]) or 'no grade_id'}) "
+                        notes.append(f"the lab's own cell {core.cell_number(i)} ({core.grade_id(nb.cells[i]) or 'no grade_id'}) "
                                      f"failed in the checker: {mirror.message}")
                     if mirror.kernel_lost:
                         await replace("checker")

@@ -22,7 +22,7 @@ from labkit.errors import NotebookError
 __all__ = [
     "BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN", "BEGIN_MARK_SCHEME", "END_MARK_SCHEME",
     "nbgrader_meta", "is_grade", "is_solution", "is_task", "is_locked", "is_test", "is_manual", "grade_id",
-    "points", "regions", "marker_problems", "has_marker", "region_texts", "replace_regions",
+    "points", "cell_number", "regions", "marker_problems", "has_marker", "region_texts", "replace_regions",
 ]
 
 BEGIN_SOLUTION, END_SOLUTION = "BEGIN SOLUTION", "END SOLUTION"
@@ -82,6 +82,20 @@ def points(cell):
         return float(nbgrader_meta(cell).get("points", 0) or 0)
     except (TypeError, ValueError):
         return 0.0
+
+
+def cell_number(index):
+    """The number a person reads for the cell at 0-based ``index``: JupyterLab counts from 1.
+
+    Every message that names a cell (``labkit validate``, ``check``, ``grade``'s notes) uses it.
+
+    Examples
+    --------
+    >>> from labkit.grading.core import cell_number
+    >>> cell_number(0)                             # the notebook's first cell
+    1
+    """
+    return index + 1
 
 
 # ------------------------------------------------------------------------ regions

@@ -62,9 +62,8 @@ from labkit.grading.runner import run_graded
 from labkit.grading.rules import check_lab
 from labkit.grading.scopes import plan as checker_plan
 from labkit.grading.sandbox import data_files, find_sandbox
-from labkit.grading.submissions import student_id  # noqa: F401  (the single-file id rule; re-exported)
 
-__all__ = ["Question", "Lab", "load_lab", "student_id", "build_graded", "score_notebook",
+__all__ = ["Question", "Lab", "build_graded", "score_notebook",
            "grade", "grade_async"]
 
 
@@ -83,7 +82,55 @@ class Question:
 
 
 class Lab:
-    """A solution notebook, ready to grade against."""
+    """A solution notebook, ready to grade against.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The solution notebook (``solutions/labNN_topic.ipynb``); its folder
+        holds the lab's data files, copied for every kernel.
+
+    Attributes
+    ----------
+    name : str
+        The file's stem.
+    questions : list of Question
+        One per graded cell, in notebook order.
+    max_score, manual_max : float
+        All the points, and those a person grades.
+    stubs : dict of str to str
+        The exercise source of each answer cell, by grade_id.
+    sha256 : str
+        Of the file.
+
+    Raises
+    ------
+    NotebookError
+        If the file cannot be read, or has a format problem (the message
+        lists every one, as :func:`labkit.grading.rules.check_lab`; labkit's
+        own authoring rules only warn), or the solution fails where an
+        ``### AUTOTEST`` value is computed (such a lab runs its solution once
+        here, :func:`labkit.grading.autotest.instantiate`).
+
+    Examples
+    --------
+    >>> from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+    >>> from labkit.grading import Lab, write_notebook
+    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
+    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    >>> nb.cells = [
+    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
+    ...                   metadata=ng("double", solution=True)),
+    ...     new_code_cell("assert double(3) == 6", metadata=ng("double-test", grade=True, points=2)),
+    ...     new_markdown_cell("Why is doubling linear?", metadata=ng("why-prompt", locked=True)),
+    ...     new_markdown_cell("Because ...", metadata=ng("why", grade=True, solution=True, points=1))]
+    >>> write_notebook(nb, "lab01.ipynb")
+    >>> lab = Lab("lab01.ipynb")
+    >>> lab.name, lab.max_score, lab.manual_max
+    ('lab01', 3.0, 1.0)
+    >>> [(q.grade_id, q.kind, q.points, q.answer) for q in lab.questions]
+    [('double-test', 'auto', 2.0, 'double'), ('why', 'manual', 1.0, None)]
+    """
 
     def __init__(self, path):
         self.path = os.fspath(path)
@@ -154,59 +201,6 @@ def _kind(cell):
     return "lab"
 
 
-def load_lab(path):
-    """The :class:`Lab` of a solution notebook, ready to grade against.
-
-    Parameters
-    ----------
-    path : str or path-like
-        The solution notebook (``solutions/labNN_topic.ipynb``); its folder
-        holds the lab's data files, copied for every kernel.
-
-    Returns
-    -------
-    lab : Lab
-        With ``name`` (the file's stem), ``questions`` (one :class:`Question`
-        per graded cell, in notebook order), ``max_score``, ``manual_max``
-        (the points a person grades), ``stubs`` (the exercise source of each
-        answer cell) and ``sha256`` (of the file).
-
-    Raises
-    ------
-    NotebookError
-        If the file cannot be read, or has a format problem (the message
-        lists every one, as :func:`labkit.grading.rules.check_lab`; labkit's
-        own authoring rules, which nbgrader's format lacks, only warn), or the
-        solution fails where an ``### AUTOTEST`` value is computed.
-
-    Notes
-    -----
-    A lab whose test cells hold ``### AUTOTEST`` directives runs its solution
-    once here, in a kernel, to rebuild the checks ``labkit assign`` wrote
-    (:func:`labkit.grading.autotest.instantiate`).
-
-    Examples
-    --------
-    >>> from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
-    >>> from labkit.grading import load_lab, write_notebook
-    >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
-    >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
-    >>> nb.cells = [
-    ...     new_code_cell("def double(x):\\n    ### BEGIN SOLUTION\\n    return 2 * x\\n    ### END SOLUTION",
-    ...                   metadata=ng("double", solution=True)),
-    ...     new_code_cell("assert double(3) == 6", metadata=ng("double-test", grade=True, points=2)),
-    ...     new_markdown_cell("Why is doubling linear?", metadata=ng("why-prompt", locked=True)),
-    ...     new_markdown_cell("Because ...", metadata=ng("why", grade=True, solution=True, points=1))]
-    >>> write_notebook(nb, "lab01.ipynb")
-    >>> lab = load_lab("lab01.ipynb")
-    >>> lab.name, lab.max_score, lab.manual_max
-    ('lab01', 3.0, 1.0)
-    >>> [(q.grade_id, q.kind, q.points, q.answer) for q in lab.questions]
-    [('double-test', 'auto', 2.0, 'double'), ('why', 'manual', 1.0, None)]
-    """
-    return Lab(path)
-
-
 def build_graded(lab, student_nb):
     """The notebook to run for a submission, and notes on what was restored.
 
@@ -216,7 +210,7 @@ def build_graded(lab, student_nb):
     Parameters
     ----------
     lab : Lab
-        The solution, from :func:`load_lab`.
+        The solution.
     student_nb : nbformat.NotebookNode
         The submission (as :func:`labkit.grading.submissions.parse_submission` returns it).
 
@@ -233,7 +227,7 @@ def build_graded(lab, student_nb):
     Examples
     --------
     >>> from nbformat.v4 import new_code_cell, new_notebook
-    >>> from labkit.grading import build_graded, load_lab, make_exercise, write_notebook
+    >>> from labkit.grading import build_graded, Lab, make_exercise, write_notebook
     >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
     >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
     >>> nb.cells = [
@@ -242,7 +236,7 @@ def build_graded(lab, student_nb):
     ...     new_code_cell("assert double(3) == 6\\n### BEGIN HIDDEN TESTS\\nassert double(-1) == -2\\n"
     ...                   "### END HIDDEN TESTS", metadata=ng("double-test", grade=True, points=2))]
     >>> write_notebook(nb, "lab01.ipynb")
-    >>> lab = load_lab("lab01.ipynb")
+    >>> lab = Lab("lab01.ipynb")
     >>> student = make_exercise(nb)
     >>> student.cells[0].source = "def double(x):\\n    return x + x"
     >>> del student.cells[1]                     # the student deleted the test cell
@@ -322,7 +316,7 @@ def score_notebook(lab, nb, cell_results, missing=()):
     Parameters
     ----------
     lab : Lab
-        The solution, from :func:`load_lab`.
+        The solution.
     nb : nbformat.NotebookNode
         The notebook that ran (from :func:`build_graded`).
     cell_results : dict
@@ -342,7 +336,7 @@ def score_notebook(lab, nb, cell_results, missing=()):
     Examples
     --------
     >>> from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
-    >>> from labkit.grading import build_graded, load_lab, make_exercise, score_notebook, write_notebook
+    >>> from labkit.grading import build_graded, Lab, make_exercise, score_notebook, write_notebook
     >>> from labkit.grading.execute import CellResult
     >>> ng = lambda gid, **kw: {"nbgrader": {"schema_version": 3, "grade_id": gid, **kw}}
     >>> nb = new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
@@ -353,7 +347,7 @@ def score_notebook(lab, nb, cell_results, missing=()):
     ...     new_markdown_cell("Why is doubling linear?", metadata=ng("why-prompt", locked=True)),
     ...     new_markdown_cell("Because ...", metadata=ng("why", grade=True, solution=True, points=1))]
     >>> write_notebook(nb, "lab01.ipynb")
-    >>> lab = load_lab("lab01.ipynb")
+    >>> lab = Lab("lab01.ipynb")
     >>> graded, notes, missing = build_graded(lab, make_exercise(nb))
     >>> ran = {0: CellResult(0, "error", ename="NotImplementedError"),
     ...        1: CellResult(1, "error", ename="NameError", evalue="name 'double' is not defined",
@@ -459,7 +453,7 @@ async def _grade_one(lab, item, pool, limits, guard=True, should_stop=None, chec
     for i, cell in enumerate(nb.cells):  # the lab's own cells should never fail: the grading environment does
         r = cell_results.get(i)
         if r is not None and r.status == "error" and not core.is_solution(cell) and not core.is_test(cell):
-            notes = notes + [f"the lab's own cell {i} ({core.grade_id(cell) or 'no grade_id'}) failed: {r.message} "
+            notes = notes + [f"the lab's own cell {core.cell_number(i)} ({core.grade_id(cell) or 'no grade_id'}) failed: {r.message} "
                              "(is every package the lab needs installed where labkit grade runs?)"]
     if info["restarts"]:
         notes = notes + [f"the kernel was lost {info['restarts']} time(s); each time a fresh one re-ran the "
@@ -655,7 +649,7 @@ def grade(solution, submissions, out=None, jobs=1, shard=None, force=False, limi
         On SIGINT/SIGTERM: finished grades are saved, nothing in flight.
     """
     limits = limits or Limits()
-    lab = load_lab(solution)
+    lab = Lab(solution)
     subs = subm.collect(submissions, lab.name, lab.path, max_bytes=max_bytes)
     if not subs:
         raise GradingError("no submissions to grade (only the solution itself was given)")

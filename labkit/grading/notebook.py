@@ -29,7 +29,7 @@ import nbformat
 from nbformat.warnings import DuplicateCellId
 
 from labkit.errors import NotebookError
-from labkit.grading.core import (BEGIN_HIDDEN, BEGIN_MARK_SCHEME, BEGIN_SOLUTION, END_HIDDEN, END_MARK_SCHEME,
+from labkit.grading.core import (BEGIN_HIDDEN, cell_number, BEGIN_MARK_SCHEME, BEGIN_SOLUTION, END_HIDDEN, END_MARK_SCHEME,
                                  END_SOLUTION, grade_id, has_marker, is_grade, is_manual, is_solution,
                                  is_task, is_test, marker_problems, nbgrader_meta, replace_regions)
 from labkit.grading.directives import directive_problems, has_directives
@@ -39,7 +39,6 @@ from labkit.grading.scopes import stranded
 # the delimiters and cell predicates are labkit.grading.core's (imported above for this module's use)
 __all__ = [
     "Problem", "read_notebook", "write_notebook", "notebook_bytes", "find_notebooks", "validate_notebook", "validate_paths", "notebook_warnings",
-    "cell_number",
 ]
 
 _CELL_ID = re.compile(r"^[a-zA-Z0-9-_]{1,64}$")
@@ -93,31 +92,6 @@ class Problem:
         return f"{where}: {self.message}"
 
     __repr__ = __str__
-
-
-def cell_number(index):
-    """The number a person reads for the cell at 0-based ``index``, counting down the notebook from 1.
-
-    Every message of ``labkit validate`` (and the authoring-rule warnings of
-    ``labkit assign`` and ``labkit grade``) names cells this way.
-
-    Parameters
-    ----------
-    index : int
-        The cell's index in ``nb.cells`` (0-based).
-
-    Returns
-    -------
-    number : int
-        ``index + 1``.
-
-    Examples
-    --------
-    >>> from labkit.grading.notebook import cell_number
-    >>> cell_number(0)                             # the notebook's first cell
-    1
-    """
-    return index + 1
 
 
 # --------------------------------------------------------------------------- I/O

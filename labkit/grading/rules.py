@@ -25,6 +25,7 @@ grade against it, so ``labkit grade`` refuses it.
 import warnings
 
 from labkit.errors import AuthoringWarning, NotebookError
+from labkit.grading import core
 from labkit.grading import notebook as nbk
 
 __all__ = ["AUTHORING_RULES", "check_lab"]
@@ -112,7 +113,7 @@ def check_lab(nb, path, command):
     for p in problems:
         broken.setdefault(p.rule, []).append(p)
     for rule, found in broken.items():
-        where = ", ".join(f"cell {nbk.cell_number(p.cell)}" + (f" ({p.grade_id})" if p.grade_id else "")
+        where = ", ".join(f"cell {core.cell_number(p.cell)}" + (f" ({p.grade_id})" if p.grade_id else "")
                           if p.cell is not None else "the notebook" for p in found)
         warnings.warn(AuthoringWarning(
             f"{path} breaks labkit's authoring rule {rule!r} ({AUTHORING_RULES[rule]}) in {where}: labkit "
