@@ -245,3 +245,45 @@ def test_the_isinstance_scan_finds_one():
     tree = ast.parse("if isinstance(r, (int, labkit.robots.ParallelScara)) or isinstance(r, SteppedModel):\n    pass\n"
                      "ok = isinstance(r, DesktopArm)")
     assert isinstance_checks(tree, {"ParallelScara", "DesktopArm"}) == [1, 3]
+
+
+_DELIMITERS = {"BEGIN_SOLUTION", "END_SOLUTION", "BEGIN_HIDDEN", "END_HIDDEN", "BEGIN_MARK_SCHEME", "END_MARK_SCHEME"}
+#: what may take a delimiter outside labkit.grading.core: its scanner's functions, and tuples handed to them
+_SCANNER_CALLS = {"regions", "region_texts", "replace_regions", "marker_problems", "has_marker", "checker_source"}
+
+
+def scanner_bypasses(tree):
+    """Lines where a nbgrader delimiter is used other than as an argument of one of core's region functions."""
+    ok = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            f = node.func
+            name = f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)
+            if name in _SCANNER_CALLS:
+                ok |= {id(a) for a in node.args}
+        elif isinstance(node, (ast.For, ast.comprehension)) and isinstance(node.iter, ast.Tuple):
+            ok |= {id(e) for t in node.iter.elts for e in (t.elts if isinstance(t, ast.Tuple) else [t])}
+    bad = []
+    for node in ast.walk(tree):
+        name = node.attr if isinstance(node, ast.Attribute) else node.id if isinstance(node, ast.Name) else None
+        if name in _DELIMITERS and id(node) not in ok and isinstance(getattr(node, "ctx", None), ast.Load):
+            bad.append(node.lineno)
+    return bad
+
+
+def test_one_region_scanner():
+    """nbgrader's regions are found by labkit.grading.core alone: no module scans lines for a delimiter itself."""
+    found = []
+    for p in sorted((ROOT / "grading").glob("*.py")):
+        if p.name == "core.py":
+            continue
+        found += [f"{p.name}:{n}" for n in scanner_bypasses(ast.parse(p.read_text(encoding="utf-8")))]
+    assert not found, f"delimiters used outside labkit.grading.core's scanner: {found}"
+
+
+def test_the_scanner_scan_finds_one():
+    """A loop of its own over the lines (as assign.py, grade.py and questions.py each had) is found."""
+    mine = ("def hidden(source):\n    for line in source.split('\\n'):\n"
+            "        if core.BEGIN_HIDDEN in line:\n            yield line\n")
+    assert scanner_bypasses(ast.parse(mine)) == [3]
+    assert scanner_bypasses(ast.parse("core.region_texts(s, core.BEGIN_HIDDEN, core.END_HIDDEN)")) == []

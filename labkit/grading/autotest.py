@@ -305,13 +305,12 @@ async def _instantiate_cell(sol, templates, path, i, cell):
     where = _where(path, i, cell)
     directives = {d.line: d for d in parse_directives(cell.source, where)}
     salt = int(hashlib.sha256((cell.source + str(i)).encode("utf-8")).hexdigest(), 16) % 10**6
-    out, pending, hidden = [], [], False
+    out, pending = [], []
     setup_any = setup_visible = False
+    hidden_lines = {n + 1 for a, b in core.regions(cell.source, core.BEGIN_HIDDEN, core.END_HIDDEN)
+                    for n in range(a + 1, b)}  # 1-based numbers of the lines inside a hidden region
     for n, line in enumerate(cell.source.split("\n"), 1):
-        if core.BEGIN_HIDDEN in line:
-            hidden = True
-        elif core.END_HIDDEN in line:
-            hidden = False
+        hidden = n in hidden_lines
         if n not in directives:
             out.append(line)
             pending.append(line)

@@ -519,7 +519,7 @@ def notebook_warnings(nb, path="notebook"):
                              "Property Inspector keeps a cell's metadata only once its check mark is clicked): "
                              "give it the metadata of an autograder test ('grade': true, 'locked': true, "
                              "'points', a 'grade_id'), or take the assert out"))
-    solution = any(is_solution(c) and BEGIN_SOLUTION in c.get("source", "") for c in nb.cells)
+    solution = any(is_solution(c) and has_marker(c.get("source", ""), BEGIN_SOLUTION) for c in nb.cells)
     for i, name, test in (stranded(nb.cells, _checker_kind) if solution else ()):  # a solution: stubs bind nothing
         found.append(Problem(path, i, grade_id(nb.cells[i]), f"reads {name!r}, which only test cell {cell_number(test)} "
                              f"({grade_id(nb.cells[test]) or 'no grade_id'}) binds: labkit grade runs tests in a "
