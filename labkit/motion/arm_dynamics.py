@@ -41,8 +41,6 @@ __all__ = ["TwoLinkArm", "ArmResult", "simulate_two_link", "K_T", "K_R", "B_T", 
 #: rotational stiffness (N·m/rad) and damping (N·m·s/rad; the thesis prints "N/m" and "N·s/m")
 K_T, K_R, B_T, B_R = 525.0, 52.5, 35.0, 11.0
 
-#: a run of an arm simulation. t (T,), q and qd (T, n), x and x_d (T, d), force (T, d) the commanded
-#: Cartesian force -K x~ - B x' (N; for the Panda a wrench: N and N·m), tau (T, n) joint torques (N·m)
 ArmResult = namedtuple("ArmResult", "t q qd x x_d force tau")
 ArmResult.__doc__ = """A run of an arm simulation (:func:`simulate_two_link`, :func:`~labkit.motion.simulate_panda`).
 

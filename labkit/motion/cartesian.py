@@ -31,7 +31,6 @@ from labkit.motion.schedules import cleaning_stiffness
 
 __all__ = ["CartesianMass", "TrackResult", "track", "CleaningResult", "surface_cleaning", "cleaning_path"]
 
-#: a tracking run: t (T,), x and x_d (T, 3) in m, K (T, 3) stiffness in N/m, force (T, 3) commanded (N)
 TrackResult = namedtuple("TrackResult", "t x x_d K force")
 TrackResult.__doc__ = """A tracking run of :func:`track` (a named tuple).
 
@@ -56,9 +55,6 @@ Examples
 (('t', 'x', 'x_d', 'K', 'force'), (100, 3))
 """
 
-#: a surface-cleaning run: t (T,), x and x_d (T, 3) in m, K (T,) stiffness in N/m,
-#: contact (T, 3) the force of the box on the gripper (friction x, y and normal z; N),
-#: force (T, 3) the commanded impedance force -K x~ - B x' (N)
 CleaningResult = namedtuple("CleaningResult", "t x x_d K contact force")
 CleaningResult.__doc__ = """A surface-cleaning run of :func:`surface_cleaning` (a named tuple).
 

@@ -124,17 +124,8 @@ class DMP:
     def phase(self, t, tau):
         """Canonical system (eq 5.4) in closed form: ``x(t) = exp(-alpha_x t / tau)``.
 
-        Parameters
-        ----------
-        t : float or array_like
-            Time(s) since the start, s.
-        tau : float
-            Movement duration, s.
-
-        Returns
-        -------
-        ndarray
-            Phase x, shaped like ``t``: 1 at the start, ``exp(-alpha_x)`` at ``t = tau``.
+        ``t`` (s since the start, any shape) and the duration ``tau`` (s) give the phase shaped
+        like ``t``: 1 at the start, ``exp(-alpha_x)`` at ``t = tau``.
 
         Examples
         --------

@@ -35,10 +35,6 @@ __all__ = ["incremental_error", "SettleCounter", "demo_reach", "HandoverResult",
 
 GRAVITY = 9.81  # m/s^2
 
-#: a handover run: t (T,), x (T, 3) actual and x_d (T, 3) desired position (m: the setpoint the controller
-#: pulls to, ``x - x~``), target (T, 3) the step's goal (m), K (T,) stiffness (N/m),
-#: step (T,) Table 6.1 step 1-7, force (T, 3) commanded force (N), holding (T,) bool,
-#: events: list of (t, step, text)
 HandoverResult = namedtuple("HandoverResult", "t x x_d target K step force holding events")
 HandoverResult.__doc__ = """A run of :func:`simulate_handover` (a named tuple), ``T`` control loops.
 

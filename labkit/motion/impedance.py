@@ -15,9 +15,6 @@ Integrator: the dynamics are linear in each mode (free / contact), so each
 1 ms step is the *exact* solution of the mode the step starts in (matrix
 exponential of the affine system, computed once per mode). The only
 approximation is that a mode switch is noticed at the next step boundary.
-
-python-control (``control``) is imported inside :func:`transfer_functions` and
-:func:`step_response` only, so ``import labkit.motion`` does not need it.
 """
 
 from collections import namedtuple
@@ -31,7 +28,6 @@ from labkit.errors import InputError
 __all__ = ["ContactResult", "steady_contact_force", "steady_contact_position", "critical_damping",
            "damping_ratio", "simulate_contact", "transfer_functions", "step_response"]
 
-#: samples of a 1-D simulation: times (s), position (m), velocity (m/s), contact force (N), all shape (T,)
 ContactResult = namedtuple("ContactResult", "t x v f")
 ContactResult.__doc__ = """Samples of a 1-D contact simulation (what :func:`simulate_contact` returns).
 
@@ -81,24 +77,18 @@ def steady_contact_force(k, k_e, x_d, x_e):
 
     Parameters
     ----------
-    k : float or array_like
-        Impedance stiffness, N/m (> 0).
-    k_e : float or array_like
-        Wall stiffness, N/m (>= 0).
-    x_d : float or array_like
-        Target position, m.
-    x_e : float or array_like
-        Wall position, m.
+    k, k_e, x_d, x_e : float or array_like
+        Impedance (> 0) and wall (>= 0) stiffness, N/m; target and wall position, m.
 
     Returns
     -------
     float or ndarray
-        Contact force, N (>= 0), broadcast over the inputs.
+        Contact force, N (>= 0).
 
     Raises
     ------
     InputError
-        A stiffness is not positive (``k``) / non-negative (``k_e``), or a position is NaN/inf.
+        A stiffness out of its range, or a position NaN/inf.
 
     Examples
     --------
@@ -128,24 +118,13 @@ def steady_contact_position(k, k_e, x_d, x_e):
 
     Parameters
     ----------
-    k : float or array_like
-        Impedance stiffness, N/m (> 0).
-    k_e : float or array_like
-        Wall stiffness, N/m (>= 0).
-    x_d : float or array_like
-        Target position, m.
-    x_e : float or array_like
-        Wall position, m.
+    k, k_e, x_d, x_e : float or array_like
+        As :func:`steady_contact_force` (which raises the same errors).
 
     Returns
     -------
     float or ndarray
-        Rest position, m: ``x_d - f / k`` with ``f`` from :func:`steady_contact_force`.
-
-    Raises
-    ------
-    InputError
-        As :func:`steady_contact_force`.
+        ``x_d - f / k`` with ``f`` from :func:`steady_contact_force`.
 
     Examples
     --------
@@ -169,17 +148,13 @@ def critical_damping(m, k, k_e=0.0):
 
     Parameters
     ----------
-    m : float
-        Mass, kg (> 0).
-    k : float
-        Impedance stiffness, N/m (> 0).
-    k_e : float
-        Environment stiffness added in contact, N/m (>= 0).
+    m, k, k_e : float
+        Mass, kg (> 0); impedance stiffness and the wall's stiffness added in contact, N/m (> 0, >= 0).
 
     Returns
     -------
     float
-        Critical damping, N·s/m.
+        ``b``, N·s/m.
 
     Raises
     ------
@@ -203,24 +178,14 @@ def damping_ratio(m, b, k, k_e=0.0):
 
     Parameters
     ----------
-    m : float
-        Mass, kg (> 0).
-    b : float
-        Damping, N·s/m (>= 0).
-    k : float
-        Impedance stiffness, N/m (> 0).
-    k_e : float
-        Environment stiffness added in contact, N/m (>= 0).
+    m, b, k, k_e : float
+        Mass (kg), damping (N·s/m, >= 0), stiffness and added wall stiffness (N/m), as
+        :func:`critical_damping` (which raises the same errors).
 
     Returns
     -------
     float
-        The damping ratio (dimensionless).
-
-    Raises
-    ------
-    InputError
-        A parameter is NaN/inf or out of its range.
+        ``zeta``, dimensionless.
 
     Examples
     --------
@@ -327,14 +292,8 @@ def transfer_functions(m, b, k, k_e=0.0):
 
     Parameters
     ----------
-    m : float
-        Mass, kg (> 0).
-    b : float
-        Impedance damping, N·s/m (>= 0).
-    k : float
-        Impedance stiffness, N/m (> 0).
-    k_e : float
-        Wall stiffness, N/m (>= 0).
+    m, b, k, k_e : float
+        Mass (kg), damping (N·s/m), impedance and wall stiffness (N/m), as :func:`critical_damping`.
 
     Returns
     -------
@@ -378,9 +337,6 @@ def transfer_functions(m, b, k, k_e=0.0):
 
 def step_response(m, b, k, k_e=0.0, amplitude=1.0, duration=2.0, dt=1e-3, which="free"):
     """Step response of one of :func:`transfer_functions`' models with python-control.
-
-    Returns ``(t, y)``: times (s) and the response to a target step of
-    ``amplitude`` m (position in m, or force in N for ``which="force"``).
 
     Parameters
     ----------

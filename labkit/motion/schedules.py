@@ -121,17 +121,8 @@ def cleaning_stiffness(t):
     """Surface-cleaning stiffness schedule K_t(t) in N/m ([PandaHandover] eq 6.5, ramp corrected).
 
     150 N/m for t < 10 s, a linear ramp to 300 N/m at 48 s (slope 150/38 ≈ 3.95 N/(m·s)),
-    then 300 N/m. The same value is used for x, y and z (§6.5.2).
-
-    Parameters
-    ----------
-    t : float or array_like
-        Time(s) since the start of the cleaning, s.
-
-    Returns
-    -------
-    float or ndarray
-        K_t in N/m, shaped like ``t``.
+    then 300 N/m, shaped like ``t`` (s since the start of the cleaning). The same value
+    is used for x, y and z (§6.5.2).
 
     Notes
     -----
