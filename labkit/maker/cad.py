@@ -159,7 +159,8 @@ def scara_params(model=None, config="parallel_scara", camera=None, **overrides):
         h[k] = float(v)
     model = ParallelScara() if model is None else model
     if getattr(model, "model_key", None) != "parallel_scara":      # the registry entry these parts are drawn for
-        raise InputError(f"model must be a labkit.robots.ParallelScara (MODELS['parallel_scara']); got {type(model).__name__}")
+        raise InputError(f"model must be a labkit.robots.ParallelScara; got {type(model).__name__} (the parts are drawn "
+                         f"for MODELS['parallel_scara'])")
     home = np.asarray(model.home_p, dtype=float)
     if config is not None:
         cfg = load_config(robot_config(config) if is_robot_name(config) else config)

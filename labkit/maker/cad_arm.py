@@ -163,7 +163,8 @@ def arm_params(model=None, config="desktop_arm", mount="planetary", **overrides)
         h[k] = float(v)
     model = DesktopArm() if model is None else model
     if getattr(model, "model_key", None) != "desktop_arm":      # the registry entry these parts are drawn for
-        raise InputError(f"model must be a labkit.robots.DesktopArm (MODELS['desktop_arm']); got {type(model).__name__}")
+        raise InputError(f"model must be a labkit.robots.DesktopArm; got {type(model).__name__} (the parts are drawn "
+                         f"for MODELS['desktop_arm'])")
     home = np.degrees(np.asarray(model.qr, dtype=float))[:3]
     if config is not None:
         cfg = load_config(robot_config(config) if is_robot_name(config) else config)

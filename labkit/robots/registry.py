@@ -127,7 +127,7 @@ def views_of(robot):
     >>> views_of(object())
     Traceback (most recent call last):
     ...
-    labkit.errors.InputError: no views for <object object at ...>: it has no model_key naming an entry of labkit.robots.MODELS (desktop_arm, parallel_scara, panda) and is no DH chain
+    labkit.errors.InputError: cannot draw <object object at ...>: it has no model_key naming an entry of labkit.robots.MODELS (desktop_arm, parallel_scara, panda) and is no DH chain
     """
     key = getattr(robot, "model_key", None)
     if key is not None:
@@ -137,5 +137,5 @@ def views_of(robot):
         return MODELS[key].views
     if callable(getattr(robot, "fkine_all", None)) and hasattr(robot, "links"):
         return CHAIN_VIEWS
-    raise InputError(f"no views for {robot!r}: it has no model_key naming an entry of labkit.robots.MODELS "
+    raise InputError(f"cannot draw {robot!r}: it has no model_key naming an entry of labkit.robots.MODELS "
                      f"({', '.join(MODELS)}) and is no DH chain")
