@@ -37,6 +37,31 @@ MUTATIONS = {
 }
 
 
+# lab 09's evaluation questions: plausible slips, each told which quantity is wrong
+LAB09_SLIPS = {
+    "reject quantile": ("validation_threshold", """
+        # wrong: the reject quantile, not 1 - reject
+        return float(np.quantile(np.asarray(val_scores, dtype=float), reject))
+    """, "test_validation_threshold", ("AssertionError",), "you took the `reject` quantile"),
+    "images resampled": ("part_bootstrap", """
+        # wrong: every image its own draw, so a part's four rotations count as four tests
+        rng = np.random.default_rng(seed)
+        f1 = [L.precision_recall_f1(y_true[i], y_pred[i], 1)[2]
+              for i in (rng.integers(len(y_true), size=len(y_true)) for _ in range(n_boot))]
+        return tuple(float(x) for x in np.quantile(f1, [0.025, 0.975]))
+    """, "test_part_bootstrap", ("AssertionError",), "draw parts (np.unique(groups))"),
+    "good parts counted": ("recall_by_kind", """
+        # wrong: the good images ('') kept as a kind of their own
+        return {str(k): float(np.mean(y_pred[kinds == k] == 1)) for k in np.unique(kinds)}
+    """, "test_recall_by_kind", ("AssertionError",), "recall is over the defective images only"),
+}
+
+
+@pytest.mark.parametrize("slip", sorted(LAB09_SLIPS))
+def test_lab09_slips_are_told_what_is_wrong(slip):
+    assert_wrong_answer_fails(ROOT / "solutions" / "lab09_autoencoder.ipynb", *LAB09_SLIPS[slip])
+
+
 @pytest.fixture(autouse=True)
 def _headless(monkeypatch):
     monkeypatch.setenv("MPLBACKEND", "Agg")

@@ -18,6 +18,7 @@ the part's gloss, fewer on defective parts. torch is imported only when a networ
 The ONNX export is :func:`labkit.learn.deploy.export_onnx` through :meth:`ConvAutoencoder.onnx_spec`.
 """
 
+import hashlib
 import time
 
 import cv2
@@ -301,6 +302,7 @@ class ConvAutoencoder:
         (2, True)
         """
         G = self.prepare(X)
+        self._last = (None,)          # _forward's kept batch belongs to the old network
         V = None
         if validation_data is not None:
             Xv = validation_data[0] if isinstance(validation_data, tuple) else validation_data
@@ -326,11 +328,16 @@ class ConvAutoencoder:
             raise InputError("this ConvAutoencoder is not fitted yet; call fit(good_images) first")
 
     def _forward(self, X):
+        """(input, reconstruction, latent) of X; the last batch's are kept, so that the error and the latent
+        vectors of one batch (AutoencoderDetector takes both) cost one pass."""
         self._check_fitted()
         G = self.prepare(X)
-        with torch_seeded(self.seed, self.threads):
-            R, Z = predict_batches(self.net_, G)
-        return G, R, Z
+        key = (G.shape, hashlib.blake2b(G.tobytes(), digest_size=16).digest(), id(self.net_))
+        if getattr(self, "_last", (None,))[0] != key:
+            with torch_seeded(self.seed, self.threads):
+                self._last = (key, predict_batches(self.net_, G))
+        R, Z = self._last[1]
+        return G, R.copy(), Z.copy()
 
     # -- outputs ------------------------------------------------------------------------
     def latent_images(self, X):

@@ -14,6 +14,7 @@ A detector is only worth its training if it beats what needs none, on data nobod
 scikit-learn (extra ``ml``) is imported when a baseline is made or a metric computed.
 """
 
+import json
 from pathlib import Path
 
 import cv2
@@ -25,12 +26,14 @@ from labkit.learn.data import to_gray
 from labkit.learn.outliers import _Threshold
 
 __all__ = ["flat_gray", "PCAReconstruction", "BaselineDetector", "baseline_detectors", "digits_task",
-           "detector_metrics", "compare_detectors", "SHIPPED_DIGITS_AUTOENCODER"]
+           "detector_metrics", "compare_detectors", "SHIPPED_DIGITS_AUTOENCODER", "detector_benchmark"]
 
 #: ``ConvAutoencoder(seed=0)`` with its defaults trained on ``digits_task(3)``'s training images (validation
 #: images for early stopping), as ``benchmarks/learn.py --detectors`` trains one per digit: the tests compare
 #: the detectors on digits with it, without training (read it with :func:`labkit.learn.load_model`)
 SHIPPED_DIGITS_AUTOENCODER = Path(__file__).resolve().parent / "data" / "digits3_autoencoder.npz"
+#: what ``python benchmarks/learn.py --detectors --ae-seeds 0 1 2 --json ...`` printed, kept for lab 09
+DETECTOR_BENCHMARK = Path(__file__).resolve().parent / "data" / "detector_benchmark.json"
 
 
 def flat_gray(X, size=28):
@@ -393,3 +396,28 @@ def compare_detectors(detectors, X_test, y_test):
         s = det.anomaly_score(X_test)
         out[name] = detector_metrics(s, y_test, (s > det.threshold_).astype(np.int64))
     return out
+
+
+def detector_benchmark():
+    """The detectors' table as ``benchmarks/learn.py --detectors`` measured it: parts over autoencoder seeds, digits.
+
+    Training the autoencoders takes many minutes (three on the parts, one per digit), so lab 09
+    reads the results shipped with labkit instead of training them again.
+
+    Returns
+    -------
+    dict
+        ``names``: the detectors; ``parts``: ``ae_seeds`` and ``rows`` (one dict per seed: name ->
+        ``auc``, ``f1``, ``recall``, ``rejection``); ``digits``: ``digits`` and ``rows`` (one per
+        normal digit); ``made_by``: the command.
+
+    Examples
+    --------
+    >>> from labkit.learn import detector_benchmark
+    >>> R = detector_benchmark()
+    >>> R["digits"]["digits"], "AutoencoderDetector (default)" in R["names"]
+    ([0, 1, 2, 3, 4, 5, 6, 7, 8, 9], True)
+    """
+    R = json.loads(DETECTOR_BENCHMARK.read_text())
+    R["names"] = list(R["parts"]["rows"][0])
+    return R
