@@ -3,6 +3,8 @@
     python benchmarks/learn.py                 # 3 training seeds, the full protocol (a few minutes)
     python benchmarks/learn.py --seeds 0 --fast
     python benchmarks/learn.py --seeds 0 --pretrained   # seed 0's autoencoder: the shipped one (no AE training)
+    python benchmarks/learn.py --detectors --ae-seeds 0 1 2 --json labkit/learn/data/detector_benchmark.json
+        # every outlier detector beside scikit-learn's on the parts and on scikit-learn's digits (an hour on 2 cores)
     python benchmarks/learn.py --shifts        # issue 26: shifted suite + convergence, 5 seeds (tens of minutes)
 
 Protocol ([ParallelScara] §4): 307 good + 307 defective parts x 4 rotations = 2456 images, grouped
@@ -273,6 +275,7 @@ def outlier_detectors(digits=tuple(range(10)), ae_seeds=(0,), fast=False, thread
         else:
             ae = L.ConvAutoencoder(seed=s, progress=False, threads=threads, **kw).fit(g.images, validation_data=v.images)
         parts.append(detector_scores(ae, g.images, v.images, te.images, te.labels, seed=s))
+        _dump_detectors(json_out, ae_seeds, parts, digits, digs)
         print(f"  parts, autoencoder seed {s}: AutoencoderDetector AUC "
               f"{parts[-1]['AutoencoderDetector (default)']['auc']:.3f}", flush=True)
     digs = []
@@ -281,15 +284,21 @@ def outlier_detectors(digits=tuple(range(10)), ae_seeds=(0,), fast=False, thread
         t0 = time.perf_counter()
         ae = L.ConvAutoencoder(seed=0, progress=False, threads=threads, **kw).fit(train, validation_data=val)
         digs.append(detector_scores(ae, train, val, test, y, tsne_max=400))
+        _dump_detectors(json_out, ae_seeds, parts, digits, digs)
         print(f"  digit {c}: autoencoder {len(ae.history_)} epochs, {time.perf_counter() - t0:.0f} s; "
               f"AutoencoderDetector AUC {digs[-1]['AutoencoderDetector (default)']['auc']:.3f}", flush=True)
-    report_detectors(parts, digs, ae_seeds, digits, len(v), len(val))
+    report_detectors(parts, digs, ae_seeds, digits, len(v), len(L.digits_task(0)[1]) if digits else 0)
+    return parts, digs
+
+
+def _dump_detectors(json_out, ae_seeds, parts, digits, digs):
+    """Write what is done so far (a long run keeps its finished seeds and digits)."""
     if json_out:
         import json
-        Path(json_out).write_text(json.dumps({"parts": {"ae_seeds": list(ae_seeds), "rows": parts},
-                                              "digits": {"digits": list(digits), "rows": digs}}, indent=1))
-        print(f"per-seed / per-digit results written to {json_out}")
-    return parts, digs
+        Path(json_out).write_text(json.dumps({
+            "made_by": "python benchmarks/learn.py --detectors --ae-seeds " + " ".join(map(str, ae_seeds)),
+            "parts": {"ae_seeds": list(ae_seeds)[:len(parts)], "rows": parts},
+            "digits": {"digits": list(digits)[:len(digs)], "rows": digs}}, indent=1))
 
 
 def report_detectors(parts, digits, ae_seeds, digit_list, n_val_parts, n_val_digit):
@@ -325,7 +334,7 @@ def report_detectors(parts, digits, ae_seeds, digit_list, n_val_parts, n_val_dig
         base = max((k for k in b if k.startswith("baseline")), key=b.get)
         print(f"{key}: labkit's default AUC {b[default]:.3f}, best baseline {base[10:]} {b[base]:.3f} "
               f"(default {b[default] - b[base]:+.3f}); best labkit detector {max((k for k in b if not k.startswith('baseline')), key=b.get)}")
-    for n in (n_val_parts, n_val_digit):
+    for n in (n_val_parts, n_val_digit) if digits else (n_val_parts,):
         m, s = threshold_rejection(n)
         print(f"a threshold at the 97.5 % quantile of {n} validation scores rejects {100 * m:.1f} ± {100 * s:.1f} % "
               "of normal samples (labkit.learn.threshold_rejection)")
