@@ -173,12 +173,13 @@ def pretrained_cnn(progress=None):
 
     Examples
     --------
-    >>> from labkit.learn import pretrained_cnn, shifted_suite
+    >>> from labkit.learn import apply_camera, make_parts_dataset, pretrained_cnn
     >>> cnn = pretrained_cnn()
     >>> cnn.info_["data"]["n_train"], cnn.tone_reference_.shape
     (1480, (3, 14))
-    >>> bright = shifted_suite(10, 10)["gamma 0.7"]
-    >>> bool((cnn.predict(bright.images) == bright.labels).mean() >= 0.9)     # a brighter camera
+    >>> X = make_parts_dataset(10, 10, rotations=None, seed=5, progress_bar=False).images
+    >>> same = cnn.predict(X) == cnn.predict(apply_camera(X, gamma=0.7, gain=1.2))   # a brighter camera
+    >>> bool(same.mean() >= 0.9)
     True
     """
     if not SHIPPED_CNN.is_file():
