@@ -312,17 +312,9 @@ class CameraCalibration:
                 f"table {table})")
 
     def undistort(self, image):
-        """The image as an ideal pinhole camera with the same K would see it (``cv2.undistort``).
+        """The BGR image (H, W, 3) as an ideal pinhole camera with the same K would see it (``cv2.undistort``).
 
-        Parameters
-        ----------
-        image : ndarray, uint8, shape (H, W, 3)
-            BGR image from this camera.
-
-        Returns
-        -------
-        ndarray, uint8, shape (H, W, 3)
-            The undistorted image: straight lines on the table come out straight.
+        Straight lines on the table come out straight.
 
         Examples
         --------
@@ -414,12 +406,7 @@ class CameraCalibration:
         return self
 
     def camera_model(self):
-        """A :class:`CameraModel` with these intrinsics and the table pose (identity pose if not set).
-
-        Returns
-        -------
-        CameraModel
-            The camera, world frame = table frame.
+        """A :class:`CameraModel` with these intrinsics and the table pose (identity pose if not set): world frame = table frame.
 
         Examples
         --------

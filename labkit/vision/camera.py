@@ -179,19 +179,7 @@ class CameraModel:
         return cls(K, dist, size, R, -R @ C)
 
     def with_pose(self, R, t):
-        """Same intrinsics and distortion, another pose.
-
-        Parameters
-        ----------
-        R : array_like, shape (3, 3)
-            World-to-camera rotation.
-        t : array_like, shape (3,)
-            World-to-camera translation, metres.
-
-        Returns
-        -------
-        CameraModel
-            A new camera; this one is unchanged.
+        """A new camera with the same intrinsics and distortion at the world-to-camera pose ``R`` (3, 3), ``t`` (3,) m.
 
         Examples
         --------
@@ -383,26 +371,10 @@ class CameraModel:
         return C + s[..., None] * d_w
 
     def pixel_to_table(self, uv, z=0.0):
-        """Table coordinates (x, y) seen at pixels ``uv`` on the plane Z = ``z``.
+        """Table coordinates (x, y), metres, seen at pixels ``uv`` (..., 2) on the plane Z = ``z`` m.
 
-        The (x, y) of :meth:`backproject`; :meth:`table_to_pixel` is the inverse.
-
-        Parameters
-        ----------
-        uv : array_like, shape (2,) or (..., 2)
-            Pixels (u right, v down).
-        z : float or array_like, shape (...)
-            Height of the plane above the table, metres (e.g. the top of a part or a marker).
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Table coordinates (x, y), metres.
-
-        Raises
-        ------
-        InputError
-            If a pixel's ray does not meet the plane in front of the camera.
+        The (x, y) of :meth:`backproject` (same arguments, same errors); :meth:`table_to_pixel`
+        is the inverse.
 
         Examples
         --------

@@ -216,19 +216,8 @@ def band_masks(image, thresholds, space="rgb"):
 def colour_mask(image, thresholds, space="rgb"):
     """Element-wise product of the band masks (the purple mask M_p, [ParallelScara] Fig A.8 line 15).
 
-    Parameters
-    ----------
-    image : ndarray, uint8, shape (H, W, 3)
-        BGR image.
-    thresholds : array_like, shape (3, 2)
-        (low, high) per channel, e.g. from :func:`marker_thresholds`.
-    space : {"rgb", "hsv"}
-        Space the thresholds are in.
-
-    Returns
-    -------
-    ndarray, bool, shape (H, W)
-        True where every channel is inside its band ([ParallelScara] Fig 12).
+    Takes what :func:`band_masks` takes; True (shape (H, W)) where every channel is inside its
+    band ([ParallelScara] Fig 12).
 
     Examples
     --------

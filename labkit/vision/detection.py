@@ -153,17 +153,9 @@ def sobel_edges(gray):
 
 
 def gradient_magnitude(H, V):
-    """E = sqrt(H .* H + V .* V) ([ParallelScara] Fig A.5 line 17).
+    """Gradient magnitude E = sqrt(H .* H + V .* V) ([ParallelScara] Fig A.5 line 17), float32 grey levels.
 
-    Parameters
-    ----------
-    H, V : array_like, shape (H, W)
-        Sobel responses from :func:`sobel_edges`.
-
-    Returns
-    -------
-    ndarray, float32, shape (H, W)
-        Gradient magnitude E, grey levels.
+    ``H``, ``V`` are :func:`sobel_edges`' responses, shape (H, W).
 
     Examples
     --------
@@ -392,18 +384,8 @@ def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, n
 
     Parameters
     ----------
-    image : ndarray, uint8, shape (H, W, 3)
-        BGR image.
-    mask : bool array, shape (H, W), optional
-        Table mask M; by default the whole image less a 2 px border (:func:`work_mask`).
-    threshold : float
-        Gradient-magnitude threshold, grey levels (the paper's 25).
-    min_area : int
-        Area opening: edge regions with fewer pixels are dropped.
-    noise : "auto" or float
-        Sensor noise of the grey image, grey levels, for the pre-filter
-        (:func:`~labkit.vision.noise.presmoothing`): ``"auto"`` estimates it inside the mask
-        (:func:`~labkit.vision.noise.estimate_noise`); 0 turns the pre-filter off (the paper's pipeline).
+    image, mask, threshold, min_area, noise
+        As :func:`detect_parts` (the pre-filter is :func:`~labkit.vision.noise.presmoothing`).
 
     Returns
     -------
@@ -468,7 +450,8 @@ def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_b
         Drop filled blobs smaller than this (px); default ``2 * min_area``.
     noise : "auto" or float
         Sensor noise of the grey image, grey levels: ``"auto"`` estimates it inside the mask; a
-        number gives it (e.g. measured once on the camera); 0 turns the pre-filter off.
+        number gives it (e.g. measured once on the camera, :func:`~labkit.vision.noise.estimate_noise`);
+        0 turns the pre-filter off.
 
     Returns
     -------

@@ -12,9 +12,8 @@ Two slips of the text are corrected here (see seeds/README.md):
 - the camera distance d behind Table 4.1 is not stated; :func:`fit_camera_distance` finds
   about 0.72 m from the table's own boxes and results.
 
-The "field-of-view" model (eq 4.1, l = n d tan(theta / N)) is a pinhole camera whose focal
-length is ``1 / tan(theta / N)`` px; a true pinhole with diagonal view angle theta has
-``(N / 2) / tan(theta / 2)`` px (:func:`fov_focal`, :func:`pinhole_focal`).
+The "field-of-view" model (eq 4.1) is a pinhole camera of another focal length
+(:func:`fov_focal`, :func:`pinhole_focal`).
 """
 
 import numpy as np
@@ -161,21 +160,8 @@ def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
 def fov_length(n, d, theta=THETA, N=N_DIAGONAL):
     """Eq 4.1 ([PandaHandover]): real length l = n d tan(theta / N) of ``n`` pixels at distance ``d``.
 
-    Parameters
-    ----------
-    n : array_like
-        Lengths in the image, pixels.
-    d : float
-        Distance from the camera, metres.
-    theta : float
-        Diagonal view angle, radians (the paper: 78 degrees).
-    N : int
-        Image diagonal, pixels (the paper: 800).
-
-    Returns
-    -------
-    ndarray
-        Lengths, metres, shaped like ``n``.
+    ``n`` in pixels (any shape), ``d`` in metres, the diagonal view angle ``theta`` in radians
+    over the image diagonal of ``N`` pixels (the paper: 78 degrees, 800 px); lengths in metres.
 
     Examples
     --------
@@ -187,19 +173,7 @@ def fov_length(n, d, theta=THETA, N=N_DIAGONAL):
 
 
 def fov_focal(theta=THETA, N=N_DIAGONAL):
-    """The focal length that eq 4.1 implies: 1 / tan(theta / N).
-
-    Parameters
-    ----------
-    theta : float
-        Diagonal view angle, radians.
-    N : int
-        Image diagonal, pixels.
-
-    Returns
-    -------
-    float
-        Focal length, pixels.
+    """The focal length (pixels) that eq 4.1 implies: 1 / tan(theta / N), ``theta`` and ``N`` as :func:`fov_length`.
 
     Examples
     --------
@@ -211,19 +185,7 @@ def fov_focal(theta=THETA, N=N_DIAGONAL):
 
 
 def pinhole_focal(theta=THETA, N=N_DIAGONAL):
-    """Focal length of a pinhole camera with diagonal view angle ``theta`` over ``N`` px: (N/2) / tan(theta/2).
-
-    Parameters
-    ----------
-    theta : float
-        Diagonal view angle, radians.
-    N : int
-        Image diagonal, pixels.
-
-    Returns
-    -------
-    float
-        Focal length, pixels.
+    """Focal length (pixels) of a pinhole camera with diagonal view angle ``theta`` (rad) over ``N`` px: (N/2) / tan(theta/2).
 
     Examples
     --------
@@ -255,10 +217,8 @@ def one_camera_offset(box, d, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention
         (x_min, x_max, y_min, y_max), pixels.
     d : float
         Distance from the camera to the object's plane, metres.
-    theta : float
-        Diagonal view angle, radians.
-    N : int
-        Image diagonal, pixels.
+    theta, N : float, int
+        Diagonal view angle (rad) over the image diagonal (px), as :func:`fov_length`.
     frame : (N1, N2)
         Image size, pixels.
     convention : {"table", "printed"}
@@ -297,22 +257,14 @@ def one_camera_locate(box, d, camera_position=(0.0, 0.0, 0.0), cz=None, theta=TH
 
     Parameters
     ----------
-    box : array_like, shape (4,) or (..., 4)
-        (x_min, x_max, y_min, y_max), pixels.
-    d : float
-        Distance from the camera to the object's plane, metres.
+    box, d
+        As :func:`one_camera_offset`.
     camera_position : (3,) array_like
         P_M^C, the camera in the manipulator's frame (axes parallel to the camera's), metres.
     cz : float, optional
         The known offset C_z of the object from the camera along its axis, metres; ``d`` by default.
-    theta : float
-        Diagonal view angle, radians.
-    N : int
-        Image diagonal, pixels.
-    frame : (N1, N2)
-        Image size, pixels.
-    convention : {"table", "printed"}
-        Sign of the offset (see :func:`one_camera_offset`).
+    theta, N, frame, convention
+        As :func:`one_camera_offset`.
 
     Returns
     -------
@@ -342,14 +294,8 @@ def fit_camera_distance(boxes, calculated, theta=THETA, N=N_DIAGONAL, frame=FRAM
         (x_min, x_max, y_min, y_max), pixels.
     calculated : array_like, shape (n, 2)
         The offsets (C_x, C_y) those boxes gave, metres.
-    theta : float
-        Diagonal view angle, radians.
-    N : int
-        Image diagonal, pixels.
-    frame : (N1, N2)
-        Image size, pixels.
-    convention : {"table", "printed"}
-        Sign of the offset (see :func:`one_camera_offset`).
+    theta, N, frame, convention
+        As :func:`one_camera_offset`.
 
     Returns
     -------
@@ -392,18 +338,12 @@ def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_
     H, D : float
         Offsets between the cameras (m): the side camera's centre line lies H along the top
         camera's axis (Z) from it, and D before it along Y (eqs 4.10-4.11).
-    theta : float
-        Diagonal view angle of both cameras, radians.
-    N : int
-        Image diagonal, pixels.
-    frame_top : (N1, N2)
-        Top camera's image size, pixels.
-    frame_side : (int, int)
-        Side camera's image size (X pixels, Z pixels).
+    theta, N, convention
+        As :func:`one_camera_offset`, for both cameras.
+    frame_top, frame_side : (int, int)
+        Image sizes, pixels: the top camera's (N1, N2), the side camera's (X pixels, Z pixels).
     camera_position : (3,), optional
         P_C^M, the top camera in the manipulator's frame (eq 4.18); without it P_O^C is returned.
-    convention : {"table", "printed"}
-        Sign of the pixel offsets (see :func:`one_camera_offset`).
 
     Returns
     -------

@@ -6,8 +6,6 @@ texture; the texture is seen through a :class:`~labkit.vision.camera.CameraModel
 distortion and the camera pose, ``cv2.remap``), so the image has exactly the
 geometry of that camera. The TCP marker sits above the table (the screw head
 holding the electromagnet, [ParallelScara] Fig 11a) and is projected as a 3-D disc.
-``render`` returns the BGR ``uint8`` image and the ground truth: each object's
-world position (m) and its projection (px).
 """
 
 from dataclasses import dataclass, field
