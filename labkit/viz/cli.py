@@ -3,17 +3,20 @@
 import numpy as np
 
 from labkit.errors import InputError
-from labkit.robots import ParallelScara, desktop_arm, panda
+from labkit.robots import MODELS, robot_model
 from labkit.viz.demo import demo_html, demo_trajectory
 from labkit.viz.viewer import Viewer
 
-ROBOTS = ("desktop-arm", "panda", "scara", "all")
+#: short names the command also takes for a labkit.robots.MODELS key
+SHORT = {"scara": "parallel_scara"}
+ROBOTS = tuple(k.replace("_", "-") for k in MODELS) + tuple(SHORT) + ("all",)
 
 
 def add_parser(sub):
     """Add the ``view`` subcommand (a robot's 3-D view as one offline HTML page) to ``sub``."""
     p = sub.add_parser("view", help="write a 3-D view of a course robot as one offline HTML file")
-    p.add_argument("robot", choices=ROBOTS, help="which robot ('all': the three-robot animation)")
+    p.add_argument("robot", choices=ROBOTS, help="which robot, a labkit.robots.MODELS key with hyphens "
+                   "('all': the three-robot animation)")
     p.add_argument("--html", required=True, metavar="PATH", help="where to write the page")
     p.add_argument("--q", type=float, nargs="+", metavar="DEG",
                    help="joint angles in degrees (default: the robot's ready pose)")
@@ -23,7 +26,7 @@ def add_parser(sub):
 
 
 def _robot(name):
-    return {"desktop-arm": desktop_arm, "panda": panda, "scara": ParallelScara}[name]()
+    return robot_model(SHORT.get(name, name.replace("-", "_")))
 
 
 def run(args):
@@ -41,9 +44,8 @@ def run(args):
         q = None
         if args.q is not None:
             q = np.radians(args.q)
-            n = 2 if args.robot == "scara" else robot.n
-            if len(q) != n:
-                raise InputError(f"{robot.name} has {n} joints; --q got {len(q)} values")
+            if len(q) != robot.n:
+                raise InputError(f"{robot.name} has {robot.n} joints; --q got {len(q)} values")
         v.show(robot, q, frames=args.frames)
     v.save_html(args.html)
     print(f"wrote {args.html} ({robot.name}; opens offline in a browser)")
