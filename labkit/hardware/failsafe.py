@@ -122,17 +122,9 @@ def pin_kinds(robot):
 
 
 def safe_levels(robot):
-    """``{bcm: "high" | "low" | "held"}``: the level every output of ``robot`` is left at when labkit releases it.
+    """``{bcm: "high" | "low" | "held"}``, sorted by BCM number: the level every output of ``robot`` is left at when labkit releases it.
 
-    Parameters
-    ----------
-    robot : str, Path, dict or Robot
-        See :func:`required_pulls`.
-
-    Returns
-    -------
-    dict of int to str
-        "high", "low" or "held" per output pin, sorted by BCM number.
+    ``robot`` as :func:`required_pulls` takes it.
 
     Examples
     --------
@@ -146,17 +138,7 @@ def safe_levels(robot):
 def ohms_text(ohms, unit="kOhm"):
     """A resistor value as build notes write it: ``10000 -> "10 kOhm"``, ``4700 -> "4.7 kOhm"``.
 
-    Parameters
-    ----------
-    ohms : float
-        The resistance, ohms.
-    unit : {"kOhm", "kΩ"}
-        How to write the unit (ASCII for messages, the Greek letter for drawings and build notes).
-
-    Returns
-    -------
-    str
-        The value in kilo-ohms with up to 3 significant digits, and the unit.
+    Up to 3 significant digits; ``unit`` "kOhm" (ASCII, for messages) or "kΩ" (drawings and build notes).
 
     Examples
     --------

@@ -177,14 +177,8 @@ class MovePlan:
 
     Attributes
     ----------
-    steppers : list of Stepper
-    deltas : list of int
-        Signed steps per axis.
-    schedule : ndarray of bool, shape (N, n_axes)
-    times : ndarray, shape (N,)
-        Tick times from the first tick, seconds.
-    label : str
-        A name shown in the printed plan.
+    steppers, deltas, schedule, times, label
+        The parameters (``steppers`` and ``deltas`` as lists).
     start_steps : list of int
         Each axis's ``position_steps`` when the plan was made.
 
@@ -258,19 +252,15 @@ def plan_move(steppers, deltas, rate_hz, accel=None, start_rate_hz=None, label="
         The axes to move.
     deltas : sequence of int
         Signed (micro)steps per axis, same length as ``steppers``.
-    rate_hz : float
-        Cruise tick rate: steps/s of the axis with the most steps.
-    accel : float, optional
-        Trapezoidal acceleration, steps/s^2 (None: constant rate; see :func:`tick_times`).
-    start_rate_hz : float, optional
-        First interval's rate with ``accel`` (default ``rate_hz / 10``).
+    rate_hz, accel, start_rate_hz
+        The timing, as :func:`tick_times` (steps/s of the axis with the most steps, steps/s^2).
     label : str, optional
         A name shown in the printed plan.
 
     Returns
     -------
     MovePlan
-        Steps, :func:`sync_schedule` and :func:`tick_times` of the move.
+        With :func:`sync_schedule` and :func:`tick_times` of the move.
 
     Raises
     ------

@@ -476,19 +476,8 @@ def _bcm(pin):
 def pin_state(pin):
     """``(function, level)`` of a gpiozero pin: "output"/"input" and 0.0/1.0 (a PWM duty in between).
 
-    Reads the pin itself (the mock's state, lgpio's ``gpio_get_mode``/``gpio_read``), not a device's idea of it.
-
-    Parameters
-    ----------
-    pin : gpiozero.Pin
-        A pin of any factory (``PinBank.pins()`` values).
-
-    Returns
-    -------
-    function : str
-        "output" or "input".
-    level : float
-        0.0 or 1.0 (a PWM duty cycle in between).
+    Reads the pin itself (the mock's state, lgpio's ``gpio_get_mode``/``gpio_read``), not a device's
+    idea of it; ``pin`` from any factory (``PinBank.pins()`` values).
     """
     return pin.function, float(pin.state)
 

@@ -7,9 +7,8 @@ checked whole (IK, soft limits) before the first pulse, and any exception
 during a move releases coils, drivers and gripper before it propagates.
 
 Safe states (:mod:`labkit.hardware.safety`): ``close()``, ``with robot:``,
-interpreter exit, an exception escaping a move, and SIGTERM/SIGHUP (handlers
-installed by :func:`load_robot` in the main thread, chaining the previous
-handler, restored when the last robot closes) all drive every output to its
+interpreter exit, an exception escaping a move, and SIGTERM/SIGHUP (see
+:func:`load_robot`) all drive every output to its
 safe level (A4988 ENABLE high and STEP low, DIR held; ULN2003 inputs low;
 magnet off; servo pulses stopped), and ``close()`` keeps those levels driven
 (the pins are parked as outputs, not returned to floating inputs). So does
@@ -104,15 +103,8 @@ class Robot:
     ----------
     config : dict
         A validated config (:func:`~labkit.hardware.config.load_config`).
-    backend : {"mock", "lgpio", ...}, optional
-        Pin backend; None chooses (:func:`~labkit.hardware.pins.choose_backend`).
-    clock : clock, optional
-        :class:`~labkit.hardware.clock.FakeClock` by default on the mock, the monotonic clock
-        on real pins.
-    dry_run : bool
-        Print each move's plan instead of driving pins (every move method can override it).
-    factory : gpiozero pin factory, optional
-        A pin factory to use instead of making one for ``backend``.
+    backend, clock, dry_run, factory
+        As :func:`load_robot`; every move method can override ``dry_run``.
 
     Attributes
     ----------
@@ -243,17 +235,9 @@ class Robot:
         return np.array(self._home_q())
 
     def full_q(self, q=None):
-        """Joint vector of the kinematic model (the arm's passive joint 4 from [DesktopArm] eq 15).
+        """The model's joint angles (rad) from motor angles ``q`` (rad, default :attr:`q`), the arm's passive joint 4 from [DesktopArm] eq 15.
 
-        Parameters
-        ----------
-        q : array_like, shape (n_joints,) or (N, n_joints), optional
-            Motor angles, radians; default the current :attr:`q`.
-
-        Returns
-        -------
-        ndarray, shape (n,) or (N, n)
-            The model's joint angles, radians (4 for the desktop arm, 2 for the SCARA).
+        Shape (n_joints,) or (N, n_joints) in, (n,) or (N, n) out: n = 4 for the desktop arm, 2 for the SCARA.
 
         Examples
         --------
@@ -278,13 +262,9 @@ class Robot:
         return None if self.estop is None else self.estop.device
 
     def estop_pressed(self):
-        """True while the e-stop input reads open: the mushroom is pressed, or its NC wire is cut or unplugged.
+        """True while the e-stop input reads open (high): the mushroom is pressed, or its NC wire is cut or unplugged.
 
-        Returns
-        -------
-        bool
-            The input's level now (high = open = stop); False without an e-stop. A trip stays
-            latched after the contact closes again: see :meth:`reset_estop`.
+        False without an e-stop. A trip stays latched after the contact closes again: see :meth:`reset_estop`.
 
         Examples
         --------
@@ -302,16 +282,9 @@ class Robot:
     def reset_estop(self):
         """Allow moves again after an e-stop trip, once the contact is closed (the mushroom twisted free).
 
-        Returns
-        -------
-        bool
-            True if the e-stop was tripped and is now reset, False if there was nothing to reset
-            (or the config has no e-stop).
-
-        Raises
-        ------
-        EStopError
-            If the input still reads open (pressed, a cut wire): the trip stays latched.
+        True if the e-stop was tripped and is now reset, False if there was nothing to reset (or no
+        e-stop). Raises :class:`~labkit.errors.EStopError` while the input still reads open (pressed,
+        a cut wire): the trip stays latched.
 
         Examples
         --------
@@ -628,31 +601,11 @@ class Robot:
         return plan
 
     def move_joints(self, q, dry_run=None, rate_hz=None):
-        """Synchronised move of all motors to joint angles ``q`` (rad).
+        """Synchronised move of all motors to joint angles ``q`` (n_joints,) rad; the :class:`MovePlan` that ran.
 
         All motors start and stop together (one Bresenham line in steps); the move is planned
-        and checked whole by :meth:`plan_joints` before the first pulse.
-
-        Parameters
-        ----------
-        q : array_like, shape (n_joints,)
-            Target motor angles, radians.
-        dry_run : bool, optional
-            Print the plan instead of moving; default the robot's ``dry_run``.
-        rate_hz : float, optional
-            Step rate of the axis with the most steps, Hz; default the config's ``step_rate_hz``.
-
-        Returns
-        -------
-        MovePlan
-            The plan that ran.
-
-        Raises
-        ------
-        JointLimitError
-            If a joint would leave its range (nothing moves).
-        UnreachableError
-            If the mechanism cannot take ``q`` (nothing moves).
+        and checked whole by :meth:`plan_joints` (``rate_hz``, its errors) before the first
+        pulse, then :meth:`run` (``dry_run``).
 
         Examples
         --------
@@ -671,28 +624,12 @@ class Robot:
         return self.run(self.plan_joints(q, rate_hz=rate_hz), dry_run)
 
     def move_to(self, x, y, z=None, dry_run=None):
-        """Move the tool to (x, y[, z]) metres through IK; unreachable or out of limits -> error, no motion.
+        """Move the tool to (x, y[, z]) metres in the base frame through IK (:meth:`plan_to`), then :meth:`run`.
 
-        Parameters
-        ----------
-        x, y : float
-            Tool position in the base frame, metres.
-        z : float, optional
-            Height, metres (the desktop arm; None for the planar SCARA).
-        dry_run : bool, optional
-            Print the plan instead of moving; default the robot's ``dry_run``.
-
-        Returns
-        -------
-        MovePlan
-            The plan that ran (a straight line in joint space, not in x, y, z).
-
-        Raises
-        ------
-        UnreachableError
-            If the target is out of reach or below the base plane; no step is sent.
-        JointLimitError
-            If a joint would leave its range; no step is sent.
+        ``z`` is the desktop arm's height (None for the planar SCARA). The move is a straight line
+        in joint space, not in x, y, z. Out of reach, below the base plane or past a joint limit
+        raises :class:`~labkit.errors.UnreachableError` / :class:`~labkit.errors.JointLimitError`
+        before any step.
 
         Examples
         --------
@@ -720,7 +657,7 @@ class Robot:
         delta : float
             Change of its angle, radians (negative moves the other way).
         dry_run : bool, optional
-            Print the plan instead of moving; default the robot's ``dry_run``.
+            As :meth:`run`.
 
         Returns
         -------
@@ -753,15 +690,7 @@ class Robot:
     def home(self, dry_run=None):
         """Move to the configured home pose (no homing switches: the robot must start at home).
 
-        Parameters
-        ----------
-        dry_run : bool, optional
-            Print the plan instead of moving; default the robot's ``dry_run``.
-
-        Returns
-        -------
-        MovePlan
-            The plan that ran, labelled "home".
+        The :class:`MovePlan` that ran is labelled "home"; ``dry_run`` as :meth:`run`.
 
         Examples
         --------
@@ -1131,12 +1060,7 @@ class Robot:
         return False
 
     def degrees(self):
-        """Current joint angles in degrees (for printing).
-
-        Returns
-        -------
-        list of float
-            :attr:`q` in degrees, rounded to 3 decimals.
+        """:attr:`q` in degrees rounded to 3 decimals, a list for printing.
 
         Examples
         --------

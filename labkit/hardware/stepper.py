@@ -83,19 +83,9 @@ def parse_ratio(spec):
 def steps_per_rad(steps_per_rev, microsteps=1, gear_ratio=1.0):
     """(Micro)steps per radian of the output shaft: ``steps_per_rev * microsteps * gear_ratio / (2 pi)``.
 
-    Parameters
-    ----------
-    steps_per_rev : int
-        Full steps per motor revolution (200 for a 1.8 deg NEMA-17, 32 for a 28BYJ-48).
-    microsteps : int, optional
-        (Micro)steps per full step (16 on [DesktopArm]'s A4988s, 2 for half-step drive).
-    gear_ratio : float or str, optional
-        Motor turns per output turn (see :func:`parse_ratio`).
-
-    Returns
-    -------
-    float
-        Steps per radian of the output shaft.
+    ``steps_per_rev`` full steps per motor turn (200 for a 1.8 deg NEMA-17, 32 for a 28BYJ-48),
+    ``microsteps`` per full step (16 on [DesktopArm]'s A4988s, 2 for half-step drive), ``gear_ratio``
+    motor turns per output turn (a number or a ratio string, :func:`parse_ratio`).
 
     Examples
     --------
