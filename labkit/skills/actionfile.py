@@ -56,17 +56,7 @@ DEFAULT_FILE = "desktop_arm_skills.xml"
 
 
 def primitive_group_name(number):
-    """The group name of primitive ``number`` in an action file: ``P01`` ... ``P10``.
-
-    Parameters
-    ----------
-    number : int
-        Table 4 number of the primitive.
-
-    Returns
-    -------
-    str
-        ``"P"`` and the number in two digits.
+    """The group name of Table 4 primitive ``number`` in an action file: ``P01`` ... ``P10``.
 
     Examples
     --------
@@ -256,13 +246,9 @@ class SkillLibrary:
         return out
 
     def keywords(self):
-        """``{primitive: keyword phrases}`` read from the action file ([DesktopArm] §4.2).
+        """``{Table 4 number: keyword phrases}`` read from the action file ([DesktopArm] §4.2).
 
-        Returns
-        -------
-        dict of int to tuple of str
-            Table 4 number -> its keyword phrases (the form
-            :func:`~labkit.skills.extract_keywords` takes as ``phrases``).
+        The form :func:`~labkit.skills.extract_keywords` takes as ``phrases``.
 
         Examples
         --------
@@ -532,12 +518,7 @@ def make_default_library():
 
 
 def default_library():
-    """The shipped library file, loaded (``labkit/skills/data/desktop_arm_skills.xml``).
-
-    Returns
-    -------
-    SkillLibrary
-        The desktop arm's ten primitives and twelve tasks, read from :func:`default_file`.
+    """The desktop arm's ten primitives and twelve tasks: the :class:`SkillLibrary` of :func:`default_file`.
 
     Examples
     --------
@@ -552,13 +533,9 @@ def default_library():
 
 
 def default_file():
-    """Path of the shipped skills action file.
+    """Absolute path of the shipped ``desktop_arm_skills.xml`` inside the installed package.
 
-    Returns
-    -------
-    str
-        Absolute path of ``desktop_arm_skills.xml`` inside the installed package; the
-        hardware runner reads it as is (``robot.run_actions(path, group="task1")``).
+    The hardware runner reads it as is (``robot.run_actions(path, group="task1")``).
 
     Examples
     --------

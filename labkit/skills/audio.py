@@ -23,19 +23,15 @@ RATE = 16000
 def to_model_rate(audio, samplerate, resample=True):
     """Mono int16 samples at 16 kHz from ``audio`` at ``samplerate`` Hz.
 
-    ``audio`` is int16 (or another integer type, scaled by its range) or float
-    in [-1, 1], shape (n,) or (n, channels) (channels are averaged). A rate
-    other than 16 kHz is resampled with a polyphase filter
-    (:func:`scipy.signal.resample_poly`) unless ``resample=False``.
-
     Parameters
     ----------
     audio : array_like, shape (n,) or (n, channels)
-        Samples: integers (full scale of their type) or floats in [-1, 1].
+        Samples: integers (full scale of their type) or floats in [-1, 1]; channels are averaged.
     samplerate : float
         Rate of ``audio``, Hz (8000 or more).
     resample : bool, optional
-        Resample a rate other than 16 kHz; with False such a rate is an error.
+        Resample a rate other than 16 kHz with a polyphase filter (:func:`scipy.signal.resample_poly`);
+        with False such a rate is an error.
 
     Returns
     -------

@@ -323,24 +323,7 @@ def timed_command_hits(words, held="tube"):
 
 
 def command_sequence(text, held="tube"):
-    """The primitive numbers an instruction names, in order (:func:`command_hits`).
-
-    Parameters
-    ----------
-    text : str
-        An instruction, typed or transcribed.
-    held : {"tube", "rod", "solid"}, optional
-        What a pronoun means before any object is named.
-
-    Returns
-    -------
-    list of int
-        Table 4 numbers, left to right.
-
-    Raises
-    ------
-    InputError
-        As :func:`command_hits`.
+    """The Table 4 numbers an instruction names, left to right: the primitives of :func:`command_hits` (same arguments, same errors).
 
     Examples
     --------

@@ -281,19 +281,7 @@ def extract_keywords(text, phrases=None):
 
 
 def keyword_sequence(text, phrases=None):
-    """The primitive numbers named in ``text``, in order (``IdentNumber`` list of §4.2).
-
-    Parameters
-    ----------
-    text : str or None
-        Recognised or typed text.
-    phrases : dict of int to sequence of str, optional
-        Phrases per primitive number, as for :func:`extract_keywords`.
-
-    Returns
-    -------
-    list of int
-        The primitive of each keyword hit, left to right.
+    """The primitive numbers named in ``text``, left to right (``IdentNumber`` list of §4.2): the primitives of :func:`extract_keywords`.
 
     Examples
     --------

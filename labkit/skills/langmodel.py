@@ -106,17 +106,7 @@ def instruction_corpus(n=4000, seed=0, max_clauses=5):
 
 
 def vocabulary(sentences):
-    """The sorted set of words in ``sentences`` (lists of words).
-
-    Parameters
-    ----------
-    sentences : iterable of sequence of str
-        Tokenised sentences.
-
-    Returns
-    -------
-    list of str
-        Every distinct word once, sorted.
+    """Every distinct word of the tokenised ``sentences`` (lists of words) once, sorted.
 
     Examples
     --------

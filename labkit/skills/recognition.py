@@ -66,17 +66,9 @@ def _check_clip(frames, min_frames=2):
 
 
 def optical_flow(prev, nxt):
-    """Dense optical flow (H, W, 2) from grey frame ``prev`` to ``nxt`` (Farnebäck; [DesktopArm] eqs 1-3).
+    """Dense optical flow from grey uint8 frame ``prev`` (H, W) to ``nxt`` (Farnebäck; [DesktopArm] eqs 1-3).
 
-    Parameters
-    ----------
-    prev, nxt : ndarray of uint8, shape (H, W)
-        Two consecutive grey frames.
-
-    Returns
-    -------
-    ndarray of float32, shape (H, W, 2)
-        Per pixel the displacement (dx, dy) from ``prev`` to ``nxt``, pixels.
+    Per pixel the displacement (dx, dy) in pixels, float32 (H, W, 2).
 
     Examples
     --------
@@ -266,26 +258,10 @@ def motion_features(frames, segments=4, grid=4, bins=8, steps=12, flows=None):
 
 
 def clip_features(frames):
-    """``(appearance, motion)`` descriptors of one clip.
+    """``(appearance, motion)`` descriptors of one clip: :func:`appearance_features` and :func:`motion_features`.
 
-    Parameters
-    ----------
-    frames : array_like, shape (T, H, W, 3) or (T, H, W)
-        The clip: uint8 RGB frames (or grey frames), T >= 2.
-
-    Returns
-    -------
-    appearance : ndarray, shape (1356,)
-        HOG and chromaticity layout averaged over three time segments
-        (:func:`appearance_features`); 972 values (HOG only) for a grey clip.
-    motion : ndarray, shape (572,)
-        Flow-orientation histograms and trajectories (:func:`motion_features`).
-        Both lengths are the same at every frame size (frames are resized).
-
-    Raises
-    ------
-    InputError
-        If the clip has the wrong shape or dtype, or fewer than two frames.
+    ``frames`` (T, H, W, 3) uint8 RGB or (T, H, W) grey, T >= 2, give (1356,) and (572,) at
+    every frame size (972 appearance values, HOG only, for a grey clip).
 
     Examples
     --------
@@ -491,19 +467,7 @@ class StreamSVM:
         return self.classes_[np.argmax(p, axis=1)]
 
     def score(self, X, y):
-        """Accuracy: the fraction of clips whose predicted primitive is ``y``.
-
-        Parameters
-        ----------
-        X : list of ndarray or ndarray, shape (n_clips, n_features)
-            Clips or this stream's features, as for :meth:`fit`.
-        y : array_like of int, shape (n_clips,)
-            The true primitives.
-
-        Returns
-        -------
-        float
-            Accuracy in [0, 1].
+        """Accuracy in [0, 1]: the fraction of clips ``X`` (as :meth:`fit` takes them) whose predicted primitive is ``y``.
 
         Examples
         --------
@@ -672,26 +636,7 @@ class TwoStreamRecognizer:
         return w[0] * self.appearance_.predict_proba(A) + w[1] * self.motion_.predict_proba(M)
 
     def predict(self, X, stream="fused", features=None):
-        """The most probable primitive of each clip (arg-max of :meth:`predict_proba`).
-
-        Parameters
-        ----------
-        X : sequence of ndarray or None
-            Clips; ignored when ``features`` is given.
-        stream : {"fused", "appearance", "motion"}
-            Which score decides.
-        features : (A, M), optional
-            Features from :meth:`transform`.
-
-        Returns
-        -------
-        ndarray, shape (n_clips,)
-            Primitive numbers (from ``classes_``).
-
-        Raises
-        ------
-        InputError
-            As :meth:`predict_proba`.
+        """The most probable primitive of each clip (arg-max of :meth:`predict_proba`, same arguments and errors).
 
         Examples
         --------
@@ -705,23 +650,7 @@ class TwoStreamRecognizer:
         return self.classes_[np.argmax(self.predict_proba(X, stream, features), axis=1)]
 
     def score(self, X, y, stream="fused", features=None):
-        """Accuracy of :meth:`predict` against the true primitives ``y``.
-
-        Parameters
-        ----------
-        X : sequence of ndarray or None
-            Clips; ignored when ``features`` is given.
-        y : array_like of int, shape (n_clips,)
-            The true primitives.
-        stream : {"fused", "appearance", "motion"}
-            Which score decides.
-        features : (A, M), optional
-            Features from :meth:`transform`.
-
-        Returns
-        -------
-        float
-            Fraction of clips recognised correctly, in [0, 1].
+        """Accuracy in [0, 1] of :meth:`predict` (same ``X``, ``stream``, ``features``) against the true primitives ``y``.
 
         Examples
         --------
@@ -913,12 +842,7 @@ class Segmenter:
         return out
 
     def finish(self):
-        """Flush the segment in progress (call at the end of the stream).
-
-        Returns
-        -------
-        list of Segment
-            The primitive still in progress, if it lasted at least ``min_active`` s; else ``[]``.
+        """Flush the segment in progress at the end of the stream: ``[Segment]`` if it lasted at least ``min_active`` s, else ``[]``.
 
         Examples
         --------

@@ -9,10 +9,8 @@ model and dictionary) and then the same regular-expression step
 Pipeline (:meth:`KeywordSpotter.recognise`)
 ------------------------------------------
 1. **Audio in**: int16 or float samples, mono or multi-channel, at any rate of
-   8 kHz or more; converted to mono 16-bit at 16 kHz (the acoustic model's
-   rate) with :func:`scipy.signal.resample_poly`. Rates below 8 kHz (no speech
-   band left to recover) are refused with a message, as is any other rate
-   when ``resample=False``.
+   8 kHz or more; converted to mono 16-bit at 16 kHz, the acoustic model's
+   rate (:func:`~labkit.skills.audio.to_model_rate`).
 2. **Utterances**: an energy voice-activity detector (10 ms frames, threshold
    above the noise floor and below the peak, pauses >= ``min_pause`` split)
    cuts the audio into utterances. Empty or silent audio has none, so it yields
@@ -122,10 +120,7 @@ class KeywordSpotter:
     Parameters
     ----------
     mode : {"grammar", "kws", "lm", "free"}
-        How each utterance is decoded (see the module docstring): a JSGF grammar of
-        fillers and phrases (the most accurate on the scripted phrases), keyphrase
-        spotting, free dictation with the general English model, or dictation with
-        a model of lab instructions and the instruction rules (for free sentences).
+        How each utterance is decoded (the module docstring's step 3).
     phrases : dict primitive -> tuple of str, optional
         Phrases to listen for (default :data:`~labkit.skills.keywords.SPOKEN_PHRASES`);
         the regular-expression step also knows the library's keywords. Not used
@@ -306,12 +301,8 @@ class KeywordSpotter:
 
         Parameters
         ----------
-        audio : array_like, shape (n,) or (n, channels)
-            Samples, as for :func:`to_model_rate`.
-        samplerate : float, optional
-            Rate of ``audio``, Hz.
-        resample : bool, optional
-            Resample a rate other than 16 kHz (else it is an error).
+        audio, samplerate, resample
+            As :func:`to_model_rate` takes them.
 
         Returns
         -------
@@ -334,8 +325,9 @@ class KeywordSpotter:
         x = to_model_rate(audio, samplerate, resample)
         out = []
         segs = utterances(x, min_pause=self.min_pause)
-        if segs:
-            self.decoder().set_cmn(self._cmn)  # same audio, same answer: restart the live CMN estimate
+        if segs:  # same audio, same answer: restart the front end's noise estimate and the CMN
+            self.decoder().reinit_feat()
+            self.decoder().set_cmn(self._cmn)
         for a, b in segs:
             t0 = a / RATE
             for w, s, e in self._decode(x[a:b]):
@@ -352,12 +344,8 @@ class KeywordSpotter:
 
         Parameters
         ----------
-        audio : array_like, shape (n,) or (n, channels)
-            Samples, as for :func:`to_model_rate`.
-        samplerate : float, optional
-            Rate of ``audio``, Hz.
-        resample : bool, optional
-            Resample a rate other than 16 kHz (else it is an error).
+        audio, samplerate, resample
+            As :func:`to_model_rate` takes them.
 
         Returns
         -------
@@ -421,27 +409,10 @@ class KeywordSpotter:
         return self.recognise(x, sr)
 
     def sequence(self, audio, samplerate=RATE):
-        """The recognised primitive numbers, in order.
+        """The primitive of each keyword hit of :meth:`recognise` (same arguments, same errors), in order.
 
-        This is the audio channel's recognised sequence that
-        :func:`~labkit.skills.match_groups` and :func:`~labkit.skills.fuse` take.
-
-        Parameters
-        ----------
-        audio : array_like, shape (n,) or (n, channels)
-            Samples, as for :func:`to_model_rate`.
-        samplerate : float, optional
-            Rate of ``audio``, Hz (resampled to 16 kHz).
-
-        Returns
-        -------
-        list of int
-            The primitive of each keyword hit of :meth:`recognise`.
-
-        Raises
-        ------
-        InputError
-            For audio :func:`to_model_rate` refuses, or pocketsphinx missing.
+        The audio channel's recognised sequence that :func:`~labkit.skills.match_groups` and
+        :func:`~labkit.skills.fuse` take.
 
         Examples
         --------

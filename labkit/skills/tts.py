@@ -30,12 +30,7 @@ TEMPLATES = ("now I {}", "{}", "next I {}", "then {}", "I {}")
 
 
 def espeak_available():
-    """True when the ``espeak-ng`` program is on PATH.
-
-    Returns
-    -------
-    bool
-        Whether :func:`synthesise` and :func:`say_sequence` can run here.
+    """True when the ``espeak-ng`` program is on PATH: :func:`synthesise` and :func:`say_sequence` can run here.
 
     Examples
     --------
