@@ -1,19 +1,12 @@
 """Input checks shared by every labkit package: shapes, dtypes, finiteness and ranges.
 
-Each check takes the value and the argument's name, returns the value in the form the caller
-computes with, and raises :class:`labkit.errors.InputError` whose message names the argument,
-says what is allowed and shows what came.
-
-- numbers and arrays: :func:`positive` (a finite number > 0, or >= 0), :func:`finite`
-  (every entry finite, optionally of one shape), :func:`step_size` (an integration step),
-  :func:`gains` (a stiffness or damping: scalar, diagonal or symmetric PSD matrix),
-  :func:`as_matrix` (a non-empty finite (n_samples, n_features) array);
-- points and poses: :func:`as_points` (finite points (..., dim)), :func:`as_point_batch`
-  (one point or a batch (N, dim), with a flag saying which came), :func:`as_pose` (a finite 4x4
-  matrix), :func:`as_transforms` (rigid 4x4 transforms, one or (N, 4, 4));
-- images and labels: :func:`as_bgr` (an OpenCV BGR uint8 image), :func:`as_gray` (a uint8
-  greyscale image), :func:`as_mask` (a boolean mask of an image's size), :func:`as_images` (a
-  batch of images (N, H, W, C)), :func:`as_labels` (0/1 class labels).
+Each check takes the value and the argument's name (``name``, for the message), returns the
+value in the form the caller computes with, and raises :class:`labkit.errors.InputError` whose
+message names the argument, says what is allowed and shows what came: numbers and arrays
+(:func:`positive`, :func:`finite`, :func:`step_size`, :func:`gains`, :func:`as_matrix`), points
+and poses (:func:`as_points`, :func:`as_point_batch`, :func:`as_pose`, :func:`as_transforms`),
+images and labels (:func:`as_bgr`, :func:`as_gray`, :func:`as_mask`, :func:`as_images`,
+:func:`as_labels`).
 
 Only numpy is imported here (OpenCV only inside :func:`as_gray`), so ``import labkit`` stays light.
 """
@@ -47,8 +40,6 @@ def positive(value, name, unit="", allow_zero=False):
     ----------
     value : float
         The number to check.
-    name : str
-        The argument's name, for the message.
     unit : str, optional
         Its unit (``"s"``, ``"N/m"``...), shown in the message.
     allow_zero : bool, optional
@@ -82,8 +73,6 @@ def finite(value, name, shape=None):
     ----------
     value : array_like
         The numbers to check.
-    name : str
-        The argument's name, for the message.
     shape : tuple of int, optional
         The shape ``value`` must have.
 
@@ -143,8 +132,6 @@ def gains(value, n, name, unit):
         The gain.
     n : int
         The number of coordinates it acts on.
-    name : str
-        The argument's name, for the message.
     unit : str
         Its unit (``"N/m"``, ``"N·s/m"``...), shown in the message.
 
@@ -178,8 +165,6 @@ def as_matrix(value, name):
     ----------
     value : array_like, shape (n_samples, n_features)
         The samples, one a row.
-    name : str
-        The argument's name, for the message.
 
     Returns
     -------
@@ -206,8 +191,6 @@ def as_points(x, name, dim, allow_empty=True):
     ----------
     x : array_like, shape (dim,) or (..., dim)
         The point coordinates, last axis ``dim`` wide.
-    name : str
-        The argument's name, for the message.
     dim : int
         How many coordinates a point has (2 for pixels, 3 for positions...).
     allow_empty : bool
@@ -245,8 +228,6 @@ def as_point_batch(x, name, dim, allow_empty=False):
     ----------
     x : array_like, shape (dim,) or (N, dim)
         One point (a joint configuration, a position...) or a batch of them, one a row.
-    name : str
-        The argument's name, for the message.
     dim : int
         How many values a point has.
     allow_empty : bool, optional
@@ -291,8 +272,6 @@ def as_pose(T, name):
     ----------
     T : array_like, shape (4, 4)
         A homogeneous transform.
-    name : str
-        The argument's name, for the message.
 
     Returns
     -------
@@ -318,8 +297,6 @@ def as_transforms(T, name="T"):
     ----------
     T : array_like, shape (4, 4) or (N, 4, 4)
         Homogeneous transform(s): orthonormal rotation part with det +1, last row [0, 0, 0, 1].
-    name : str, optional
-        The argument's name, for the message.
 
     Returns
     -------
@@ -364,8 +341,6 @@ def as_bgr(image, name="image", allow_black=False):
     ----------
     image : ndarray, shape (H, W, 3), uint8
         The image, BGR channel order (as ``cv2.imread`` returns), at least 8x8 px.
-    name : str, optional
-        The argument's name, for the message.
     allow_black : bool, optional
         Accept an all-black frame (otherwise taken for a camera that delivers nothing).
 
@@ -407,8 +382,6 @@ def as_gray(image, name="image", allow_black=False):
     ----------
     image : ndarray, shape (H, W) or (H, W, 3), uint8
         A greyscale image, or a BGR image (checked by :func:`as_bgr`).
-    name : str, optional
-        The argument's name, for the message.
     allow_black : bool, optional
         Accept an all-black frame.
 
@@ -441,8 +414,6 @@ def as_mask(mask, shape, name="mask"):
         Nonzero where pixels count.
     shape : tuple of int
         The image's shape; its first two entries are (H, W).
-    name : str, optional
-        The argument's name, for the message.
 
     Returns
     -------
@@ -469,8 +440,6 @@ def as_images(X, name="X", size=None, channels=None):
     ----------
     X : array_like, shape (N, H, W, C) or (N, H, W)
         The images (uint8 0-255 or float); a 3-D array is taken as grey images (C = 1).
-    name : str, optional
-        The argument's name, for the message.
     size : tuple of int, optional
         The (H, W) every image must have.
     channels : int, optional
@@ -521,8 +490,6 @@ def as_labels(y, n, name="y"):
         One label a sample, integer or bool.
     n : int
         The number of samples.
-    name : str, optional
-        The argument's name, for the message.
 
     Returns
     -------

@@ -43,29 +43,17 @@ _GRIP = {"close": "grip", "on": "grip", "open": "ungrip", "off": "ungrip"}
 
 
 def read_actions(path):
-    """Parse an action file into ``{group name: [item, ...]}`` (document order kept).
+    """Parse an action file into ``{group name: [item, ...]}``, groups and items in document order.
 
-    Items are ``("move", [(axis, signed_steps), ...], sync)``,
-    ``("gripper", "grip" | "ungrip")`` and ``("wait", seconds)``.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The action file (XML, schema version 1, at most 1 MB).
-
-    Returns
-    -------
-    groups : dict of str to list of tuple
-        Group name -> its items in document order; ``signed_steps`` are driver
-        (micro)steps, negative for ``dir="0"``; ``sync`` is a bool; wait
-        ``seconds`` a float.
+    Items are ``("move", [(axis, signed_steps), ...], sync)`` (driver (micro)steps, negative
+    for ``dir="0"``), ``("gripper", "grip" | "ungrip")`` and ``("wait", seconds)``.
 
     Raises
     ------
     ConfigError
-        For a missing file, a DTD/entity/external reference (XML bomb, XXE),
-        malformed XML, an unknown element or attribute value, or steps outside
-        0..10240; the message names the file and the group.
+        For a missing file, a DTD/entity/external reference, malformed XML, an unknown
+        element or attribute value, or steps outside 0..10240; the message names the file
+        and the group.
 
     Examples
     --------
@@ -84,12 +72,10 @@ def read_actions(path):
 def read_actions_tree(path):
     """:func:`read_actions` plus the parsed root element, for readers of extra attributes.
 
-    Returns ``(groups, root)``; the file is checked and parsed once.
-
     Parameters
     ----------
     path : str or os.PathLike
-        The action file.
+        The action file (as :func:`read_actions` takes it, with its errors).
 
     Returns
     -------
@@ -97,11 +83,6 @@ def read_actions_tree(path):
         As :func:`read_actions` returns.
     root : xml.etree.ElementTree.Element
         The ``<actions>`` element.
-
-    Raises
-    ------
-    ConfigError
-        As :func:`read_actions`.
     """
     path = os.fspath(path)
     try:

@@ -27,8 +27,6 @@ class LabkitError(Exception):
 
     Examples
     --------
-    A lab or a robot runtime catches labkit's own failures in one place:
-
     >>> from labkit.errors import InputError, LabkitError
     >>> from labkit.kinematics import quat_to_matrix
     >>> try:
@@ -46,8 +44,7 @@ class InputError(LabkitError, ValueError):
 
     Examples
     --------
-    The message names the argument and what is allowed; code written for
-    numpy/scipy conventions can keep catching :class:`ValueError`:
+    The message names the argument and what is allowed:
 
     >>> from labkit.errors import InputError
     >>> from labkit.kinematics import euler_to_quat
