@@ -190,7 +190,7 @@ def main(argv=None):
         subs = os.path.join(work, "subs")
         os.makedirs(subs)
         kinds = make_submissions(lab_path, args.n, args.seed, subs)
-        lab = grd.load_lab(lab_path)
+        lab = grd.Lab(lab_path)
         limits = Limits()
         try:
             box = find_sandbox(hide=[lab_path, subs])

@@ -20,7 +20,8 @@ from labkit.grading import assign as asg  # noqa: E402
 from labkit.grading import core  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading import results as res  # noqa: E402
-from labkit.grading.grade import _partial, build_graded, load_lab, student_id  # noqa: E402
+from labkit.grading.grade import _partial, build_graded, Lab  # noqa: E402
+from labkit.grading.submissions import student_id  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -243,7 +244,7 @@ def test_assign_refuses_broken_solution(lab, tmp_path, capsys):
 # --------------------------------------------------------- restore and scoring
 
 def test_build_graded_restores_tests_and_takes_only_answers(lab):
-    L = load_lab(lab)
+    L = Lab(lab)
     student = nbk.read_notebook(lab)
     for c in student.cells:
         if gid(c) == "rot2d-tests":

@@ -77,7 +77,7 @@ def _grade(*args, timeout=600):
 def lab(tmp_path_factory):
     root = tmp_path_factory.mktemp("attacks")
     solution, exercise, _ = make_course(str(root))
-    points = {q.grade_id: q.points for q in grd.load_lab(solution).questions}
+    points = {q.grade_id: q.points for q in grd.Lab(solution).questions}
     return root, solution, exercise, points
 
 

@@ -29,7 +29,7 @@ from labkit.grading import gradebook as gb  # noqa: E402
 from labkit.grading import manual as man  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.feedback import feedback_html, write_feedback  # noqa: E402
-from labkit.grading.grade import grade, load_lab  # noqa: E402
+from labkit.grading.grade import grade, Lab  # noqa: E402
 from labkit.grading.questions import question_titles, title_for  # noqa: E402
 
 BOB_TEXT = "=HYPERLINK(\"http://x\") <b>transpose</b> & </pre><script>alert(1)</script>\nit undoes the turn"
@@ -51,7 +51,7 @@ def graded(tmp_path_factory):
     write_submission(str(subs), "carol", answered(exercise, {"rot2d": ANSWERS["rot2d"]}))
     out = root / "out" / "grades.json"
     table = grade(solution, [str(subs)], out=str(out), sandbox=False, feedback=str(root / "feedback"))
-    return dict(root=root, solution=solution, out=out, table=table, lab=load_lab(solution))
+    return dict(root=root, solution=solution, out=out, table=table, lab=Lab(solution))
 
 
 @pytest.fixture
@@ -115,7 +115,7 @@ def test_titles_come_from_the_solution_headings(graded):
 
 @pytest.mark.parametrize("solution", sorted((ROOT / "solutions").glob("lab*.ipynb")), ids=lambda p: p.stem)
 def test_no_title_of_a_course_lab_says_its_points_twice(solution):
-    for gid, t in question_titles(load_lab(solution)).items():
+    for gid, t in question_titles(Lab(solution)).items():
         assert len(re.findall(r"\d\s*points?\b", t["title"])) <= 1, (gid, t["title"])    # "2 points", once
 
 
@@ -593,7 +593,7 @@ def test_page_script_downloads_the_same_csv_as_the_sheet(work, tmp_path):
         "</body>", fill + "</body>")
     out = dom(test_page, "filled.html")
     got = html.unescape(re.search(r'<pre id="csvout">(.*?)</pre>', out, re.S).group(1))
-    lab = load_lab(work["solution"])
+    lab = Lab(work["solution"])
     sheet = man.build_sheet(lab, json.loads(work["out"].read_text()))
     rows = sheet["questions"][0]["rows"]
     rows[0].update(points=2.0)

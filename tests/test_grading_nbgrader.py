@@ -86,7 +86,7 @@ def test_assign_is_byte_identical_to_nbgrader_release(course):
 def test_autograde_scores_agree_with_nbgrader(course):
     root, course, src, labkit_ex = course
     exercise = nbk.read_notebook(str(labkit_ex / "lab_demo.ipynb"))
-    lab = grd.load_lab(str(src / "lab_demo.ipynb"))
+    lab = grd.Lab(str(src / "lab_demo.ipynb"))
     points = {q.grade_id: q.points for q in lab.questions}
     subs = crafted(exercise, exercise, points)
     ours = root / "subs"

@@ -23,7 +23,7 @@ from grading_helpers import ANSWERS, answered, make_course, with_answers, write_
 from labkit.cli import main  # noqa: E402
 from labkit.grading import sandbox as sbx  # noqa: E402
 from labkit.grading.execute import Limits  # noqa: E402
-from labkit.grading.grade import grade, load_lab  # noqa: E402
+from labkit.grading.grade import grade, Lab  # noqa: E402
 
 LIMIT = 64  # Limits.processes for this test: small, so the bombs stop fast
 
@@ -110,7 +110,7 @@ def test_a_fork_bomb_stops_at_the_limit_and_honest_students_keep_full_marks(cour
     assert time.monotonic() - t0 < 300
     assert table["processes"].startswith("bounded") and table["warnings"] == []
     recs = table["submissions"]
-    lab = load_lab(solution)
+    lab = Lab(solution)
     auto = {q.grade_id: q.points for q in lab.questions if q.kind == "auto"}
     for sid in ("alice", "bob"):  # in the same run as the bombs, on the same machine
         assert recs[sid]["status"] == "graded"
@@ -148,5 +148,5 @@ def test_where_nothing_bounds_them_labkit_grade_says_so_once(course, tmp_path, m
     table = json.loads(out.read_text())
     assert table["processes"] == box.processes
     assert table["warnings"] == [f"a grading kernel's processes are {box.processes}"]
-    full = sum(q.points for q in load_lab(solution).questions if q.kind == "auto")
+    full = sum(q.points for q in Lab(solution).questions if q.kind == "auto")
     assert [r["score"] for r in table["submissions"].values()] == [full, full]  # grading itself goes on

@@ -20,7 +20,7 @@ from labkit.grading.execute import Limits  # noqa: E402
 def setup(tmp_path_factory):
     root = tmp_path_factory.mktemp("grading")
     solution, exercise, other = make_course(str(root))
-    lab = grd.load_lab(solution)
+    lab = grd.Lab(solution)
     points = {q.grade_id: q.points for q in lab.questions}
     subs = crafted(exercise, other, points)
     folder = root / "submissions"

@@ -127,7 +127,7 @@ def cluster():
 def lab_class(tmp_path_factory):
     root = tmp_path_factory.mktemp("slurm_class")
     solution, exercise, other = make_course(str(root))
-    lab = grd.load_lab(solution)
+    lab = grd.Lab(solution)
     subs = crafted(exercise, other, {q.grade_id: q.points for q in lab.questions})
     folder = root / "submissions"
     folder.mkdir()

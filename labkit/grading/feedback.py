@@ -138,7 +138,7 @@ def write_feedback(rec, folder, lab_name, lab=None, answers=None):
     lab_name : str
         The lab's name, for the page's title (``lab01_frames_dh``).
     lab : Lab, optional
-        The solution (:func:`labkit.grading.grade.load_lab`): rows titled by its
+        The solution (:class:`labkit.grading.grade.Lab`): rows titled by its
         headings, manual answers shown.
     answers : dict, optional
         ``{grade_id: text}``, the student's answers to the manually graded

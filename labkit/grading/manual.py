@@ -266,11 +266,11 @@ def write_sheet(solution, table_path, out, max_bytes=None):
         or ``out`` is neither .html nor .csv.
     """
     # lazy: labkit.grading.grade imports nbclient (grading extra)
-    from labkit.grading.grade import load_lab
+    from labkit.grading.grade import Lab
     ext = os.path.splitext(os.fspath(out))[1].lower()
     if ext not in (".html", ".htm", ".csv"):
         raise GradingError(f"--out {out}: use a .html (a page to fill in) or .csv (a spreadsheet) name")
-    lab = load_lab(solution)
+    lab = Lab(solution)
     table = _load(table_path, lab)
     if table.get("solution_sha256") != lab.sha256:
         raise GradingError(f"{table_path} was graded with another version of {lab.path}; grade again "
@@ -470,16 +470,16 @@ def _answer_drift(lab, table, seen):
 def _lab_for(table, solution):
     """The Lab for titles and answers: ``solution``, else the table's own solution path if unchanged."""
     # lazy: labkit.grading.grade imports nbclient (grading extra)
-    from labkit.grading.grade import load_lab
+    from labkit.grading.grade import Lab
     if solution:
-        lab = load_lab(solution)
+        lab = Lab(solution)
         if lab.name != table.get("lab"):
             raise GradingError(f"{solution} is lab {lab.name!r}; the table holds the grades of {table.get('lab')!r}")
         return lab, None
     path = table.get("solution")
     if path and os.path.isfile(path):
         try:
-            lab = load_lab(path)
+            lab = Lab(path)
         except (GradingError, NotebookError) as exc:
             return None, f"cannot read the solution {path} ({exc}); titles fall back to grade_ids"
         if lab.sha256 == table.get("solution_sha256"):
