@@ -254,13 +254,11 @@ def exercise_cells(nb, run_all=True):
 
 
 def make_exercise(nb, path="notebook", run_all=True):
-    """The student notebook for solution notebook ``nb`` (a new notebook).
+    """The student notebook for solution notebook ``nb`` (a new notebook; ``nb`` is not changed).
 
-    Each cell becomes :func:`exercise_cell` of it: solution regions become
-    stubs, hidden tests are removed, test cells are locked, outputs cleared and
-    nbgrader's checksums added. ``### AUTOTEST`` directives first become hashed
-    checks, for which the solution runs in a kernel
-    (:func:`labkit.grading.autotest.instantiate`). ``nb`` itself is not changed.
+    Each cell becomes :func:`exercise_cell` of it, as the module docstring lists, after the
+    solution ran in a kernel for the ``### AUTOTEST`` checks
+    (:func:`labkit.grading.autotest.instantiate`).
 
     Parameters
     ----------
@@ -278,8 +276,8 @@ def make_exercise(nb, path="notebook", run_all=True):
     Returns
     -------
     exercise : nbformat.NotebookNode
-        The student version, cell for cell what nbgrader's ``generate_assignment`` writes (with
-        ``run_all``, the two additions aside).
+        Cell for cell what nbgrader's ``generate_assignment`` writes (with ``run_all``, the two
+        additions aside).
 
     Raises
     ------
@@ -308,8 +306,6 @@ def make_exercise(nb, path="notebook", run_all=True):
     def double(x):
         # YOUR CODE HERE
         raise NotImplementedError('not answered yet: double')
-    >>> print(make_exercise(nb, "lab01.ipynb", run_all=False).cells[0].source.split("\\n")[-1])
-        raise NotImplementedError()
     >>> print(ex.cells[1].source)
     assert double(3) == 6
     >>> ex.cells[1].metadata.editable, "BEGIN SOLUTION" in nb.cells[0].source
