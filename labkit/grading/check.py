@@ -39,11 +39,9 @@ async def _run(nb, limits, data_dir):
 
 
 def check_notebook(path, limits=None):
-    """Run ``path`` and score its visible tests.
+    """Run ``path`` as saved and score its visible tests (as the module docstring says; printed by :func:`format_check`).
 
-    What ``labkit check NOTEBOOK`` runs for a student (and prints with
-    :func:`format_check`): the notebook as saved, in a fresh kernel, without
-    the sandbox; no solution is needed.
+    Unlike grading, the kernel runs without the sandbox.
 
     Parameters
     ----------
