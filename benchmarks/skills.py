@@ -88,8 +88,8 @@ FREE_RATES = (130, 160, 190)
 
 
 def free_clips(sentences, per_sentence, snrs, seed):
-    """``[(truth, voice, rate, snr, int16 16 kHz audio), ...]``: each sentence in ``per_sentence`` voice x rate
-    pairs (spread over the grid so every pair is used), with 0.4 s of silence either side."""
+    """``[(truth, voice, rate, snr, int16 16 kHz audio, j), ...]``: each sentence in ``per_sentence`` voice x rate
+    pairs (j-th of them; spread over the grid so every pair is used), with 0.4 s of silence either side."""
     grid = [(v, r) for v in FREE_VOICES for r in FREE_RATES]
     step = max(1, len(grid) // per_sentence)
     out = []
@@ -101,7 +101,7 @@ def free_clips(sentences, per_sentence, snrs, seed):
             x = to_model_rate(np.concatenate([pad, x, pad]), sr)
             for snr in snrs:
                 y = add_noise(x, snr, seed=seed + 100 * i + j) if snr is not None else x
-                out.append((truth, v, r, snr, y))
+                out.append((truth, v, r, snr, y, j))
     return out
 
 
@@ -110,7 +110,7 @@ def free_benchmark(mode, clips):
     sp = KeywordSpotter(mode=mode)
     sp.decoder()
     acc, t_total = {}, 0.0
-    for truth, _, _, snr, x in clips:
+    for truth, _, _, snr, x, _ in clips:
         t = time.perf_counter()
         words = sp.transcribe(x, 16000)
         t_total += time.perf_counter() - t
@@ -138,7 +138,8 @@ def free_rows(q, seed):
     print(f"  free instructions: {len(sentences)} sentences, {len(clips)} clips "
           f"({', '.join(FREE_VOICES)}; {'/'.join(map(str, FREE_RATES))} wpm; clean and 20 dB)")
     for mode in ("free", "grammar", "kws", "lm"):
-        acc, t_clip = free_benchmark(mode, clips)
+        # the general model decodes about 8x slower: one voice x rate pair per sentence, not three
+        acc, t_clip = free_benchmark(mode, [c for c in clips if mode != "lm" or c[5] == 0])
         for reader in ("rules", "phrases"):
             if mode == "free" and reader == "phrases":
                 continue
@@ -147,6 +148,8 @@ def free_rows(q, seed):
                 ok, ex, extra, n, m = acc[snr][reader]
                 cells.append(f"{100 * ok / n:.1f} % / {100 * ex / m:.0f} % ({extra} extra)")
             label = f"free sentences, {mode} + {'instruction rules' if reader == 'rules' else 'fixed phrases'}"
+            if mode == "lm" and not q:
+                label += " (1 pair a sentence)"
             target, verdict = "", ""
             if mode == "free":
                 ok_all = all(acc[snr]["rules"][0] / acc[snr]["rules"][3] >= 0.90
