@@ -24,8 +24,7 @@ def rounded(x, decimals=4):
     """``x`` rounded to ``decimals`` places, with every zero (``-0.0`` included) written as ``0.0``.
 
     ``np.round(x, decimals) + 0.0``: adding ``+0.0`` turns ``-0.0`` into ``+0.0`` (IEEE 754) and
-    leaves every other number as it is, so a value that rounds to zero prints the same whichever
-    sign its residue had.
+    leaves every other number as it is.
 
     Parameters
     ----------
