@@ -268,7 +268,7 @@ def outlier_detectors(digits=tuple(range(10)), ae_seeds=(0,), fast=False, thread
     threads = 1 if threads is None else int(threads)
     kw = {"max_epochs": 8} if fast else {}
     g, v, te = autoencoder_data()
-    parts = []
+    parts, digs = [], []
     for s in ae_seeds:
         if s == 0 and not fast:
             ae = L.pretrained_autoencoder()   # ConvAutoencoder(seed=0) trained on exactly these good parts
@@ -278,7 +278,6 @@ def outlier_detectors(digits=tuple(range(10)), ae_seeds=(0,), fast=False, thread
         _dump_detectors(json_out, ae_seeds, parts, digits, digs)
         print(f"  parts, autoencoder seed {s}: AutoencoderDetector AUC "
               f"{parts[-1]['AutoencoderDetector (default)']['auc']:.3f}", flush=True)
-    digs = []
     for c in digits:
         train, val, test, y = L.digits_task(c)
         t0 = time.perf_counter()
