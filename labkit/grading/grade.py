@@ -308,10 +308,7 @@ def _partial(outputs, max_points):
 
 
 def score_notebook(lab, nb, cell_results, missing=()):
-    """Per-question scores: ``{grade_id: {"score", "max", "status", "message"}}``.
-
-    ``status`` is ``passed``, ``partial``, ``failed``, ``needs manual grading``
-    or ``unanswered``.
+    """Per-question scores of the notebook that ran.
 
     Parameters
     ----------
@@ -329,9 +326,10 @@ def score_notebook(lab, nb, cell_results, missing=()):
     -------
     scores : dict
         ``{grade_id: {"score": float, "max": float, "status": str, "message": str}}``,
-        one entry per question of the lab. A test scores its points if its
-        cell ran without an error, or the number it displayed (nbgrader's
-        partial credit); a manually graded answer scores 0 until a person grades it.
+        one entry per question of the lab; ``status`` is ``passed``, ``partial``, ``failed``,
+        ``needs manual grading`` or ``unanswered``. A test scores its points if its cell ran
+        without an error, or the number it displayed (nbgrader's partial credit); a manually
+        graded answer scores 0 until a person grades it.
 
     Examples
     --------
