@@ -12,11 +12,8 @@ schema-3 metadata (``metadata.nbgrader``)::
   ``### BEGIN HIDDEN TESTS`` / ``### END HIDDEN TESTS`` regions;
 - *manually graded answers* have ``grade=True, solution=True``.
 
-Markers are recognised the way nbgrader does it (``ClearSolutions``,
-``ClearHiddenTests``, ``ClearMarkScheme``): a line that *contains* the
-delimiter text (``BEGIN SOLUTION`` ...) starts or ends a region. The
-delimiters, the cell predicates and the one region scanner are
-:mod:`labkit.grading.core`'s, which needs no nbformat.
+The delimiters, the cell predicates and the one region scanner (which finds
+markers as nbgrader does) are :mod:`labkit.grading.core`'s, which needs no nbformat.
 """
 
 import ast
