@@ -782,19 +782,8 @@ class Robot:
 
         Parameters
         ----------
-        x, y : float, optional
-            Where to let go, metres; None lets go where the tool is.
-        z : float, optional
-            Height, metres (the desktop arm; None there keeps the current height).
-        dry_run : bool, optional
-            Print the plans and the gripper action instead of doing them.
-
-        Raises
-        ------
-        ConfigError
-            If the config has no ``[gripper]``.
-        UnreachableError
-            If the target (or the approach point above it) is out of reach.
+        x, y, z, dry_run
+            As :meth:`pick` takes them (and with its errors): where to let go.
 
         Examples
         --------

@@ -151,7 +151,7 @@ class SettleCounter:
         self.count = 0
 
     def update(self, error):
-        """Count one control loop with position error ``error``; True once settled.
+        """Count one control loop with position error ``error``; :attr:`settled` after it.
 
         Parameters
         ----------
@@ -161,7 +161,7 @@ class SettleCounter:
         Returns
         -------
         bool
-            True when the last ``n`` updates were all below ``threshold``.
+            :attr:`settled`.
 
         Raises
         ------
