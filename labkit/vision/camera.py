@@ -100,7 +100,6 @@ class CameraModel:
         Returns
         -------
         CameraModel
-            The new camera.
 
         Examples
         --------
@@ -133,19 +132,15 @@ class CameraModel:
             Optical centre in the world frame, metres.
         target : array_like, shape (3,)
             The world point seen at the image centre, metres.
-        f : float
-            Focal length, pixels.
-        size : (width, height)
-            Image size, pixels.
-        dist : array_like, shape (5,), optional
-            Distortion (k1, k2, p1, p2, k3); none by default.
+        f, size, dist
+            As :meth:`look_down`.
         roll : float
             Turn about the optical axis, radians.
 
         Returns
         -------
         CameraModel
-            The new camera (principal point at the image centre).
+            Its principal point at the image centre.
 
         Raises
         ------
@@ -483,17 +478,12 @@ def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), ya
         Focal length, pixels (the height follows: f x 0.241 mm).
     dist : array_like, shape (5,)
         Distortion (k1, k2, p1, p2, k3).
-    size : (width, height)
-        Image size, pixels.
-    yaw : float
-        Turn about the optical axis, radians.
-    tilt : (float, float)
-        Tilts about the camera's x and y axes, radians.
+    size, yaw, tilt
+        As :meth:`CameraModel.look_down`.
 
     Returns
     -------
     CameraModel
-        The camera, looking down.
 
     Examples
     --------
