@@ -46,6 +46,7 @@ used is the one named by the notebook's kernel (``python3``, else
 ``python``).
 """
 
+import asyncio
 import copy
 import hashlib
 import json
@@ -59,7 +60,7 @@ from nbformat.v4 import new_code_cell, new_notebook
 from labkit.errors import ConfigError, NotebookError
 from labkit.grading import core
 from labkit.grading.directives import has_directives, parse_directives
-from labkit.grading.execute import Kernel, Limits, run_cells, run_sync
+from labkit.grading.execute import Kernel, Limits, run_cells
 
 __all__ = ["DEFAULT_TEMPLATES", "Templates", "find_templates", "load_templates", "render", "needs_instantiating",
            "instantiate"]
@@ -421,5 +422,5 @@ def instantiate(nb, path="notebook", templates=None, limits=None):
     kernel = nb.get("metadata", {}).get("kernelspec", {}).get("name") or "python3"
     templates = templates or load_templates(path if os.path.isfile(path) else None, kernel)
     data_dir = os.path.dirname(os.path.abspath(path)) if os.path.isfile(path) else None
-    return run_sync(_instantiate(copy.deepcopy(nb), path, templates, limits or SOLUTION_LIMITS, data_dir))
+    return asyncio.run(_instantiate(copy.deepcopy(nb), path, templates, limits or SOLUTION_LIMITS, data_dir))
 

@@ -562,8 +562,3 @@ async def run_cells(kernel, nb, limits, indices=None, deadline=None):
             result.evalue = result.message
         results[index] = result
     return results
-
-
-def run_sync(coro):
-    """Run a coroutine from synchronous code (a fresh event loop)."""
-    return asyncio.run(coro)
