@@ -31,11 +31,7 @@ that the runner ignores and this module reads::
   steps sum to zero), so any sequence of primitives stays inside the joint
   limits that held for each one (the runner still checks every group whole
   before moving).
-* Parsing goes through defusedxml with DTDs, entities and external
-  references forbidden (:func:`labkit.action_xml.read_actions`): XML
-  bombs and external entities are refused with a :class:`ConfigError`.
-* :func:`save_library` then :func:`load_library` gives back an equal
-  :class:`SkillLibrary` (lossless round trip).
+* The file is parsed as :func:`labkit.action_xml.read_actions` parses any action file.
 """
 
 import math
@@ -287,7 +283,7 @@ def _item_xml(parent, item):
 
 
 def save_library(lib, path):
-    """Write ``lib`` as an XML action file (see the module docstring). Returns the path.
+    """Write ``lib`` as an XML action file (see the module docstring); :func:`load_library` reads it back equal.
 
     Parameters
     ----------

@@ -182,10 +182,8 @@ def say_sequence(primitives, voice="en-us+klatt", rate=150, gap=0.5, snr_db=None
     primitives : sequence of int
         The primitives to name, in order (Table 4 numbers that have
         :data:`SPOKEN_PHRASES`); one sentence each.
-    voice : str
-        The espeak-ng voice (see :func:`synthesise`).
-    rate : int
-        Speaking rate, words per minute.
+    voice, rate
+        As :func:`synthesise` (rate in words per minute).
     gap : float
         Silence between sentences, seconds (also before the first and after the last).
     snr_db : float, optional

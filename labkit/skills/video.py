@@ -20,11 +20,9 @@ per-primitive path (Table 4's descriptions):
 10  take high test tube    tube in hand raised to head height
 ==  =====================  ==========================================================
 
-Every clip varies, from its seed: duration (speed), amplitude, the arm's
-position, the lighting (gain, gradient), sensor noise, and an occluder that
-crosses part of the frames. Frames are uint8 RGB, ``size x size`` (64 by
-default), at ``fps`` frames per second. :func:`make_demonstration` chains
-clips with idle pauses into a long demonstration with the true segments.
+Every clip varies from its seed (speed, amplitude, position, lighting, noise, an
+occluder: :func:`make_clip`). :func:`make_demonstration` chains clips with idle
+pauses into a long demonstration with the true segments.
 """
 
 from dataclasses import dataclass, field
@@ -213,9 +211,7 @@ def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None
     Returns
     -------
     Clip
-        ``frames`` (T, size, size, 3) uint8 RGB with T = round(duration x fps) (at least 4),
-        the primitive, ``fps`` and ``params`` (the variation drawn: duration,
-        amplitude, noise, occlusion, lighting, seed).
+        With T = round(duration x fps) frames (at least 4) and the variation drawn in ``params``.
 
     Raises
     ------
