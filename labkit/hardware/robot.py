@@ -6,15 +6,9 @@ a Pi). Positions are metres, joint angles radians. Every move is planned and
 checked whole (IK, soft limits) before the first pulse, and any exception
 during a move releases coils, drivers and gripper before it propagates.
 
-Safe states (:mod:`labkit.hardware.safety`): ``close()``, ``with robot:``,
-interpreter exit, an exception escaping a move, and SIGTERM/SIGHUP (see
-:func:`load_robot`) all drive every output to its
-safe level (A4988 ENABLE high and STEP low, DIR held; ULN2003 inputs low;
-magnet off; servo pulses stopped), and ``close()`` keeps those levels driven
-(the pins are parked as outputs, not returned to floating inputs). So does
-the e-stop (:mod:`labkit.hardware.estop`): its NC contact opening, pressed or
-a cut wire, releases everything at once, also between moves, and no move
-starts until :meth:`Robot.reset_estop`.
+``close()``, ``with robot:``, interpreter exit, an exception escaping a move,
+SIGTERM/SIGHUP and the e-stop drive every output to its safe level
+(:mod:`labkit.hardware.safety`, :mod:`labkit.hardware.estop`).
 """
 
 import math

@@ -31,11 +31,8 @@ resistors (:func:`~labkit.hardware.failsafe.required_pulls`) and the
 config.txt lines; :func:`drive_safe` drives a robot's outputs to the safe
 levels from a fresh process (e.g. a systemd ``ExecStopPost=`` after a crash).
 
-The software e-stop (:mod:`labkit.hardware.estop`) is the mushroom's
-normally-closed contact from a GPIO to GND (internal pull-up): open, pressed
-or a cut wire, reads high and trips it, between moves too; the move executor
-also polls it before every step. It is a watched input, not a safety
-function: the hardware e-stop in the motor supply is.
+The software e-stop (:mod:`labkit.hardware.estop`) releases the same way; it
+is a watched input, not a safety function.
 """
 
 import atexit
