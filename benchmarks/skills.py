@@ -126,7 +126,7 @@ def free_benchmark(mode, clips):
     return acc, t_total / max(1, len(clips))
 
 
-def free_rows(q, seed):
+def free_rows(q, seed, modes=("free", "grammar", "kws", "lm")):
     """Table rows of measure 1b (free instructions, every recogniser)."""
     if not espeak_available():
         return [("free sentences", "skipped: espeak-ng not installed", ">= 90 % / >= 75 %", "-")]
@@ -137,7 +137,7 @@ def free_rows(q, seed):
     clips = free_clips(sentences, 1 if q else 3, (None, 20), seed)
     print(f"  free instructions: {len(sentences)} sentences, {len(clips)} clips "
           f"({', '.join(FREE_VOICES)}; {'/'.join(map(str, FREE_RATES))} wpm; clean and 20 dB)")
-    for mode in ("free", "grammar", "kws", "lm"):
+    for mode in modes:
         # the general model decodes about 8x slower: one voice x rate pair per sentence, not three
         acc, t_clip = free_benchmark(mode, [c for c in clips if mode != "lm" or c[5] == 0])
         for reader in ("rules", "phrases"):
@@ -167,13 +167,14 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--trials", type=int, default=3000)
     ap.add_argument("--free", action="store_true", help="only measure 1b, free instructions")
+    ap.add_argument("--modes", default="free,grammar,kws,lm", help="the recognisers measure 1b runs (comma-separated)")
     args = ap.parse_args()
     q = args.quick
     rows = []
     print(f"machine: {platform.machine()} {platform.processor() or ''} ({os.cpu_count()} cores), "
           f"Python {platform.python_version()}")
     if args.free:
-        return print_table(free_rows(q, args.seed))
+        return print_table(free_rows(q, args.seed, args.modes.split(",")))
 
     # 1. keywords
     if espeak_available():
@@ -194,7 +195,7 @@ def main():
         rows.append(("keyword accuracy, espeak-ng", "skipped: espeak-ng not installed", ">= 95 %", "-"))
 
     # 1b. free instructions, every recogniser
-    rows += free_rows(q, args.seed)
+    rows += free_rows(q, args.seed, args.modes.split(","))
 
     # 2. motion recognition on held-out clips
     ntr, nte = (12, 6) if q else (40, 20)

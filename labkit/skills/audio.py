@@ -14,7 +14,7 @@ import numpy as np
 from labkit._checks import positive
 from labkit.errors import InputError
 
-__all__ = ["RATE", "to_model_rate", "read_wav", "utterances"]
+__all__ = ["RATE", "read_wav", "suppress_noise", "to_model_rate", "utterances"]
 
 #: sample rate of pocketsphinx's bundled acoustic model
 RATE = 16000
@@ -214,3 +214,66 @@ def utterances(x16, rate=RATE, min_pause=0.25, min_length=0.12, pad=0.08, floor_
         if (e_ - s) * 0.01 >= min_length:
             out.append((max(0, (s - p) * hop), min(n, (e_ + p) * hop)))
     return out
+
+
+def suppress_noise(x16, rate=RATE, over=3.0, floor=0.05, quantile=10.0):
+    """``x16`` with stationary noise taken out by spectral subtraction (Boll 1979), int16.
+
+    The noise power ``N`` of every frequency bin is the ``quantile``-th
+    percentile of that bin's power over the whole recording; each bin of each
+    32 ms frame (power ``P``) keeps the amplitude gain
+    ``sqrt(max(1 - over * N / P, floor))``. The defaults are mild on purpose:
+    a bin's power in white noise is exponentially distributed, its 10th
+    percentile a tenth of its mean, so about a third of the noise power is
+    subtracted where there is no speech, and little where speech is far above
+    it. That is what helped pocketsphinx most on the free sentences at 20 dB
+    SNR (``benchmarks/skills.py --free``); digital silence gives a zero noise
+    estimate and passes unchanged.
+
+    Parameters
+    ----------
+    x16 : ndarray of int16, shape (n,)
+        Mono audio.
+    rate : int, optional
+        Its sample rate, Hz.
+    over : float, optional
+        Over-subtraction factor (how many times the noise estimate is removed).
+    floor : float, optional
+        Smallest power gain a bin keeps, in (0, 1].
+    quantile : float, optional
+        Percentile of a bin's power taken as its noise, 0-100.
+
+    Returns
+    -------
+    ndarray of int16, shape (n,)
+        The cleaned audio.
+
+    Examples
+    --------
+    A tone in white noise: the noise alone drops by about 1.5 dB, the tone stays.
+
+    >>> import numpy as np
+    >>> from labkit.skills.audio import suppress_noise
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.arange(32000) / 16000
+    >>> tone = 3000 * np.sin(2 * np.pi * 500 * t) * (t > 0.5) * (t < 1.5)
+    >>> noisy = np.round(tone + rng.normal(0, 300, t.size)).astype(np.int16)
+    >>> clean = suppress_noise(noisy)
+    >>> def db(a):
+    ...     return 10 * np.log10(np.mean(a.astype(float) ** 2))
+    >>> round(float(db(noisy[:4000]) - db(clean[:4000])), 1)            # the noise alone, before the tone, dB
+    1.6
+    >>> bool(abs(db(clean[12000:20000]) - db(noisy[12000:20000])) < 0.1)   # the tone, dB
+    True
+    """
+    from scipy.signal import istft, stft  # lazy: scipy.signal (1 s, 77 MB)
+    x = np.asarray(x16)
+    if x.size < 512:
+        return x.astype(np.int16)
+    _, _, Z = stft(x.astype(float), fs=rate, nperseg=512, noverlap=384)
+    P = np.abs(Z) ** 2
+    N = np.percentile(P, quantile, axis=1, keepdims=True)
+    G = np.maximum(1.0 - over * N / np.maximum(P, 1e-12), floor)
+    _, y = istft(Z * np.sqrt(G), fs=rate, nperseg=512, noverlap=384)
+    y = np.pad(y[:x.size], (0, max(0, x.size - y.size)))
+    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
