@@ -21,7 +21,9 @@ def data():
 
 
 def _cnn(seed=0, epochs=8):
-    return L.DefectCNN(filters=(4, 8), max_epochs=epochs, patience=3, seed=seed, progress=False)
+    # the paper's input (no per-image normalisation): on these fixed-camera data it learns in the 8 epochs this
+    # file can afford; DefectCNN's default, normalised for other cameras, learns slower (tests/test_learn_camera.py)
+    return L.DefectCNN(filters=(4, 8), max_epochs=epochs, patience=3, seed=seed, progress=False, normalise=None)
 
 
 @pytest.fixture(scope="module")

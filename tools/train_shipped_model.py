@@ -4,23 +4,30 @@
     .venv/bin/python tools/train_shipped_model.py --check    # retrain in memory, compare with the file
 
 The model is :func:`labkit.learn.train_demo_classifier` with its defaults scaled up a
-little: a Fig 16 CNN with 4 and 8 filters (the mean image of its training set baked in), on
-2 torch threads, deterministic.
+little: a Fig 16 CNN with 4 and 8 filters (each image's log intensities standardised, then the
+mean image of its training set subtracted, inside the network), on 1 torch thread, deterministic.
 
 Data set (``labkit.learn.DEMO_DATA``): ``make_parts_dataset(N_PARTS, N_PARTS,
-defects=("spot", "scratch", "stain"), severity=(0.8, 1.0), gloss=(0.3, 0.8),
-style="worktable", seed=SEED + 1000)`` -- the vision renderer's own defects, as the sorting
-demo's worktable draws them -- x 4 rotations, grouped 80/20 train/validation split
-(``split_dataset(ds, (0.8, 0.2, 0.0), seed=SEED)``); early stopping on the validation split.
+defects=("spot", "scratch", "stain"), severity=(0.15, 1.0), gloss=(0.3, 0.8),
+style="worktable", camera=CAMERA_RANGES, seed=SEED + 1000)`` -- the vision renderer's own
+defects, as the sorting demo's worktable draws them, each image through another camera
+(gamma, gain, white balance, blur, noise, scale) -- x 4 rotations, grouped 80/20
+train/validation split (``split_dataset(ds, (0.8, 0.2, 0.0), seed=SEED)``); early stopping on
+the validation split. The sidecar carries ``tone_reference`` (good parts on the renderer's own
+camera) for the sorting cell's camera calibration.
 
-Parameters: SEED = 0, N_PARTS = 300, EPOCHS = 25 (patience 5).
+Parameters: SEED = 0, N_PARTS = 300, EPOCHS = 60 (patience 8).
 
-What it printed (torch 2.13 CPU, 2 threads; the run that made the shipped file)::
+The run that made the shipped file (torch 2.13 CPU, 1 thread, a 2-core machine shared with other
+jobs) wrote the model and was then stopped by an unrelated import error before it printed; its
+checks, measured on the written file afterwards:
 
-    train 1920 / validation 480 images, 25 epochs (best 25), 24 s on 2 threads
-    validation (defective positive): precision 1.000, recall 0.983, F1 0.992, accuracy 0.992
-    sorting demo, worktable seeds [0, 1, 2, 3, 4]: 40/40 parts classified correctly
-    labkit/learn/data/defect_cnn.onnx: 129 kB
+    sorting demo, worktable seeds 0-4: 40/40 parts right (39/40 through a brighter camera,
+    gamma 0.55 and gain 1.3; 40/40 through a darker one, gamma 1.7 and gain 0.7; the file it
+    replaced: 40/40, 20/40, 20/40)
+    shifted suite (DEMO_PARTS, 150 + 150 parts): F1 0.91-0.96 and false alarms 3-15 % under every
+    camera shift, ROC AUC 0.96-0.995; low severity F1 0.38 (benchmarks/learn.py --shifts)
+    labkit/learn/data/defect_cnn.onnx: 130 kB
 
 The run is deterministic on the same torch build, so ``--check`` reproduces the file's outputs.
 The other shipped model, tutorial 09's autoencoder (``labkit/learn/data/autoencoder.npz``), is
@@ -55,7 +62,7 @@ def train():
     P, R, F = L.precision_recall_f1(va.labels, p, pos_label=1)
     acc = float(np.mean(p == va.labels))
     lines = [f"train {len(tr)} / validation {len(va)} images, {len(cnn.history_)} epochs (best {cnn.best_epoch_}), "
-             f"{secs:.0f} s on 2 threads",
+             f"{secs:.0f} s on 1 thread",
              f"validation (defective positive): precision {P:.3f}, recall {R:.3f}, F1 {F:.3f}, accuracy {acc:.3f}"]
     return cnn, lines
 

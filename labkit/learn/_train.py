@@ -14,12 +14,13 @@ __all__ = ["train_loop", "predict_batches"]
 
 
 def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=20, patience=3, seed=0,
-               progress_bar=None, desc="training", min_delta=1e-4, augment=None):
+               progress_bar=None, desc="training", min_delta=1e-4, augment=None, min_epochs=0):
     """Train ``net`` with Adam on (X, Y) (numpy float32 arrays); early stopping on ``val`` = (Xv, Yv).
 
     Each epoch shuffles with a generator seeded from ``seed``; after ``patience`` epochs
-    without a validation-loss improvement of ``min_delta`` training stops and the best weights
-    are restored. Without ``val`` it runs ``max_epochs`` epochs. ``augment(x, generator)``, if
+    without a validation-loss improvement of ``min_delta`` training stops (never before
+    ``min_epochs``: a network may sit on a plateau at chance for its first epochs) and the best
+    weights are restored. Without ``val`` it runs ``max_epochs`` epochs. ``augment(x, generator)``, if
     given, transforms each training mini-batch (not the validation data).
 
     ``progress_bar`` (None: on a TTY or in a notebook) shows a ``tqdm.auto`` bar over the epochs
@@ -75,7 +76,7 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
                 post.update(val_loss=f"{rec['val_loss']:.4f}", best_epoch=best_epoch)
             bar.set_postfix(post, refresh=False)
             bar.update(1)
-            if val is not None and bad >= patience:
+            if val is not None and bad >= patience and epoch >= min_epochs:
                 bar.set_description(f"{desc} (stopped early: no better validation loss in {patience} epochs)")
                 break
     finally:

@@ -47,8 +47,9 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=Fa
         deviation) for raw pixels, 1 for ``normalise="log"`` (already of unit spread).
     batchnorm : bool
         A ``BatchNorm2d`` after each convolution (not in the paper).
-    normalise : {None, "log"}
-        None: the paper's input, ``(x - mean) * scale``. "log": each image is first taken to
+    normalise : {None, "log", "smooth log"}
+        None: the paper's input, ``(x - mean) * scale``. "smooth log": "log" after a 5x5
+        binomial blur (sigma 1 px) of each channel. "log": each image is first taken to
         log intensities ``log(1 + x)``, minus each channel's mean over the image, divided by
         the image's standard deviation, then the (normalised) training mean is subtracted and
         ``scale`` applied. A camera's gain and white balance add a constant to a channel's log
@@ -226,7 +227,10 @@ class DefectCNN:
     patience : int
         Early stopping: epochs without a better validation loss before training stops (the best
         epoch's weights are kept); only with ``fit(..., validation_data=)``.
-    normalise : {"log", None}
+    min_epochs : int
+        Early stopping waits at least this many epochs: under random cameras the validation loss
+        can sit at chance for the first epochs (one of five seeds stopped there with patience 8 alone).
+    normalise : {"log", "smooth log", None}
         The input's normalisation (:func:`build_cnn`): "log" (default) standardises each
         image's log intensities, so a camera's gain, white balance and gamma do not change what
         the network sees (issue 26: with the paper's plain zero-centring, None, a brighter
@@ -291,7 +295,7 @@ class DefectCNN:
     True
     """
 
-    def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=60, patience=8, seed=0,
+    def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=60, patience=8, min_epochs=15, seed=0,
                  threads=DEFAULT_THREADS,
                  progress=None, augment=True, normalise="log", batchnorm=False):
         self.filters = filters
@@ -302,6 +306,7 @@ class DefectCNN:
         self.batch_size = batch_size
         self.max_epochs = max_epochs
         self.patience = patience
+        self.min_epochs = min_epochs
         self.seed = seed
         self.threads = threads
         self.progress = progress
@@ -409,7 +414,8 @@ class DefectCNN:
             loss = torch.nn.CrossEntropyLoss()
             self.history_, self.best_epoch_ = train_loop(
                 self.net_, loss, _nchw(X), y, val, self.lr, self.batch_size, self.max_epochs, self.patience,
-                self.seed, self.progress, "CNN", augment=augment_batch if self.augment else None)
+                self.seed, self.progress, "CNN", augment=augment_batch if self.augment else None,
+                min_epochs=self.min_epochs)
         self.fit_seconds_ = time.perf_counter() - t0
         self.classes_ = np.array([0, 1])
         self.input_shape_ = tuple(X.shape[1:])

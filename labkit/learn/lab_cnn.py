@@ -192,9 +192,16 @@ def _main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m labkit.learn.lab_cnn", description=__doc__.split("\n")[0])
     ap.add_argument("--check", action="store_true", help="retrain in memory and compare with the shipped file")
     ap.add_argument("--out", default=str(SHIPPED_CNN))
-    ap.add_argument("--seeds-from", metavar="JSON", help="store these five-seed results (benchmarks/learn.py --shifts "
-                    "--json) in info_['seeds']")
+    ap.add_argument("--seeds-from", metavar="JSON", help="only store these five-seed results (benchmarks/learn.py "
+                    "--shifts --json) in the shipped file's info_['seeds'], without training")
     a = ap.parse_args(argv)
+    if a.seeds_from:
+        import json
+        shipped = load_model(a.out)
+        shipped.info_["seeds"] = json.loads(Path(a.seeds_from).read_text())
+        save_model(shipped, a.out, **shipped.info_)
+        print(f"{a.out}: {len(shipped.info_['seeds'])} seeds' results stored")
+        return 0
     t0 = time.perf_counter()
     cnn, (tr, va, te) = train_lab_cnn(progress=False)
     secs = time.perf_counter() - t0
@@ -208,9 +215,6 @@ def _main(argv=None):
         same = shipped.info_.get("data", {}).get("train_fingerprint") == cnn.info_["data"]["train_fingerprint"]
         print(f"max |p_retrained - p_shipped| = {diff:.1e}; same training images: {same}")
         return 0 if diff < 1e-3 and same else 1
-    if a.seeds_from:
-        import json
-        cnn.info_["seeds"] = json.loads(Path(a.seeds_from).read_text())
     out = save_model(cnn, a.out, **cnn.info_)
     print(f"{out}: {out.stat().st_size / 1024:.0f} kB")
     return 0

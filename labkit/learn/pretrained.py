@@ -144,6 +144,7 @@ def load_model(path, progress=None):
     elif meta["kind"] == "DefectCNN":
         params.setdefault("normalise", None)        # saved before the input normalisation existed
         params.setdefault("batchnorm", False)
+        params.setdefault("min_epochs", 0)
         model = DefectCNN(**params, progress=progress)
         model.input_shape_ = tuple(meta["input_shape"])
         mean = state["0.mean"][0].transpose(1, 2, 0)

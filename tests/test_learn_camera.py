@@ -1,0 +1,257 @@
+"""Issue 26, the classifier half: the camera model, the shifted suite, the global-statistics baseline,
+part-level bootstrap intervals, the tone calibration and the shipped classifiers under camera shifts.
+
+Each check compares with an independent computation (the formula written out, OpenCV's or numpy's
+own routine) or a target of the issue; the suites are smaller than the benchmark's (80 + 80 parts)
+to keep the run short, with the same seed.
+"""
+
+import cv2
+import numpy as np
+import pytest
+
+from labkit import learn as L
+from labkit.errors import CalibrationError, InputError
+
+N_SUITE = 80          # parts per class in the tests' suites (the benchmark: 150)
+
+
+def _grey_patch(value=128, n=2, size=16):
+    return np.full((n, size, size, 3), value, np.uint8)
+
+
+def test_apply_camera_is_blur_then_gain_then_gamma_then_noise():
+    rng = np.random.default_rng(1)
+    X = rng.integers(0, 256, (3, 20, 20, 3)).astype(np.uint8)
+    wb = np.array([0.9, 1.0, 1.1])
+    want = X.astype(float) * 1.2 * wb
+    want = 255 * (np.clip(want, 0, 255) / 255) ** 0.7
+    got = L.apply_camera(X, gamma=0.7, gain=1.2, white_balance=wb)
+    assert np.abs(got - np.clip(np.rint(want), 0, 255)).max() <= 1
+    blurred = L.apply_camera(X, blur=1.0)
+    ref = np.stack([cv2.GaussianBlur(x.astype(np.float32), (0, 0), 1.0) for x in X])
+    assert np.abs(blurred.astype(float) - np.rint(ref)).max() <= 1
+    noisy = L.apply_camera(_grey_patch(128, 4, 64), noise=10.0, seed=0).astype(float) - 128
+    assert abs(noisy.std() - 10.0) < 0.3 and abs(noisy.mean()) < 0.3
+    # one setting per image
+    per = L.apply_camera(_grey_patch(100, 2), gain=[0.5, 2.0])
+    assert per[0].max() == 50 and per[1].max() == 200
+
+
+@pytest.mark.parametrize("kw, name", [(dict(gamma=0.0), "gamma"), (dict(gain=-1), "gain"), (dict(blur=[1, 2, 3]), "blur"),
+                                      (dict(noise=np.nan), "noise"), (dict(white_balance=(1, 1)), "white_balance")])
+def test_apply_camera_names_the_bad_setting(kw, name):
+    with pytest.raises(InputError, match=name):
+        L.apply_camera(_grey_patch(), **kw)
+
+
+def test_draw_camera_draws_inside_the_ranges_and_keeps_fixed_values():
+    rng = np.random.default_rng(0)
+    c = L.draw_camera(L.CAMERA_RANGES, rng, n=4000)
+    for key, (lo, hi) in L.CAMERA_RANGES.items():
+        v = np.asarray(c[key])
+        assert v.min() >= lo and v.max() <= hi, key
+    # gamma log-uniform on (0.6, 1.6): its median is the geometric mean
+    assert abs(np.median(c["gamma"]) - np.sqrt(0.6 * 1.6)) < 0.03
+    # every shift of the suite lies inside the training's randomisation
+    for name, shift in L.SHIFTS.items():
+        for key, v in shift.items():
+            lo, hi = L.CAMERA_RANGES[key]
+            assert lo <= v <= hi, (name, key, v)
+    assert L.draw_camera({"gain": 0.8, "white_balance": [1.0, 1.0, 1.1]}, rng) == {"gain": 0.8,
+                                                                                  "white_balance": [1.0, 1.0, 1.1]}
+    with pytest.raises(InputError, match="exposure"):
+        L.draw_camera({"exposure": 1.0}, rng)
+    with pytest.raises(InputError, match="lo <= hi"):
+        L.draw_camera({"gamma": (1.5, 0.5)}, rng)
+
+
+def test_camera_randomised_data_keep_their_parts_and_zoom_scales_them():
+    plain = L.make_parts_dataset(3, 3, rotations=None, seed=4, progress_bar=False)
+    shaken = L.make_parts_dataset(3, 3, rotations=None, seed=4, progress_bar=False, camera=L.CAMERA_RANGES)
+    assert np.array_equal(plain.labels, shaken.labels) and np.array_equal(plain.defects, shaken.defects)
+    assert not np.array_equal(plain.images, shaken.images)
+    assert np.array_equal(L.make_parts_dataset(3, 3, rotations=None, seed=4, progress_bar=False, camera={}).images,
+                          plain.images)
+
+    def area(img):        # pixels of the plating: well above the table's grey (62-70)
+        return int((cv2.cvtColor(img, cv2.COLOR_BGR2GRAY) > 110).sum())
+    for zoom in (0.83, 1.2):
+        big = L.render_sample("disc", None, seed=9, camera={"zoom": zoom})
+        ratio = area(big) / area(L.render_sample("disc", None, seed=9))
+        assert abs(ratio - zoom ** 2) < 0.12 * zoom ** 2, (zoom, ratio)
+
+
+def test_shifted_suite_shows_the_same_parts_under_each_shift():
+    suite = L.shifted_suite(6, 6)
+    assert list(suite)[:len(L.SHIFTS)] == list(L.SHIFTS) and len(suite) == len(L.SHIFTS) + 2
+    none = suite["none"]
+    for name, ds in suite.items():
+        assert np.array_equal(ds.labels, none.labels), name
+    # photometric shifts are the unshifted crops through the camera: gain 1.2 of a grey level g is 1.2 g
+    lo = none.images < 150
+    ratio = suite["gain 1.2"].images[lo].astype(float).sum() / none.images[lo].astype(float).sum()
+    assert abs(ratio - 1.2) < 0.01
+    assert abs((suite["noise 10/255"].images.astype(float) - none.images).std() - 10) < 1.0
+    low = suite["low severity 0.1-0.3"]
+    sev = low.severity[low.labels == 1]
+    assert sev.min() >= 0.1 and sev.max() <= 0.3
+    assert np.array_equal(low.images[low.labels == 0], none.images[none.labels == 0])    # the same good parts
+    held = suite["held-out: pitting"]
+    assert set(held.defects[held.labels == 1]) == {"pitting"} and "pitting" not in L.DEFECT_KINDS
+    again = L.shifted_suite(6, 6)
+    assert all(np.array_equal(again[k].images, suite[k].images) for k in suite)
+    with pytest.raises(InputError, match="camera"):
+        L.shifted_suite(2, 2, data={"camera": L.CAMERA_RANGES})
+
+
+def test_global_statistics_are_the_issue_s_21_numbers():
+    rng = np.random.default_rng(3)
+    X = rng.integers(0, 256, (4, 12, 12, 3)).astype(np.uint8)
+    F = L.global_statistics(X)
+    assert F.shape == (4, 21) and len(L.STAT_NAMES) == 21
+    b, g, r = (X[..., k].astype(float) for k in range(3))
+    grey = 0.299 * r + 0.587 * g + 0.114 * b
+    assert np.allclose(F[:, 0], grey.mean(axis=(1, 2)) / 255, atol=2 / 255)
+    assert np.allclose(F[:, 4], (r - b).mean(axis=(1, 2)) / 255)
+    mx, mn = X.max(axis=3).astype(float), X.min(axis=3).astype(float)
+    sat = np.where(mx > 0, 255 * (mx - mn) / np.maximum(mx, 1), 0)
+    assert np.allclose(F[:, 3], sat.mean(axis=(1, 2)) / 255, atol=1 / 255)
+    assert np.allclose(F[:, 5:].sum(axis=1), 1)
+    grey_cv = np.stack([cv2.cvtColor(x, cv2.COLOR_BGR2GRAY) for x in X])
+    hist = np.stack([np.histogram(gc, bins=16, range=(0, 256))[0] for gc in grey_cv]) / 144
+    assert np.allclose(F[:, 5:], hist) and np.allclose(F[:, 2], (grey_cv > 200).mean(axis=(1, 2)))
+
+
+def test_bootstrap_resamples_parts_and_is_wider_than_the_image_level_one():
+    rng = np.random.default_rng(0)
+    parts = 60
+    y = np.repeat(rng.integers(0, 2, parts), 4)
+    wrong = np.repeat(rng.random(parts) < 0.15, 4)              # a part is misread in all its rotations
+    p = np.where(wrong, 1 - y, y)
+    groups = np.repeat(np.arange(parts), 4)
+    f, lo, hi = L.bootstrap_interval(y, p, groups, seed=1)
+    assert f == pytest.approx(L.precision_recall_f1(y, p, 1)[2])
+    _, ilo, ihi = L.bootstrap_interval(y, p, None, seed=1)       # every image its own part: too narrow
+    assert lo <= f <= hi and (hi - lo) > 1.5 * (ihi - ilo)
+    # an independent bootstrap over parts gives the same spread
+    vals = []
+    r2 = np.random.default_rng(7)
+    for _ in range(1000):
+        k = r2.integers(parts, size=parts)
+        idx = (k[:, None] * 4 + np.arange(4)).ravel()
+        vals.append(L.precision_recall_f1(y[idx], p[idx], 1)[2])
+    qlo, qhi = np.quantile(vals, [0.025, 0.975])
+    assert abs(lo - qlo) < 0.03 and abs(hi - qhi) < 0.03
+    fa = L.bootstrap_interval(y, p, groups, metric="false_alarm", seed=1)[0]
+    assert fa == pytest.approx(np.mean(p[y == 0] == 1))
+    with pytest.raises(InputError, match="metric"):
+        L.bootstrap_interval(y, p, groups, metric="auc")
+    with pytest.raises(InputError, match="n_boot"):
+        L.bootstrap_interval(y, p, groups, n_boot=10)
+
+
+def test_rate_by_is_recall_per_kind():
+    pred = np.array([1, 0, 1, 1, 0, 1])
+    kind = np.array(["spot", "spot", "matte", "matte", "", ""])
+    got = L.rate_by(pred, kind, mask=kind != "")
+    assert got == {"matte": (1.0, 2), "spot": (0.5, 2)}
+
+
+def test_tone_calibration_undoes_gamma_gain_and_white_balance():
+    good = L.make_parts_dataset(30, 0, rotations=None, seed=11, progress_bar=False).images
+    cal = L.ToneCalibration(L.tone_quantiles(good[:20]))
+    for gamma, gain, wb in ((0.6, 1.25, (1.0, 1.0, 1.0)), (1.6, 0.75, (1.05, 1.0, 0.93))):
+        cam = dict(gamma=gamma, gain=gain, white_balance=wb)
+        cal.fit(L.apply_camera(good[20:25], **cam))
+        assert abs(cal.exponent_ - 1 / gamma) < 0.12 * (1 / gamma), (gamma, cal)
+        back = cal.transform(L.apply_camera(good[25:], **cam)).astype(float)
+        before = np.abs(L.apply_camera(good[25:], **cam).astype(float) - good[25:]).mean()
+        after = np.abs(back - good[25:]).mean()
+        assert after < 0.25 * before and after < 6, (cam, before, after)
+    with pytest.raises(CalibrationError, match="exponent"):
+        cal.fit(L.apply_camera(good[20:25], gamma=4.0))
+    with pytest.raises(InputError, match="not fitted"):
+        L.ToneCalibration(L.tone_quantiles(good)).transform(good)
+
+
+@pytest.fixture(scope="module")
+def demo_suite():
+    return L.shifted_suite(N_SUITE, N_SUITE, data=L.DEMO_PARTS)
+
+
+def test_the_sorting_cell_s_classifier_is_camera_invariant_and_beats_the_global_statistics(demo_suite):
+    """The shipped ONNX classifier (through OpenCV, no torch): gamma and gain leave its answers nearly as they
+    were (the shipped classifier before issue 26: 100 % false alarms at gamma 0.7), it ranks the parts well
+    under every camera shift, and beats the 21-statistics baseline there.
+
+    Issue 26's absolute targets (F1 >= 0.95, false alarms <= 5 %, low severity F1 >= 0.8) are the
+    benchmark's to report (``benchmarks/learn.py --shifts``); the shipped model does not reach all of them."""
+    rows = {r["shift"]: r for r in L.evaluate_shifts(L.OnnxClassifier(L.SHIPPED_MODEL), demo_suite)}
+    tr = L.make_parts_dataset(100, 100, seed=1000, progress_bar=False, **L.DEMO_DATA)
+    base = {r["shift"]: r for r in L.evaluate_shifts(L.GlobalStatsClassifier().fit(tr.images, tr.labels), demo_suite)}
+    ref = rows["none"]
+    for s in ("gamma 0.7", "gamma 1.4", "gain 0.8", "gain 1.2"):
+        assert abs(rows[s]["f1"] - ref["f1"]) <= 0.03 and rows[s]["false_alarm"] <= ref["false_alarm"] + 0.05, (
+            f"{s}: F1 {rows[s]['f1']:.3f}, false alarms {rows[s]['false_alarm']:.1%}; unshifted {ref['f1']:.3f}, "
+            f"{ref['false_alarm']:.1%}")
+    for s in L.SHIFTS:
+        r = rows[s]
+        assert r["f1"] >= 0.85 and r["false_alarm"] <= 0.2 and r["auc"] >= 0.95, (
+            f"{s}: F1 {r['f1']:.3f}, false alarms {r['false_alarm']:.1%}, AUC {r['auc']:.3f}")
+        assert r["f1"] >= base[s]["f1"] + 0.05, f"{s}: F1 {r['f1']:.3f}, the global-statistics baseline {base[s]['f1']:.3f}"
+
+
+@pytest.mark.parametrize("camera", [{"gamma": 0.55, "gain": 1.3}, {"gamma": 1.7, "gain": 0.7}],
+                         ids=["brighter", "darker"])
+def test_sorting_calibrated_on_good_parts_sorts_a_brighter_and_a_darker_camera(camera):
+    from labkit.cells import run_sorting_demo
+    right = total = 0
+    for seed in range(4):
+        out = run_sorting_demo(seed=seed, n_parts=8, robot="sim", camera=camera, calibrate=5)
+        assert out.calibration is not None and out.calibration.n_parts_ == 5
+        right, total = right + out.correct, total + out.classified
+        gamma = camera["gamma"]
+        assert abs(out.calibration.exponent_ * gamma - 1) < 0.15, out.calibration
+    assert total >= 30 and right >= 0.95 * total, f"{right} of {total} parts sorted right with {camera}"
+
+
+@pytest.fixture(scope="module")
+def suite():
+    return L.shifted_suite(N_SUITE, N_SUITE)
+
+
+def test_the_shipped_lab_cnn_is_camera_invariant_and_beats_the_global_statistics(suite):
+    """The lab CNN (input normalised per image, trained under random cameras): gamma, gain and white balance
+    leave its answers nearly unchanged, and it beats the 21-statistics baseline on every set.
+
+    Issue 26's absolute targets (F1 >= 0.95, false alarms <= 5 %) are the benchmark's to report
+    (``benchmarks/learn.py --shifts``); here the properties the design promises are checked."""
+    pytest.importorskip("torch")
+    cnn = L.pretrained_cnn()
+    rows = {r["shift"]: r for r in L.evaluate_shifts(cnn, suite)}
+    tr, _, _ = L.lab_cnn_data({**L.LAB_CNN_DATA, "n_good": 100, "n_defective": 100})
+    base = {r["shift"]: r for r in L.evaluate_shifts(L.GlobalStatsClassifier().fit(tr.images, tr.labels), suite)}
+    ref = rows["none"]
+    assert ref["f1"] >= 0.88 and ref["auc"] >= 0.97, ref
+    for s in ("gamma 0.7", "gamma 1.4", "gain 0.8", "gain 1.2"):
+        assert abs(rows[s]["f1"] - ref["f1"]) <= 0.03 and rows[s]["false_alarm"] <= ref["false_alarm"] + 0.03, (
+            f"{s}: F1 {rows[s]['f1']:.3f}, false alarms {rows[s]['false_alarm']:.1%}; unshifted {ref['f1']:.3f}, "
+            f"{ref['false_alarm']:.1%}")
+    for s, r in rows.items():
+        if s.startswith("low"):
+            continue        # faint defects (0.1-0.3): the CNN misses most of them (F1 ~0.3); the benchmark says so
+        assert r["false_alarm"] <= 0.2, f"{s}: {r['false_alarm']:.1%} of the good parts flagged"
+        assert r["f1"] >= base[s]["f1"] + 0.05, f"{s}: F1 {r['f1']:.3f}, the global-statistics baseline {base[s]['f1']:.3f}"
+
+
+def test_the_shipped_lab_cnn_is_its_recorded_training():
+    pytest.importorskip("torch")
+    cnn = L.pretrained_cnn()
+    assert cnn.info_["data"]["make_parts_dataset"]["camera"] == {k: list(v) for k, v in L.CAMERA_RANGES.items()}
+    assert cnn.best_epoch_ < cnn.max_epochs and cnn.best_epoch_ == 1 + int(np.argmin([h["val_loss"] for h in cnn.history_]))
+    assert L.SHIPPED_CNN.stat().st_size < 200_000
+    seeds = cnn.info_.get("seeds", [])
+    assert len({r["seed"] for r in seeds}) == len(seeds)
+    for r in seeds:
+        assert r["best_epoch"] <= r["epochs"] <= r["max_epochs"] and set(r["shifts"]) >= set(L.SHIFTS)
