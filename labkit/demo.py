@@ -7,6 +7,10 @@
    (ONNX through OpenCV, no torch) -> the parts' pixels go through that calibration to table
    positions -> the parallel SCARA on mock GPIO sorts good and defective parts into two trays.
    The summary prints the calibration's errors, measured against the synthetic camera's true model.
+   Before sorting, the operator's five good parts calibrate the classifier's input to the camera
+   (``calibrate_tone``: the tone curve that maps their crops onto the classifier's training parts;
+   ``--camera brighter`` or ``darker`` simulates a camera unlike the renderer's, which is where it
+   matters); the classifier's probabilities are not rescaled.
 3. Offline HTML: the three robots animated, and a replay of the sorting run.
 """
 
@@ -27,6 +31,10 @@ from labkit.vision import worktable
 DEFECT_RATE = 0.5
 #: calibrations the cell can locate parts with
 CALIBRATIONS = ("full", "scale")
+#: cameras the sorting cell can see through (``--camera``): the renderer's, and two unlike it
+CAMERAS = {"renderer": None, "brighter": {"gamma": 0.6, "gain": 1.25}, "darker": {"gamma": 1.6, "gain": 0.75}}
+#: good parts the operator lays out to calibrate the classifier's input to the camera
+TONE_PARTS = 5
 
 
 def add_parser(sub):
@@ -41,6 +49,9 @@ def add_parser(sub):
     p.add_argument("--calibration", choices=CALIBRATIONS, default="full",
                    help="how the cell maps pixels to the table: 'full' (calibrateCamera + the board's pose on the "
                         "table, default) or 'scale' ([ParallelScara] eq 4)")
+    p.add_argument("--camera", choices=tuple(CAMERAS), default="renderer",
+                   help="the camera the cell sees through: the renderer's (default), or a 'brighter' / 'darker' one "
+                        "(gamma 0.6 / 1.6); five good parts calibrate the classifier's input to it first")
     p.set_defaults(func=run)
 
 
@@ -153,7 +164,7 @@ def calibration_report(cal, kind):
     return "\n".join(lines)
 
 
-def sorting_cell(seed=0, n_parts=8, calibration="full", html=None, cal=None):
+def sorting_cell(seed=0, n_parts=8, calibration="full", html=None, cal=None, camera="renderer"):
     """Calibrate (unless ``cal`` is given), then sort; returns ``(summary, cal, errors)``.
 
     ``errors`` (m, one per sorted part, the summary's row order): ``located`` -- the calibrated
@@ -163,8 +174,11 @@ def sorting_cell(seed=0, n_parts=8, calibration="full", html=None, cal=None):
     if calibration not in CALIBRATIONS:
         raise InputError(f"unknown calibration {calibration!r}; allowed: {', '.join(CALIBRATIONS)}")
     cal = calibrate_cell(seed) if cal is None else cal
+    if camera not in CAMERAS:
+        raise InputError(f"unknown camera {camera!r}; allowed: {', '.join(CAMERAS)}")
     summary = run_sorting_demo(seed=seed, n_parts=n_parts, defect_rate=DEFECT_RATE,
-                               robot_config=robot_config("parallel_scara"), html=html, locate=cal.locator(calibration))
+                               robot_config=robot_config("parallel_scara"), html=html, locate=cal.locator(calibration),
+                               camera=CAMERAS[camera], calibrate=TONE_PARTS)
     summary.located_by = calibration
     true_xy = [p.position[:2] for p in worktable(n_parts, DEFECT_RATE, seed=seed).parts]
     xy = np.array([r["robot"] for r in summary.rows], float).reshape(-1, 2)
@@ -205,7 +219,8 @@ def run(args):
         t_cal = time.perf_counter() - t0
         print(calibration_report(cal, kind) + "\n")
         summary, cal, errors = sorting_cell(args.seed, args.parts, kind, cal=cal,
-                                            html=os.path.join(html_dir, "sorting.html") if html_dir else None)
+                                            html=os.path.join(html_dir, "sorting.html") if html_dir else None,
+                                            camera=getattr(args, "camera", "renderer"))
         summary.seconds = {"calibration": t_cal, **summary.seconds}
         summary.seconds["total"] += t_cal
         print(summary.table())
