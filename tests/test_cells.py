@@ -10,8 +10,8 @@ import pytest
 cv2 = pytest.importorskip("cv2")
 
 import labkit.vision as V  # noqa: E402
-from labkit.cells import (PickPlaceRobot, SimScara, carry_parts_by_pins, pick_and_place,  # noqa: E402
-                          run_sorting_demo)
+from labkit.cells import (PickPlaceRobot, SimScara, carry_parts_by_pins, execute, pick_and_place,  # noqa: E402
+                          plan, run_sorting_demo)
 from labkit.errors import InputError, UnreachableError  # noqa: E402
 from labkit.hardware import gripper_events, load_robot  # noqa: E402
 
@@ -92,3 +92,53 @@ def test_an_unreachable_box_skips_the_part_or_stops_the_run(kind):
             pick_and_place(robot, camera, to_table, [(0.5, 0.5)], errors="ignore")
     finally:
         getattr(robot, "close", lambda: None)()
+
+
+def test_plan_and_execute_need_only_detections_and_a_robot():
+    """Any detector's answer plans the moves (no image); executing them on the SimScara carries the parts."""
+    scene, cam, camera, mask = _cell(n=3)
+    found = V.detect_parts(camera.read(), mask=mask)
+    boxes = [b.position for b in scene.boxes]
+    steps = plan(found, lambda uv: cam.pixel_to_table(uv, 0.0), boxes, choose_box=lambda i, b: 1)
+    np.testing.assert_allclose([s["robot"] for s in steps], cam.pixel_to_table(np.array([b.centroid for b in found]), 0.0))
+    assert [s["box"] for s in steps] == [1, 1, 1] and "dropped_at" not in steps[0]
+    robot = SimScara(scene=scene)
+    done = execute(robot, steps)
+    assert done is steps and all(scene.boxes[1].contains(p.position) for p in scene.parts)
+    assert [s["held"] for s in steps] != [None] * 3 and len({id(s["held"]) for s in steps}) == 3
+    assert plan([], None, boxes) == []
+    with pytest.raises(InputError, match="at least one box"):
+        plan(found, None, [])
+    with pytest.raises(InputError, match="lacks move_to"):
+        execute(object(), steps)
+
+
+def test_the_sorting_cell_runs_any_detector():
+    """detect= is the cell's detector, on the frame it sorts and on the frame afterwards: one that sees only
+    the leftmost part sorts that part alone, and afterwards still sees one (the next leftmost)."""
+    def leftmost(image, mask=None):
+        return sorted(V.detect_parts(image, mask=mask), key=lambda b: b.centroid[0])[:1]
+    full = run_sorting_demo(seed=4, n_parts=4, robot="sim")
+    one = run_sorting_demo(seed=4, n_parts=4, robot="sim", detect=leftmost)
+    first = min(full.rows, key=lambda r: r["pixel"][0])
+    assert (one.found, one.placed, one.in_right_box, one.table_empty_after) == (1, 1, 1, False)
+    np.testing.assert_allclose(one.rows[0]["robot"], first["robot"])
+    assert one.rows[0]["label"] == first["label"] and full.table_empty_after
+
+
+def test_the_sorting_cell_names_its_robots_once():
+    """robot= picks one of the cell's robots by name; the run itself never asks which one it has."""
+    import ast
+    import inspect
+
+    import labkit.cells.sorting as sorting
+    tree = ast.parse(inspect.getsource(sorting.run_sorting_demo))
+    compared = [ast.unparse(n) for n in ast.walk(tree) if isinstance(n, ast.Compare)
+                and any(isinstance(c, ast.Constant) and c.value in ("mock", "sim") for c in n.comparators)]
+    assert compared == [], compared
+    for name, kind in sorting._ROBOTS.items():
+        cell = kind(V.worktable(1, seed=0))
+        try:
+            assert isinstance(cell.robot, PickPlaceRobot), name
+        finally:
+            cell.close()

@@ -16,7 +16,8 @@ from labkit._lazy import lazy_exports
 # where each public name lives; the submodule is imported on first use (labkit._lazy)
 _WHERE = {
     "labkit.cells.pendant": ["TeachPendant", "hardware_driver"],
-    "labkit.cells.pickplace": ["PickPlaceRobot", "drop_offset", "pick_and_place", "plan_pick_and_place"],
+    "labkit.cells.pickplace": ["PickPlaceRobot", "drop_offset", "execute", "pick_and_place", "plan",
+                              "plan_pick_and_place"],
     "labkit.cells.servo": ["ServoResult", "marker_observer", "servo_to", "tcp_correction"],
     "labkit.cells.sim_scara": ["SimScara"],
     "labkit.cells.sorting": ["SortingSummary", "calibrate_tone", "carry_parts_by_pins", "run_sorting_demo"],

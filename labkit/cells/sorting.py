@@ -2,10 +2,10 @@
 
 :func:`run_sorting_demo` builds a synthetic worktable with good and defective zinc-plated
 parts (:func:`labkit.vision.worktable`), takes one camera frame, detects the parts
-(:func:`labkit.vision.detect_parts`, [ParallelScara] Fig A.5), crops 90x90 px around each
-(:func:`labkit.learn.capture_crops`), classifies the crops, and runs [ParallelScara]'s
-pick-and-place loop (Fig A.1, :func:`labkit.cells.pick_and_place`) on the parallel SCARA: good
-parts into the green tray, defective ones into the blue. The robot is, by default, the one of
+(``detect=``, default :func:`labkit.vision.detect_parts`, [ParallelScara] Fig A.5), crops 90x90 px
+around each (:func:`labkit.learn.capture_crops`), classifies the crops, plans [ParallelScara]'s
+pick-and-place loop on those detections (Fig A.1, :func:`labkit.cells.plan`) and runs it on the
+parallel SCARA (:func:`labkit.cells.execute`): good parts into the green tray, defective ones into the blue. The robot is, by default, the one of
 ``hardware/parallel_scara.toml`` on the mock GPIO (``labkit.hardware.load_robot``); the parts
 then move as its pins say -- where the TCP was, counted from the STEP pulses, when the magnet pin
 switched (:func:`carry_parts_by_pins`) -- so a second frame can check the table is empty and
@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from labkit.cells.pickplace import pick_and_place
+from labkit.cells.pickplace import execute, plan
 from labkit.cells.sim_scara import SimScara, part_under
 from labkit.errors import InputError, LabkitError
 from labkit.hardware import gripper_events, joints_at, load_robot, pulse_path
@@ -289,16 +289,54 @@ def _calibration_crops(n, camera, seed):
     return crops
 
 
-def _frame(image):
-    """A camera whose read() gives the one frame the sorting decided on."""
-    class _Once:
-        def read(self):
-            return image
-    return _Once()
+class _PinScara:
+    """The SCARA of a robot TOML on the mock GPIO; the parts move as its pins say (:func:`carry_parts_by_pins`)."""
+
+    def __init__(self, scene, robot_config=None):
+        self.robot = load_robot(str(robot_config or shipped_config("parallel_scara")), backend="mock")
+        self.scene, self.mark, self.close = scene, self.robot.timeline.mark(), self.robot.close
+
+    def lifted(self, steps):
+        return carry_parts_by_pins(self.scene, self.robot, self.mark)
+
+    def path(self):
+        return pulse_path(self.robot, dt=0.05, since=self.mark)[1]
+
+
+class _SimCell:
+    """The kinematic :class:`~labkit.cells.sim_scara.SimScara`, which carries the parts itself."""
+
+    def __init__(self, scene, robot_config=None):
+        self.robot = SimScara(scene=scene, pick_radius=0.004)
+        self.path, self.close = self.robot.joint_path, lambda: None
+
+    def lifted(self, steps):
+        return [s["held"] for s in steps if "held" in s]
+
+
+# robot= names: each gives a PickPlaceRobot (.robot), what its magnet lifted (.lifted(steps), one entry
+# per pick that ran), its joint path for the replay (.path()) and close()
+_ROBOTS = {"mock": _PinScara, "sim": _SimCell}
+
+
+def _classifier(model, train, seed, progress):
+    """The classifier of run_sorting_demo's ``model`` and ``train``, and the temporary folder of a trained one."""
+    if model is None and not train:
+        if not SHIPPED_MODEL.is_file():
+            raise LabkitError(f"the shipped classifier {SHIPPED_MODEL} is missing; run tools/train_shipped_model.py "
+                              "or pass train=True (needs torch)")
+        return OnnxClassifier(SHIPPED_MODEL), None
+    if model is None:
+        cnn = train_demo_classifier(seed, progress=progress)
+        tmp = tempfile.TemporaryDirectory()
+        return OnnxClassifier(cnn.to_onnx(Path(tmp.name) / "demo_cnn.onnx")), tmp
+    if isinstance(model, (str, Path)):
+        return OnnxClassifier(model), None
+    return model, None
 
 
 def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,
-                     train=False, locate=None, robot="mock", camera=None, calibrate=0):
+                     train=False, locate=None, robot="mock", camera=None, calibrate=0, detect=detect_parts):
     """Sort the parts of a synthetic worktable into a good and a defective tray; return a :class:`SortingSummary`.
 
     Parameters
@@ -327,8 +365,8 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         :class:`labkit.vision.CameraCalibration` (lab 05). Default: the synthetic camera's true model.
     robot : {"mock", "sim"}
         "mock": the SCARA of ``robot_config`` on the mock GPIO, the parts moved as its pins say
-        (:func:`carry_parts_by_pins`); "sim": the kinematic :class:`~labkit.cells.sim_scara.SimScara`.
-        Both run the same :func:`~labkit.cells.pick_and_place`.
+        (:func:`carry_parts_by_pins`); "sim": the kinematic :class:`~labkit.cells.sim_scara.SimScara`
+        Both run the same :func:`~labkit.cells.execute`.
     camera : dict, optional
         The actual camera's difference from the renderer's (:func:`labkit.learn.apply_camera`'s
         ``gamma``, ``gain``, ``white_balance``, ``blur``, ``noise``), applied to every frame;
@@ -337,6 +375,9 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         Before sorting, the operator lays out this many good parts (a table of their own,
         seeded from ``seed``) and the crops of the sort go through :func:`calibrate_tone`'s
         correction fitted on them; or a fitted :class:`~labkit.learn.ToneCalibration`. 0: none.
+    detect : callable
+        The part detector, ``detect(image, mask=mask)`` -> blobs with a ``centroid`` (u, v) px, run on
+        the frame the parts are sorted from and on the frame afterwards (e.g. an ArUco marker detector).
 
     Returns
     -------
@@ -357,7 +398,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     >>> out.found, out.placed, out.table_empty_after, len(out.errors)
     (3, 3, True, 0)
     """
-    if robot not in ("mock", "sim"):
+    if robot not in _ROBOTS:
         raise InputError(f"robot must be 'mock' (the SCARA on mock GPIO) or 'sim' (the kinematic SimScara); got {robot!r}")
     if html is not None:
         from labkit.viz.html import html_export_problem   # lazy: only a replay loads labkit.viz
@@ -372,26 +413,12 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     image, truth = scene.render(cam, noise=1.0, seed=seed)
     image = _shifted(image, camera, seed)
     out.parts_on_table = len(scene.parts)
-    blobs = detect_parts(image, mask=mask)
-    crops, blobs = capture_crops(image, blobs=blobs)
+    crops, blobs = capture_crops(image, blobs=detect(image, mask=mask))
     out.found = len(blobs)
     out.seconds["vision"] = time.perf_counter() - t_start
 
     t0 = time.perf_counter()
-    tmp = None
-    if model is None and not train:
-        if not SHIPPED_MODEL.is_file():
-            raise LabkitError(f"the shipped classifier {SHIPPED_MODEL} is missing; run tools/train_shipped_model.py "
-                              "or pass train=True (needs torch)")
-        clf = OnnxClassifier(SHIPPED_MODEL)
-    elif model is None:
-        cnn = train_demo_classifier(seed, progress=progress)
-        tmp = tempfile.TemporaryDirectory()
-        clf = OnnxClassifier(cnn.to_onnx(Path(tmp.name) / "demo_cnn.onnx"))
-    elif isinstance(model, (str, Path)):
-        clf = OnnxClassifier(model)
-    else:
-        clf = model
+    clf, tmp = _classifier(model, train, seed, progress)
     out.seconds["training" if (model is None and train) else "model"] = time.perf_counter() - t0
     if isinstance(calibrate, ToneCalibration):
         out.calibration = calibrate
@@ -418,24 +445,15 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
 
     trays = [next(b for b in scene.boxes if b.name == "box1"),        # GOOD: the green tray, right
              next(b for b in scene.boxes if b.name == "box0")]        # DEFECTIVE: the blue tray, left
-    to_table = cam.pixel_to_table if locate is None else _checked(locate)
-
-    if robot == "sim":
-        arm = SimScara(scene=scene, pick_radius=0.004)
-    else:
-        arm = load_robot(str(robot_config or shipped_config("parallel_scara")), backend="mock")
-        mark = arm.timeline.mark()
+    steps = plan(blobs, cam.pixel_to_table if locate is None else _checked(locate), [b.position for b in trays],
+                 choose_box=labels)
+    cell = _ROBOTS[robot](scene, robot_config)
     try:
-        plan = pick_and_place(arm, _frame(image), to_table, [b.position for b in trays],
-                              detect=lambda img, mask=None: blobs,            # the blobs the crops came from
-                              choose_box=lambda i, blob: int(labels[i]), errors="skip")
+        execute(cell.robot, steps, errors="skip")
     finally:
-        if robot == "mock":
-            arm.close()
-    # what the magnet lifted, one entry per pick() that ran: read from the pins, or the SimScara's own answer
-    lifted = carry_parts_by_pins(scene, arm, mark) if robot == "mock" else [s["held"] for s in plan if "held" in s]
-    done = iter(lifted)
-    for i, step in enumerate(plan):
+        cell.close()
+    done = iter(cell.lifted(steps))           # what the magnet lifted, one entry per pick() that ran
+    for i, step in enumerate(steps):
         k = step["box"]
         row = {"index": i, "pixel": uv[i], "robot": step["robot"], "label": ("good", "defective")[k],
                "p_defect": float(proba[i]), "truth": ("good", "defective")[true_label[i]],
@@ -454,12 +472,11 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     out.seconds["sorting"] = time.perf_counter() - t0
     after, _ = scene.render(cam, noise=1.0, seed=seed + 1)
     after = _shifted(after, camera, seed + 1)
-    out.table_empty_after = len(detect_parts(after, mask=mask)) == 0
+    out.table_empty_after = len(detect(after, mask=mask)) == 0
     for part in scene.parts:
         out.in_right_box += int(trays[int(part.defect is not None)].contains(part.position))
     if html is not None:
-        path = pulse_path(arm, dt=0.05, since=mark)[1] if robot == "mock" else arm.joint_path()
-        out.html = str(_replay(html, image, cam, arm.model, path))
+        out.html = str(_replay(html, image, cam, cell.robot.model, cell.path()))
     if tmp is not None:
         tmp.cleanup()
     out.seconds["total"] = time.perf_counter() - t_start
