@@ -415,8 +415,8 @@ def detector_benchmark():
     --------
     >>> from labkit.learn import detector_benchmark
     >>> R = detector_benchmark()
-    >>> R["digits"]["digits"], "AutoencoderDetector (default)" in R["names"]
-    ([0, 1, 2, 3, 4, 5, 6, 7, 8, 9], True)
+    >>> R["parts"]["ae_seeds"][0], "AutoencoderDetector (default)" in R["names"]   # seed 0: the shipped autoencoder
+    (0, True)
     """
     R = json.loads(DETECTOR_BENCHMARK.read_text())
     R["names"] = list(R["parts"]["rows"][0])
