@@ -17,6 +17,7 @@ training five networks.
 """
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -196,7 +197,6 @@ def _main(argv=None):
                     "--shifts --json) in the shipped file's info_['seeds'], without training")
     a = ap.parse_args(argv)
     if a.seeds_from:
-        import json
         shipped = load_model(a.out)
         shipped.info_["seeds"] = json.loads(Path(a.seeds_from).read_text())
         save_model(shipped, a.out, **shipped.info_)
