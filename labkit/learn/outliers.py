@@ -19,7 +19,7 @@ detector                   parts (AUC)   digits (AUC, 10 digits)  when
 reconstruction, local      0.98          0.91                     a small defect on a known object
 reconstruction, mean       0.96          0.97                     -
 latent distance            0.73          1.00                     another object (a new class)
-AutoencoderDetector        0.98          0.99                     not knowing which (default)
+AutoencoderDetector        0.98          0.98                     not knowing which (default)
 PCA reconstruction         0.84          1.00                     the baseline to beat
 =========================  ============  =======================  ==========================
 
@@ -371,7 +371,8 @@ class AutoencoderDetector(_Threshold):
     deviation), the anomaly score is the larger of the two, and the threshold the ``quantile``
     of the validation parts' anomaly scores. A small defect raises the local reconstruction
     error; another object (a new class) raises the latent distance; this detector catches both
-    (parts AUC 0.98, digits 0.99; the table in :mod:`labkit.learn.outliers`).
+    (parts AUC 0.98, digits 0.98; the table in :mod:`labkit.learn.outliers`). On digits the latent distance
+    alone, or a plain PCA, does better (1.00): which score to use depends on what an anomaly is.
 
     Parameters
     ----------
