@@ -10,15 +10,15 @@ Each scores any new part on its own (a sorting robot sees one at a time), unlike
 - :class:`AutoencoderDetector` (**labkit's default**): both, each standardised on the validation
   parts, the larger counts.
 
-Which to use (``benchmarks/learn.py``, mean AUC; scikit-learn's digits: one digit as normal, the
+Which to use (``benchmarks/learn.py --detectors``, mean AUC over 3 autoencoder seeds on the parts; scikit-learn's digits: one digit as normal, the
 other nine as anomalies, over the 10 digits):
 
 =========================  ============  =======================  ==========================
 detector                   parts (AUC)   digits (AUC, 10 digits)  when
 =========================  ============  =======================  ==========================
 reconstruction, local      0.98          0.91                     a small defect on a known object
-reconstruction, mean       0.96          0.97                     -
-latent distance            0.73          1.00                     another object (a new class)
+reconstruction, mean       0.97          0.97                     -
+latent distance            0.72          1.00                     another object (a new class)
 AutoencoderDetector        0.98          0.98                     not knowing which (default)
 PCA reconstruction         0.84          1.00                     the baseline to beat
 =========================  ============  =======================  ==========================
@@ -196,7 +196,7 @@ class LatentDistanceDetector(_Threshold):
     correlations; on the parts it scored at chance (AUC 0.58): the 196 latent numbers of a part
     move together with its pose and light, and what a defect changes lies across them. The full
     covariance, shrunk towards a multiple of the identity as Ledoit and Wolf's estimate does (196
-    dimensions from a few hundred parts), gives AUC 0.73 on the parts and 1.00 on the digits.
+    dimensions from a few hundred parts), gives AUC 0.72 on the parts (3 autoencoder seeds) and 1.00 on the digits.
     Only :meth:`fit` needs scikit-learn; scoring is numpy.
 
     Examples
@@ -296,7 +296,7 @@ class ReconstructionDetector(_Threshold):
     reduce : {"mean", "local"}
         "mean" (the image's mean squared error) or "local" (the worst 3x3 pixel window; see
         :meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`): "local" for a small
-        defect on a known object (parts: AUC 0.98, mean 0.96), "mean" for a whole shape gone
+        defect on a known object (parts: AUC 0.98, mean 0.97), "mean" for a whole shape gone
         wrong (digits: 0.97, local 0.91).
 
     Attributes
