@@ -10,8 +10,8 @@ Each scores any new part on its own (a sorting robot sees one at a time), unlike
 - :class:`AutoencoderDetector` (**labkit's default**): both, each standardised on the validation
   parts, the larger counts.
 
-Which to use (``benchmarks/learn.py --detectors``, mean AUC over 3 autoencoder seeds on the parts; scikit-learn's digits: one digit as normal, the
-other nine as anomalies, over the 10 digits):
+Which to use (``benchmarks/learn.py --detectors``, mean AUC: parts over 3 autoencoder seeds;
+scikit-learn's digits: one digit as normal, the other nine as anomalies, over the 10 digits):
 
 =========================  ============  =======================  ==========================
 detector                   parts (AUC)   digits (AUC, 10 digits)  when
