@@ -162,7 +162,7 @@ def test_wheel_draws_wiring_and_prints_parts_from_any_folder(site, tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     svg = (tmp_path / "scara.svg").read_text()
     assert "GPIO12" in svg and str(site) in r.stdout  # drawn from the wheel's own config
-    r = _run(site, ["-m", "labkit.hardware.cad", "--out", "parts", "--parts", "distal_arm"], tmp_path)
+    r = _run(site, ["-m", "labkit.maker.cad", "--out", "parts", "--parts", "distal_arm"], tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
     stl = tmp_path / "parts" / "distal_arm.stl"
     assert stl.is_file() and stl.stat().st_size > 1000
