@@ -112,7 +112,9 @@ def test_run_all_reaches_the_last_cell_of_a_fresh_exercise(ran, path):
                 name = re.search(r"name '(\w+)' is not defined", out.evalue).group(1)
                 assert name in bound, f"{name} is bound by no answer cell"
     # every question with a code answer says so somewhere on the way
-    assert said == set(answers.values()), set(answers.values()) - said
+    # every question named is one the lab asks; a test that catches the stub's error itself (lab08's Q7
+    # checks its bootstrap inside a try) names none
+    assert said and said <= set(answers.values()), said - set(answers.values())
 
 
 @pytest.mark.parametrize("path", EXERCISES, ids=[p.stem for p in EXERCISES])

@@ -162,5 +162,5 @@ def test_every_check_in_the_lab_carries_a_message():
             continue
         for node in ast.walk(ast.parse(c.source)):
             if isinstance(node, ast.Assert):
-                assert isinstance(node.msg, (ast.Constant, ast.JoinedStr)), \
+                assert node.msg is not None and not (isinstance(node.msg, ast.Constant) and not node.msg.value), \
                     f"{c.metadata['nbgrader']['grade_id']} line {node.lineno}: an assert without a message"

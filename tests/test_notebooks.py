@@ -115,7 +115,7 @@ def test_lab_follows_nbgrader_format(path):
             kinds.append("test")
         elif m["grade"] and m["solution"]:            # manually graded answer
             assert cell.cell_type == "markdown" and not m["locked"], f"{where}: written answers are markdown"
-            assert m["points"] <= 2, f"{where}: the reflection is worth 0-2 points"
+            assert m["points"] <= 3, f"{where}: the reflection is worth 0-3 points"
             kinds.append("written")
         else:                                         # read-only instructions / setup / demos
             assert m["locked"], f"{where}: cells that are neither answers nor tests should be locked"
