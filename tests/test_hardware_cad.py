@@ -19,6 +19,7 @@ import pytest
 
 from labkit.errors import ConfigError, InputError
 from labkit.maker import cad
+from labkit.maker.openscad import find_openscad
 from labkit.robots import DESKTOP_ARM, ParallelScara, desktop_arm
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,7 +45,7 @@ def trimesh():
 
 @pytest.fixture(scope="module")
 def stls(tmp_path_factory, trimesh):
-    _need(cad.find_openscad(), "openscad is not installed")
+    _need(find_openscad(), "openscad is not installed")
     out = tmp_path_factory.mktemp("stl")
     return {k: trimesh.load(p, force="mesh") for k, p in cad.export_parts(out).items()}
 
@@ -264,7 +265,7 @@ def test_homing_jig_holds_the_tcp_at_the_runtimes_home(stls, trimesh):
 
 
 def test_a_changed_model_changes_the_print(tmp_path, trimesh):
-    _need(cad.find_openscad(), "openscad is not installed")
+    _need(find_openscad(), "openscad is not installed")
     m = ParallelScara(l1=0.082, l2=0.101, e=0.025)
     files = cad.export_parts(tmp_path, ["proximal_left", "distal_arm"], params=cad.scara_params(model=m))
     for name, length, z in (("proximal_left", m.l1, 4.6), ("distal_arm", m.l2, 2.5)):
@@ -273,7 +274,7 @@ def test_a_changed_model_changes_the_print(tmp_path, trimesh):
 
 
 def test_assembly_preview_png(tmp_path):
-    _need(cad.find_openscad(), "openscad is not installed")
+    _need(find_openscad(), "openscad is not installed")
     _need(os.environ.get("DISPLAY") or shutil.which("xvfb-run"), "no display and no xvfb-run")
     png = cad.render_preview(tmp_path / "assembly.png", imgsize=(480, 360))
     data = png.read_bytes()

@@ -238,3 +238,120 @@ def render_png(source, params_text, png, openscad=None, imgsize=(1400, 1000), ca
             args, exe = ["-a", exe, *args], shutil.which("xvfb-run")
         _run(exe, args, tmp, timeout)
     return png
+
+
+class PrintedRobot:
+    """A robot's printed parts: one OpenSCAD source and the ``params.scad`` its model's numbers give.
+
+    :mod:`labkit.maker.cad` (the parallel SCARA) and :mod:`labkit.maker.cad_arm` (the desktop arm)
+    each make one; their ``params_scad``, ``write_params``, ``bom_markdown``, ``export_parts`` and
+    ``render_preview`` are its methods, each taking the robot's default dimensions when ``params``
+    is None.
+
+    Parameters
+    ----------
+    folder : callable
+        ``folder()`` is the folder of the sources (a source checkout's or the wheel's).
+    source : str
+        The OpenSCAD file in that folder (see :func:`export_stl`).
+    parts : dict of str to int
+        The printed parts and how many of each to print.
+    params : callable
+        ``params()`` gives the default dimensions, mm and degrees.
+    head : list of str
+        The header comment of ``params.scad`` (:func:`params_text`).
+    notes : dict of str to str
+        Comments after some parameters' lines.
+    bill : callable
+        ``bill(params)`` gives the bought parts as (qty, part, where) rows.
+    first : sequence of str
+        Parts to export first (the slow ones).
+    camera : str
+        openscad's ``--camera`` for the assembly preview.
+
+    Examples
+    --------
+    >>> from labkit.maker.cad import SCARA
+    >>> SCARA.source, list(SCARA.parts)[:2]
+    ('scara.scad', ['proximal_left', 'proximal_right'])
+    """
+
+    def __init__(self, folder, source, parts, params, head, notes, bill, first=(), camera="250,320,230,0,30,60"):
+        self.folder, self.source, self.parts, self.params = folder, source, parts, params
+        self.head, self.notes, self.bill, self.first, self.camera = head, notes, bill, tuple(first), camera
+
+    def _p(self, params):
+        return self.params() if params is None else params
+
+    def params_scad(self, params=None):
+        """The text of ``params.scad``: the header, then one ``name = value;`` line per parameter.
+
+        Examples
+        --------
+        >>> from labkit.maker.cad import params_scad
+        >>> print(params_scad().splitlines()[6])
+        l1 = 75;  // proximal arms, motor axis to elbow, centre to centre
+        """
+        return params_text(self._p(params), self.head, self.notes)
+
+    def write_params(self, path=None, params=None):
+        """Write ``params.scad`` to ``path`` (default: beside the source); returns the path.
+
+        Examples
+        --------
+        >>> from labkit.maker.cad import scara_params, write_params
+        >>> path = write_params("params.scad", scara_params(magnet_d=20))
+        >>> [line for line in path.read_text().splitlines() if line.startswith("magnet_d")]
+        ['magnet_d = 20;']
+        """
+        path = Path(path) if path is not None else self.folder() / "params.scad"
+        path.write_text(self.params_scad(params), encoding="utf-8")
+        return path
+
+    def bom_markdown(self, params=None):
+        """The bought parts as a ``| qty | part | where |`` markdown table (``labkit cad ROBOT --bom``).
+
+        Examples
+        --------
+        >>> from labkit.maker.cad_arm import bom_markdown
+        >>> print(bom_markdown().splitlines()[4])
+        | 12 | M4 x 10 countersunk (DIN 7991) | gearmotor faces to deck, cheek and plate |
+        """
+        rows = ["| qty | part | where |", "|---|---|---|"]
+        rows += [f"| {q} | {what} | {where} |" for q, what, where in self.bill(self._p(params))]
+        return "\n".join(rows)
+
+    def export_parts(self, out_dir, parts=None, params=None, openscad=None, jobs=2, timeout=300):
+        """Export the STL files of ``parts`` (default all) into ``out_dir``; {name: path}.
+
+        ``openscad``, ``jobs`` and ``timeout`` are :func:`export_stl`'s; an unknown part raises
+        :class:`~labkit.errors.InputError` naming the parts, openscad missing or failing
+        :class:`~labkit.errors.HardwareError`.
+
+        Examples
+        --------
+        >>> from labkit.maker.cad import export_parts
+        >>> export_parts("stl", "tcp_marker")          # doctest: +SKIP
+        {'tcp_marker': PosixPath('.../stl/tcp_marker.stl')}
+        >>> export_parts("stl", "gripper")
+        Traceback (most recent call last):
+        ...
+        labkit.errors.InputError: unknown part(s) gripper; allowed: proximal_left, proximal_right, distal_arm, base, tcp_holder, tcp_marker, camera_mount, board_locator, homing_jig
+        """
+        return export_stl(self.folder() / self.source, self.params_scad(params),
+                          list(self.parts) if parts is None else parts, out_dir, allowed=list(self.parts),
+                          openscad=openscad, jobs=jobs, timeout=timeout, first=self.first)
+
+    def render_preview(self, png, params=None, openscad=None, imgsize=(1400, 1000), camera=None, timeout=300):
+        """Render the assembly in its home pose to ``png`` (:func:`render_png`); returns the path.
+
+        ``camera`` defaults to the robot's own view.
+
+        Examples
+        --------
+        >>> from labkit.maker.cad_arm import render_preview
+        >>> render_preview("arm.png", imgsize=(700, 500))     # doctest: +SKIP
+        PosixPath('.../arm.png')
+        """
+        return render_png(self.folder() / self.source, self.params_scad(params), png, openscad=openscad,
+                          imgsize=imgsize, camera=camera or self.camera, timeout=timeout)
