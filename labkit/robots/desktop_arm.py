@@ -1,7 +1,6 @@
-"""The desktop 3-DOF stepper arm of [DesktopArm] (Table 3, eqs 8-15).
+"""The desktop 3-DOF stepper arm of [DesktopArm] (Table 3, eqs 8-15), standard DH, metres and radians.
 
-Kinematic model (standard DH, metres/radians), joint variables as in the
-paper's IK (eqs 13-15): ``theta2 = 0`` holds the upper arm vertical and
+Joint variables as in the paper's IK (eqs 13-15): ``theta2 = 0`` holds the upper arm vertical and
 positive ``theta2``, ``theta3``, ``theta4`` all pitch the arm forward/down, so
 ``theta4 = pi/2 - theta2 - theta3`` keeps the gripper link horizontal.
 
@@ -17,9 +16,7 @@ link  d (m)     a (m)   alpha    offset    range (Table 3)
 Table 3's extracted twist column reads (0, 90, 0, 0) deg, i.e. Craig-style
 alpha_{i-1}, and its link-length columns were lost; in standard DH the twist
 sits on link 1, and its sign (-90 deg) is the one that makes positive theta2
-pitch forward as eqs 13-15 require (with +90 deg every pitch joint would turn
-the other way and the ranges of Table 3 would not fit the paper's IK).
-The text names the second link length "b2 = 160 mm"; it is a2.
+pitch forward as eqs 13-15 require. The text names the second link length "b2 = 160 mm"; it is a2.
 """
 
 import numpy as np
@@ -39,41 +36,25 @@ DESKTOP_ARM = {
 
 
 class DesktopArm(Chain):
-    """[DesktopArm]'s desktop arm: a :class:`Chain` plus its geometric IK.
+    """[DesktopArm]'s desktop arm: a :class:`Chain` (base yaw, shoulder, elbow, gripper pitch) plus its geometric IK.
 
-    Four revolute joints in standard DH (base yaw, shoulder, elbow, gripper pitch); the
-    gripper pitch is passive on the real arm and follows eq 15. The defaults are the paper's
-    Table 3 (:data:`DESKTOP_ARM`).
+    The gripper pitch is passive on the real arm: three motors drive joints 1-3 and joint 4 follows eq 15.
 
     Parameters
     ----------
-    d1 : float
-        Height of the shoulder axis above the base plane, metres (0.103).
-    a1 : float
-        Upper-arm length, shoulder to elbow, metres (0.140).
-    a2 : float
-        Forearm length, elbow to wrist, metres (0.160; the paper's "b2").
-    a3 : float
-        Gripper link length, wrist to gripper centre, metres (0.070).
+    d1, a1, a2, a3 : float
+        Shoulder height above the base plane, upper arm, forearm (the paper's "b2") and gripper link, metres.
     qlim_deg : sequence of 4 (low, high) pairs
-        Joint ranges in degrees (Table 3); stored as :attr:`qlim` (2, 4) in radians.
-
-    See Also
-    --------
-    desktop_arm : The arm with the paper's dimensions.
+        Joint ranges, degrees; stored as :attr:`qlim` (2, 4) in radians.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit.robots import DesktopArm
     >>> arm = DesktopArm()
-    >>> arm.n, np.round(np.degrees(arm.qlim[:, 1]), 1).tolist()   # 4 joints; shoulder range (deg)
-    (4, [-15.0, 80.0])
     >>> q = arm.ikine_geometric([0.30, 0.05, 0.10])        # metres -> radians (4,)
     >>> np.round(arm.fkine(q)[:3, 3], 4)                   # FK gives the target back
     array([0.3 , 0.05, 0.1 ])
-    >>> DesktopArm(a3=0.10).a3                             # a longer gripper link
-    0.1
     """
 
     def __init__(self, d1=DESKTOP_ARM["d1"], a1=DESKTOP_ARM["a1"], a2=DESKTOP_ARM["a2"],
@@ -90,81 +71,35 @@ class DesktopArm(Chain):
         self.d1, self.a1, self.a2, self.a3 = d1, a1, a2, a3
 
     def ikine_geometric(self, p, elbow="up", errors="raise"):
-        """Joint angles that put the gripper centre at ``p`` ([DesktopArm], eqs 8-15).
+        """Joint angles (4,) or (N, 4) rad putting the gripper centre at ``p`` (3,) or (N, 3) m, eqs 8-15.
 
-        Parameters
-        ----------
-        p : array_like, shape (3,) or (N, 3)
-            Target position of the gripper centre in the base frame, metres.
-        elbow : {"up", "down"}
-            "up" is the paper's solution (eq 13 subtracts theta_BOA).
-        errors : {"raise", "mask"}
-            "raise": any failing target raises (for a batch the message names the
-            first failing index and the count; the exception's ``mask`` marks every
-            failing target). "mask": return ``(q, ok)`` with one flag per target,
-            failed rows of ``q`` set to NaN.
+        ``elbow="up"`` is the paper's solution (eq 13 subtracts theta_BOA). ``errors="raise"`` raises
+        :class:`~labkit.errors.UnreachableError` (wrist beyond ``a1 + a2`` or inside ``|a1 - a2|``) or
+        :class:`~labkit.errors.JointLimitError` for the first failing target, the exception's ``mask``
+        marking all; ``errors="mask"`` returns ``(q, ok)`` with failed rows NaN.
 
-        Returns
-        -------
-        q : ndarray, shape (4,) or (N, 4)
-            Joint angles in radians; ``q[..., 3]`` keeps the gripper link horizontal.
-
-        Raises
-        ------
-        UnreachableError
-            If the wrist point is farther than ``a1 + a2`` or nearer than ``|a1 - a2|``
-            (the message gives the distance and the reach).
-        JointLimitError
-            If a joint would leave its Table 3 range (names the joint, value and range).
-
-        Notes
-        -----
-        The wrist point A is the target pulled back horizontally by the gripper
-        link: ``x1 = hypot(x, y) - a3``, ``z1 = z - d1``. Eq 9 and eq 10 are
-        evaluated with atan2 so every quadrant is right. Eq 11 of the paper
-        writes arctan; the law of cosines gives arccos, used here.
+        The wrist point is the target pulled back by the gripper link, ``x1 = hypot(x, y) - a3``,
+        ``z1 = z - d1``; eqs 9-10 use atan2, and eq 11 arccos (the law of cosines) where the paper writes arctan.
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.robots import desktop_arm
         >>> arm = desktop_arm()
-        >>> q = arm.ikine_geometric([0.30, 0.05, 0.10])
-        >>> np.round(q, 4)                                       # rad; q[3] = pi/2 - q[1] - q[2]
+        >>> np.round(arm.ikine_geometric([0.30, 0.05, 0.10]), 4)      # q[3] = pi/2 - q[1] - q[2]
         array([ 0.1651,  0.853 ,  1.3542, -0.6364])
         >>> Q, ok = arm.ikine_geometric([[0.30, 0.05, 0.10], [1.0, 0.0, 0.1]], errors="mask")
-        >>> ok.tolist(), bool(np.isnan(Q[1]).all())              # the second target is out of reach
+        >>> ok.tolist(), bool(np.isnan(Q[1]).all())
         ([True, False], True)
-        >>> arm.ikine_geometric([1.0, 0.0, 0.1])
-        Traceback (most recent call last):
-        ...
-        labkit.errors.UnreachableError: desktop arm: target [1.0, 0.0, 0.1] m is out of reach: ...
         """
         P, single = as_point_batch(p, "p", 3)
         q, fails = self._solve(P, elbow)
         return fails.finish(q, single, errors)
 
     def ikine_point(self, p, elbow="up", tol=1e-9):
-        """Joint angles for gripper position(s) ``p`` as an :class:`~labkit.kinematics.IKResult`, as every labkit robot.
+        """:meth:`ikine_geometric` as the :class:`~labkit.kinematics.IKResult` every model returns.
 
-        Eqs 8-15 (:meth:`ikine_geometric`, the gripper link kept horizontal) solve each target;
-        ``success`` is verified: FK of the answer lands within ``tol`` metres of the target and the
-        angles lie inside Table 3's ranges.
-
-        Parameters
-        ----------
-        p : array_like, shape (3,) or (N, 3)
-            Gripper centre(s) in the base frame, metres.
-        elbow : {"up", "down"}
-            As in :meth:`ikine_geometric`.
-        tol : float
-            Largest accepted distance between FK of the answer and the target, metres.
-
-        Returns
-        -------
-        IKResult
-            ``q`` (4,) or (N, 4) rad (NaN where a target failed), ``success``, ``residual`` (m),
-            ``reason`` ("converged" or why the target failed); ``iterations`` 0, ``searches`` 1.
+        ``success`` is verified: FK of the answer within ``tol`` m of the target, the angles inside Table 3.
 
         Examples
         --------
@@ -220,17 +155,7 @@ class DesktopArm(Chain):
     floor_z = 0.0
 
     def joints_from_motors(self, qm):
-        """Model joints (..., 4) from motor angles (..., 3): the passive joint 4 is pi/2 - q2 - q3 (eq 15).
-
-        Parameters
-        ----------
-        qm : array_like, shape (3,) or (..., 3)
-            Motor angles of base, shoulder and elbow, radians.
-
-        Returns
-        -------
-        q : ndarray, shape (4,) or (..., 4)
-            The model's joint angles, radians; ``q[..., 3]`` keeps the gripper link horizontal.
+        """Model joints (..., 4) from motor angles (..., 3) rad: the passive joint 4 is pi/2 - q2 - q3 (eq 15).
 
         Examples
         --------
@@ -243,17 +168,7 @@ class DesktopArm(Chain):
         return np.concatenate([qm, (np.pi / 2 - qm[..., 1] - qm[..., 2])[..., None]], axis=-1)
 
     def motors_from_joints(self, q):
-        """Motor angles (..., 3) from model joints (..., 4): joints 1-3.
-
-        Parameters
-        ----------
-        q : array_like, shape (4,) or (..., 4)
-            The model's joint angles, radians.
-
-        Returns
-        -------
-        qm : ndarray, shape (3,) or (..., 3)
-            Motor angles, radians (the passive joint 4 dropped).
+        """Motor angles (..., 3) from model joints (..., 4): the passive joint 4 dropped.
 
         Examples
         --------
@@ -264,24 +179,7 @@ class DesktopArm(Chain):
         return np.asarray(q, dtype=float)[..., :3]
 
     def motor_ikine(self, p):
-        """Motor angles (3,) rad for a gripper position (x, y, z) m: eqs 8-15 (:meth:`ikine_geometric`).
-
-        Parameters
-        ----------
-        p : array_like, shape (3,)
-            Gripper centre in the base frame, metres.
-
-        Returns
-        -------
-        qm : ndarray, shape (3,)
-            Base, shoulder and elbow motor angles, radians.
-
-        Raises
-        ------
-        UnreachableError
-            If ``p`` is out of the arm's reach.
-        JointLimitError
-            If a joint would leave its Table 3 range.
+        """The three motor angles of :meth:`ikine_geometric`'s answer for ``p`` (3,) m.
 
         Examples
         --------
@@ -293,34 +191,15 @@ class DesktopArm(Chain):
         return self.ikine_geometric(p)[:3]
 
     def check_motors(self, qm):
-        """Refuse motor angles (3,) rad whose passive joint 4 (eq 15) leaves Table 3's range; return the joints (4,).
+        """The joints (4,) of motor angles (3,) rad; refuses a passive joint 4 (eq 15) outside Table 3's range.
 
-        Each motor's own range is the runtime's soft limit; what only the model knows is that
-        shoulder + elbow fix the gripper link's angle.
-
-        Parameters
-        ----------
-        qm : array_like, shape (3,)
-            Base, shoulder and elbow motor angles, radians.
-
-        Returns
-        -------
-        q : ndarray, shape (4,)
-            The model's joint angles, radians, joint 4 from eq 15.
-
-        Raises
-        ------
-        JointLimitError
-            If the passive joint 4 would leave [-90, 90] deg.
+        Each motor's own range is the runtime's soft limit; only the model knows that shoulder + elbow
+        fix the gripper link's angle (:class:`~labkit.errors.JointLimitError` otherwise).
 
         Examples
         --------
-        >>> from labkit import rounded
         >>> from labkit.robots import desktop_arm
-        >>> arm = desktop_arm()
-        >>> rounded(arm.check_motors([0.0, 0.5, 0.3]), 4)
-        array([0.    , 0.5   , 0.3   , 0.7708])
-        >>> arm.check_motors([0.0, -0.2, -0.3])              # shoulder + elbow = -28.6 deg
+        >>> desktop_arm().check_motors([0.0, -0.2, -0.3])              # shoulder + elbow = -28.6 deg
         Traceback (most recent call last):
         ...
         labkit.errors.JointLimitError: shoulder + elbow = -28.648 deg puts the passive gripper link at 118.648 deg, ...
@@ -335,26 +214,10 @@ class DesktopArm(Chain):
         return q
 
     def sample_workspace(self, n, seed=None, return_q=False):
-        """``n`` random gripper positions (n, 3) the arm reaches with the gripper link horizontal.
+        """``n`` random gripper positions (n, 3) m reached with the gripper link horizontal (and their q (n, 4)).
 
-        Joint angles are drawn uniformly inside Table 3's ranges for joints 1-3;
-        joint 4 follows from eq 15 and draws outside its range are rejected.
-
-        Parameters
-        ----------
-        n : int
-            Number of positions.
-        seed : int, optional
-            Seed of the random generator; the same seed gives the same positions.
-        return_q : bool
-            Also return the joint angles the positions came from.
-
-        Returns
-        -------
-        p : ndarray, shape (n, 3)
-            Gripper positions, metres.
-        q : ndarray, shape (n, 4)
-            Their joint angles, radians (only with ``return_q=True``).
+        Joints 1-3 are drawn uniformly inside Table 3's ranges; draws whose joint 4 (eq 15) leaves its
+        range are rejected.
 
         Examples
         --------
@@ -362,11 +225,9 @@ class DesktopArm(Chain):
         >>> from labkit.robots import desktop_arm
         >>> arm = desktop_arm()
         >>> p, q = arm.sample_workspace(100, seed=0, return_q=True)
-        >>> p.shape, q.shape
-        ((100, 3), (100, 4))
-        >>> Q, ok = arm.ikine_geometric(p, errors="mask")      # every sample is reachable ...
-        >>> bool(ok.all()), bool(np.allclose(arm.tool_position(Q), p))   # ... and IK lands on it
-        (True, True)
+        >>> Q, ok = arm.ikine_geometric(p, errors="mask")           # every sample is reachable
+        >>> p.shape, bool(ok.all()), bool(np.allclose(arm.tool_position(Q), p))
+        ((100, 3), True, True)
         """
         rng = np.random.default_rng(seed)
         lo, hi = self.qlim
@@ -382,21 +243,13 @@ class DesktopArm(Chain):
 
 
 def desktop_arm():
-    """[DesktopArm]'s desktop arm with Table 3's dimensions and ranges.
-
-    Returns
-    -------
-    DesktopArm
-        A new model: d1 = 103 mm, a1 = 140 mm, a2 = 160 mm, a3 = 70 mm, ``qz`` zeros and
-        ``qr`` (0, 45, 75, -30) deg.
+    """[DesktopArm]'s arm with Table 3's dimensions; ``qr`` is (0, 45, 75, -30) deg.
 
     Examples
     --------
     >>> from labkit import rounded
     >>> from labkit.robots import desktop_arm
     >>> arm = desktop_arm()
-    >>> arm.n, round(arm.a1 + arm.a2, 3)                   # 4 joints; reach of upper arm + forearm (m)
-    (4, 0.3)
     >>> rounded(arm.fkine(arm.qr)[:3, 3], 4)              # gripper centre in the ready pose (m)
     array([0.3076, 0.    , 0.122 ])
     """

@@ -1,15 +1,12 @@
 """What a robot model is, as :class:`typing.Protocol` s: every model, the serial arms, the stepper-driven ones.
 
-The three papers' robots share the Robotics Toolbox's names, but not every name means the same on all
-of them: ``fkine`` of an arm is a 4x4 pose, of the planar SCARA an (x, y) point. So the interface is split
-where the meaning splits. :class:`RobotModel` is what every model really has, in its task space (the tool
-coordinates ``task_axes``): a tool position and a point-target IK with one result type. :class:`ArmModel`
-adds what only a serial arm has (4x4 poses, pose IK, the (6, n) geometric Jacobian); :class:`SteppedModel`
-adds what the robot runtime (:class:`labkit.hardware.Robot`) needs to drive motors.
-
-The protocols are ``runtime_checkable``: ``isinstance(model, SteppedModel)`` asks whether a model *can*
-do something (by its members' names), never which robot it is. ``tests/test_robot_interface.py``
-holds every model in :data:`labkit.robots.MODELS` to the shapes and meanings written here.
+The papers' robots share the Robotics Toolbox's names, but ``fkine`` of an arm is a 4x4 pose and of
+the planar SCARA an (x, y) point, so the interface splits where the meaning does:
+:class:`RobotModel` is what every model has in its task space, :class:`ArmModel` adds a serial
+arm's poses and (6, n) Jacobian, :class:`SteppedModel` what :class:`labkit.hardware.Robot` needs to
+drive motors. ``isinstance(model, SteppedModel)`` asks whether a model *can* do something (by its
+members' names), never which robot it is; ``tests/test_robot_interface.py`` holds every entry of
+:data:`labkit.robots.MODELS` to the shapes and meanings written here.
 """
 
 from typing import Optional, Protocol, runtime_checkable

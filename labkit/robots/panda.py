@@ -21,7 +21,11 @@ PANDA_FLANGE = 0.107
 
 
 def panda(tool=None):
-    """The Panda arm as a :class:`~labkit.kinematics.Chain` ending at the flange.
+    """The Panda as a :class:`~labkit.kinematics.Chain` of :data:`PANDA_MDH`, ending at the flange.
+
+    Franka publishes the flange as an extra frame ``d = 0.107 m`` along z7; here it is folded into
+    the tool, ``Tz(0.107) @ tool``. ``qz`` is all zeros (outside joint 4's and 6's limits, as on the
+    real arm); ``qr`` is the usual ready pose.
 
     Parameters
     ----------
@@ -31,29 +35,15 @@ def panda(tool=None):
     Returns
     -------
     Chain
-        Seven :class:`~labkit.kinematics.RevoluteMDH` joints (:data:`PANDA_MDH`) named
-        ``panda_joint1`` ... ``panda_joint7``, with ``qz`` and ``qr``.
-
-    Notes
-    -----
-    Franka publishes the flange as an extra frame ``d = 0.107 m`` along z7;
-    here it is folded into the tool side: the chain's tool is
-    ``Tz(0.107) @ tool``. ``qz`` is all zeros (outside joint 4's and 6's
-    limits, as on the real arm); ``qr`` is the usual ready pose.
+        Joints ``panda_joint1`` ... ``panda_joint7``.
 
     Examples
     --------
-    >>> import numpy as np
     >>> from labkit import rounded
     >>> from labkit.robots import panda
     >>> pa = panda()
-    >>> pa.n
-    7
     >>> rounded(pa.fkine(pa.qz)[:3, 3], 3)     # x = a7 = 0.088; z = 0.333 + 0.316 + 0.384 - 0.107
     array([0.088, 0.   , 0.926])
-    >>> hand = np.eye(4); hand[2, 3] = 0.1034    # a tool 103.4 mm past the flange
-    >>> float(rounded(pa.fkine(pa.qz)[2, 3] - panda(tool=hand).fkine(pa.qz)[2, 3], 4))
-    0.1034
     """
     links = [RevoluteMDH(a=a, d=d, alpha=al, qlim=lim, name=f"panda_joint{j + 1}")
              for j, (a, d, al, lim) in enumerate(PANDA_MDH)]

@@ -1,15 +1,11 @@
 """The registry of robot models: how each is built, and what the views call to draw it.
 
-:data:`MODELS` is what a robot config's ``[robot] model`` may name. Each entry also carries the model's
-``views``: the *names* of the 3-D visual, the workspace plot and the URDF writer that :mod:`labkit.viz`
-looks up in its own tables (``labkit.viz.visuals.VISUALS``, ``labkit.viz.plots.WORKSPACES``,
-``labkit.viz.urdf.URDF``), and the loop the demo animates. A model names its entry by ``model_key``.
-
-The registry holds names, not viz's callables: ``robots`` sits on the model floor and may not import
-``viz`` (``labkit.IMPORT_RULES``), and a registry that viz filled in when it was imported would say
-different things on a Pi without the viz extra and on a laptop, and in a process before and after
-``import labkit.viz``. As data, an entry is complete the moment ``labkit.robots`` is imported, and a
-fourth robot is one entry here (``tests/test_robot_interface.py`` registers a toy arm that way).
+:data:`MODELS` is what a robot config's ``[robot] model`` may name; a model names its entry by
+``model_key``. An entry's ``views`` are *names* that :mod:`labkit.viz` looks up in its own tables
+(``VISUALS``, ``WORKSPACES``, ``URDF``), not viz's callables: ``robots`` may not import ``viz``
+(``labkit.IMPORT_RULES``), and as data an entry is complete, and the same on a Pi without the viz
+extra, the moment ``labkit.robots`` is imported. A fourth robot is one entry here
+(``tests/test_robot_interface.py`` registers a toy arm that way).
 """
 
 from dataclasses import dataclass, field
@@ -32,11 +28,10 @@ class ModelEntry:
     make : callable
         Builds the model with the paper's dimensions (no arguments).
     views : mapping of str to object
-        ``"visual"``: a name in ``labkit.viz.visuals.VISUALS`` (``"chain"``, ``"scara"``); ``"gripper"``:
-        what a chain visual draws at the tool; ``"workspace"``: a name in ``labkit.viz.plots.WORKSPACES``
-        (``"five_bar"``, ``"samples"``, ``"joints"``); ``"urdf"``: a name in ``labkit.viz.urdf.URDF``
-        (``"chain"``, ``"scara"``); ``"demo_loop"``, optional: ``(centre, radius)`` of the task-space loop
-        the demo draws, ``p_k = centre_k + radius_k (cos s, sin s, sin 2s)_k`` in metres.
+        ``"visual"`` (``"chain"``, ``"scara"``), ``"workspace"`` (``"five_bar"``, ``"samples"``,
+        ``"joints"``) and ``"urdf"``: names in viz's tables; ``"gripper"``: what a chain visual draws at
+        the tool; optional ``"demo_loop"``: ``(centre, radius)`` of the demo's task-space loop
+        ``p_k = centre_k + radius_k (cos s, sin s, sin 2s)_k``, metres.
 
     Examples
     --------
@@ -63,22 +58,16 @@ CHAIN_VIEWS = {"visual": "chain", "gripper": "sphere", "workspace": "joints", "u
 
 
 def robot_model(name):
-    """The kinematic model called ``name`` in :data:`MODELS` (a robot config's ``[robot] model``).
+    """A new model with the paper's dimensions, by its :data:`MODELS` key (a config's ``[robot] model``).
 
     Parameters
     ----------
     name : str
-        A key of :data:`MODELS`: ``"desktop_arm"``, ``"parallel_scara"`` or ``"panda"``.
+        ``"desktop_arm"``, ``"parallel_scara"`` or ``"panda"``.
 
     Returns
     -------
     RobotModel
-        A new model with the paper's dimensions.
-
-    Raises
-    ------
-    InputError
-        If ``name`` is not a key of :data:`MODELS`.
 
     Examples
     --------
@@ -96,10 +85,7 @@ def robot_model(name):
 
 
 def views_of(robot):
-    """What the views call for ``robot``: its :data:`MODELS` entry's views, found by its ``model_key``.
-
-    A serial chain that no entry names (``model_key`` None, e.g. a student's ``Chain``) gets
-    :data:`CHAIN_VIEWS`.
+    """The views of ``robot``'s :data:`MODELS` entry, by ``model_key``; a DH chain without one: :data:`CHAIN_VIEWS`.
 
     Parameters
     ----------
@@ -111,19 +97,12 @@ def views_of(robot):
     mapping of str to object
         The views (see :class:`ModelEntry`).
 
-    Raises
-    ------
-    InputError
-        If ``robot`` names a key :data:`MODELS` does not hold, or has no key and is no DH chain.
-
     Examples
     --------
     >>> from labkit.kinematics import Chain, RevoluteDH
     >>> from labkit.robots import robot_model, views_of
-    >>> views_of(robot_model("desktop_arm"))["gripper"]
-    'claw'
-    >>> views_of(Chain([RevoluteDH(a=0.1)]))["visual"]
-    'chain'
+    >>> views_of(robot_model("desktop_arm"))["gripper"], views_of(Chain([RevoluteDH(a=0.1)]))["visual"]
+    ('claw', 'chain')
     >>> views_of(object())
     Traceback (most recent call last):
     ...

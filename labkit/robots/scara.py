@@ -29,29 +29,23 @@ class ParallelScara:
     Parameters
     ----------
     l1, l2 : float
-        Proximal and distal arm lengths (m); the paper's 75 mm and 95 mm.
+        Proximal and distal arm lengths, m (the paper's 75 and 95 mm).
     e : float
-        Half the distance between the motor axes (m); 22.5 mm.
+        Half the distance between the motor axes, m (22.5 mm).
     qlim : ((lo_L, hi_L), (lo_R, hi_R))
-        Motor ranges (rad) that keep the proximal arms off the body ([ParallelScara] §2).
+        Motor ranges, rad, that keep the proximal arms off the body ([ParallelScara] §2).
     min_distal_angle, min_elbow_angle : float
-        Collision margins (rad): the angle between the two distal arms at the
-        TCP, and between proximal and distal arm at each elbow (0.51 and 0.37 rad).
+        Collision margins, rad: between the distal arms at the TCP, and between proximal and distal
+        arm at each elbow.
     min_y : float
-        The TCP must stay in front of the motor axes (y > min_y, m): behind
-        them is the robot's body. (The motor ranges alone admit a small island
-        below the axis line, around (0, -0.035) m, that Fig 3 does not show.)
-
-    Raises
-    ------
-    InputError
-        If ``l1``, ``l2`` or ``e`` is not a positive finite length.
+        The TCP stays in front of the motor axes (y > min_y, m). The motor ranges alone admit a small
+        island below the axis line, around (0, -0.035) m, that Fig 3 does not show.
 
     Examples
     --------
     >>> from labkit import rounded
     >>> from labkit.robots import ParallelScara
-    >>> sc = ParallelScara()                       # the paper's l1 = 75 mm, l2 = 95 mm, e = 22.5 mm
+    >>> sc = ParallelScara()
     >>> phi = sc.ikine_geometric([0.0, 0.10])      # TCP (x, y) m -> motor angles (phi_L, phi_R) rad
     >>> rounded(phi, 4), rounded(sc.fkine(phi), 4)
     (array([2.4398, 0.7018]), array([0. , 0.1]))
@@ -103,38 +97,16 @@ class ParallelScara:
         return np.stack([phi_L, phi_R], axis=-1), rL, rR
 
     def ikine_point(self, p, branch="out", tol=1e-9):
-        """Motor angles for TCP position(s) ``p`` as an :class:`~labkit.kinematics.IKResult`, as every labkit robot.
+        """:meth:`ikine_geometric`, every check on, as the :class:`~labkit.kinematics.IKResult` every model returns.
 
-        The closed form of eq 1 (:meth:`ikine_geometric`) solves each target; ``success`` is then
-        verified, never assumed: FK of the answer lands within ``tol`` metres of the target, and the
-        angles lie inside the motor ranges. (The collision margins and the working mode are eq 1's own
-        workspace checks, the ones :meth:`check_motors` applies to angles.)
-
-        Parameters
-        ----------
-        p : array_like, shape (2,) or (N, 2)
-            TCP position(s) (x, y), metres.
-        branch : {"out", "in"}
-            Assembly branch, as in :meth:`ikine_geometric`.
-        tol : float
-            Largest accepted distance between FK of the answer and the target, metres.
-
-        Returns
-        -------
-        IKResult
-            ``q`` (2,) or (N, 2) rad (NaN where a target failed), ``success``, ``residual`` (m),
-            ``reason`` ("converged" or why the target failed); ``iterations`` 0 and ``searches`` 1
-            (closed form).
+        ``success`` is verified: FK of the answer within ``tol`` m of the target, the angles inside the motor ranges.
 
         Examples
         --------
         >>> from labkit.robots import ParallelScara
-        >>> sc = ParallelScara()
-        >>> res = sc.ikine_point([[0.0, 0.10], [0.0, 0.5]])
-        >>> res.success.tolist()
-        [True, False]
-        >>> print(res.reason[1][:40])
-        parallel SCARA: target [0.0, 0.5] m is o
+        >>> res = ParallelScara().ikine_point([[0.0, 0.10], [0.0, 0.5]])
+        >>> res.success.tolist(), res.reason[1][:40]
+        ([True, False], 'parallel SCARA: target [0.0, 0.5] m is o')
         """
         if branch not in ("out", "in"):
             raise InputError(f"branch must be 'out' or 'in'; got {branch!r}")
@@ -143,41 +115,14 @@ class ParallelScara:
         return point_result(self, P, phi, fails, single, tol)
 
     def ikine_geometric(self, p, branch="out", errors="raise", check_workspace=True):
-        """Motor angles (phi_L, phi_R) that put the TCP at ``p`` ([ParallelScara] eq 1), closed form.
+        """Motor angles (phi_L, phi_R) (..., 2) rad from +x that put the TCP at ``p`` (..., 2) m: eq 1.
 
-        Parameters
-        ----------
-        p : array_like, shape (2,) or (..., 2)
-            TCP position(s) (x, y), metres.
-        branch : {"out", "in"}
-            Assembly branch: "out" (the paper's eq 1, elbows outside the TCP) or "in".
-        errors : {"raise", "mask"}
-            As in :meth:`DesktopArm.ikine_geometric`: raise on the first failing
-            target (``exc.mask`` marks all) or return ``(phi, ok)``, failed rows NaN.
-        check_workspace : bool
-            Also refuse targets that break a motor range or a collision margin
-            (see :meth:`in_workspace`); reachability is always checked.
-
-        Returns
-        -------
-        phi : ndarray, shape (2,) or (..., 2)
-            Motor angles (phi_L, phi_R), radians, measured from the +x axis.
-        ok : ndarray of bool, shape () or (...)
-            Only with ``errors="mask"``: True where the target was solved.
-
-        Raises
-        ------
-        UnreachableError
-            If a target is farther from a motor axis than ``l1 + l2`` (or nearer than
-            ``|l1 - l2|``), or breaks a collision margin or the working mode.
-        JointLimitError
-            If a motor angle falls outside its range (with ``check_workspace``).
-
-        Notes
-        -----
-        Eq 1 prints "cos" in front of the fraction; it is arccos (law of cosines
-        in the triangle O, A, TCP). The result is wrapped to lie inside the motor
-        ranges by multiples of 2 pi where that is possible.
+        ``branch="out"`` is the paper's (elbows outside the TCP). ``errors`` as in
+        :meth:`DesktopArm.ikine_geometric <labkit.robots.DesktopArm.ikine_geometric>`. Reach is always
+        checked; ``check_workspace`` also refuses a motor range (:class:`~labkit.errors.JointLimitError`),
+        a collision margin or the other working mode (:class:`~labkit.errors.UnreachableError`,
+        :meth:`in_workspace`). Eq 1 prints "cos" in front of the fraction; it is arccos (law of
+        cosines in the triangle O, A, TCP). Angles are wrapped by 2 pi into the motor ranges where a copy fits.
 
         Examples
         --------
@@ -186,9 +131,6 @@ class ParallelScara:
         >>> sc = ParallelScara()
         >>> np.round(sc.ikine_geometric([0.0, 0.10]), 4)       # symmetric target: phi_L = pi - phi_R
         array([2.4398, 0.7018])
-        >>> phi, ok = sc.ikine_geometric([[0.0, 0.10], [0.0, 0.5]], errors="mask")
-        >>> ok.tolist()
-        [True, False]
         >>> sc.ikine_geometric([0.0, 0.5])
         Traceback (most recent call last):
         ...
@@ -249,24 +191,13 @@ class ParallelScara:
 
     # -- forward kinematics -----------------------------------------------
     def elbows(self, phi):
-        """Elbow positions A_L, A_R, each ``(..., 2)``, for motor angles ``phi`` (..., 2).
-
-        Parameters
-        ----------
-        phi : array_like, shape (2,) or (..., 2)
-            Motor angles (phi_L, phi_R), radians.
-
-        Returns
-        -------
-        A_L, A_R : ndarray, each shape (2,) or (..., 2)
-            Left and right elbow positions (x, y), metres: ``O + l1 (cos phi, sin phi)``.
+        """Elbow positions A_L, A_R (..., 2) m, ``O + l1 (cos phi, sin phi)``, for motor angles (..., 2).
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.robots import ParallelScara
-        >>> sc = ParallelScara()
-        >>> AL, AR = sc.elbows([np.pi / 2, np.pi / 2])          # both proximal arms straight up
+        >>> AL, AR = ParallelScara().elbows([np.pi / 2, np.pi / 2])          # both proximal arms straight up
         >>> np.round(AL, 4), np.round(AR, 4)
         (array([-0.0225,  0.075 ]), array([0.0225, 0.075 ]))
         """
@@ -277,29 +208,12 @@ class ParallelScara:
         return AL, AR
 
     def fkine(self, phi):
-        """TCP position ``(..., 2)`` for motor angles ``(..., 2)`` (phi_L, phi_R), closed form.
+        """TCP position (..., 2) m for motor angles (..., 2) rad: where the circles of radius l2 about the elbows meet.
 
-        The TCP is where the circles of radius l2 around the two elbows meet, on
-        the side away from the motors (to the left of A_L -> A_R, the working
-        mode of the paper's robot). [ParallelScara]'s eqs 2-3 are consistent with this
-        when gamma_R is measured from the -x axis; their slips are in the names
-        (phi_P means phi_R, "gamma_T, gamma_P" mean gamma_L, gamma_R). Solving
-        them for the angles is not needed: the intersection is closed-form.
-
-        Parameters
-        ----------
-        phi : array_like, shape (2,) or (..., 2)
-            Motor angles (phi_L, phi_R), radians.
-
-        Returns
-        -------
-        p : ndarray, shape (2,) or (..., 2)
-            TCP position (x, y), metres.
-
-        Raises
-        ------
-        UnreachableError
-            If the elbows are farther apart than 2 l2 (the arms cannot close).
+        The meeting point away from the motors (left of A_L -> A_R) is the paper's working mode. Eqs 2-3
+        agree with it when gamma_R is measured from the -x axis; their slips are in the names (phi_P means
+        phi_R, "gamma_T, gamma_P" mean gamma_L, gamma_R). Elbows more than 2 l2 apart raise
+        :class:`~labkit.errors.UnreachableError`.
 
         Examples
         --------
@@ -334,26 +248,12 @@ class ParallelScara:
         return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
     def arm_angles(self, phi, p=None):
-        """Angles that the collision margins limit, for motor angles ``phi`` (..., 2).
+        """The angles the collision margins limit, rad in [0, pi]: ``distal``, ``elbow_L``, ``elbow_R``.
 
-        Returns a dict of arrays (rad): ``distal`` (between the distal arms at the
-        TCP), ``elbow_L`` and ``elbow_R`` (between proximal and distal arm at
-        each elbow). [ParallelScara] lists these limits with their operators lost in
-        extraction; in the paper's branch they read ``pi - gamma_L - gamma_R >= 0.51``,
-        ``gamma_R + phi_R >= 0.37`` and ``gamma_L + pi - phi_L >= 0.37``, where
-        gamma_L, gamma_R are the distal arms' angles as in eq 3.
-
-        Parameters
-        ----------
-        phi : array_like, shape (2,) or (..., 2)
-            Motor angles (phi_L, phi_R), radians.
-        p : array_like, shape (2,) or (..., 2), optional
-            The TCP position for ``phi`` (m) when already known; computed by FK otherwise.
-
-        Returns
-        -------
-        dict of str to ndarray
-            ``"distal"``, ``"elbow_L"``, ``"elbow_R"``, each of shape ``phi.shape[:-1]``, radians in [0, pi].
+        ``distal`` lies between the distal arms at the TCP, ``elbow_*`` between proximal and distal arm.
+        [ParallelScara] lists the limits with their operators lost in extraction; in the paper's branch
+        they read ``pi - gamma_L - gamma_R >= 0.51``, ``gamma_R + phi_R >= 0.37`` and
+        ``gamma_L + pi - phi_L >= 0.37`` (gamma as in eq 3). ``p``, the TCP, is computed by FK when None.
 
         Examples
         --------
@@ -380,20 +280,7 @@ class ParallelScara:
 
     # -- workspace ------------------------------------------------------------
     def in_workspace(self, p, branch="out"):
-        """Boolean ``(...)``: reachable, inside both motor ranges, clear of every collision margin,
-        in front of the motor axes and in the paper's working mode.
-
-        Parameters
-        ----------
-        p : array_like, shape (2,) or (..., 2)
-            TCP position(s) (x, y), metres.
-        branch : {"out", "in"}
-            Assembly branch, as in :meth:`ikine_geometric`.
-
-        Returns
-        -------
-        bool or ndarray of bool, shape (...)
-            True where :meth:`ikine_geometric` solves the target with every check.
+        """Where :meth:`ikine_geometric` solves ``p`` (..., 2) m with every check: bool (...).
 
         Examples
         --------
@@ -405,35 +292,14 @@ class ParallelScara:
         return ok
 
     def workspace_map(self, xlim=(-0.2, 0.2), ylim=(-0.05, 0.2), resolution=0.002, branch="out"):
-        """Grid for plotting the workspace: ``(X, Y, inside)``, each of shape (ny, nx), metres.
-
-        Parameters
-        ----------
-        xlim, ylim : (float, float)
-            Extent of the grid in x and y, metres (both ends included).
-        resolution : float
-            Grid step, metres.
-        branch : {"out", "in"}
-            Assembly branch, as in :meth:`ikine_geometric`.
-
-        Returns
-        -------
-        X, Y : ndarray, shape (ny, nx)
-            Grid coordinates, metres (``np.meshgrid`` order).
-        inside : ndarray of bool, shape (ny, nx)
-            :meth:`in_workspace` at each grid point.
-
-        Raises
-        ------
-        InputError
-            If ``resolution`` is not positive.
+        """:meth:`in_workspace` on a grid: ``X, Y, inside``, each (ny, nx), ``np.meshgrid`` order, metres.
 
         Examples
         --------
         >>> from labkit.robots import ParallelScara
         >>> X, Y, inside = ParallelScara().workspace_map(resolution=0.01)   # 1 cm grid
-        >>> X.shape, inside.dtype, int(inside.sum())       # e.g. plt.contourf(X, Y, inside)
-        ((26, 41), dtype('bool'), 260)
+        >>> X.shape, int(inside.sum())       # e.g. plt.contourf(X, Y, inside)
+        ((26, 41), 260)
         """
         if not resolution > 0:
             raise InputError(f"resolution must be a positive step in metres; got {resolution!r}")
@@ -444,26 +310,7 @@ class ParallelScara:
         return X, Y, inside
 
     def sample_workspace(self, n, seed=None, branch="out"):
-        """``n`` random TCP positions (n, 2) inside the workspace (rejection sampling).
-
-        Parameters
-        ----------
-        n : int
-            Number of positions.
-        seed : int, optional
-            Seed of the random generator; the same seed gives the same positions.
-        branch : {"out", "in"}
-            Assembly branch, as in :meth:`ikine_geometric`.
-
-        Returns
-        -------
-        ndarray, shape (n, 2)
-            TCP positions (x, y), metres, each passing :meth:`in_workspace`.
-
-        Raises
-        ------
-        UnreachableError
-            If the ranges and margins leave no workspace to sample.
+        """``n`` random TCP positions (n, 2) m passing :meth:`in_workspace` (rejection sampling).
 
         Examples
         --------
@@ -490,18 +337,7 @@ class ParallelScara:
         return out[:n]
 
     def jacob0(self, phi):
-        """d(TCP x, y)/d(phi_L, phi_R) in the base frame, shape (..., 2, 2), by implicit differentiation
-        of the loop closure (the name every labkit robot and the Robotics Toolbox use).
-
-        Parameters
-        ----------
-        phi : array_like, shape (2,) or (..., 2)
-            Motor angles (phi_L, phi_R), radians.
-
-        Returns
-        -------
-        ndarray, shape (2, 2) or (..., 2, 2)
-            ``J[..., i, j]`` = d p_i / d phi_j, metres per radian.
+        """d(x, y)/d(phi_L, phi_R) (..., 2, 2) m/rad, by implicit differentiation of the loop closure.
 
         Examples
         --------
@@ -510,12 +346,10 @@ class ParallelScara:
         >>> sc = ParallelScara()
         >>> phi = sc.ikine_geometric([0.0, 0.10])
         >>> J = sc.jacob0(phi)
-        >>> np.round(J, 4)
-        array([[-0.0427, -0.0427],
-               [-0.0661,  0.0661]])
         >>> dp = sc.fkine(phi + [1e-6, 0.0]) - sc.fkine(phi)      # finite difference, left motor
-        >>> bool(np.allclose(dp / 1e-6, J[:, 0], atol=1e-5))
-        True
+        >>> np.round(J, 4), bool(np.allclose(dp / 1e-6, J[:, 0], atol=1e-5))
+        (array([[-0.0427, -0.0427],
+               [-0.0661,  0.0661]]), True)
         """
         AL, AR = self.elbows(phi)
         P = self.fkine(phi)
@@ -541,17 +375,7 @@ class ParallelScara:
     floor_z = None
 
     def joints_from_motors(self, qm):
-        """Model joint angles (..., 2) from motor angles (..., 2): the same (both joints are driven).
-
-        Parameters
-        ----------
-        qm : array_like, shape (2,) or (..., 2)
-            Motor angles (phi_L, phi_R), radians.
-
-        Returns
-        -------
-        ndarray, shape (2,) or (..., 2)
-            The same angles as a float array.
+        """Model joints (..., 2) from motor angles: the same (both joints are driven).
 
         Examples
         --------
@@ -562,17 +386,7 @@ class ParallelScara:
         return np.asarray(qm, dtype=float)
 
     def motors_from_joints(self, q):
-        """Motor angles (..., 2) from model joint angles (..., 2): the same.
-
-        Parameters
-        ----------
-        q : array_like, shape (2,) or (..., 2)
-            Model joint angles, radians.
-
-        Returns
-        -------
-        ndarray, shape (2,) or (..., 2)
-            The same angles as a float array.
+        """Motor angles (..., 2) from model joints: the same.
 
         Examples
         --------
@@ -583,17 +397,7 @@ class ParallelScara:
         return np.asarray(q, dtype=float)
 
     def tool_position(self, q):
-        """TCP position (..., 2) m for joint angles (..., 2): :meth:`fkine`.
-
-        Parameters
-        ----------
-        q : array_like, shape (2,) or (..., 2)
-            Motor angles (phi_L, phi_R), radians.
-
-        Returns
-        -------
-        ndarray, shape (2,) or (..., 2)
-            TCP position (x, y), metres.
+        """:meth:`fkine`: the TCP (..., 2) m.
 
         Examples
         --------
@@ -606,24 +410,7 @@ class ParallelScara:
         return self.fkine(q)
 
     def motor_ikine(self, p):
-        """Motor angles (2,) rad for a TCP position (x, y) m: eq 1 with every workspace check.
-
-        Parameters
-        ----------
-        p : array_like, shape (2,)
-            TCP position (x, y), metres.
-
-        Returns
-        -------
-        ndarray, shape (2,)
-            Motor angles (phi_L, phi_R), radians.
-
-        Raises
-        ------
-        UnreachableError
-            If the target is out of reach or breaks a collision margin (the message says which).
-        JointLimitError
-            If a motor angle would leave its range.
+        """:meth:`ikine_geometric` of one target (2,) m with every workspace check.
 
         Examples
         --------
@@ -635,37 +422,15 @@ class ParallelScara:
         return self.ikine_geometric(p)
 
     def check_motors(self, qm):
-        """Refuse motor angles (2,) rad the mechanism cannot take; return the model joints (2,).
+        """Refuse motor angles (2,) rad the mechanism cannot take; return them as the model joints.
 
-        Checked from the angles themselves, without solving IK again: both motor ranges, the
-        distal arms closing (FK), the collision margins, the TCP in front of the motor axes and in
-        the paper's working mode -- the same conditions :meth:`ikine_geometric` checks a target by.
-
-        Parameters
-        ----------
-        qm : array_like, shape (2,)
-            Motor angles (phi_L, phi_R), radians.
-
-        Returns
-        -------
-        ndarray, shape (2,)
-            The model joint angles (the same values).
-
-        Raises
-        ------
-        JointLimitError
-            If a motor angle is outside its range.
-        UnreachableError
-            If the distal arms cannot close, a collision margin is broken, or the TCP would be
-            behind the motor axes or in the other working mode.
+        Checked on the angles, without IK: :meth:`ikine_geometric`'s conditions (motor ranges, the arms
+        closing, margins, in front of the axes, working mode).
 
         Examples
         --------
         >>> from labkit.robots import ParallelScara
-        >>> sc = ParallelScara()
-        >>> sc.check_motors([2.4398, 0.7018]).tolist()
-        [2.4398, 0.7018]
-        >>> sc.check_motors([0.0, 0.0])
+        >>> ParallelScara().check_motors([0.0, 0.0])
         Traceback (most recent call last):
         ...
         labkit.errors.JointLimitError: parallel SCARA: target needs joint 1 = 0.0000 rad, outside its range [0.6200, 3.8700] rad
