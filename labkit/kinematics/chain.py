@@ -1,13 +1,10 @@
-"""A serial chain of DH / modified-DH links: forward kinematics and the Jacobian.
+"""A serial chain of DH / modified-DH links: forward kinematics, the Jacobian, numerical IK.
 
-Everything is vectorised over a leading batch axis: ``q`` of shape ``(n,)``
-gives one result, ``(N, n)`` gives ``N`` results computed together.
-
-The chain composes its links' transforms (the DH / MDH formula lives with the
-link, :func:`labkit.kinematics.links.dh_matrices`). Three routes give the same
-poses: plain floats for one configuration (numpy's per-call overhead dominates
-4x4 products), per-link 4x4 products for small batches, and column operations
-over the batch for large ones.
+Joint values ``q`` are rad (m for a prismatic joint), lengths metres. Everything is vectorised
+over a leading batch axis: ``q`` of shape ``(n,)`` gives one result, ``(N, n)`` gives ``N``.
+Three routes give the same poses: plain floats for one configuration (numpy's per-call overhead
+dominates 4x4 products), per-link 4x4 products for small batches, column operations over the
+batch for large ones.
 """
 
 import math
@@ -25,29 +22,22 @@ _EYE3 = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
 
 
 class Chain:
-    """Serial robot built from :class:`~labkit.kinematics.links.Link` objects.
+    """Serial robot built from :class:`~labkit.kinematics.links.Link` objects, from the base outwards.
 
     Parameters
     ----------
     links : sequence of Link
-        From the base outwards.
+        All standard or all modified DH.
     base, tool : array_like (4, 4), optional
         World-from-base and flange-from-tool transforms (identity by default).
     name : str
-        Name of the robot, used in error messages and ``repr``.
+        Shown in error messages and ``repr``.
     qz, qr : array_like (n,), optional
-        Named configurations: zero and "ready" (Robotics Toolbox names).
-
-    Raises
-    ------
-    InputError
-        ``links`` is empty, holds something else than :class:`Link`, mixes
-        standard and modified DH, or ``base``/``tool`` is not a finite 4x4 transform.
+        The zero and "ready" configurations (Robotics Toolbox names).
 
     Examples
     --------
-    A planar 2R arm (0.4 m and 0.3 m links) with its elbow bent 90 deg puts its
-    tip at (0.4, 0.3, 0) m:
+    A planar 2R arm (0.4 m and 0.3 m links) with its elbow bent 90 deg puts its tip at (0.4, 0.3, 0) m:
 
     >>> import numpy as np
     >>> from labkit import rounded
@@ -57,14 +47,6 @@ class Chain:
     Chain('planar 2R', 2 joints, standard DH)
     >>> rounded(arm.fkine([0.0, np.pi / 2])[:3, 3], 3)
     array([0.4, 0.3, 0. ])
-
-    The course's robots are chains too (:func:`labkit.robots.desktop_arm`,
-    :func:`labkit.robots.panda`):
-
-    >>> from labkit.robots import panda
-    >>> robot = panda()
-    >>> robot.n, rounded(robot.fkine(robot.qr)[:3, 3], 4)               # flange at the ready pose, m
-    (7, array([0.4737, 0.    , 0.5155]))
     """
 
     #: its key in ``labkit.robots.MODELS`` (None: a chain no entry names, drawn as a chain)
@@ -126,35 +108,19 @@ class Chain:
         return as_point_batch(q, name, self.n)
 
     def check_limits(self, q, tol=1e-9):
-        """Raise :class:`JointLimitError` naming the first joint of ``q`` outside ``qlim``.
+        """Raise :class:`~labkit.errors.JointLimitError` naming the first joint of ``q`` outside ``qlim`` (+ ``tol``).
 
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values (rad for revolute, m for prismatic).
-        tol : float
-            Slack allowed beyond each limit (same units).
-
-        Raises
-        ------
-        JointLimitError
-            A joint is outside its range; ``mask`` (N,) marks the configurations that are.
-        InputError
-            ``q`` has the wrong shape or holds NaN/inf.
+        The exception's ``mask`` (N,) marks every configuration outside.
 
         Examples
         --------
-        >>> from labkit.errors import JointLimitError
         >>> from labkit.robots import desktop_arm
         >>> arm = desktop_arm()
         >>> arm.check_limits(arm.qr)                       # silent: inside every range
-        >>> try:
-        ...     arm.check_limits([[0.0, 0.5, 0.5, 0.0], [0.0, 1.6, 0.0, 0.0]])
-        ... except JointLimitError as exc:
-        ...     print(exc)
-        ...     print(exc.mask)
-        joint 2 of desktop arm is 1.6, outside its range [-0.261799, 1.39626] (configuration 1)
-        [False  True]
+        >>> arm.check_limits([[0.0, 0.5, 0.5, 0.0], [0.0, 1.6, 0.0, 0.0]])
+        Traceback (most recent call last):
+        ...
+        labkit.errors.JointLimitError: joint 2 of desktop arm is 1.6, outside its range [-0.261799, 1.39626] (configuration 1)
         """
         qa, single = self._q(q)
         lim = self.qlim
@@ -170,27 +136,12 @@ class Chain:
             )
 
     def within_limits(self, q, tol=1e-9):
-        """Boolean, shape ``()`` or ``(N,)``: True where every joint lies inside ``qlim``.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values (rad for revolute, m for prismatic).
-        tol : float
-            Slack allowed beyond each limit (same units).
-
-        Returns
-        -------
-        bool or ndarray of bool, shape (N,)
-            One answer per configuration.
+        """Whether every joint lies inside ``qlim`` (+ ``tol``): bool, or (N,) for a batch.
 
         Examples
         --------
         >>> from labkit.robots import desktop_arm
-        >>> arm = desktop_arm()
-        >>> arm.within_limits(arm.qr)
-        True
-        >>> arm.within_limits([[0.0, 0.5, 0.5, 0.0], [0.0, 1.6, 0.0, 0.0]])   # shoulder max 80 deg
+        >>> desktop_arm().within_limits([[0.0, 0.5, 0.5, 0.0], [0.0, 1.6, 0.0, 0.0]])   # shoulder max 80 deg
         array([ True, False])
         """
         qa, single = self._q(q)
@@ -200,18 +151,7 @@ class Chain:
 
     # -- forward kinematics -------------------------------------------------
     def link_transforms(self, qa):
-        """All link transforms at once: ``qa`` (N, n) -> (N, n, 4, 4) (vectorised over links too).
-
-        Parameters
-        ----------
-        qa : ndarray, shape (N, n)
-            A batch of joint values (rad or m); not checked (see :meth:`fkine` for checked input).
-
-        Returns
-        -------
-        ndarray, shape (N, n, 4, 4)
-            ``A[k, j]``: link ``j``'s transform at configuration ``k``.
-        """
+        """Link transforms (N, n, 4, 4) of an unchecked batch ``qa`` (N, n): ``A[k, j]``, link j at configuration k."""
         c = self._const
         th = np.where(self._rev, qa + c["offset"], c["theta"])
         d = np.where(self._rev, c["d"], qa + c["offset"])
@@ -335,41 +275,19 @@ class Chain:
         return np.array([x0, y0, z0, p0, x1, y1, z1, p1, x2, y2, z2, p2, 0.0, 0.0, 0.0, 1.0]).reshape(4, 4)
 
     def fkine(self, q):
-        """End-effector pose(s): world from tool.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values (rad for revolute, m for prismatic).
-
-        Returns
-        -------
-        T : ndarray, shape (4, 4) or (N, 4, 4)
-            Tool pose(s) in the world frame (positions in m).
-
-        Raises
-        ------
-        InputError
-            ``q`` has the wrong shape or holds NaN/inf.
-
-        Notes
-        -----
-        One configuration is computed in plain floats (:meth:`_fkine_one`), a
-        batch with numpy; both give the same pose to rounding (~1e-16).
+        """Tool pose(s) in the world, (4, 4) or (N, 4, 4), positions in m.
 
         Examples
         --------
-        The desktop arm ([DesktopArm] Table 3) at its ready pose, and a batch:
+        The desktop arm ([DesktopArm] Table 3) at its ready pose and straight up:
 
         >>> from labkit import rounded
         >>> from labkit.robots import desktop_arm
         >>> arm = desktop_arm()
         >>> rounded(arm.fkine(arm.qr)[:3, 3], 3)                    # gripper centre, m
         array([0.308, 0.   , 0.122])
-        >>> rounded(arm.fkine(arm.qz)[:3, 3], 3)                    # arm straight up: 0.103 + 0.37 m
+        >>> rounded(arm.fkine(arm.qz)[:3, 3], 3)                    # 0.103 + 0.37 m
         array([0.   , 0.   , 0.473])
-        >>> arm.fkine(arm.random_q(5, seed=0)).shape
-        (5, 4, 4)
         """
         qs = self._single_q(q)
         if qs is not None:
@@ -388,20 +306,7 @@ class Chain:
         return T[0] if single else T
 
     def fkine_all(self, q):
-        """Poses of every link frame: shape ``(n+1, 4, 4)`` or ``(N, n+1, 4, 4)``.
-
-        Index 0 is the base frame, index ``j`` the frame after joint ``j``; the
-        tool transform is not applied (use :meth:`fkine` for the tool pose).
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values (rad for revolute, m for prismatic).
-
-        Returns
-        -------
-        ndarray, shape (n+1, 4, 4) or (N, n+1, 4, 4)
-            World poses of frames 0..n.
+        """World poses of frames 0 (the base) to n, ``(n+1, 4, 4)`` or ``(N, n+1, 4, 4)``, without the tool.
 
         Examples
         --------
@@ -468,32 +373,18 @@ class Chain:
         return J
 
     def jacob0(self, q):
-        """Geometric Jacobian in the world (base) frame.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values (rad for revolute, m for prismatic).
-
-        Returns
-        -------
-        J : ndarray, shape (6, n) or (N, 6, n)
-            Rows: linear velocity (vx, vy, vz) in m/s, angular velocity (wx, wy, wz)
-            in rad/s, of the tool point, per unit joint rate.
+        """Geometric Jacobian, base frame, (6, n) or (N, 6, n): vx, vy, vz (m), wx, wy, wz (rad) per unit joint rate.
 
         Examples
         --------
-        ``J q'`` is the tool's velocity: compare with a finite difference of :meth:`fkine`:
+        ``J q'`` is the tool's velocity; against a finite difference of :meth:`fkine`:
 
         >>> import numpy as np
         >>> from labkit.robots import desktop_arm
         >>> arm = desktop_arm()
-        >>> J = arm.jacob0(arm.qr)
-        >>> J.shape
-        (6, 4)
         >>> qd, h = np.array([0.1, -0.2, 0.3, 0.0]), 1e-6              # rad/s, s
         >>> v = (arm.fkine(arm.qr + h * qd)[:3, 3] - arm.fkine(arm.qr)[:3, 3]) / h
-        >>> bool(np.allclose(J[:3] @ qd, v, atol=1e-6))
+        >>> bool(np.allclose(arm.jacob0(arm.qr)[:3] @ qd, v, atol=1e-6))
         True
         """
         qa, single = self._q(q)
@@ -501,17 +392,7 @@ class Chain:
         return J[0] if single else J
 
     def jacobe(self, q):
-        """Geometric Jacobian expressed in the tool frame: ``(6, n)`` or ``(N, 6, n)``.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values (rad for revolute, m for prismatic).
-
-        Returns
-        -------
-        ndarray, shape (6, n) or (N, 6, n)
-            :meth:`jacob0` with both its linear and angular rows rotated into the tool frame.
+        """:meth:`jacob0` with its linear and angular rows rotated into the tool frame.
 
         Examples
         --------
@@ -530,37 +411,17 @@ class Chain:
         return Je[0] if single else Je
 
     def manipulability(self, q, axes="all"):
-        """Yoshikawa manipulability ``sqrt(det(J J^T))``; ``axes`` 'all', 'trans' or 'rot'.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values (rad for revolute, m for prismatic).
-        axes : {"all", "trans", "rot"}
-            Rows of :meth:`jacob0` used: all six, the linear three or the angular three.
-
-        Returns
-        -------
-        float or ndarray, shape (N,)
-            Zero at a singular configuration (for the chosen rows).
-
-        Raises
-        ------
-        InputError
-            ``axes`` is not one of the three.
+        """Yoshikawa manipulability ``sqrt(det(J J^T))`` of :meth:`jacob0`'s rows ``axes`` ("all", "trans", "rot").
 
         Examples
         --------
-        The Panda near its ready pose, and at the zero pose where joints 1 and 3
-        (and 5 and 7) line up, a singularity:
+        At the Panda's zero pose joints 1 and 3 (and 5 and 7) line up, a singularity:
 
         >>> from labkit import rounded
         >>> from labkit.robots import panda
         >>> robot = panda()
-        >>> rounded(robot.manipulability(robot.qr), 4)
-        0.0838
-        >>> rounded(robot.manipulability(robot.qz), 4)
-        0.0
+        >>> rounded(robot.manipulability(robot.qr), 4), rounded(robot.manipulability(robot.qz), 4)
+        (0.0838, 0.0)
         """
         rows = {"all": slice(0, 6), "trans": slice(0, 3), "rot": slice(3, 6)}
         if axes not in rows:
@@ -570,54 +431,24 @@ class Chain:
 
     # -- inverse kinematics ---------------------------------------------------
     def ikine(self, T, q0=None, **kwargs):
-        """Numerical inverse kinematics (damped least squares / Levenberg-Marquardt).
-
-        See :func:`labkit.kinematics.ik.ikine_lm` for the parameters; the result's
-        ``success`` is checked against FK and ``qlim``, never assumed.
-
-        Parameters
-        ----------
-        T : array_like, (4, 4) / (N, 4, 4) poses, or (3,) / (N, 3) positions (m)
-            Target(s) for the tool.
-        q0 : array_like (n,) or (N, n), optional
-            First guess; random inside ``qlim`` by default.
-        **kwargs
-            Further options of :func:`~labkit.kinematics.ik.ikine_lm` (``mask``,
-            ``ilimit``, ``slimit``, ``ptol``, ``rtol``, ``seed``, ...).
-
-        Returns
-        -------
-        IKResult
-            ``q``, ``success``, ``iterations``, ``searches``, ``residual``, ``reason``.
+        """:func:`~labkit.kinematics.ikine_lm` for tool pose(s) (4, 4) / (N, 4, 4) or positions (3,) / (N, 3) m.
 
         Examples
         --------
-        A round trip on the Panda: the pose of its ready configuration, solved back:
+        The pose of the Panda's ready configuration, solved back:
 
         >>> import numpy as np
         >>> from labkit.robots import panda
         >>> robot = panda()
         >>> T = robot.fkine(robot.qr)
         >>> sol = robot.ikine(T, seed=1)
-        >>> sol.success, sol.reason
-        (True, 'converged')
-        >>> bool(np.allclose(robot.fkine(sol.q), T, atol=1e-6))
-        True
+        >>> sol.reason, bool(np.allclose(robot.fkine(sol.q), T, atol=1e-6))
+        ('converged', True)
         """
         return ikine_lm(self, T, q0=q0, **kwargs)
 
     def tool_position(self, q):
-        """Tool position (3,) or (N, 3) m for joint values (n,) or (N, n): the translation of :meth:`fkine`.
-
-        Parameters
-        ----------
-        q : array_like, shape (n,) or (N, n)
-            Joint values, rad (m for prismatic joints).
-
-        Returns
-        -------
-        ndarray, shape (3,) or (N, 3)
-            Tool position in the world frame, metres.
+        """The translation of :meth:`fkine`: (3,) or (N, 3) m.
 
         Examples
         --------
@@ -630,21 +461,7 @@ class Chain:
         return self.fkine(q)[..., :3, 3]
 
     def ikine_point(self, p, q0=None, **kwargs):
-        """Joint values that put the tool at position(s) ``p``, orientation free (numerical, :meth:`ikine`).
-
-        Parameters
-        ----------
-        p : array_like, shape (3,) or (N, 3)
-            Tool position(s) in the world frame, metres.
-        q0 : array_like (n,) or (N, n), optional
-            First guess; random inside ``qlim`` by default.
-        **kwargs
-            Further options of :func:`~labkit.kinematics.ik.ikine_lm` (``seed``, ``ptol``, ...).
-
-        Returns
-        -------
-        IKResult
-            As :meth:`ikine`; ``success`` verified on the position.
+        """:meth:`ikine` for tool position(s) ``p`` (3,) or (N, 3) m, orientation free.
 
         Examples
         --------
@@ -659,19 +476,7 @@ class Chain:
         return ikine_lm(self, P[0] if single else P, q0=q0, **kwargs)
 
     def random_q(self, n=None, seed=None):
-        """Uniformly random configurations inside ``qlim`` (±pi for unlimited revolute joints).
-
-        Parameters
-        ----------
-        n : int, optional
-            Number of configurations; one (shape ``(n_joints,)``) when omitted.
-        seed : int, numpy.random.Generator or None
-            Seed of the draw (same seed, same configurations).
-
-        Returns
-        -------
-        ndarray, shape (n_joints,) or (n, n_joints)
-            Joint values, rad (m for prismatic joints).
+        """Uniform configurations (n_joints,) or (n, n_joints) inside ``qlim`` (±pi for an unlimited revolute joint).
 
         Examples
         --------

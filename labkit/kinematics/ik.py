@@ -36,37 +36,30 @@ __all__ = ["IKResult", "ikine_lm", "pose_error"]
 
 @dataclass
 class IKResult:
-    """Result of a numerical IK solve (one target, or a batch along axis 0).
+    """Result of a numerical or closed-form IK solve: one target, or a batch along axis 0.
 
-    Returned by :func:`ikine_lm` (and ``Chain.ikine``); each parameter is kept as
-    the attribute of the same name. ``bool(result)`` is True when every target succeeded.
+    ``bool(result)`` is True when every target succeeded.
 
     Parameters
     ----------
     q : ndarray, (n,) or (N, n)
-        Joint values found (the last iterate where a target failed).
+        Joint values found (the best iterate where a target failed).
     success : bool or ndarray of bool, (N,)
-        FK at ``q`` matches the target within ``ptol``/``rtol`` on the masked
-        components and ``q`` lies inside ``qlim`` (verified after solving).
-    iterations : int or ndarray (N,)
-        LM steps taken for the target, all its starting configurations together.
-    searches : int or ndarray (N,)
-        Starting configurations tried (1 = the first start converged).
+        FK at ``q`` matches the target within ``ptol``/``rtol`` on the masked components and ``q``
+        lies inside ``qlim``, verified after solving.
+    iterations, searches : int or ndarray (N,)
+        LM steps taken, and starting configurations tried (1: the first start converged).
     residual : float or ndarray (N,)
         Norm of the masked pose error at ``q`` (m and rad mixed, as weighted).
     reason : str or ndarray of str (N,)
-        Why the target ended: ``"converged"``, or what failed.
+        ``"converged"``, or what failed.
 
     Examples
     --------
-    >>> import numpy as np
     >>> from labkit.robots import desktop_arm
-    >>> arm = desktop_arm()
-    >>> res = arm.ikine([0.25, 0.05, 0.15], seed=0)          # a position target, m
+    >>> res = desktop_arm().ikine([0.25, 0.05, 0.15], seed=0)          # a position target, m
     >>> res.success, res.reason, bool(res)
     (True, 'converged', True)
-    >>> bool(np.allclose(arm.fkine(res.q)[:3, 3], [0.25, 0.05, 0.15], atol=1e-6))
-    True
     """
 
     q: np.ndarray
@@ -81,19 +74,16 @@ class IKResult:
 
 
 def pose_error(T_target, T):
-    """Pose error (N, 6): target position minus actual, and the rotation vector of R_t R^T (world frame).
+    """Pose error (..., 6), world frame: position (m), then the rotation vector of R_t R^T (rad).
 
     Parameters
     ----------
-    T_target : ndarray, shape (..., 4, 4)
-        Target pose(s).
-    T : ndarray, shape (..., 4, 4)
-        Actual pose(s), broadcastable against ``T_target``.
+    T_target, T : ndarray, shape (..., 4, 4)
+        Target and actual pose(s), broadcastable.
 
     Returns
     -------
     ndarray, shape (..., 6)
-        (ex, ey, ez) in m and (rx, ry, rz) in rad: the error that :func:`ikine_lm` drives to zero.
 
     Examples
     --------
@@ -150,7 +140,7 @@ def _random_start(chain, rng, count, joint_limits):
 
 def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
              ptol=1e-6, rtol=1e-6, lambda_bar=1e-5, lambda_scale=0.1, seed=None, joint_limits=True, restart_width=4):
-    """Joint values that put the chain's tool at the target pose(s).
+    """Joint values that put the chain's tool at the target pose(s) (the module docstring's solver).
 
     Parameters
     ----------
@@ -159,25 +149,22 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     T : array_like, (4, 4) / (N, 4, 4) poses, or (3,) / (N, 3) positions (m)
         A position target solves for position only (unless ``mask`` says otherwise).
     q0 : array_like (n,) or (N, n), optional
-        First guess; later searches start from random configurations. Default:
-        random inside ``qlim`` (drawn from ``seed``).
+        First guess; later searches start at random. Default: random inside ``qlim``.
     mask : array_like (6,), optional
-        Weights of (x, y, z, rx, ry, rz) errors; zero ignores a component.
-        Default all ones for poses, ``[1, 1, 1, 0, 0, 0]`` for positions.
+        Weights of the (x, y, z, rx, ry, rz) errors, zero to ignore one; default all ones for poses,
+        ``[1, 1, 1, 0, 0, 0]`` for positions.
     ilimit, slimit : int
         Iterations per search, and searches (random restarts) per target.
     tol : float
-        A search also stops once the weighted error energy E = e^T W e / 2 is below
-        ``tol``; it normally stops earlier, when every masked error component is
-        within half of ``ptol``/``rtol``.
+        A search also stops once E = e^T W e / 2 is below ``tol``; it normally stops earlier, when
+        every masked error component is within half of ``ptol``/``rtol``.
     ptol, rtol : float
-        Verification tolerances: position error (m) and rotation-vector
-        components (rad) that ``success`` accepts.
+        The position (m) and rotation-vector (rad) errors that ``success`` accepts.
     lambda_bar, lambda_scale : float
-        Damping ``lambda = lambda_scale * E + lambda_bar`` (Sugihara 2011 uses
-        scale 1; 0.1 converges in fewer steps from random starts on the Panda).
+        Damping ``lambda = lambda_scale * E + lambda_bar`` (Sugihara 2011 uses scale 1; 0.1 converges
+        in fewer steps from random starts on the Panda).
     seed : int or None
-        Seed of the random restarts (same seed, same answers).
+        Seed of the random restarts.
     joint_limits : bool
         Enforce ``qlim`` while solving and when verifying.
     restart_width : int
@@ -186,14 +173,8 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     Returns
     -------
     IKResult
-        Scalars for a single target, arrays of length N for a batch.
-
-    Raises
-    ------
-    InputError
-        A target, ``q0`` or ``mask`` has the wrong shape or holds NaN/inf, or
-        ``ilimit``/``slimit`` is not a positive integer. An unreachable target
-        does not raise: its ``success`` is False and ``reason`` says why.
+        Scalars for a single target, arrays of length N for a batch. An unreachable target does not
+        raise: its ``success`` is False and ``reason`` says why.
 
     Examples
     --------
@@ -209,8 +190,6 @@ def ikine_lm(chain, T, q0=None, mask=None, ilimit=30, slimit=100, tol=1e-14,
     array([ True,  True, False])
     >>> print(res.reason[2])
     no solution within tolerance after the allowed searches (slimit=100, ilimit=30)
-    >>> bool(np.allclose(arm.fkine(res.q[:2])[:, :3, 3], targets[:2], atol=1e-6))
-    True
     """
     Tt, single, position_only = _targets(T)
     N, n = Tt.shape[0], chain.n

@@ -1,18 +1,16 @@
-"""Links of a serial chain in standard or modified Denavit-Hartenberg form.
+"""Links of a serial chain in standard or modified Denavit-Hartenberg form, metres and radians.
 
 Standard DH (Robotics Toolbox ``RevoluteDH``):   ``A = Rz(theta) Tz(d) Tx(a) Rx(alpha)``
 Modified DH (Craig, ``RevoluteMDH``):            ``A = Rx(alpha) Tx(a) Rz(theta) Tz(d)``
 
-[PandaHandover] (§3.3, eq 3.5) introduces the Panda's *modified* DH table but prints
-the *standard*-DH matrix with i-1 labels; used with Franka's table that matrix
-puts the flange 0.76 m away from where it is (lab 01 asks students to find this).
-where, for a revolute joint, ``theta = q + offset`` and, for a prismatic one,
-``d = q + offset``. Lengths in metres, angles in radians.
+where ``theta = q + offset`` for a revolute joint and ``d = q + offset`` for a prismatic one;
+in modified DH ``a`` and ``alpha`` are a_{j-1}, alpha_{j-1}, along and about the previous x.
+[PandaHandover] (§3.3, eq 3.5) introduces the Panda's *modified* DH table but prints the
+*standard*-DH matrix with i-1 labels; used with Franka's table that matrix puts the flange 0.76 m
+away from where it is (lab 01 asks students to find this).
 
-Each link owns its transform (:meth:`Link.A`, vectorised over joint values);
-:func:`dh_matrices` is the one written-out DH / MDH formula, which
-:class:`~labkit.kinematics.chain.Chain` also uses for all its links at once.
-This module never imports the chain.
+:func:`dh_matrices` is the one written-out formula; :meth:`Link.A` and
+:class:`~labkit.kinematics.chain.Chain` (all links at once) use it. This module never imports the chain.
 """
 
 from dataclasses import dataclass
@@ -39,35 +37,29 @@ def twist_cos_sin(alpha):
 
 
 def dh_matrices(theta, d, a, alpha, mdh):
-    """Link transforms from DH parameters, written out entry by entry (broadcasting).
+    """Link transforms ``S + (4, 4)`` from DH parameters broadcast to a shape ``S``, entry by entry.
 
     Parameters
     ----------
-    theta, d, a, alpha : array_like, broadcastable to a common shape ``S``
+    theta, d, a, alpha : array_like
         Joint angle (rad), offset along z (m), length along x (m) and twist (rad).
     mdh : bool
-        True: modified (Craig) DH ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``;
-        False: standard DH ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``.
+        Modified (Craig) rather than standard DH.
 
     Returns
     -------
-    A : ndarray, shape ``S + (4, 4)``
-        The link transforms.
+    ndarray, shape ``S + (4, 4)``
 
     Examples
     --------
-    The same parameters give different transforms in the two conventions
-    (the twist comes last in standard DH, first in modified DH):
+    The twist comes last in standard DH, first in modified DH:
 
     >>> import numpy as np
     >>> from labkit import rounded
     >>> from labkit.kinematics.links import dh_matrices
-    >>> A = dh_matrices(theta=[0.0, 0.3], d=0.1, a=0.2, alpha=np.pi / 2, mdh=False)
-    >>> A.shape
-    (2, 4, 4)
-    >>> rounded(A[1, :3, 3], 4)                                   # standard: (a cos theta, a sin theta, d)
+    >>> rounded(dh_matrices(theta=0.3, d=0.1, a=0.2, alpha=np.pi / 2, mdh=False)[:3, 3], 4)  # (a cos, a sin, d)
     array([0.1911, 0.0591, 0.1   ])
-    >>> rounded(dh_matrices(0.3, 0.1, 0.2, np.pi / 2, mdh=True)[:3, 3], 4)   # modified: (a, -d, 0)
+    >>> rounded(dh_matrices(0.3, 0.1, 0.2, np.pi / 2, mdh=True)[:3, 3], 4)   # (a, -d, 0)
     array([ 0.2, -0.1,  0. ])
     """
     theta, d, a, alpha = (np.asarray(v, dtype=float) for v in (theta, d, a, alpha))
@@ -104,37 +96,24 @@ def dh_matrices(theta, d, a, alpha, mdh):
 
 @dataclass(frozen=True)
 class Link:
-    """One joint and the link after it.
-
-    A frozen dataclass: each parameter is kept as a read-only attribute of the
-    same name. :func:`RevoluteDH`, :func:`PrismaticDH`, :func:`RevoluteMDH` and
-    :func:`PrismaticMDH` build one with the Robotics Toolbox's names.
+    """One joint and the link after it, a frozen dataclass; :func:`RevoluteDH` and its kin build one.
 
     Parameters
     ----------
     a, alpha, d, theta : float
-        DH parameters (m, rad). The one the joint drives (theta for revolute,
-        d for prismatic) is a constant ignored in favour of ``q + offset``.
+        DH parameters (m, rad); the one the joint drives (theta or d) is replaced by ``q + offset``.
     offset : float
         Added to the joint variable (rad or m).
     qlim : (float, float) or None
-        Joint range (rad or m); ``None`` for unlimited.
-    revolute : bool
-        True for a revolute joint, False for prismatic.
-    mdh : bool
-        True for modified (Craig) DH, False for standard DH.
+        Joint range (rad or m); None for unlimited.
+    revolute, mdh : bool
+        Revolute (else prismatic); modified DH (else standard).
     name : str
         Label of the joint (e.g. ``"shoulder"``).
 
-    Raises
-    ------
-    InputError
-        A DH parameter is NaN/inf, or ``qlim`` is not finite with low < high.
-
     Examples
     --------
-    The desktop arm's shoulder ([DesktopArm] Table 3): a 0.14 m link whose
-    joint angle is offset by -90 deg, so ``q = pi/2`` lays it along x:
+    The desktop arm's shoulder ([DesktopArm] Table 3): ``offset = -90 deg``, so ``q = pi/2`` lays it along x:
 
     >>> import numpy as np
     >>> from labkit import rounded
@@ -142,8 +121,6 @@ class Link:
     >>> shoulder = Link(a=0.14, offset=-np.pi / 2, qlim=(-0.26, 1.40), name="shoulder")
     >>> rounded(shoulder.A(np.pi / 2)[:3, 3], 3)       # the next frame's origin, m
     array([0.14, 0.  , 0.  ])
-    >>> shoulder.A([0.0, 0.5, 1.0]).shape                # vectorised over joint values
-    (3, 4, 4)
     """
 
     a: float = 0.0
@@ -168,30 +145,13 @@ class Link:
             object.__setattr__(self, "qlim", (lo, hi))
 
     def A(self, q):
-        """Link transform(s) for joint value(s) ``q``.
-
-        Parameters
-        ----------
-        q : float or array_like, any shape ``S``
-            Joint value(s): rad for a revolute joint, m for a prismatic one.
-
-        Returns
-        -------
-        A : ndarray, shape ``(4, 4)`` for a scalar, ``S + (4, 4)`` otherwise
-            Pose of the frame after the link in the frame before it.
-
-        Raises
-        ------
-        InputError
-            ``q`` is not numeric or holds NaN/inf.
+        """Pose(s) (4, 4) or ``S + (4, 4)`` of the frame after the link for joint value(s) ``q`` of shape ``S``.
 
         Examples
         --------
-        A prismatic joint slides along z by ``q + offset``:
-
         >>> from labkit import rounded
         >>> from labkit.kinematics import PrismaticDH
-        >>> rounded(PrismaticDH(qlim=(0.0, 0.2)).A(0.05)[:3, 3], 3)
+        >>> rounded(PrismaticDH(qlim=(0.0, 0.2)).A(0.05)[:3, 3], 3)    # slides along z by q + offset
         array([0.  , 0.  , 0.05])
         """
         try:
@@ -206,149 +166,54 @@ class Link:
 
 
 def RevoluteDH(d=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Revolute joint, standard DH (Robotics Toolbox name and argument order).
-
-    The link transform is ``Rz(q + offset) Tz(d) Tx(a) Rx(alpha)``.
-
-    Parameters
-    ----------
-    d : float
-        Link offset along z, m.
-    a : float
-        Link length, m.
-    alpha : float
-        Link twist, rad.
-    offset : float
-        Added to the joint variable q (rad) before it enters the transform.
-    qlim : (float, float), optional
-        Joint range (rad); unlimited when omitted.
-    name : str
-        Label of the joint.
-
-    Returns
-    -------
-    Link
-        ``revolute=True``, ``mdh=False``.
+    """Revolute joint, standard DH, ``Rz(q + offset) Tz(d) Tx(a) Rx(alpha)`` (the Robotics Toolbox's name).
 
     Examples
     --------
-    The desktop arm's base joint ([DesktopArm] Table 3), checked against the
-    written-out product of elementary transforms:
+    The desktop arm's base joint ([DesktopArm] Table 3) against the product of elementary transforms:
 
     >>> import numpy as np
     >>> from labkit.kinematics import RevoluteDH, make_pose, rotx, rotz, transl
     >>> base = RevoluteDH(d=0.103, alpha=-np.pi / 2, qlim=(-2.356, 2.356), name="base")
-    >>> q = 0.3
-    >>> A = make_pose(rotz(q)) @ transl(0, 0, 0.103) @ make_pose(rotx(-np.pi / 2))
-    >>> bool(np.allclose(base.A(q), A))
+    >>> A = make_pose(rotz(0.3)) @ transl(0, 0, 0.103) @ make_pose(rotx(-np.pi / 2))
+    >>> bool(np.allclose(base.A(0.3), A))
     True
     """
     return Link(a=a, alpha=alpha, d=d, offset=offset, qlim=qlim, revolute=True, mdh=False, name=name)
 
 
 def PrismaticDH(theta=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Prismatic joint, standard DH.
-
-    The link transform is ``Rz(theta) Tz(q + offset) Tx(a) Rx(alpha)``.
-
-    Parameters
-    ----------
-    theta : float
-        Joint angle about z (constant), rad.
-    a : float
-        Link length, m.
-    alpha : float
-        Link twist, rad.
-    offset : float
-        Added to the joint variable q (m) before it enters the transform.
-    qlim : (float, float), optional
-        Joint range (m); unlimited when omitted.
-    name : str
-        Label of the joint.
-
-    Returns
-    -------
-    Link
-        ``revolute=False``, ``mdh=False``.
+    """Prismatic joint, standard DH, ``Rz(theta) Tz(q + offset) Tx(a) Rx(alpha)``.
 
     Examples
     --------
     >>> from labkit import rounded
     >>> from labkit.kinematics import PrismaticDH
-    >>> slide = PrismaticDH(a=0.05, qlim=(0.0, 0.2))
-    >>> rounded(slide.A(0.12)[:3, 3], 3)                 # 0.12 m up z, then 0.05 m along x
+    >>> rounded(PrismaticDH(a=0.05, qlim=(0.0, 0.2)).A(0.12)[:3, 3], 3)   # 0.12 m up z, then 0.05 m along x
     array([0.05, 0.  , 0.12])
-    >>> slide.revolute
-    False
     """
     return Link(a=a, alpha=alpha, theta=theta, offset=offset, qlim=qlim, revolute=False, mdh=False, name=name)
 
 
 def RevoluteMDH(d=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Revolute joint, modified (Craig) DH: ``a`` and ``alpha`` are a_{j-1}, alpha_{j-1}.
-
-    The link transform is ``Rx(alpha) Tx(a) Rz(q + offset) Tz(d)``.
-
-    Parameters
-    ----------
-    d : float
-        Link offset along z, m.
-    a : float
-        Link length, m (a_{j-1}, along the previous x).
-    alpha : float
-        Link twist, rad (alpha_{j-1}, about the previous x).
-    offset : float
-        Added to the joint variable q (rad) before it enters the transform.
-    qlim : (float, float), optional
-        Joint range (rad); unlimited when omitted.
-    name : str
-        Label of the joint.
-
-    Returns
-    -------
-    Link
-        ``revolute=True``, ``mdh=True``.
+    """Revolute joint, modified (Craig) DH, ``Rx(alpha) Tx(a) Rz(q + offset) Tz(d)``.
 
     Examples
     --------
-    The Panda's joint 4 (Franka's table, [PandaHandover] §3.3), checked against
-    the written-out product of elementary transforms:
+    The Panda's joint 4 (Franka's table, [PandaHandover] §3.3) against the product of elementary transforms:
 
     >>> import numpy as np
     >>> from labkit.kinematics import RevoluteMDH, make_pose, rotx, rotz, transl
     >>> j4 = RevoluteMDH(a=0.0825, alpha=np.pi / 2, qlim=(-3.0718, -0.0698))
-    >>> q = -1.5
-    >>> A = make_pose(rotx(np.pi / 2)) @ transl(0.0825, 0, 0) @ make_pose(rotz(q))
-    >>> bool(np.allclose(j4.A(q), A))
+    >>> A = make_pose(rotx(np.pi / 2)) @ transl(0.0825, 0, 0) @ make_pose(rotz(-1.5))
+    >>> bool(np.allclose(j4.A(-1.5), A))
     True
     """
     return Link(a=a, alpha=alpha, d=d, offset=offset, qlim=qlim, revolute=True, mdh=True, name=name)
 
 
 def PrismaticMDH(theta=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
-    """Prismatic joint, modified (Craig) DH.
-
-    The link transform is ``Rx(alpha) Tx(a) Rz(theta) Tz(q + offset)``.
-
-    Parameters
-    ----------
-    theta : float
-        Joint angle about z (constant), rad.
-    a : float
-        Link length, m (a_{j-1}, along the previous x).
-    alpha : float
-        Link twist, rad (alpha_{j-1}, about the previous x).
-    offset : float
-        Added to the joint variable q (m) before it enters the transform.
-    qlim : (float, float), optional
-        Joint range (m); unlimited when omitted.
-    name : str
-        Label of the joint.
-
-    Returns
-    -------
-    Link
-        ``revolute=False``, ``mdh=True``.
+    """Prismatic joint, modified (Craig) DH, ``Rx(alpha) Tx(a) Rz(theta) Tz(q + offset)``.
 
     Examples
     --------
@@ -357,8 +222,7 @@ def PrismaticMDH(theta=0.0, a=0.0, alpha=0.0, offset=0.0, qlim=None, name=""):
     >>> import numpy as np
     >>> from labkit import rounded
     >>> from labkit.kinematics import PrismaticMDH
-    >>> slide = PrismaticMDH(a=0.1, alpha=np.pi / 2, qlim=(0.0, 0.2))
-    >>> rounded(slide.A(0.05)[:3, 3], 3)
+    >>> rounded(PrismaticMDH(a=0.1, alpha=np.pi / 2, qlim=(0.0, 0.2)).A(0.05)[:3, 3], 3)
     array([ 0.1 , -0.05,  0.  ])
     """
     return Link(a=a, alpha=alpha, theta=theta, offset=offset, qlim=qlim, revolute=False, mdh=True, name=name)

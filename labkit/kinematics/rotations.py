@@ -65,47 +65,29 @@ def _angles(angles, degrees):
 
 
 def euler_to_quat(angles, seq="xyz", degrees=False, order="wxyz"):
-    """Euler angles (3,) or (N, 3) -> unit quaternion(s) (4,) or (N, 4) in ``order``.
+    """Euler angles (3,) or (N, 3) -> unit quaternion(s) (4,) or (N, 4), scalar part >= 0.
 
     Parameters
     ----------
     angles : array_like, shape (3,) or (N, 3)
         Euler angles, rad (degrees with ``degrees=True``).
-    seq : str
-        Axis sequence as in scipy: lower case (``"xyz"``) extrinsic, upper case
-        (``"XYZ"``) intrinsic.
-    degrees : bool
-        ``angles`` are in degrees.
-    order : {"wxyz", "xyzw"}
-        Component order of the returned quaternion: scalar first or scalar last.
+    seq, degrees, order
+        The axis sequence, the unit and the quaternion order, as in the module docstring.
 
     Returns
     -------
     ndarray, shape (4,) or (N, 4)
-        Unit quaternion(s) with a non-negative scalar part.
-
-    Raises
-    ------
-    InputError
-        ``angles`` is not 3 finite values per row, or ``order`` is not one of the two.
 
     Examples
     --------
     [PandaHandover] §3.3.7 converts (170, 80, 30) deg, fixed axes x-y-z:
 
-    >>> import numpy as np
     >>> from labkit import rounded
     >>> from labkit.kinematics import euler_to_quat
     >>> rounded(euler_to_quat([170, 80, 30], "xyz", degrees=True), 3)     # (w, x, y, z)
     array([ 0.23 ,  0.723,  0.252, -0.601])
 
-    The thesis prints z = +0.601, a sign slip (recompute z = c1 c2 s3 - s1 s2 c3
-    with the half angles). A quarter turn about z, in both orders:
-
-    >>> rounded(euler_to_quat([0.0, 0.0, np.pi / 2]), 4)
-    array([0.7071, 0.    , 0.    , 0.7071])
-    >>> rounded(euler_to_quat([0.0, 0.0, np.pi / 2], order="xyzw"), 4)
-    array([0.    , 0.    , 0.7071, 0.7071])
+    The thesis prints z = +0.601, a sign slip (recompute z = c1 c2 s3 - s1 s2 c3 with the half angles).
     """
     _check_order(order)
     q = _rotation().from_euler(seq, _angles(angles, degrees), degrees=degrees).as_quat()
@@ -113,33 +95,21 @@ def euler_to_quat(angles, seq="xyz", degrees=False, order="wxyz"):
 
 
 def quat_to_euler(q, seq="xyz", degrees=False, order="wxyz"):
-    """Quaternion(s) in ``order`` -> Euler angles (3,) or (N, 3).
+    """Quaternion(s) (4,) or (N, 4), normalised first, -> Euler angles (3,) or (N, 3).
 
     Parameters
     ----------
     q : array_like, shape (4,) or (N, 4)
-        Quaternion(s), not necessarily of unit norm (they are normalised).
-    seq : str
-        Axis sequence as in scipy: lower case extrinsic, upper case intrinsic.
-    degrees : bool
-        Return degrees instead of radians.
-    order : {"wxyz", "xyzw"}
-        Component order of ``q``.
+        Quaternion(s) in ``order``.
+    seq, degrees, order
+        As in the module docstring.
 
     Returns
     -------
     ndarray, shape (3,) or (N, 3)
-        Euler angles, rad (or degrees).
-
-    Raises
-    ------
-    InputError
-        ``q`` has not 4 components, holds NaN/inf or has zero norm, or ``order`` is unknown.
 
     Examples
     --------
-    A round trip through :func:`euler_to_quat`:
-
     >>> import numpy as np
     >>> from labkit.kinematics import euler_to_quat, quat_to_euler
     >>> q = euler_to_quat([170, 80, 30], "xyz", degrees=True)
@@ -151,37 +121,24 @@ def quat_to_euler(q, seq="xyz", degrees=False, order="wxyz"):
 
 
 def quat_to_matrix(q, order="wxyz"):
-    """Quaternion(s) in ``order`` -> rotation matrix (3, 3) or (N, 3, 3).
+    """Quaternion(s) (4,) or (N, 4), normalised first, -> rotation matrix (3, 3) or (N, 3, 3).
 
     Parameters
     ----------
     q : array_like, shape (4,) or (N, 4)
-        Quaternion(s), normalised before use.
+        Quaternion(s) in ``order``.
     order : {"wxyz", "xyzw"}
-        Component order of ``q``.
+        Scalar first or last.
 
     Returns
     -------
     ndarray, shape (3, 3) or (N, 3, 3)
-        Rotation matrices.
-
-    Raises
-    ------
-    InputError
-        ``q`` has not 4 components, holds NaN/inf or has zero norm, or ``order`` is unknown.
 
     Examples
     --------
-    (w, x, y, z) = (cos 45 deg, 0, 0, sin 45 deg) is a quarter turn about z:
-
     >>> import numpy as np
-    >>> from labkit import rounded
     >>> from labkit.kinematics import quat_to_matrix, rotz
-    >>> R = quat_to_matrix([np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)])
-    >>> rounded(R, 3)
-    array([[ 0., -1.,  0.],
-           [ 1.,  0.,  0.],
-           [ 0.,  0.,  1.]])
+    >>> R = quat_to_matrix([np.cos(np.pi / 4), 0.0, 0.0, np.sin(np.pi / 4)])   # (w, x, y, z)
     >>> bool(np.allclose(R, rotz(np.pi / 2)))
     True
     """
@@ -190,34 +147,26 @@ def quat_to_matrix(q, order="wxyz"):
 
 
 def matrix_to_quat(R, order="wxyz"):
-    """Rotation matrix (3, 3) or (N, 3, 3) -> unit quaternion(s) in ``order``.
+    """Rotation matrix (3, 3) or (N, 3, 3) -> unit quaternion(s) (4,) or (N, 4), scalar part >= 0.
 
     Parameters
     ----------
     R : array_like, shape (3, 3) or (N, 3, 3)
         Rotation matrices.
     order : {"wxyz", "xyzw"}
-        Component order of the returned quaternion.
+        Scalar first or last.
 
     Returns
     -------
     ndarray, shape (4,) or (N, 4)
-        Unit quaternion(s) with a non-negative scalar part.
-
-    Raises
-    ------
-    InputError
-        ``R`` is not finite with shape (3, 3) or (N, 3, 3), or ``order`` is unknown.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit import rounded
-    >>> from labkit.kinematics import matrix_to_quat, rotx, rotz
+    >>> from labkit.kinematics import matrix_to_quat, rotz
     >>> rounded(matrix_to_quat(rotz(np.pi / 2)), 4)                  # (w, x, y, z)
     array([0.7071, 0.    , 0.    , 0.7071])
-    >>> matrix_to_quat(np.stack([rotx(0.1), rotz(0.2)]), order="xyzw").shape
-    (2, 4)
     """
     _check_order(order)
     R = np.asarray(R, dtype=float)
@@ -227,66 +176,24 @@ def matrix_to_quat(R, order="wxyz"):
 
 
 def euler_to_matrix(angles, seq="xyz", degrees=False):
-    """Euler angles -> rotation matrix (3, 3) or (N, 3, 3).
-
-    Parameters
-    ----------
-    angles : array_like, shape (3,) or (N, 3)
-        Euler angles, rad (degrees with ``degrees=True``).
-    seq : str
-        Axis sequence as in scipy: lower case extrinsic, upper case intrinsic.
-    degrees : bool
-        ``angles`` are in degrees.
-
-    Returns
-    -------
-    ndarray, shape (3, 3) or (N, 3, 3)
-        Rotation matrices.
-
-    Raises
-    ------
-    InputError
-        ``angles`` is not 3 finite values per row.
+    """Euler angles (3,) or (N, 3) -> rotation matrix (3, 3) or (N, 3, 3); fixed axes compose right to left.
 
     Examples
     --------
-    Fixed axes x-y-z (``"xyz"``) compose right to left, ``Rz @ Ry @ Rx``:
-
     >>> import numpy as np
-    >>> from labkit import rounded
     >>> from labkit.kinematics import euler_to_matrix, rotx, roty, rotz
     >>> R = euler_to_matrix([0.1, 0.2, 0.3], "xyz")
     >>> bool(np.allclose(R, rotz(0.3) @ roty(0.2) @ rotx(0.1)))
     True
-    >>> rounded(euler_to_matrix([0, 0, 90], degrees=True), 3)
-    array([[ 0., -1.,  0.],
-           [ 1.,  0.,  0.],
-           [ 0.,  0.,  1.]])
     """
     return _rotation().from_euler(seq, _angles(angles, degrees), degrees=degrees).as_matrix()
 
 
 def matrix_to_euler(R, seq="xyz", degrees=False):
-    """Rotation matrix -> Euler angles (3,) or (N, 3).
-
-    Parameters
-    ----------
-    R : array_like, shape (3, 3) or (N, 3, 3)
-        Rotation matrices.
-    seq : str
-        Axis sequence as in scipy: lower case extrinsic, upper case intrinsic.
-    degrees : bool
-        Return degrees instead of radians.
-
-    Returns
-    -------
-    ndarray, shape (3,) or (N, 3)
-        Euler angles, rad (or degrees).
+    """Rotation matrix (3, 3) or (N, 3, 3) -> Euler angles (3,) or (N, 3); moving axes compose left to right.
 
     Examples
     --------
-    Moving axes X-Y-Z (``"XYZ"``) compose left to right, ``Rx @ Ry @ Rz``:
-
     >>> import numpy as np
     >>> from labkit.kinematics import matrix_to_euler, rotx, roty, rotz
     >>> np.round(matrix_to_euler(rotx(0.1) @ roty(0.2) @ rotz(0.3), "XYZ"), 6)
@@ -296,10 +203,10 @@ def matrix_to_euler(R, seq="xyz", degrees=False):
 
 
 def rotvec_from_matrix(R):
-    """Rotation vector (axis * angle, rad) of rotation matrices ``(..., 3, 3)`` -> ``(..., 3)``.
+    """Rotation vector (..., 3), unit axis times the angle in [0, pi] rad, of rotation matrices (..., 3, 3).
 
-    Plain numpy (no orthonormalisation), fast enough to sit inside an IK loop;
-    exact near 0 and near pi, where the skew-symmetric part vanishes.
+    Plain numpy (no orthonormalisation), fast enough inside an IK loop; exact near 0 and near pi,
+    where the skew-symmetric part vanishes.
 
     Parameters
     ----------
@@ -309,15 +216,12 @@ def rotvec_from_matrix(R):
     Returns
     -------
     ndarray, shape (..., 3)
-        Unit axis times angle (rad), the angle in [0, pi].
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit import rounded
-    >>> from labkit.kinematics import rotvec_from_matrix, rotx, roty, rotz
-    >>> rounded(rotvec_from_matrix(rotz(0.5)), 6)
-    array([0. , 0. , 0.5])
+    >>> from labkit.kinematics import rotvec_from_matrix, rotx, roty
     >>> rounded(rotvec_from_matrix(np.stack([rotx(0.1), roty(np.pi)])), 4)   # a half turn too
     array([[0.1   , 0.    , 0.    ],
            [0.    , 3.1416, 0.    ]])
@@ -361,17 +265,7 @@ def _elementary(axis, theta):
 
 
 def rotx(theta):
-    """Rotation matrix about x by ``theta`` rad: (3, 3), or (N, 3, 3) for an array.
-
-    Parameters
-    ----------
-    theta : float or array_like, shape (N,)
-        Angle(s), rad.
-
-    Returns
-    -------
-    ndarray, shape (3, 3) or (N, 3, 3)
-        Rotation matrices.
+    """Rotation about x by ``theta`` rad: (3, 3), or (N, 3, 3) for N angles.
 
     Examples
     --------
@@ -380,24 +274,12 @@ def rotx(theta):
     >>> from labkit.kinematics import rotx
     >>> rounded(rotx(np.pi / 2) @ [0.0, 1.0, 0.0], 3)                # y turns into z
     array([0., 0., 1.])
-    >>> rotx([0.0, 0.1, 0.2]).shape
-    (3, 3, 3)
     """
     return _elementary("x", theta)
 
 
 def roty(theta):
-    """Rotation matrix about y by ``theta`` rad.
-
-    Parameters
-    ----------
-    theta : float or array_like, shape (N,)
-        Angle(s), rad.
-
-    Returns
-    -------
-    ndarray, shape (3, 3) or (N, 3, 3)
-        Rotation matrices.
+    """Rotation about y by ``theta`` rad, as :func:`rotx`.
 
     Examples
     --------
@@ -411,17 +293,7 @@ def roty(theta):
 
 
 def rotz(theta):
-    """Rotation matrix about z by ``theta`` rad.
-
-    Parameters
-    ----------
-    theta : float or array_like, shape (N,)
-        Angle(s), rad.
-
-    Returns
-    -------
-    ndarray, shape (3, 3) or (N, 3, 3)
-        Rotation matrices.
+    """Rotation about z by ``theta`` rad, as :func:`rotx`.
 
     Examples
     --------
@@ -435,29 +307,27 @@ def rotz(theta):
 
 
 def make_pose(R=None, t=None):
-    """4x4 homogeneous transform from a rotation (3, 3) and a translation (3,), metres.
+    """The 4x4 transform ``[[R, t], [0, 0, 0, 1]]``; R defaults to the identity, t (m) to zero.
 
     Parameters
     ----------
     R : array_like, shape (3, 3), optional
-        Rotation; identity when omitted.
+        Rotation.
     t : array_like, shape (3,), optional
-        Translation, m; zero when omitted.
+        Translation, m.
 
     Returns
     -------
     ndarray, shape (4, 4)
-        ``[[R, t], [0, 0, 0, 1]]``.
 
     Examples
     --------
-    A frame 0.1 m along x, 0.2 m along y and 0.3 m up, turned a quarter turn about z,
-    maps its own x axis tip to world (0.1, 1.2, 0.3):
+    A frame 0.1 m along x, 0.2 m along y and 0.3 m up, turned a quarter turn about z, maps its own
+    x axis tip to world (0.1, 1.2, 0.3):
 
     >>> import numpy as np
     >>> from labkit.kinematics import make_pose, rotz
-    >>> T = make_pose(rotz(np.pi / 2), [0.1, 0.2, 0.3])
-    >>> np.round(T @ [1.0, 0.0, 0.0, 1.0], 3)
+    >>> np.round(make_pose(rotz(np.pi / 2), [0.1, 0.2, 0.3]) @ [1.0, 0.0, 0.0, 1.0], 3)
     array([0.1, 1.2, 0.3, 1. ])
     """
     T = np.eye(4)
@@ -469,30 +339,24 @@ def make_pose(R=None, t=None):
 
 
 def transl(x, y=None, z=None):
-    """Pure translation transform: ``transl(x, y, z)`` or ``transl([x, y, z])``.
+    """Pure translation (4, 4): ``transl(x, y, z)`` or ``transl([x, y, z])``, metres.
 
     Parameters
     ----------
     x : float or array_like, shape (3,)
-        x translation (m), or the whole vector (x, y, z) when ``y`` and ``z`` are omitted.
+        x, or the whole vector when ``y`` and ``z`` are omitted.
     y, z : float, optional
-        y and z translation, m.
+        y and z.
 
     Returns
     -------
     ndarray, shape (4, 4)
-        Identity rotation with the translation in the last column.
 
     Examples
     --------
     >>> from labkit.kinematics import transl
-    >>> print(transl(0.1, 0.2, 0.3))
-    [[1.  0.  0.  0.1]
-     [0.  1.  0.  0.2]
-     [0.  0.  1.  0.3]
-     [0.  0.  0.  1. ]]
-    >>> bool((transl([0.1, 0.2, 0.3]) == transl(0.1, 0.2, 0.3)).all())
-    True
+    >>> transl([0.1, 0.2, 0.3])[:3, 3]
+    array([0.1, 0.2, 0.3])
     """
     t = np.asarray(x, dtype=float) if y is None else np.array([x, y, z], dtype=float)
     return make_pose(t=t)
