@@ -80,11 +80,11 @@ def run(seeds, fast=False, threads=None, pretrained=False):
         rule2 = L.TSNERadiusRule(seed=seed).fit(Zte, known_good=Ztr)
         add("AE t-SNE rule, train centre", te.labels, rule2.labels_)
         add("AE latent distance (inductive)", te.labels,
-            L.LatentDistanceDetector().fit(Ztr, Z_val=Zva).predict(Zte))
+            L.LatentDistanceDetector().fit(Ztr, Z_val=Zva).is_defective(Zte).astype(int))
         add("AE reconstruction error (inductive)", te.labels,
-            L.ReconstructionDetector(ae).fit(v.images).predict(te.images))
+            L.ReconstructionDetector(ae).fit(v.images).is_defective(te.images).astype(int))
         add("AE local recon. error 3x3 (inductive)", te.labels,
-            L.ReconstructionDetector(ae, reduce="local").fit(v.images).predict(te.images))
+            L.ReconstructionDetector(ae, reduce="local").fit(v.images).is_defective(te.images).astype(int))
         if seed == seeds[0]:
             infer = _inference(cnn, te.images)
     return rows, times, infer
@@ -233,19 +233,19 @@ def detector_scores(ae, train, val, test, y, quantile=0.975, seed=0, tsne_max=No
 
     rows = {}
 
-    def add(name, s, thr):
-        rows[name] = L.detector_metrics(s, y, (s > thr).astype(np.int64))
+    def add(name, det, X):
+        rows[name] = L.detector_metrics(-det.score_samples(X), y, det.is_defective(X).astype(np.int64))
 
     with warnings.catch_warnings():       # the digits' 45 validation images warn (too few); the table shows it
         warnings.simplefilter("ignore", UserWarning)
         d = L.AutoencoderDetector(ae, quantile).fit(train, X_val=val)
-        add("AutoencoderDetector (default)", d.anomaly_score(test), d.threshold_)
+        add("AutoencoderDetector (default)", d, test)
         for r in ("local", "mean"):
             d = L.ReconstructionDetector(ae, quantile, r).fit(val)
-            add(f"reconstruction error, {r}", d.anomaly_score(test), d.threshold_)
+            add(f"reconstruction error, {r}", d, test)
         Ztr, Zva, Zte = ae.transform(train), ae.transform(val), ae.transform(test)
         d = L.LatentDistanceDetector(quantile).fit(Ztr, Z_val=Zva)
-        add("latent distance (Ledoit-Wolf)", d.anomaly_score(Zte), d.threshold_)
+        add("latent distance (Ledoit-Wolf)", d, Zte)
         sub = np.arange(len(y))
         if tsne_max is not None and (y == 1).sum() > tsne_max:
             bad = np.random.default_rng(seed).choice(np.flatnonzero(y == 1), tsne_max, replace=False)
@@ -255,7 +255,7 @@ def detector_scores(ae, train, val, test, y, quantile=0.975, seed=0, tsne_max=No
                                                                              rule.labels_)
         for name, b in L.baseline_detectors(quantile, seed).items():
             b.fit(train, X_val=val)
-            add(f"baseline: {name}", b.anomaly_score(test), b.threshold_)
+            add(f"baseline: {name}", b, test)
     return rows
 
 

@@ -10,8 +10,9 @@ holds every module to it and finds no import circle):
 ==========  ==========================================================================
 floor       packages (each may import the floors below it, and only those named)
 ==========  ==========================================================================
-base        ``errors``, ``_checks`` (one validation module), ``_lazy``, ``bibliography``, ``action_xml``
-            (the robots' XML action-file format: the runtime runs it, the skill library writes it),
+base        ``errors``, ``_checks`` (one validation module), ``_estimator`` (the learners' base),
+            ``_lazy``, ``bibliography``, ``action_xml`` (the robots' XML action-file format: the
+            runtime runs it, the skill library writes it),
             ``printing`` (:func:`rounded`: numbers as examples print them, the same on every CPU)
 model       ``kinematics``; ``robots`` (the three robots, one interface)
 domain      ``motion``, ``vision``, ``learn`` (uses ``vision``'s renderer), ``skills``
@@ -30,13 +31,14 @@ __version__ = "0.1.0"
 
 __all__ = ["errors", "kinematics", "robots", "rounded", "__version__", "IMPORT_RULES"]
 
-_BASE = {"errors", "_checks", "_lazy", "bibliography", "action_xml", "printing"}
+_BASE = {"errors", "_checks", "_estimator", "_lazy", "bibliography", "action_xml", "printing"}
 _MODEL = _BASE | {"kinematics", "robots"}
 #: which of labkit's packages (and top-level modules) each one may import; ``labkit`` itself
 #: (its ``__version__``) anyone may
 IMPORT_RULES = {
     "errors": set(),
     "_checks": {"errors"},
+    "_estimator": {"errors"},
     "_lazy": set(),
     "bibliography": {"errors"},
     "action_xml": {"errors"},

@@ -287,3 +287,35 @@ def test_the_scanner_scan_finds_one():
             "        if core.BEGIN_HIDDEN in line:\n            yield line\n")
     assert scanner_bypasses(ast.parse(mine)) == [3]
     assert scanner_bypasses(ast.parse("core.region_texts(s, core.BEGIN_HIDDEN, core.END_HIDDEN)")) == []
+
+
+def learners_off_the_base(trees):
+    """Classes that define ``fit`` but do not reach ``Estimator`` through their bases (by name, across ``trees``)."""
+    bases, fits = {}, set()
+    for tree in trees:
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ClassDef):
+                bases[node.name] = {b.attr if isinstance(b, ast.Attribute) else getattr(b, "id", None) for b in node.bases}
+                if any(isinstance(m, ast.FunctionDef) and m.name == "fit" for m in node.body):
+                    fits.add(node.name)
+
+    def reaches(name, seen=()):
+        return name == "Estimator" or any(b not in seen and reaches(b, (*seen, name)) for b in bases.get(name, ()))
+    return sorted(c for c in fits if not reaches(c))
+
+
+def test_every_learner_subclasses_the_estimator_base():
+    """Every class of labkit with a ``fit`` (the CNN, the autoencoder, the detectors, the SVMs, the DMP, the
+    calibrations) takes its parameters, ``repr`` and fitted check from ``labkit._estimator.Estimator``."""
+    trees = [ast.parse(p.read_text("utf-8")) for p in sorted(ROOT.rglob("*.py"))]
+    fits = [n.name for t in trees for n in ast.walk(t) if isinstance(n, ast.ClassDef)
+            and any(isinstance(m, ast.FunctionDef) and m.name == "fit" for m in n.body)]
+    assert len(fits) >= 12, f"the scan found only {fits}"
+    assert learners_off_the_base(trees) == []
+
+
+def test_the_learner_scan_finds_one():
+    tree = ast.parse("class Estimator: pass\nclass _T(OutlierMixin, Estimator): pass\n"
+                     "class Good(_T):\n    def fit(self, X): return self\n"
+                     "class Stray:\n    def fit(self, X): return self\n")
+    assert learners_off_the_base([tree]) == ["Stray"]

@@ -282,10 +282,9 @@ def test_latent_distance_detector_threshold_from_validation_only():
     rng = np.random.default_rng(1)
     Ztr, Zval = rng.normal(0, 1, (200, 5)), rng.normal(0, 1, (100, 5))
     det = L.LatentDistanceDetector(quantile=0.9).fit(Ztr, Z_val=Zval)
-    assert det.threshold_ == pytest.approx(np.quantile(det.anomaly_score(Zval), 0.9))
-    assert det.predict(Zval).mean() == pytest.approx(0.1, abs=0.011)
-    assert det.predict(rng.normal(5, 1, (20, 5))).all()
-    assert np.allclose(det.score_samples(Zval), -det.anomaly_score(Zval))
+    assert det.offset_ == pytest.approx(np.quantile(det.score_samples(Zval), 0.1))
+    assert det.is_defective(Zval).mean() == pytest.approx(0.1, abs=0.011)
+    assert (det.predict(rng.normal(5, 1, (20, 5))) == -1).all()
     with pytest.raises(InputError):
         det.predict(np.zeros((3, 4)))
 
@@ -302,13 +301,14 @@ def test_outlier_scores_are_higher_for_inliers():
     lat = L.LatentDistanceDetector(quantile=0.9).fit(rng.normal(0, 1, (200, 8)), Z_val=rng.normal(0, 1, (100, 8)))
     s = lat.score_samples(np.vstack([np.zeros(8), np.full(8, 6.0)]))
     assert s[0] > s[1], f"LatentDistanceDetector: the centre scores {s[0]:.3f}, a far point {s[1]:.3f}"
-    assert np.array_equal(lat.predict(Z), (lat.score_samples(Z) < -lat.threshold_).astype(int))
+    assert np.array_equal(lat.predict(Z), np.where(lat.score_samples(Z) < lat.offset_, -1, 1))
     rule = L.TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
     for name, score in (("LatentDistanceDetector", lat.score_samples(Z)), ("TSNERadiusRule", rule.score_samples(Z))):
         auc = roc_auc_score(good, score)
         assert auc > 0.5, f"{name}: ROC AUC {auc:.3f} of score_samples against 'good' (higher must mean good)"
         assert score[~good].mean() < score[good].mean(), f"{name}: far points score higher than good ones on average"
     assert np.array_equal(rule.labels_, (rule.score_samples(Z) < -rule.r_lim_).astype(int))
+    assert np.array_equal(rule.labels_, rule.is_defective(Z)) and np.array_equal(rule.predict(Z), 1 - 2 * rule.labels_)
 
 
 def test_every_calibrated_defect_survives_28x28_greyscale():
@@ -395,3 +395,46 @@ def test_image_plots_label_their_pixel_axes():
     ax = L.plot_training([{"epoch": 1, "train_loss": 1.0, "val_loss": 1.2}], ylabel="MSE")
     assert (ax.get_xlabel(), ax.get_ylabel()) == ("epoch", "MSE"), (ax.get_xlabel(), ax.get_ylabel())
     plt.close("all")
+
+
+def test_every_learner_has_scikit_learns_estimator_shape():
+    """scikit-learn's ``clone`` (its own check that ``get_params`` returns exactly what ``__init__`` stored)
+    copies every labkit learner; ``set_params`` refuses a name that is no parameter; the repr names what differs."""
+    pytest.importorskip("sklearn")
+    from sklearn.base import clone
+    from sklearn.ensemble import IsolationForest
+
+    from labkit.motion import DMP
+    from labkit.skills import StreamSVM, TwoStreamRecognizer
+
+    learners = [L.DefectCNN(max_epochs=3), L.ConvAutoencoder(seed=2), L.PCAReconstruction(0.9), L.ZeroCentre(),
+                L.LatentDistanceDetector(0.9), L.GlobalStatsClassifier(C=2.0), L.TSNERadiusRule(perplexity=5),
+                L.BaselineDetector(IsolationForest(random_state=0)), L.ToneCalibration(np.ones((3, 14))),
+                StreamSVM("motion"), TwoStreamRecognizer(), DMP(2, n_basis=10)]
+    for est in learners:
+        copy = clone(est)
+        assert type(copy) is type(est) and copy is not est
+        assert copy.get_params().keys() == est.get_params().keys()
+        with pytest.raises(InputError, match="has no parameter 'bogus'; allowed: "):
+            est.set_params(bogus=1)
+    assert repr(L.DefectCNN(max_epochs=3)) == "DefectCNN(max_epochs=3)" and repr(L.ZeroCentre()) == "ZeroCentre()"
+    with pytest.raises(InputError, match=r"this PCAReconstruction is not fitted yet; call fit first"):
+        L.PCAReconstruction()._check_fitted()
+
+
+def test_outlier_detectors_keep_scikit_learns_contract():
+    """As IsolationForest: predict is -1 exactly where decision_function = score_samples - offset_ is negative;
+    is_defective is the labs' reading of it; the threshold rejects about 1 - quantile of the validation set."""
+    pytest.importorskip("sklearn")
+    from sklearn.ensemble import IsolationForest
+
+    rng = np.random.default_rng(4)
+    X, Xval, Xnew = rng.normal(0, 1, (300, 4)), rng.normal(0, 1, (400, 4)), rng.normal(0, 2, (200, 4))
+    iso = IsolationForest(random_state=0).fit(X)
+    assert np.array_equal(iso.predict(Xnew), np.where(iso.decision_function(Xnew) < 0, -1, 1))   # the oracle's rule
+    for det in (L.LatentDistanceDetector(0.9).fit(X, Z_val=Xval),):
+        d = det.decision_function(Xnew)
+        assert np.allclose(d, det.score_samples(Xnew) - det.offset_)
+        assert np.array_equal(det.predict(Xnew), np.where(d < 0, -1, 1))
+        assert np.array_equal(det.is_defective(Xnew), det.predict(Xnew) == -1)
+        assert det.is_defective(Xval).mean() == pytest.approx(0.1, abs=0.005)

@@ -64,7 +64,7 @@ def test_latent_distance_is_the_ledoit_wolf_mahalanobis_distance():
     det = L.LatentDistanceDetector().fit(Z)
     X = rng.normal(size=(50, 5))
     oracle = LedoitWolf().fit(Z).mahalanobis(X)                 # squared distances
-    assert np.allclose(det.anomaly_score(X) ** 2 * Z.shape[1], oracle), "not the Ledoit-Wolf Mahalanobis distance"
+    assert np.allclose(det.score_samples(X) ** 2 * Z.shape[1], oracle), "not the Ledoit-Wolf Mahalanobis distance"
     # the fix: a part off the training diagonal, each coordinate ordinary. The per-dimension scaled distance
     # (labkit's first version, computed here) cannot tell it from a good part; the covariance can.
     good = np.hstack([(s := rng.normal(size=(200, 1))), s + 0.1 * rng.normal(size=(200, 1)), rng.normal(size=(200, 3))])
@@ -73,12 +73,12 @@ def test_latent_distance_is_the_ledoit_wolf_mahalanobis_distance():
     y = np.r_[np.zeros(200), np.ones(200)]
     both = np.vstack([good, bad])
     per_dim = np.sqrt((((both - Z.mean(0)) / Z.std(0)) ** 2).mean(axis=1))
-    auc_new, auc_old = roc_auc_score(y, det.anomaly_score(both)), roc_auc_score(y, per_dim)
+    auc_new, auc_old = roc_auc_score(y, -det.score_samples(both)), roc_auc_score(y, per_dim)
     assert auc_new > 0.85 and auc_old < 0.6, f"Mahalanobis AUC {auc_new:.3f}, per-dimension {auc_old:.3f}"
     with pytest.raises(InputError, match="at least 2 training vectors"):
         L.LatentDistanceDetector().fit(Z[:1])
     with pytest.raises(InputError, match="has 4 features; the detector was fitted on 5"):
-        det.anomaly_score(X[:, :4])
+        det.score_samples(X[:, :4])
 
 
 def test_baselines_are_scikit_learns_detectors():
@@ -122,12 +122,12 @@ def test_on_digits_the_latent_distance_matches_scikit_learns_best(digits3):
     best = max(_sklearn_baselines(train, test, y).values())
     Z = ae.transform
     lat = L.LatentDistanceDetector().fit(Z(train), Z_val=Z(val))
-    auc = {"latent": roc_auc_score(y, lat.anomaly_score(Z(test)))}
+    auc = {"latent": roc_auc_score(y, -lat.score_samples(Z(test)))}
     with warnings.catch_warnings():                 # 45 validation digits: too few for a stable threshold
         warnings.simplefilter("ignore", UserWarning)
         for r in ("local", "mean"):
-            auc[r] = roc_auc_score(y, L.ReconstructionDetector(ae, reduce=r).fit(val).anomaly_score(test))
-        auc["default"] = roc_auc_score(y, L.AutoencoderDetector(ae).fit(train, X_val=val).anomaly_score(test))
+            auc[r] = roc_auc_score(y, -L.ReconstructionDetector(ae, reduce=r).fit(val).score_samples(test))
+        auc["default"] = roc_auc_score(y, -L.AutoencoderDetector(ae).fit(train, X_val=val).score_samples(test))
     msg = f"digit 3: labkit {auc}, best scikit-learn baseline {best:.3f}"
     assert auc["latent"] >= best - 0.01, msg          # another object: the latent distance
     assert auc["local"] < auc["mean"] < best, msg     # the window, best on the parts, is the weakest here
@@ -155,12 +155,12 @@ def test_on_the_parts_the_default_beats_every_baseline():
         lat = L.LatentDistanceDetector().fit(Ztr, Z_val=Zva)
     gray = L.flat_gray
     base = _sklearn_baselines(gray(train), gray(test.images), test.labels)
-    auc = roc_auc_score(test.labels, det.anomaly_score(test.images))
+    auc = roc_auc_score(test.labels, -det.score_samples(test.images))
     assert auc > max(base.values()) + 0.05, f"AutoencoderDetector AUC {auc:.3f}, scikit-learn {base}"
     assert det.scores_of(test.images).shape == (60, 2)
     sd = Ztr.std(0) + 1e-3 * Ztr.std(0).max()
     old = np.sqrt((((Zte - Ztr.mean(0)) / sd) ** 2).mean(axis=1))
-    new, was = roc_auc_score(test.labels, lat.anomaly_score(Zte)), roc_auc_score(test.labels, old)
+    new, was = roc_auc_score(test.labels, -lat.score_samples(Zte)), roc_auc_score(test.labels, old)
     assert new > was + 0.05 and new > 0.65, f"latent distance AUC {new:.3f}, per-dimension version {was:.3f}"
 
 
@@ -181,4 +181,4 @@ def test_autoencoder_detector_bad_input():
     det = L.AutoencoderDetector(Fake(), quantile=0.9, scores=("mean", "latent")).fit(X[:200], X_val=X[200:])
     s = det.scores_of(X[200:])
     assert np.allclose(s.mean(axis=0), 0, atol=1e-9) and np.allclose(s.std(axis=0), 1), "not standardised on X_val"
-    assert np.mean(det.predict(X[200:])) == pytest.approx(0.1, abs=0.011)
+    assert np.mean(det.is_defective(X[200:])) == pytest.approx(0.1, abs=0.011)

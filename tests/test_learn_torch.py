@@ -73,7 +73,7 @@ def test_score_samples_is_higher_for_good_parts_in_every_model(data, cnn, tmp_pa
     # the decision thresholds agree with the scores: defective below p(good) = 0.5, beyond the detector's threshold
     assert np.array_equal(cnn.predict(te.images), (cnn.score_samples(te.images) < 0.5).astype(int))
     det = models["ReconstructionDetector"]
-    assert np.array_equal(det.predict(te.images), (det.score_samples(te.images) < -det.threshold_).astype(int))
+    assert np.array_equal(det.predict(te.images), np.where(det.score_samples(te.images) < det.offset_, -1, 1))
     assert roc_auc_score(te.labels, cnn.predict_proba(te.images)[:, 1]) > 0.5   # the defect probability
 
 
@@ -187,9 +187,10 @@ def test_autoencoder_shapes_and_onnx(ae, data, tmp_path):
 def test_inductive_detectors(ae, data):
     g, v, te = L.autoencoder_split(*data)
     det = L.ReconstructionDetector(ae, quantile=0.95).fit(v.images)
-    assert det.threshold_ == pytest.approx(np.quantile(ae.reconstruction_error(v.images), 0.95))
+    assert det.offset_ == pytest.approx(np.quantile(-ae.reconstruction_error(v.images), 0.05))
     pred = det.predict(te.images)
-    assert pred.shape == (len(te),) and set(np.unique(pred)) <= {0, 1}
+    assert pred.shape == (len(te),) and set(np.unique(pred)) <= {-1, 1}
+    assert np.array_equal(det.is_defective(te.images), pred == -1)
     lat = L.LatentDistanceDetector().fit(ae.transform(g.images), Z_val=ae.transform(v.images))
     assert lat.predict(ae.transform(te.images[:1])).shape == (1,)       # one new part at a time
 

@@ -1,14 +1,12 @@
-"""Shared helpers of labkit.learn: the fast switch, torch determinism, progress bars, estimator parameters.
+"""Shared helpers of labkit.learn: the fast switch, torch determinism, progress bars.
 
 Nothing here imports torch at module level.
 """
 
 import contextlib
-import inspect
 import os
 import sys
 
-from labkit.errors import InputError
 
 __all__ = ["fast_mode", "torch_seeded", "progress", "require_torch", "DEFAULT_THREADS"]
 
@@ -117,23 +115,3 @@ class _NoBar:
 
     def close(self):
         pass
-
-
-def get_params(estimator):
-    """scikit-learn's ``get_params`` for labkit's estimators: the ``__init__`` arguments, read back.
-
-    The names come from the signature (as scikit-learn's ``BaseEstimator`` does), so a new
-    constructor argument is a parameter without a second list to keep in step.
-    """
-    names = [p for p in inspect.signature(type(estimator).__init__).parameters if p != "self"]
-    return {k: getattr(estimator, k) for k in names}
-
-
-def set_params(estimator, params):
-    """scikit-learn's ``set_params`` for labkit's estimators: only names ``get_params`` knows."""
-    allowed = estimator.get_params()
-    for k, v in params.items():
-        if k not in allowed:
-            raise InputError(f"{type(estimator).__name__} has no parameter {k!r}; allowed: {', '.join(allowed)}")
-        setattr(estimator, k, v)
-    return estimator

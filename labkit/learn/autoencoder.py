@@ -25,8 +25,9 @@ import cv2
 import numpy as np
 
 from labkit._checks import as_images
+from labkit._estimator import Estimator
 from labkit.errors import InputError
-from labkit.learn._common import DEFAULT_THREADS, get_params, require_torch, set_params, torch_seeded
+from labkit.learn._common import DEFAULT_THREADS, require_torch, torch_seeded
 from labkit.learn._store import save_model
 from labkit.learn._train import predict_batches, train_loop
 from labkit.learn.data import to_gray
@@ -104,7 +105,7 @@ def build_autoencoder(channels=(8, 16), latent_channels=4, mean=0.0, std=1.0):
     return AE(), encoder
 
 
-class ConvAutoencoder:
+class ConvAutoencoder(Estimator):
     """Convolutional autoencoder of [ParallelScara] Fig 18 with scikit-learn's estimator shape.
 
     ``X`` everywhere is either BGR images (N, H, W, 3) uint8 (converted by
@@ -162,8 +163,8 @@ class ConvAutoencoder:
 
     >>> from labkit.learn import make_parts_dataset, pretrained_autoencoder
     >>> ae = pretrained_autoencoder()
-    >>> ae
-    ConvAutoencoder(channels=(16, 32), latent=4x7x7; fitted, 100 epochs)
+    >>> ae, len(ae.history_)                           # the default network, 100 epochs
+    (ConvAutoencoder(), 100)
     >>> ds = make_parts_dataset(2, 2, rotations=None, seed=0)
     >>> ds.labels.tolist(), ds.defects.tolist()
     ([0, 0, 1, 1], ['', '', 'matte', 'matte'])
@@ -191,45 +192,6 @@ class ConvAutoencoder:
         self.seed = seed
         self.threads = threads
         self.progress = progress
-
-    def __repr__(self):
-        state = f"fitted, {len(self.history_)} epochs" if hasattr(self, "net_") else "not fitted"
-        return f"ConvAutoencoder(channels={tuple(self.channels)}, latent={self.latent_channels}x7x7; {state})"
-
-    def get_params(self, deep=True):
-        """The constructor's parameters, as scikit-learn's ``get_params``.
-
-        Parameters
-        ----------
-        deep : bool
-            Ignored (no nested estimators); scikit-learn's signature.
-
-        Returns
-        -------
-        dict
-            Parameter name -> value.
-        """
-        return get_params(self)
-
-    def set_params(self, **params):
-        """Set constructor parameters by name, as scikit-learn's ``set_params`` (refit afterwards).
-
-        Parameters
-        ----------
-        **params
-            Parameter name -> new value; only names :meth:`get_params` lists.
-
-        Returns
-        -------
-        ConvAutoencoder
-            self.
-
-        Raises
-        ------
-        InputError
-            If a name is not a parameter (the message lists the allowed ones).
-        """
-        return set_params(self, params)
 
     # -- data -----------------------------------------------------------------------
     def prepare(self, X):
@@ -322,10 +284,6 @@ class ConvAutoencoder:
                 self.patience, self.seed, self.progress, "autoencoder")
         self.fit_seconds_ = time.perf_counter() - t0
         return self
-
-    def _check_fitted(self):
-        if not hasattr(self, "net_"):
-            raise InputError("this ConvAutoencoder is not fitted yet; call fit(good_images) first")
 
     def _forward(self, X):
         """(input, reconstruction, latent) of X; the last batch's are kept, so that the error and the latent

@@ -21,6 +21,7 @@ import cv2
 import numpy as np
 
 from labkit._checks import as_images
+from labkit._estimator import Estimator
 from labkit.errors import InputError
 from labkit.learn.data import to_gray
 from labkit.learn.outliers import _Threshold
@@ -71,7 +72,7 @@ def flat_gray(X, size=28):
     return to_gray(as_images(a, "X", channels=3), size).reshape(len(a), -1)
 
 
-class PCAReconstruction:
+class PCAReconstruction(Estimator):
     """PCA reconstruction error as an outlier score, with scikit-learn's estimator shape.
 
     ``fit(X)`` keeps the principal components that explain ``variance`` of the training rows;
@@ -165,8 +166,10 @@ class BaselineDetector(_Threshold):
 
     Attributes
     ----------
-    threshold_ : float
-        The validation quantile of :meth:`anomaly_score`.
+    estimator_ : object
+        A fitted clone of ``estimator`` (``sklearn.base.clone``: the one given is left unfitted).
+    offset_ : float
+        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
     rejection_, rejection_sd_ : float
         Expected fraction of good parts the threshold rejects, and its spread
         (:func:`~labkit.learn.threshold_rejection`).
@@ -178,11 +181,11 @@ class BaselineDetector(_Threshold):
     >>> good = make_parts_dataset(30, 0, rotations=None, seed=0).images
     >>> det = BaselineDetector(IsolationForest(random_state=0), quantile=1.0).fit(good[:20], X_val=good[20:])
     >>> det.predict(good[:3])
-    array([0, 0, 0])
+    array([1, 1, 1])
     """
 
     def __init__(self, estimator, quantile=0.975, size=28):
-        super().__init__(quantile)
+        self.quantile = quantile
         self.estimator = estimator
         self.size = size
 
@@ -203,12 +206,14 @@ class BaselineDetector(_Threshold):
         BaselineDetector
             self, fitted.
         """
-        self.estimator.fit(flat_gray(X, self.size))
-        self._set_threshold(self.anomaly_score(X if X_val is None else X_val))
+        from sklearn.base import clone  # lazy: scikit-learn (ml extra)
+
+        self.estimator_ = clone(self.estimator).fit(flat_gray(X, self.size))
+        self._set_offset(self.score_samples(X if X_val is None else X_val))
         return self
 
-    def anomaly_score(self, X):
-        """Minus the estimator's ``score_samples``: higher = more abnormal.
+    def score_samples(self, X):
+        """The estimator's ``score_samples`` of the flattened grey images: lower = more abnormal.
 
         Parameters
         ----------
@@ -218,9 +223,10 @@ class BaselineDetector(_Threshold):
         Returns
         -------
         ndarray, shape (N,)
-            The anomaly scores.
+            The normality scores.
         """
-        return -np.asarray(self.estimator.score_samples(flat_gray(X, self.size)), dtype=float)
+        self._check_fitted()
+        return np.asarray(self.estimator_.score_samples(flat_gray(X, self.size)), dtype=float)
 
 
 def baseline_detectors(quantile=0.975, seed=0, pca_variance=(0.9, 0.99)):
@@ -372,7 +378,7 @@ def compare_detectors(detectors, X_test, y_test):
     Parameters
     ----------
     detectors : dict
-        Name -> fitted detector (``anomaly_score`` and ``predict``, as labkit's and :class:`BaselineDetector`).
+        Name -> fitted outlier detector (``score_samples`` and ``offset_``, as labkit's and :class:`BaselineDetector`).
     X_test : array_like
         What the detectors take (images).
     y_test : array_like of int, shape (n,)
@@ -393,8 +399,8 @@ def compare_detectors(detectors, X_test, y_test):
     """
     out = {}
     for name, det in detectors.items():
-        s = det.anomaly_score(X_test)
-        out[name] = detector_metrics(s, y_test, (s > det.threshold_).astype(np.int64))
+        s = np.asarray(det.score_samples(X_test), dtype=float)
+        out[name] = detector_metrics(-s, y_test, (s < det.offset_).astype(np.int64))   # = is_defective
     return out
 
 

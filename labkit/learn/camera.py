@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 
 from labkit._checks import as_images
+from labkit._estimator import Estimator
 from labkit.errors import CalibrationError, InputError
 
 __all__ = ["CAMERA_RANGES", "SHIFTS", "apply_camera", "draw_camera", "tone_quantiles", "ToneCalibration"]
@@ -197,7 +198,7 @@ def tone_quantiles(images):
     return np.percentile(X.reshape(-1, 3), _Q, axis=0).T
 
 
-class ToneCalibration:
+class ToneCalibration(Estimator):
     """Undo a camera's tone curve, exposure and white balance from parts marked good on it.
 
     The camera is modelled as :func:`apply_camera`'s gain, white balance and gamma:
@@ -243,6 +244,8 @@ class ToneCalibration:
     >>> bool(err < 4), bool(np.abs(shifted.astype(float) - good[:3]).mean() > 20)
     (True, True)
     """
+
+    _fit_call = "fit(good_crops_on_this_camera)"
 
     def __init__(self, reference, max_correction=2.0):
         ref = np.asarray(reference, float)
@@ -320,8 +323,7 @@ class ToneCalibration:
         InputError
             If not fitted, or ``X`` is not a batch of BGR images.
         """
-        if not hasattr(self, "exponent_"):
-            raise InputError("this ToneCalibration is not fitted; call fit(good_crops_on_this_camera) first")
+        self._check_fitted()
         X = as_images(X, "X", channels=3)
         lut = np.empty((3, 256), np.float32)
         v = np.arange(256) / 255.0

@@ -16,8 +16,9 @@ import time
 import numpy as np
 
 from labkit._checks import as_images, as_labels
+from labkit._estimator import Estimator
 from labkit.errors import InputError
-from labkit.learn._common import DEFAULT_THREADS, get_params, require_torch, set_params, torch_seeded
+from labkit.learn._common import DEFAULT_THREADS, require_torch, torch_seeded
 from labkit.learn._store import save_model
 from labkit.learn._train import predict_batches, train_loop
 from labkit.learn.data import ZeroCentre
@@ -211,7 +212,7 @@ def _nchw(X):
     return np.ascontiguousarray(X.astype(np.float32).transpose(0, 3, 1, 2))
 
 
-class DefectCNN:
+class DefectCNN(Estimator):
     """Good/defective classifier of [ParallelScara] Fig 16 with scikit-learn's estimator shape.
 
     Parameters
@@ -285,8 +286,8 @@ class DefectCNN:
     >>> from labkit.learn import DefectCNN, make_parts_dataset
     >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)           # 90x90 BGR crops, labels 0/1
     >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, seed=0, progress=False).fit(ds.images, ds.labels)
-    >>> cnn
-    DefectCNN(filters=(2, 4), seed=0; fitted, 2 epochs)
+    >>> cnn                                             # the parameters that differ from the defaults
+    DefectCNN(filters=(2, 4), max_epochs=2, progress=False)
     >>> P = cnn.predict_proba(ds.images)                 # columns good, defective
     >>> P.shape, bool(np.allclose(P.sum(axis=1), 1))
     ((8, 2), True)
@@ -310,57 +311,6 @@ class DefectCNN:
         self.seed = seed
         self.threads = threads
         self.progress = progress
-
-    def __repr__(self):
-        state = f"fitted, {len(self.history_)} epochs" if hasattr(self, "net_") else "not fitted"
-        return f"DefectCNN(filters={tuple(self.filters)}, seed={self.seed}; {state})"
-
-    def get_params(self, deep=True):
-        """The constructor's parameters, as scikit-learn's ``get_params``.
-
-        Parameters
-        ----------
-        deep : bool
-            Ignored (no nested estimators); scikit-learn's signature.
-
-        Returns
-        -------
-        dict
-            Parameter name -> value.
-
-        Examples
-        --------
-        >>> from labkit.learn import DefectCNN
-        >>> DefectCNN(filters=(4, 8)).get_params()["filters"]
-        (4, 8)
-        """
-        return get_params(self)
-
-    def set_params(self, **params):
-        """Set constructor parameters by name, as scikit-learn's ``set_params`` (refit afterwards).
-
-        Parameters
-        ----------
-        **params
-            Parameter name -> new value; only names :meth:`get_params` lists.
-
-        Returns
-        -------
-        DefectCNN
-            self.
-
-        Raises
-        ------
-        InputError
-            If a name is not a parameter (the message lists the allowed ones).
-
-        Examples
-        --------
-        >>> from labkit.learn import DefectCNN
-        >>> DefectCNN().set_params(max_epochs=5, lr=1e-3).max_epochs
-        5
-        """
-        return set_params(self, params)
 
     def fit(self, X, y, validation_data=None):
         """Train on BGR images ``X`` (N, H, W, 3) uint8 with labels ``y`` (0 good, 1 defective).
@@ -420,10 +370,6 @@ class DefectCNN:
         self.classes_ = np.array([0, 1])
         self.input_shape_ = tuple(X.shape[1:])
         return self
-
-    def _check_fitted(self):
-        if not hasattr(self, "net_"):
-            raise InputError("this DefectCNN is not fitted yet; call fit(X, y) first")
 
     def predict_proba(self, X):
         """Class probabilities (softmax of the dense layer), columns good, defective.

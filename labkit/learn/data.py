@@ -29,6 +29,7 @@ import cv2
 import numpy as np
 
 from labkit._checks import as_images
+from labkit._estimator import Estimator
 from labkit.errors import InputError
 from labkit.learn._common import progress
 from labkit.learn.camera import apply_camera, draw_camera
@@ -584,7 +585,7 @@ def split_dataset(ds, fractions=(0.6, 0.2, 0.2), grouped=True, seed=0):
     return tuple(ds.subset(np.sort(np.concatenate(o)) if o else np.array([], int)) for o in out)
 
 
-class ZeroCentre:
+class ZeroCentre(Estimator):
     """[ParallelScara]'s pre-processing (Fig 15): subtract the training set's mean image (per pixel and channel).
 
     ``transform`` returns float32 (N, 3, H, W) in channel-first order, ``(x - mean) * scale``
@@ -613,9 +614,10 @@ class ZeroCentre:
     True
     """
 
+    _fit_call = "fit(training_images)"
+
     def __init__(self, scale=1.0):
         self.scale = float(scale)
-        self.mean_ = None
 
     def fit(self, X, y=None):
         """Store the mean image of the training images ``X``.
@@ -654,8 +656,7 @@ class ZeroCentre:
         InputError
             If not fitted, or ``X`` has another size or channel count.
         """
-        if self.mean_ is None:
-            raise InputError("ZeroCentre is not fitted; call fit(training_images) first")
+        self._check_fitted()
         X = as_images(X, "X", size=self.mean_.shape[:2], channels=3)
         Z = (X.astype(np.float32) - self.mean_) * np.float32(self.scale)
         return np.ascontiguousarray(Z.transpose(0, 3, 1, 2))

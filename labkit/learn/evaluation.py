@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from labkit._checks import as_images, as_labels
+from labkit._estimator import Estimator
 from labkit.errors import InputError
 from labkit.learn.metrics import precision_recall_f1
 
@@ -69,7 +70,7 @@ def global_statistics(images):
     return out
 
 
-class GlobalStatsClassifier:
+class GlobalStatsClassifier(Estimator):
     """The global-statistics baseline: standardised :func:`global_statistics`, then logistic regression.
 
     Parameters
@@ -95,9 +96,6 @@ class GlobalStatsClassifier:
 
     def __init__(self, C=1.0):
         self.C = C
-
-    def __repr__(self):
-        return f"GlobalStatsClassifier(C={self.C}; {'fitted' if hasattr(self, 'model_') else 'not fitted'})"
 
     def fit(self, X, y):
         """Fit the logistic regression on the crops' global statistics.
@@ -143,8 +141,7 @@ class GlobalStatsClassifier:
         InputError
             If not fitted.
         """
-        if not hasattr(self, "model_"):
-            raise InputError("this GlobalStatsClassifier is not fitted yet; call fit(X, y) first")
+        self._check_fitted()
         return self.model_.predict_proba(global_statistics(X))
 
     def predict(self, X):

@@ -34,11 +34,12 @@ the two largest), of 244 scores 2.9 ± 1.1 %. Give at least
 :data:`MIN_ABOVE` / (1 - quantile) validation scores (200 at 0.975), from different parts (the
 rotations of one part are not independent); fewer warn.
 
-Labels: 1 = outlier / defective, 0 = inlier / good. Scores: ``anomaly_score`` is higher for a
-more abnormal part; ``score_samples`` is scikit-learn's normality score (higher = more normal),
-as :meth:`DefectCNN.score_samples <labkit.learn.DefectCNN.score_samples>` and
-:meth:`ConvAutoencoder.score_samples <labkit.learn.ConvAutoencoder.score_samples>` are, so ROC
-curves of all of them against "good" point the same way.
+Every detector keeps scikit-learn's outlier contract (:class:`labkit._estimator.OutlierMixin`):
+``score_samples`` is higher for a more normal part (as :meth:`DefectCNN.score_samples
+<labkit.learn.DefectCNN.score_samples>` and :meth:`ConvAutoencoder.score_samples
+<labkit.learn.ConvAutoencoder.score_samples>` are, so ROC curves of all of them point the same
+way), ``offset_`` is the validation threshold on that score, ``predict`` gives -1 (defective)
+or 1 (good), and ``is_defective`` the datasets' reading of it (True = label 1).
 """
 
 import warnings
@@ -46,6 +47,7 @@ import warnings
 import numpy as np
 
 from labkit._checks import as_matrix
+from labkit._estimator import Estimator, OutlierMixin
 from labkit.errors import InputError
 
 __all__ = ["LatentDistanceDetector", "ReconstructionDetector", "AutoencoderDetector", "threshold_rejection",
@@ -101,18 +103,16 @@ def threshold_rejection(n, quantile=0.975):
     return float(a / (a + b)), float(np.sqrt(a * b / ((a + b) ** 2 * (a + b + 1))))
 
 
-class _Threshold:
-    """Inductive detector base: a score, a threshold from a quantile of validation scores."""
+class _Threshold(OutlierMixin, Estimator):
+    """Inductive detector base: ``offset_`` from a quantile of good validation scores."""
 
-    def __init__(self, quantile=0.975):
-        self.quantile = quantile
-
-    def _set_threshold(self, s_val):
+    def _set_offset(self, s_val):
+        """``offset_``: the score below which the ``1 - quantile`` lowest good validation scores lie."""
         q = float(self.quantile)
         if not 0 < q <= 1:
             raise InputError(f"quantile must be in (0, 1]; got {self.quantile!r}")
         s_val = np.asarray(s_val, dtype=float)
-        self.threshold_ = float(np.quantile(s_val, q))
+        self.offset_ = -float(np.quantile(-s_val, q))
         self.n_val_ = len(s_val)
         self.rejection_, self.rejection_sd_ = threshold_rejection(len(s_val), q)
         need = int(np.ceil(MIN_ABOVE / (1 - q) - 1e-9)) if q < 1 else 0
@@ -121,48 +121,6 @@ class _Threshold:
                           f"scores rejects {100 * self.rejection_:.1f} +- {100 * self.rejection_sd_:.1f} % of good "
                           f"parts; give at least {need} validation scores (n (1 - quantile) >= {MIN_ABOVE}) for a "
                           "stable one", UserWarning, stacklevel=3)
-
-    def _check_fitted(self):
-        if not hasattr(self, "threshold_"):
-            raise InputError(f"{type(self).__name__} is not fitted; call fit(...) first")
-
-    def predict(self, X):
-        """1 (defective) where the anomaly score exceeds the validation threshold, else 0.
-
-        Equivalently, where :meth:`score_samples` is below ``-threshold_``.
-
-        Parameters
-        ----------
-        X : array_like
-            What :meth:`anomaly_score` takes: latent vectors (n, d) or images (N, H, W, 3).
-
-        Returns
-        -------
-        ndarray, int64, shape (n,)
-            The labels.
-
-        Raises
-        ------
-        InputError
-            If the detector is not fitted.
-        """
-        self._check_fitted()
-        return (self.anomaly_score(X) > self.threshold_).astype(np.int64)
-
-    def score_samples(self, X):
-        """Normality score: minus the anomaly score (scikit-learn's convention, higher = more normal).
-
-        Parameters
-        ----------
-        X : array_like
-            What :meth:`anomaly_score` takes.
-
-        Returns
-        -------
-        ndarray, shape (n,)
-            ``-anomaly_score(X)``: lower = more abnormal; :meth:`predict` flags scores below ``-threshold_``.
-        """
-        return -self.anomaly_score(X)
 
 
 class LatentDistanceDetector(_Threshold):
@@ -185,8 +143,8 @@ class LatentDistanceDetector(_Threshold):
         Mean of the training vectors.
     precision_ : ndarray, shape (d, d)
         Inverse of their shrunk covariance (scikit-learn's ``LedoitWolf``).
-    threshold_ : float
-        The validation quantile of :meth:`anomaly_score`.
+    offset_ : float
+        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
     rejection_, rejection_sd_ : float
         Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
 
@@ -205,10 +163,10 @@ class LatentDistanceDetector(_Threshold):
     >>> from labkit.learn import LatentDistanceDetector
     >>> rng = np.random.default_rng(1)
     >>> det = LatentDistanceDetector(quantile=0.9).fit(rng.normal(0, 1, (200, 5)), Z_val=rng.normal(0, 1, (100, 5)))
-    >>> round(float(det.predict(rng.normal(0, 1, (1000, 5))).mean()), 2)    # good parts rejected: about 10 %
+    >>> round(float(det.is_defective(rng.normal(0, 1, (1000, 5))).mean()), 2)    # good parts rejected: about 10 %
     0.11
     >>> det.predict(np.full((1, 5), 4.0)), np.round(det.score_samples(np.zeros((1, 5))), 2)
-    (array([1]), array([-0.08]))
+    (array([-1]), array([-0.08]))
 
     Correlated dimensions: a point off the training parts' diagonal is far, though each of its
     coordinates is ordinary.
@@ -217,8 +175,13 @@ class LatentDistanceDetector(_Threshold):
     >>> Z = np.c_[t, t + rng.normal(0, 0.1, 500)]
     >>> det = LatentDistanceDetector().fit(Z)
     >>> det.predict([[1.0, 1.0], [1.0, -1.0]])
-    array([0, 1])
+    array([ 1, -1])
     """
+
+    _fit_call = "fit(Z_train, Z_val=...)"
+
+    def __init__(self, quantile=0.975):
+        self.quantile = quantile
 
     def fit(self, Z, y=None, Z_val=None):
         """Mean and shrunk covariance from the training vectors ``Z``, the threshold from ``Z_val``.
@@ -251,11 +214,11 @@ class LatentDistanceDetector(_Threshold):
             raise InputError(f"Z must hold at least 2 training vectors for a covariance; got {len(Z)}")
         lw = LedoitWolf().fit(Z)
         self.centre_, self.precision_ = lw.location_, lw.precision_
-        self._set_threshold(self.anomaly_score(Z if Z_val is None else Z_val))
+        self._set_offset(self.score_samples(Z if Z_val is None else Z_val))
         return self
 
-    def anomaly_score(self, Z):
-        """Mahalanobis distance to the training mean, divided by sqrt(d): higher = more abnormal.
+    def score_samples(self, Z):
+        """Minus the Mahalanobis distance to the training mean, divided by sqrt(d): lower = more abnormal.
 
         Parameters
         ----------
@@ -265,20 +228,19 @@ class LatentDistanceDetector(_Threshold):
         Returns
         -------
         ndarray, shape (n,)
-            sqrt((z - centre)^T precision (z - centre) / d): about 1 for a typical training vector.
+            -sqrt((z - centre)^T precision (z - centre) / d): about -1 for a typical training vector.
 
         Raises
         ------
         InputError
             If not fitted, or ``Z`` is not a finite 2-D array with d features.
         """
-        if not hasattr(self, "precision_"):
-            raise InputError("LatentDistanceDetector is not fitted; call fit(Z_train, Z_val=...) first")
+        self._check_fitted()
         Z = as_matrix(Z, "Z")
         if Z.shape[1] != len(self.centre_):
             raise InputError(f"Z has {Z.shape[1]} features; the detector was fitted on {len(self.centre_)}")
         D = Z - self.centre_
-        return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", D, self.precision_, D), 0) / Z.shape[1])
+        return -np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", D, self.precision_, D), 0) / Z.shape[1])
 
 
 class ReconstructionDetector(_Threshold):
@@ -301,8 +263,8 @@ class ReconstructionDetector(_Threshold):
 
     Attributes
     ----------
-    threshold_ : float
-        The validation quantile of :meth:`anomaly_score`, standardised units.
+    offset_ : float
+        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
     rejection_, rejection_sd_ : float
         Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
 
@@ -314,14 +276,14 @@ class ReconstructionDetector(_Threshold):
     >>> good_val = make_parts_dataset(6, 0, rotations=None, seed=6)
     >>> test = make_parts_dataset(3, 3, rotations=None, seed=5)
     >>> det = ReconstructionDetector(pretrained_autoencoder(), quantile=1.0, reduce="local").fit(good_val.images)
-    >>> det.predict(test.images), test.labels
+    >>> det.is_defective(test.images).astype(int), test.labels
     (array([0, 0, 0, 1, 1, 1]), array([0, 0, 0, 1, 1, 1]))
     >>> round(det.rejection_, 2)                  # the largest of 6 scores: about 1 good part in 7 above it
     0.14
     """
 
     def __init__(self, autoencoder, quantile=0.975, reduce="mean"):
-        super().__init__(quantile)
+        self.quantile = quantile
         self.autoencoder = autoencoder
         self.reduce = reduce
 
@@ -338,18 +300,18 @@ class ReconstructionDetector(_Threshold):
         Returns
         -------
         ReconstructionDetector
-            self, with ``threshold_``.
+            self, with ``offset_``.
 
         Raises
         ------
         InputError
             If ``quantile`` is outside (0, 1] or the images are not valid input.
         """
-        self._set_threshold(self.anomaly_score(X_val))
+        self._set_offset(self.score_samples(X_val))
         return self
 
-    def anomaly_score(self, X):
-        """The autoencoder's reconstruction error of each image (``reduce``): higher = more abnormal.
+    def score_samples(self, X):
+        """Minus the autoencoder's reconstruction error of each image (``reduce``): lower = more abnormal.
 
         Parameters
         ----------
@@ -359,9 +321,9 @@ class ReconstructionDetector(_Threshold):
         Returns
         -------
         ndarray, shape (N,)
-            Squared errors, standardised units.
+            Minus the squared errors, standardised units.
         """
-        return self.autoencoder.reconstruction_error(X, reduce=self.reduce)
+        return -self.autoencoder.reconstruction_error(X, reduce=self.reduce)
 
 
 class AutoencoderDetector(_Threshold):
@@ -390,8 +352,8 @@ class AutoencoderDetector(_Threshold):
         Fitted on the training parts' latent vectors (when "latent" is among ``scores``).
     log_mean_, log_sd_ : ndarray, shape (len(scores),)
         Mean and standard deviation of each score's logarithm on the validation parts.
-    threshold_ : float
-        The validation quantile of :meth:`anomaly_score` (in validation standard deviations).
+    offset_ : float
+        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
     rejection_, rejection_sd_ : float
         Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
 
@@ -405,7 +367,7 @@ class AutoencoderDetector(_Threshold):
     >>> val = make_parts_dataset(40, 0, rotations=None, seed=6)
     >>> det = AutoencoderDetector(pretrained_autoencoder(), quantile=1.0).fit(train.images, X_val=val.images)
     >>> test = make_parts_dataset(3, 3, rotations=None, seed=5)
-    >>> det.predict(test.images), test.labels
+    >>> det.is_defective(test.images).astype(int), test.labels
     (array([0, 0, 0, 1, 1, 1]), array([0, 0, 0, 1, 1, 1]))
     >>> det.scores_of(test.images).shape          # each score per image, standardised
     (6, 2)
@@ -414,15 +376,15 @@ class AutoencoderDetector(_Threshold):
     SCORES = ("local", "mean", "latent")
 
     def __init__(self, autoencoder, quantile=0.975, scores=("local", "latent")):
-        super().__init__(quantile)
+        self.quantile = quantile
         self.autoencoder = autoencoder
         self.scores = scores
 
     def _raw(self, X):
         cols = []
-        for name in self.scores:
+        for name in self.scores_:
             if name == "latent":
-                cols.append(self.latent_.anomaly_score(self.autoencoder.transform(X)))
+                cols.append(-self.latent_.score_samples(self.autoencoder.transform(X)))
             else:
                 cols.append(self.autoencoder.reconstruction_error(X, reduce=name))
         return np.log(np.maximum(np.column_stack(cols).astype(float), 1e-12))
@@ -456,7 +418,7 @@ class AutoencoderDetector(_Threshold):
         bad = [s for s in names if s not in self.SCORES]
         if not names or bad or len(set(names)) != len(names):
             raise InputError(f"scores must be distinct names out of {self.SCORES}; got {self.scores!r}")
-        self.scores = names
+        self.scores_ = names
         X_val = X if X_val is None else X_val
         self.latent_ = None
         if "latent" in names:
@@ -467,7 +429,7 @@ class AutoencoderDetector(_Threshold):
         L = self._raw(X_val)
         self.log_mean_ = L.mean(axis=0)
         self.log_sd_ = np.maximum(L.std(axis=0), 1e-12)
-        self._set_threshold(((L - self.log_mean_) / self.log_sd_).max(axis=1))
+        self._set_offset(-((L - self.log_mean_) / self.log_sd_).max(axis=1))
         return self
 
     def scores_of(self, X):
@@ -481,7 +443,7 @@ class AutoencoderDetector(_Threshold):
         Returns
         -------
         ndarray, shape (N, len(scores))
-            (log score - ``log_mean_``) / ``log_sd_``, in the order of ``scores``.
+            (log score - ``log_mean_``) / ``log_sd_``, in the order of ``scores``: higher = more abnormal.
 
         Raises
         ------
@@ -491,8 +453,8 @@ class AutoencoderDetector(_Threshold):
         self._check_fitted()
         return (self._raw(X) - self.log_mean_) / self.log_sd_
 
-    def anomaly_score(self, X):
-        """The larger standardised score of each image (:meth:`scores_of`): higher = more abnormal.
+    def score_samples(self, X):
+        """Minus the larger standardised score of each image (:meth:`scores_of`): lower = more abnormal.
 
         Parameters
         ----------
@@ -509,4 +471,4 @@ class AutoencoderDetector(_Threshold):
         InputError
             If the detector is not fitted.
         """
-        return self.scores_of(X).max(axis=1)
+        return -self.scores_of(X).max(axis=1)

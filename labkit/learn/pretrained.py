@@ -115,8 +115,8 @@ def load_model(path, progress=None):
     >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
     >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
     >>> back = load_model(cnn.save("cnn.npz"))
-    >>> back
-    DefectCNN(filters=(2, 4), seed=0; fitted, 2 epochs)
+    >>> back                                            # progress is not saved
+    DefectCNN(filters=(2, 4), max_epochs=2)
     >>> bool(np.array_equal(back.predict_proba(ds.images), cnn.predict_proba(ds.images)))
     True
     """

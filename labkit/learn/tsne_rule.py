@@ -29,6 +29,7 @@ import contextlib
 import numpy as np
 
 from labkit._checks import as_matrix
+from labkit._estimator import Estimator, OutlierMixin
 from labkit.errors import InputError
 
 __all__ = ["TSNERadiusRule", "radius_rule"]
@@ -99,7 +100,7 @@ def radius_rule(E, good, reference="good"):
     return (d > r_lim).astype(np.int64), centre, r_lim, d
 
 
-class TSNERadiusRule:
+class TSNERadiusRule(OutlierMixin, Estimator):
     """[ParallelScara]'s t-SNE + radius rule (transductive: it labels exactly the points it was fitted on).
 
     A picture of a fixed set of points, not a detector: it rejects every good point beyond the
@@ -135,7 +136,9 @@ class TSNERadiusRule:
     distances_ : ndarray, shape (n,)
         Distance of each point of ``Z`` to ``centre_``.
     labels_ : ndarray, int64, shape (n,)
-        1 (defective) beyond ``r_lim_``, else 0.
+        The paper's labels: 1 (defective) beyond ``r_lim_``, else 0 (``is_defective(Z)`` as integers).
+    offset_ : float
+        ``-r_lim_``: scikit-learn's threshold on :meth:`score_samples` (:meth:`predict`: -1 beyond it, 1 within).
     known_embedding_ : ndarray, shape (m, n_components), or None
         The embedded ``known_good`` points, when given.
 
@@ -164,6 +167,7 @@ class TSNERadiusRule:
     """
 
     EXACT_MAX = 1000
+    _fit_call = "fit(Z, good=...)"
 
     def __init__(self, n_components=3, perplexity=30.0, seed=0, max_iter=500, reference="good", method="auto"):
         self.reference = reference
@@ -243,12 +247,12 @@ class TSNERadiusRule:
         labels, self.centre_, self.r_lim_, d = radius_rule(E, mask, self.reference)
         self.embedding_, self.distances_, self.labels_ = E[:len(Z)], d[:len(Z)], labels[:len(Z)]
         self.known_embedding_ = E[len(Z):] if known_good is not None else None
+        self.offset_ = -self.r_lim_
         self._fitted_on = Z
         return self
 
     def _same(self, Z):
-        if not hasattr(self, "_fitted_on"):
-            raise InputError("TSNERadiusRule is not fitted; call fit(Z, good=...) first")
+        self._check_fitted()
         Z = np.asarray(Z, dtype=float)
         if Z.shape != self._fitted_on.shape or not np.array_equal(Z, self._fitted_on):
             raise InputError("the t-SNE radius rule is transductive: t-SNE embeds a fixed set of points and has "
@@ -256,29 +260,8 @@ class TSNERadiusRule:
                              "Refit with the new parts included, or use an inductive detector "
                              "(AutoencoderDetector, ReconstructionDetector, LatentDistanceDetector)")
 
-    def predict(self, Z):
-        """The labels of the fitted points (1 defective, 0 good); ``Z`` must be the fitted ``Z``.
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            The latent vectors given to :meth:`fit`.
-
-        Returns
-        -------
-        ndarray, int64, shape (n,)
-            A copy of ``labels_``.
-
-        Raises
-        ------
-        InputError
-            If not fitted, or ``Z`` is not the fitted set (the rule is transductive).
-        """
-        self._same(Z)
-        return self.labels_.copy()
-
     def fit_predict(self, Z, y=None, good=None, known_good=None):
-        """:meth:`fit` then the labels of ``Z`` (1 defective, 0 good).
+        """:meth:`fit`, then :meth:`predict` of ``Z``: -1 beyond ``r_lim_`` (defective), 1 within.
 
         Parameters
         ----------
@@ -294,7 +277,7 @@ class TSNERadiusRule:
         ndarray, int64, shape (n,)
             The labels.
         """
-        return self.fit(Z, y, good, known_good).labels_.copy()
+        return self.fit(Z, y, good, known_good).predict(Z)
 
     def score_samples(self, Z):
         """Normality score of the fitted points: minus the distance to the good cluster's centre.

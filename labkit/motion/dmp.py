@@ -36,6 +36,7 @@ from scipy.interpolate import CubicHermiteSpline
 from scipy.linalg import expm
 
 from labkit._checks import positive, step_size
+from labkit._estimator import Estimator
 from labkit.errors import InputError
 
 __all__ = ["DMP", "DMPSequence"]
@@ -58,7 +59,7 @@ def _check_demo(t, y, n_dims, n_basis):
     return t, y
 
 
-class DMP:
+class DMP(Estimator):
     """A discrete DMP in ``n_dims`` dimensions, learned from one demonstration.
 
     Parameters
@@ -109,7 +110,7 @@ class DMP:
             raise InputError(f"overlap must lie strictly between 0 and 1; got {overlap!r}")
         if regression not in ("lstsq", "lwr"):
             raise InputError(f"regression must be 'lstsq' (least squares) or 'lwr' (locally weighted); got {regression!r}")
-        self.regression = regression
+        self.regression, self.overlap = regression, overlap
         self.n_dims, self.n_basis = int(n_dims), int(n_basis)
         self.alpha, self.beta, self.alpha_x = float(alpha), float(beta), float(alpha_x)
         # centres equally spaced in time along the phase; widths from the neighbour spacing

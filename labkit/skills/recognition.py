@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from labkit._estimator import Estimator
 from labkit.errors import InputError
 
 __all__ = ["optical_flow", "appearance_features", "motion_features", "clip_features", "StreamSVM",
@@ -283,7 +284,7 @@ def _features(X, stream):
     return np.stack([f(c) for c in X])
 
 
-class StreamSVM:
+class StreamSVM(Estimator):
     """One stream's classifier: standardised features -> RBF SVM, scores normalised by a softmax.
 
     ``fit(X, y)`` takes clips (or a 2-D float feature array) and returns self.
@@ -370,10 +371,6 @@ class StreamSVM:
         self.model_.fit(F, y)
         self.classes_ = self.model_.classes_
         return self
-
-    def _check_fitted(self):
-        if not hasattr(self, "model_"):
-            raise InputError(f"this {type(self).__name__} is not fitted yet; call fit(X, y) first")
 
     def decision_function(self, X):
         """One-vs-rest decision values (n_clips, n_classes).
@@ -479,7 +476,7 @@ class StreamSVM:
         return float(np.mean(self.predict(X) == np.asarray(y)))
 
 
-class TwoStreamRecognizer:
+class TwoStreamRecognizer(Estimator):
     """Appearance SVM + motion SVM, scores fused by weighted mean ([DesktopArm] Figs 5 and 8).
 
     Parameters
@@ -623,8 +620,7 @@ class TwoStreamRecognizer:
         >>> bool(np.allclose(rec.predict_proba(None, features=F), 0.25 * pa + 0.75 * pm))
         True
         """
-        if not hasattr(self, "motion_"):
-            raise InputError("this TwoStreamRecognizer is not fitted yet; call fit(X, y) first")
+        self._check_fitted()
         if stream not in STREAMS:
             raise InputError(f"stream must be one of {STREAMS}; got {stream!r}")
         A, M = self.transform(X) if features is None else features
