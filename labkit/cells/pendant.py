@@ -1,24 +1,16 @@
 """A teach pendant in the notebook ([DesktopArm]'s teaching GUI, as ipywidgets): a controller beside the cells.
 
-[DesktopArm] §2 describes its GUI: one scale per motor to set steps and
-direction, actions added one by one into an action group that is stored
-(there as XML) and replayed, and a "Start Live Teaching" button. Here: one
-slider per motor (limits from the model, degrees on screen, radians inside; a
-:class:`~labkit.robots.SteppedModel`'s passive joints follow its motors, so the
-desktop arm's gripper stays level by eq 15; a model without motors gets one
-slider per joint), jog buttons along the model's ``task_axes`` that go through
-its IK and refuse unreachable targets with a message, "add waypoint", "play",
-"save action group" (JSON, or the hardware runner's XML action file) and
-"start teaching" (clears the waypoints and starts a new group; a callback can
-start a camera or a real robot). Every change drives the viewer and any
-``drivers`` (callables receiving the joint vector, e.g. a mock or real robot).
+[DesktopArm] §2's GUI has one scale per motor, actions added one by one into an action group that
+is stored (as XML) and replayed, and a "Start Live Teaching" button. Here: one slider per motor
+(degrees on screen, radians inside; a :class:`~labkit.robots.SteppedModel`'s passive joints follow
+its motors, so the desktop arm's gripper stays level by eq 15; a model without motors gets one per
+joint), jog buttons along the model's ``task_axes`` through its IK, "add waypoint", "play", "save
+action group" and "start teaching". Every accepted move drives the viewer and the ``drivers``
+(callables taking the joint vector, e.g. a mock or real robot).
 
-The pendant uses only the :class:`~labkit.robots.RobotModel` interface (and the arm's and the
-motors' where a model has them), so any registered model works, with no branch on which one.
-
-All logic lives in plain methods (:meth:`set_joint`, :meth:`jog`,
-:meth:`add_waypoint`, :meth:`play`, :meth:`save_action_group`); the widgets
-only call them, so tests drive the pendant without a browser.
+The pendant uses only the :class:`~labkit.robots.RobotModel` interface (and the arm's and motors'
+where a model has them), so any registered model works. The widgets only call plain methods, so
+tests drive the pendant without a browser.
 """
 
 import json
@@ -35,22 +27,20 @@ __all__ = ["TeachPendant"]
 
 
 def hardware_driver(hardware):
-    """A pendant driver that moves a :func:`labkit.hardware.load_robot` robot (mock or real pins).
+    """A pendant driver ``drive(q)`` sending the first ``len(hardware.joints)`` joints (rad) to
+    ``hardware.move_joints``.
 
-    The pendant works with the kinematic model's joint vector; the desktop arm's
-    fourth joint is passive ([DesktopArm] eq 15), so only its three motors are sent.
-    A move the hardware refuses (limits) raises and the pendant shows the message.
+    The desktop arm's fourth joint is passive ([DesktopArm] eq 15), so only its three motors are sent;
+    a move the hardware refuses raises and the pendant shows the message.
 
     Parameters
     ----------
     hardware : Robot
-        From :func:`labkit.hardware.load_robot`.
+        From :func:`labkit.hardware.load_robot` (mock or real pins).
 
     Returns
     -------
     callable
-        ``drive(q)``: moves the motors to the first ``len(hardware.joints)``
-        entries of ``q`` (rad) with ``hardware.move_joints``.
 
     Examples
     --------
@@ -62,8 +52,7 @@ def hardware_driver(hardware):
     >>> pendant = TeachPendant(desktop_arm(), q0=hw.full_q(), drivers=[hardware_driver(hw)])
     >>> pendant.jog("x", 0.01)                       # IK, then the three motors step
     True
-    >>> step = max(j.resolution for j in hw.joints)  # rad per microstep
-    >>> bool(np.all(np.abs(hw.q - pendant.q[:3]) <= step))
+    >>> bool(np.all(np.abs(hw.q - pendant.q[:3]) <= max(j.resolution for j in hw.joints)))   # to a microstep
     True
     >>> hw.close()
     """
@@ -93,16 +82,15 @@ class TeachPendant:
     Parameters
     ----------
     robot : RobotModel
-        The model the pendant moves (``desktop_arm()``, ``panda()``, ``ParallelScara()``, any registered
-        model or a serial chain).
+        Any registered model or a serial chain.
     viewer : Viewer, optional
-        Updated on every move (a static viewer is created when omitted).
+        Updated on every move (a static viewer when omitted).
     q0 : array_like (n,), optional
-        Starting joint values, rad (default: the robot's ``qr``).
+        Starting joint values, rad (default the robot's ``qr``).
     step : float
-        Cartesian jog step, metres.
+        Jog step, metres.
     drivers : sequence of callables, optional
-        Each is called with the joint vector (rad) after every accepted move.
+        Each called with the joint vector (rad) after every accepted move.
     on_teach : callable, optional
         Called by "start teaching" (e.g. to open the camera of [DesktopArm]'s live teaching).
 
@@ -170,26 +158,15 @@ class TeachPendant:
 
     # -- the pendant's logic (what the buttons call) ------------------------
     def tool_position(self, q=None):
-        """Tool (gripper / TCP) position (k,) m along the model's ``task_axes`` for ``q`` (default: the current joints)."""
+        """Tool position (k,) m along ``task_axes`` for ``q`` (default the current joints)."""
         q = self.q if q is None else np.asarray(q, dtype=float)
         return np.asarray(self.robot.tool_position(q), dtype=float)
 
     def set_joint(self, j, value):
-        """Move joint ``j`` (0-based) to ``value`` rad; refuses values outside ``qlim`` (returns False).
+        """Move joint ``j`` (0-based) to ``value`` rad; True if it moved.
 
-        Parameters
-        ----------
-        j : int
-            Joint index, 0-based.
-        value : float
-            Joint value, rad.
-
-        Returns
-        -------
-        bool
-            True if the joints moved (viewer and drivers updated); False with the
-            reason in :attr:`message` (outside the range, a passive joint, or a
-            pose the model's FK rejects, e.g. a SCARA whose arms cannot close).
+        False, with the reason in :attr:`message`, for a value outside ``qlim``, a passive joint, or a pose
+        the model's FK rejects (a SCARA whose arms cannot close).
         """
         lo, hi = self.qlim[:, j]
         if not lo - 1e-9 <= value <= hi + 1e-9:
@@ -213,32 +190,12 @@ class TeachPendant:
         return self._accept(q, f"joint {j + 1} -> {np.degrees(value):.1f} deg")
 
     def jog(self, axis, step=None):
-        """Move the tool by ``step`` metres along ``axis`` ('x', 'y' or 'z') through IK.
+        """Move the tool ``step`` m (default the pendant's) along ``axis`` through IK; True if it moved.
 
-        Returns True if the move was made; False (and a message in
-        :attr:`message`) when the target is unreachable, needs a joint outside
-        its range, or ``axis`` is not one of the model's ``task_axes`` (the
-        SCARA moves in its plane). A model with six joints or more keeps the
-        tool orientation (pose IK from the current joints); one with fewer
-        solves the position alone (its ``ikine_point``: the desktop arm keeps its
-        gripper link horizontal, [DesktopArm] eqs 8-15).
-
-        Parameters
-        ----------
-        axis : {"x", "y", "z"}
-            Base-frame axis to move along.
-        step : float, optional
-            Signed distance, metres (default the pendant's ``step``).
-
-        Returns
-        -------
-        bool
-            Whether the move was made.
-
-        Raises
-        ------
-        InputError
-            If ``axis`` is not "x", "y" or "z".
+        False, with the reason in :attr:`message`, when the target is unreachable, needs a joint outside
+        its range, or ``axis`` is not one of the model's ``task_axes`` (the SCARA moves in its plane). A
+        model with six joints or more keeps the tool's orientation (pose IK from the current joints); one
+        with fewer solves the position alone (``ikine_point``: the desktop arm keeps its gripper level).
         """
         if axis not in ("x", "y", "z"):
             raise InputError(f"axis must be 'x', 'y' or 'z'; got {axis!r}")
@@ -265,23 +222,7 @@ class TeachPendant:
         return self.robot.ikine(T, q0=self.q)
 
     def add_waypoint(self, duration=1.0):
-        """Append the current joints as an action lasting ``duration`` seconds; returns the count.
-
-        Parameters
-        ----------
-        duration : float
-            Seconds to move from the previous waypoint to this one.
-
-        Returns
-        -------
-        int
-            Number of waypoints now.
-
-        Raises
-        ------
-        InputError
-            If ``duration`` is not positive.
-        """
+        """Append the current joints as an action lasting ``duration`` s (> 0); returns the number of waypoints."""
         if not duration > 0:
             raise InputError(f"duration must be positive seconds; got {duration!r}")
         self.waypoints.append({"q": self.q.tolist(), "duration": float(duration)})
@@ -289,25 +230,8 @@ class TeachPendant:
         return len(self.waypoints)
 
     def trajectory(self, dt=0.05):
-        """Joint trajectory through the waypoints (linear in joint space): (t (N,), q (N, n)).
-
-        Parameters
-        ----------
-        dt : float
-            Sampling step, seconds (each segment gets ``ceil(duration / dt)`` samples).
-
-        Returns
-        -------
-        t : ndarray, shape (N,)
-            Times, seconds from the first waypoint.
-        q : ndarray, shape (N, n)
-            Joint values, rad.
-
-        Raises
-        ------
-        LabkitError
-            If there are no waypoints yet.
-        """
+        """``(t (N,) s, q (N, n) rad)`` through the waypoints, linear in joint space, ``ceil(duration / dt)``
+        samples a segment."""
         if not self.waypoints:
             raise LabkitError("no waypoints yet: press 'add waypoint' first")
         qs = [np.asarray(w["q"]) for w in self.waypoints]
@@ -321,18 +245,7 @@ class TeachPendant:
         return np.asarray(t_out), np.asarray(q_out)
 
     def play(self, dt=0.05):
-        """Animate the waypoints in the viewer and send them, in order, to the drivers.
-
-        Parameters
-        ----------
-        dt : float
-            Animation frame step, seconds.
-
-        Returns
-        -------
-        ndarray, shape (N, n)
-            The animated joint trajectory (:meth:`trajectory`), rad.
-        """
+        """Animate :meth:`trajectory` in the viewer, send each waypoint to the drivers; returns the trajectory's q."""
         _, q = self.trajectory(dt)
         self.viewer.animate(self.robot, q, dt=dt, name="pendant")
         for w in self.waypoints:
@@ -348,32 +261,12 @@ class TeachPendant:
                 "actions": [dict(w) for w in self.waypoints]}
 
     def save_action_group(self, path, name="group", hardware=None):
-        """Save the waypoints as an action group; returns the path.
+        """Save the waypoints to ``path``; returns it (None, with a message, when there are none).
 
-        ``*.xml`` writes the hardware runner's XML action file ([DesktopArm] §2.2:
-        per-motor direction and steps, one synchronised move per waypoint, from
-        the first waypoint onwards), which needs ``hardware`` (a robot from
-        :func:`labkit.hardware.load_robot`) for each motor's steps per radian;
-        any other name writes :meth:`action_group` as JSON.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-            File to write; ``.xml`` selects the XML action format.
-        name : str
-            Name of the action group.
-        hardware : Robot, optional
-            Needed for ``.xml``.
-
-        Returns
-        -------
-        str or os.PathLike or None
-            ``path``; None (and a message) when there are no waypoints.
-
-        Raises
-        ------
-        InputError
-            For an ``.xml`` path without ``hardware``.
+        ``*.xml`` writes the hardware runner's XML action file ([DesktopArm] §2.2: per-motor direction and
+        steps, one synchronised move per waypoint), which needs ``hardware`` (a
+        :func:`labkit.hardware.load_robot` robot) for each motor's steps per radian; any other name writes
+        :meth:`action_group` as JSON.
         """
         if not self.waypoints:
             return self._refuse("nothing to save: add waypoints first") or None

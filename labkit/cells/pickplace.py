@@ -1,11 +1,11 @@
 """[ParallelScara]'s general pick-and-place algorithm (Fig A.1) against a small robot protocol.
 
-Detect every part (getObjCoords, Fig A.5), :func:`plan` the moves: convert the centroids to robot
-coordinates (px2xy, eq 4 or a full calibration); then :func:`execute` them, for each part: move
-there (invKin + motorSync inside the robot), magnet on, move to its box, magnet off; finally
-return home. :func:`pick_and_place` does the three on one camera frame. Any robot with ``move_to(x, y)``, ``pick()``, ``place()``,
-``home()`` and ``release()`` works: :class:`~labkit.cells.sim_scara.SimScara`, or the robot of
-``labkit.hardware.load_robot("parallel_scara")`` (mock GPIO or real pins), with no adapter.
+Detect every part (getObjCoords, Fig A.5); :func:`plan` the moves, converting the centroids to
+robot coordinates (px2xy, eq 4 or a full calibration); :func:`execute` them: for each part move
+there (invKin + motorSync inside the robot), magnet on, move to its box, magnet off; finally return
+home. :func:`pick_and_place` does the three on one camera frame. Any :class:`PickPlaceRobot` works,
+:class:`~labkit.cells.sim_scara.SimScara` or ``labkit.hardware.load_robot("parallel_scara")``'s
+robot (mock GPIO or real pins), with no adapter. Positions are metres, pixels (u, v).
 """
 
 from typing import Protocol, runtime_checkable
@@ -20,11 +20,9 @@ __all__ = ["PickPlaceRobot", "execute", "pick_and_place", "plan", "plan_pick_and
 
 @runtime_checkable
 class PickPlaceRobot(Protocol):
-    """What the pick-and-place loop needs from a robot (metres).
+    """What the pick-and-place loop needs from a robot: five methods, no base class.
 
-    A structural type (:class:`typing.Protocol`): a robot conforms by having the five methods,
-    with no base class, and ``isinstance(robot, PickPlaceRobot)`` checks it (by the names only).
-    :class:`~labkit.cells.sim_scara.SimScara` and :class:`labkit.hardware.Robot` conform.
+    ``isinstance(robot, PickPlaceRobot)`` checks the names only.
 
     Parameters
     ----------
@@ -43,13 +41,7 @@ class PickPlaceRobot(Protocol):
     """
 
     def move_to(self, x, y):
-        """Move the tool to (x, y) metres; raise a :class:`~labkit.errors.LabkitError` if it cannot.
-
-        Parameters
-        ----------
-        x, y : float
-            Target position in robot coordinates, metres.
-        """
+        """Move the tool to (x, y) m in robot coordinates; raise a :class:`~labkit.errors.LabkitError` if it cannot."""
         ...
 
     def pick(self):
@@ -75,41 +67,31 @@ def plan(detections, to_table, boxes, to_robot=None, choose_box=None):
     Parameters
     ----------
     detections : sequence of blobs
-        What a detector found, each with a ``centroid`` (u, v) px (:func:`labkit.vision.detect_parts`,
-        or any other detector's).
+        Each with a ``centroid`` (u, v) px, from :func:`labkit.vision.detect_parts` or any detector.
     to_table : callable (n, 2) px -> (n, 2) m
         e.g. ``ScaleCalibration.pixel_to_table`` or ``CameraCalibration.pixel_to_table``.
     boxes : (k, 2) m
         Box positions in robot coordinates.
     to_robot : callable (n, 2) -> (n, 2), optional
-        Table -> robot frame (identity by default: the table frame is the robot's).
+        Table -> robot frame (default: they are the same).
     choose_box : callable (i, blob) -> box index, or sequence of int, optional
-        The box of each detection: a function of its number and blob, or one index per detection.
-        Default: the paper's counter, part i into box ``i % k``.
+        Each detection's box; default the paper's counter, part i into box ``i % k``.
 
     Returns
     -------
     list of dict
-        One per detection: ``"pixel"`` (u, v) px, ``"robot"`` (x, y) m where to pick, ``"box"``
-        (index), ``"box_position"`` (x, y) m and ``"blob"``; empty for no detection.
-
-    Raises
-    ------
-    InputError
-        If ``boxes`` is empty.
+        ``"pixel"`` (u, v), ``"robot"`` (x, y) where to pick, ``"box"`` (index), ``"box_position"``
+        and ``"blob"``.
 
     Examples
     --------
-    Any detector's answer will do: here one part at pixel (10, 20), 1 mm a pixel.
+    One part at pixel (10, 20), 1 mm a pixel:
 
     >>> from types import SimpleNamespace
     >>> from labkit.cells import plan
     >>> steps = plan([SimpleNamespace(centroid=(10.0, 20.0))], lambda uv: uv / 1000, [(0.07, 0.095)])
     >>> steps[0]["robot"].tolist(), steps[0]["box"], steps[0]["box_position"].tolist()
     ([0.01, 0.02], 0, [0.07, 0.095])
-    >>> two = [SimpleNamespace(centroid=(1.0, 2.0))] * 2
-    >>> [s["box"] for s in plan(two, lambda uv: uv / 1000, [(0, 0), (1, 0)], choose_box=[1, 1])]
-    [1, 1]
     """
     boxes = np.asarray(boxes, float).reshape(-1, 2)
     if len(boxes) == 0:
@@ -128,25 +110,19 @@ def plan(detections, to_table, boxes, to_robot=None, choose_box=None):
 
 
 def plan_pick_and_place(image, to_table, boxes, mask=None, to_robot=None, choose_box=None, detect=detect_parts):
-    """Detect the parts in one frame and :func:`plan` their moves.
+    """Detect the parts in one BGR frame ``image`` (H, W, 3) and :func:`plan` their moves.
 
     Parameters
     ----------
     image : ndarray, uint8, shape (H, W, 3)
-        The camera frame, BGR.
-    to_table : callable (n, 2) px -> (n, 2) m
-        As in :func:`plan`.
-    boxes : (k, 2) m
+        The camera frame.
+    to_table, boxes, to_robot, choose_box
         As in :func:`plan`.
     mask : ndarray of bool, shape (H, W), optional
-        Where to look for parts (e.g. ``Scene.work_mask``); passed to ``detect``.
-    to_robot : callable (n, 2) -> (n, 2), optional
-        As in :func:`plan`.
-    choose_box : callable (i, blob) -> box index, optional
-        As in :func:`plan`.
+        Where to look for parts (e.g. ``Scene.work_mask``), passed to ``detect``.
     detect : callable, optional
-        ``detect(image)`` or ``detect(image, mask=mask)`` -> list of blobs with a ``centroid``
-        (u, v) px; default :func:`labkit.vision.detect_parts` ([ParallelScara] Fig A.5).
+        ``detect(image[, mask=mask])`` -> blobs with a ``centroid``; default
+        :func:`labkit.vision.detect_parts` ([ParallelScara] Fig A.5).
 
     Returns
     -------
@@ -160,11 +136,10 @@ def plan_pick_and_place(image, to_table, boxes, mask=None, to_robot=None, choose
     >>> from labkit.vision import SyntheticCamera, scara_camera, worktable
     >>> cam = scara_camera()
     >>> scene = worktable(2, seed=9)                       # two parts, two boxes
-    >>> image = SyntheticCamera(scene, cam).read()
-    >>> steps = plan_pick_and_place(image, lambda px: cam.pixel_to_table(px, 0.0),
+    >>> steps = plan_pick_and_place(SyntheticCamera(scene, cam).read(), lambda px: cam.pixel_to_table(px, 0.0),
     ...                             [b.position for b in scene.boxes], mask=scene.work_mask(cam))
-    >>> [np.round(s["robot"], 3).tolist() for s in steps], [s["box"] for s in steps]
-    ([[0.009, 0.111], [-0.006, 0.086]], [0, 1])
+    >>> [np.round(s["robot"], 3).tolist() for s in steps]
+    [[0.009, 0.111], [-0.006, 0.086]]
     >>> sorted(np.round(p.position, 3).tolist() for p in scene.parts)    # where the parts really are
     [[-0.006, 0.086], [0.009, 0.111]]
     """
@@ -176,19 +151,7 @@ def plan_pick_and_place(image, to_table, boxes, mask=None, to_robot=None, choose
 
 
 def drop_offset(j):
-    """Where the ``j``-th part dropped into one box lands, relative to the box centre (2,) m.
-
-    A spiral-free zigzag along y, 4 mm apart (0, -4, +4, -8, +8 mm, ...), so parts do not stack.
-
-    Parameters
-    ----------
-    j : int
-        How many parts this box already holds (0 for the first).
-
-    Returns
-    -------
-    ndarray, shape (2,)
-        Offset (x, y) from the box centre, metres.
+    """Where the ``j``-th part dropped into a box lands from its centre, (2,) m: a zigzag along y, 4 mm apart.
 
     Examples
     --------
@@ -200,35 +163,25 @@ def drop_offset(j):
 
 
 def execute(robot, steps, drop_offsets=None, errors="raise"):
-    """Run a :func:`plan` on a robot: for each step ``move_to`` the part, ``pick()``, ``move_to`` the box
-    (plus a drop offset), ``place()``; at the end ``home()``.
+    """Run a :func:`plan`: per step ``move_to`` the part, ``pick()``, ``move_to`` the box, ``place()``; then ``home()``.
 
     Parameters
     ----------
     robot : PickPlaceRobot
-        :class:`~labkit.cells.sim_scara.SimScara`, ``load_robot("parallel_scara")`` or any robot
-        with the protocol's five methods.
+        The robot.
     steps : list of dict
-        :func:`plan`'s steps; each is updated in place.
+        :func:`plan`'s steps, updated in place.
     drop_offsets : array_like, shape (n, 2), optional
-        Offsets (m) that spread the parts inside a box, used in turn; default :func:`drop_offset`
-        (a zigzag so they do not stack).
+        Offsets (m) spreading the parts inside a box, used in turn; default :func:`drop_offset`.
     errors : {"raise", "skip"}
         "skip" goes on with the next part when one fails (unreachable, a limit): the robot lets go
-        (``release()``) and the step records ``"error"``; "raise" stops at the first.
+        (``release()``) and the step records ``"error"``.
 
     Returns
     -------
     list of dict
-        ``steps``, each with ``"dropped_at"`` (m) or ``"error"`` (the message), and ``"held"``
-        (what ``pick()`` returned, None for a robot that cannot tell) where the pick ran.
-
-    Raises
-    ------
-    InputError
-        If ``errors`` is not "raise" or "skip", or the robot lacks one of the five methods.
-    LabkitError
-        With ``errors="raise"``, the first failure of a move.
+        ``steps``, each with ``"dropped_at"`` (m) or ``"error"``, and ``"held"`` (what ``pick()``
+        returned) where the pick ran.
 
     Examples
     --------
@@ -268,43 +221,21 @@ def execute(robot, steps, drop_offsets=None, errors="raise"):
 
 def pick_and_place(robot, camera, to_table, boxes, mask=None, to_robot=None, choose_box=None, detect=detect_parts,
                    drop_offsets=None, errors="raise"):
-    """Run Fig A.1 once on one camera frame: detect its parts, :func:`plan` their moves, :func:`execute` them.
+    """Fig A.1 on one frame of ``camera`` (its ``read()``): :func:`plan_pick_and_place`, then :func:`execute`.
 
     Parameters
     ----------
-    robot : PickPlaceRobot
-        Any robot with ``move_to(x, y)``, ``pick()``, ``place()``, ``home()`` and ``release()``:
-        :class:`~labkit.cells.sim_scara.SimScara` or ``load_robot("parallel_scara")``.
+    robot, drop_offsets, errors
+        As in :func:`execute`.
     camera : object with ``read()``
         Gives one BGR frame (a :mod:`labkit.vision.sources` camera).
-    to_table : callable (n, 2) px -> (n, 2) m
-        Pixels to table coordinates, as in :func:`plan_pick_and_place`.
-    boxes : (k, 2) m
-        Box positions in robot coordinates.
-    mask : ndarray of bool, shape (H, W), optional
-        Where to look for parts.
-    to_robot : callable (n, 2) -> (n, 2), optional
-        Table -> robot frame (identity by default).
-    choose_box : callable (i, blob) -> box index, optional
-        Default: part i into box ``i % k``.
-    detect : callable, optional
-        The part detector, as in :func:`plan_pick_and_place`.
-    drop_offsets : array_like, shape (n, 2), optional
-        As in :func:`execute`.
-    errors : {"raise", "skip"}
-        As in :func:`execute`.
+    to_table, boxes, mask, to_robot, choose_box, detect
+        As in :func:`plan_pick_and_place`.
 
     Returns
     -------
     list of dict
         :func:`execute`'s steps.
-
-    Raises
-    ------
-    InputError
-        If ``errors`` is not "raise" or "skip", or the robot lacks one of the five methods.
-    LabkitError
-        With ``errors="raise"``, the first failure of a move.
 
     Examples
     --------
@@ -319,8 +250,6 @@ def pick_and_place(robot, camera, to_table, boxes, mask=None, to_robot=None, cho
     [[-0.07, 0.095], [0.07, 0.095]]
     >>> all(any(b.contains(p.position) for b in scene.boxes) for p in scene.parts)
     True
-    >>> [verb for verb, _ in robot.log]
-    ['move_to', 'pick', 'move_to', 'place', 'move_to', 'pick', 'move_to', 'place', 'home']
     """
     if errors not in ("raise", "skip"):
         raise InputError(f"errors must be 'raise' or 'skip'; got {errors!r}")

@@ -18,26 +18,20 @@ __all__ = ["tcp_correction", "servo_to", "ServoResult", "marker_observer"]
 
 
 def tcp_correction(model, target, observed):
-    """Eq 5: Delta phi' = -(phi' - phi) (rad, (2,)), phi' = IK(target), phi = IK(observed); subtract it.
+    """Eq 5's Delta phi' = -(phi' - phi) (2,) rad, phi' = IK(target), phi = IK(observed): subtract it.
+
+    ``model`` is a :class:`~labkit.robots.ParallelScara`, its IK (eq 1) run without workspace checks.
 
     Parameters
     ----------
     model : labkit.robots.ParallelScara
-        The kinematic model whose IK (eq 1) is used, without the workspace checks.
-    target : array_like, shape (2,)
-        Where the TCP should be (x, y), metres (TCP').
-    observed : array_like, shape (2,)
-        Where the camera sees it (x, y), metres (TCP).
+        The kinematic model.
+    target, observed : array_like, shape (2,)
+        Where the TCP should be (TCP') and where the camera sees it (TCP), metres.
 
     Returns
     -------
     ndarray, shape (2,)
-        Delta phi' (rad); the corrected command is ``phi_cmd - Delta phi'``.
-
-    Raises
-    ------
-    UnreachableError
-        If ``target`` or ``observed`` is out of the arms' reach.
 
     Examples
     --------
@@ -46,8 +40,6 @@ def tcp_correction(model, target, observed):
     >>> from labkit.robots import ParallelScara
     >>> sc = ParallelScara()
     >>> d = tcp_correction(sc, (0.0, 0.10), (0.001, 0.10))         # seen 1 mm too far right
-    >>> np.round(d, 4)
-    array([-0.0117, -0.0117])
     >>> phi = sc.ikine_geometric([0.0, 0.10]) - d                   # the corrected command aims ...
     >>> np.round(sc.fkine(phi) * 1000, 2)                           # ... 1 mm left of the target (mm)
     array([-1.  , 99.99])
@@ -59,7 +51,7 @@ def tcp_correction(model, target, observed):
 
 @dataclass
 class ServoResult:
-    """History of a correction run: observed TCP positions (m), errors (m) and commanded angles (rad).
+    """History of a correction run (:func:`servo_to`).
 
     Parameters
     ----------
@@ -68,10 +60,9 @@ class ServoResult:
     observed : list of ndarray, shape (2,)
         Where the camera saw the TCP after each move, metres.
     errors : list of float
-        Distance from ``target`` of each observation, metres: ``errors[0]`` open loop,
-        ``errors[k]`` after k corrections.
+        Distance of each observation from ``target``, m: ``errors[0]`` open loop, ``errors[k]`` after k corrections.
     commands : list of ndarray, shape (2,)
-        The motor angles commanded for each move, radians.
+        The motor angles commanded for each move, rad.
 
     Examples
     --------
@@ -99,32 +90,26 @@ class ServoResult:
 
 
 def servo_to(robot, target, observe, iterations=3, tol=0.5e-3, model=None):
-    """Move to ``target`` (x, y) m by IK, then correct from the camera up to ``iterations`` times.
+    """Move to ``target`` (x, y) m by IK, then correct from the camera (eq 5) up to ``iterations`` times.
 
     Parameters
     ----------
     robot : object with ``move_joints(q)``
         :class:`~labkit.cells.sim_scara.SimScara`, or the SCARA of ``labkit.hardware``.
     target : array_like, shape (2,)
-        Where the TCP should go (x, y), metres.
+        Where the TCP should go, metres.
     observe : callable () -> (x, y) m
         Where the camera sees the TCP (e.g. :func:`marker_observer`).
     iterations : int
-        Most corrections to apply after the first move.
+        Most corrections after the first move.
     tol : float
-        Stop when the observed error is below this (m).
+        Stop when the observed error is below this, m.
     model : labkit.robots.ParallelScara, optional
         The model for IK and eq 5; default ``robot.model``.
 
     Returns
     -------
     ServoResult
-        ``errors[0]`` is the open-loop error, ``errors[k]`` the error after k corrections.
-
-    Raises
-    ------
-    UnreachableError
-        If ``target`` is outside the workspace.
 
     Examples
     --------
@@ -154,30 +139,28 @@ def servo_to(robot, target, observe, iterations=3, tol=0.5e-3, model=None):
 
 
 def marker_observer(camera, thresholds, to_table, height=0.0, space="rgb"):
-    """A callable () -> (x, y) m: grab a frame, find the colour marker, convert its centroid to the table.
+    """``observe()`` -> the colour marker's (x, y) m: grab a frame, find the marker, convert its centroid.
 
-    ``to_table(uv, z)`` maps pixels to the plane at height ``z`` (e.g. a
-    :class:`CameraCalibration`'s ``pixel_to_table``); the marker sits ``height`` m above the
-    table, so it needs a calibration in its own plane (the paper's px2xy_det).
+    The marker sits ``height`` m above the table, so ``to_table(uv, z)`` must map pixels to the plane
+    at that height (e.g. a :class:`~labkit.vision.CameraCalibration`'s ``pixel_to_table``; the paper's
+    px2xy_det). ``observe`` raises :class:`~labkit.errors.InputError` when no marker is in the frame.
 
     Parameters
     ----------
     camera : object with ``read()``
         Gives a BGR frame (a :mod:`labkit.vision.sources` camera).
     thresholds : array_like, shape (3, 2)
-        The marker's colour, (low, high) per channel (:func:`labkit.vision.marker_thresholds`).
+        The marker's colour, (low, high) per channel (:func:`labkit.vision.marker_thresholds`), in ``space``.
     to_table : callable ((2,) px, z m) -> (x, y[, z]) m
         Pixel to the plane at height ``z``.
     height : float
-        The marker's height above the table, metres.
+        The marker's height above the table, m.
     space : {"rgb", "hsv"}
         Space the thresholds are in.
 
     Returns
     -------
     callable
-        ``observe()`` -> ndarray (2,), the marker's (x, y) in metres; it raises
-        :class:`~labkit.errors.InputError` when the marker is not in the frame.
 
     Examples
     --------

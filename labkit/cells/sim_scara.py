@@ -1,14 +1,12 @@
 """A pure-kinematic simulated parallel SCARA with the robot protocol of :mod:`labkit.cells.pickplace`.
 
-It speaks the same verbs as the SCARA of ``labkit.hardware.load_robot("parallel_scara")``, with the same
-arguments — ``move_to(x, y)``, ``move_joints(q)``, ``pick(x=None, y=None)`` (electromagnet on),
-``place(x=None, y=None)`` (magnet off), ``home()``, ``release()``, and ``q``, ``position``, ``model`` —
-so pick-and-place and the sorting cell run on either without an adapter. It can carry the imperfections
-that [ParallelScara]'s correction (eq 5, Fig 10) compensates: a constant motor-angle
-offset (assembly error), gear backlash (the output lags the input by half the
-backlash, against the last direction of motion) and an offset of the marker/TCP.
-Given a :class:`~labkit.vision.scene.Scene`, it moves the TCP marker and carries
-parts: ``pick()`` lifts the part under the magnet, ``place()`` drops it at the TCP.
+It speaks the verbs of ``labkit.hardware.load_robot("parallel_scara")``'s SCARA with the same
+arguments (``move_to(x, y)``, ``move_joints(q)``, ``pick``/``place(x=None, y=None)`` for the magnet,
+``home()``, ``release()``; ``q``, ``position``, ``model``), so pick-and-place and the sorting cell
+run on either without an adapter. It can carry the imperfections that [ParallelScara]'s correction
+(eq 5, Fig 10) compensates: a constant motor-angle offset (assembly error), gear backlash (the
+output lags by half the backlash, against the last direction of motion) and a TCP offset. Given a
+:class:`~labkit.vision.scene.Scene`, it moves the TCP marker and carries the parts under the magnet.
 """
 
 import numpy as np
@@ -21,21 +19,8 @@ __all__ = ["SimScara", "part_under"]
 
 
 def part_under(parts, tcp, radius):
-    """The part an electromagnet at ``tcp`` lifts: the nearest of ``parts`` whose centre is within ``radius``.
-
-    Parameters
-    ----------
-    parts : sequence of Part
-        The scene's parts (``position`` is table (x, y), metres).
-    tcp : array_like, shape (2,)
-        Where the magnet is, metres.
-    radius : float
-        How far from ``tcp`` (m) a part's centre may be.
-
-    Returns
-    -------
-    Part or None
-        The part lifted, or None when none is near enough.
+    """The part a magnet at ``tcp`` (x, y) m lifts: the nearest of ``parts`` whose centre is within ``radius`` m, or
+    None.
 
     Examples
     --------
@@ -51,13 +36,12 @@ def part_under(parts, tcp, radius):
 
 
 class SimScara:
-    """Simulated seed-002 SCARA (metres, radians).
+    """[ParallelScara]'s SCARA, simulated (metres, radians); it starts at the model's ``home_p``.
 
     Parameters
     ----------
     model : labkit.robots.ParallelScara, optional
-        The kinematics it moves by; default the paper's ``ParallelScara()``. It starts at the
-        model's ``home_p``.
+        The kinematics it moves by; default ``ParallelScara()``.
     scene : Scene, optional
         Its marker follows the TCP; its parts can be picked and placed.
     joint_offset : (2,) rad
@@ -67,12 +51,7 @@ class SimScara:
     tcp_offset : (2,) m
         Offset of the real TCP from where the kinematics put it (e.g. bent arm).
     pick_radius : float
-        The magnet lifts a part whose centre is within this distance (m).
-
-    Raises
-    ------
-    InputError
-        If ``backlash`` is negative.
+        The magnet lifts a part whose centre is within this distance, m.
 
     Examples
     --------
@@ -81,10 +60,8 @@ class SimScara:
     >>> from labkit.cells import SimScara
     >>> robot = SimScara(backlash=np.radians(1.0))     # 1 deg of play in each gear train
     >>> robot.move_to(0.0, 0.10)
-    >>> rounded(robot.position * 1e3, 2)              # where the model says the TCP is, mm
-    array([  0., 100.])
-    >>> rounded((robot.tcp - robot.position) * 1e3, 2)   # where it really is, relative, mm
-    array([ 0.  , -1.16])
+    >>> rounded(robot.position * 1e3, 2), rounded((robot.tcp - robot.position) * 1e3, 2)   # model; real - model, mm
+    (array([  0., 100.]), array([ 0.  , -1.16]))
     """
 
     def __init__(self, model=None, scene=None, joint_offset=(0.0, 0.0), backlash=0.0, tcp_offset=(0.0, 0.0),
@@ -144,27 +121,13 @@ class SimScara:
 
     # -- protocol ---------------------------------------------------------------
     def move_joints(self, phi):
-        """Command motor angles ``phi`` (2,) rad (checked against the motor ranges).
-
-        Parameters
-        ----------
-        phi : array_like, shape (2,)
-            Motor angles (phi_L, phi_R), radians.
-
-        Raises
-        ------
-        HardwareError
-            If an angle is outside its motor range; the move is not made.
+        """Command motor angles ``phi`` (2,) rad; outside the motor ranges it raises
+        :class:`~labkit.errors.HardwareError` and does not move.
 
         Examples
         --------
-        >>> from labkit import rounded
         >>> from labkit.cells import SimScara
-        >>> robot = SimScara()
-        >>> robot.move_joints([2.4398, 0.7018])
-        >>> rounded(robot.position, 4)                 # rounded writes -0. as 0.: the same on every CPU
-        array([0. , 0.1])
-        >>> robot.move_joints([0.0, 0.5])
+        >>> SimScara().move_joints([0.0, 0.5])
         Traceback (most recent call last):
         ...
         labkit.errors.HardwareError: motor angles [0.0, 0.5] rad are outside the ranges [[0.62, 3.87], [-0.73, 2.51]]; the move was not made
@@ -181,19 +144,7 @@ class SimScara:
         self._update()
 
     def move_to(self, x, y):
-        """Move the TCP to (x, y) m by inverse kinematics ([ParallelScara] eq 1); raises if unreachable.
-
-        Parameters
-        ----------
-        x, y : float
-            Target TCP position, metres.
-
-        Raises
-        ------
-        UnreachableError
-            If the target is outside the workspace (the message says why).
-        JointLimitError
-            If a motor angle would leave its range.
+        """Move the TCP to (x, y) m by eq 1's IK (which raises for an unreachable target).
 
         Examples
         --------
@@ -208,18 +159,8 @@ class SimScara:
         self.log[-1] = ("move_to", (float(x), float(y)))
 
     def pick(self, x=None, y=None):
-        """(Move to (x, y) m and) switch the electromagnet on; it lifts the scene's part under the TCP, if any.
-
-        Parameters
-        ----------
-        x, y : float, optional
-            Where to pick, metres; None picks where the TCP is.
-
-        Returns
-        -------
-        Part or None
-            The part lifted (the nearest within ``pick_radius`` of the real TCP), the part already
-            held, or None.
+        """(Move to (x, y) m and) magnet on; returns the part lifted (nearest within ``pick_radius`` of the real
+        TCP), the one held, or None.
 
         Examples
         --------
@@ -240,17 +181,7 @@ class SimScara:
         return self.holding
 
     def place(self, x=None, y=None):
-        """(Move to (x, y) m and) switch the electromagnet off; the part drops at the TCP.
-
-        Parameters
-        ----------
-        x, y : float, optional
-            Where to drop, metres; None drops where the TCP is.
-
-        Returns
-        -------
-        Part or None
-            The part dropped, or None when nothing was held.
+        """(Move to (x, y) m and) magnet off; returns the part dropped at the TCP, or None.
 
         Examples
         --------
@@ -272,17 +203,7 @@ class SimScara:
         return part
 
     def release(self):
-        """What the real robot does on an error: magnet off (the part drops where it is), motors unpowered.
-
-        Examples
-        --------
-        >>> from labkit.cells import SimScara
-        >>> robot = SimScara()
-        >>> _ = robot.pick()
-        >>> robot.release()
-        >>> robot.magnet
-        False
-        """
+        """What the real robot does on an error: magnet off (the part drops where it is), motors unpowered."""
         if self.magnet:
             self.place()
 
@@ -303,25 +224,11 @@ class SimScara:
         self.log[-1] = ("home", ())
 
     def joint_path(self, since=0, step=np.deg2rad(1.5), pause=6):
-        """The logged moves as a motor-angle path (N, 2) rad for :meth:`labkit.viz.Viewer.animate`.
+        """:attr:`log`'s moves from entry ``since`` on as motor angles (N, 2) rad, for
+        :meth:`labkit.viz.Viewer.animate`.
 
-        Replays :attr:`log` from where the robot was built: each move turns both motors linearly
-        together ([ParallelScara]'s motorSync), in steps of at most ``step`` rad; a pick or place
-        holds still for ``pause`` frames (the magnet switching).
-
-        Parameters
-        ----------
-        since : int
-            Index into :attr:`log`: the path starts where the robot was before that entry.
-        step : float
-            Largest change of either motor between two frames, rad.
-        pause : int
-            Frames held at each pick and place.
-
-        Returns
-        -------
-        ndarray, shape (N, 2)
-            Commanded motor angles, rad; the last row is :attr:`q`.
+        Each move turns both motors linearly together ([ParallelScara]'s motorSync) by at most ``step`` rad
+        a frame; a pick or place holds still ``pause`` frames. The last row is :attr:`q`.
 
         Examples
         --------

@@ -1,33 +1,23 @@
 """The end-to-end sorting job of [ParallelScara]: camera -> detection -> crop -> classification -> SCARA sorts.
 
-:func:`run_sorting_demo` builds a synthetic worktable with good and defective zinc-plated
-parts (:func:`labkit.vision.worktable`), takes one camera frame, detects the parts
-(``detect=``, default :func:`labkit.vision.detect_parts`, [ParallelScara] Fig A.5), crops 90x90 px
-around each (:func:`labkit.learn.capture_crops`), classifies the crops, plans [ParallelScara]'s
-pick-and-place loop on those detections (Fig A.1, :func:`labkit.cells.plan`) and runs it on the
-parallel SCARA (:func:`labkit.cells.execute`): good parts into the green tray, defective ones into the blue. The robot is, by default, the one of
-``hardware/parallel_scara.toml`` on the mock GPIO (``labkit.hardware.load_robot``); the parts
-then move as its pins say -- where the TCP was, counted from the STEP pulses, when the magnet pin
-switched (:func:`carry_parts_by_pins`) -- so a second frame can check the table is empty and
-every part lies in its tray. ``robot="sim"`` runs the same loop on the kinematic
-:class:`~labkit.cells.sim_scara.SimScara` instead, which carries the parts itself.
+:func:`run_sorting_demo` renders a synthetic worktable of good and defective zinc-plated parts
+(:func:`labkit.vision.worktable`), detects the parts in one frame (``detect=``, default
+:func:`labkit.vision.detect_parts`, Fig A.5), crops 90x90 px around each
+(:func:`labkit.learn.capture_crops`), classifies the crops, and plans and executes Fig A.1
+(:func:`labkit.cells.plan`, :func:`labkit.cells.execute`): good parts into the green tray,
+defective ones into the blue. The robot is ``hardware/parallel_scara.toml``'s on the mock GPIO, the
+parts moved as its pins say (:func:`carry_parts_by_pins`), so a second frame can check the table
+is empty; ``robot="sim"`` runs the same loop on :class:`~labkit.cells.sim_scara.SimScara`.
 
-The classifier is, by default, the small Fig 16 CNN shipped in the package
-(``labkit/learn/data/defect_cnn.onnx``, made by ``tools/train_shipped_model.py``; see
-:data:`SHIPPED_MODEL`), run through OpenCV's dnn -- the path the Pi takes -- so the demo needs
-no torch and never imports it. ``train=True`` trains the same network on the fly instead
-(seeded, needs torch; :func:`train_demo_classifier`), exports it to ONNX and runs that. With
-``model=`` an exported ``.onnx`` classifier (or any object with ``predict``) is used.
+The classifier is the small Fig 16 CNN shipped in the package (:data:`SHIPPED_MODEL`, made by
+``tools/train_shipped_model.py``) run through OpenCV's dnn, the Pi's path, so the demo never
+imports torch; ``train=True`` trains it on the fly (:func:`train_demo_classifier`, needs torch).
 
-**A threshold that follows the camera.** A real camera is not the renderer's: another room's
-light, another exposure, gain or white balance shifts every crop (``camera=`` simulates one,
-:func:`labkit.learn.apply_camera`). Before sorting, the operator lays a handful of parts they
-know to be good on the table (``calibrate=5``); :func:`calibrate_tone` fits, from their crops,
-the tone curve that maps them onto the classifier's own training parts
-(:class:`labkit.learn.ToneCalibration`, against the ``tone_reference`` the model's sidecar
-carries), and every crop is corrected by it before the classifier sees it. The classifier's
-``predict_proba`` is untouched -- the 0.5 threshold keeps meaning "more likely defective than
-good" -- and the calibration's fit is printed with the summary.
+**A threshold that follows the camera.** Another room's light, exposure, gain or white balance
+shifts every crop (``camera=`` simulates one, :func:`labkit.learn.apply_camera`). With
+``calibrate=5`` the operator first lays out five parts known to be good; :func:`calibrate_tone`
+fits the tone curve mapping their crops onto the classifier's training parts, and every crop is
+corrected by it. ``predict_proba`` is untouched: 0.5 keeps meaning "more likely defective than good".
 """
 
 import tempfile
@@ -58,22 +48,12 @@ CALIBRATION_SEED = 7919
 
 @dataclass
 class SortingSummary:
-    """What the sorting job did. ``rows`` has one dict per detected part.
-
-    ``str(summary)`` is :meth:`table`.
+    """What the sorting job did; ``str(summary)`` is :meth:`table`.
 
     Parameters
     ----------
-    parts_on_table : int
-        Parts the synthetic table held.
-    found : int
-        Parts the detector found in the camera frame.
-    classified : int
-        Crops the classifier labelled.
-    placed : int
-        Parts whose pick-and-place ran without an error.
-    correct : int
-        Labels that match the truth.
+    parts_on_table, found, classified, placed, correct : int
+        Parts on the table, detected, labelled, placed without an error, and labelled right.
     errors : list of str
         One message per part that failed (unreachable, or the magnet found nothing).
     rows : list of dict
@@ -84,21 +64,19 @@ class SortingSummary:
     in_right_box : int
         Parts lying in the tray of their true class afterwards.
     seconds : dict of str to float
-        Wall time of each stage ("vision", "model" or "training", "sorting", "total").
+        Wall time of each stage.
     html : str, optional
         Path of the HTML replay, when one was written.
     calibration : ToneCalibration, optional
-        The camera's tone calibration the crops went through (None: uncalibrated).
+        The tone calibration the crops went through.
 
     Examples
     --------
     >>> from labkit.cells import run_sorting_demo
     >>> out = run_sorting_demo(seed=0, n_parts=2, robot="sim")
-    >>> out.found, out.placed, out.in_right_box, out.errors
-    (2, 2, 2, [])
     >>> [(r["label"], r["truth"], r["box"]) for r in out.rows]
     [('defective', 'defective', 'blue'), ('good', 'good', 'green')]
-    >>> print(out.table())
+    >>> print(out)
     part  pixel (u, v)    robot (x, y) mm     class      p(defect)  truth      box    status
     ...
     parts on the table 2, found 2, classified 2 (2 correct), placed 2 (2 in the right tray), errors 0; table empty afterwards: yes
@@ -119,13 +97,7 @@ class SortingSummary:
     calibration: object = None
 
     def table(self):
-        """The summary as a plain-text table.
-
-        Returns
-        -------
-        str
-            One line per row (pixel, robot position in mm, class, p(defect), truth, tray,
-            status), then the counts, the timings, the replay's path and the errors.
+        """The summary as plain text: a line per row (robot position in mm), the counts, timings, replay and errors.
 
         Examples
         --------
@@ -162,28 +134,27 @@ class SortingSummary:
 
 
 def carry_parts_by_pins(scene, robot, since=0, pick_radius=0.004):
-    """Move ``scene``'s parts as the robot's magnet did, read from its mock pins alone.
+    """Move ``scene``'s parts (table x, y in m, in place) as the robot's magnet did, read from its mock pins alone.
 
-    At each switch of the electromagnet's pin (:func:`labkit.hardware.gripper_events`) the TCP is
-    where the STEP pulses counted so far put it (:func:`labkit.hardware.joints_at`, then the
-    model's ``tool_position``): switching on lifts the nearest part within ``pick_radius`` m,
-    switching off drops the part held at the TCP.
+    At each switch of the magnet's pin (:func:`labkit.hardware.gripper_events`) the TCP is where the
+    STEP pulses so far put it (:func:`labkit.hardware.joints_at`): on lifts the nearest part within
+    ``pick_radius`` m, off drops the part held.
 
     Parameters
     ----------
     scene : labkit.vision.Scene
-        Its parts' ``position`` (table x, y in m) are updated in place.
+        The table.
     robot : labkit.hardware.Robot
         The SCARA on the mock pins, after it ran.
     since : int
         Timeline mark before the run (:meth:`~labkit.hardware.timeline.Timeline.mark`).
     pick_radius : float
-        How far from the TCP (m) a part's centre may be for the magnet to lift it.
+        How far from the TCP, m, a part's centre may be.
 
     Returns
     -------
     list
-        One entry per switch-on: the part lifted, or None where the magnet found nothing.
+        Per switch-on, the part lifted or None.
 
     Examples
     --------
@@ -216,32 +187,23 @@ def carry_parts_by_pins(scene, robot, since=0, pick_radius=0.004):
 
 
 def calibrate_tone(good_crops, model=None, reference=None, max_correction=2.0):
-    """Fit the camera's tone correction from crops of parts the operator marked good.
+    """The camera's :class:`~labkit.learn.ToneCalibration`, fitted on crops of parts the operator marked good.
 
     Parameters
     ----------
     good_crops : array_like, uint8, shape (N, 90, 90, 3)
-        Crops of good parts on the actual camera (:func:`labkit.learn.capture_crops` of a frame
-        of them); a handful: 5 are enough.
+        Crops of good parts on the actual camera; 5 are enough.
     model : OnnxClassifier, DefectCNN or path, optional
-        The classifier whose training camera to match: its ``tone_reference`` (the ONNX
-        sidecar's, or a DefectCNN's ``tone_reference_``); default the shipped classifier.
+        The classifier whose training camera to match, by its ``tone_reference`` (the ONNX sidecar's
+        or a DefectCNN's ``tone_reference_``); default the shipped one.
     reference : array_like, shape (3, 14), optional
         The reference quantiles directly (:func:`labkit.learn.tone_quantiles` of good training crops).
     max_correction : float
-        Largest accepted correction factor (:class:`~labkit.learn.ToneCalibration`).
+        Largest accepted correction factor.
 
     Returns
     -------
     ToneCalibration
-        Fitted; its ``transform`` corrects crops from this camera.
-
-    Raises
-    ------
-    InputError
-        If neither ``reference`` nor the model carries a tone reference.
-    CalibrationError
-        If the good parts need a larger correction than ``max_correction`` allows.
 
     Examples
     --------
@@ -337,59 +299,40 @@ def _classifier(model, train, seed, progress):
 
 def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,
                      train=False, locate=None, robot="mock", camera=None, calibrate=0, detect=detect_parts):
-    """Sort the parts of a synthetic worktable into a good and a defective tray; return a :class:`SortingSummary`.
+    """Sort the parts of a synthetic worktable into a good and a defective tray (the module docstring's job).
 
     Parameters
     ----------
     seed : int
         Seeds the table, the camera noise and the classifier's training.
     html : path, optional
-        Write a self-contained HTML replay (labkit.viz) of the robot's moves over the camera frame.
-    n_parts : int
-        Parts on the table (:func:`labkit.vision.worktable`).
-    defect_rate : float
-        Share of defective parts on the table, 0..1.
+        Write a self-contained HTML replay (labkit.viz) of the moves over the camera frame.
+    n_parts, defect_rate : int, float
+        Parts on the table, and the share (0..1) of defective ones.
     model : path or object, optional
-        An exported ``.onnx`` classifier, or an object with ``predict(crops)``; default: the shipped
-        :data:`~labkit.learn.SHIPPED_MODEL`, run by OpenCV's dnn (no torch).
+        An exported ``.onnx`` classifier or an object with ``predict(crops)``; default :data:`SHIPPED_MODEL`.
     robot_config : path, optional
         The robot TOML (default: the shipped ``parallel_scara``).
     progress : callable, optional
-        Passed to the classifier's training with ``train=True``.
+        Passed to the training with ``train=True``.
     train : bool
-        With ``model=None``: train :func:`~labkit.learn.train_demo_classifier` (seeded with ``seed``,
-        needs torch) and run its ONNX export instead of the shipped model.
+        With ``model=None``: train :func:`~labkit.learn.train_demo_classifier` and run its ONNX export.
     locate : callable, optional
-        Pixels (N, 2) -> table (x, y) (N, 2) metres: where the robot goes for each detected part,
-        e.g. the ``pixel_to_table`` of a :class:`labkit.vision.ScaleCalibration` or
-        :class:`labkit.vision.CameraCalibration` (lab 05). Default: the synthetic camera's true model.
+        Pixels (N, 2) -> table (x, y) (N, 2) m, e.g. a lab 05 calibration's ``pixel_to_table``;
+        default the synthetic camera's true model.
     robot : {"mock", "sim"}
-        "mock": the SCARA of ``robot_config`` on the mock GPIO, the parts moved as its pins say
-        (:func:`carry_parts_by_pins`); "sim": the kinematic :class:`~labkit.cells.sim_scara.SimScara`
-        Both run the same :func:`~labkit.cells.execute`.
+        The SCARA on the mock GPIO, or :class:`~labkit.cells.sim_scara.SimScara`.
     camera : dict, optional
-        The actual camera's difference from the renderer's (:func:`labkit.learn.apply_camera`'s
-        ``gamma``, ``gain``, ``white_balance``, ``blur``, ``noise``), applied to every frame;
-        e.g. ``{"gamma": 0.7}`` for a brighter one. None: the renderer's camera.
+        :func:`labkit.learn.apply_camera`'s settings for every frame, e.g. ``{"gamma": 0.7}`` (brighter).
     calibrate : int or ToneCalibration
-        Before sorting, the operator lays out this many good parts (a table of their own,
-        seeded from ``seed``) and the crops of the sort go through :func:`calibrate_tone`'s
-        correction fitted on them; or a fitted :class:`~labkit.learn.ToneCalibration`. 0: none.
+        Good parts laid out first for :func:`calibrate_tone` (0: none), or a fitted calibration.
     detect : callable
-        The part detector, ``detect(image, mask=mask)`` -> blobs with a ``centroid`` (u, v) px, run on
-        the frame the parts are sorted from and on the frame afterwards (e.g. an ArUco marker detector).
+        ``detect(image, mask=mask)`` -> blobs with a ``centroid`` (u, v) px, on the frame sorted from
+        and the one afterwards (e.g. an ArUco marker detector).
 
     Returns
     -------
     SortingSummary
-        One row per detected part, the counts, the checks of the table afterwards and the timings.
-
-    Raises
-    ------
-    InputError
-        If ``robot`` is not "mock" or "sim".
-    LabkitError
-        If ``html`` is asked for and the viz extra that draws it is not installed (said before any work).
 
     Examples
     --------

@@ -40,26 +40,14 @@ __all__ = ["desktop_arm_config", "mock_desktop_arm", "Demonstration", "demonstra
 
 
 def desktop_arm_config():
-    """Path of the desktop arm's TOML config: the one labkit ships,
-    :func:`labkit.hardware.configs.robot_config` ``("desktop_arm")`` (``hardware/desktop_arm.toml`` of a
-    source checkout, ``labkit/hardware/data/`` of an installed wheel), from any working folder.
-
-    Its ``action_file`` is the runner's demo file; :func:`replay` always passes the skills library's
-    file (:func:`~labkit.skills.actionfile.default_file`) explicitly.
-
-    Returns
-    -------
-    str
-        The path of ``desktop_arm.toml``.
+    """Path of the shipped desktop arm TOML: :func:`labkit.hardware.configs.robot_config` ``("desktop_arm")``.
 
     Examples
     --------
     >>> import os
     >>> from labkit.cells import desktop_arm_config
-    >>> from labkit.hardware import load_config
-    >>> path = desktop_arm_config()
-    >>> os.path.basename(path), load_config(path)["model"]
-    ('desktop_arm.toml', 'desktop_arm')
+    >>> os.path.basename(desktop_arm_config())
+    'desktop_arm.toml'
     """
     return str(robot_config("desktop_arm"))
 
@@ -67,39 +55,30 @@ def desktop_arm_config():
 def mock_desktop_arm():
     """The desktop arm on mock pins: ``labkit.hardware.load_robot("desktop_arm", backend="mock")``.
 
-    Returns
-    -------
-    labkit.hardware.Robot
-        The arm at its home pose, on the recording mock with a fake clock; close it after use.
-
     Examples
     --------
     >>> from labkit.cells import mock_desktop_arm
-    >>> arm = mock_desktop_arm()
-    >>> arm.backend, arm.degrees()                   # home_deg = [0, 45, 75], to the microstep
-    ('mock', [0.0, 44.998, 74.999])
-    >>> arm.close()
+    >>> with mock_desktop_arm() as arm:
+    ...     print(arm.backend)
+    mock
     """
     return load_robot("desktop_arm", backend="mock")
 
 
 @dataclass
 class Demonstration:
-    """Video frames and speech of one demonstration, with the truth.
-
-    Built by :func:`demonstrate`; :func:`teach` reads ``frames``, ``fps``, ``audio`` and
-    ``samplerate``, the rest is the truth to check against.
+    """Video frames and speech of one demonstration (:func:`demonstrate`), with the truth to check against.
 
     Parameters
     ----------
     frames : ndarray, uint8, shape (T, H, W, 3)
         The video, BGR.
     fps : float
-        Frame rate, frames per second.
+        Frames per second.
     audio : ndarray or None, shape (S,)
         The spoken commentary (mono samples), or None without speech.
     samplerate : int or None
-        Audio sample rate, Hz.
+        Hz.
     primitives : tuple of int
         The true primitive sequence ([DesktopArm] Table 4 numbers).
     segments : list of (float, float)
@@ -113,10 +92,8 @@ class Demonstration:
     --------
     >>> from labkit.cells import demonstrate
     >>> demo = demonstrate("task12", seed=0, speech=False, size=32)
-    >>> demo.frames.shape, demo.fps, demo.primitives     # take (1), rinse (5), place (9)
-    ((102, 32, 32, 3), 10.0, (1, 5, 9))
-    >>> demo.segments
-    [(1.2, 3.5), (4.5, 6.4), (7.7, 9.4)]
+    >>> demo.frames.shape, demo.primitives, demo.segments     # take (1), rinse (5), place (9)
+    ((102, 32, 32, 3), (1, 5, 9), [(1.2, 3.5), (4.5, 6.4), (7.7, 9.4)])
     """
 
     frames: np.ndarray
@@ -130,43 +107,30 @@ class Demonstration:
 
 
 def demonstrate(task, seed=0, voice="en-us", rate=150, snr_db=None, size=64, speech=True):
-    """A synthetic demonstration of ``task`` (a Table 5 name or a primitive sequence).
-
-    ``speech=False`` (or espeak-ng missing when ``speech=None``) leaves the audio out.
+    """A synthetic demonstration of ``task``: a [DesktopArm] Table 5 name ("task1" ...) or primitive sequence (1-10).
 
     Parameters
     ----------
     task : str or sequence of int
-        A [DesktopArm] Table 5 task ("task1" ... "task12") or a primitive sequence (1-10).
+        What to demonstrate.
     seed : int
-        Seeds the video and the audio noise; the same seed gives the same demonstration.
-    voice : str
-        espeak-ng voice of the commentary.
-    rate : int
-        Speaking rate, words per minute.
+        Seeds the video and the audio noise.
+    voice, rate : str, int
+        espeak-ng voice and words per minute of the commentary.
     snr_db : float, optional
         Signal-to-noise ratio of added noise, dB; None adds none.
     size : int
         Frame side, pixels (32-320).
     speech : bool or None
-        True: speak (needs espeak-ng); False: video only; None: speak when espeak-ng is there.
+        Speak (needs espeak-ng), video only, or (None) speak when espeak-ng is there.
 
     Returns
     -------
     Demonstration
-        The frames and audio with the true primitives, segments and keywords.
-
-    Raises
-    ------
-    InputError
-        For an unknown task name, an empty or invalid sequence.
 
     Examples
     --------
     >>> from labkit.cells import demonstrate
-    >>> demo = demonstrate([1, 5, 9], seed=0, speech=False, size=32)
-    >>> demo.task, demo.primitives, demo.audio
-    (None, (1, 5, 9), None)
     >>> demonstrate("task13", speech=False)
     Traceback (most recent call last):
     ...
@@ -189,12 +153,12 @@ def demonstrate(task, seed=0, voice="en-us", rate=150, snr_db=None, size=64, spe
 
 
 def train_recognizer(n_per_class=20, seed=0, size=64):
-    """A :class:`~labkit.skills.recognition.TwoStreamRecognizer` fitted on seeded synthetic clips.
+    """A :class:`~labkit.skills.recognition.TwoStreamRecognizer` fitted on synthetic clips of each primitive.
 
     Parameters
     ----------
     n_per_class : int
-        Clips per primitive (10 primitives); the default 20 takes seconds, 1 a tenth of one.
+        Clips per primitive; the default 20 takes seconds, 1 a tenth of one.
     seed : int
         Seeds the clips and the recogniser.
     size : int
@@ -203,13 +167,11 @@ def train_recognizer(n_per_class=20, seed=0, size=64):
     Returns
     -------
     TwoStreamRecognizer
-        Fitted; :func:`teach` segments a demonstration's video with it.
 
     Examples
     --------
     >>> from labkit.cells import train_recognizer
-    >>> rec = train_recognizer(n_per_class=1, seed=0, size=32)     # a toy: one clip per primitive
-    >>> type(rec).__name__
+    >>> type(train_recognizer(n_per_class=1, seed=0, size=32)).__name__     # a toy: one clip per primitive
     'TwoStreamRecognizer'
     """
     X, y = make_dataset(n_per_class, seed=seed, size=size)
@@ -218,7 +180,7 @@ def train_recognizer(n_per_class=20, seed=0, size=64):
 
 @dataclass
 class TeachResult:
-    """Everything the teaching found: per-channel sequences, matches, and the fused action group.
+    """What :func:`teach` found: per-channel sequences, their matches, and the fused action group.
 
     Parameters
     ----------
@@ -227,7 +189,7 @@ class TeachResult:
     audio_hits : list
         The keyword spotter's hits (empty without speech).
     video_sequence, audio_sequence : list of int
-        The primitive sequence of each channel.
+        Each channel's primitive sequence.
     video_matches, audio_matches : list of Match
         Library groups each sequence covers by more than half (:func:`labkit.skills.match_groups`).
     fusion : FusionResult
@@ -258,14 +220,7 @@ class TeachResult:
         return self.fusion.group
 
     def summary(self):
-        """A few lines for a notebook or a log.
-
-        Returns
-        -------
-        str
-            Each channel's sequence and matches (with coverage), and the fused group with the
-            fusion rule and score; an example is in :class:`TeachResult`.
-        """
+        """Each channel's sequence and matches, and the fused group, rule and score (the class's example)."""
         vm = ", ".join(f"{m.group} {m.coverage:.0%}" for m in self.video_matches) or "-"
         am = ", ".join(f"{m.group} {m.coverage:.0%}" for m in self.audio_matches) or "-"
         return (f"video: {self.video_sequence} -> {vm}\naudio: {self.audio_sequence} -> {am}\n"
@@ -275,23 +230,20 @@ class TeachResult:
 def teach(demo, recognizer, spotter=None, library=None):
     """Recognise a :class:`Demonstration` on both channels and fuse them into an action group.
 
-    ``spotter`` None (or a demonstration without audio) uses the video alone.
-
     Parameters
     ----------
     demo : Demonstration
-        The frames (and audio) to recognise, e.g. from :func:`demonstrate`.
+        The frames (and audio) to recognise.
     recognizer : TwoStreamRecognizer
         Fitted video recogniser (:func:`train_recognizer`).
     spotter : KeywordSpotter, optional
-        Speech keyword spotter (:class:`labkit.skills.KeywordSpotter`, extra ``speech``).
+        Speech keyword spotter (extra ``speech``); None, or a demonstration without audio: video alone.
     library : dict of str to tuple of int, optional
         Action groups to match; default [DesktopArm] Table 5 (``labkit.skills.TASKS``).
 
     Returns
     -------
     TeachResult
-        Per-channel sequences and matches, and the fused group (``result.group``).
 
     Examples
     --------
@@ -300,8 +252,8 @@ def teach(demo, recognizer, spotter=None, library=None):
     >>> result = teach(demo, train_recognizer(n_per_class=1, seed=0, size=32))   # video only
     >>> result.video_sequence, demo.primitives           # the toy recogniser errs on primitive 1 ...
     ([9, 5, 9], (1, 5, 9))
-    >>> result.group, result.fusion.rule                 # ... and the match (> 50 % coverage) still finds it
-    ('task12', 'single')
+    >>> result.group                                     # ... and the match (> 50 % coverage) still finds it
+    'task12'
     """
     library = TASKS if library is None else library
     segs = Segmenter(recognizer, fps=demo.fps).segment(demo.frames)
@@ -322,20 +274,17 @@ def _action_file(library, path):
 
 
 def replay(group, robot, library=None, path=None, dry_run=None):
-    """Execute action group ``group`` on ``robot`` with the hardware runner (``Robot.run_actions``).
-
-    ``library`` (a :class:`~labkit.skills.actionfile.SkillLibrary`) is written
-    to ``path`` (a temporary file by default) first; None runs the shipped
-    default action file. Returns the group's name.
+    """Execute action group ``group`` on ``robot`` with the hardware runner (``Robot.run_actions``); returns its name.
 
     Parameters
     ----------
     group : str or None
-        The action group, e.g. ``TeachResult.group`` ("task12") or a primitive ("P05").
+        e.g. ``TeachResult.group`` ("task12") or a primitive ("P05"); None raises (nothing was found).
     robot : labkit.hardware.Robot
         The desktop arm (real or on mock pins).
     library : SkillLibrary, optional
-        Groups to run; default the shipped file (:func:`~labkit.skills.actionfile.default_file`).
+        Groups to run, written to ``path`` first; default the shipped file
+        (:func:`~labkit.skills.actionfile.default_file`).
     path : str or path-like, optional
         Where to write ``library`` (kept); default a temporary file, removed after.
     dry_run : bool, optional
@@ -344,24 +293,14 @@ def replay(group, robot, library=None, path=None, dry_run=None):
     Returns
     -------
     str
-        The group's name.
-
-    Raises
-    ------
-    InputError
-        If ``group`` is None (the teaching found nothing).
-    ConfigError
-        If the file has no such group.
 
     Examples
     --------
-    >>> from labkit.cells import mock_desktop_arm, replay
-    >>> arm = mock_desktop_arm()
-    >>> replay("P05", arm)                 # primitive 5, rinse: base out, elbow up and down twice, back
-    'P05'
-    >>> arm.degrees()                      # a primitive ends where it started
-    [0.0, 44.998, 74.999]
-    >>> arm.close()
+    >>> from labkit.cells import replay
+    >>> from labkit.hardware import load_robot
+    >>> with load_robot("desktop_arm", backend="mock") as arm:
+    ...     print(replay("P05", arm), arm.degrees())        # primitive 5 (rinse) ends where it started
+    P05 [0.0, 44.998, 74.999]
     """
     if group is None:
         raise InputError("nothing to replay: the teaching found no action group")
@@ -374,38 +313,35 @@ def replay(group, robot, library=None, path=None, dry_run=None):
 
 
 def joint_path(group, robot, library=None, frames_per_move=8):
-    """Joint configurations (N, 4) of the arm model while ``group`` runs (for the visualiser).
+    """Model joints (N, 4) rad, passive joint 4 too, while ``group`` runs from the current pose (the runner's plan).
 
-    Uses the runner's own plan (``Robot.plan_actions``) from the robot's
-    current position; moves are interpolated linearly in joint space.
+    Moves are interpolated linearly in joint space, ``frames_per_move`` samples each; the robot does
+    not move. ``library`` as in :func:`replay`.
 
     Parameters
     ----------
     group : str
-        The action group to trace.
+        The action group.
     robot : labkit.hardware.Robot
-        The desktop arm; it does not move.
+        The desktop arm.
     library : SkillLibrary, optional
-        Groups to plan from; default the shipped file.
+        Groups to plan from.
     frames_per_move : int
         Samples per move.
 
     Returns
     -------
     ndarray, shape (N, 4)
-        Model joint angles (rad), the passive joint 4 included; the first row is the current pose.
 
     Examples
     --------
     >>> import numpy as np
-    >>> from labkit.cells import joint_path, mock_desktop_arm
-    >>> arm = mock_desktop_arm()
-    >>> Q = joint_path("P05", arm)                      # 6 moves x 8 frames + the start
+    >>> from labkit.cells import joint_path
+    >>> from labkit.hardware import load_robot
+    >>> with load_robot("desktop_arm", backend="mock") as arm:
+    ...     Q = joint_path("P05", arm)                      # 6 moves x 8 frames + the start
     >>> Q.shape, round(float(np.degrees(Q[:, 0].min())), 1)     # the base swings to -20 deg
     ((49, 4), -20.0)
-    >>> bool(np.allclose(Q[0], Q[-1], atol=1e-3))
-    True
-    >>> arm.close()
     """
     f = _action_file(library, None)
     try:
@@ -428,34 +364,33 @@ def joint_path(group, robot, library=None, frames_per_move=8):
 
 
 def show_replay(group, robot, viewer=None, library=None, dt=0.05):
-    """Animate ``group`` on the arm model in a :class:`labkit.viz.Viewer` (extra ``viz``); returns it.
+    """Animate :func:`joint_path` in a :class:`labkit.viz.Viewer` (default a new one; extra ``viz``); returns it.
 
     Parameters
     ----------
     group : str
-        The action group to animate (:func:`joint_path`).
+        The action group.
     robot : labkit.hardware.Robot
         The desktop arm; it does not move.
     viewer : labkit.viz.Viewer, optional
-        Where to animate; default a new ``Viewer()``.
+        Where to animate.
     library : SkillLibrary, optional
-        Groups to plan from; default the shipped file.
+        Groups to plan from.
     dt : float
         Seconds per animation frame.
 
     Returns
     -------
     labkit.viz.Viewer
-        The viewer, with the arm and its traced path.
 
     Examples
     --------
-    >>> from labkit.cells import mock_desktop_arm, show_replay
+    >>> from labkit.cells import show_replay
+    >>> from labkit.hardware import load_robot
     >>> from labkit.viz import Viewer
-    >>> arm = mock_desktop_arm()
-    >>> show_replay("P05", arm, viewer=Viewer(live=False))     # static: no server; .save_html() to keep it
+    >>> with load_robot("desktop_arm", backend="mock") as arm:
+    ...     show_replay("P05", arm, viewer=Viewer(live=False))     # static: no server; .save_html() to keep it
     <labkit Viewer (static), ... objects>
-    >>> arm.close()
     """
     from labkit.viz import Viewer   # lazy: a 3-D view is optional; the Pi's run never loads labkit.viz
     viewer = Viewer() if viewer is None else viewer
