@@ -51,12 +51,6 @@ def flat_gray(X, size=28):
     Returns
     -------
     ndarray, float32, shape (N, size * size)
-        The flattened grey images.
-
-    Raises
-    ------
-    InputError
-        If ``X`` is neither.
 
     Examples
     --------
@@ -73,11 +67,7 @@ def flat_gray(X, size=28):
 
 
 class PCAReconstruction(Estimator):
-    """PCA reconstruction error as an outlier score, with scikit-learn's estimator shape.
-
-    ``fit(X)`` keeps the principal components that explain ``variance`` of the training rows;
-    ``score_samples(X)`` is minus the squared distance of each row to that subspace (higher =
-    more normal, scikit-learn's sense).
+    """PCA reconstruction error as an outlier score: minus the squared distance of a row to the training rows' subspace.
 
     Parameters
     ----------
@@ -87,7 +77,6 @@ class PCAReconstruction(Estimator):
     Attributes
     ----------
     pca_ : sklearn.decomposition.PCA
-        The fitted PCA.
 
     Examples
     --------
@@ -107,25 +96,7 @@ class PCAReconstruction(Estimator):
         self.variance = variance
 
     def fit(self, X, y=None):
-        """Fit the PCA on the training rows ``X`` (n, d).
-
-        Parameters
-        ----------
-        X : array_like, shape (n, d)
-            Normal training samples, one a row.
-        y : None
-            Ignored.
-
-        Returns
-        -------
-        PCAReconstruction
-            self, fitted.
-
-        Raises
-        ------
-        InputError
-            If ``variance`` is outside (0, 1).
-        """
+        """Fit the PCA on normal training rows ``X`` (n, d); ``y`` is ignored."""
         from sklearn.decomposition import PCA  # lazy: scikit-learn (ml extra)
 
         if not 0 < float(self.variance) < 1:
@@ -134,18 +105,7 @@ class PCAReconstruction(Estimator):
         return self
 
     def score_samples(self, X):
-        """Minus the squared reconstruction error of each row (higher = more normal).
-
-        Parameters
-        ----------
-        X : array_like, shape (n, d)
-            Samples with the training rows' d.
-
-        Returns
-        -------
-        ndarray, shape (n,)
-            -||x - reconstruction(x)||^2.
-        """
+        """-||x - reconstruction(x)||^2 of each row of ``X`` (n, d), shape (n,)."""
         X = np.asarray(X, dtype=float)
         R = self.pca_.inverse_transform(self.pca_.transform(X))
         return -((X - R) ** 2).sum(axis=1)
@@ -168,11 +128,8 @@ class BaselineDetector(_Threshold):
     ----------
     estimator_ : object
         A fitted clone of ``estimator`` (``sklearn.base.clone``: the one given is left unfitted).
-    offset_ : float
-        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
-    rejection_, rejection_sd_ : float
-        Expected fraction of good parts the threshold rejects, and its spread
-        (:func:`~labkit.learn.threshold_rejection`).
+    offset_, rejection_, rejection_sd_ : float
+        As labkit's detectors' (:mod:`labkit.learn.outliers`).
 
     Examples
     --------
@@ -190,21 +147,9 @@ class BaselineDetector(_Threshold):
         self.size = size
 
     def fit(self, X, y=None, X_val=None):
-        """Fit the estimator on good training images ``X``, the threshold on ``X_val``.
+        """Fit the estimator on good training images ``X`` (:func:`flat_gray`'s input), the threshold on ``X_val``.
 
-        Parameters
-        ----------
-        X : array_like
-            Good training images: BGR (N, H, W, 3) or prepared grey (N, 1, size, size).
-        y : None
-            Ignored.
-        X_val : array_like, optional
-            Good validation images; without them ``X`` (optimistic).
-
-        Returns
-        -------
-        BaselineDetector
-            self, fitted.
+        Without ``X_val``, ``X`` itself (optimistic). ``y`` is ignored.
         """
         from sklearn.base import clone  # lazy: scikit-learn (ml extra)
 
@@ -213,18 +158,7 @@ class BaselineDetector(_Threshold):
         return self
 
     def score_samples(self, X):
-        """The estimator's ``score_samples`` of the flattened grey images: lower = more abnormal.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared grey (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, shape (N,)
-            The normality scores.
-        """
+        """The estimator's ``score_samples`` of :func:`flat_gray` ``(X)``, shape (N,)."""
         self._check_fitted()
         return np.asarray(self.estimator_.score_samples(flat_gray(X, self.size)), dtype=float)
 
@@ -268,11 +202,10 @@ def baseline_detectors(quantile=0.975, seed=0, pca_variance=(0.9, 0.99)):
 def digits_task(digit, seed=0, size=28, fractions=(0.5, 0.25)):
     """scikit-learn's digits as an outlier task: one digit normal, the other nine anomalies.
 
-    The 8x8 images (grey levels 0-16) are scaled to [0, 1] and resized to ``size`` x ``size``
-    (bilinear), the autoencoder's input. The normal digit's images are shuffled (``seed``) and
-    split into training, validation and held-out parts (``fractions``: 50 / 25 / 25 %, about
-    90 / 45 / 45 images); the test set is the held-out normal images followed by every image of
-    the other nine digits (about 1600).
+    The 8x8 images (grey levels 0-16) are scaled to [0, 1] and resized (bilinear) to ``size`` x
+    ``size``, the autoencoder's input. The normal digit's images are shuffled and split into
+    training, validation and held-out parts (by default 50 / 25 / 25 %, about 90 / 45 / 45
+    images); the test set is the held-out normal images, then every image of the other nine digits.
 
     Parameters
     ----------
@@ -293,11 +226,6 @@ def digits_task(digit, seed=0, size=28, fractions=(0.5, 0.25)):
         Held-out normal images, then the anomalies.
     y_test : ndarray, int64, shape (m,)
         1 for an anomaly (another digit), 0 for the normal digit.
-
-    Raises
-    ------
-    InputError
-        If ``digit`` is not 0..9 or the fractions leave no held-out images.
 
     Examples
     --------
@@ -343,11 +271,6 @@ def detector_metrics(scores, y_true, y_pred=None):
         ``auc``; with ``y_pred`` also ``f1``, ``recall`` (anomalies found) and ``rejection``
         (normal samples flagged).
 
-    Raises
-    ------
-    InputError
-        If the arrays differ in length or ``y_true`` lacks a class.
-
     Examples
     --------
     >>> from labkit.learn import detector_metrics
@@ -387,7 +310,7 @@ def compare_detectors(detectors, X_test, y_test):
     Returns
     -------
     dict
-        Name -> metrics dict (``auc``, ``f1``, ``recall``, ``rejection``).
+        Name -> :func:`detector_metrics` dict.
 
     Examples
     --------
@@ -407,8 +330,7 @@ def compare_detectors(detectors, X_test, y_test):
 def detector_benchmark():
     """The detectors' table as ``benchmarks/learn.py --detectors`` measured it: parts over autoencoder seeds, digits.
 
-    Training the autoencoders takes many minutes (three on the parts, one per digit), so lab 09
-    reads the results shipped with labkit instead of training them again.
+    Training the autoencoders takes many minutes, so lab 09 reads these shipped results instead.
 
     Returns
     -------

@@ -27,19 +27,15 @@ A small defect changes a few of 784 pixels, which the latent code (it must rebui
 pose and light) hardly registers; another digit lands far from the training digits' latent
 codes while the autoencoder, which can rebuild almost any stroke, still reconstructs it well.
 
-The threshold is the ``quantile`` of the good validation scores; the fraction of good parts it
-rejects has a sampling spread (:func:`threshold_rejection`): with the 97.5 % quantile of 36
-scores it rejects 5 ± 4 % of good parts (not 2.5: ``np.quantile`` interpolates between
-the two largest), of 244 scores 2.9 ± 1.1 %. Give at least
-:data:`MIN_ABOVE` / (1 - quantile) validation scores (200 at 0.975), from different parts (the
-rotations of one part are not independent); fewer warn.
-
 Every detector keeps scikit-learn's outlier contract (:class:`labkit._estimator.OutlierMixin`):
-``score_samples`` is higher for a more normal part (as :meth:`DefectCNN.score_samples
-<labkit.learn.DefectCNN.score_samples>` and :meth:`ConvAutoencoder.score_samples
-<labkit.learn.ConvAutoencoder.score_samples>` are, so ROC curves of all of them point the same
-way), ``offset_`` is the validation threshold on that score, ``predict`` gives -1 (defective)
-or 1 (good), and ``is_defective`` the datasets' reading of it (True = label 1).
+``score_samples`` is higher for a more normal part (as the CNN's and the autoencoder's are, so
+ROC curves of all of them point the same way). Fitted, each has ``offset_``, the ``1 - quantile``
+quantile of the good validation scores, and ``rejection_``, ``rejection_sd_``: the fraction of
+good parts that threshold rejects and its sampling spread (:func:`threshold_rejection`; not
+``1 - quantile``: ``np.quantile`` interpolates between the largest scores). Give at least
+:data:`MIN_ABOVE` / (1 - quantile) validation scores (200 at 0.975), from different parts (the
+rotations of one part are not independent); fewer warn. Images are BGR (N, H, W, 3) or prepared
+greyscale (N, 1, 28, 28).
 """
 
 import warnings
@@ -58,11 +54,13 @@ MIN_ABOVE = 5
 
 
 def threshold_rejection(n, quantile=0.975):
-    """Fraction of good parts a threshold at the ``quantile`` of ``n`` good validation scores rejects: mean and spread.
+    """Fraction of good parts a threshold at the ``quantile`` of ``n`` good validation scores rejects.
 
-    For ``n`` independent validation scores, the fraction of the good population above their
-    k-th smallest is Beta(n + 1 - k, k) distributed, whatever the score's distribution;
-    ``np.quantile``'s (linear) ``quantile`` sits at k = 1 + quantile (n - 1).
+    The fraction of the good population above the k-th smallest of ``n`` independent scores is
+    Beta(n + 1 - k, k), whatever the score's distribution; ``np.quantile`` (linear) sits at
+    k = 1 + quantile (n - 1). The spread is about sqrt(q (1 - q) / n): rejecting 2.5 % to within
+    a point takes n of about 240 ([ParallelScara]'s 245 good validation images); sd / (1 - q)
+    stays under about 0.45 when n (1 - q) >= :data:`MIN_ABOVE`.
 
     Parameters
     ----------
@@ -76,21 +74,10 @@ def threshold_rejection(n, quantile=0.975):
     mean, sd : float
         Expected fraction of good parts rejected, and its standard deviation over validation sets.
 
-    Raises
-    ------
-    InputError
-        If ``n`` < 1 or ``quantile`` is outside (0, 1].
-
-    Notes
-    -----
-    The spread is about sqrt(q (1 - q) / n): to reject 2.5 % of good parts to within about a
-    point, n is about 240 ([ParallelScara]'s 245 good validation images); the relative spread
-    sd / (1 - q) stays under about 0.45 when n (1 - q) >= :data:`MIN_ABOVE` = 5.
-
     Examples
     --------
     >>> from labkit.learn import threshold_rejection
-    >>> [round(x, 3) for x in threshold_rejection(36)]       # lab 09's validation parts before
+    >>> [round(x, 3) for x in threshold_rejection(36)]       # lab 09's validation parts before: 5 +- 4 %
     [0.051, 0.036]
     >>> [round(x, 3) for x in threshold_rejection(244)]      # tutorial 09's
     [0.029, 0.011]
@@ -107,7 +94,6 @@ class _Threshold(OutlierMixin, Estimator):
     """Inductive detector base: ``offset_`` from a quantile of good validation scores."""
 
     def _set_offset(self, s_val):
-        """``offset_``: the score below which the ``1 - quantile`` lowest good validation scores lie."""
         q = float(self.quantile)
         if not 0 < q <= 1:
             raise InputError(f"quantile must be in (0, 1]; got {self.quantile!r}")
@@ -126,15 +112,10 @@ class _Threshold(OutlierMixin, Estimator):
 class LatentDistanceDetector(_Threshold):
     """Mahalanobis distance of a latent vector to the training parts', with a Ledoit-Wolf shrunk covariance.
 
-    Inductive: fitted on training parts, it scores any new part, one at a time if need be.
-    ``fit(Z_train, y=None, Z_val=None)``: mean and covariance from ``Z_train`` (good parts), the
-    threshold is the ``quantile`` of the validation distances (good validation parts; without
-    ``Z_val`` the training distances, which are optimistic).
-
     Parameters
     ----------
     quantile : float in (0, 1]
-        Quantile of the good validation distances taken as the threshold: 0.975 rejects about
+        Quantile of the good validation scores taken as the threshold: 0.975 rejects about
         2.5 % of good parts.
 
     Attributes
@@ -143,19 +124,14 @@ class LatentDistanceDetector(_Threshold):
         Mean of the training vectors.
     precision_ : ndarray, shape (d, d)
         Inverse of their shrunk covariance (scikit-learn's ``LedoitWolf``).
-    offset_ : float
-        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
-    rejection_, rejection_sd_ : float
-        Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
 
     Notes
     -----
     labkit's first version divided each dimension by its own spread and ignored the
     correlations; on the parts it scored at chance (AUC 0.58): the 196 latent numbers of a part
     move together with its pose and light, and what a defect changes lies across them. The full
-    covariance, shrunk towards a multiple of the identity as Ledoit and Wolf's estimate does (196
-    dimensions from a few hundred parts), gives AUC 0.72 on the parts (3 autoencoder seeds) and 1.00 on the digits.
-    Only :meth:`fit` needs scikit-learn; scoring is numpy.
+    covariance, shrunk towards a multiple of the identity (196 dimensions from a few hundred
+    parts), gives the table's 0.72. Only :meth:`fit` needs scikit-learn; scoring is numpy.
 
     Examples
     --------
@@ -173,8 +149,7 @@ class LatentDistanceDetector(_Threshold):
 
     >>> t = rng.normal(0, 1, 500)
     >>> Z = np.c_[t, t + rng.normal(0, 0.1, 500)]
-    >>> det = LatentDistanceDetector().fit(Z)
-    >>> det.predict([[1.0, 1.0], [1.0, -1.0]])
+    >>> LatentDistanceDetector().fit(Z).predict([[1.0, 1.0], [1.0, -1.0]])
     array([ 1, -1])
     """
 
@@ -184,28 +159,9 @@ class LatentDistanceDetector(_Threshold):
         self.quantile = quantile
 
     def fit(self, Z, y=None, Z_val=None):
-        """Mean and shrunk covariance from the training vectors ``Z``, the threshold from ``Z_val``.
+        """Mean and covariance from good training vectors ``Z`` (n, d), n >= 2; the threshold from ``Z_val`` (m, d).
 
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            Latent vectors of good training parts (at least 2).
-        y : None
-            Ignored.
-        Z_val : array_like, shape (m, d), optional
-            Latent vectors of good validation parts; without them the threshold comes from
-            ``Z`` itself (optimistic).
-
-        Returns
-        -------
-        LatentDistanceDetector
-            self, fitted.
-
-        Raises
-        ------
-        InputError
-            If ``Z`` or ``Z_val`` is not a finite, non-empty 2-D array, ``Z`` has one row, or
-            ``quantile`` is outside (0, 1].
+        Without ``Z_val`` the threshold comes from ``Z`` itself (optimistic). ``y`` is ignored.
         """
         from sklearn.covariance import LedoitWolf  # lazy: scikit-learn (ml extra), only to fit
 
@@ -218,23 +174,7 @@ class LatentDistanceDetector(_Threshold):
         return self
 
     def score_samples(self, Z):
-        """Minus the Mahalanobis distance to the training mean, divided by sqrt(d): lower = more abnormal.
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            Latent vectors with the training vectors' d.
-
-        Returns
-        -------
-        ndarray, shape (n,)
-            -sqrt((z - centre)^T precision (z - centre) / d): about -1 for a typical training vector.
-
-        Raises
-        ------
-        InputError
-            If not fitted, or ``Z`` is not a finite 2-D array with d features.
-        """
+        """-sqrt((z - centre)^T precision (z - centre) / d) of each row of ``Z`` (n, d): about -1 for a training vector."""
         self._check_fitted()
         Z = as_matrix(Z, "Z")
         if Z.shape[1] != len(self.centre_):
@@ -246,27 +186,15 @@ class LatentDistanceDetector(_Threshold):
 class ReconstructionDetector(_Threshold):
     """Reconstruction error of a fitted :class:`~labkit.learn.ConvAutoencoder`, thresholded on validation parts.
 
-    ``fit(X_val, y=None)`` only sets the threshold (the autoencoder is trained already, on the
-    training parts); ``predict(X)`` takes images.
-
     Parameters
     ----------
     autoencoder : ConvAutoencoder
-        A fitted autoencoder (or anything with ``reconstruction_error(X, reduce=)``).
+        Trained already, on the training parts (or anything with ``reconstruction_error(X, reduce=)``).
     quantile : float in (0, 1]
-        Quantile of the good validation errors taken as the threshold.
+        Quantile of the good validation scores taken as the threshold.
     reduce : {"mean", "local"}
-        "mean" (the image's mean squared error) or "local" (the worst 3x3 pixel window; see
-        :meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`): "local" for a small
-        defect on a known object (parts: AUC 0.98, mean 0.97), "mean" for a whole shape gone
-        wrong (digits: 0.97, local 0.91).
-
-    Attributes
-    ----------
-    offset_ : float
-        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
-    rejection_, rejection_sd_ : float
-        Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
+        The image's mean squared error, or its worst 3x3 window
+        (:meth:`~labkit.learn.ConvAutoencoder.reconstruction_error`).
 
     Examples
     --------
@@ -288,53 +216,22 @@ class ReconstructionDetector(_Threshold):
         self.reduce = reduce
 
     def fit(self, X_val, y=None):
-        """Set the threshold from good validation images (the autoencoder is not trained again).
-
-        Parameters
-        ----------
-        X_val : array_like
-            Good validation parts: BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
-        y : None
-            Ignored.
-
-        Returns
-        -------
-        ReconstructionDetector
-            self, with ``offset_``.
-
-        Raises
-        ------
-        InputError
-            If ``quantile`` is outside (0, 1] or the images are not valid input.
-        """
+        """Set ``offset_`` from good validation images (the autoencoder is not trained again); ``y`` is ignored."""
         self._set_offset(self.score_samples(X_val))
         return self
 
     def score_samples(self, X):
-        """Minus the autoencoder's reconstruction error of each image (``reduce``): lower = more abnormal.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
-
-        Returns
-        -------
-        ndarray, shape (N,)
-            Minus the squared errors, standardised units.
-        """
+        """Minus the autoencoder's reconstruction error of each image (``reduce``), shape (N,)."""
         return -self.autoencoder.reconstruction_error(X, reduce=self.reduce)
 
 
 class AutoencoderDetector(_Threshold):
     """labkit's default detector: the local reconstruction error and the latent distance, whichever is worse.
 
-    Each score is standardised on the good validation parts (its logarithm's mean and standard
-    deviation), the anomaly score is the larger of the two, and the threshold the ``quantile``
-    of the validation parts' anomaly scores. A small defect raises the local reconstruction
-    error; another object (a new class) raises the latent distance; this detector catches both
-    (parts AUC 0.98, digits 0.98; the table in :mod:`labkit.learn.outliers`). On digits the latent distance
-    alone, or a plain PCA, does better (1.00): which score to use depends on what an anomaly is.
+    Each score's logarithm is standardised on the good validation parts; the anomaly score is
+    the largest of them. A small defect raises the local reconstruction error, another object
+    (a new class) the latent distance; on digits the latent distance alone, or a plain PCA, does
+    better (the module's table): which score to use depends on what an anomaly is.
 
     Parameters
     ----------
@@ -352,10 +249,6 @@ class AutoencoderDetector(_Threshold):
         Fitted on the training parts' latent vectors (when "latent" is among ``scores``).
     log_mean_, log_sd_ : ndarray, shape (len(scores),)
         Mean and standard deviation of each score's logarithm on the validation parts.
-    offset_ : float
-        The threshold on :meth:`score_samples`: the ``1 - quantile`` quantile of the validation scores.
-    rejection_, rejection_sd_ : float
-        Expected fraction of good parts the threshold rejects, and its spread (:func:`threshold_rejection`).
 
     Examples
     --------
@@ -390,29 +283,9 @@ class AutoencoderDetector(_Threshold):
         return np.log(np.maximum(np.column_stack(cols).astype(float), 1e-12))
 
     def fit(self, X, y=None, X_val=None):
-        """Fit the latent distance on the training parts ``X``; standardise and threshold on ``X_val``.
+        """Fit the latent distance on the training parts ``X`` (the autoencoder's); standardise and threshold on ``X_val``.
 
-        Parameters
-        ----------
-        X : array_like
-            Good training parts, the ones the autoencoder was trained on: BGR images (N, H, W, 3)
-            or prepared greyscale (N, 1, 28, 28).
-        y : None
-            Ignored.
-        X_val : array_like, optional
-            Good validation parts; without them ``X`` itself (optimistic: the autoencoder has
-            seen those).
-
-        Returns
-        -------
-        AutoencoderDetector
-            self, fitted.
-
-        Raises
-        ------
-        InputError
-            If ``scores`` is empty or names an unknown score, ``quantile`` is outside (0, 1],
-            or the images are not valid input.
+        Without ``X_val``, ``X`` itself (optimistic: the autoencoder has seen those). ``y`` is ignored.
         """
         names = tuple(self.scores) if not isinstance(self.scores, str) else (self.scores,)
         bad = [s for s in names if s not in self.SCORES]
@@ -433,42 +306,10 @@ class AutoencoderDetector(_Threshold):
         return self
 
     def scores_of(self, X):
-        """Each score of each image, standardised on the validation parts: (N, len(scores)).
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
-
-        Returns
-        -------
-        ndarray, shape (N, len(scores))
-            (log score - ``log_mean_``) / ``log_sd_``, in the order of ``scores``: higher = more abnormal.
-
-        Raises
-        ------
-        InputError
-            If the detector is not fitted.
-        """
+        """Each standardised log score of each image, (N, len(scores)) in the order of ``scores``: higher = more abnormal."""
         self._check_fitted()
         return (self._raw(X) - self.log_mean_) / self.log_sd_
 
     def score_samples(self, X):
-        """Minus the larger standardised score of each image (:meth:`scores_of`): lower = more abnormal.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, 28, 28).
-
-        Returns
-        -------
-        ndarray, shape (N,)
-            In validation standard deviations of the log scores.
-
-        Raises
-        ------
-        InputError
-            If the detector is not fitted.
-        """
+        """Minus the largest of :meth:`scores_of`, shape (N,), in validation standard deviations."""
         return -self.scores_of(X).max(axis=1)
