@@ -20,8 +20,8 @@ Use it to *look at* a latent space (lab 09 reproduces the paper's figure with it
 an inductive detector of :mod:`labkit.learn.outliers` (:class:`~labkit.learn.AutoencoderDetector`,
 labkit's default), fitted on training parts with a threshold from validation parts only.
 
-Labels: 1 = outlier / defective, 0 = inlier / good; ``score_samples`` is scikit-learn's
-normality score (higher = more normal), as every labkit detector's.
+Labels: 1 = outlier / defective, 0 = inlier / good; ``score_samples`` is higher for a more
+normal point, as every labkit detector's.
 """
 
 import contextlib
@@ -38,16 +38,11 @@ __all__ = ["TSNERadiusRule", "radius_rule"]
 def radius_rule(E, good, reference="good"):
     """[ParallelScara]'s one-cluster rule on an embedding ``E`` (n, d) given the known-good points ``good`` (mask or indices).
 
-    centre = mean of the good points (k-means, k = 1), r_lim = their mean distance to it
-    ([ParallelScara]: 17.58), label 1 (defective) where the distance exceeds r_lim.
-
     ``reference="all"`` is a labelled *variant*, not the paper's wording: centre and r_lim from
-    every point of ``E`` (k-means with k = 1 on the whole embedding; t-SNE centres its output,
-    which fits the paper's centre "near zero"). If the defective points surround the good
-    cluster they raise the mean distance, so most good points fall inside -- the only reading
-    found under which a recall of 0.96 for the good class is plausible; if they lie among the
-    good points it does not help. The literal rule (default) rejects every good point beyond the
-    good points' *mean* distance: for points spread evenly in a ball, 1 - (3/4)^3 = 58 % of them.
+    every point of ``E`` (t-SNE centres its output, which fits the paper's centre "near zero").
+    If the defective points surround the good cluster they raise the mean distance, so most good
+    points fall inside -- the only reading found under which the paper's recall of 0.96 for the
+    good class is plausible; if they lie among the good points it does not help.
 
     Parameters
     ----------
@@ -56,7 +51,7 @@ def radius_rule(E, good, reference="good"):
     good : array_like of bool, shape (n,), or of int
         Mask or indices of the known-good points of ``E``.
     reference : {"good", "all"}
-        Which points define centre and r_lim: the good ones (the paper) or all (the variant above).
+        Which points define centre and r_lim: the good ones (the paper) or all (the variant).
 
     Returns
     -------
@@ -68,12 +63,6 @@ def radius_rule(E, good, reference="good"):
         The radius, in the units of ``E``.
     distances : ndarray, shape (n,)
         Distance of each point to ``centre``.
-
-    Raises
-    ------
-    InputError
-        If ``E`` is not a finite, non-empty (n, d) array, ``good`` selects no point, or
-        ``reference`` is not "good" or "all".
 
     Examples
     --------
@@ -103,10 +92,6 @@ def radius_rule(E, good, reference="good"):
 class TSNERadiusRule(OutlierMixin, Estimator):
     """[ParallelScara]'s t-SNE + radius rule (transductive: it labels exactly the points it was fitted on).
 
-    A picture of a fixed set of points, not a detector: it rejects every good point beyond the
-    good points' mean distance (about half of them, by construction) and cannot label a new part
-    (see the module's notes). Sort with :class:`~labkit.learn.AutoencoderDetector`.
-
     Parameters
     ----------
     n_components : int
@@ -121,11 +106,10 @@ class TSNERadiusRule(OutlierMixin, Estimator):
         "good" (the paper: centre and r_lim of the known-good points) or "all" (a variant: of
         every embedded point; see :func:`radius_rule`).
     method : {"auto", "exact", "barnes_hut"}
-        scikit-learn's ``TSNE(method=)``; "auto" (default) takes
-        the exact gradient up to ``EXACT_MAX`` = 1000 points (the test sets here have 100-500) and
-        Barnes-Hut above: for a few hundred points the exact gradient is also the faster one
-        (488 points of 196 dimensions in 3-D, one thread: 2.5 s of CPU exact, 4.2 s Barnes-Hut;
-        Barnes-Hut on its default two threads on two busy cores took 35 s of wall time).
+        scikit-learn's ``TSNE(method=)``; "auto" takes the exact gradient up to ``EXACT_MAX`` =
+        1000 points and Barnes-Hut above: for a few hundred points the exact one is also the
+        faster (488 points of 196 dimensions in 3-D, one thread: 2.5 s of CPU exact, 4.2 s
+        Barnes-Hut; Barnes-Hut on two threads on two busy cores: 35 s of wall time).
 
     Attributes
     ----------
@@ -138,17 +122,16 @@ class TSNERadiusRule(OutlierMixin, Estimator):
     labels_ : ndarray, int64, shape (n,)
         The paper's labels: 1 (defective) beyond ``r_lim_``, else 0 (``is_defective(Z)`` as integers).
     offset_ : float
-        ``-r_lim_``: scikit-learn's threshold on :meth:`score_samples` (:meth:`predict`: -1 beyond it, 1 within).
+        ``-r_lim_``; :meth:`score_samples` is ``-distances_``.
     known_embedding_ : ndarray, shape (m, n_components), or None
         The embedded ``known_good`` points, when given.
 
     Notes
     -----
-    :meth:`fit` embeds ``Z`` (n, d) with the good cluster given one of two ways: ``good`` (a mask
-    over Z: the paper's reading, the good points among Z are known) or ``known_good`` ((m, d)
-    labelled good latent vectors from training, embedded together with Z, so that no label of Z
-    is used -- still transductive). :meth:`predict` and :meth:`score_samples` only accept the
-    fitted Z (anything else raises: t-SNE cannot embed a new part).
+    :meth:`fit` takes the good cluster one of two ways: ``good``, a mask over ``Z`` (the paper's
+    reading: the good points among Z are known), or ``known_good``, (m, d) labelled good latent
+    vectors from training embedded together with Z, so that no label of Z is used (still
+    transductive). :meth:`predict` and :meth:`score_samples` accept only the fitted Z.
 
     Examples
     --------
@@ -164,6 +147,12 @@ class TSNERadiusRule(OutlierMixin, Estimator):
     (50, 3)
     >>> float(rule.labels_[~good].mean()), float(rule.labels_[good].mean())   # far points out; so is half the good cluster
     (0.8, 0.5)
+    >>> bool(np.array_equal(rule.labels_, rule.is_defective(Z)))
+    True
+    >>> rule.predict(Z[:2] + 1.0)
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: the t-SNE radius rule is transductive: ...
     """
 
     EXACT_MAX = 1000
@@ -178,30 +167,7 @@ class TSNERadiusRule(OutlierMixin, Estimator):
         self.max_iter = max_iter
 
     def fit(self, Z, y=None, good=None, known_good=None):
-        """Embed ``Z`` with t-SNE and apply the radius rule (give exactly one of ``good``, ``known_good``).
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            Latent vectors (:meth:`ConvAutoencoder.transform <labkit.learn.ConvAutoencoder.transform>`).
-        y : None
-            Ignored (scikit-learn's signature).
-        good : array_like of bool, shape (n,), optional
-            Which rows of ``Z`` are known to be good (the paper's reading).
-        known_good : array_like, shape (m, d), optional
-            Labelled good latent vectors from training, embedded with ``Z`` to define the cluster.
-
-        Returns
-        -------
-        TSNERadiusRule
-            self, with ``embedding_``, ``centre_``, ``r_lim_``, ``distances_`` and ``labels_``.
-
-        Raises
-        ------
-        InputError
-            If neither or both of ``good`` and ``known_good`` are given, ``good`` is not a boolean
-            mask over Z, the feature counts differ, all vectors are identical (a collapsed
-            encoder) or ``method`` is unknown.
+        """Embed latent vectors ``Z`` (n, d) with t-SNE and apply the radius rule; exactly one of ``good``, ``known_good``.
 
         Examples
         --------
@@ -261,69 +227,17 @@ class TSNERadiusRule(OutlierMixin, Estimator):
                              "(AutoencoderDetector, ReconstructionDetector, LatentDistanceDetector)")
 
     def fit_predict(self, Z, y=None, good=None, known_good=None):
-        """:meth:`fit`, then :meth:`predict` of ``Z``: -1 beyond ``r_lim_`` (defective), 1 within.
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            Latent vectors.
-        y : None
-            Ignored.
-        good, known_good : optional
-            As :meth:`fit`: exactly one of them.
-
-        Returns
-        -------
-        ndarray, int64, shape (n,)
-            The labels.
-        """
+        """:meth:`fit`, then :meth:`predict` of ``Z``: -1 beyond ``r_lim_`` (defective), 1 within."""
         return self.fit(Z, y, good, known_good).predict(Z)
 
     def score_samples(self, Z):
-        """Normality score of the fitted points: minus the distance to the good cluster's centre.
-
-        scikit-learn's convention, as every labkit model's ``score_samples``: higher = more
-        normal (good), lower = more abnormal; ``labels_`` is 1 where the score is below ``-r_lim_``.
-
-        Parameters
-        ----------
-        Z : array_like, shape (n, d)
-            The latent vectors given to :meth:`fit`.
-
-        Returns
-        -------
-        ndarray, shape (n,)
-            ``-distances_``, in t-SNE units.
-
-        Raises
-        ------
-        InputError
-            If not fitted, or ``Z`` is not the fitted set.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from labkit.learn import TSNERadiusRule
-        >>> rng = np.random.default_rng(0)
-        >>> Z = np.vstack([rng.normal(0, 1, (40, 8)), rng.normal(6, 1, (10, 8))])
-        >>> good = np.r_[np.ones(40, bool), np.zeros(10, bool)]
-        >>> rule = TSNERadiusRule(perplexity=10, seed=0).fit(Z, good=good)
-        >>> s = rule.score_samples(Z)
-        >>> bool(s[~good].mean() < s[good].mean())           # defective parts score lower
-        True
-        >>> bool(np.array_equal(rule.labels_, s < -rule.r_lim_))
-        True
-        """
+        """Minus the distance of each fitted point to the good cluster's centre (``-distances_``, t-SNE units)."""
         self._same(Z)
         return -self.distances_.copy()
 
 
 def _one_thread():
-    """BLAS / OpenMP on one thread (threadpoolctl, which scikit-learn brings), as the trainers' torch.
-
-    Two threads on two busy cores mostly wait for each other: t-SNE of 488 points took 3.2 s of
-    CPU with two BLAS threads and 2.5 s with one (Barnes-Hut on one thread: 4.2 s).
-    """
+    """BLAS / OpenMP on one thread (threadpoolctl): t-SNE of 488 points took 3.2 s of CPU with two threads, 2.5 s with one."""
     try:
         from threadpoolctl import threadpool_limits  # lazy: threadpoolctl (comes with scikit-learn, ml extra)
     except ImportError:  # pragma: no cover - scikit-learn depends on it
