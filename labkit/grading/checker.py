@@ -55,42 +55,50 @@ async def _silent(kernel, timeout, code="", expressions=None):
     return await _collect(kernel, msg_id, timeout, 1 << 20)
 
 
+def _poller(kc, *channels):
+    """One zmq poller on the named channels of a kernel client, and their sockets in that order."""
+    poller = zmq.asyncio.Poller()
+    socks = [getattr(kc, f"{name}_channel").socket for name in channels]
+    for sock in socks:
+        poller.register(sock, zmq.POLLIN)
+    return poller, socks
+
+
 async def _collect(kernel, msg_id, timeout, out_cap):
+    """The reply to ``msg_id`` and what it printed: ``(reply or None, stdout, stderr, flooded)``."""
+    kc = kernel.kc
+    poller, (iopub, shell) = _poller(kc, "iopub", "shell")
     deadline = time.monotonic() + timeout
-    reply, idle, out, err, size, flooded = None, False, [], [], 0, False
+    reply, idle, out, err, size, flooded, replied = None, False, [], [], 0, False, 0.0
     while reply is None or not idle:
         left = deadline - time.monotonic()
         if left <= 0:
             break
-        if reply is None:
-            try:
-                msg = await kernel.kc.get_shell_msg(timeout=min(left, 0.05) if not idle else left)
-            except Exception:  # queue.Empty
-                msg = None
-            if msg is not None and msg.get("parent_header", {}).get("msg_id") == msg_id:
-                reply = msg
-                continue
-        try:
-            msg = await kernel.kc.get_iopub_msg(timeout=0.05 if reply is None else min(left, 1.0))
-        except Exception:  # queue.Empty
-            if reply is not None:
-                break  # the reply came; its idle message is late: what printed has arrived by now
-            if not await kernel.km.is_alive():
+        ready = dict(await poller.poll(int(1000 * min(left, 0.25))))
+        if shell in ready:
+            msg = await kc.get_shell_msg(timeout=0)
+            if reply is None and msg.get("parent_header", {}).get("msg_id") == msg_id:
+                reply, replied = msg, time.monotonic()
+            continue
+        if iopub not in ready:
+            if reply is not None and time.monotonic() - replied > 1.0:
+                break  # the reply came and iopub has been quiet: its idle message is late
+            if reply is None and not await kernel.km.is_alive():
                 break
             continue
+        msg = await kc.get_iopub_msg(timeout=0)
         if msg.get("parent_header", {}).get("msg_id") != msg_id:
             continue
         kind, content = msg["msg_type"], msg.get("content", {})
         if kind == "status" and content.get("execution_state") == "idle":
             idle = True
-        elif kind == "stream" and not flooded:
+        elif kind == "stream":
             text = str(content.get("text", ""))
             size += len(text)
             if size > out_cap:
                 flooded = True
                 break
-            else:
-                (out if content.get("name") == "stdout" else err).append(text)
+            (out if content.get("name") == "stdout" else err).append(text)
     return reply, "".join(out), "".join(err), flooded
 
 
@@ -244,10 +252,7 @@ class CheckerSession:
         result = CellResult(-1, "ok")
         outputs, size, reply, idle, replied = [], 0, None, False, 0.0
         # one poller on the three sockets: a checker's request is answered the moment it is asked
-        poller = zmq.asyncio.Poller()
-        stdin, iopub, shell = kc.stdin_channel.socket, kc.iopub_channel.socket, kc.shell_channel.socket
-        for sock in (stdin, iopub, shell):
-            poller.register(sock, zmq.POLLIN)
+        poller, (stdin, iopub, shell) = _poller(kc, "stdin", "iopub", "shell")
         while reply is None or not idle:
             left = deadline - time.monotonic()
             if left <= 0:
