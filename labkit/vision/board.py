@@ -45,27 +45,27 @@ def canonical_grid(corners, pattern):
 
 
 def board_points(shape, square_size):
-    """Board coordinates of a corner grid: centred on the board, x right, y up, z = 0.
+    """Board coordinates (rows, cols, 3) m of a corner grid, in :func:`find_board`'s order: centred, x right, y up,
+    z = 0.
 
     Parameters
     ----------
     shape : (rows, cols)
         Corners along each side (a board of n x n squares has n - 1).
     square_size : float
-        Side of one square, metres.
+        Side of one square, m.
 
     Returns
     -------
     ndarray, shape (rows, cols, 3)
-        Corner positions in the board frame, metres, in :func:`find_board`'s order.
 
     Examples
     --------
     >>> from labkit import rounded
     >>> from labkit.vision import board_points
     >>> P = board_points((9, 9), 0.010)          # [ParallelScara]'s board: 10 x 10 squares of 10 mm
-    >>> P.shape, rounded(P[0, 0], 3), rounded(P[-1, -1], 3)   # top-left and bottom-right corners
-    ((9, 9, 3), array([-0.04,  0.04,  0.  ]), array([ 0.04, -0.04,  0.  ]))
+    >>> rounded(P[0, 0], 3), rounded(P[-1, -1], 3)   # top-left and bottom-right corners
+    (array([-0.04,  0.04,  0.  ]), array([ 0.04, -0.04,  0.  ]))
     """
     rows, cols = shape
     j, i = np.meshgrid(np.arange(cols), np.arange(rows))
@@ -81,31 +81,24 @@ def _where(points, shape):
 
 
 def find_board(image, squares=(10, 10), refine=True):
-    """Inner corners of a checkerboard (``cv2.findChessboardCorners`` + ``cornerSubPix``), in a canonical order.
+    """Inner corners (ny - 1, nx - 1, 2) px of a checkerboard of ``squares`` (nx, ny >= 3), in the module
+    docstring's order.
+
+    A board not found raises :class:`~labkit.errors.CalibrationError` saying how many corner-like points
+    were found and where, and what the detector expects.
 
     Parameters
     ----------
     image : ndarray, uint8, shape (H, W, 3) or (H, W)
         BGR or grey image of the board.
     squares : (nx, ny)
-        Squares along each side (count squares, not corners; at least 3 x 3).
+        Squares (not corners) along each side.
     refine : bool
-        Refine the corners to subpixel accuracy.
+        Refine the corners to subpixel accuracy (``cornerSubPix``).
 
     Returns
     -------
     ndarray, shape (ny - 1, nx - 1, 2)
-        Corner pixels, row-major from the corner nearest the image's top-left
-        (transposed for a board turned by about 90 degrees).
-
-    Raises
-    ------
-    InputError
-        If ``squares`` is not a pair of counts of at least 3, or the image is not valid.
-    ------
-    CalibrationError
-        When the board is not found; the message says how many corner-like
-        points were found and where, and what the detector expects.
 
     Examples
     --------
@@ -113,10 +106,8 @@ def find_board(image, squares=(10, 10), refine=True):
     >>> from labkit.vision import calibration_scene, find_board, scara_camera
     >>> image, truth = calibration_scene().render(scara_camera(), supersample=1)
     >>> G = find_board(image, squares=(10, 10))
-    >>> G.shape, np.round(G[4, 4])                  # the centre corner: near pixel (340, 212), Fig 8
-    ((9, 9, 2), array([340., 212.]))
-    >>> bool(np.abs(G.reshape(-1, 2) - truth.board["pixel"]).max() < 1.0)   # within a pixel of the truth
-    True
+    >>> np.round(G[4, 4]), bool(np.abs(G.reshape(-1, 2) - truth.board["pixel"]).max() < 1.0)   # Fig 8's centre; < 1 px off
+    (array([340., 212.]), True)
     """
     nx, ny = _check_squares(squares)
     gray = as_gray(image)

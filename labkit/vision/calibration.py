@@ -31,28 +31,21 @@ FORMAT_VERSION = 1
 
 
 class ScaleCalibration:
-    """[ParallelScara]'s eq 4: pixel (x_im, y_im) -> table (x, y) with one scale and an offset.
+    """[ParallelScara]'s eq 4, pixel (x_im, y_im) -> table (x, y) m: x = s_c x_im - v_x + t_x, y = -s_c y_im + v_y +
+    t_y.
 
-    x = s_c x_im - v_x + t_x, y = -s_c y_im + v_y + t_y. Usually made by
-    :meth:`from_checkerboard` or :meth:`from_corners`.
+    Usually made by :meth:`from_checkerboard` or :meth:`from_corners`.
 
     Parameters
     ----------
     scale : float
         s_c, metres per pixel (the paper: 0.241 mm/px).
     v_x, v_y : float
-        s_c times the pixel column / row of the board centre, metres (paper: s_c 340, s_c 212).
-    t_y : float
-        Table y of the board centre, metres (paper: 95 mm).
-    t_x : float
-        Table x of the board centre, metres (paper: 0).
+        s_c times the pixel column / row of the board centre, m (paper: s_c 340, s_c 212).
+    t_y, t_x : float
+        Table y and x of the board centre, m (paper: 95 mm, 0).
     corners_px, corners_table : array_like, shape (N, 2), optional
         The detected corners (px) and their true table positions (m), kept for :meth:`errors`.
-
-    Raises
-    ------
-    CalibrationError
-        If ``scale`` is not a positive number.
 
     Examples
     --------
@@ -60,10 +53,9 @@ class ScaleCalibration:
     >>> from labkit.vision import ScaleCalibration
     >>> s = 0.241e-3                                   # the paper's numbers, §3.1.4
     >>> sc = ScaleCalibration(s, v_x=s * 340, v_y=s * 212, t_y=0.095)
-    >>> rounded(sc.pixel_to_table([340, 212]), 6)     # the board centre's pixel -> (0, 95 mm)
-    array([0.   , 0.095])
-    >>> rounded(sc.table_to_pixel([0.0241, 0.095]), 3)  # 24.1 mm to the right is 100 px
-    array([440., 212.])
+    >>> rounded(sc.pixel_to_table([[340, 212], [440, 112]]) * 1e3, 2)   # mm; image y runs along -y
+    array([[  0. ,  95. ],
+           [ 24.1, 119.1]])
     """
 
     def __init__(self, scale, v_x, v_y, t_y, t_x=0.0, corners_px=None, corners_table=None):
@@ -79,27 +71,10 @@ class ScaleCalibration:
 
     @classmethod
     def from_corners(cls, corners_px, corners_table):
-        """Eq 4 fitted by least squares to pixel corners and their table positions.
+        """Eq 4 fitted by least squares to corners (N, 2) px and their table positions (N, 2) m, N >= 2.
 
-        Solves x_i = s u_i + a, y_i = -s v_i + b for (s, a, b); then with the board
-        centre (t_x, t_y) = mean of the table corners, v_x = t_x - a and v_y = b - t_y.
-
-        Parameters
-        ----------
-        corners_px : array_like, shape (N, 2)
-            Detected corners, pixels (u, v).
-        corners_table : array_like, shape (N, 2)
-            Their true table positions (x, y), metres.
-
-        Returns
-        -------
-        ScaleCalibration
-            The fitted calibration, holding the corners (for :meth:`errors`).
-
-        Raises
-        ------
-        CalibrationError
-            If fewer than 2 corners are given or the two arrays differ in length.
+        Solves x_i = s u_i + a, y_i = -s v_i + b for (s, a, b); the board centre (t_x, t_y) is the mean
+        of the table corners, v_x = t_x - a and v_y = b - t_y.
 
         Examples
         --------
@@ -110,8 +85,6 @@ class ScaleCalibration:
         >>> sc = ScaleCalibration.from_corners(uv, xy)
         >>> print(f"{sc.scale * 1e3:.3f} mm/px, board centre at pixel {np.round(sc.centre_pixel, 3)}")
         0.241 mm/px, board centre at pixel [340. 212.]
-        >>> bool(sc.max_error < 1e-9)        # these corners fit eq 4 exactly
-        True
         """
         uv = as_points(corners_px, "corners_px", 2).reshape(-1, 2)
         xy = as_points(corners_table, "corners_table", 2).reshape(-1, 2)
@@ -127,32 +100,10 @@ class ScaleCalibration:
 
     @classmethod
     def from_checkerboard(cls, image, squares=(10, 10), square_size=0.010, board_center=(0.0, 0.095)):
-        """Eq 4 fitted to the corners of a checkerboard seen lying at a known place on the table.
+        """Eq 4 fitted to the corners of a checkerboard lying square to the image (eq 4 has no rotation) at
+        ``board_center`` m.
 
-        The board is taken to lie square to the image (eq 4 has no rotation).
-
-        Parameters
-        ----------
-        image : ndarray, uint8, shape (H, W, 3)
-            BGR image of the board on the table.
-        squares : (nx, ny)
-            Squares along each side (the paper's board: 10 x 10).
-        square_size : float
-            Side of one square, metres (paper: 10 mm).
-        board_center : (x, y)
-            Table position of the board's centre, metres (paper: (0, 95 mm)).
-
-        Returns
-        -------
-        ScaleCalibration
-            The fitted calibration, holding the corners for :meth:`errors` (Fig 9).
-
-        Raises
-        ------
-        CalibrationError
-            When the board is not found.
-        InputError
-            If ``square_size`` is not a positive length.
+        The defaults are the paper's board: 10 x 10 squares of 10 mm centred on (0, 95 mm).
 
         Examples
         --------
@@ -168,44 +119,14 @@ class ScaleCalibration:
         return cls.from_corners(G.reshape(-1, 2), B.reshape(-1, 2))
 
     def pixel_to_table(self, uv):
-        """Eq 4: table coordinates seen at pixels ``uv``.
-
-        Parameters
-        ----------
-        uv : array_like, shape (2,) or (..., 2)
-            Pixels (x_im right, y_im down).
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Table coordinates (x, y), metres.
-
-        Examples
-        --------
-        >>> from labkit import rounded
-        >>> from labkit.vision import ScaleCalibration
-        >>> sc = ScaleCalibration(0.241e-3, v_x=0.241e-3 * 340, v_y=0.241e-3 * 212, t_y=0.095)
-        >>> rounded(sc.pixel_to_table([[340, 212], [440, 112]]) * 1e3, 2)   # mm; image y runs along -y
-        array([[  0. ,  95. ],
-               [ 24.1, 119.1]])
-        """
+        """Eq 4: table (x, y) (..., 2) m seen at pixels (..., 2) (x_im right, y_im down)."""
         uv = as_points(uv, "uv", 2)
         x = self.scale * uv[..., 0] - self.v_x + self.t_x
         y = -self.scale * uv[..., 1] + self.v_y + self.t_y
         return np.stack([x, y], axis=-1)
 
     def table_to_pixel(self, xy):
-        """Inverse of eq 4: the pixels that see table points ``xy``.
-
-        Parameters
-        ----------
-        xy : array_like, shape (2,) or (..., 2)
-            Table coordinates, metres.
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Pixels (x_im, y_im).
+        """The inverse of eq 4: pixels (..., 2) that see table points (..., 2) m.
 
         Examples
         --------
@@ -226,17 +147,9 @@ class ScaleCalibration:
         return np.array([self.v_x / self.scale, self.v_y / self.scale])
 
     def errors(self):
-        """Fig 9: distance between eq 4's prediction for each detected corner and its true position.
+        """Fig 9: distances (N,) m between eq 4's prediction for each fitted corner and its true position.
 
-        Returns
-        -------
-        ndarray, shape (N,)
-            Errors, metres.
-
-        Raises
-        ------
-        CalibrationError
-            If the calibration holds no corners (it was not fitted, e.g. loaded from a file).
+        A calibration that holds no corners (loaded from a file) raises :class:`~labkit.errors.CalibrationError`.
 
         Examples
         --------
@@ -262,28 +175,25 @@ class ScaleCalibration:
 
 
 class CameraCalibration:
-    """A full camera calibration: intrinsics, distortion and, once set, the table's pose.
+    """A full camera calibration: intrinsics, distortion and, once :meth:`set_table` ran, the table's pose.
 
-    Usually made by :func:`calibrate_camera`; :meth:`set_table` then fixes the table frame,
-    after which :meth:`pixel_to_table` and :meth:`table_to_pixel` map between pixels and the
-    table (lens distortion included) on any plane z.
+    Usually made by :func:`calibrate_camera`. With the table set, :meth:`pixel_to_table` and
+    :meth:`table_to_pixel` map pixels and the table (distortion included) on any plane z.
 
     Parameters
     ----------
     K : array_like, shape (3, 3)
-        Camera matrix, pixels.
+        Camera matrix, px.
     dist : array_like, shape (5,)
-        Distortion (k1, k2, p1, p2, k3), OpenCV's order.
+        Distortion (k1, k2, p1, p2, k3).
     size : (width, height)
-        Image size, pixels.
+        Image size, px.
     rms : float
-        ``cv2.calibrateCamera``'s RMS reprojection error, pixels (NaN if unknown).
-    R : array_like, shape (3, 3), optional
-        Table-to-camera rotation (X_c = R X_table + t); None until the table is set.
-    t : array_like, shape (3,), optional
-        Table-to-camera translation, metres.
+        ``cv2.calibrateCamera``'s RMS reprojection error, px (NaN if unknown).
+    R, t : array_like, shapes (3, 3) and (3,), optional
+        Table-to-camera pose (X_c = R X_table + t, m); None until the table is set.
     per_view : array_like, shape (n_views,), optional
-        RMS reprojection error of each calibration view, pixels.
+        RMS reprojection error of each calibration view, px.
 
     Examples
     --------
@@ -291,9 +201,9 @@ class CameraCalibration:
     >>> from labkit.vision import CameraCalibration, scara_camera
     >>> cam = scara_camera()                      # a known camera, as if calibrated perfectly
     >>> cal = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t)
-    >>> uv = cam.project([[0.02, 0.11, 0.0]])
-    >>> np.round(cal.pixel_to_table(uv), 6)       # metres, lens distortion removed
-    array([[0.02, 0.11]])
+    >>> uv = cam.project([0.01, 0.1, 0.03])             # a marker 30 mm above the table
+    >>> np.round(cal.pixel_to_table(uv, z=0.03), 6), np.round(cal.pixel_to_table(uv), 4)   # at its height; on the table
+    (array([0.01, 0.1 ]), array([0.0128, 0.1021]))
     """
 
     def __init__(self, K, dist, size, rms=float("nan"), R=None, t=None, per_view=None):
@@ -312,9 +222,8 @@ class CameraCalibration:
                 f"table {table})")
 
     def undistort(self, image):
-        """The BGR image (H, W, 3) as an ideal pinhole camera with the same K would see it (``cv2.undistort``).
-
-        Straight lines on the table come out straight.
+        """The BGR image (H, W, 3) as an ideal pinhole camera with the same K sees it (``cv2.undistort``): straight
+        lines come out straight.
 
         Examples
         --------
@@ -327,25 +236,14 @@ class CameraCalibration:
         return cv2.undistort(as_bgr(image, allow_black=True), self.K, self.dist)
 
     def undistort_points(self, uv):
-        """Where distorted pixels would be seen by an ideal camera with the same K.
-
-        Parameters
-        ----------
-        uv : array_like, shape (2,) or (..., 2)
-            Pixels of this (distorting) camera.
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Ideal pixels (no distortion).
+        """Where an ideal camera with the same K sees this camera's pixels (..., 2).
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.vision import CameraCalibration, scara_camera
         >>> cam = scara_camera()                      # barrel distortion pulls the image corners inwards
-        >>> cal = CameraCalibration(cam.K, cam.dist, cam.size)
-        >>> np.round(cal.undistort_points([[319.5, 239.5], [0.0, 0.0]]), 1)   # the centre stays put
+        >>> np.round(CameraCalibration(cam.K, cam.dist, cam.size).undistort_points([[319.5, 239.5], [0.0, 0.0]]), 1)
         array([[319.5, 239.5],
                [-21.4, -16.1]])
         """
@@ -354,32 +252,10 @@ class CameraCalibration:
         return xn @ self.K[:2, :2].T + self.K[:2, 2]
 
     def set_table(self, image, squares=(10, 10), square_size=0.010, board_center=(0.0, 0.095), board_angle=0.0):
-        """Fix the table frame from one view of the board lying on the table (``cv2.solvePnP``).
+        """Fix the table frame from one view of the board lying on the table (``cv2.solvePnP``); returns self.
 
-        After this, :meth:`pixel_to_table`, :meth:`table_to_pixel` and :meth:`homography` work.
-
-        Parameters
-        ----------
-        image : ndarray, uint8, shape (H, W, 3)
-            BGR image of the board lying on the table.
-        squares : (nx, ny)
-            Squares along each side of the board.
-        square_size : float
-            Side of one square, metres.
-        board_center : (x, y)
-            Table position of the board's centre, metres.
-        board_angle : float
-            Turn of the board about the vertical, radians.
-
-        Returns
-        -------
-        CameraCalibration
-            self, with ``R`` and ``t`` set.
-
-        Raises
-        ------
-        CalibrationError
-            If the board is not found or its pose cannot be solved.
+        The board's parameters are :meth:`ScaleCalibration.from_checkerboard`'s, ``board_angle`` its turn
+        about the vertical (rad). A board not found or not solved raises :class:`~labkit.errors.CalibrationError`.
 
         Examples
         --------
@@ -406,17 +282,8 @@ class CameraCalibration:
         return self
 
     def camera_model(self):
-        """A :class:`CameraModel` with these intrinsics and the table pose (identity pose if not set): world frame = table frame.
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from labkit.vision import CameraCalibration, scara_camera
-        >>> cam = scara_camera()
-        >>> m = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t).camera_model()
-        >>> print(f"{m.centre[2] * 1e3:.1f} mm above the table")
-        192.8 mm above the table
-        """
+        """A :class:`CameraModel` with these intrinsics at the table pose (identity if not set): world frame = table
+        frame."""
         return CameraModel(self.K, self.dist, self.size, self.R, self.t)
 
     def _need_table(self):
@@ -424,59 +291,12 @@ class CameraCalibration:
             raise CalibrationError("the table pose is not set; call set_table(image_of_board_on_table) first")
 
     def pixel_to_table(self, uv, z=0.0):
-        """Table coordinates seen at pixels ``uv`` on the plane at height ``z`` (lens distortion removed).
-
-        Parameters
-        ----------
-        uv : array_like, shape (2,) or (..., 2)
-            Pixels.
-        z : float
-            Height of the plane above the table, metres (0 for parts lying on it).
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Table coordinates (x, y), metres.
-
-        Raises
-        ------
-        CalibrationError
-            If the table pose is not set (:meth:`set_table`).
-
-        Examples
-        --------
-        >>> import numpy as np
-        >>> from labkit.vision import CameraCalibration, scara_camera
-        >>> cam = scara_camera()
-        >>> cal = CameraCalibration(cam.K, cam.dist, cam.size, R=cam.R, t=cam.t)
-        >>> uv = cam.project([0.01, 0.1, 0.03])             # a marker 30 mm above the table
-        >>> np.round(cal.pixel_to_table(uv, z=0.03), 6)    # at its height: right
-        array([0.01, 0.1 ])
-        >>> np.round(cal.pixel_to_table(uv), 4)            # read on the table (z = 0): about 3 mm off
-        array([0.0128, 0.1021])
-        """
+        """:meth:`CameraModel.pixel_to_table` of :meth:`camera_model`, once the table is set (the class's example)."""
         self._need_table()
         return self.camera_model().pixel_to_table(uv, z)
 
     def table_to_pixel(self, xy, z=0.0):
-        """Pixels that see table points ``xy`` at height ``z``, lens distortion included.
-
-        Parameters
-        ----------
-        xy : array_like, shape (2,) or (..., 2)
-            Table coordinates, metres.
-        z : float
-            Height above the table, metres.
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Pixels.
-
-        Raises
-        ------
-        CalibrationError
-            If the table pose is not set (:meth:`set_table`).
+        """:meth:`CameraModel.table_to_pixel` of :meth:`camera_model`, once the table is set.
 
         Examples
         --------
@@ -491,22 +311,8 @@ class CameraCalibration:
         return self.camera_model().table_to_pixel(xy, z)
 
     def homography(self, z=0.0):
-        """Homography from the table plane at height ``z`` to undistorted pixels.
-
-        Parameters
-        ----------
-        z : float
-            Height of the plane above the table, metres.
-
-        Returns
-        -------
-        ndarray, shape (3, 3)
-            H with (u, v, 1) ~ H (x, y, 1): pixels of the ideal camera (:meth:`undistort_points`).
-
-        Raises
-        ------
-        CalibrationError
-            If the table pose is not set (:meth:`set_table`).
+        """Homography (3, 3) from the table plane at height ``z`` m to ideal pixels (:meth:`undistort_points`), once
+        the table is set.
 
         Examples
         --------
@@ -531,33 +337,23 @@ class CameraCalibration:
 
 
 def calibrate_camera(images, squares=(10, 10), square_size=0.010, flags=None, skip_missing=True):
-    """Full calibration from several board views (``cv2.calibrateCamera``).
+    """Full calibration from several board views of one size (``cv2.calibrateCamera``).
 
     Parameters
     ----------
     images : sequence of BGR uint8 images
-        At least 3 views of the board from different angles, all of one size.
-    squares : (nx, ny)
-        Squares along each side of the board.
-    square_size : float
-        Side of one square, metres.
+        At least 3 views of the board from different angles.
+    squares, square_size
+        The board, as :meth:`ScaleCalibration.from_checkerboard`.
     flags : int, optional
         calibrateCamera flags; default ``cv2.CALIB_FIX_K3`` (k3 over-fits unless the board reaches the corners).
     skip_missing : bool
-        Skip views where the board is not found (at least 3 must remain);
-        otherwise raise the view's :class:`CalibrationError`.
+        Skip views where the board is not found (3 must remain); otherwise raise that view's error.
 
     Returns
     -------
     CameraCalibration
         With ``.used`` the indices of the views used and ``.views`` their board poses (R, t).
-
-    Raises
-    ------
-    CalibrationError
-        If the board is found in fewer than 3 views.
-    InputError
-        If no images are given or their sizes differ.
 
     Examples
     --------
@@ -606,32 +402,24 @@ def calibrate_camera(images, squares=(10, 10), square_size=0.010, flags=None, sk
 
 
 def save_calibration(calibration, path):
-    """Write a :class:`ScaleCalibration` or :class:`CameraCalibration` as versioned JSON.
+    """Write a :class:`ScaleCalibration` or :class:`CameraCalibration` as versioned JSON; returns the path.
 
     Parameters
     ----------
     calibration : ScaleCalibration or CameraCalibration
         What to save.
     path : str or Path
-        The JSON file to write.
+        The JSON file.
 
     Returns
     -------
     Path
-        ``path``.
-
-    Raises
-    ------
-    InputError
-        If ``calibration`` is not a labkit calibration.
 
     Examples
     --------
     >>> from labkit.vision import ScaleCalibration, load_calibration, save_calibration
     >>> sc = ScaleCalibration(0.241e-3, v_x=0.082, v_y=0.051, t_y=0.095)
-    >>> save_calibration(sc, "scale.json").name
-    'scale.json'
-    >>> load_calibration("scale.json")
+    >>> load_calibration(save_calibration(sc, "scale.json"))
     ScaleCalibration(scale=0.2410 mm/px, v_x=82.00 mm, v_y=51.00 mm, t_y=95.0 mm)
     """
     if not hasattr(calibration, "to_dict"):
@@ -642,7 +430,9 @@ def save_calibration(calibration, path):
 
 
 def load_calibration(path):
-    """Read a calibration written by :func:`save_calibration`; refuses other files and newer versions.
+    """A calibration written by :func:`save_calibration`, without the corners or views it was fitted to.
+
+    Other files, newer versions and missing fields raise :class:`~labkit.errors.CalibrationError`.
 
     Parameters
     ----------
@@ -652,21 +442,13 @@ def load_calibration(path):
     Returns
     -------
     ScaleCalibration or CameraCalibration
-        The calibration (without the corners or views it was fitted to).
-
-    Raises
-    ------
-    CalibrationError
-        If the file cannot be read, is not a labkit calibration, has a newer format
-        version or lacks a field.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit.vision import CameraCalibration, load_calibration, save_calibration, scara_camera
     >>> cam = scara_camera()
-    >>> path = save_calibration(CameraCalibration(cam.K, cam.dist, cam.size, rms=0.2), "camera.json")
-    >>> back = load_calibration(path)
+    >>> back = load_calibration(save_calibration(CameraCalibration(cam.K, cam.dist, cam.size, rms=0.2), "camera.json"))
     >>> bool(np.allclose(back.K, cam.K)), back.rms
     (True, 0.2)
     """

@@ -25,37 +25,24 @@ PAPER_BOARD_CENTRE = (0.0, 0.095)
 
 
 class CameraModel:
-    """Intrinsics, distortion and pose of one camera.
+    """Intrinsics, distortion and pose of one camera (the module docstring's conventions).
 
     Parameters
     ----------
     K : array_like, shape (3, 3)
-        Camera matrix in pixels.
+        Camera matrix, px.
     dist : array_like, shape (5,), optional
-        (k1, k2, p1, p2, k3), OpenCV's order; zeros by default.
+        (k1, k2, p1, p2, k3); zeros by default.
     size : (width, height)
-        Image size in pixels.
-    R : array_like, shape (3, 3), optional
-        World-to-camera rotation (X_c = R X_w + t); identity by default.
-    t : array_like, shape (3,), optional
-        World-to-camera translation, metres; zeros by default.
-
-    Raises
-    ------
-    InputError
-        If ``R`` is not a proper rotation matrix.
-
-    See Also
-    --------
-    scara_camera : the camera above [ParallelScara]'s worktable.
+        Image size, px.
+    R, t : array_like, shapes (3, 3) and (3,), optional
+        World-to-camera rotation (proper) and translation (m): ``X_c = R X_w + t``; identity and zero by default.
 
     Examples
     --------
     >>> from labkit import rounded
     >>> from labkit.vision import CameraModel
     >>> cam = CameraModel.look_down([0.0, 0.1, 0.5], f=800.0)   # 0.5 m above (0, 0.1), 640 x 480 px
-    >>> rounded(cam.centre, 3)
-    array([0. , 0.1, 0.5])
     >>> rounded(cam.project([[0.0, 0.1, 0.0], [0.05, 0.1, 0.0]]), 2)   # 5 cm along x is 80 px along u
     array([[319.5, 239.5],
            [399.5, 239.5]])
@@ -75,41 +62,19 @@ class CameraModel:
     # -- construction ---------------------------------------------------------
     @classmethod
     def look_down(cls, position, f=800.0, size=(640, 480), principal=None, dist=None, yaw=0.0, tilt=(0.0, 0.0)):
-        """A camera at ``position`` looking straight down at the table.
+        """A camera with its optical centre at ``position`` (3,) m looking straight down; f in px.
 
-        The image's u axis runs along world +x and v along world -y (as in [ParallelScara]
-        Fig 8b) when ``yaw`` and ``tilt`` are zero.
-
-        Parameters
-        ----------
-        position : array_like, shape (3,)
-            Optical centre (x, y, z) in the world frame, metres.
-        f : float
-            Focal length, pixels.
-        size : (width, height)
-            Image size, pixels.
-        principal : (cx, cy), optional
-            Principal point, pixels; the image centre by default.
-        dist : array_like, shape (5,), optional
-            Distortion (k1, k2, p1, p2, k3); none by default.
-        yaw : float
-            Turn about the optical axis, radians.
-        tilt : (float, float)
-            Tilts about the camera's x and y axes, radians.
-
-        Returns
-        -------
-        CameraModel
+        With ``yaw`` and ``tilt`` zero, u runs along world +x and v along world -y (as in [ParallelScara]
+        Fig 8b); ``yaw`` turns about the optical axis, ``tilt`` about the camera's x and y axes (rad).
+        ``principal`` defaults to the image centre, ``dist`` to none.
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.vision import CameraModel
         >>> cam = CameraModel.look_down([0.0, 0.0, 0.4], f=800.0)
-        >>> np.round(cam.project([0.0, 0.0, 0.0]), 2)           # straight below: the image centre
-        array([319.5, 239.5])
-        >>> print(f"{cam.scale_at(0.0) * 1e3:.3f} mm/px")       # 0.4 m / 800 px
-        0.500 mm/px
+        >>> np.round(cam.project([0.0, 0.0, 0.0]), 2), round(cam.scale_at(0.0) * 1e3, 3)   # centre; 0.4 m / 800 px, mm
+        (array([319.5, 239.5]), 0.5)
         """
         from scipy.spatial.transform import Rotation  # lazy: scipy.spatial (0.5 s, 40 MB)
 
@@ -124,35 +89,17 @@ class CameraModel:
 
     @classmethod
     def look_at(cls, position, target, f=800.0, size=(640, 480), dist=None, roll=0.0):
-        """A camera at ``position`` aimed at ``target``; image "up" as close to world +y as it goes.
+        """A camera at ``position`` (3,) m seeing ``target`` (3,) m at the image centre, image "up" as near world +y
+        as it goes.
 
-        Parameters
-        ----------
-        position : array_like, shape (3,)
-            Optical centre in the world frame, metres.
-        target : array_like, shape (3,)
-            The world point seen at the image centre, metres.
-        f, size, dist
-            As :meth:`look_down`.
-        roll : float
-            Turn about the optical axis, radians.
-
-        Returns
-        -------
-        CameraModel
-            Its principal point at the image centre.
-
-        Raises
-        ------
-        InputError
-            If ``position`` and ``target`` coincide.
+        ``f``, ``size``, ``dist`` as :meth:`look_down`; ``roll`` (rad) turns about the optical axis.
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.vision import CameraModel
         >>> cam = CameraModel.look_at([0.2, 0.0, 0.3], [0.0, 0.1, 0.0])   # an oblique view
-        >>> np.round(cam.project([0.0, 0.1, 0.0]), 2)                      # the target lands at the centre
+        >>> np.round(cam.project([0.0, 0.1, 0.0]), 2)
         array([319.5, 239.5])
         """
         C = np.asarray(position, dtype=float).reshape(3)
@@ -174,16 +121,15 @@ class CameraModel:
         return cls(K, dist, size, R, -R @ C)
 
     def with_pose(self, R, t):
-        """A new camera with the same intrinsics and distortion at the world-to-camera pose ``R`` (3, 3), ``t`` (3,) m.
+        """The same intrinsics and distortion at the world-to-camera pose ``R`` (3, 3), ``t`` (3,) m.
 
         Examples
         --------
-        >>> import numpy as np
         >>> from labkit.vision import scara_camera
         >>> cam = scara_camera()
         >>> moved = cam.with_pose(cam.R, cam.t + [0.0, 0.0, 0.1])   # 10 cm farther from the table
-        >>> print(f"{moved.centre[2] - cam.centre[2]:.3f} m, same K: {bool(np.all(moved.K == cam.K))}")
-        0.100 m, same K: True
+        >>> round(float(moved.centre[2] - cam.centre[2]), 3)
+        0.1
         """
         return CameraModel(self.K, self.dist, self.size, R, t)
 
@@ -202,20 +148,16 @@ class CameraModel:
 
     @property
     def world_from_camera(self):
-        """The camera's pose in the world, a (4, 4) homogeneous transform (metres).
-
-        ``R``, ``t`` map world to camera (``X_c = R X_w + t``, OpenCV's convention); this is their
-        inverse, ``[R^T | centre]``, the pose a 3-D view draws the camera at
-        (:meth:`labkit.viz.Viewer.camera_frustum`).
+        """The camera's pose in the world (4, 4), ``[R^T | centre]``: the inverse of ``R``, ``t``, as a 3-D view
+        draws it.
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit import rounded
         >>> from labkit.vision import CameraModel
-        >>> cam = CameraModel.look_down((0.0, 0.1, 0.5))
-        >>> T = cam.world_from_camera
-        >>> rounded(T[:3, 3], 3).tolist(), bool(np.allclose(T[:3, :3] @ [0, 0, 1], [0, 0, -1]))
+        >>> T = CameraModel.look_down((0.0, 0.1, 0.5)).world_from_camera
+        >>> rounded(T[:3, 3], 3).tolist(), bool(np.allclose(T[:3, :3] @ [0, 0, 1], [0, 0, -1]))   # looks down
         ([0.0, 0.1, 0.5], True)
         """
         T = np.eye(4)
@@ -224,17 +166,7 @@ class CameraModel:
 
     # -- projection -------------------------------------------------------------
     def distort(self, xn):
-        """Apply OpenCV's lens distortion (k1, k2, p1, p2, k3) to normalised image coordinates.
-
-        Parameters
-        ----------
-        xn : ndarray, shape (..., 2)
-            Ideal normalised coordinates (x_c / z_c, y_c / z_c).
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Distorted normalised coordinates.
+        """OpenCV's lens distortion (k1, k2, p1, p2, k3) applied to ideal normalised coordinates (..., 2).
 
         Examples
         --------
@@ -254,22 +186,9 @@ class CameraModel:
         return np.stack([xd, yd], axis=-1)
 
     def project(self, X):
-        """Pixels that see world points ``X``, lens distortion included (as ``cv2.projectPoints``).
+        """Pixels (..., 2) that see world points (..., 3) m, distortion included (as ``cv2.projectPoints``).
 
-        Parameters
-        ----------
-        X : array_like, shape (3,) or (..., 3)
-            World points, metres.
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Pixels (u right, v down).
-
-        Raises
-        ------
-        InputError
-            For a point behind the camera.
+        A point behind the camera raises :class:`~labkit.errors.InputError`.
 
         Examples
         --------
@@ -290,25 +209,14 @@ class CameraModel:
         return np.stack([u, v], axis=-1)
 
     def undistort_normalised(self, uv):
-        """Ideal normalised coordinates of pixels: distortion and K removed (``cv2.undistortPoints``).
-
-        Parameters
-        ----------
-        uv : array_like, shape (2,) or (..., 2)
-            Pixels.
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Normalised coordinates (x_c / z_c, y_c / z_c); :meth:`distort` and K map them back.
+        """Ideal normalised coordinates (..., 2) of pixels, distortion and K removed (``cv2.undistortPoints``).
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.vision import scara_camera
         >>> cam = scara_camera()
-        >>> xn = cam.undistort_normalised([[600.0, 400.0]])
-        >>> xd = cam.distort(xn)
+        >>> xd = cam.distort(cam.undistort_normalised([[600.0, 400.0]]))
         >>> np.round(xd @ cam.K[:2, :2].T + cam.K[:2, 2], 4)   # distort + K: back to the pixel
         array([[600., 400.]])
         """
@@ -322,27 +230,11 @@ class CameraModel:
         return xn.reshape(uv.shape)
 
     def backproject(self, uv, z=0.0):
-        """World points where the rays through pixels ``uv`` meet the plane Z = ``z``.
+        """World points (..., 3) m where the rays through pixels (..., 2) meet the plane Z = ``z`` m (one or one per
+        pixel).
 
-        Lens distortion is removed first, so this inverts :meth:`project` for points on that plane.
-        Use :meth:`pixel_to_table` when only the table coordinates (x, y) are wanted.
-
-        Parameters
-        ----------
-        uv : array_like, shape (2,) or (..., 2)
-            Pixels (u right, v down).
-        z : float or array_like, shape (...)
-            Height of the plane above the table, metres (one per pixel, or one for all).
-
-        Returns
-        -------
-        ndarray, shape (..., 3)
-            World points (x, y, z), metres.
-
-        Raises
-        ------
-        InputError
-            If a pixel's ray does not meet the plane in front of the camera.
+        Distortion is removed first, so this inverts :meth:`project` on that plane; a ray that misses the
+        plane in front of the camera raises :class:`~labkit.errors.InputError`.
 
         Examples
         --------
@@ -366,67 +258,33 @@ class CameraModel:
         return C + s[..., None] * d_w
 
     def pixel_to_table(self, uv, z=0.0):
-        """Table coordinates (x, y), metres, seen at pixels ``uv`` (..., 2) on the plane Z = ``z`` m.
-
-        The (x, y) of :meth:`backproject` (same arguments, same errors); :meth:`table_to_pixel`
-        is the inverse.
+        """The (x, y) m of :meth:`backproject`; :meth:`table_to_pixel` is the inverse.
 
         Examples
         --------
         >>> from labkit import rounded
         >>> from labkit.vision import scara_camera
-        >>> cam = scara_camera()                        # [ParallelScara]'s view: board centre near (340, 212)
-        >>> rounded(cam.pixel_to_table([340.0, 212.0]) * 1e3, 2)   # mm
+        >>> rounded(scara_camera().pixel_to_table([340.0, 212.0]) * 1e3, 2)   # [ParallelScara]'s board centre, mm
         array([ 0., 95.])
-        >>> rounded(cam.table_to_pixel(cam.pixel_to_table([[100.0, 50.0]])), 3)
-        array([[100.,  50.]])
         """
         return self.backproject(uv, z)[..., :2]
 
     def table_to_pixel(self, xy, z=0.0):
-        """Pixels that see the table points ``xy`` at height ``z``, lens distortion included.
-
-        The inverse of :meth:`pixel_to_table`.
-
-        Parameters
-        ----------
-        xy : array_like, shape (2,) or (..., 2)
-            Table coordinates, metres.
-        z : float
-            Height of the points above the table, metres.
-
-        Returns
-        -------
-        ndarray, shape (..., 2)
-            Pixels (u, v).
-
-        Raises
-        ------
-        InputError
-            If a point lies behind the camera.
+        """Pixels (..., 2) that see table points ``xy`` (..., 2) m at height ``z`` m, distortion included.
 
         Examples
         --------
-        >>> import numpy as np
+        >>> from labkit import rounded
         >>> from labkit.vision import scara_camera
-        >>> np.round(scara_camera().table_to_pixel([0.0, 0.095]), 1)   # the board centre, as in [ParallelScara] Fig 8
-        array([340., 212.])
+        >>> cam = scara_camera()
+        >>> rounded(cam.table_to_pixel(cam.pixel_to_table([[100.0, 50.0]])), 3)
+        array([[100.,  50.]])
         """
         xy = as_points(xy, "xy", 2)
         return self.project(np.concatenate([xy, np.full(xy.shape[:-1] + (1,), float(z))], -1))
 
     def plane_homography(self, z=0.0):
-        """Homography from the plane Z = ``z`` to ideal (undistorted) pixels.
-
-        Parameters
-        ----------
-        z : float
-            Height of the plane, metres.
-
-        Returns
-        -------
-        ndarray, shape (3, 3)
-            H with (u, v, 1) ~ H (x, y, 1), normalised so that H[2, 2] = 1.
+        """Homography H (3, 3), H[2, 2] = 1, from the plane Z = ``z`` m to ideal pixels: (u, v, 1) ~ H (x, y, 1).
 
         Examples
         --------
@@ -441,17 +299,7 @@ class CameraModel:
         return M / M[2, 2]
 
     def scale_at(self, z=0.0):
-        """Approximate size of one pixel on the plane Z = ``z`` at the image centre.
-
-        Parameters
-        ----------
-        z : float
-            Height of the plane, metres.
-
-        Returns
-        -------
-        float
-            Metres per pixel along u.
+        """Metres per pixel along u at the image centre, on the plane Z = ``z`` m.
 
         Examples
         --------
@@ -465,17 +313,16 @@ class CameraModel:
 
 
 def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), yaw=0.0, tilt=(0.0, 0.0)):
-    """The camera above [ParallelScara]'s worktable.
+    """The camera above [ParallelScara]'s worktable: 0.241 mm/px, the board centre (0, 95 mm) at pixel (340, 212).
 
-    Chosen so that, like the paper's (§3.1.4, Fig 8), it sees the table at about
-    0.241 mm/px with the board centre (x = 0, y = 95 mm) at pixel (340, 212),
-    image u along robot +x and v along robot -y; the default barrel distortion
-    makes eq 4's scale calibration err by up to about 1 mm at the board's corners.
+    As the paper's (§3.1.4, Fig 8), u runs along robot +x and v along robot -y. The lens height
+    follows from ``f`` (px): f x 0.241 mm. The default barrel distortion makes eq 4's scale
+    calibration err by up to about 1 mm at the board's corners.
 
     Parameters
     ----------
     f : float
-        Focal length, pixels (the height follows: f x 0.241 mm).
+        Focal length, px.
     dist : array_like, shape (5,)
         Distortion (k1, k2, p1, p2, k3).
     size, yaw, tilt
@@ -487,13 +334,9 @@ def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), ya
 
     Examples
     --------
-    >>> import numpy as np
     >>> from labkit.vision import scara_camera
-    >>> cam = scara_camera()
-    >>> print(f"{cam.centre[2] * 1e3:.1f} mm above the table, {cam.scale_at() * 1e3:.3f} mm/px")
-    192.8 mm above the table, 0.241 mm/px
-    >>> np.round(cam.project([0.0, 0.095, 0.0]))         # the board centre, Fig 8
-    array([340., 212.])
+    >>> print(f"{scara_camera().centre[2] * 1e3:.1f} mm above the table")
+    192.8 mm above the table
     """
     w, h = size
     cx, cy = (w - 1) / 2, (h - 1) / 2

@@ -1,4 +1,5 @@
-"""Colour-marker detection with per-channel thresholds from the marker's histogram ([ParallelScara] Figs 11-13, A.8-A.9).
+"""Colour-marker detection with per-channel thresholds from the marker's histogram ([ParallelScara] Figs 11-13,
+A.8-A.9).
 
 The paper reads low/high thresholds for the R, G and B bands off the histogram of
 the pink marker on the TCP (Fig 11b), masks each band (maskThresh, Fig A.9), multiplies
@@ -22,33 +23,25 @@ SPACES = ("rgb", "hsv")
 
 
 def to_space(image, space="rgb"):
-    """The channels of a BGR image in ``space`` order: (R, G, B) or OpenCV's (H 0-179, S, V).
+    """A BGR uint8 image's channels in ``space`` order: (R, G, B), a view, or OpenCV's (H 0-179, S, V).
 
     Parameters
     ----------
     image : ndarray, uint8, shape (H, W, 3)
-        BGR image.
+        BGR image, 8 x 8 px at least.
     space : {"rgb", "hsv"}
         Colour space of the result.
 
     Returns
     -------
     ndarray, uint8, shape (H, W, 3)
-        (R, G, B) (a view, not a copy) or (H, S, V).
-
-    Raises
-    ------
-    InputError
-        For an unknown ``space`` or an image that is not BGR uint8.
 
     Examples
     --------
-    >>> import cv2
     >>> import numpy as np
-    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
-    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
     >>> from labkit.vision import to_space
-    >>> to_space(image, "rgb")[20, 50], to_space(image, "hsv")[20, 50]
+    >>> pink = np.full((8, 8, 3), (190, 90, 240), np.uint8)         # the TCP marker's colour, BGR
+    >>> to_space(pink, "rgb")[0, 0], to_space(pink, "hsv")[0, 0]
     (array([240,  90, 190], dtype=uint8), array([160, 159, 240], dtype=uint8))
     """
     img = as_bgr(image, allow_black=True)
@@ -60,7 +53,7 @@ def to_space(image, space="rgb"):
 
 
 def channel_histograms(image, mask=None, space="rgb"):
-    """Histogram of each channel ([ParallelScara] Fig 11b), over ``mask`` if given.
+    """Pixel counts of each channel ([ParallelScara] Fig 11b), over ``mask`` if given.
 
     Parameters
     ----------
@@ -69,23 +62,21 @@ def channel_histograms(image, mask=None, space="rgb"):
     mask : bool ndarray, shape (H, W), optional
         Pixels to count; all by default.
     space : {"rgb", "hsv"}
-        Channels counted: (R, G, B) or (H, S, V).
+        Channels counted.
 
     Returns
     -------
     ndarray, int, shape (3, 256)
-        Pixel counts per channel and grey level.
 
     Examples
     --------
-    >>> import cv2
     >>> import numpy as np
-    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
-    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
     >>> from labkit.vision import channel_histograms
-    >>> H = channel_histograms(image)                # rows R, G, B
-    >>> H.shape, int(H[0, 240]), int(H[0, 60])        # 113 marker pixels have R = 240, the rest 60
-    ((3, 256), 113, 4687)
+    >>> image = np.full((8, 8, 3), 60, np.uint8)
+    >>> image[0, 0] = (190, 90, 240)                              # one pink pixel, BGR
+    >>> H = channel_histograms(image)                             # rows R, G, B
+    >>> int(H[0, 240]), int(H[0, 60])
+    (1, 63)
     """
     ch = to_space(image, space)
     m = as_mask(mask, ch.shape)
@@ -104,31 +95,25 @@ def _circular_range(h, coverage):
 
 
 def marker_thresholds(sample, mask=None, space="rgb", coverage=0.99, margin=8):
-    """Per-channel (low, high) thresholds, shape (3, 2), that keep ``coverage`` of the marker's pixels.
+    """Per-channel (low, high) thresholds (3, 2), inclusive, keeping ``coverage`` of the marker's pixels in each
+    channel.
 
     Parameters
     ----------
     sample : BGR uint8 image
-        An image of the marker (a crop inside it), or any image with ``mask``
-        marking the marker's pixels.
-    space : {"rgb", "hsv"}
-        Rows are (R, G, B) or (H, S, V); hue 0-179 as OpenCV.
-    coverage : float
-        Fraction of the sample kept in each channel (the histogram's central part).
+        An image of the marker (a crop inside it), or any image with ``mask`` marking its pixels (5 at least).
     mask : bool ndarray, shape (H, W), optional
-        The marker's pixels in ``sample``; all of them by default.
+        The marker's pixels in ``sample``; all by default.
+    space : {"rgb", "hsv"}
+        Rows are (R, G, B) or (H, S, V); a hue range crossing red has low > high.
+    coverage : float
+        Central fraction of each channel's histogram kept, 0.5-1.
     margin : int
         Widening of each interval on both sides, grey levels (hue: margin // 2).
 
     Returns
     -------
     ndarray, int, shape (3, 2)
-        (low, high) per channel, inclusive; a hue range crossing red has low > high.
-
-    Raises
-    ------
-    InputError
-        If the sample has fewer than 5 pixels or ``coverage`` is outside 0.5-1.
 
     Examples
     --------
@@ -163,9 +148,8 @@ def marker_thresholds(sample, mask=None, space="rgb", coverage=0.99, margin=8):
 
 
 def band_masks(image, thresholds, space="rgb"):
-    """The three band masks (maskThresh, [ParallelScara] Fig A.9): low <= band <= high.
-
-    For hue with ``low > high`` the interval wraps through 0.
+    """The three band masks, low <= band <= high (maskThresh, [ParallelScara] Fig A.9); a hue band with low > high
+    wraps through 0.
 
     Parameters
     ----------
@@ -179,22 +163,15 @@ def band_masks(image, thresholds, space="rgb"):
     Returns
     -------
     ndarray, bool, shape (3, H, W)
-        One mask per channel.
-
-    Raises
-    ------
-    InputError
-        If ``thresholds`` is not (3, 2) or a non-hue channel has low > high.
 
     Examples
     --------
-    >>> import cv2
     >>> import numpy as np
-    >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
-    >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
     >>> from labkit.vision import band_masks
-    >>> band_masks(image, [[232, 248], [82, 98], [182, 198]]).sum(axis=(1, 2))   # pixels in each band
-    array([113, 113, 113])
+    >>> image = np.full((8, 8, 3), 60, np.uint8)
+    >>> image[0, 0] = (190, 90, 240)                              # one pink pixel, BGR
+    >>> band_masks(image, [[232, 248], [82, 98], [60, 198]]).sum(axis=(1, 2))   # B's band takes the grey too
+    array([ 1,  1, 64])
     """
     ch = to_space(image, space)
     t = np.asarray(thresholds)
@@ -214,10 +191,7 @@ def band_masks(image, thresholds, space="rgb"):
 
 
 def colour_mask(image, thresholds, space="rgb"):
-    """Element-wise product of the band masks (the purple mask M_p, [ParallelScara] Fig A.8 line 15).
-
-    Takes what :func:`band_masks` takes; True (shape (H, W)) where every channel is inside its
-    band ([ParallelScara] Fig 12).
+    """The product of :func:`band_masks` (H, W): the purple mask M_p ([ParallelScara] Fig A.8 line 15, Fig 12).
 
     Examples
     --------
@@ -226,17 +200,14 @@ def colour_mask(image, thresholds, space="rgb"):
     >>> image = np.full((60, 80, 3), 60, np.uint8)                 # a grey table, BGR
     >>> _ = cv2.circle(image, (50, 20), 6, (190, 90, 240), -1)     # the pink TCP marker at (50, 20) px
     >>> from labkit.vision import colour_mask, marker_thresholds
-    >>> M = colour_mask(image, marker_thresholds(image[16:24, 46:54]))
-    >>> M.shape, int(M.sum())                          # the whole disc of radius 6 px
-    ((60, 80), 113)
+    >>> int(colour_mask(image, marker_thresholds(image[16:24, 46:54])).sum())   # the whole disc of radius 6 px
+    113
     """
     return band_masks(image, thresholds, space).all(axis=0)
 
 
 def detect_marker(image, thresholds, space="rgb", min_area=20):
-    """The marker's blob (largest region of :func:`colour_mask`) or ``None`` when nothing matches.
-
-    Its ``.centroid`` (x, y) px is [ParallelScara]'s TCP position in the image (Fig 13).
+    """The marker's blob, the largest of :func:`colour_mask`, or None: its centroid is the TCP in the image (Fig 13).
 
     Parameters
     ----------
@@ -247,12 +218,11 @@ def detect_marker(image, thresholds, space="rgb", min_area=20):
     space : {"rgb", "hsv"}
         Space the thresholds are in.
     min_area : int
-        Smallest blob taken for the marker, pixels.
+        Smallest blob taken for the marker, px.
 
     Returns
     -------
     Blob or None
-        The largest matching blob.
 
     Examples
     --------
@@ -264,8 +234,6 @@ def detect_marker(image, thresholds, space="rgb", min_area=20):
     >>> th = marker_thresholds(image[16:24, 46:54], space="hsv")
     >>> detect_marker(image, th, "hsv").centroid
     (50.0, 20.0)
-    >>> print(detect_marker(np.full((60, 80, 3), 60, np.uint8), th, "hsv"))   # no marker in view
-    None
     """
     blobs = find_blobs(colour_mask(image, thresholds, space), min_area)
     return blobs[0] if blobs else None

@@ -27,37 +27,35 @@ PAPER_THRESHOLD = 25.0   # [ParallelScara] Fig A.5 line 18
 
 @dataclass
 class Blob:
-    """One connected region of a binary image (what :func:`find_blobs` and :func:`detect_parts` return).
+    """One connected region of a binary image (what :func:`find_blobs` and :func:`detect_parts` return), px.
 
     Parameters
     ----------
     centroid : (x, y)
-        Centre of its pixels, px (float).
+        Centre of its pixels (float).
     area : int
         Number of pixels.
     bbox : (x, y, w, h)
-        Bounding box, px.
+        Bounding box.
     contour : ndarray, int, shape (N, 2)
-        Outer boundary, px, OpenCV's order.
+        Outer boundary, OpenCV's order.
     orientation : float
-        Angle of the principal axis from the image x axis, rad, in (-pi/2, pi/2],
-        measured towards +y (down), as ``0.5 atan2(2 mu11, mu20 - mu02)``.
+        Principal axis from the image x axis towards +y (down), rad in (-pi/2, pi/2]:
+        ``0.5 atan2(2 mu11, mu20 - mu02)``.
     axes : (major, minor)
-        Lengths of the equal-moment ellipse, px.
+        Lengths of the equal-moment ellipse.
     label : int
-        Its label in the connected-components image (:func:`find_blobs`), or its number among
-        the parts, from 1, in the order OpenCV traced their contours (:func:`detect_parts`).
+        Its label in the connected-components image (:func:`find_blobs`), or its number among the
+        parts from 1, in OpenCV's contour order (:func:`detect_parts`).
 
     Examples
     --------
     >>> import numpy as np
-    >>> from labkit import rounded
     >>> from labkit.vision import find_blobs
     >>> B = np.zeros((40, 60), bool)
     >>> B[10:20, 5:45] = True                  # a 40 x 10 px bar
-    >>> blob = find_blobs(B)[0]
-    >>> blob.centroid, blob.area, blob.bbox, rounded(blob.orientation, 3)
-    ((24.5, 14.5), 400, (5, 10, 40, 10), 0.0)
+    >>> find_blobs(B)[0]
+    Blob(centroid=(24.50, 14.50), area=400, bbox=(5, 10, 40, 10), orientation=0.000)
     """
 
     centroid: tuple
@@ -74,34 +72,30 @@ class Blob:
 
 
 def work_mask(shape, roi=None, border=2):
-    """Binary table mask M ([ParallelScara] Fig 6c): True inside a rectangle of the image.
+    """Binary table mask M (H, W) ([ParallelScara] Fig 6c): True inside ``roi`` (x0, y0, x1, y1) px, ends excluded.
+
+    ``shape`` is the image's (H, W[, 3]); without ``roi`` the mask is the image less ``border`` px at
+    each edge. A ``roi`` with no pixels inside the image raises :class:`~labkit.errors.InputError`.
 
     Parameters
     ----------
     shape : tuple
-        Image shape (H, W[, 3]); only the first two count.
+        Image shape.
     roi : (x0, y0, x1, y1), optional
-        The rectangle, px, x0 and y0 included, x1 and y1 excluded; by default the whole
-        image less ``border`` pixels at each edge.
+        The rectangle, px.
     border : int
-        Margin left out when ``roi`` is None, px.
+        Margin when ``roi`` is None, px.
 
     Returns
     -------
     ndarray, bool, shape (H, W)
-        The mask.
-
-    Raises
-    ------
-    InputError
-        If ``roi`` leaves no pixels inside the image.
 
     Examples
     --------
     >>> from labkit.vision import work_mask
     >>> M = work_mask((120, 160), roi=(10, 20, 150, 100))
-    >>> M.shape, int(M.sum()), bool(M[20, 10]), bool(M[100, 150])   # 140 x 80 px inside
-    ((120, 160), 11200, True, False)
+    >>> int(M.sum()), bool(M[20, 10]), bool(M[100, 150])   # 140 x 80 px inside
+    (11200, True, False)
     """
     h, w = int(shape[0]), int(shape[1])
     M = np.zeros((h, w), dtype=bool)
@@ -116,13 +110,11 @@ def work_mask(shape, roi=None, border=2):
 
 
 def sobel_edges(gray):
-    """Sobel responses (H, V), float32 (H, W): horizontal edges (d/dy) and vertical edges (d/dx).
+    """Sobel responses (H, V) of a grey uint8 image, float32 (H, W): horizontal edges (d/dy), vertical edges (d/dx).
 
-    Signs follow OpenCV (positive towards +y / +x); MATLAB's kernel correlated as in the paper gives
-    -H and -V, which changes nothing downstream (only the magnitude is used).
-
-    The 3x3 kernels [[1, 2, 1], [0, 0, 0], [-1, -2, -1]] and its transpose, unnormalised,
-    as MATLAB's ``fspecial('sobel')`` used in [ParallelScara] Fig A.5 (lines 14-16).
+    The unnormalised 3x3 kernels of MATLAB's ``fspecial('sobel')`` ([ParallelScara] Fig A.5 lines
+    14-16); signs follow OpenCV (positive towards +y / +x), the paper's correlation gives -H and -V,
+    which only the magnitude sees.
 
     Parameters
     ----------
@@ -131,10 +123,7 @@ def sobel_edges(gray):
 
     Returns
     -------
-    H : ndarray, float32, shape (H, W)
-        Response to horizontal edges (d/dy).
-    V : ndarray, float32, shape (H, W)
-        Response to vertical edges (d/dx).
+    H, V : ndarray, float32, shape (H, W)
 
     Examples
     --------
@@ -153,9 +142,7 @@ def sobel_edges(gray):
 
 
 def gradient_magnitude(H, V):
-    """Gradient magnitude E = sqrt(H .* H + V .* V) ([ParallelScara] Fig A.5 line 17), float32 grey levels.
-
-    ``H``, ``V`` are :func:`sobel_edges`' responses, shape (H, W).
+    """E = sqrt(H .* H + V .* V) of :func:`sobel_edges`' responses ([ParallelScara] Fig A.5 line 17), float32.
 
     Examples
     --------
@@ -168,21 +155,20 @@ def gradient_magnitude(H, V):
 
 
 def threshold_edges(E, threshold=PAPER_THRESHOLD, mask=None):
-    """B = (E > threshold) & M ([ParallelScara] Fig A.5 line 18; threshold 25).
+    """The edge image B = (E > threshold) & M, bool (H, W) ([ParallelScara] Fig A.5 line 18).
 
     Parameters
     ----------
     E : array_like, shape (H, W)
         Gradient magnitude, grey levels.
     threshold : float
-        Edges are where E exceeds it (the paper: 25).
+        The paper's 25.
     mask : bool array_like, shape (H, W), optional
-        Table mask M; no masking by default.
+        Table mask M; none by default.
 
     Returns
     -------
     ndarray, bool, shape (H, W)
-        The edge image B.
 
     Examples
     --------
@@ -206,19 +192,18 @@ def _components(B8):
 
 
 def area_opening(B, min_area):
-    """Remove 8-connected regions with fewer than ``min_area`` pixels (MATLAB ``bwareaopen``, Fig 6g).
+    """``B`` (H, W) without its 8-connected regions of fewer than ``min_area`` px (MATLAB ``bwareaopen``, Fig 6g).
 
     Parameters
     ----------
     B : array_like, bool, shape (H, W)
         Binary image.
     min_area : int
-        Smallest region kept, pixels.
+        Smallest region kept, px.
 
     Returns
     -------
     ndarray, bool, shape (H, W)
-        ``B`` without its small regions.
 
     Examples
     --------
@@ -238,10 +223,9 @@ def area_opening(B, min_area):
 
 
 def fill_holes(B):
-    """Fill every hole: background not connected to the image border (``imfill(B, 'holes')``, Fig 6h).
+    """``B`` (H, W) with every hole filled, background not connected to the border (``imfill(B, 'holes')``, Fig 6h).
 
-    Implemented by drawing each outer contour filled, which is what hole filling
-    does to an 8-connected region.
+    Each outer contour is drawn filled, which is what hole filling does to an 8-connected region.
 
     Parameters
     ----------
@@ -251,7 +235,6 @@ def fill_holes(B):
     Returns
     -------
     ndarray, bool, shape (H, W)
-        ``B`` with its holes filled.
 
     Examples
     --------
@@ -332,22 +315,22 @@ def _opened_outline(B8, min_area):
 
 
 def find_blobs(B, min_area=0):
-    """Blobs of a binary image (the paper's hBlob, Fig A.5 lines 21-22), largest first.
+    """:class:`Blob` s of a binary image, largest first, at least ``min_area`` px (the paper's hBlob, Fig A.5 lines
+    21-22).
 
-    Centroid and area count pixels (8-connected regions); orientation and axes
-    come from the outer contour's second moments.
+    Centroid and area count the pixels of 8-connected regions; orientation and axes come from the
+    outer contour's second moments.
 
     Parameters
     ----------
     B : array_like, bool, shape (H, W)
         Binary image.
     min_area : int
-        Smallest blob returned, pixels.
+        Smallest blob returned, px.
 
     Returns
     -------
     list of Blob
-        Largest first.
 
     Examples
     --------
@@ -358,8 +341,6 @@ def find_blobs(B, min_area=0):
     >>> B[7, 7] = True
     >>> [(b.centroid, b.area) for b in find_blobs(B)]
     [((2.0, 2.0), 9), ((7.0, 7.0), 1)]
-    >>> len(find_blobs(B, min_area=2))
-    1
     """
     B8 = np.ascontiguousarray(np.asarray(B, dtype=np.uint8))
     contours, _ = cv2.findContours(B8, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
@@ -380,24 +361,18 @@ def _presmooth(gray, M, threshold, noise):
 
 
 def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, noise="auto"):
-    """Every stage of [ParallelScara]'s pipeline (Fig 6 b-i) as a dict of images, with labkit's noise pre-filter.
+    """Every stage of :func:`detect_parts` (Fig 6 b-i), with its arguments, as a dict of (H, W) images.
 
     Parameters
     ----------
     image, mask, threshold, min_area, noise
-        As :func:`detect_parts` (the pre-filter is :func:`~labkit.vision.noise.presmoothing`).
+        As :func:`detect_parts`.
 
     Returns
     -------
     dict of str to ndarray
-        ``gray`` (uint8), ``mask`` M (bool), ``smoothed`` (uint8: ``gray`` after the pre-filter,
-        ``gray`` itself when the noise needs none), ``H``, ``V``, ``E`` (float32, of ``smoothed``),
-        ``B`` (thresholded and masked), ``opened`` (area opening), ``filled`` (holes filled), each (H, W).
-
-    Raises
-    ------
-    InputError
-        As :func:`detect_parts`.
+        ``gray`` (uint8), ``mask`` M, ``smoothed`` (``gray`` after the noise pre-filter; ``gray``
+        itself when it needs none), ``H``, ``V``, ``E`` (float32), ``B``, ``opened``, ``filled``.
 
     Examples
     --------
@@ -408,8 +383,6 @@ def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, n
     >>> _ = cv2.circle(image, (100, 60), 5, (60, 60, 60), -1)          # and its hole
     >>> from labkit.vision import detection_stages
     >>> st = detection_stages(image)
-    >>> list(st)
-    ['gray', 'mask', 'smoothed', 'H', 'V', 'E', 'B', 'opened', 'filled']
     >>> st["smoothed"] is st["gray"]                   # no noise: nothing to smooth
     True
     >>> int(st["opened"].sum()), int(st["filled"].sum())   # the edge rings, then the washer filled in
@@ -429,40 +402,31 @@ def detection_stages(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, n
 
 
 def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_blob_area=None, noise="auto"):
-    """Parts on the table: [ParallelScara]'s Sobel pipeline (getObjCoords, Fig A.5), blobs largest first.
+    """Parts on the table, largest first: [ParallelScara]'s Sobel pipeline (getObjCoords, Fig A.5) on a BGR frame.
 
-    Before the Sobel step the grey image is blurred just enough that sensor noise makes almost
-    no edges of its own (labkit's stage, :mod:`labkit.vision.noise`; the paper's camera was
-    never noisy enough to need it). On a clean frame the blur is 0 and the result is the
-    paper's pipeline exactly; ``noise=0`` forces that.
+    Before the Sobel step the grey image is blurred just enough that sensor noise makes almost no edges
+    of its own (the module docstring's pre-filter). On a clean frame the blur is 0 and the result is
+    the paper's pipeline exactly; ``noise=0`` forces that.
 
     Parameters
     ----------
     image : ndarray, uint8, shape (H, W, 3)
         OpenCV BGR image.
     mask : bool array (H, W), optional
-        Table mask M; default the whole image less a 2 px border (see :func:`work_mask`).
+        Table mask M; default :func:`work_mask`'s.
     threshold : float
-        Gradient-magnitude threshold in grey levels (the paper's 25).
+        Gradient-magnitude threshold, grey levels (the paper's 25).
     min_area : int
-        Area opening: edge regions with fewer pixels are dropped (px).
+        Area opening: edge regions with fewer pixels are dropped.
     min_blob_area : int, optional
-        Drop filled blobs smaller than this (px); default ``2 * min_area``.
+        Drop filled blobs smaller than this, px; default ``2 * min_area``.
     noise : "auto" or float
-        Sensor noise of the grey image, grey levels: ``"auto"`` estimates it inside the mask; a
-        number gives it (e.g. measured once on the camera, :func:`~labkit.vision.noise.estimate_noise`);
-        0 turns the pre-filter off.
+        Sensor noise of the grey image, grey levels: estimated inside the mask, or given (e.g.
+        :func:`~labkit.vision.noise.estimate_noise` measured once); 0 turns the pre-filter off.
 
     Returns
     -------
-    blobs : list of Blob
-        Each with ``.centroid`` (x, y) px and ``.area`` px, largest first.
-
-    Raises
-    ------
-    InputError
-        Wrong dtype/shape/channels, an empty image, an all-black frame, or ``noise``
-        neither "auto" nor a number >= 0.
+    list of Blob
 
     Examples
     --------
@@ -472,17 +436,15 @@ def detect_parts(image, mask=None, threshold=PAPER_THRESHOLD, min_area=60, min_b
     >>> _ = cv2.circle(image, (100, 60), 15, (200, 190, 180), -1)      # a bright washer at (100, 60) px
     >>> _ = cv2.circle(image, (100, 60), 5, (60, 60, 60), -1)          # and its hole
     >>> from labkit.vision import detect_parts
-    >>> blobs = detect_parts(image)
-    >>> len(blobs), blobs[0].centroid          # area: the part plus the edge band around it
-    (1, (100.0, 60.0))
+    >>> [b.centroid for b in detect_parts(image)]
+    [(100.0, 60.0)]
 
-    A dim room's sensor noise (8 grey levels per channel): the paper's pipeline finds seven
-    "parts" in the edges of noise, the pre-filter the one washer.
+    A dim room's sensor noise (8 grey levels per channel): the paper's pipeline finds seven "parts"
+    in the edges of noise, the pre-filter the one washer.
 
     >>> noisy = np.clip(image + np.random.default_rng(0).normal(0, 8, image.shape), 0, 255).astype(np.uint8)
-    >>> blobs = detect_parts(noisy)
-    >>> len(detect_parts(noisy, noise=0)), len(blobs), tuple(round(v, 1) for v in blobs[0].centroid)
-    (7, 1, (100.0, 59.9))
+    >>> len(detect_parts(noisy, noise=0)), len(detect_parts(noisy))
+    (7, 1)
     """
     img = as_bgr(image)
     gray = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)

@@ -23,24 +23,21 @@ ACTIONS = ("left", "right", "up", "down", "cw", "ccw")
 
 @dataclass
 class GraspRect:
-    """Grasp rectangle ([DesktopArm] §5.3): centre, angle, height and width in the image.
+    """Grasp rectangle ([DesktopArm] §5.3) in the image, px and rad as the module docstring says.
 
     Parameters
     ----------
     x, y : float
-        Centre, pixels (x right, y down).
+        Centre, px.
     theta : float
-        Direction of the side of length ``w`` from +x towards +y, rad, in (-pi/2, pi/2].
-    h : float
-        Height (the short side), pixels.
-    w : float
-        Width (the long side), pixels.
+        Direction of the side of length ``w``, rad, in (-pi/2, pi/2].
+    h, w : float
+        The short and the long side, px.
 
     Examples
     --------
     >>> from labkit.vision import GraspRect
-    >>> r = GraspRect(100.0, 50.0, theta=0.0, h=10.0, w=40.0)
-    >>> r.corners()
+    >>> GraspRect(100.0, 50.0, theta=0.0, h=10.0, w=40.0).corners()
     array([[ 80.,  45.],
            [120.,  45.],
            [120.,  55.],
@@ -54,12 +51,7 @@ class GraspRect:
     w: float = 0.0
 
     def corners(self):
-        """The four corners, counter-clockwise in the image's maths sense.
-
-        Returns
-        -------
-        ndarray, shape (4, 2)
-            Corner pixels (x, y).
+        """The four corners (4, 2) px, counter-clockwise in the image's maths sense.
 
         Examples
         --------
@@ -88,22 +80,16 @@ def _wrap_half(a):
 
 
 def grasp_rectangle(blob):
-    """Grasp rectangle of a detected blob: its centroid and the minimum-area rectangle around its contour.
+    """A blob's grasp rectangle: its centroid and the minimum-area rectangle around its contour, w along the long side.
 
     Parameters
     ----------
     blob : Blob or array_like, shape (N, 2)
-        A :class:`Blob` (its ``contour`` and ``centroid`` are used), or a contour in pixels.
+        A :class:`Blob`, or a contour (3 points at least), px.
 
     Returns
     -------
     GraspRect
-        w along the long side, theta its direction.
-
-    Raises
-    ------
-    InputError
-        If the contour has fewer than 3 points.
 
     Examples
     --------
@@ -127,30 +113,23 @@ def grasp_rectangle(blob):
 
 
 def adjustment_actions(gripper, target, tol_px=1.0, tol_rad=np.deg2rad(2.0), step_px=None, step_rad=None):
-    """The actions that put the gripper's rectangle on the target's ([DesktopArm] §5.3).
+    """The six basic actions ([DesktopArm] §5.3) that put the gripper's rectangle on the target's.
 
     Parameters
     ----------
     gripper, target : GraspRect or (x, y, theta[, h, w])
         Where the gripper's rectangle is and where it should be (px, rad).
     tol_px, tol_rad : float
-        No action for an offset within tolerance (px, rad).
+        No action for an offset within tolerance.
     step_px, step_rad : float, optional
-        Size of one basic action; when given, each action is repeated as many unit
-        steps as needed (rounded to the nearest step) and amounts are step counts.
+        Size of one action; when given, amounts are counts of steps (rounded to the nearest).
 
     Returns
     -------
     list of (action, amount)
-        ``action`` in :data:`ACTIONS`: "left"/"right" move along -x/+x, "up"/"down" along
-        -y/+y (image rows), "cw"/"ccw" turn by +theta/-theta (clockwise on screen is +theta
-        because y points down). Amounts are px / rad (or steps), positive. The rotation is the
-        shorter of the two that align a rectangle (|dtheta| <= pi/2).
-
-    Raises
-    ------
-    InputError
-        If ``gripper`` or ``target`` lacks (x, y, theta).
+        ``action`` in :data:`ACTIONS`: "left"/"right" along -x/+x, "up"/"down" along -y/+y (image
+        rows), "cw"/"ccw" by +theta/-theta (clockwise on screen is +theta since y points down).
+        Amounts are positive; the turn is the shorter of the two that align a rectangle (<= pi/2).
 
     Examples
     --------
@@ -182,34 +161,27 @@ def adjustment_actions(gripper, target, tol_px=1.0, tol_rad=np.deg2rad(2.0), ste
 
 
 def apply_actions(gripper, actions, step_px=None, step_rad=None):
-    """Gripper pose after ``actions`` (as returned by :func:`adjustment_actions`).
+    """The gripper's (x, y, theta) after ``actions`` (:func:`adjustment_actions`'), theta in (-pi/2, pi/2].
 
     Parameters
     ----------
     gripper : GraspRect or (x, y, theta[, h, w])
-        Pose before the actions (px, rad).
+        Pose before, px and rad.
     actions : list of (action, amount)
-        Actions from :data:`ACTIONS` and their amounts (px / rad, or steps).
+        Actions from :data:`ACTIONS` and their amounts.
     step_px, step_rad : float, optional
         Size of one step when the amounts are step counts.
 
     Returns
     -------
     (x, y, theta)
-        Pose after the actions, px and rad (theta in (-pi/2, pi/2]).
-
-    Raises
-    ------
-    InputError
-        For an action not in :data:`ACTIONS`.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit.vision import adjustment_actions, apply_actions
-    >>> acts = adjustment_actions((10, 20, 0.0), (15, 18, np.pi / 6))
-    >>> x, y, th = apply_actions((10, 20, 0.0), acts)   # the actions reach the target
-    >>> x, y, round(float(np.degrees(th)), 6)
+    >>> x, y, th = apply_actions((10, 20, 0.0), adjustment_actions((10, 20, 0.0), (15, 18, np.pi / 6)))
+    >>> x, y, round(float(np.degrees(th)), 6)            # the actions reach the target
     (15.0, 18.0, 30.0)
     """
     g = gripper.as_tuple() if isinstance(gripper, GraspRect) else tuple(gripper)

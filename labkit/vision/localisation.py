@@ -2,9 +2,9 @@
 the one-camera field-of-view model (eqs 4.1-4.5) and the two-camera model (eqs 4.6-4.18), with a pinhole
 model to compare against.
 
-Boxes are (x_min, x_max, y_min, y_max) pixels, the column order of [PandaHandover] Table 4.1.
-
-Two slips of the text are corrected here (see seeds/README.md):
+Boxes are (x_min, x_max, y_min, y_max) pixels, the column order of [PandaHandover] Table 4.1;
+``theta`` is the diagonal view angle (rad) over the image diagonal of ``N`` px (the paper: 78 deg,
+800 px), ``d`` the camera's distance (m). Two slips of the text are corrected here:
 
 - eqs 4.2-4.3 print ``(N1 - (n_min + n_max)) / 2``; Table 4.1's signs (a box at the right
   edge gives +0.348 m) follow ``((n_min + n_max) - N1) / 2``, the offset of the box centre
@@ -57,28 +57,20 @@ def _boxes(box):
 
 
 def box_centre(box):
-    """Eq 3.8 ([PandaHandover]): the centre of detection boxes.
+    """Eq 3.8: the centres (..., 2) px (u, v) of boxes (..., 4) (x_min, x_max, y_min, y_max) px.
 
     Parameters
     ----------
     box : array_like, shape (4,) or (..., 4)
-        (x_min, x_max, y_min, y_max) = (left, right, top, bottom), pixels.
+        The boxes; min > max raises :class:`~labkit.errors.InputError`.
 
     Returns
     -------
     ndarray, shape (..., 2)
-        Centres (u, v), pixels.
-
-    Raises
-    ------
-    InputError
-        If a box has min > max.
 
     Examples
     --------
     >>> from labkit.vision import box_centre
-    >>> box_centre([300, 340, 220, 260])
-    array([320., 240.])
     >>> box_centre([[568, 640, 414, 480], [567, 640, 207, 273]])   # [PandaHandover] Table 4.1, rows 1-2
     array([[604. , 447. ],
            [603.5, 240. ]])
@@ -88,37 +80,31 @@ def box_centre(box):
 
 
 def pixel_to_camera(p, pmax_pixel=FRAME, pmax_cartesian=(1.07, 0.8025)):
-    """Eq 3.9 ([PandaHandover]): pixels -> the table under the camera, in the camera's axes.
+    """Eq 3.9: pixels (..., 2) -> P_c (..., 2) m, the table under the camera in the camera's axes.
 
-    ``P_c = (p - pmax_pixel / 2) * pmax_cartesian / pmax_pixel``: a linear map for a camera
-    looking straight down on a table whose visible area is known (the paper's: 1.07 x 0.8025 m
-    at 640 x 480 px). The result is in the camera frame -- origin under the image centre, axes
-    along the image's u and v -- not the table frame of the calibrations' ``pixel_to_table``;
-    :func:`camera_to_robot` (eq 3.10) takes it on to the robot's frame.
+    ``P_c = (p - pmax_pixel / 2) * pmax_cartesian / pmax_pixel``: a linear map for a camera looking
+    straight down on a table whose visible area is known (the paper's: 1.07 x 0.8025 m at 640 x 480
+    px). The origin lies under the image centre, the axes along u and v -- not the table frame of
+    the calibrations' ``pixel_to_table``; :func:`camera_to_robot` (eq 3.10) goes on to the robot.
 
     Parameters
     ----------
     p : array_like, shape (2,) or (..., 2)
         Pixels (u, v), e.g. a :func:`box_centre`.
-    pmax_pixel : (2,) array_like
-        Image size P_max (width, height), pixels.
-    pmax_cartesian : (2,) array_like
-        Size of the table area the image covers (along u, along v), metres.
+    pmax_pixel, pmax_cartesian : (2,) array_like
+        Image size P_max (px) and the table area it covers (m), along u and v.
 
     Returns
     -------
     ndarray, shape (..., 2)
-        P_c, metres in the camera's axes.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit.vision import pixel_to_camera
-    >>> pixel_to_camera([320, 240])                 # the image centre lies under the camera
-    array([0., 0.])
-    >>> np.round(pixel_to_camera([[640, 480], [0, 0]]), 5)   # the corners: half the 1.07 x 0.8025 m view
-    array([[ 0.535  ,  0.40125],
-           [-0.535  , -0.40125]])
+    >>> np.round(pixel_to_camera([[320, 240], [640, 480]]), 5)   # the centre; a corner: half the view
+    array([[0.     , 0.     ],
+           [0.535  , 0.40125]])
     """
     p = as_points(p, "p", 2)
     P = np.asarray(pmax_pixel, float)
@@ -126,27 +112,22 @@ def pixel_to_camera(p, pmax_pixel=FRAME, pmax_cartesian=(1.07, 0.8025)):
 
 
 def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
-    """Eq 3.10 ([PandaHandover]): camera frame -> robot frame, P_m = P_c . T_A + T_B element-wise.
+    """Eq 3.10: P_m = P_c . T_A + T_B element-wise, (..., 3) m; a P_c of (..., 2) gets z = 0.
 
     Parameters
     ----------
     pc : array_like, shape (..., 2) or (..., 3)
-        P_c, metres in the camera frame (e.g. from :func:`pixel_to_camera`); (..., 2) gets z = 0.
-    TA : (3,) array_like
-        T_A; the paper's (-1, -1, 0) mirrors the camera's XY plane onto the robot's.
-    TB : (3,) array_like
-        T_B, metres; the paper's (0.55, -0.14, 0.5) places it.
+        P_c, metres (e.g. from :func:`pixel_to_camera`).
+    TA, TB : (3,) array_like
+        The paper's (-1, -1, 0) mirrors the camera's XY plane onto the robot's; (0.55, -0.14, 0.5) m places it.
 
     Returns
     -------
     ndarray, shape (..., 3)
-        P_m, metres in the robot's frame.
 
     Examples
     --------
     >>> from labkit.vision import box_centre, camera_to_robot, pixel_to_camera
-    >>> camera_to_robot([0.1, 0.2])
-    array([ 0.45, -0.34,  0.5 ])
     >>> camera_to_robot(pixel_to_camera(box_centre([300, 340, 220, 260])))   # eqs 3.8-3.10: centred -> T_B
     array([ 0.55, -0.14,  0.5 ])
     """
@@ -158,10 +139,7 @@ def camera_to_robot(pc, TA=(-1.0, -1.0, 0.0), TB=(0.55, -0.14, 0.5)):
 
 
 def fov_length(n, d, theta=THETA, N=N_DIAGONAL):
-    """Eq 4.1 ([PandaHandover]): real length l = n d tan(theta / N) of ``n`` pixels at distance ``d``.
-
-    ``n`` in pixels (any shape), ``d`` in metres, the diagonal view angle ``theta`` in radians
-    over the image diagonal of ``N`` pixels (the paper: 78 degrees, 800 px); lengths in metres.
+    """Eq 4.1: real length l = n d tan(theta / N), m, of ``n`` pixels (any shape) at distance ``d`` m.
 
     Examples
     --------
@@ -173,7 +151,7 @@ def fov_length(n, d, theta=THETA, N=N_DIAGONAL):
 
 
 def fov_focal(theta=THETA, N=N_DIAGONAL):
-    """The focal length (pixels) that eq 4.1 implies: 1 / tan(theta / N), ``theta`` and ``N`` as :func:`fov_length`.
+    """The focal length (px) eq 4.1 implies: 1 / tan(theta / N).
 
     Examples
     --------
@@ -185,7 +163,7 @@ def fov_focal(theta=THETA, N=N_DIAGONAL):
 
 
 def pinhole_focal(theta=THETA, N=N_DIAGONAL):
-    """Focal length (pixels) of a pinhole camera with diagonal view angle ``theta`` (rad) over ``N`` px: (N/2) / tan(theta/2).
+    """Focal length (px) of a pinhole camera with that view angle: (N/2) / tan(theta/2).
 
     Examples
     --------
@@ -206,33 +184,26 @@ def _offsets(lo, hi, n_frame, convention):
 
 
 def one_camera_offset(box, d, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention="table"):
-    """Eqs 4.2-4.3 ([PandaHandover]): (C_x, C_y) (..., 2) m from the camera's centre line to the box centre.
+    """Eqs 4.2-4.3: (C_x, C_y) (..., 2) m from the camera's centre line to the box centre.
 
-    ``C = d ((n_min + n_max) - N_k) / 2 tan(theta / N)`` with the sign of Table 4.1
-    (``convention="printed"`` flips it, as the text's eqs 4.2-4.3 print it).
+    ``C = d ((n_min + n_max) - N_k) / 2 tan(theta / N)``, the sign of Table 4.1 (``convention="printed"``: the text's).
 
     Parameters
     ----------
     box : array_like, shape (4,) or (..., 4)
-        (x_min, x_max, y_min, y_max), pixels.
+        Boxes, px.
     d : float
-        Distance from the camera to the object's plane, metres.
+        Distance from the camera to the object's plane, m.
     theta, N : float, int
-        Diagonal view angle (rad) over the image diagonal (px), as :func:`fov_length`.
+        View angle and image diagonal.
     frame : (N1, N2)
-        Image size, pixels.
+        Image size, px.
     convention : {"table", "printed"}
-        Sign of the offset: Table 4.1's, or the text's.
+        Sign of the offset.
 
     Returns
     -------
     ndarray, shape (..., 2)
-        (C_x, C_y), metres.
-
-    Raises
-    ------
-    InputError
-        For a bad box or an unknown ``convention``.
 
     Examples
     --------
@@ -253,23 +224,20 @@ def one_camera_offset(box, d, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention
 
 def one_camera_locate(box, d, camera_position=(0.0, 0.0, 0.0), cz=None, theta=THETA, N=N_DIAGONAL, frame=FRAME,
                       convention="table"):
-    """Eqs 4.4-4.5 ([PandaHandover]): P_O^M = [C_x, C_y, C_z] + P_M^C, (..., 3) m.
+    """Eqs 4.4-4.5: P_O^M = [C_x, C_y, C_z] + P_M^C, (..., 3) m.
 
     Parameters
     ----------
-    box, d
+    box, d, theta, N, frame, convention
         As :func:`one_camera_offset`.
     camera_position : (3,) array_like
-        P_M^C, the camera in the manipulator's frame (axes parallel to the camera's), metres.
+        P_M^C, the camera in the manipulator's frame (axes parallel to the camera's), m.
     cz : float, optional
-        The known offset C_z of the object from the camera along its axis, metres; ``d`` by default.
-    theta, N, frame, convention
-        As :func:`one_camera_offset`.
+        The object's known offset C_z from the camera along its axis, m; ``d`` by default.
 
     Returns
     -------
     ndarray, shape (..., 3)
-        P_O^M, metres.
 
     Examples
     --------
@@ -286,26 +254,18 @@ def one_camera_locate(box, d, camera_position=(0.0, 0.0, 0.0), cz=None, theta=TH
 
 
 def fit_camera_distance(boxes, calculated, theta=THETA, N=N_DIAGONAL, frame=FRAME, convention="table"):
-    """Least-squares camera distance d that turns ``boxes`` into ``calculated`` by eqs 4.2-4.3.
+    """Least-squares camera distance d, m, that turns ``boxes`` (n, 4) px into ``calculated`` (n, 2) m by eqs 4.2-4.3.
 
     Parameters
     ----------
-    boxes : array_like, shape (n, 4)
-        (x_min, x_max, y_min, y_max), pixels.
-    calculated : array_like, shape (n, 2)
-        The offsets (C_x, C_y) those boxes gave, metres.
+    boxes, calculated : array_like
+        The boxes and the offsets (C_x, C_y) they gave; not all boxes centred.
     theta, N, frame, convention
         As :func:`one_camera_offset`.
 
     Returns
     -------
     float
-        d, metres.
-
-    Raises
-    ------
-    InputError
-        If the arrays do not match or every box is centred (d cannot be fitted).
 
     Examples
     --------
@@ -326,38 +286,36 @@ def fit_camera_distance(boxes, calculated, theta=THETA, N=N_DIAGONAL, frame=FRAM
 
 def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_top=FRAME, frame_side=(480, 640),
                       camera_position=None, convention="table"):
-    """Eqs 4.6-4.18 ([PandaHandover]): object position from a top and a side camera, coupled distances solved exactly.
+    """Eqs 4.6-4.18: object position from a top and a side camera, the coupled distances solved exactly.
+
+    Eqs 4.12-4.13 are linear in d1 and d2: with a = o_Z^S tan(theta/N) and b = o_Y^T tan(theta/N)
+    (o the pixel offsets), d1 = (H + a D) / (1 - a b) and d2 = D + b d1, no iteration
+    (:class:`~labkit.errors.InputError` when 1 - a b is near 0).
 
     Parameters
     ----------
     box_top : (..., 4)
         (X_min, X_max, Y_min, Y_max) px in the top camera (axes along X and Y).
     box_side : (..., 4)
-        (X_min, X_max, Z_min, Z_max) px in the side camera; its X pixels span ``frame_side[0]``
-        (the paper's N2 in eq 4.8) and its Z pixels ``frame_side[1]`` (N1 in eq 4.9).
+        (X_min, X_max, Z_min, Z_max) px in the side camera.
     H, D : float
-        Offsets between the cameras (m): the side camera's centre line lies H along the top
-        camera's axis (Z) from it, and D before it along Y (eqs 4.10-4.11).
+        The side camera's centre line lies H along the top camera's axis (Z) from it and D before it
+        along Y (eqs 4.10-4.11), m.
     theta, N, convention
         As :func:`one_camera_offset`, for both cameras.
     frame_top, frame_side : (int, int)
-        Image sizes, pixels: the top camera's (N1, N2), the side camera's (X pixels, Z pixels).
+        Image sizes, px: the top camera's (N1, N2); the side camera's X pixels (the paper's N2 in
+        eq 4.8) and Z pixels (N1 in eq 4.9).
     camera_position : (3,), optional
         P_C^M, the top camera in the manipulator's frame (eq 4.18); without it P_O^C is returned.
 
     Returns
     -------
     P : (..., 3) m
-        [d_x, d_y, d_z] (eqs 4.14-4.17), plus P_C^M when given (eq 4.18).
+        [d_x, d_y, d_z] (eqs 4.14-4.17), plus P_C^M when given.
     info : dict
-        ``d1``, ``d2`` (the distances to the top and side camera) and ``x_side`` (C_X^S, eq 4.8,
-        the second estimate of X).
-
-    Notes
-    -----
-    Eqs 4.12-4.13 are linear in d1 and d2: with a = o_Z^S tan(theta/N) and b = o_Y^T tan(theta/N)
-    (o the pixel offsets), d1 = H + a d2 and d2 = D + b d1 give d1 = (H + a D) / (1 - a b),
-    d2 = D + b d1 (no iteration). Raises :class:`InputError` when 1 - a b is near 0.
+        ``d1``, ``d2`` (the distances to the top and side camera) and ``x_side`` (C_X^S, eq 4.8, a
+        second estimate of X).
 
     Examples
     --------
@@ -385,24 +343,23 @@ def two_camera_locate(box_top, box_side, H, D, theta=THETA, N=N_DIAGONAL, frame_
 
 
 def pinhole_locate(box, K, depth):
-    """Pinhole back-projection of the box centre at ``depth`` m along the optical axis: (..., 3) camera frame.
+    """Pinhole back-projection of the box centre at ``depth`` m along the optical axis: (X, Y, Z) (..., 3) m, camera
+    frame.
 
-    X = (u - c_x) Z / f_x, Y = (v - c_y) Z / f_y, Z = depth (no distortion: undistort the box
-    first if the lens distorts).
+    X = (u - c_x) Z / f_x, Y = (v - c_y) Z / f_y, Z = depth; no distortion (undistort the box first).
 
     Parameters
     ----------
     box : array_like, shape (4,) or (..., 4)
-        (x_min, x_max, y_min, y_max), pixels.
+        Boxes, px.
     K : array_like, shape (3, 3)
-        Camera matrix, pixels.
+        Camera matrix, px.
     depth : float or array_like, shape (...)
-        Z of the object in the camera frame, metres.
+        Z of the object, m.
 
     Returns
     -------
     ndarray, shape (..., 3)
-        (X, Y, Z) in the camera frame, metres.
 
     Examples
     --------
@@ -422,23 +379,20 @@ def pinhole_locate(box, K, depth):
 
 
 def project_box(camera, centre, half_size):
-    """Bounding box (..., 4) px (x_min, x_max, y_min, y_max) of a cube of ``half_size`` m at ``centre`` (..., 3) m.
-
-    A synthetic detector: the box a perfect YOLO would draw around the object in ``camera``'s image.
+    """The box (..., 4) px a perfect detector draws around a cube of ``half_size`` m at ``centre`` (..., 3) m.
 
     Parameters
     ----------
     camera : CameraModel
         The camera.
     centre : array_like, shape (3,) or (..., 3)
-        Cube centres in the world frame, metres.
+        Cube centres, world frame, m.
     half_size : float
-        Half the cube's side, metres.
+        Half the cube's side, m.
 
     Returns
     -------
     ndarray, shape (..., 4)
-        (x_min, x_max, y_min, y_max), pixels.
 
     Examples
     --------

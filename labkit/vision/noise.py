@@ -37,32 +37,24 @@ _MAD = 0.674489750196   # median of |N(0, 1)|
 
 
 def estimate_noise(gray, mask=None):
-    """Standard deviation of additive white sensor noise in a grey image, grey levels.
+    """Standard deviation sigma, grey levels, of additive white sensor noise in a grey uint8 image (3 x 3 at least).
 
-    The image is filtered with Immerkaer's mask ``[[1, -2, 1], [-2, 4, -2], [1, -2, 1]]``
-    (J. Immerkaer, "Fast noise variance estimation", Computer Vision and Image Understanding
-    64(2), 1996), which cancels the smooth part of the image; the noise is the median absolute
-    residual over 6 * 0.6745 (a median, not Immerkaer's mean, so part edges and texture, a small
-    fraction of the pixels, barely move it). Computed from a 256-bin histogram (a residual of
-    255 or more counts as 255: estimates up to about 60 grey levels).
+    The image is filtered with Immerkaer's mask ``[[1, -2, 1], [-2, 4, -2], [1, -2, 1]]`` (J. Immerkaer,
+    "Fast noise variance estimation", Computer Vision and Image Understanding 64(2), 1996), which
+    cancels the smooth part of the image; sigma is the median absolute residual over 6 * 0.6745 (a
+    median, not Immerkaer's mean, so part edges and texture barely move it), from a 256-bin histogram
+    (estimates up to about 60 grey levels). A clean synthetic render gives about 0.02.
 
     Parameters
     ----------
     gray : ndarray, uint8, shape (H, W)
-        Grey image, at least 3 x 3.
+        Grey image.
     mask : bool array_like, shape (H, W), optional
         Where to measure (e.g. the table mask); the whole image by default.
 
     Returns
     -------
     float
-        sigma, grey levels (about 0.02 on a clean synthetic render: the residual of 8-bit
-        rounding is mostly 0).
-
-    Raises
-    ------
-    InputError
-        ``gray`` is not a uint8 grey image of at least 3 x 3 pixels, or ``mask`` selects no pixel.
 
     Examples
     --------
@@ -106,33 +98,26 @@ def _noise_gains():
 
 
 def presmoothing(sigma, threshold=25.0, false_rate=FALSE_EDGE_RATE):
-    """Gaussian width (px) to blur with before Sobel, so noise of ``sigma`` makes almost no edges.
+    """Gaussian width (px, 0 to 12) to blur with before Sobel, so noise of ``sigma`` grey levels makes almost no edges.
 
-    Without blur each Sobel response of white noise has standard deviation
-    ``s = sqrt(12) sigma`` and the magnitude exceeds ``threshold`` in ``exp(-threshold^2 / (2 s^2))``
-    of the pixels. If that is at most ``false_rate`` the answer is 0 (the paper's pipeline);
-    otherwise the smallest width, on a 0.05 px grid, of OpenCV's Gaussian blur of a uint8
-    image for which ``s^2 = sigma^2 |K|^2 + 1`` meets it, with K the blur followed by Sobel and
-    the 1 for the blurred image's rounding to 8 bits.
+    0 (the paper's pipeline) when noise alone pushes at most ``false_rate`` of the pixels over
+    ``threshold`` (the module docstring's ``exp(-T^2 / (24 sigma^2))``); otherwise the smallest width,
+    on a 0.05 px grid, of OpenCV's Gaussian blur of a uint8 image for which
+    ``s^2 = sigma^2 |K|^2 + 1`` meets it, K the blur followed by Sobel, the 1 for the blurred image's
+    rounding to 8 bits.
 
     Parameters
     ----------
     sigma : float
-        Noise standard deviation in the grey image, grey levels (:func:`estimate_noise`).
+        Noise in the grey image (:func:`estimate_noise`), >= 0.
     threshold : float
-        The gradient-magnitude threshold it is for (the paper's 25).
+        The gradient-magnitude threshold (the paper's 25).
     false_rate : float
-        Fraction of pixels, in (0, 1), that noise alone may push over the threshold.
+        Fraction of pixels in (0, 1) that noise alone may push over it.
 
     Returns
     -------
     float
-        Gaussian standard deviation, px: 0 when no blur is needed, at most 12.
-
-    Raises
-    ------
-    InputError
-        ``sigma`` is negative or not finite, ``threshold`` is not positive, or ``false_rate`` is outside (0, 1).
 
     Examples
     --------

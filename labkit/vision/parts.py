@@ -29,18 +29,18 @@ TABLE_BGR = np.array([62.0, 66.0, 70.0])
 
 @dataclass
 class Part:
-    """A zinc-plated part lying on the table.
+    """A zinc-plated part lying on the table (the module docstring's kinds and defects).
 
     Parameters
     ----------
     kind : {"disc", "bracket"}
         A washer or a rounded plate with two holes.
     position : (x, y)
-        Its centre (area centroid), metres, table frame.
+        Its area centroid, m, table frame.
     angle : float
-        Rotation about the vertical, radians (bracket's long axis from +x).
+        Rotation about the vertical, rad (a bracket's long axis from +x).
     size : float
-        Outer diameter (disc) or length (bracket), metres, 2-100 mm.
+        Outer diameter (disc) or length (bracket), m, 2-100 mm.
     defect : None, bool or str
         None (good), one of :data:`DEFECTS`, or True for one picked by ``seed``.
     seed : int
@@ -50,17 +50,12 @@ class Part:
     name : str
         A label carried into the scene's ground truth.
 
-    Raises
-    ------
-    InputError
-        For an unknown kind or defect, or a size outside 2-100 mm.
-
     Examples
     --------
     >>> from labkit.vision import Part
     >>> p = Part("bracket", position=(0.02, 0.1), size=0.016, defect="scratch")
-    >>> print(f"{p.kind} {p.size * 1e3:.0f} mm, reaches {p.radius * 1e3:.2f} mm from its centre, {p.defect}")
-    bracket 16 mm, reaches 8.94 mm from its centre, scratch
+    >>> print(f"reaches {p.radius * 1e3:.2f} mm from its centre")
+    reaches 8.94 mm from its centre
     """
 
     kind: str = "disc"
@@ -183,7 +178,7 @@ def _add_defect(bgr, part, x, y, res, rng):
 
 def render_part(kind="disc", defect=None, size_px=90, scale=0.241e-3, part_size=None, seed=None,
                 variation=1.0, supersample=3):
-    """One 90x90 (``size_px``) BGR ``uint8`` crop of a part on the table, as [ParallelScara]'s data set.
+    """One ``size_px`` square BGR uint8 crop of a part at its centre, as [ParallelScara]'s data set (90x90 px).
 
     Parameters
     ----------
@@ -192,39 +187,30 @@ def render_part(kind="disc", defect=None, size_px=90, scale=0.241e-3, part_size=
     defect : None, True or str
         None (good), True (a random kind) or one of :data:`DEFECTS`.
     size_px : int
-        Side of the square crop in pixels.
+        Side of the crop, px (16 at least).
     scale : float
         Metres per pixel ([ParallelScara]'s camera: 0.241 mm/px).
     part_size : float, optional
-        Part size (m); random around 14 mm (disc) / 17 mm (bracket) by default.
+        Part size, m; random around 14 mm (disc) / 17 mm (bracket) by default.
     seed : int
-        Seeds pose (angle, +-3 px offset), lighting (gain 0.85-1.15, highlight
-        direction), gloss, plating texture and the defect's shape.
+        Seeds pose (angle, +-3 px offset), lighting (gain 0.85-1.15, highlight direction), gloss,
+        plating texture and the defect's shape.
     variation : float
         0 renders the canonical pose and lighting, 1 the full seeded variation.
     supersample : int
-        Samples per pixel along each axis (anti-aliasing).
+        Samples per pixel along each axis.
 
     Returns
     -------
-    crop : ndarray, uint8, shape (size_px, size_px, 3)
-        BGR image, the part at the centre.
-
-    Raises
-    ------
-    InputError
-        For an unknown kind or defect, or ``size_px`` below 16.
+    ndarray, uint8, shape (size_px, size_px, 3)
 
     Examples
     --------
-    >>> import numpy as np
     >>> from labkit.vision import render_part
     >>> good = render_part("disc", None, seed=1, variation=0)     # canonical pose and lighting
     >>> spot = render_part("disc", "spot", seed=1, variation=0)   # the same part, corroded
-    >>> good.shape, good.dtype
-    ((90, 90, 3), dtype('uint8'))
-    >>> bool(spot.mean() < good.mean())                          # dark spots on the plating
-    True
+    >>> good.shape, bool(spot.mean() < good.mean())               # dark spots on the plating
+    ((90, 90, 3), True)
     """
 
     if kind not in KINDS:

@@ -28,16 +28,14 @@ WORK_AREA = ((-0.058, 0.058), (0.033, 0.146))   # between the two trays of :func
 
 @dataclass
 class Box:
-    """A tray that parts are sorted into.
+    """A tray that parts are sorted into (metres, colours BGR 0-255).
 
     Parameters
     ----------
-    position : (x, y)
-        Centre on the table, metres.
-    size : (w, h)
-        Extent along x and along y, metres.
+    position, size : (float, float)
+        Centre on the table; extent along x and y.
     colour : (b, g, r)
-        Colour in the rendered image, 0-255.
+        Colour in the rendered image.
     name : str
         A label carried into the ground truth.
 
@@ -55,26 +53,13 @@ class Box:
     name: str = ""
 
     def contains(self, xy, margin=0.0):
-        """Whether the table point ``xy`` lies inside the tray, at least ``margin`` from its walls.
-
-        Parameters
-        ----------
-        xy : array_like, shape (2,)
-            Table point, metres.
-        margin : float
-            Required distance from every wall, metres.
-
-        Returns
-        -------
-        bool
-            True inside.
+        """Whether the table point ``xy`` (2,) m lies inside the tray, at least ``margin`` m from its walls.
 
         Examples
         --------
         >>> from labkit.vision import Box
-        >>> tray = Box((0.07, 0.095), (0.016, 0.04))
-        >>> tray.contains((0.07, 0.11)), tray.contains((0.07, 0.11), margin=0.006)   # 5 mm from the end wall
-        (True, False)
+        >>> Box((0.07, 0.095), (0.016, 0.04)).contains((0.07, 0.11), margin=0.006)   # 5 mm from the end wall
+        False
         """
         xy = np.asarray(xy, dtype=float)
         return bool(np.all(np.abs(xy - np.asarray(self.position)) <= np.asarray(self.size) / 2 - margin))
@@ -82,18 +67,16 @@ class Box:
 
 @dataclass
 class Marker:
-    """The coloured TCP marker ([ParallelScara] Fig 11a): a disc above the table.
+    """The coloured TCP marker ([ParallelScara] Fig 11a, the screw head holding the magnet): a disc above the table.
 
     Parameters
     ----------
     position : (x, y)
-        Centre, metres, table frame.
-    height : float
-        Height above the table, metres.
-    radius : float
-        Disc radius, metres.
+        Centre on the table, m.
+    height, radius : float
+        Height above the table and disc radius, m.
     colour : (b, g, r)
-        Colour, 0-255 (pink, as in the paper).
+        0-255 (pink, as in the paper).
 
     Examples
     --------
@@ -112,24 +95,24 @@ class Marker:
 
 @dataclass
 class Checkerboard:
-    """A checkerboard lying on the table, with a white margin of one square (OpenCV's detector needs it).
+    """A checkerboard on the table with a white margin of one square (OpenCV's detector needs it); default
+    [ParallelScara]'s.
 
     Parameters
     ----------
     center : (x, y)
-        Centre on the table, metres.
+        Centre on the table, m.
     squares : (nx, ny)
         Squares along each side.
     square_size : float
-        Side of one square, metres.
+        Side of one square, m.
     angle : float
-        Turn about the vertical, radians.
+        Turn about the vertical, rad.
 
     Examples
     --------
     >>> from labkit.vision import Checkerboard
-    >>> board = Checkerboard()                      # [ParallelScara]'s: 10 x 10 squares of 10 mm at y = 95 mm
-    >>> board.inner_corners().shape
+    >>> Checkerboard().inner_corners().shape        # 10 x 10 squares of 10 mm at y = 95 mm
     (81, 3)
     """
 
@@ -143,12 +126,8 @@ class Checkerboard:
         return np.stack([self.center[0] + c * bx - s * by, self.center[1] + s * bx + c * by], axis=-1)
 
     def inner_corners(self):
-        """World positions of the inner corners, row-major from the top-left (+y, -x) corner.
-
-        Returns
-        -------
-        ndarray, shape ((nx - 1) (ny - 1), 3)
-            (x, y, 0), metres; the order of :func:`find_board` for an unrotated board.
+        """World positions ((nx - 1) (ny - 1), 3) m of the inner corners, row-major from the top-left (+y, -x):
+        :func:`find_board`'s order.
 
         Examples
         --------
@@ -189,7 +168,7 @@ class GroundTruth:
 
 
 class Scene:
-    """A worktable with parts, boxes, an optional TCP marker and an optional checkerboard.
+    """A worktable with parts, boxes, an optional TCP marker and an optional checkerboard (metres).
 
     Parameters
     ----------
@@ -202,11 +181,11 @@ class Scene:
     board : Checkerboard or None
         A calibration board lying on the table.
     extent : ((x0, x1), (y0, y1))
-        The table top, metres; outside it the camera sees the dark floor.
+        The table top; outside it the camera sees the dark floor.
     table_colour : BGR
-        Colour of the table top, 0-255.
+        0-255.
     work_area : ((x0, x1), (y0, y1)), optional
-        Where parts may lie, metres; :meth:`work_mask` shows the detector only that.
+        Where parts may lie; :meth:`work_mask` shows the detector only that.
 
     Examples
     --------
@@ -234,26 +213,17 @@ class Scene:
                 f"board={self.board is not None})")
 
     def work_mask(self, camera=None):
-        """Table mask M ([ParallelScara] Fig 6c) for ``camera``: True where the work area is seen.
+        """Table mask M (H, W) ([ParallelScara] Fig 6c) for ``camera`` (default :func:`scara_camera`): True where
+        the work area is seen.
 
-        Without a work area the whole image (less a 2 px border) is inside.
-
-        Parameters
-        ----------
-        camera : CameraModel, optional
-            Defaults to :func:`~labkit.vision.camera.scara_camera`.
-
-        Returns
-        -------
-        ndarray, bool, shape (H, W)
-            The mask, for :func:`~labkit.vision.detection.detect_parts`.
+        Without a work area the whole image less a 2 px border is inside.
 
         Examples
         --------
         >>> from labkit.vision import worktable
         >>> M = worktable(3, seed=0).work_mask()       # between the two trays
-        >>> M.shape, bool(M[240, 320]), bool(M[240, 20])
-        ((480, 640), True, False)
+        >>> bool(M[240, 320]), bool(M[240, 20])
+        (True, False)
         """
         camera = scara_camera() if camera is None else camera
         w, h = camera.size
@@ -372,38 +342,12 @@ class Scene:
     # -- rendering --------------------------------------------------------------------
     def render(self, camera=None, lighting=1.0, light_gradient=(0.0, 0.0), vignette=0.0,
                noise=0.0, blur=0.0, supersample=2, seed=None):
-        """Image and ground truth of the scene seen by ``camera``.
+        """BGR image (H, W, 3) and :class:`GroundTruth` of the scene seen by ``camera`` (default :func:`scara_camera`).
 
-        Parameters
-        ----------
-        camera : CameraModel, optional
-            Defaults to :func:`~labkit.vision.camera.scara_camera` ([ParallelScara]'s view).
-        lighting : float
-            Overall gain (1 = nominal exposure).
-        light_gradient : (gx, gy)
-            Relative brightness change from the left to the right / top to bottom edge.
-        vignette : float
-            Relative darkening at the image corners.
-        noise : float
-            Standard deviation of additive Gaussian sensor noise, grey levels.
-        blur : float
-            Standard deviation of a Gaussian defocus blur, pixels.
-        supersample : int
-            Samples per pixel along each axis (anti-aliasing).
-        seed : int
-            Seeds the noise and the table's mottling.
-
-        Returns
-        -------
-        image : ndarray, uint8, shape (H, W, 3)
-            BGR image.
-        truth : GroundTruth
-            World positions (m) and pixels of the parts, boxes, marker and board corners.
-
-        Raises
-        ------
-        InputError
-            If ``supersample`` is not 1-4 or a level is negative or not finite.
+        ``lighting`` is an overall gain (1 = nominal exposure), ``light_gradient`` (gx, gy) the relative
+        brightness change across the image, ``vignette`` the relative darkening at the corners; ``noise``
+        (grey levels) and ``blur`` (px) are standard deviations of Gaussian sensor noise and defocus.
+        ``supersample`` (1-4) samples per pixel and axis; ``seed`` seeds the noise and the table's mottling.
 
         Examples
         --------
@@ -481,32 +425,24 @@ def worktable(n_parts=6, defect_rate=0.0, seed=0, kinds=("disc", "bracket"), reg
     kinds : sequence of str
         Part kinds to draw from (:data:`~labkit.vision.parts.KINDS`).
     region : ((x0, x1), (y0, y1))
-        Where the parts' centres may lie, metres.
+        Where the parts' centres may lie, m: the work area.
     boxes : bool
         Put two trays at the left and right image edges, outside the work area.
     marker : (x, y), optional
-        Add the TCP marker there, metres.
+        Add the TCP marker there, m.
     min_gap : float
-        Smallest gap between two parts, metres.
+        Smallest gap between two parts, m.
 
     Returns
     -------
     Scene
-        The worktable, with its work area set.
-
-    Raises
-    ------
-    InputError
-        If the parts cannot be placed without overlaps.
 
     Examples
     --------
     >>> from labkit.vision import worktable
     >>> scene = worktable(3, defect_rate=0.5, seed=0)
-    >>> scene
-    Scene(3 parts, 2 boxes, marker=False, board=False)
-    >>> [(p.kind, str(p.defect)) for p in scene.parts]
-    [('bracket', 'None'), ('bracket', 'stain'), ('disc', 'scratch')]
+    >>> scene, [(p.kind, str(p.defect)) for p in scene.parts]
+    (Scene(3 parts, 2 boxes, marker=False, board=False), [('bracket', 'None'), ('bracket', 'stain'), ('disc', 'scratch')])
     """
     rng = np.random.default_rng(seed)
     parts = []
@@ -531,30 +467,22 @@ def worktable(n_parts=6, defect_rate=0.0, seed=0, kinds=("disc", "bracket"), reg
 
 
 def calibration_scene(squares=(10, 10), square_size=0.010, center=(0.0, 0.095), angle=0.0):
-    """A table holding only [ParallelScara]'s calibration board (10 x 10 squares of 10 mm at y = t_y = 95 mm).
+    """A table holding only a :class:`Checkerboard` (its parameters) and a margin of 6 cm: [ParallelScara]'s
+    calibration.
 
     Parameters
     ----------
-    squares : (nx, ny)
-        Squares along each side.
-    square_size : float
-        Side of one square, metres.
-    center : (x, y)
-        Board centre on the table, metres.
-    angle : float
-        Turn of the board about the vertical, radians.
+    squares, square_size, center, angle
+        As :class:`Checkerboard`.
 
     Returns
     -------
     Scene
-        The table (a margin of 6 cm around the board) and the board.
 
     Examples
     --------
     >>> from labkit.vision import ScaleCalibration, calibration_scene
     >>> image, truth = calibration_scene().render(supersample=1)
-    >>> truth.board["world"].shape                       # the 9 x 9 inner corners
-    (81, 3)
     >>> print(f"{ScaleCalibration.from_checkerboard(image).scale * 1e3:.2f} mm/px")   # eq 4, about 0.241
     0.24 mm/px
     """
@@ -564,37 +492,34 @@ def calibration_scene(squares=(10, 10), square_size=0.010, center=(0.0, 0.095), 
 
 
 def calibration_views(camera=None, n=10, seed=0, distance=(0.30, 0.42), max_tilt=0.5, target=(0.0, 0.095)):
-    """``n`` seeded poses of ``camera``'s lens (intrinsics, distortion) looking at the board from around it.
+    """``n`` seeded poses of ``camera``'s lens (default :func:`scara_camera`'s) around the board: the views a full
+    calibration needs.
 
-    Each camera sits ``distance`` m (range) from ``target`` (x, y) on the table, tilted up to
-    ``max_tilt`` rad from the vertical, with a random roll: the views a full calibration needs.
+    Each sits ``distance`` (a range, m) from ``target`` (x, y) m, tilted up to ``max_tilt`` rad from
+    the vertical, with a random roll; ``seed`` seeds distances, tilts, azimuths and rolls.
 
     Parameters
     ----------
     camera : CameraModel, optional
-        Whose K, distortion and size the views keep; :func:`~labkit.vision.camera.scara_camera` by default.
-    n : int
-        Number of views.
-    seed : int
-        Seeds distances, tilts, azimuths and rolls.
+        Whose K, distortion and size the views keep.
+    n, seed : int
+        Number of views; seed.
     distance : (float, float)
-        Range of distances from the target, metres.
+        Range of distances from the target, m.
     max_tilt : float
-        Largest tilt from the vertical, radians.
+        Largest tilt, rad.
     target : (x, y)
-        Table point the views look at, metres.
+        The table point looked at, m.
 
     Returns
     -------
     list of CameraModel
-        The views.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit.vision import calibration_views
-    >>> views = calibration_views(n=3, seed=0)
-    >>> [round(float(np.linalg.norm(v.centre - [0.0, 0.095, 0.0])), 3) for v in views]   # 0.30-0.42 m away
+    >>> [round(float(np.linalg.norm(v.centre - [0.0, 0.095, 0.0])), 3) for v in calibration_views(n=3, seed=0)]
     [0.376, 0.373, 0.403]
     """
     cam = scara_camera() if camera is None else camera

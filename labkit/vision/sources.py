@@ -32,10 +32,7 @@ _NO_CAMERA_HINT = ("; to work without a camera use labkit.vision.SyntheticCamera
 
 
 class CameraSource:
-    """Base class of the camera sources: subclasses implement ``_read()`` returning a frame or None at the end.
-
-    A source gives frames with :meth:`read` or by iteration, and is closed with :meth:`close`
-    or by a ``with`` block.
+    """Base class of the camera sources: a subclass implements ``_read()``, returning a frame or None at the end.
 
     Examples
     --------
@@ -53,26 +50,10 @@ class CameraSource:
     """
 
     def read(self):
-        """The next frame.
+        """The next BGR frame (H, W, 3) uint8.
 
-        Returns
-        -------
-        ndarray, uint8, shape (H, W, 3)
-            BGR frame.
-
-        Raises
-        ------
-        HardwareError
-            When no frame can be read (end of the stream, camera unplugged); a live camera's
-            message says how to work without one.
-
-        Examples
-        --------
-        >>> from labkit.vision import SyntheticCamera, worktable
-        >>> cam = SyntheticCamera(worktable(3, seed=0), supersample=1)
-        >>> frame = cam.read()
-        >>> frame.shape, frame.dtype
-        ((480, 640, 3), dtype('uint8'))
+        At the end of the stream or with the camera unplugged it raises :class:`~labkit.errors.HardwareError`;
+        a live camera's message says how to work without one.
         """
         frame = self._read()
         if frame is None:
@@ -102,19 +83,15 @@ class CameraSource:
 
 
 class OpenCVCamera(CameraSource):
-    """A camera through ``cv2.VideoCapture``: a device index (0 = first USB camera) or a device path.
+    """A camera through ``cv2.VideoCapture``: a device index (0 = first USB camera), a device path, or anything it
+    opens.
 
     Parameters
     ----------
     device : int or str
-        Device index, device path ("/dev/video0") or anything else ``cv2.VideoCapture`` opens.
+        e.g. 0 or "/dev/video0".
     size : (width, height) or None
-        Resolution asked of the driver (640x480 by default, as both papers); None keeps the driver's.
-
-    Raises
-    ------
-    HardwareError
-        If there is no camera at ``device``; the message points to :class:`SyntheticCamera`.
+        Resolution asked of the driver (640x480, as both papers); None keeps the driver's.
 
     Examples
     --------
@@ -125,10 +102,9 @@ class OpenCVCamera(CameraSource):
     ...     _ = out.write(np.full((48, 64, 3), 40 * k, np.uint8))
     >>> out.release()
     >>> from labkit.vision import OpenCVCamera
-    >>> cam = OpenCVCamera("clip.avi", size=None)   # a real camera: OpenCVCamera(0)
-    >>> cam.read().shape
+    >>> with OpenCVCamera("clip.avi", size=None) as cam:   # a real camera: OpenCVCamera(0)
+    ...     print(cam.read().shape)
     (48, 64, 3)
-    >>> cam.close()
     """
 
     def __init__(self, device=0, size=(640, 480)):
@@ -159,13 +135,13 @@ class OpenCVCamera(CameraSource):
 def libcamera_cameras():
     """The cameras libcamera lists (``Picamera2.global_camera_info()``), or [].
 
-    [] as well when picamera2 is not installed (``sudo apt install python3-picamera2`` on Raspberry Pi OS) or
-    fails to load. picamera2 is imported only here and in :class:`PiCamera`.
+    [] too when picamera2 is not installed (``sudo apt install python3-picamera2`` on Raspberry Pi OS)
+    or fails to load; picamera2 is imported only here and in :class:`PiCamera`.
 
     Returns
     -------
     list of dict
-        One dict per camera, with keys such as "Model" and "Id"; the index is the camera number.
+        One per camera ("Model", "Id", ...); the index is the camera number.
 
     Examples
     --------
@@ -186,24 +162,17 @@ def libcamera_cameras():
 class PiCamera(CameraSource):
     """A libcamera camera (the Raspberry Pi camera module) through picamera2.
 
-    Configured with ``create_video_configuration(main={"format": "RGB888", "size": size})``
-    and read with ``capture_array("main")``. libcamera's "RGB888" stores each pixel
-    as B, G, R bytes (the picamera2 manual's table of formats), which is OpenCV's
-    BGR order, so frames pass through unchanged; a 4-channel frame (XRGB8888) loses its padding byte.
+    Configured with ``create_video_configuration(main={"format": "RGB888", "size": size})`` and read
+    with ``capture_array("main")``. libcamera's "RGB888" stores each pixel as B, G, R bytes (the
+    picamera2 manual's table of formats), OpenCV's BGR, so frames pass unchanged; a 4-channel frame
+    (XRGB8888) loses its padding byte.
 
     Parameters
     ----------
     camera : int
-        libcamera camera number (0 = the first; see :func:`libcamera_cameras`).
+        libcamera camera number (:func:`libcamera_cameras`).
     size : (width, height)
         Resolution of the main stream.
-
-    Raises
-    ------
-    HardwareError
-        If libcamera has no camera with that number.
-    ImportError
-        If picamera2 is not installed.
 
     Examples
     --------
@@ -268,16 +237,9 @@ class ImageFolder(CameraSource):
     path : str or Path
         The folder.
     pattern : str
-        Glob pattern the file names must match (only image files count).
+        Glob pattern of the file names (only image files count).
     loop : bool
         Start over at the end instead of stopping.
-
-    Raises
-    ------
-    HardwareError
-        If the folder does not exist.
-    InputError
-        If it holds no images, or an image cannot be read.
 
     Examples
     --------
@@ -323,24 +285,19 @@ class ImageFolder(CameraSource):
 
 
 class VideoFile(OpenCVCamera):
-    """Frames of a video file (``cv2.VideoCapture`` on a path).
+    """Frames of a video file (``cv2.VideoCapture`` on a path that must exist).
 
     Parameters
     ----------
     path : str or Path
         The video file.
 
-    Raises
-    ------
-    HardwareError
-        If the file does not exist or cannot be opened.
-
     Examples
     --------
     >>> import cv2
     >>> import numpy as np
     >>> out = cv2.VideoWriter("clip.avi", cv2.VideoWriter_fourcc(*"MJPG"), 10, (64, 48))
-    >>> for k in range(3):                                  # a 3-frame, 64 x 48 px video
+    >>> for k in range(3):
     ...     _ = out.write(np.full((48, 64, 3), 40 * k, np.uint8))
     >>> out.release()
     >>> from labkit.vision import VideoFile
@@ -362,20 +319,20 @@ class VideoFile(OpenCVCamera):
 
 
 class SyntheticCamera(CameraSource):
-    """Renders a :class:`~labkit.vision.scene.Scene` through a :class:`~labkit.vision.camera.CameraModel`.
+    """Renders a :class:`~labkit.vision.scene.Scene` through a :class:`~labkit.vision.camera.CameraModel` at every
+    ``read()``.
 
-    Every ``read()`` renders the scene as it is now (parts moved by a robot show up
-    moved); ``render_options`` go to :meth:`Scene.render` (noise, blur, lighting ...).
-    Frame k uses noise seed ``seed + k``. ``last_truth`` holds the last frame's ground truth.
+    The scene is rendered as it is now (parts a robot moved show up moved); frame k uses noise seed
+    ``seed + k`` (None: fresh noise), and ``last_truth`` holds the last frame's ground truth.
 
     Parameters
     ----------
     scene : Scene, optional
-        What the camera sees; :func:`~labkit.vision.scene.worktable` by default.
+        Default :func:`~labkit.vision.scene.worktable`.
     camera : CameraModel, optional
-        The camera; :func:`~labkit.vision.camera.scara_camera` by default.
+        Default :func:`~labkit.vision.camera.scara_camera`.
     seed : int or None
-        Noise seed of the first frame; None for fresh noise every time.
+        Noise seed of the first frame.
     **render_options
         Passed to :meth:`Scene.render` (``noise``, ``blur``, ``lighting``, ``supersample`` ...).
 
@@ -408,30 +365,20 @@ class SyntheticCamera(CameraSource):
 
 
 def open_camera(source=0, **kwargs):
-    """A camera source chosen by what ``source`` is.
+    """A camera source chosen by what ``source`` is (the module docstring says which a camera index gets).
 
     Parameters
     ----------
     source : int, str, Path or Scene
-        An int (libcamera camera via :class:`PiCamera` when picamera2 lists one with that
-        number, else a V4L2 device via :class:`OpenCVCamera`), "/dev/video*" (OpenCV),
-        "picamera" or "picamera:N" (:class:`PiCamera`), a folder or an image file
-        (:class:`ImageFolder`), a video file (:class:`VideoFile`), a :class:`Scene` or
-        "synthetic" (:class:`SyntheticCamera`).
+        An int (:class:`PiCamera` or :class:`OpenCVCamera`), "/dev/video*" (OpenCV), "picamera" or
+        "picamera:N", a folder or an image file (:class:`ImageFolder`), a video file
+        (:class:`VideoFile`), a :class:`Scene` or "synthetic" (:class:`SyntheticCamera`).
     **kwargs
         Passed to the source's constructor (e.g. ``size``, or ``Scene.render`` options).
 
     Returns
     -------
     CameraSource
-        The opened source.
-
-    Raises
-    ------
-    HardwareError
-        If no camera, folder or file is there (the message points to :class:`SyntheticCamera`).
-    InputError
-        For a ``source`` of another type or a malformed "picamera:N".
 
     Examples
     --------
