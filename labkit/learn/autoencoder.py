@@ -15,37 +15,34 @@ Layers (``channels=(c1, c2)``, ``latent_channels=L``)::
 
 The latent images (Fig 21) are non-negative (ReLU): the paper reads their bright pixels as
 the part's gloss, fewer on defective parts. torch is imported only when a network is built.
-The ONNX export is :func:`labkit.learn.deploy.export_onnx` through :meth:`ConvAutoencoder.onnx_spec`.
+``X`` everywhere is BGR images (N, H, W, 3) uint8 (:func:`labkit.learn.data.to_gray` converts them)
+or prepared greyscale (N, 1, 28, 28) float in [0, 1]; errors are in standardised units.
 """
 
 import hashlib
 import time
 
-import cv2
 import numpy as np
 
-from labkit._checks import as_images
 from labkit._estimator import Estimator
-from labkit.errors import InputError
 from labkit.learn._common import DEFAULT_THREADS, require_torch, torch_seeded
+from labkit.learn._reconstruction import error_map, gray_batch, reduce_errors
 from labkit.learn._store import save_model
 from labkit.learn._train import predict_batches, train_loop
-from labkit.learn.data import to_gray
 from labkit.learn.deploy import OnnxSpec, export_onnx
 
 __all__ = ["ConvAutoencoder", "build_autoencoder"]
 
 
 def build_autoencoder(channels=(8, 16), latent_channels=4, mean=0.0, std=1.0):
-    """(autoencoder, encoder) torch modules of [ParallelScara] Fig 18; the autoencoder returns (reconstruction, latent).
+    """(autoencoder, encoder) torch modules of [ParallelScara] Fig 18, drawn in the module docstring.
 
-    Input (N, 1, 28, 28) float32 greyscale in [0, 1]; the module standardises it with
-    ``mean``/``std`` itself, and the reconstruction is in those standardised units.
+    The autoencoder standardises its input (N, 1, 28, 28) in [0, 1] with ``mean``/``std`` itself.
 
     Parameters
     ----------
     channels : (int, int)
-        Channels (c1, c2) of the two convolution stages (the module docstring draws the layers).
+        Channels (c1, c2) of the two convolution stages.
     latent_channels : int
         L, the channels of the latent image L x 7 x 7.
     mean, std : float
@@ -108,9 +105,6 @@ def build_autoencoder(channels=(8, 16), latent_channels=4, mean=0.0, std=1.0):
 class ConvAutoencoder(Estimator):
     """Convolutional autoencoder of [ParallelScara] Fig 18 with scikit-learn's estimator shape.
 
-    ``X`` everywhere is either BGR images (N, H, W, 3) uint8 (converted by
-    :func:`labkit.learn.data.to_gray`) or prepared greyscale (N, 1, 28, 28) float in [0, 1].
-
     Parameters
     ----------
     channels : (int, int)
@@ -141,20 +135,14 @@ class ConvAutoencoder(Estimator):
     Attributes
     ----------
     net_ : torch.nn.Module
-        The trained network (:func:`build_autoencoder`); set by :meth:`fit`.
+        The trained network (:func:`build_autoencoder`).
     history_ : list of dict
-        Per epoch: ``epoch``, ``train_loss``, ``val_loss`` (MSE, standardised units), ``seconds``.
+        Per epoch: ``epoch``, ``train_loss``, ``val_loss`` (MSE), ``seconds``.
     best_epoch_ : int
         The epoch whose weights were kept.
     fit_seconds_ : float
-        Wall time of the training.
     mean_, std_ : float
         Mean and standard deviation of the training pixels (greyscale 0-1).
-
-    Notes
-    -----
-    ``score_samples`` follows scikit-learn's convention, as every labkit model does: higher =
-    more normal (minus the reconstruction error).
 
     Examples
     --------
@@ -197,22 +185,6 @@ class ConvAutoencoder(Estimator):
     def prepare(self, X):
         """The network's input, (N, 1, size, size) float32 in [0, 1], from BGR images or an already prepared batch.
 
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) uint8 (converted by :func:`~labkit.learn.to_gray`), or a
-            prepared float batch (N, 1, size, size), returned as float32.
-
-        Returns
-        -------
-        ndarray, float32, shape (N, 1, size, size)
-            Greyscale in [0, 1].
-
-        Raises
-        ------
-        InputError
-            If a prepared batch has another size, is empty or holds NaN/inf, or the images are not BGR.
-
         Examples
         --------
         >>> from labkit.learn import ConvAutoencoder, render_sample
@@ -220,40 +192,13 @@ class ConvAutoencoder(Estimator):
         >>> G.shape, G.dtype
         ((1, 1, 28, 28), dtype('float32'))
         """
-        a = np.asarray(X)
-        if a.ndim == 4 and a.shape[1] == 1 and a.dtype.kind == "f":
-            if a.shape[2:] != (self.size, self.size):
-                raise InputError(f"prepared input must be (N, 1, {self.size}, {self.size}); got shape {a.shape}")
-            if len(a) == 0 or not np.isfinite(a).all():
-                raise InputError("prepared input is empty or holds NaN/inf")
-            return np.ascontiguousarray(a, dtype=np.float32)
-        return to_gray(as_images(a, "X", channels=3), self.size)
+        return gray_batch(X, self.size)
 
     # -- training ---------------------------------------------------------------------
     def fit(self, X, y=None, validation_data=None):
-        """Train to reconstruct ``X`` (good parts only, [ParallelScara]); ``validation_data`` = X_val for early stopping.
+        """Train to reconstruct good parts ``X`` (Adam on the MSE, [ParallelScara] Fig 19); ``y`` is ignored.
 
-        Adam on the mean squared error between the standardised input and the reconstruction
-        ([ParallelScara] Fig 19).
-
-        Parameters
-        ----------
-        X : array_like
-            Good training parts: BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-        y : None
-            Ignored (unsupervised).
-        validation_data : array_like or tuple, optional
-            Good validation parts (``X_val`` or ``(X_val, ...)``): early stopping on their MSE.
-
-        Returns
-        -------
-        ConvAutoencoder
-            self, fitted (``net_``, ``history_``, ``mean_``, ``std_``, ...).
-
-        Raises
-        ------
-        InputError
-            If ``X`` or the validation images are not valid input (:meth:`prepare`).
+        ``validation_data``: good validation parts (``X_val`` or ``(X_val, ...)``), early stopping on their MSE.
 
         Examples
         --------
@@ -286,8 +231,7 @@ class ConvAutoencoder(Estimator):
         return self
 
     def _forward(self, X):
-        """(input, reconstruction, latent) of X; the last batch's are kept, so that the error and the latent
-        vectors of one batch (AutoencoderDetector takes both) cost one pass."""
+        """(input, reconstruction, latent) of X; the last batch's are kept: AutoencoderDetector's two scores cost one pass."""
         self._check_fitted()
         G = self.prepare(X)
         key = (G.shape, hashlib.blake2b(G.tobytes(), digest_size=16).digest(), id(self.net_))
@@ -299,17 +243,7 @@ class ConvAutoencoder(Estimator):
 
     # -- outputs ------------------------------------------------------------------------
     def latent_images(self, X):
-        """Latent images (N, L, 7, 7), [ParallelScara] Fig 21: non-negative (ReLU), the encoder's output.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, float32, shape (N, L, size / 4, size / 4)
-            L x 7 x 7 for 28 x 28 input.
+        """Latent images (N, L, size / 4, size / 4) float32, [ParallelScara] Fig 21: the encoder's output.
 
         Examples
         --------
@@ -321,17 +255,7 @@ class ConvAutoencoder(Estimator):
         return self._forward(X)[2]
 
     def transform(self, X):
-        """Latent vectors (N, L * 7 * 7): the input of the t-SNE radius rule and the latent detector.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, float32, shape (N, L * 7 * 7)
-            The flattened :meth:`latent_images`.
+        """The flattened :meth:`latent_images` (N, L * 7 * 7): the t-SNE radius rule's and the latent detector's input.
 
         Examples
         --------
@@ -347,17 +271,7 @@ class ConvAutoencoder(Estimator):
         return Z.reshape(len(Z), -1)
 
     def reconstruct(self, X):
-        """Reconstructions (N, size, size) in input units (greyscale 0-1), [ParallelScara] Fig 20.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, float32, shape (N, size, size)
-            Clipped to [0, 1].
+        """Reconstructions (N, size, size) float32 in input units (greyscale, clipped to [0, 1]), [ParallelScara] Fig 20.
 
         Examples
         --------
@@ -373,21 +287,7 @@ class ConvAutoencoder(Estimator):
         return np.clip(R[:, 0] * self.std_ + self.mean_, 0, 1)
 
     def error_map(self, X):
-        """Per-pixel squared reconstruction error (N, size, size), standardised units.
-
-        Where a defect is, the error is large: plot it beside the part to see what the
-        autoencoder did not expect.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, float32, shape (N, size, size)
-            ``((reconstruction - standardised input) ** 2)``; its mean per image is
-            :meth:`reconstruction_error`.
+        """Per-pixel squared reconstruction error (N, size, size): plotted beside a part, it shows what the autoencoder did not expect.
 
         Examples
         --------
@@ -400,32 +300,13 @@ class ConvAutoencoder(Estimator):
         ((1, 28, 28), True)
         """
         G, R, _ = self._forward(X)
-        S = (G - self.mean_) / self.std_
-        return (R - S)[:, 0] ** 2
+        return error_map(G, R, self.mean_, self.std_)
 
     def reconstruction_error(self, X, reduce="mean"):
-        """Per-image reconstruction error (N,), standardised units.
+        """Per-image error (N,): the :meth:`error_map`'s mean (``reduce="mean"``, the training loss) or its worst 3x3 window's (``"local"``).
 
-        ``reduce="mean"``: the mean squared error (the training loss per image); ``"local"``: the
-        largest mean squared error over any 3x3 pixel window -- a small defect (a spot, a
-        scratch) changes a few of the 784 pixels, which the mean dilutes and the window does not.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-        reduce : {"mean", "local"}
-            How the :meth:`error_map` becomes one number per image.
-
-        Returns
-        -------
-        ndarray, float32, shape (N,)
-            Higher = more abnormal.
-
-        Raises
-        ------
-        InputError
-            If ``reduce`` is neither "mean" nor "local".
+        A small defect (a spot, a scratch) changes a few of the 784 pixels, which the mean dilutes
+        and the window does not.
 
         Examples
         --------
@@ -439,37 +320,17 @@ class ConvAutoencoder(Estimator):
         >>> bool(mean[1] > mean[0]), bool(local[1] / local[0] > mean[1] / mean[0])
         (True, True)
         """
-        E = self.error_map(X)
-        if reduce == "mean":
-            return E.reshape(len(E), -1).mean(axis=1)
-        if reduce == "local":
-            return np.array([cv2.blur(e, (3, 3), borderType=cv2.BORDER_REPLICATE).max() for e in E])
-        raise InputError(f"reduce must be 'mean' or 'local'; got {reduce!r}")
+        return reduce_errors(self.error_map(X), reduce)
 
     def score_samples(self, X):
-        """Normality score: minus the mean reconstruction error (scikit-learn's convention: higher = more normal).
-
-        The same sense as :meth:`DefectCNN.score_samples <labkit.learn.DefectCNN.score_samples>`
-        and the outlier detectors' (lower = more abnormal), so ROC curves of all of them against
-        "good" point the same way.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, float32, shape (N,)
-            ``-reconstruction_error(X)``.
+        """``-reconstruction_error(X)``: higher for a more normal part, as every labkit detector's and the CNN's.
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.learn import pretrained_autoencoder, render_sample
-        >>> ae = pretrained_autoencoder()
         >>> pair = np.stack([render_sample("disc", None, seed=1), render_sample("disc", "spot", 1.0, seed=1)])
-        >>> s = ae.score_samples(pair)
+        >>> s = pretrained_autoencoder().score_samples(pair)
         >>> bool(s[0] > s[1])                               # the clean part scores higher
         True
         """
@@ -480,21 +341,7 @@ class ConvAutoencoder(Estimator):
         return {"kind": "ConvAutoencoder", "mean": float(self.mean_), "std": float(self.std_)}
 
     def save(self, path, **info):
-        """Write the fitted network to ``path`` (``.npz``: weights, parameters, history, pixel statistics).
-
-        Read it back with :func:`labkit.learn.load_model`; see :func:`~labkit.learn.save_model`.
-
-        Parameters
-        ----------
-        path : str or path
-            The file to write (any name; numpy adds no suffix).
-        **info
-            JSON-able notes stored with it; they come back as ``info_``.
-
-        Returns
-        -------
-        pathlib.Path
-            ``path``.
+        """:func:`~labkit.learn.save_model` of this autoencoder (its pixel statistics too); ``info`` comes back as ``info_``.
 
         Examples
         --------
@@ -509,42 +356,19 @@ class ConvAutoencoder(Estimator):
         return save_model(self, path, **info)
 
     def onnx_spec(self):
-        """How :func:`~labkit.learn.deploy.export_onnx` exports this model (an :class:`~labkit.learn.deploy.OnnxSpec`).
+        """The :class:`~labkit.learn.deploy.OnnxSpec` :func:`~labkit.learn.deploy.export_onnx` exports.
 
-        The network itself (standardisation inside), input "gray" (N, 1, size, size) in [0, 1],
-        outputs "reconstruction" (standardised units) and "latent" (N, L, 7, 7); the sidecar holds
-        the training pixels' ``mean`` and ``std``, with which :class:`~labkit.learn.OnnxAutoencoder`
-        turns reconstructions into errors.
-
-        Returns
-        -------
-        OnnxSpec
-            Module, input shape (1, size, size), names, kind "autoencoder", metadata mean and std.
-
-        Raises
-        ------
-        InputError
-            If the model is not fitted.
+        The sidecar holds the training pixels' ``mean`` and ``std``, with which
+        :class:`~labkit.learn.OnnxAutoencoder` turns reconstructions into errors.
         """
         self._check_fitted()
         return OnnxSpec(self.net_.eval(), (1, self.size, self.size), ("gray",), ("reconstruction", "latent"),
                         "autoencoder", {"mean": self.mean_, "std": self.std_})
 
     def to_onnx(self, path):
-        """Export to ONNX (input "gray" (N, 1, 28, 28) in [0, 1]; outputs "reconstruction", "latent").
+        """:func:`~labkit.learn.export_onnx`: input "gray" (N, 1, 28, 28) in [0, 1], outputs "reconstruction", "latent".
 
-        :func:`~labkit.learn.export_onnx` of this model; run the file with
-        :class:`~labkit.learn.OnnxAutoencoder` (OpenCV, no torch).
-
-        Parameters
-        ----------
-        path : str or path
-            The ``.onnx`` file to write; the sidecar goes to ``path + ".json"``.
-
-        Returns
-        -------
-        pathlib.Path
-            ``path``.
+        Run the file with :class:`~labkit.learn.OnnxAutoencoder` (OpenCV, no torch).
 
         Examples
         --------

@@ -20,10 +20,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from labkit._checks import as_images
 from labkit._estimator import Estimator
 from labkit.errors import InputError
-from labkit.learn.data import to_gray
+from labkit.learn._reconstruction import gray_batch
 from labkit.learn.outliers import _Threshold
 
 __all__ = ["flat_gray", "PCAReconstruction", "BaselineDetector", "baseline_detectors", "digits_task",
@@ -58,12 +57,8 @@ def flat_gray(X, size=28):
     >>> flat_gray(render_sample(seed=0)[None]).shape
     (1, 784)
     """
-    a = np.asarray(X)
-    if a.ndim == 4 and a.shape[1] == 1 and a.dtype.kind == "f":
-        if a.shape[2:] != (size, size) or len(a) == 0 or not np.isfinite(a).all():
-            raise InputError(f"a prepared batch must be finite, non-empty, (N, 1, {size}, {size}); got {a.shape}")
-        return a.reshape(len(a), -1).astype(np.float32)
-    return to_gray(as_images(a, "X", channels=3), size).reshape(len(a), -1)
+    G = gray_batch(X, size)
+    return G.reshape(len(G), -1)
 
 
 class PCAReconstruction(Estimator):

@@ -31,7 +31,7 @@ import numpy as np
 
 from labkit._checks import as_images
 from labkit.errors import InputError
-from labkit.learn.data import to_gray
+from labkit.learn._reconstruction import error_map, gray_batch, reduce_errors
 
 __all__ = ["export_onnx", "OnnxSpec", "OnnxClassifier", "OnnxAutoencoder", "load_onnx", "inference_footprint"]
 
@@ -384,45 +384,20 @@ class OnnxAutoencoder:
         self.net = _read_net(path)
 
     def _run(self, X):
-        a = np.asarray(X)
-        G = a.astype(np.float32) if (a.ndim == 4 and a.shape[1] == 1) else to_gray(as_images(a, "X", channels=3),
-                                                                                     self.size)
-        self.net.setInput(np.ascontiguousarray(G))
+        G = gray_batch(X, self.size)
+        self.net.setInput(G)
         R, Z = self.net.forward(["reconstruction", "latent"])
         return G, np.asarray(R), np.asarray(Z)
 
     def transform(self, X):
-        """Latent vectors, as :meth:`ConvAutoencoder.transform <labkit.learn.ConvAutoencoder.transform>`.
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, float32, shape (N, L * 7 * 7)
-            The flattened latent images.
-        """
+        """Latent vectors (N, L * 7 * 7), as :meth:`ConvAutoencoder.transform <labkit.learn.ConvAutoencoder.transform>`."""
         _, _, Z = self._run(X)
         return Z.reshape(len(Z), -1)
 
     def reconstruction_error(self, X):
-        """Per-image mean squared reconstruction error, standardised units (``reduce="mean"`` of the torch model).
-
-        Parameters
-        ----------
-        X : array_like
-            BGR images (N, H, W, 3) or prepared greyscale (N, 1, size, size).
-
-        Returns
-        -------
-        ndarray, float32, shape (N,)
-            Higher = more abnormal.
-        """
+        """Per-image mean squared error (N,), as the torch model's ``reconstruction_error(X)``."""
         G, R, _ = self._run(X)
-        S = (G - self.mean) / self.std
-        return ((R - S) ** 2).reshape(len(G), -1).mean(axis=1)
+        return reduce_errors(error_map(G, R, self.mean, self.std))
 
 
 def load_onnx(path):
