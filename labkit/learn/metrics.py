@@ -1,7 +1,8 @@
 """Precision, recall, F1 and the confusion matrix ([ParallelScara] Figs 17 and 24), written out with numpy.
 
 Tested equal to scikit-learn's ``precision_score``, ``recall_score``, ``f1_score`` and
-``confusion_matrix`` (including the zero-division convention: 0.0).
+``confusion_matrix`` (including the zero-division convention: 0.0). Labels must be 1-D, of one
+non-empty length (else :class:`~labkit.errors.InputError`).
 
 Which class is "positive" matters. Labels are 0 = good, 1 = defective. For the CNN either
 reading is natural; for the autoencoder's radius rule ([ParallelScara]: P = 1.00, R = 0.96) only
@@ -41,12 +42,6 @@ def confusion_matrix(y_true, y_pred, labels=(0, 1)):
     Returns
     -------
     C : ndarray of int64, shape (len(labels), len(labels))
-        Rows are true classes, columns predicted ones ([ParallelScara] Fig 17).
-
-    Raises
-    ------
-    InputError
-        If ``y_true`` and ``y_pred`` are not 1-D of the same, non-zero length.
 
     Examples
     --------
@@ -65,27 +60,19 @@ def confusion_matrix(y_true, y_pred, labels=(0, 1)):
 
 
 def precision_recall_f1(y_true, y_pred, pos_label=1):
-    """(precision, recall, F1) of class ``pos_label``.
-
-    precision = TP / (TP + FP), recall = TP / (TP + FN), F1 = 2PR / (P + R); 0.0 where a
-    denominator is 0 (scikit-learn's ``zero_division=0``).
+    """(precision, recall, F1) of class ``pos_label``: TP / (TP + FP), TP / (TP + FN), 2PR / (P + R).
 
     Parameters
     ----------
     y_true, y_pred : array_like, shape (N,)
         True and predicted labels (0 good, 1 defective).
     pos_label : int
-        The class counted as positive: 1 (defective, the default) or 0 (good, the reading of
-        [ParallelScara]'s P = 1.00, R = 0.96 for the radius rule; see the module notes).
+        The class counted as positive: 1 (defective) or 0 (good, the reading of the paper's
+        radius rule; see the module notes).
 
     Returns
     -------
     precision, recall, f1 : float
-
-    Raises
-    ------
-    InputError
-        If ``y_true`` and ``y_pred`` are not 1-D of the same, non-zero length.
 
     Examples
     --------
@@ -116,18 +103,13 @@ def classification_report(y_true, y_pred, names=("good", "defective")):
     y_true, y_pred : array_like, shape (N,)
         True and predicted labels; label ``c`` is class ``names[c]``.
     names : sequence of str
-        Class names, in label order.
+        In label order.
 
     Returns
     -------
     dict
         ``{name: {"precision", "recall", "f1", "support"}}`` for each class (that class
         positive), ``"accuracy"`` (float) and ``"confusion"`` (:func:`confusion_matrix`).
-
-    Raises
-    ------
-    InputError
-        If ``y_true`` and ``y_pred`` are not 1-D of the same, non-zero length.
 
     Examples
     --------
@@ -165,12 +147,6 @@ def plot_confusion_matrix(C, names=("good", "defective"), ax=None, title="confus
     Returns
     -------
     matplotlib.axes.Axes
-        The axes drawn on.
-
-    Raises
-    ------
-    InputError
-        If ``C`` is not a square matrix with one row per name.
 
     Examples
     --------

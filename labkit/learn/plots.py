@@ -2,8 +2,9 @@
 the t-SNE embedding of the latent space (Figs 22-24).
 
 Images are drawn with pixel axes (``u (pixels)`` to the right, ``v (pixels)`` down, the image
-convention of labkit.vision): the outer row and column of a grid carry the labels.
-matplotlib is imported inside each function (extra ``viz``).
+convention of labkit.vision): the outer row and column of a grid carry the labels. Each
+function draws on ``ax`` when given, else on a new figure; empty or misshapen input raises
+:class:`~labkit.errors.InputError`. matplotlib is imported inside each function (extra ``viz``).
 """
 
 import numpy as np
@@ -14,9 +15,7 @@ __all__ = ["plot_training", "plot_reconstructions", "plot_latent_images", "plot_
 
 
 def pixel_axes(axes, shape=None, unit="pixels", fontsize=7):
-    """Label a grid of image axes: ``u (unit)`` under the bottom row, ``v (unit)`` left of the left column.
-
-    Inner axes lose their tick labels, so a grid of thumbnails is labelled once.
+    """Label a grid of image axes once: ``u (unit)`` under the bottom row, ``v (unit)`` left of the left column.
 
     Parameters
     ----------
@@ -33,7 +32,7 @@ def pixel_axes(axes, shape=None, unit="pixels", fontsize=7):
     Returns
     -------
     axes
-        The ``axes`` given.
+        ``axes``, the inner ones without tick labels.
 
     Examples
     --------
@@ -81,7 +80,7 @@ def plot_training(history, ax=None, title="training", ylabel="loss (mean per ima
         validation data): the ``history_`` of a fitted :class:`~labkit.learn.DefectCNN` or
         :class:`~labkit.learn.ConvAutoencoder`.
     ax : matplotlib.axes.Axes, optional
-        Where to draw; a new 4.5 x 3 inch figure when None.
+        4.5 x 3 inches when new.
     title : str
         The axes' title.
     ylabel : str
@@ -91,12 +90,8 @@ def plot_training(history, ax=None, title="training", ylabel="loss (mean per ima
     Returns
     -------
     matplotlib.axes.Axes
-        The axes drawn on: one line per loss, epochs on x.
+        One line per loss, epochs on x.
 
-    Raises
-    ------
-    InputError
-        If ``history`` is empty (the model was not fitted).
 
     Examples
     --------
@@ -143,12 +138,8 @@ def plot_reconstructions(originals, reconstructions, n=8, title="input (top) and
     Returns
     -------
     matplotlib.figure.Figure
-        Two rows of ``n`` image axes with pixel axes (:func:`pixel_axes`).
+        Two rows of ``n`` image axes (:func:`pixel_axes`).
 
-    Raises
-    ------
-    InputError
-        If there is no image to plot.
 
     Examples
     --------
@@ -194,12 +185,7 @@ def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good 
     Returns
     -------
     matplotlib.figure.Figure
-        Good parts in the top row, defective ones in the bottom row.
 
-    Raises
-    ------
-    InputError
-        If the arrays are not 4-D or either is empty.
 
     Examples
     --------
@@ -245,7 +231,7 @@ def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good 
 
 def plot_embedding(E, labels, ax=None, names=("good", "defective"), colors=("tab:blue", "tab:red"), centre=None,
                    title="t-SNE of the latent space", s=5):
-    """Scatter a 2-D or 3-D embedding ([ParallelScara] Figs 22-24) by class; axes "t-SNE 1", "t-SNE 2" (, "t-SNE 3").
+    """Scatter a 2-D or 3-D embedding ([ParallelScara] Figs 22-24) by class.
 
     t-SNE coordinates have no unit: only distances between the points mean something (and only
     locally).
@@ -257,7 +243,7 @@ def plot_embedding(E, labels, ax=None, names=("good", "defective"), colors=("tab
     labels : array_like of int, shape (n,)
         Class per point: 0 good, 1 defective (index into ``names`` and ``colors``).
     ax : matplotlib.axes.Axes, optional
-        Where to draw (a 3-D axes for a 3-D embedding); a new figure when None.
+        A 3-D axes for a 3-D embedding.
     names : sequence of str
         Class names for the legend (with each class's count).
     colors : sequence of str
@@ -272,12 +258,7 @@ def plot_embedding(E, labels, ax=None, names=("good", "defective"), colors=("tab
     Returns
     -------
     matplotlib.axes.Axes
-        The axes drawn on.
 
-    Raises
-    ------
-    InputError
-        If ``E`` is not (n, 2) or (n, 3) with one label per row.
 
     Examples
     --------
