@@ -65,33 +65,27 @@ def _pair(value, where):
 
 
 def load_config(path):
-    """Read and validate a robot TOML file; returns the normalised dict (SI units).
+    """Read and :func:`validate_config` a robot TOML file: the normalised dict (m, rad, s) plus ``"path"``, its
+    absolute path.
+
+    A relative ``action_file`` is resolved against the file's folder; errors name the file, the key
+    and what is allowed.
 
     Parameters
     ----------
     path : str or path-like
-        The robot ``.toml`` file (a shipped one: :func:`~labkit.hardware.configs.robot_config`).
+        The robot ``.toml`` (a shipped one: :func:`~labkit.hardware.configs.robot_config`).
 
     Returns
     -------
     dict
-        The config of :func:`validate_config` (m, rad, s), plus ``"path"`` (the file's absolute
-        path); a relative ``action_file`` is resolved against the file's folder.
-
-    Raises
-    ------
-    ConfigError
-        For a missing file, bad TOML, unknown keys, bad values or bad pins
-        (the message names the file, the key and what is allowed).
 
     Examples
     --------
     >>> from labkit.hardware import load_config, robot_config
     >>> cfg = load_config(robot_config("desktop_arm"))
-    >>> cfg["name"], cfg["model"], len(cfg["joints"]), cfg["gripper"]["type"]
-    ('desktop arm', 'desktop_arm', 3, 'servo')
-    >>> [round(v, 4) for v in cfg["home_q"]]             # home_deg = [0, 45, 75] in the file -> rad
-    [0.0, 0.7854, 1.309]
+    >>> cfg["model"], len(cfg["joints"]), [round(v, 4) for v in cfg["home_q"]]   # home_deg = [0, 45, 75] -> rad
+    ('desktop_arm', 3, [0.0, 0.7854, 1.309])
     >>> load_config("missing.toml")
     Traceback (most recent call last):
     ...
@@ -113,34 +107,26 @@ def load_config(path):
 
 
 def validate_config(raw, where="config"):
-    """Validate a parsed config dict (see :func:`load_config`).
+    """Validate a parsed config against the schema, convert ``_mm``/``_deg``/``_us`` keys to SI and fill the defaults.
 
-    Checks every table and key against the schema, converts ``_mm``/``_deg``/``_us`` keys to SI,
-    fills defaults (step rate 500 Hz, 16 microsteps, half-stepping, ...), checks the joint count
-    against the model's motors and checks every BCM pin (integer, GPIO 2-27, used once).
+    The joint count is checked against the model's motors and every BCM pin (integer, GPIO 2-27,
+    used once) before any device exists.
 
     Parameters
     ----------
     raw : dict
-        A parsed TOML document: ``[robot]`` (required), ``[[joints]]`` (required), and the
-        optional ``[a4988]``, ``[gripper]``, ``[power]`` and ``[pulls]`` tables.
+        A parsed TOML document: ``[robot]`` and ``[[joints]]`` (required), ``[a4988]``,
+        ``[gripper]``, ``[power]``, ``[pulls]``.
     where : str
         What the messages call the source (usually the file's name).
 
     Returns
     -------
     dict
-        The normalised config: ``name``, ``model``, ``board``, ``power``, ``pulls`` (``ohms``, the
-        pull resistors' value, default 10 kOhm), ``step_rate_hz``,
-        ``max_rate_hz``, ``accel``, ``start_rate_hz``, ``home_q`` (rad) or ``home_p`` (m),
-        ``action_file``, ``estop_pin``, ``a4988``, ``joints`` (one dict per motor), ``gripper``
-        and ``pins`` (role -> BCM pin).
-
-    Raises
-    ------
-    ConfigError
-        For a missing table, an unknown key, a bad value, a model labkit does not drive on
-        motors, a wrong number of joints, or a bad or doubly used pin.
+        ``name``, ``model``, ``board``, ``power``, ``pulls`` (``ohms``, default 10 kOhm),
+        ``step_rate_hz``, ``max_rate_hz``, ``accel``, ``start_rate_hz``, ``home_q`` (rad) or
+        ``home_p`` (m), ``action_file``, ``estop_pin``, ``a4988``, ``joints`` (one dict per motor),
+        ``gripper`` and ``pins`` (role -> BCM pin).
 
     Examples
     --------

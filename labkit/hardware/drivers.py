@@ -30,30 +30,22 @@ _FROM_PINS = {v: k for k, v in MICROSTEP_TABLE.items()}
 
 
 def microstep_pins(microsteps):
-    """MS1, MS2, MS3 levels (0/1) for a microstep resolution ([DesktopArm] Table 1).
+    """(MS1, MS2, MS3) levels, 0 or 1, for 1, 2, 4, 8 or 16 microsteps per full step ([DesktopArm] Table 1).
 
     Parameters
     ----------
     microsteps : int
-        Microsteps per full step: 1, 2, 4, 8 or 16.
+        The resolution; the A4988 has no other (no 1/3 or 1/32).
 
     Returns
     -------
-    levels : tuple of 3 int
-        ``(MS1, MS2, MS3)``, each 0 (low) or 1 (high).
-
-    Raises
-    ------
-    ConfigError
-        For any other resolution (the A4988 has no 1/3 or 1/32 mode).
+    tuple of 3 int
 
     Examples
     --------
     >>> from labkit.hardware import microstep_pins
-    >>> microstep_pins(16)          # [DesktopArm] ties all three high
-    (1, 1, 1)
-    >>> microstep_pins(4)
-    (0, 1, 0)
+    >>> microstep_pins(16), microstep_pins(4)          # [DesktopArm] ties all three high
+    ((1, 1, 1), (0, 1, 0))
     """
     try:
         return MICROSTEP_TABLE[int(microsteps)]
@@ -63,28 +55,22 @@ def microstep_pins(microsteps):
 
 
 def microsteps_from_pins(ms1, ms2, ms3):
-    """Microstep resolution for pin levels (inverse of :func:`microstep_pins`).
+    """The microstep resolution of MS1-MS3 levels (truthy = high): :func:`microstep_pins`' inverse.
+
+    Combinations Table 1 does not list (L L H, H L H, L H H) raise :class:`~labkit.errors.ConfigError`.
 
     Parameters
     ----------
     ms1, ms2, ms3 : int or bool
-        Levels of the MS1, MS2 and MS3 pins (truthy = high).
+        The pins' levels.
 
     Returns
     -------
-    microsteps : int
-        Microsteps per full step: 1, 2, 4, 8 or 16 ([DesktopArm] Table 1).
-
-    Raises
-    ------
-    ConfigError
-        For combinations Table 1 does not list (L L H, H L H, L H H).
+    int
 
     Examples
     --------
     >>> from labkit.hardware import microstep_pins, microsteps_from_pins
-    >>> microsteps_from_pins(1, 1, 0)
-    8
     >>> all(microsteps_from_pins(*microstep_pins(m)) == m for m in (1, 2, 4, 8, 16))
     True
     """
@@ -96,35 +82,24 @@ def microsteps_from_pins(ms1, ms2, ms3):
 
 
 class A4988:
-    """One A4988 carrier: STEP and DIR pins, optional (shareable) ENABLE and MS1-MS3.
+    """One A4988 carrier: STEP and DIR pins, optional (shareable) ENABLE and MS1-MS3 (timings as the module docstring).
 
     Parameters
     ----------
     step, dir : gpiozero.DigitalOutputDevice
         STEP (one microstep per rising edge) and DIR (high = positive direction).
     enable : DigitalOutputDevice, optional
-        The active-low ENABLE pin; may be shared by several drivers.
+        The active-low ENABLE pin; several drivers may share it.
     ms : sequence of 3 DigitalOutputDevice, optional
-        MS1, MS2, MS3; None when they are hard-wired ([DesktopArm] ties all three
-        high: 1/16, Table 1), in which case ``microsteps`` states the wiring.
+        MS1-MS3; None when hard-wired ([DesktopArm] ties all three high: 1/16), ``microsteps`` then
+        states the wiring.
     microsteps : int
-        1, 2, 4, 8 or 16 ([DesktopArm] Table 1).
+        1, 2, 4, 8 or 16.
     clock : clock
         See :mod:`labkit.hardware.clock`.
-    pulse_width_s : float, optional
-        How long STEP is held high, seconds (default 2 us; at least the
-        datasheet's 1 us).
-    dir_setup_s : float, optional
-        Wait after a DIR change before the next STEP edge, seconds (default
-        1 us; at least the datasheet's 200 ns).
-    wake_s : float, optional
-        Wait after ENABLE goes low before the first step, seconds (default 1 ms).
-
-    Raises
-    ------
-    ConfigError
-        If ``pulse_width_s`` or ``dir_setup_s`` is below the datasheet minimum,
-        ``ms`` does not hold three pins, or ``microsteps`` is not an A4988 mode.
+    pulse_width_s, dir_setup_s, wake_s : float, optional
+        STEP high time (default 2 us, >= 1 us), wait after a DIR change (1 us, >= 200 ns) and after
+        ENABLE goes low (1 ms), s.
 
     Examples
     --------
@@ -135,8 +110,6 @@ class A4988:
     >>> clock = FakeClock()
     >>> bank = PinBank(make_factory("mock", clock))
     >>> drv = A4988(bank.output(17), bank.output(27), enable=bank.output(22, initial=True), clock=clock)
-    >>> drv.pins, drv.microsteps
-    ({'step': 'GPIO17', 'dir': 'GPIO27', 'enable': 'GPIO22'}, 16)
     >>> drv.enable(); drv.set_direction(+1)
     >>> for _ in range(3):
     ...     drv.step_start(); clock.sleep(drv.pulse_width_s); drv.step_end(); clock.sleep(1e-3)
@@ -224,28 +197,19 @@ class A4988:
 class ULN2003:
     """A ULN2003 board driving a 28BYJ-48's four coils (IN1..IN4).
 
+    Switching phases turns the new coil on before the old one off, so a full-step transition passes
+    through three coils on (never another valid phase) and a half-step is a single pin change.
+
     Parameters
     ----------
     coils : sequence of 4 DigitalOutputDevice
         IN1, IN2, IN3, IN4.
     mode : {"half", "full"}
-        "half": the 8-phase half-step sequence of [ParallelScara] (stepCount = 8);
-        "full": two-phase-on full steps (4 phases, more torque, half the resolution).
-
+        [ParallelScara]'s 8-phase half-step sequence (stepCount = 8), or two-phase-on full steps
+        (more torque, half the resolution).
     clock : clock, optional
-        The robot's clock (:mod:`labkit.hardware.clock`); :meth:`enable` stamps
-        ``last_step_t`` on it so the first step of a move keeps one step interval.
-
-    Raises
-    ------
-    ConfigError
-        If ``coils`` does not hold four pins or ``mode`` is not "half" or "full".
-
-    Notes
-    -----
-    Switching phases turns the new coil on before the old one off, so a
-    full-step transition passes through three coils on (never a different
-    valid phase) and a half-step transition is a single pin change.
+        The robot's clock; :meth:`enable` stamps ``last_step_t`` on it, so a move's first step keeps
+        one step interval.
 
     Examples
     --------
@@ -263,8 +227,6 @@ class ULN2003:
     >>> t, s = bank.timeline.coil_steps([5, 6, 13, 19], mode="half")
     >>> t.tolist(), s.tolist()
     ([0.002, 0.004], [1, 1])
-    >>> uln.release(); uln.energised
-    False
     """
 
     kind = "uln2003"

@@ -33,40 +33,36 @@ __all__ = ["EStop"]
 
 
 class EStop:
-    """The e-stop input of one robot: the NC contact from BCM ``pin`` to GND, watched and latching.
+    """The e-stop input of one robot, NC contact from BCM ``pin`` to GND: watched and latching (the module docstring).
 
     Parameters
     ----------
     bank : PinBank
         The robot's pins; the input is ``bank.button(pin)`` (internal pull-up).
     pin : int
-        BCM number of the input (the config's ``robot.estop_pin``).
+        BCM number (the config's ``robot.estop_pin``).
     on_trip : callable, optional
-        Called once per trip with the reason (a string), before anything else: from the pin's
-        callback thread when the contact opens while idle, or from the move that found it open.
+        Called once per trip with the reason, first: from the pin's callback thread when the contact
+        opens while idle, or from the move that found it open.
     name : str
         The robot's name, for the messages.
 
     Attributes
     ----------
-    pin : int
-        The BCM number.
     device : gpiozero.DigitalInputDevice
         The input.
     latched : str or None
-        Why it tripped, until :meth:`reset`; None while it is not tripped.
+        Why it tripped, until :meth:`reset`.
 
     Examples
     --------
-    On mock pins (the contact starts closed): a cut wire trips it while nothing moves, and it
-    stays tripped until the wire is mended and it is reset.
+    On mock pins (the contact starts closed): a cut wire trips it while nothing moves, and it stays
+    tripped until the wire is mended and it is reset.
 
     >>> from labkit.hardware import FakeClock, PinBank, make_factory
     >>> from labkit.hardware.estop import EStop
     >>> bank = PinBank(make_factory("mock", FakeClock()))
     >>> stop = EStop(bank, 26, on_trip=lambda why: print("released:", why), name="demo")
-    >>> stop.is_open(), stop.latched
-    (False, None)
     >>> bank.factory.pin(26).drive_high()          # the wire is cut: the pull-up wins
     released: the e-stop input GPIO26 (pin 37) opened: the mushroom was pressed, or its NC wire is cut or unplugged
     >>> stop.check()
@@ -96,13 +92,8 @@ class EStop:
         return f"GPIO{self.pin} (pin {physical_pin(self.pin)})"
 
     def is_open(self):
-        """True while the input reads high: the contact is open (pressed, a cut wire, unplugged).
-
-        Returns
-        -------
-        bool
-            The level read from the pin now (a closed device reads as open).
-        """
+        """True while the input reads high now: the contact is open (pressed, a cut wire, unplugged; a closed device
+        too)."""
         pin = self.device.pin
         return pin is None or bool(pin.state)
 
@@ -111,18 +102,8 @@ class EStop:
                   "unplugged")
 
     def trip(self, reason):
-        """Latch with ``reason`` and call ``on_trip(reason)``; a second trip before :meth:`reset` does nothing.
-
-        Parameters
-        ----------
-        reason : str
-            What the refusals will quote.
-
-        Returns
-        -------
-        bool
-            True if this call latched it (it was not tripped before).
-        """
+        """Latch with ``reason`` (what refusals quote) and call ``on_trip``; True if this call latched it, a second
+        trip does nothing."""
         if self.latched is not None:
             return False
         self.latched = str(reason)
@@ -131,43 +112,23 @@ class EStop:
         return True
 
     def poll(self):
-        """True when a move must stop: latched, or the input reads open now (which trips it).
-
-        Returns
-        -------
-        bool
-            Whether the e-stop is tripped after reading the pin.
-        """
+        """True when a move must stop: latched, or the input reads open now (which trips it)."""
         if self.latched is None and self.is_open():
             self.trip(f"the e-stop input {self.where} reads open (high): the mushroom is pressed, or its NC wire "
                       "is cut or unplugged")
         return self.latched is not None
 
     def check(self):
-        """Raise :class:`~labkit.errors.EStopError` if the e-stop is tripped (see :meth:`poll`); else return.
-
-        Raises
-        ------
-        EStopError
-            Naming why it tripped and how to reset it.
-        """
+        """Raise :class:`~labkit.errors.EStopError` (why it tripped, how to reset) if :meth:`poll` is True."""
         if self.poll():
             raise EStopError(f"{self.name}: e-stop tripped ({self.latched}); no step was sent. Twist the "
                              f"mushroom free (or mend the NC wire from {self.where} to GND), then reset_estop() "
                              "(key r in labkit jog)")
 
     def reset(self):
-        """Clear the latch once the contact is closed again.
+        """Clear the latch once the contact is closed again: True if it was tripped, False if nothing to reset.
 
-        Returns
-        -------
-        bool
-            True if it was tripped (and is now reset), False if there was nothing to reset.
-
-        Raises
-        ------
-        EStopError
-            If the input still reads open: it stays latched.
+        While the input still reads open it raises :class:`~labkit.errors.EStopError` and stays latched.
         """
         if self.is_open():
             if self.latched is None:

@@ -122,7 +122,8 @@ def pin_kinds(robot):
 
 
 def safe_levels(robot):
-    """``{bcm: "high" | "low" | "held"}``, sorted by BCM number: the level every output of ``robot`` is left at when labkit releases it.
+    """``{bcm: "high" | "low" | "held"}``, sorted by BCM number: the level every output of ``robot`` is left at when
+    labkit releases it.
 
     ``robot`` as :func:`required_pulls` takes it.
 

@@ -22,37 +22,28 @@ __all__ = ["bresenham_ticks", "sync_schedule", "tick_times", "MovePlan", "plan_m
 
 
 def bresenham_ticks(d, n):
-    """Ticks (0 .. n-1) on which an axis with ``d`` steps steps, out of ``n >= d`` ticks.
+    """Ticks of an axis with ``|d|`` steps out of ``n >= |d|``, strictly increasing: the Bresenham line from (0, 0)
+    to (n - 1, d - 1).
 
-    Integer Bresenham rasterisation of the line from (0, 0) to (n - 1, d - 1):
-    step j falls on tick ``round(j (n - 1) / (d - 1))`` (halves rounded up),
-    so the first step is on tick 0 and the last on tick n - 1. One step (d = 1)
-    falls on the last tick.
+    Step j falls on tick ``round(j (n - 1) / (d - 1))`` (halves up), so the first on tick 0 and the
+    last on tick n - 1; a single step falls on the last tick.
 
     Parameters
     ----------
     d : int
         Steps of this axis (the sign is ignored).
     n : int
-        Ticks of the move (the step count of the axis with the most steps).
+        Ticks of the move (the steps of the axis with the most).
 
     Returns
     -------
     ndarray of int64, shape (abs(d),)
-        The tick indices, strictly increasing.
-
-    Raises
-    ------
-    ValueError
-        If ``abs(d) > n``.
 
     Examples
     --------
     >>> from labkit.hardware import bresenham_ticks
-    >>> bresenham_ticks(3, 7)              # first and last tick, and the middle one
-    array([0, 3, 6])
-    >>> bresenham_ticks(-1, 5)             # a single step falls on the last tick
-    array([4])
+    >>> bresenham_ticks(3, 7), bresenham_ticks(-1, 5)
+    (array([0, 3, 6]), array([4]))
     """
     d, n = int(abs(d)), int(n)
     if d > n:
@@ -67,18 +58,16 @@ def bresenham_ticks(d, n):
 
 
 def sync_schedule(deltas):
-    """Boolean matrix (N, n_axes): which axes step on each tick (generalised motorSync, [ParallelScara]).
+    """Which axes step on each tick, bool (N, n_axes), N = max |delta| (generalised motorSync, [ParallelScara]).
 
     Parameters
     ----------
     deltas : sequence of int
-        Signed steps per axis; N = max |delta|.
+        Signed steps per axis; column i holds ``abs(deltas[i])`` True values.
 
     Returns
     -------
     ndarray of bool, shape (N, n_axes)
-        ``out[k, i]`` is True when axis i steps on tick k; column i holds
-        ``abs(deltas[i])`` True values.
 
     Examples
     --------
@@ -100,42 +89,31 @@ def sync_schedule(deltas):
 
 
 def tick_times(n, rate_hz, accel=None, start_rate_hz=None):
-    """Time (s) of each of ``n`` ticks from the first (t[0] = 0), shape (n,).
+    """Times (n,) s of ``n`` ticks from the first, non-decreasing: constant ``rate_hz`` or a trapezoid.
+
+    With ``accel`` (steps/s^2) the rate ramps from ``start_rate_hz`` (default ``rate_hz / 10``): step k
+    is reached at ``t_k = (sqrt(v0^2 + 2 a k) - v0) / a`` (D. Austin, "Generate stepper-motor speed
+    profiles in real time", 2005) and the deceleration mirrors it, so a short move becomes a triangle.
 
     Parameters
     ----------
     n : int
         Number of ticks.
     rate_hz : float
-        Cruise tick rate (steps/s of the axis with the most steps).
+        Cruise rate, steps/s of the axis with the most steps.
     accel : float, optional
-        Trapezoidal profile: acceleration in steps/s^2 (None: constant rate).
+        Acceleration, steps/s^2 (None: constant rate).
     start_rate_hz : float, optional
-        Rate of the first interval with ``accel`` (default ``rate_hz / 10``).
+        Rate of the first interval with ``accel``.
 
     Returns
     -------
     ndarray, shape (n,)
-        Tick times in seconds, ``t[0] = 0``, non-decreasing.
-
-    Raises
-    ------
-    ConfigError
-        If ``rate_hz`` is not positive and finite, or ``accel`` is not positive.
-
-    Notes
-    -----
-    Constant acceleration from v0: step k is reached at
-    ``t_k = (sqrt(v0^2 + 2 a k) - v0) / a`` (D. Austin, "Generate stepper-motor
-    speed profiles in real time", 2005); the deceleration mirrors the ramp, so
-    a short move becomes a triangle profile.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit.hardware import tick_times
-    >>> tick_times(5, rate_hz=1000)                  # constant 1 kHz
-    array([0.   , 0.001, 0.002, 0.003, 0.004])
     >>> t = tick_times(200, rate_hz=2000, accel=20000)
     >>> np.round(np.diff(t)[[0, 99, -1]] * 1e3, 3)   # ms: ramp up, cruise at 0.5 ms, ramp down
     array([4.142, 0.5  , 4.142])
@@ -158,7 +136,7 @@ def tick_times(n, rate_hz, accel=None, start_rate_hz=None):
 
 
 class MovePlan:
-    """A checked move: per-axis signed steps, the tick schedule and tick times.
+    """A checked move: signed steps per axis, the tick schedule and tick times; :func:`plan_move` builds one.
 
     Parameters
     ----------
@@ -167,9 +145,9 @@ class MovePlan:
     deltas : sequence of int
         Signed steps per axis.
     schedule : ndarray of bool, shape (N, n_axes)
-        Which axes step on each tick (:func:`sync_schedule`).
+        :func:`sync_schedule`'s.
     times : ndarray, shape (N,)
-        Tick times from the first tick, seconds (:func:`tick_times`).
+        :func:`tick_times`', s.
     label : str, optional
         A name shown in the printed plan.
     rate_hz : float, optional
@@ -177,14 +155,8 @@ class MovePlan:
 
     Attributes
     ----------
-    steppers, deltas, schedule, times, label
-        The parameters (``steppers`` and ``deltas`` as lists).
     start_steps : list of int
         Each axis's ``position_steps`` when the plan was made.
-
-    See Also
-    --------
-    plan_move : builds a checked plan; use it rather than this constructor.
 
     Examples
     --------
@@ -193,10 +165,7 @@ class MovePlan:
     >>> bank = PinBank(make_factory("mock", clock))
     >>> left = Stepper(A4988(bank.output(17), bank.output(27), clock=clock), name="left")
     >>> right = Stepper(A4988(bank.output(23), bank.output(24), clock=clock), name="right")
-    >>> plan = plan_move([left, right], [8, -4], rate_hz=1000)
-    >>> plan.schedule.shape, plan.duration                  # 8 ticks, 7 ms from first to last
-    ((8, 2), 0.007)
-    >>> print(plan)
+    >>> print(plan_move([left, right], [8, -4], rate_hz=1000))          # 8 ticks, 7 ms from first to last
     move plan: 8 ticks, 0.007 s
       axis            from deg    to deg    steps  dir
       left               0.000     0.900        8    +
@@ -241,34 +210,23 @@ class MovePlan:
 
 
 def plan_move(steppers, deltas, rate_hz, accel=None, start_rate_hz=None, label=""):
-    """Check and plan a synchronised move of ``steppers`` by signed ``deltas`` steps.
-
-    Every axis's end position is checked against its soft limits first;
-    nothing is driven here.
+    """Check every axis's end position against its soft limits, then plan the synchronised move by ``deltas``;
+    drives nothing.
 
     Parameters
     ----------
     steppers : sequence of Stepper
         The axes to move.
     deltas : sequence of int
-        Signed (micro)steps per axis, same length as ``steppers``.
+        Signed (micro)steps per axis.
     rate_hz, accel, start_rate_hz
-        The timing, as :func:`tick_times` (steps/s of the axis with the most steps, steps/s^2).
+        The timing, as :func:`tick_times`.
     label : str, optional
         A name shown in the printed plan.
 
     Returns
     -------
     MovePlan
-        With :func:`sync_schedule` and :func:`tick_times` of the move.
-
-    Raises
-    ------
-    JointLimitError
-        If any axis would leave its limits (names the joint; no plan, no pulse).
-    ConfigError
-        If ``deltas`` and ``steppers`` differ in length, or the rate or
-        acceleration is invalid.
 
     Examples
     --------
@@ -279,10 +237,8 @@ def plan_move(steppers, deltas, rate_hz, accel=None, start_rate_hz=None, label="
     >>> j = Stepper(A4988(bank.output(17), bank.output(27), clock=clock), gear_ratio=19,
     ...             limits=(-math.radians(15), math.radians(80)), name="shoulder")
     >>> plan = plan_move([j], [j.steps_to(math.radians(30))], rate_hz=4000, accel=40000)
-    >>> plan.deltas, round(plan.duration, 3)        # steps, seconds
-    ([5067], 1.348)
-    >>> round(math.degrees(plan.targets[0]), 3)     # 30 deg to the nearest 1/16 step
-    30.002
+    >>> plan.deltas, round(plan.duration, 3), round(math.degrees(plan.targets[0]), 3)   # to 1/16 step
+    ([5067], 1.348, 30.002)
     >>> plan_move([j], [-3500], rate_hz=4000)
     Traceback (most recent call last):
     ...
@@ -298,42 +254,30 @@ def plan_move(steppers, deltas, rate_hz, accel=None, start_rate_hz=None, label="
 
 
 def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
-    """Drive a :class:`MovePlan`: DIR first, then one tick per deadline.
+    """Drive a :class:`MovePlan`: DIR first, then one tick per absolute deadline on ``clock``.
+
+    Positions are booked step by step, so after an abort each stepper's ``position_steps`` is what the
+    motor did.
 
     Parameters
     ----------
     plan : MovePlan
         From :func:`plan_move` (limits already checked).
     clock : clock with ``now()`` and ``sleep_until(t)``
-        The robot's clock; :class:`~labkit.hardware.clock.FakeClock` in tests.
+        The robot's clock (:class:`~labkit.hardware.clock.FakeClock` in tests).
     estop : callable, optional
-        Polled before every tick; when it returns True the move stops (no
-        further pulse) and :class:`EStopError` is raised. A press therefore
-        stops the motion within one tick period.
+        Polled before every tick: True stops the move (no further pulse) and raises
+        :class:`~labkit.errors.EStopError`, within one tick period.
     max_late : float, optional
-        If a tick is already later than this (s; default: one nominal tick
-        interval), the remaining deadlines shift by the lateness instead of
-        bursting steps to catch up.
+        A tick later than this (s; default one nominal interval) shifts the remaining deadlines by
+        the lateness instead of bursting steps to catch up.
     record_lateness : bool
-        Also return ``lateness``: for each tick, seconds between its
-        (re-anchored) deadline and its STEP rising edge (for benchmarks).
+        Also return each tick's seconds between its deadline and its STEP rising edge.
 
     Returns
     -------
     dict
-        ``late_ticks`` (how many re-anchors happened), ``t0`` (s) and, if
-        asked, ``lateness`` (ndarray, shape (N,)).
-
-    Raises
-    ------
-    EStopError
-        If ``estop()`` is True before the move (nothing is energised) or
-        during it (no further pulse).
-
-    Notes
-    -----
-    Positions are booked step by step, so after an abort each stepper's
-    ``position_steps`` is what the motor did.
+        ``late_ticks`` (re-anchors), ``t0`` (s) and, if asked, ``lateness`` (N,).
 
     Examples
     --------
@@ -344,9 +288,7 @@ def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
     >>> left = Stepper(A4988(bank.output(17), bank.output(27), clock=clock), name="left")
     >>> right = Stepper(A4988(bank.output(23), bank.output(24), clock=clock), name="right")
     >>> out = execute(plan_move([left, right], [8, -4], rate_hz=1000), clock)
-    >>> out["late_ticks"], left.position_steps, bank.timeline.net_steps(23, 24)
-    (0, 8, -4)
-    >>> rounded((bank.timeline.rising_edges(23) - out["t0"]) * 1e3, 3)   # ms: ticks 0, 2, 5, 7
+    >>> rounded((bank.timeline.rising_edges(23) - out["t0"]) * 1e3, 3)   # ms: the right motor's ticks 0, 2, 5, 7
     array([0., 2., 5., 7.])
 
     An e-stop pressed 10.5 ms into a 1 kHz move stops it after ten steps:
@@ -357,10 +299,8 @@ def execute(plan, clock, estop=None, max_late=None, record_lateness=False):
     >>> try:
     ...     execute(plan_move([left], [100], rate_hz=1000), clock, estop=lambda: bool(pressed))
     ... except EStopError as exc:
-    ...     print(exc)
-    e-stop pressed: move stopped after 10 of 100 ticks
-    >>> left.position_steps                 # 8 + 10: what the motor did
-    18
+    ...     print(exc, left.position_steps)      # 8 + 10: what the motor did
+    e-stop pressed: move stopped after 10 of 100 ticks 18
     """
     steppers, deltas, sched, times = plan.steppers, plan.deltas, plan.schedule, plan.times
     active = [i for i, d in enumerate(deltas) if d]

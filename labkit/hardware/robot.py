@@ -34,43 +34,32 @@ __all__ = ["Robot", "load_robot"]
 
 
 def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
-    """Build a :class:`Robot` from a TOML config (see :mod:`labkit.hardware.config`).
+    """Build a :class:`Robot`, standing at the config's home pose, from a TOML config (:mod:`labkit.hardware.config`).
+
+    There are no homing switches: the real robot must be at home when it is loaded. Close it
+    (:meth:`Robot.close`, or ``with``). In the main thread this installs labkit's SIGTERM and SIGHUP
+    handler (:func:`~labkit.hardware.safety.guard_signals`): it releases every open robot, then calls
+    the handler that was there before (or exits with 128 + N); closing the last robot restores them.
 
     Parameters
     ----------
     path : str or Path
-        A shipped config's name, ``"desktop_arm"`` or ``"parallel_scara"``
-        (:func:`~labkit.hardware.configs.robot_names`; found from any working
-        folder), or the path of a robot ``.toml`` file (your own).
+        A shipped config's name (:func:`~labkit.hardware.configs.robot_names`, found from any working
+        folder), or the path of your own robot ``.toml``.
     backend : {"mock", "lgpio", ...}, optional
         Pin backend; None chooses (``LABKIT_GPIO``, ``GPIOZERO_PIN_FACTORY``, Pi detection).
     clock : clock, optional
-        Default: a :class:`FakeClock` on the mock (moves finish instantly, the
-        timeline shows commanded timing), the real monotonic clock on real pins.
+        Default: a :class:`FakeClock` on the mock (moves finish at once, the timeline shows the
+        commanded timing), the monotonic clock on real pins.
     dry_run : bool
         Print each move's planned steps per axis instead of driving pins.
     factory : gpiozero pin factory, optional
-        Use this pin factory instead of making one for ``backend`` (e.g. a
-        :class:`~labkit.hardware.pins.TimelineFactory` shared by two robots); its ``clock``,
-        if it has one, becomes the robot's clock.
+        Use it instead of making one for ``backend`` (e.g. a
+        :class:`~labkit.hardware.pins.TimelineFactory` two robots share); its ``clock``, if any, is the robot's.
 
     Returns
     -------
     Robot
-        The robot, standing at the config's home pose (there are no homing switches: the real
-        robot must be at home when it is loaded). Close it (:meth:`Robot.close`, or ``with``).
-
-    Raises
-    ------
-    ConfigError
-        For an unknown config name, a missing file or an invalid config.
-
-    Notes
-    -----
-    In the main thread this installs labkit's SIGTERM and SIGHUP handler
-    (:func:`~labkit.hardware.safety.guard_signals`): it releases every open
-    robot, then calls the handler that was there before (or exits with
-    status 128 + N); ``close()`` of the last open robot restores the old ones.
 
     Examples
     --------
@@ -91,7 +80,7 @@ def load_robot(path, backend=None, clock=None, dry_run=False, factory=None):
 
 
 class Robot:
-    """A configured robot. Build it with :func:`load_robot`.
+    """A configured robot (the module docstring's runtime). Build it with :func:`load_robot`.
 
     Parameters
     ----------
@@ -103,25 +92,17 @@ class Robot:
     Attributes
     ----------
     model : DesktopArm or ParallelScara
-        The kinematic model named by the config; the runtime drives it only through the motor
-        interface every drivable model has (:mod:`labkit.robots`), never by its name.
+        The config's kinematic model, driven only through the motor interface every drivable model
+        has (:mod:`labkit.robots`).
     joints : list of Stepper
-        One per motor, in the config's order; each knows its steps, soft limits and axis name.
+        One per motor, in the config's order, with its steps, soft limits and axis name.
     gripper : Electromagnet, ServoClaw or None
         The config's ``[gripper]``.
     estop : EStop or None
-        The e-stop input on the mushroom's NC contact (:mod:`labkit.hardware.estop`): watched
-        between moves too, a trip releases everything at once and refuses every move until
-        :meth:`reset_estop`.
+        The e-stop input (:mod:`labkit.hardware.estop`): a trip releases everything and refuses
+        every move until :meth:`reset_estop`.
     clock, timeline, bank, safety
-        The robot's clock, the mock's pin timeline (None on real pins), its pins and its
-        safe-state bookkeeping.
-
-    Raises
-    ------
-    ConfigError
-        If a pin or a driver cannot be set up from the config; every pin claimed so far is
-        released again.
+        The clock, the mock's pin timeline (None on real pins), the pins and the safe-state bookkeeping.
 
     Examples
     --------
@@ -229,7 +210,8 @@ class Robot:
         return np.array(self._home_q())
 
     def full_q(self, q=None):
-        """The model's joint angles (rad) from motor angles ``q`` (rad, default :attr:`q`), the arm's passive joint 4 from [DesktopArm] eq 15.
+        """The model's joint angles (rad) from motor angles ``q`` (rad, default :attr:`q`), the arm's passive joint
+        4 from [DesktopArm] eq 15.
 
         Shape (n_joints,) or (N, n_joints) in, (n,) or (N, n) out: n = 4 for the desktop arm, 2 for the SCARA.
 
@@ -314,16 +296,11 @@ class Robot:
         return self.estop is not None and self.estop.poll()
 
     def output_states(self):
-        """``{bcm: (kind, function, level)}`` of every output pin, read from the pins themselves.
+        """``{bcm: (kind, function, level)}`` of every output pin, read from the pins themselves, after
+        :meth:`close` too.
 
-        ``kind`` as in :func:`~labkit.hardware.failsafe.pin_kinds`, ``function``
-        "output" (driven) or "input" (floating unless pulled), ``level`` 0.0/1.0
-        (a servo's PWM duty in between). Works after :meth:`close` too (parked pins).
-
-        Returns
-        -------
-        dict of int to (str, str, float)
-            One entry per output pin of the config, keyed by BCM number.
+        ``kind`` as :func:`~labkit.hardware.failsafe.pin_kinds`, ``function`` "output" (driven) or "input"
+        (floating unless pulled), ``level`` 0.0/1.0 (a servo's PWM duty in between).
 
         Examples
         --------
@@ -341,28 +318,10 @@ class Robot:
 
     # -- kinematics ----------------------------------------------------------
     def ik(self, x, y, z=None):
-        """Motor joint angles (rad) for a tool position in metres, through the model's :meth:`motor_ikine`.
+        """Motor angles (n_joints,) rad for a tool position in metres (the model's ``motor_ikine``); nothing moves.
 
-        Parameters
-        ----------
-        x, y : float
-            Tool position in the base frame, metres.
-        z : float, optional
-            Height, metres: required for the desktop arm, must be None for the planar SCARA.
-
-        Returns
-        -------
-        ndarray, shape (n_joints,)
-            Motor angles, radians; nothing moves.
-
-        Raises
-        ------
-        InputError
-            If the number of coordinates does not match the robot's task axes.
-        UnreachableError
-            If the position is out of reach (the message says why).
-        JointLimitError
-            If a joint would leave its range.
+        ``z`` is required for the desktop arm and must be None for the planar SCARA; an unreachable
+        position or a joint past its range raises before anything moves.
 
         Examples
         --------
@@ -389,35 +348,12 @@ class Robot:
 
     # -- planning and moving ---------------------------------------------------
     def plan_joints(self, q, label="", rate_hz=None, _solved=False):
-        """Checked :class:`~labkit.hardware.motion.MovePlan` to joint angles ``q`` (rad); drives nothing.
+        """A checked :class:`~labkit.hardware.motion.MovePlan` to motor angles ``q`` (n_joints,) rad; drives nothing.
 
-        The target is checked whole first: the model's :meth:`check_motors` (the arm's passive
-        joint 4, the SCARA's loop and margins), the floor along the path, each motor's soft limits.
-
-        Parameters
-        ----------
-        q : array_like, shape (n_joints,)
-            Target motor angles, radians.
-        label : str
-            The plan's label (printed in its table).
-        rate_hz : float, optional
-            Step rate of the axis with the most steps, Hz; default the config's ``step_rate_hz``.
-
-        Returns
-        -------
-        MovePlan
-            Steps per axis, tick times and duration; :meth:`run` executes it.
-
-        Raises
-        ------
-        InputError
-            If ``q`` has the wrong length or is not finite.
-        JointLimitError
-            If a motor or a model joint would leave its range.
-        UnreachableError
-            If the tool would pass below the floor or the mechanism cannot take ``q``.
-        ConfigError
-            If ``rate_hz`` is outside (0, max_rate_hz].
+        The target is checked whole first: the model's ``check_motors`` (the arm's passive joint 4, the
+        SCARA's loop and margins), the floor along the path, each motor's soft limits. ``rate_hz`` is the
+        step rate of the axis with the most steps (default the config's ``step_rate_hz``); ``label`` is
+        printed in the plan's table. :meth:`run` executes it.
 
         Examples
         --------
@@ -492,26 +428,8 @@ class Robot:
         return plan_move(self.joints, deltas, rate, self.config["accel"], self.config["start_rate_hz"], label)
 
     def plan_to(self, x, y, z=None):
-        """Checked plan to a tool position (metres): IK, then limits and the desktop arm's floor; drives nothing.
-
-        Parameters
-        ----------
-        x, y : float
-            Tool position in the base frame, metres.
-        z : float, optional
-            Height, metres (the desktop arm; None for the planar SCARA).
-
-        Returns
-        -------
-        MovePlan
-            The plan :meth:`move_to` would run, labelled with the target.
-
-        Raises
-        ------
-        UnreachableError
-            If the target is out of reach or below the base plane.
-        JointLimitError
-            If a joint would leave its range.
+        """The checked plan :meth:`move_to` would run to a tool position (metres): IK, limits, the arm's floor;
+        drives nothing.
 
         Examples
         --------
@@ -534,30 +452,11 @@ class Robot:
                                 label=f"to {np.round([v for v in (x, y, z) if v is not None], 4).tolist()} m")
 
     def run(self, plan, dry_run=None):
-        """Execute a plan (or print it when dry-running). Returns the plan.
+        """Execute a plan of this robot (or print it when dry-running); returns the plan.
 
-        Any exception (e-stop, KeyboardInterrupt, a pin error) releases every
-        driver, coil and the gripper before it propagates.
-
-        Parameters
-        ----------
-        plan : MovePlan
-            A plan from :meth:`plan_joints` or :meth:`plan_to` of this robot.
-        dry_run : bool, optional
-            Print the plan instead of driving pins; default the robot's ``dry_run``.
-
-        Returns
-        -------
-        MovePlan
-            ``plan``.
-
-        Raises
-        ------
-        HardwareError
-            If the robot is closed, or a signal released it mid-move.
-        EStopError
-            If the e-stop is tripped before the move (nothing is sent) or trips during it (the drivers
-            are released, no further pulse); later moves are refused until :meth:`reset_estop`.
+        Any exception (e-stop, KeyboardInterrupt, a pin error) releases every driver, coil and the gripper
+        before it propagates. A closed robot raises :class:`~labkit.errors.HardwareError`; a tripped e-stop
+        :class:`~labkit.errors.EStopError`, before the move (nothing sent) or during it (no further pulse).
 
         Examples
         --------
@@ -642,28 +541,7 @@ class Robot:
         return self.run(self.plan_to(x, y, z), dry_run)
 
     def jog(self, joint, delta, dry_run=None):
-        """Move one joint (index or name/axis) by ``delta`` radians.
-
-        Parameters
-        ----------
-        joint : int or str
-            Joint index, name or axis (:meth:`joint_index`).
-        delta : float
-            Change of its angle, radians (negative moves the other way).
-        dry_run : bool, optional
-            As :meth:`run`.
-
-        Returns
-        -------
-        MovePlan
-            The plan that ran.
-
-        Raises
-        ------
-        ConfigError
-            If there is no such joint.
-        JointLimitError
-            If the joint would leave its range.
+        """Move one joint (index, name or axis: :meth:`joint_index`) by ``delta`` rad; returns the plan that ran.
 
         Examples
         --------
@@ -700,23 +578,7 @@ class Robot:
         return self.run(self.plan_joints(self.home_q, label="home"), dry_run)
 
     def wait(self, seconds):
-        """Pause ``seconds`` on the robot's clock.
-
-        Parameters
-        ----------
-        seconds : float
-            How long, seconds; on the mock's fake clock the time passes at once.
-
-        Examples
-        --------
-        >>> from labkit.hardware import load_robot
-        >>> robot = load_robot("parallel_scara", backend="mock")
-        >>> t0 = robot.clock.now()
-        >>> robot.wait(0.5)
-        >>> round(robot.clock.now() - t0, 3)
-        0.5
-        >>> robot.close()
-        """
+        """Pause ``seconds`` on the robot's clock (the mock's fake clock passes them at once)."""
         self.clock.sleep_until(self.clock.now() + float(seconds))
 
     def _gripper(self):
@@ -737,27 +599,12 @@ class Robot:
         return False
 
     def pick(self, x=None, y=None, z=None, dry_run=None):
-        """(Move to (x, y[, z]) and) grip: claw closes / magnet on ([ParallelScara] magOn), then lift.
+        """(Move to (x, y[, z]) m and) grip: claw closes / magnet on ([ParallelScara] magOn), then lift.
 
-        With a target, a claw is opened first; a 3-D tool comes down from the config's
-        ``approach_mm`` above the target and goes back up after gripping (the planar SCARA just
-        moves there). The gripper then settles for ``settle_s``.
-
-        Parameters
-        ----------
-        x, y : float, optional
-            Where to grip, metres; None grips where the tool is.
-        z : float, optional
-            Height, metres (the desktop arm; None there keeps the current height).
-        dry_run : bool, optional
-            Print the plans and the gripper action instead of doing them.
-
-        Raises
-        ------
-        ConfigError
-            If the config has no ``[gripper]``.
-        UnreachableError
-            If the target (or the approach point above it) is out of reach.
+        With a target a claw opens first; a 3-D tool comes down from the config's ``approach_mm`` above
+        the target and goes back up after gripping (the planar SCARA just moves there; the arm's z None
+        keeps the height). The gripper then settles for ``settle_s``. A config without ``[gripper]``
+        raises :class:`~labkit.errors.ConfigError`.
 
         Examples
         --------
@@ -772,12 +619,8 @@ class Robot:
         self._grip_at("grip", x, y, z, dry_run)
 
     def place(self, x=None, y=None, z=None, dry_run=None):
-        """(Move to (x, y[, z]) and) let go: claw opens / magnet off ([ParallelScara] magOff), then lift.
-
-        Parameters
-        ----------
-        x, y, z, dry_run
-            As :meth:`pick` takes them (and with its errors): where to let go.
+        """(Move to (x, y[, z]) m and) let go: claw opens / magnet off ([ParallelScara] magOff), then lift; as
+        :meth:`pick`.
 
         Examples
         --------
@@ -810,22 +653,7 @@ class Robot:
 
     # -- action groups -------------------------------------------------------
     def joint_index(self, key):
-        """Index of a joint given as int, ``name`` or ``axis``.
-
-        Parameters
-        ----------
-        key : int or str
-            An index in ``range(len(joints))``, a joint's ``name`` or its ``axis``.
-
-        Returns
-        -------
-        int
-            The index into :attr:`joints`.
-
-        Raises
-        ------
-        ConfigError
-            If no joint matches (the message lists the joints).
+        """Index into :attr:`joints` of a joint given as an index, a ``name`` or an ``axis``.
 
         Examples
         --------
@@ -848,32 +676,14 @@ class Robot:
                           + ", ".join(f"{s.name} (axis {s.axis})" for s in self.joints))
 
     def plan_actions(self, path=None, group=None):
-        """Read an action file and check one group whole; returns ``(name, items)`` with moves as step lists.
+        """One group of an XML action file ([DesktopArm] §2.2; default the config's ``action_file``), checked whole:
+        ``(name, items)``.
 
-        Every move is checked against the soft limits from the current position, in order,
-        before anything runs.
-
-        Parameters
-        ----------
-        path : str or path-like, optional
-            The XML action file ([DesktopArm] §2.2); default the config's ``action_file``.
-        group : str, optional
-            The group to plan; may be left out when the file holds one group.
-
-        Returns
-        -------
-        name : str
-            The group's name.
-        items : list of tuple
-            ``("steps", [steps per joint])``, ``("gripper", "grip" | "ungrip")`` and
-            ``("wait", seconds)``, in order (an unsynchronised action becomes one "steps" per motor).
-
-        Raises
-        ------
-        ConfigError
-            If there is no action file, no such group, or a gripper action without a gripper.
-        JointLimitError
-            If a move would take a joint out of its range (names the group and item).
+        ``items`` are ``("steps", [steps per joint])``, ``("gripper", "grip" | "ungrip")`` and
+        ``("wait", seconds)`` in order (an unsynchronised action becomes one "steps" per motor). Every
+        move is checked against the soft limits from the current position, in order, before anything
+        runs (:class:`~labkit.errors.JointLimitError` names the group and item). ``group`` may be left
+        out when the file holds one.
 
         Examples
         --------
@@ -920,32 +730,13 @@ class Robot:
         return group, items
 
     def run_actions(self, path=None, group=None, dry_run=None):
-        """Run one action group of an XML action file ([DesktopArm] §2.2), checked whole first.
+        """Run one group of :meth:`plan_actions` (its arguments and checks), nothing if any move fails; returns its
+        name.
 
-        Parameters
-        ----------
-        path : str or path-like, optional
-            The XML action file; default the config's ``action_file``.
-        group : str, optional
-            The group to run; may be left out when the file holds one group.
-        dry_run : bool, optional
-            Print each move's plan and gripper action instead (positions are restored after).
-
-        Returns
-        -------
-        str
-            The group's name.
-
-        Raises
-        ------
-        ConfigError
-            If there is no action file or no such group.
-        JointLimitError
-            If any move of the group would leave a joint's range (nothing runs).
+        With ``dry_run`` each move's plan and gripper action is printed and the positions restored after.
 
         Examples
         --------
-        >>> import numpy as np
         >>> from labkit.hardware import load_robot
         >>> arm = load_robot("desktop_arm", backend="mock")
         >>> arm.run_actions(group="ACT_G0")            # x, y out; grip; wait; back and z -512 steps; open
@@ -999,12 +790,12 @@ class Robot:
             self.safety.release()
 
     def close(self):
-        """Release everything and keep it released: the outputs stay driven at their safe levels.
+        """Release everything and keep it released: the outputs stay driven at their safe levels; a second call does
+        nothing.
 
-        The gpiozero devices are closed, but their pins are parked as outputs
-        (:func:`~labkit.hardware.pins.park`) rather than returned to floating
-        inputs; the e-stop input is closed. Restores the SIGTERM/SIGHUP
-        handlers when this is the last open robot. A second call does nothing.
+        The gpiozero devices are closed but their pins parked as outputs
+        (:func:`~labkit.hardware.pins.park`), not returned to floating inputs; the e-stop input is closed;
+        the SIGTERM/SIGHUP handlers are restored when this is the last open robot.
 
         Examples
         --------

@@ -27,25 +27,19 @@ __all__ = ["parse_ratio", "steps_per_rad", "Stepper"]
 
 
 def parse_ratio(spec):
-    """Gear reduction (motor turns per output turn) from a number or a ratio string.
+    """Gear reduction, motor turns per output turn: ``5.18``, ``"1:5.18"``, ``"11:57"`` (57/11) or an (output,
+    motor) pair.
 
-    ``5.18`` -> 5.18; ``"1:5.18"`` -> 5.18; ``"11:57"`` -> 57/11 = 5.1818...
-    ([DesktopArm] writes ratios as output:motor, e.g. "1:19", measured "187:3591").
+    [DesktopArm] writes ratios as output:motor, e.g. "1:19", measured "187:3591".
 
     Parameters
     ----------
     spec : float, str or (output, motor) pair
-        A reduction as a number, an ``"output:motor"`` string or a 2-sequence.
+        The reduction; it must be positive and finite.
 
     Returns
     -------
     float
-        Motor turns per output turn.
-
-    Raises
-    ------
-    ConfigError
-        If the ratio is not a positive finite number.
 
     Examples
     --------
@@ -81,58 +75,43 @@ def parse_ratio(spec):
 
 
 def steps_per_rad(steps_per_rev, microsteps=1, gear_ratio=1.0):
-    """(Micro)steps per radian of the output shaft: ``steps_per_rev * microsteps * gear_ratio / (2 pi)``.
-
-    ``steps_per_rev`` full steps per motor turn (200 for a 1.8 deg NEMA-17, 32 for a 28BYJ-48),
-    ``microsteps`` per full step (16 on [DesktopArm]'s A4988s, 2 for half-step drive), ``gear_ratio``
-    motor turns per output turn (a number or a ratio string, :func:`parse_ratio`).
+    """(Micro)steps per radian of the output shaft, the module docstring's product; ``gear_ratio`` as
+    :func:`parse_ratio`.
 
     Examples
     --------
-    [ParallelScara]'s 28BYJ-48 in half-step drive: 32 x 2 x 64 = 4096 steps per turn,
+    [ParallelScara]'s 28BYJ-48 in half-step drive (32 x 2 x 64 = 4096 steps a turn), and
+    [DesktopArm]'s base (1.8 deg, 1/16, 5.18:1) for 18 deg:
 
     >>> import math
     >>> from labkit.hardware import steps_per_rad
-    >>> round(steps_per_rad(32, 2, 64) * 2 * math.pi)
-    4096
-
-    and [DesktopArm]'s base (1.8 deg, 1/16, 5.18:1) takes 828.8 steps for 18 deg:
-
-    >>> round(steps_per_rad(200, 16, "1:5.18") * math.radians(18), 1)
-    828.8
+    >>> round(steps_per_rad(32, 2, 64) * 2 * math.pi), round(steps_per_rad(200, 16, "1:5.18") * math.radians(18), 1)
+    (4096, 828.8)
     """
     return steps_per_rev * microsteps * parse_ratio(gear_ratio) / (2 * math.pi)
 
 
 class Stepper:
-    """One joint driven by a stepper motor through a driver.
+    """One joint driven by a stepper motor through a driver (rad; steps as the module docstring says).
 
     Parameters
     ----------
     driver : A4988 or ULN2003
-        The driver that takes the steps; its ``microsteps`` enters the steps per radian.
+        Takes the steps; its ``microsteps`` enters the steps per radian.
     steps_per_rev : int
         Full steps per motor revolution.
     gear_ratio : float or str
-        Motor turns per joint turn (see :func:`parse_ratio`).
+        Motor turns per joint turn (:func:`parse_ratio`).
     steps_per_deg : float, optional
         Calibrated (micro)steps per joint degree; overrides the product.
     limits : (float, float)
-        Soft limits of the joint angle, radians.
+        Soft limits of the joint angle, low < high.
     position : float
-        The joint angle at start-up, radians (the robot starts at home).
+        The joint angle at start-up, inside the limits (the robot starts at home).
     invert : bool
-        The motor is wired so that positive steps turn the joint negative.
+        Positive steps turn the joint negative (the motor's wiring).
     name : str
-        Joint name, used in messages and move plans.
-
-    Raises
-    ------
-    ConfigError
-        If ``steps_per_deg`` is not positive, the limits are not ``low < high``
-        or the gear ratio is invalid.
-    JointLimitError
-        If ``position`` is outside ``limits``.
+        Joint name, in messages and move plans.
 
     Examples
     --------
@@ -146,9 +125,7 @@ class Stepper:
     ...                gear_ratio="1:5.18", limits=(-math.radians(135), math.radians(135)), name="base")
     >>> base
     Stepper('base', a4988, 46.0444 steps/deg, at 0.000 deg)
-    >>> steps = base.steps_to(math.radians(10)); steps
-    460
-    >>> _ = execute(plan_move([base], [steps], rate_hz=2000), clock)
+    >>> _ = execute(plan_move([base], [base.steps_to(math.radians(10))], rate_hz=2000), clock)
     >>> bank.timeline.net_steps(17, 27), round(math.degrees(base.angle), 3)   # 460 steps = 9.990 deg
     (460, 9.99)
     >>> base.steps_to(math.radians(140))
