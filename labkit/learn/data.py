@@ -101,17 +101,7 @@ class PartsDataset:
                 f"{len(self) - n1} good / {n1} defective, {len(np.unique(self.groups))} parts)")
 
     def subset(self, idx):
-        """The images at ``idx``, as a new data set (arrays indexed, not shared when ``idx`` is a mask or indices).
-
-        Parameters
-        ----------
-        idx : array_like of int or bool
-            Indices, or a boolean mask of length N.
-
-        Returns
-        -------
-        PartsDataset
-            The selected images with their labels and provenance.
+        """The images at ``idx`` (indices or a boolean mask of length N) with their labels and provenance, copied.
 
         Examples
         --------
@@ -314,13 +304,7 @@ def render_sample(kind="disc", defect=None, severity=1.0, size_px=90, scale=0.24
     Returns
     -------
     ndarray, uint8, shape (size_px, size_px, 3)
-        The BGR crop, the part near its centre on the dark table.
-
-    Raises
-    ------
-    InputError
-        If ``kind``, ``defect`` or ``style`` is not one of the allowed names, ``severity`` lies
-        outside [0, 1], ``size_px`` is below 16 or a camera setting is out of its range.
+        BGR, the part near its centre on the dark table.
 
     Notes
     -----
@@ -403,11 +387,6 @@ def rotate_augment(ds, quarter_turns=(0, 1, 2, 3)):
     PartsDataset
         ``N * len(quarter_turns)`` images; ``rotations`` adds the turns to each image's own.
 
-    Raises
-    ------
-    InputError
-        If ``quarter_turns`` is empty.
-
     Examples
     --------
     >>> import numpy as np
@@ -470,12 +449,6 @@ def make_parts_dataset(n_good=307, n_defective=307, rotations=(0, 1, 2, 3), size
     -------
     PartsDataset
         Ordered part by part (good parts first); ``groups`` numbers the parts 0..n-1.
-
-    Raises
-    ------
-    InputError
-        If there is no part, ``defects`` names an unknown kind (or is empty with defective
-        parts asked for), ``severity`` leaves (0, 1] or ``style`` is unknown.
 
     Examples
     --------
@@ -551,11 +524,6 @@ def split_dataset(ds, fractions=(0.6, 0.2, 0.2), grouped=True, seed=0):
     train, val, test : PartsDataset
         Each sorted in the order of ``ds``.
 
-    Raises
-    ------
-    InputError
-        If ``fractions`` is not three non-negative numbers summing to 1.
-
     Examples
     --------
     10 + 10 parts x 4 rotations: 2 parts per class each for validation and test.
@@ -620,62 +588,20 @@ class ZeroCentre(Estimator):
         self.scale = float(scale)
 
     def fit(self, X, y=None):
-        """Store the mean image of the training images ``X``.
-
-        Parameters
-        ----------
-        X : array_like, shape (N, H, W, 3)
-            Training images, BGR uint8 or float.
-        y : None
-            Ignored (scikit-learn's signature).
-
-        Returns
-        -------
-        ZeroCentre
-            self, fitted (``mean_`` set).
-        """
+        """Store the mean image of the training images ``X`` (N, H, W, 3), BGR uint8 or float; ``y`` is ignored."""
         X = as_images(X, "X", channels=3)
         self.mean_ = X.mean(axis=0, dtype=np.float64).astype(np.float32)   # no float64 copy of X
         return self
 
     def transform(self, X):
-        """``(X - mean_) * scale`` as float32 (N, 3, H, W), channel-first.
-
-        Parameters
-        ----------
-        X : array_like, shape (N, H, W, 3)
-            Images of the training images' size.
-
-        Returns
-        -------
-        ndarray, float32, shape (N, 3, H, W)
-            The zero-centred images.
-
-        Raises
-        ------
-        InputError
-            If not fitted, or ``X`` has another size or channel count.
-        """
+        """``(X - mean_) * scale`` of images (N, H, W, 3) of the training images' size."""
         self._check_fitted()
         X = as_images(X, "X", size=self.mean_.shape[:2], channels=3)
         Z = (X.astype(np.float32) - self.mean_) * np.float32(self.scale)
         return np.ascontiguousarray(Z.transpose(0, 3, 1, 2))
 
     def fit_transform(self, X, y=None):
-        """``fit(X)`` then ``transform(X)``: the training images, centred on their own mean.
-
-        Parameters
-        ----------
-        X : array_like, shape (N, H, W, 3)
-            Training images.
-        y : None
-            Ignored.
-
-        Returns
-        -------
-        ndarray, float32, shape (N, 3, H, W)
-            The zero-centred images.
-        """
+        """``fit(X)`` then ``transform(X)``: the training images, centred on their own mean."""
         return self.fit(X).transform(X)
 
 
@@ -692,12 +618,6 @@ def to_gray(X, size=28):
     Returns
     -------
     ndarray, float32, shape (N, 1, size, size)
-        Grey levels / 255.
-
-    Raises
-    ------
-    InputError
-        If ``X`` is not a non-empty batch of 3-channel images.
 
     Examples
     --------

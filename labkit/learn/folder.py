@@ -51,8 +51,8 @@ def load_image_folder(root, classes=CLASSES, size=(90, 90), resize=False):
     Raises
     ------
     InputError
-        The root or a class folder is missing, a class folder holds no images, a file cannot be
-        read, or an image has the wrong size or is not 3-channel colour (the message names the file).
+        Naming the folder or file: a folder missing or empty, or an image unreadable, of another
+        size or not 8-bit BGR.
 
     Examples
     --------
@@ -129,12 +129,6 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None):
     crops : ndarray, uint8, shape (n, size, size, 3)
         One crop per blob, centred on its centroid; edge pixels replicated where a crop leaves the frame.
     blobs : list
-        The detected blobs, same order.
-
-    Raises
-    ------
-    InputError
-        If ``image`` is not a BGR image or ``size`` is below 8.
 
     Examples
     --------
@@ -181,12 +175,6 @@ def save_crops(crops, folder, prefix="part", start=0):
     Returns
     -------
     list of pathlib.Path
-        The files written, in the order of ``crops``.
-
-    Raises
-    ------
-    InputError
-        If ``crops`` is not a batch of 3-channel images or a file cannot be written.
 
     Examples
     --------
