@@ -304,3 +304,25 @@ def test_trainers_default_to_one_torch_thread():
     assert DEFAULT_THREADS == 1, "one thread: two are many times slower on busy 2-core laptops"
     for est in (L.DefectCNN(), L.ConvAutoencoder()):
         assert est.threads == DEFAULT_THREADS, f"{est!r} uses {est.threads} threads by default"
+
+
+def test_check_or_save_writes_the_model_then_compares_a_retraining_with_the_file(tmp_path, capsys):
+    from labkit.learn.pretrained import check_or_save
+    good = L.make_parts_dataset(2, 0, rotations=None, seed=0, progress_bar=False).images
+    ae = L.ConvAutoencoder(channels=(2, 4), max_epochs=1, progress=False).fit(good)
+    ae.info_ = {"data": {"train_fingerprint": L.data_fingerprint(good)}}
+    path = tmp_path / "ae.npz"
+
+    def latent(m):
+        return m.transform(good)
+
+    assert check_or_save(ae, path, False, latent, "latent") == 0
+    assert L.load_model(path).info_ == ae.info_
+    assert check_or_save(ae, path, True, latent, "latent") == 0
+    assert "max |latent_retrained - latent_shipped| = 0.0e+00; same training images: True" in capsys.readouterr().out
+    other = L.ConvAutoencoder(channels=(2, 4), max_epochs=1, seed=1, progress=False).fit(good)
+    other.info_ = ae.info_
+    assert check_or_save(other, path, True, latent, "latent") == 1             # other weights
+    ae.info_ = {"data": {"train_fingerprint": L.data_fingerprint(good[:1])}}
+    assert check_or_save(ae, path, True, latent, "latent") == 1                # other training images
+    assert capsys.readouterr().out.splitlines()[-1].endswith("same training images: False")

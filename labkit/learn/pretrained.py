@@ -252,13 +252,24 @@ def _main(argv=None):
     best = ae.history_[ae.best_epoch_ - 1]
     print(f"trained on {len(g)} good / validated on {len(v)} good images: {len(ae.history_)} epochs "
           f"(best {ae.best_epoch_}, validation MSE {best['val_loss']:.4f}), {secs:.0f} s")
-    if a.check:
-        shipped = load_model(a.out)
-        diff = float(np.abs(shipped.transform(te.images) - ae.transform(te.images)).max())
-        same = shipped.info_.get("data", {}).get("train_fingerprint") == ae.info_["data"]["train_fingerprint"]
-        print(f"max |latent_retrained - latent_shipped| = {diff:.1e}; same training images: {same}")
+    return check_or_save(ae, a.out, a.check, lambda m: m.transform(te.images), "latent")
+
+
+def check_or_save(model, path, check, outputs, name):
+    """The end of a shipped model's ``python -m`` command, once ``model`` is trained; the exit status.
+
+    With ``check``: load the file at ``path``, print the largest difference of ``outputs(model)``
+    from ``outputs(shipped)`` (``name`` in the message) and whether both were trained on the
+    same images (``info_["data"]["train_fingerprint"]``); 0 if the difference is below 1e-3 and
+    the images are the same, else 1. Without: write ``model`` to ``path`` with its ``info_``.
+    """
+    if check:
+        shipped = load_model(path)
+        diff = float(np.abs(outputs(shipped) - outputs(model)).max())
+        same = shipped.info_.get("data", {}).get("train_fingerprint") == model.info_["data"]["train_fingerprint"]
+        print(f"max |{name}_retrained - {name}_shipped| = {diff:.1e}; same training images: {same}")
         return 0 if diff < 1e-3 and same else 1
-    out = save_model(ae, a.out, **ae.info_)
+    out = save_model(model, path, **model.info_)
     print(f"{out}: {out.stat().st_size / 1024:.0f} kB")
     return 0
 
