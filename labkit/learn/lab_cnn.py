@@ -29,7 +29,7 @@ from labkit.learn._common import DEFAULT_THREADS
 from labkit.learn.camera import CAMERA_RANGES, tone_quantiles
 from labkit.learn.cnn import DefectCNN
 from labkit.learn.data import make_parts_dataset, split_dataset
-from labkit.learn.pretrained import data_fingerprint, load_model, save_model
+from labkit.learn.pretrained import check_or_save, data_fingerprint, load_model, save_model
 
 __all__ = ["SHIPPED_CNN", "LAB_CNN_DATA", "pretrained_cnn", "train_lab_cnn", "lab_cnn_data", "tone_reference"]
 
@@ -209,15 +209,7 @@ def _main(argv=None):
     acc = float(np.mean(cnn.predict(te.images) == te.labels))
     print(f"trained on {len(tr)} / validated on {len(va)} images: {len(cnn.history_)} epochs (best {cnn.best_epoch_}, "
           f"validation loss {best['val_loss']:.4f}), {secs:.0f} s; test accuracy {acc:.3f}")
-    if a.check:
-        shipped = load_model(a.out)
-        diff = float(np.abs(shipped.predict_proba(te.images) - cnn.predict_proba(te.images)).max())
-        same = shipped.info_.get("data", {}).get("train_fingerprint") == cnn.info_["data"]["train_fingerprint"]
-        print(f"max |p_retrained - p_shipped| = {diff:.1e}; same training images: {same}")
-        return 0 if diff < 1e-3 and same else 1
-    out = save_model(cnn, a.out, **cnn.info_)
-    print(f"{out}: {out.stat().st_size / 1024:.0f} kB")
-    return 0
+    return check_or_save(cnn, a.out, a.check, lambda m: m.predict_proba(te.images), "p")
 
 
 if __name__ == "__main__":
