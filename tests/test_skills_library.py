@@ -108,14 +108,13 @@ def test_the_skills_use_the_one_shipped_arm_config(tmp_path, monkeypatch):
     """No copy of hardware/desktop_arm.toml in labkit/skills: lab 12's mock arm is load_robot("desktop_arm")."""
     from importlib import resources
 
+    from labkit.cells import replay
+    from labkit.hardware import load_robot
     from labkit.hardware.configs import robot_config
-    from labkit.cells import desktop_arm_config, mock_desktop_arm, replay
     copy = resources.files("labkit.skills").joinpath("data", "desktop_arm.toml")
     assert not copy.is_file(), f"{copy} is back: the desktop arm has one config, {robot_config('desktop_arm')}"
     monkeypatch.chdir(tmp_path)  # from any folder (a grading folder, a wheel install)
-    assert desktop_arm_config() == str(robot_config("desktop_arm")), (
-        f"desktop_arm_config() gave {desktop_arm_config()}, expected the shipped {robot_config('desktop_arm')}")
-    with mock_desktop_arm() as robot:
+    with load_robot("desktop_arm", backend="mock") as robot:
         assert robot.config["path"] == str(robot_config("desktop_arm")), robot.config["path"]
         n0 = len(robot.timeline)
         assert replay("task12", robot) == "task12" and len(robot.timeline) > n0, "replay did not run task12"

@@ -10,8 +10,8 @@ import pytest
 pytest.importorskip("sklearn")
 
 from labkit.errors import InputError  # noqa: E402
-from labkit.cells.teaching import demonstrate, joint_path, mock_desktop_arm, replay, teach, train_recognizer  # noqa: E402
-from labkit.hardware import pulse_path  # noqa: E402
+from labkit.cells.teaching import demonstrate, joint_path, replay, teach, train_recognizer  # noqa: E402
+from labkit.hardware import load_robot, pulse_path  # noqa: E402
 from labkit.skills import TASKS, KeywordSpotter, simulate_table8  # noqa: E402
 from labkit.skills.experiment import score_trial, simulate_channel  # noqa: E402
 from labkit.skills.speech import pocketsphinx_available  # noqa: E402
@@ -79,7 +79,7 @@ def test_demonstrate_errors():
 
 
 def test_pulse_path_decodes_what_the_mock_pins_did():
-    with mock_desktop_arm() as robot:
+    with load_robot("desktop_arm", backend="mock") as robot:
         robot.jog(0, np.radians(10))                  # before the mark: not part of the path
         mark = robot.timeline.mark()
         q0 = robot.full_q()

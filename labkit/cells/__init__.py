@@ -21,8 +21,8 @@ _WHERE = {
     "labkit.cells.servo": ["ServoResult", "marker_observer", "servo_to", "tcp_correction"],
     "labkit.cells.sim_scara": ["SimScara"],
     "labkit.cells.sorting": ["SortingSummary", "calibrate_tone", "carry_parts_by_pins", "run_sorting_demo"],
-    "labkit.cells.teaching": ["Demonstration", "TeachResult", "demonstrate", "desktop_arm_config", "joint_path",
-                           "mock_desktop_arm", "replay", "show_replay", "teach", "train_recognizer"],
+    "labkit.cells.teaching": ["Demonstration", "TeachResult", "demonstrate", "joint_path", "replay", "show_replay",
+                           "teach", "train_recognizer"],
 }
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

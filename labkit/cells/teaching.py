@@ -25,8 +25,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from labkit.errors import InputError
-from labkit.hardware import load_robot
-from labkit.hardware.configs import robot_config
 from labkit.skills.actionfile import default_file, save_library
 from labkit.skills.fusion import fuse
 from labkit.skills.library import TASKS, check_sequence
@@ -35,34 +33,8 @@ from labkit.skills.recognition import Segmenter, TwoStreamRecognizer
 from labkit.skills.tts import espeak_available, say_sequence
 from labkit.skills.video import make_dataset, make_demonstration
 
-__all__ = ["desktop_arm_config", "mock_desktop_arm", "Demonstration", "demonstrate", "train_recognizer", "TeachResult",
-           "teach", "replay", "joint_path", "show_replay"]
-
-
-def desktop_arm_config():
-    """Path of the shipped desktop arm TOML: :func:`labkit.hardware.configs.robot_config` ``("desktop_arm")``.
-
-    Examples
-    --------
-    >>> import os
-    >>> from labkit.cells import desktop_arm_config
-    >>> os.path.basename(desktop_arm_config())
-    'desktop_arm.toml'
-    """
-    return str(robot_config("desktop_arm"))
-
-
-def mock_desktop_arm():
-    """The desktop arm on mock pins: ``labkit.hardware.load_robot("desktop_arm", backend="mock")``.
-
-    Examples
-    --------
-    >>> from labkit.cells import mock_desktop_arm
-    >>> with mock_desktop_arm() as arm:
-    ...     print(arm.backend)
-    mock
-    """
-    return load_robot("desktop_arm", backend="mock")
+__all__ = ["Demonstration", "demonstrate", "train_recognizer", "TeachResult", "teach", "replay", "joint_path",
+           "show_replay"]
 
 
 @dataclass
