@@ -19,10 +19,7 @@ FORMAT = "labkit-model-1"
 
 
 def save_model(model, path, **info):
-    """Write a fitted :class:`DefectCNN` or :class:`ConvAutoencoder` to ``path`` (``.npz``). Returns the path.
-
-    ``info`` (JSON-able keyword arguments, e.g. ``data=...``, ``made_by=...``) is stored beside
-    the weights and comes back as ``model.info_`` from :func:`labkit.learn.load_model`.
+    """Write a fitted :class:`DefectCNN` or :class:`ConvAutoencoder` to ``path`` (``.npz``).
 
     Parameters
     ----------
@@ -31,17 +28,13 @@ def save_model(model, path, **info):
     path : str or path
         The file to write, any name (numpy adds no ``.npz``); parent folders are created.
     **info
-        JSON-able notes stored with the weights.
+        JSON-able notes (e.g. ``data=...``, ``made_by=...``) stored with the weights; they come
+        back as ``model.info_`` from :func:`labkit.learn.load_model`.
 
     Returns
     -------
     pathlib.Path
         ``path``.
-
-    Raises
-    ------
-    InputError
-        If ``model`` is not one of labkit's networks or not fitted, or ``info`` is not JSON-able.
 
     Examples
     --------

@@ -65,7 +65,7 @@ def data_fingerprint(images):
     Returns
     -------
     str
-        The first 16 hex digits of the SHA-256 of the shape, the dtype and the pixels.
+        16 hex digits.
 
     Examples
     --------
@@ -86,10 +86,10 @@ def data_fingerprint(images):
 
 
 def load_model(path, progress=None):
-    """The :class:`DefectCNN` or :class:`ConvAutoencoder` saved by :func:`save_model`, fitted, in eval mode.
+    """The :class:`DefectCNN` or :class:`ConvAutoencoder` saved by :func:`save_model`, fitted, in eval mode (needs torch).
 
-    It predicts exactly as the saved one did (same weights); ``history_``, ``best_epoch_`` and
-    ``fit_seconds_`` are those of its training, ``info_`` what was stored with it. Needs torch.
+    ``history_``, ``best_epoch_`` and ``fit_seconds_`` are those of its training, ``info_`` what
+    was stored with it.
 
     Parameters
     ----------
@@ -101,12 +101,6 @@ def load_model(path, progress=None):
     Returns
     -------
     DefectCNN or ConvAutoencoder
-        The fitted model, of the kind saved.
-
-    Raises
-    ------
-    InputError
-        If there is no file at ``path``, it is not a labkit model archive, or its format or kind is unknown.
 
     Examples
     --------
@@ -167,8 +161,7 @@ def pretrained_autoencoder(progress=None):
     """The shipped :class:`ConvAutoencoder` ([ParallelScara] Fig 18), trained on tutorial 09's good parts.
 
     ``info_["data"]`` says which images it was trained on (``train_fingerprint``: compare
-    :func:`data_fingerprint` of your ``good_train.images``); :func:`train_shipped_autoencoder`
-    is the training that made it.
+    :func:`data_fingerprint` of your ``good_train.images``).
 
     Parameters
     ----------
@@ -178,12 +171,7 @@ def pretrained_autoencoder(progress=None):
     Returns
     -------
     ConvAutoencoder
-        Fitted, in eval mode (:data:`SHIPPED_AUTOENCODER`, loaded by :func:`load_model`).
-
-    Raises
-    ------
-    InputError
-        If the shipped file is missing.
+        :data:`SHIPPED_AUTOENCODER`, loaded by :func:`load_model`.
 
     Examples
     --------
@@ -210,17 +198,14 @@ def autoencoder_data(data=None):
 
 
 def train_shipped_autoencoder(seed=0, progress=None, data=None):
-    """The training behind :data:`SHIPPED_AUTOENCODER`: ``ConvAutoencoder(seed=seed)`` with its defaults
-    on the good training parts of :func:`autoencoder_data`, early-stopped on the good validation parts.
-
-    Takes minutes (``python -m labkit.learn.pretrained`` runs it).
+    """The training behind :data:`SHIPPED_AUTOENCODER` (minutes): ``ConvAutoencoder(seed=seed)`` on :func:`autoencoder_data`.
 
     Parameters
     ----------
     seed : int
         The autoencoder's seed.
     progress : bool or None
-        Progress bar over the epochs; None shows it on a TTY / in a notebook only.
+        The autoencoder's ``progress``.
     data : dict, optional
         Keyword arguments of :func:`~labkit.learn.make_parts_dataset`; default :data:`AUTOENCODER_DATA`.
 
