@@ -54,38 +54,11 @@ class Estimator:
         return [p.name for p in sig.parameters.values() if p.name != "self" and p.kind is p.POSITIONAL_OR_KEYWORD]
 
     def get_params(self, deep=True):
-        """The constructor's arguments by name, as scikit-learn's ``get_params``.
-
-        Parameters
-        ----------
-        deep : bool
-            Ignored: labkit's learners hold no nested estimators whose parameters are tuned.
-
-        Returns
-        -------
-        dict
-            Parameter name -> current value.
-        """
+        """The constructor's arguments by name; ``deep`` is ignored (no learner nests estimators whose parameters are tuned)."""
         return {k: getattr(self, k) for k in self._param_names()}
 
     def set_params(self, **params):
-        """Set constructor arguments by name (refit afterwards), as scikit-learn's ``set_params``.
-
-        Parameters
-        ----------
-        **params
-            Name -> new value; only names :meth:`get_params` lists.
-
-        Returns
-        -------
-        Estimator
-            self.
-
-        Raises
-        ------
-        InputError
-            If a name is not a parameter (the message lists the allowed ones).
-        """
+        """Set constructor arguments by name (only names :meth:`get_params` lists; refit afterwards); returns self."""
         allowed = self._param_names()
         bad = [k for k in params if k not in allowed]
         if bad:
@@ -122,10 +95,7 @@ class Estimator:
 
 
 class OutlierMixin:
-    """scikit-learn's outlier contract on a ``score_samples`` (higher = more normal) and an ``offset_``.
-
-    A detector defines ``score_samples(X)`` and sets ``offset_`` in ``fit``: the score below which
-    a sample is an outlier.
+    """scikit-learn's outlier contract on a detector's ``score_samples`` and the ``offset_`` its ``fit`` sets.
 
     Examples
     --------
@@ -145,52 +115,14 @@ class OutlierMixin:
     """
 
     def decision_function(self, X):
-        """``score_samples(X) - offset_``: negative for an outlier, positive for an inlier.
-
-        Parameters
-        ----------
-        X : array_like
-            What the detector's ``score_samples`` takes.
-
-        Returns
-        -------
-        ndarray, float, shape (n,)
-            Signed distance to the threshold, in the score's units.
-
-        Raises
-        ------
-        InputError
-            If the detector is not fitted.
-        """
+        """``score_samples(X) - offset_``, shape (n,), in the score's units: negative for an outlier."""
         self._check_fitted()
         return np.asarray(self.score_samples(X), dtype=float) - self.offset_
 
     def predict(self, X):
-        """-1 for an outlier (``decision_function`` < 0), 1 for an inlier: scikit-learn's labels.
-
-        Parameters
-        ----------
-        X : array_like
-            What the detector's ``score_samples`` takes.
-
-        Returns
-        -------
-        ndarray, int64, shape (n,)
-            -1 or 1.
-        """
+        """-1 (outlier) where :meth:`decision_function` is negative, else 1: int64, shape (n,)."""
         return np.where(self.decision_function(X) < 0, -1, 1).astype(np.int64)
 
     def is_defective(self, X):
-        """True where :meth:`predict` says outlier: the labs' labels (1 = defective) as booleans.
-
-        Parameters
-        ----------
-        X : array_like
-            What the detector's ``score_samples`` takes.
-
-        Returns
-        -------
-        ndarray, bool, shape (n,)
-            ``predict(X) == -1``.
-        """
+        """``predict(X) == -1``: the labs' labels (1 = defective) as booleans, shape (n,)."""
         return self.decision_function(X) < 0
