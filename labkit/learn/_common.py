@@ -34,7 +34,7 @@ def require_torch(what="training"):
         import torch  # lazy: torch (ml extra)
     except ImportError as exc:  # pragma: no cover - CI has torch
         raise ImportError(f"{what} needs PyTorch: pip install 'labkit-robotics[ml]' "
-                          "(inference alone runs without it: labkit.learn.OnnxModel)") from exc
+                          "(inference alone runs without it: labkit.learn.load_onnx)") from exc
     return torch
 
 
