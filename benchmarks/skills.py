@@ -9,13 +9,16 @@ Measures, on this machine:
    voices, three speaking rates, clean and with white noise at 20 dB SNR. A
    keyword counts when the right primitive is found overlapping its sentence;
    false alarms are counted separately;
-1b. free instructions (``labkit/skills/data/free_sentences.txt``: 48 sentences with
-   fillers and pronouns, "Okay, take the glass rod. Stir it. Place the test
-   tube back."), each spoken in three of fifteen voice x rate pairs (five
-   voices, 130/160/190 words/min), clean and at 20 dB SNR, decoded by every
-   recogniser: keyword recall (in-order matches, LCS, over all keywords) and
-   exact sequences, with the fixed phrases and with the instruction rules
-   (labkit.skills.commands) reading the same transcript;
+1b. free instructions with fillers and pronouns ("Okay, take the glass rod.
+   Stir it. Place the test tube back."), two sets reported apart: the tuning
+   set (``labkit/skills/data/free_sentences.txt``, 48 sentences, on which the
+   free mode's settings were chosen) and the held-out set
+   (``free_sentences_heldout.txt``, 33, used for no choice). Each sentence is
+   spoken in three of fifteen voice x rate pairs (five voices, 130/160/190
+   words/min), clean and at 20 dB SNR, and decoded by every recogniser:
+   keyword recall (in-order matches, LCS, over all keywords) and exact
+   sequences, with the fixed phrases and with the instruction rules
+   (labkit.skills.commands) reading the same transcript; free mode per voice;
 2. motion recognition accuracy on held-out synthetic clips: appearance
    stream, motion stream and fused (training and test clips from different
    seeds);
@@ -39,7 +42,7 @@ import numpy as np  # noqa: E402
 
 from labkit.skills import PRIMITIVES, TASKS, KeywordSpotter, TwoStreamRecognizer, espeak_available  # noqa: E402
 from labkit.skills.audio import to_model_rate  # noqa: E402
-from labkit.skills.commands import load_free_sentences, timed_command_hits  # noqa: E402
+from labkit.skills.commands import command_sequence, load_free_sentences, timed_command_hits  # noqa: E402
 from labkit.skills.experiment import run_real, simulate_table8  # noqa: E402
 from labkit.skills.keywords import SPOKEN_PHRASES  # noqa: E402
 from labkit.skills.matching import lcs_length  # noqa: E402
@@ -106,58 +109,81 @@ def free_clips(sentences, per_sentence, snrs, seed):
 
 
 def free_benchmark(mode, clips):
-    """Per SNR: {reader: (recall, exact, extra, n_keywords, n_sentences)}, and the decode time per clip (s)."""
+    """{(snr, reader, voice or "all"): [recall hits, exact, extra, n_keywords, n_sentences]}, decode time per clip."""
     sp = KeywordSpotter(mode=mode)
     sp.decoder()
     acc, t_total = {}, 0.0
-    for truth, _, _, snr, x, _ in clips:
+    for truth, voice, _, snr, x, _ in clips:
         t = time.perf_counter()
         words = sp.transcribe(x, 16000)
         t_total += time.perf_counter() - t
         for reader, got in (("phrases", hits_from_words(words)), ("rules", timed_command_hits(words))):
             seq = [h.primitive for h in got]
             m = lcs_length(truth, seq)
-            a = acc.setdefault(snr, {}).setdefault(reader, [0, 0, 0, 0, 0])
-            a[0] += m
-            a[1] += tuple(seq) == tuple(truth)
-            a[2] += len(seq) - m
-            a[3] += len(truth)
-            a[4] += 1
+            for v in ("all", voice):
+                a = acc.setdefault((snr, reader, v), [0, 0, 0, 0, 0])
+                a[0] += m
+                a[1] += tuple(seq) == tuple(truth)
+                a[2] += len(seq) - m
+                a[3] += len(truth)
+                a[4] += 1
     return acc, t_total / max(1, len(clips))
 
 
+#: the free-sentence sets: name, load_free_sentences(held_out=...), offset of the noise seeds
+FREE_SETS = (("tuning", False, 0), ("held-out", True, 5000))
+
+
+def _cell(a):
+    ok, ex, extra, n, m = a
+    return f"{100 * ok / n:.1f} % / {100 * ex / m:.0f} %", f"({extra} extra)"
+
+
+def _passes(acc, v="all"):
+    return all(acc[snr, "rules", v][0] >= 0.90 * acc[snr, "rules", v][3]
+               and acc[snr, "rules", v][1] >= 0.75 * acc[snr, "rules", v][4] for snr in (None, 20))
+
+
 def free_rows(q, seed, modes=("free", "grammar", "kws", "lm")):
-    """Table rows of measure 1b (free instructions, every recogniser)."""
+    """Table rows of measure 1b (free instructions, every recogniser, tuning and held-out set)."""
     if not espeak_available():
         return [("free sentences", "skipped: espeak-ng not installed", ">= 90 % / >= 75 %", "-")]
     rows = []
-    sentences = load_free_sentences()
-    if q:
-        sentences = sentences[::4]
-    clips = free_clips(sentences, 1 if q else 3, (None, 20), seed)
-    print(f"  free instructions: {len(sentences)} sentences, {len(clips)} clips "
-          f"({', '.join(FREE_VOICES)}; {'/'.join(map(str, FREE_RATES))} wpm; clean and 20 dB)")
-    for mode in modes:
-        # the general model decodes about 8x slower: one voice x rate pair per sentence, not three
-        acc, t_clip = free_benchmark(mode, [c for c in clips if mode != "lm" or c[5] == 0])
-        for reader in ("rules", "phrases"):
-            if mode == "free" and reader == "phrases":
-                continue
-            cells = []
-            for snr in (None, 20):
-                ok, ex, extra, n, m = acc[snr][reader]
-                cells.append(f"{100 * ok / n:.1f} % / {100 * ex / m:.0f} % ({extra} extra)")
-            label = f"free sentences, {mode} + {'instruction rules' if reader == 'rules' else 'fixed phrases'}"
-            if mode == "lm" and not q:
-                label += " (1 pair a sentence)"
-            target, verdict = "", ""
+    for set_name, held_out, offset in FREE_SETS:
+        sentences = load_free_sentences(held_out)
+        n_text = sum(len(t) for t, _ in sentences)
+        text_ok = sum(lcs_length(t, command_sequence(s)) for t, s in sentences)
+        text_ex = sum(tuple(command_sequence(s)) == t for t, s in sentences)
+        rows.append((f"free sentences ({set_name}, {len(sentences)}), rules on the written text",
+                     f"{100 * text_ok / n_text:.1f} % / {100 * text_ex / len(sentences):.0f} %", "", ""))
+        if q:
+            sentences = sentences[::4]
+        clips = free_clips(sentences, 1 if q else 3, (None, 20), seed + offset)
+        print(f"  free instructions ({set_name}): {len(sentences)} sentences, {len(clips)} clips "
+              f"({', '.join(FREE_VOICES)}; {'/'.join(map(str, FREE_RATES))} wpm; clean and 20 dB)")
+        for mode in modes:
+            # the general model decodes about 8x slower: one voice x rate pair per sentence, not three
+            acc, t_clip = free_benchmark(mode, [c for c in clips if mode != "lm" or c[5] == 0])
+            for reader in ("rules", "phrases"):
+                if mode == "free" and reader == "phrases":
+                    continue
+                (c0, x0), (c20, x20) = _cell(acc[None, reader, "all"]), _cell(acc[20, reader, "all"])
+                label = (f"free sentences ({set_name}), {mode} + "
+                         f"{'instruction rules' if reader == 'rules' else 'fixed phrases'}")
+                if mode == "lm" and not q:
+                    label += " (1 pair a sentence)"
+                target, verdict = "", ""
+                if mode == "free":
+                    target = ">= 90 % / >= 75 %"
+                    verdict = "(quick: few clips)" if q else "pass" if _passes(acc) else "FAIL"
+                rows.append((label, f"clean {c0} {x0}, 20 dB {c20} {x20}", target, verdict))
             if mode == "free":
-                ok_all = all(acc[snr]["rules"][0] / acc[snr]["rules"][3] >= 0.90
-                             and acc[snr]["rules"][1] / acc[snr]["rules"][4] >= 0.75 for snr in (None, 20))
-                target, verdict = ">= 90 % / >= 75 %", "(quick: few clips)" if q else "pass" if ok_all else "FAIL"
-            rows.append((label, f"clean {cells[0]}, 20 dB {cells[1]}", target, verdict))
-        print(f"  {mode}: {1000 * t_clip:.0f} ms per clip")
-    rows.append(("  (free sentences: keyword recall / exact sequences, extra keywords)", "", "", ""))
+                for v in [v for v in FREE_VOICES if (None, "rules", v) in acc]:
+                    (c0, _), (c20, _) = _cell(acc[None, "rules", v]), _cell(acc[20, "rules", v])
+                    rows.append((f"  {v}", f"clean {c0}, 20 dB {c20}", "", ""))
+            print(f"  {set_name}, {mode}: {1000 * t_clip:.0f} ms per clip")
+    rows.append(("  (free sentences: keyword recall / exact sequences, extra keywords; per voice: free mode)",
+                 "", "", ""))
     return rows
 
 

@@ -131,6 +131,16 @@ def test_wheel_finds_configs_by_name(site, tmp_path):
     assert lines[4].startswith("ERR no robot config 'nosuchbot'; available: ['desktop_arm', 'parallel_scara']")
 
 
+def test_wheel_reads_the_free_sentence_sets(site, tmp_path):
+    code = ("import labkit.skills as s\n"
+            f"assert s.__file__.startswith({str(site)!r}), s.__file__\n"
+            "print(len(s.load_free_sentences()), len(s.load_free_sentences(held_out=True)))\n")
+    r = _run(site, ["-c", code], tmp_path)
+    assert r.returncode == 0, r.stderr
+    tuning, held = map(int, r.stdout.split())
+    assert tuning >= 40 and held >= 20
+
+
 def test_wheel_jog_and_doctor(site, tmp_path):
     r = _run(site, ["-m", "labkit", "jog", "desktop_arm"], tmp_path, stdin="qqp\nx\n")
     assert r.returncode == 0, r.stderr

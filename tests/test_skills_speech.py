@@ -150,6 +150,17 @@ def test_the_rules_read_every_shipped_free_sentence_exactly():
     assert wrong == []
 
 
+def test_the_held_out_sentences_are_new_and_well_formed():
+    """The held-out set (never tuned on) is a second file of at least 20 instructions, none of them one of the
+    tuning set's; its sequences are checked by read_free_sentences like the tuning set's."""
+    from labkit.skills import load_free_sentences
+    tuning, held = load_free_sentences(), load_free_sentences(held_out=True)
+    assert len(held) >= 20
+    norm = lambda text: " ".join(text.lower().replace(",", " ").replace(".", " ").split())  # noqa: E731
+    assert not {norm(t) for _, t in held} & {norm(t) for _, t in tuning}
+    assert all(seq and all(1 <= n <= 10 for n in seq) for seq, _ in held)
+
+
 def test_the_rules_resolve_pronouns_to_the_object_in_hand():
     from labkit.skills import command_sequence
     assert command_sequence("Grip the solid, drop it in, and put it back.") == [7, 8, 9]   # solid in: tube in hand

@@ -386,12 +386,19 @@ def read_free_sentences(lines):
     return out
 
 
-def load_free_sentences():
-    """The shipped set of free spoken instructions with their primitive sequences.
+def load_free_sentences(held_out=False):
+    """The shipped free spoken instructions with their primitive sequences.
 
-    The file ``labkit/skills/data/free_sentences.txt`` (48 instructions with
-    fillers and pronouns, written apart from the rules' word lists) is what the
-    speech benchmark speaks with espeak-ng and the tests check the rules on.
+    ``data/free_sentences.txt`` (48 instructions) is the tuning set: the
+    rules, the language model and the decoder settings were chosen on it.
+    ``data/free_sentences_heldout.txt`` (33, with other fillers, pronouns and
+    orders) was written before any further tuning and is used for none, so
+    the benchmark's figures on it are the honest ones.
+
+    Parameters
+    ----------
+    held_out : bool, optional
+        The held-out set instead of the tuning set.
 
     Returns
     -------
@@ -401,10 +408,12 @@ def load_free_sentences():
     Examples
     --------
     >>> from labkit.skills.commands import load_free_sentences
-    >>> sentences = load_free_sentences()
-    >>> len(sentences) >= 40, sentences[0]
-    (True, ((6, 3, 9), 'Okay, take the glass rod. Stir it. Place the test tube.'))
+    >>> load_free_sentences()[0]
+    ((6, 3, 9), 'Okay, take the glass rod. Stir it. Place the test tube.')
+    >>> len(load_free_sentences(held_out=True)) >= 20
+    True
     """
-    from importlib.resources import files  # lazy: only the sentence set needs it
-    text = files("labkit.skills").joinpath("data", "free_sentences.txt").read_text(encoding="utf-8")
+    from importlib.resources import files  # lazy: only the sentence sets need it
+    name = "free_sentences_heldout.txt" if held_out else "free_sentences.txt"
+    text = files("labkit.skills").joinpath("data", name).read_text(encoding="utf-8")
     return read_free_sentences(text.splitlines())
