@@ -488,21 +488,7 @@ class DefectCNN(Estimator):
         return meta
 
     def save(self, path, **info):
-        """Write the fitted network to ``path`` (``.npz``: weights, parameters, history).
-
-        Read it back with :func:`labkit.learn.load_model`; see :func:`~labkit.learn.save_model`.
-
-        Parameters
-        ----------
-        path : str or path
-            The file to write (any name; numpy adds no suffix).
-        **info
-            JSON-able notes stored with it; they come back as ``info_``.
-
-        Returns
-        -------
-        pathlib.Path
-            ``path``.
+        """:func:`~labkit.learn.save_model` of this network; ``info`` comes back as ``info_``.
 
         Examples
         --------
