@@ -119,18 +119,12 @@ class ConvAutoencoder(Estimator):
         Side of the greyscale input in pixels ([ParallelScara]: 28).
     lr : float
         Adam's learning rate.
-    batch_size : int
-        Images per mini-batch.
-    max_epochs : int
-        Most passes over the training set.
-    patience : int
-        Early stopping: epochs without a better validation loss before training stops.
-    seed : int
-        Seeds initial weights and batch order; same seed, same data -> same network.
-    threads : int
-        torch intra-op threads, as :class:`~labkit.learn.DefectCNN`.
+    batch_size, max_epochs, patience, seed, threads : int
+        As :class:`~labkit.learn.DefectCNN`'s: images per mini-batch, most epochs, epochs without
+        a better validation loss before training stops, the seed of the initial weights and the
+        batch order, torch's threads.
     progress : bool or None
-        A progress bar over the epochs; None shows it on a TTY / in a notebook only.
+        A progress bar over the epochs; None shows it on a TTY or in a notebook only.
 
     Attributes
     ----------

@@ -105,14 +105,15 @@ def load_model(path, progress=None):
     Examples
     --------
     >>> import numpy as np
-    >>> from labkit.learn import DefectCNN, load_model, make_parts_dataset
-    >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
-    >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
-    >>> back = load_model(cnn.save("cnn.npz"))
-    >>> back                                            # progress is not saved
-    DefectCNN(filters=(2, 4), max_epochs=2)
-    >>> bool(np.array_equal(back.predict_proba(ds.images), cnn.predict_proba(ds.images)))
-    True
+    >>> from labkit.learn import load_model
+    >>> from labkit.learn.pretrained import SHIPPED_AUTOENCODER
+    >>> load_model(SHIPPED_AUTOENCODER, progress=False)          # progress is not saved: the caller's
+    ConvAutoencoder(progress=False)
+    >>> np.savez("weights.npz", w=np.zeros(3))
+    >>> load_model("weights.npz")
+    Traceback (most recent call last):
+    ...
+    labkit.errors.InputError: weights.npz is not a model saved by labkit.learn.save_model: ...
     """
     path = Path(path)
     if not path.is_file():
