@@ -131,17 +131,7 @@ class TwoLinkArm:
                 f"model={self.model!r}, g={self.g})")
 
     def M(self, q):
-        """Inertia matrix (2, 2), kg·m^2: symmetric positive definite.
-
-        Parameters
-        ----------
-        q : array_like, shape (2,)
-            Joint angles, rad.
-
-        Returns
-        -------
-        ndarray, shape (2, 2)
-            ``M(q)``.
+        """Inertia matrix M(q) (2, 2), kg·m^2, symmetric positive definite, for joint angles (2,) rad.
 
         Examples
         --------
@@ -156,57 +146,24 @@ class TwoLinkArm:
         return np.array([[self._a + 2 * self._c * c2, m12], [m12, self._b]])
 
     def C(self, q, qd):
-        """Coriolis/centrifugal matrix (2, 2) from Christoffel symbols: ``C q'`` is the torque (N·m).
-
-        Parameters
-        ----------
-        q, qd : array_like, shape (2,)
-            Joint angles (rad) and rates (rad/s).
-
-        Returns
-        -------
-        ndarray, shape (2, 2)
-            ``C(q, q')``.
-        """
+        """Coriolis/centrifugal matrix C(q, q') (2, 2) from Christoffel symbols: ``C q'`` is the torque, N·m."""
         h = -self._c * np.sin(q[1])
         return np.array([[h * qd[1], h * (qd[0] + qd[1])], [-h * qd[0], 0.0]])
 
     def Mdot(self, q, qd):
-        """Time derivative of M along the motion, (2, 2).
-
-        Parameters
-        ----------
-        q, qd : array_like, shape (2,)
-            Joint angles (rad) and rates (rad/s).
-
-        Returns
-        -------
-        ndarray, shape (2, 2)
-            ``dM/dt``, kg·m^2/s.
-        """
+        """dM/dt (2, 2), kg·m^2/s, along the motion (q rad, q' rad/s)."""
         h = -self._c * np.sin(q[1]) * qd[1]
         return np.array([[2 * h, h], [h, 0.0]])
 
     def G(self, q):
-        """Gravity torque (2,), N·m.
-
-        Parameters
-        ----------
-        q : array_like, shape (2,)
-            Joint angles, rad.
-
-        Returns
-        -------
-        ndarray, shape (2,)
-            ``G(q)``, the torque gravity compensation must supply.
+        """Gravity torque G(q) (2,) N·m: what gravity compensation must supply.
 
         Examples
         --------
         Arm stretched out horizontally: the shoulder holds both rods' weight at their centres:
 
         >>> from labkit.motion import TwoLinkArm
-        >>> arm = TwoLinkArm()
-        >>> G = arm.G([0.0, 0.0])                                           # N·m
+        >>> G = TwoLinkArm().G([0.0, 0.0])                                  # N·m
         >>> print(f"{G[0]:.3f} {(2.0 * 0.2 + 1.5 * 0.55) * 9.81:.3f}")    # m1 g l1/2 + m2 g (l1 + l2/2)
         12.017 12.017
         """
@@ -214,17 +171,8 @@ class TwoLinkArm:
         return np.array([self._g1 * c1 + self._g2 * c12, self._g2 * c12])
 
     def fkine(self, q):
-        """End-effector position (2,) or (N, 2) in m, for q (2,) or (N, 2).
-
-        Parameters
-        ----------
-        q : array_like, shape (2,) or (N, 2)
-            Joint angles, rad (from +x; joint 2 relative to link 1).
-
-        Returns
-        -------
-        ndarray, shape (2,) or (N, 2)
-            Tip position (x, y), m.
+        """Tip position (x, y) (2,) or (N, 2) m for joint angles (2,) or (N, 2) rad (from +x; joint 2 relative to
+        link 1).
 
         Examples
         --------
@@ -241,17 +189,7 @@ class TwoLinkArm:
                          self.l1 * np.sin(a) + self.l2 * np.sin(b)], axis=-1)
 
     def jacob0(self, q):
-        """Translational Jacobian (2, 2): end-effector velocity (m/s) per joint rate (rad/s).
-
-        Parameters
-        ----------
-        q : array_like, shape (2,)
-            Joint angles, rad.
-
-        Returns
-        -------
-        ndarray, shape (2, 2)
-            ``dx/dq``.
+        """Translational Jacobian dx/dq (2, 2): tip velocity (m/s) per joint rate (rad/s).
 
         Examples
         --------
@@ -270,18 +208,7 @@ class TwoLinkArm:
                          [self.l1 * c1 + self.l2 * c12, self.l2 * c12]])
 
     def kinetic_energy(self, q, qd):
-        """``1/2 q'^T M(q) q'`` in J.
-
-        Parameters
-        ----------
-        q, qd : array_like, shape (2,)
-            Joint angles (rad) and rates (rad/s).
-
-        Returns
-        -------
-        float
-            Kinetic energy, J.
-        """
+        """Kinetic energy ``1/2 q'^T M(q) q'``, J."""
         qd = np.asarray(qd, dtype=float)
         return 0.5 * qd @ self.M(q) @ qd
 

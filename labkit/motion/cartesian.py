@@ -83,21 +83,16 @@ Examples
 
 
 class CartesianMass:
-    """A 3-D point mass under Cartesian impedance control, one fixed step at a time.
+    """A 3-D point mass under Cartesian impedance control (the module docstring's plant), one fixed step at a time.
 
     Parameters
     ----------
     x0 : array_like (3,)
-        Initial position, m (at rest).
+        Initial position, m, at rest.
     m : float
         Apparent mass, kg.
     dt : float
         Fixed step, s.
-
-    Raises
-    ------
-    InputError
-        ``x0`` is not 3 finite values, or ``m`` or ``dt`` is not positive.
 
     Examples
     --------
@@ -108,13 +103,9 @@ class CartesianMass:
     >>> from labkit.motion import CartesianMass
     >>> plant = CartesianMass([0.0, 0.0, 0.0], m=1.0)
     >>> target = np.array([0.1, 0.0, 0.0])
-    >>> F = plant.step(target, K=300.0, B=35.0)
-    >>> print(F[0])                                     # N: 300 N/m * 0.1 m
-    30.0
-    >>> for _ in range(2999):
-    ...     _ = plant.step(target, K=300.0, B=35.0)
-    >>> rounded(plant.x, 4)                            # after 3 s, m
-    array([0.1, 0. , 0. ])
+    >>> F = [plant.step(target, K=300.0, B=35.0) for _ in range(3000)]
+    >>> float(F[0][0]), rounded(plant.x, 4)          # N at the start (300 N/m * 0.1 m); m after 3 s
+    (30.0, array([0.1, 0. , 0. ]))
     """
 
     def __init__(self, x0, m=1.0, dt=1e-3):
@@ -124,25 +115,10 @@ class CartesianMass:
         self.dt = step_size(dt)
 
     def step(self, x_d, K, B, f_ext=None):
-        """Advance one step towards ``x_d`` (3,); ``K``, ``B`` scalars or (3,) diagonal gains.
+        """One semi-implicit Euler step towards ``x_d`` (3,) m (velocity first); returns the force ``-K (x - x_d) -
+        B v`` (3,) N at its start.
 
-        Semi-implicit Euler: the velocity is updated first, then the position with the new velocity.
-
-        Parameters
-        ----------
-        x_d : ndarray, shape (3,)
-            Desired position, m.
-        K : float or ndarray, shape (3,)
-            Stiffness, N/m.
-        B : float or ndarray, shape (3,)
-            Damping, N·s/m.
-        f_ext : ndarray, shape (3,), optional
-            External force on the mass, N.
-
-        Returns
-        -------
-        ndarray, shape (3,)
-            The commanded force ``-K (x - x_d) - B v`` at the start of the step, N.
+        ``K`` (N/m) and ``B`` (N·s/m) are scalars or (3,) diagonal gains; ``f_ext`` (3,) N an external force.
         """
         F = -K * (self.x - x_d) - B * self.v
         acc = F if f_ext is None else F + f_ext
@@ -152,26 +128,24 @@ class CartesianMass:
 
 
 def track(x_d, K, B=B_T, m=1.0, dt=1e-3, x0=None, f_ext=None):
-    """Follow a sampled trajectory ``x_d`` (T, 3) with a per-step stiffness ``K`` (T,) or (T, 3).
+    """Follow a sampled trajectory ``x_d`` (T, 3) m with a per-step stiffness ``K``: what a schedule does
+    ([PandaHandover] eq 6.4).
 
-    Use it to see what a stiffness schedule does ([PandaHandover] eq 6.4): positions
-    and velocities are continuous, so when K steps by dK the commanded force steps
-    by -dK x~ and nothing else.
+    Positions and velocities are continuous, so when K steps by dK the commanded force steps by
+    -dK x~ and nothing else.
 
     Parameters
     ----------
     x_d : array_like, shape (T, 3)
-        Desired positions, m, one per step (T >= 2).
+        Desired positions, one per step (T >= 2).
     K : float or array_like, shape (T,) or (T, 3)
-        Stiffness, N/m (>= 0): constant, one per step, or one per step and axis.
+        Stiffness, N/m (>= 0): constant, one per step, or per step and axis.
     B : float or array_like, shape (3,)
         Damping, N·s/m (>= 0); [PandaHandover]'s B_t = 35 by default.
-    m : float
-        Apparent mass, kg.
-    dt : float
-        Fixed step, s.
+    m, dt : float
+        Apparent mass (kg) and fixed step (s).
     x0 : array_like, shape (3,), optional
-        Start position (m), at rest; the first desired point by default.
+        Start position, m, at rest; the first desired point by default.
     f_ext : array_like, shape (3,), optional
         A constant external force, N.
 
@@ -180,25 +154,18 @@ def track(x_d, K, B=B_T, m=1.0, dt=1e-3, x0=None, f_ext=None):
     TrackResult
         ``t`` (T,), ``x`` and ``x_d`` (T, 3), ``K`` (T, 3), ``force`` (T, 3).
 
-    Raises
-    ------
-    InputError
-        ``x_d`` is not (T, 3) with T >= 2, or a gain is negative or NaN/inf.
-
     Examples
     --------
-    Following a 0.1 m/s line along x, the mass lags by B v / K (11.7 mm at 300 N/m);
-    halving K at t = 1 s steps the force by -dK x~ = -1.75 N:
+    Following a 0.1 m/s line along x, the mass lags by B v / K (11.7 mm at 300 N/m); halving K at
+    t = 1 s steps the force by -dK x~ = -1.75 N:
 
     >>> import numpy as np
     >>> from labkit.motion import track
     >>> t = np.arange(2001) * 1e-3                                    # s
     >>> x_d = np.column_stack([0.1 * t, np.zeros_like(t), np.zeros_like(t)])
     >>> run = track(x_d, K=np.where(t < 1.0, 300.0, 150.0))
-    >>> print(f"lag {(x_d[999, 0] - run.x[999, 0]) * 1e3:.1f} mm")
-    lag 11.7 mm
-    >>> print(f"force step {run.force[1000, 0] - run.force[999, 0]:.2f} N")
-    force step -1.75 N
+    >>> print(f"lag {(x_d[999, 0] - run.x[999, 0]) * 1e3:.1f} mm, force step {run.force[1000, 0] - run.force[999, 0]:.2f} N")
+    lag 11.7 mm, force step -1.75 N
     """
     X_d = finite(x_d, "x_d")
     if X_d.ndim != 2 or X_d.shape[1] != 3 or X_d.shape[0] < 2:
@@ -221,9 +188,10 @@ def track(x_d, K, B=B_T, m=1.0, dt=1e-3, x0=None, f_ext=None):
 
 
 def cleaning_path(t, start=(0.45, 0.0), y_edge=0.10, y_end=-0.10, t_turn=20.0, duration=60.0):
-    """Desired (x, y) of the cleaning stroke (m): along +y to the box edge, then along -y.
+    """Desired (x, y) (T, 2) m of the cleaning stroke at times ``t`` (T,) s: along +y to the box edge, then along -y.
 
-    "Equal step" planning ([PandaHandover] §6.5.2): constant speed on each leg.
+    "Equal step" planning ([PandaHandover] §6.5.2): constant speed on each leg, from ``start`` to
+    ``y_edge`` at ``t_turn``, then to ``y_end`` at ``duration``, held after.
 
     Parameters
     ----------
@@ -231,31 +199,22 @@ def cleaning_path(t, start=(0.45, 0.0), y_edge=0.10, y_end=-0.10, t_turn=20.0, d
         Times, s.
     start : (float, float)
         Start (x, y), m.
-    y_edge : float
-        y of the box edge reached at ``t_turn``, m.
-    y_end : float
-        y reached at ``duration``, m.
-    t_turn : float
-        Time of the turn at the edge, s.
-    duration : float
-        End of the second leg, s (the path holds ``y_end`` after it).
+    y_edge, y_end : float
+        y at the turn and at the end, m.
+    t_turn, duration : float
+        Times of the turn and the end, s.
 
     Returns
     -------
     ndarray, shape (T, 2)
-        Desired (x, y), m.
 
     Examples
     --------
     >>> import numpy as np
     >>> from labkit import rounded
     >>> from labkit.motion import cleaning_path
-    >>> rounded(cleaning_path(np.array([0.0, 10.0, 20.0, 40.0, 60.0])), 3)
-    array([[ 0.45,  0.  ],
-           [ 0.45,  0.05],
-           [ 0.45,  0.1 ],
-           [ 0.45,  0.  ],
-           [ 0.45, -0.1 ]])
+    >>> rounded(cleaning_path(np.array([0.0, 10.0, 20.0, 40.0, 60.0]))[:, 1], 3)
+    array([ 0.  ,  0.05,  0.1 ,  0.  , -0.1 ])
     """
     t = np.asarray(t, dtype=float)
     y0 = start[1]
@@ -266,18 +225,17 @@ def cleaning_path(t, start=(0.45, 0.0), y_edge=0.10, y_end=-0.10, t_turn=20.0, d
 
 def surface_cleaning(duration=60.0, dt=1e-3, stiffness=cleaning_stiffness, damping=B_T, m=1.0,
                      z_surface=0.20, depth=0.02, mu=0.3, k_e=2.0e4, b_e=50.0, start_height=0.01, path=None):
-    """Simulate [PandaHandover]'s surface-cleaning experiment (§6.5) with the eq 6.5 stiffness ramp.
+    """Simulate [PandaHandover]'s surface-cleaning experiment (§6.5, the module docstring's model) with eq 6.5's
+    stiffness ramp.
 
     Parameters
     ----------
     duration, dt : float
         Simulated time and fixed step, s (60 s at 1 kHz as in the thesis).
     stiffness : callable
-        ``K_t(t)`` in N/m, the same on x, y, z (§6.5.2); the corrected eq 6.5 by default.
-    damping : float
-        B_t, N·s/m (35 by default).
-    m : float
-        Apparent end-effector mass, kg.
+        ``K_t(t)`` >= 0 in N/m, the same on x, y, z (§6.5.2); the corrected eq 6.5 by default.
+    damping, m : float
+        B_t (N·s/m) and the apparent end-effector mass (kg).
     z_surface, depth : float
         Height of the box top and how far below it the desired z lies, m.
     mu : float
@@ -287,23 +245,17 @@ def surface_cleaning(duration=60.0, dt=1e-3, stiffness=cleaning_stiffness, dampi
     start_height : float
         The gripper starts at rest this far above the surface, m.
     path : callable, optional
-        ``path(t) -> (T, 2)`` desired (x, y) in m; :func:`cleaning_path` by default.
+        ``path(t) -> (T, 2)`` desired (x, y), m; :func:`cleaning_path` by default.
 
     Returns
     -------
     CleaningResult
         ``T = round(duration/dt) + 1`` samples of positions, stiffness and forces.
 
-    Raises
-    ------
-    InputError
-        A parameter is out of its range, ``stiffness`` is not callable or gives
-        negative values, or ``path(t)`` has the wrong shape.
-
     Examples
     --------
-    The first 5 s (K_t = 150 N/m): the box pushes back with F_n, the gripper rides
-    F_n / K_t above its desired z, and Coulomb friction mu F_n opposes the sliding:
+    The first 5 s (K_t = 150 N/m): the box pushes back with F_n, the gripper rides F_n / K_t above
+    its desired z, and Coulomb friction mu F_n opposes the sliding:
 
     >>> from labkit.motion import surface_cleaning
     >>> run = surface_cleaning(duration=5.0, mu=0.3)

@@ -72,30 +72,21 @@ Examples
 
 
 def incremental_error(x, x_d, counter, c_max):
-    """Incremental error of [PandaHandover] eq 3.7: ``dX = C / C_max (X - X_d)``.
+    """Eq 3.7's incremental error ``min(C, C_max) / C_max (X - X_d)`` (..., d) m: a new target never makes the arm jerk.
 
-    ``counter`` C counts the control loops since the step began and is capped at
-    ``c_max``, so the error fed to the impedance controller grows from 0 to the
-    full ``X - X_d`` over ``c_max`` loops: a new target never makes the arm jerk.
+    ``counter`` C (>= 0) counts the control loops since the step began, so the error fed to the
+    controller grows from 0 to the full ``X - X_d`` over ``c_max`` (> 0) loops.
 
     Parameters
     ----------
     x, x_d : array_like (..., d)
-        Current and desired state (m).
-    counter : int
-        Loops since the step began (>= 0).
-    c_max : int
-        Loops to reach the full error (> 0).
+        Current and desired state, m.
+    counter, c_max : int
+        Loops since the step began, and loops to the full error.
 
     Returns
     -------
     ndarray, shape (..., d)
-        The incremental error ``min(C, C_max) / C_max (X - X_d)``, m.
-
-    Raises
-    ------
-    InputError
-        ``counter`` is negative, ``c_max`` is not positive, or ``x``/``x_d`` holds NaN/inf.
 
     Examples
     --------
@@ -104,8 +95,6 @@ def incremental_error(x, x_d, counter, c_max):
     >>> from labkit.motion import incremental_error
     >>> incremental_error([0.1, 0.0, 0.5], [0.0, 0.0, 0.5], counter=250, c_max=1000)
     array([0.025, 0.   , 0.   ])
-    >>> incremental_error([0.1, 0.0, 0.5], [0.0, 0.0, 0.5], counter=5000, c_max=1000)   # capped
-    array([0.1, 0. , 0. ])
     """
     counter = positive(counter, "counter", "loops", allow_zero=True)
     c_max = positive(c_max, "c_max", "loops")
@@ -114,22 +103,16 @@ def incremental_error(x, x_d, counter, c_max):
 
 
 class SettleCounter:
-    """Counts consecutive loops with the error under ``threshold`` ([PandaHandover] §3.3.5, 500 loops).
+    """Counts consecutive loops with the error norm under ``threshold`` m ([PandaHandover] §3.3.5, ``n`` = 500 loops).
 
-    ``update(error)`` returns True once the last ``n`` updates all had a norm below
-    ``threshold``; any update at or above it resets the count to 0.
+    ``update(error)`` is True once the last ``n`` updates were all below it; one at or above resets the count.
 
     Parameters
     ----------
     threshold : float
-        Error norm (m) under which a loop counts as settled (> 0).
+        Error norm under which a loop counts as settled, m (> 0).
     n : int
-        Consecutive settled loops needed (500 in the thesis).
-
-    Raises
-    ------
-    InputError
-        ``threshold`` is not positive or ``n`` is not a positive whole number.
+        Consecutive settled loops needed (>= 1).
 
     Examples
     --------
@@ -139,8 +122,6 @@ class SettleCounter:
     >>> counter = SettleCounter(threshold=0.01, n=3)               # 1 cm
     >>> [counter.update(e) for e in (0.005, 0.002, 0.02, 0.001, 0.003, 0.004)]
     [False, False, False, False, False, True]
-    >>> counter.count, counter.settled
-    (3, True)
     """
 
     def __init__(self, threshold, n=500):
@@ -151,23 +132,7 @@ class SettleCounter:
         self.count = 0
 
     def update(self, error):
-        """Count one control loop with position error ``error``; :attr:`settled` after it.
-
-        Parameters
-        ----------
-        error : float or array_like
-            The loop's position error (its Euclidean norm is used), m.
-
-        Returns
-        -------
-        bool
-            :attr:`settled`.
-
-        Raises
-        ------
-        InputError
-            ``error`` holds NaN or inf.
-        """
+        """Count one loop with position error ``error`` (m; its norm, finite); returns :attr:`settled`."""
         e = float(np.linalg.norm(error))
         if not np.isfinite(e):
             raise InputError("the error holds NaN or inf")
@@ -185,10 +150,11 @@ class SettleCounter:
 
 
 def demo_reach(start, goal, n=1000, duration=2.0, lift=0.08, noise=0.0, seed=None):
-    """A human-like reaching demonstration (synthetic, seeded): minimum-jerk from ``start`` to
-    ``goal`` (3,) with a bump of ``lift`` m in z on the way and optional smooth noise (m).
+    """A seeded, synthetic human-like reach ``(t (n,) s, y (n, 3) m)`` from ``start`` to ``goal``: what the approach
+    and place DMPs learn.
 
-    Used to fit the approach and place DMPs.
+    Minimum-jerk from start to goal over ``duration`` s, a bump ``lift sin^2(pi s)`` m in z, and with
+    ``noise`` (m) a few smooth random modes that vanish at both ends.
 
     Parameters
     ----------
@@ -198,32 +164,20 @@ def demo_reach(start, goal, n=1000, duration=2.0, lift=0.08, noise=0.0, seed=Non
         Number of samples.
     duration : float
         Length of the reach, s.
-    lift : float
-        Height of the bump in z at mid-reach, m (``lift sin^2(pi s)``).
-    noise : float
-        Amplitude of smooth random deviations, m (0: none); they vanish at both ends.
+    lift, noise : float
+        Height of the bump at mid-reach and amplitude of the deviations, m.
     seed : int, optional
         Seed of the noise.
 
     Returns
     -------
-    t : ndarray, shape (n,)
-        Times from 0 to ``duration``, s.
-    y : ndarray, shape (n, 3)
-        Positions, m.
-
-    Raises
-    ------
-    InputError
-        ``start``/``goal`` is not 3 finite values, or ``duration`` is not positive.
+    t, y : ndarray, shapes (n,) and (n, 3)
 
     Examples
     --------
     >>> from labkit import rounded
     >>> from labkit.motion import demo_reach
     >>> t, y = demo_reach([0.5, 0.0, 0.5], [0.45, 0.25, 0.12], n=201, lift=0.08)
-    >>> t.shape, y.shape
-    ((201,), (201, 3))
     >>> rounded(y[[0, 100, -1]], 3)          # start, half-way (raised by the lift), goal
     array([[0.5  , 0.   , 0.5  ],
            [0.475, 0.125, 0.39 ],

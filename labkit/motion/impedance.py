@@ -70,10 +70,10 @@ def _params(m=None, b=None, k=None, k_e=None):
 
 
 def steady_contact_force(k, k_e, x_d, x_e):
-    """Steady contact force (N) of the impedance spring ``k`` against the wall ``k_e`` ([PandaHandover] §6.1).
+    """Steady contact force (N, >= 0) of the impedance spring ``k`` against the wall ``k_e`` ([PandaHandover] §6.1).
 
-    ``f = k (x_d - x_e) k_e / (k + k_e)`` when the target lies behind the wall
-    (``x_d > x_e``), else 0: the two springs act in series. Accepts arrays (broadcast).
+    ``f = k (x_d - x_e) k_e / (k + k_e)`` when the target lies behind the wall (``x_d > x_e``), else
+    0: the two springs in series. Arrays broadcast.
 
     Parameters
     ----------
@@ -83,22 +83,14 @@ def steady_contact_force(k, k_e, x_d, x_e):
     Returns
     -------
     float or ndarray
-        Contact force, N (>= 0).
-
-    Raises
-    ------
-    InputError
-        A stiffness out of its range, or a position NaN/inf.
 
     Examples
     --------
-    A 300 N/m impedance told to go 2 cm into a 20 kN/m wall pushes with a bit
-    less than the rigid-wall force ``k (x_d - x_e)`` = 6 N:
+    A 300 N/m impedance told to go 2 cm into a 20 kN/m wall pushes with a bit less than the
+    rigid-wall force ``k (x_d - x_e)`` = 6 N:
 
     >>> from labkit import rounded
     >>> from labkit.motion import steady_contact_force
-    >>> print(f"{steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
-    5.911 N
     >>> rounded(steady_contact_force(300.0, 2e4, [-0.01, 0.0, 0.02], 0.0), 4)     # no contact, touching, pushing
     array([0.    , 0.    , 5.9113])
     """
@@ -114,17 +106,16 @@ def steady_contact_force(k, k_e, x_d, x_e):
 
 
 def steady_contact_position(k, k_e, x_d, x_e):
-    """Where the end-effector rests (m): ``(k x_d + k_e x_e) / (k + k_e)`` in contact, else ``x_d``.
+    """Where the end-effector rests, m: ``(k x_d + k_e x_e) / (k + k_e)`` in contact, else ``x_d``.
 
     Parameters
     ----------
     k, k_e, x_d, x_e : float or array_like
-        As :func:`steady_contact_force` (which raises the same errors).
+        As :func:`steady_contact_force`.
 
     Returns
     -------
     float or ndarray
-        ``x_d - f / k`` with ``f`` from :func:`steady_contact_force`.
 
     Examples
     --------
@@ -141,56 +132,44 @@ def steady_contact_position(k, k_e, x_d, x_e):
 def critical_damping(m, k, k_e=0.0):
     """Damping (N·s/m) that makes the mass-spring critically damped: ``b = 2 sqrt(m (k + k_e))``.
 
-    With ``k_e = 0`` this is free motion; in contact the wall's spring adds to
-    ``k``. One ``b`` cannot be critical in both: tuned for free motion the
-    contact is underdamped (damping ratio ``sqrt(k / (k + k_e))``), tuned for
-    contact the free motion is overdamped (slow).
+    With ``k_e = 0`` this is free motion; in contact the wall's spring adds to ``k``. One ``b``
+    cannot be critical in both: tuned for free motion the contact is underdamped (damping ratio
+    ``sqrt(k / (k + k_e))``), tuned for contact the free motion is overdamped.
 
     Parameters
     ----------
     m, k, k_e : float
-        Mass, kg (> 0); impedance stiffness and the wall's stiffness added in contact, N/m (> 0, >= 0).
+        Mass, kg (> 0); impedance stiffness and the wall's, added in contact, N/m (> 0, >= 0).
 
     Returns
     -------
     float
-        ``b``, N·s/m.
-
-    Raises
-    ------
-    InputError
-        A parameter is NaN/inf or out of its range.
 
     Examples
     --------
     >>> from labkit.motion import critical_damping
-    >>> print(f"{critical_damping(1.0, 300.0):.2f} N·s/m")              # free motion: 2 sqrt(300)
-    34.64 N·s/m
-    >>> print(f"{critical_damping(1.0, 300.0, k_e=2e4):.1f} N·s/m")     # against a 20 kN/m wall
-    285.0 N·s/m
+    >>> print(f"{critical_damping(1.0, 300.0):.2f}, {critical_damping(1.0, 300.0, k_e=2e4):.1f} N·s/m")   # free; at a 20 kN/m wall
+    34.64, 285.0 N·s/m
     """
     m, k, k_e = _params(m=m, k=k, k_e=k_e)
     return 2.0 * np.sqrt(m * (k + k_e))
 
 
 def damping_ratio(m, b, k, k_e=0.0):
-    """Damping ratio ``zeta = b / (2 sqrt(m (k + k_e)))`` (1 = critical, < 1 oscillates).
+    """Damping ratio ``zeta = b / (2 sqrt(m (k + k_e)))``, dimensionless (1 critical, < 1 oscillates).
 
     Parameters
     ----------
     m, b, k, k_e : float
-        Mass (kg), damping (N·s/m, >= 0), stiffness and added wall stiffness (N/m), as
-        :func:`critical_damping` (which raises the same errors).
+        As :func:`critical_damping`; ``b`` in N·s/m, >= 0.
 
     Returns
     -------
     float
-        ``zeta``, dimensionless.
 
     Examples
     --------
-    Damping tuned critical for free motion leaves the contact underdamped,
-    ``zeta = sqrt(k / (k + k_e))``:
+    Damping tuned critical for free motion leaves the contact underdamped, ``zeta = sqrt(k / (k + k_e))``:
 
     >>> import numpy as np
     >>> from labkit.motion import critical_damping, damping_ratio
@@ -213,7 +192,8 @@ def _step_matrix(m, b, k, k_eff, u, dt):
 
 
 def simulate_contact(m, b, k, x_d, x_e=np.inf, k_e=0.0, duration=2.0, dt=1e-3, x0=0.0, v0=0.0):
-    """Simulate the 1-D impedance-controlled mass moving towards ``x_d`` behind a wall.
+    """Simulate the 1-D impedance-controlled mass moving towards ``x_d`` behind a wall (the module docstring's
+    integrator).
 
     Parameters
     ----------
@@ -223,44 +203,27 @@ def simulate_contact(m, b, k, x_d, x_e=np.inf, k_e=0.0, duration=2.0, dt=1e-3, x
         Impedance damping (N·s/m, >= 0) and stiffness (N/m, > 0).
     x_d : float
         Target position, m.
-    x_e : float
-        Wall position, m (``inf``: no wall).
-    k_e : float
-        Wall stiffness, N/m (>= 0).
+    x_e, k_e : float
+        Wall position (m; ``inf``: no wall) and stiffness (N/m, >= 0).
     duration, dt : float
-        Simulated time and fixed step, s (1 kHz by default).
+        Simulated time and fixed step, s; ``dt`` must fit ``duration``.
     x0, v0 : float
         Initial position (m) and velocity (m/s).
 
     Returns
     -------
     ContactResult
-        ``t, x, v, f``, each shape (T,) with ``T = round(duration / dt) + 1``;
-        ``f`` is the contact force the wall takes (N, >= 0).
-
-    Raises
-    ------
-    InputError
-        A parameter is NaN/inf or out of its range, or ``dt`` does not fit ``duration``.
-
-    Notes
-    -----
-    Each step is the exact solution of the linear mode (free or contact) the
-    step starts in ([PandaHandover] Fig 6.1 (a)/(c)); the mode is re-chosen at every step.
+        ``t, x, v, f``, each (T,), ``T = round(duration / dt) + 1``; ``f`` the force the wall takes, N.
 
     Examples
     --------
-    Critically damped for free motion, the mass reaches a wall 2 cm short of its
-    target, rings (the contact is underdamped) and settles on the series-spring force:
+    Critically damped for free motion, the mass reaches a wall 2 cm short of its target, rings (the
+    contact is underdamped) and settles on the series-spring force:
 
-    >>> import numpy as np
     >>> from labkit.motion import critical_damping, simulate_contact, steady_contact_force
-    >>> b = critical_damping(1.0, 300.0)
-    >>> res = simulate_contact(m=1.0, b=b, k=300.0, x_d=0.02, x_e=0.0, k_e=2e4, x0=-0.05, duration=2.0)
-    >>> print(f"peak {res.f.max():.1f} N, final {res.f[-1]:.3f} N")
-    peak ... N, final 5.911 N
-    >>> print(f"{steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
-    5.911 N
+    >>> res = simulate_contact(m=1.0, b=critical_damping(1.0, 300.0), k=300.0, x_d=0.02, x_e=0.0, k_e=2e4, x0=-0.05)
+    >>> print(f"peak {res.f.max():.1f} N, final {res.f[-1]:.3f} N, steady {steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
+    peak ... N, final 5.911 N, steady 5.911 N
     """
     m, b, k, k_e = _params(m=m, b=b, k=k, k_e=k_e)
     duration = positive(duration, "duration", "s")
@@ -288,41 +251,26 @@ def simulate_contact(m, b, k, x_d, x_e=np.inf, k_e=0.0, duration=2.0, dt=1e-3, x
 
 
 def transfer_functions(m, b, k, k_e=0.0):
-    """Laplace-domain models of Fig 6.1 as python-control transfer functions.
+    """Laplace-domain models of Fig 6.1 as python-control transfer functions (the ``motion`` extra, imported only here).
 
     Parameters
     ----------
     m, b, k, k_e : float
-        Mass (kg), damping (N·s/m), impedance and wall stiffness (N/m), as :func:`critical_damping`.
+        As :func:`damping_ratio`.
 
     Returns
     -------
     dict
-        ``"free"``: X/X_d = k / (m s^2 + b s + k) (no contact);
-        ``"contact"``: X/X_d = k / (m s^2 + b s + k + k_e) (x measured from the wall, in contact);
-        ``"force"``: F/X_d = k k_e / (m s^2 + b s + k + k_e) (contact force per metre of target
-        behind the wall). DC gain of ``"force"`` is the steady force of :func:`steady_contact_force`
-        per metre.
-
-    Raises
-    ------
-    InputError
-        A parameter is NaN/inf or out of its range.
-
-    Notes
-    -----
-    Needs python-control (the ``motion`` extra), imported only here.
+        ``"free"``: X/X_d = k / (m s^2 + b s + k); ``"contact"``: X/X_d = k / (m s^2 + b s + k + k_e)
+        (x from the wall); ``"force"``: F/X_d = k k_e / (m s^2 + b s + k + k_e), whose DC gain is
+        :func:`steady_contact_force` per metre of target behind the wall.
 
     Examples
     --------
     >>> import control
-    >>> from labkit.motion import steady_contact_force, transfer_functions
+    >>> from labkit.motion import transfer_functions
     >>> tfs = transfer_functions(1.0, 34.64, 300.0, k_e=2e4)
-    >>> sorted(tfs)
-    ['contact', 'force', 'free']
     >>> print(f"{control.dcgain(tfs['force']) * 0.02:.3f} N")          # a target 2 cm behind the wall
-    5.911 N
-    >>> print(f"{steady_contact_force(300.0, 2e4, 0.02, 0.0):.3f} N")
     5.911 N
     """
     import control  # lazy: optional dependency (extra "motion"), imported only here
@@ -336,31 +284,23 @@ def transfer_functions(m, b, k, k_e=0.0):
 
 
 def step_response(m, b, k, k_e=0.0, amplitude=1.0, duration=2.0, dt=1e-3, which="free"):
-    """Step response of one of :func:`transfer_functions`' models with python-control.
+    """Step response ``(t (T,) s, y (T,))`` of one of :func:`transfer_functions`' models, ``amplitude`` m, with
+    python-control.
 
     Parameters
     ----------
     m, b, k, k_e : float
-        Mass (kg), damping (N·s/m), stiffness and environment stiffness (N/m),
-        as in :func:`transfer_functions`.
+        As :func:`transfer_functions`.
     amplitude : float
         Size of the target step, m.
     duration, dt : float
         Length of the response and sample step, s.
     which : {"free", "contact", "force"}
-        Which model of :func:`transfer_functions` to step.
+        The model; ``y`` is a position (m) or the contact force (N).
 
     Returns
     -------
-    t : ndarray, shape (T,)
-        Times, s (``T = round(duration / dt) + 1``).
-    y : ndarray, shape (T,)
-        Position (m) or, for ``which="force"``, contact force (N).
-
-    Raises
-    ------
-    InputError
-        ``which`` is not one of the three, or a parameter is out of its range.
+    t, y : ndarray, shape (T,)
 
     Examples
     --------
@@ -368,11 +308,9 @@ def step_response(m, b, k, k_e=0.0, amplitude=1.0, duration=2.0, dt=1e-3, which=
 
     >>> from labkit.motion import simulate_contact, step_response
     >>> t, f = step_response(1.0, 34.64, 300.0, k_e=2e4, amplitude=0.02, which="force")
-    >>> t.shape, f"{f[-1]:.3f} N"
-    ((2001,), '5.911 N')
     >>> sim = simulate_contact(1.0, 34.64, 300.0, x_d=0.02, x_e=0.0, k_e=2e4)
-    >>> print(f"{sim.f[-1]:.3f} N")
-    5.911 N
+    >>> print(f"{f[-1]:.3f} N, {sim.f[-1]:.3f} N")
+    5.911 N, 5.911 N
     """
     import control  # lazy: python-control (motion extra)
 

@@ -195,44 +195,18 @@ class PandaImpedance:
         self._n = 0
 
     def pose(self):
-        """Current tool pose (4, 4).
-
-        Returns
-        -------
-        ndarray, shape (4, 4)
-            World from tool at the current joint angles (positions in m).
-        """
+        """Current tool pose (4, 4), world from tool (positions in m)."""
         return self.robot.fkine(self.q)
 
     def step(self, p_d, R_d, K, B, f_ext=None):
-        """Advance one step towards the pose (p_d (3,) m, R_d (3, 3)); K, B are (6, 6) or diagonals (6,).
+        """One step towards the pose (p_d (3,) m, R_d (3, 3)): returns ``x`` (3,) m before it, ``wrench`` (6,) and
+        ``tau`` (7,).
 
-        Parameters
-        ----------
-        p_d : ndarray, shape (3,)
-            Desired tool position, m.
-        R_d : ndarray, shape (3, 3)
-            Desired tool orientation.
-        K : ndarray, shape (6,) or (6, 6)
-            Stiffness: N/m on the first three rows, N·m/rad on the last three.
-        B : ndarray, shape (6,) or (6, 6)
-            Damping: N·s/m and N·m·s/rad; the same shape as ``K``.
-        f_ext : ndarray, shape (3,), optional
-            External force on the tool point, N (e.g. a held object's weight).
-
-        Returns
-        -------
-        x : ndarray, shape (3,)
-            Tool position before the step, m.
-        wrench : ndarray, shape (6,)
-            Commanded wrench ``-K x~ - B J q'``, N and N·m.
-        tau : ndarray, shape (7,)
-            Joint torques ``J^T wrench`` minus the joint damping, N·m.
-
-        Raises
-        ------
-        ConvergenceError
-            The joint rates blew up (checked every 100 steps): the gains are too high for ``dt``.
+        ``K`` (N/m, then N·m/rad) and ``B`` (N·s/m, N·m·s/rad) are (6, 6) or diagonals (6,), of one shape;
+        ``f_ext`` (3,) N acts on the tool point (e.g. a held object's weight). ``wrench`` is
+        ``-K x~ - B J q'`` (N, N·m), ``tau`` its ``J^T wrench`` minus the joint damping (N·m). Joint rates
+        that blow up (checked every 100 steps: gains too high for ``dt``) raise
+        :class:`~labkit.errors.ConvergenceError`.
         """
         J, T = self._kin(self.q)
         err = np.concatenate([T[:3, 3] - p_d, orientation_error(T[:3, :3], R_d)])

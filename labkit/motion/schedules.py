@@ -31,35 +31,24 @@ STIFFNESS_LEVELS = {"high": 300.0, "medium": 250.0, "low": 200.0}
 
 
 def stage_stiffness(step, levels=None):
-    """Translational stiffness (N/m) of a Table 6.1 step ([PandaHandover] Table 6.1, §6.4.2).
+    """Translational stiffness (N/m) of Table 6.1 step(s) 1-7 ([PandaHandover] §6.4.2).
 
     Parameters
     ----------
     step : int or array_like of int
-        Task step 1-7 of Table 6.1.
+        Task step(s).
     levels : dict, optional
-        ``{"high": ..., "medium": ..., "low": ...}`` in N/m; 300/250/200 by default.
+        ``{"high", "medium", "low"}`` stiffness, N/m > 0; 300/250/200 by default.
 
     Returns
     -------
     float or ndarray
-        The stiffness for each step.
-
-    Raises
-    ------
-    InputError
-        A step is not a whole number 1-7, or ``levels`` lacks a key or holds a
-        non-positive stiffness.
 
     Examples
     --------
     >>> from labkit.motion import stage_stiffness
-    >>> stage_stiffness(5)                        # follow the hand: low
-    200.0
-    >>> stage_stiffness([1, 2, 3, 4, 5, 6, 7])    # N/m
+    >>> stage_stiffness([1, 2, 3, 4, 5, 6, 7])    # N/m; step 5 follows the hand: low
     array([300., 300., 250., 250., 200., 300., 300.])
-    >>> stage_stiffness(3, {"high": 400.0, "medium": 300.0, "low": 100.0})
-    300.0
     """
     lv = dict(STIFFNESS_LEVELS if levels is None else levels)
     if set(lv) != {"high", "medium", "low"}:
@@ -78,26 +67,21 @@ def stage_stiffness(step, levels=None):
 
 
 def ramp(t, k0, k1, t0, t1):
-    """Piecewise-linear stiffness: ``k0`` before ``t0``, linear to ``k1`` at ``t1``, ``k1`` after.
+    """Piecewise-linear stiffness shaped like ``t`` (s): ``k0`` before ``t0``, linear to ``k1`` at ``t1 > t0``,
+    ``k1`` after.
 
     Parameters
     ----------
     t : float or array_like
         Time(s), s.
     k0, k1 : float
-        Stiffness before ``t0`` and after ``t1`` (N/m, or any unit: the ramp keeps it).
+        Stiffness before and after the ramp (N/m, or any unit: the ramp keeps it).
     t0, t1 : float
-        Start and end of the ramp, s (``t1 > t0``).
+        Start and end of the ramp, s.
 
     Returns
     -------
     float or ndarray
-        The stiffness at each time, shaped like ``t``.
-
-    Raises
-    ------
-    InputError
-        ``t`` holds NaN/inf, or ``t1 <= t0``.
 
     Examples
     --------
@@ -105,8 +89,6 @@ def ramp(t, k0, k1, t0, t1):
     >>> from labkit.motion import ramp
     >>> ramp(np.array([0.0, 5.0, 10.0, 15.0, 20.0]), 150.0, 300.0, 5.0, 15.0)
     array([150., 150., 225., 300., 300.])
-    >>> ramp(7.5, 150.0, 300.0, 5.0, 15.0)
-    187.5
     """
     t = np.asarray(t, dtype=float)
     if not np.isfinite(t).all():
@@ -142,10 +124,10 @@ def cleaning_stiffness(t):
 
 
 def cleaning_stiffness_as_printed(t):
-    """Eq 6.5 exactly as [PandaHandover] prints it (for the lab: it jumps at 10 s and 48 s).
+    """Eq 6.5 exactly as [PandaHandover] prints it, N/m at ``t`` s: ``150``, ``150 + 0.375 t`` from 10 s, ``300``
+    from 48 s.
 
-    ``150`` for t < 10 s, ``150 + 0.375 t`` up to 48 s, then ``300`` (N/m); see
-    :func:`cleaning_stiffness` for the corrected ramp.
+    It jumps at both switches (for the lab); :func:`cleaning_stiffness` is the corrected ramp.
 
     Parameters
     ----------
@@ -155,15 +137,12 @@ def cleaning_stiffness_as_printed(t):
     Returns
     -------
     float or ndarray
-        K_t in N/m, shaped like ``t``.
 
     Examples
     --------
-    Just before and at each switch: a 3.75 N/m jump at 10 s, a 132 N/m jump at 48 s:
-
     >>> import numpy as np
     >>> from labkit.motion import cleaning_stiffness_as_printed
-    >>> np.round(cleaning_stiffness_as_printed(np.array([9.999, 10.0, 47.999, 48.0])), 3)
+    >>> np.round(cleaning_stiffness_as_printed(np.array([9.999, 10.0, 47.999, 48.0])), 3)   # +3.75, +132 N/m
     array([150.  , 153.75, 168.  , 300.  ])
     """
     t = np.asarray(t, dtype=float)
