@@ -69,48 +69,40 @@ WORKSPACES = {"five_bar": _five_bar, "samples": _samples, "joints": _joints}
 
 
 def plot_workspace(robot, ax=None, n=3000, seed=0, view="top", resolution=0.002):
-    """The reachable workspace of ``robot``, drawn as its :data:`labkit.robots.MODELS` entry names.
+    """The reachable workspace of ``robot``, drawn as its :data:`labkit.robots.MODELS` entry names, in mm.
+
+    ``"five_bar"`` (the SCARA): the exact :meth:`ParallelScara.workspace_map` on a ``resolution`` m
+    grid (reach, motor ranges, collision margins) with the motor axes. ``"samples"`` (the desktop
+    arm): ``n`` positions from its ``sample_workspace`` (gripper link horizontal). ``"joints"`` (other
+    chains): tool positions of ``n`` random configurations in ``qlim``. Sampled workspaces (seeded by
+    ``seed``) are drawn in the x-y plane (``view="top"``) or radius-z (``"side"``, needs a z axis).
 
     Parameters
     ----------
     robot : RobotModel or Chain
-        ``"five_bar"`` (the SCARA): the exact map of :meth:`ParallelScara.workspace_map` (reachable,
-        inside the motor ranges and collision margins), with the motor axes. ``"samples"`` (the desktop
-        arm): ``n`` positions from the model's ``sample_workspace`` (gripper link horizontal).
-        ``"joints"`` (other chains): tool positions of ``n`` random configurations inside ``qlim``.
+        The model.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw into (default: a new 5 x 4 in figure).
-    n : int
-        Number of sampled positions (not the five-bar map).
-    seed : int
-        Seed of the sampling (not the five-bar map).
+        Where to draw (the module docstring's default).
+    n, seed : int
+        Samples and their seed.
     view : {"top", "side"}
-        Sampled workspaces: x-y plane ("top") or radius-z ("side", needs a z task axis).
+        The plane of a sampled workspace.
     resolution : float
-        Five-bar grid step, metres.
+        Five-bar grid step, m.
 
     Returns
     -------
     matplotlib.axes.Axes
-        The axes, in millimetres, equal aspect.
-
-    Raises
-    ------
-    InputError
-        If ``view`` is neither "top" nor "side" or the tool has no z axis for "side" (sampled
-        workspaces), or the model's views name a plot :data:`WORKSPACES` lacks.
 
     Examples
     --------
     >>> import matplotlib.pyplot as plt
     >>> from labkit.robots import ParallelScara, desktop_arm
     >>> from labkit.viz import plot_workspace
-    >>> ax = plot_workspace(ParallelScara(), resolution=0.005)
-    >>> ax.get_title(), ax.get_xlabel()
-    ('parallel SCARA: workspace', 'x (mm)')
-    >>> ax = plot_workspace(desktop_arm(), n=500, view="side", ax=plt.figure().add_subplot())
-    >>> ax.get_title(), len(ax.collections[0].get_offsets())
-    ('desktop arm: 500 reachable tool positions (side view)', 500)
+    >>> plot_workspace(ParallelScara(), resolution=0.005).get_title()
+    'parallel SCARA: workspace'
+    >>> plot_workspace(desktop_arm(), n=500, view="side").get_title()
+    'desktop arm: 500 reachable tool positions (side view)'
     >>> plt.close("all")
     """
     kind = views_of(robot).get("workspace")
@@ -124,32 +116,25 @@ def plot_workspace(robot, ax=None, n=3000, seed=0, view="top", resolution=0.002)
 
 
 def plot_joint_trajectory(t, q, ax=None, qlim=None, labels=None, degrees=True):
-    """Joint values over time: ``t`` (N,) seconds, ``q`` (N, n) rad; dashed lines at ``qlim`` (2, n).
+    """Joint values ``q`` (N, n) rad against time ``t`` (N,) s, in degrees (``degrees=False``: as given), limits
+    ``qlim`` (2, n) dashed.
 
     Parameters
     ----------
-    t : array_like, shape (N,)
-        Times, seconds.
-    q : array_like, shape (N, n)
-        Joint values, rad (or metres for prismatic joints with ``degrees=False``).
+    t, q : array_like
+        Times and joint values.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw into (default: a new figure).
+        Where to draw.
     qlim : array_like, shape (2, n), optional
-        Lower and upper limits, drawn dashed in each joint's colour (infinite ones skipped).
+        Limits, in each joint's colour (infinite ones skipped).
     labels : sequence of str, optional
         Legend entries (default ``q1``, ``q2``, ...).
     degrees : bool
-        Plot degrees (default) or the raw values.
+        Convert radians to degrees.
 
     Returns
     -------
     matplotlib.axes.Axes
-        The axes.
-
-    Raises
-    ------
-    InputError
-        If ``q`` is not (N, n) with N = ``len(t)``.
 
     Examples
     --------
@@ -158,9 +143,8 @@ def plot_joint_trajectory(t, q, ax=None, qlim=None, labels=None, degrees=True):
     >>> from labkit.robots import desktop_arm
     >>> from labkit.viz import plot_joint_trajectory
     >>> arm = desktop_arm()
-    >>> t = np.linspace(0, 2, 21)                                  # s
     >>> q = np.linspace(arm.qr, arm.qr + [0.5, 0.2, -0.2, 0.0], 21)  # (21, 4) rad
-    >>> ax = plot_joint_trajectory(t, q, qlim=arm.qlim)
+    >>> ax = plot_joint_trajectory(np.linspace(0, 2, 21), q, qlim=arm.qlim)
     >>> ax.get_ylabel(), round(float(ax.get_lines()[0].get_ydata()[-1]), 2)   # 0.5 rad in degrees
     ('joint angle (deg)', 28.65)
     >>> plt.close(ax.figure)
@@ -184,31 +168,25 @@ def plot_joint_trajectory(t, q, ax=None, qlim=None, labels=None, degrees=True):
 
 
 def plot_cartesian_trajectory(p, t=None, ax=None, plane=None):
-    """Tool positions ``p`` (N, 2) or (N, 3) metres: over time ``t`` (N,) s, or as a path in ``plane``.
+    """Tool positions ``p`` (N, 2) or (N, 3) m, in mm: each coordinate against time ``t`` (N,) s, or the path in
+    ``plane``.
 
-    ``plane`` 'xy', 'xz' or 'yz' draws the path in that plane (start o, end x);
-    with ``t`` and no plane, each coordinate is drawn against time.
+    ``plane`` ("xy", the default without ``t``, "xz", "yz") draws the path, start o, end x.
 
     Parameters
     ----------
     p : array_like, shape (N, 2) or (N, 3)
-        Positions, metres (plotted in millimetres).
+        Positions.
     t : array_like, shape (N,), optional
-        Times, seconds.
+        Times.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw into (default: a new figure).
+        Where to draw.
     plane : {"xy", "xz", "yz"}, optional
-        Draw the path in this plane (default "xy" when ``t`` is None).
+        The path's plane.
 
     Returns
     -------
     matplotlib.axes.Axes
-        The axes.
-
-    Raises
-    ------
-    InputError
-        If ``p`` is not (N, 2) or (N, 3), or ``plane`` names a missing coordinate.
 
     Examples
     --------
@@ -217,11 +195,9 @@ def plot_cartesian_trajectory(p, t=None, ax=None, plane=None):
     >>> from labkit.viz import plot_cartesian_trajectory
     >>> s = np.linspace(0, 2 * np.pi, 40)
     >>> p = np.column_stack([0.30 + 0.04 * np.cos(s), 0.04 * np.sin(s), 0.2 + 0 * s])   # (40, 3) m
-    >>> ax = plot_cartesian_trajectory(p, plane="xy")
-    >>> ax.get_xlabel(), [line.get_label() for line in ax.get_lines()][1:]
-    ('x (mm)', ['start', 'end'])
-    >>> ax = plot_cartesian_trajectory(p, t=np.linspace(0, 4, 40))    # x, y, z against time
-    >>> [line.get_label() for line in ax.get_lines()]
+    >>> [line.get_label() for line in plot_cartesian_trajectory(p, plane="xy").get_lines()][1:]
+    ['start', 'end']
+    >>> [line.get_label() for line in plot_cartesian_trajectory(p, t=np.linspace(0, 4, 40)).get_lines()]
     ['x', 'y', 'z']
     >>> plt.close("all")
     """
@@ -252,30 +228,25 @@ def plot_cartesian_trajectory(p, t=None, ax=None, plane=None):
 
 
 def plot_frame_2d(T, ax=None, length=0.05, label=None, color=None):
-    """A 2-D frame: ``T`` (3, 3) planar homogeneous or (4, 4) (x-y part used); x axis solid, y dashed.
+    """A 2-D frame ``T``, (3, 3) planar or (4, 4) (its x-y part): x axis solid, y dashed, ``length`` long,
+    ``{label}`` at the origin.
 
     Parameters
     ----------
     T : array_like, shape (3, 3) or (4, 4)
-        The frame's pose, metres.
+        The frame's pose, m.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw into (default: a new figure).
+        Where to draw.
     length : float
         Drawn axis length, in the plot's units.
     label : str, optional
-        Written as ``{label}`` next to the origin.
+        The frame's name.
     color : str, optional
         One colour for both axes (default x red, y green).
 
     Returns
     -------
     matplotlib.axes.Axes
-        The axes.
-
-    Raises
-    ------
-    InputError
-        If ``T`` is not (3, 3) or (4, 4).
 
     Examples
     --------
@@ -285,8 +256,7 @@ def plot_frame_2d(T, ax=None, length=0.05, label=None, color=None):
     >>> import numpy as np
     >>> from labkit.viz import plot_frame_2d
     >>> T = np.array([[0.0, -1.0, 0.1], [1.0, 0.0, 0.05], [0.0, 0.0, 1.0]])
-    >>> ax = plot_frame_2d(np.eye(3), label="0")
-    >>> ax = plot_frame_2d(T, ax=ax, label="1")
+    >>> ax = plot_frame_2d(T, ax=plot_frame_2d(np.eye(3), label="0"), label="1")
     >>> len(ax.patches), [text.get_text() for text in ax.texts]        # two arrows per frame
     (4, ['{0}', '{1}'])
     >>> plt.close(ax.figure)

@@ -61,31 +61,22 @@ def _in_notebook():
 
 
 def viewer_mode(live=None):
-    """'live' or 'static', by the rules in this module's docstring.
+    """'live' or 'static', by the module docstring's rules; ``live`` True or False decides, None asks the environment.
 
     Parameters
     ----------
     live : bool or None
-        True -> "live", False -> "static"; None: ``LABKIT_VIEWER``, then CI,
-        JupyterHub and Colab (static), then live only inside a local Jupyter kernel.
+        The caller's choice.
 
     Returns
     -------
     str
-        "live" or "static".
-
-    Raises
-    ------
-    InputError
-        If ``LABKIT_VIEWER`` is set to anything but "live" or "static".
 
     Examples
     --------
     >>> from labkit.viz import viewer_mode
-    >>> viewer_mode(False), viewer_mode(True)
-    ('static', 'live')
-    >>> viewer_mode()                   # a script or a doctest, not a notebook kernel
-    'static'
+    >>> viewer_mode(False), viewer_mode(True), viewer_mode()      # the last: a script or a doctest
+    ('static', 'live', 'static')
     """
     if live is not None:
         return "live" if live else "static"
@@ -130,22 +121,20 @@ def _png_bytes(image):
 
 
 class Viewer:
-    """A 3-D scene of robots, markers, point sets, paths and animations.
+    """A 3-D scene of robots, markers, point sets, paths and animations (metres; the module docstring's modes).
+
+    Drawing methods return the viewer, so calls chain and a notebook cell ending in one displays the
+    view; ``name`` is a node under ``/labkit/...`` (the same name updates that node), ``color`` a
+    colour name of :mod:`labkit.viz.shapes`, ``frame`` a parent node (default ``/labkit``, the world).
 
     Parameters
     ----------
     live : bool or None
-        True: start a meshcat server and stream to it; False: static HTML only;
-        None: decide from the environment (see :func:`viewer_mode`).
+        Start a meshcat server and stream to it, static HTML only, or decide (:func:`viewer_mode`).
     title : str
         Title of exported pages.
     height : int
-        Height of the inline notebook view, pixels.
-
-    Raises
-    ------
-    InputError
-        If ``live`` is None and ``LABKIT_VIEWER`` holds an unknown mode.
+        Height of the inline notebook view, px.
 
     Examples
     --------
@@ -156,8 +145,7 @@ class Viewer:
     >>> from labkit.viz import Viewer
     >>> arm = desktop_arm()
     >>> viewer = Viewer(live=False)               # static: no server, the scene is recorded
-    >>> q = arm.ikine_geometric([0.25, 0.05, 0.20])
-    >>> viewer.show(arm, q).target([0.25, 0.05, 0.20])
+    >>> viewer.show(arm, arm.ikine_geometric([0.25, 0.05, 0.20])).target([0.25, 0.05, 0.20])
     <labkit Viewer (static), 13 objects>
     >>> np.round(viewer.scene.world_transform("/labkit/desktop_arm/tool")[:3, 3], 3)   # metres
     array([0.25, 0.05, 0.2 ])
@@ -228,30 +216,14 @@ class Viewer:
 
     # -- camera ---------------------------------------------------------------
     def look_at(self, position, target=(0.0, 0.0, 0.0)):
-        """Put the view camera at ``position`` looking at ``target`` (world, metres); orbiting turns about target.
+        """Put the view camera at ``position`` (3,) m looking at ``target`` (3,) m; orbiting turns about the target.
 
-        Parameters
-        ----------
-        position : array_like, shape (3,)
-            Camera position, metres.
-        target : array_like, shape (3,)
-            The point looked at, metres (default the world origin).
-
-        Returns
-        -------
-        Viewer
-            ``self``. A camera placed here is kept when robots are drawn later.
-
-        Raises
-        ------
-        InputError
-            If the points are not 3-D or coincide.
+        A camera placed here is kept when robots are drawn later.
 
         Examples
         --------
         >>> from labkit.viz import Viewer
-        >>> v = Viewer(live=False).look_at((0.8, -0.6, 0.5), (0.2, 0.0, 0.1))
-        >>> v.scene.camera
+        >>> Viewer(live=False).look_at((0.8, -0.6, 0.5), (0.2, 0.0, 0.1)).scene.camera
         (array([ 0.8, -0.6,  0.5]), array([0.2, 0. , 0.1]))
         """
         p, c = np.asarray(position, dtype=float), np.asarray(target, dtype=float)
@@ -263,16 +235,10 @@ class Viewer:
         return self
 
     def frame(self):
-        """Point the camera at everything the view holds, over its whole animation (unless :meth:`look_at` placed it).
+        """Point the camera at everything the view holds over its whole animation (unless :meth:`look_at` placed it).
 
-        Called before every output (notebook view, page, widget), so it is rarely
-        needed by hand; the camera is recomputed only when objects or the animation
-        changed, not when a robot just moves (a teach pendant's view stays put).
-
-        Returns
-        -------
-        Viewer
-            ``self``.
+        Called before every output, so rarely needed by hand; recomputed only when objects or the
+        animation changed, not when a robot just moves (a teach pendant's view stays put).
 
         Examples
         --------
@@ -319,42 +285,21 @@ class Viewer:
         return root, vis
 
     def show(self, robot, q=None, name=None, base=None, frames=False):
-        """Draw ``robot`` at joint values ``q``.
+        """Draw ``robot`` (any registered model or Chain) at joint values ``q`` (n,) rad, default its ``qr``.
 
-        Parameters
-        ----------
-        robot : Chain or ParallelScara
-            ``desktop_arm()``, ``panda()``, ``ParallelScara()`` or any labkit Chain.
-        q : array_like, shape (n,)
-            Joint values (rad); default the chain's ``qr`` (SCARA: IK of its home position).
-        name : str, optional
-            Node name under ``/labkit`` (default from the robot's name); two names, two robots.
-        base : array_like (3,) or (4, 4), optional
-            Where the robot's base stands in the world (metres).
-        frames : bool
-            Also draw every link frame as a triad (only when the robot is first drawn).
-
-        Returns
-        -------
-        Viewer
-            ``self``, so a notebook cell ending in ``viewer.show(...)`` displays the view.
-
-        Raises
-        ------
-        InputError
-            If ``q`` is not one configuration of the robot's joint count.
+        ``base`` (3,) or (4, 4) m is where its base stands; ``frames`` draws every link frame as a triad
+        (when the robot is first drawn); two names, two robots.
 
         Examples
         --------
-        Two desktop arms side by side, the second with its base turned and moved:
+        Two desktop arms side by side, the second with its base moved:
 
         >>> import numpy as np
         >>> from labkit.robots import desktop_arm
         >>> from labkit.viz import Viewer
         >>> arm = desktop_arm()
-        >>> v = Viewer(live=False).show(arm, name="left")
         >>> base = np.eye(4); base[:3, 3] = (0.0, 0.5, 0.0)
-        >>> v = v.show(arm, [0.5, 0.8, 1.0, -0.23], name="right", base=base)
+        >>> v = Viewer(live=False).show(arm, name="left").show(arm, [0.5, 0.8, 1.0, -0.23], name="right", base=base)
         >>> p = v.scene.world_transform("/labkit/right/tool")[:3, 3]
         >>> bool(np.allclose(p, arm.fkine([0.5, 0.8, 1.0, -0.23])[:3, 3] + [0.0, 0.5, 0.0]))
         True
@@ -370,41 +315,12 @@ class Viewer:
         return self
 
     def animate(self, robot, q_traj, dt=0.05, name=None, base=None, loop=False, trace=False, play=True):
-        """Animate ``robot`` through the configurations ``q_traj`` (N, n), one every ``dt`` seconds.
+        """Animate ``robot`` through ``q_traj`` (N, n) rad, one configuration every ``dt`` s (``name``, ``base`` as
+        :meth:`show`).
 
-        Several ``animate`` calls (different robots) share one timeline. The
-        robot is left at the first configuration in the still view; the page
-        saved by :meth:`save_html` plays the animation with play/pause/reset
-        and a time slider. ``trace=True`` also draws the tool path.
-
-        Parameters
-        ----------
-        robot : Chain or ParallelScara
-            As for :meth:`show`.
-        q_traj : array_like, shape (N, n)
-            Joint values, rad (SCARA: motor angles (N, 2)).
-        dt : float
-            Seconds between configurations.
-        name : str, optional
-            Node name under ``/labkit`` (default from the robot's name).
-        base : array_like (3,) or (4, 4), optional
-            Where the robot's base stands in the world (metres).
-        loop : bool
-            Repeat the animation.
-        trace : bool
-            Draw the tool's path as a polyline.
-        play : bool
-            Start playing when the page opens.
-
-        Returns
-        -------
-        Viewer
-            ``self``.
-
-        Raises
-        ------
-        InputError
-            If ``q_traj`` has the wrong number of joints or ``dt`` is not a positive time.
+        Several calls (different robots) share one timeline. The still view shows the first
+        configuration; the saved page plays the animation (``play``, ``loop``) with play/pause/reset and
+        a time slider. ``trace=True`` also draws the tool path.
 
         Examples
         --------
@@ -417,11 +333,8 @@ class Viewer:
         >>> v.scene.n_frames, v.scene.paths("/labkit/desktop_arm/paths")
         (20, ['/labkit/desktop_arm/paths/desktop_arm_trace'])
         >>> tool = v.scene.frames("/labkit/desktop_arm/tool")[:, :3, 3]     # (20, 3), metres
-        >>> bool(np.allclose(tool, arm.fkine(q)[:, :3, 3]))
-        True
-        >>> page = v.html()                    # plays with play / pause / reset and a slider
-        >>> "labkit-play" in page
-        True
+        >>> bool(np.allclose(tool, arm.fkine(q)[:, :3, 3])), "labkit-play" in v.html()
+        (True, True)
         """
         root, vis = self._robot(robot, name, base, False)
         qa, _ = vis.q_batch(q_traj)
@@ -441,33 +354,12 @@ class Viewer:
 
     # -- markers, points, paths, vision, forces -----------------------------
     def animate_node(self, path, times, poses, play=True, loop=False):
-        """Animate any node (an object, a marker, a force arrow) on the robots' timeline.
+        """Animate any node (an object, a marker, a force arrow) on the robots' timeline; the still view shows the
+        first pose.
 
-        The still view shows the first pose. Later :meth:`animate` calls keep this track.
-
-        Parameters
-        ----------
-        path : str
-            The node, e.g. ``"/labkit/scene/fruit"`` (as given to :meth:`set_object`).
-        times : array_like (F,)
-            Seconds, strictly increasing; the viewer interpolates between them.
-        poses : array_like (F, 4, 4) or (F, 3)
-            Poses relative to the node's parent, or positions in metres (the node keeps
-            its current orientation).
-        play : bool
-            Start playing when the page opens.
-        loop : bool
-            Repeat the animation (for every track).
-
-        Returns
-        -------
-        Viewer
-            ``self``.
-
-        Raises
-        ------
-        InputError
-            If ``poses`` has the wrong shape, times or poses are not finite, or times do not increase.
+        ``times`` (F,) s increase strictly and are interpolated between; ``poses`` are (F, 4, 4) relative to
+        the node's parent, or positions (F, 3) m (the node keeps its orientation); ``play``, ``loop`` as
+        :meth:`animate`. Later :meth:`animate` calls keep the track.
 
         Examples
         --------
@@ -504,33 +396,15 @@ class Viewer:
         return self
 
     def target(self, pose, name="target", radius=0.008, color="target", frame=ROOT):
-        """A target marker (sphere; plus a triad when ``pose`` is 4x4) at a position (3,) or pose, metres.
-
-        Parameters
-        ----------
-        pose : array_like, shape (3,) or (4, 4)
-            Position (metres) or pose of the marker, relative to ``frame``.
-        name : str
-            Node name under ``<frame>/markers``; the same name moves the marker.
-        radius : float
-            Sphere radius, metres.
-        color : str
-            A colour name of :mod:`labkit.viz.shapes`.
-        frame : str
-            Parent node (default ``/labkit``, the world).
-
-        Returns
-        -------
-        Viewer
-            ``self``.
+        """A target marker of ``radius`` m at a position (3,) m, or a pose (4, 4) that adds a triad, relative to
+        ``frame``.
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.viz import Viewer
         >>> T = np.eye(4); T[:3, 3] = (0.3, 0.0, 0.1)
-        >>> v = Viewer(live=False).target(T, name="grasp")
-        >>> v.scene.paths("/labkit/markers")              # a 4x4 pose also gets a triad
+        >>> Viewer(live=False).target(T, name="grasp").scene.paths("/labkit/markers")
         ['/labkit/markers/grasp/ball', '/labkit/markers/grasp/triad']
         """
         T = _pose(pose, "target pose")
@@ -541,35 +415,15 @@ class Viewer:
         return self.set_transform(path, T)
 
     def points(self, xyz, name="points", color="target", colors=None, size=0.004, frame=ROOT):
-        """A point set (e.g. a sampled workspace): ``xyz`` (N, 3) or (N, 2) (z = 0), metres.
-
-        Parameters
-        ----------
-        xyz : array_like, shape (N, 3) or (N, 2)
-            Point positions, metres, relative to ``frame``.
-        name : str
-            Node name under ``<frame>/points``.
-        color : str
-            Colour name for all points (when ``colors`` is None).
-        colors : array_like, shape (N, 3), optional
-            Per-point RGB in 0..1.
-        size : float
-            Point size, metres.
-        frame : str
-            Parent node (default ``/labkit``).
-
-        Returns
-        -------
-        Viewer
-            ``self``.
+        """A point set (e.g. a sampled workspace) ``xyz`` (N, 3) or (N, 2) (z = 0) m, ``size`` m, ``colors`` (N, 3)
+        RGB 0..1 or one ``color``.
 
         Examples
         --------
         >>> from labkit.robots import desktop_arm
         >>> from labkit.viz import Viewer
         >>> P = desktop_arm().sample_workspace(500, seed=0)        # (500, 3) gripper positions, m
-        >>> v = Viewer(live=False).points(P, name="workspace")
-        >>> v.scene.geometry("/labkit/points/workspace")["xyz"].shape
+        >>> Viewer(live=False).points(P, name="workspace").scene.geometry("/labkit/points/workspace")["xyz"].shape
         (500, 3)
         """
         P = np.asarray(xyz, dtype=float)
@@ -579,23 +433,7 @@ class Viewer:
         return self.set_object(f"{norm_path(frame)}/points/{name}", geom, shapes.material(color, kind="points"))
 
     def polyline(self, xyz, name="path", color="path", frame=ROOT):
-        """A polyline (e.g. a trajectory) through ``xyz`` (N, 3) or (N, 2) (z = 0), metres.
-
-        Parameters
-        ----------
-        xyz : array_like, shape (N, 3) or (N, 2)
-            Vertices, metres, relative to ``frame``.
-        name : str
-            Node name under ``<frame>/paths``.
-        color : str
-            A colour name of :mod:`labkit.viz.shapes`.
-        frame : str
-            Parent node (default ``/labkit``).
-
-        Returns
-        -------
-        Viewer
-            ``self``.
+        """A polyline (e.g. a trajectory) through ``xyz`` (N, 3) or (N, 2) (z = 0) m.
 
         Examples
         --------
@@ -603,8 +441,7 @@ class Viewer:
         >>> from labkit.viz import Viewer
         >>> s = np.linspace(0, 2 * np.pi, 50)
         >>> circle = np.column_stack([0.3 + 0.04 * np.cos(s), 0.04 * np.sin(s)])   # (50, 2): z = 0
-        >>> v = Viewer(live=False).polyline(circle, name="circle")
-        >>> v.scene.paths()
+        >>> Viewer(live=False).polyline(circle, name="circle").scene.paths()
         ['/labkit/paths/circle']
         """
         P = np.asarray(xyz, dtype=float)
@@ -613,35 +450,17 @@ class Viewer:
         return self.set_object(f"{norm_path(frame)}/paths/{name}", shapes.line(P), shapes.material(color, kind="line"))
 
     def table(self, size=(0.4, 0.3), image=None, center=(0.0, 0.1), z=0.0, name="table"):
-        """A table plane ``size`` (x, y) metres at height ``z``; optional ``image`` (H, W, 3 RGB or PNG bytes) on it.
+        """A table plane ``size`` (x, y) m centred on ``center`` at height ``z``, optionally textured with ``image``.
 
-        The image's top row lies towards +y, its first column towards -x.
-
-        Parameters
-        ----------
-        size : (float, float)
-            Table extent along x and y, metres.
-        image : ndarray (H, W, 3) RGB or bytes, optional
-            A texture (uint8, or floats in 0..1), or PNG bytes.
-        center : (float, float)
-            Table centre (x, y), metres.
-        z : float
-            Height of the table surface, metres.
-        name : str
-            Node name under ``/labkit/scene``.
-
-        Returns
-        -------
-        Viewer
-            ``self``.
+        ``image`` is RGB (H, W, 3) uint8 or floats 0..1, or PNG bytes; its top row lies towards +y, its
+        first column towards -x.
 
         Examples
         --------
         >>> import numpy as np
         >>> from labkit.viz import Viewer
         >>> img = np.zeros((30, 40, 3), np.uint8); img[:10] = 255      # white strip at the +y edge
-        >>> v = Viewer(live=False).table(size=(0.4, 0.3), image=img)
-        >>> v.scene.geometry("/labkit/scene/table")["kind"]
+        >>> Viewer(live=False).table(size=(0.4, 0.3), image=img).scene.geometry("/labkit/scene/table")["kind"]
         'image_plane'
         """
         w, h = (float(v) for v in size)
@@ -656,36 +475,10 @@ class Viewer:
 
     def camera_frustum(self, T_world_cam, fov_deg=(60.0, 45.0), depth=0.1, name="camera", K=None,
                        image_size=None):
-        """A pinhole camera drawn as a frustum: pose (4, 4) world-from-camera (z forward, OpenCV convention).
+        """A pinhole camera drawn as a frustum at ``T_world_cam`` (4, 4) m (z forward, OpenCV's convention).
 
-        Either ``fov_deg`` (horizontal, vertical) or the intrinsics ``K`` (3, 3)
-        with ``image_size`` (width, height) in pixels set the opening; ``depth``
-        is the drawn length along the optical axis, metres.
-
-        Parameters
-        ----------
-        T_world_cam : array_like, shape (4, 4)
-            World-from-camera pose, metres.
-        fov_deg : (float, float)
-            Horizontal and vertical field of view, degrees (ignored with ``K``).
-        depth : float
-            Drawn frustum length, metres.
-        name : str
-            Node name under ``/labkit/scene``.
-        K : array_like, shape (3, 3), optional
-            Camera intrinsics, pixels.
-        image_size : (int, int), optional
-            Image width and height, pixels (needed with ``K``).
-
-        Returns
-        -------
-        Viewer
-            ``self``.
-
-        Raises
-        ------
-        InputError
-            If ``K`` is given without ``image_size``, or a pose has the wrong shape.
+        Either ``fov_deg`` (horizontal, vertical) or the intrinsics ``K`` (3, 3) px with ``image_size``
+        (width, height) px set the opening; ``depth`` is the drawn length along the optical axis, m.
 
         Examples
         --------
@@ -695,8 +488,7 @@ class Viewer:
         >>> from labkit.viz import Viewer
         >>> T = np.eye(4); T[:3, :3] = np.diag([1.0, -1.0, -1.0]); T[:3, 3] = (0.2, 0.0, 0.5)
         >>> K = np.array([[600.0, 0, 320], [0, 600.0, 240], [0, 0, 1]])
-        >>> v = Viewer(live=False).camera_frustum(T, K=K, image_size=(640, 480), depth=0.2)
-        >>> v.scene.paths("/labkit/scene")
+        >>> Viewer(live=False).camera_frustum(T, K=K, image_size=(640, 480), depth=0.2).scene.paths("/labkit/scene")
         ['/labkit/scene/camera/body', '/labkit/scene/camera/frustum']
         """
         if K is not None:
@@ -719,30 +511,7 @@ class Viewer:
         return self.set_transform(path, _pose(T_world_cam, "T_world_cam"))
 
     def force(self, origin, f, name="force", scale=0.01, color="force"):
-        """An arrow for force ``f`` (3,) newtons applied at ``origin`` (3,) metres; ``scale`` metres per newton.
-
-        Parameters
-        ----------
-        origin : array_like, shape (3,)
-            Where the force acts, metres.
-        f : array_like, shape (3,)
-            The force, newtons; a (near) zero force hides the arrow.
-        name : str
-            Node name under ``/labkit/forces``; the same name updates the arrow.
-        scale : float
-            Arrow length per newton, metres.
-        color : str
-            A colour name of :mod:`labkit.viz.shapes`.
-
-        Returns
-        -------
-        Viewer
-            ``self``.
-
-        Raises
-        ------
-        InputError
-            If ``origin`` or ``f`` is not a 3-vector.
+        """An arrow for force ``f`` (3,) N at ``origin`` (3,) m, ``scale`` m per newton; a (near) zero force hides it.
 
         Examples
         --------
@@ -751,8 +520,6 @@ class Viewer:
         >>> from labkit import rounded
         >>> from labkit.viz import Viewer
         >>> v = Viewer(live=False).force((0.3, 0.0, 0.1), (0.0, 0.0, -2.0), scale=0.02)
-        >>> v.scene.paths("/labkit/forces")
-        ['/labkit/forces/force/head', '/labkit/forces/force/shaft']
         >>> rounded(v.scene.world_transform("/labkit/forces/force/head")[:3, 3], 3)   # head centre, m
         array([0.3  , 0.   , 0.066])
         """
@@ -779,34 +546,11 @@ class Viewer:
 
     # -- output -----------------------------------------------------------------
     def html(self, title=None):
-        """The scene (and animation) as one self-contained HTML page, str.
-
-        Parameters
-        ----------
-        title : str, optional
-            Page title (default the viewer's ``title``).
-
-        Returns
-        -------
-        str
-            The page (see :func:`labkit.viz.html.scene_html`).
-        """
+        """The scene and its animation as one self-contained HTML page (:func:`labkit.viz.html.scene_html`)."""
         return scene_html(self.frame().scene, title=title or self.title)
 
     def save_html(self, path, title=None):
-        """Write :meth:`html` to ``path``; returns the path. Opens offline in any browser.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-            File to write (UTF-8; overwritten).
-        title : str, optional
-            Page title (default the viewer's ``title``).
-
-        Returns
-        -------
-        str or os.PathLike
-            ``path``.
+        """Write :meth:`html` to ``path`` (UTF-8, overwritten); returns the path. It opens offline in any browser.
 
         Examples
         --------
@@ -823,13 +567,9 @@ class Viewer:
         return path
 
     def widget_html(self):
-        """HTML for an ipywidgets ``HTML`` view (a teach pendant's; no scripts run there): the live
-        viewer's page (its URL carries its token) while a server runs, else the self-contained static scene.
+        """One ``<iframe>`` for an ipywidgets ``HTML`` view (a teach pendant's; no scripts run there).
 
-        Returns
-        -------
-        str
-            One ``<iframe>``.
+        The live viewer's page (its URL carries its token) while a server runs, else the static scene.
         """
         style = f"width: 100%; height: {self.height}px; border: none"
         self.frame()
