@@ -22,28 +22,24 @@ def _timeline(robot, since, what):
 
 
 def joints_at(robot, times, since=0):
-    """Model joint angles (N, n) rad at clock times ``times`` (N,) s, from the STEP pulses since mark ``since``.
+    """Model joints (N, n) rad, passive ones too, at clock times ``times`` (N,) s, counted from the STEP pulses
+    since mark ``since``.
+
+    A pulse at exactly a time counts as not yet taken; pulses before ``since`` are in the starting
+    position. A robot on real pins has no timeline (:class:`~labkit.errors.InputError`).
 
     Parameters
     ----------
     robot : labkit.hardware.Robot
-        A robot on the mock pins (``backend="mock"``).
+        A robot on the mock pins.
     times : array_like, shape (N,)
-        Times on the robot's clock, seconds. A pulse at exactly a time counts as not yet taken.
+        Times on the robot's clock, s.
     since : int
-        A :meth:`~labkit.hardware.timeline.Timeline.mark`: pulses before it are already in the
-        starting position.
+        A :meth:`~labkit.hardware.timeline.Timeline.mark`.
 
     Returns
     -------
     ndarray, shape (N, n)
-        Joint configurations of ``robot.model`` (radians), passive joints included
-        (:meth:`~labkit.hardware.Robot.full_q`).
-
-    Raises
-    ------
-    InputError
-        If the robot runs on real pins (there is no timeline), or ``times`` is not finite.
 
     Examples
     --------
@@ -51,8 +47,7 @@ def joints_at(robot, times, since=0):
     >>> from labkit.hardware import load_robot
     >>> from labkit.hardware.replay import joints_at
     >>> robot = load_robot("parallel_scara", backend="mock")
-    >>> start = robot.timeline.mark()
-    >>> t0 = robot.clock.now()
+    >>> start, t0 = robot.timeline.mark(), robot.clock.now()
     >>> _ = robot.move_to(0.02, 0.10)
     >>> q = joints_at(robot, [t0, robot.clock.now() + 1.0], since=start)
     >>> bool(np.allclose(q[0], robot.home_q, atol=1e-3)), bool(np.allclose(q[1], robot.q))
@@ -77,31 +72,24 @@ def joints_at(robot, times, since=0):
 
 
 def pulse_path(robot, dt=0.1, since=0):
-    """What the robot did, decoded from the mock pins: ``(t, q)`` for :meth:`labkit.viz.Viewer.animate`.
+    """What the robot did since mark ``since``, from the mock pins: ``(t, q)`` every ``dt`` s for
+    :meth:`labkit.viz.Viewer.animate`.
 
-    The pulses since timeline mark ``since`` are counted per joint (:func:`joints_at`) every ``dt``
-    seconds of the robot's clock; the last sample is where the robot is now.
+    ``t`` (N,) counts seconds from the first pin event after ``since``; ``q`` (N, n) are
+    :func:`joints_at`'s; the last sample is where the robot is now.
 
     Parameters
     ----------
     robot : labkit.hardware.Robot
         A robot on the mock pins.
     dt : float
-        Sample time, seconds (> 0).
+        Sample time, s (> 0).
     since : int
-        Timeline mark to start from (:meth:`~labkit.hardware.timeline.Timeline.mark`).
+        Timeline mark to start from.
 
     Returns
     -------
-    t : ndarray, shape (N,)
-        Sample times, seconds from the first pin event after ``since``.
-    q : ndarray, shape (N, n)
-        Joint configurations of ``robot.model`` (radians), one per sample.
-
-    Raises
-    ------
-    InputError
-        If the robot runs on real pins, or ``dt`` is not a positive number.
+    t, q : ndarray
 
     Examples
     --------
@@ -127,24 +115,18 @@ def pulse_path(robot, dt=0.1, since=0):
 
 
 def gripper_events(robot, since=0):
-    """When the electromagnet switched, from its pin: a list of ``(t, on)`` since mark ``since``.
+    """When the electromagnet switched since mark ``since``, from its pin: ``(t s, on)`` in time order.
 
     Parameters
     ----------
     robot : labkit.hardware.Robot
-        A robot on the mock pins whose config has a ``[gripper]`` of type ``magnet``.
+        A robot on the mock pins with a ``[gripper]`` of type ``magnet``.
     since : int
         Timeline mark to start from.
 
     Returns
     -------
     list of (float, bool)
-        Clock time (s) and the new state (True = magnet on), in time order.
-
-    Raises
-    ------
-    InputError
-        If the robot runs on real pins or has no electromagnet.
 
     Examples
     --------
