@@ -1,10 +1,4 @@
-"""Audio in for speech recognition: samples to 16 kHz mono, WAV files, utterances (energy VAD).
-
-What :class:`~labkit.skills.KeywordSpotter` does to audio before any decoding:
-convert it to mono 16-bit samples at the acoustic model's 16 kHz
-(:func:`to_model_rate`), read it from a WAV file (:func:`read_wav`), and cut it
-into utterances at pauses (:func:`utterances`).
-"""
+"""Audio in for speech recognition: samples to 16 kHz mono, WAV files, noise removal, utterances (energy VAD)."""
 
 import os
 from fractions import Fraction
@@ -26,37 +20,31 @@ def to_model_rate(audio, samplerate, resample=True):
     Parameters
     ----------
     audio : array_like, shape (n,) or (n, channels)
-        Samples: integers (full scale of their type) or floats in [-1, 1]; channels are averaged.
+        Integers (full scale of their type) or floats in [-1, 1]; channels are averaged.
     samplerate : float
-        Rate of ``audio``, Hz (8000 or more).
+        Hz, 8000 or more.
     resample : bool, optional
-        Resample a rate other than 16 kHz with a polyphase filter (:func:`scipy.signal.resample_poly`);
-        with False such a rate is an error.
+        Resample another rate (:func:`scipy.signal.resample_poly`); with False it is an error.
 
     Returns
     -------
-    ndarray of int16, shape (m,)
-        Mono samples at 16 kHz (m = n x 16000 / samplerate, rounded).
+    ndarray of int16, shape (n * 16000 / samplerate,)
 
     Raises
     ------
     InputError
-        For a rate below 8 kHz, a non-16 kHz rate with ``resample=False``, or
-        samples that are not finite numbers.
+        Below 8 kHz, another rate with ``resample=False``, or samples that are not finite numbers.
 
     Examples
     --------
-    One second of a 440 Hz tone at half amplitude, recorded in stereo at 44.1 kHz:
+    One second of a half-scale 440 Hz tone, in stereo at 44.1 kHz:
 
     >>> import numpy as np
     >>> from labkit.skills import to_model_rate
-    >>> t = np.arange(44100) / 44100
-    >>> tone = 0.5 * np.sin(2 * np.pi * 440 * t)
+    >>> tone = 0.5 * np.sin(2 * np.pi * 440 * np.arange(44100) / 44100)
     >>> x = to_model_rate(np.stack([tone, tone], axis=1), 44100)
-    >>> x.shape, x.dtype.name
-    ((16000,), 'int16')
-    >>> bool(abs(int(np.abs(x).max()) - 16384) < 100)   # half of int16 full scale
-    True
+    >>> x.shape, x.dtype.name, bool(abs(int(np.abs(x).max()) - 16384) < 100)
+    ((16000,), 'int16', True)
     >>> to_model_rate(tone, 4000)
     Traceback (most recent call last):
     ...
@@ -94,7 +82,8 @@ def to_model_rate(audio, samplerate, resample=True):
 
 
 def read_wav(path):
-    """``(samples, samplerate)`` of a WAV file (any PCM/float format scipy reads).
+    """``(samples, samplerate)`` of a WAV file: the samples in the file's own type, shape (n,) or
+    (n, channels), and the rate in Hz; InputError if it is missing or not a WAV file scipy reads.
 
     Parameters
     ----------
@@ -103,15 +92,8 @@ def read_wav(path):
 
     Returns
     -------
-    samples : ndarray, shape (n,) or (n, channels)
-        The samples in the file's own type (int16, int32, float32, ...).
+    samples : ndarray
     samplerate : int
-        Samples per second.
-
-    Raises
-    ------
-    InputError
-        If the file does not exist or is not a WAV file scipy can read.
 
     Examples
     --------
@@ -119,10 +101,10 @@ def read_wav(path):
     >>> from scipy.io import wavfile
     >>> from labkit.skills import read_wav
     >>> tone = (0.3 * 32767 * np.sin(2 * np.pi * 440 * np.arange(11025) / 22050)).astype(np.int16)
-    >>> wavfile.write("tone.wav", 22050, tone)            # half a second at 22.05 kHz
+    >>> wavfile.write("tone.wav", 22050, tone)
     >>> x, sr = read_wav("tone.wav")
-    >>> x.shape, x.dtype.name, sr, bool((x == tone).all())
-    ((11025,), 'int16', 22050, True)
+    >>> x.dtype.name, sr, bool((x == tone).all())
+    ('int16', 22050, True)
     >>> read_wav("missing.wav")
     Traceback (most recent call last):
     ...
@@ -140,33 +122,13 @@ def read_wav(path):
 
 
 def utterances(x16, rate=RATE, min_pause=0.25, min_length=0.12, pad=0.08, floor_db=-50.0):
-    """``[(start, end), ...]`` sample ranges of speech in int16 audio (energy VAD).
+    """``[(start, end), ...]``: sample ranges of speech in mono int16 audio at ``rate`` Hz.
 
     A 10 ms frame is speech when its energy is above ``max(noise floor + 9 dB,
-    peak - 38 dB, floor_db)`` (dB re full scale; noise floor = 10th
-    percentile of frame energies). Pauses shorter than ``min_pause`` seconds
-    are bridged, segments shorter than ``min_length`` dropped, each padded by
-    ``pad`` seconds. Silence or empty audio gives ``[]``.
-
-    Parameters
-    ----------
-    x16 : ndarray of int16, shape (n,)
-        Mono audio.
-    rate : int, optional
-        Its sample rate, Hz.
-    min_pause : float, optional
-        Shortest pause that separates two utterances, seconds.
-    min_length : float, optional
-        Shortest utterance kept, seconds.
-    pad : float, optional
-        Margin added on each side of an utterance, seconds.
-    floor_db : float, optional
-        Frames below this energy (dBFS) are never speech.
-
-    Returns
-    -------
-    list of (int, int)
-        Start and end sample index of each utterance.
+    peak - 38 dB, floor_db)`` (dBFS; noise floor: the 10th percentile of the
+    frames). Pauses under ``min_pause`` s are bridged, segments under
+    ``min_length`` s dropped, the rest padded by ``pad`` s on each side.
+    Silence or empty audio gives ``[]``.
 
     Examples
     --------
@@ -177,7 +139,7 @@ def utterances(x16, rate=RATE, min_pause=0.25, min_length=0.12, pad=0.08, floor_
     >>> x = np.zeros(32000, np.int16)
     >>> tone = (8000 * np.sin(2 * np.pi * 300 * np.arange(6400) / 16000)).astype(np.int16)
     >>> x[4000:10400] = x[20000:26400] = tone
-    >>> [(a / 16000, b / 16000) for a, b in utterances(x)]   # seconds, padded by 0.08 s
+    >>> [(a / 16000, b / 16000) for a, b in utterances(x)]   # seconds
     [(0.17, 0.73), (1.17, 1.73)]
     """
     n = len(x16)
@@ -217,36 +179,15 @@ def utterances(x16, rate=RATE, min_pause=0.25, min_length=0.12, pad=0.08, floor_
 
 
 def suppress_noise(x16, rate=RATE, over=3.0, floor=0.05, quantile=10.0):
-    """``x16`` with stationary noise taken out by spectral subtraction (Boll 1979), int16.
+    """``x16`` (mono int16 at ``rate`` Hz) with stationary noise taken out by spectral subtraction (Boll 1979).
 
-    The noise power ``N`` of every frequency bin is the ``quantile``-th
-    percentile of that bin's power over the whole recording; each bin of each
-    32 ms frame (power ``P``) keeps the amplitude gain
-    ``sqrt(max(1 - over * N / P, floor))``. The defaults are mild on purpose:
-    a bin's power in white noise is exponentially distributed, its 10th
-    percentile a tenth of its mean, so about a third of the noise power is
-    subtracted where there is no speech, and little where speech is far above
-    it. That is what helped pocketsphinx most on the free sentences at 20 dB
-    SNR (``benchmarks/skills.py --free``); digital silence gives a zero noise
-    estimate and passes unchanged.
-
-    Parameters
-    ----------
-    x16 : ndarray of int16, shape (n,)
-        Mono audio.
-    rate : int, optional
-        Its sample rate, Hz.
-    over : float, optional
-        Over-subtraction factor (how many times the noise estimate is removed).
-    floor : float, optional
-        Smallest power gain a bin keeps, in (0, 1].
-    quantile : float, optional
-        Percentile of a bin's power taken as its noise, 0-100.
-
-    Returns
-    -------
-    ndarray of int16, shape (n,)
-        The cleaned audio.
+    A bin's noise power ``N`` is the ``quantile``-th percentile of its power
+    over the recording; each bin of each 32 ms frame (power ``P``) keeps the
+    amplitude gain ``sqrt(max(1 - over * N / P, floor))``. The defaults are
+    mild: in white noise a bin's 10th percentile is a tenth of its mean, so a
+    third of the noise goes where nobody speaks and little is taken from
+    speech far above it, which is what helped pocketsphinx most at 20 dB SNR
+    (``benchmarks/skills.py --free``). Digital silence passes unchanged.
 
     Examples
     --------
@@ -261,7 +202,7 @@ def suppress_noise(x16, rate=RATE, over=3.0, floor=0.05, quantile=10.0):
     >>> clean = suppress_noise(noisy)
     >>> def db(a):
     ...     return 10 * np.log10(np.mean(a.astype(float) ** 2))
-    >>> round(float(db(noisy[:4000]) - db(clean[:4000])), 1)            # the noise alone, before the tone, dB
+    >>> round(float(db(noisy[:4000]) - db(clean[:4000])), 1)            # the noise alone, dB
     1.6
     >>> bool(abs(db(clean[12000:20000]) - db(noisy[12000:20000])) < 0.1)   # the tone, dB
     True

@@ -1,30 +1,21 @@
 """Primitive sequences from free instructions: verbs, objects and pronouns ([DesktopArm] §4.2).
 
-The paper transcribes what the operator says and extracts the action keywords
-from the text with regular expressions. Its keywords are fixed phrases; an
-operator who speaks freely ("Okay, take the glass rod. Stir it. Place the test
-tube back.") says them in pieces, with fillers, pronouns and connectives in
-between. These rules read such text the way the phrases mean it:
+The paper extracts fixed keyword phrases from a transcript with regular
+expressions; an operator who speaks freely says them in pieces ("Okay, take
+the glass rod. Stir it. Place the test tube back."). These rules read:
 
-1. **Words**: the text is lower-cased and split into words (punctuation,
-   hyphens and case ignored, so typed text and a recogniser's transcript read
-   alike); multi-word terms are joined first ("test tube", "glass rod",
-   "pick up", "drop by drop", "up high").
-2. **Clauses**: every action verb of :data:`VERBS` starts a clause that runs to
-   the next verb; anything else ("okay", "first", "then", "finally", "let me",
-   "please", "back", "and") is a filler and breaks nothing.
-3. **Objects**: the first object noun of a clause (:data:`OBJECTS`: the test
-   tube, the glass rod, the solid, the liquid) is what the verb acts on; a
-   pronoun ("it", "them") or no object at all means the object in hand, the
-   last test tube, rod or solid named or implied (a test tube before any).
-4. **Primitive**: verb and object choose the Table 4 primitive
-   (:func:`primitive_for`): "take" + test tube is 1, "take" + glass rod is 6,
-   "place" + solid is 8, "place" + test tube is 9, "raise"/"lift", or a
-   "take"/"hold" with "high", is 10, and so on. A clause that names no
-   primitive (a "hold" of the tube, a "place" of the rod) gives nothing.
-
-A solid put into the tube leaves the *tube* in hand, so "grip the solid, put it
-in, and put it back" is 7, 8, 9.
+1. **Words**: lower case, punctuation and hyphens dropped; multi-word terms
+   joined ("test tube", "glass rod", "pick up", "drop by drop", "up high").
+2. **Clauses**: each verb of :data:`VERBS` starts a clause that runs to the
+   next; every other word ("okay", "then", "finally", "let me", "back") is a
+   filler and breaks nothing.
+3. **Objects**: a clause acts on its first noun of :data:`OBJECTS`; a pronoun
+   or no noun means the object in hand (the last one named or implied; a test
+   tube before any). A solid put into the tube leaves the *tube* in hand, so
+   "grip the solid, put it in, and put it back" is 7, 8, 9.
+4. **Primitive**: verb and object choose the Table 4 number
+   (:func:`primitive_for`); a clause that names none ("hold the tube") gives
+   nothing.
 """
 
 import re
@@ -81,21 +72,9 @@ _CONNECTIVES = {"and", "then", "now", "next", "finally", "after", "that", "so", 
 
 @dataclass(frozen=True)
 class Clause:
-    """One action clause of an instruction: its verb, what it acts on, the words it spans.
-
-    Parameters
-    ----------
-    verb : str
-        The action (a value of :data:`VERBS`: ``"take"``, ``"place"``, ...).
-    obj : str or None
-        The object named in the clause (a value of :data:`OBJECTS`), ``"it"`` for a
-        pronoun, None when the clause names none.
-    high : bool
-        Whether the clause says "high" or "up" (a raise: primitive 10).
-    dropwise : bool
-        Whether the clause says "drop by drop" (a titration).
-    first, last : int
-        Index of the clause's first and last word in :func:`clauses`' word list.
+    """One action clause: ``verb`` (a value of :data:`VERBS`), ``obj`` (a value of :data:`OBJECTS`,
+    ``"it"`` for a pronoun, None), whether it says "high"/"up" and "drop by drop", and the index of its
+    first and last word in :func:`clauses`' word list.
 
     Examples
     --------
@@ -135,24 +114,8 @@ def _join_terms(words):
 
 
 def clauses(text):
-    """``(clauses, words)``: the action clauses of ``text`` and the words they index.
-
-    Parameters
-    ----------
-    text : str
-        An instruction, typed or transcribed.
-
-    Returns
-    -------
-    clauses : list of Clause
-        One per action verb, in order (``first``/``last`` index ``words``).
-    words : list of str
-        The lower-cased words of ``text``, punctuation dropped.
-
-    Raises
-    ------
-    InputError
-        If ``text`` is not a string.
+    """``(clauses, words)``: one :class:`Clause` per action verb of ``text``, in order, and the
+    lower-cased words of ``text`` they index (InputError if ``text`` is not a str).
 
     Examples
     --------
@@ -178,34 +141,13 @@ def clauses(text):
 
 
 def primitive_for(verb, obj, high=False, dropwise=False):
-    """The Table 4 primitive a verb names on an object (None when it names none).
+    """The Table 4 primitive ``verb`` (an action of :data:`VERBS`) names on ``obj`` (``"tube"``,
+    ``"rod"``, ``"solid"``, ``"liquid"`` or None), None when it names none.
 
-    ``obj`` is the resolved object (``"tube"``, ``"rod"``, ``"solid"``, ``"liquid"``)
-    or None. The rules: take + tube 1, take + rod 6, take + solid 7; shake 2;
-    stir 3; titrate 4, add + liquid (or "drop by drop") 4, add + solid 8;
-    rinse 5; grip 7; place + solid 8, place + tube 9; raise 10, take or hold
-    with "high" 10, hold + solid 7.
-
-    Parameters
-    ----------
-    verb : str
-        An action, a value of :data:`VERBS`.
-    obj : str or None
-        The object acted on, a value of :data:`OBJECTS`, or None.
-    high : bool, optional
-        The clause says "high" or "up".
-    dropwise : bool, optional
-        The clause says "drop by drop".
-
-    Returns
-    -------
-    int or None
-        The primitive number, or None (e.g. placing the glass rod, holding the tube).
-
-    Raises
-    ------
-    InputError
-        If ``verb`` is not one of the actions.
+    take + tube 1, + rod 6, + solid 7; shake 2; stir 3; titrate 4, add + liquid
+    (or ``dropwise``) 4, add + solid 8; rinse 5; grip 7; place + solid 8,
+    + tube 9, + rod nothing; raise 10, take or hold with ``high`` 10, hold +
+    solid 7. An unknown verb is an InputError.
 
     Examples
     --------
@@ -229,26 +171,25 @@ def primitive_for(verb, obj, high=False, dropwise=False):
 
 
 def command_hits(text, held="tube"):
-    """Every primitive an instruction names, as :class:`~labkit.skills.KeywordHit`, in order.
+    """Every primitive ``text`` names, in order, as :class:`~labkit.skills.KeywordHit`.
 
     Parameters
     ----------
     text : str
-        An instruction, typed or transcribed (see the module docstring).
+        An instruction, typed or transcribed (the module docstring's rules).
     held : {"tube", "rod", "solid"}, optional
         What a pronoun means before any object is named.
 
     Returns
     -------
     list of KeywordHit
-        ``primitive``; ``phrase``: the primitive's Table 4 name; ``text``: the clause's
-        words; ``span``: the clause's first and one-past-last word index (not
-        characters); ``start``/``end`` None.
+        ``phrase`` the primitive's Table 4 name, ``text`` the clause's words,
+        ``span`` its first and one-past-last word index; no times.
 
     Raises
     ------
     InputError
-        If ``text`` is not a string or ``held`` is not a holdable object.
+        If ``text`` is not a str or ``held`` is not holdable.
 
     Examples
     --------
@@ -281,26 +222,9 @@ def command_hits(text, held="tube"):
 
 
 def timed_command_hits(words, held="tube"):
-    """:func:`command_hits` of timed words, each hit timed by the words its clause covers.
-
-    Parameters
-    ----------
-    words : sequence of (str, float, float)
-        Recognised words with start and end times, seconds (as from
-        :meth:`~labkit.skills.KeywordSpotter.transcribe`).
-    held : {"tube", "rod", "solid"}, optional
-        What a pronoun means before any object is named.
-
-    Returns
-    -------
-    list of KeywordHit
-        As :func:`command_hits`, with ``start``/``end`` the start of the clause's
-        first word and the end of its last, seconds.
-
-    Raises
-    ------
-    InputError
-        As :func:`command_hits`.
+    """:func:`command_hits` of timed words ``[(word, start_s, end_s), ...]`` (as from
+    :meth:`~labkit.skills.KeywordSpotter.transcribe`), each hit timed from the start of its clause's
+    first word to the end of its last, seconds.
 
     Examples
     --------
@@ -337,25 +261,9 @@ def command_sequence(text, held="tube"):
 
 
 def read_free_sentences(lines):
-    """``[(sequence, sentence), ...]`` from lines ``"1 3 9 | take the tube, stir, put it back"``.
-
-    Blank lines and lines starting with ``#`` are skipped.
-
-    Parameters
-    ----------
-    lines : iterable of str
-        The lines of a sentence file.
-
-    Returns
-    -------
-    list of (tuple of int, str)
-        The expected primitive numbers and the sentence of every line.
-
-    Raises
-    ------
-    InputError
-        For a line without ``|``, with a number that is not a primitive, or an empty sentence
-        (the message gives the line number).
+    """``[(sequence, sentence), ...]`` from the lines of a sentence file, ``"1 3 9 | take the tube, stir, put it
+    back"``; blank and ``#`` lines skipped. A line without ``|``, with a number that is not a primitive or an
+    empty sentence is an InputError naming the line.
 
     Examples
     --------
@@ -387,13 +295,10 @@ def read_free_sentences(lines):
 
 
 def load_free_sentences(held_out=False):
-    """The shipped free spoken instructions with their primitive sequences.
-
-    ``data/free_sentences.txt`` (48 instructions) is the tuning set: the
-    rules, the language model and the decoder settings were chosen on it.
-    ``data/free_sentences_heldout.txt`` (33, with other fillers, pronouns and
-    orders) was written before any further tuning and is used for none, so
-    the benchmark's figures on it are the honest ones.
+    """The shipped free instructions, ``[(sequence, sentence), ...]``: the tuning set
+    (``data/free_sentences.txt``, 48, on which the free mode was tuned) or, with ``held_out``, the held-out
+    set (``data/free_sentences_heldout.txt``, 33 with other fillers, pronouns and orders, written before
+    further tuning and used for none).
 
     Parameters
     ----------
