@@ -54,7 +54,7 @@ class Estimator:
         return [p.name for p in sig.parameters.values() if p.name != "self" and p.kind is p.POSITIONAL_OR_KEYWORD]
 
     def get_params(self, deep=True):
-        """The constructor's arguments by name; ``deep`` is ignored (no learner nests estimators whose parameters are tuned)."""
+        """The constructor's arguments by name; ``deep`` is ignored (no learner nests tuned estimators)."""
         return {k: getattr(self, k) for k in self._param_names()}
 
     def set_params(self, **params):

@@ -225,7 +225,7 @@ class ConvAutoencoder(Estimator):
         return self
 
     def _forward(self, X):
-        """(input, reconstruction, latent) of X; the last batch's are kept: AutoencoderDetector's two scores cost one pass."""
+        """(input, reconstruction, latent) of X; the last batch's are kept (AutoencoderDetector's two scores: one pass)."""
         self._check_fitted()
         G = self.prepare(X)
         key = (G.shape, hashlib.blake2b(G.tobytes(), digest_size=16).digest(), id(self.net_))
@@ -265,7 +265,7 @@ class ConvAutoencoder(Estimator):
         return Z.reshape(len(Z), -1)
 
     def reconstruct(self, X):
-        """Reconstructions (N, size, size) float32 in input units (greyscale, clipped to [0, 1]), [ParallelScara] Fig 20.
+        """Reconstructions (N, size, size) float32 in greyscale, clipped to [0, 1] ([ParallelScara] Fig 20).
 
         Examples
         --------
@@ -281,7 +281,9 @@ class ConvAutoencoder(Estimator):
         return np.clip(R[:, 0] * self.std_ + self.mean_, 0, 1)
 
     def error_map(self, X):
-        """Per-pixel squared reconstruction error (N, size, size): plotted beside a part, it shows what the autoencoder did not expect.
+        """Per-pixel squared reconstruction error (N, size, size).
+
+        Plotted beside a part, it shows what the autoencoder did not expect.
 
         Examples
         --------
@@ -297,7 +299,7 @@ class ConvAutoencoder(Estimator):
         return error_map(G, R, self.mean_, self.std_)
 
     def reconstruction_error(self, X, reduce="mean"):
-        """Per-image error (N,): the :meth:`error_map`'s mean (``reduce="mean"``, the training loss) or its worst 3x3 window's (``"local"``).
+        """Per-image error (N,): the :meth:`error_map`'s mean (the training loss) or (``"local"``) its worst 3x3 window's.
 
         A small defect (a spot, a scratch) changes a few of the 784 pixels, which the mean dilutes
         and the window does not.
@@ -335,7 +337,7 @@ class ConvAutoencoder(Estimator):
         return {"kind": "ConvAutoencoder", "mean": float(self.mean_), "std": float(self.std_)}
 
     def save(self, path, **info):
-        """:func:`~labkit.learn.save_model` of this autoencoder (its pixel statistics too); ``info`` comes back as ``info_``.
+        """:func:`~labkit.learn.save_model` of this autoencoder and its pixel statistics; ``info`` returns as ``info_``.
 
         Examples
         --------

@@ -37,19 +37,9 @@ DETECTOR_BENCHMARK = Path(__file__).resolve().parent / "data" / "detector_benchm
 
 
 def flat_gray(X, size=28):
-    """The autoencoder's input as one row per image: (N, size * size) grey levels in [0, 1].
+    """The autoencoder's input, one row per image: (N, size * size) float32 grey levels in [0, 1].
 
-    Parameters
-    ----------
-    X : array_like
-        BGR images (N, H, W, 3) uint8 (:func:`~labkit.learn.to_gray`) or a prepared batch
-        (N, 1, size, size) float in [0, 1].
-    size : int
-        Side of the grey image, pixels.
-
-    Returns
-    -------
-    ndarray, float32, shape (N, size * size)
+    ``X``: BGR images (N, H, W, 3) uint8 or a prepared batch (N, 1, size, size) float in [0, 1].
 
     Examples
     --------
@@ -57,8 +47,7 @@ def flat_gray(X, size=28):
     >>> flat_gray(render_sample(seed=0)[None]).shape
     (1, 784)
     """
-    G = gray_batch(X, size)
-    return G.reshape(len(G), -1)
+    return gray_batch(X, size).reshape(-1, size * size)
 
 
 class PCAReconstruction(Estimator):

@@ -174,7 +174,10 @@ class LatentDistanceDetector(_Threshold):
         return self
 
     def score_samples(self, Z):
-        """-sqrt((z - centre)^T precision (z - centre) / d) of each row of ``Z`` (n, d): about -1 for a training vector."""
+        """-sqrt((z - centre)^T precision (z - centre) / d) of each row of ``Z`` (n, d).
+
+        About -1 for a typical training vector.
+        """
         self._check_fitted()
         Z = as_matrix(Z, "Z")
         if Z.shape[1] != len(self.centre_):
@@ -283,7 +286,7 @@ class AutoencoderDetector(_Threshold):
         return np.log(np.maximum(np.column_stack(cols).astype(float), 1e-12))
 
     def fit(self, X, y=None, X_val=None):
-        """Fit the latent distance on the training parts ``X`` (the autoencoder's); standardise and threshold on ``X_val``.
+        """Fit the latent distance on the autoencoder's training parts ``X``; standardise and threshold on ``X_val``.
 
         Without ``X_val``, ``X`` itself (optimistic: the autoencoder has seen those). ``y`` is ignored.
         """
@@ -306,7 +309,7 @@ class AutoencoderDetector(_Threshold):
         return self
 
     def scores_of(self, X):
-        """Each standardised log score of each image, (N, len(scores)) in the order of ``scores``: higher = more abnormal."""
+        """Each standardised log score of each image, (N, len(scores)) in ``scores``' order: higher = more abnormal."""
         self._check_fitted()
         return (self._raw(X) - self.log_mean_) / self.log_sd_
 

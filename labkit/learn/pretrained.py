@@ -86,10 +86,10 @@ def data_fingerprint(images):
 
 
 def load_model(path, progress=None):
-    """The :class:`DefectCNN` or :class:`ConvAutoencoder` saved by :func:`save_model`, fitted, in eval mode (needs torch).
+    """The :class:`DefectCNN` or :class:`ConvAutoencoder` saved by :func:`save_model`, fitted, in eval mode.
 
-    ``history_``, ``best_epoch_`` and ``fit_seconds_`` are those of its training, ``info_`` what
-    was stored with it.
+    Needs torch. ``history_``, ``best_epoch_`` and ``fit_seconds_`` are those of its training,
+    ``info_`` what was stored with it.
 
     Parameters
     ----------
@@ -199,7 +199,9 @@ def autoencoder_data(data=None):
 
 
 def train_shipped_autoencoder(seed=0, progress=None, data=None):
-    """The training behind :data:`SHIPPED_AUTOENCODER` (minutes): ``ConvAutoencoder(seed=seed)`` on :func:`autoencoder_data`.
+    """The training behind :data:`SHIPPED_AUTOENCODER` (minutes): ``ConvAutoencoder(seed=seed)`` on tutorial 09's data.
+
+    Trained on the good training parts, early-stopped on the good validation parts.
 
     Parameters
     ----------

@@ -167,7 +167,9 @@ class TSNERadiusRule(OutlierMixin, Estimator):
         self.max_iter = max_iter
 
     def fit(self, Z, y=None, good=None, known_good=None):
-        """Embed latent vectors ``Z`` (n, d) with t-SNE and apply the radius rule; exactly one of ``good``, ``known_good``.
+        """Embed latent vectors ``Z`` (n, d) with t-SNE and apply the radius rule.
+
+        Give exactly one of ``good`` and ``known_good``.
 
         Examples
         --------
@@ -237,7 +239,10 @@ class TSNERadiusRule(OutlierMixin, Estimator):
 
 
 def _one_thread():
-    """BLAS / OpenMP on one thread (threadpoolctl): t-SNE of 488 points took 3.2 s of CPU with two threads, 2.5 s with one."""
+    """BLAS / OpenMP on one thread (threadpoolctl).
+
+    t-SNE of 488 points took 3.2 s of CPU with two threads, 2.5 s with one.
+    """
     try:
         from threadpoolctl import threadpool_limits  # lazy: threadpoolctl (comes with scikit-learn, ml extra)
     except ImportError:  # pragma: no cover - scikit-learn depends on it
