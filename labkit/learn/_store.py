@@ -34,7 +34,7 @@ def save_model(model, path, **info):
     Returns
     -------
     pathlib.Path
-        ``path``.
+        ``path``, written.
 
     Examples
     --------

@@ -92,7 +92,6 @@ def plot_training(history, ax=None, title="training", ylabel="loss (mean per ima
     matplotlib.axes.Axes
         One line per loss, epochs on x.
 
-
     Examples
     --------
     >>> import matplotlib.pyplot as plt
@@ -140,7 +139,6 @@ def plot_reconstructions(originals, reconstructions, n=8, title="input (top) and
     matplotlib.figure.Figure
         Two rows of ``n`` image axes (:func:`pixel_axes`).
 
-
     Examples
     --------
     >>> import matplotlib.pyplot as plt
@@ -185,7 +183,7 @@ def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good 
     Returns
     -------
     matplotlib.figure.Figure
-
+        Good parts in the top row, defective ones below.
 
     Examples
     --------
@@ -258,7 +256,7 @@ def plot_embedding(E, labels, ax=None, names=("good", "defective"), colors=("tab
     Returns
     -------
     matplotlib.axes.Axes
-
+        Axes "t-SNE 1", "t-SNE 2" (, "t-SNE 3"), no unit.
 
     Examples
     --------
