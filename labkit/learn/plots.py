@@ -150,21 +150,12 @@ def plot_reconstructions(originals, reconstructions, n=8, title="input (top) and
     8
     >>> plt.close(fig)
     """
-    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
-
     A = np.asarray(originals).reshape(len(originals), *np.asarray(originals).shape[-2:])
     B = np.asarray(reconstructions).reshape(len(reconstructions), *np.asarray(reconstructions).shape[-2:])
     n = min(n, len(A), len(B))
     if n == 0:
         raise InputError("no images to plot")
-    fig, axes = plt.subplots(2, n, figsize=(1.3 * n + 0.4, 3.0), squeeze=False)
-    for i in range(n):
-        for r, img in enumerate((A[i], B[i])):
-            axes[r, i].imshow(img, cmap="gray", vmin=0, vmax=1)
-    pixel_axes(axes, A.shape[1:])
-    fig.suptitle(title)
-    fig.tight_layout()
-    return fig
+    return _two_rows(A[:n], B[:n], (1.3 * n + 0.4, 3.0), title, cmap="gray", vmin=0, vmax=1)
 
 
 def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good (top), defective (bottom)"):
@@ -196,8 +187,6 @@ def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good 
     (6, (15, 15))
     >>> plt.close(fig)
     """
-    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
-
     G, D = np.asarray(latent_good), np.asarray(latent_bad)
     if G.ndim != 4 or D.ndim != 4:
         raise InputError(f"latent images must be (N, L, h, w); got {G.shape} and {D.shape}")
@@ -217,12 +206,21 @@ def plot_latent_images(latent_good, latent_bad, n=6, title="latent images: good 
             M[r * (h + 1):r * (h + 1) + h, c * (w + 1):c * (w + 1) + w] = z
         return M
 
-    fig, axes = plt.subplots(2, n, figsize=(1.5 * n + 0.5, 3.4), squeeze=False)
-    for i in range(n):
-        for r, Z in enumerate((G[i], D[i])):
-            axes[r, i].imshow(mosaic(Z), cmap="magma", vmin=0, vmax=vmax)
-    pixel_axes(axes, mosaic(G[0]).shape, unit="latent px")
-    fig.suptitle(f"{title}\n({L} channels of {h}x{w}, tiled {rows}x{cols}; black = 0)", fontsize=9)
+    return _two_rows([mosaic(Z) for Z in G[:n]], [mosaic(Z) for Z in D[:n]], (1.5 * n + 0.5, 3.4),
+                     f"{title}\n({L} channels of {h}x{w}, tiled {rows}x{cols}; black = 0)", {"fontsize": 9},
+                     unit="latent px", cmap="magma", vmin=0, vmax=vmax)
+
+
+def _two_rows(top, bottom, figsize, title, title_kw=None, unit="pixels", **imshow):
+    """A figure of two rows of images, ``top[i]`` above ``bottom[i]``, labelled by :func:`pixel_axes`."""
+    import matplotlib.pyplot as plt  # lazy: matplotlib (viz extra)
+
+    fig, axes = plt.subplots(2, len(top), figsize=figsize, squeeze=False)
+    for i, pair in enumerate(zip(top, bottom)):
+        for r, img in enumerate(pair):
+            axes[r, i].imshow(img, **imshow)
+    pixel_axes(axes, np.shape(top[0]), unit=unit)
+    fig.suptitle(title, **(title_kw or {}))
     fig.tight_layout()
     return fig
 
