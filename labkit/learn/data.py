@@ -177,6 +177,12 @@ SCRATCH_WIDTH = (0.45e-3, 0.75e-3)
 RUST_BLOB_RADIUS = (0.6e-3, 1.1e-3)
 
 
+def _tint(img, w, bgr, gain, k):
+    """``img`` blended towards the colour ``bgr`` (times the light's ``gain``) by ``k * w``, w in [0, 1]."""
+    target = np.array(bgr, np.float32) * gain
+    return img * (1 - k * w) + target * k * w
+
+
 def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
     """The fully developed (severity 1) image of a calibrated defect, in the sprite frame.
 
@@ -221,8 +227,7 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
             r0, c0 = cand[rng.integers(len(cand))]
             w = np.maximum(w, _blob((n, n), r0, c0, rng.uniform(*SPOT_RADIUS) / res, rng, (0.75, 1.0), sharp=2.5))
         w = w[..., None]
-        target = np.array([46.0, 54.0, 70.0], np.float32) * gain
-        return clean * (1 - 0.9 * w) + target * 0.9 * w
+        return _tint(clean, w, (46.0, 54.0, 70.0), gain, 0.9)
     elif kind == "scratch":
         # a gouge through the zinc down to the steel: a dark line, 0.45-0.75 mm wide, with a bright burr
         w = np.zeros((n, n), np.float32)
@@ -244,8 +249,7 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
         w = cv2.GaussianBlur(w, (0, 0), 0.6)[..., None]
         burr = np.clip(burr - w[..., 0], 0, 1)[..., None]
         out = clean * (1 - 0.35 * burr) + 250.0 * 0.35 * burr
-        target = np.array([78.0, 80.0, 84.0], np.float32) * gain
-        return out * (1 - 0.85 * w) + target * 0.85 * w
+        return _tint(out, w, (78.0, 80.0, 84.0), gain, 0.85)
     elif kind == "pitting":
         # held out of every training set: a cluster of 6-14 pits, each well under a spot's size
         cand = _interior(alpha, res, 0.3 * R)
@@ -256,13 +260,11 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
             w = np.maximum(w, _blob((n, n), r0 + rr * np.sin(a), c0 + rr * np.cos(a),
                                     rng.uniform(0.3e-3, 0.55e-3) / res, rng, (0.7, 1.0), sharp=2.5))
         w = w[..., None]
-        target = np.array([40.0, 44.0, 52.0], np.float32) * gain
-        return clean * (1 - 0.85 * w) + target * 0.85 * w
+        return _tint(clean, w, (40.0, 44.0, 52.0), gain, 0.85)
     elif kind == "stain":
         # a brownish, irregular discolouration
         w = _patch_mask(rng, alpha, res, rng.uniform(0.35, 0.6) * R, blotchy=True, sharpness=3.0)[..., None]
-        target = np.array([58.0, 92.0, 118.0], np.float32) * gain
-        return clean * (1 - 0.7 * w) + target * 0.7 * w
+        return _tint(clean, w, (58.0, 92.0, 118.0), gain, 0.7)
     else:  # pragma: no cover - guarded by the caller
         raise InputError(f"unknown defect {kind!r}")
     return clean * (1 - w) + target * w
