@@ -177,6 +177,22 @@ SCRATCH_WIDTH = (0.45e-3, 0.75e-3)
 RUST_BLOB_RADIUS = (0.6e-3, 1.1e-3)
 
 
+def _cluster(rng, alpha, res, margin, spread, count, radius, aspect, sharp=3.0):
+    """Soft blobs (0-1) within ``spread`` m of a texel ``margin`` m inside the material.
+
+    ``count`` (lo, hi) blobs (``rng.integers``), each of a radius drawn from ``radius`` (m).
+    """
+    cand = _interior(alpha, res, margin)
+    r0, c0 = cand[rng.integers(len(cand))]
+    n = alpha.shape[0]
+    w = np.zeros((n, n), np.float32)
+    for _ in range(rng.integers(*count)):
+        a, rr = rng.uniform(0, 2 * np.pi), rng.uniform(0, spread / res)
+        rad = rng.uniform(*radius) / res
+        w = np.maximum(w, _blob((n, n), r0 + rr * np.sin(a), c0 + rr * np.cos(a), rad, rng, aspect, sharp))
+    return w
+
+
 def _tint(img, w, bgr, gain, k):
     """``img`` blended towards the colour ``bgr`` (times the light's ``gain``) by ``k * w``, w in [0, 1]."""
     target = np.array(bgr, np.float32) * gain
@@ -203,13 +219,7 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
         w = _patch_mask(rng, alpha, res, rng.uniform(0.55, 0.9) * R, sharpness=4.0, central=0.6)[..., None]
     elif kind == "white_rust":
         # powdery zinc hydroxide: a cluster of chalk-white blotches with a dark grey corroded rim
-        cand = _interior(alpha, res, 0.35 * R)
-        r0, c0 = cand[rng.integers(len(cand))]
-        w = np.zeros((n, n), np.float32)
-        for _ in range(rng.integers(3, 7)):
-            a, rr = rng.uniform(0, 2 * np.pi), rng.uniform(0, 0.4 * R / res)
-            rad = rng.uniform(*RUST_BLOB_RADIUS) / res
-            w = np.maximum(w, _blob((n, n), r0 + rr * np.sin(a), c0 + rr * np.cos(a), rad, rng, (0.6, 1.0)))
+        w = _cluster(rng, alpha, res, 0.35 * R, 0.4 * R, (3, 7), RUST_BLOB_RADIUS, (0.6, 1.0))
         rim_px = max(1, int(round(0.45e-3 / res)))
         k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * rim_px + 1, 2 * rim_px + 1))
         rim = np.clip(cv2.dilate(w, k) - w, 0, 1)
@@ -252,14 +262,7 @@ def _own_defect(kind, clean, part, alpha, res, light, gain, rng):
         return _tint(out, w, (78.0, 80.0, 84.0), gain, 0.85)
     elif kind == "pitting":
         # held out of every training set: a cluster of 6-14 pits, each well under a spot's size
-        cand = _interior(alpha, res, 0.3 * R)
-        r0, c0 = cand[rng.integers(len(cand))]
-        w = np.zeros((n, n), np.float32)
-        for _ in range(rng.integers(6, 15)):
-            a, rr = rng.uniform(0, 2 * np.pi), rng.uniform(0, 0.45 * R / res)
-            w = np.maximum(w, _blob((n, n), r0 + rr * np.sin(a), c0 + rr * np.cos(a),
-                                    rng.uniform(0.3e-3, 0.55e-3) / res, rng, (0.7, 1.0), sharp=2.5))
-        w = w[..., None]
+        w = _cluster(rng, alpha, res, 0.3 * R, 0.45 * R, (6, 15), (0.3e-3, 0.55e-3), (0.7, 1.0), sharp=2.5)[..., None]
         return _tint(clean, w, (40.0, 44.0, 52.0), gain, 0.85)
     elif kind == "stain":
         # a brownish, irregular discolouration
