@@ -135,6 +135,7 @@ class ConvAutoencoder(Estimator):
     best_epoch_ : int
         The epoch whose weights were kept.
     fit_seconds_ : float
+        Wall time of the training, s.
     mean_, std_ : float
         Mean and standard deviation of the training pixels (greyscale 0-1).
 
@@ -153,13 +154,6 @@ class ConvAutoencoder(Estimator):
     >>> err = ae.reconstruction_error(ds.images)            # MSE per image, standardised units
     >>> bool(err[2:].min() > err[:2].max())
     True
-
-    Training takes good parts only (a trivial run here; lab 09 trains the real one):
-
-    >>> from labkit.learn import ConvAutoencoder
-    >>> small = ConvAutoencoder(channels=(2, 4), max_epochs=2, progress=False).fit(ds.images[:2])
-    >>> small.transform(ds.images).shape                    # latent vectors, 4 x 7 x 7
-    (4, 196)
     """
 
     def __init__(self, channels=(16, 32), latent_channels=4, size=28, lr=2e-3, batch_size=32, max_epochs=100,
@@ -196,6 +190,8 @@ class ConvAutoencoder(Estimator):
 
         Examples
         --------
+        A trivial run (lab 09 trains the real one):
+
         >>> from labkit.learn import ConvAutoencoder, make_parts_dataset
         >>> good = make_parts_dataset(3, 0, rotations=None, seed=0).images
         >>> ae = ConvAutoencoder(channels=(2, 4), max_epochs=2, progress=False).fit(good[:2], validation_data=good[2:])
