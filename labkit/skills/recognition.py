@@ -5,33 +5,33 @@ images (motion) to EfficientNetV2 feature extractors, classifies with an SVM
 and fuses the two streams' softmax-normalised scores. labkit keeps the
 structure and swaps the feature extractor:
 
-* **Optical flow** is OpenCV's Farnebäck method (:func:`optical_flow`). It
-  is the polynomial-expansion flow the paper's eqs 1-3 describe: each
-  neighbourhood is approximated by a quadratic whose gradient and Hessian
-  H(I) are tracked between frames; requiring the gradient to be conserved
-  (eq 1, H(I)·d + (∇I)_t = 0) and minimising the residual (eq 2) over the
-  neighbourhood gives the least-squares displacement d of eq 3,
-  d = -(HᵀH)⁻¹ Hᵀ(∇I)_t, refined coarse-to-fine over an image pyramid.
+* **Optical flow** is OpenCV's Farnebäck method (:func:`optical_flow`), the
+  polynomial-expansion flow of the paper's eqs 1-3: each neighbourhood is
+  approximated by a quadratic whose gradient and Hessian H(I) are tracked
+  between frames; requiring the gradient to be conserved (eq 1,
+  H(I)·d + (∇I)_t = 0) and minimising the residual (eq 2) gives the
+  least-squares displacement of eq 3, d = -(HᵀH)⁻¹ Hᵀ(∇I)_t, refined
+  coarse-to-fine over an image pyramid.
 * **Features** are classical descriptors instead of a CNN, so recognition runs
-  on a Raspberry Pi with numpy and OpenCV only (no torch, ~ms per clip):
-  the appearance stream takes HOG descriptors of the grey frames averaged over
+  on a Raspberry Pi with numpy and OpenCV only (no torch, ~ms per clip): the
+  appearance stream takes HOG descriptors of the grey frames averaged over
   three time segments (arm pose, held object); the motion stream takes
   magnitude-weighted histograms of flow orientation (HOF) on a 4x4 grid over
   four time segments, plus the clip's mean-flow and motion-centroid
   trajectories resampled to 12 steps. EfficientNetV2 would learn richer
   features from thousands of real clips (the paper's 10 000); on synthetic
-  clips of one scene the hand-made descriptors reach the paper's 92 % and
-  need no GPU, no pretrained weights and no download.
+  clips of one scene the hand-made descriptors reach the paper's 92 % with no
+  GPU, no pretrained weights and no download.
 * **Classifier**: one RBF-kernel SVM per stream (scikit-learn ``SVC`` on
-  standardised features, one-vs-rest decision values); each stream's values
-  are normalised by a softmax, as the paper's streams are (Fig 5); the fused
-  score is the weighted mean of the two (equal weights by default) and the
-  prediction its arg-max. (Platt probabilities would also do; the softmax
-  needs no internal cross-validation and is what the paper names.)
+  standardised features, one-vs-rest decision values), each stream's values
+  normalised by a softmax as the paper's are (Fig 5; Platt probabilities
+  would need an internal cross-validation); the fused score is the weighted
+  mean of the two, the prediction its arg-max.
 
-Estimators follow scikit-learn: ``fit(X, y)`` returns self, ``predict``,
-``predict_proba``, ``score``; ``X`` is a list of clips, each an array
-(T, H, W, 3) uint8 RGB (or (T, H, W) grey).
+Estimators follow scikit-learn (``fit(X, y)`` returns self, ``predict``,
+``predict_proba``, ``score``); ``X`` is a list of clips, each an array
+(T, H, W, 3) uint8 RGB or (T, H, W) grey. A clip of another shape or dtype,
+or with too few frames, is an InputError.
 """
 
 from dataclasses import dataclass
@@ -93,25 +93,23 @@ def _segments(n, k):
 
 
 def hog(images, cell=8, bins=9):
-    """HOG-like descriptors of grey images (N, H, W): unsigned gradient-orientation histograms.
-
-    Per ``cell`` x ``cell`` cell, magnitude-weighted histograms over ``bins``
-    orientations in [0, pi); each 2x2 block of cells L2-normalised (Dalal and
-    Triggs' layout, without interpolation). Returns (N, n_blocks * 4 * bins).
+    """HOG descriptors of grey images: per ``cell`` x ``cell`` pixels a magnitude-weighted histogram of
+    the unsigned gradient orientation over [0, pi), each 2x2 block of cells L2-normalised (Dalal and
+    Triggs' layout without interpolation; the image is cropped to whole cells).
 
     Parameters
     ----------
     images : array_like, shape (N, H, W)
-        Grey images (any numeric type).
+        Grey images, any numeric type.
     cell : int, optional
-        Cell size in pixels (the image is cropped to whole cells).
+        Cell size, pixels.
     bins : int, optional
-        Orientation bins over [0, pi).
+        Orientation bins.
 
     Returns
     -------
     ndarray, shape (N, (H // cell - 1) * (W // cell - 1) * 4 * bins)
-        One descriptor per image; every 2x2 block has unit L2 norm (or is zero).
+        Every block's 4 * bins values have unit norm (or are zero).
 
     Examples
     --------
@@ -144,28 +142,22 @@ def hog(images, cell=8, bins=9):
 
 
 def appearance_features(frames, segments=3):
-    """Appearance-stream descriptor of a clip, per time segment (averaged over its frames):
-
-    HOG of the 32x32 grey frame (the arm's pose) and an 8x8 layout of the
-    chromaticity r/(r+g+b), b/(r+g+b) (where coloured objects are: the tube,
-    the rod, the solid), which a global change of lighting leaves unchanged.
+    """Appearance-stream descriptor of a clip: per time segment, the mean over its frames of the
+    :func:`hog` of the 32x32 grey frame (the arm's pose) and an 8x8 map of the chromaticity
+    r/(r+g+b), b/(r+g+b) (where the coloured tube, rod and solid are), which a global change of
+    lighting leaves unchanged.
 
     Parameters
     ----------
     frames : array_like, shape (T, H, W, 3) or (T, H, W)
-        The clip, uint8 RGB (grey clips give the HOG part only).
+        The clip, T >= 1; a grey clip gives the HOG part only.
     segments : int, optional
-        Number of time segments the frames are averaged over.
+        Number of time segments.
 
     Returns
     -------
-    ndarray, shape (segments * 452,) or (segments * 324,) for grey frames
+    ndarray, shape (segments * 452,), or (segments * 324,) for a grey clip
         The segments' descriptors, concatenated.
-
-    Raises
-    ------
-    InputError
-        If the clip has the wrong shape or dtype, or no frames.
 
     Examples
     --------
@@ -196,32 +188,24 @@ def _resample(v, k):
 
 
 def motion_features(frames, segments=4, grid=4, bins=8, steps=12, flows=None):
-    """Motion-stream descriptor of a clip from Farnebäck flow (see module docstring).
+    """Motion-stream descriptor of a clip: the flow-orientation histograms per cell of a ``grid`` x
+    ``grid`` layout and per time segment (unit norm together), then five trajectories resampled to
+    ``steps`` values: the mean flow of the moving pixels (x, y), the motion centroid (x, y, in
+    fractions of the frame) and the log mean flow magnitude.
 
     Parameters
     ----------
     frames : array_like, shape (T, H, W, 3) or (T, H, W)
-        The clip, uint8 RGB or grey, T >= 2.
-    segments : int, optional
-        Time segments of the flow-orientation histograms.
-    grid : int, optional
-        The histograms are per cell of a ``grid`` x ``grid`` layout of the frame.
-    bins : int, optional
-        Flow-orientation bins over the full circle.
-    steps : int, optional
-        Length the mean-flow, centroid and energy trajectories are resampled to.
+        The clip, T >= 2.
+    segments, grid, bins, steps : int, optional
+        Time segments, cells per side, orientation bins over the full circle, trajectory length.
     flows : ndarray, shape (T - 1, H, W, 2), optional
-        The clip's optical flow, if already computed (:func:`optical_flow` per frame pair).
+        The clip's :func:`optical_flow` per frame pair, if already computed.
 
     Returns
     -------
     ndarray, shape (segments * grid**2 * bins + 5 * steps,)
-        The unit-norm histograms, then the trajectories (572 values by default).
-
-    Raises
-    ------
-    InputError
-        If the clip has the wrong shape or dtype, or fewer than two frames.
+        The histograms, then the trajectories.
 
     Examples
     --------
@@ -261,8 +245,7 @@ def motion_features(frames, segments=4, grid=4, bins=8, steps=12, flows=None):
 def clip_features(frames):
     """``(appearance, motion)`` descriptors of one clip: :func:`appearance_features` and :func:`motion_features`.
 
-    ``frames`` (T, H, W, 3) uint8 RGB or (T, H, W) grey, T >= 2, give (1356,) and (572,) at
-    every frame size (972 appearance values, HOG only, for a grey clip).
+    (1356,) and (572,) at every frame size; 972 appearance values (HOG only) for a grey clip.
 
     Examples
     --------
@@ -285,30 +268,23 @@ def _features(X, stream):
 
 
 class StreamSVM(Estimator):
-    """One stream's classifier: standardised features -> RBF SVM, scores normalised by a softmax.
+    """One stream's classifier: standardised features, an RBF SVM, decision values normalised by a softmax.
 
-    ``fit(X, y)`` takes clips (or a 2-D float feature array) and returns self.
+    Its methods take ``X`` as clips or as this stream's features already computed (a 2-D float
+    array, n_clips x n_features); all but :meth:`fit` raise InputError before it.
 
     Parameters
     ----------
     stream : {"motion", "appearance"}
-        Which descriptor the clips are turned into (:func:`motion_features` or
-        :func:`appearance_features`).
+        The descriptor the clips are turned into (:func:`motion_features`, :func:`appearance_features`).
     C : float
-        SVM regularisation (scikit-learn ``SVC(C=...)``).
+        SVM regularisation, ``SVC(C=...)``.
     gamma : {"scale", "auto"} or float
         RBF kernel width, as for ``SVC``.
     temperature : float
-        Divides the decision values before the softmax of :meth:`predict_proba`
-        (larger: flatter probabilities; the arg-max does not change).
+        Divides the decision values before the softmax (larger: flatter probabilities, same arg-max).
     seed : int
-        Passed to ``SVC`` as ``random_state`` (the SVM itself is deterministic; no
-        Platt scaling is fitted).
-
-    Raises
-    ------
-    InputError
-        If ``stream`` is not ``"motion"`` or ``"appearance"``.
+        ``SVC``'s ``random_state`` (the SVM is deterministic: no Platt scaling is fitted).
 
     Examples
     --------
@@ -329,25 +305,9 @@ class StreamSVM(Estimator):
         self.stream, self.C, self.gamma, self.temperature, self.seed = stream, C, gamma, temperature, seed
 
     def fit(self, X, y):
-        """Train on clips ``X`` with primitive labels ``y``. Returns self.
+        """Train on ``X`` with one primitive label per clip in ``y`` (at least two different ones). Returns self.
 
-        Parameters
-        ----------
-        X : list of ndarray or ndarray, shape (n_clips, n_features)
-            Clips, each (T, H, W, 3) uint8 RGB or (T, H, W) grey; or this stream's
-            features already computed (a 2-D float array).
-        y : array_like of int, shape (n_clips,)
-            The primitive of each clip; at least two different ones.
-
-        Returns
-        -------
-        StreamSVM
-            ``self``, fitted (``classes_`` holds the sorted labels).
-
-        Raises
-        ------
-        InputError
-            If ``X`` and ``y`` differ in length, ``y`` has a single class, or no clips are given.
+        ``classes_`` holds the sorted labels.
 
         Examples
         --------
@@ -373,23 +333,9 @@ class StreamSVM(Estimator):
         return self
 
     def decision_function(self, X):
-        """One-vs-rest decision values (n_clips, n_classes).
+        """One-vs-rest decision values (n_clips, n_classes), columns in the order of ``classes_``.
 
-        Parameters
-        ----------
-        X : list of ndarray or ndarray, shape (n_clips, n_features)
-            Clips or this stream's features, as for :meth:`fit`.
-
-        Returns
-        -------
-        ndarray, shape (n_clips, n_classes)
-            The SVM's decision values, columns in the order of ``classes_``; with two
-            classes the single value ``d`` is returned as the columns ``(-d, d)``.
-
-        Raises
-        ------
-        InputError
-            If the SVM is not fitted yet.
+        With two classes the SVM's single value ``d`` is returned as the columns ``(-d, d)``.
 
         Examples
         --------
@@ -404,22 +350,7 @@ class StreamSVM(Estimator):
         return np.stack([-d, d], axis=1) if d.ndim == 1 else d  # two classes: one value, as two columns
 
     def predict_proba(self, X):
-        """Normalised scores: softmax of the decision values (the paper's Fig 5 softmax), (n, n_classes).
-
-        Parameters
-        ----------
-        X : list of ndarray or ndarray, shape (n_clips, n_features)
-            Clips or this stream's features, as for :meth:`fit`.
-
-        Returns
-        -------
-        ndarray, shape (n_clips, n_classes)
-            ``softmax(decision_function(X) / temperature)`` per row: non-negative, rows sum to 1.
-
-        Raises
-        ------
-        InputError
-            If the SVM is not fitted yet.
+        """``softmax(decision_function(X) / temperature)`` per row, (n_clips, n_classes): the paper's Fig 5 scores.
 
         Examples
         --------
@@ -435,22 +366,7 @@ class StreamSVM(Estimator):
         return e / e.sum(axis=1, keepdims=True)
 
     def predict(self, X):
-        """The most probable primitive of each clip.
-
-        Parameters
-        ----------
-        X : list of ndarray or ndarray, shape (n_clips, n_features)
-            Clips or this stream's features, as for :meth:`fit`.
-
-        Returns
-        -------
-        ndarray, shape (n_clips,)
-            Primitive numbers (from ``classes_``).
-
-        Raises
-        ------
-        InputError
-            If the SVM is not fitted yet.
+        """The most probable primitive of each clip, (n_clips,) values of ``classes_``.
 
         Examples
         --------
@@ -464,7 +380,7 @@ class StreamSVM(Estimator):
         return self.classes_[np.argmax(p, axis=1)]
 
     def score(self, X, y):
-        """Accuracy in [0, 1]: the fraction of clips ``X`` (as :meth:`fit` takes them) whose predicted primitive is ``y``.
+        """Accuracy in [0, 1]: the fraction of clips ``X`` whose predicted primitive is ``y``.
 
         Examples
         --------
@@ -479,6 +395,9 @@ class StreamSVM(Estimator):
 class TwoStreamRecognizer(Estimator):
     """Appearance SVM + motion SVM, scores fused by weighted mean ([DesktopArm] Figs 5 and 8).
 
+    Its methods take clips ``X``, or ``X=None`` and ``features=(A, M)`` from :meth:`transform` to
+    train and score several times without recomputing them; ``stream`` is one of :data:`STREAMS`.
+
     Parameters
     ----------
     weights : (w_appearance, w_motion)
@@ -486,8 +405,7 @@ class TwoStreamRecognizer(Estimator):
     C : float
         SVM regularisation (both streams).
     seed : int
-        Passed to both :class:`StreamSVM` (``SVC``'s ``random_state``; the SVMs
-        themselves are deterministic).
+        Both :class:`StreamSVM`'s ``seed``.
 
     Examples
     --------
@@ -510,24 +428,7 @@ class TwoStreamRecognizer(Estimator):
         self.weights, self.C, self.seed = weights, C, seed
 
     def transform(self, X):
-        """``(A, M)`` feature arrays of a list of clips.
-
-        Parameters
-        ----------
-        X : sequence of ndarray
-            Clips, each (T, H, W, 3) uint8 RGB or (T, H, W) grey.
-
-        Returns
-        -------
-        A : ndarray, shape (n_clips, n_appearance)
-            Appearance-stream features (:func:`clip_features`).
-        M : ndarray, shape (n_clips, n_motion)
-            Motion-stream features.
-
-        Raises
-        ------
-        InputError
-            If ``X`` is empty or a clip is malformed.
+        """``(A, M)``: the :func:`clip_features` of a list of clips, stacked, (n_clips, 1356) and (n_clips, 572).
 
         Examples
         --------
@@ -544,27 +445,9 @@ class TwoStreamRecognizer(Estimator):
         return np.stack(A), np.stack(M)
 
     def fit(self, X, y, features=None):
-        """Train both streams on clips ``X`` (or on precomputed ``features=(A, M)``). Returns self.
+        """Train both streams on one primitive label per clip in ``y`` (at least two different ones). Returns self.
 
-        Parameters
-        ----------
-        X : sequence of ndarray or None
-            Clips, each (T, H, W, 3) uint8 RGB; ignored when ``features`` is given.
-        y : array_like of int, shape (n_clips,)
-            The primitive of each clip; at least two different ones.
-        features : (A, M), optional
-            Features from :meth:`transform`, to train several models without
-            recomputing them.
-
-        Returns
-        -------
-        TwoStreamRecognizer
-            ``self``, fitted (``appearance_``, ``motion_``, ``classes_``).
-
-        Raises
-        ------
-        InputError
-            If the clips and labels differ in number or the labels have one class only.
+        Sets ``appearance_`` and ``motion_`` (the streams' :class:`StreamSVM`) and ``classes_``.
 
         Examples
         --------
@@ -587,27 +470,10 @@ class TwoStreamRecognizer(Estimator):
         return w / w.sum()
 
     def predict_proba(self, X, stream="fused", features=None):
-        """Class probabilities (n, n_classes) of one stream or the fused score.
+        """Class probabilities (n_clips, n_classes), in the order of ``classes_``, of one stream or fused.
 
-        Parameters
-        ----------
-        X : sequence of ndarray or None
-            Clips; ignored when ``features`` is given.
-        stream : {"fused", "appearance", "motion"}
-            One stream's softmax scores, or their weighted mean (``weights``).
-        features : (A, M), optional
-            Features from :meth:`transform`.
-
-        Returns
-        -------
-        ndarray, shape (n_clips, n_classes)
-            Rows sum to 1; columns in the order of ``classes_``.
-
-        Raises
-        ------
-        InputError
-            If the recognizer is not fitted, ``stream`` is unknown, or ``weights`` are
-            not two non-negative numbers (not both 0).
+        Fused is the streams' mean with ``weights``; InputError for ``weights`` that are not two
+        non-negative numbers (not both 0), an unknown ``stream``, or before :meth:`fit`.
 
         Examples
         --------
@@ -632,7 +498,7 @@ class TwoStreamRecognizer(Estimator):
         return w[0] * self.appearance_.predict_proba(A) + w[1] * self.motion_.predict_proba(M)
 
     def predict(self, X, stream="fused", features=None):
-        """The most probable primitive of each clip (arg-max of :meth:`predict_proba`, same arguments and errors).
+        """The most probable primitive of each clip (arg-max of :meth:`predict_proba`).
 
         Examples
         --------
@@ -646,7 +512,7 @@ class TwoStreamRecognizer(Estimator):
         return self.classes_[np.argmax(self.predict_proba(X, stream, features), axis=1)]
 
     def score(self, X, y, stream="fused", features=None):
-        """Accuracy in [0, 1] of :meth:`predict` (same ``X``, ``stream``, ``features``) against the true primitives ``y``.
+        """Accuracy in [0, 1] of :meth:`predict` against the true primitives ``y``.
 
         Examples
         --------
@@ -660,7 +526,7 @@ class TwoStreamRecognizer(Estimator):
 
 
 def motion_energy(prev, nxt):
-    """How much moves between two grey frames: 98th percentile of the flow magnitude, pixels.
+    """How much moves between two frames: the 98th percentile of the flow magnitude, pixels.
 
     Parameters
     ----------
@@ -670,7 +536,7 @@ def motion_energy(prev, nxt):
     Returns
     -------
     float
-        The energy :class:`Segmenter` compares with its ``threshold``; 0 for identical frames.
+        What :class:`Segmenter` compares with its ``threshold``; 0 for identical frames.
 
     Examples
     --------
@@ -687,16 +553,16 @@ def motion_energy(prev, nxt):
 
 @dataclass(frozen=True)
 class Segment:
-    """A recognised primitive in a stream: number, start and end time (s), fused probability.
+    """A recognised primitive in a stream.
 
     Parameters
     ----------
     primitive : int
-        Table 4 number the recognizer chose.
+        Its Table 4 number.
     start, end : float
-        Time of the segment's first and last frame, seconds from the start of the stream.
+        Times of its first and last frame, seconds from the start of the stream.
     confidence : float
-        The recognizer's probability of ``primitive`` on the segment's frames, in [0, 1].
+        The recognizer's probability of ``primitive`` on the segment's frames.
 
     Examples
     --------
@@ -717,33 +583,24 @@ class Segmenter:
 
     Feed frames one at a time with :meth:`push` (it returns the segments that
     finished); :meth:`finish` flushes the last one. A frame pair is *active*
-    when its motion energy exceeds ``threshold`` pixels; an active run that
-    lasts at least ``min_active`` s, ended by ``min_idle`` s of stillness, is
-    one primitive, classified by the fitted ``recognizer`` on its frames. The
-    energy is averaged over the last three frame pairs, so a hand that stops
-    for a frame at a via point does not split a primitive.
+    when its :func:`motion_energy`, averaged over the last three pairs so that a
+    hand pausing at a via point does not split a primitive, exceeds
+    ``threshold``; an active run of at least ``min_active`` s, ended by
+    ``min_idle`` s of stillness, is one primitive, classified by ``recognizer``
+    on its frames.
 
     Parameters
     ----------
     recognizer : TwoStreamRecognizer
-        A fitted recognizer (anything with ``predict_proba(clips, stream=...)`` and
-        ``classes_``).
+        Fitted (anything with ``classes_`` and ``predict_proba(clips, stream=...)``).
     fps : float
-        Frame rate of the stream, frames per second (turns frame counts into seconds).
+        Frame rate of the stream, frames per second (> 0).
     threshold : float
-        Motion energy (:func:`motion_energy`, pixels of flow) above which a frame
-        pair is active.
-    min_idle : float
-        Seconds of stillness that end a primitive.
-    min_active : float
-        Shortest primitive kept, seconds (shorter active runs are dropped as noise).
+        Motion energy above which a frame pair is active, pixels of flow.
+    min_idle, min_active : float
+        Seconds of stillness that end a primitive; shortest primitive kept (shorter runs are noise).
     stream : {"fused", "appearance", "motion"}
         Which of the recognizer's scores classifies a segment.
-
-    Raises
-    ------
-    InputError
-        If ``fps`` is not positive.
 
     Examples
     --------
@@ -785,20 +642,9 @@ class Segmenter:
         return out
 
     def push(self, frame):
-        """Add one RGB frame; returns a list of finished :class:`Segment` (usually empty).
+        """Add the next uint8 RGB (H, W, 3) or grey frame; returns ``[the Segment it finished]`` or ``[]``.
 
-        The motion energy of the new frame pair is appended to ``energy``.
-
-        Parameters
-        ----------
-        frame : array_like, shape (H, W, 3) or (H, W)
-            The next uint8 RGB (or grey) frame of the stream.
-
-        Returns
-        -------
-        list of Segment
-            The primitive that ended with this frame (after ``min_idle`` s of
-            stillness), if any; ``[]`` otherwise.
+        The new pair's motion energy is appended to ``energy``.
 
         Examples
         --------
@@ -838,7 +684,7 @@ class Segmenter:
         return out
 
     def finish(self):
-        """Flush the segment in progress at the end of the stream: ``[Segment]`` if it lasted at least ``min_active`` s, else ``[]``.
+        """Flush the segment in progress at the end of the stream: ``[Segment]`` if it lasted ``min_active`` s, else ``[]``.
 
         Examples
         --------
@@ -856,19 +702,7 @@ class Segmenter:
         return self._close()
 
     def segment(self, frames):
-        """All segments of a whole frame array (runs the streaming loop).
-
-        Calls :meth:`reset` first, then :meth:`push` on every frame and :meth:`finish`.
-
-        Parameters
-        ----------
-        frames : array_like, shape (T, H, W, 3)
-            The demonstration, uint8 RGB frames at ``fps``.
-
-        Returns
-        -------
-        list of Segment
-            The recognised primitives with start and end times, in order.
+        """All segments of a whole (T, H, W, 3) demonstration: :meth:`reset`, :meth:`push` every frame, :meth:`finish`.
 
         Examples
         --------
