@@ -3,10 +3,10 @@
 [DesktopArm] stores what the teach GUI defines in an XML file: per action, "the
 direction and step parameters of the X, Y and Z motors", which the runtime
 "reads in sequence and executes in sequence"; the speech module reads its
-keywords from the same action file (§4.2). labkit's skills library is one
-such file in the **hardware runner's format** (:mod:`labkit.action_xml`,
-run by :meth:`labkit.hardware.Robot.run_actions`), with a few attributes
-that the runner ignores and this module reads::
+keywords from the same file (§4.2). labkit's skills library is one such file
+in the **hardware runner's format** (:mod:`labkit.action_xml`, run by
+:meth:`labkit.hardware.Robot.run_actions`), with a few attributes that the
+runner ignores and this module reads::
 
     <actions robot="desktop_arm" version="1" library="labkit-skills">
       <!-- one group per action primitive (Table 4) -->
@@ -31,7 +31,6 @@ that the runner ignores and this module reads::
   steps sum to zero), so any sequence of primitives stays inside the joint
   limits that held for each one (the runner still checks every group whole
   before moving).
-* The file is parsed as :func:`labkit.action_xml.read_actions` parses any action file.
 """
 
 import math
@@ -65,23 +64,19 @@ def primitive_group_name(number):
 
 @dataclass(frozen=True)
 class PrimitiveMotion:
-    """An action primitive with its robot motion: items in the hardware runner's form.
-
-    ``items`` are ``("move", ((axis, signed_steps), ...), sync)``,
-    ``("gripper", "grip" | "ungrip")`` and ``("wait", seconds)``.
+    """An action primitive with its robot motion in the hardware runner's item form.
 
     Parameters
     ----------
     number : int
         Table 4 number, 1-10.
     title : str
-        Human-readable name (the group's ``title`` attribute).
+        Human-readable name (the group's ``title``).
     keywords : tuple of str
-        Phrases that name the primitive in speech (the group's ``keywords``
-        attribute, ``|``-separated in the file).
+        Phrases that name the primitive in speech (the group's ``keywords``, ``|``-separated there).
     items : tuple
-        The motion, in the hardware runner's item form above; steps are signed motor
-        (micro)steps, seconds are seconds.
+        ``("move", ((axis, signed_steps), ...), sync)``, ``("gripper", "grip" | "ungrip")`` and
+        ``("wait", seconds)``; steps are signed motor (micro)steps.
 
     Examples
     --------
@@ -100,13 +95,7 @@ class PrimitiveMotion:
     items: tuple
 
     def net_steps(self):
-        """Net signed steps per axis over the whole primitive (dict axis -> steps).
-
-        Returns
-        -------
-        dict of str to int
-            Axis name -> sum of its signed steps over every move; all zero for a
-            primitive that returns to its start pose.
+        """``{axis: net signed steps}`` over every move; all zero for a primitive that returns to its start pose.
 
         Examples
         --------
@@ -135,7 +124,7 @@ class SkillLibrary:
     tasks : dict of str to tuple of int
         Action-group name -> its primitive sequence (Table 5).
     robot : str, optional
-        The robot the steps are for (the file's ``robot`` attribute).
+        The robot the steps are for (the file's ``robot``).
     task_titles : dict of str to str, optional
         Action-group name -> human-readable title.
 
@@ -157,22 +146,9 @@ class SkillLibrary:
     task_titles: dict = field(default_factory=dict)
 
     def group_items(self, name):
-        """Runner items of a task (its primitives' items, in order) or of a primitive group.
+        """Runner items of task ``name`` (its primitives' items, in order) or of a primitive's group (``"P01"``).
 
-        Parameters
-        ----------
-        name : str
-            A task name (``"task1"``) or a primitive's group name (``"P01"``).
-
-        Returns
-        -------
-        list of tuple
-            The items, in the form of :class:`PrimitiveMotion`'s ``items``.
-
-        Raises
-        ------
-        InputError
-            If no task or primitive group has that name (the message lists the tasks).
+        Any other name is an InputError listing the tasks.
 
         Examples
         --------
@@ -192,22 +168,9 @@ class SkillLibrary:
         raise InputError(f"no group {name!r} in the library; tasks: {', '.join(self.tasks)}")
 
     def sequence_items(self, primitives):
-        """Runner items for any primitive sequence (e.g. a recognised one).
+        """Runner items of any sequence of Table 4 numbers (e.g. a recognised one): its primitives' items, in order.
 
-        Parameters
-        ----------
-        primitives : sequence of int
-            Table 4 numbers, in the order to run them.
-
-        Returns
-        -------
-        list of tuple
-            The primitives' items concatenated.
-
-        Raises
-        ------
-        InputError
-            If an entry is not a primitive number, or a primitive has no motion in this library.
+        A number that is not a primitive, or has no motion in this library, is an InputError.
 
         Examples
         --------
@@ -223,12 +186,7 @@ class SkillLibrary:
         return [it for p in seq for it in self.primitives[p].items]
 
     def groups(self):
-        """``{group name: items}`` for every primitive and task (what the runner reads).
-
-        Returns
-        -------
-        dict of str to list
-            ``"P01"`` ... ``"P10"`` then every task, each with its runner items.
+        """``{group name: items}``, ``"P01"`` ... ``"P10"`` then every task: what the runner reads.
 
         Examples
         --------
@@ -283,7 +241,7 @@ def _item_xml(parent, item):
 
 
 def save_library(lib, path):
-    """Write ``lib`` as an XML action file (see the module docstring); :func:`load_library` reads it back equal.
+    """Write ``lib`` as an XML action file (the module docstring's); :func:`load_library` reads it back equal.
 
     Parameters
     ----------
@@ -300,9 +258,8 @@ def save_library(lib, path):
     Raises
     ------
     InputError
-        For a keyword that is empty or holds ``|``, a move beyond the runner's step
-        limit, an unknown item kind, a gripper state other than ``"grip"``/``"ungrip"``
-        or a wait outside 0-60 s.
+        For what the runner would refuse: a keyword that is empty or holds ``|``, a move beyond
+        its step limit, an unknown item or gripper state, a wait outside 0-60 s.
 
     Examples
     --------
@@ -361,26 +318,23 @@ def _norm(item):
 
 
 def load_library(path):
-    """Read a skills action file into a :class:`SkillLibrary`.
+    """Read a skills action file (as :func:`save_library` writes it) into a :class:`SkillLibrary`.
 
     Parameters
     ----------
     path : str or os.PathLike
-        An XML action file as :func:`save_library` writes it (see the module docstring).
+        The XML file; it is parsed as :func:`labkit.action_xml.read_actions` parses any action file.
 
     Returns
     -------
     SkillLibrary
-        Its primitives (groups with ``primitive="N"``) and tasks (groups with
-        ``primitives="..."``).
+        Its groups with ``primitive="N"`` as primitives, those with ``primitives="..."`` as tasks.
 
     Raises
     ------
     ConfigError
-        For an XML bomb, external entity or DTD (refused by defusedxml),
-        malformed XML, a bad item (see :mod:`labkit.action_xml`), a bad
-        ``primitive``/``primitives`` attribute, or a task whose items are not
-        its primitives' items.
+        For a DTD, entity or XML bomb (refused by defusedxml), malformed XML or items, a bad
+        ``primitive``/``primitives`` attribute, or a task whose items are not its primitives'.
 
     Examples
     --------
@@ -484,18 +438,15 @@ def _default_items():
 
 
 def make_default_library():
-    """The default desktop-arm library, built in code (what ``data/desktop_arm_skills.xml`` holds).
+    """The default desktop-arm library, built in code: what ``data/desktop_arm_skills.xml`` holds.
 
-    Steps are the A4988's 1/16 microsteps of ``hardware/desktop_arm.toml`` (about 46.1
-    per degree on the base, 170.7 on shoulder and elbow); every primitive starts and
-    ends at the home pose. ``python -m labkit.skills.actionfile`` writes it to the
-    shipped file.
+    ``python -m labkit.skills.actionfile`` writes it to the shipped file.
 
     Returns
     -------
     SkillLibrary
-        The ten primitives of [DesktopArm] Table 4 with their motions and the twelve
-        tasks of Table 5.
+        The ten primitives of [DesktopArm] Table 4, in the 1/16 microsteps of
+        ``hardware/desktop_arm.toml``, each starting and ending at home, and the twelve tasks of Table 5.
 
     Examples
     --------
@@ -529,9 +480,7 @@ def default_library():
 
 
 def default_file():
-    """Absolute path of the shipped ``desktop_arm_skills.xml`` inside the installed package.
-
-    The hardware runner reads it as is (``robot.run_actions(path, group="task1")``).
+    """Absolute path of the shipped ``desktop_arm_skills.xml``, which the hardware runner reads as is.
 
     Examples
     --------

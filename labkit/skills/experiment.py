@@ -38,7 +38,7 @@ __all__ = ["simulate_channel", "simulate_table8", "Table8Result", "score_trial",
 
 
 def simulate_channel(sequence, accuracy, rng, miss_share=0.5):
-    """A noisy recognition of ``sequence``: each primitive kept, missed or confused (seeded by ``rng``).
+    """A noisy recognition of ``sequence``: each primitive kept, missed or confused.
 
     Parameters
     ----------
@@ -47,20 +47,15 @@ def simulate_channel(sequence, accuracy, rng, miss_share=0.5):
     accuracy : float
         Probability in [0, 1] that a primitive is reported correctly.
     rng : numpy.random.Generator
-        Source of randomness (``np.random.default_rng(seed)``); it is advanced.
+        Source of randomness; it is advanced.
     miss_share : float, optional
-        Share of the errors that are misses (dropped); the rest are confusions with
-        another primitive drawn uniformly.
+        Share of the errors that are misses (dropped); the rest are confusions with another
+        primitive drawn uniformly.
 
     Returns
     -------
     list of int
-        The simulated recognised sequence (may be shorter than ``sequence``).
-
-    Raises
-    ------
-    InputError
-        If ``accuracy`` is outside [0, 1].
+        The recognised sequence (shorter than ``sequence`` by the misses).
 
     Examples
     --------
@@ -88,18 +83,17 @@ def simulate_channel(sequence, accuracy, rng, miss_share=0.5):
 
 @dataclass
 class Table8Result:
-    """Accuracies of video, audio and fusion over the trials (fractions in [0, 1]).
+    """Accuracies of video, audio and fusion over the trials, fractions in [0, 1].
 
     Parameters
     ----------
     trials : int
-        Number of simulated demonstrations.
+        Number of demonstrations.
     group : dict of str to float
-        ``"video"``, ``"audio"``, ``"fusion"`` -> fraction of trials whose chosen action
-        group is the task performed.
+        ``"video"``, ``"audio"``, ``"fusion"`` -> fraction of trials whose chosen action group is
+        the task performed.
     primitive : dict of str to float
-        The same channels -> mean primitive accuracy, LCS(output, truth) / len(truth)
-        (Table 8's measure).
+        The same channels -> mean LCS(output, truth) / len(truth) (Table 8's measure).
     rules : dict of str to int, optional
         Fusion rule (``"agree"``, ``"eq5"``, ``"eq6-7"``, ...) -> how many trials it decided.
 
@@ -119,12 +113,7 @@ class Table8Result:
     rules: dict = field(default_factory=dict)  # fusion rule -> how often it decided
 
     def table(self):
-        """The result as a small text table.
-
-        Returns
-        -------
-        str
-            One row per channel (video, audio, fusion): group and primitive accuracy in %.
+        """A text table: per channel, group and primitive accuracy in %.
 
         Examples
         --------
@@ -149,7 +138,7 @@ def score_trial(truth, video_seq, audio_seq, library=None):
     Parameters
     ----------
     truth : str
-        Name of the task performed (a key of ``library``).
+        Name of the task performed, a key of ``library`` (KeyError otherwise).
     video_seq, audio_seq : sequence of int
         The primitive sequences the video and the audio channel recognised.
     library : dict of str to sequence of int, optional
@@ -163,11 +152,6 @@ def score_trial(truth, video_seq, audio_seq, library=None):
         The same channels -> LCS(output, true sequence) / its length.
     fusion_result : FusionResult
         What :func:`~labkit.skills.fuse` decided.
-
-    Raises
-    ------
-    KeyError
-        If ``truth`` is not in ``library``.
 
     Examples
     --------
@@ -197,7 +181,7 @@ def score_trial(truth, video_seq, audio_seq, library=None):
 
 def simulate_table8(trials=2000, seed=0, video=(0.76, 0.89), audio=(0.80, 0.93), miss_share=0.5, tasks=None,
                     library=None):
-    """Seeded simulation of Table 8 (see the module docstring). Returns :class:`Table8Result`.
+    """Seeded simulation of Table 8 (the module docstring's).
 
     Parameters
     ----------
@@ -209,21 +193,15 @@ def simulate_table8(trials=2000, seed=0, video=(0.76, 0.89), audio=(0.80, 0.93),
         Range of each channel's correct-rate, drawn uniformly per trial ([DesktopArm]
         Table 8: video 76-89 %, audio 80-93 %).
     miss_share : float, optional
-        Share of a channel's errors that are misses rather than confusions.
+        As for :func:`simulate_channel`.
     tasks : sequence of str, optional
-        Names of the tasks to draw from (default: every task of ``library``).
+        The tasks to draw from (default: every task of ``library``; none is an InputError).
     library : dict of str to sequence of int, optional
         Action groups by name; Table 5's :data:`~labkit.skills.TASKS` by default.
 
     Returns
     -------
     Table8Result
-        Group and primitive accuracy of video, audio and fusion.
-
-    Raises
-    ------
-    InputError
-        If ``tasks`` is empty.
 
     Examples
     --------
@@ -262,9 +240,6 @@ def simulate_table8(trials=2000, seed=0, video=(0.76, 0.89), audio=(0.80, 0.93),
 def run_real(tasks, recognizer, spotter, seed=0, voices=None, rates=None, snr_db=(None, 20), size=64):
     """Table 8 with the real recognisers: one synthetic demonstration per task (video + espeak speech).
 
-    Returns ``(Table8Result, rows)`` with a row per demonstration: task, the
-    recognised video and audio sequences and the fused group.
-
     Parameters
     ----------
     tasks : sequence of str
@@ -275,22 +250,18 @@ def run_real(tasks, recognizer, spotter, seed=0, voices=None, rates=None, snr_db
         The speech keyword spotter.
     seed : int, optional
         Seeds every demonstration's video and speech.
-    voices : sequence of str, optional
-        The espeak-ng voices, used in turn (default :data:`~labkit.skills.tts.VOICES`).
-    rates : sequence of int, optional
-        Speaking rates, words per minute, used in turn (default :data:`~labkit.skills.tts.RATES`).
-    snr_db : sequence of float or None, optional
-        Speech SNR per demonstration, used in turn (None: clean).
+    voices, rates, snr_db : sequence, optional
+        The espeak-ng voices, speaking rates (words per minute) and speech SNRs (dB, None: clean),
+        each used in turn (default :data:`~labkit.skills.tts.VOICES`, :data:`~labkit.skills.tts.RATES`).
     size : int, optional
         Video frame size in pixels.
 
     Returns
     -------
     result : Table8Result
-        Group and primitive accuracy of video, audio and fusion.
     rows : list of dict
-        Per demonstration: ``task``, ``video`` and ``audio`` (recognised sequences),
-        ``fused`` (the group chosen) and ``rule``.
+        Per demonstration: ``task``, the recognised ``video`` and ``audio`` sequences, the
+        ``fused`` group and its ``rule``.
     """
     voices, rates = voices or VOICES, rates or RATES
     rng = np.random.default_rng(seed)

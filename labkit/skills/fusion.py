@@ -38,9 +38,8 @@ class FusionResult:
     group : str or None
         The chosen action group; None when neither channel has a candidate.
     rule : str
-        What decided: ``"agree"`` (both channels' best match), ``"eq5"`` (exact cross
-        match), ``"eq6-7"`` (similarity search), ``"single"`` (only one channel had
-        candidates) or ``"none"``.
+        What decided: ``"agree"`` (step 1), ``"eq5"``, ``"eq6-7"``, ``"single"`` (only one channel
+        had candidates) or ``"none"``.
     score : float
         The deciding rule's score of ``group`` (a product of coverages, in [0, 1]).
     candidates : dict, optional
@@ -68,27 +67,26 @@ def _check(cands, name):
 
 
 def fuse(video, audio, library=None, video_seq=None, audio_seq=None):
-    """Fuse the two channels' candidate lists into one action group (eqs 5-7).
+    """Fuse the two channels' candidate lists into one action group (the module docstring's eqs 5-7).
 
     Parameters
     ----------
     video, audio : list of Match
         Each channel's candidates, best first (as from :func:`match_groups`).
     library : dict name -> primitive sequence, optional
-        Needed for Fit in eqs 6-7 (Table 5's tasks by default).
+        For Fit in eqs 6-7, holding every candidate's group (Table 5's tasks by default).
     video_seq, audio_seq : sequence of int, optional
         The recognised primitive sequences, used only to break a tie in eq 7.
 
     Returns
     -------
     FusionResult
-        The fused group, the rule that chose it (see the module docstring) and its score.
 
     Raises
     ------
     InputError
-        If a candidate is not a :class:`~labkit.skills.Match`, or eqs 6-7 need a group
-        that is not in ``library``.
+        If a candidate is not a :class:`~labkit.skills.Match`, or eqs 6-7 need a group that is not
+        in ``library``.
 
     Examples
     --------

@@ -13,7 +13,7 @@ __all__ = ["Primitive", "PRIMITIVES", "TASKS", "primitive", "check_sequence"]
 
 @dataclass(frozen=True)
 class Primitive:
-    """One action primitive: its number (Table 4), name, description and spoken keywords.
+    """One action primitive of Table 4.
 
     Parameters
     ----------
@@ -24,8 +24,7 @@ class Primitive:
     description : str
         What the demonstrator does (Table 4's description).
     keywords : tuple of str
-        Phrases that name the primitive in speech, read by the keyword matcher
-        (:mod:`labkit.skills.keywords`).
+        Phrases that name the primitive in speech (:mod:`labkit.skills.keywords` reads them).
 
     Examples
     --------
@@ -85,22 +84,17 @@ TASKS = {
 
 
 def primitive(number):
-    """The :class:`Primitive` with Table 4 number ``number`` (1-10).
+    """The :class:`Primitive` with Table 4 number ``number``.
 
     Parameters
     ----------
     number : int
-        Table 4 number, 1 to 10 (anything ``int()`` accepts: ``4``, ``4.0``, ``"4"``).
+        1 to 10, or anything ``int()`` makes one of them (``4.0``, ``"4"``).
 
     Returns
     -------
     Primitive
         The entry of :data:`PRIMITIVES`.
-
-    Raises
-    ------
-    InputError
-        If ``number`` is not one of Table 4's numbers.
 
     Examples
     --------
@@ -121,25 +115,18 @@ def primitive(number):
 
 
 def check_sequence(seq, name="sequence"):
-    """``seq`` as a tuple of valid primitive numbers (raises InputError naming the bad entry).
+    """``seq`` as a tuple of Python ints, each a primitive number (InputError naming the first bad entry).
 
     Parameters
     ----------
     seq : sequence of int
-        Primitive numbers (Table 4, 1-10); integral floats such as ``4.0`` are accepted,
-        booleans are not.
+        Table 4 numbers; integral floats such as ``4.0`` are accepted, booleans are not.
     name : str, optional
-        What to call ``seq`` in the error message (e.g. ``"recognised"``).
+        What the error message calls ``seq``.
 
     Returns
     -------
     tuple of int
-        The same numbers, as Python ints.
-
-    Raises
-    ------
-    InputError
-        If an entry is not a primitive number; the message gives ``name``, its index and value.
 
     Examples
     --------

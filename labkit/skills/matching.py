@@ -25,18 +25,17 @@ __all__ = ["lcs_length", "coverage", "Match", "match_groups"]
 
 
 def lcs_length(a, b):
-    """Length of the longest common subsequence of sequences ``a`` and ``b``.
+    """Length of the longest common subsequence of ``a`` and ``b`` (order kept, gaps allowed).
 
     Parameters
     ----------
     a, b : sequence
-        Sequences of comparable items (primitive numbers, characters, ...); either may be empty.
+        Comparable items (primitive numbers, characters, ...); either may be empty.
 
     Returns
     -------
     int
-        The length of the longest sequence that is a subsequence of both (order kept,
-        gaps allowed); 0 when either is empty.
+        0 when either is empty.
 
     Examples
     --------
@@ -63,7 +62,7 @@ def lcs_length(a, b):
 
 
 def coverage(recognised, group):
-    """Coverage in [0, 1] of ``group`` by the ``recognised`` sequence (see module docstring).
+    """Coverage in [0, 1] of ``group`` by the ``recognised`` sequence (the module docstring's formula).
 
     Parameters
     ----------
@@ -75,8 +74,7 @@ def coverage(recognised, group):
     Returns
     -------
     float
-        ``LCS(recognised, group) / max(len(recognised), len(group))``; 1.0 exactly when
-        the two are identical, 0.0 when either is empty.
+        0.0 when either is empty.
 
     Examples
     --------
@@ -105,7 +103,7 @@ class Match:
     group : str
         Name of the action group in the library (e.g. ``"task1"``).
     coverage : float
-        Its coverage by the recognised sequence, in [0, 1] (:func:`coverage`).
+        Its :func:`coverage` by the recognised sequence.
 
     Examples
     --------
@@ -124,29 +122,22 @@ class Match:
 def match_groups(recognised, library=None, threshold=0.5):
     """Candidate groups for a recognised sequence, best first ([DesktopArm] §4.1).
 
-    Returns the best group (``ACT_G0``) and every other group whose coverage
-    exceeds ``threshold``; ties are broken by the library's order. An empty
-    recognition returns an empty list.
+    The best group (``ACT_G0``), then every other whose coverage exceeds ``threshold``; ties go to
+    the library's order.
 
     Parameters
     ----------
     recognised : sequence of int
-        The recognised primitive numbers (Table 4, 1-10), in order.
+        The recognised primitive numbers (Table 4, 1-10), in order; InputError for any other number.
     library : dict of str to sequence of int, optional
-        Action groups by name; Table 5's :data:`~labkit.skills.TASKS` by default.
+        Action groups by name, not empty; Table 5's :data:`~labkit.skills.TASKS` by default.
     threshold : float, optional
-        Coverage that a group other than the best must exceed to be a candidate
-        (the paper's 50 %).
+        The paper's 50 %.
 
     Returns
     -------
     list of Match
-        ``[ACT_G0, ACT_G1, ...]``, highest coverage first.
-
-    Raises
-    ------
-    InputError
-        If the library is empty or ``recognised`` holds a number that is not a primitive.
+        ``[ACT_G0, ACT_G1, ...]``; empty for an empty recognition.
 
     Examples
     --------

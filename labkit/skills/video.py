@@ -47,7 +47,7 @@ _DROP = (40, 120, 230)
 
 @dataclass
 class Clip:
-    """One synthetic clip: frames (T, H, W, 3) uint8, its primitive and generation parameters.
+    """One synthetic clip of a primitive.
 
     Parameters
     ----------
@@ -181,7 +181,7 @@ def _background(size, gain, grad, rng, offset):
 
 def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None, noise=None,
               occlusion=None, lighting=None, position=None, gradient=None):
-    """A seeded synthetic clip of the arm performing one primitive (see module docstring).
+    """A seeded synthetic clip of the arm performing one primitive (the module docstring's scene).
 
     Parameters
     ----------
@@ -192,7 +192,7 @@ def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None
     size : int
         Frame width and height in pixels (32 to 320).
     fps : float
-        Frames per second (10 by default, :data:`FPS`).
+        Frames per second.
     duration : float, optional
         Seconds (default: 1.6-2.8 s, i.e. the speed varies).
     amplitude : float, optional
@@ -212,11 +212,6 @@ def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None
     -------
     Clip
         With T = round(duration x fps) frames (at least 4) and the variation drawn in ``params``.
-
-    Raises
-    ------
-    InputError
-        If ``primitive`` is not a Table 4 number or ``size`` is outside 32-320.
 
     Examples
     --------
@@ -317,14 +312,14 @@ def make_clip(primitive, seed=0, size=64, fps=FPS, duration=None, amplitude=None
 
 
 def make_dataset(n_per_class=20, seed=0, size=64, fps=FPS, primitives=None):
-    """``(clips, labels)``: ``n_per_class`` seeded clips of each primitive (list of arrays, int array).
+    """``(clips, labels)``: ``n_per_class`` seeded clips of each primitive.
 
     Parameters
     ----------
     n_per_class : int, optional
         Clips per primitive.
     seed : int, optional
-        Draws every clip's seed, hence its variation (see :func:`make_clip`).
+        Draws every clip's seed, hence its variation (:func:`make_clip`).
     size : int, optional
         Frame width and height in pixels (32 to 320).
     fps : float, optional
@@ -359,7 +354,7 @@ def make_dataset(n_per_class=20, seed=0, size=64, fps=FPS, primitives=None):
 
 @dataclass
 class Demonstration:
-    """A long demonstration: frames (T, H, W, 3), fps, the true primitive sequence and segments (start, end) s.
+    """A long demonstration with its truth.
 
     Parameters
     ----------
@@ -409,8 +404,6 @@ def make_demonstration(primitives, seed=0, size=64, fps=FPS, pause=(0.8, 1.4)):
     Returns
     -------
     Demonstration
-        ``frames`` (T, size, size, 3) uint8 RGB, ``fps``, ``primitives`` and the true
-        ``segments``: ``(start, end)`` of each primitive in seconds.
 
     Examples
     --------
