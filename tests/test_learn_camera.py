@@ -255,3 +255,37 @@ def test_the_shipped_lab_cnn_is_its_recorded_training():
     assert len({r["seed"] for r in seeds}) == len(seeds)
     for r in seeds:
         assert r["best_epoch"] <= r["epochs"] <= r["max_epochs"] and set(r["shifts"]) >= set(L.SHIFTS)
+
+
+def test_false_alarm_threshold_is_the_lowest_that_keeps_the_budget():
+    rng = np.random.default_rng(5)
+    for n, alpha in ((244, 0.025), (37, 0.1), (10, 0.5)):
+        p = rng.random(n)
+        t = L.false_alarm_threshold(p, alpha)
+        assert np.mean(p > t) <= alpha and not np.any(p == t)      # no validation score on the threshold
+        lower = p[p < t]             # a threshold below the next lower score lets one more above: over budget
+        assert not len(lower) or np.mean(p >= lower.max()) > alpha
+    with pytest.raises(InputError, match="false_alarm"):
+        L.false_alarm_threshold(p, 0.0)
+    with pytest.raises(InputError, match="p_defect_good"):
+        L.false_alarm_threshold([np.nan], 0.1)
+
+
+def test_a_threshold_chosen_on_validation_is_kept_by_predict_save_onnx_and_the_suite(tmp_path):
+    pytest.importorskip("torch")
+    ds = L.make_parts_dataset(6, 6, seed=3, progress_bar=False)
+    tr, va, _ = L.split_dataset(ds, (0.5, 0.5, 0.0), seed=0)
+    with pytest.raises(InputError, match="validation_data"):
+        L.DefectCNN(filters=(2, 4), max_epochs=1, false_alarm=0.1, progress=False).fit(tr.images, tr.labels)
+    cnn = L.DefectCNN(filters=(2, 4), max_epochs=2, false_alarm=0.1, schedule="cosine", progress=False).fit(
+        tr.images, tr.labels, validation_data=(va.images, va.labels))
+    p = cnn.predict_proba(va.images)[:, 1]
+    assert cnn.threshold_ == L.false_alarm_threshold(p[va.labels == 0], 0.1)
+    assert np.array_equal(cnn.predict(va.images), (p > cnn.threshold_).astype(int))
+    back = L.load_model(cnn.save(tmp_path / "m.npz"))
+    assert back.threshold_ == cnn.threshold_
+    onnx = L.OnnxClassifier(cnn.to_onnx(tmp_path / "m.onnx"))
+    assert onnx.threshold == pytest.approx(cnn.threshold_)
+    assert np.array_equal(onnx.predict(va.images), cnn.predict(va.images))
+    suite = {"none": va}
+    assert L.evaluate_shifts(cnn, suite)[0]["false_alarm"] == L.false_alarm_rate(va.labels, cnn.predict(va.images))

@@ -17,7 +17,9 @@ imports torch; ``train=True`` trains it on the fly (:func:`train_demo_classifier
 shifts every crop (``camera=`` simulates one, :func:`labkit.learn.apply_camera`). With
 ``calibrate=5`` the operator first lays out five parts known to be good; :func:`calibrate_tone`
 fits the tone curve mapping their crops onto the classifier's training parts, and every crop is
-corrected by it. ``predict_proba`` is untouched: 0.5 keeps meaning "more likely defective than good".
+corrected by it. ``predict_proba`` is untouched: a crop goes to the defective tray where its
+defect probability exceeds the classifier's ``threshold`` (the sidecar's: chosen on the training's
+validation split so that at most 2.5 % of its good parts are flagged; 0.5 without one).
 """
 
 import tempfile
@@ -376,7 +378,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         proba = clf.predict_proba(crops)[:, 1] if hasattr(clf, "predict_proba") else clf.predict(crops).astype(float)
     else:
         proba = np.zeros(0)
-    labels = (proba > 0.5).astype(int)
+    labels = (proba > float(getattr(clf, "threshold", getattr(clf, "threshold_", 0.5)))).astype(int)
     out.classified = len(labels)
 
     # ground truth per blob: the nearest true part

@@ -22,7 +22,7 @@ _WHERE = {
     "labkit.learn.data": ["CLASSES", "DEFECT_KINDS", "HELD_OUT_DEFECTS", "PAPER_COUNTS", "PartsDataset", "ZeroCentre", "autoencoder_split",
                           "make_parts_dataset", "render_sample", "rotate_augment", "split_dataset", "to_gray"],
     "labkit.learn.evaluation": ["GlobalStatsClassifier", "STAT_NAMES", "bootstrap_interval", "false_alarm_rate",
-                                "global_statistics", "rate_by"],
+                                "false_alarm_threshold", "global_statistics", "rate_by"],
     "labkit.learn.suite": ["LOW_SEVERITY", "SUITE_SEED", "evaluate_shifts", "format_shifts", "shifted_suite"],
     "labkit.learn.deploy": ["OnnxAutoencoder", "OnnxClassifier", "OnnxSpec", "export_onnx", "inference_footprint",
                             "load_onnx"],

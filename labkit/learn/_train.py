@@ -8,13 +8,15 @@ import time
 
 import numpy as np
 
+from labkit.errors import InputError
 from labkit.learn._common import _NoBar, progress
 
 __all__ = ["train_loop", "predict_batches"]
 
 
 def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=20, patience=3, seed=0,
-               progress_bar=None, desc="training", min_delta=1e-4, augment=None, min_epochs=0):
+               progress_bar=None, desc="training", min_delta=1e-4, augment=None, min_epochs=0, schedule=None,
+               warmup=0.05):
     """Train ``net`` with Adam on (X, Y) (numpy float32 arrays); early stopping on ``val`` = (Xv, Yv).
 
     Each epoch shuffles with a generator seeded from ``seed``; after ``patience`` epochs
@@ -22,6 +24,12 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
     ``min_epochs``: a network may sit on a plateau at chance for its first epochs) and the best
     weights are restored. Without ``val`` it runs ``max_epochs`` epochs. ``augment(x, generator)``, if
     given, transforms each training mini-batch (not the validation data).
+
+    ``schedule``: None keeps Adam's learning rate at ``lr``; "cosine" sets it at every mini-batch
+    to a linear warm-up from 0 over the first ``warmup`` fraction of the ``max_epochs`` epochs'
+    steps, then half a cosine down to ``lr / 100`` at the last step (so ``max_epochs`` is the
+    training's budget, the steps late in it are small and the validation loss settles: early
+    stopping then ends a run that has stopped improving before the budget is spent).
 
     ``progress_bar`` (None: on a TTY or in a notebook) shows a ``tqdm.auto`` bar over the epochs
     with the training and validation loss of the latest epoch; it stays when training ends, and
@@ -45,6 +53,8 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
     opt = torch.optim.Adam(net.parameters(), lr=lr)
     gen = torch.Generator().manual_seed(int(seed))
     n = len(Xt)
+    rate = _schedule(schedule, lr, max_epochs * -(-n // batch_size), warmup)
+    step = 0
     history, best, best_state, best_epoch, bad = [], np.inf, None, 0, 0
     bar = progress(total=max_epochs, desc=desc, enabled=progress_bar, leave=True, unit="epoch")
     t0 = time.perf_counter()
@@ -55,6 +65,10 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
             total = 0.0
             for i in range(0, n, batch_size):
                 idx = perm[i:i + batch_size]
+                if rate is not None:
+                    for group in opt.param_groups:
+                        group["lr"] = rate(step)
+                    step += 1
                 opt.zero_grad()
                 xb = Xt[idx] if augment is None else augment(Xt[idx], gen)
                 loss = loss_fn(net(xb), Yt[idx])
@@ -97,6 +111,22 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
         net.to(memory_format=torch.contiguous_format)
     net.eval()
     return history, best_epoch
+
+
+def _schedule(name, lr, total, warmup):
+    """The learning rate at step k (0-based) of ``total``, or None for a constant rate."""
+    if name is None:
+        return None
+    if name != "cosine":
+        raise InputError(f"schedule must be None or 'cosine'; got {name!r}")
+    ramp = max(1, int(round(warmup * total)))
+
+    def rate(k):
+        if k < ramp:
+            return lr * (k + 1) / ramp
+        t = min(1.0, (k - ramp) / max(1, total - ramp))
+        return lr / 100 + (lr - lr / 100) * 0.5 * (1 + np.cos(np.pi * t))
+    return rate
 
 
 def evaluate_loss(net, loss_fn, Xv, Yv, batch_size=256):

@@ -23,6 +23,7 @@ from labkit.learn._store import save_model
 from labkit.learn._train import predict_batches, train_loop
 from labkit.learn.data import ZeroCentre
 from labkit.learn.deploy import OnnxSpec, export_onnx
+from labkit.learn.evaluation import false_alarm_threshold
 
 __all__ = ["DefectCNN", "build_cnn", "augment_batch"]
 
@@ -252,6 +253,13 @@ class DefectCNN(Estimator):
     progress : bool or None
         ``tqdm.auto`` bar over the epochs with the latest training and validation loss; None
         shows it on a TTY / in a notebook only.
+    schedule : {None, "cosine"}
+        Adam's learning rate: None constant; "cosine" a short warm-up, then half a cosine down to
+        ``lr / 100`` at ``max_epochs`` (``labkit.learn._train.train_loop``).
+    false_alarm : float or None
+        With ``validation_data``: :meth:`predict`'s threshold is chosen so that at most this
+        fraction of the validation split's good images is called defective
+        (:func:`~labkit.learn.false_alarm_threshold`); None: 0.5. ``predict_proba`` is not changed.
 
     Attributes
     ----------
@@ -272,6 +280,11 @@ class DefectCNN(Estimator):
         of good parts on the training's own (unshifted) camera; saved with the model and written
         to the ONNX sidecar, so that :class:`~labkit.learn.ToneCalibration` can match a new
         camera to it.
+
+    threshold_ : float
+        :meth:`predict` calls a part defective where its defect probability exceeds this: 0.5, or
+        chosen on the validation split (``false_alarm``); saved with the model and written to the
+        ONNX sidecar.
 
     Notes
     -----
@@ -298,8 +311,10 @@ class DefectCNN(Estimator):
 
     def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=60, patience=8, min_epochs=15, seed=0,
                  threads=DEFAULT_THREADS,
-                 progress=None, augment=True, normalise="log", batchnorm=False):
+                 progress=None, augment=True, normalise="log", batchnorm=False, schedule=None, false_alarm=None):
         self.filters = filters
+        self.schedule = schedule
+        self.false_alarm = false_alarm
         self.batchnorm = batchnorm
         self.normalise = normalise
         self.augment = augment
@@ -352,6 +367,9 @@ class DefectCNN(Estimator):
         X = as_images(X, "X", channels=3)
         y = as_labels(y, len(X), "y")
         val = None
+        if self.false_alarm is not None and validation_data is None:
+            raise InputError(f"false_alarm={self.false_alarm!r} chooses the threshold on validation data: pass "
+                             "fit(X, y, validation_data=(X_val, y_val)), or false_alarm=None for 0.5")
         if validation_data is not None:
             Xv, yv = validation_data
             Xv = as_images(Xv, "X_val", size=X.shape[1:3], channels=3)
@@ -365,10 +383,14 @@ class DefectCNN(Estimator):
             self.history_, self.best_epoch_ = train_loop(
                 self.net_, loss, _nchw(X), y, val, self.lr, self.batch_size, self.max_epochs, self.patience,
                 self.seed, self.progress, "CNN", augment=augment_batch if self.augment else None,
-                min_epochs=self.min_epochs)
+                min_epochs=self.min_epochs, schedule=self.schedule)
         self.fit_seconds_ = time.perf_counter() - t0
         self.classes_ = np.array([0, 1])
         self.input_shape_ = tuple(X.shape[1:])
+        self.threshold_ = 0.5
+        if self.false_alarm is not None:
+            p_good = self.predict_proba(Xv[val[1] == 0])[:, 1]
+            self.threshold_ = false_alarm_threshold(p_good, self.false_alarm)
         return self
 
     def predict_proba(self, X):
@@ -404,7 +426,7 @@ class DefectCNN(Estimator):
             return predict_batches(lambda t: torch.softmax(self.net_(t), dim=1), _nchw(X))
 
     def predict(self, X):
-        """Predicted labels: 0 good, 1 defective (the more probable class).
+        """Predicted labels: 0 good, 1 defective (the defect probability above :attr:`threshold_`).
 
         Parameters
         ----------
@@ -414,17 +436,18 @@ class DefectCNN(Estimator):
         Returns
         -------
         ndarray, int64, shape (N,)
-            1 where the defect probability exceeds 0.5, i.e. :meth:`score_samples` is below 0.5.
+            1 where ``predict_proba(X)[:, 1]`` exceeds ``threshold_`` (0.5 unless ``false_alarm``
+            chose it on the validation split: then the more probable class is not always the answer).
 
         Examples
         --------
         >>> from labkit.learn import DefectCNN, make_parts_dataset
         >>> ds = make_parts_dataset(4, 4, rotations=None, seed=0)
         >>> cnn = DefectCNN(filters=(2, 4), max_epochs=2, progress=False).fit(ds.images, ds.labels)
-        >>> bool((cnn.predict(ds.images) == (cnn.score_samples(ds.images) < 0.5)).all())
-        True
+        >>> cnn.threshold_, bool((cnn.predict(ds.images) == (cnn.score_samples(ds.images) < 0.5)).all())
+        (0.5, True)
         """
-        return self.predict_proba(X).argmax(axis=1)
+        return (self.predict_proba(X)[:, 1] > getattr(self, "threshold_", 0.5)).astype(np.int64)
 
     def score_samples(self, X):
         """Normality score: the probability of 'good' (scikit-learn's convention: higher = more normal).
@@ -482,7 +505,8 @@ class DefectCNN(Estimator):
 
     def _save_meta(self):
         """What :func:`labkit.learn.load_model` needs beyond the weights and parameters."""
-        meta = {"kind": "DefectCNN", "input_shape": list(self.input_shape_)}
+        meta = {"kind": "DefectCNN", "input_shape": list(self.input_shape_),
+                "threshold": float(getattr(self, "threshold_", 0.5))}
         if getattr(self, "tone_reference_", None) is not None:
             meta["tone_reference"] = np.round(np.asarray(self.tone_reference_, float), 2).tolist()
         return meta
@@ -507,7 +531,7 @@ class DefectCNN(Estimator):
 
         The network with a softmax after it (the export outputs probabilities, like :meth:`predict_proba`),
         input "images" (N, 3, H, W) float32 BGR 0-255 -- the training set's mean image is inside
-        the network --, output "probabilities" (N, 2); the sidecar names the classes.
+        the network --, output "probabilities" (N, 2); the sidecar names the classes and holds ``threshold_``.
 
         Returns
         -------
@@ -531,7 +555,7 @@ class DefectCNN(Estimator):
             def forward(self, x):
                 return torch.softmax(self.net(x), dim=1)
 
-        meta = {"classes": ["good", "defective"]}
+        meta = {"classes": ["good", "defective"], "threshold": float(getattr(self, "threshold_", 0.5))}
         if getattr(self, "tone_reference_", None) is not None:
             meta["tone_reference"] = np.round(np.asarray(self.tone_reference_, float), 2).tolist()
         return OnnxSpec(WithSoftmax(self.net_).eval(), (c, h, w), ("images",), ("probabilities",), "classifier", meta)

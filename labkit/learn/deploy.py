@@ -252,6 +252,10 @@ class OnnxClassifier:
         The sidecar's entries ({} without one): ``classes``, and for a model trained by labkit
         ``tone_reference`` (the pixel quantiles of good parts on its training camera,
         :func:`~labkit.learn.tone_quantiles`, which :class:`~labkit.learn.ToneCalibration` matches).
+    threshold : float
+        :meth:`predict` calls a crop defective where its defect probability exceeds this: the
+        sidecar's ``threshold`` (the exported model's ``threshold_``, chosen on its validation
+        split), 0.5 without one.
 
     Raises
     ------
@@ -277,6 +281,9 @@ class OnnxClassifier:
             raise InputError(f"{path} holds a {meta.get('kind')}, not a classifier")
         self.input_shape = tuple(input_shape or meta.get("input", (3, 90, 90)))
         self.metadata = meta
+        self.threshold = float(meta.get("threshold", 0.5))
+        if not 0.0 <= self.threshold <= 1.0:
+            raise InputError(f"{path}: the sidecar's threshold must be a probability in [0, 1]; got {self.threshold!r}")
         self.net = _read_net(path)
 
     def __repr__(self):
@@ -307,7 +314,7 @@ class OnnxClassifier:
         return np.asarray(self.net.forward(), dtype=np.float32).reshape(len(X), -1)
 
     def predict(self, X):
-        """Predicted labels: 0 good, 1 defective (the more probable class).
+        """Predicted labels: 0 good, 1 defective (the defect probability above :attr:`threshold`).
 
         Parameters
         ----------
@@ -319,13 +326,13 @@ class OnnxClassifier:
         ndarray, int64, shape (N,)
             The labels.
         """
-        return self.predict_proba(X).argmax(axis=1)
+        return (self.predict_proba(X)[:, 1] > self.threshold).astype(np.int64)
 
     def score_samples(self, X):
         """Normality score: the probability of 'good', as :meth:`DefectCNN.score_samples <labkit.learn.DefectCNN.score_samples>`.
 
         scikit-learn's convention: higher = more normal, lower = more abnormal; :meth:`predict`
-        says defective where it is below 0.5.
+        says defective where it is below ``1 - threshold``.
 
         Parameters
         ----------

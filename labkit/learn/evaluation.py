@@ -22,7 +22,7 @@ from labkit.errors import InputError
 from labkit.learn.metrics import precision_recall_f1
 
 __all__ = ["global_statistics", "GlobalStatsClassifier", "bootstrap_interval", "rate_by", "false_alarm_rate",
-           "STAT_NAMES"]
+           "false_alarm_threshold", "STAT_NAMES"]
 
 #: the 21 global statistics, in :func:`global_statistics`'s column order
 STAT_NAMES = ("grey mean", "grey std", "bright fraction", "saturation", "R - B") + tuple(
@@ -199,6 +199,55 @@ def false_alarm_rate(y_true, y_pred):
     t, p = np.asarray(y_true), np.asarray(y_pred)
     good = t == 0
     return float(np.mean(p[good] == 1)) if good.any() else 0.0
+
+
+def false_alarm_threshold(p_defect_good, false_alarm=0.025):
+    """The lowest decision threshold that calls at most ``false_alarm`` of these good parts defective.
+
+    A sorting line's budget for good parts thrown away, spent on validation data (Neyman-Pearson):
+    a part is called defective where its defect probability exceeds the threshold, and at most
+    ``floor(false_alarm * n)`` of the ``n`` good validation scores do. It lies halfway between
+    the highest score kept and the lowest one let above it, so no validation score sits on it
+    (torch and OpenCV, about 1e-6 apart, then agree on every validation part). The probabilities
+    themselves are not changed. The threshold rests on order statistics of the good parts' scores,
+    so it is only as stable as their number: with ``n * false_alarm`` below 5 it rests on
+    fewer than five scores (a few hundred good images are enough for 2.5 %).
+
+    Parameters
+    ----------
+    p_defect_good : array_like, shape (n,)
+        Defect probabilities (``predict_proba(X)[:, 1]``) of good validation images.
+    false_alarm : float
+        The largest fraction of them to call defective, in (0, 0.5].
+
+    Returns
+    -------
+    float
+        The threshold, in [0, 1].
+
+    Raises
+    ------
+    InputError
+        If there is no finite score or ``false_alarm`` lies outside (0, 0.5].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from labkit.learn import false_alarm_threshold
+    >>> p = np.linspace(0.0, 0.99, 100)              # 100 good parts' defect probabilities
+    >>> t = false_alarm_threshold(p, 0.05)
+    >>> round(t, 3), int((p > t).sum())               # 5 of 100 above it, halfway between 0.94 and 0.95
+    (0.945, 5)
+    """
+    p = np.asarray(p_defect_good, float).ravel()
+    if not p.size or not np.isfinite(p).all():
+        raise InputError(f"p_defect_good must be a non-empty array of finite probabilities; got {p.size} values")
+    if not 0 < float(false_alarm) <= 0.5:
+        raise InputError(f"false_alarm must be a fraction in (0, 0.5]; got {false_alarm!r}")
+    p = np.sort(p)
+    allowed = int(np.floor(float(false_alarm) * len(p) + 1e-9))        # scores that may lie above
+    kept = p[len(p) - 1 - allowed]
+    return float(kept if allowed == 0 else 0.5 * (kept + p[len(p) - allowed]))
 
 
 _METRICS = {"f1": lambda t, p: precision_recall_f1(t, p, 1)[2], "precision": lambda t, p: precision_recall_f1(t, p, 1)[0],

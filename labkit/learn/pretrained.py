@@ -147,6 +147,7 @@ def load_model(path, progress=None):
         model.classes_ = np.array([0, 1])
         if "tone_reference" in meta:
             model.tone_reference_ = np.asarray(meta["tone_reference"], float)
+        model.threshold_ = float(meta.get("threshold", 0.5))      # 0.5: saved before thresholds were chosen
     else:
         raise InputError(f"{path}: unknown model kind {meta['kind']!r}")
     model.net_.load_state_dict({k: torch.from_numpy(np.array(v)) for k, v in state.items()})

@@ -112,7 +112,7 @@ def shifted_suite(n_good=150, n_defective=150, seed=SUITE_SEED, data=None, shift
     return {k: v.subset(np.arange(len(v))) for k, v in _CACHE[key].items()}
 
 
-def evaluate_shifts(model, suite, threshold=0.5, transform=None):
+def evaluate_shifts(model, suite, threshold=None, transform=None):
     """F1, false alarms, recall and AUC of ``model`` on each set of the shifted suite.
 
     Parameters
@@ -121,8 +121,10 @@ def evaluate_shifts(model, suite, threshold=0.5, transform=None):
         Has ``predict_proba(images)`` (column 1: defective) or ``predict(images)``.
     suite : dict of str to PartsDataset
         :func:`shifted_suite`'s answer.
-    threshold : float
-        A part is called defective where its defect probability exceeds this.
+    threshold : float, optional
+        A part is called defective where its defect probability exceeds this; default the
+        model's own (``threshold_`` of a :class:`~labkit.learn.DefectCNN`, ``threshold`` of an
+        :class:`~labkit.learn.OnnxClassifier`: chosen on its validation split), else 0.5.
     transform : callable, optional
         Applied to each set's images first (e.g. a :class:`~labkit.learn.ToneCalibration`'s ``transform``).
 
@@ -145,6 +147,8 @@ def evaluate_shifts(model, suite, threshold=0.5, transform=None):
     >>> row["shift"], round(row["f1"], 3), row["false_alarm"], row["recall"]
     ('none', 0.667, 1.0, 1.0)
     """
+    if threshold is None:
+        threshold = float(getattr(model, "threshold_", getattr(model, "threshold", 0.5)))
     rows = []
     for name, ds in suite.items():
         X = ds.images if transform is None else transform(ds.images)
