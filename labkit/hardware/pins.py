@@ -95,12 +95,11 @@ class TimelineFactory(MockFactory):
 
 
 def is_raspberry_pi():
-    """True when ``/proc/device-tree/model`` names a Raspberry Pi.
+    """True when ``/proc/device-tree/model`` names a Raspberry Pi (False also when it cannot be read).
 
     Returns
     -------
     bool
-        False off a Pi, also when the file cannot be read.
 
     Examples
     --------
@@ -117,15 +116,13 @@ def is_raspberry_pi():
 
 
 def lgpio_status():
-    """``(state, detail)`` of the lgpio Python module: state is "ok", "missing", "empty" or "broken".
-
-    "empty": PyPI's ``lgpio`` 0.0.0.2 wheel is a placeholder with no functions;
-    install Raspberry Pi OS's ``python3-lgpio`` instead (see hardware/*/README.md).
+    """``(state, detail)`` of the lgpio Python module.
 
     Returns
     -------
     state : str
-        "ok", "missing", "empty" or "broken".
+        "ok", "missing", "broken" (the import fails) or "empty": PyPI's ``lgpio`` 0.0.0.2 wheel, a
+        placeholder with no functions (Raspberry Pi OS's ``python3-lgpio`` is the real one).
     detail : str
         One line for a maker: the version and path, or what to install.
 
@@ -150,10 +147,7 @@ def lgpio_status():
 
 
 def choose_backend(environ=None):
-    """``(backend, reason)``: backend is "mock", "lgpio" or another gpiozero factory name.
-
-    The order of precedence is in the module docstring: ``LABKIT_GPIO``, then
-    ``GPIOZERO_PIN_FACTORY``, then whether this is a Raspberry Pi.
+    """``(backend, reason)`` in the module docstring's order of precedence; HardwareError for a bad choice.
 
     Parameters
     ----------
@@ -166,12 +160,6 @@ def choose_backend(environ=None):
         "mock", "lgpio" or the gpiozero factory name given.
     reason : str
         Why, e.g. ``"LABKIT_GPIO=mock"`` or ``"not a Raspberry Pi"``.
-
-    Raises
-    ------
-    HardwareError
-        For a ``LABKIT_GPIO`` other than mock, lgpio or auto, and for
-        ``GPIOZERO_PIN_FACTORY=rpigpio`` (RPi.GPIO does not work on a Pi 5).
 
     Examples
     --------
@@ -205,29 +193,21 @@ _LGPIO = None   # the process's shared LGPIOFactory
 
 
 def make_factory(backend=None, clock=None):
-    """A gpiozero pin factory for ``backend`` (None: :func:`choose_backend`).
+    """A gpiozero pin factory for ``backend``: a fresh :class:`TimelineFactory` for the mock.
 
-    The mock is a fresh :class:`TimelineFactory` (its timeline stamped by
-    ``clock``); real factories ignore ``clock``. The lgpio factory is one per
-    process (see :func:`park`).
+    The lgpio factory is one per process (see :func:`park`); HardwareError if lgpio is missing or
+    the empty placeholder.
 
     Parameters
     ----------
     backend : str, optional
         "mock", "lgpio" or another gpiozero factory name (None: :func:`choose_backend`).
     clock : clock, optional
-        Stamps the mock's timeline (default: the real monotonic clock).
+        Stamps the mock's timeline (default: the real monotonic clock); real factories ignore it.
 
     Returns
     -------
     gpiozero.Factory
-        A :class:`TimelineFactory`, the process's shared ``LGPIOFactory``, or
-        gpiozero's factory of that name.
-
-    Raises
-    ------
-    HardwareError
-        If the real backend cannot load (lgpio missing or the empty placeholder).
 
     Examples
     --------
@@ -310,10 +290,8 @@ def probe_real_backend(root="/", environ=None, lgpio_state=None, factory_class=N
         The filesystem root to look in (tests pass a fake one).
     environ : mapping, optional
         Environment (default ``os.environ``), for the ``container`` variable.
-    lgpio_state : callable, optional
-        Replaces :func:`lgpio_status`.
-    factory_class : callable, optional
-        Replaces ``LGPIOFactory``.
+    lgpio_state, factory_class : callable, optional
+        Replace :func:`lgpio_status` and ``LGPIOFactory``.
 
     Returns
     -------
@@ -377,25 +355,21 @@ def probe_real_backend(root="/", environ=None, lgpio_state=None, factory_class=N
 
 
 def validate_pins(uses, where="config"):
-    """Refuse invalid or doubly used BCM pins before anything is driven.
+    """``{bcm: role}`` of every pin, in the order given, checked before anything is driven.
+
+    A pin that is not an int in GPIO 2-27, or is used twice, is a ConfigError naming the pin and
+    role(s); a pin shared on purpose appears once in ``uses``.
 
     Parameters
     ----------
     uses : iterable of (pin, role)
-        Every pin the robot will claim, with a human-readable role
-        ("joints.base.step_pin"). A pin shared on purpose appears once.
+        Every pin the robot will claim, with a human-readable role ("joints.base.step_pin").
     where : str, optional
         Where the pins come from (a config file name), to start each message.
 
     Returns
     -------
     dict of int to str
-        ``{bcm: role}`` of every pin, in the order given.
-
-    Raises
-    ------
-    ConfigError
-        Naming the pin and role(s): not an integer, outside GPIO 2-27, or used twice.
 
     Examples
     --------
@@ -428,28 +402,13 @@ def _gpio_parts(device):
 
 
 def park(device):
-    """Let a gpiozero output device go of its pin(s) while each pin keeps driving its present level.
+    """Let a gpiozero output ``device`` (or a servo's composite) go of its pins, each still driving its level.
 
-    A PWM pin (a servo) stops its pulses first and is held low: a steady low
-    is no servo pulse. The pin's reservation is released, so a new device on
-    the same factory may claim it (and takes over without the line floating);
-    the device itself reads as closed afterwards. Returns ``{bcm: pin}`` of the
-    parked pins.
-
-    Parameters
-    ----------
-    device : gpiozero.OutputDevice
-        A single-pin output device or a composite one (a servo's ``pwm_device``).
-
-    Returns
-    -------
-    dict of int to gpiozero.Pin
-        The parked pins by BCM number.
-
-    Notes
-    -----
-    gpiozero's own ``close()`` would call ``Pin.close()``, which returns the
-    line to an input (lgpio: with no pull at all); see the module docstring.
+    A PWM pin (a servo) stops its pulses first and is held low: a steady low is no
+    servo pulse. The pins' reservations are released, so a new device on the same
+    factory may claim them without the line floating (gpiozero's own ``close()``
+    would make it an input: the module docstring); the device reads as closed.
+    Returns ``{bcm: pin}`` of the parked pins.
     """
     out = {}
     for dev in _gpio_parts(device):
@@ -530,24 +489,9 @@ class PinBank:
             raise HardwareError("this robot's pins are closed (parked at their safe levels); load the robot again")
 
     def output(self, pin, initial=False):
-        """The :class:`gpiozero.DigitalOutputDevice` on BCM ``pin``, created on first use.
+        """The :class:`gpiozero.DigitalOutputDevice` on BCM ``pin``, created driving ``initial`` on first use.
 
-        Parameters
-        ----------
-        pin : int
-            BCM pin number.
-        initial : bool, optional
-            Level driven as the device is created (ignored when it exists already).
-
-        Returns
-        -------
-        gpiozero.DigitalOutputDevice
-            The same device on every call for the same pin.
-
-        Raises
-        ------
-        HardwareError
-            After :meth:`close`.
+        The same device on every later call; HardwareError after :meth:`close`.
         """
         self._open()
         if pin not in self.devices:
@@ -556,39 +500,14 @@ class PinBank:
         return self.devices[pin]
 
     def button(self, pin):
-        """A :class:`gpiozero.DigitalInputDevice` with pull-up on BCM ``pin`` (value 1 when pulled to GND).
-
-        Parameters
-        ----------
-        pin : int
-            BCM pin number.
-
-        Returns
-        -------
-        gpiozero.DigitalInputDevice
-            Cached like :meth:`output`.
-        """
+        """A :class:`gpiozero.DigitalInputDevice` with pull-up on BCM ``pin`` (1 when pulled to GND); cached."""
         self._open()
         if pin not in self.devices:
             self.devices[pin] = DigitalInputDevice(pin, pull_up=True, pin_factory=self.factory)
         return self.devices[pin]
 
     def servo(self, pin, **kw):
-        """A :class:`gpiozero.AngularServo` (PWM) on BCM ``pin``, created on first use.
-
-        Parameters
-        ----------
-        pin : int
-            BCM pin number.
-        **kw
-            Passed to ``AngularServo`` (``min_angle``, ``max_angle``,
-            ``min_pulse_width``, ``max_pulse_width``, ...).
-
-        Returns
-        -------
-        gpiozero.AngularServo
-            Cached like :meth:`output`.
-        """
+        """A :class:`gpiozero.AngularServo` (PWM) on BCM ``pin``, ``**kw`` passed to it, cached like :meth:`output`."""
         self._open()
         if pin not in self.devices:
             self.devices[pin] = AngularServo(pin, pin_factory=self.factory, **kw)

@@ -210,10 +210,9 @@ class Robot:
         return np.array(self._home_q())
 
     def full_q(self, q=None):
-        """The model's joint angles (rad) from motor angles ``q`` (rad, default :attr:`q`), the arm's passive joint
-        4 from [DesktopArm] eq 15.
+        """The model's joint angles (rad) from motor angles ``q`` (default :attr:`q`): (n_joints,) or (N, n_joints) in.
 
-        Shape (n_joints,) or (N, n_joints) in, (n,) or (N, n) out: n = 4 for the desktop arm, 2 for the SCARA.
+        Out (n,) or (N, n): n = 4 for the desktop arm (its passive joint 4 from [DesktopArm] eq 15), 2 for the SCARA.
 
         Examples
         --------
@@ -296,8 +295,7 @@ class Robot:
         return self.estop is not None and self.estop.poll()
 
     def output_states(self):
-        """``{bcm: (kind, function, level)}`` of every output pin, read from the pins themselves, after
-        :meth:`close` too.
+        """``{bcm: (kind, function, level)}`` of every output pin, read from the pins (after :meth:`close` too).
 
         ``kind`` as :func:`~labkit.hardware.failsafe.pin_kinds`, ``function`` "output" (driven) or "input"
         (floating unless pulled), ``level`` 0.0/1.0 (a servo's PWM duty in between).
@@ -320,8 +318,7 @@ class Robot:
     def ik(self, x, y, z=None):
         """Motor angles (n_joints,) rad for a tool position in metres (the model's ``motor_ikine``); nothing moves.
 
-        ``z`` is required for the desktop arm and must be None for the planar SCARA; an unreachable
-        position or a joint past its range raises before anything moves.
+        ``z`` is required for the desktop arm and must be None for the planar SCARA.
 
         Examples
         --------
@@ -350,10 +347,9 @@ class Robot:
     def plan_joints(self, q, label="", rate_hz=None, _solved=False):
         """A checked :class:`~labkit.hardware.motion.MovePlan` to motor angles ``q`` (n_joints,) rad; drives nothing.
 
-        The target is checked whole first: the model's ``check_motors`` (the arm's passive joint 4, the
-        SCARA's loop and margins), the floor along the path, each motor's soft limits. ``rate_hz`` is the
-        step rate of the axis with the most steps (default the config's ``step_rate_hz``); ``label`` is
-        printed in the plan's table. :meth:`run` executes it.
+        Checked whole: the model's ``check_motors`` (the arm's passive joint 4, the SCARA's loop and
+        margins), the floor along the path, each motor's soft limits. ``rate_hz``: the step rate of the
+        axis with the most steps (default the config's ``step_rate_hz``); ``label``: the plan table's title.
 
         Examples
         --------
@@ -428,8 +424,7 @@ class Robot:
         return plan_move(self.joints, deltas, rate, self.config["accel"], self.config["start_rate_hz"], label)
 
     def plan_to(self, x, y, z=None):
-        """The checked plan :meth:`move_to` would run to a tool position (metres): IK, limits, the arm's floor;
-        drives nothing.
+        """The checked plan :meth:`move_to` runs to a tool position (metres): IK, limits, the arm's floor.
 
         Examples
         --------
@@ -454,9 +449,9 @@ class Robot:
     def run(self, plan, dry_run=None):
         """Execute a plan of this robot (or print it when dry-running); returns the plan.
 
-        Any exception (e-stop, KeyboardInterrupt, a pin error) releases every driver, coil and the gripper
-        before it propagates. A closed robot raises :class:`~labkit.errors.HardwareError`; a tripped e-stop
-        :class:`~labkit.errors.EStopError`, before the move (nothing sent) or during it (no further pulse).
+        A closed robot raises :class:`~labkit.errors.HardwareError`; a tripped e-stop
+        :class:`~labkit.errors.EStopError`, before the move (nothing sent) or during it (no further pulse,
+        everything released).
 
         Examples
         --------
@@ -494,11 +489,9 @@ class Robot:
         return plan
 
     def move_joints(self, q, dry_run=None, rate_hz=None):
-        """Synchronised move of all motors to joint angles ``q`` (n_joints,) rad; the :class:`MovePlan` that ran.
+        """Move all motors to angles ``q`` (n_joints,) rad: :meth:`plan_joints`, then :meth:`run`.
 
-        All motors start and stop together (one Bresenham line in steps); the move is planned
-        and checked whole by :meth:`plan_joints` (``rate_hz``, its errors) before the first
-        pulse, then :meth:`run` (``dry_run``).
+        They start and stop together (one Bresenham line in steps).
 
         Examples
         --------
@@ -517,12 +510,10 @@ class Robot:
         return self.run(self.plan_joints(q, rate_hz=rate_hz), dry_run)
 
     def move_to(self, x, y, z=None, dry_run=None):
-        """Move the tool to (x, y[, z]) metres in the base frame through IK (:meth:`plan_to`), then :meth:`run`.
+        """Move the tool to (x, y[, z]) metres in the base frame: :meth:`plan_to`, :meth:`run`.
 
-        ``z`` is the desktop arm's height (None for the planar SCARA). The move is a straight line
-        in joint space, not in x, y, z. Out of reach, below the base plane or past a joint limit
-        raises :class:`~labkit.errors.UnreachableError` / :class:`~labkit.errors.JointLimitError`
-        before any step.
+        ``z`` is the desktop arm's height (None for the planar SCARA). The path is a straight line in
+        joint space, not in x, y, z.
 
         Examples
         --------
@@ -560,9 +551,7 @@ class Robot:
         return self.move_joints(q, dry_run)
 
     def home(self, dry_run=None):
-        """Move to the configured home pose (no homing switches: the robot must start at home).
-
-        The :class:`MovePlan` that ran is labelled "home"; ``dry_run`` as :meth:`run`.
+        """Move to the configured home pose, a plan labelled "home" (no homing switches: the robot must start at home).
 
         Examples
         --------
@@ -603,8 +592,8 @@ class Robot:
 
         With a target a claw opens first; a 3-D tool comes down from the config's ``approach_mm`` above
         the target and goes back up after gripping (the planar SCARA just moves there; the arm's z None
-        keeps the height). The gripper then settles for ``settle_s``. A config without ``[gripper]``
-        raises :class:`~labkit.errors.ConfigError`.
+        keeps the height). The gripper then settles for ``settle_s``. Nothing moves while the e-stop is
+        tripped; a config without ``[gripper]`` is a :class:`~labkit.errors.ConfigError`.
 
         Examples
         --------
@@ -619,8 +608,7 @@ class Robot:
         self._grip_at("grip", x, y, z, dry_run)
 
     def place(self, x=None, y=None, z=None, dry_run=None):
-        """(Move to (x, y[, z]) m and) let go: claw opens / magnet off ([ParallelScara] magOff), then lift; as
-        :meth:`pick`.
+        """(Move to (x, y[, z]) m and) let go: claw opens / magnet off ([ParallelScara] magOff); as :meth:`pick`.
 
         Examples
         --------
@@ -676,14 +664,13 @@ class Robot:
                           + ", ".join(f"{s.name} (axis {s.axis})" for s in self.joints))
 
     def plan_actions(self, path=None, group=None):
-        """One group of an XML action file ([DesktopArm] §2.2; default the config's ``action_file``), checked whole:
-        ``(name, items)``.
+        """``(name, items)``: one group of an XML action file ([DesktopArm] §2.2), checked whole.
 
-        ``items`` are ``("steps", [steps per joint])``, ``("gripper", "grip" | "ungrip")`` and
-        ``("wait", seconds)`` in order (an unsynchronised action becomes one "steps" per motor). Every
-        move is checked against the soft limits from the current position, in order, before anything
-        runs (:class:`~labkit.errors.JointLimitError` names the group and item). ``group`` may be left
-        out when the file holds one.
+        ``path`` defaults to the config's ``action_file``, ``group`` to the file's only one. ``items``
+        are ``("steps", [steps per joint])``, ``("gripper", "grip" | "ungrip")`` and ``("wait", seconds)``
+        in order (an unsynchronised action becomes one "steps" per motor); every move is checked against
+        the soft limits from the current position, in order (:class:`~labkit.errors.JointLimitError`
+        names the group and item).
 
         Examples
         --------
@@ -730,8 +717,7 @@ class Robot:
         return group, items
 
     def run_actions(self, path=None, group=None, dry_run=None):
-        """Run one group of :meth:`plan_actions` (its arguments and checks), nothing if any move fails; returns its
-        name.
+        """Run one group of :meth:`plan_actions` (its arguments; nothing runs if a move fails its checks); its name.
 
         With ``dry_run`` each move's plan and gripper action is printed and the positions restored after.
 
@@ -790,8 +776,7 @@ class Robot:
             self.safety.release()
 
     def close(self):
-        """Release everything and keep it released: the outputs stay driven at their safe levels; a second call does
-        nothing.
+        """Release everything and keep it released: the outputs stay driven at their safe levels. Idempotent.
 
         The gpiozero devices are closed but their pins parked as outputs
         (:func:`~labkit.hardware.pins.park`), not returned to floating inputs; the e-stop input is closed;
