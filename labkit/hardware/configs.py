@@ -25,7 +25,6 @@ def hardware_dir():
     Returns
     -------
     pathlib.Path
-        The folder (it exists in an installed wheel and in a checkout).
 
     Examples
     --------
@@ -40,23 +39,16 @@ def hardware_dir():
 
 
 def data_path(*parts):
-    """Path of a shipped file, e.g. ``data_path("urdf", "desktop_arm.urdf")`` or
-    ``data_path("desktop_arm", "actions.xml")``.
+    """Path of a shipped file, ``parts`` below :func:`hardware_dir`; ConfigError if labkit ships none.
 
     Parameters
     ----------
     *parts : str
-        Path components below :func:`hardware_dir`.
+        Path components, e.g. ``"urdf", "desktop_arm.urdf"`` or ``"desktop_arm", "actions.xml"``.
 
     Returns
     -------
     pathlib.Path
-        The file's path (it exists).
-
-    Raises
-    ------
-    ConfigError
-        If labkit ships no such file (the message names the folder looked in).
 
     Examples
     --------
@@ -75,13 +67,13 @@ def data_path(*parts):
 
 
 def robot_names():
-    """Names of the shipped robot configs, sorted (``["desktop_arm", "parallel_scara"]``).
+    """Names of the shipped robot configs, sorted: what :func:`~labkit.hardware.load_robot` accepts.
+
+    The stems of the ``*.toml`` files in :func:`hardware_dir` (empty when it is missing).
 
     Returns
     -------
     list of str
-        The stems of the ``*.toml`` files in :func:`hardware_dir` (empty when it is missing);
-        each is a name :func:`~labkit.hardware.load_robot` accepts.
 
     Examples
     --------
@@ -96,16 +88,8 @@ def robot_names():
 def is_robot_name(value):
     """True when ``value`` reads as a config name ("desktop_arm"), not a path to a file.
 
-    Parameters
-    ----------
-    value : object
-        What a caller passed as a robot (a name, a path, anything).
-
-    Returns
-    -------
-    bool
-        False for a non-string, an existing file, or a string with a path separator, a
-        ``.toml`` ending or a leading dot.
+    False for a non-string, an existing file, or a string with a path separator, a ``.toml`` ending
+    or a leading dot.
 
     Examples
     --------
@@ -119,22 +103,16 @@ def is_robot_name(value):
 
 
 def robot_config(name):
-    """Path of the shipped config ``name`` ("desktop_arm", "parallel_scara").
+    """Path of the shipped config ``name`` (one of :func:`robot_names`), for :func:`load_config`.
 
     Parameters
     ----------
     name : str
-        One of :func:`robot_names`.
+        "desktop_arm" or "parallel_scara".
 
     Returns
     -------
     pathlib.Path
-        The config's ``.toml`` file, for :func:`~labkit.hardware.load_config`.
-
-    Raises
-    ------
-    ConfigError
-        For an unknown name; the message lists the names available.
 
     Examples
     --------

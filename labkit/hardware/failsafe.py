@@ -14,8 +14,10 @@ two layers below it do:
    listed pin's function, level and pull at boot, a few seconds after power is applied, before
    Linux starts, and the kernel leaves them so until a program claims the pin.
 
-Nothing here drives a pin; :func:`~labkit.hardware.safety.drive_safe` does that from a fresh
-process.
+Every function takes ``robot`` as a shipped name (``"desktop_arm"``, ``"parallel_scara"``), a
+robot ``.toml``, a loaded config or a Robot (ConfigError for an unknown name or an invalid
+config). Nothing here drives a pin; :func:`~labkit.hardware.safety.drive_safe` does that from a
+fresh process.
 """
 
 import os
@@ -82,20 +84,10 @@ def _config(robot):
 
 
 def pin_kinds(robot):
-    """``{bcm: (kind, role)}`` of every output pin of ``robot`` (no inputs: the e-stop is left out).
+    """``{bcm: (kind, role)}`` of every output pin of ``robot``, by BCM number (no inputs: the e-stop is left out).
 
     ``kind`` is one of :data:`SAFE_LEVELS`; ``role`` the config key the loader reports for the pin
     (``"a4988.enable_pin"``, ``"joints.left.pins[0] (IN1)"``...). A pin shared by several drivers appears once.
-
-    Parameters
-    ----------
-    robot : str, Path, dict or Robot
-        See :func:`required_pulls`.
-
-    Returns
-    -------
-    dict of int to (str, str)
-        ``{bcm: (kind, role)}`` sorted by BCM number.
 
     Examples
     --------
@@ -124,8 +116,6 @@ def pin_kinds(robot):
 def safe_levels(robot):
     """``{bcm: "high" | "low" | "held"}``, sorted by BCM number: the level every output of ``robot`` is left at when
     labkit releases it.
-
-    ``robot`` as :func:`required_pulls` takes it.
 
     Examples
     --------
@@ -161,19 +151,13 @@ def required_pulls(robot):
     Parameters
     ----------
     robot : str, Path, dict or Robot
-        ``"desktop_arm"``, ``"parallel_scara"``, a robot ``.toml``, a loaded config or a Robot.
+        As the module docstring says.
 
     Returns
     -------
-    dict
-        ``{bcm: Pull(level, pull, role, kind, why)}`` sorted by BCM number; DIR and MS pins (harmless
-        when floating) and inputs are not listed. ``level, pull = required_pulls(cfg)[4]`` gives
-        ``("high", "10 kOhm pull-up to 3V3")``; the value is the config's ``[pulls] ohms``.
-
-    Raises
-    ------
-    ConfigError
-        For an unknown robot name or an invalid config (the loader's message).
+    dict of int to Pull
+        Sorted by BCM number; DIR and MS pins (harmless when floating) and inputs are not listed.
+        The resistor's value is the config's ``[pulls] ohms``.
 
     Examples
     --------
@@ -205,17 +189,12 @@ def wiring_requirements(robot):
     Parameters
     ----------
     robot : str, Path, dict or Robot
-        See :func:`required_pulls`.
+        As the module docstring says.
 
     Returns
     -------
     list of str
         ``"GPIO<bcm> (<role>): <resistor>: <why>"`` per pull, then the warnings.
-
-    Raises
-    ------
-    ConfigError
-        For an unknown robot name or an invalid config.
 
     Examples
     --------
@@ -267,12 +246,12 @@ def pull_parts(robot):
     Parameters
     ----------
     robot : str, Path, dict or Robot
-        See :func:`required_pulls`.
+        As the module docstring says.
 
     Returns
     -------
     list of PullPart
-        ``PullPart(ref, ohms, rail, bcm, role, kind, goes_to)``, one per :func:`required_pulls` entry.
+        One per :func:`required_pulls` entry.
 
     Examples
     --------
@@ -297,20 +276,10 @@ def _refs(parts):
 
 
 def bom_row(robot, price="0.05 each"):
-    """The bill-of-materials row (markdown) for ``robot``'s pull resistors: value, designators, quantity.
+    """The bill-of-materials row for ``robot``'s pull resistors, ``""`` when it needs none.
 
-    Parameters
-    ----------
-    robot : str, Path, dict or Robot
-        See :func:`required_pulls`.
-    price : str
-        The price cell.
-
-    Returns
-    -------
-    str
-        ``| part | qty | price | notes |``, the columns of the robots' build notes; the notes cell
-        names each designator's GPIO and what it holds. Empty when the robot needs no pulls.
+    ``| part | qty | price | notes |``, the columns of the robots' build notes (markdown), with
+    ``price`` the price cell; the notes cell names each designator's GPIO and what it holds.
 
     Examples
     --------
@@ -350,13 +319,12 @@ def config_txt(robot):
     Parameters
     ----------
     robot : str, Path, dict or Robot
-        See :func:`required_pulls`.
+        As the module docstring says.
 
     Returns
     -------
     str
-        The lines, ``#`` comments included, ending with a newline; append them to
-        ``/boot/firmware/config.txt`` (Bookworm) and reboot.
+        Ending with a newline; append it to ``/boot/firmware/config.txt`` (Bookworm) and reboot.
 
     Examples
     --------
@@ -402,31 +370,16 @@ def config_txt(robot):
 
 
 def parse_config_txt(text):
-    """``{bcm: set of attributes}`` from the ``gpio=`` lines of a config.txt text (later lines win per attribute).
+    r"""``{bcm: frozenset of attributes}`` in force after the ``gpio=`` lines of a config.txt ``text``.
 
     Understands single pins, ranges and comma lists (``gpio=5-7,9=op,dl``) and the attributes of the
-    Raspberry Pi documentation (ip, op, a0-a5, dh, dl, pu, pd, pn/np); other lines are ignored.
-
-    Parameters
-    ----------
-    text : str
-        The contents of a config.txt (or :func:`config_txt`'s output).
-
-    Returns
-    -------
-    dict of int to frozenset of str
-        The attributes in force per pin: one function (ip, op, a0-a5), at most one level (dh, dl)
-        and one pull (pu, pd, pn).
-
-    Raises
-    ------
-    ConfigError
-        For a ``gpio=`` line with an unknown attribute or a bad pin set.
+    Raspberry Pi documentation (ip, op, a0-a5, dh, dl, pu, pd, pn/np; anything else is a ConfigError);
+    a later line replaces a pin's function, level or pull. Other lines are ignored.
 
     Examples
     --------
     >>> from labkit.hardware.failsafe import parse_config_txt
-    >>> parse_config_txt("gpio=4=op,dh\\ngpio=5-6=ip,pu\\ngpio=5=pd")[5] == {"ip", "pd"}
+    >>> parse_config_txt("gpio=4=op,dh\ngpio=5-6=ip,pu\ngpio=5=pd")[5] == {"ip", "pd"}
     True
     """
     groups = {"function": {"ip", "op", *(f"a{k}" for k in range(6))}, "level": {"dh", "dl"},

@@ -68,12 +68,7 @@ class ServoClaw:
     servo : gpiozero.AngularServo
         Built with ``min_angle=0, max_angle=180`` and the pulse range of the servo.
     open_deg, closed_deg : float
-        Servo angles of the open and the closed claw, degrees (0..180).
-
-    Raises
-    ------
-    ConfigError
-        If ``open_deg`` or ``closed_deg`` is outside 0..180.
+        Servo angles of the open and the closed claw, degrees (0..180, else ConfigError).
 
     Examples
     --------

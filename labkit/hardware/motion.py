@@ -22,11 +22,9 @@ __all__ = ["bresenham_ticks", "sync_schedule", "tick_times", "MovePlan", "plan_m
 
 
 def bresenham_ticks(d, n):
-    """Ticks of an axis with ``|d|`` steps out of ``n >= |d|``, strictly increasing: the Bresenham line from (0, 0)
-    to (n - 1, d - 1).
+    """Ticks, strictly increasing, of an axis with ``|d|`` steps out of ``n >= |d|``: the module docstring's line.
 
-    Step j falls on tick ``round(j (n - 1) / (d - 1))`` (halves up), so the first on tick 0 and the
-    last on tick n - 1; a single step falls on the last tick.
+    Step j falls on tick ``round(j (n - 1) / (d - 1))`` (halves up); a single step falls on the last tick.
 
     Parameters
     ----------
@@ -144,10 +142,8 @@ class MovePlan:
         The axes, in the order of ``deltas``.
     deltas : sequence of int
         Signed steps per axis.
-    schedule : ndarray of bool, shape (N, n_axes)
-        :func:`sync_schedule`'s.
-    times : ndarray, shape (N,)
-        :func:`tick_times`', s.
+    schedule, times : ndarray
+        :func:`sync_schedule`'s (N, n_axes) and :func:`tick_times`' (N,) s.
     label : str, optional
         A name shown in the printed plan.
     rate_hz : float, optional

@@ -306,15 +306,13 @@ def drive_safe(robot, backend=None, factory=None):
     Parameters
     ----------
     robot : str, Path, dict or Robot
-        See :func:`required_pulls`.
-    backend : str, optional
-        Pin backend as for ``load_robot`` (None: :func:`~labkit.hardware.pins.choose_backend`).
-    factory : gpiozero.Factory, optional
-        A pin factory to use instead of making one for ``backend``.
+        As :mod:`labkit.hardware.failsafe`'s functions take it.
+    backend, factory : optional
+        As for ``load_robot``.
 
     Returns
     -------
-    dict
+    dict of int to int
         ``{bcm: level}`` (0 or 1) driven.
 
     Examples
