@@ -67,22 +67,15 @@ class DMP(Estimator):
     n_dims : int
         Number of dimensions (e.g. 3 for a Cartesian position).
     n_basis : int
-        Gaussian basis functions per dimension (50 by default).
+        Gaussian basis functions per dimension, >= 2.
     alpha, beta, alpha_x : float
-        Gains of eqs 5.1 and 5.4; [PandaHandover]'s values 60, 15, 1 by default
+        Gains of eqs 5.1 and 5.4, positive; [PandaHandover]'s values 60, 15, 1 by default
         (alpha = 4 beta: critically damped).
     overlap : float
         Each basis function's value at its neighbour's centre, in (0, 1): sets
         the widths ``h_i = ln(1/overlap) / (c_{i+1} - c_i)^2`` of eq 5.5.
     regression : {"lstsq", "lwr"}
-        How :meth:`fit` learns the weights: all together by least squares (default), or each
-        alone by locally weighted regression.
-
-    Raises
-    ------
-    InputError
-        ``n_dims`` or ``n_basis`` is not a whole number in range, a gain is not
-        positive, ``overlap`` is outside (0, 1), or ``regression`` is neither "lstsq" nor "lwr".
+        How :meth:`fit` learns the weights (the module docstring's two ways).
 
     Examples
     --------
@@ -123,10 +116,7 @@ class DMP(Estimator):
 
     # -- pieces ------------------------------------------------------------
     def phase(self, t, tau):
-        """Canonical system (eq 5.4) in closed form: ``x(t) = exp(-alpha_x t / tau)``.
-
-        ``t`` (s since the start, any shape) and the duration ``tau`` (s) give the phase shaped
-        like ``t``: 1 at the start, ``exp(-alpha_x)`` at ``t = tau``.
+        """Canonical system (eq 5.4) in closed form, ``x(t) = exp(-alpha_x t / tau)``, shaped like ``t`` (s).
 
         Examples
         --------
@@ -138,35 +128,14 @@ class DMP(Estimator):
         return np.exp(-self.alpha_x * np.asarray(t, dtype=float) / tau)
 
     def basis(self, x):
-        """Basis activations ``Psi_i(x)`` (eq 5.5), shape (len(x), n_basis).
-
-        Parameters
-        ----------
-        x : array_like, shape (T,)
-            Phase values.
-
-        Returns
-        -------
-        ndarray, shape (T, n_basis)
-            Gaussian activations, 1 at each centre.
-        """
+        """Basis activations ``Psi_i(x)`` (eq 5.5) of phases ``x`` (T,): (T, n_basis), 1 at each centre."""
         x = np.asarray(x, dtype=float)[..., None]
         return np.exp(-self.widths * (x - self.centers) ** 2)
 
     def forcing(self, x, y0, goal):
-        """Forcing term (eq 5.6, normalised by sum Psi_i), shape (len(x), n_dims).
+        """Forcing term f(x) (eq 5.6, normalised by sum Psi_i) of phases ``x`` (T,): (T, n_dims).
 
-        Parameters
-        ----------
-        x : ndarray, shape (T,)
-            Phase values.
-        y0, goal : array_like, shape (n_dims,)
-            Start and goal: the forcing term scales with ``goal - y0``.
-
-        Returns
-        -------
-        ndarray, shape (T, n_dims)
-            f(x), in the units of ``tau^2 y''`` (m for positions).
+        It scales with ``goal - y0`` (each (n_dims,)) and is in the units of ``tau^2 y''`` (m for positions).
         """
         psi = self.basis(x)
         shape = (psi @ self.weights) / psi.sum(axis=1, keepdims=True)
@@ -183,7 +152,7 @@ class DMP(Estimator):
 
     # -- learning ------------------------------------------------------------
     def fit(self, t, y, yd=None, ydd=None):
-        """Learn the weights from one demonstration (least squares or LWR, see ``regression``).
+        """Learn the weights from one demonstration, as ``regression`` says. Returns self.
 
         The target is eqs 5.1-5.2 solved for f along the demonstration,
         ``f_target = tau^2 y'' - alpha (beta (g - y) - tau y')``; each sample weighs by the
@@ -192,22 +161,12 @@ class DMP(Estimator):
         Parameters
         ----------
         t : array_like, shape (T,)
-            Sample times in seconds, strictly increasing (uneven spacing is fine).
+            Sample times in seconds, strictly increasing (uneven spacing is fine), at least
+            ``n_basis`` (and 3) of them.
         y : array_like, shape (T, n_dims)
             Demonstrated positions.
         yd, ydd : array_like, shape (T, n_dims), optional
             Velocities and accelerations; estimated from the samples when omitted.
-
-        Returns
-        -------
-        DMP
-            ``self``, fitted (so ``DMP(3).fit(t, y)`` chains).
-
-        Raises
-        ------
-        InputError
-            The shapes do not match ``n_dims``, a sample is NaN/inf, ``t`` is not
-            strictly increasing, or there are fewer samples than basis functions.
 
         Examples
         --------
@@ -258,7 +217,7 @@ class DMP(Estimator):
 
     # -- generation -------------------------------------------------------------
     def rollout(self, y0=None, goal=None, duration=None, dt=None, yd0=None):
-        """Generate a trajectory.
+        """Generate a trajectory ``(t, y)``: times (T,) s from 0 to ``duration``, positions (T, n_dims).
 
         Parameters
         ----------
@@ -271,19 +230,6 @@ class DMP(Estimator):
             times (scaled to ``duration``) are used.
         yd0 : array_like (n_dims,), optional
             Initial velocity; the demonstration's (time-scaled) by default.
-
-        Returns
-        -------
-        t : ndarray, shape (T,)
-            Sample times from 0 to ``duration``, s.
-        y : ndarray, shape (T, n_dims)
-            Positions.
-
-        Raises
-        ------
-        InputError
-            The DMP is not fitted, a vector has the wrong length or holds NaN/inf,
-            or ``duration``/``dt`` is not a positive time.
 
         Examples
         --------
@@ -308,29 +254,8 @@ class DMP(Estimator):
         return t, self._solve(t, y0, goal, yd0, tau)
 
     def rollout_difference(self, x, duration=None, dt=None):
-        """Difference-based DMP ([PandaHandover] eq 5.7): start at the current state ``x``,
-        goal ``x + (demo end - demo start)``, so the demonstrated displacement is kept.
-
-        Parameters
-        ----------
-        x : array_like, shape (n_dims,)
-            Current state (the new start).
-        duration : float, optional
-            Movement time, s; the demonstration's by default.
-        dt : float, optional
-            Output sampling step, s; the demonstration's sample times by default.
-
-        Returns
-        -------
-        t : ndarray, shape (T,)
-            Sample times, s.
-        y : ndarray, shape (T, n_dims)
-            Positions, from ``x`` (at rest) to ``x`` plus the demonstrated displacement.
-
-        Raises
-        ------
-        InputError
-            The DMP is not fitted, or ``x`` has the wrong length or holds NaN/inf.
+        """Difference-based DMP ([PandaHandover] eq 5.7): from rest at the current state ``x`` (n_dims,)
+        to ``x`` plus the demonstrated displacement; ``(t, y)``, ``duration`` and ``dt`` as :meth:`rollout`.
 
         Examples
         --------
@@ -413,12 +338,7 @@ class DMPSequence:
     Parameters
     ----------
     segments : sequence of DMP
-        Fitted DMPs of the same dimension.
-
-    Raises
-    ------
-    InputError
-        ``segments`` is empty, mixes dimensions, or holds an unfitted DMP.
+        At least one, fitted, all of the same dimension.
 
     Examples
     --------
@@ -443,37 +363,21 @@ class DMPSequence:
         self.segments = segments
 
     def rollout(self, y0=None, goals=None, durations=None, dt=None, difference=False):
-        """Chain the segments; ``goals``/``durations`` give one entry (or None) per segment.
+        """Chain the segments: ``(t, y)``, times (T,) s continuing across segments, positions (T, n_dims).
 
-        With ``difference=True`` each segment is a difference-based DMP (eq 5.7)
-        from where the previous segment ended. Returns ``(t, y)`` with the
-        segments' samples concatenated (time continues across segments).
+        Each joint between two segments appears once; each segment starts at rest.
 
         Parameters
         ----------
         y0 : array_like, shape (n_dims,), optional
             Start of the first segment; its demonstration's start by default.
-        goals : sequence, optional
-            One goal (n_dims,) or None per segment; None keeps the segment's
-            demonstrated goal (or, with ``difference=True``, its displacement).
-        durations : sequence, optional
-            One duration (s) or None per segment.
+        goals, durations : sequence, optional
+            One entry per segment: a goal (n_dims,) and a duration (s), or None for the segment's
+            demonstrated goal (with ``difference``, its displacement) and duration.
         dt : float, optional
             Output sampling step, s.
         difference : bool
-            Play segments without a goal as difference-based DMPs.
-
-        Returns
-        -------
-        t : ndarray, shape (T,)
-            Times, s, continuing across segments.
-        y : ndarray, shape (T, n_dims)
-            Positions; each joint between segments appears once.
-
-        Raises
-        ------
-        InputError
-            ``goals`` or ``durations`` does not have one entry per segment.
+            Play segments without a goal as difference-based DMPs (eq 5.7).
 
         Examples
         --------
