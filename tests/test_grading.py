@@ -20,7 +20,7 @@ from labkit.grading import assign as asg  # noqa: E402
 from labkit.grading import core  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading import results as res  # noqa: E402
-from labkit.grading.grade import _partial, build_graded, Lab  # noqa: E402
+from labkit.grading.lab import _partial, build_graded, Lab  # noqa: E402
 from labkit.grading.submissions import student_id  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -29,7 +29,8 @@ from labkit.grading import gradebook as gb  # noqa: E402
 from labkit.grading import manual as man  # noqa: E402
 from labkit.grading import notebook as nbk  # noqa: E402
 from labkit.grading.feedback import feedback_html, write_feedback  # noqa: E402
-from labkit.grading.grade import grade, Lab  # noqa: E402
+from labkit.grading.grade import grade  # noqa: E402
+from labkit.grading.lab import Lab  # noqa: E402
 from labkit.grading.questions import question_titles, title_for  # noqa: E402
 
 BOB_TEXT = "=HYPERLINK(\"http://x\") <b>transpose</b> & </pre><script>alert(1)</script>\nit undoes the turn"

@@ -23,7 +23,8 @@ from grading_helpers import ANSWERS, answered, make_course, with_answers, write_
 from labkit.cli import main  # noqa: E402
 from labkit.grading import sandbox as sbx  # noqa: E402
 from labkit.grading.execute import Limits  # noqa: E402
-from labkit.grading.grade import grade, Lab  # noqa: E402
+from labkit.grading.grade import grade  # noqa: E402
+from labkit.grading.lab import Lab  # noqa: E402
 
 LIMIT = 64  # Limits.processes for this test: small, so the bombs stop fast
 

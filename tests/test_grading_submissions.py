@@ -269,7 +269,7 @@ def test_parse_round_trips_the_answers(lab, tmp_path):
     assert [c.id for c in nb.cells] == [c.id for c in exercise.cells]
     assert {gid(c): c.source for c in nb.cells if gid(c) in ANSWERS} == ANSWERS
     nbformat.validate(nb)
-    from labkit.grading.grade import build_graded, Lab
+    from labkit.grading.lab import build_graded, Lab
     graded, _, missing = build_graded(Lab(sol), nb)
     assert missing == set() and {gid(c): c.source for c in graded.cells if gid(c) in ANSWERS} == ANSWERS
 

@@ -230,7 +230,7 @@ def test_a_test_cell_without_nbgrader_metadata_is_warned_about(tmp_path, capsys,
     assert found[0].cell == at and "after answer cell 'rot2d' has no nbgrader metadata" in found[0].message
     assert "check mark" in found[0].message
     # nothing grades it: the lab's questions do not include it
-    from labkit.grading.grade import Lab
+    from labkit.grading.lab import Lab
     questions = [(q.grade_id, q.cell) for q in Lab(tmp_path / "lab.ipynb").questions]
     assert all(cell != at for _, cell in questions) and len(questions) == 2
     # labkit validate prints it as a warning and passes

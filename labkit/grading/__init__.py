@@ -12,7 +12,7 @@ _WHERE = {
     "labkit.grading.notebook": ["validate_notebook", "validate_paths", "read_notebook", "write_notebook", "Problem"],
     "labkit.grading.assign": ["make_exercise", "check_assign", "planned_files"],
     "labkit.grading.execute": ["Limits", "KernelPool", "run_cells"],
-    "labkit.grading.grade": ["Lab", "build_graded", "score_notebook"],
+    "labkit.grading.lab": ["Lab", "build_graded", "score_notebook"],
     "labkit.grading.results": ["merge_tables", "atomic_write"],
     "labkit.grading.feedback": ["write_feedback"],
     "labkit.grading.check": ["check_notebook"],

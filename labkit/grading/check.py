@@ -19,7 +19,7 @@ from labkit.grading import core
 from labkit.grading import notebook as nbk
 from labkit.grading.assign import _may_raise
 from labkit.grading.execute import Kernel, Limits, cap, run_cells
-from labkit.grading.grade import _partial
+from labkit.grading.lab import _partial
 from labkit.grading.headings import question_headings, question_label
 
 __all__ = ["check_notebook", "format_check"]

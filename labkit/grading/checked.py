@@ -105,7 +105,7 @@ async def run_checked(pool, nb, plan, limits, guard=True, should_stop=None, kept
     pool : KernelPool
         Where both kernels (and any replacements) come from.
     nb : NotebookNode
-        The graded notebook (:func:`labkit.grading.grade.build_graded`);
+        The graded notebook (:func:`labkit.grading.lab.build_graded`);
         outputs are written into its cells (a test's from the checker).
     plan : CheckerPlan
         Which cell runs where and what it takes from the student

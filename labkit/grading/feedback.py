@@ -122,7 +122,7 @@ def feedback_answers(rec, lab):
 def write_feedback(rec, folder, lab_name, lab=None, answers=None):
     """Write ``<folder>/<student>.html``; returns its path.
 
-    With ``lab`` (a :class:`labkit.grading.grade.Lab`), rows are titled by
+    With ``lab`` (a :class:`labkit.grading.lab.Lab`), rows are titled by
     the lab's headings and manual answers are shown (read with
     :func:`feedback_answers` unless ``answers`` is given).
 
@@ -138,7 +138,7 @@ def write_feedback(rec, folder, lab_name, lab=None, answers=None):
     lab_name : str
         The lab's name, for the page's title (``lab01_frames_dh``).
     lab : Lab, optional
-        The solution (:class:`labkit.grading.grade.Lab`): rows titled by its
+        The solution (:class:`labkit.grading.lab.Lab`): rows titled by its
         headings, manual answers shown.
     answers : dict, optional
         ``{grade_id: text}``, the student's answers to the manually graded

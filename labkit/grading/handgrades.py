@@ -7,7 +7,7 @@ submission too):
 - when a submission is graded, each hand-graded question's entry records
   ``answer_sha256``: the SHA-256 of the answer as graded (:func:`answer_sha256`:
   the UTF-8 source of the answer cell the graded notebook ran, picked from
-  the submission as :func:`labkit.grading.grade.build_graded` picks it; for a
+  the submission as :func:`labkit.grading.lab.build_graded` picks it; for a
   task, which is graded from the whole notebook, the hash of every answer
   cell);
 - ``labkit grade manual-merge`` keeps that hash in the entry it marks
@@ -51,7 +51,7 @@ def answer_sha256(nb, grade_id):
     Parameters
     ----------
     nb : nbformat.NotebookNode
-        The graded notebook (:func:`labkit.grading.grade.build_graded`):
+        The graded notebook (:func:`labkit.grading.lab.build_graded`):
         the solution's cells with the student's answer cells.
     grade_id : str
         A hand-graded question: an answer cell (its source is hashed) or a

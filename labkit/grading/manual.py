@@ -265,8 +265,8 @@ def write_sheet(solution, table_path, out, max_bytes=None):
         If the table is not of this lab or of this version of the solution,
         or ``out`` is neither .html nor .csv.
     """
-    # lazy: labkit.grading.grade imports nbclient (grading extra)
-    from labkit.grading.grade import Lab
+    # lazy: labkit.grading.lab imports nbclient through autotest (grading extra)
+    from labkit.grading.lab import Lab
     ext = os.path.splitext(os.fspath(out))[1].lower()
     if ext not in (".html", ".htm", ".csv"):
         raise GradingError(f"--out {out}: use a .html (a page to fill in) or .csv (a spreadsheet) name")
@@ -469,8 +469,8 @@ def _answer_drift(lab, table, seen):
 
 def _lab_for(table, solution):
     """The Lab for titles and answers: ``solution``, else the table's own solution path if unchanged."""
-    # lazy: labkit.grading.grade imports nbclient (grading extra)
-    from labkit.grading.grade import Lab
+    # lazy: labkit.grading.lab imports nbclient through autotest (grading extra)
+    from labkit.grading.lab import Lab
     if solution:
         lab = Lab(solution)
         if lab.name != table.get("lab"):

@@ -19,7 +19,7 @@ feedback pages (:mod:`labkit.grading.feedback`):
   a regular file, through :func:`labkit.grading.submissions.read_regular`
   and :func:`~labkit.grading.submissions.parse_submission`, the answer cell
   found by ``grade_id`` (of several copies, the last one that differs from
-  the stub, as :func:`labkit.grading.grade.build_graded` picks it).
+  the stub, as :func:`labkit.grading.lab.build_graded` picks it).
 
 The file is read again when the sheet or the feedback is made: a
 submission changed since it was graded shows its new text. Nothing here runs

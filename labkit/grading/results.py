@@ -79,7 +79,7 @@ def output_paths(out):
 
 
 def new_table(lab):
-    """An empty table for ``lab`` (a :class:`labkit.grading.grade.Lab`)."""
+    """An empty table for ``lab`` (a :class:`labkit.grading.lab.Lab`)."""
     return {
         "format": "labkit-grades",
         "version": FORMAT_VERSION,

@@ -1,6 +1,6 @@
 """One graded run of a submission: integrity checks around tests, a fresh kernel after a lost one.
 
-:func:`run_graded` runs the notebook that :func:`labkit.grading.grade.build_graded`
+:func:`run_graded` runs the notebook that :func:`labkit.grading.lab.build_graded`
 made, cell by cell, in kernels from a :class:`~labkit.grading.execute.KernelPool`:
 
 - before any cell, :data:`labkit.grading.integrity.PROLOGUE` records what the
