@@ -195,8 +195,8 @@ _LGPIO = None   # the process's shared LGPIOFactory
 def make_factory(backend=None, clock=None):
     """A gpiozero pin factory for ``backend``: a fresh :class:`TimelineFactory` for the mock.
 
-    The lgpio factory is one per process (see :func:`park`); HardwareError if lgpio is missing or
-    the empty placeholder.
+    The lgpio factory is one per process (see :func:`park`); HardwareError if the backend cannot
+    load (lgpio missing or the empty placeholder).
 
     Parameters
     ----------

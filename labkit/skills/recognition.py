@@ -191,7 +191,7 @@ def motion_features(frames, segments=4, grid=4, bins=8, steps=12, flows=None):
     """Motion-stream descriptor of a clip: the flow-orientation histograms per cell of a ``grid`` x
     ``grid`` layout and per time segment (unit norm together), then five trajectories resampled to
     ``steps`` values: the mean flow of the moving pixels (x, y), the motion centroid (x, y, in
-    fractions of the frame) and the log mean flow magnitude.
+    fractions of the frame) and log(1 + the mean flow magnitude).
 
     Parameters
     ----------
