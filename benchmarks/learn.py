@@ -171,8 +171,11 @@ def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_reci
         rows = L.evaluate_shifts(cnn, suite)
         pred = cnn.predict(te.images)
         f1, lo, hi = L.bootstrap_interval(te.labels, pred, te.groups, n_boot=1000, seed=seed)
+        vl = [h["val_loss"] for h in cnn.history_]
         per_seed.append({"seed": seed, "seconds": round(cnn.fit_seconds_, 1), "epochs": len(cnn.history_),
                          "best_epoch": cnn.best_epoch_, "max_epochs": cnn.max_epochs,
+                         "best_val_loss": round(min(vl), 4), "val_loss_5_before_best": round(
+                             vl[max(0, cnn.best_epoch_ - 6)], 4), "threshold": round(float(cnn.threshold_), 4),
                          "test_f1": round(f1, 4), "test_f1_ci95": [round(lo, 4), round(hi, 4)],
                          "shifts": {r["shift"]: {"f1": round(r["f1"], 4), "false_alarm": round(r["false_alarm"], 4),
                                                  "auc": round(r["auc"], 4)} for r in rows}})
@@ -213,10 +216,15 @@ def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_reci
           f"mean {np.mean(gap):+.3f} (target >= +0.05)")
     print("\nthe sorting cell's classifier (shifted suite of the worktable's parts, DEMO_PARTS)")
     print(L.format_shifts(demo_results))
-    print("\nconvergence (early stopping on the validation loss; converged = best epoch before the cap)")
+    print("\nconvergence (cosine schedule down to lr/100 at the cap, early stopping on the validation loss; "
+          "converged = best epoch before the cap, and the best validation loss within 2 % of the one 5 epochs before)")
     for r in per_seed:
+        flat = r["best_val_loss"] >= 0.98 * r["val_loss_5_before_best"]
+        ok = r["best_epoch"] < r["max_epochs"] and flat
         print(f"  seed {r['seed']}: {r['seconds']:6.1f} s, {r['epochs']:3d} epochs, best {r['best_epoch']:3d} "
-              f"(cap {r['max_epochs']}): {'converged' if r['epochs'] < r['max_epochs'] else 'NOT converged (hit the cap)'}")
+              f"(cap {r['max_epochs']}), validation loss {r['val_loss_5_before_best']:.4f} 5 epochs before the best, "
+              f"{r['best_val_loss']:.4f} at it; threshold {r['threshold']:.3f}: "
+              f"{'converged' if ok else 'NOT converged'}")
     if json_out:
         print(f"per-seed results written to {json_out} (python -m labkit.learn.lab_cnn --seeds-from {json_out} "
               "stores them with the shipped model)")

@@ -77,11 +77,33 @@ def demo_check(path, seeds=range(5)):
     return f"sorting demo, worktable seeds {list(seeds)}: {ok}/{tot} parts classified correctly"
 
 
+def write_threshold(path):
+    """The sidecar's ``threshold`` from the model in ``path`` on the training's own validation split."""
+    from labkit import learn as L
+    from labkit.learn.demo_classifier import DEMO_DATA, FALSE_ALARM
+
+    ds = L.make_parts_dataset(N_PARTS, N_PARTS, seed=SEED + 1000, progress_bar=False, **DEMO_DATA)
+    _, va, _ = L.split_dataset(ds, (0.8, 0.2, 0.0), seed=SEED)
+    p = L.OnnxClassifier(path).predict_proba(va.images)[:, 1]
+    t = L.false_alarm_threshold(p[va.labels == 0], FALSE_ALARM)
+    side = Path(str(path) + ".json")
+    meta = json.loads(side.read_text())
+    meta["threshold"] = t
+    side.write_text(json.dumps(meta, indent=1))
+    return (f"{side.name}: threshold {t:.4f} (at most {FALSE_ALARM:.1%} of the {int((va.labels == 0).sum())} good "
+            f"validation crops above it; {np.mean(p[va.labels == 0] > t):.1%} are)")
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--check", action="store_true", help="retrain and compare with the shipped file")
     ap.add_argument("--out", default=str(ROOT / "labkit" / "learn" / "data" / "defect_cnn.onnx"))
+    ap.add_argument("--threshold-only", action="store_true", help="no training: choose the file's decision "
+                    "threshold on its validation split, as the training does, and write it to the sidecar")
     a = ap.parse_args(argv)
+    if a.threshold_only:
+        print(write_threshold(Path(a.out)))
+        return 0
     cnn, lines = train()
     out = Path(a.out)
     if a.check:
@@ -93,9 +115,10 @@ def main(argv=None):
             fresh = OnnxClassifier(cnn.to_onnx(Path(d) / "m.onnx"))
             X = make_parts_dataset(8, 8, seed=99, progress_bar=False).images
             diff = float(np.abs(fresh.predict_proba(X) - OnnxClassifier(out).predict_proba(X)).max())
+        dt = abs(cnn.threshold_ - OnnxClassifier(out).threshold)
         print("\n".join(lines))
-        print(f"max |p_retrained - p_shipped| = {diff:.1e}")
-        return 0 if diff < 1e-4 else 1
+        print(f"max |p_retrained - p_shipped| = {diff:.1e}; |threshold_retrained - threshold_shipped| = {dt:.1e}")
+        return 0 if diff < 1e-4 and dt < 1e-4 else 1
     out.parent.mkdir(parents=True, exist_ok=True)
     cnn.to_onnx(out)
     meta = json.loads(Path(str(out) + ".json").read_text())

@@ -39,7 +39,7 @@ _WHERE = {
                            "plot_training"],
     "labkit.learn.pretrained": ["data_fingerprint", "load_model", "pretrained_autoencoder", "save_model"],
     "labkit.learn.demo_classifier": ["DEMO_DATA", "DEMO_PARTS", "SHIPPED_MODEL", "train_demo_classifier"],
-    "labkit.learn.lab_cnn": ["LAB_CNN_DATA", "SHIPPED_CNN", "lab_cnn_data", "pretrained_cnn", "train_lab_cnn"],
+    "labkit.learn.lab_cnn": ["LAB_CNN_DATA", "LAB_CNN_PARAMS", "SHIPPED_CNN", "lab_cnn_data", "pretrained_cnn", "train_lab_cnn"],
 }
 
 __all__, __getattr__, __dir__ = lazy_exports(__name__, _WHERE)

@@ -28,12 +28,15 @@ from labkit.learn.evaluation import false_alarm_threshold
 __all__ = ["DefectCNN", "build_cnn", "augment_batch"]
 
 
-def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=False, normalise=None):
+def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=False, normalise=None, head="dense"):
     """The Fig 16 network as a ``torch.nn.Sequential``; input (N, 3, H, W) float32 0-255, output logits.
 
     Layers: Centre(mean, scale, normalise) -> Conv3x3(3, f1) -> ReLU -> MaxPool2 -> Conv3x3(f1, f2) -> ReLU
     -> MaxPool2 -> Flatten -> Linear(., n_classes). Softmax is applied by ``predict_proba`` and in
     the ONNX export (training uses cross-entropy on the logits, which includes it).
+    ``head="max"`` replaces Flatten -> Linear by Conv3x3(f2, 2 f2) -> ReLU -> global max pooling ->
+    Linear(2 f2, n_classes): the strongest response anywhere in the crop decides, so a defect
+    counts wherever it lies (the dense layer of Fig 16 must learn every position separately).
 
     Parameters
     ----------
@@ -58,6 +61,9 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=Fa
         intensities and its gamma multiplies them, so this input is the same under both (up to
         clipping and the +1); ``mean_image`` must then be the mean of normalised images
         (:func:`normalise_images`).
+    head : {"dense", "max"}
+        "dense": Fig 16's flatten and dense layer; "max": a third convolution and global max
+        pooling (not in the paper; the shipped classifiers' choice, issue 26).
 
     Returns
     -------
@@ -74,6 +80,8 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=Fa
     torch.Size([2, 2])
     >>> net[-1]                                      # 16 maps of 22 x 22 after two poolings
     Linear(in_features=7744, out_features=2, bias=True)
+    >>> build_cnn(np.full((90, 90, 3), 128.0), head="max")[-1]    # 32 maps, each's maximum
+    Linear(in_features=32, out_features=2, bias=True)
     """
     torch = require_torch()
     nn = torch.nn
@@ -82,6 +90,8 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=Fa
 
     if normalise not in NORMALISATIONS:
         raise InputError(f"normalise must be one of {NORMALISATIONS}; got {normalise!r}")
+    if head not in HEADS:
+        raise InputError(f"head must be one of {HEADS}; got {head!r}")
     scale = (1.0 if normalise else 1 / 40) if scale is None else scale
 
     class Centre(nn.Module):
@@ -99,13 +109,18 @@ def build_cnn(mean_image, filters=(8, 16), n_classes=2, scale=None, batchnorm=Fa
     f1, f2 = (int(f) for f in filters)
     flat = f2 * (h // 2 // 2) * (w // 2 // 2)
     bn = (lambda c: [nn.BatchNorm2d(c)]) if batchnorm else (lambda c: [])
-    return nn.Sequential(Centre(), nn.Conv2d(3, f1, 3, padding=1), *bn(f1), nn.ReLU(), nn.MaxPool2d(2),
-                         nn.Conv2d(f1, f2, 3, padding=1), *bn(f2), nn.ReLU(), nn.MaxPool2d(2), nn.Flatten(),
-                         nn.Linear(flat, n_classes))
+    body = [Centre(), nn.Conv2d(3, f1, 3, padding=1), *bn(f1), nn.ReLU(), nn.MaxPool2d(2),
+            nn.Conv2d(f1, f2, 3, padding=1), *bn(f2), nn.ReLU(), nn.MaxPool2d(2)]
+    if head == "max":
+        return nn.Sequential(*body, nn.Conv2d(f2, 2 * f2, 3, padding=1), *bn(2 * f2), nn.ReLU(),
+                             nn.AdaptiveMaxPool2d(1), nn.Flatten(), nn.Linear(2 * f2, n_classes))
+    return nn.Sequential(*body, nn.Flatten(), nn.Linear(flat, n_classes))
 
 
 #: the input normalisations of :func:`build_cnn`
 NORMALISATIONS = (None, "log", "smooth log")
+#: the classifier heads of :func:`build_cnn`
+HEADS = ("dense", "max")
 #: the 5-tap binomial kernel of "smooth log" (a Gaussian of sigma 1 px)
 _BINOMIAL = np.array([1.0, 4.0, 6.0, 4.0, 1.0], np.float32) / 16
 
@@ -239,6 +254,9 @@ class DefectCNN(Estimator):
         camera sent every good part to the defective tray); None is [ParallelScara]'s input.
     batchnorm : bool
         A ``BatchNorm2d`` after each convolution (:func:`build_cnn`; not in the paper).
+    head : {"dense", "max"}
+        Fig 16's flatten and dense layer, or a third convolution and global max pooling
+        (:func:`build_cnn`; the shipped classifiers use "max" with ``batchnorm``).
     augment : bool
         Random mirrors and shifts of each training batch (:func:`augment_batch`).
         The defaults (lr 2e-3, batch 32, 40 epochs, patience 8, augment) were chosen on validation
@@ -311,8 +329,10 @@ class DefectCNN(Estimator):
 
     def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=60, patience=8, min_epochs=15, seed=0,
                  threads=DEFAULT_THREADS,
-                 progress=None, augment=True, normalise="log", batchnorm=False, schedule=None, false_alarm=None):
+                 progress=None, augment=True, normalise="log", batchnorm=False, schedule=None, false_alarm=None,
+                 head="dense"):
         self.filters = filters
+        self.head = head
         self.schedule = schedule
         self.false_alarm = false_alarm
         self.batchnorm = batchnorm
@@ -378,7 +398,8 @@ class DefectCNN(Estimator):
         with torch_seeded(self.seed, self.threads) as torch:
             mean = ZeroCentre().fit(normalise_images(X, smooth=self.normalise == "smooth log") if self.normalise
                                     else X).mean_
-            self.net_ = build_cnn(mean, self.filters, normalise=self.normalise, batchnorm=self.batchnorm)
+            self.net_ = build_cnn(mean, self.filters, normalise=self.normalise, batchnorm=self.batchnorm,
+                                  head=self.head)
             loss = torch.nn.CrossEntropyLoss()
             self.history_, self.best_epoch_ = train_loop(
                 self.net_, loss, _nchw(X), y, val, self.lr, self.batch_size, self.max_epochs, self.patience,

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from labkit.learn.camera import CAMERA_RANGES
 
-__all__ = ["DEMO_DATA", "DEMO_PARTS", "SHIPPED_MODEL", "train_demo_classifier"]
+__all__ = ["DEMO_DATA", "DEMO_PARTS", "FALSE_ALARM", "SHIPPED_MODEL", "train_demo_classifier"]
 
 #: the packaged demo classifier (tools/train_shipped_model.py writes it and its .json sidecar)
 SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "defect_cnn.onnx"
@@ -26,6 +26,9 @@ SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "defect_cnn.onnx"
 DEMO_PARTS = dict(defects=("spot", "scratch", "stain"), gloss=(0.3, 0.8), style="worktable")
 #: the demo classifier's training data: those parts, defects from severity 0.15, under random cameras
 DEMO_DATA = dict(DEMO_PARTS, severity=(0.15, 1.0), camera=CAMERA_RANGES)
+#: its decision threshold: at most this fraction of the validation split's good crops flagged
+#: (:func:`~labkit.learn.false_alarm_threshold`; the sidecar's ``threshold``)
+FALSE_ALARM = 0.025
 
 
 def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=1):
@@ -34,7 +37,9 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
     Trains on ``n_parts`` good + ``n_parts`` defective rendered crops (:data:`DEMO_DATA`, data
     seed ``seed + 1000``), each in 4 rotations, with a grouped 80/20 validation split for early
     stopping; ``tone_reference_`` is set from good parts on the renderer's own camera
-    (:func:`labkit.learn.lab_cnn.tone_reference`). Returns the fitted :class:`DefectCNN` (and
+    (:func:`labkit.learn.lab_cnn.tone_reference`), and ``threshold_`` so that at most
+    :data:`FALSE_ALARM` of the validation split's good crops are called defective. Returns the
+    fitted :class:`DefectCNN` (and
     ``(train, val)`` with ``return_data``). :class:`DefectCNN`'s defaults otherwise (the input
     normalised per image, mirrors and shifts of each batch, patience 8), on one torch thread
     (labkit's default: the shipped model was trained so, and another thread count sums in
@@ -74,7 +79,7 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
 
     ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
     tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
-    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, seed=seed, progress=progress, threads=threads).fit(
-        tr.images, tr.labels, validation_data=(va.images, va.labels))
+    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, seed=seed, progress=progress, threads=threads,
+                    false_alarm=FALSE_ALARM).fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference({**DEMO_DATA, "seed": seed + 1000})
     return (cnn, (tr, va)) if return_data else cnn

@@ -1,12 +1,18 @@
-"""The lab CNN that ships with labkit: [ParallelScara]'s Fig 16 network trained for a real camera.
+"""The lab CNN that ships with labkit: [ParallelScara]'s Fig 16 network, strengthened and trained for a real camera.
 
-:data:`SHIPPED_CNN` (``labkit/learn/data/cnn.npz``, about 110 kB) is :class:`~labkit.learn.DefectCNN`
-with its defaults trained on tutorial 08's data drawn under labkit's camera randomisation
-(:data:`LAB_CNN_DATA`: the 307 + 307 parts x 4 rotations, defects from severity 0.15 up, every
-image through another camera of :data:`~labkit.learn.CAMERA_RANGES`), grouped 60/20/20 split,
-early-stopped on the validation split. Tutorial 08 trains a short version of the same network
-and compares it with this one on the shifted suite (:func:`~labkit.learn.shifted_suite`), as
-tutorial 09 compares with the shipped autoencoder; lab 08 scores it. Made by::
+:data:`SHIPPED_CNN` (``labkit/learn/data/cnn.npz``) is :class:`~labkit.learn.DefectCNN` with
+:data:`LAB_CNN_PARAMS`: Fig 16's two convolution blocks with batch normalisation, then a third
+convolution and global max pooling instead of the dense layer (the dense layer of Fig 16 must
+learn every position of a defect separately, and under random cameras it missed about one
+clearly visible defect in ten), a cosine learning-rate schedule over 40 epochs, and a decision
+threshold chosen on the validation split (at most 2.5 % of its good images flagged,
+``threshold_``; ``predict_proba`` is the network's softmax). Trained on tutorial 08's data drawn
+under labkit's camera randomisation (:data:`LAB_CNN_DATA`: the 307 + 307 parts x 4 rotations,
+defects from severity 0.1 up, every image through another camera of
+:data:`~labkit.learn.CAMERA_RANGES`), grouped 60/20/20 split, early-stopped on the validation
+split. Tutorial 08 trains a short Fig 16 network and compares it with this one on the shifted
+suite (:func:`~labkit.learn.shifted_suite`), as tutorial 09 compares with the shipped
+autoencoder; lab 08 scores it. Made by::
 
     python -m labkit.learn.lab_cnn            # retrain, write the file (needs torch)
     python -m labkit.learn.lab_cnn --check    # retrain in memory, compare with the shipped file
@@ -31,13 +37,16 @@ from labkit.learn.cnn import DefectCNN
 from labkit.learn.data import make_parts_dataset, split_dataset
 from labkit.learn.pretrained import check_or_save, data_fingerprint, load_model, save_model
 
-__all__ = ["SHIPPED_CNN", "LAB_CNN_DATA", "pretrained_cnn", "train_lab_cnn", "lab_cnn_data", "tone_reference"]
+__all__ = ["SHIPPED_CNN", "LAB_CNN_DATA", "LAB_CNN_PARAMS", "pretrained_cnn", "train_lab_cnn", "lab_cnn_data", "tone_reference"]
 
 #: the packaged lab CNN (``python -m labkit.learn.lab_cnn`` writes it)
 SHIPPED_CNN = Path(__file__).resolve().parent / "data" / "cnn.npz"
 
 #: its data: ``make_parts_dataset(**LAB_CNN_DATA)``, then ``split_dataset(ds, seed=0)``
-LAB_CNN_DATA = {"n_good": 307, "n_defective": 307, "seed": 0, "severity": (0.15, 1.0), "camera": CAMERA_RANGES}
+LAB_CNN_DATA = {"n_good": 307, "n_defective": 307, "seed": 0, "severity": (0.1, 1.0), "camera": CAMERA_RANGES}
+#: its network and training: :class:`~labkit.learn.DefectCNN` with these (the rest its defaults)
+LAB_CNN_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "max_epochs": 40, "min_epochs": 30,
+                  "false_alarm": 0.025}
 
 
 def tone_reference(data=None, n_parts=60):
@@ -97,7 +106,7 @@ def lab_cnn_data(data=None):
 
 
 def train_lab_cnn(seed=0, progress=None, data=None, threads=DEFAULT_THREADS, splits=None, max_epochs=None):
-    """The training behind :data:`SHIPPED_CNN`: ``DefectCNN(seed=seed)`` with its defaults on :func:`lab_cnn_data`.
+    """The training behind :data:`SHIPPED_CNN`: ``DefectCNN(seed=seed, **LAB_CNN_PARAMS)`` on :func:`lab_cnn_data`.
 
     Early-stopped on the validation split; ``tone_reference_`` set from :func:`tone_reference`.
     Minutes on one core.
@@ -134,9 +143,11 @@ def train_lab_cnn(seed=0, progress=None, data=None, threads=DEFAULT_THREADS, spl
     """
     data = dict(LAB_CNN_DATA if data is None else data)
     tr, va, te = lab_cnn_data(data) if splits is None else splits
-    cap = {} if max_epochs is None else {"max_epochs": int(max_epochs)}
-    cnn = DefectCNN(seed=seed, progress=progress, threads=threads, **cap).fit(tr.images, tr.labels,
-                                                                              validation_data=(va.images, va.labels))
+    params = dict(LAB_CNN_PARAMS)
+    if max_epochs is not None:
+        params.update(max_epochs=int(max_epochs), min_epochs=min(params["min_epochs"], int(max_epochs)))
+    cnn = DefectCNN(seed=seed, progress=progress, threads=threads, **params).fit(
+        tr.images, tr.labels, validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference(data)
     cnn.info_ = {"data": {"make_parts_dataset": _jsonable(data), "split_dataset": {"seed": 0},
                           "n_train": len(tr), "n_val": len(va), "n_test": len(te),
@@ -154,7 +165,7 @@ def _jsonable(d):
 
 
 def pretrained_cnn(progress=None):
-    """The shipped lab CNN (:data:`SHIPPED_CNN`): Fig 16 trained under camera randomisation.
+    """The shipped lab CNN (:data:`SHIPPED_CNN`): :data:`LAB_CNN_PARAMS` trained under camera randomisation.
 
     Parameters
     ----------

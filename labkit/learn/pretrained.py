@@ -140,10 +140,12 @@ def load_model(path, progress=None):
         params.setdefault("normalise", None)        # saved before the input normalisation existed
         params.setdefault("batchnorm", False)
         params.setdefault("min_epochs", 0)
+        params.setdefault("head", "dense")
         model = DefectCNN(**params, progress=progress)
         model.input_shape_ = tuple(meta["input_shape"])
         mean = state["0.mean"][0].transpose(1, 2, 0)
-        model.net_ = build_cnn(mean, model.filters, normalise=model.normalise, batchnorm=model.batchnorm)
+        model.net_ = build_cnn(mean, model.filters, normalise=model.normalise, batchnorm=model.batchnorm,
+                               head=model.head)
         model.classes_ = np.array([0, 1])
         if "tone_reference" in meta:
             model.tone_reference_ = np.asarray(meta["tone_reference"], float)
