@@ -12,16 +12,14 @@ structure and swaps the feature extractor:
   H(I)·d + (∇I)_t = 0) and minimising the residual (eq 2) gives the
   least-squares displacement of eq 3, d = -(HᵀH)⁻¹ Hᵀ(∇I)_t, refined
   coarse-to-fine over an image pyramid.
-* **Features** are classical descriptors instead of a CNN, so recognition runs
-  on a Raspberry Pi with numpy and OpenCV only (no torch, ~ms per clip): the
-  appearance stream takes HOG descriptors of the grey frames averaged over
-  three time segments (arm pose, held object); the motion stream takes
-  magnitude-weighted histograms of flow orientation (HOF) on a 4x4 grid over
-  four time segments, plus the clip's mean-flow and motion-centroid
-  trajectories resampled to 12 steps. EfficientNetV2 would learn richer
-  features from thousands of real clips (the paper's 10 000); on synthetic
-  clips of one scene the hand-made descriptors reach the paper's 92 % with no
-  GPU, no pretrained weights and no download.
+* **Features** are classical descriptors instead of a CNN (HOG and a colour
+  layout per time segment: :func:`appearance_features`; histograms of flow
+  orientation and motion trajectories: :func:`motion_features`), so
+  recognition runs on a Raspberry Pi with numpy and OpenCV only (no torch, ~ms
+  per clip). EfficientNetV2 would learn richer features from thousands of real
+  clips (the paper's 10 000); on synthetic clips of one scene the hand-made
+  descriptors reach the paper's 92 % with no GPU, no pretrained weights and no
+  download.
 * **Classifier**: one RBF-kernel SVM per stream (scikit-learn ``SVC`` on
   standardised features, one-vs-rest decision values), each stream's values
   normalised by a softmax as the paper's are (Fig 5; Platt probabilities
@@ -101,10 +99,8 @@ def hog(images, cell=8, bins=9):
     ----------
     images : array_like, shape (N, H, W)
         Grey images, any numeric type.
-    cell : int, optional
-        Cell size, pixels.
-    bins : int, optional
-        Orientation bins.
+    cell, bins : int, optional
+        Cell size in pixels; orientation bins.
 
     Returns
     -------
