@@ -231,6 +231,20 @@ def test_the_instruction_language_model_is_a_normalised_backoff_trigram():
         arpa([[]])
 
 
+def test_the_language_model_can_say_every_word_the_rules_read():
+    """The recogniser can only output words of its language model: every object noun, pronoun and filler the
+    instruction rules know, and a form of every action, is in the corpus's vocabulary."""
+    from labkit.skills.commands import FILLER_WORDS, OBJECTS, PRONOUNS, VERBS
+    from labkit.skills.langmodel import instruction_corpus, vocabulary
+    vocab = set(vocabulary(instruction_corpus()))
+    rule_words = {w for term in (*OBJECTS, *PRONOUNS, *FILLER_WORDS) for w in term.split("_")}
+    assert rule_words - vocab == set()
+    actions = {a for form, a in VERBS.items() if set(form.split("_")) <= vocab}
+    assert actions == set(VERBS.values())
+    with pytest.raises(InputError, match="synonyms in"):
+        instruction_corpus(synonyms=1.5)
+
+
 def test_free_mode_decodes_free_sentences_end_to_end():
     """A few shipped instructions, two espeak-ng voices, one at 20 dB SNR: the transcript read by the
     rules gives the sequence, with each keyword timed inside the recording."""
@@ -255,3 +269,18 @@ def test_free_mode_decodes_free_sentences_end_to_end():
     assert found / total >= 0.9 and exact >= 3, (found, total, exact)
     with pytest.raises(InputError, match="'grammar', 'kws', 'lm', 'free'"):
         KeywordSpotter(mode="cloud")
+
+
+def test_free_mode_keeps_the_transcript_of_one_of_its_warps():
+    """Free mode decodes through every frequency warp and keeps one warp's transcript whole (not a mix)."""
+    _need("espeak-ng", "pocketsphinx")
+    from labkit.skills.speech import FREE_WARPS
+    assert KeywordSpotter(mode="free").warps == FREE_WARPS and KeywordSpotter().warps == (1.0,)
+    spot = KeywordSpotter(mode="free", warps=(0.8, 1.0))
+    x, sr = synthesise("Okay, take the glass rod. Stir it. Place the test tube.", "en+m1", 160)
+    x = np.concatenate([np.zeros(sr // 2, np.int16), x])
+    alone = [KeywordSpotter(mode="free", warps=(w,)).transcribe(x, sr) for w in spot.warps]
+    assert alone[0] != alone[1]   # the warps hear this one differently
+    assert spot.transcribe(x, sr) in alone
+    with pytest.raises(InputError, match=r"warps must be .* in \[0.5, 1.5\]; got \(2.0,\)"):
+        KeywordSpotter(mode="free", warps=(2.0,))

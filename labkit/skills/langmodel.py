@@ -2,19 +2,16 @@
 
 pocketsphinx's bundled general English model was trained on news text: on
 spoken lab instructions it hears "stir" as "store" and "titrate" not at all.
-What command-and-control dictation does instead is transcribe with a language
-model of the domain: any word sequence over its vocabulary can still come
-out (it is dictation, not a grammar), but the words and word orders an operator
-uses are the likely ones. labkit builds that model in memory from a corpus it
-generates from the instruction rules' own word lists
-(:mod:`labkit.skills.commands`): the verbs, objects, pronouns and fillers,
-joined as an operator joins them ("okay", "first", "then", "and finally",
-"let me", "back", "it"). The sentences the benchmark and the tests speak
-(``data/free_sentences.txt``) are not part of the corpus.
+Command-and-control dictation uses a model of the domain instead: any word
+sequence over its vocabulary can come out, but an operator's words and word
+orders are the likely ones. labkit generates that corpus from
+:data:`CLAUSE_PHRASES`, openers, connectives and adverbs, the rules' other
+nouns and pronouns (:mod:`labkit.skills.commands`) swapped in now and then:
+every word the rules read is in it, since the recogniser can say no word its
+model lacks. The benchmark's sentence sets are not part of it.
 
 The model is a back-off trigram with absolute discounting (Ney, Essen and
-Kneser 1994; discount ``D`` per order), written in the ARPA text format that
-pocketsphinx reads (:func:`arpa`).
+Kneser 1994), in the ARPA text format pocketsphinx reads (:func:`arpa`).
 """
 
 import math
@@ -24,51 +21,62 @@ import numpy as np
 
 from labkit.errors import InputError
 
-__all__ = ["CLAUSE_PHRASES", "OPENERS", "CONNECTIVES", "instruction_corpus", "arpa", "vocabulary"]
+__all__ = ["CLAUSE_PHRASES", "OPENERS", "CONNECTIVES", "ADVERBS", "instruction_corpus", "arpa", "vocabulary"]
 
 #: what an operator says for each primitive: groups of (verb forms, objects, endings), crossed in the corpus
 CLAUSE_PHRASES = {
-    1: ((("take", "pick up", "grab", "get", "fetch"), ("the test tube", "a test tube", "the tube", "another test tube"),
+    1: ((("take", "pick up", "grab", "get", "fetch"), ("the test tube", "a test tube", "the tube", "another test tube",
+                                                             "one of the test tubes"),
          ("", "", "out", "from the rack")),),
     2: ((("shake",), ("it", "it", "the test tube", "the tube", ""), ("", "", "side to side", "sideways", "well",
                                                                     "gently")),),
     3: ((("stir", "mix"), ("", "it", "the solution", "the liquid", "the mixture"), ("", "", "in a circle", "well",
-                                                                                   "slowly", "again")),),
+                                                                                   "slowly", "again",
+                                                                                   "with the glass rod")),),
     4: ((("titrate",), ("", "the liquid", "the solution", "it"), ("", "", "drop by drop", "slowly")),
-        (("add",), ("the liquid", "the solution", "the reagent"), ("", "drop by drop", "slowly"))),
-    5: ((("rinse", "wash", "clean"), ("it", "the tube", "the test tube", "the instrument"),
+        (("add", "add", "pour"), ("the liquid", "the solution", "the reagent"), ("", "drop by drop", "slowly"))),
+    5: ((("rinse", "wash", "clean"), ("it", "the tube", "the test tube", "the instrument", "an instrument"),
          ("", "", "well", "again")),),
     6: ((("take", "get", "grab", "pick up", "fetch"), ("the glass rod", "a glass rod", "the rod"), ("",)),),
     7: ((("grip", "clamp", "pinch", "grasp"), ("the solid", "the solid", "it", "the sample"), ("", "", "firmly",
                                                                                                "gently")),),
-    8: ((("place", "put", "drop"), ("the solid", "it"), ("in", "in the tube", "into the test tube", "into the tube")),),
+    8: ((("place", "put", "drop", "insert"), ("the solid", "it"), ("in", "in the tube", "into the test tube",
+                                                                  "into the tube")),),
     9: ((("place", "put", "return", "set"), ("the test tube", "the tube", "it"), ("back", "back in the rack", "",
-                                                                                 "down", "in the rack")),),
+                                                                                 "down", "in the rack",
+                                                                                 "on the holder")),),
     10: ((("raise", "lift"), ("it", "the test tube", "the tube"), ("", "up", "up high", "high")),
          (("hold",), ("it", "the test tube", "the tube"), ("up", "up high", "high"))),
 }
 #: what an instruction may start with
-OPENERS = ("", "", "", "okay", "now", "so", "first", "let me", "i will", "please", "okay now", "now i", "we")
+OPENERS = ("", "", "", "okay", "ok", "now", "so", "first", "let me", "i will", "please", "okay now", "now i", "we",
+           "you")
+#: what a clause may end with, whatever it does (drawn with half the synonym swaps' probability)
+ADVERBS = ("carefully", "once more", "one more time", "again", "slowly", "gently")
 #: what joins two clauses
 CONNECTIVES = ("and", "then", "and then", "now", "next", "after that", "finally", "and finally", "", "", "so",
                "then i", "let me")
 
 
-def instruction_corpus(n=4000, seed=0, max_clauses=5):
+def instruction_corpus(n=4000, seed=0, max_clauses=5, synonyms=0.2):
     """``n`` generated instructions (lists of words) over :data:`CLAUSE_PHRASES`.
 
     Each has 1 to ``max_clauses`` clauses, a random opener and connectives
-    between them; a clause of primitive 10 without "high" is still a raise
-    ("lift it"), a "hold" always says "up" or "high".
+    between them. With probability ``synonyms`` a clause's object noun is
+    swapped for another of :data:`~labkit.skills.commands.OBJECTS` naming the
+    same thing ("the tube" -> "the instrument") and "it" for another pronoun,
+    so every word the instruction rules know can be heard.
 
     Parameters
     ----------
     n : int, optional
         How many instructions.
     seed : int, optional
-        Seeds the choices: same seed, same corpus.
+        Same seed, same corpus.
     max_clauses : int, optional
         Most clauses in one instruction.
+    synonyms : float, optional
+        Probability of a synonym swap per clause, in [0, 1].
 
     Returns
     -------
@@ -78,19 +86,22 @@ def instruction_corpus(n=4000, seed=0, max_clauses=5):
     Raises
     ------
     InputError
-        If ``n`` or ``max_clauses`` is below 1.
+        If ``n`` or ``max_clauses`` is below 1, or ``synonyms`` outside [0, 1].
 
     Examples
     --------
     >>> from labkit.skills.langmodel import instruction_corpus
     >>> corpus = instruction_corpus(3, seed=1)
-    >>> len(corpus), all(isinstance(w, str) for s in corpus for w in s)
+    >>> len(corpus), instruction_corpus(3, seed=1) == corpus
     (3, True)
-    >>> instruction_corpus(3, seed=1) == corpus
-    True
     """
-    if int(n) < 1 or int(max_clauses) < 1:
-        raise InputError(f"n and max_clauses must be at least 1; got {n!r}, {max_clauses!r}")
+    if int(n) < 1 or int(max_clauses) < 1 or not 0 <= float(synonyms) <= 1:
+        raise InputError(f"n and max_clauses must be at least 1 and synonyms in [0, 1]; got {n!r}, "
+                         f"{max_clauses!r}, {synonyms!r}")
+    from labkit.skills.commands import OBJECTS, PRONOUNS
+    nouns = {}
+    for noun, kind in OBJECTS.items():
+        nouns.setdefault(kind, []).append(noun.replace("_", " "))
     rng = np.random.default_rng(seed)
     pick = lambda seq: seq[int(rng.integers(len(seq)))]  # noqa: E731
     out = []
@@ -100,7 +111,12 @@ def instruction_corpus(n=4000, seed=0, max_clauses=5):
             if j:
                 words += pick(CONNECTIVES).split()
             verbs, objs, tails = pick(CLAUSE_PHRASES[int(rng.integers(1, 11))])
-            words += f"{pick(verbs)} {pick(objs)} {pick(tails)}".split()
+            obj = pick(objs)
+            if obj and rng.random() < synonyms:
+                kind = OBJECTS.get(obj.split()[-1])
+                obj = pick(PRONOUNS) if kind is None else "the " + pick(nouns[kind])
+            tail = pick(ADVERBS) if rng.random() < synonyms / 2 else pick(tails)
+            words += f"{pick(verbs)} {obj} {tail}".split()
         out.append(words)
     return out
 

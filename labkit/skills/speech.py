@@ -1,55 +1,34 @@
 """Offline speech keyword spotting with pocketsphinx ([DesktopArm] §4.2, Fig 9).
 
-The paper streams speech to Baidu's cloud recogniser and extracts action
-keywords from the text with regular expressions. labkit stays offline: it
-uses pocketsphinx (extra ``speech``; it ships its own US-English acoustic
-model and dictionary) and then the same regular-expression step
-(:mod:`labkit.skills.keywords`).
+The paper sends speech to Baidu's cloud recogniser and pulls action keywords
+out of the text with regular expressions; labkit stays offline with
+pocketsphinx (extra ``speech``: its bundled US-English acoustic model and
+dictionary). :meth:`KeywordSpotter.recognise` converts the audio to 16 kHz
+mono (:func:`~labkit.skills.audio.to_model_rate`), cuts it into utterances
+at pauses (:func:`~labkit.skills.audio.utterances`), decodes each and reads
+the keywords, timed by pocketsphinx's word segmentation. The modes:
 
-Pipeline (:meth:`KeywordSpotter.recognise`)
-------------------------------------------
-1. **Audio in**: int16 or float samples, mono or multi-channel, at any rate of
-   8 kHz or more; converted to mono 16-bit at 16 kHz, the acoustic model's
-   rate (:func:`~labkit.skills.audio.to_model_rate`).
-2. **Utterances**: an energy voice-activity detector (10 ms frames, threshold
-   above the noise floor and below the peak, pauses >= ``min_pause`` split)
-   cuts the audio into utterances. Empty or silent audio has none, so it yields
-   no keywords (not an error).
-3. **Decoding** each utterance, in one of four modes:
-
-   ``"grammar"`` (default, the most accurate on the test audio)
-       a JSGF grammar: optional filler words ("now", "I", "then", ...) around
-       one or more keyword phrases. A small closed vocabulary is what
-       command-and-control recognisers do; on espeak-ng speech it reaches the
-       >= 95 % target where free dictation does not (see ``benchmarks/skills.py``).
-   ``"kws"``
-       pocketsphinx keyphrase spotting over the phrases, each with a detection
-       threshold (``kws_threshold``); ignores everything else that is said, at
-       the price of misses and false alarms that depend on that threshold (on
-       espeak-ng speech it finds only ~10 % of the keywords).
-   ``"lm"``
-       free dictation with the bundled English language model, then the
-       regular expressions: the paper's pipeline; on synthetic speech the
-       bundled dictation model gets almost no keyword right (~3 %).
-   ``"free"`` (for instructions spoken freely)
-       the paper's pipeline made to work offline: dictation with the bundled
-       acoustic model and a trigram of lab instructions
-       (:mod:`labkit.skills.langmodel`: the rules' verbs, objects, pronouns and
-       fillers, any order), then the instruction rules of
-       :mod:`labkit.skills.commands` in place of the fixed phrases, so
-       "Okay, take the glass rod. Stir it. Place the test tube back." is 6, 3, 9.
-       Stationary noise is taken out first (``denoise``), and the added noise
-       floor is -50 dBFS here (a real microphone's; on synthetic speech with
-       digital silence the acoustic model hears far better with it than with
-       none).
-
-4. **Keywords**: the hypothesis text goes through
-   :func:`~labkit.skills.keywords.extract_keywords` (``"free"``:
-   :func:`~labkit.skills.commands.command_hits`); each hit gets the start
-   and end time (seconds from the start of the audio) of the words it covers,
-   from pocketsphinx's word segmentation (10 ms frames).
+``"grammar"`` (default; scripted phrases)
+    a JSGF grammar of the keyword phrases with optional fillers: the closed
+    vocabulary of command-and-control, >= 95 % on the list's own phrases.
+``"kws"``
+    pocketsphinx keyphrase spotting (``kws_threshold``); ~10 % on espeak-ng.
+``"lm"``
+    dictation with the bundled news-text model, then the phrases' regular
+    expressions: the paper's pipeline, almost no keyword right.
+``"free"`` (instructions spoken freely)
+    dictation with a trigram of lab instructions
+    (:mod:`labkit.skills.langmodel`), then the instruction rules of
+    :mod:`labkit.skills.commands` ("Okay, take the glass rod. Stir it. Place
+    the test tube back." is 6, 3, 9); stationary noise is taken out first,
+    the dither floor is -50 dBFS (a real microphone's, which the acoustic
+    model hears far better than digital silence), and each recording is
+    decoded through four frequency warps (vocal tract length normalisation,
+    :data:`FREE_WARPS`), the most likely transcript kept: four times the
+    decoding time, for voices unlike the model's.
 """
 
+import functools
 import math
 import os
 import tempfile
@@ -64,8 +43,8 @@ from labkit.skills.commands import timed_command_hits
 from labkit.skills.keywords import SPOKEN_PHRASES, KeywordHit, extract_keywords
 from labkit.skills.langmodel import arpa, instruction_corpus, vocabulary
 
-__all__ = ["RATE", "MODES", "FILLERS", "KeywordSpotter", "to_model_rate", "read_wav", "utterances", "listen",
-           "pocketsphinx_available"]
+__all__ = ["RATE", "MODES", "FILLERS", "FREE_WARPS", "KeywordSpotter", "to_model_rate", "read_wav", "utterances",
+           "listen", "pocketsphinx_available"]
 
 #: the decoding modes of :class:`KeywordSpotter`
 MODES = ("grammar", "kws", "lm", "free")
@@ -78,7 +57,10 @@ EXTRA_PRONUNCIATIONS = {
     "titrates": "T AY T R EY T S",
     "titration": "T AY T R EY SH AH N",
     "titrating": "T AY T R EY T IH NG",
+    "stirrer": "S T ER ER",
 }
+#: free mode's frequency warps: each recording is decoded with each, the most likely transcript kept
+FREE_WARPS = (0.8, 0.85, 0.9, 1.0)
 _QUIET_FLOOR_DB = 20 * math.log10(4 / 32768)  # about -78 dBFS: a noise of 4 (int16) rms
 _FRAME_S = 0.01  # pocketsphinx's default frame rate: 100 frames per second
 
@@ -116,16 +98,15 @@ def _require_pocketsphinx():
 
 
 class KeywordSpotter:
-    """Spot primitive keywords in speech (see the module docstring for the pipeline).
+    """Spot primitive keywords in speech (the module docstring's modes and pipeline).
 
     Parameters
     ----------
     mode : {"grammar", "kws", "lm", "free"}
-        How each utterance is decoded (the module docstring's step 3).
+        How each utterance is decoded.
     phrases : dict primitive -> tuple of str, optional
-        Phrases to listen for (default :data:`~labkit.skills.keywords.SPOKEN_PHRASES`);
-        the regular-expression step also knows the library's keywords. Not used
-        by ``"free"``, whose rules know verbs and objects instead.
+        Phrases to listen for (default :data:`~labkit.skills.keywords.SPOKEN_PHRASES`); not used by
+        ``"free"``, whose rules know verbs and objects instead.
     fillers : tuple of str
         Words allowed around phrases in grammar mode.
     kws_threshold : float
@@ -133,26 +114,25 @@ class KeywordSpotter:
     pronunciations : dict word -> ARPAbet string, optional
         For words missing from the bundled dictionary.
     min_pause : float
-        Pauses of at least this many seconds split the audio into separate
-        utterances (voice-activity detection, :func:`utterances`).
+        Pauses of at least this many seconds split utterances.
     noise_floor_db : float, optional
-        Level of the seeded white noise added before decoding, dBFS (it keeps
-        digital silence from making log energies infinite); default -50 in
-        ``"free"`` mode, -78 in the others.
+        Seeded white dither added before decoding, dBFS; default -50 in ``"free"``, -78 otherwise.
     denoise : bool, optional
-        Take stationary noise out of the recording first (spectral subtraction,
-        :func:`~labkit.skills.audio.suppress_noise`); default True in ``"free"``
-        mode (at 20 dB SNR it raised keyword recall there from 83 % to 90 %),
-        False in the others.
+        Spectral subtraction first (:func:`~labkit.skills.audio.suppress_noise`); default only in
+        ``"free"`` (at 20 dB SNR recall 83 -> 90 % on the tuning set).
+    warps : tuple of float, optional
+        Frequency warp factors (vocal tract length normalisation): each recording is decoded with each
+        and the most likely transcript kept, so a voice unlike the acoustic model's is heard through
+        the warp that fits it best; default :data:`FREE_WARPS` in ``"free"``, ``(1.0,)`` (none) otherwise.
 
     Raises
     ------
     InputError
-        If ``mode`` is not one of the four.
+        If ``mode`` is not one of the four, or a warp is outside [0.5, 1.5].
 
     Examples
     --------
-    Needs pocketsphinx (extra ``speech``); the speech here comes from espeak-ng:
+    Needs pocketsphinx (extra ``speech``); the speech comes from espeak-ng:
 
     >>> from labkit.skills import KeywordSpotter, say_sequence
     >>> audio, sr, truth = say_sequence([7], rate=180, phrase=0, template="now I {}", gap=0.3)
@@ -164,7 +144,7 @@ class KeywordSpotter:
     """
 
     def __init__(self, mode="grammar", phrases=None, fillers=FILLERS, kws_threshold=1e-40, pronunciations=None,
-                 min_pause=0.35, noise_floor_db=None, denoise=None):
+                 min_pause=0.35, noise_floor_db=None, denoise=None, warps=None):
         if mode not in MODES:
             raise InputError(f"mode must be one of {', '.join(map(repr, MODES))}; got {mode!r}")
         self.mode = mode
@@ -177,7 +157,10 @@ class KeywordSpotter:
         self.kws_threshold = float(kws_threshold)
         self.pronunciations = dict(EXTRA_PRONUNCIATIONS, **(pronunciations or {}))
         self.min_pause = float(min_pause)
-        self._decoder = None
+        self.warps = tuple(float(w) for w in (warps if warps is not None else FREE_WARPS if mode == "free" else (1.0,)))
+        if not self.warps or not all(0.5 <= w <= 1.5 for w in self.warps):
+            raise InputError(f"warps must be one or more frequency warp factors in [0.5, 1.5]; got {warps!r}")
+        self._decoders = {}
 
     def __repr__(self):
         if self.mode == "free":
@@ -186,13 +169,12 @@ class KeywordSpotter:
 
     # -- decoder -----------------------------------------------------------
     def grammar(self):
-        """The JSGF grammar used in grammar mode (a string).
+        """The JSGF grammar of grammar mode: up to two optional fillers, then keyword phrases (each after
+        optional fillers), an optional filler at the end.
 
         Returns
         -------
         str
-            Up to two optional fillers, one or more keyword phrases (each optionally
-            preceded by fillers), an optional filler at the end.
 
         Examples
         --------
@@ -211,35 +193,25 @@ class KeywordSpotter:
 
     def _words(self):
         if self.mode == "free":
-            return set(vocabulary(self._corpus()))
+            return set(_free_lm()[0])
         ws = {w for ps in self.phrases.values() for p in ps for w in p.split()}
         if self.mode == "grammar":
             ws |= set(self.fillers)
         return ws
 
-    def _corpus(self):
-        if getattr(self, "_corpus_cache", None) is None:
-            self._corpus_cache = instruction_corpus(4000, seed=0)
-        return self._corpus_cache
+    def decoder(self, warp=None):
+        """The pocketsphinx Decoder for 16 kHz audio in this mode and frequency ``warp`` (default the first of
+        ``warps``), built on first use, then the same one.
 
-    def decoder(self):
-        """The pocketsphinx Decoder (built on first use).
-
-        Returns
-        -------
-        pocketsphinx.Decoder
-            Configured for 16 kHz audio and this spotter's mode, with the extra
-            pronunciations added; the same object on later calls.
-
-        Raises
-        ------
-        InputError
-            If pocketsphinx is not installed, or a word has no pronunciation.
+        InputError if pocketsphinx is missing or a word has no pronunciation.
         """
-        if self._decoder is not None:
-            return self._decoder
+        warp = self.warps[0] if warp is None else float(warp)
+        if warp in self._decoders:
+            return self._decoders[warp]
         ps = _require_pocketsphinx()
         kw = {"samprate": RATE, "loglevel": "FATAL"}
+        if warp != 1.0:
+            kw["warp_params"] = f"{warp:g}"   # warp_type inverse_linear, pocketsphinx's default
         if self.mode == "lm":
             d = ps.Decoder(**kw)
         elif self.mode == "free":
@@ -273,17 +245,17 @@ class KeywordSpotter:
                 os.unlink(name)
             d.activate_search("labkit_kws")
         elif self.mode == "free":
-            with _temp_file(arpa(self._corpus(), order=3), ".arpa") as name:
+            with _temp_file(_free_lm()[1], ".arpa") as name:
                 d.add_lm_file("labkit_free", name)
             d.activate_search("labkit_free")
         self._cmn = d.get_cmn(False)
-        self._decoder = d
+        self._decoders[warp] = d
         return d
 
     # -- recognition ---------------------------------------------------------
-    def _decode(self, x16):
-        """``[(word, start_s, end_s), ...]`` for one utterance of int16 16 kHz audio."""
-        d = self.decoder()
+    def _decode(self, x16, d):
+        """``([(word, start_s, end_s), ...], log score)`` for one utterance of int16 16 kHz audio (score None
+        when nothing was heard)."""
         # digital silence (exact zeros, as from a synthesiser or a muted mic) makes log energies -inf;
         # a fixed low-level noise floor (noise_floor_db, seeded: same audio, same answer) avoids it
         sigma = 32768.0 * 10 ** (self.noise_floor_db / 20)
@@ -293,7 +265,7 @@ class KeywordSpotter:
         d.process_raw(x16.tobytes(), no_search=False, full_utt=True)
         d.end_utt()
         if d.hyp() is None:
-            return []
+            return [], None
         words = []
         for s in d.seg() or []:
             w = s.word
@@ -301,26 +273,20 @@ class KeywordSpotter:
                 continue
             w = w.split("(")[0]
             words.append((w, s.start_frame * _FRAME_S, (s.end_frame + 1) * _FRAME_S))
-        return words
+        return words, d.hyp().best_score
 
     def transcribe(self, audio, samplerate=RATE, resample=True):
-        """``[(word, start, end), ...]`` recognised in the audio, times in seconds.
+        """``[(word, start_s, end_s), ...]`` recognised in the audio (``audio``, ``samplerate``, ``resample`` and
+        errors as :func:`to_model_rate`); in kws mode one entry per detected phrase.
 
         Parameters
         ----------
         audio, samplerate, resample
-            As :func:`to_model_rate` takes them.
+            As :func:`to_model_rate`.
 
         Returns
         -------
         list of (str, float, float)
-            Each recognised word with its start and end, seconds from the start of
-            the audio (in kws mode one entry per detected phrase).
-
-        Raises
-        ------
-        InputError
-            For audio :func:`to_model_rate` refuses, or pocketsphinx missing.
 
         Examples
         --------
@@ -332,39 +298,33 @@ class KeywordSpotter:
         x = to_model_rate(audio, samplerate, resample)
         if self.denoise:
             x = suppress_noise(x)
-        out = []
         segs = utterances(x, min_pause=self.min_pause)
-        if segs:  # same audio, same answer: restart the front end's noise estimate and the CMN
-            self.decoder().reinit_feat()
-            self.decoder().set_cmn(self._cmn)
-        for a, b in segs:
-            t0 = a / RATE
-            for w, s, e in self._decode(x[a:b]):
-                if self.mode == "kws":  # one "word" per detected phrase
-                    out.append((w.strip(), t0 + s, t0 + e))
-                else:
-                    out.append((w, t0 + s, t0 + e))
-        return out
+        best, best_score = [], (-1, -math.inf)   # (utterances heard, their summed log score)
+        for warp in self.warps if segs else ():
+            d = self.decoder(warp)
+            d.reinit_feat()  # same audio, same answer: restart the front end's noise estimate and the CMN
+            d.set_cmn(self._cmn)
+            out, score = [], (0, 0.0)
+            for a, b in segs:
+                words, sc = self._decode(x[a:b], d)
+                score = score if sc is None else (score[0] + 1, score[1] + sc)
+                out += [(w.strip() if self.mode == "kws" else w, a / RATE + s, a / RATE + e) for w, s, e in words]
+            if score > best_score:
+                best, best_score = out, score
+        return best
 
     def recognise(self, audio, samplerate=RATE, resample=True):
-        """Keyword hits with timestamps, in order (list of :class:`KeywordHit`).
-
-        Empty or silent audio gives ``[]``.
+        """The :class:`KeywordHit` of every keyword heard, in order, ``start``/``end`` in seconds; ``[]`` for
+        empty or silent audio.
 
         Parameters
         ----------
         audio, samplerate, resample
-            As :func:`to_model_rate` takes them.
+            As :func:`to_model_rate` (and its errors).
 
         Returns
         -------
         list of KeywordHit
-            The primitive, phrase and ``start``/``end`` (seconds) of every keyword heard.
-
-        Raises
-        ------
-        InputError
-            For audio :func:`to_model_rate` refuses, or pocketsphinx missing.
 
         Examples
         --------
@@ -388,22 +348,15 @@ class KeywordSpotter:
         return hits_from_words(words, self.phrases)
 
     def recognise_file(self, path):
-        """:meth:`recognise` on a WAV file.
+        """:meth:`recognise` on a WAV file at 8 kHz or more (any format :func:`read_wav` reads).
 
         Parameters
         ----------
         path : str or os.PathLike
-            A WAV file at 8 kHz or more (any format :func:`read_wav` reads).
 
         Returns
         -------
         list of KeywordHit
-            As :meth:`recognise`.
-
-        Raises
-        ------
-        InputError
-            If the file is missing or unreadable, or its audio is refused.
 
         Examples
         --------
@@ -434,6 +387,13 @@ class KeywordSpotter:
         return [h.primitive for h in self.recognise(audio, samplerate)]
 
 
+@functools.lru_cache(maxsize=1)
+def _free_lm():
+    """``(vocabulary, ARPA text)`` of free mode's instruction trigram (built once: 1 s)."""
+    corpus = instruction_corpus(4000, seed=0)
+    return tuple(vocabulary(corpus)), arpa(corpus, order=3)
+
+
 @contextmanager
 def _temp_file(text, suffix):
     """The name of a temporary file holding ``text``, removed on exit."""
@@ -453,22 +413,9 @@ def _dictionary_lines(ps, words):
 
 
 def hits_from_words(words, phrases=None):
-    """Keyword hits (with times) from timed words ``[(word, start, end), ...]``.
-
-    Parameters
-    ----------
-    words : sequence of (str, float, float)
-        Recognised words with start and end times, seconds (as from
-        :meth:`KeywordSpotter.transcribe`).
-    phrases : dict of int to sequence of str, optional
-        The phrases to look for (a spotter's own ``phrases``); default: every primitive's
-        :func:`~labkit.skills.all_phrases`.
-
-    Returns
-    -------
-    list of KeywordHit
-        :func:`~labkit.skills.extract_keywords` of the words joined by spaces; each hit's
-        ``start``/``end`` are those of the first and last word it covers.
+    """:func:`~labkit.skills.extract_keywords` of timed words ``[(word, start_s, end_s), ...]``, each hit timed
+    by the first and last word it covers; ``phrases`` as a spotter's (default every primitive's
+    :func:`~labkit.skills.all_phrases`).
 
     Examples
     --------
@@ -494,32 +441,26 @@ def hits_from_words(words, phrases=None):
 
 
 def listen(spotter, seconds=5.0, samplerate=RATE, device=None):
-    """Record ``seconds`` from the microphone and spot keywords (needs ``sounddevice``).
-
-    No example runs here: it needs a microphone (record a WAV file and use
-    :meth:`KeywordSpotter.recognise_file` to try the same path without one).
+    """:meth:`KeywordSpotter.recognise` on ``seconds`` recorded from the microphone (``sounddevice``'s
+    ``device``, default input), times from the start of the recording. No example runs: it needs a
+    microphone (:meth:`KeywordSpotter.recognise_file` takes the same path from a WAV file).
 
     Parameters
     ----------
     spotter : KeywordSpotter
-        The spotter that decodes the recording.
     seconds : float, optional
-        How long to record.
     samplerate : int, optional
         Recording rate, Hz (16 kHz needs no resampling).
     device : int or str, optional
-        ``sounddevice`` input device (default: the system's default input).
 
     Returns
     -------
     list of KeywordHit
-        As :meth:`KeywordSpotter.recognise`, times from the start of the recording.
 
     Raises
     ------
     HardwareError
-        When ``sounddevice`` is not installed or no input device is available
-        (record a WAV file and use :meth:`KeywordSpotter.recognise_file` instead).
+        Without ``sounddevice`` or an input device.
     """
     try:
         import sounddevice as sd  # lazy: sounddevice (pi extra)
