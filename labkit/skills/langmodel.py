@@ -20,6 +20,7 @@ from collections import Counter, defaultdict
 import numpy as np
 
 from labkit.errors import InputError
+from labkit.skills.commands import OBJECTS, PRONOUNS
 
 __all__ = ["CLAUSE_PHRASES", "OPENERS", "CONNECTIVES", "ADVERBS", "instruction_corpus", "arpa", "vocabulary"]
 
@@ -98,7 +99,6 @@ def instruction_corpus(n=4000, seed=0, max_clauses=5, synonyms=0.2):
     if int(n) < 1 or int(max_clauses) < 1 or not 0 <= float(synonyms) <= 1:
         raise InputError(f"n and max_clauses must be at least 1 and synonyms in [0, 1]; got {n!r}, "
                          f"{max_clauses!r}, {synonyms!r}")
-    from labkit.skills.commands import OBJECTS, PRONOUNS
     nouns = {}
     for noun, kind in OBJECTS.items():
         nouns.setdefault(kind, []).append(noun.replace("_", " "))
