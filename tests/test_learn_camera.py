@@ -181,12 +181,13 @@ def demo_suite():
 
 
 def test_the_sorting_cell_s_classifier_is_camera_invariant_and_beats_the_global_statistics(demo_suite):
-    """The shipped ONNX classifier (through OpenCV, no torch): gamma and gain leave its answers nearly as they
-    were (the shipped classifier before issue 26: 100 % false alarms at gamma 0.7), it ranks the parts well
-    under every camera shift, and beats the 21-statistics baseline there.
+    """The shipped ONNX classifier (through OpenCV, no torch), at the threshold its sidecar carries: gamma and
+    gain leave its answers nearly as they were (the shipped classifier before issue 26: 100 % false alarms at
+    gamma 0.7), it flags at most 5 % of the good parts (issue 26's target) and ranks the parts well under every
+    camera shift, and beats the 21-statistics baseline there.
 
-    Issue 26's absolute targets (F1 >= 0.95, false alarms <= 5 %, low severity F1 >= 0.8) are the
-    benchmark's to report (``benchmarks/learn.py --shifts``); the shipped model does not reach all of them."""
+    Issue 26's other targets (F1 >= 0.95, low severity F1 >= 0.8) are the benchmark's to report
+    (``benchmarks/learn.py --shifts``); the shipped model does not reach them."""
     rows = {r["shift"]: r for r in L.evaluate_shifts(L.OnnxClassifier(L.SHIPPED_MODEL), demo_suite)}
     tr = L.make_parts_dataset(100, 100, seed=1000, progress_bar=False, **L.DEMO_DATA)
     base = {r["shift"]: r for r in L.evaluate_shifts(L.GlobalStatsClassifier().fit(tr.images, tr.labels), demo_suite)}
@@ -197,7 +198,7 @@ def test_the_sorting_cell_s_classifier_is_camera_invariant_and_beats_the_global_
             f"{ref['false_alarm']:.1%}")
     for s in L.SHIFTS:
         r = rows[s]
-        assert r["f1"] >= 0.85 and r["false_alarm"] <= 0.2 and r["auc"] >= 0.95, (
+        assert r["f1"] >= 0.85 and r["false_alarm"] <= 0.05 and r["auc"] >= 0.95, (
             f"{s}: F1 {r['f1']:.3f}, false alarms {r['false_alarm']:.1%}, AUC {r['auc']:.3f}")
         assert r["f1"] >= base[s]["f1"] + 0.05, f"{s}: F1 {r['f1']:.3f}, the global-statistics baseline {base[s]['f1']:.3f}"
 
@@ -225,8 +226,9 @@ def test_the_shipped_lab_cnn_is_camera_invariant_and_beats_the_global_statistics
     """The lab CNN (input normalised per image, trained under random cameras): gamma, gain and white balance
     leave its answers nearly unchanged, and it beats the 21-statistics baseline on every set.
 
-    Issue 26's absolute targets (F1 >= 0.95, false alarms <= 5 %) are the benchmark's to report
-    (``benchmarks/learn.py --shifts``); here the properties the design promises are checked."""
+    At its validation threshold it flags at most 5 % of the good parts on every set (issue 26's target);
+    the F1 targets (>= 0.95, low severity >= 0.8) are the benchmark's to report (``benchmarks/learn.py
+    --shifts``); here the properties the design promises are checked."""
     pytest.importorskip("torch")
     cnn = L.pretrained_cnn()
     rows = {r["shift"]: r for r in L.evaluate_shifts(cnn, suite)}
@@ -240,8 +242,8 @@ def test_the_shipped_lab_cnn_is_camera_invariant_and_beats_the_global_statistics
             f"{ref['false_alarm']:.1%}")
     for s, r in rows.items():
         if s.startswith("low"):
-            continue        # faint defects (0.1-0.3): the CNN misses most of them (F1 ~0.3); the benchmark says so
-        assert r["false_alarm"] <= 0.2, f"{s}: {r['false_alarm']:.1%} of the good parts flagged"
+            continue        # faint defects (0.1-0.3): the CNN misses most of them (F1 ~0.2); the benchmark says so
+        assert r["false_alarm"] <= 0.05, f"{s}: {r['false_alarm']:.1%} of the good parts flagged"
         assert r["f1"] >= base[s]["f1"] + 0.05, f"{s}: F1 {r['f1']:.3f}, the global-statistics baseline {base[s]['f1']:.3f}"
 
 

@@ -1,18 +1,14 @@
-"""The lab CNN that ships with labkit: [ParallelScara]'s Fig 16 network, strengthened and trained for a real camera.
+"""The lab CNN that ships with labkit: [ParallelScara]'s Fig 16 network trained for a real camera.
 
-:data:`SHIPPED_CNN` (``labkit/learn/data/cnn.npz``) is :class:`~labkit.learn.DefectCNN` with
-:data:`LAB_CNN_PARAMS`: Fig 16's two convolution blocks with batch normalisation, then a third
-convolution and global max pooling instead of the dense layer (the dense layer of Fig 16 must
-learn every position of a defect separately, and under random cameras it missed about one
-clearly visible defect in ten), a cosine learning-rate schedule over 40 epochs, and a decision
-threshold chosen on the validation split (at most 2.5 % of its good images flagged,
-``threshold_``; ``predict_proba`` is the network's softmax). Trained on tutorial 08's data drawn
-under labkit's camera randomisation (:data:`LAB_CNN_DATA`: the 307 + 307 parts x 4 rotations,
-defects from severity 0.1 up, every image through another camera of
-:data:`~labkit.learn.CAMERA_RANGES`), grouped 60/20/20 split, early-stopped on the validation
-split. Tutorial 08 trains a short Fig 16 network and compares it with this one on the shifted
-suite (:func:`~labkit.learn.shifted_suite`), as tutorial 09 compares with the shipped
-autoencoder; lab 08 scores it. Made by::
+:data:`SHIPPED_CNN` (``labkit/learn/data/cnn.npz``, about 110 kB) is :class:`~labkit.learn.DefectCNN`
+with its defaults and :data:`LAB_CNN_PARAMS` (a decision threshold chosen on the validation
+split: at most 2.5 % of its good images flagged, ``threshold_``; ``predict_proba`` is the
+network's softmax), trained on tutorial 08's data drawn under labkit's camera randomisation
+(:data:`LAB_CNN_DATA`: the 307 + 307 parts x 4 rotations, defects from severity 0.15 up, every
+image through another camera of :data:`~labkit.learn.CAMERA_RANGES`), grouped 60/20/20 split,
+early-stopped on the validation split. Tutorial 08 trains a short version of the same network
+and compares it with this one on the shifted suite (:func:`~labkit.learn.shifted_suite`), as
+tutorial 09 compares with the shipped autoencoder; lab 08 scores it. Made by::
 
     python -m labkit.learn.lab_cnn            # retrain, write the file (needs torch)
     python -m labkit.learn.lab_cnn --check    # retrain in memory, compare with the shipped file
@@ -35,6 +31,7 @@ from labkit.learn._common import DEFAULT_THREADS
 from labkit.learn.camera import CAMERA_RANGES, tone_quantiles
 from labkit.learn.cnn import DefectCNN
 from labkit.learn.data import make_parts_dataset, split_dataset
+from labkit.learn.evaluation import false_alarm_threshold
 from labkit.learn.pretrained import check_or_save, data_fingerprint, load_model, save_model
 
 __all__ = ["SHIPPED_CNN", "LAB_CNN_DATA", "LAB_CNN_PARAMS", "pretrained_cnn", "train_lab_cnn", "lab_cnn_data", "tone_reference"]
@@ -43,10 +40,9 @@ __all__ = ["SHIPPED_CNN", "LAB_CNN_DATA", "LAB_CNN_PARAMS", "pretrained_cnn", "t
 SHIPPED_CNN = Path(__file__).resolve().parent / "data" / "cnn.npz"
 
 #: its data: ``make_parts_dataset(**LAB_CNN_DATA)``, then ``split_dataset(ds, seed=0)``
-LAB_CNN_DATA = {"n_good": 307, "n_defective": 307, "seed": 0, "severity": (0.1, 1.0), "camera": CAMERA_RANGES}
-#: its network and training: :class:`~labkit.learn.DefectCNN` with these (the rest its defaults)
-LAB_CNN_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "max_epochs": 40, "min_epochs": 30,
-                  "false_alarm": 0.025}
+LAB_CNN_DATA = {"n_good": 307, "n_defective": 307, "seed": 0, "severity": (0.15, 1.0), "camera": CAMERA_RANGES}
+#: its network and training: :class:`~labkit.learn.DefectCNN` with these (the rest its defaults: Fig 16)
+LAB_CNN_PARAMS = {"false_alarm": 0.025}
 
 
 def tone_reference(data=None, n_parts=60):
@@ -204,9 +200,24 @@ def _main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m labkit.learn.lab_cnn", description=__doc__.split("\n")[0])
     ap.add_argument("--check", action="store_true", help="retrain in memory and compare with the shipped file")
     ap.add_argument("--out", default=str(SHIPPED_CNN))
+    ap.add_argument("--threshold-only", action="store_true", help="no training: choose the file's decision threshold "
+                    "on its own validation split (what fit does with false_alarm) and store it in the file")
     ap.add_argument("--seeds-from", metavar="JSON", help="only store these five-seed results (benchmarks/learn.py "
                     "--shifts --json) in the shipped file's info_['seeds'], without training")
     a = ap.parse_args(argv)
+    if a.threshold_only:
+        shipped = load_model(a.out)
+        tr, va, _ = lab_cnn_data()
+        if shipped.info_.get("data", {}).get("train_fingerprint") != data_fingerprint(tr.images):
+            raise InputError(f"{a.out} was not trained on lab_cnn_data()'s training split, so its validation split "
+                             "is unknown here; train it again instead")
+        p_good = shipped.predict_proba(va.images[va.labels == 0])[:, 1]
+        shipped.threshold_ = false_alarm_threshold(p_good, LAB_CNN_PARAMS["false_alarm"])
+        shipped.set_params(false_alarm=LAB_CNN_PARAMS["false_alarm"])
+        save_model(shipped, a.out, **shipped.info_)
+        print(f"{a.out}: threshold {shipped.threshold_:.4f} ({np.mean(p_good > shipped.threshold_):.1%} of the "
+              f"{len(p_good)} good validation images above it)")
+        return 0
     if a.seeds_from:
         shipped = load_model(a.out)
         shipped.info_["seeds"] = json.loads(Path(a.seeds_from).read_text())
