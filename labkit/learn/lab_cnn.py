@@ -141,7 +141,8 @@ def train_lab_cnn(seed=0, progress=None, data=None, threads=DEFAULT_THREADS, spl
     tr, va, te = lab_cnn_data(data) if splits is None else splits
     params = dict(LAB_CNN_PARAMS)
     if max_epochs is not None:
-        params.update(max_epochs=int(max_epochs), min_epochs=min(params["min_epochs"], int(max_epochs)))
+        params.update(max_epochs=int(max_epochs),
+                      min_epochs=min(params.get("min_epochs", DefectCNN().min_epochs), int(max_epochs)))
     cnn = DefectCNN(seed=seed, progress=progress, threads=threads, **params).fit(
         tr.images, tr.labels, validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference(data)
