@@ -1,14 +1,18 @@
-"""The lab CNN that ships with labkit: [ParallelScara]'s Fig 16 network trained for a real camera.
+"""The lab CNN that ships with labkit: [ParallelScara]'s Fig 16 network, strengthened and trained for a real camera.
 
-:data:`SHIPPED_CNN` (``labkit/learn/data/cnn.npz``, about 110 kB) is :class:`~labkit.learn.DefectCNN`
-with its defaults and :data:`LAB_CNN_PARAMS` (a decision threshold chosen on the validation
-split: at most 2.5 % of its good images flagged, ``threshold_``; ``predict_proba`` is the
-network's softmax), trained on tutorial 08's data drawn under labkit's camera randomisation
-(:data:`LAB_CNN_DATA`: the 307 + 307 parts x 4 rotations, defects from severity 0.15 up, every
-image through another camera of :data:`~labkit.learn.CAMERA_RANGES`), grouped 60/20/20 split,
-early-stopped on the validation split. Tutorial 08 trains a short version of the same network
-and compares it with this one on the shifted suite (:func:`~labkit.learn.shifted_suite`), as
-tutorial 09 compares with the shipped autoencoder; lab 08 scores it. Made by::
+:data:`SHIPPED_CNN` (``labkit/learn/data/cnn.npz``) is :class:`~labkit.learn.DefectCNN` with
+:data:`LAB_CNN_PARAMS`: Fig 16's two convolution blocks with batch normalisation, then a third
+convolution and global max pooling instead of the dense layer (the dense layer of Fig 16 must
+learn every position of a defect separately; trained under random cameras it missed about one
+clearly visible defect in ten), a cosine learning-rate schedule over 60 epochs, and a decision
+threshold chosen on the validation split (at most 2.5 % of its good images flagged,
+``threshold_``; ``predict_proba`` is the network's softmax). Trained on tutorial 08's data drawn
+under labkit's camera randomisation (:data:`LAB_CNN_DATA`: the 307 + 307 parts x 4 rotations,
+defects from severity 0.1 up, every image through another camera of
+:data:`~labkit.learn.CAMERA_RANGES`), grouped 60/20/20 split, early-stopped on the validation
+split. Tutorial 08 trains a short Fig 16 network and compares it with this one on the shifted
+suite (:func:`~labkit.learn.shifted_suite`), as tutorial 09 compares with the shipped
+autoencoder; lab 08 scores it. Made by::
 
     python -m labkit.learn.lab_cnn            # retrain, write the file (needs torch)
     python -m labkit.learn.lab_cnn --check    # retrain in memory, compare with the shipped file
@@ -40,9 +44,10 @@ __all__ = ["SHIPPED_CNN", "LAB_CNN_DATA", "LAB_CNN_PARAMS", "pretrained_cnn", "t
 SHIPPED_CNN = Path(__file__).resolve().parent / "data" / "cnn.npz"
 
 #: its data: ``make_parts_dataset(**LAB_CNN_DATA)``, then ``split_dataset(ds, seed=0)``
-LAB_CNN_DATA = {"n_good": 307, "n_defective": 307, "seed": 0, "severity": (0.15, 1.0), "camera": CAMERA_RANGES}
-#: its network and training: :class:`~labkit.learn.DefectCNN` with these (the rest its defaults: Fig 16)
-LAB_CNN_PARAMS = {"false_alarm": 0.025}
+LAB_CNN_DATA = {"n_good": 307, "n_defective": 307, "seed": 0, "severity": (0.1, 1.0), "camera": CAMERA_RANGES}
+#: its network and training: :class:`~labkit.learn.DefectCNN` with these (the rest its defaults)
+LAB_CNN_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "max_epochs": 60, "min_epochs": 30,
+                  "false_alarm": 0.025}
 
 
 def tone_reference(data=None, n_parts=60):
