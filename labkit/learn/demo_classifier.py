@@ -17,7 +17,7 @@ from pathlib import Path
 
 from labkit.learn.camera import CAMERA_RANGES
 
-__all__ = ["DEMO_DATA", "DEMO_PARTS", "FALSE_ALARM", "SHIPPED_MODEL", "train_demo_classifier"]
+__all__ = ["DEMO_DATA", "DEMO_PARTS", "FALSE_ALARM", "SHIPPED_MODEL", "SHIPPED_PARAMS", "train_demo_classifier"]
 
 #: the packaged demo classifier (tools/train_shipped_model.py writes it and its .json sidecar)
 SHIPPED_MODEL = Path(__file__).resolve().parent / "data" / "defect_cnn.onnx"
@@ -29,9 +29,12 @@ DEMO_DATA = dict(DEMO_PARTS, severity=(0.15, 1.0), camera=CAMERA_RANGES)
 #: its decision threshold: at most this fraction of the validation split's good crops flagged
 #: (:func:`~labkit.learn.false_alarm_threshold`; the sidecar's ``threshold``)
 FALSE_ALARM = 0.025
+#: the shipped model's network and schedule beyond :func:`train_demo_classifier`'s defaults: batch norm,
+#: a third convolution and global max pooling instead of Fig 16's dense layer, a cosine schedule
+SHIPPED_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "min_epochs": 30}
 
 
-def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=1):
+def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=1, params=None):
     """A small Fig 16 CNN for the worktable's defects (spot, scratch, stain), seeded; a few seconds on 2 cores.
 
     Trains on ``n_parts`` good + ``n_parts`` defective rendered crops (:data:`DEMO_DATA`, data
@@ -59,6 +62,8 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
         Also return the ``(train, val)`` :class:`~labkit.learn.PartsDataset` pair.
     threads : int
         torch intra-op threads (1: how the shipped model was trained).
+    params : dict, optional
+        More :class:`DefectCNN` parameters (the shipped model: :data:`SHIPPED_PARAMS`).
 
     Returns
     -------
@@ -80,6 +85,7 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
     ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
     tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
     cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, seed=seed, progress=progress, threads=threads,
-                    false_alarm=FALSE_ALARM).fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
+                    false_alarm=FALSE_ALARM, **(params or {})).fit(tr.images, tr.labels,
+                                                                   validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference({**DEMO_DATA, "seed": seed + 1000})
     return (cnn, (tr, va)) if return_data else cnn
