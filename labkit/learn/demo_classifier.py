@@ -1,15 +1,19 @@
 """The sorting demo's classifier: the small Fig 16 CNN of [ParallelScara] for the worktable's defects.
 
 :data:`SHIPPED_MODEL` is the one labkit ships (``labkit/learn/data/defect_cnn.onnx``, made by
-``tools/train_shipped_model.py``), run through OpenCV's dnn on the Pi; :func:`train_demo_classifier`
-trains the same network on the fly (seeded, needs torch). The sorting cell that uses it is
-:mod:`labkit.cells.sorting`.
+``tools/train_shipped_model.py``), run through OpenCV's dnn on the Pi: Fig 16's two convolution
+blocks strengthened by :data:`SHIPPED_PARAMS` (batch norm, a third convolution and global max
+pooling instead of the dense layer, a cosine schedule). :func:`train_demo_classifier` trains the
+plain Fig 16 network on the fly (seeded, needs torch; ``params=SHIPPED_PARAMS`` for the shipped
+one). The sorting cell that uses it is :mod:`labkit.cells.sorting`.
 
 It is trained for a real camera: defects from severity 0.15 up, every crop through another
 camera of :data:`~labkit.learn.CAMERA_RANGES` (gamma, gain, white balance, blur, noise, scale),
 and the network's input normalised per image (``DefectCNN(normalise="log")``); the sidecar
 carries the tone of its good parts on the renderer's own camera (``tone_reference``), which the
-sorting cell's camera calibration matches (:func:`labkit.cells.calibrate_tone`). The shifted
+sorting cell's camera calibration matches (:func:`labkit.cells.calibrate_tone`), and the decision
+threshold chosen on its validation split (``threshold``: at most :data:`FALSE_ALARM` of the good
+crops flagged). The shifted
 suite scores it on :data:`DEMO_PARTS` (``shifted_suite(data=DEMO_PARTS)``).
 """
 
