@@ -326,3 +326,19 @@ def test_check_or_save_writes_the_model_then_compares_a_retraining_with_the_file
     ae.info_ = {"data": {"train_fingerprint": L.data_fingerprint(good[:1])}}
     assert check_or_save(ae, path, True, latent, "latent") == 1                # other training images
     assert capsys.readouterr().out.splitlines()[-1].endswith("same training images: False")
+
+
+def test_the_cosine_schedule_holds_its_floor_after_decay_epochs(data):
+    """The rate peaks after the warm-up, falls monotonically to lr/100 at ``decay_epochs`` and stays there:
+    the epochs after it are the plateau early stopping looks at."""
+    from labkit.learn._train import _schedule
+
+    rate = _schedule("cosine", 1e-2, 100, 0.05)
+    r = np.array([rate(k) for k in range(160)])
+    assert r[4] == pytest.approx(1e-2) and r[0] == pytest.approx(1e-2 / 5)
+    assert np.all(np.diff(r[5:101]) < 0)
+    assert r[99] > 1e-4 and np.all(r[100:] == pytest.approx(1e-4))
+    X, y = data[0].images[:8], data[0].labels[:8]
+    for bad in (0, 3, 1.5):
+        with pytest.raises(InputError, match="decay_epochs"):
+            L.DefectCNN(filters=(2, 4), max_epochs=2, schedule="cosine", decay_epochs=bad, progress=False).fit(X, y)

@@ -16,7 +16,7 @@ __all__ = ["train_loop", "predict_batches"]
 
 def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=20, patience=3, seed=0,
                progress_bar=None, desc="training", min_delta=1e-4, augment=None, min_epochs=0, schedule=None,
-               warmup=0.05):
+               warmup=0.05, decay_epochs=None):
     """Train ``net`` with Adam on (X, Y) (numpy float32 arrays); early stopping on ``val`` = (Xv, Yv).
 
     Each epoch shuffles with a generator seeded from ``seed``; after ``patience`` epochs
@@ -27,9 +27,11 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
 
     ``schedule``: None keeps Adam's learning rate at ``lr``; "cosine" sets it at every mini-batch
     to a linear warm-up from 0 over the first ``warmup`` fraction of the ``max_epochs`` epochs'
-    steps, then half a cosine down to ``lr / 100`` at the last step (so ``max_epochs`` is the
-    training's budget, the steps late in it are small and the validation loss settles: early
-    stopping then ends a run that has stopped improving before the budget is spent).
+    steps, then half a cosine down to ``lr / 100`` at the end of epoch ``decay_epochs`` (default
+    ``max_epochs``), where it stays. With ``decay_epochs`` below ``max_epochs`` the last epochs
+    run at the floor rate, so early stopping can see the plateau: a run whose validation loss
+    no longer improves at the smallest steps stops before the cap (converged); one that still
+    improves runs into it.
 
     ``progress_bar`` (None: on a TTY or in a notebook) shows a ``tqdm.auto`` bar over the epochs
     with the training and validation loss of the latest epoch; it stays when training ends, and
@@ -53,7 +55,10 @@ def train_loop(net, loss_fn, X, Y, val=None, lr=1e-3, batch_size=64, max_epochs=
     opt = torch.optim.Adam(net.parameters(), lr=lr)
     gen = torch.Generator().manual_seed(int(seed))
     n = len(Xt)
-    rate = _schedule(schedule, lr, max_epochs * -(-n // batch_size), warmup)
+    if decay_epochs is not None and not (isinstance(decay_epochs, (int, np.integer)) and 1 <= decay_epochs <= max_epochs):
+        raise InputError(f"decay_epochs must be a whole number of epochs in [1, max_epochs={max_epochs}] or None; "
+                         f"got {decay_epochs!r}")
+    rate = _schedule(schedule, lr, (decay_epochs or max_epochs) * -(-n // batch_size), warmup)
     step = 0
     history, best, best_state, best_epoch, bad = [], np.inf, None, 0, 0
     bar = progress(total=max_epochs, desc=desc, enabled=progress_bar, leave=True, unit="epoch")

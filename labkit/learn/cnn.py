@@ -273,7 +273,11 @@ class DefectCNN(Estimator):
         shows it on a TTY / in a notebook only.
     schedule : {None, "cosine"}
         Adam's learning rate: None constant; "cosine" a short warm-up, then half a cosine down to
-        ``lr / 100`` at ``max_epochs`` (``labkit.learn._train.train_loop``).
+        ``lr / 100`` at ``decay_epochs`` (``labkit.learn._train.train_loop``).
+    decay_epochs : int, optional
+        With ``schedule="cosine"``: the epoch at which the rate reaches ``lr / 100`` (default
+        ``max_epochs``); the epochs after it run at that rate until early stopping ends them, so
+        a run that has converged stops before ``max_epochs``.
     false_alarm : float or None
         With ``validation_data``: :meth:`predict`'s threshold is chosen so that at most this
         fraction of the validation split's good images is called defective
@@ -330,8 +334,9 @@ class DefectCNN(Estimator):
     def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=60, patience=8, min_epochs=15, seed=0,
                  threads=DEFAULT_THREADS,
                  progress=None, augment=True, normalise="log", batchnorm=False, schedule=None, false_alarm=None,
-                 head="dense"):
+                 head="dense", decay_epochs=None):
         self.filters = filters
+        self.decay_epochs = decay_epochs
         self.head = head
         self.schedule = schedule
         self.false_alarm = false_alarm
@@ -404,7 +409,7 @@ class DefectCNN(Estimator):
             self.history_, self.best_epoch_ = train_loop(
                 self.net_, loss, _nchw(X), y, val, self.lr, self.batch_size, self.max_epochs, self.patience,
                 self.seed, self.progress, "CNN", augment=augment_batch if self.augment else None,
-                min_epochs=self.min_epochs, schedule=self.schedule)
+                min_epochs=self.min_epochs, schedule=self.schedule, decay_epochs=self.decay_epochs)
         self.fit_seconds_ = time.perf_counter() - t0
         self.classes_ = np.array([0, 1])
         self.input_shape_ = tuple(X.shape[1:])
