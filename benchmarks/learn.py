@@ -153,9 +153,11 @@ def report(rows, times, infer, seeds, threads=None):
               f"{infer['torch_imported']}; model {infer['onnx_kb']:.0f} kB")
 
 
-def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_recipe=False, cnn_only=False):
+def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_recipe=False, cnn_only=False,
+                  seeds_from=None):
     """Issue 26: the shifted suite for the lab CNN (every seed), the shipped models and the global-statistics
-    baseline; training time, epochs and best epoch per seed (convergence: the best epoch before the cap)."""
+    baseline; training time, epochs and best epoch per seed (convergence: training stopped before the cap).
+    ``seeds_from``: per-seed results written by an earlier ``--json`` run (the seeds are not trained again)."""
     from labkit import learn as L
 
     threads = 1 if threads is None else int(threads)
@@ -166,7 +168,14 @@ def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_reci
           f"lab CNN's data {len(tr)}/{len(va)}/{len(te)} in {time.perf_counter() - t0:.0f} s")
     base = L.GlobalStatsClassifier().fit(tr.images, tr.labels)
     results, demo_results, per_seed = {}, {}, []
-    for seed in seeds:
+    if seeds_from:
+        import json
+        per_seed = [r for path in seeds_from for r in json.loads(Path(path).read_text())]
+        for r in per_seed:
+            results[f"CNN seed {r['seed']}"] = [dict(shift=k, **v) for k, v in r["shifts"].items()]
+        seeds = [r["seed"] for r in per_seed]
+        print(f"  {len(per_seed)} seeds' results read from {', '.join(seeds_from)}")
+    for seed in () if seeds_from else seeds:
         cnn, _ = L.train_lab_cnn(seed, progress=False, threads=threads, splits=(tr, va, te))
         rows = L.evaluate_shifts(cnn, suite)
         pred = cnn.predict(te.images)
@@ -216,11 +225,12 @@ def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_reci
           f"mean {np.mean(gap):+.3f} (target >= +0.05)")
     print("\nthe sorting cell's classifier (shifted suite of the worktable's parts, DEMO_PARTS)")
     print(L.format_shifts(demo_results))
-    print("\nconvergence (cosine schedule down to lr/100 at the cap, early stopping on the validation loss; "
-          "converged = best epoch before the cap, and the best validation loss within 2 % of the one 5 epochs before)")
+    print("\nconvergence (cosine schedule down to lr/100 at decay_epochs, then held; early stopping on the validation "
+          "loss, a gain under min_delta counting as none; converged = stopped before the cap, the best epoch before "
+          "it, and the best validation loss within 2 % of the one 5 epochs before)")
     for r in per_seed:
         flat = r["best_val_loss"] >= 0.98 * r["val_loss_5_before_best"]
-        ok = r["best_epoch"] < r["max_epochs"] and flat
+        ok = r["best_epoch"] < r["epochs"] < r["max_epochs"] and flat
         print(f"  seed {r['seed']}: {r['seconds']:6.1f} s, {r['epochs']:3d} epochs, best {r['best_epoch']:3d} "
               f"(cap {r['max_epochs']}), validation loss {r['val_loss_5_before_best']:.4f} 5 epochs before the best, "
               f"{r['best_val_loss']:.4f} at it; threshold {r['threshold']:.3f}: "
@@ -359,6 +369,8 @@ def main(argv=None):
     p.add_argument("--shifts", action="store_true", help="issue 26: the shifted suite and convergence, lab CNN seeds "
                    "0-4 (or --seeds), the shipped models and the global-statistics baseline")
     p.add_argument("--json", metavar="PATH", help="with --shifts: write the per-seed results here")
+    p.add_argument("--seeds-from", metavar="JSON", nargs="+", help="with --shifts: the seeds' results from earlier "
+                   "--cnn-only --json runs instead of training them again")
     p.add_argument("--paper-recipe", action="store_true", help="with --shifts: also the paper's input and data (seed 0)")
     p.add_argument("--cnn-only", action="store_true", help="with --shifts: train and score the seeds only (to run "
                    "seeds side by side, each with its own --json)")
@@ -373,7 +385,7 @@ def main(argv=None):
         return 0
     if a.shifts:
         camera_shifts(a.seeds if "--seeds" in (argv or sys.argv) else (0, 1, 2, 3, 4), a.threads, a.json,
-                      a.paper_recipe, a.cnn_only)
+                      a.paper_recipe, a.cnn_only, a.seeds_from)
         return 0
     rows, times, infer = run(a.seeds, a.fast, a.threads, a.pretrained)
     report(rows, times, infer, a.seeds, a.threads)

@@ -251,7 +251,12 @@ def test_the_shipped_lab_cnn_is_its_recorded_training():
     pytest.importorskip("torch")
     cnn = L.pretrained_cnn()
     assert cnn.info_["data"]["make_parts_dataset"]["camera"] == {k: list(v) for k, v in L.CAMERA_RANGES.items()}
-    assert cnn.best_epoch_ < cnn.max_epochs and cnn.best_epoch_ == 1 + int(np.argmin([h["val_loss"] for h in cnn.history_]))
+    # converged: the best epoch (the last gain of more than min_delta) came before the cap, and no later epoch
+    # gained more than min_delta on it
+    vl = np.array([h["val_loss"] for h in cnn.history_])
+    assert cnn.best_epoch_ < cnn.max_epochs and len(vl) < cnn.max_epochs
+    assert vl[cnn.best_epoch_ - 1] - vl[cnn.best_epoch_:].min() <= cnn.min_delta
+    assert vl[cnn.best_epoch_ - 1] < vl[:cnn.best_epoch_ - 1].min() - cnn.min_delta
     assert L.SHIPPED_CNN.stat().st_size < 200_000
     seeds = cnn.info_.get("seeds", [])
     assert len({r["seed"] for r in seeds}) == len(seeds)

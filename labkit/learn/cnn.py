@@ -244,6 +244,10 @@ class DefectCNN(Estimator):
     patience : int
         Early stopping: epochs without a better validation loss before training stops (the best
         epoch's weights are kept); only with ``fit(..., validation_data=)``.
+    min_delta : float
+        Early stopping: a validation loss counts as better only if it is lower than the best so far
+        by more than this (nats per image; Keras's ``EarlyStopping(min_delta=)``), so creeping
+        gains at the smallest learning rates do not keep a converged run going.
     min_epochs : int
         Early stopping waits at least this many epochs: under random cameras the validation loss
         can sit at chance for the first epochs (one of five seeds stopped there with patience 8 alone).
@@ -334,8 +338,9 @@ class DefectCNN(Estimator):
     def __init__(self, filters=(8, 16), lr=2e-3, batch_size=32, max_epochs=60, patience=8, min_epochs=15, seed=0,
                  threads=DEFAULT_THREADS,
                  progress=None, augment=True, normalise="log", batchnorm=False, schedule=None, false_alarm=None,
-                 head="dense", decay_epochs=None):
+                 head="dense", decay_epochs=None, min_delta=1e-4):
         self.filters = filters
+        self.min_delta = min_delta
         self.decay_epochs = decay_epochs
         self.head = head
         self.schedule = schedule
@@ -409,7 +414,8 @@ class DefectCNN(Estimator):
             self.history_, self.best_epoch_ = train_loop(
                 self.net_, loss, _nchw(X), y, val, self.lr, self.batch_size, self.max_epochs, self.patience,
                 self.seed, self.progress, "CNN", augment=augment_batch if self.augment else None,
-                min_epochs=self.min_epochs, schedule=self.schedule, decay_epochs=self.decay_epochs)
+                min_epochs=self.min_epochs, schedule=self.schedule, decay_epochs=self.decay_epochs,
+                min_delta=self.min_delta)
         self.fit_seconds_ = time.perf_counter() - t0
         self.classes_ = np.array([0, 1])
         self.input_shape_ = tuple(X.shape[1:])

@@ -4,13 +4,16 @@
 :data:`LAB_CNN_PARAMS`: Fig 16's two convolution blocks with batch normalisation, then a third
 convolution and global max pooling instead of the dense layer (the dense layer of Fig 16 must
 learn every position of a defect separately; trained under random cameras it missed about one
-clearly visible defect in ten), a cosine learning-rate schedule over 60 epochs, and a decision
-threshold chosen on the validation split (at most 2.5 % of its good images flagged,
-``threshold_``; ``predict_proba`` is the network's softmax). Trained on tutorial 08's data drawn
-under labkit's camera randomisation (:data:`LAB_CNN_DATA`: the 307 + 307 parts x 4 rotations,
-defects from severity 0.1 up, every image through another camera of
-:data:`~labkit.learn.CAMERA_RANGES`), grouped 60/20/20 split, early-stopped on the validation
-split. Tutorial 08 trains a short Fig 16 network and compares it with this one on the shifted
+clearly visible defect in ten), a cosine learning-rate schedule that reaches its floor at
+epoch 32 of at most 40 (early stopping then sees the plateau: a gain under 0.001 nats is no
+gain), and a decision threshold chosen on the validation split (at most 2.5 % of its good
+images flagged, ``threshold_``; ``predict_proba`` is the network's softmax). Trained on twice
+the paper's data, drawn under labkit's camera randomisation (:data:`LAB_CNN_DATA`: 614 + 614
+parts x 4 rotations, defects from severity 0.1 up, every image through another camera of
+:data:`~labkit.learn.CAMERA_RANGES`; trained on the paper's 307 + 307, the same network missed
+7-12 % of the shifted suite's clearly visible defects, on 614 + 614 0.7-6 %), grouped 60/20/20
+split.
+Tutorial 08 trains a short Fig 16 network and compares it with this one on the shifted
 suite (:func:`~labkit.learn.shifted_suite`), as tutorial 09 compares with the shipped
 autoencoder; lab 08 scores it. Made by::
 
@@ -44,10 +47,10 @@ __all__ = ["SHIPPED_CNN", "LAB_CNN_DATA", "LAB_CNN_PARAMS", "pretrained_cnn", "t
 SHIPPED_CNN = Path(__file__).resolve().parent / "data" / "cnn.npz"
 
 #: its data: ``make_parts_dataset(**LAB_CNN_DATA)``, then ``split_dataset(ds, seed=0)``
-LAB_CNN_DATA = {"n_good": 307, "n_defective": 307, "seed": 0, "severity": (0.1, 1.0), "camera": CAMERA_RANGES}
+LAB_CNN_DATA = {"n_good": 614, "n_defective": 614, "seed": 0, "severity": (0.1, 1.0), "camera": CAMERA_RANGES}
 #: its network and training: :class:`~labkit.learn.DefectCNN` with these (the rest its defaults)
-LAB_CNN_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "max_epochs": 60, "min_epochs": 30,
-                  "false_alarm": 0.025}
+LAB_CNN_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "max_epochs": 40, "decay_epochs": 32,
+                  "min_delta": 1e-3, "min_epochs": 30, "false_alarm": 0.025}
 
 
 def tone_reference(data=None, n_parts=60):
@@ -125,7 +128,8 @@ def train_lab_cnn(seed=0, progress=None, data=None, threads=DEFAULT_THREADS, spl
     splits : (PartsDataset, PartsDataset, PartsDataset), optional
         :func:`lab_cnn_data`'s answer, when it is already at hand (several seeds on one data set).
     max_epochs : int, optional
-        Overrides :class:`~labkit.learn.DefectCNN`'s cap on the epochs (for a quick look only).
+        Overrides :class:`~labkit.learn.DefectCNN`'s cap on the epochs, and the schedule's ``decay_epochs`` where
+        that is later (for a quick look only).
 
     Returns
     -------
@@ -147,7 +151,8 @@ def train_lab_cnn(seed=0, progress=None, data=None, threads=DEFAULT_THREADS, spl
     params = dict(LAB_CNN_PARAMS)
     if max_epochs is not None:
         params.update(max_epochs=int(max_epochs),
-                      min_epochs=min(params.get("min_epochs", DefectCNN().min_epochs), int(max_epochs)))
+                      min_epochs=min(params.get("min_epochs", DefectCNN().min_epochs), int(max_epochs)),
+                      decay_epochs=min(params.get("decay_epochs") or int(max_epochs), int(max_epochs)))
     cnn = DefectCNN(seed=seed, progress=progress, threads=threads, **params).fit(
         tr.images, tr.labels, validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference(data)
@@ -190,7 +195,7 @@ def pretrained_cnn(progress=None):
     >>> from labkit.learn import apply_camera, make_parts_dataset, pretrained_cnn
     >>> cnn = pretrained_cnn()
     >>> cnn.info_["data"]["n_train"], cnn.tone_reference_.shape
-    (1480, (3, 14))
+    (2960, (3, 14))
     >>> X = make_parts_dataset(10, 10, rotations=None, seed=5, progress_bar=False).images
     >>> same = cnn.predict(X) == cnn.predict(apply_camera(X, gamma=0.7, gain=1.2))   # a brighter camera
     >>> bool(same.mean() >= 0.9)
