@@ -25,7 +25,9 @@ the keywords, timed by pocketsphinx's word segmentation. The modes:
     model hears far better than digital silence), and each recording is
     decoded through four frequency warps (vocal tract length normalisation,
     :data:`FREE_WARPS`), the most likely transcript kept: four times the
-    decoding time, for voices unlike the model's.
+    decoding time, for voices unlike the model's; each frame is scored with
+    eight Gaussians of each codebook, not pocketsphinx's four
+    (:data:`FREE_TOPN`: a closer likelihood in noise).
 """
 
 import functools
@@ -61,6 +63,8 @@ EXTRA_PRONUNCIATIONS = {
 }
 #: free mode's frequency warps: each recording is decoded with each, the most likely transcript kept
 FREE_WARPS = (0.8, 0.85, 0.9, 1.0)
+#: Gaussians of each codebook free mode scores a frame with (pocketsphinx's -topn; its default is 4)
+FREE_TOPN = 8
 _QUIET_FLOOR_DB = 20 * math.log10(4 / 32768)  # about -78 dBFS: a noise of 4 (int16) rms
 _FRAME_S = 0.01  # pocketsphinx's default frame rate: 100 frames per second
 
@@ -217,8 +221,10 @@ class KeywordSpotter:
         elif self.mode == "free":
             # a dictionary of the model's words alone: with all 134 000 of the bundled one, loading the
             # trigram takes pocketsphinx about 30 s; with these 90, a few milliseconds
+            # topn: more of each codebook's Gaussians per frame, a closer likelihood where noise blurs
+            # the frame (tuning set at 20 dB SNR: recall 88.1 -> 89.6 %, exact 75 -> 77 %)
             with _temp_file(_dictionary_lines(ps, self._words()), ".dict") as name:
-                d = ps.Decoder(lm=None, dict=name, lw=5.0, **kw)
+                d = ps.Decoder(lm=None, dict=name, lw=5.0, topn=FREE_TOPN, **kw)
         else:
             d = ps.Decoder(lm=None, **kw)
         missing = []
