@@ -3,13 +3,13 @@
     .venv/bin/python tools/train_shipped_model.py            # writes the model and its .json sidecar
     .venv/bin/python tools/train_shipped_model.py --check    # retrain in memory, compare with the file
 
-The model is :func:`labkit.learn.train_demo_classifier` with its defaults scaled up a
-little and ``params=SHIPPED_PARAMS``: Fig 16's two convolution blocks with 4 and 8 filters and
-batch norm, then a third convolution (16 filters) and global max pooling instead of the dense
-layer, a cosine learning-rate schedule (each image's log intensities standardised, then the mean
-image of its training set subtracted, inside the network), on 1 torch thread, deterministic; the
-decision threshold chosen on the validation split (at most ``FALSE_ALARM`` = 2.5 % of its good
-crops flagged) goes to the sidecar.
+The model is :func:`labkit.learn.train_demo_classifier` with ``params=SHIPPED_PARAMS``: Fig 16's
+two convolution blocks with 8 and 16 filters and batch norm, then a third convolution (32
+filters) and global max pooling instead of the dense layer, a cosine learning-rate schedule at
+its floor from epoch 32 of at most 40 (early stopping: 8 epochs without a gain of 0.001 nats),
+each image's log intensities standardised, then the mean image of its training set subtracted,
+inside the network; on 1 torch thread, deterministic; the decision threshold chosen on the
+validation split (at most ``FALSE_ALARM`` = 2.5 % of its good crops flagged) goes to the sidecar.
 
 Data set (``labkit.learn.DEMO_DATA``): ``make_parts_dataset(N_PARTS, N_PARTS,
 defects=("spot", "scratch", "stain"), severity=(0.15, 1.0), gloss=(0.3, 0.8),
@@ -20,20 +20,20 @@ train/validation split (``split_dataset(ds, (0.8, 0.2, 0.0), seed=SEED)``); earl
 the validation split. The sidecar carries ``tone_reference`` (good parts on the renderer's own
 camera) for the sorting cell's camera calibration.
 
-Parameters: SEED = 0, N_PARTS = 300, EPOCHS = 60 (patience 8, at least 30 epochs).
+Parameters: SEED = 0, N_PARTS = 600, EPOCHS = 40 (patience 8, at least 30 epochs).
 
-The run that made the shipped file (torch 2.13 CPU, 1 thread, a 2-core machine shared with other
-jobs; the same training in a scratch script, then exported): 60 epochs (best 56), 344 s;
-threshold 0.763; then, on the written file:
+The run that made the shipped file (torch 2.13 CPU, 1 thread, a 2-core machine shared with four
+other jobs; the same training in a scratch script, then exported): 39 epochs (best 31: stopped
+before the cap), 910 s; threshold 0.675; then, on the written file:
 
-    sorting demo, worktable seeds 0-4: 40/40 parts right, 40/40 through a brighter camera (gamma
-    0.55, gain 1.3) and 40/40 through a darker one (gamma 1.7, gain 0.7), calibrated on 5 good parts
-    shifted suite (DEMO_PARTS, 150 + 150 parts) at its threshold: F1 0.897-0.958 and false alarms
-    0-0.7 % under every camera shift, ROC AUC 0.979-0.998; low severity F1 0.07 (AUC 0.59)
-    (the Fig 16 file it replaced: F1 0.855-0.966, false alarms 0-2.7 % at its threshold 0.728,
-    AUC 0.962-0.995)
-    OpenCV against torch: max |dp| 1.4e-3 over the suite's 3300 crops (median 6e-5), no decision changed
-    labkit/learn/data/defect_cnn.onnx: 104 kB
+    sorting demo, worktable seeds 0-4: 40/40 parts right
+    shifted suite (DEMO_PARTS, 150 + 150 parts) at its threshold: F1 0.970-0.993 and false alarms
+    0-2.7 % under every camera shift, ROC AUC 0.989-1.000; low severity F1 0.24 (AUC 0.72);
+    held-out pitting F1 0.92
+    (the file it replaced, 4 and 8 filters on 300 + 300 parts: F1 0.897-0.958, false alarms 0-0.7 %;
+    the Fig 16 file before that: F1 0.855-0.966, false alarms 0-2.7 %)
+    OpenCV against torch: max |dp| 6.9e-4 over the suite's 3300 crops (median 1.1e-5), no decision changed
+    labkit/learn/data/defect_cnn.onnx: 122 kB
 
 The run is deterministic on the same torch build, so ``--check`` reproduces the file's outputs.
 The other shipped model, tutorial 09's autoencoder (``labkit/learn/data/autoencoder.npz``), is
@@ -51,7 +51,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-SEED, N_PARTS, EPOCHS = 0, 300, 60
+SEED, N_PARTS, EPOCHS = 0, 600, 40
 
 
 def train():

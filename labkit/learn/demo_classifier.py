@@ -2,8 +2,9 @@
 
 :data:`SHIPPED_MODEL` is the one labkit ships (``labkit/learn/data/defect_cnn.onnx``, made by
 ``tools/train_shipped_model.py``), run through OpenCV's dnn on the Pi: Fig 16's two convolution
-blocks strengthened by :data:`SHIPPED_PARAMS` (batch norm, a third convolution and global max
-pooling instead of the dense layer, a cosine schedule). :func:`train_demo_classifier` trains the
+blocks strengthened by :data:`SHIPPED_PARAMS` (8 and 16 filters where the on-the-fly default has
+4 and 8, batch norm, a third convolution and global max pooling instead of the dense layer, a
+cosine schedule), trained on 600 + 600 parts. :func:`train_demo_classifier` trains the
 plain Fig 16 network on the fly (seeded, needs torch; ``params=SHIPPED_PARAMS`` for the shipped
 one). The sorting cell that uses it is :mod:`labkit.cells.sorting`.
 
@@ -33,9 +34,11 @@ DEMO_DATA = dict(DEMO_PARTS, severity=(0.15, 1.0), camera=CAMERA_RANGES)
 #: its decision threshold: at most this fraction of the validation split's good crops flagged
 #: (:func:`~labkit.learn.false_alarm_threshold`; the sidecar's ``threshold``)
 FALSE_ALARM = 0.025
-#: the shipped model's network and schedule beyond :func:`train_demo_classifier`'s defaults: batch norm,
-#: a third convolution and global max pooling instead of Fig 16's dense layer, a cosine schedule
-SHIPPED_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "min_epochs": 30}
+#: the shipped model's network and schedule beyond :func:`train_demo_classifier`'s defaults: Fig 16's
+#: filters, batch norm, a third convolution and global max pooling instead of the dense layer, a cosine
+#: schedule at its floor from epoch 32 (early stopping then sees the plateau; a gain under 0.001 nats is none)
+SHIPPED_PARAMS = {"filters": (8, 16), "head": "max", "batchnorm": True, "schedule": "cosine", "decay_epochs": 32,
+                  "min_delta": 1e-3, "min_epochs": 30}
 
 
 def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_data=False, threads=1, params=None):
@@ -67,7 +70,8 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
     threads : int
         torch intra-op threads (1: how the shipped model was trained).
     params : dict, optional
-        More :class:`DefectCNN` parameters (the shipped model: :data:`SHIPPED_PARAMS`).
+        More :class:`DefectCNN` parameters, ``filters`` included (default (4, 8)); the shipped model:
+        :data:`SHIPPED_PARAMS`.
 
     Returns
     -------
@@ -88,8 +92,10 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
 
     ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
     tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
-    cnn = DefectCNN(filters=(4, 8), max_epochs=epochs, seed=seed, progress=progress, threads=threads,
-                    false_alarm=FALSE_ALARM, **(params or {})).fit(tr.images, tr.labels,
-                                                                   validation_data=(va.images, va.labels))
+    kw = {"filters": (4, 8), **(params or {})}     # params may set the filters too
+    if kw.get("decay_epochs"):                      # a shorter training reaches the floor at its end
+        kw["decay_epochs"] = min(kw["decay_epochs"], epochs)
+    cnn = DefectCNN(max_epochs=epochs, seed=seed, progress=progress, threads=threads, false_alarm=FALSE_ALARM,
+                    **kw).fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference({**DEMO_DATA, "seed": seed + 1000})
     return (cnn, (tr, va)) if return_data else cnn
