@@ -284,3 +284,40 @@ def test_free_mode_keeps_the_transcript_of_one_of_its_warps():
     assert spot.transcribe(x, sr) in alone
     with pytest.raises(InputError, match=r"warps must be .* in \[0.5, 1.5\]; got \(2.0,\)"):
         KeywordSpotter(mode="free", warps=(2.0,))
+
+
+def test_noise_removers_take_out_white_noise_and_keep_speech():
+    """log-MMSE (free mode's default) and spectral subtraction: white noise alone drops, a 500 Hz tone
+    20 dB above it keeps its level, digital silence stays silent; bad settings are InputErrors."""
+    from labkit.skills.audio import log_mmse, suppress_noise
+    rng = np.random.default_rng(1)
+    t = np.arange(48000) / 16000
+    tone = 3000 * np.sin(2 * np.pi * 500 * t) * (t > 1.0) * (t < 2.0)
+    noisy = np.round(tone + rng.normal(0, 300, t.size)).astype(np.int16)
+
+    def db(a):
+        return 10 * np.log10(np.mean(a.astype(float) ** 2))
+    drops = {}
+    for f in (log_mmse, suppress_noise):
+        y = f(noisy)
+        assert y.dtype == np.int16 and y.shape == noisy.shape
+        drops[f.__name__] = db(noisy[:12000]) - db(y[:12000])
+        assert abs(db(y[20000:28000]) - db(noisy[20000:28000])) < 0.2
+        assert not f(np.zeros(16000, np.int16)).any()
+    assert drops["log_mmse"] > 6 > drops["suppress_noise"] > 1, drops
+    assert db(log_mmse(noisy, noise_scale=1.0)[:12000]) < db(log_mmse(noisy)[:12000])   # more noise out
+    for kw, match in ((dict(noise_scale=0), "noise_scale"), (dict(alpha=1.0), "alpha"),
+                      (dict(quantile=100), "quantile")):
+        with pytest.raises(InputError, match=match):
+            log_mmse(noisy, **kw)
+
+
+def test_free_mode_denoises_with_log_mmse_by_default():
+    """``denoise``: free mode's default is log-MMSE, other modes none; True names log-MMSE, a name picks
+    the remover, anything else is an InputError naming the choices."""
+    assert KeywordSpotter(mode="free").denoise == "log-mmse" and KeywordSpotter().denoise is False
+    assert KeywordSpotter(denoise=True).denoise == "log-mmse"
+    assert KeywordSpotter(mode="free", denoise="subtract").denoise == "subtract"
+    assert KeywordSpotter(mode="free", denoise=False).denoise is False
+    with pytest.raises(InputError, match="denoise must be True, False or one of 'log-mmse', 'subtract'; got 'wiener'"):
+        KeywordSpotter(mode="free", denoise="wiener")

@@ -8,7 +8,7 @@ import numpy as np
 from labkit._checks import positive
 from labkit.errors import InputError
 
-__all__ = ["RATE", "read_wav", "suppress_noise", "to_model_rate", "utterances"]
+__all__ = ["RATE", "log_mmse", "read_wav", "suppress_noise", "to_model_rate", "utterances"]
 
 #: sample rate of pocketsphinx's bundled acoustic model
 RATE = 16000
@@ -216,5 +216,100 @@ def suppress_noise(x16, rate=RATE, over=3.0, floor=0.05, quantile=10.0):
     N = np.percentile(P, quantile, axis=1, keepdims=True)
     G = np.maximum(1.0 - over * N / np.maximum(P, 1e-12), floor)
     _, y = istft(Z * np.sqrt(G), fs=rate, nperseg=512, noverlap=384)
+    y = np.pad(y[:x.size], (0, max(0, x.size - y.size)))
+    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
+
+
+def log_mmse(x16, rate=RATE, noise_scale=0.5, alpha=0.98, xi_min_db=-25.0, quantile=10.0):
+    """``x16`` (mono int16 at ``rate`` Hz) with stationary noise taken out by the MMSE log-spectral amplitude
+    estimator.
+
+    Ephraim and Malah, "Speech enhancement using a minimum mean-square error
+    log-spectral amplitude estimator" (IEEE Trans. ASSP 33(2), 1985), with the
+    decision-directed a-priori SNR of their "Speech enhancement using a minimum
+    mean-square error short-time spectral amplitude estimator" (IEEE Trans.
+    ASSP 32(6), 1984). Per bin of each 32 ms frame (8 ms hop): a-posteriori SNR
+    ``g = P / N``, a-priori SNR ``xi = max(alpha * A_prev**2 / N + (1 - alpha)
+    * max(g - 1, 0), 10**(xi_min_db / 10))`` (``A_prev``: the previous frame's
+    estimate), ``v = xi g / (1 + xi)`` and amplitude gain ``xi / (1 + xi) *
+    exp(E1(v) / 2)`` (at most 1). The noise power ``N`` of a bin is its mean,
+    estimated from the ``quantile``-th percentile of its power over the
+    recording (a noise periodogram is exponentially distributed: percentile q
+    is ``-ln(1 - q)`` times the mean), times ``noise_scale``: below 1 the
+    estimator takes out less than all the noise and distorts speech less,
+    which is what pocketsphinx's acoustic model (which takes out noise of
+    its own after this) heard best at 20 dB SNR: on half the free
+    sentences' tuning set (``benchmarks/skills.py --free``), keyword recall
+    90.9, 92.6, 93.2, 90.9 and 89.8 % with 0.15, 0.3, 0.5, 0.7 and 1.
+    Digital silence passes unchanged.
+
+    Parameters
+    ----------
+    x16 : array_like of int16, shape (n,)
+    rate : float, optional
+        Hz.
+    noise_scale : float, optional
+        Scale of the noise estimate, > 0.
+    alpha : float, optional
+        Decision-directed smoothing, in [0, 1).
+    xi_min_db : float, optional
+        Floor of the a-priori SNR, dB.
+    quantile : float, optional
+        Percentile of a bin's power taken for its noise, in (0, 100).
+
+    Returns
+    -------
+    ndarray of int16, shape (n,)
+
+    Raises
+    ------
+    InputError
+        If ``noise_scale``, ``alpha`` or ``quantile`` is out of range.
+
+    Examples
+    --------
+    A tone in white noise: the noise alone drops by several dB, the tone stays.
+
+    >>> import numpy as np
+    >>> from labkit.skills.audio import log_mmse
+    >>> rng = np.random.default_rng(0)
+    >>> t = np.arange(32000) / 16000
+    >>> tone = 3000 * np.sin(2 * np.pi * 500 * t) * (t > 0.5) * (t < 1.5)
+    >>> noisy = np.round(tone + rng.normal(0, 300, t.size)).astype(np.int16)
+    >>> clean = log_mmse(noisy)
+    >>> def db(a):
+    ...     return 10 * np.log10(np.mean(a.astype(float) ** 2))
+    >>> round(float(db(noisy[:4000]) - db(clean[:4000])), 1)            # the noise alone, dB
+    12.2
+    >>> bool(abs(db(clean[12000:20000]) - db(noisy[12000:20000])) < 0.1)   # the tone, dB
+    True
+    """
+    from scipy.signal import istft, stft  # lazy: scipy.signal (1 s, 77 MB)
+    from scipy.special import exp1  # lazy: scipy.special
+    if not noise_scale > 0:
+        raise InputError(f"noise_scale must be > 0; got {noise_scale!r}")
+    if not 0 <= alpha < 1:
+        raise InputError(f"alpha must be in [0, 1); got {alpha!r}")
+    if not 0 < quantile < 100:
+        raise InputError(f"quantile must be in (0, 100) (a percentile); got {quantile!r}")
+    x = np.asarray(x16)
+    if x.size < 512:
+        return x.astype(np.int16)
+    _, _, Z = stft(x.astype(float), fs=rate, nperseg=512, noverlap=384)
+    P = np.abs(Z) ** 2
+    N = np.percentile(P, quantile, axis=1) / -np.log1p(-quantile / 100) * noise_scale
+    if not np.any(N > 0):
+        return x.astype(np.int16)   # digital silence in every bin: nothing to estimate
+    gamma = P / np.maximum(N, 1e-12)[:, None]
+    xi_min = 10 ** (xi_min_db / 10)
+    G = np.empty_like(P)
+    prev = np.ones(P.shape[0])   # the previous frame's estimated |A|^2 / N
+    for t in range(P.shape[1]):
+        g = gamma[:, t]
+        xi = np.maximum(alpha * prev + (1 - alpha) * np.maximum(g - 1, 0), xi_min)
+        v = np.maximum(xi * g / (1 + xi), 1e-12)
+        G[:, t] = np.minimum(xi / (1 + xi) * np.exp(0.5 * exp1(v)), 1.0)
+        prev = G[:, t] ** 2 * g
+    _, y = istft(Z * G, fs=rate, nperseg=512, noverlap=384)
     y = np.pad(y[:x.size], (0, max(0, x.size - y.size)))
     return np.clip(np.round(y), -32768, 32767).astype(np.int16)

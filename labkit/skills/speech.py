@@ -20,9 +20,11 @@ the keywords, timed by pocketsphinx's word segmentation. The modes:
     dictation with a trigram of lab instructions
     (:mod:`labkit.skills.langmodel`), then the instruction rules of
     :mod:`labkit.skills.commands` ("Okay, take the glass rod. Stir it. Place
-    the test tube back." is 6, 3, 9); stationary noise is taken out first,
-    the dither floor is -50 dBFS (a real microphone's, which the acoustic
-    model hears far better than digital silence), and each recording is
+    the test tube back." is 6, 3, 9); stationary noise is taken out first
+    (the Ephraim-Malah log-spectral amplitude estimator,
+    :func:`~labkit.skills.audio.log_mmse`), the dither floor is -50 dBFS (a
+    real microphone's, which the acoustic model hears far better than
+    digital silence), and each recording is
     decoded through four frequency warps (vocal tract length normalisation,
     :data:`FREE_WARPS`), the most likely transcript kept: four times the
     decoding time, for voices unlike the model's; each frame is scored with
@@ -40,13 +42,13 @@ from dataclasses import replace
 import numpy as np
 
 from labkit.errors import HardwareError, InputError
-from labkit.skills.audio import RATE, read_wav, suppress_noise, to_model_rate, utterances
+from labkit.skills.audio import RATE, log_mmse, read_wav, suppress_noise, to_model_rate, utterances
 from labkit.skills.commands import timed_command_hits
 from labkit.skills.keywords import SPOKEN_PHRASES, KeywordHit, extract_keywords
 from labkit.skills.langmodel import arpa, instruction_corpus, vocabulary
 
-__all__ = ["RATE", "MODES", "FILLERS", "FREE_WARPS", "KeywordSpotter", "to_model_rate", "read_wav", "utterances",
-           "listen", "pocketsphinx_available"]
+__all__ = ["RATE", "MODES", "FILLERS", "FREE_WARPS", "DENOISERS", "KeywordSpotter", "to_model_rate", "read_wav",
+           "utterances", "listen", "pocketsphinx_available"]
 
 #: the decoding modes of :class:`KeywordSpotter`
 MODES = ("grammar", "kws", "lm", "free")
@@ -63,6 +65,8 @@ EXTRA_PRONUNCIATIONS = {
 }
 #: free mode's frequency warps: each recording is decoded with each, the most likely transcript kept
 FREE_WARPS = (0.8, 0.85, 0.9, 1.0)
+#: the noise removers ``denoise`` names (True: the first)
+DENOISERS = {"log-mmse": log_mmse, "subtract": suppress_noise}
 #: Gaussians of each codebook free mode scores a frame with (pocketsphinx's -topn; its default is 4)
 FREE_TOPN = 8
 _QUIET_FLOOR_DB = 20 * math.log10(4 / 32768)  # about -78 dBFS: a noise of 4 (int16) rms
@@ -121,9 +125,12 @@ class KeywordSpotter:
         Pauses of at least this many seconds split utterances.
     noise_floor_db : float, optional
         Seeded white dither added before decoding, dBFS; default -50 in ``"free"``, -78 otherwise.
-    denoise : bool, optional
-        Spectral subtraction first (:func:`~labkit.skills.audio.suppress_noise`); default only in
-        ``"free"`` (at 20 dB SNR recall 83 -> 90 % on the tuning set).
+    denoise : bool or {"log-mmse", "subtract"}, optional
+        Take stationary noise out first: ``"log-mmse"`` (True) the Ephraim-Malah log-spectral amplitude
+        estimator (:func:`~labkit.skills.audio.log_mmse`), ``"subtract"`` spectral subtraction
+        (:func:`~labkit.skills.audio.suppress_noise`); default ``"log-mmse"`` in ``"free"``, none otherwise
+        (tuning set at 20 dB SNR: keyword recall 89.6 % with subtraction, 92.2 % with log-MMSE; exact
+        sequences 77 and 81 %).
     warps : tuple of float, optional
         Frequency warp factors (vocal tract length normalisation): each recording is decoded with each
         and the most likely transcript kept, so a voice unlike the acoustic model's is heard through
@@ -132,7 +139,8 @@ class KeywordSpotter:
     Raises
     ------
     InputError
-        If ``mode`` is not one of the four, or a warp is outside [0.5, 1.5].
+        If ``mode`` is not one of the four, ``denoise`` not a bool or a name of :data:`DENOISERS`, or a
+        warp is outside [0.5, 1.5].
 
     Examples
     --------
@@ -154,7 +162,12 @@ class KeywordSpotter:
         self.mode = mode
         self.noise_floor_db = float(noise_floor_db if noise_floor_db is not None
                                     else -50.0 if mode == "free" else _QUIET_FLOOR_DB)
-        self.denoise = bool(mode == "free" if denoise is None else denoise)
+        if denoise is None or denoise is True:
+            denoise = "log-mmse" if denoise or mode == "free" else False
+        if denoise is not False and denoise not in DENOISERS:
+            raise InputError(f"denoise must be True, False or one of {', '.join(map(repr, DENOISERS))}; "
+                             f"got {denoise!r}")
+        self.denoise = denoise
         self.phrases = {int(k): tuple(" ".join(p.lower().split()) for p in v)
                         for k, v in (SPOKEN_PHRASES if phrases is None else phrases).items()}
         self.fillers = tuple(f.lower() for f in fillers)
@@ -303,7 +316,7 @@ class KeywordSpotter:
         """
         x = to_model_rate(audio, samplerate, resample)
         if self.denoise:
-            x = suppress_noise(x)
+            x = DENOISERS[self.denoise](x)
         segs = utterances(x, min_pause=self.min_pause)
         best, best_score = [], (-1, -math.inf)   # (utterances heard, their summed log score)
         for warp in self.warps if segs else ():
