@@ -235,7 +235,8 @@ class KeywordSpotter:
             # a dictionary of the model's words alone: with all 134 000 of the bundled one, loading the
             # trigram takes pocketsphinx about 30 s; with these 90, a few milliseconds
             # topn: more of each codebook's Gaussians per frame, a closer likelihood where noise blurs
-            # the frame (tuning set at 20 dB SNR: recall 88.1 -> 89.6 %, exact 75 -> 77 %)
+            # the frame (tuning set at 20 dB SNR, topn 4 -> 8: recall 88.1 -> 89.6 %, exact 75 -> 77 % after
+            # spectral subtraction; 89.0 -> 92.2 %, 75 -> 81 % after log-MMSE; clean 94.2 -> 94.5 %)
             with _temp_file(_dictionary_lines(ps, self._words()), ".dict") as name:
                 d = ps.Decoder(lm=None, dict=name, lw=5.0, topn=FREE_TOPN, **kw)
         else:
