@@ -13,7 +13,7 @@ import pytest
 from labkit import learn as L
 from labkit.errors import CalibrationError, InputError
 
-N_SUITE = 80          # parts per class in the tests' suites (the benchmark: 150)
+N_SUITE = 150         # parts per class in the tests' suites: issue 26's suite, as the benchmark's
 
 
 def _grey_patch(value=128, n=2, size=16):
@@ -186,8 +186,8 @@ def test_the_sorting_cell_s_classifier_is_camera_invariant_and_beats_the_global_
     gamma 0.7), it flags at most 5 % of the good parts (issue 26's target) and ranks the parts well under every
     camera shift, and beats the 21-statistics baseline there.
 
-    Issue 26's other targets (F1 >= 0.95, low severity F1 >= 0.8) are the benchmark's to report
-    (``benchmarks/learn.py --shifts``); the shipped model does not reach them."""
+    F1 >= 0.95 under every shift is issue 26's target too; low severity (F1 >= 0.8) the model does not reach
+    (about 0.25): the benchmark reports it (``benchmarks/learn.py --shifts``)."""
     rows = {r["shift"]: r for r in L.evaluate_shifts(L.OnnxClassifier(L.SHIPPED_MODEL), demo_suite)}
     tr = L.make_parts_dataset(100, 100, seed=1000, progress_bar=False, **L.DEMO_DATA)
     base = {r["shift"]: r for r in L.evaluate_shifts(L.GlobalStatsClassifier().fit(tr.images, tr.labels), demo_suite)}
@@ -198,7 +198,7 @@ def test_the_sorting_cell_s_classifier_is_camera_invariant_and_beats_the_global_
             f"{ref['false_alarm']:.1%}")
     for s in L.SHIFTS:
         r = rows[s]
-        assert r["f1"] >= 0.85 and r["false_alarm"] <= 0.05 and r["auc"] >= 0.95, (
+        assert r["f1"] >= 0.95 and r["false_alarm"] <= 0.05 and r["auc"] >= 0.95, (
             f"{s}: F1 {r['f1']:.3f}, false alarms {r['false_alarm']:.1%}, AUC {r['auc']:.3f}")
         assert r["f1"] >= base[s]["f1"] + 0.05, f"{s}: F1 {r['f1']:.3f}, the global-statistics baseline {base[s]['f1']:.3f}"
 
@@ -226,9 +226,9 @@ def test_the_shipped_lab_cnn_is_camera_invariant_and_beats_the_global_statistics
     """The lab CNN (input normalised per image, trained under random cameras): gamma, gain and white balance
     leave its answers nearly unchanged, and it beats the 21-statistics baseline on every set.
 
-    At its validation threshold it flags at most 5 % of the good parts on every set (issue 26's target);
-    the F1 targets (>= 0.95, low severity >= 0.8) are the benchmark's to report (``benchmarks/learn.py
-    --shifts``); here the properties the design promises are checked."""
+    At its validation threshold it flags at most 5 % of the good parts on every set and reaches F1 >= 0.95
+    under every camera shift (issue 26's targets); the low-severity target (F1 >= 0.8) it does not reach
+    (about 0.5): the benchmark reports it (``benchmarks/learn.py --shifts``)."""
     pytest.importorskip("torch")
     cnn = L.pretrained_cnn()
     rows = {r["shift"]: r for r in L.evaluate_shifts(cnn, suite)}
@@ -242,9 +242,10 @@ def test_the_shipped_lab_cnn_is_camera_invariant_and_beats_the_global_statistics
             f"{ref['false_alarm']:.1%}")
     for s, r in rows.items():
         if s.startswith("low"):
-            continue        # faint defects (0.1-0.3): the CNN misses most of them (F1 ~0.2); the benchmark says so
+            continue        # faint defects (0.1-0.3): the CNN misses most of them (F1 ~0.5); the benchmark says so
         assert r["false_alarm"] <= 0.05, f"{s}: {r['false_alarm']:.1%} of the good parts flagged"
         assert r["f1"] >= base[s]["f1"] + 0.05, f"{s}: F1 {r['f1']:.3f}, the global-statistics baseline {base[s]['f1']:.3f}"
+        assert s not in L.SHIFTS or r["f1"] >= 0.95, f"{s}: F1 {r['f1']:.3f}"
 
 
 def test_the_shipped_lab_cnn_is_its_recorded_training():
@@ -260,8 +261,10 @@ def test_the_shipped_lab_cnn_is_its_recorded_training():
     assert L.SHIPPED_CNN.stat().st_size < 200_000
     seeds = cnn.info_.get("seeds", [])
     assert len({r["seed"] for r in seeds}) == len(seeds)
-    for r in seeds:
-        assert r["best_epoch"] <= r["epochs"] <= r["max_epochs"] and set(r["shifts"]) >= set(L.SHIFTS)
+    assert len(seeds) >= 5, "the five seeds' results are missing (benchmarks/learn.py --shifts --json, then " \
+        "python -m labkit.learn.lab_cnn --seeds-from)"
+    for r in seeds:    # every training of the recipe converged: stopped by early stopping, before the cap
+        assert r["best_epoch"] < r["epochs"] < r["max_epochs"] and set(r["shifts"]) >= set(L.SHIFTS), r
 
 
 def test_false_alarm_threshold_is_the_lowest_that_keeps_the_budget():

@@ -5,15 +5,15 @@
 convolution and global max pooling instead of the dense layer (the dense layer of Fig 16 must
 learn every position of a defect separately; trained under random cameras it missed about one
 clearly visible defect in ten), a cosine learning-rate schedule that reaches its floor at
-epoch 32 of at most 40 (early stopping then sees the plateau: a gain under 0.001 nats is no
-gain), and a decision threshold chosen on the validation split (at most 2.5 % of its good
-images flagged, ``threshold_``; ``predict_proba`` is the network's softmax). Trained on twice
+epoch 32 of at most 60 (early stopping then sees the plateau: 8 epochs without a gain of 0.001
+nats end the training; five seeds stopped after 36-53 epochs), and a decision threshold
+chosen on the validation split (at most 2.5 % of its good images flagged, ``threshold_``;
+``predict_proba`` is the network's softmax). Trained on twice
 the paper's data, drawn under labkit's camera randomisation (:data:`LAB_CNN_DATA`: 614 + 614
 parts x 4 rotations, defects from severity 0.1 up, every image through another camera of
 :data:`~labkit.learn.CAMERA_RANGES`; trained on the paper's 307 + 307, the same network missed
 7-12 % of the shifted suite's clearly visible defects, on 614 + 614 0.7-6 %), grouped 60/20/20
-split.
-Tutorial 08 trains a short Fig 16 network and compares it with this one on the shifted
+split. Tutorial 08 trains a short Fig 16 network and compares it with this one on the shifted
 suite (:func:`~labkit.learn.shifted_suite`), as tutorial 09 compares with the shipped
 autoencoder; lab 08 scores it. Made by::
 
@@ -49,7 +49,7 @@ SHIPPED_CNN = Path(__file__).resolve().parent / "data" / "cnn.npz"
 #: its data: ``make_parts_dataset(**LAB_CNN_DATA)``, then ``split_dataset(ds, seed=0)``
 LAB_CNN_DATA = {"n_good": 614, "n_defective": 614, "seed": 0, "severity": (0.1, 1.0), "camera": CAMERA_RANGES}
 #: its network and training: :class:`~labkit.learn.DefectCNN` with these (the rest its defaults)
-LAB_CNN_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "max_epochs": 40, "decay_epochs": 32,
+LAB_CNN_PARAMS = {"head": "max", "batchnorm": True, "schedule": "cosine", "max_epochs": 60, "decay_epochs": 32,
                   "min_delta": 1e-3, "min_epochs": 30, "false_alarm": 0.025}
 
 
