@@ -207,15 +207,25 @@ def suppress_noise(x16, rate=RATE, over=3.0, floor=0.05, quantile=10.0):
     >>> bool(abs(db(clean[12000:20000]) - db(noisy[12000:20000])) < 0.1)   # the tone, dB
     True
     """
+    def gain(P):
+        N = np.percentile(P, quantile, axis=1, keepdims=True)
+        return np.sqrt(np.maximum(1.0 - over * N / np.maximum(P, 1e-12), floor))
+    return _scaled_bins(x16, rate, gain)
+
+
+def _scaled_bins(x16, rate, gain):
+    """``x16`` through a short-time Fourier transform (512-sample frames, 384 overlapping), each bin's
+    amplitude times ``gain(P)`` (``P``: the power, bins x frames; a None gain leaves the audio as it was),
+    and back to int16 of the same length. Shorter than one frame: unchanged."""
     from scipy.signal import istft, stft  # lazy: scipy.signal (1 s, 77 MB)
     x = np.asarray(x16)
     if x.size < 512:
         return x.astype(np.int16)
     _, _, Z = stft(x.astype(float), fs=rate, nperseg=512, noverlap=384)
-    P = np.abs(Z) ** 2
-    N = np.percentile(P, quantile, axis=1, keepdims=True)
-    G = np.maximum(1.0 - over * N / np.maximum(P, 1e-12), floor)
-    _, y = istft(Z * np.sqrt(G), fs=rate, nperseg=512, noverlap=384)
+    G = gain(np.abs(Z) ** 2)
+    if G is None:
+        return x.astype(np.int16)
+    _, y = istft(Z * G, fs=rate, nperseg=512, noverlap=384)
     y = np.pad(y[:x.size], (0, max(0, x.size - y.size)))
     return np.clip(np.round(y), -32768, 32767).astype(np.int16)
 
@@ -284,7 +294,6 @@ def log_mmse(x16, rate=RATE, noise_scale=0.5, alpha=0.98, xi_min_db=-25.0, quant
     >>> bool(abs(db(clean[12000:20000]) - db(noisy[12000:20000])) < 0.1)   # the tone, dB
     True
     """
-    from scipy.signal import istft, stft  # lazy: scipy.signal (1 s, 77 MB)
     from scipy.special import exp1  # lazy: scipy.special
     if not noise_scale > 0:
         raise InputError(f"noise_scale must be > 0; got {noise_scale!r}")
@@ -292,24 +301,20 @@ def log_mmse(x16, rate=RATE, noise_scale=0.5, alpha=0.98, xi_min_db=-25.0, quant
         raise InputError(f"alpha must be in [0, 1); got {alpha!r}")
     if not 0 < quantile < 100:
         raise InputError(f"quantile must be in (0, 100) (a percentile); got {quantile!r}")
-    x = np.asarray(x16)
-    if x.size < 512:
-        return x.astype(np.int16)
-    _, _, Z = stft(x.astype(float), fs=rate, nperseg=512, noverlap=384)
-    P = np.abs(Z) ** 2
-    N = np.percentile(P, quantile, axis=1) / -np.log1p(-quantile / 100) * noise_scale
-    if not np.any(N > 0):
-        return x.astype(np.int16)   # digital silence in every bin: nothing to estimate
-    gamma = P / np.maximum(N, 1e-12)[:, None]
-    xi_min = 10 ** (xi_min_db / 10)
-    G = np.empty_like(P)
-    prev = np.ones(P.shape[0])   # the previous frame's estimated |A|^2 / N
-    for t in range(P.shape[1]):
-        g = gamma[:, t]
-        xi = np.maximum(alpha * prev + (1 - alpha) * np.maximum(g - 1, 0), xi_min)
-        v = np.maximum(xi * g / (1 + xi), 1e-12)
-        G[:, t] = np.minimum(xi / (1 + xi) * np.exp(0.5 * exp1(v)), 1.0)
-        prev = G[:, t] ** 2 * g
-    _, y = istft(Z * G, fs=rate, nperseg=512, noverlap=384)
-    y = np.pad(y[:x.size], (0, max(0, x.size - y.size)))
-    return np.clip(np.round(y), -32768, 32767).astype(np.int16)
+
+    def gain(P):
+        N = np.percentile(P, quantile, axis=1) / -np.log1p(-quantile / 100) * noise_scale
+        if not np.any(N > 0):
+            return None   # digital silence in every bin: nothing to estimate
+        gamma = P / np.maximum(N, 1e-12)[:, None]
+        xi_min = 10 ** (xi_min_db / 10)
+        G = np.empty_like(P)
+        prev = np.ones(P.shape[0])   # the previous frame's estimated |A|^2 / N
+        for t in range(P.shape[1]):
+            g = gamma[:, t]
+            xi = np.maximum(alpha * prev + (1 - alpha) * np.maximum(g - 1, 0), xi_min)
+            v = np.maximum(xi * g / (1 + xi), 1e-12)
+            G[:, t] = np.minimum(xi / (1 + xi) * np.exp(0.5 * exp1(v)), 1.0)
+            prev = G[:, t] ** 2 * g
+        return G
+    return _scaled_bins(x16, rate, gain)

@@ -162,8 +162,10 @@ class KeywordSpotter:
         self.mode = mode
         self.noise_floor_db = float(noise_floor_db if noise_floor_db is not None
                                     else -50.0 if mode == "free" else _QUIET_FLOOR_DB)
-        if denoise is None or denoise is True:
-            denoise = "log-mmse" if denoise or mode == "free" else False
+        if denoise is None:
+            denoise = mode == "free"
+        if denoise is True:
+            denoise = "log-mmse"
         if denoise is not False and denoise not in DENOISERS:
             raise InputError(f"denoise must be True, False or one of {', '.join(map(repr, DENOISERS))}; "
                              f"got {denoise!r}")
