@@ -233,7 +233,7 @@ def camera_shifts(seeds=(0, 1, 2, 3, 4), threads=None, json_out=None, paper_reci
         ok = r["best_epoch"] < r["epochs"] < r["max_epochs"]
         print(f"  seed {r['seed']}: {r['seconds']:6.1f} s, {r['epochs']:3d} epochs, best {r['best_epoch']:3d} "
               f"(cap {r['max_epochs']}), validation loss {r['val_loss_5_before_best']:.4f} 5 epochs before the best, "
-              f"{r['best_val_loss']:.4f} at it; threshold {r['threshold']:.3f}: "
+              f"lowest {r['best_val_loss']:.4f}; threshold {r['threshold']:.3f}: "
               f"{'converged' if ok else 'NOT converged'}")
     if json_out:
         print(f"per-seed results written to {json_out} (python -m labkit.learn.lab_cnn --seeds-from {json_out} "
