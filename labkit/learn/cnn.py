@@ -228,6 +228,27 @@ def _nchw(X):
     return np.ascontiguousarray(X.astype(np.float32).transpose(0, 3, 1, 2))
 
 
+def capped_params(params, max_epochs):
+    """:class:`DefectCNN` keyword arguments ``params`` for a training of at most ``max_epochs`` epochs.
+
+    ``max_epochs`` is set; ``decay_epochs`` and ``min_epochs``, where later, are brought down to it,
+    so a shortened training (a quick look, a tutorial's short run) still reaches the schedule's
+    floor at its end instead of being refused.
+
+    Examples
+    --------
+    >>> from labkit.learn.cnn import capped_params
+    >>> capped_params({"decay_epochs": 32, "min_epochs": 30, "head": "max"}, 10)
+    {'decay_epochs': 10, 'min_epochs': 10, 'head': 'max', 'max_epochs': 10}
+    """
+    out = dict(params)
+    for key in ("decay_epochs", "min_epochs"):
+        if out.get(key) is not None:
+            out[key] = min(out[key], int(max_epochs))
+    out["max_epochs"] = int(max_epochs)
+    return out
+
+
 class DefectCNN(Estimator):
     """Good/defective classifier of [ParallelScara] Fig 16 with scikit-learn's estimator shape.
 

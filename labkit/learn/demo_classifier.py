@@ -86,16 +86,14 @@ def train_demo_classifier(seed=0, n_parts=100, epochs=12, progress=None, return_
     (2, True)
     """
     # lazy: the sorting cell (on the Pi too) imports this module for SHIPPED_MODEL alone; training needs torch
-    from labkit.learn.cnn import DefectCNN
+    from labkit.learn.cnn import DefectCNN, capped_params
     from labkit.learn.data import make_parts_dataset, split_dataset
     from labkit.learn.lab_cnn import tone_reference
 
     ds = make_parts_dataset(n_parts, n_parts, seed=seed + 1000, progress_bar=False, **DEMO_DATA)
     tr, va, _ = split_dataset(ds, (0.8, 0.2, 0.0), seed=seed)
-    kw = {"filters": (4, 8), **(params or {})}     # params may set the filters too
-    if kw.get("decay_epochs"):                      # a shorter training reaches the floor at its end
-        kw["decay_epochs"] = min(kw["decay_epochs"], epochs)
-    cnn = DefectCNN(max_epochs=epochs, seed=seed, progress=progress, threads=threads, false_alarm=FALSE_ALARM,
+    kw = capped_params({"filters": (4, 8), **(params or {})}, epochs)     # params may set the filters too
+    cnn = DefectCNN(seed=seed, progress=progress, threads=threads, false_alarm=FALSE_ALARM,
                     **kw).fit(tr.images, tr.labels, validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference({**DEMO_DATA, "seed": seed + 1000})
     return (cnn, (tr, va)) if return_data else cnn

@@ -36,7 +36,7 @@ import numpy as np
 from labkit.errors import InputError
 from labkit.learn._common import DEFAULT_THREADS
 from labkit.learn.camera import CAMERA_RANGES, tone_quantiles
-from labkit.learn.cnn import DefectCNN
+from labkit.learn.cnn import DefectCNN, capped_params
 from labkit.learn.data import make_parts_dataset, split_dataset
 from labkit.learn.evaluation import false_alarm_threshold
 from labkit.learn.pretrained import check_or_save, data_fingerprint, load_model, save_model
@@ -150,9 +150,7 @@ def train_lab_cnn(seed=0, progress=None, data=None, threads=DEFAULT_THREADS, spl
     tr, va, te = lab_cnn_data(data) if splits is None else splits
     params = dict(LAB_CNN_PARAMS)
     if max_epochs is not None:
-        params.update(max_epochs=int(max_epochs),
-                      min_epochs=min(params.get("min_epochs", DefectCNN().min_epochs), int(max_epochs)),
-                      decay_epochs=min(params.get("decay_epochs") or int(max_epochs), int(max_epochs)))
+        params = capped_params(params, max_epochs)
     cnn = DefectCNN(seed=seed, progress=progress, threads=threads, **params).fit(
         tr.images, tr.labels, validation_data=(va.images, va.labels))
     cnn.tone_reference_ = tone_reference(data)
