@@ -217,6 +217,69 @@ def test_sorting_calibrated_on_good_parts_sorts_a_brighter_and_a_darker_camera(c
     assert total >= 30 and right >= 0.95 * total, f"{right} of {total} parts sorted right with {camera}"
 
 
+def test_metres_per_pixel_is_height_over_focal_length_on_a_lens_without_distortion():
+    from labkit.vision import metres_per_pixel, scara_camera
+    for h in (0.16, 0.1928, 0.27):
+        cam = scara_camera(dist=(0, 0, 0, 0, 0), height=h)
+        got = metres_per_pixel(cam.pixel_to_table, [[340.0, 212.0], [30.0, 400.0]])
+        assert np.allclose(got, h / 800.0, rtol=1e-6), (h, got)
+        assert np.allclose(cam.pixel_to_table([340.0, 212.0]), (0.0, 0.095), atol=1e-9)   # the board centre stays put
+    barrel = scara_camera()              # the default distortion: the table looks smaller towards the corners
+    centre, corner = metres_per_pixel(barrel.pixel_to_table, [[319.5, 239.5], [10.0, 10.0]])
+    assert abs(centre - 0.241e-3) < 1e-9 and corner > 1.08 * centre
+    with pytest.raises(InputError, match="height"):
+        scara_camera(height=-0.2)
+    with pytest.raises(InputError, match="distinct finite"):
+        metres_per_pixel(lambda uv: np.zeros_like(np.asarray(uv, float)), [[1.0, 2.0]])
+
+
+def test_capture_crops_resamples_to_the_training_scale():
+    from labkit.vision import metres_per_pixel, scara_camera, worktable
+    from labkit.vision.camera import PAPER_SCALE
+    scene = worktable(4, 0.5, seed=5)
+    ref_cam, high = scara_camera(dist=(0, 0, 0, 0, 0)), scara_camera(dist=(0, 0, 0, 0, 0), height=0.27)
+    ref_frame, _ = scene.render(ref_cam, seed=0)
+    ref, ref_blobs = L.capture_crops(ref_frame, mask=scene.work_mask(ref_cam))
+    frame, _ = scene.render(high, seed=0)
+    raw, blobs = L.capture_crops(frame, mask=scene.work_mask(high))
+    same = L.capture_crops(frame, blobs=blobs, scale=PAPER_SCALE)[0]
+    assert np.array_equal(same, raw)                         # at the training scale: the plain crop, untouched
+    fixed, _ = L.capture_crops(frame, blobs=blobs, scale=metres_per_pixel(high.pixel_to_table, [b.centroid for b in blobs]))
+    order = [int(np.argmin([np.hypot(*np.subtract(b.centroid, high.table_to_pixel(ref_cam.pixel_to_table(r.centroid))))
+                            for b in blobs])) for r in ref_blobs]
+    err_fixed = np.abs(fixed[order].astype(float) - ref).mean()
+    err_raw = np.abs(raw[order].astype(float) - ref).mean()
+    assert err_fixed < 0.35 * err_raw, (err_fixed, err_raw)
+    with pytest.raises(InputError, match="one per blob"):
+        L.capture_crops(frame, blobs=blobs, scale=[0.3e-3])
+    with pytest.raises(InputError, match="positive"):
+        L.capture_crops(frame, blobs=blobs, scale=-1.0)
+
+
+def test_the_sorting_cell_sorts_under_a_camera_mounted_higher():
+    """0.71x the training scale, past the suite's 0.83: resampled from the camera model, the crops keep the
+    parts right (>= 95 %; measured 48 of 48); the same frames cropped raw flag good parts (41 of 48 right)."""
+    from labkit.cells import run_sorting_demo
+    from labkit.vision import detect_parts, scara_camera, worktable
+    clf = L.OnnxClassifier(L.SHIPPED_MODEL)
+    right = raw_right = total = 0
+    for seed in range(6):
+        out = run_sorting_demo(seed=seed, n_parts=8, robot="sim", camera_height=0.27)
+        assert out.found == out.parts_on_table == 8 and out.table_empty_after, out
+        right, total = right + out.correct, total + out.classified
+        scene, cam = worktable(8, 0.5, seed=seed), scara_camera(height=0.27)
+        frame, truth = scene.render(cam, noise=1.0, seed=seed)
+        crops, blobs = L.capture_crops(frame, blobs=detect_parts(frame, mask=scene.work_mask(cam)))
+        tp = np.array([p["pixel"] for p in truth.parts])
+        k = np.linalg.norm(np.array([b.centroid for b in blobs])[:, None] - tp[None], axis=-1).argmin(1)
+        labels = np.array([scene.parts[i].defect is not None for i in k])
+        raw_right += int(np.sum((clf.predict_proba(crops)[:, 1] > clf.threshold) == labels))
+    assert total == 48 and right >= 0.95 * total, f"{right} of {total} right at a 270 mm camera"
+    assert raw_right < right, f"raw crops {raw_right}, resampled {right} of {total}"
+    with pytest.raises(InputError, match="camera_height"):
+        run_sorting_demo(seed=0, n_parts=2, robot="sim", camera={"zoom": 0.83})
+
+
 @pytest.fixture(scope="module")
 def suite():
     return L.shifted_suite(N_SUITE, N_SUITE)

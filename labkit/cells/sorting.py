@@ -3,9 +3,11 @@
 :func:`run_sorting_demo` renders a synthetic worktable of good and defective zinc-plated parts
 (:func:`labkit.vision.worktable`), detects the parts in one frame (``detect=``, default
 :func:`labkit.vision.detect_parts`, Fig A.5), crops 90x90 px around each
-(:func:`labkit.learn.capture_crops`), classifies the crops, and plans and executes Fig A.1
-(:func:`labkit.cells.plan`, :func:`labkit.cells.execute`): good parts into the green tray,
-defective ones into the blue. The robot is ``hardware/parallel_scara.toml``'s on the mock GPIO, the
+(:func:`labkit.learn.capture_crops`; resampled to the classifier's training scale, 0.241 mm/px,
+measured at each part on the camera model, so a camera mounted at another height,
+``camera_height=``, or the lens's distortion does not change the parts' size), classifies the
+crops, and plans and executes Fig A.1 (:func:`labkit.cells.plan`, :func:`labkit.cells.execute`):
+good parts into the green tray, defective ones into the blue. The robot is ``hardware/parallel_scara.toml``'s on the mock GPIO, the
 parts moved as its pins say (:func:`carry_parts_by_pins`), so a second frame can check the table
 is empty; ``robot="sim"`` runs the same loop on :class:`~labkit.cells.sim_scara.SimScara`.
 
@@ -39,7 +41,7 @@ from labkit.learn.demo_classifier import SHIPPED_MODEL, train_demo_classifier
 from labkit.learn.deploy import OnnxClassifier
 from labkit.learn.folder import capture_crops
 from labkit.printing import rounded
-from labkit.vision import detect_parts, scara_camera, worktable
+from labkit.vision import detect_parts, metres_per_pixel, scara_camera, worktable
 
 __all__ = ["SortingSummary", "calibrate_tone", "carry_parts_by_pins", "run_sorting_demo"]
 
@@ -238,16 +240,24 @@ def _shifted(image, camera, seed):
         return image
     if "zoom" in camera:
         raise InputError("camera may change gamma, gain, white_balance, blur and noise of the frames; a zoom "
-                         "(another camera height) needs another camera calibration (lab 05), not a tone curve")
+                         "is another camera height: pass camera_height= (m), and the crops are resampled to the "
+                         "classifier's scale from the camera calibration (lab 05), not corrected by a tone curve")
     return apply_camera(image[None], **camera, seed=seed)[0]
 
 
-def _calibration_crops(n, camera, seed):
-    """Crops of ``n`` good parts on a table of their own, seen by the actual camera (the operator's calibration)."""
-    scene, cam = worktable(int(n), 0.0, seed=seed + CALIBRATION_SEED), scara_camera()
+def _crops(image, blobs, to_table):
+    """capture_crops of ``blobs``, each resampled to the classifier's 0.241 mm/px as ``to_table`` measures it there."""
+    uv = [b.centroid for b in blobs]
+    return capture_crops(image, blobs=blobs, scale=metres_per_pixel(to_table, uv) if uv else None)
+
+
+def _calibration_crops(n, camera, seed, cam):
+    """Crops of ``n`` good parts on a table of their own, seen by the actual camera ``cam`` (the operator's
+    calibration)."""
+    scene = worktable(int(n), 0.0, seed=seed + CALIBRATION_SEED)
     frame, _ = scene.render(cam, noise=1.0, seed=seed + CALIBRATION_SEED)
     frame = _shifted(frame, camera, seed + CALIBRATION_SEED)
-    crops, _ = capture_crops(frame, mask=scene.work_mask(cam))
+    crops, _ = _crops(frame, detect_parts(frame, mask=scene.work_mask(cam)), cam.pixel_to_table)
     if not len(crops):
         raise LabkitError(f"the calibration table of {n} good parts showed no part to the detector")
     return crops
@@ -300,7 +310,8 @@ def _classifier(model, train, seed, progress):
 
 
 def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,
-                     train=False, locate=None, robot="mock", camera=None, calibrate=0, detect=detect_parts):
+                     train=False, locate=None, robot="mock", camera=None, calibrate=0, detect=detect_parts,
+                     camera_height=None):
     """Sort the parts of a synthetic worktable into a good and a defective tray (the module docstring's job).
 
     Parameters
@@ -331,6 +342,12 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     detect : callable
         ``detect(image, mask=mask)`` -> blobs with a ``centroid`` (u, v) px, on the frame sorted from
         and the one afterwards (e.g. an ArUco marker detector).
+    camera_height : float, optional
+        The lens's height above the table, m (default the paper's 192.8 mm, 0.241 mm/px): a camera
+        mounted higher sees the parts smaller. Every crop, at any height, is resampled to the
+        classifier's training scale, 0.241 mm/px, measured at its part on the camera model
+        (``locate`` where given: :func:`labkit.vision.metres_per_pixel`), so a higher camera and
+        the lens's distortion towards the corners give the classifier parts of their trained size.
 
     Returns
     -------
@@ -353,12 +370,13 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     t_start = time.perf_counter()
     out = SortingSummary()
     scene = worktable(n_parts, defect_rate, seed=seed)
-    cam = scara_camera()
+    cam = scara_camera(height=camera_height)
+    to_table = cam.pixel_to_table if locate is None else _checked(locate)
     mask = scene.work_mask(cam)
     image, truth = scene.render(cam, noise=1.0, seed=seed)
     image = _shifted(image, camera, seed)
     out.parts_on_table = len(scene.parts)
-    crops, blobs = capture_crops(image, blobs=detect(image, mask=mask))
+    crops, blobs = _crops(image, detect(image, mask=mask), to_table)
     out.found = len(blobs)
     out.seconds["vision"] = time.perf_counter() - t_start
 
@@ -369,7 +387,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         out.calibration = calibrate
     elif calibrate:
         t0 = time.perf_counter()
-        out.calibration = calibrate_tone(_calibration_crops(calibrate, camera, seed), clf)
+        out.calibration = calibrate_tone(_calibration_crops(calibrate, camera, seed, cam), clf)
         out.seconds["camera calibration"] = time.perf_counter() - t0
     if out.calibration is not None and len(crops):
         crops = out.calibration.transform(crops)
@@ -390,7 +408,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
 
     trays = [next(b for b in scene.boxes if b.name == "box1"),        # GOOD: the green tray, right
              next(b for b in scene.boxes if b.name == "box0")]        # DEFECTIVE: the blue tray, left
-    steps = plan(blobs, cam.pixel_to_table if locate is None else _checked(locate), [b.position for b in trays],
+    steps = plan(blobs, to_table, [b.position for b in trays],
                  choose_box=labels)
     cell = _ROBOTS[robot](scene, robot_config)
     try:

@@ -21,6 +21,7 @@ from labkit._checks import as_bgr, as_images
 from labkit.errors import InputError
 from labkit.learn.data import CLASSES, PartsDataset
 from labkit.vision import detect_parts
+from labkit.vision.camera import PAPER_SCALE
 
 __all__ = ["load_image_folder", "capture_crops", "save_crops", "IMAGE_SUFFIXES"]
 
@@ -108,7 +109,7 @@ def load_image_folder(root, classes=CLASSES, size=(90, 90), resize=False):
                         np.zeros(n))
 
 
-def capture_crops(image, size=90, mask=None, blobs=None, detect=None):
+def capture_crops(image, size=90, mask=None, blobs=None, detect=None, scale=None, crop_scale=PAPER_SCALE):
     """Crops ``size`` x ``size`` centred on each part the vision pipeline finds in a camera frame.
 
     Parameters
@@ -123,6 +124,15 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None):
         Parts already detected (anything with a ``centroid`` (x, y) in pixels); skips detection.
     detect : callable, optional
         ``detect(image[, mask=mask])`` returning blobs, instead of :func:`labkit.vision.detect_parts`.
+    scale : float or array_like of float, shape (n,), optional
+        The frame's metres per pixel at each blob (one value for all, or one per blob), e.g.
+        :func:`labkit.vision.metres_per_pixel` of the camera's calibration there. With it, each crop
+        covers ``size`` x ``crop_scale`` metres of the table, resampled to ``size`` px: a camera
+        mounted higher or lower, or the lens's distortion, then gives the classifier parts of the
+        size it was trained on. Without it, ``size`` frame pixels, as [ParallelScara] crops.
+    crop_scale : float
+        Metres per pixel of the crops with ``scale`` (default 0.241 mm, the paper's camera and
+        labkit's training crops).
 
     Returns
     -------
@@ -139,6 +149,20 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None):
     >>> crops, blobs = capture_crops(frame, mask=scene.work_mask(cam))
     >>> crops.shape, len(blobs)
     ((3, 90, 90, 3), 3)
+
+    A camera mounted higher sees the parts smaller; resampled to the training's 0.241 mm/px, a
+    crop of it matches the paper camera's crop of the same part:
+
+    >>> import numpy as np
+    >>> from labkit.vision import metres_per_pixel
+    >>> high = scara_camera(height=0.2323)                   # 1/0.83 of the paper's 192.8 mm
+    >>> frame_h, _ = scene.render(high, seed=0)
+    >>> raw, bh = capture_crops(frame_h, mask=scene.work_mask(high))
+    >>> fixed, _ = capture_crops(frame_h, blobs=bh, scale=metres_per_pixel(high.pixel_to_table,
+    ...                                                                     [b.centroid for b in bh]))
+    >>> grey = lambda c: c.mean(axis=-1)
+    >>> bool(np.abs(grey(fixed) - grey(crops)).mean() < 0.5 * np.abs(grey(raw) - grey(crops)).mean())
+    True
     """
     image = as_bgr(image, "image")
     size = int(size)
@@ -148,13 +172,25 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None):
         if detect is None:
             detect = detect_parts
         blobs = detect(image) if mask is None else detect(image, mask=mask)
-    half = size // 2
-    pad = cv2.copyMakeBorder(image, size, size, size, size, cv2.BORDER_REPLICATE)
+    sides = np.full(len(blobs), size)
+    if scale is not None:
+        m = np.broadcast_to(np.asarray(scale, float), (len(blobs),)) if np.ndim(scale) == 0 else np.asarray(scale, float)
+        c = float(crop_scale)
+        if m.shape != (len(blobs),) or not np.all(np.isfinite(m) & (m > 0)) or not (np.isfinite(c) and c > 0):
+            raise InputError(f"scale must be a positive metres-per-pixel value, or one per blob ({len(blobs)}), and "
+                             f"crop_scale a positive value; got scale {np.asarray(scale).tolist()!r}, crop_scale "
+                             f"{crop_scale!r}")
+        sides = np.maximum(8, np.rint(size * c / m)).astype(int)    # frame pixels a crop spans
+    big = int(sides.max(initial=size))
+    pad = cv2.copyMakeBorder(image, big, big, big, big, cv2.BORDER_REPLICATE)
     crops = np.empty((len(blobs), size, size, 3), np.uint8)
-    for i, b in enumerate(blobs):
+    for i, (b, side) in enumerate(zip(blobs, sides)):
         cx, cy = (int(round(v)) for v in b.centroid)
-        x0, y0 = cx - half + size, cy - half + size
-        crops[i] = pad[y0:y0 + size, x0:x0 + size]
+        x0, y0 = cx - side // 2 + big, cy - side // 2 + big
+        patch = pad[y0:y0 + side, x0:x0 + side]
+        if side != size:   # area averaging when shrinking (no aliasing of the spangle), bilinear when enlarging
+            patch = cv2.resize(patch, (size, size), interpolation=cv2.INTER_AREA if side > size else cv2.INTER_LINEAR)
+        crops[i] = patch
     return crops, list(blobs)
 
 

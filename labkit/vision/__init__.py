@@ -9,7 +9,7 @@ Core dependencies only (numpy, scipy, OpenCV); plotting lives in the notebooks.
 from labkit.vision.board import board_points, find_board
 from labkit.vision.calibration import (CameraCalibration, ScaleCalibration, calibrate_camera, load_calibration,
                                        save_calibration)
-from labkit.vision.camera import CameraModel, scara_camera
+from labkit.vision.camera import CameraModel, metres_per_pixel, scara_camera
 from labkit.vision.colour import (band_masks, channel_histograms, colour_mask, detect_marker, marker_thresholds,
                                   to_space)
 from labkit.vision.detection import (Blob, area_opening, detect_parts, detection_stages, fill_holes, find_blobs,
@@ -27,7 +27,7 @@ from labkit.vision.sources import (CameraSource, ImageFolder, OpenCVCamera, PiCa
 __all__ = [
     "board_points", "find_board",
     "CameraCalibration", "ScaleCalibration", "calibrate_camera", "load_calibration", "save_calibration",
-    "CameraModel", "scara_camera",
+    "CameraModel", "scara_camera", "metres_per_pixel",
     "band_masks", "channel_histograms", "colour_mask", "detect_marker", "marker_thresholds", "to_space",
     "Blob", "area_opening", "detect_parts", "detection_stages", "fill_holes", "find_blobs", "gradient_magnitude",
     "sobel_edges", "threshold_edges", "work_mask",

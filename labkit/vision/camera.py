@@ -15,7 +15,7 @@ from labkit._checks import as_points
 from labkit.errors import InputError
 from labkit.printing import rounded
 
-__all__ = ["CameraModel", "scara_camera"]
+__all__ = ["CameraModel", "scara_camera", "metres_per_pixel"]
 
 # [ParallelScara] (§3.1.4, Fig 8): 0.241 mm/px, image x = robot x, image y = -robot y,
 # board centre (x = 0, y = t_y = 95 mm) seen at pixel (340, 212)
@@ -312,7 +312,8 @@ class CameraModel:
         return float(np.linalg.norm(P[1] - P[0]))
 
 
-def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), yaw=0.0, tilt=(0.0, 0.0)):
+def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), yaw=0.0, tilt=(0.0, 0.0),
+                 height=None):
     """The camera above [ParallelScara]'s worktable: 0.241 mm/px, the board centre (0, 95 mm) at pixel (340, 212).
 
     As the paper's (§3.1.4, Fig 8), u runs along robot +x and v along robot -y. The lens height
@@ -327,6 +328,10 @@ def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), ya
         Distortion (k1, k2, p1, p2, k3).
     size, yaw, tilt
         As :meth:`CameraModel.look_down`.
+    height : float, optional
+        Lens height above the table, m; default ``f`` x 0.241 mm. Another height (a camera mounted
+        higher or lower) changes the scale to ``height / f`` per pixel; the board centre stays at
+        pixel (340, 212).
 
     Returns
     -------
@@ -337,10 +342,59 @@ def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), ya
     >>> from labkit.vision import scara_camera
     >>> print(f"{scara_camera().centre[2] * 1e3:.1f} mm above the table")
     192.8 mm above the table
+    >>> from labkit.vision import metres_per_pixel
+    >>> high = scara_camera(height=0.2323)                  # 1/0.83 of the paper's height
+    >>> print(f"{metres_per_pixel(high.pixel_to_table, [340.0, 212.0])[0] * 1e3:.3f} mm/px")
+    0.291 mm/px
     """
     w, h = size
     cx, cy = (w - 1) / 2, (h - 1) / 2
-    height = f * PAPER_SCALE
+    height = f * PAPER_SCALE if height is None else float(height)
+    if not (np.isfinite(height) and height > 0):
+        raise InputError(f"height must be a positive number of metres; got {height!r}")
+    scale = height / f
     du, dv = PAPER_CENTRE_PIXEL[0] - cx, PAPER_CENTRE_PIXEL[1] - cy
-    pos = (PAPER_BOARD_CENTRE[0] - du * PAPER_SCALE, PAPER_BOARD_CENTRE[1] + dv * PAPER_SCALE, height)
+    pos = (PAPER_BOARD_CENTRE[0] - du * scale, PAPER_BOARD_CENTRE[1] + dv * scale, height)
     return CameraModel.look_down(pos, f=f, size=size, dist=dist, yaw=yaw, tilt=tilt)
+
+
+def metres_per_pixel(pixel_to_table, uv, step=1.0):
+    """The table's metres per pixel around pixels ``uv``: the square root of the Jacobian's determinant.
+
+    Any pixel -> table map works (a :class:`CameraModel`'s ``pixel_to_table``, lab 05's scale
+    calibration): the local scale is measured on it by central differences, so lens distortion
+    (larger towards the corners) and a camera mounted at another height are seen as they are.
+
+    Parameters
+    ----------
+    pixel_to_table : callable
+        Pixels (N, 2) -> table (x, y) (N, 2) m.
+    uv : array_like, shape (N, 2) or (2,)
+        Pixels (u, v).
+    step : float
+        Half the difference step, px.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Metres per pixel (the side of the table square one pixel sees).
+
+    Examples
+    --------
+    >>> from labkit.vision import metres_per_pixel, scara_camera
+    >>> cam = scara_camera()            # the board centre, then a corner (barrel distortion: the table looks smaller)
+    >>> [f"{r * 1e3:.4f}" for r in metres_per_pixel(cam.pixel_to_table, [[340.0, 212.0], [20.0, 20.0]])]
+    ['0.2412', '0.2691']
+    """
+    uv = np.asarray(as_points(uv, "uv", 2), float).reshape(-1, 2)
+    h = float(step)
+    if not (np.isfinite(h) and h > 0):
+        raise InputError(f"step must be a positive number of pixels; got {step!r}")
+    du, dv = np.array([h, 0.0]), np.array([0.0, h])
+    f = lambda p: np.asarray(pixel_to_table(p), float).reshape(-1, 2)  # noqa: E731
+    ju = (f(uv + du) - f(uv - du)) / (2 * h)
+    jv = (f(uv + dv) - f(uv - dv)) / (2 * h)
+    det = np.abs(ju[:, 0] * jv[:, 1] - ju[:, 1] * jv[:, 0])
+    if not np.all(np.isfinite(det) & (det > 0)):
+        raise InputError("pixel_to_table must map neighbouring pixels to distinct finite table points")
+    return np.sqrt(det)
