@@ -6,6 +6,7 @@
     python benchmarks/learn.py --detectors --ae-seeds 0 1 2 --json labkit/learn/data/detector_benchmark.json
         # every outlier detector beside scikit-learn's on the parts and on scikit-learn's digits (an hour on 2 cores)
     python benchmarks/learn.py --shifts        # issue 26: shifted suite + convergence, 5 seeds (tens of minutes)
+    python benchmarks/learn.py --heights       # the sorting cell with its camera at other heights (a minute)
 
 Protocol ([ParallelScara] §4): 307 good + 307 defective parts x 4 rotations = 2456 images, grouped
 60/20/20 split (1480/488/488; the paper's 1476/490/490 is an image-level split that leaks
@@ -359,6 +360,35 @@ def report_detectors(parts, digits, ae_seeds, digit_list, n_val_parts, n_val_dig
           "rejects every normal point beyond their mean distance by construction: a picture, not a detector")
 
 
+def camera_heights(heights=(0.175, 0.1928, 0.2323, 0.27), tables=12, n_parts=8):
+    """The sorting cell with its camera mounted at other heights: crops resampled to the classifier's 0.241 mm/px
+    (what the cell does) beside the same frames cropped raw (90 frame pixels), the shipped ONNX classifier."""
+    from labkit.cells import run_sorting_demo
+    from labkit.learn import SHIPPED_MODEL, OnnxClassifier, capture_crops
+    from labkit.vision import detect_parts, scara_camera, worktable
+    clf = OnnxClassifier(SHIPPED_MODEL)
+    print(f"sorting cell, camera at other heights: {tables} tables x {n_parts} parts (half defective), shipped "
+          "classifier at its sidecar threshold")
+    print(f"{'lens height':>12} {'scale':>6} {'found':>7} {'resampled: right':>17} {'good flagged':>13} "
+          f"{'raw crops: right':>17} {'good flagged':>13}")
+    for h in heights:
+        found = right = fa = raw_right = raw_fa = n = 0
+        for seed in range(tables):
+            out = run_sorting_demo(seed=seed, robot="sim", camera_height=h, n_parts=n_parts)
+            found, right, n = found + out.found, right + out.correct, n + out.parts_on_table
+            fa += sum(r["label"] == "defective" and r["truth"] == "good" for r in out.rows)
+            scene, cam = worktable(n_parts, 0.5, seed=seed), scara_camera(height=h)
+            frame, truth = scene.render(cam, noise=1.0, seed=seed)
+            crops, blobs = capture_crops(frame, blobs=detect_parts(frame, mask=scene.work_mask(cam)))
+            flagged = clf.predict_proba(crops)[:, 1] > clf.threshold
+            tp = np.array([q["pixel"] for q in truth.parts])
+            k = np.linalg.norm(np.array([b.centroid for b in blobs])[:, None] - tp[None], axis=-1).argmin(1)
+            bad = np.array([scene.parts[i].defect is not None for i in k])
+            raw_right, raw_fa = raw_right + int(np.sum(flagged == bad)), raw_fa + int(np.sum(flagged & ~bad))
+        print(f"{h * 1e3:9.1f} mm {0.1928 / h:5.2f}x {found:3d}/{n:3d} {right:10d}/{found:<6d} {fa:13d} "
+              f"{raw_right:10d}/{found:<6d} {raw_fa:13d}")
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -379,7 +409,12 @@ def main(argv=None):
     p.add_argument("--digits", type=int, nargs="*", default=list(range(10)), help="with --detectors: the normal digits")
     p.add_argument("--ae-seeds", type=int, nargs="+", default=[0], help="with --detectors: autoencoder seeds on the "
                    "parts (0 is the shipped one; others train for minutes)")
+    p.add_argument("--heights", action="store_true", help="the sorting cell with its camera at other heights: crops "
+                   "resampled to the training scale beside raw crops (a minute)")
     a = p.parse_args(argv)
+    if a.heights:
+        camera_heights()
+        return 0
     if a.detectors:
         outlier_detectors(tuple(a.digits), tuple(a.ae_seeds), a.fast, a.threads, a.json)
         return 0
