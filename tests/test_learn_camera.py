@@ -254,6 +254,8 @@ def test_capture_crops_resamples_to_the_training_scale():
         L.capture_crops(frame, blobs=blobs, scale=[0.3e-3])
     with pytest.raises(InputError, match="positive"):
         L.capture_crops(frame, blobs=blobs, scale=-1.0)
+    with pytest.raises(InputError, match=r"\[1/8, 8\]"):          # millimetres for metres: no 4 GB padded frame
+        L.capture_crops(frame, blobs=blobs, scale=0.29)
 
 
 def test_the_sorting_cell_sorts_under_a_camera_mounted_higher():

@@ -129,7 +129,8 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None, scale=None
         :func:`labkit.vision.metres_per_pixel` of the camera's calibration there. With it, each crop
         covers ``size`` x ``crop_scale`` metres of the table, resampled to ``size`` px: a camera
         mounted higher or lower, or the lens's distortion, then gives the classifier parts of the
-        size it was trained on. Without it, ``size`` frame pixels, as [ParallelScara] crops.
+        size it was trained on (``crop_scale / scale`` in [1/8, 8]). Without it, ``size`` frame pixels, as
+        [ParallelScara] crops.
     crop_scale : float
         Metres per pixel of the crops with ``scale`` (default 0.241 mm, the paper's camera and
         labkit's training crops).
@@ -180,7 +181,12 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None, scale=None
             raise InputError(f"scale must be a positive metres-per-pixel value, or one per blob ({len(blobs)}), and "
                              f"crop_scale a positive value; got scale {np.asarray(scale).tolist()!r}, crop_scale "
                              f"{crop_scale!r}")
-        sides = np.maximum(8, np.rint(size * c / m)).astype(int)    # frame pixels a crop spans
+        ratio = c / m                                            # frame pixels per crop pixel
+        if not np.all((ratio >= 0.125) & (ratio <= 8)):
+            raise InputError(f"crop_scale / scale must lie in [1/8, 8] (a crop resampled at most 8 times up or down); "
+                             f"got {ratio.min():.3g}-{ratio.max():.3g} from scale {m.min():.3g}-{m.max():.3g} m/px and "
+                             f"crop_scale {c:.3g} m/px: scale is the frame's metres per pixel")
+        sides = np.maximum(8, np.rint(size * ratio)).astype(int)  # frame pixels a crop spans
     big = int(sides.max(initial=size))
     pad = cv2.copyMakeBorder(image, big, big, big, big, cv2.BORDER_REPLICATE)
     crops = np.empty((len(blobs), size, size, 3), np.uint8)
