@@ -13,7 +13,7 @@ Measures, on this machine:
    Stir it. Place the test tube back."), two sets reported apart: the tuning
    set (``labkit/skills/data/free_sentences.txt``, 48 sentences, on which the
    free mode's settings were chosen) and the held-out set
-   (``free_sentences_heldout.txt``, 33, used for no choice). Each sentence is
+   (``free_sentences_heldout.txt``, 51, used for no choice). Each sentence is
    spoken in three of fifteen voice x rate pairs (five voices, 130/160/190
    words/min), clean and at 20 dB SNR, and decoded by every recogniser:
    keyword recall (in-order matches, LCS, over all keywords) and exact

@@ -151,11 +151,11 @@ def test_the_rules_read_every_shipped_free_sentence_exactly():
 
 
 def test_the_held_out_sentences_are_new_and_well_formed():
-    """The held-out set (never tuned on) is a second file of at least 20 instructions, none of them one of the
-    tuning set's; its sequences are checked by read_free_sentences like the tuning set's."""
+    """The held-out set (never tuned on) is a second file of at least 40 instructions (issue 26's set size), none
+    of them one of the tuning set's; its sequences are checked by read_free_sentences like the tuning set's."""
     from labkit.skills import load_free_sentences
     tuning, held = load_free_sentences(), load_free_sentences(held_out=True)
-    assert len(held) >= 20
+    assert len(held) >= 40
     norm = lambda text: " ".join(text.lower().replace(",", " ").replace(".", " ").split())  # noqa: E731
     assert not {norm(t) for _, t in held} & {norm(t) for _, t in tuning}
     assert all(seq and all(1 <= n <= 10 for n in seq) for seq, _ in held)

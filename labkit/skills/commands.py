@@ -297,8 +297,8 @@ def read_free_sentences(lines):
 def load_free_sentences(held_out=False):
     """The shipped free instructions, ``[(sequence, sentence), ...]``: the tuning set
     (``data/free_sentences.txt``, 48, on which the free mode was tuned) or, with ``held_out``, the held-out
-    set (``data/free_sentences_heldout.txt``, 33 with other fillers, pronouns and orders, written before
-    further tuning and used for none).
+    set (``data/free_sentences_heldout.txt``, 51 with other fillers, pronouns and orders: 33 written before
+    further tuning, 18 added after the last tuning and before any run on them; used for none).
 
     Parameters
     ----------
@@ -315,8 +315,8 @@ def load_free_sentences(held_out=False):
     >>> from labkit.skills.commands import load_free_sentences
     >>> load_free_sentences()[0]
     ((6, 3, 9), 'Okay, take the glass rod. Stir it. Place the test tube.')
-    >>> len(load_free_sentences(held_out=True)) >= 20
-    True
+    >>> len(load_free_sentences(held_out=True))
+    51
     """
     from importlib.resources import files  # lazy: only the sentence sets need it
     name = "free_sentences_heldout.txt" if held_out else "free_sentences.txt"
