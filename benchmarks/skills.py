@@ -19,6 +19,8 @@ Measures, on this machine:
    keyword recall (in-order matches, LCS, over all keywords) and exact
    sequences, with the fixed phrases and with the instruction rules
    (labkit.skills.commands) reading the same transcript; free mode per voice;
+   free mode with ``open_vocabulary`` (free+open) beside it, and both on twelve
+   off-task remarks ("Wait a moment, please."): utterances heard as commands;
 2. motion recognition accuracy on held-out synthetic clips: appearance
    stream, motion stream and fused (training and test clips from different
    seeds);
@@ -110,7 +112,7 @@ def free_clips(sentences, per_sentence, snrs, seed):
 
 def free_benchmark(mode, clips):
     """{(snr, reader, voice or "all"): [recall hits, exact, extra, n_keywords, n_sentences]}, decode time per clip."""
-    sp = KeywordSpotter(mode=mode)
+    sp = KeywordSpotter(mode="free", open_vocabulary=True) if mode == "free+open" else KeywordSpotter(mode=mode)
     sp.decoder()
     acc, t_total = {}, 0.0
     for truth, voice, _, snr, x, _ in clips:
@@ -130,6 +132,13 @@ def free_benchmark(mode, clips):
     return acc, t_total / max(1, len(clips))
 
 
+#: off-task speech around the robot, naming no primitive (written with the open vocabulary, before any run on them)
+OFF_TASK = ("Could you tell me what time it is?", "Alright, I think we are done for today.", "Wait a moment, please.",
+            "Did anyone see where I left my notebook?", "The results look good so far.",
+            "Let me check the camera first.", "Hmm, that was not what I expected.", "Is the robot still connected?",
+            "We should write this down in the report.", "Thank you, that will be all.",
+            "Can somebody open the window?", "I will be back in five minutes.")
+
 #: the free-sentence sets: name, load_free_sentences(held_out=...), offset of the noise seeds
 FREE_SETS = (("tuning", False, 0), ("held-out", True, 5000))
 
@@ -144,7 +153,7 @@ def _passes(acc, v="all"):
                and acc[snr, "rules", v][1] >= 0.75 * acc[snr, "rules", v][4] for snr in (None, 20))
 
 
-def free_rows(q, seed, modes=("free", "grammar", "kws", "lm")):
+def free_rows(q, seed, modes=("free", "free+open", "grammar", "kws", "lm")):
     """Table rows of measure 1b (free instructions, every recogniser, tuning and held-out set)."""
     if not espeak_available():
         return [("free sentences", "skipped: espeak-ng not installed", ">= 90 % / >= 75 %", "-")]
@@ -165,7 +174,7 @@ def free_rows(q, seed, modes=("free", "grammar", "kws", "lm")):
             # the general model decodes about 8x slower: one voice x rate pair per sentence, not three
             acc, t_clip = free_benchmark(mode, [c for c in clips if mode != "lm" or c[5] == 0])
             for reader in ("rules", "phrases"):
-                if mode == "free" and reader == "phrases":
+                if mode.startswith("free") and reader == "phrases":
                     continue
                 (c0, x0), (c20, x20) = _cell(acc[None, reader, "all"]), _cell(acc[20, reader, "all"])
                 label = (f"free sentences ({set_name}), {mode} + "
@@ -173,7 +182,7 @@ def free_rows(q, seed, modes=("free", "grammar", "kws", "lm")):
                 if mode == "lm" and not q:
                     label += " (1 pair a sentence)"
                 target, verdict = "", ""
-                if mode == "free":
+                if mode.startswith("free"):
                     target = ">= 90 % / >= 75 %"
                     verdict = "(quick: few clips)" if q else "pass" if _passes(acc) else "FAIL"
                 rows.append((label, f"clean {c0} {x0}, 20 dB {c20} {x20}", target, verdict))
@@ -182,6 +191,15 @@ def free_rows(q, seed, modes=("free", "grammar", "kws", "lm")):
                     (c0, _), (c20, _) = _cell(acc[None, "rules", v]), _cell(acc[20, "rules", v])
                     rows.append((f"  {v}", f"clean {c0}, 20 dB {c20}", "", ""))
             print(f"  {set_name}, {mode}: {1000 * t_clip:.0f} ms per clip")
+    clips = free_clips([((), t) for t in (OFF_TASK[::4] if q else OFF_TASK)], 1 if q else 3, (None, 20), seed + 9000)
+    for mode in [m for m in modes if m.startswith("free")]:
+        acc, _ = free_benchmark(mode, clips)
+        cells = []
+        for snr in (None, 20):
+            a = acc[snr, "rules", "all"]
+            cells.append(f"{'clean' if snr is None else '20 dB'} {a[4] - a[1]} of {a[4]} ({a[2]} keywords)")
+        rows.append((f"off-task chatter ({len(clips) // 2} clips), {mode}: utterances heard as commands",
+                     ", ".join(cells), "", ""))
     rows.append(("  (free sentences: keyword recall / exact sequences, extra keywords; per voice: free mode)",
                  "", "", ""))
     return rows
@@ -193,7 +211,8 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--trials", type=int, default=3000)
     ap.add_argument("--free", action="store_true", help="only measure 1b, free instructions")
-    ap.add_argument("--modes", default="free,grammar,kws,lm", help="the recognisers measure 1b runs (comma-separated)")
+    ap.add_argument("--modes", default="free,free+open,grammar,kws,lm",
+                    help="the recognisers measure 1b runs (comma-separated; free+open: free mode with open_vocabulary)")
     args = ap.parse_args()
     q = args.quick
     rows = []

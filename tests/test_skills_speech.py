@@ -209,13 +209,24 @@ def _arpa_model(text):
     return model
 
 
-def test_the_instruction_language_model_is_a_normalised_backoff_trigram():
-    """For every history the model holds, P(w | h) summed over the vocabulary (with back-off) is 1."""
-    from labkit.skills.langmodel import arpa, instruction_corpus
+@pytest.mark.parametrize("open_vocabulary", [False, True], ids=["closed", "with background words"])
+def test_the_instruction_language_model_is_a_normalised_backoff_trigram(open_vocabulary):
+    """For every history the model holds, P(w | h) summed over the vocabulary (with back-off) is 1; with background
+    words, those hold their share of the unigram mass, in proportion to their general-English probabilities."""
+    from labkit.skills.langmodel import arpa, background_words, instruction_corpus, vocabulary
     corpus = instruction_corpus(300, seed=2)
     assert corpus == instruction_corpus(300, seed=2) and corpus != instruction_corpus(300, seed=3)
-    m = _arpa_model(arpa(corpus, order=3, discount=0.5))
+    bg = background_words(400) if open_vocabulary else None
+    m = _arpa_model(arpa(corpus, order=3, discount=0.5, background=bg, background_mass=0.1))
     vocab = [g[0] for g in m[1] if g != ("<s>",)]
+    if open_vocabulary:
+        own = set(vocabulary(corpus))
+        new = [(w, lp) for w, lp in bg if w not in own]
+        z = sum(10 ** lp for _, lp in bg)
+        assert len(vocab) == len(own | {w for w, _ in bg}) + 1          # and </s>
+        for w, lp in new[:50]:                                             # 0.1 of the mass, by frequency
+            assert abs(10 ** m[1][(w,)][0] - 0.1 * 10 ** lp / z) < 2e-4 * 10 ** m[1][(w,)][0], w
+        assert abs(sum(10 ** m[1][(w,)][0] for w, _ in new) - 0.1 * sum(10 ** lp for _, lp in new) / z) < 1e-3
 
     def p(h, w):
         g = (*h, w)
@@ -229,6 +240,8 @@ def test_the_instruction_language_model_is_a_normalised_backoff_trigram():
         arpa(corpus, order=7)
     with pytest.raises(InputError, match="no words"):
         arpa([[]])
+    with pytest.raises(InputError, match="background_mass"):
+        arpa(corpus, background=[("could", -2.8)], background_mass=1.0)
 
 
 def test_the_language_model_can_say_every_word_the_rules_read():
@@ -269,6 +282,41 @@ def test_free_mode_decodes_free_sentences_end_to_end():
     assert found / total >= 0.9 and exact >= 3, (found, total, exact)
     with pytest.raises(InputError, match="'grammar', 'kws', 'lm', 'free'"):
         KeywordSpotter(mode="cloud")
+
+
+def test_the_shipped_background_words_are_the_bundled_model_s_most_probable():
+    """tools/make_background_words.py --check: the shipped list is what the installed pocketsphinx model gives."""
+    _need("pocketsphinx")
+    import subprocess
+    import sys
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    run = subprocess.run([sys.executable, os.path.join(root, "tools", "make_background_words.py"), "--check"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stdout + run.stderr
+    from labkit.skills.langmodel import background_words
+    words = background_words()
+    assert len(words) == 2000 and [lp for _, lp in words] == sorted((lp for _, lp in words), reverse=True)
+
+
+def test_an_open_vocabulary_hears_chatter_as_chatter():
+    """Off-task speech holds words no lab phrase has: the closed instruction model must hear other words, some of
+    them keywords (measured: 'what time it is' as 'lift it', 'done for today' as 'clean it and put them', 'a
+    moment' as 'rinse'); with general English's frequent words beside it, the same recordings name no primitive,
+    and an instruction with an unscripted opener is still read."""
+    _need("espeak-ng", "pocketsphinx")
+    closed, open_vocab = KeywordSpotter(mode="free"), KeywordSpotter(mode="free", open_vocabulary=True)
+    assert repr(open_vocab) == "KeywordSpotter(mode='free', instruction rules, open vocabulary)"
+    spurious = 0
+    for text in ("Could you tell me what time it is?", "Alright, I think we are done for today.",
+                 "Wait a moment, please."):
+        x, sr = synthesise(text, "en-us", 160)
+        assert open_vocab.sequence(x, sr) == [], text
+        spurious += len(closed.sequence(x, sr))
+    assert spurious >= 2, "the closed model heard no keyword in the chatter: the open vocabulary buys nothing here"
+    x, sr = synthesise("Could you grab the glass rod and stir the mixture with it?", "en-us", 160)
+    assert open_vocab.sequence(x, sr) == [6, 3]
+    with pytest.raises(InputError, match="only in free mode"):
+        KeywordSpotter(open_vocabulary=True)
 
 
 def test_free_mode_keeps_the_transcript_of_one_of_its_warps():

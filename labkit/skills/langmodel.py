@@ -22,7 +22,8 @@ import numpy as np
 from labkit.errors import InputError
 from labkit.skills.commands import OBJECTS, PRONOUNS
 
-__all__ = ["CLAUSE_PHRASES", "OPENERS", "CONNECTIVES", "ADVERBS", "instruction_corpus", "arpa", "vocabulary"]
+__all__ = ["CLAUSE_PHRASES", "OPENERS", "CONNECTIVES", "ADVERBS", "BACKGROUND_MASS", "instruction_corpus", "arpa",
+           "vocabulary", "background_words"]
 
 #: what an operator says for each primitive: groups of (verb forms, objects, endings), crossed in the corpus
 CLAUSE_PHRASES = {
@@ -54,6 +55,8 @@ OPENERS = ("", "", "", "okay", "ok", "now", "so", "first", "let me", "i will", "
            "you")
 #: what a clause may end with, whatever it does (drawn with half the synonym swaps' probability)
 ADVERBS = ("carefully", "once more", "one more time", "again", "slowly", "gently")
+#: the unigram share free mode's trigram keeps for :func:`background_words` (fixed beforehand, not tuned)
+BACKGROUND_MASS = 0.1
 #: what joins two clauses
 CONNECTIVES = ("and", "then", "and then", "now", "next", "after that", "finally", "and finally", "", "", "so",
                "then i", "let me")
@@ -121,6 +124,34 @@ def instruction_corpus(n=4000, seed=0, max_clauses=5, synonyms=0.2):
     return out
 
 
+def background_words(n=None):
+    """General English's most frequent words with their log10 probabilities, ``[(word, log10 P), ...]``.
+
+    The shipped ``data/background_words.txt`` (the bundled pocketsphinx model's 2000 most probable
+    unigrams, written by ``tools/make_background_words.py``), most probable first; free mode gives them
+    :data:`BACKGROUND_MASS` of its trigram's unigram mass.
+
+    Parameters
+    ----------
+    n : int, optional
+        Only the first ``n``.
+
+    Returns
+    -------
+    list of (str, float)
+
+    Examples
+    --------
+    >>> from labkit.skills.langmodel import background_words
+    >>> [w for w, _ in background_words(5)]
+    ['the', 'to', 'i', 'and', 'a']
+    """
+    from importlib.resources import files  # lazy: only free mode needs the file
+    text = files("labkit.skills").joinpath("data", "background_words.txt").read_text(encoding="utf-8")
+    rows = [line.split() for line in text.splitlines() if line and not line.startswith("#")]
+    return [(w, float(lp)) for w, lp in rows][:n]
+
+
 def vocabulary(sentences):
     """Every distinct word of the tokenised ``sentences`` (lists of words) once, sorted.
 
@@ -133,7 +164,7 @@ def vocabulary(sentences):
     return sorted({w for s in sentences for w in s})
 
 
-def arpa(sentences, order=3, discount=0.5):
+def arpa(sentences, order=3, discount=0.5, background=None, background_mass=0.0):
     """An ARPA-format back-off n-gram model of ``sentences`` (absolute discounting).
 
     For an n-gram ``h w`` seen ``c(h w)`` times after history ``h`` (seen
@@ -152,6 +183,13 @@ def arpa(sentences, order=3, discount=0.5):
         Largest n (1 to 5).
     discount : float, optional
         ``D``, in (0, 1).
+    background : sequence of (str, float), optional
+        Words of an open vocabulary with their log10 probabilities (:func:`background_words`): they
+        get ``background_mass`` of the unigram distribution, in proportion to those probabilities,
+        and the sentences' own unigrams the rest; every back-off reaches them, so a word the
+        sentences lack can still be recognised as itself.
+    background_mass : float, optional
+        Their share, in [0, 1) (0 with no ``background``).
 
     Returns
     -------
@@ -162,7 +200,7 @@ def arpa(sentences, order=3, discount=0.5):
     Raises
     ------
     InputError
-        If there are no words, or ``order``/``discount`` are out of range.
+        If there are no words, or ``order``/``discount``/``background_mass`` are out of range.
 
     Examples
     --------
@@ -172,12 +210,19 @@ def arpa(sentences, order=3, discount=0.5):
     ['ngram 1=5', 'ngram 2=5']
     >>> [line for line in text.splitlines() if line.endswith("<s> shake")]   # P = (1 - 0.5) / 2
     ['-0.6021 <s> shake']
+    >>> open_vocab = arpa([["stir", "it"]], order=2, background=[("could", -2.8), ("the", -1.4)],
+    ...                   background_mass=0.1)
+    >>> [line for line in open_vocab.splitlines() if line.split()[1:2] == ["could"]]  # 0.1 * 10**-2.8 / (10**-2.8 + 10**-1.4)
+    ['-2.4170 could 0.0000']
     """
     if not 1 <= int(order) <= 5:
         raise InputError(f"order must be 1 to 5; got {order!r}")
     if not 0 < float(discount) < 1:
         raise InputError(f"discount must be in (0, 1); got {discount!r}")
     order, D = int(order), float(discount)
+    lam = float(background_mass) if background else 0.0
+    if not (0 <= lam < 1):
+        raise InputError(f"background_mass must be in [0, 1); got {background_mass!r}")
     counts = [Counter() for _ in range(order + 1)]  # counts[k][ngram tuple of length k]
     for s in sentences:
         toks = ["<s>", *s, "</s>"]
@@ -193,7 +238,12 @@ def arpa(sentences, order=3, discount=0.5):
     prob = [dict() for _ in range(order + 1)]
     total = sum(counts[1].values())
     for g, c in counts[1].items():
-        prob[1][g] = c / total
+        prob[1][g] = (1 - lam) * c / total
+    if lam:
+        weights = {str(w): 10.0 ** float(lp) for w, lp in background}
+        z = sum(weights.values())
+        for w, q in weights.items():
+            prob[1][(w,)] = prob[1].get((w,), 0.0) + lam * q / z
     prob[1][("<s>",)] = 0.0
     hist = [None] + [Counter() for _ in range(order)]   # hist[k][h]: c(h) over k-grams with |h| = k - 1
     types = [None] + [defaultdict(int) for _ in range(order)]

@@ -29,7 +29,11 @@ the keywords, timed by pocketsphinx's word segmentation. The modes:
     :data:`FREE_WARPS`), the most likely transcript kept: four times the
     decoding time, for voices unlike the model's; each frame is scored with
     eight Gaussians of each codebook, not pocketsphinx's four
-    (:data:`FREE_TOPN`: a closer likelihood in noise).
+    (:data:`FREE_TOPN`: a closer likelihood in noise). ``open_vocabulary=True``
+    adds general English's frequent words to the trigram, so off-task remarks
+    ("Wait a moment, please.") are heard as themselves rather than as commands:
+    better on clean speech with unscripted words, worse at 20 dB (see
+    :class:`KeywordSpotter`).
 """
 
 import functools
@@ -45,7 +49,7 @@ from labkit.errors import HardwareError, InputError
 from labkit.skills.audio import RATE, log_mmse, read_wav, suppress_noise, to_model_rate, utterances
 from labkit.skills.commands import timed_command_hits
 from labkit.skills.keywords import SPOKEN_PHRASES, KeywordHit, extract_keywords
-from labkit.skills.langmodel import arpa, instruction_corpus, vocabulary
+from labkit.skills.langmodel import BACKGROUND_MASS, arpa, background_words, instruction_corpus, vocabulary
 
 __all__ = ["RATE", "MODES", "FILLERS", "FREE_WARPS", "DENOISERS", "KeywordSpotter", "to_model_rate", "read_wav",
            "utterances", "listen", "pocketsphinx_available"]
@@ -135,6 +139,15 @@ class KeywordSpotter:
         Frequency warp factors (vocal tract length normalisation): each recording is decoded with each
         and the most likely transcript kept, so a voice unlike the acoustic model's is heard through
         the warp that fits it best; default :data:`FREE_WARPS` in ``"free"``, ``(1.0,)`` (none) otherwise.
+    open_vocabulary : bool
+        Free mode only: the trigram keeps :data:`~labkit.skills.langmodel.BACKGROUND_MASS` (0.1) of its
+        unigram mass for general English's 2000 most frequent words
+        (:func:`~labkit.skills.langmodel.background_words`), so a word no lab phrase has ("could you",
+        "alright") can be heard as itself instead of as the nearest keyword. A trade: on the held-out
+        sentences (3.3 % of their words outside the instruction model) clean speech gains (keyword recall
+        92.8 -> 94.0 %, exact sequences 71 -> 80 %) and 20 dB noise loses (89.1 -> 86.2 %, 71 -> 68 %),
+        the noise left after denoising heard as short words; the tuning set (0.4 % outside) loses both.
+        Off by default.
 
     Raises
     ------
@@ -156,7 +169,7 @@ class KeywordSpotter:
     """
 
     def __init__(self, mode="grammar", phrases=None, fillers=FILLERS, kws_threshold=1e-40, pronunciations=None,
-                 min_pause=0.35, noise_floor_db=None, denoise=None, warps=None):
+                 min_pause=0.35, noise_floor_db=None, denoise=None, warps=None, open_vocabulary=False):
         if mode not in MODES:
             raise InputError(f"mode must be one of {', '.join(map(repr, MODES))}; got {mode!r}")
         self.mode = mode
@@ -179,11 +192,15 @@ class KeywordSpotter:
         self.warps = tuple(float(w) for w in (warps if warps is not None else FREE_WARPS if mode == "free" else (1.0,)))
         if not self.warps or not all(0.5 <= w <= 1.5 for w in self.warps):
             raise InputError(f"warps must be one or more frequency warp factors in [0.5, 1.5]; got {warps!r}")
+        if open_vocabulary not in (True, False) or (open_vocabulary and mode != "free"):
+            raise InputError(f"open_vocabulary must be True or False, and True only in free mode; got "
+                             f"{open_vocabulary!r} in mode {mode!r}")
+        self.open_vocabulary = bool(open_vocabulary)
         self._decoders = {}
 
     def __repr__(self):
         if self.mode == "free":
-            return "KeywordSpotter(mode='free', instruction rules)"
+            return f"KeywordSpotter(mode='free', instruction rules{', open vocabulary' if self.open_vocabulary else ''})"
         return f"KeywordSpotter(mode={self.mode!r}, {sum(map(len, self.phrases.values()))} phrases)"
 
     # -- decoder -----------------------------------------------------------
@@ -212,7 +229,7 @@ class KeywordSpotter:
 
     def _words(self):
         if self.mode == "free":
-            return set(_free_lm()[0])
+            return set(_free_lm(self.open_vocabulary)[0])
         ws = {w for ps in self.phrases.values() for p in ps for w in p.split()}
         if self.mode == "grammar":
             ws |= set(self.fillers)
@@ -235,7 +252,7 @@ class KeywordSpotter:
             d = ps.Decoder(**kw)
         elif self.mode == "free":
             # a dictionary of the model's words alone: with all 134 000 of the bundled one, loading the
-            # trigram takes pocketsphinx about 30 s; with these 90, a few milliseconds
+            # trigram takes pocketsphinx about 30 s; with these 90 (2040 with open_vocabulary), under 0.5 s
             # topn: more of each codebook's Gaussians per frame, a closer likelihood where noise blurs
             # the frame (tuning set at 20 dB SNR, topn 4 -> 8: recall 88.1 -> 89.6 %, exact 75 -> 77 % after
             # spectral subtraction; 89.0 -> 92.2 %, 75 -> 81 % after log-MMSE; clean 94.2 -> 94.5 %)
@@ -267,7 +284,7 @@ class KeywordSpotter:
                 os.unlink(name)
             d.activate_search("labkit_kws")
         elif self.mode == "free":
-            with _temp_file(_free_lm()[1], ".arpa") as name:
+            with _temp_file(_free_lm(self.open_vocabulary)[1], ".arpa") as name:
                 d.add_lm_file("labkit_free", name)
             d.activate_search("labkit_free")
         self._cmn = d.get_cmn(False)
@@ -409,11 +426,16 @@ class KeywordSpotter:
         return [h.primitive for h in self.recognise(audio, samplerate)]
 
 
-@functools.lru_cache(maxsize=1)
-def _free_lm():
-    """``(vocabulary, ARPA text)`` of free mode's instruction trigram (built once: 1 s)."""
+@functools.lru_cache(maxsize=2)
+def _free_lm(open_vocabulary=False):
+    """``(vocabulary, ARPA text)`` of free mode's instruction trigram, with general English's frequent words
+    (``open_vocabulary``) or without (built once each: 1 s)."""
     corpus = instruction_corpus(4000, seed=0)
-    return tuple(vocabulary(corpus)), arpa(corpus, order=3)
+    if not open_vocabulary:
+        return tuple(vocabulary(corpus)), arpa(corpus, order=3)
+    background = background_words()
+    words = sorted(set(vocabulary(corpus)) | {w for w, _ in background})
+    return tuple(words), arpa(corpus, order=3, background=background, background_mass=BACKGROUND_MASS)
 
 
 @contextmanager
