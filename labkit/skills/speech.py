@@ -252,7 +252,7 @@ class KeywordSpotter:
             d = ps.Decoder(**kw)
         elif self.mode == "free":
             # a dictionary of the model's words alone: with all 134 000 of the bundled one, loading the
-            # trigram takes pocketsphinx about 30 s; with these 90 (2040 with open_vocabulary), under 0.5 s
+            # trigram takes pocketsphinx about 30 s; with these 102 (2041 with open_vocabulary), under 0.5 s
             # topn: more of each codebook's Gaussians per frame, a closer likelihood where noise blurs
             # the frame (tuning set at 20 dB SNR, topn 4 -> 8: recall 88.1 -> 89.6 %, exact 75 -> 77 % after
             # spectral subtraction; 89.0 -> 92.2 %, 75 -> 81 % after log-MMSE; clean 94.2 -> 94.5 %)
