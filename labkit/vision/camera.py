@@ -8,6 +8,8 @@ distortion coefficients (k1, k2, p1, p2, k3) of ``cv2.projectPoints``.
 Pixels: u right, v down, the centre of the top-left pixel at (0, 0).
 """
 
+import math
+
 import cv2
 import numpy as np
 
@@ -349,9 +351,13 @@ def scara_camera(f=800.0, dist=(-0.25, 0.10, 0.0, 0.0, 0.0), size=(640, 480), ya
     """
     w, h = size
     cx, cy = (w - 1) / 2, (h - 1) / 2
-    height = f * PAPER_SCALE if height is None else float(height)
+    given = height
+    try:
+        height = f * PAPER_SCALE if height is None else float(height)
+    except (TypeError, ValueError):
+        height = math.nan
     if not (np.isfinite(height) and height > 0):
-        raise InputError(f"height must be a positive number of metres; got {height!r}")
+        raise InputError(f"height must be a positive number of metres (the lens above the table); got {given!r}")
     scale = height / f
     du, dv = PAPER_CENTRE_PIXEL[0] - cx, PAPER_CENTRE_PIXEL[1] - cy
     pos = (PAPER_BOARD_CENTRE[0] - du * scale, PAPER_BOARD_CENTRE[1] + dv * scale, height)
