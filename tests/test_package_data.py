@@ -131,14 +131,15 @@ def test_wheel_finds_configs_by_name(site, tmp_path):
     assert lines[4].startswith("ERR no robot config 'nosuchbot'; available: ['desktop_arm', 'parallel_scara']")
 
 
-def test_wheel_reads_the_free_sentence_sets(site, tmp_path):
+def test_wheel_reads_the_free_sentence_sets_and_the_background_words(site, tmp_path):
     code = ("import labkit.skills as s\n"
+            "from labkit.skills.langmodel import background_words\n"
             f"assert s.__file__.startswith({str(site)!r}), s.__file__\n"
-            "print(len(s.load_free_sentences()), len(s.load_free_sentences(held_out=True)))\n")
+            "print(len(s.load_free_sentences()), len(s.load_free_sentences(held_out=True)), len(background_words()))\n")
     r = _run(site, ["-c", code], tmp_path)
     assert r.returncode == 0, r.stderr
-    tuning, held = map(int, r.stdout.split())
-    assert tuning >= 40 and held >= 20
+    tuning, held, background = map(int, r.stdout.split())
+    assert tuning >= 40 and held >= 40 and background == 2000
 
 
 def test_wheel_jog_and_doctor(site, tmp_path):
