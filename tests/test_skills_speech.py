@@ -285,12 +285,12 @@ def test_free_mode_decodes_free_sentences_end_to_end():
 
 
 def test_the_shipped_background_words_are_the_bundled_model_s_most_probable():
-    """tools/make_background_words.py --check: the shipped list is what the installed pocketsphinx model gives."""
+    """tools/extract_background_words.py --check: the shipped list is what the installed pocketsphinx model gives."""
     _need("pocketsphinx")
     import subprocess
     import sys
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    run = subprocess.run([sys.executable, os.path.join(root, "tools", "make_background_words.py"), "--check"],
+    run = subprocess.run([sys.executable, os.path.join(root, "tools", "extract_background_words.py"), "--check"],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stdout + run.stderr
     from labkit.skills.langmodel import background_words

@@ -194,8 +194,10 @@ def capture_crops(image, size=90, mask=None, blobs=None, detect=None, scale=None
         cx, cy = (int(round(v)) for v in b.centroid)
         x0, y0 = cx - side // 2 + big, cy - side // 2 + big
         patch = pad[y0:y0 + side, x0:x0 + side]
-        if side != size:   # area averaging when shrinking (no aliasing of the spangle), bilinear when enlarging
-            patch = cv2.resize(patch, (size, size), interpolation=cv2.INTER_AREA if side > size else cv2.INTER_LINEAR)
+        if side < size:    # enlarging: OpenCV's bit-exact bilinear, so a Pi and a laptop crop alike
+            patch = cv2.resize(patch, (size, size), interpolation=cv2.INTER_LINEAR_EXACT)
+        elif side > size:  # shrinking: area averaging, no aliasing of the zinc's spangle
+            patch = cv2.resize(patch, (size, size), interpolation=cv2.INTER_AREA)
         crops[i] = patch
     return crops, list(blobs)
 

@@ -128,7 +128,7 @@ def background_words(n=None):
     """General English's most frequent words with their log10 probabilities, ``[(word, log10 P), ...]``.
 
     The shipped ``data/background_words.txt`` (the bundled pocketsphinx model's 2000 most probable
-    unigrams, written by ``tools/make_background_words.py``), most probable first; free mode gives them
+    unigrams, written by ``tools/extract_background_words.py``), most probable first; free mode gives them
     :data:`BACKGROUND_MASS` of its trigram's unigram mass.
 
     Parameters

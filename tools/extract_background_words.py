@@ -7,8 +7,8 @@ keeps a small share of its unigram mass for the most frequent words of general E
 from the unigrams of pocketsphinx's bundled US-English model (news and conversation text), those
 spelt with letters alone and in its pronouncing dictionary, with their log10 probabilities.
 
-    .venv/bin/python tools/make_background_words.py           # write the file (needs pocketsphinx)
-    .venv/bin/python tools/make_background_words.py --check   # compare with the shipped file
+    .venv/bin/python tools/extract_background_words.py           # write the file (needs pocketsphinx)
+    .venv/bin/python tools/extract_background_words.py --check   # compare with the shipped file
 """
 
 import argparse
@@ -45,7 +45,7 @@ def background_words(n=N_WORDS):
 def render(rows):
     head = ["# The most probable words of pocketsphinx's bundled US-English language model (letters only, in its",
             "# pronouncing dictionary), with their log10 unigram probabilities: free mode's background vocabulary",
-            "# (labkit.skills.langmodel). Made by tools/make_background_words.py; one word a line."]
+            "# (labkit.skills.langmodel). Made by tools/extract_background_words.py; one word a line."]
     return "\n".join(head + [f"{w} {lp:.4f}" for w, lp in rows]) + "\n"
 
 
