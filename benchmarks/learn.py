@@ -362,31 +362,23 @@ def report_detectors(parts, digits, ae_seeds, digit_list, n_val_parts, n_val_dig
 
 def camera_heights(heights=(0.175, 0.1928, 0.2323, 0.27), tables=12, n_parts=8):
     """The sorting cell with its camera mounted at other heights: crops resampled to the classifier's 0.241 mm/px
-    (what the cell does) beside the same frames cropped raw (90 frame pixels), the shipped ONNX classifier."""
+    (what the cell does) beside the same frames cropped raw (``resample=False``: 90 frame pixels), the shipped
+    ONNX classifier."""
     from labkit.cells import run_sorting_demo
-    from labkit.learn import SHIPPED_MODEL, OnnxClassifier, capture_crops
-    from labkit.vision import detect_parts, scara_camera, worktable
-    clf = OnnxClassifier(SHIPPED_MODEL)
     print(f"sorting cell, camera at other heights: {tables} tables x {n_parts} parts (half defective), shipped "
           "classifier at its sidecar threshold")
     print(f"{'lens height':>12} {'scale':>6} {'found':>7} {'resampled: right':>17} {'good flagged':>13} "
           f"{'raw crops: right':>17} {'good flagged':>13}")
     for h in heights:
-        found = right = fa = raw_right = raw_fa = n = 0
-        for seed in range(tables):
-            out = run_sorting_demo(seed=seed, robot="sim", camera_height=h, n_parts=n_parts)
-            found, right, n = found + out.found, right + out.correct, n + out.parts_on_table
-            fa += sum(r["label"] == "defective" and r["truth"] == "good" for r in out.rows)
-            scene, cam = worktable(n_parts, 0.5, seed=seed), scara_camera(height=h)
-            frame, truth = scene.render(cam, noise=1.0, seed=seed)
-            crops, blobs = capture_crops(frame, blobs=detect_parts(frame, mask=scene.work_mask(cam)))
-            flagged = clf.predict_proba(crops)[:, 1] > clf.threshold
-            tp = np.array([q["pixel"] for q in truth.parts])
-            k = np.linalg.norm(np.array([b.centroid for b in blobs])[:, None] - tp[None], axis=-1).argmin(1)
-            bad = np.array([scene.parts[i].defect is not None for i in k])
-            raw_right, raw_fa = raw_right + int(np.sum(flagged == bad)), raw_fa + int(np.sum(flagged & ~bad))
-        print(f"{h * 1e3:9.1f} mm {0.1928 / h:5.2f}x {found:3d}/{n:3d} {right:10d}/{found:<6d} {fa:13d} "
-              f"{raw_right:10d}/{found:<6d} {raw_fa:13d}")
+        cells = []
+        for resample in (True, False):
+            found = right = fa = n = 0
+            for seed in range(tables):
+                out = run_sorting_demo(seed=seed, robot="sim", camera_height=h, n_parts=n_parts, resample=resample)
+                found, right, n = found + out.found, right + out.correct, n + out.parts_on_table
+                fa += sum(r["label"] == "defective" and r["truth"] == "good" for r in out.rows)
+            cells.append(f"{right:10d}/{found:<6d} {fa:13d}")
+        print(f"{h * 1e3:9.1f} mm {0.1928 / h:5.2f}x {found:3d}/{n:3d} {cells[0]} {cells[1]}")
 
 
 def main(argv=None):

@@ -262,20 +262,14 @@ def test_the_sorting_cell_sorts_under_a_camera_mounted_higher():
     """0.71x the training scale, past the suite's 0.83: resampled from the camera model, the crops keep the
     parts right (>= 95 %; measured 48 of 48); the same frames cropped raw flag good parts (41 of 48 right)."""
     from labkit.cells import run_sorting_demo
-    from labkit.vision import detect_parts, scara_camera, worktable
-    clf = L.OnnxClassifier(L.SHIPPED_MODEL)
     right = raw_right = total = 0
     for seed in range(6):
         out = run_sorting_demo(seed=seed, n_parts=8, robot="sim", camera_height=0.27)
         assert out.found == out.parts_on_table == 8 and out.table_empty_after, out
         right, total = right + out.correct, total + out.classified
-        scene, cam = worktable(8, 0.5, seed=seed), scara_camera(height=0.27)
-        frame, truth = scene.render(cam, noise=1.0, seed=seed)
-        crops, blobs = L.capture_crops(frame, blobs=detect_parts(frame, mask=scene.work_mask(cam)))
-        tp = np.array([p["pixel"] for p in truth.parts])
-        k = np.linalg.norm(np.array([b.centroid for b in blobs])[:, None] - tp[None], axis=-1).argmin(1)
-        labels = np.array([scene.parts[i].defect is not None for i in k])
-        raw_right += int(np.sum((clf.predict_proba(crops)[:, 1] > clf.threshold) == labels))
+        raw = run_sorting_demo(seed=seed, n_parts=8, robot="sim", camera_height=0.27, resample=False)
+        assert [r["truth"] for r in raw.rows] == [r["truth"] for r in out.rows]      # the same parts, cropped raw
+        raw_right += raw.correct
     assert total == 48 and right >= 0.95 * total, f"{right} of {total} right at a 270 mm camera"
     assert raw_right < right, f"raw crops {raw_right}, resampled {right} of {total}"
     with pytest.raises(InputError, match="camera_height"):

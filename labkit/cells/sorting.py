@@ -246,18 +246,19 @@ def _shifted(image, camera, seed):
 
 
 def _crops(image, blobs, to_table):
-    """capture_crops of ``blobs``, each resampled to the classifier's 0.241 mm/px as ``to_table`` measures it there."""
+    """capture_crops of ``blobs``, each resampled to the classifier's 0.241 mm/px as ``to_table`` measures it there
+    (``to_table`` None: 90 frame pixels, not resampled)."""
     uv = [b.centroid for b in blobs]
-    return capture_crops(image, blobs=blobs, scale=metres_per_pixel(to_table, uv) if uv else None)
+    return capture_crops(image, blobs=blobs, scale=metres_per_pixel(to_table, uv) if uv and to_table else None)
 
 
-def _calibration_crops(n, camera, seed, cam):
+def _calibration_crops(n, camera, seed, cam, resample):
     """Crops of ``n`` good parts on a table of their own, seen by the actual camera ``cam`` (the operator's
     calibration)."""
     scene = worktable(int(n), 0.0, seed=seed + CALIBRATION_SEED)
     frame, _ = scene.render(cam, noise=1.0, seed=seed + CALIBRATION_SEED)
     frame = _shifted(frame, camera, seed + CALIBRATION_SEED)
-    crops, _ = _crops(frame, detect_parts(frame, mask=scene.work_mask(cam)), cam.pixel_to_table)
+    crops, _ = _crops(frame, detect_parts(frame, mask=scene.work_mask(cam)), cam.pixel_to_table if resample else None)
     if not len(crops):
         raise LabkitError(f"the calibration table of {n} good parts showed no part to the detector")
     return crops
@@ -311,7 +312,7 @@ def _classifier(model, train, seed, progress):
 
 def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, robot_config=None, progress=None,
                      train=False, locate=None, robot="mock", camera=None, calibrate=0, detect=detect_parts,
-                     camera_height=None):
+                     camera_height=None, resample=True):
     """Sort the parts of a synthetic worktable into a good and a defective tray (the module docstring's job).
 
     Parameters
@@ -348,6 +349,9 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         classifier's training scale, 0.241 mm/px, measured at its part on the camera model
         (``locate`` where given: :func:`labkit.vision.metres_per_pixel`), so a higher camera and
         the lens's distortion towards the corners give the classifier parts of their trained size.
+    resample : bool
+        False: crop 90 x 90 frame pixels as [ParallelScara] does, whatever the scale (to measure what
+        the resampling buys).
 
     Returns
     -------
@@ -376,7 +380,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
     image, truth = scene.render(cam, noise=1.0, seed=seed)
     image = _shifted(image, camera, seed)
     out.parts_on_table = len(scene.parts)
-    crops, blobs = _crops(image, detect(image, mask=mask), to_table)
+    crops, blobs = _crops(image, detect(image, mask=mask), to_table if resample else None)
     out.found = len(blobs)
     out.seconds["vision"] = time.perf_counter() - t_start
 
@@ -387,7 +391,7 @@ def run_sorting_demo(seed=0, html=None, n_parts=8, defect_rate=0.5, model=None, 
         out.calibration = calibrate
     elif calibrate:
         t0 = time.perf_counter()
-        out.calibration = calibrate_tone(_calibration_crops(calibrate, camera, seed, cam), clf)
+        out.calibration = calibrate_tone(_calibration_crops(calibrate, camera, seed, cam, resample), clf)
         out.seconds["camera calibration"] = time.perf_counter() - t0
     if out.calibration is not None and len(crops):
         crops = out.calibration.transform(crops)
