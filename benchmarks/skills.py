@@ -19,7 +19,8 @@ Measures, on this machine:
    keyword recall (in-order matches, LCS, over all keywords) and exact
    sequences, with the fixed phrases and with the instruction rules
    (labkit.skills.commands) reading the same transcript; free mode per voice;
-   free mode with ``open_vocabulary`` (free+open) beside it, and both on twelve
+   free mode with ``open_vocabulary`` (free+open) and with the US dictionary
+   alone (free-us, no British variants; ``--modes``) beside it, and the free modes on twelve
    off-task remarks ("Wait a moment, please."): utterances heard as commands;
 2. motion recognition accuracy on held-out synthetic clips: appearance
    stream, motion stream and fused (training and test clips from different
@@ -110,9 +111,15 @@ def free_clips(sentences, per_sentence, snrs, seed):
     return out
 
 
+#: the free-mode recognisers measure 1b can run: the default, with the open vocabulary, and with the US dictionary
+#: alone (without the RP variants)
+FREE_VARIANTS = {"free": {"mode": "free"}, "free+open": {"mode": "free", "open_vocabulary": True},
+                 "free-us": {"mode": "free", "rp_pronunciations": False}}
+
+
 def free_benchmark(mode, clips):
     """{(snr, reader, voice or "all"): [recall hits, exact, extra, n_keywords, n_sentences]}, decode time per clip."""
-    sp = KeywordSpotter(mode="free", open_vocabulary=True) if mode == "free+open" else KeywordSpotter(mode=mode)
+    sp = KeywordSpotter(**FREE_VARIANTS[mode]) if mode in FREE_VARIANTS else KeywordSpotter(mode=mode)
     sp.decoder()
     acc, t_total = {}, 0.0
     for truth, voice, _, snr, x, _ in clips:
@@ -145,7 +152,7 @@ FREE_SETS = (("tuning", False, 0), ("held-out", True, 5000))
 
 def _cell(a):
     ok, ex, extra, n, m = a
-    return f"{100 * ok / n:.1f} % / {100 * ex / m:.0f} %", f"({extra} extra)"
+    return f"{100 * ok / n:.1f} % / {100 * ex / m:.1f} %", f"({extra} extra)"
 
 
 def _passes(acc, v="all"):
@@ -212,7 +219,8 @@ def main():
     ap.add_argument("--trials", type=int, default=3000)
     ap.add_argument("--free", action="store_true", help="only measure 1b, free instructions")
     ap.add_argument("--modes", default="free,free+open,grammar,kws,lm",
-                    help="the recognisers measure 1b runs (comma-separated; free+open: free mode with open_vocabulary)")
+                    help="the recognisers measure 1b runs (comma-separated; free+open: free mode with open_vocabulary; "
+                    "free-us: free mode with the US dictionary alone, no RP variants)")
     args = ap.parse_args()
     q = args.quick
     rows = []

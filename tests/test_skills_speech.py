@@ -369,3 +369,40 @@ def test_free_mode_denoises_with_log_mmse_by_default():
     assert KeywordSpotter(mode="free", denoise=False).denoise is False
     with pytest.raises(InputError, match="denoise must be True, False or one of 'log-mmse', 'subtract'; got 'wiener'"):
         KeywordSpotter(mode="free", denoise="wiener")
+
+
+def test_rp_variants_follow_the_two_rules_and_number_after_the_word_s_own():
+    """Non-rhotic (an /r/ before a consonant or the end goes, ER -> AH) and BATH (a lexical set, AE -> AA); an /r/
+    before a vowel stays; the variants of a word with alternatives already are numbered after them."""
+    from labkit.skills.pronounce import BATH_WORDS, dictionary_text, rp_variants
+    assert rp_variants("more", "M AO R") == ["M AO"]
+    assert rp_variants("firmly", "F ER M L IY") == ["F AH M L IY"]
+    assert rp_variants("sample", "S AE M P AH L") == ["S AA M P AH L"]
+    assert rp_variants("mass", "M AE S") == [] and "mass" not in BATH_WORDS   # a sound rule would change it
+    assert rp_variants("rinse", "R IH N S") == [] and rp_variants("very", "V EH R IY") == []
+    import tempfile
+    with tempfile.NamedTemporaryFile("w", suffix=".dict", delete=False) as fh:
+        fh.write("return R IH T ER N\nreturn(2) R IY T ER N\nrack R AE K\nstir S T ER\n")
+    try:
+        text = dictionary_text(fh.name, {"return", "rack"})
+        plain = dictionary_text(fh.name, {"return", "rack"}, vary=())
+    finally:
+        os.unlink(fh.name)
+    assert text.splitlines() == ["return R IH T ER N", "return(2) R IY T ER N", "rack R AE K",
+                                 "return(3) R IH T AH N", "return(4) R IY T AH N"]
+    assert plain.splitlines() == text.splitlines()[:3]
+
+
+def test_free_mode_hears_a_british_stir_with_the_rp_variants():
+    """'Stir' said /stɜː/ (espeak-ng's RP and northern British voices): with the US dictionary alone free mode
+    hears another word and loses the keyword; with the RP variants (its default) the whole sequence comes out."""
+    _need("espeak-ng", "pocketsphinx")
+    rp, us = KeywordSpotter(mode="free"), KeywordSpotter(mode="free", rp_pronunciations=False)
+    assert rp.rp_pronunciations and not KeywordSpotter().rp_pronunciations
+    for voice in ("en-gb-x-rp", "en+m1"):
+        x, sr = synthesise("Stir, then raise the tube, then shake it.", voice, 160)
+        x = np.concatenate([np.zeros(sr // 2, np.int16), x])
+        assert rp.sequence(x, sr) == [3, 10, 2], voice
+        assert us.sequence(x, sr) == [10, 2], voice
+    with pytest.raises(InputError, match="rp_pronunciations must be True or False, and True only in free mode"):
+        KeywordSpotter(rp_pronunciations=True)

@@ -29,7 +29,10 @@ the keywords, timed by pocketsphinx's word segmentation. The modes:
     :data:`FREE_WARPS`), the most likely transcript kept: four times the
     decoding time, for voices unlike the model's; each frame is scored with
     eight Gaussians of each codebook, not pocketsphinx's four
-    (:data:`FREE_TOPN`: a closer likelihood in noise). ``open_vocabulary=True``
+    (:data:`FREE_TOPN`: a closer likelihood in noise); its dictionary holds the
+    British (RP) variants of each word beside the US pronunciations
+    (:mod:`labkit.skills.pronounce`: "stir" said /stɜː/ is not heard as
+    "so"). ``open_vocabulary=True``
     adds general English's frequent words to the trigram, so off-task remarks
     ("Wait a moment, please.") are heard as themselves rather than as commands:
     better on clean speech with unscripted words, worse at 20 dB (see
@@ -50,6 +53,7 @@ from labkit.skills.audio import RATE, log_mmse, read_wav, suppress_noise, to_mod
 from labkit.skills.commands import timed_command_hits
 from labkit.skills.keywords import SPOKEN_PHRASES, KeywordHit, extract_keywords
 from labkit.skills.langmodel import BACKGROUND_MASS, arpa, background_words, instruction_corpus, vocabulary
+from labkit.skills.pronounce import EXTRA_PRONUNCIATIONS, dictionary_text, rp_variants
 
 __all__ = ["RATE", "MODES", "FILLERS", "FREE_WARPS", "DENOISERS", "KeywordSpotter", "to_model_rate", "read_wav",
            "utterances", "listen", "pocketsphinx_available"]
@@ -58,15 +62,6 @@ __all__ = ["RATE", "MODES", "FILLERS", "FREE_WARPS", "DENOISERS", "KeywordSpotte
 MODES = ("grammar", "kws", "lm", "free")
 #: words a demonstrator may say around a keyword phrase (grammar mode)
 FILLERS = ("now", "i", "then", "next", "and", "first", "finally", "we", "will")
-#: pronunciations (CMU ARPAbet) for keyword words missing from the bundled dictionary
-EXTRA_PRONUNCIATIONS = {
-    "titrate": "T AY T R EY T",
-    "titrated": "T AY T R EY T IH D",
-    "titrates": "T AY T R EY T S",
-    "titration": "T AY T R EY SH AH N",
-    "titrating": "T AY T R EY T IH NG",
-    "stirrer": "S T ER ER",
-}
 #: free mode's frequency warps: each recording is decoded with each, the most likely transcript kept
 FREE_WARPS = (0.8, 0.85, 0.9, 1.0)
 #: the noise removers ``denoise`` names (True: the first)
@@ -148,6 +143,12 @@ class KeywordSpotter:
         92.8 -> 94.0 %, exact sequences 71 -> 80 %) and 20 dB noise loses (89.1 -> 86.2 %, 71 -> 68 %),
         the noise left after denoising heard as short words; the tuning set (0.4 % outside) loses both.
         Off by default.
+    rp_pronunciations : bool, optional
+        Free mode only (its default there): the dictionary also holds each word's British (Received
+        Pronunciation) variants, non-rhotic and with BATH's /ɑː/ (:func:`~labkit.skills.pronounce.rp_variants`),
+        so "stir" said /stɜː/ is not heard as "so". Keyword recall / exact sequences, tuning set: clean
+        94.2 -> 96.2 % / 85 -> 90 %, 20 dB 92.5 -> 93.9 % / 82 -> 85 %; held-out set: clean 92.8 -> 94.3 % /
+        71 -> 75 %, 20 dB 89.1 -> 91.4 % / 71 -> 73 %.
 
     Raises
     ------
@@ -169,7 +170,8 @@ class KeywordSpotter:
     """
 
     def __init__(self, mode="grammar", phrases=None, fillers=FILLERS, kws_threshold=1e-40, pronunciations=None,
-                 min_pause=0.35, noise_floor_db=None, denoise=None, warps=None, open_vocabulary=False):
+                 min_pause=0.35, noise_floor_db=None, denoise=None, warps=None, open_vocabulary=False,
+                 rp_pronunciations=None):
         if mode not in MODES:
             raise InputError(f"mode must be one of {', '.join(map(repr, MODES))}; got {mode!r}")
         self.mode = mode
@@ -196,6 +198,12 @@ class KeywordSpotter:
             raise InputError(f"open_vocabulary must be True or False, and True only in free mode; got "
                              f"{open_vocabulary!r} in mode {mode!r}")
         self.open_vocabulary = bool(open_vocabulary)
+        if rp_pronunciations is None:
+            rp_pronunciations = mode == "free"
+        if rp_pronunciations not in (True, False) or (rp_pronunciations and mode != "free"):
+            raise InputError(f"rp_pronunciations must be True or False, and True only in free mode; got "
+                             f"{rp_pronunciations!r} in mode {mode!r}")
+        self.rp_pronunciations = bool(rp_pronunciations)
         self._decoders = {}
 
     def __repr__(self):
@@ -256,7 +264,11 @@ class KeywordSpotter:
             # topn: more of each codebook's Gaussians per frame, a closer likelihood where noise blurs
             # the frame (tuning set at 20 dB SNR, topn 4 -> 8: recall 88.1 -> 89.6 %, exact 75 -> 77 % after
             # spectral subtraction; 89.0 -> 92.2 %, 75 -> 81 % after log-MMSE; clean 94.2 -> 94.5 %)
-            with _temp_file(_dictionary_lines(ps, self._words()), ".dict") as name:
+            # RP variants of the instruction words only: of all 2041 words (open_vocabulary) they made
+            # "could you tell me what time it is" a command ("lift")
+            vary = _free_lm(False)[0] if self.rp_pronunciations else ()
+            text = dictionary_text(ps.Config()["dict"], self._words(), vary)
+            with _temp_file(text, ".dict") as name:
                 d = ps.Decoder(lm=None, dict=name, lw=5.0, topn=FREE_TOPN, **kw)
         else:
             d = ps.Decoder(lm=None, **kw)
@@ -264,6 +276,10 @@ class KeywordSpotter:
         for w in sorted(self._words()):
             if w in self.pronunciations:
                 d.add_word(w, self.pronunciations[w], False)
+                if self.rp_pronunciations:      # the RP variants the dictionary's own words get (dictionary_text)
+                    for k, v in enumerate(rp_variants(w, self.pronunciations[w]), start=2):
+                        if d.lookup_word(f"{w}({k})") is None:
+                            d.add_word(f"{w}({k})", v, False)
             elif d.lookup_word(w) is None:
                 missing.append(w)
         if missing:
@@ -447,13 +463,6 @@ def _temp_file(text, suffix):
         yield fh.name
     finally:
         os.unlink(fh.name)
-
-
-def _dictionary_lines(ps, words):
-    """The bundled dictionary's entries (alternative pronunciations too) of ``words``, as its text."""
-    words = set(words)
-    with open(ps.Config()["dict"], encoding="utf-8") as fh:
-        return "".join(line for line in fh if line.split(" ", 1)[0].split("(", 1)[0] in words)
 
 
 def hits_from_words(words, phrases=None):
