@@ -100,6 +100,11 @@ def test_unknown_word_needs_a_pronunciation():
         KeywordSpotter(phrases={3: ("zorbify the mixture",)}).decoder()
     ok = KeywordSpotter(phrases={3: ("zorbify",)}, pronunciations={"zorbify": "Z AO R B IH F AY"})
     assert ok.decoder() is not None
+    # a word the dictionary has: the given pronunciation joins its own, in free mode with its RP variants after
+    d = KeywordSpotter(mode="free", pronunciations={"grip": "G R IY P", "stir": "S T ER"}).decoder(1.0)
+    assert (d.lookup_word("grip"), d.lookup_word("grip(2)")) == ("G R IH P", "G R IY P")
+    assert (d.lookup_word("stir"), d.lookup_word("stir(2)"), d.lookup_word("stir(3)")) == ("S T ER", "S T AH", None)
+    assert d.lookup_word("stirrer(2)") == "S T AH AH"      # a word labkit adds gets its variants too
 
 
 def test_read_wav_errors(tmp_path):

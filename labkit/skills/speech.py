@@ -119,7 +119,7 @@ class KeywordSpotter:
     kws_threshold : float
         Keyphrase detection threshold in kws mode (smaller: fewer detections).
     pronunciations : dict word -> ARPAbet string, optional
-        For words missing from the bundled dictionary.
+        For words missing from the bundled dictionary; for a word it has, an alternative beside its own.
     min_pause : float
         Pauses of at least this many seconds split utterances.
     noise_floor_db : float, optional
@@ -275,11 +275,9 @@ class KeywordSpotter:
         missing = []
         for w in sorted(self._words()):
             if w in self.pronunciations:
-                d.add_word(w, self.pronunciations[w], False)
-                if self.rp_pronunciations:      # the RP variants the dictionary's own words get (dictionary_text)
-                    for k, v in enumerate(rp_variants(w, self.pronunciations[w]), start=2):
-                        if d.lookup_word(f"{w}({k})") is None:
-                            d.add_word(f"{w}({k})", v, False)
+                # the RP variants the dictionary's own words get (dictionary_text)
+                pron = self.pronunciations[w]
+                _add_pronunciations(d, w, [pron] + (rp_variants(w, pron) if self.rp_pronunciations else []))
             elif d.lookup_word(w) is None:
                 missing.append(w)
         if missing:
@@ -452,6 +450,22 @@ def _free_lm(open_vocabulary=False):
     background = background_words()
     words = sorted(set(vocabulary(corpus)) | {w for w, _ in background})
     return tuple(words), arpa(corpus, order=3, background=background, background_mass=BACKGROUND_MASS)
+
+
+def _add_pronunciations(d, word, prons):
+    """Add ``prons`` (ARPAbet strings) to decoder ``d``'s dictionary for ``word``: the first as ``word`` itself when
+    the dictionary lacks it, each other (and every one for a word it has) as the next free ``word(k)``; one it
+    already holds is skipped."""
+    have, k = [], 1
+    while d.lookup_word(word if k == 1 else f"{word}({k})") is not None:
+        have.append(d.lookup_word(word if k == 1 else f"{word}({k})"))
+        k += 1
+    for p in prons:
+        p = " ".join(p.split())
+        if p not in have:
+            d.add_word(word if k == 1 else f"{word}({k})", p, False)
+            have.append(p)
+            k += 1
 
 
 @contextmanager
