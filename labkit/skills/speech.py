@@ -140,9 +140,9 @@ class KeywordSpotter:
         (:func:`~labkit.skills.langmodel.background_words`), so a word no lab phrase has ("could you",
         "alright") can be heard as itself instead of as the nearest keyword. A trade: on the held-out
         sentences (3.3 % of their words outside the instruction model) clean speech gains (keyword recall
-        92.8 -> 94.0 %, exact sequences 71 -> 80 %) and 20 dB noise loses (89.1 -> 86.2 %, 71 -> 68 %),
-        the noise left after denoising heard as short words; the tuning set (0.4 % outside) loses both.
-        Off by default.
+        94.3 -> 95.4 %, exact sequences 75 -> 84 %) and 20 dB noise loses recall (91.4 -> 89.1 %; exact
+        73 % both), the noise left after denoising heard as short words; the tuning set (0.4 % outside)
+        loses both (clean 96.2 -> 94.5 % / 90 -> 85 %, 20 dB 93.9 -> 93.6 % / 85 -> 83 %). Off by default.
     rp_pronunciations : bool, optional
         Free mode only (its default there): the dictionary also holds each word's British (Received
         Pronunciation) variants, non-rhotic and with BATH's /ɑː/ (:func:`~labkit.skills.pronounce.rp_variants`),
