@@ -20,8 +20,6 @@ held-out set (306): clean 92.8 -> 94.3 % / 71 -> 75 %, 20 dB 89.1 -> 91.4 % / 71
 British voices gain most, the American ones lose nothing (``benchmarks/skills.py --free``).
 """
 
-import re
-
 __all__ = ["EXTRA_PRONUNCIATIONS", "BATH_WORDS", "rp_variants", "dictionary_text"]
 
 #: pronunciations (CMU ARPAbet) for keyword words missing from the bundled dictionary
@@ -131,14 +129,12 @@ def dictionary_text(path, words, vary=None):
             base = head.split("(", 1)[0]
             if base in words:
                 lines.append(line if line.endswith("\n") else line + "\n")
-                entries.setdefault(base, []).append(re.sub(r"\s+", " ", phones.strip()))
+                entries.setdefault(base, []).append(" ".join(phones.split()))
     for w, prons in entries.items():
         if w in vary:
-            n = len(prons)
             for p in list(prons):
                 for v in rp_variants(w, p):
                     if v not in prons:
                         prons.append(v)
-                        n += 1
-                        lines.append(f"{w}({n}) {v}\n")
+                        lines.append(f"{w}({len(prons)}) {v}\n")
     return "".join(lines)

@@ -456,16 +456,15 @@ def _add_pronunciations(d, word, prons):
     """Add ``prons`` (ARPAbet strings) to decoder ``d``'s dictionary for ``word``: the first as ``word`` itself when
     the dictionary lacks it, each other (and every one for a word it has) as the next free ``word(k)``; one it
     already holds is skipped."""
-    have, k = [], 1
-    while d.lookup_word(word if k == 1 else f"{word}({k})") is not None:
-        have.append(d.lookup_word(word if k == 1 else f"{word}({k})"))
-        k += 1
+    name = lambda k: word if k == 1 else f"{word}({k})"  # noqa: E731
+    have = []
+    while (p := d.lookup_word(name(len(have) + 1))) is not None:
+        have.append(p)
     for p in prons:
         p = " ".join(p.split())
         if p not in have:
-            d.add_word(word if k == 1 else f"{word}({k})", p, False)
+            d.add_word(name(len(have) + 1), p, False)
             have.append(p)
-            k += 1
 
 
 @contextmanager
